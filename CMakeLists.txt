@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.25)
+project(teleop VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TELEOP_BUILD_TESTS "Build the unit and integration tests" ON)
+option(TELEOP_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# Every dependency comes from Debian's archive; deploy/setup installs them.
+find_package(CycloneDDS REQUIRED)          # cyclonedds-dev: C library, idlc_generate()
+find_package(Eigen3 3.4 REQUIRED NO_MODULE) # libeigen3-dev
+find_package(yaml-cpp REQUIRED)            # libyaml-cpp-dev: scenario files
+find_package(nlohmann_json 3 REQUIRED)     # nlohmann-json3-dev: summary.json, loop stats
+find_package(CLI11 REQUIRED)               # libcli11-dev: --help and option parsing of every executable
+
+# All executables land in one folder so the launcher finds its services next to itself.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_subdirectory(idl)
+add_subdirectory(common)
+add_subdirectory(services)
+
+if(TELEOP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

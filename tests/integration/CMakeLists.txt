@@ -1,0 +1,1 @@
+# integration tests: real service processes over real DDS
