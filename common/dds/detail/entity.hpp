@@ -1,0 +1,109 @@
+#pragma once
+// Implementation details of the typed wrappers: untyped cores whose bodies (src/entities.cpp) are
+// the only code calling the Cyclone C API. Not for direct use by services.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "dds/ddsc/dds_basic_types.h"  // dds_entity_t (plain typedef; no Cyclone API)
+#include "dds/ddsc/dds_public_impl.h"  // dds_topic_descriptor_t (also included by generated "teleop.h")
+#include "dds/ddsrt/retcode.h"         // dds_return_t
+
+namespace teleop::dds {
+
+class Participant;
+struct QosProfile;
+
+/// Per-sample metadata handed to Reader::take_each() callbacks.
+struct SampleMeta {
+  /// DDS source timestamp [ns since the Unix epoch, CLOCK_REALTIME of the writer]; set by the writer
+  /// at write time (or explicitly with Writer::write(sample, source_timestamp_ns)).
+  int64_t source_timestamp_ns = 0;
+  /// When this process took the sample from the reader cache [ns since the Unix epoch]. Cyclone 0.10
+  /// exposes no reception timestamp, so this is the closest substitute (it includes the time the
+  /// sample waited in the reader cache).
+  int64_t take_time_ns = 0;
+};
+
+namespace detail {
+
+/// Owns one Cyclone entity handle: deletes it on destruction (errors ignored: the parent may already
+/// have deleted it), move-only.
+class Handle {
+ public:
+  Handle() = default;
+  explicit Handle(dds_entity_t h) noexcept : h_(h) {}
+  ~Handle() { reset(); }
+  Handle(Handle&& other) noexcept : h_(other.release()) {}
+  Handle& operator=(Handle&& other) noexcept {
+    if (this != &other) {
+      reset();
+      h_ = other.release();
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+
+  [[nodiscard]] dds_entity_t get() const noexcept { return h_; }
+  dds_entity_t release() noexcept {
+    const dds_entity_t h = h_;
+    h_ = 0;
+    return h;
+  }
+  void reset() noexcept;
+
+ private:
+  dds_entity_t h_ = 0;
+};
+
+/// Untyped topic creation.
+dds_entity_t create_topic(const Participant& participant, const dds_topic_descriptor_t* descriptor,
+                          const std::string& name);
+
+/// Largest batch one take call moves into caller-provided storage.
+inline constexpr std::size_t kMaxTakeBatch = 16;
+
+/// Untyped writer: everything but the sample type.
+class WriterCore {
+ public:
+  WriterCore(const Participant& participant, dds_entity_t topic, const std::string& topic_name,
+             const QosProfile& profile);
+  [[nodiscard]] dds_entity_t handle() const noexcept { return writer_.get(); }
+  [[nodiscard]] const std::string& topic_name() const noexcept { return topic_name_; }
+  void write(const void* sample);
+  void write(const void* sample, int64_t source_timestamp_ns);
+  /// false if a reliable write timed out (history full, reader not acknowledging); throws otherwise.
+  bool try_write(const void* sample);
+  [[nodiscard]] int matched_readers() const;
+  bool wait_for_readers(int min_count, int64_t timeout_ns) const;
+  bool wait_for_acks(int64_t timeout_ns) const;
+
+ private:
+  std::string topic_name_;
+  Handle writer_;
+};
+
+/// Untyped reader with its own waitset + read condition.
+class ReaderCore {
+ public:
+  ReaderCore(const Participant& participant, dds_entity_t topic, const std::string& topic_name,
+             const QosProfile& profile);
+  [[nodiscard]] dds_entity_t handle() const noexcept { return reader_.get(); }
+  [[nodiscard]] const std::string& topic_name() const noexcept { return topic_name_; }
+  /// Takes up to n <= kMaxTakeBatch samples into buffers[0..n); fills valid[i] and meta[i].
+  /// Returns the number taken (0 if the cache is empty).
+  std::size_t take_batch(void** buffers, bool* valid, SampleMeta* meta, std::size_t n);
+  bool wait_for_data(int64_t timeout_ns);
+  [[nodiscard]] int matched_writers() const;
+  bool wait_for_writers(int min_count, int64_t timeout_ns) const;
+
+ private:
+  std::string topic_name_;
+  Handle reader_;
+  Handle read_condition_;
+  Handle waitset_;  // declared last: detached and deleted first
+};
+
+}  // namespace detail
+}  // namespace teleop::dds

@@ -1,0 +1,47 @@
+#pragma once
+/// DDS domain participant plus the publisher and subscriber every writer/reader of it uses.
+#include <cstdint>
+#include <string>
+
+#include "dds/detail/entity.hpp"
+
+namespace teleop::dds {
+
+/// A DDS domain participant (RAII, move-only) with one publisher and one subscriber carrying the
+/// run's partition, so runs sharing a domain stay isolated. Deleting it deletes every entity created
+/// from it; destroy Writers/Readers/Topics first (declare the Participant before them).
+///
+/// Call use_default_config_if_unset() before the first Participant of a process.
+class Participant {
+ public:
+  /// Joins `domain_id` (0..232 with the default port mapping) in the default partition.
+  /// Throws DdsError (e.g. for an invalid domain id or a rejected CYCLONEDDS_URI configuration).
+  explicit Participant(uint32_t domain_id);
+  /// Joins `domain_id` in `partition` (empty = the default partition ""). Only writers and readers of
+  /// the same partition match. No wildcards ('*', '?'): they would match other runs' partitions.
+  Participant(uint32_t domain_id, std::string partition);
+
+  Participant(Participant&&) noexcept = default;
+  Participant& operator=(Participant&&) noexcept = default;
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+  ~Participant() = default;
+
+  /// Cyclone participant handle (for diagnostics; services never call dds_* themselves).
+  [[nodiscard]] dds_entity_t handle() const noexcept { return participant_.get(); }
+  /// Publisher every Writer of this participant is created in.
+  [[nodiscard]] dds_entity_t publisher() const noexcept { return publisher_.get(); }
+  /// Subscriber every Reader of this participant is created in.
+  [[nodiscard]] dds_entity_t subscriber() const noexcept { return subscriber_.get(); }
+  [[nodiscard]] uint32_t domain_id() const noexcept { return domain_id_; }
+  [[nodiscard]] const std::string& partition() const noexcept { return partition_; }
+
+ private:
+  uint32_t domain_id_;
+  std::string partition_;
+  detail::Handle participant_;  // declared first: deleted last (deleting it deletes the children)
+  detail::Handle publisher_;
+  detail::Handle subscriber_;
+};
+
+}  // namespace teleop::dds

@@ -1,0 +1,88 @@
+#pragma once
+/// Typed DDS data reader.
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <utility>
+
+#include "dds/detail/entity.hpp"
+#include "dds/participant.hpp"
+#include "dds/qos_profiles.hpp"
+#include "dds/topic.hpp"
+
+namespace teleop::dds {
+
+/// Typed data reader (RAII, move-only) in the participant's subscriber (and so its partition), with
+/// its own waitset for wait_for_data(). Samples are fixed-size PODs taken into stack storage in
+/// batches of detail::kMaxTakeBatch: take_latest() and take_each() never allocate.
+/// One thread per Reader (the waitset is not shared).
+template <MessageType T>
+class Reader {
+ public:
+  /// Creates a reader on `topic` with every policy of `profile`. Throws DdsError on failure.
+  Reader(const Participant& participant, const Topic<T>& topic, const QosProfile& profile)
+      : core_(participant, topic.handle(), topic.name(), profile) {}
+
+  /// Takes every available sample and calls `fn(const T& sample, const SampleMeta& meta)` for each
+  /// valid one (dispose/unregister notifications are skipped), in cache order (per instance, oldest
+  /// first). Returns the number of valid samples.
+  template <class F>
+  std::size_t take_each(F&& fn) {
+    constexpr std::size_t kBatch = detail::kMaxTakeBatch;
+    std::array<T, kBatch> samples;  // uninitialised is fine: Cyclone overwrites each taken slot
+    std::array<void*, kBatch> buffers;
+    std::array<bool, kBatch> valid;
+    std::array<SampleMeta, kBatch> meta;
+    for (std::size_t i = 0; i < kBatch; ++i) buffers[i] = &samples[i];
+    std::size_t count = 0;
+    for (;;) {
+      const std::size_t n = core_.take_batch(buffers.data(), valid.data(), meta.data(), kBatch);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!valid[i]) continue;
+        ++count;
+        fn(std::as_const(samples[i]), std::as_const(meta[i]));
+      }
+      if (n < kBatch) return count;
+    }
+  }
+
+  /// Takes every available sample and stores the newest valid one (largest DDS source timestamp;
+  /// the later-taken one on ties) in `out`. Returns false and leaves `out` untouched if there was
+  /// none.
+  bool take_latest(T& out) { return take_latest(out, nullptr); }
+  /// As take_latest(T&), also reporting the chosen sample's metadata in `*meta` when non-null.
+  bool take_latest(T& out, SampleMeta* meta) {
+    bool found = false;
+    int64_t newest = 0;
+    take_each([&](const T& sample, const SampleMeta& m) {
+      if (!found || m.source_timestamp_ns >= newest) {
+        out = sample;
+        newest = m.source_timestamp_ns;
+        if (meta != nullptr) *meta = m;
+        found = true;
+      }
+    });
+    return found;
+  }
+
+  /// Blocks (waitset on a read condition, no polling) until a sample is in the reader cache or
+  /// `timeout` passes. Returns true immediately if samples are already waiting; false on timeout.
+  /// A zero timeout polls.
+  bool wait_for_data(std::chrono::nanoseconds timeout) { return core_.wait_for_data(timeout.count()); }
+
+  /// Number of currently matched writers (DDS subscription-matched status, current_count).
+  [[nodiscard]] int matched_writers() const { return core_.matched_writers(); }
+  /// Blocks (on a waitset, no polling) until at least `min_count` writers are matched or `timeout`
+  /// passes. Returns whether the count was reached.
+  bool wait_for_writers(int min_count, std::chrono::nanoseconds timeout) const {
+    return core_.wait_for_writers(min_count, timeout.count());
+  }
+
+  [[nodiscard]] const std::string& topic_name() const noexcept { return core_.topic_name(); }
+  [[nodiscard]] dds_entity_t handle() const noexcept { return core_.handle(); }
+
+ private:
+  detail::ReaderCore core_;
+};
+
+}  // namespace teleop::dds

@@ -1,0 +1,93 @@
+#include "dds/qos_profiles.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "dds/error.hpp"
+#include "qos_internal.hpp"
+
+namespace teleop::dds {
+namespace {
+
+// The single definition of every profile.
+const std::vector<QosProfile>& registry() {
+  static const std::vector<QosProfile> profiles = {
+      {.name = "control",
+       .description = "1 kHz state/command streams: only the newest sample matters, a lost one is "
+                      "superseded 1 ms later, so never retransmit",
+       .reliability = Reliability::kBestEffort,
+       .history_depth = 1,
+       .deadline_s = 0.010,
+       .durability = Durability::kVolatile},
+      {.name = "control_reliable",
+       .description = "newest-sample streams that must not silently drop a sample",
+       .reliability = Reliability::kReliable,
+       .history_depth = 1,
+       .deadline_s = std::nullopt,
+       .durability = Durability::kVolatile},
+      {.name = "telemetry",
+       .description = "recorders and monitors: every sample, buffered against short stalls",
+       .reliability = Reliability::kReliable,
+       .history_depth = 100,
+       .deadline_s = std::nullopt,
+       .durability = Durability::kVolatile},
+      {.name = "run_control",
+       .description = "launcher commands: late joiners receive the latest command",
+       .reliability = Reliability::kReliable,
+       .history_depth = 1,
+       .deadline_s = std::nullopt,
+       .durability = Durability::kTransientLocal},
+  };
+  return profiles;
+}
+
+}  // namespace
+
+const QosProfile& qos_profile(std::string_view name) {
+  for (const auto& p : registry()) {
+    if (p.name == name) return p;
+  }
+  std::string known;
+  for (const auto& p : registry()) known += (known.empty() ? "" : ", ") + p.name;
+  throw std::invalid_argument("unknown QoS profile '" + std::string(name) + "' (known: " + known + ")");
+}
+
+std::vector<std::string> qos_profile_names() {
+  std::vector<std::string> names;
+  for (const auto& p : registry()) names.push_back(p.name);
+  return names;
+}
+
+namespace detail {
+
+dds_duration_t to_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds * 1e9 >= static_cast<double>(DDS_INFINITY)) return DDS_INFINITY;
+  return static_cast<dds_duration_t>(std::llround(seconds * 1e9));
+}
+
+QosPtr make_empty_qos() {
+  QosPtr qos(dds_create_qos());
+  if (!qos) throw DdsError(DDS_RETCODE_OUT_OF_RESOURCES, "dds_create_qos()");
+  return qos;
+}
+
+QosPtr make_qos(const QosProfile& profile) {
+  if (profile.history_depth < 1) {
+    throw std::invalid_argument("QoS profile '" + profile.name + "': history_depth must be >= 1, got " +
+                                std::to_string(profile.history_depth));
+  }
+  QosPtr qos = make_empty_qos();
+  dds_qset_reliability(qos.get(),
+                       profile.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
+                                                                     : DDS_RELIABILITY_BEST_EFFORT,
+                       to_duration(profile.max_blocking_time_s));
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, profile.history_depth);
+  dds_qset_durability(qos.get(), profile.durability == Durability::kTransientLocal
+                                     ? DDS_DURABILITY_TRANSIENT_LOCAL
+                                     : DDS_DURABILITY_VOLATILE);
+  dds_qset_deadline(qos.get(), profile.deadline_s ? to_duration(*profile.deadline_s) : DDS_INFINITY);
+  return qos;
+}
+
+}  // namespace detail
+}  // namespace teleop::dds

@@ -1,0 +1,134 @@
+// Discovery waits: status conditions of readers/writers attached to a waitset.
+#include <dds/dds.h>
+
+#include <chrono>
+#include <thread>
+
+#include "dds/error.hpp"
+#include "dds/wait.hpp"
+
+namespace teleop::dds {
+namespace {
+
+int current_matched(dds_entity_t entity, bool is_reader, const std::string& topic_name) {
+  // Reading the status also resets its "changed" flag, so the status condition re-arms.
+  if (is_reader) {
+    dds_subscription_matched_status_t s{};
+    check(dds_get_subscription_matched_status(entity, &s),
+          "dds_get_subscription_matched_status(topic '" + topic_name + "')");
+    return static_cast<int>(s.current_count);
+  }
+  dds_publication_matched_status_t s{};
+  check(dds_get_publication_matched_status(entity, &s),
+        "dds_get_publication_matched_status(topic '" + topic_name + "')");
+  return static_cast<int>(s.current_count);
+}
+
+using Clock = std::chrono::steady_clock;
+
+int64_t remaining_ns(Clock::time_point deadline) {
+  const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
+  return left.count() > 0 ? left.count() : 0;
+}
+
+Clock::time_point deadline_after(int64_t timeout_ns) {
+  // Clamp so "very long" timeouts do not overflow the clock.
+  constexpr int64_t kMax = int64_t{365} * 24 * 3600 * 1'000'000'000;
+  return Clock::now() + std::chrono::nanoseconds(timeout_ns < 0 ? 0 : (timeout_ns > kMax ? kMax : timeout_ns));
+}
+
+/// Single-entity wait with a temporary waitset.
+bool wait_matched(dds_entity_t entity, bool is_reader, int min_count, int64_t timeout_ns,
+                  const std::string& topic_name) {
+  const auto deadline = deadline_after(timeout_ns);
+  if (current_matched(entity, is_reader, topic_name) >= min_count) return true;
+  const dds_entity_t participant = check(dds_get_participant(entity), "dds_get_participant(topic '" + topic_name + "')");
+  detail::Handle ws(check(dds_create_waitset(participant), "dds_create_waitset(match of '" + topic_name + "')"));
+  check(dds_waitset_attach(ws.get(), entity, 0), "dds_waitset_attach(match of '" + topic_name + "')");
+  for (;;) {
+    if (current_matched(entity, is_reader, topic_name) >= min_count) return true;
+    const int64_t left = remaining_ns(deadline);
+    if (left == 0) return false;
+    check(dds_waitset_wait(ws.get(), nullptr, 0, left), "dds_waitset_wait(match of '" + topic_name + "')");
+  }
+}
+
+}  // namespace
+
+namespace detail {
+
+bool WriterCore::wait_for_readers(int min_count, int64_t timeout_ns) const {
+  return wait_matched(writer_.get(), false, min_count, timeout_ns, topic_name_);
+}
+
+bool ReaderCore::wait_for_writers(int min_count, int64_t timeout_ns) const {
+  return wait_matched(reader_.get(), true, min_count, timeout_ns, topic_name_);
+}
+
+}  // namespace detail
+
+// Owned by the library root rather than a participant, so entities of every participant attach.
+MatchWaiter::MatchWaiter()
+    : waitset_(check(dds_create_waitset(DDS_CYCLONEDDS_HANDLE), "dds_create_waitset(match waiter)")) {}
+
+MatchWaiter::~MatchWaiter() = default;
+MatchWaiter::MatchWaiter(MatchWaiter&&) noexcept = default;
+MatchWaiter& MatchWaiter::operator=(MatchWaiter&&) noexcept = default;
+
+void MatchWaiter::add_entity(dds_entity_t entity, bool is_reader, int min_count,
+                             const std::string& topic_name) {
+  check(dds_waitset_attach(waitset_.get(), entity, static_cast<dds_attach_t>(targets_.size())),
+        "dds_waitset_attach(match waiter, topic '" + topic_name + "')");
+  targets_.push_back(Target{entity, is_reader, min_count, topic_name});
+}
+
+bool MatchWaiter::all_matched() const {
+  bool all = true;
+  // No early exit: reading every status re-arms every status condition.
+  for (const auto& t : targets_) {
+    if (current_matched(t.entity, t.is_reader, t.topic_name) < t.min_count) all = false;
+  }
+  return all;
+}
+
+bool MatchWaiter::wait(std::chrono::nanoseconds timeout) {
+  const auto deadline = deadline_after(timeout.count());
+  for (;;) {
+    if (all_matched()) return true;
+    const int64_t left = remaining_ns(deadline);
+    if (left == 0) return false;
+    check(dds_waitset_wait(waitset_.get(), nullptr, 0, left), "dds_waitset_wait(match waiter)");
+  }
+}
+
+std::vector<std::string> MatchWaiter::unmatched() const {
+  std::vector<std::string> out;
+  for (const auto& t : targets_) {
+    const int n = current_matched(t.entity, t.is_reader, t.topic_name);
+    if (n < t.min_count) {
+      out.push_back(std::string(t.is_reader ? "reader" : "writer") + " '" + t.topic_name + "' (" +
+                    std::to_string(n) + "/" + std::to_string(t.min_count) +
+                    (t.is_reader ? " writers)" : " readers)"));
+    }
+  }
+  return out;
+}
+
+std::string MatchWaiter::describe_unmatched() const {
+  std::string s;
+  for (const auto& u : unmatched()) s += (s.empty() ? "" : ", ") + u;
+  return s;
+}
+
+bool wait_until(const std::function<bool()>& predicate, std::chrono::nanoseconds timeout,
+                std::chrono::nanoseconds poll_period) {
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    if (predicate()) return true;
+    const auto now = Clock::now();
+    if (now >= deadline) return false;
+    std::this_thread::sleep_for(std::min<std::chrono::nanoseconds>(poll_period, deadline - now));
+  }
+}
+
+}  // namespace teleop::dds

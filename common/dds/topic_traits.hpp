@@ -1,0 +1,46 @@
+#pragma once
+/// Binds each generated IDL type (teleop.h) to its Cyclone type descriptor.
+#include "teleop.h"
+
+namespace teleop::dds {
+
+/// Specialised for every message type: `descriptor()` (generated teleop_msg_X_desc) and
+/// `type_name` (the IDL scoped name). The primary template is undefined, so Topic<T> of an
+/// unknown type fails to compile.
+template <class T>
+struct TopicTraits;
+
+template <>
+struct TopicTraits<teleop_msg_JointState> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_msg_JointState_desc; }
+  static constexpr const char* type_name = "teleop::msg::JointState";
+};
+
+template <>
+struct TopicTraits<teleop_msg_TaskState> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_msg_TaskState_desc; }
+  static constexpr const char* type_name = "teleop::msg::TaskState";
+};
+
+template <>
+struct TopicTraits<teleop_msg_JointEffortCommand> {
+  static const dds_topic_descriptor_t* descriptor() noexcept {
+    return &teleop_msg_JointEffortCommand_desc;
+  }
+  static constexpr const char* type_name = "teleop::msg::JointEffortCommand";
+};
+
+template <>
+struct TopicTraits<teleop_msg_RunControl> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_msg_RunControl_desc; }
+  static constexpr const char* type_name = "teleop::msg::RunControl";
+};
+
+/// Satisfied by the message types that have a TopicTraits specialisation.
+template <class T>
+concept MessageType = requires {
+  { TopicTraits<T>::descriptor() };
+  { TopicTraits<T>::type_name };
+};
+
+}  // namespace teleop::dds

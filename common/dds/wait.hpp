@@ -1,0 +1,70 @@
+#pragma once
+/// Waiting for discovery: "every reader has a writer, every writer has a reader" with a timeout.
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dds/detail/entity.hpp"
+#include "dds/participant.hpp"
+#include "dds/reader.hpp"
+#include "dds/writer.hpp"
+
+namespace teleop::dds {
+
+/// Waits on ONE waitset for several readers and writers (of any participants) to reach their
+/// matched counts (Cyclone publication/subscription-matched status conditions: wakes on discovery
+/// events, never polls).
+///
+///     MatchWaiter waiter;
+///     waiter.add(state_reader).add(command_writer);
+///     if (!waiter.wait(5s)) throw std::runtime_error("not matched: " + waiter.describe_unmatched());
+class MatchWaiter {
+ public:
+  MatchWaiter();
+  ~MatchWaiter();
+  MatchWaiter(MatchWaiter&&) noexcept;
+  MatchWaiter& operator=(MatchWaiter&&) noexcept;
+  MatchWaiter(const MatchWaiter&) = delete;
+  MatchWaiter& operator=(const MatchWaiter&) = delete;
+
+  /// Requires `reader` to have at least `min_writers` matched writers. The reader must outlive the waiter.
+  template <class T>
+  MatchWaiter& add(const Reader<T>& reader, int min_writers = 1) {
+    add_entity(reader.handle(), /*is_reader=*/true, min_writers, reader.topic_name());
+    return *this;
+  }
+  /// Requires `writer` to have at least `min_readers` matched readers. The writer must outlive the waiter.
+  template <class T>
+  MatchWaiter& add(const Writer<T>& writer, int min_readers = 1) {
+    add_entity(writer.handle(), /*is_reader=*/false, min_readers, writer.topic_name());
+    return *this;
+  }
+
+  /// Blocks until every added endpoint reaches its count or `timeout` passes; true if all reached.
+  bool wait(std::chrono::nanoseconds timeout);
+  /// Endpoints below their count right now, e.g. "reader 'master/measured_js' (0/1 writers)".
+  [[nodiscard]] std::vector<std::string> unmatched() const;
+  /// unmatched() joined with ", " (empty if all matched).
+  [[nodiscard]] std::string describe_unmatched() const;
+
+ private:
+  struct Target {
+    dds_entity_t entity;
+    bool is_reader;
+    int min_count;
+    std::string topic_name;
+  };
+  void add_entity(dds_entity_t entity, bool is_reader, int min_count, const std::string& topic_name);
+  [[nodiscard]] bool all_matched() const;
+
+  detail::Handle waitset_;
+  std::vector<Target> targets_;
+};
+
+/// Calls `predicate` every `poll_period` until it returns true (then returns true) or `timeout`
+/// passes (returns false). For conditions without a DDS status; prefer MatchWaiter for matching.
+bool wait_until(const std::function<bool()>& predicate, std::chrono::nanoseconds timeout,
+                std::chrono::nanoseconds poll_period = std::chrono::milliseconds(5));
+
+}  // namespace teleop::dds
