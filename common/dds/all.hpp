@@ -2,6 +2,7 @@
 /// Everything a service needs from the DDS layer.
 #include "dds/env.hpp"
 #include "dds/error.hpp"
+#include "dds/message_util.hpp"
 #include "dds/participant.hpp"
 #include "dds/qos_profiles.hpp"
 #include "dds/reader.hpp"

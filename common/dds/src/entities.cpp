@@ -68,8 +68,8 @@ bool WriterCore::try_write(const void* sample) {
 
 int WriterCore::matched_readers() const {
   dds_publication_matched_status_t status{};
-  check(dds_get_publication_matched_status(writer_.get(), &status),
-        "dds_get_publication_matched_status(topic " + quoted(topic_name_) + ")");
+  const dds_return_t rc = dds_get_publication_matched_status(writer_.get(), &status);
+  if (rc < 0) check(rc, "dds_get_publication_matched_status(topic " + quoted(topic_name_) + ")");
   return static_cast<int>(status.current_count);
 }
 
@@ -126,8 +126,8 @@ bool ReaderCore::wait_for_data(int64_t timeout_ns) {
 
 int ReaderCore::matched_writers() const {
   dds_subscription_matched_status_t status{};
-  check(dds_get_subscription_matched_status(reader_.get(), &status),
-        "dds_get_subscription_matched_status(topic " + quoted(topic_name_) + ")");
+  const dds_return_t rc = dds_get_subscription_matched_status(reader_.get(), &status);
+  if (rc < 0) check(rc, "dds_get_subscription_matched_status(topic " + quoted(topic_name_) + ")");
   return static_cast<int>(status.current_count);
 }
 

@@ -9,9 +9,12 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <thread>
+#include <type_traits>
+#include <vector>
 
 #include "dds/all.hpp"
 
@@ -480,6 +483,86 @@ TEST(Env, UseDefaultConfigKeepsAnExistingValue) {
   const std::string saved = before;
   EXPECT_FALSE(td::use_default_config_if_unset("/nonexistent.xml"));
   EXPECT_EQ(std::string(std::getenv("CYCLONEDDS_URI")), saved);
+}
+
+TEST(Env, UseDefaultConfigSetsFileUriWhenUnset) {
+  const std::string saved = std::getenv("CYCLONEDDS_URI");
+  ::unsetenv("CYCLONEDDS_URI");
+  const bool set = td::use_default_config_if_unset("/some/dir/cfg.xml");
+  const char* now = std::getenv("CYCLONEDDS_URI");
+  const std::string value = now != nullptr ? now : "";
+  ::setenv("CYCLONEDDS_URI", saved.c_str(), 1);  // restore before any other test creates a domain
+  EXPECT_TRUE(set);
+  EXPECT_EQ(value, "file:///some/dir/cfg.xml");
+  EXPECT_NE(td::default_config_path().find("deploy/cyclonedds/loopback.xml"), std::string::npos);
+}
+
+// ---- no C++ heap allocation on the hot path -------------------------------------------------
+
+long operator_new_calls();  // alloc_counter.cpp replaces the global operator new to count calls
+
+TEST(HotPath, WriteTakeLatestAndWaitDoNotAllocate) {
+  td::Participant p(test_domain(), unique_partition());
+  Link<teleop_msg_JointState> link(p, "master/measured_js", "control");
+  ASSERT_TRUE(link.reader.wait_for_writers(1, kDiscoveryTimeout));
+  auto sample = make_joint_state(1);
+  teleop_msg_JointState got{};
+  std::size_t seen = 0;
+  const long before = operator_new_calls();
+  for (uint64_t seq = 1; seq <= 100; ++seq) {
+    sample.sequence_number = seq;
+    link.writer.write(sample);
+    link.writer.write(sample, sample.source_time_ns);
+    (void)link.reader.wait_for_data(std::chrono::milliseconds(100));
+    if (seq % 2 == 0) {
+      (void)link.reader.take_latest(got);
+    } else {
+      seen += link.reader.take_each([&](const teleop_msg_JointState&, const td::SampleMeta&) {});
+    }
+    (void)link.reader.matched_writers();
+    (void)link.writer.matched_readers();
+  }
+  const long allocations = operator_new_calls() - before;
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(got.sequence_number, 100u);
+  EXPECT_GT(seen, 0u);
+}
+
+// ---- value semantics and helpers ------------------------------------------------------------
+
+static_assert(!std::is_copy_constructible_v<td::Participant>);
+static_assert(std::is_nothrow_move_constructible_v<td::Participant>);
+static_assert(!std::is_copy_constructible_v<td::Writer<teleop_msg_JointState>>);
+static_assert(std::is_move_constructible_v<td::Writer<teleop_msg_JointState>>);
+static_assert(!std::is_copy_constructible_v<td::Reader<teleop_msg_JointState>>);
+static_assert(std::is_move_constructible_v<td::Reader<teleop_msg_JointState>>);
+static_assert(td::MessageType<teleop_msg_RunControl>);
+static_assert(!td::MessageType<int>);
+
+TEST(Entities, MovedReaderStillReceives) {
+  td::Participant p(test_domain(), unique_partition());
+  td::Topic<teleop_msg_JointState> t(p, "master/measured_js");
+  td::Writer<teleop_msg_JointState> w(p, t, td::qos_profile("control"));
+  std::vector<td::Reader<teleop_msg_JointState>> readers;
+  readers.emplace_back(p, t, td::qos_profile("control"));
+  readers.emplace_back(p, t, td::qos_profile("control"));  // reallocation moves readers[0]
+  ASSERT_TRUE(w.wait_for_readers(2, kDiscoveryTimeout));
+  w.write(make_joint_state(3));
+  for (auto& r : readers) {
+    ASSERT_TRUE(r.wait_for_data(5s));
+    teleop_msg_JointState got{};
+    ASSERT_TRUE(r.take_latest(got));
+    EXPECT_EQ(got.sequence_number, 3u);
+  }
+}
+
+TEST(MessageUtil, SetStringFitsOrThrows) {
+  teleop_msg_JointState s{};
+  td::set_string(s.robot_id, "master");
+  EXPECT_EQ(td::get_string(s.robot_id), "master");
+  EXPECT_THROW(td::set_string(s.robot_id, std::string(32, 'x')), std::invalid_argument);
+  td::set_string(s.robot_id, std::string(31, 'y'));
+  EXPECT_EQ(td::get_string(s.robot_id).size(), 31u);
 }
 
 int main(int argc, char** argv) {
