@@ -1,0 +1,314 @@
+#include "analysis/run_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <numeric>
+#include <sstream>
+#include <unordered_set>
+
+#include "analysis/yaml_json.hpp"
+
+namespace teleop::analysis {
+namespace {
+
+bool finite(const Vector3& v) { return v.allFinite(); }
+
+/// Accumulates |e| [m] and reports in mm.
+struct ErrorAccumulator {
+  double sum_sq = 0.0, sum = 0.0, max = 0.0;
+  std::size_t n = 0;
+  void add(double e_m) {
+    const double e = e_m * 1e3;
+    sum_sq += e * e;
+    sum += e;
+    max = std::max(max, e);
+    ++n;
+  }
+  TrackingStats stats() const {
+    TrackingStats s;
+    s.samples = n;
+    if (n > 0) {
+      s.rms_mm = std::sqrt(sum_sq / static_cast<double>(n));
+      s.mean_mm = sum / static_cast<double>(n);
+      s.max_mm = max;
+    }
+    return s;
+  }
+};
+
+bool after_settle(std::int64_t t_ns, std::int64_t start_time_ns, double settle_s) {
+  return static_cast<double>(t_ns - start_time_ns) >= settle_s * 1e9;
+}
+
+std::vector<Vector3> vec3_columns(const CsvTable& t, const std::string& prefix) {
+  const auto& x = t.col(prefix + "x");
+  const auto& y = t.col(prefix + "y");
+  const auto& z = t.col(prefix + "z");
+  std::vector<Vector3> out(t.rows());
+  for (std::size_t i = 0; i < t.rows(); ++i) out[i] = Vector3(x[i], y[i], z[i]);
+  return out;
+}
+
+std::optional<nlohmann::json> read_json_file(const std::filesystem::path& path, std::string& error) {
+  std::ifstream in(path);
+  if (!in) {
+    error = path.string() + ": cannot open (missing file?)";
+    return std::nullopt;
+  }
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    error = path.string() + ": not valid JSON: " + e.what();
+    return std::nullopt;
+  }
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+TrackingStats tracking_error_same_rows(const std::vector<std::int64_t>& t_ns,
+                                       const std::vector<Vector3>& tip, const std::vector<Vector3>& ref,
+                                       std::int64_t start_time_ns, double settle_s) {
+  ErrorAccumulator acc;
+  const std::size_t n = std::min({t_ns.size(), tip.size(), ref.size()});
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!after_settle(t_ns[i], start_time_ns, settle_s)) continue;
+    if (!finite(tip[i]) || !finite(ref[i])) continue;
+    acc.add((tip[i] - ref[i]).norm());
+  }
+  return acc.stats();
+}
+
+ReferenceSeries reference_from_controller(const CsvTable& c) {
+  const auto& t = c.col_i64("ref_t_ns");
+  const std::vector<Vector3> p = vec3_columns(c, "ref_");
+  const bool by_seq = c.has("ref_seq");
+  const std::vector<std::int64_t>& key = by_seq ? c.col_i64("ref_seq") : t;
+
+  struct Point {
+    std::int64_t t;
+    Vector3 p;
+  };
+  std::vector<Point> pts;
+  std::unordered_set<std::int64_t> seen;
+  for (std::size_t i = 0; i < c.rows(); ++i) {
+    if (t[i] <= 0 || !finite(p[i])) continue;  // no reference received yet
+    if (!seen.insert(key[i]).second) continue;
+    pts.push_back({t[i], p[i]});
+  }
+  std::stable_sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) { return a.t < b.t; });
+  ReferenceSeries r;
+  for (const auto& pt : pts) {
+    if (!r.t_ns.empty() && r.t_ns.back() == pt.t) continue;  // keep the first sample of a stamp
+    r.t_ns.push_back(pt.t);
+    r.p.push_back(pt.p);
+  }
+  return r;
+}
+
+std::optional<Vector3> interpolate(const ReferenceSeries& ref, std::int64_t t_ns) {
+  if (ref.t_ns.empty() || t_ns < ref.t_ns.front() || t_ns > ref.t_ns.back()) return std::nullopt;
+  const auto it = std::lower_bound(ref.t_ns.begin(), ref.t_ns.end(), t_ns);
+  const std::size_t k = static_cast<std::size_t>(it - ref.t_ns.begin());
+  if (ref.t_ns[k] == t_ns) return ref.p[k];
+  // k >= 1 here since t_ns > front.
+  const double a = static_cast<double>(t_ns - ref.t_ns[k - 1]) /
+                   static_cast<double>(ref.t_ns[k] - ref.t_ns[k - 1]);
+  return Vector3((1.0 - a) * ref.p[k - 1] + a * ref.p[k]);
+}
+
+TrackingStats tracking_error_interpolated(const std::vector<std::int64_t>& t_ns,
+                                          const std::vector<Vector3>& tip, const ReferenceSeries& ref,
+                                          std::int64_t start_time_ns, double settle_s) {
+  ErrorAccumulator acc;
+  const std::size_t n = std::min(t_ns.size(), tip.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!after_settle(t_ns[i], start_time_ns, settle_s) || !finite(tip[i])) continue;
+    const auto r = interpolate(ref, t_ns[i]);
+    if (!r) continue;
+    acc.add((tip[i] - *r).norm());
+  }
+  return acc.stats();
+}
+
+Summary analyse_run(const config::Scenario& scenario, const std::filesystem::path& run_dir,
+                    std::int64_t start_time_ns) {
+  if (!std::filesystem::is_directory(run_dir))
+    throw AnalysisError(run_dir.string() + ": run folder does not exist");
+
+  Summary s;
+  s.run.start_time_ns = start_time_ns;
+  s.run.duration_s = scenario.duration_s;
+  s.scenario_file = scenario.file;
+  if (!scenario.file.empty()) {
+    try {
+      s.scenario = yaml_to_json(read_text(scenario.file));
+    } catch (const AnalysisError& e) {
+      s.errors.push_back(scenario.file.string() + ": " + e.what());
+    }
+  }
+
+  // Load every service's files once; remember why one is missing.
+  std::map<std::string, CsvTable> csv;
+  std::map<std::string, std::string> csv_error;
+  for (const auto& svc : scenario.services) {
+    const auto csv_path = run_dir / (svc.name + ".csv");
+    try {
+      auto [it, _] = csv.emplace(svc.name, CsvTable::read(csv_path));
+      s.samples[svc.name]["csv_rows"] = it->second.rows();
+      if (it->second.skipped_rows() > 0) s.samples[svc.name]["csv_skipped_rows"] = it->second.skipped_rows();
+    } catch (const AnalysisError& e) {
+      csv_error[svc.name] = e.what();
+      s.errors.push_back(e.what());
+    }
+
+    std::string err;
+    const auto loop = read_json_file(run_dir / (svc.name + ".loop.json"), err);
+    if (!loop) {
+      s.errors.push_back(err);
+      continue;
+    }
+    nlohmann::json l = *loop;
+    auto& smp = s.samples[svc.name];
+    smp["received"] = l.contains("received") ? l["received"] : nlohmann::json::object();
+    smp["rejected"] = l.contains("rejected") ? l["rejected"] : nlohmann::json::object();
+    l.erase("received");
+    l.erase("rejected");
+    s.loops[svc.name] = std::move(l);
+  }
+
+  for (const auto& [robot, _] : scenario.robots) {
+    TrackingResult tr;
+    tr.robot = robot;
+    tr.settle_s = scenario.analysis.settle_s;
+    const config::ServiceConfig* tip_svc = nullptr;
+    const config::ServiceConfig* ctrl_svc = nullptr;
+    for (const auto& svc : scenario.services) {
+      if (svc.robot != robot) continue;
+      if (!tip_svc && (svc.kind == config::ServiceKind::station || svc.kind == config::ServiceKind::plant))
+        tip_svc = &svc;
+      if (!ctrl_svc && svc.kind == config::ServiceKind::controller) ctrl_svc = &svc;
+    }
+    if (!tip_svc) {
+      tr.error = "no station or plant service simulates robot '" + robot + "'";
+      s.tracking[robot] = std::move(tr);
+      continue;
+    }
+    tr.tip_service = tip_svc->name;
+    try {
+      const auto it = csv.find(tip_svc->name);
+      if (it == csv.end()) throw AnalysisError(csv_error[tip_svc->name]);
+      const CsvTable& tip_t = it->second;
+      const auto& t_ns = tip_t.col_i64("t_ns");
+      const auto tip = vec3_columns(tip_t, "tip_");
+      if (tip_svc->kind == config::ServiceKind::station) {
+        tr.reference_service = tip_svc->name;
+        tr.reference_source = "station.ref";
+        tr.stats = tracking_error_same_rows(t_ns, tip, vec3_columns(tip_t, "ref_"), start_time_ns, tr.settle_s);
+      } else {
+        tr.reference_source = "controller.ref";
+        if (!ctrl_svc) throw AnalysisError("no controller commands robot '" + robot + "', so it has no reference");
+        tr.reference_service = ctrl_svc->name;
+        const auto cit = csv.find(ctrl_svc->name);
+        if (cit == csv.end()) throw AnalysisError(csv_error[ctrl_svc->name]);
+        const ReferenceSeries ref = reference_from_controller(cit->second);
+        if (ref.t_ns.empty())
+          throw AnalysisError(cit->second.path().string() + ": controller logged no reference sample");
+        tr.stats = tracking_error_interpolated(t_ns, tip, ref, start_time_ns, tr.settle_s);
+      }
+      if (tr.stats->samples == 0) {
+        tr.error = "no tip samples after the settle time inside the reference's time range";
+        tr.stats.reset();
+      }
+    } catch (const AnalysisError& e) {
+      tr.error = e.what();
+      tr.stats.reset();
+    }
+    s.tracking[robot] = std::move(tr);
+  }
+  return s;
+}
+
+nlohmann::json to_json(const Summary& s) {
+  nlohmann::json j;
+  j["run"] = {{"run_id", s.run.run_id},
+              {"domain", s.run.domain},
+              {"partition", s.run.partition},
+              {"start_time_ns", s.run.start_time_ns},
+              {"duration_s", s.run.duration_s}};
+  for (const auto& [k, v] : s.run.extra.items()) j["run"][k] = v;
+  j["scenario_file"] = s.scenario_file.string();
+  j["scenario"] = s.scenario.is_null() ? nlohmann::json::object() : s.scenario;
+  j["tracking"] = nlohmann::json::object();
+  for (const auto& [robot, tr] : s.tracking) {
+    nlohmann::json t = {{"settle_s", tr.settle_s},
+                        {"tip_service", tr.tip_service},
+                        {"reference_service", tr.reference_service},
+                        {"reference_source", tr.reference_source}};
+    if (tr.stats) {
+      t["rms_mm"] = tr.stats->rms_mm;
+      t["max_mm"] = tr.stats->max_mm;
+      t["mean_mm"] = tr.stats->mean_mm;
+      t["samples"] = tr.stats->samples;
+    } else {
+      t["rms_mm"] = nullptr;
+      t["max_mm"] = nullptr;
+      t["samples"] = 0;
+      t["error"] = tr.error;
+    }
+    j["tracking"][robot] = std::move(t);
+  }
+  j["loops"] = nlohmann::json::object();
+  for (const auto& [svc, l] : s.loops) j["loops"][svc] = l;
+  j["samples"] = nlohmann::json::object();
+  for (const auto& [svc, smp] : s.samples) j["samples"][svc] = smp;
+  j["errors"] = s.errors;
+  return j;
+}
+
+std::string format_summary(const Summary& s) {
+  std::ostringstream o;
+  o << std::fixed;
+  o << "tracking (after settle):\n";
+  for (const auto& [robot, tr] : s.tracking) {
+    o << "  " << std::left << std::setw(12) << robot << std::right;
+    if (tr.stats)
+      o << " rms " << std::setprecision(3) << tr.stats->rms_mm << " mm  max " << tr.stats->max_mm
+        << " mm  (" << tr.stats->samples << " samples after " << std::setprecision(1) << tr.settle_s
+        << " s, vs " << tr.reference_service << " " << tr.reference_source << ")\n";
+    else
+      o << " n/a: " << tr.error << "\n";
+  }
+  o << "loops:\n";
+  for (const auto& [svc, l] : s.loops) {
+    auto num = [&](const char* key) { return l.contains(key) && l[key].is_number() ? l[key].get<double>() : NAN; };
+    o << "  " << std::left << std::setw(12) << svc << std::right << " rate " << std::setprecision(1)
+      << num("rate_hz") << " Hz (nominal " << num("nominal_rate_hz") << ")  jitter p99 " << num("jitter_p99_us")
+      << " us  max " << num("jitter_max_us") << " us  overruns " << std::setprecision(0) << num("overruns");
+    if (l.contains("safe_stop_entries")) o << "  safe stops " << l["safe_stop_entries"];
+    o << "\n";
+  }
+  bool any_rejected = false;
+  for (const auto& [svc, smp] : s.samples) {
+    if (!smp.contains("rejected")) continue;
+    for (const auto& [topic, n] : smp["rejected"].items()) {
+      if (!n.is_number() || n.get<double>() == 0) continue;
+      if (!any_rejected) o << "rejected samples:\n";
+      any_rejected = true;
+      o << "  " << svc << " " << topic << ": " << n << "\n";
+    }
+  }
+  if (!any_rejected) o << "rejected samples: none\n";
+  for (const auto& e : s.errors) o << "warning: " << e << "\n";
+  return o.str();
+}
+
+}  // namespace teleop::analysis

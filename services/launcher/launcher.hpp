@@ -1,0 +1,87 @@
+#pragma once
+/// The launcher core: runs one scenario end to end (validate, start the services, wait until they
+/// are ready, start the run, supervise it, stop everything, analyse the run folder).
+///
+/// DDS stays behind RunControlPublisher (made by a factory once the domain and partition are
+/// known), processes behind Supervisor, so the whole flow is testable with fake services.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "config/scenario.hpp"
+#include "run_control.hpp"
+
+namespace teleop::launcher {
+
+/// Process exit codes of teleop_launch.
+enum ExitCode : int {
+  kExitOk = 0,             ///< run completed, summary written
+  kExitFailure = 1,        ///< runtime failure: a service crashed, failed or did not get ready; DDS error
+  kExitConfigError = 2,    ///< bad scenario or command line; nothing was started
+  kExitInterrupted = 130,  ///< SIGINT/SIGTERM to the launcher; services stopped
+};
+
+/// Command-line options of teleop_launch (and test knobs).
+struct LaunchOptions {
+  std::filesystem::path scenario_file;
+  std::filesystem::path runs_root = "runs";          ///< run folder = runs_root / run_id ...
+  std::optional<std::filesystem::path> run_dir;      ///< ... unless given explicitly
+  std::optional<int> domain;                         ///< overrides the scenario's domain_id
+  bool check_only = false;                           ///< validate, print "scenario OK", exit
+  bool progress = true;                              ///< progress display while running
+  double ready_timeout_s = 20.0;                     ///< [s] to wait for every READY
+  std::filesystem::path bin_dir;                     ///< where teleop_<kind> live (default: next to us)
+  double start_delay_s = 0.3;                        ///< start_time = now + this after the last READY [s]
+  double stop_grace_s = 3.0;                         ///< wait this long after start + duration [s]
+  double stop_wait_s = 1.0;                          ///< after RUN_STOP, before SIGTERM [s]
+  double kill_grace_s = 2.0;                         ///< after SIGTERM, before SIGKILL [s]
+};
+
+/// Where and as what one run happens (known before any process starts).
+struct RunSetup {
+  std::string run_id;           ///< "<scenario>-<UTC yyyymmddThhmmss>-<pid>", <= 63 characters
+  std::filesystem::path run_dir;
+  int domain = 0;               ///< DDS domain id
+  std::string partition;        ///< DDS partition (= run_id)
+};
+
+/// Makes the RunControl publisher of a run (called before the services start, so they can match it).
+using PublisherFactory = std::function<std::unique_ptr<RunControlPublisher>(const RunSetup&)>;
+
+/// The run id for `scenario_name` now: name (sanitised, shortened) + UTC time + pid.
+std::string make_run_id(const std::string& scenario_name, int pid);
+
+/// Default domain when neither the command line nor the scenario fixes one: 1 + pid % 200.
+int default_domain(int pid);
+
+/// Path of the Cyclone configuration the runs use: $TELEOP_CYCLONEDDS_CONFIG, else the repository's
+/// deploy/cyclonedds/loopback.xml.
+std::filesystem::path cyclonedds_config_path();
+
+/// Sets CYCLONEDDS_URI=file://<cyclonedds_config_path()> unless it is set. Returns the value in use.
+std::string export_cyclonedds_uri();
+
+/// Folder of the running executable (/proc/self/exe).
+std::filesystem::path own_bin_dir();
+
+/// Installs SIGINT/SIGTERM handlers that set the interrupt flag (checked by run_scenario()).
+void install_interrupt_handlers();
+/// Sets the interrupt flag as a signal would (tests).
+void request_interrupt();
+/// Clears the interrupt flag.
+void clear_interrupt();
+
+/// Loads and validates options.scenario_file, then run_scenario(). A ScenarioError is printed to
+/// `err` and returns kExitConfigError before anything is started.
+int launch(const LaunchOptions& options, const PublisherFactory& make_publisher, std::ostream& out,
+           std::ostream& err);
+
+/// Runs a validated scenario; returns an ExitCode. Never leaves a child process running.
+int run_scenario(const config::Scenario& scenario, const LaunchOptions& options,
+                 const PublisherFactory& make_publisher, std::ostream& out, std::ostream& err);
+
+}  // namespace teleop::launcher

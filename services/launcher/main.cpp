@@ -1,0 +1,51 @@
+/// teleop_launch: runs one scenario end to end and writes its run folder (see docs/summary.md).
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "dds/env.hpp"
+#include "dds/error.hpp"
+#include "dds_run_control.hpp"
+#include "launcher.hpp"
+
+int main(int argc, char** argv) {
+  using namespace teleop::launcher;
+  LaunchOptions opt;
+  CLI::App app{"Runs a teleoperation scenario: starts every service of the scenario as its own process, "
+               "waits until they are ready, runs for the scenario's duration, stops them and writes "
+               "<run folder>/summary.json. Exit codes: 0 ok, 1 runtime failure, 2 invalid scenario or "
+               "options (nothing started), 130 interrupted.",
+               "teleop_launch"};
+  std::string scenario, runs_root = "runs", run_dir;
+  int domain = -1;
+  app.add_option("scenario", scenario, "scenario file (YAML), e.g. deploy/scenarios/seed002_exp2.yaml")->required();
+  app.add_option("--runs-root", runs_root, "the run folder is <runs-root>/<run id>")->capture_default_str();
+  app.add_option("--run-dir", run_dir, "use this run folder instead of <runs-root>/<run id>");
+  app.add_option("--domain", domain, "DDS domain id (default: the scenario's domain_id, else 1 + pid % 200)")
+      ->check(CLI::Range(0, 232));
+  app.add_flag("--check", opt.check_only, "only load and validate the scenario, print 'scenario OK'");
+  app.add_flag("--no-progress", [&](std::int64_t) { opt.progress = false; }, "no progress display");
+  app.add_option("--ready-timeout", opt.ready_timeout_s, "seconds to wait for every service's READY")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kExitOk : kExitConfigError;
+  }
+  opt.scenario_file = scenario;
+  opt.runs_root = runs_root;
+  if (!run_dir.empty()) opt.run_dir = run_dir;
+  if (domain >= 0) opt.domain = domain;
+
+  install_interrupt_handlers();
+  try {
+    return launch(
+        opt, [](const RunSetup& s) { return make_dds_run_control(static_cast<std::uint32_t>(s.domain), s.partition); },
+        std::cout, std::cerr);
+  } catch (const std::exception& e) {
+    std::cerr << "teleop_launch: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}

@@ -1,0 +1,119 @@
+#pragma once
+/// Supervision of the service processes of one run: start, watch their stdout protocol lines
+/// ("READY <name>", "DONE <name>"), reap their exits, and stop them so that nothing is left running.
+///
+/// Each child runs in its own process group (so a terminal's Ctrl-C reaches only the launcher,
+/// which forwards it deliberately, and signals reach grandchildren too) and gets
+/// PR_SET_PDEATHSIG(SIGTERM), so it is stopped even if the launcher itself is killed.
+/// No DDS in here.
+#include <sys/types.h>
+
+#include <chrono>
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace teleop::launcher {
+
+/// A child could not be started (what() names it and the reason).
+class SupervisorError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// How to start one child.
+struct ProcessSpec {
+  std::string name;                  ///< service name (for messages)
+  std::filesystem::path executable;  ///< absolute path
+  std::vector<std::string> args;     ///< arguments after argv[0]
+  std::filesystem::path log_file;    ///< receives stderr and the non-protocol stdout lines (truncated)
+};
+
+/// How a child ended.
+struct ExitStatus {
+  bool signaled = false;  ///< true: killed by `signal`; false: exited with `code`
+  int code = 0;
+  int signal = 0;
+  [[nodiscard]] bool success() const { return !signaled && code == 0; }
+  /// "exit code 3" or "killed by signal 11 (Segmentation fault)".
+  [[nodiscard]] std::string describe() const;
+};
+
+/// What the supervisor knows about one child.
+struct ChildInfo {
+  std::string name;
+  pid_t pid = -1;
+  std::filesystem::path log_file;
+  std::chrono::steady_clock::time_point started;
+  std::optional<std::chrono::steady_clock::time_point> ready_at;  ///< when "READY" was read
+  bool done = false;                 ///< "DONE" was read
+  std::optional<ExitStatus> exit;    ///< set once reaped
+  bool signalled_by_us = false;      ///< we sent it SIGTERM/SIGKILL
+  [[nodiscard]] bool ready() const { return ready_at.has_value(); }
+  [[nodiscard]] bool alive() const { return !exit.has_value(); }
+};
+
+/// Starts and supervises child processes. Not thread-safe; one instance per run.
+/// The destructor stops every child still running (SIGTERM, then SIGKILL) and reaps it.
+class Supervisor {
+ public:
+  /// Called for each stdout line of a child (protocol lines included), e.g. for echoing.
+  using LineCallback = std::function<void(const ChildInfo& child, const std::string& line)>;
+
+  Supervisor() = default;
+  Supervisor(const Supervisor&) = delete;
+  Supervisor& operator=(const Supervisor&) = delete;
+  ~Supervisor();
+
+  /// Starts a child: stdin from /dev/null, stdout to a pipe read by poll(), stderr to spec.log_file.
+  /// Throws SupervisorError if the log cannot be created or the program cannot be executed
+  /// (the exec failure is reported synchronously, the child is reaped).
+  const ChildInfo& spawn(const ProcessSpec& spec);
+
+  /// Waits up to `timeout` for output or exits (returns early on any event or on a signal),
+  /// reads every complete stdout line and reaps exited children.
+  void poll(std::chrono::milliseconds timeout);
+
+  [[nodiscard]] const std::vector<ChildInfo>& children() const { return children_; }
+  [[nodiscard]] bool all_ready() const;
+  [[nodiscard]] bool all_exited() const;
+  [[nodiscard]] std::size_t alive_count() const;
+  /// Names of the children that have not printed READY.
+  [[nodiscard]] std::vector<std::string> not_ready() const;
+
+  /// Sends `sig` to the process group of every child still alive.
+  void signal_all(int sig);
+
+  /// Polls until every child has exited or `timeout` passes; returns whether all have exited.
+  /// `keep_going` (optional) is checked every poll; returning false ends the wait early.
+  bool wait_all_exited(std::chrono::milliseconds timeout, const std::function<bool()>& keep_going = {});
+
+  /// Stops everything: SIGTERM to the living children, up to `grace` to exit, then SIGKILL and
+  /// wait until each is reaped. Afterwards no child is running.
+  void terminate_all(std::chrono::milliseconds grace);
+
+  void set_line_callback(LineCallback cb) { on_line_ = std::move(cb); }
+
+ private:
+  struct Io {
+    int out_fd = -1;   // read end of the child's stdout pipe (-1 once at EOF)
+    int log_fd = -1;   // our append handle on the child's log
+    std::string partial;
+  };
+  void drain(std::size_t i);
+  void handle_line(std::size_t i, const std::string& line);
+  void reap();
+
+  std::vector<ChildInfo> children_;
+  std::vector<Io> io_;
+  LineCallback on_line_;
+};
+
+/// The last `n` lines of a text file (empty if it cannot be read).
+std::vector<std::string> tail_lines(const std::filesystem::path& file, std::size_t n);
+
+}  // namespace teleop::launcher

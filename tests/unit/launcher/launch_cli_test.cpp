@@ -1,0 +1,85 @@
+// The real teleop_launch on bad input: exit code 2 and a message naming file and field, before any
+// process or run folder exists.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+
+#include "test_util.hpp"
+
+using namespace teleop::launcher::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result run_launch(const std::string& args) {
+  Result r;
+  const std::string cmd = std::string(TELEOP_LAUNCH) + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class BadScenario : public ::testing::Test {
+ protected:
+  /// Runs teleop_launch on a scenario with `text`; expects exit 2 and an untouched runs root.
+  Result expect_rejected(const std::string& text, const std::string& extra_args = "") {
+    const fs::path file = tmp_.path() / "bad.yaml";
+    std::ofstream(file) << text;
+    const fs::path runs = tmp_.path() / "runs";
+    const Result r = run_launch(file.string() + " --no-progress --runs-root " + runs.string() + " " + extra_args);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(file.string()), std::string::npos) << "message must name the file: " << r.output;
+    EXPECT_FALSE(fs::exists(runs)) << "a run folder was created, so the launcher got past validation";
+    return r;
+  }
+  TempDir tmp_;
+};
+
+}  // namespace
+
+TEST_F(BadScenario, NotYaml) { expect_rejected("scenario: [unclosed\n"); }
+
+TEST_F(BadScenario, MissingField) {
+  const auto r = expect_rejected("scenario: bad\n");
+  EXPECT_NE(r.output.find("duration_s"), std::string::npos) << r.output;
+}
+
+TEST_F(BadScenario, WrongType) {
+  const auto r = expect_rejected("scenario: bad\nduration_s: ten\n");
+  EXPECT_NE(r.output.find("duration_s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ten"), std::string::npos) << r.output;
+}
+
+TEST_F(BadScenario, NegativeValue) {
+  const auto r = expect_rejected("scenario: bad\nduration_s: -5\n");
+  EXPECT_NE(r.output.find("duration_s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("-5"), std::string::npos) << r.output;
+}
+
+TEST_F(BadScenario, CheckModeAlsoRejects) { expect_rejected("scenario: bad\n", "--check"); }
+
+TEST(LaunchCli, MissingFileIsAConfigError) {
+  TempDir tmp;
+  const auto r = run_launch((tmp.path() / "absent.yaml").string() + " --runs-root " + (tmp.path() / "runs").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("absent.yaml"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(tmp.path() / "runs"));
+}
+
+TEST(LaunchCli, HelpAndBadOptions) {
+  const auto help = run_launch("--help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.output.find("--ready-timeout"), std::string::npos) << help.output;
+  EXPECT_EQ(run_launch("x.yaml --domain 999").code, 2);
+  EXPECT_EQ(run_launch("").code, 2);
+}
