@@ -1,1 +1,11 @@
-# filled in by the robots work
+# Robot models (PHANToM Premium 1.0, PHANToM Omni), joint friction, integrators, simulated plant.
+add_library(teleop_robots STATIC
+  robot_model.cpp
+  phantom_premium.cpp
+  phantom_omni.cpp
+  friction.cpp
+  simulated_robot.cpp
+)
+target_include_directories(teleop_robots PUBLIC ${PROJECT_SOURCE_DIR}/common)
+target_link_libraries(teleop_robots PUBLIC teleop_core)
+set_target_properties(teleop_robots PROPERTIES POSITION_INDEPENDENT_CODE ON)

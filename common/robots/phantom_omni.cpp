@@ -1,0 +1,134 @@
+#include "robots/phantom_omni.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "robots/detail/christoffel.hpp"
+#include "robots/detail/planar_ik.hpp"
+
+namespace teleop::robots::phantom_omni {
+
+Vector3 forward_kinematics(const Parameters& p, const JointVector& q) {
+  const double s1 = std::sin(q(0)), c1 = std::cos(q(0));
+  const double radial = p.L2 * std::sin(q(2)) + p.L1 * std::cos(q(1));
+  return {-s1 * radial, p.L3 - p.L2 * std::cos(q(2)) + p.L1 * std::sin(q(1)), c1 * radial - p.L4};
+}
+
+TaskJacobian jacobian(const Parameters& p, const JointVector& q) {
+  const double s1 = std::sin(q(0)), c1 = std::cos(q(0));
+  const double s2 = std::sin(q(1)), c2 = std::cos(q(1));
+  const double s3 = std::sin(q(2)), c3 = std::cos(q(2));
+  const double radial = p.L2 * s3 + p.L1 * c2;
+  TaskJacobian J(3, kDof);
+  J << -c1 * radial, p.L1 * s1 * s2, -p.L2 * s1 * c3,  //
+      0.0, p.L1 * c2, p.L2 * s3,                       //
+      -s1 * radial, -p.L1 * c1 * s2, p.L2 * c1 * c3;
+  return J;
+}
+
+std::optional<JointVector> inverse_kinematics(const Parameters& p, const Vector3& x) {
+  // Seed: theta1 = -atan(x / (y + L4)); from the FK it is atan2(-x, z + L4).
+  const double radial = std::hypot(x(0), x(2) + p.L4);
+  const double height = x(1) - p.L3;
+  const auto planar = detail::solve_planar_arm(p.L1, p.L2, radial, height);
+  if (!planar) return std::nullopt;
+  JointVector q(kDof);
+  q << std::atan2(-x(0), x(2) + p.L4), planar->q2, planar->q3;
+  return detail::accept_in_box(q, p.q_min, p.q_max);
+}
+
+JointMatrix mass_matrix(const Parameters& p, const JointVector& q) {
+  const double h11 = p.k1 + p.k2 * std::cos(2.0 * q(1)) + p.k3 * std::cos(2.0 * q(2)) +
+                     p.k4 * std::cos(q(1)) * std::sin(q(2));
+  const double h12 = p.k5 * std::sin(q(1));
+  const double h23 = -0.5 * p.k4 * std::sin(q(1) - q(2));
+  JointMatrix H(kDof, kDof);
+  H << h11, h12, 0.0,  //
+      h12, p.k6, h23,  //
+      0.0, h23, p.k7;
+  return H;
+}
+
+std::array<Eigen::Matrix3d, kDof> mass_matrix_derivatives(const Parameters& p, const JointVector& q) {
+  const double s2 = std::sin(q(1)), c2 = std::cos(q(1));
+  const double s3 = std::sin(q(2)), c3 = std::cos(q(2));
+  const double c23 = std::cos(q(1) - q(2));
+  std::array<Eigen::Matrix3d, kDof> dH;
+  dH[0].setZero();  // H does not depend on q1
+  dH[1].setZero();
+  dH[1](0, 0) = -2.0 * p.k2 * std::sin(2.0 * q(1)) - p.k4 * s2 * s3;
+  dH[1](0, 1) = dH[1](1, 0) = p.k5 * c2;
+  dH[1](1, 2) = dH[1](2, 1) = -0.5 * p.k4 * c23;
+  dH[2].setZero();
+  dH[2](0, 0) = -2.0 * p.k3 * std::sin(2.0 * q(2)) + p.k4 * c2 * c3;
+  dH[2](1, 2) = dH[2](2, 1) = 0.5 * p.k4 * c23;
+  return dH;
+}
+
+JointMatrix coriolis_matrix(const Parameters& p, const JointVector& q, const JointVector& dq) {
+  return detail::christoffel_coriolis<kDof>(mass_matrix_derivatives(p, q), dq);
+}
+
+JointVector gravity(const Parameters& p, const JointVector& q) {
+  JointVector G(kDof);
+  G << 0.0, p.k8 * std::cos(q(1)) + p.k10 * (q(1) - 0.5 * std::numbers::pi), p.k9 * std::sin(q(2));
+  return G;
+}
+
+double potential_energy(const Parameters& p, const JointVector& q) {
+  constexpr double half_pi = 0.5 * std::numbers::pi;
+  const double d2 = q(1) - half_pi;
+  return p.k8 * std::sin(q(1)) + 0.5 * p.k10 * (d2 * d2 - half_pi * half_pi) +
+         p.k9 * (1.0 - std::cos(q(2)));
+}
+
+JointLimits limits(const Parameters& p) {
+  JointLimits l{JointVector(kDof), JointVector(kDof), JointVector(kDof)};
+  for (int i = 0; i < kDof; ++i) {
+    l.q_min(i) = p.q_min[i];
+    l.q_max(i) = p.q_max[i];
+    l.tau_max(i) = p.tau_max[i];
+  }
+  return l;
+}
+
+JointFriction nominal_friction() {
+  JointFriction f;
+  f.viscous = JointVector::Constant(kDof, 5.0e-4);
+  f.coulomb = JointVector::Constant(kDof, 2.5e-3);
+  f.coulomb_smoothing_velocity = 0.01;
+  return f;
+}
+
+Model::Model(const Parameters& p) : p_(p), limits_(phantom_omni::limits(p)) {}
+
+Vector3 Model::forward_kinematics(const JointVector& q) const {
+  check_size(q, "q");
+  return phantom_omni::forward_kinematics(p_, q);
+}
+TaskJacobian Model::jacobian(const JointVector& q) const {
+  check_size(q, "q");
+  return phantom_omni::jacobian(p_, q);
+}
+std::optional<JointVector> Model::inverse_kinematics(const Vector3& x) const {
+  return phantom_omni::inverse_kinematics(p_, x);
+}
+JointMatrix Model::mass_matrix(const JointVector& q) const {
+  check_size(q, "q");
+  return phantom_omni::mass_matrix(p_, q);
+}
+JointMatrix Model::coriolis_matrix(const JointVector& q, const JointVector& dq) const {
+  check_size(q, "q");
+  check_size(dq, "dq");
+  return phantom_omni::coriolis_matrix(p_, q, dq);
+}
+JointVector Model::gravity(const JointVector& q) const {
+  check_size(q, "q");
+  return phantom_omni::gravity(p_, q);
+}
+double Model::potential_energy(const JointVector& q) const {
+  check_size(q, "q");
+  return phantom_omni::potential_energy(p_, q);
+}
+
+}  // namespace teleop::robots::phantom_omni

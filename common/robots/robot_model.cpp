@@ -1,0 +1,65 @@
+#include "robots/robot_model.hpp"
+
+#include <Eigen/Cholesky>
+#include <stdexcept>
+
+#include "robots/phantom_omni.hpp"
+#include "robots/phantom_premium.hpp"
+
+namespace teleop::robots {
+
+JointVector RobotModel::forward_dynamics(const JointVector& q, const JointVector& dq,
+                                         const JointVector& tau) const {
+  check_size(tau, "tau");
+  const JointMatrix H = mass_matrix(q);
+  const JointVector rhs = tau - coriolis_matrix(q, dq) * dq - gravity(q);
+  // LDLT on fixed-capacity storage: no heap, robust for SPD H without forming H^-1.
+  const Eigen::LDLT<JointMatrix> ldlt(H);
+  return ldlt.solve(rhs);
+}
+
+JointVector RobotModel::inverse_dynamics(const JointVector& q, const JointVector& dq,
+                                         const JointVector& ddq) const {
+  check_size(ddq, "ddq");
+  return mass_matrix(q) * ddq + coriolis_matrix(q, dq) * dq + gravity(q);
+}
+
+double RobotModel::kinetic_energy(const JointVector& q, const JointVector& dq) const {
+  check_size(dq, "dq");
+  return 0.5 * dq.dot(mass_matrix(q) * dq);
+}
+
+double RobotModel::total_energy(const JointVector& q, const JointVector& dq) const {
+  return kinetic_energy(q, dq) + potential_energy(q);
+}
+
+JointVector RobotModel::saturate(const JointVector& tau) const {
+  check_size(tau, "tau");
+  const JointVector& t_max = limits().tau_max;
+  return tau.cwiseMax(-t_max).cwiseMin(t_max);
+}
+
+bool RobotModel::within_limits(const JointVector& q) const {
+  check_size(q, "q");
+  const JointLimits& l = limits();
+  return (q.array() >= l.q_min.array()).all() && (q.array() <= l.q_max.array()).all();
+}
+
+void RobotModel::check_size(const JointVector& v, const char* what) const {
+  if (v.size() != dof()) {
+    throw std::invalid_argument(std::string(name()) + ": " + what + " has size " +
+                                std::to_string(v.size()) + ", expected " + std::to_string(dof()));
+  }
+}
+
+std::unique_ptr<RobotModel> make_robot_model(std::string_view name) {
+  if (name == "phantom_premium") return std::make_unique<phantom_premium::Model>();
+  if (name == "phantom_omni") return std::make_unique<phantom_omni::Model>();
+  std::string known;
+  for (const auto& k : known_robot_models()) known += (known.empty() ? "" : ", ") + k;
+  throw std::invalid_argument("unknown robot model '" + std::string(name) + "' (known: " + known + ")");
+}
+
+std::vector<std::string> known_robot_models() { return {"phantom_omni", "phantom_premium"}; }
+
+}  // namespace teleop::robots

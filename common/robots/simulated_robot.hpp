@@ -1,0 +1,50 @@
+#pragma once
+/// Simulated plant: a RobotModel plus joint friction, integrated with fixed-step RK4.
+#include "core/types.hpp"
+#include "robots/friction.hpp"
+#include "robots/integrators.hpp"
+#include "robots/robot_model.hpp"
+
+namespace teleop::robots {
+
+/// H(q) ddq + C(q, dq) dq + G(q) = tau - tau_f(dq), tau held constant over each step.
+///
+/// Nothing is clamped: torques are applied as given (saturate them with RobotModel::saturate if
+/// the actuators should), and the state may leave the joint box; within_limits() reports it.
+/// The model is held by reference and must outlive this object. Stepping does not allocate.
+class SimulatedRobot {
+ public:
+  /// Starts at rest at q = 0. @throws std::invalid_argument if a friction vector has a size other
+  /// than 0 or model.dof().
+  explicit SimulatedRobot(const RobotModel& model, const JointFriction& friction = {});
+
+  /// Advances by dt_s [s] in `substeps` RK4 steps of dt_s / substeps; tau [N m] of size dof.
+  /// @throws std::invalid_argument on wrong tau size, dt_s <= 0 or substeps < 1.
+  void step(const JointVector& tau, double dt_s, int substeps = 1);
+
+  /// Replaces the state (sizes dof). @throws std::invalid_argument on wrong sizes.
+  void set_state(const JointVector& q, const JointVector& dq);
+
+  const JointVector& q() const { return state_.q; }    ///< joint positions [rad]
+  const JointVector& dq() const { return state_.dq; }  ///< joint velocities [rad/s]
+  const JointState& state() const { return state_; }
+  Vector3 tip_position() const;  ///< forward kinematics of q [m]
+  Vector3 tip_velocity() const;  ///< J(q) dq [m/s]
+  bool within_limits() const { return model_.within_limits(state_.q); }
+  double time_s() const { return time_s_; }  ///< simulated time since construction [s]
+  /// Mechanical energy T + U of the current state [J] (friction dissipates it).
+  double energy() const { return model_.total_energy(state_.q, state_.dq); }
+
+  const RobotModel& model() const { return model_; }
+  const JointFriction& friction() const { return friction_; }
+  /// @throws std::invalid_argument like the constructor.
+  void set_friction(const JointFriction& friction);
+
+ private:
+  const RobotModel& model_;
+  JointFriction friction_;
+  JointState state_;
+  double time_s_ = 0.0;
+};
+
+}  // namespace teleop::robots

@@ -1,0 +1,14 @@
+add_executable(teleop_robots_tests
+  model_identities_test.cpp
+  robot_model_test.cpp
+  phantom_premium_test.cpp
+  phantom_omni_test.cpp
+  simulation_test.cpp
+)
+target_link_libraries(teleop_robots_tests PRIVATE teleop_robots GTest::gtest_main)
+gtest_discover_tests(teleop_robots_tests TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60)
+
+# Replaces global operator new to count allocations: kept in its own executable.
+add_executable(teleop_robots_alloc_test alloc_test.cpp)
+target_link_libraries(teleop_robots_alloc_test PRIVATE teleop_robots GTest::gtest_main)
+gtest_discover_tests(teleop_robots_alloc_test TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,55 @@
+// The 1 kHz hot path must not touch the heap: count global operator new calls around it.
+// Own executable, because it replaces the global allocation functions.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "robots/robot_model.hpp"
+#include "robots/simulated_robot.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace teleop::robots {
+namespace {
+
+TEST(HotPath, ModelCallsAndSimulationStepDoNotAllocate) {
+  for (const auto& name : known_robot_models()) {
+    const auto m = make_robot_model(name);
+    SimulatedRobot sim(*m, nominal_friction(name));
+    JointVector q(3), dq(3), tau(3);
+    q << 0.1, 0.2, -0.1;
+    dq << 0.3, -0.2, 0.1;
+    tau << 0.01, 0.02, -0.01;
+    sim.set_state(q, dq);
+    const long before = g_allocations.load();
+    double sink = 0.0;
+    for (int k = 0; k < 100; ++k) {
+      sim.step(tau, 1e-3, 2);
+      sink += m->forward_kinematics(sim.q()).sum() + m->jacobian(sim.q()).sum();
+      sink += m->mass_matrix(sim.q()).sum() + m->coriolis_matrix(sim.q(), sim.dq()).sum();
+      sink += m->gravity(sim.q()).sum() + m->potential_energy(sim.q());
+      sink += m->forward_dynamics(sim.q(), sim.dq(), tau).sum() + m->saturate(tau).sum();
+      sink += m->within_limits(sim.q()) ? 1.0 : 0.0;
+      const auto ik = m->inverse_kinematics(sim.tip_position());
+      sink += ik ? ik->sum() : 0.0;
+      sink += sim.tip_velocity().sum();
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0) << name;
+    EXPECT_TRUE(std::isfinite(sink));
+  }
+}
+
+}  // namespace
+}  // namespace teleop::robots
