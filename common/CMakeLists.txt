@@ -1,9 +1,15 @@
-# Libraries shared by every service. Dependency order: core <- robots, control <- config <- runtime;
-# dds is the only library that touches the Cyclone C API.
+# Libraries shared by every service:
+#   core     fixed-capacity Eigen types
+#   robots   robot models (parameter structs + free functions), friction, integrators, simulated robot
+#   dds      the only code that touches the Cyclone DDS C API: RAII entities, QoS profiles, errors
+#   config   scenario files: parsing and validation
+#   control  control laws, reference generators, task-to-joint mapping
+#   runtime  periodic loops with timing statistics, CSV recording, the common service lifecycle
+#   analysis run-folder analysis: tracking errors and loop figures for summary.json
 add_subdirectory(core)
 add_subdirectory(robots)
 add_subdirectory(dds)
-add_subdirectory(control)
 add_subdirectory(config)
+add_subdirectory(control)
 add_subdirectory(runtime)
 add_subdirectory(analysis)

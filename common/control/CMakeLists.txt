@@ -1,1 +1,2 @@
-# filled in by the control work
+add_library(teleop_control reference.cpp task_to_joint.cpp)
+target_link_libraries(teleop_control PUBLIC teleop_core teleop_config teleop_robots)

@@ -1,1 +1,7 @@
-# filled in by the plant work
+# Core (no DDS) as a library so unit tests link it directly; the node and main add the DDS wiring.
+add_library(teleop_plant_core plant_core.cpp)
+target_include_directories(teleop_plant_core PUBLIC ${PROJECT_SOURCE_DIR}/services)
+target_link_libraries(teleop_plant_core PUBLIC teleop_robots teleop_messages)
+
+add_executable(teleop_plant main.cpp plant_node.cpp)
+target_link_libraries(teleop_plant PRIVATE teleop_plant_core teleop_runtime)

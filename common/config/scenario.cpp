@@ -1,0 +1,448 @@
+#include "config/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace teleop::config {
+namespace {
+
+/// Reads one YAML mapping strictly: every key must be consumed or it is reported as unknown.
+/// Field paths ("services.plant.rate_hz") travel along so every error names where it happened.
+class Fields {
+ public:
+  Fields(const YAML::Node& node, std::string path, const std::string& file)
+      : node_(node), path_(std::move(path)), file_(file) {
+    if (!node_.IsMap()) fail(path_, "must be a mapping", describe(node_));
+  }
+
+  [[noreturn]] void fail(const std::string& field, const std::string& problem,
+                         const std::string& value) const {
+    std::ostringstream msg;
+    msg << file_ << ": " << (field.empty() ? "<top level>" : field) << ": " << problem;
+    if (!value.empty()) msg << " (got '" << value << "')";
+    throw ScenarioError(msg.str());
+  }
+
+  std::string child_path(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+
+  bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+
+  YAML::Node raw(const std::string& key) {
+    seen_.insert(key);
+    return node_[key];
+  }
+
+  Fields map(const std::string& key) {
+    auto n = raw(key);
+    if (!n) fail(child_path(key), "is required", "");
+    return Fields(n, child_path(key), file_);
+  }
+
+  std::string string(const std::string& key, std::optional<std::string> fallback = {}) {
+    auto n = raw(key);
+    if (!n) {
+      if (fallback) return *fallback;
+      fail(child_path(key), "is required", "");
+    }
+    if (!n.IsScalar()) fail(child_path(key), "must be a string", describe(n));
+    return n.as<std::string>();
+  }
+
+  double number(const std::string& key, std::optional<double> fallback = {}) {
+    auto n = raw(key);
+    if (!n) {
+      if (fallback) return *fallback;
+      fail(child_path(key), "is required", "");
+    }
+    return as_number(n, child_path(key));
+  }
+
+  std::vector<double> numbers(const std::string& key, std::optional<std::vector<double>> fallback = {}) {
+    auto n = raw(key);
+    if (!n) {
+      if (fallback) return *fallback;
+      fail(child_path(key), "is required", "");
+    }
+    if (!n.IsSequence()) fail(child_path(key), "must be a list of numbers", describe(n));
+    std::vector<double> out;
+    for (std::size_t i = 0; i < n.size(); ++i)
+      out.push_back(as_number(n[i], child_path(key) + "[" + std::to_string(i) + "]"));
+    return out;
+  }
+
+  Vector3 vector3(const std::string& key, Vector3 fallback) {
+    if (!has(key)) {
+      raw(key);
+      return fallback;
+    }
+    auto v = numbers(key);
+    if (v.size() != 3) fail(child_path(key), "must have 3 entries [x, y, z]", std::to_string(v.size()) + " entries");
+    return Vector3(v[0], v[1], v[2]);
+  }
+
+  /// Rejects keys nobody asked for: a typo must not silently fall back to a default.
+  void finish() const {
+    for (const auto& kv : node_) {
+      const auto key = kv.first.as<std::string>();
+      if (!seen_.count(key)) fail(child_path(key), "unknown key", key);
+    }
+  }
+
+  const std::string& path() const { return path_; }
+  const YAML::Node& node() const { return node_; }
+  const std::string& file() const { return file_; }
+
+  static std::string describe(const YAML::Node& n) {
+    if (!n) return "nothing";
+    if (n.IsScalar()) return n.as<std::string>();
+    YAML::Emitter e;
+    e << YAML::Flow << n;
+    return e.c_str();
+  }
+
+ private:
+  double as_number(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(field, "must be a number", describe(n));
+    double v = 0;
+    if (!YAML::convert<double>::decode(n, v)) fail(field, "must be a number", n.as<std::string>());
+    if (!std::isfinite(v)) fail(field, "must be finite", n.as<std::string>());
+    return v;
+  }
+
+  YAML::Node node_;
+  std::string path_;
+  const std::string& file_;
+  std::set<std::string> seen_;
+};
+
+void require(bool ok, const Fields& f, const std::string& key, const std::string& problem,
+             const std::string& value) {
+  if (!ok) f.fail(f.child_path(key), problem, value);
+}
+
+std::string fmt_num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string join(const std::vector<double>& v) {
+  std::ostringstream s;
+  s << "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i];
+  s << "]";
+  return s.str();
+}
+
+/// Models this build knows, with their joint counts. Kept here (not from robots/) so the config
+/// library stays independent of the model code; a test checks both lists agree.
+const std::map<std::string, int>& model_dofs() {
+  static const std::map<std::string, int> dofs = {{"phantom_premium", 3}, {"phantom_omni", 3}};
+  return dofs;
+}
+
+const std::set<std::string>& qos_names() {
+  static const std::set<std::string> names = {"control", "control_reliable", "telemetry"};
+  return names;
+}
+
+std::string qos(Fields& f, const std::string& key, const std::string& fallback) {
+  auto name = f.string(key, fallback);
+  if (!qos_names().count(name)) {
+    std::string known;
+    for (const auto& n : qos_names()) known += (known.empty() ? "" : ", ") + n;
+    f.fail(f.child_path(key), "unknown QoS profile (known: " + known + ")", name);
+  }
+  return name;
+}
+
+std::vector<double> per_joint(Fields& f, const std::string& key, int dof, double min_value,
+                              bool strictly_greater, std::optional<std::vector<double>> fallback = {}) {
+  auto v = f.numbers(key, fallback);
+  if (static_cast<int>(v.size()) != dof)
+    f.fail(f.child_path(key), "must have one entry per joint (" + std::to_string(dof) + ")", join(v));
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const bool ok = strictly_greater ? v[i] > min_value : v[i] >= min_value;
+    if (!ok)
+      f.fail(f.child_path(key) + "[" + std::to_string(i) + "]",
+             std::string("must be ") + (strictly_greater ? "> " : ">= ") + fmt_num(min_value), fmt_num(v[i]));
+  }
+  return v;
+}
+
+ControlLawConfig parse_law(Fields f, int dof) {
+  ControlLawConfig law;
+  const auto form = f.string("law");
+  if (form == "pd_gravity_literal") law.form = ControlLawConfig::Form::literal;
+  else if (form == "pd_gravity_tracking") law.form = ControlLawConfig::Form::tracking;
+  else f.fail(f.child_path("law"), "unknown control law (known: pd_gravity_literal, pd_gravity_tracking)", form);
+  law.kp_nm_per_rad = per_joint(f, "kp", dof, 0.0, true);
+  law.kd_nms_per_rad = per_joint(f, "kd", dof, 0.0, false);
+  f.finish();
+  return law;
+}
+
+ReferenceConfig parse_reference(Fields f, const std::filesystem::path& scenario_dir) {
+  ReferenceConfig r;
+  const auto type = f.string("type");
+  if (type == "circle") {
+    r.type = ReferenceConfig::Type::circle;
+    r.center_m = f.vector3("center_m", Vector3::Zero());
+    r.radius_m = f.number("radius_m");
+    require(r.radius_m > 0, f, "radius_m", "must be > 0", fmt_num(r.radius_m));
+    r.period_s = f.number("period_s");
+    require(r.period_s > 0, f, "period_s", "must be > 0", fmt_num(r.period_s));
+    r.plane = f.string("plane", std::string("xz"));
+    require(r.plane == "xz" || r.plane == "xy" || r.plane == "yz", f, "plane", "must be xz, xy or yz", r.plane);
+  } else if (type == "step") {
+    r.type = ReferenceConfig::Type::step;
+    r.step_start_m = f.vector3("start_m", Vector3::Zero());
+    r.step_target_m = f.vector3("target_m", Vector3::Zero());
+    r.step_time_s = f.number("time_s", 0.0);
+    require(r.step_time_s >= 0, f, "time_s", "must be >= 0", fmt_num(r.step_time_s));
+  } else if (type == "csv") {
+    r.type = ReferenceConfig::Type::csv;
+    r.csv_path = f.string("file");
+    if (r.csv_path.is_relative()) r.csv_path = scenario_dir / r.csv_path;
+    require(std::filesystem::exists(r.csv_path), f, "file", "file does not exist", r.csv_path.string());
+  } else {
+    f.fail(f.child_path("type"), "unknown reference type (known: circle, step, csv)", type);
+  }
+  f.finish();
+  return r;
+}
+
+RobotConfig parse_robot(Fields f, const std::string& name) {
+  RobotConfig r;
+  r.name = name;
+  r.model = f.string("model");
+  auto it = model_dofs().find(r.model);
+  if (it == model_dofs().end()) {
+    std::string known;
+    for (const auto& kv : model_dofs()) known += (known.empty() ? "" : ", ") + kv.first;
+    f.fail(f.child_path("model"), "unknown robot model (known: " + known + ")", r.model);
+  }
+  const int dof = it->second;
+  r.initial_q = f.numbers("initial_q", std::vector<double>(dof, 0.0));
+  if (static_cast<int>(r.initial_q.size()) != dof)
+    f.fail(f.child_path("initial_q"), "must have one entry per joint (" + std::to_string(dof) + ")", join(r.initial_q));
+  if (f.has("friction")) {
+    auto fr = f.map("friction");
+    r.friction.viscous_nms_per_rad = per_joint(fr, "viscous", dof, 0.0, false);
+    r.friction.coulomb_nm = per_joint(fr, "coulomb", dof, 0.0, false);
+    r.friction.smoothing_velocity_rad_s = fr.number("smoothing_velocity", 0.01);
+    require(r.friction.smoothing_velocity_rad_s > 0, fr, "smoothing_velocity", "must be > 0",
+            fmt_num(r.friction.smoothing_velocity_rad_s));
+    fr.finish();
+    r.friction_given = true;
+  }
+  f.finish();
+  return r;
+}
+
+LinkConfig parse_link(Fields& parent, const std::string& key, const std::string& default_topic) {
+  LinkConfig link{default_topic, "control"};
+  if (!parent.has(key)) {
+    parent.raw(key);
+    return link;
+  }
+  auto f = parent.map(key);
+  link.topic = f.string("topic", default_topic);
+  require(!link.topic.empty(), f, "topic", "must not be empty", link.topic);
+  link.qos = qos(f, "qos", "control");
+  f.finish();
+  return link;
+}
+
+ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s) {
+  ServiceConfig svc;
+  svc.name = name;
+  const auto kind = f.string("kind");
+  if (kind == "station") svc.kind = ServiceKind::station;
+  else if (kind == "plant") svc.kind = ServiceKind::plant;
+  else if (kind == "controller") svc.kind = ServiceKind::controller;
+  else f.fail(f.child_path("kind"), "unknown service kind (known: station, plant, controller)", kind);
+
+  svc.robot = f.string("robot");
+  auto robot_it = s.robots.find(svc.robot);
+  if (robot_it == s.robots.end()) f.fail(f.child_path("robot"), "names no robot of the scenario's robots section", svc.robot);
+  const int dof = model_dofs().at(robot_it->second.model);
+  const std::string& r = svc.robot;
+
+  svc.rate_hz = f.number("rate_hz", 1000.0);
+  require(svc.rate_hz > 0 && svc.rate_hz <= 20000, f, "rate_hz", "must be in (0, 20000] Hz", fmt_num(svc.rate_hz));
+  svc.publish_qos = qos(f, "publish_qos", "control");
+  const double prio = f.number("realtime_priority", 20);
+  require(prio >= 0 && prio <= 99 && prio == std::floor(prio), f, "realtime_priority", "must be an integer in [0, 99]",
+          fmt_num(prio));
+  svc.realtime_priority = static_cast<int>(prio);
+
+  switch (svc.kind) {
+    case ServiceKind::station:
+      svc.reference = parse_reference(f.map("reference"), s.file.parent_path());
+      svc.local_control = parse_law(f.map("control"), dof);
+      svc.measured_js_topic = f.string("measured_js_topic", r + "/measured_js");
+      svc.measured_cp_topic = f.string("measured_cp_topic", r + "/measured_cp");
+      svc.setpoint_cp_topic = f.string("setpoint_cp_topic", r + "/setpoint_cp");
+      break;
+    case ServiceKind::plant: {
+      svc.command_in = parse_link(f, "command", r + "/servo_jf");
+      svc.measured_js_topic = f.string("measured_js_topic", r + "/measured_js");
+      svc.measured_cp_topic = f.string("measured_cp_topic", r + "/measured_cp");
+      svc.command_timeout_s = f.number("command_timeout_s", 0.05);
+      require(svc.command_timeout_s > 0, f, "command_timeout_s", "must be > 0", fmt_num(svc.command_timeout_s));
+      if (f.has("safe_stop")) {
+        auto ss = f.map("safe_stop");
+        svc.safe_stop_damping_nms_per_rad = per_joint(ss, "damping", dof, 0.0, false);
+        svc.safe_stop_stiffness_nm_per_rad = per_joint(ss, "stiffness", dof, 0.0, false);
+        ss.finish();
+      } else {
+        f.raw("safe_stop");
+      }
+      break;
+    }
+    case ServiceKind::controller: {
+      svc.control = parse_law(f.map("control"), dof);
+      svc.state_in = parse_link(f, "state", r + "/measured_js");
+      svc.command_topic = f.string("command_topic", r + "/servo_jf");
+      auto ref = f.map("reference");
+      svc.reference_in.topic = ref.string("topic");
+      svc.reference_in.qos = qos(ref, "qos", "control");
+      svc.reference_scale = ref.number("scale", 1.0);
+      require(svc.reference_scale > 0, ref, "scale", "must be > 0", fmt_num(svc.reference_scale));
+      if (ref.has("offset_m") && ref.node()["offset_m"].IsScalar()) {
+        const auto word = ref.string("offset_m");
+        require(word == "home", ref, "offset_m", "must be [x, y, z] or 'home'", word);
+        svc.reference_offset_home = true;
+      } else {
+        svc.reference_offset_m = ref.vector3("offset_m", Vector3::Zero());
+      }
+      ref.finish();
+      break;
+    }
+  }
+  f.finish();
+  return svc;
+}
+
+}  // namespace
+
+const ServiceConfig& Scenario::service(const std::string& name) const {
+  for (const auto& s : services)
+    if (s.name == name) return s;
+  throw ScenarioError(file.string() + ": services." + name + ": no such service in the scenario");
+}
+
+const RobotConfig& Scenario::robot(const std::string& name) const {
+  auto it = robots.find(name);
+  if (it == robots.end()) throw ScenarioError(file.string() + ": robots." + name + ": no such robot in the scenario");
+  return it->second;
+}
+
+const char* to_string(ServiceKind kind) {
+  switch (kind) {
+    case ServiceKind::station: return "station";
+    case ServiceKind::plant: return "plant";
+    case ServiceKind::controller: return "controller";
+  }
+  return "?";
+}
+
+std::string read_scenario_text(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw ScenarioError(file.string() + ": cannot be read");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Scenario load_scenario(const std::filesystem::path& path) {
+  Scenario s;
+  s.file = std::filesystem::absolute(path);
+  const std::string file = s.file.string();
+  if (!std::filesystem::exists(s.file)) throw ScenarioError(file + ": file does not exist");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(file + ": not valid YAML: " + e.what());
+  }
+  Fields top(root, "", file);
+  s.name = top.string("scenario");
+  s.description = top.string("description", std::string());
+  s.duration_s = top.number("duration_s");
+  require(s.duration_s > 0 && s.duration_s <= 24 * 3600, top, "duration_s", "must be in (0, 86400] s", fmt_num(s.duration_s));
+  if (top.has("domain_id")) {
+    const double d = top.number("domain_id");
+    require(d >= 0 && d <= 232 && d == std::floor(d), top, "domain_id", "must be an integer in [0, 232]", fmt_num(d));
+    s.domain_id = static_cast<int>(d);
+  } else {
+    top.raw("domain_id");
+  }
+
+  auto robots = top.map("robots");
+  for (const auto& kv : robots.node()) {
+    const auto name = kv.first.as<std::string>();
+    s.robots.emplace(name, parse_robot(robots.map(name), name));
+  }
+  robots.finish();
+  if (s.robots.empty()) top.fail("robots", "must name at least one robot", "");
+
+  auto services = top.map("services");
+  for (const auto& kv : services.node()) {
+    const auto name = kv.first.as<std::string>();
+    s.services.push_back(parse_service(services.map(name), name, s));
+  }
+  services.finish();
+  if (s.services.empty()) top.fail("services", "must name at least one service", "");
+
+  if (top.has("analysis")) {
+    auto a = top.map("analysis");
+    s.analysis.settle_s = a.number("settle_s", 3.0);
+    require(s.analysis.settle_s >= 0 && s.analysis.settle_s < s.duration_s, a, "settle_s",
+            "must be in [0, duration_s)", fmt_num(s.analysis.settle_s));
+    a.finish();
+  } else {
+    top.raw("analysis");
+  }
+  top.finish();
+
+  // Cross-checks: each robot is simulated by at most one service, and every reader has a writer
+  // in the scenario (otherwise the run would wait for discovery forever).
+  std::map<std::string, std::string> simulated_by;
+  std::map<std::string, std::string> writers;  // topic -> service
+  for (const auto& svc : s.services) {
+    if (svc.kind == ServiceKind::station || svc.kind == ServiceKind::plant) {
+      auto [it, fresh] = simulated_by.emplace(svc.robot, svc.name);
+      if (!fresh)
+        throw ScenarioError(file + ": services." + svc.name + ".robot: robot already simulated by service '" +
+                            it->second + "' (got '" + svc.robot + "')");
+      writers[svc.measured_js_topic] = svc.name;
+      writers[svc.measured_cp_topic] = svc.name;
+      if (svc.kind == ServiceKind::station) writers[svc.setpoint_cp_topic] = svc.name;
+    } else {
+      writers[svc.command_topic] = svc.name;
+    }
+  }
+  auto check_reader = [&](const ServiceConfig& svc, const std::string& field, const std::string& topic) {
+    if (!writers.count(topic))
+      throw ScenarioError(file + ": services." + svc.name + "." + field +
+                          ": no service of the scenario writes this topic (got '" + topic + "')");
+  };
+  for (const auto& svc : s.services) {
+    if (svc.kind == ServiceKind::plant) check_reader(svc, "command.topic", svc.command_in.topic);
+    if (svc.kind == ServiceKind::controller) {
+      check_reader(svc, "state.topic", svc.state_in.topic);
+      check_reader(svc, "reference.topic", svc.reference_in.topic);
+    }
+  }
+  return s;
+}
+
+}  // namespace teleop::config

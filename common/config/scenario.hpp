@@ -1,0 +1,139 @@
+#pragma once
+/// Scenario files: the one description of a run (robots, services, links, QoS, duration).
+///
+/// A scenario is loaded and validated completely before any process starts (`load_scenario`); every
+/// error names the file, the field path and the offending value. The launcher validates the whole
+/// file; each service loads the same file and picks its own section by name, so services share no
+/// state but the file they were started with. Schema: docs/scenario.md.
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace teleop::config {
+
+/// A scenario that cannot be used. what() is "<file>: <field.path>: <problem> (got '<value>')".
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Simulated joint friction of a robot instance (plant or station side; never known to controllers).
+struct FrictionConfig {
+  std::vector<double> viscous_nms_per_rad;  ///< per joint [N m s/rad], >= 0
+  std::vector<double> coulomb_nm;           ///< per joint [N m], >= 0
+  double smoothing_velocity_rad_s = 0.01;   ///< tanh smoothing of the Coulomb term [rad/s], > 0
+};
+
+/// One robot instance: which model and its simulated physical extras.
+struct RobotConfig {
+  std::string name;                 ///< instance name, e.g. "master", "slave"
+  std::string model;                ///< model name known to robots::make_robot_model
+  std::vector<double> initial_q;    ///< initial joint position [rad], size = dof
+  FrictionConfig friction;          ///< defaults: the model's documented friction
+  bool friction_given = false;      ///< false: the plant uses the model's documented defaults
+};
+
+/// The reader side of a link: which topic, with which QoS profile (names from dds::qos_profile).
+struct LinkConfig {
+  std::string topic;
+  std::string qos = "control";
+};
+
+/// Reference generator of a station.
+struct ReferenceConfig {
+  enum class Type { circle, step, csv };
+  Type type = Type::circle;
+  // circle (seed 002 eq. 4.1): p(t) = center + radius (cos wt e1 + sin wt e2), w = 2 pi / period
+  Vector3 center_m = Vector3::Zero();   ///< [m] in the robot's base frame
+  double radius_m = 0.035;              ///< [m] > 0
+  double period_s = 6.0;                ///< [s] > 0
+  std::string plane = "xz";             ///< "xz", "xy" or "yz": (e1, e2) axes
+  // step: p(t) = start for t < time_s, target afterwards
+  Vector3 step_start_m = Vector3::Zero();
+  Vector3 step_target_m = Vector3::Zero();
+  double step_time_s = 0.0;
+  // csv: columns t_s,x,y,z (header row required); linear interpolation, held after the last row
+  std::filesystem::path csv_path;       ///< resolved relative to the scenario file's folder
+};
+
+/// A joint-space PD+G law (seed 002 eq. 2.2) and its gains.
+struct ControlLawConfig {
+  enum class Form {
+    literal,   ///< tau = Kp (qd - q) - Kd dq + G(q)            (the seed's printed law)
+    tracking,  ///< tau = Kp (qd - q) + Kd (dqd - dq) + G(q)    (damping on the velocity error)
+  };
+  Form form = Form::tracking;
+  std::vector<double> kp_nm_per_rad;    ///< per joint [N m/rad], > 0
+  std::vector<double> kd_nms_per_rad;   ///< per joint [N m s/rad], >= 0
+};
+
+enum class ServiceKind { station, plant, controller };
+
+/// Options common to every service.
+struct ServiceConfig {
+  std::string name;                     ///< unique in the scenario; also the log file's name
+  ServiceKind kind = ServiceKind::station;
+  std::string robot;                    ///< robot instance this service simulates or commands
+  double rate_hz = 1000.0;              ///< loop rate [Hz], (0, 20000]
+  std::string publish_qos = "control";  ///< QoS profile of every writer of this service
+  /// SCHED_FIFO priority of the loop thread (1..99); 0 = normal scheduling. If the process may not
+  /// use real-time scheduling the service says so and runs with normal scheduling.
+  int realtime_priority = 20;
+
+  // station
+  std::optional<ReferenceConfig> reference;
+  std::optional<ControlLawConfig> local_control;   ///< the master device's local loop
+  std::string measured_js_topic;        ///< station, plant: written (default "<robot>/measured_js")
+  std::string measured_cp_topic;        ///< station, plant: written (default "<robot>/measured_cp")
+  std::string setpoint_cp_topic;        ///< station: written (default "<robot>/setpoint_cp")
+
+  // plant
+  LinkConfig command_in;                ///< plant: servo_jf reader (default "<robot>/servo_jf")
+  double command_timeout_s = 0.05;      ///< plant: no valid command for this long -> safe stop [s]
+  std::vector<double> safe_stop_damping_nms_per_rad;  ///< plant: safe-stop joint damping
+  std::vector<double> safe_stop_stiffness_nm_per_rad; ///< plant: safe-stop hold stiffness
+
+  // controller
+  std::optional<ControlLawConfig> control;
+  LinkConfig reference_in;              ///< controller: TaskState reference reader
+  LinkConfig state_in;                  ///< controller: JointState of its robot (default "<robot>/measured_js")
+  std::string command_topic;            ///< controller: written (default "<robot>/servo_jf")
+  double reference_scale = 1.0;         ///< controller: target = offset + scale * reference [-], > 0
+  Vector3 reference_offset_m = Vector3::Zero();  ///< [m]
+  bool reference_offset_home = false;   ///< offset = FK(robot's initial_q) when the file says "home"
+};
+
+struct AnalysisConfig {
+  double settle_s = 3.0;                ///< tracking errors are measured after this time [s]
+};
+
+/// A validated scenario.
+struct Scenario {
+  std::filesystem::path file;           ///< absolute path of the file it came from
+  std::string name;
+  std::string description;
+  double duration_s = 10.0;             ///< run length [s] > 0
+  std::optional<int> domain_id;         ///< fixed DDS domain; default: the launcher picks one per run
+  std::map<std::string, RobotConfig> robots;
+  std::vector<ServiceConfig> services;  ///< in file order (the launcher starts them in this order)
+  AnalysisConfig analysis;
+
+  /// The service named `name`; throws ScenarioError if there is none.
+  const ServiceConfig& service(const std::string& name) const;
+  const RobotConfig& robot(const std::string& name) const;
+};
+
+/// Loads, validates and fills defaults. Throws ScenarioError naming file, field and value.
+Scenario load_scenario(const std::filesystem::path& file);
+
+/// The scenario file's text as it was loaded (for the run folder's summary.json).
+std::string read_scenario_text(const std::filesystem::path& file);
+
+const char* to_string(ServiceKind kind);
+
+}  // namespace teleop::config

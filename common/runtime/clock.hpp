@@ -1,0 +1,23 @@
+#pragma once
+/// Time sources. Wall-clock (CLOCK_REALTIME) stamps what crosses process boundaries (source time
+/// stamps, run start); the monotonic clock drives the loop deadlines so clock steps cannot stall a loop.
+#include <cstdint>
+#include <ctime>
+
+namespace teleop::runtime {
+
+/// Nanoseconds since the Unix epoch (CLOCK_REALTIME).
+inline int64_t wall_time_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+/// Nanoseconds of CLOCK_MONOTONIC.
+inline int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+}  // namespace teleop::runtime

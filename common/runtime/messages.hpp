@@ -1,0 +1,66 @@
+#pragma once
+/// Checks and conversions between the IDL message structs and the Eigen types of the cores.
+///
+/// Every received sample passes one of the check_* functions before anything uses it: a sample
+/// for another robot, with the wrong joint count, a NaN/Inf, or a value outside its plausible range
+/// is rejected (and counted by the caller), never applied.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string_view>
+
+#include "core/types.hpp"
+#include "teleop.h"
+
+namespace teleop::runtime {
+
+/// Why a received sample was rejected.
+enum class Rejection { none, wrong_robot, joint_count, non_finite, out_of_range };
+
+const char* to_string(Rejection r);
+
+/// Per-reason rejection counters of one input.
+struct RejectionCounters {
+  int64_t accepted = 0;
+  int64_t wrong_robot = 0;
+  int64_t joint_count = 0;
+  int64_t non_finite = 0;
+  int64_t out_of_range = 0;
+  /// Counts one check result.
+  void count(Rejection r);
+  int64_t rejected() const { return wrong_robot + joint_count + non_finite + out_of_range; }
+};
+
+/// Plausibility bounds of joint samples (beyond them a sample is corrupt, not a state).
+struct JointBounds {
+  JointVector q_min, q_max;  ///< [rad]; positions outside are out of range
+  double max_abs_velocity_rad_s = 100.0;
+  double max_abs_effort_nm = 100.0;
+};
+
+inline bool same_robot(const char* id, std::string_view robot_id) {
+  return std::strncmp(id, robot_id.data(), robot_id.size()) == 0 && id[robot_id.size()] == '\0';
+}
+
+/// Copies `robot_id` into a fixed IDL string (truncated to fit, always terminated).
+inline void set_robot_id(char (&dst)[32], std::string_view robot_id) {
+  const std::size_t n = std::min<std::size_t>(robot_id.size(), sizeof dst - 1);
+  std::memcpy(dst, robot_id.data(), n);
+  dst[n] = '\0';
+}
+
+Rejection check_joint_state(const teleop_msg_JointState& m, std::string_view robot_id, int dof, const JointBounds& b);
+Rejection check_effort_command(const teleop_msg_JointEffortCommand& m, std::string_view robot_id, int dof,
+                               double max_abs_effort_nm);
+/// @param max_abs_position_m  |p| beyond this is out of range [m]
+Rejection check_task_state(const teleop_msg_TaskState& m, double max_abs_position_m = 10.0,
+                           double max_abs_velocity_m_s = 100.0);
+
+/// First `n` entries of an IDL joint array as a JointVector.
+inline JointVector to_vector(const double (&a)[7], int n) { return Eigen::Map<const Eigen::VectorXd>(a, n); }
+/// Writes v into an IDL joint array, zero-filling the unused tail.
+inline void to_array(const JointVector& v, double (&a)[7]) {
+  for (int i = 0; i < 7; ++i) a[i] = i < v.size() ? v(i) : 0.0;
+}
+
+}  // namespace teleop::runtime

@@ -1,0 +1,59 @@
+#include "runtime/periodic_loop.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <ctime>
+#include <stdexcept>
+
+#include "runtime/clock.hpp"
+
+namespace teleop::runtime {
+
+namespace {
+void sleep_until_monotonic(int64_t t_ns) {
+  timespec ts{};
+  ts.tv_sec = t_ns / 1'000'000'000;
+  ts.tv_nsec = t_ns % 1'000'000'000;
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+}  // namespace
+
+PeriodicLoop::PeriodicLoop(double rate_hz)
+    : period_ns_(rate_hz > 0 ? static_cast<int64_t>(std::llround(1e9 / rate_hz)) : 0), stats_(period_ns_ > 0 ? period_ns_ : 1) {
+  if (!(rate_hz > 0) || period_ns_ <= 0) throw std::invalid_argument("PeriodicLoop: rate_hz must be > 0");
+}
+
+int64_t PeriodicLoop::run(int64_t start_wall_ns, double duration_s, const std::atomic<bool>& stop,
+                          const std::function<void(const Tick&)>& body) {
+  // Map the shared wall-clock start onto this host's monotonic clock once.
+  const int64_t start_mono = monotonic_ns() + (start_wall_ns - wall_time_ns());
+  const auto last_index = static_cast<int64_t>(std::floor(duration_s * 1e9 / static_cast<double>(period_ns_)));
+  int64_t index = 0;
+  int64_t previous_index = -1;
+  int64_t ran = 0;
+  while (index <= last_index && !stop.load(std::memory_order_relaxed)) {
+    sleep_until_monotonic(start_mono + index * period_ns_);
+    const int64_t wake = monotonic_ns();
+    stats_.record_wake(wake);
+    Tick tick{index, previous_index < 0 ? 1 : index - previous_index, wall_time_ns(),
+              static_cast<double>(index) * static_cast<double>(period_ns_) * 1e-9};
+    body(tick);
+    ++ran;
+    previous_index = index;
+    // A tick that ends after the next deadline is an overrun. The next tick then runs at once,
+    // unless whole periods have passed: those deadlines are skipped rather than run in a burst.
+    const int64_t done = monotonic_ns();
+    int64_t next = index + 1;
+    const int64_t late_by = done - (start_mono + next * period_ns_);
+    if (late_by > 0) {
+      const int64_t skipped = late_by / period_ns_;
+      stats_.record_overrun(skipped);
+      next += skipped;
+    }
+    index = next;
+  }
+  return ran;
+}
+
+}  // namespace teleop::runtime

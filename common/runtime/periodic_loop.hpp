@@ -1,0 +1,40 @@
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <functional>
+
+#include "runtime/loop_stats.hpp"
+
+namespace teleop::runtime {
+
+/// What a loop body gets each tick.
+struct Tick {
+  int64_t index;         ///< deadline index since the start: t = start + index * period
+  int64_t steps;         ///< deadlines elapsed since the previous tick (1 normally, more after an overrun)
+  int64_t wall_time_ns;  ///< CLOCK_REALTIME when the tick woke [ns]
+  double time_s;         ///< index * period: the tick's nominal time since the run start [s]
+};
+
+/// Runs a body on absolute deadlines (clock_nanosleep TIMER_ABSTIME on CLOCK_MONOTONIC), so
+/// timing errors do not accumulate. When a tick runs past one or more later deadlines those are
+/// counted as overruns and skipped (no burst of catch-up ticks); the body sees them in Tick::steps,
+/// so a simulator can integrate the missed time.
+class PeriodicLoop {
+ public:
+  /// @param rate_hz  ticks per second, > 0
+  explicit PeriodicLoop(double rate_hz);
+
+  /// Runs from wall-clock time `start_wall_ns` until `duration_s` has elapsed or `stop` is set.
+  /// Sleeps until the start first. Returns the number of ticks run.
+  int64_t run(int64_t start_wall_ns, double duration_s, const std::atomic<bool>& stop,
+              const std::function<void(const Tick&)>& body);
+
+  const LoopStats& stats() const { return stats_; }
+  int64_t period_ns() const { return period_ns_; }
+
+ private:
+  int64_t period_ns_;
+  LoopStats stats_;
+};
+
+}  // namespace teleop::runtime

@@ -1,0 +1,62 @@
+#pragma once
+/// Publishes one robot's measured joint state (measured_js) and tip state (measured_cp): shared by
+/// every service that simulates a device (station, plant).
+#include <string>
+
+#include "core/types.hpp"
+#include "dds/participant.hpp"
+#include "dds/qos_profiles.hpp"
+#include "dds/topic.hpp"
+#include "dds/writer.hpp"
+#include "runtime/messages.hpp"
+
+namespace teleop::runtime {
+
+class RobotStatePublisher {
+ public:
+  RobotStatePublisher(dds::Participant& participant, const std::string& robot_id, const std::string& js_topic,
+                      const std::string& cp_topic, const std::string& qos)
+      : js_topic_(participant, js_topic),
+        cp_topic_(participant, cp_topic),
+        js_writer_(participant, js_topic_, dds::qos_profile(qos)),
+        cp_writer_(participant, cp_topic_, dds::qos_profile(qos)) {
+    set_robot_id(js_.robot_id, robot_id);
+    set_robot_id(cp_.robot_id, robot_id);
+  }
+
+  /// Publishes the state sampled at `source_time_ns` with the next sequence number.
+  void publish(int64_t source_time_ns, const JointVector& q, const JointVector& dq, const JointVector& tau,
+               const Vector3& tip, const Vector3& tip_velocity) {
+    ++sequence_;
+    js_.sequence_number = cp_.sequence_number = sequence_;
+    js_.source_time_ns = cp_.source_time_ns = source_time_ns;
+    js_.joint_count = static_cast<uint8_t>(q.size());
+    to_array(q, js_.position);
+    to_array(dq, js_.velocity);
+    to_array(tau, js_.effort);
+    for (int i = 0; i < 3; ++i) {
+      cp_.position[i] = tip(i);
+      cp_.velocity[i] = tip_velocity(i);
+    }
+    js_writer_.write(js_, source_time_ns);
+    cp_writer_.write(cp_, source_time_ns);
+  }
+
+  uint64_t sequence() const { return sequence_; }
+
+ private:
+  dds::Topic<teleop_msg_JointState> js_topic_;
+  dds::Topic<teleop_msg_TaskState> cp_topic_;
+  dds::Writer<teleop_msg_JointState> js_writer_;
+  dds::Writer<teleop_msg_TaskState> cp_writer_;
+  teleop_msg_JointState js_{};
+  teleop_msg_TaskState cp_{};
+  uint64_t sequence_ = 0;
+};
+
+/// Column list helper: name0..name{n-1}.
+inline void add_joint_columns(std::vector<std::string>& names, const std::string& prefix, int n) {
+  for (int i = 0; i < n; ++i) names.push_back(prefix + std::to_string(i));
+}
+
+}  // namespace teleop::runtime

@@ -1,0 +1,63 @@
+# Seed 002, experiment 2: unilateral synchronisation. A PHANToM Premium 1.0 (master, at the station)
+# follows the circle of eq. 4.1; its measured tip position, sent over DDS, is the reference of a
+# PHANToM Omni (slave, at the plant), steered by a remote PD+G controller.
+#
+# Defaults: tracking form of PD+G (damping on the velocity error) with gains chosen so that both
+# devices, with the documented joint friction of docs/models.md, track within 1 mm after 3 s.
+# seed002_exp2_literal.yaml runs the seed's printed law and gains for comparison.
+scenario: seed002_exp2
+description: master follows the circle, slave follows the master's tip over DDS (no added delay)
+duration_s: 10
+
+robots:
+  master:
+    model: phantom_premium
+    initial_q: [0, 0, 0]
+  slave:
+    model: phantom_omni
+    initial_q: [0, 0, 0]
+
+services:
+  station:
+    kind: station
+    robot: master
+    rate_hz: 1000
+    reference:
+      type: circle          # seed 002 eq. 4.1
+      center_m: [0, 0, 0]   # the Premium's tip at q = 0
+      radius_m: 0.035
+      period_s: 6
+      plane: xz
+    control:
+      law: pd_gravity_tracking
+      kp: [1.0, 1.0, 1.0]
+      kd: [0.02, 0.02, 0.02]
+
+  controller:
+    kind: controller
+    robot: slave
+    rate_hz: 1000
+    control:
+      law: pd_gravity_tracking
+      kp: [1.5, 1.5, 1.5]
+      kd: [0.04, 0.04, 0.04]
+    reference:
+      topic: master/measured_cp   # the master's measured tip
+      qos: control
+      scale: 1.0
+      offset_m: home              # master origin -> the Omni's tip at its initial posture
+    state:
+      topic: slave/measured_js
+      qos: control
+
+  plant:
+    kind: plant
+    robot: slave
+    rate_hz: 1000
+    command:
+      topic: slave/servo_jf
+      qos: control
+    command_timeout_s: 0.05
+
+analysis:
+  settle_s: 3

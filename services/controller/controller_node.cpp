@@ -1,0 +1,96 @@
+#include "controller/controller_node.hpp"
+
+#include "runtime/robot_setup.hpp"
+
+namespace teleop::controller {
+
+namespace {
+std::vector<runtime::CsvRecorder::Column> columns(int n) {
+  using T = runtime::CsvRecorder::Type;
+  std::vector<runtime::CsvRecorder::Column> c = {{"t_ns", T::integer},      {"tick", T::integer},
+                                                 {"state_seq", T::integer}, {"state_t_ns", T::integer},
+                                                 {"ref_seq", T::integer},   {"ref_t_ns", T::integer}};
+  for (const char* p : {"ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy", "ref_vz"}) c.push_back({p, T::real});
+  for (const char* p : {"qd", "dqd", "tau"})
+    for (int i = 0; i < n; ++i) c.push_back({p + std::to_string(i), T::real});
+  return c;
+}
+
+ControllerSettings settings_from(const config::Scenario& scenario, const config::ServiceConfig& cfg,
+                                 const robots::RobotModel& model) {
+  ControllerSettings s;
+  s.robot_id = cfg.robot;
+  s.form = cfg.control->form == config::ControlLawConfig::Form::literal ? control::PdForm::literal
+                                                                         : control::PdForm::tracking;
+  s.gains = {runtime::to_joint_vector(cfg.control->kp_nm_per_rad), runtime::to_joint_vector(cfg.control->kd_nms_per_rad)};
+  s.reference_scale = cfg.reference_scale;
+  s.reference_offset_m =
+      cfg.reference_offset_home
+          ? Vector3(model.forward_kinematics(runtime::to_joint_vector(scenario.robot(cfg.robot).initial_q)))
+          : cfg.reference_offset_m;
+  return s;
+}
+}  // namespace
+
+ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
+    : cfg_(ctx.service),
+      model_(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model)),
+      state_topic_(ctx.participant, cfg_.state_in.topic),
+      reference_topic_(ctx.participant, cfg_.reference_in.topic),
+      command_topic_(ctx.participant, cfg_.command_topic),
+      state_reader_(ctx.participant, state_topic_, dds::qos_profile(cfg_.state_in.qos)),
+      reference_reader_(ctx.participant, reference_topic_, dds::qos_profile(cfg_.reference_in.qos)),
+      command_writer_(ctx.participant, command_topic_, dds::qos_profile(cfg_.publish_qos)) {
+  core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx.scenario, cfg_, *model_));
+  runtime::set_robot_id(command_.robot_id, cfg_.robot);
+  command_.joint_count = static_cast<uint8_t>(model_->dof());
+  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(model_->dof()));
+}
+
+void ControllerNode::require_matches(dds::MatchWaiter& waiter) {
+  waiter.add(state_reader_).add(reference_reader_);
+}
+
+void ControllerNode::tick(const runtime::Tick& tick) {
+  state_reader_.take_each([&](const teleop_msg_JointState& s, const dds::SampleMeta&) { core_->offer_state(s, tick.time_s); });
+  reference_reader_.take_each([&](const teleop_msg_TaskState& r, const dds::SampleMeta&) { core_->offer_reference(r); });
+  const auto command = core_->step(tick.time_s);
+  if (!command) return;  // nothing to act on yet: the plant holds its safe stop
+  command_.sequence_number = static_cast<uint64_t>(++commands_sent_);
+  command_.source_time_ns = tick.wall_time_ns;
+  command_.state_sequence_number = command->state_sequence;
+  command_.state_source_time_ns = command->state_source_time_ns;
+  runtime::to_array(command->tau, command_.effort);
+  command_writer_.write(command_, tick.wall_time_ns);
+
+  log_->begin_row();
+  log_->push_int(tick.wall_time_ns);
+  log_->push_int(tick.index);
+  log_->push_int(static_cast<int64_t>(command->state_sequence));
+  log_->push_int(command->state_source_time_ns);
+  log_->push_int(static_cast<int64_t>(command->reference_sequence));
+  log_->push_int(command->reference_source_time_ns);
+  log_->push_all(command->target.position);
+  log_->push_all(command->target.velocity);
+  log_->push_all(command->qd);
+  log_->push_all(command->dqd);
+  log_->push_all(command->tau);
+  log_->commit_row();
+}
+
+nlohmann::json ControllerNode::finish() {
+  log_->close();
+  nlohmann::json j;
+  const auto& s = core_->state_counters();
+  const auto& r = core_->reference_counters();
+  j["received"][cfg_.state_in.topic] = s.accepted + s.rejected();
+  j["received"][cfg_.reference_in.topic] = r.accepted + r.rejected();
+  j["rejected"][cfg_.state_in.topic] = s.rejected();
+  j["rejected"][cfg_.reference_in.topic] = r.rejected();
+  j["commands_sent"] = commands_sent_;
+  j["saturated_commands"] = core_->saturated_commands();
+  j["unreachable_references"] = core_->unreachable_references();
+  return j;
+}
+
+}  // namespace teleop::controller

@@ -1,0 +1,36 @@
+#pragma once
+/// DDS wiring of the controller: the robot's measured_js and a TaskState reference in, servo_jf
+/// out, one CSV row per tick.
+#include <memory>
+
+#include "controller/controller_core.hpp"
+#include "dds/reader.hpp"
+#include "dds/writer.hpp"
+#include "runtime/csv_recorder.hpp"
+#include "runtime/service_main.hpp"
+
+namespace teleop::controller {
+
+class ControllerNode final : public runtime::ServiceNode {
+ public:
+  explicit ControllerNode(runtime::ServiceContext& ctx);
+  void require_matches(dds::MatchWaiter& waiter) override;
+  void tick(const runtime::Tick& tick) override;
+  nlohmann::json finish() override;
+
+ private:
+  const config::ServiceConfig& cfg_;
+  std::unique_ptr<robots::RobotModel> model_;
+  std::unique_ptr<ControllerCore> core_;
+  dds::Topic<teleop_msg_JointState> state_topic_;
+  dds::Topic<teleop_msg_TaskState> reference_topic_;
+  dds::Topic<teleop_msg_JointEffortCommand> command_topic_;
+  dds::Reader<teleop_msg_JointState> state_reader_;
+  dds::Reader<teleop_msg_TaskState> reference_reader_;
+  dds::Writer<teleop_msg_JointEffortCommand> command_writer_;
+  teleop_msg_JointEffortCommand command_{};
+  int64_t commands_sent_ = 0;
+  std::unique_ptr<runtime::CsvRecorder> log_;
+};
+
+}  // namespace teleop::controller

@@ -1,0 +1,74 @@
+#include "plant/plant_core.hpp"
+
+#include <stdexcept>
+
+namespace teleop::plant {
+
+namespace {
+/// Beyond this a command is corrupt rather than large: it is rejected, not saturated [N m].
+constexpr double kImplausibleEffortNm = 100.0;
+}  // namespace
+
+PlantCore::PlantCore(const robots::RobotModel& model, const robots::JointFriction& friction, const JointVector& q0,
+                     PlantSettings settings)
+    : model_(model), robot_(model, friction), settings_(std::move(settings)) {
+  const int n = model.dof();
+  if (settings_.safe_stop_damping.size() != n || settings_.safe_stop_stiffness.size() != n)
+    throw std::invalid_argument("PlantCore: safe-stop damping and stiffness need one entry per joint");
+  if (!(settings_.command_timeout_s > 0)) throw std::invalid_argument("PlantCore: command_timeout_s must be > 0");
+  robot_.set_state(q0, JointVector::Zero(n));
+  command_ = JointVector::Zero(n);
+  tau_ = JointVector::Zero(n);
+  hold_q_ = q0;
+}
+
+runtime::Rejection PlantCore::offer_command(const teleop_msg_JointEffortCommand& command, double now_s) {
+  const auto verdict = runtime::check_effort_command(command, settings_.robot_id, model_.dof(), kImplausibleEffortNm);
+  counters_.count(verdict);
+  if (verdict != runtime::Rejection::none) return verdict;
+  command_ = runtime::to_vector(command.effort, model_.dof());
+  command_seq_ = command.sequence_number;
+  command_state_seq_ = command.state_sequence_number;
+  last_command_time_s_ = now_s;
+  fresh_since_stop_ = true;
+  return verdict;
+}
+
+void PlantCore::enter_safe_stop() {
+  hold_q_ = robot_.q();
+  ++safe_stop_entries_;
+}
+
+std::optional<Mode> PlantCore::take_mode_change() {
+  auto change = mode_change_;
+  mode_change_.reset();
+  return change;
+}
+
+void PlantCore::step(double now_s, int64_t steps, double dt_s) {
+  const bool command_fresh = last_command_time_s_ && now_s - *last_command_time_s_ <= settings_.command_timeout_s;
+  const Mode wanted = command_fresh && fresh_since_stop_ ? Mode::following : Mode::safe_stop;
+  if (wanted != mode_) {
+    mode_ = wanted;
+    mode_change_ = wanted;
+    if (wanted == Mode::safe_stop) {
+      enter_safe_stop();
+      fresh_since_stop_ = false;  // leave only on a command that arrives after the stop began
+    }
+  }
+  for (int64_t i = 0; i < steps; ++i) {
+    JointVector tau;
+    if (mode_ == Mode::following) {
+      tau = command_;
+    } else {
+      const auto& q = robot_.q();
+      tau = model_.gravity(q) - settings_.safe_stop_damping.cwiseProduct(robot_.dq()) +
+            settings_.safe_stop_stiffness.cwiseProduct(hold_q_ - q);
+    }
+    tau_ = model_.saturate(tau);
+    if (tau_ != tau) ++saturated_steps_;
+    robot_.step(tau_, dt_s, settings_.substeps);
+  }
+}
+
+}  // namespace teleop::plant

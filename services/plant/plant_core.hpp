@@ -1,0 +1,80 @@
+#pragma once
+/// The simulated slave device, without DDS: applies the newest valid effort command, integrates
+/// the robot at the loop rate, and falls back to a safe stop when commands stop coming.
+#include <optional>
+#include <string>
+
+#include "robots/simulated_robot.hpp"
+#include "runtime/messages.hpp"
+
+namespace teleop::plant {
+
+/// Settings of a PlantCore (from the scenario's plant service section).
+struct PlantSettings {
+  std::string robot_id;            ///< commands for any other robot are rejected
+  double command_timeout_s = 0.05; ///< no valid command for longer -> safe stop [s]
+  JointVector safe_stop_damping;   ///< D [N m s/rad] of the safe stop
+  JointVector safe_stop_stiffness; ///< K [N m/rad] pulling back to where the stop began
+  int substeps = 1;                ///< RK4 substeps per loop period
+};
+
+/// Operating mode of the plant.
+enum class Mode {
+  following = 0,  ///< applying the newest valid command
+  safe_stop = 1,  ///< tau = G(q) - D dq + K (q_stop - q): gravity-compensated damped hold
+};
+
+/// Plant without DDS; the node feeds it commands and publishes its state.
+class PlantCore {
+ public:
+  /// Starts at rest at q0 in safe stop (no command has arrived yet).
+  PlantCore(const robots::RobotModel& model, const robots::JointFriction& friction, const JointVector& q0,
+            PlantSettings settings);
+
+  /// Offers a received command at plant time `now_s` [s]. Invalid commands (other robot, wrong joint
+  /// count, NaN/Inf, absurd values) are counted and dropped; valid ones replace the held command.
+  runtime::Rejection offer_command(const teleop_msg_JointEffortCommand& command, double now_s);
+
+  /// Chooses the torque for time `now_s` (newest valid command, or the safe stop if none arrived
+  /// within the timeout), saturates it to the actuator limits, and integrates `steps` periods of
+  /// `dt_s` with it held constant.
+  void step(double now_s, int64_t steps, double dt_s);
+
+  Mode mode() const { return mode_; }
+  /// Set by step() when the mode changed in that step; cleared by take_mode_change().
+  std::optional<Mode> take_mode_change();
+  const JointVector& q() const { return robot_.q(); }
+  const JointVector& dq() const { return robot_.dq(); }
+  /// Torque applied during the last step [N m] (after saturation).
+  const JointVector& applied_torque() const { return tau_; }
+  Vector3 tip_position() const { return robot_.tip_position(); }
+  Vector3 tip_velocity() const { return robot_.tip_velocity(); }
+  /// Sequence number of the command in use (0 before the first).
+  uint64_t command_sequence() const { return command_seq_; }
+  uint64_t command_state_sequence() const { return command_state_seq_; }
+  const runtime::RejectionCounters& command_counters() const { return counters_; }
+  int64_t saturated_steps() const { return saturated_steps_; }
+  int64_t safe_stop_entries() const { return safe_stop_entries_; }
+  const robots::RobotModel& model() const { return model_; }
+
+ private:
+  void enter_safe_stop();
+
+  const robots::RobotModel& model_;
+  robots::SimulatedRobot robot_;
+  PlantSettings settings_;
+  Mode mode_ = Mode::safe_stop;
+  std::optional<Mode> mode_change_;
+  JointVector command_;
+  std::optional<double> last_command_time_s_;
+  bool fresh_since_stop_ = false;
+  uint64_t command_seq_ = 0;
+  uint64_t command_state_seq_ = 0;
+  JointVector hold_q_;
+  JointVector tau_;
+  runtime::RejectionCounters counters_;
+  int64_t saturated_steps_ = 0;
+  int64_t safe_stop_entries_ = 0;
+};
+
+}  // namespace teleop::plant

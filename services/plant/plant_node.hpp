@@ -1,0 +1,31 @@
+#pragma once
+/// DDS wiring of the plant: servo_jf in, measured_js / measured_cp out, one CSV row per tick.
+#include <memory>
+
+#include "plant/plant_core.hpp"
+#include "runtime/csv_recorder.hpp"
+#include "runtime/robot_state_publisher.hpp"
+#include "runtime/service_main.hpp"
+#include "dds/reader.hpp"
+
+namespace teleop::plant {
+
+class PlantNode final : public runtime::ServiceNode {
+ public:
+  explicit PlantNode(runtime::ServiceContext& ctx);
+  void require_matches(dds::MatchWaiter& waiter) override;
+  void tick(const runtime::Tick& tick) override;
+  nlohmann::json finish() override;
+
+ private:
+  const config::ServiceConfig& cfg_;
+  std::unique_ptr<robots::RobotModel> model_;
+  std::unique_ptr<PlantCore> core_;
+  double dt_s_;
+  dds::Topic<teleop_msg_JointEffortCommand> command_topic_;
+  dds::Reader<teleop_msg_JointEffortCommand> command_reader_;
+  runtime::RobotStatePublisher publisher_;
+  std::unique_ptr<runtime::CsvRecorder> log_;
+};
+
+}  // namespace teleop::plant

@@ -1,0 +1,48 @@
+#pragma once
+/// The operator station without DDS: a reference generator and the simulated master device with
+/// its local PD+G loop (the master follows the reference in its own joint space via its IK).
+#include <memory>
+
+#include "control/pd_gravity.hpp"
+#include "control/reference.hpp"
+#include "control/task_to_joint.hpp"
+#include "robots/simulated_robot.hpp"
+
+namespace teleop::station {
+
+class StationCore {
+ public:
+  /// @param reference  task-space trajectory in the master's base frame
+  StationCore(const robots::RobotModel& model, const robots::JointFriction& friction, const JointVector& q0,
+              control::PdForm form, control::PdGains gains, std::unique_ptr<control::ReferenceGenerator> reference);
+
+  /// One tick at run time `t_s` [s]: samples the measured state and the reference at t_s, computes
+  /// the local law's torque (saturated), then integrates `steps` periods of `dt_s`.
+  /// After the call, measured_*() and reference() describe time t_s (what is published).
+  void step(double t_s, int64_t steps, double dt_s);
+
+  const control::TaskTarget& reference() const { return reference_; }
+  const JointVector& measured_q() const { return measured_q_; }
+  const JointVector& measured_dq() const { return measured_dq_; }
+  const Vector3& measured_tip_position() const { return measured_tip_; }
+  const Vector3& measured_tip_velocity() const { return measured_tip_velocity_; }
+  /// Torque applied from t_s on [N m].
+  const JointVector& torque() const { return tau_; }
+  /// Ticks whose reference was outside the master's workspace (the last reachable target is held).
+  int64_t unreachable_references() const { return unreachable_; }
+  const robots::RobotModel& model() const { return model_; }
+
+ private:
+  const robots::RobotModel& model_;
+  robots::SimulatedRobot robot_;
+  control::PdForm form_;
+  control::PdGains gains_;
+  std::unique_ptr<control::ReferenceGenerator> generator_;
+  control::TaskTarget reference_;
+  control::JointTarget target_;
+  JointVector measured_q_, measured_dq_, tau_;
+  Vector3 measured_tip_ = Vector3::Zero(), measured_tip_velocity_ = Vector3::Zero();
+  int64_t unreachable_ = 0;
+};
+
+}  // namespace teleop::station

@@ -1,0 +1,76 @@
+#include "station/station_node.hpp"
+
+#include "runtime/robot_setup.hpp"
+
+namespace teleop::station {
+
+namespace {
+std::vector<runtime::CsvRecorder::Column> columns(int n) {
+  using T = runtime::CsvRecorder::Type;
+  std::vector<runtime::CsvRecorder::Column> c = {{"t_ns", T::integer}, {"tick", T::integer}};
+  for (const char* p : {"ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy", "ref_vz"}) c.push_back({p, T::real});
+  for (const char* p : {"q", "dq", "tau"})
+    for (int i = 0; i < n; ++i) c.push_back({p + std::to_string(i), T::real});
+  for (const char* p : {"tip_x", "tip_y", "tip_z", "tip_vx", "tip_vy", "tip_vz"}) c.push_back({p, T::real});
+  return c;
+}
+
+control::PdGains gains_from(const config::ControlLawConfig& law) {
+  return {runtime::to_joint_vector(law.kp_nm_per_rad), runtime::to_joint_vector(law.kd_nms_per_rad)};
+}
+}  // namespace
+
+StationNode::StationNode(runtime::ServiceContext& ctx)
+    : cfg_(ctx.service),
+      model_(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model)),
+      dt_s_(runtime::period_s(cfg_.rate_hz)),
+      publisher_(ctx.participant, cfg_.robot, cfg_.measured_js_topic, cfg_.measured_cp_topic, cfg_.publish_qos),
+      setpoint_topic_(ctx.participant, cfg_.setpoint_cp_topic),
+      setpoint_writer_(ctx.participant, setpoint_topic_, dds::qos_profile(cfg_.publish_qos)) {
+  const auto& robot = ctx.scenario.robot(cfg_.robot);
+  const auto& law = *cfg_.local_control;
+  const auto form = law.form == config::ControlLawConfig::Form::literal ? control::PdForm::literal
+                                                                         : control::PdForm::tracking;
+  core_ = std::make_unique<StationCore>(*model_, runtime::simulated_friction(robot),
+                                        runtime::to_joint_vector(robot.initial_q), form, gains_from(law),
+                                        control::make_reference(*cfg_.reference));
+  runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
+  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(model_->dof()));
+}
+
+void StationNode::tick(const runtime::Tick& tick) {
+  core_->step(tick.time_s, tick.steps, dt_s_);
+  publisher_.publish(tick.wall_time_ns, core_->measured_q(), core_->measured_dq(), core_->torque(),
+                     core_->measured_tip_position(), core_->measured_tip_velocity());
+  const auto& ref = core_->reference();
+  setpoint_.sequence_number = publisher_.sequence();
+  setpoint_.source_time_ns = tick.wall_time_ns;
+  for (int i = 0; i < 3; ++i) {
+    setpoint_.position[i] = ref.position(i);
+    setpoint_.velocity[i] = ref.velocity(i);
+  }
+  setpoint_writer_.write(setpoint_, tick.wall_time_ns);
+
+  log_->begin_row();
+  log_->push_int(tick.wall_time_ns);
+  log_->push_int(tick.index);
+  log_->push_all(ref.position);
+  log_->push_all(ref.velocity);
+  log_->push_all(core_->measured_q());
+  log_->push_all(core_->measured_dq());
+  log_->push_all(core_->torque());
+  log_->push_all(core_->measured_tip_position());
+  log_->push_all(core_->measured_tip_velocity());
+  log_->commit_row();
+}
+
+nlohmann::json StationNode::finish() {
+  log_->close();
+  nlohmann::json j;
+  j["received"] = nlohmann::json::object();
+  j["rejected"] = nlohmann::json::object();
+  j["unreachable_references"] = core_->unreachable_references();
+  return j;
+}
+
+}  // namespace teleop::station

@@ -1,0 +1,32 @@
+#pragma once
+/// DDS wiring of the station: publishes the master's measured_js / measured_cp and the reference
+/// (setpoint_cp), one CSV row per tick.
+#include <memory>
+
+#include "runtime/csv_recorder.hpp"
+#include "runtime/robot_state_publisher.hpp"
+#include "runtime/service_main.hpp"
+#include "station/station_core.hpp"
+
+namespace teleop::station {
+
+class StationNode final : public runtime::ServiceNode {
+ public:
+  explicit StationNode(runtime::ServiceContext& ctx);
+  void require_matches(dds::MatchWaiter&) override {}  // reads nothing but RunControl
+  void tick(const runtime::Tick& tick) override;
+  nlohmann::json finish() override;
+
+ private:
+  const config::ServiceConfig& cfg_;
+  std::unique_ptr<robots::RobotModel> model_;
+  std::unique_ptr<StationCore> core_;
+  double dt_s_;
+  runtime::RobotStatePublisher publisher_;
+  dds::Topic<teleop_msg_TaskState> setpoint_topic_;
+  dds::Writer<teleop_msg_TaskState> setpoint_writer_;
+  teleop_msg_TaskState setpoint_{};
+  std::unique_ptr<runtime::CsvRecorder> log_;
+};
+
+}  // namespace teleop::station
