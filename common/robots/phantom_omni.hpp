@@ -35,7 +35,7 @@ struct Parameters {
   double k10 = 117.294e-3;  ///< g2 spring-like term k10 (q2 - pi/2) [N m/rad]
 
   /// Joint box [rad]: the printed H loses positive definiteness for |q2 - q3| > ~1.19 rad, so the
-  /// box keeps |q2 - q3| <= 0.95 rad (min/max eigenvalue of H >= 3 %) and covers the 35 mm reference circle (docs/models.md).
+  /// box keeps |q2 - q3| <= 0.95 rad (min/max eigenvalue of H ~4 %) and covers the 35 mm reference circle (docs/models.md).
   std::array<double, kDof> q_min{-0.9, -0.3, -0.45};
   std::array<double, kDof> q_max{0.9, 0.5, 0.45};
   /// Actuator torque limits [N m] (assumption: ~3.3 N peak tip force x ~0.13 m arm).

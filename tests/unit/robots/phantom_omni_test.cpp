@@ -121,3 +121,29 @@ TEST(PhantomOmni, PrintedCoriolisDisagreesWithChristoffelOnlyInC31) {
 
 }  // namespace
 }  // namespace teleop::robots::phantom_omni
+
+namespace teleop::robots::phantom_omni {
+namespace {
+
+TEST(PhantomOmni, KinematicsHoldWithUnequalLinkLengths) {
+  Parameters p;
+  p.L2 = 0.12;
+  const Model m(p);
+  std::mt19937 rng(12);
+  for (int s = 0; s < 200; ++s) {
+    const JointVector q = test::random_q(m.limits(), rng);
+    const TaskJacobian J = m.jacobian(q);
+    for (int j = 0; j < 3; ++j) {
+      JointVector e = JointVector::Zero(3);
+      e(j) = 1e-6;
+      const Vector3 fd = (m.forward_kinematics(q + e) - m.forward_kinematics(q - e)) / 2e-6;
+      EXPECT_LT((J.col(j) - fd).norm(), 1e-6 * J.norm());
+    }
+    const auto q_ik = m.inverse_kinematics(m.forward_kinematics(q));
+    ASSERT_TRUE(q_ik.has_value());
+    EXPECT_LT((*q_ik - q).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace teleop::robots::phantom_omni

@@ -116,7 +116,7 @@ TEST(PhantomPremium, JacobianDeterminantVanishesOnlyAtTheElbowSingularity) {
     const double radial = p.L1 * std::cos(q(1)) + p.L2 * std::sin(q(2));
     const double expected = p.L1 * p.L2 * radial * std::cos(q(1) - q(2));
     EXPECT_NEAR(std::abs(Eigen::Matrix3d(jacobian(p, q)).determinant()), std::abs(expected), 1e-15);
-    EXPECT_GT(std::abs(expected), 1e-5);
+    EXPECT_GT(std::abs(expected), 4e-4);  // docs/models.md: |det J| >= 4.2e-4 m^3 in the box
   });
 }
 
@@ -155,6 +155,33 @@ TEST(PhantomPremium, PrintedCoriolisEntriesThatDisagreeWithChristoffelSymbols) {
         EXPECT_EQ(agree, expected_agree(i, j)) << "c" << i + 1 << j + 1 << " at q = " << q.transpose();
       }
     }
+  }
+}
+
+}  // namespace
+}  // namespace teleop::robots::phantom_premium
+
+namespace teleop::robots::phantom_premium {
+namespace {
+
+TEST(PhantomPremium, KinematicsHoldWithUnequalLinkLengths) {
+  // The nominal L1 = L2 hides swapped lengths (the seed's J13); catch them with L2 != L1.
+  Parameters p;
+  p.L2 = 0.12;
+  const Model m(p);
+  std::mt19937 rng(11);
+  for (int s = 0; s < 200; ++s) {
+    const JointVector q = test::random_q(m.limits(), rng);
+    const TaskJacobian J = m.jacobian(q);
+    for (int j = 0; j < 3; ++j) {
+      JointVector e = JointVector::Zero(3);
+      e(j) = 1e-6;
+      const Vector3 fd = (m.forward_kinematics(q + e) - m.forward_kinematics(q - e)) / 2e-6;
+      EXPECT_LT((J.col(j) - fd).norm(), 1e-6 * J.norm());
+    }
+    const auto q_ik = m.inverse_kinematics(m.forward_kinematics(q));
+    ASSERT_TRUE(q_ik.has_value());
+    EXPECT_LT((*q_ik - q).cwiseAbs().maxCoeff(), 1e-9);
   }
 }
 
