@@ -83,3 +83,17 @@ TEST(LaunchCli, HelpAndBadOptions) {
   EXPECT_EQ(run_launch("x.yaml --domain 999").code, 2);
   EXPECT_EQ(run_launch("").code, 2);
 }
+
+TEST(LaunchCli, CheckAcceptsTheShippedScenarios) {
+  const fs::path dir = fs::path(TELEOP_SOURCE_DIR) / "deploy" / "scenarios";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << "no " << dir;
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".yaml") continue;
+    ++n;
+    const auto r = run_launch(e.path().string() + " --check");
+    EXPECT_EQ(r.code, 0) << e.path() << ": " << r.output;
+    EXPECT_NE(r.output.find("scenario OK"), std::string::npos) << r.output;
+  }
+  if (n == 0) GTEST_SKIP() << "no scenario in " << dir;
+}
