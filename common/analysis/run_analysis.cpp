@@ -225,7 +225,11 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
         tr.stats = tracking_error_interpolated(t_ns, tip, ref, start_time_ns, tr.settle_s);
       }
       if (tr.stats->samples == 0) {
-        tr.error = "no tip samples after the settle time inside the reference's time range";
+        std::ostringstream why;
+        why << "no tip sample of " << tip_svc->name << ".csv (" << tip_t.rows() << " rows) at t >= settle_s ("
+            << tr.settle_s << " s after start) with a finite reference";
+        if (tip_svc->kind == config::ServiceKind::plant) why << " inside the controller's reference time range";
+        tr.error = why.str();
         tr.stats.reset();
       }
     } catch (const AnalysisError& e) {

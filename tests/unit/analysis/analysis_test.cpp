@@ -125,6 +125,11 @@ TEST_F(RunFolder, SettleWindowExcludesEarlySamples) {
   EXPECT_NEAR(s.tracking.at("master").stats->max_mm, 10.0, 1e-9);
   EXPECT_EQ(s.tracking.at("master").stats->samples, 6000u);
   EXPECT_NEAR(s.tracking.at("master").stats->rms_mm, std::sqrt((100.0 + 1.0) / 2.0), 1e-9);
+  // A run that ended before the settle time has no numbers, and says why.
+  scenario_.analysis.settle_s = 100.0;
+  s = analyse_run(scenario_, dir_, kStart);
+  EXPECT_FALSE(s.tracking.at("master").stats);
+  EXPECT_NE(s.tracking.at("master").error.find("settle_s (100 s"), std::string::npos) << s.tracking.at("master").error;
 }
 
 TEST_F(RunFolder, PlantAgainstInterpolatedControllerReference) {
