@@ -24,6 +24,15 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace teleop::robots {
 namespace {
 
+TEST(HotPath, CounterSeesHeapAllocations) {
+  // The probe itself works: a heap allocation is counted.
+  const long before = g_allocations.load();
+  static double* volatile p = nullptr;  // volatile: the allocation cannot be elided
+  p = new double(1.0);
+  EXPECT_EQ(g_allocations.load() - before, 1);
+  delete p;
+}
+
 TEST(HotPath, ModelCallsAndSimulationStepDoNotAllocate) {
   for (const auto& name : known_robot_models()) {
     const auto m = make_robot_model(name);
