@@ -239,7 +239,10 @@ int run_scenario(const config::Scenario& scenario, const LaunchOptions& options,
   }
 
   auto report_failure = [&](const ChildInfo& c, const char* when) {
-    err << "teleop_launch: service '" << c.name << "' " << when << ": " << c.exit->describe() << "\n";
+    err << "teleop_launch: service '" << c.name << "' " << when << ": " << c.exit->describe();
+    if (!c.exit->signaled && c.exit->code == 2) err << " (configuration error)";
+    if (!c.exit->signaled && c.exit->code == 1) err << " (runtime failure)";
+    err << "\n";
     print_log_tail(err, c);
   };
   // Stops every child still running: RUN_STOP (if the run started), a moment to write logs, then
