@@ -1,0 +1,394 @@
+// load_scenario: each bad input is rejected with "<file>: <field.path>: <problem> (got '<value>')",
+// and the shipped seed002_exp2 scenario loads with the documented values and defaults.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "config/scenario.hpp"
+#include "robots/robot_model.hpp"
+#include "temp_dir.hpp"
+
+namespace teleop::config {
+namespace {
+
+using teleop::test::TempDir;
+
+/// The seed002_exp2 scenario without comments: every negative test edits one thing of it.
+const std::string kBase = R"(scenario: seed002_exp2
+description: master follows the circle, slave follows the master's tip over DDS
+duration_s: 10
+
+robots:
+  master:
+    model: phantom_premium
+    initial_q: [0, 0, 0]
+  slave:
+    model: phantom_omni
+    initial_q: [0, 0, 0]
+
+services:
+  station:
+    kind: station
+    robot: master
+    rate_hz: 1000
+    reference:
+      type: circle
+      center_m: [0, 0, 0]
+      radius_m: 0.035
+      period_s: 6
+      plane: xz
+    control:
+      law: pd_gravity_tracking
+      kp: [1.0, 1.0, 1.0]
+      kd: [0.02, 0.02, 0.02]
+
+  controller:
+    kind: controller
+    robot: slave
+    rate_hz: 1000
+    control:
+      law: pd_gravity_tracking
+      kp: [1.5, 1.5, 1.5]
+      kd: [0.04, 0.04, 0.04]
+    reference:
+      topic: master/measured_cp
+      qos: control
+      scale: 1.0
+      offset_m: home
+    state:
+      topic: slave/measured_js
+      qos: control
+
+  plant:
+    kind: plant
+    robot: slave
+    rate_hz: 1000
+    command:
+      topic: slave/servo_jf
+      qos: control
+    command_timeout_s: 0.05
+
+analysis:
+  settle_s: 3
+)";
+
+const std::string kStationReference = R"(    reference:
+      type: circle
+      center_m: [0, 0, 0]
+      radius_m: 0.035
+      period_s: 6
+      plane: xz
+)";
+
+/// kBase with the one occurrence of `from` replaced by `to` (a missing or repeated `from` fails the test).
+std::string edited(const std::string& from, const std::string& to, std::string text = kBase) {
+  const auto at = text.find(from);
+  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
+    ADD_FAILURE() << "test setup: '" << from << "' must occur exactly once in the scenario text";
+    return text;
+  }
+  return text.replace(at, from.size(), to);
+}
+
+class ScenarioTest : public ::testing::Test {
+ protected:
+  std::filesystem::path write(const std::string& text) { return dir_.write("scenario.yaml", text); }
+
+  /// Loads `text` expecting a ScenarioError; returns its message (empty if none was thrown).
+  std::string error_of(const std::string& text) {
+    const auto file = write(text);
+    try {
+      load_scenario(file);
+    } catch (const ScenarioError& e) {
+      return e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "expected a ScenarioError, got another exception: " << e.what();
+      return e.what();
+    }
+    ADD_FAILURE() << "expected a ScenarioError, the scenario loaded";
+    return {};
+  }
+
+  /// The message names the file first, then `field`, `problem` and (if given) the offending value.
+  void expect_error(const std::string& text, const std::string& field, const std::string& problem,
+                    const std::string& value) {
+    const std::string msg = error_of(text);
+    const std::string file = std::filesystem::absolute(dir_.path() / "scenario.yaml").string();
+    EXPECT_EQ(msg.rfind(file + ": ", 0), 0u) << "message must start with the file: " << msg;
+    EXPECT_NE(msg.find(": " + field + ": "), std::string::npos) << "field '" << field << "' missing: " << msg;
+    EXPECT_NE(msg.find(problem), std::string::npos) << "problem '" << problem << "' missing: " << msg;
+    if (!value.empty()) {
+      EXPECT_NE(msg.find("(got '" + value + "')"), std::string::npos) << "value '" << value << "' missing: " << msg;
+    }
+    last_message_ = msg;
+  }
+
+  TempDir dir_;
+  std::string last_message_;
+};
+
+// ------------------------------------------------------------------------------- valid files
+
+TEST_F(ScenarioTest, BaseTextLoads) {
+  // The negative tests below rely on kBase being valid apart from their one edit.
+  EXPECT_NO_THROW(load_scenario(write(kBase)));
+}
+
+/// One positive kp and one non-negative kd per joint of the 3-joint devices.
+void expect_gains(const ControlLawConfig& law) {
+  ASSERT_EQ(law.kp_nm_per_rad.size(), 3u);
+  ASSERT_EQ(law.kd_nms_per_rad.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(law.kp_nm_per_rad[i], 0.0);
+    EXPECT_GE(law.kd_nms_per_rad[i], 0.0);
+  }
+}
+
+TEST(ScenarioSeed, Seed002Exp2LoadsWithExpectedValues) {
+  const std::filesystem::path file = std::filesystem::path(TELEOP_SOURCE_DIR) / "deploy/scenarios/seed002_exp2.yaml";
+  const Scenario s = load_scenario(file);
+
+  EXPECT_EQ(s.file, std::filesystem::absolute(file));
+  EXPECT_EQ(s.name, "seed002_exp2");
+  EXPECT_DOUBLE_EQ(s.duration_s, 10.0);
+  EXPECT_FALSE(s.domain_id.has_value());
+  EXPECT_DOUBLE_EQ(s.analysis.settle_s, 3.0);
+
+  ASSERT_EQ(s.robots.size(), 2u);
+  EXPECT_EQ(s.robot("master").model, "phantom_premium");
+  EXPECT_EQ(s.robot("slave").model, "phantom_omni");
+  EXPECT_EQ(s.robot("slave").initial_q, (std::vector<double>{0, 0, 0}));
+  EXPECT_FALSE(s.robot("master").friction_given);
+  EXPECT_FALSE(s.robot("slave").friction_given);
+
+  // Services in file order: the launcher starts them in this order.
+  ASSERT_EQ(s.services.size(), 3u);
+  EXPECT_EQ(s.services[0].name, "station");
+  EXPECT_EQ(s.services[1].name, "controller");
+  EXPECT_EQ(s.services[2].name, "plant");
+  EXPECT_EQ(s.services[0].kind, ServiceKind::station);
+  EXPECT_EQ(s.services[1].kind, ServiceKind::controller);
+  EXPECT_EQ(s.services[2].kind, ServiceKind::plant);
+
+  const auto& station = s.service("station");
+  EXPECT_EQ(station.robot, "master");
+  EXPECT_DOUBLE_EQ(station.rate_hz, 1000.0);
+  EXPECT_EQ(station.publish_qos, "control");
+  EXPECT_EQ(station.realtime_priority, 20);
+  ASSERT_TRUE(station.reference.has_value());
+  EXPECT_EQ(station.reference->type, ReferenceConfig::Type::circle);
+  EXPECT_DOUBLE_EQ(station.reference->radius_m, 0.035);
+  EXPECT_DOUBLE_EQ(station.reference->period_s, 6.0);
+  EXPECT_EQ(station.reference->plane, "xz");
+  EXPECT_EQ(station.reference->center_m, Vector3::Zero());
+  ASSERT_TRUE(station.local_control.has_value());
+  EXPECT_EQ(station.local_control->form, ControlLawConfig::Form::tracking);
+  // Gains are tuned in the file (docs/scenario.md); here only their shape and sign.
+  expect_gains(*station.local_control);
+  EXPECT_EQ(station.measured_js_topic, "master/measured_js");
+  EXPECT_EQ(station.measured_cp_topic, "master/measured_cp");
+  EXPECT_EQ(station.setpoint_cp_topic, "master/setpoint_cp");
+
+  const auto& controller = s.service("controller");
+  EXPECT_EQ(controller.robot, "slave");
+  ASSERT_TRUE(controller.control.has_value());
+  EXPECT_EQ(controller.control->form, ControlLawConfig::Form::tracking);
+  expect_gains(*controller.control);
+  EXPECT_EQ(controller.reference_in.topic, "master/measured_cp");
+  EXPECT_EQ(controller.reference_in.qos, "control");
+  EXPECT_DOUBLE_EQ(controller.reference_scale, 1.0);
+  EXPECT_TRUE(controller.reference_offset_home);
+  EXPECT_EQ(controller.state_in.topic, "slave/measured_js");
+  EXPECT_EQ(controller.command_topic, "slave/servo_jf");  // default "<robot>/servo_jf"
+
+  const auto& plant = s.service("plant");
+  EXPECT_EQ(plant.robot, "slave");
+  EXPECT_EQ(plant.command_in.topic, "slave/servo_jf");
+  EXPECT_EQ(plant.command_in.qos, "control");
+  EXPECT_DOUBLE_EQ(plant.command_timeout_s, 0.05);
+  EXPECT_EQ(plant.measured_js_topic, "slave/measured_js");
+  EXPECT_TRUE(plant.safe_stop_damping_nms_per_rad.empty());
+  EXPECT_TRUE(plant.safe_stop_stiffness_nm_per_rad.empty());
+}
+
+TEST_F(ScenarioTest, DefaultsWhenOmitted) {
+  // Without command_timeout_s, domain_id and analysis the documented defaults apply.
+  auto text = edited("    command_timeout_s: 0.05\n", "");
+  text = edited("analysis:\n  settle_s: 3\n", "", text);
+  const Scenario s = load_scenario(write(text));
+  EXPECT_DOUBLE_EQ(s.service("plant").command_timeout_s, 0.05);
+  EXPECT_DOUBLE_EQ(s.analysis.settle_s, 3.0);
+  EXPECT_FALSE(s.domain_id.has_value());
+}
+
+TEST_F(ScenarioTest, ExplicitOffsetDomainAndCsvReference) {
+  dir_.write("path.csv", "t_s,x,y,z\n0,0,0,0\n1,0.01,0,0\n");
+  auto text = edited("      offset_m: home\n", "      offset_m: [0.01, -0.02, 0.03]\n");
+  text = edited("duration_s: 10\n", "duration_s: 10\ndomain_id: 7\n", text);
+  text = edited(kStationReference, "    reference:\n      type: csv\n      file: path.csv\n", text);
+  const Scenario s = load_scenario(write(text));
+  EXPECT_EQ(s.domain_id, 7);
+  const auto& c = s.service("controller");
+  EXPECT_FALSE(c.reference_offset_home);
+  EXPECT_EQ(c.reference_offset_m, Vector3(0.01, -0.02, 0.03));
+  const auto& ref = *s.service("station").reference;
+  EXPECT_EQ(ref.type, ReferenceConfig::Type::csv);
+  // Relative to the scenario file's folder.
+  EXPECT_EQ(ref.csv_path, dir_.path() / "path.csv");
+}
+
+TEST_F(ScenarioTest, ServiceLookupOfUnknownNameThrows) {
+  const Scenario s = load_scenario(write(kBase));
+  EXPECT_THROW(s.service("nope"), ScenarioError);
+  EXPECT_THROW(s.robot("nope"), ScenarioError);
+}
+
+// ------------------------------------------------------------------------------- bad inputs
+
+TEST_F(ScenarioTest, MissingFileAndInvalidYaml) {
+  try {
+    load_scenario(dir_.path() / "absent.yaml");
+    ADD_FAILURE() << "no error for a missing file";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find((dir_.path() / "absent.yaml").string()), std::string::npos) << e.what();
+  }
+  const std::string msg = error_of("scenario: [unclosed\n");
+  EXPECT_NE(msg.find("scenario.yaml"), std::string::npos) << msg;
+}
+
+TEST_F(ScenarioTest, UnknownTopLevelKey) {
+  expect_error(edited("duration_s: 10\n", "duration_s: 10\nduraton_s: 10\n"), "duraton_s", "unknown key", "duraton_s");
+}
+
+TEST_F(ScenarioTest, UnknownNestedKey) {
+  expect_error(edited("    rate_hz: 1000\n    command:", "    rate_hzz: 1000\n    command:"), "services.plant.rate_hzz",
+               "unknown key", "rate_hzz");
+}
+
+TEST_F(ScenarioTest, UnknownKeyThreeLevelsDeep) {
+  expect_error(edited("      scale: 1.0\n", "      sclae: 1.0\n"), "services.controller.reference.sclae", "unknown key",
+               "sclae");
+}
+
+TEST_F(ScenarioTest, MissingDuration) {
+  expect_error(edited("duration_s: 10\n", ""), "duration_s", "is required", "");
+}
+
+TEST_F(ScenarioTest, MissingControllerKp) {
+  expect_error(edited("      kp: [1.5, 1.5, 1.5]\n", ""), "services.controller.control.kp", "is required", "");
+}
+
+TEST_F(ScenarioTest, DurationOfWrongType) {
+  expect_error(edited("duration_s: 10\n", "duration_s: \"ten\"\n"), "duration_s", "must be a number", "ten");
+}
+
+TEST_F(ScenarioTest, KpScalarInsteadOfList) {
+  expect_error(edited("      kp: [1.5, 1.5, 1.5]\n", "      kp: 3\n"), "services.controller.control.kp",
+               "must be a list of numbers", "3");
+}
+
+TEST_F(ScenarioTest, NegativeRate) {
+  expect_error(edited("    rate_hz: 1000\n    command:", "    rate_hz: -5\n    command:"), "services.plant.rate_hz",
+               "must be in (0, 20000] Hz", "-5");
+}
+
+TEST_F(ScenarioTest, ZeroAndExcessiveRate) {
+  expect_error(edited("    rate_hz: 1000\n    command:", "    rate_hz: 0\n    command:"), "services.plant.rate_hz",
+               "must be in", "0");
+  expect_error(edited("    rate_hz: 1000\n    command:", "    rate_hz: 20001\n    command:"), "services.plant.rate_hz",
+               "must be in", "20001");
+}
+
+TEST_F(ScenarioTest, UnknownRobotModelListsKnownModels) {
+  expect_error(edited("    model: phantom_omni\n", "    model: phantom_foo\n"), "robots.slave.model",
+               "unknown robot model", "phantom_foo");
+  // The config library keeps its own list of models: it must agree with the robots library's.
+  for (const auto& known : robots::known_robot_models())
+    EXPECT_NE(last_message_.find(known), std::string::npos) << known << " not listed: " << last_message_;
+}
+
+TEST_F(ScenarioTest, ServiceNamesUnknownRobot) {
+  expect_error(edited("    kind: plant\n    robot: slave\n", "    kind: plant\n    robot: slave2\n"), "services.plant.robot",
+               "names no robot", "slave2");
+}
+
+TEST_F(ScenarioTest, KpWithWrongJointCount) {
+  expect_error(edited("      kp: [1.5, 1.5, 1.5]\n", "      kp: [1.5, 1.5]\n"), "services.controller.control.kp",
+               "one entry per joint (3)", "[1.5, 1.5]");
+}
+
+TEST_F(ScenarioTest, NonPositiveKpEntryNamesIndex) {
+  expect_error(edited("      kp: [1.5, 1.5, 1.5]\n", "      kp: [1.5, 0, 1.5]\n"), "services.controller.control.kp[1]",
+               "must be > 0", "0");
+}
+
+TEST_F(ScenarioTest, UnknownQosProfile) {
+  expect_error(edited("      topic: slave/measured_js\n      qos: control\n", "      topic: slave/measured_js\n      qos: fastest\n"),
+               "services.controller.state.qos", "unknown QoS profile", "fastest");
+  EXPECT_NE(last_message_.find("(known: "), std::string::npos) << last_message_;
+  EXPECT_NE(last_message_.find("control"), std::string::npos) << last_message_;
+}
+
+TEST_F(ScenarioTest, UnknownPublishQos) {
+  expect_error(edited("    robot: master\n    rate_hz: 1000\n", "    robot: master\n    rate_hz: 1000\n    publish_qos: best\n"),
+               "services.station.publish_qos", "unknown QoS profile", "best");
+}
+
+TEST_F(ScenarioTest, ReaderWithoutWriter) {
+  expect_error(edited("      topic: master/measured_cp\n", "      topic: master/measured_cpp\n"),
+               "services.controller.reference.topic", "no service of the scenario writes this topic",
+               "master/measured_cpp");
+  expect_error(edited("      topic: slave/servo_jf\n", "      topic: slave/servo_jff\n"), "services.plant.command.topic",
+               "no service of the scenario writes this topic", "slave/servo_jff");
+}
+
+TEST_F(ScenarioTest, RobotSimulatedTwice) {
+  // The station would simulate the slave that the plant simulates already.
+  auto text = edited("    kind: station\n    robot: master\n", "    kind: station\n    robot: slave\n");
+  text = edited("      topic: master/measured_cp\n", "      topic: slave/setpoint_cp\n", text);
+  expect_error(text, "services.plant.robot", "already simulated by service 'station'", "slave");
+}
+
+TEST_F(ScenarioTest, UnknownReferenceType) {
+  expect_error(edited("      type: circle\n", "      type: spiral\n"), "services.station.reference.type",
+               "unknown reference type", "spiral");
+}
+
+TEST_F(ScenarioTest, CsvReferenceFileMissing) {
+  expect_error(edited(kStationReference, "    reference:\n      type: csv\n      file: missing.csv\n"),
+               "services.station.reference.file", "file does not exist", (dir_.path() / "missing.csv").string());
+}
+
+TEST_F(ScenarioTest, NonPositiveCircleRadius) {
+  expect_error(edited("      radius_m: 0.035\n", "      radius_m: -0.01\n"), "services.station.reference.radius_m",
+               "must be > 0", "-0.01");
+}
+
+TEST_F(ScenarioTest, SettleNotBeforeEnd) {
+  expect_error(edited("  settle_s: 3\n", "  settle_s: 10\n"), "analysis.settle_s", "must be in [0, duration_s)", "10");
+  expect_error(edited("  settle_s: 3\n", "  settle_s: 12.5\n"), "analysis.settle_s", "must be in [0, duration_s)", "12.5");
+}
+
+TEST_F(ScenarioTest, DomainIdOutOfRange) {
+  expect_error(edited("duration_s: 10\n", "duration_s: 10\ndomain_id: 233\n"), "domain_id",
+               "must be an integer in [0, 232]", "233");
+  expect_error(edited("duration_s: 10\n", "duration_s: 10\ndomain_id: -1\n"), "domain_id",
+               "must be an integer in [0, 232]", "-1");
+  expect_error(edited("duration_s: 10\n", "duration_s: 10\ndomain_id: 1.5\n"), "domain_id",
+               "must be an integer in [0, 232]", "1.5");
+}
+
+TEST_F(ScenarioTest, BadHomeWord) {
+  expect_error(edited("      offset_m: home\n", "      offset_m: hom\n"), "services.controller.reference.offset_m",
+               "must be [x, y, z] or 'home'", "hom");
+}
+
+TEST_F(ScenarioTest, UnknownLaw) {
+  expect_error(edited("      law: pd_gravity_tracking\n      kp: [1.5", "      law: pid\n      kp: [1.5"),
+               "services.controller.control.law", "unknown control law", "pid");
+}
+
+}  // namespace
+}  // namespace teleop::config

@@ -1,0 +1,4 @@
+# Control: reference generators, PD+G, task-to-joint mapping.
+add_executable(teleop_control_tests control_test.cpp)
+target_link_libraries(teleop_control_tests PRIVATE teleop_control GTest::gtest_main)
+gtest_discover_tests(teleop_control_tests TEST_PREFIX "control." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)

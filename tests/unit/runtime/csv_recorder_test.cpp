@@ -1,0 +1,194 @@
+// CsvRecorder: header and rows exactly as recorded, across many chunks (more than are preallocated),
+// exact 64-bit integers, doubles that parse back, empty unset cells.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "runtime/csv_recorder.hpp"
+#include "temp_dir.hpp"
+
+namespace teleop::runtime {
+namespace {
+
+using teleop::test::TempDir;
+using Col = CsvRecorder::Column;
+using T = CsvRecorder::Type;
+
+std::vector<std::string> read_lines(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+/// Splits on ',' keeping empty fields ("a,,b," -> {"a", "", "b", ""}).
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out(1);
+  for (char c : line) {
+    if (c == ',') out.emplace_back();
+    else out.back() += c;
+  }
+  return out;
+}
+
+std::vector<Col> four_columns() { return {{"t_ns", T::integer}, {"seq", T::integer}, {"x", T::real}, {"y", T::real}}; }
+
+TEST(CsvRecorder, HeaderOnlyWhenNoRows) {
+  TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  { CsvRecorder rec(file, four_columns()); }
+  EXPECT_EQ(read_lines(file), (std::vector<std::string>{"t_ns,seq,x,y"}));
+}
+
+TEST(CsvRecorder, IntegersAreExact) {
+  TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  const std::vector<int64_t> values = {1797206925630482585, std::numeric_limits<int64_t>::max(),
+                                       std::numeric_limits<int64_t>::min(), -1, 0};
+  {
+    CsvRecorder rec(file, {{"t_ns", T::integer}});
+    for (auto v : values) {
+      rec.begin_row();
+      rec.push_int(v);
+      rec.commit_row();
+    }
+  }
+  const auto lines = read_lines(file);
+  ASSERT_EQ(lines.size(), values.size() + 1);
+  EXPECT_EQ(lines[1], "1797206925630482585");
+  EXPECT_EQ(lines[2], "9223372036854775807");
+  EXPECT_EQ(lines[3], "-9223372036854775808");
+  EXPECT_EQ(lines[4], "-1");
+  EXPECT_EQ(lines[5], "0");
+}
+
+TEST(CsvRecorder, DoublesParseBack) {
+  TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  const std::vector<double> values = {0.035, -1234.5678, 1e-12, M_PI, -0.0, 6.02214076e23, 1.0 / 3.0};
+  {
+    CsvRecorder rec(file, {{"v", T::real}});
+    for (auto v : values) {
+      rec.begin_row();
+      rec.push(v);
+      rec.commit_row();
+    }
+  }
+  const auto lines = read_lines(file);
+  ASSERT_EQ(lines.size(), values.size() + 1);
+  EXPECT_EQ(lines[1], "0.035");
+  EXPECT_EQ(std::stod(lines[1]), 0.035);  // short decimals come back exactly
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const double back = std::stod(lines[i + 1]);
+    EXPECT_NEAR(back, values[i], 1e-9 * std::abs(values[i])) << lines[i + 1];
+  }
+}
+
+TEST(CsvRecorder, ManyRowsAcrossManyChunksInOrder) {
+  // 16 rows per chunk, 1000 rows: 63 chunks, far more than the preallocated ones.
+  TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  constexpr int kRows = 1000;
+  const int64_t t0 = 1797206925630482585;
+  {
+    CsvRecorder rec(file, four_columns(), 16);
+    for (int i = 0; i < kRows; ++i) {
+      rec.begin_row();
+      rec.push_int(t0 + i * 1'000'000);
+      rec.push_int(i);
+      rec.push(0.5 * i);
+      rec.push(std::sin(0.01 * i));
+      rec.commit_row();
+    }
+    rec.close();
+  }
+  const auto lines = read_lines(file);
+  ASSERT_EQ(lines.size(), static_cast<std::size_t>(kRows) + 1);
+  EXPECT_EQ(lines[0], "t_ns,seq,x,y");
+  for (int i = 0; i < kRows; ++i) {
+    const auto cells = split(lines[i + 1]);
+    ASSERT_EQ(cells.size(), 4u) << lines[i + 1];
+    EXPECT_EQ(std::stoll(cells[0]), t0 + i * 1'000'000) << "row " << i;
+    EXPECT_EQ(cells[1], std::to_string(i));
+    EXPECT_DOUBLE_EQ(std::stod(cells[2]), 0.5 * i);
+    EXPECT_NEAR(std::stod(cells[3]), std::sin(0.01 * i), 1e-9);
+  }
+}
+
+TEST(CsvRecorder, UnsetCellsAreEmptyAlsoInReusedChunks) {
+  // Chunks of 2 rows: after 20 full rows the chunks come back from the writer with old contents.
+  TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  {
+    CsvRecorder rec(file, four_columns(), 2);
+    for (int i = 0; i < 20; ++i) {
+      rec.begin_row();
+      rec.push_int(i);
+      rec.push_int(i);
+      rec.push(1.5);
+      rec.push(2.5);
+      rec.commit_row();
+    }
+    for (int i = 0; i < 6; ++i) {
+      rec.begin_row();
+      rec.set_int(0, 100 + i);
+      rec.set(2, 0.25);
+      rec.commit_row();
+    }
+    rec.begin_row();  // nothing set at all
+    rec.commit_row();
+  }
+  const auto lines = read_lines(file);
+  ASSERT_EQ(lines.size(), 1u + 20 + 6 + 1);
+  EXPECT_EQ(lines[1], "0,0,1.5,2.5");
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(lines[21 + i], std::to_string(100 + i) + ",,0.25,");
+  EXPECT_EQ(lines[27], ",,,");
+}
+
+TEST(CsvRecorder, SetByIndexAndPushAll) {
+  TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  {
+    CsvRecorder rec(file, {{"t_ns", T::integer}, {"q0", T::real}, {"q1", T::real}, {"q2", T::real}});
+    EXPECT_EQ(rec.column_count(), 4u);
+    EXPECT_EQ(rec.index("q1"), 2u);
+    EXPECT_THROW(rec.index("q3"), std::out_of_range);
+    rec.begin_row();
+    rec.push_int(7);
+    Eigen::Vector3d v(0.125, -2.0, 3.0);
+    rec.push_all(v);
+    rec.commit_row();
+    rec.begin_row();
+    rec.set(rec.index("q2"), 9.0);  // out of order, by name
+    rec.set_int(0, 8);
+    rec.commit_row();
+  }
+  EXPECT_EQ(read_lines(file), (std::vector<std::string>{"t_ns,q0,q1,q2", "7,0.125,-2,3", "8,,,9"}));
+}
+
+TEST(CsvRecorder, CloseIsIdempotentAndFlushes) {
+  TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  CsvRecorder rec(file, {{"a", T::integer}}, 1000);
+  rec.begin_row();
+  rec.push_int(42);
+  rec.commit_row();
+  rec.close();  // partial chunk written here, not only in the destructor
+  EXPECT_EQ(read_lines(file), (std::vector<std::string>{"a", "42"}));
+  rec.close();
+  EXPECT_EQ(read_lines(file), (std::vector<std::string>{"a", "42"}));
+}
+
+TEST(CsvRecorder, UnwritableFileThrows) {
+  TempDir dir;
+  EXPECT_THROW(CsvRecorder(dir.path() / "no_such_folder" / "log.csv", four_columns()), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace teleop::runtime

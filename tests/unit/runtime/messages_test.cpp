@@ -1,0 +1,240 @@
+// Message checks: every rejection reason of check_joint_state / check_effort_command /
+// check_task_state, the counters, and the IDL array conversions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "runtime/messages.hpp"
+
+namespace teleop::runtime {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+JointBounds bounds3() {
+  JointBounds b;
+  b.q_min = JointVector::Constant(3, -1.0);
+  b.q_max = JointVector::Constant(3, 1.0);
+  b.max_abs_velocity_rad_s = 10.0;
+  b.max_abs_effort_nm = 2.0;
+  return b;
+}
+
+teleop_msg_JointState good_state() {
+  teleop_msg_JointState m{};
+  set_robot_id(m.robot_id, "slave");
+  m.joint_count = 3;
+  for (int i = 0; i < 3; ++i) {
+    m.position[i] = 0.1 * i;
+    m.velocity[i] = -0.5 * i;
+    m.effort[i] = 0.2;
+  }
+  return m;
+}
+
+teleop_msg_JointEffortCommand good_command() {
+  teleop_msg_JointEffortCommand m{};
+  set_robot_id(m.robot_id, "slave");
+  m.joint_count = 3;
+  for (int i = 0; i < 3; ++i) m.effort[i] = 0.1 * (i + 1);
+  return m;
+}
+
+teleop_msg_TaskState good_task() {
+  teleop_msg_TaskState m{};
+  set_robot_id(m.robot_id, "master");
+  for (int i = 0; i < 3; ++i) {
+    m.position[i] = 0.05 * i;
+    m.velocity[i] = 0.01;
+  }
+  return m;
+}
+
+// ------------------------------------------------------------------------------- joint state
+
+TEST(CheckJointState, AcceptsGoodState) {
+  EXPECT_EQ(check_joint_state(good_state(), "slave", 3, bounds3()), Rejection::none);
+}
+
+TEST(CheckJointState, WrongRobot) {
+  auto m = good_state();
+  EXPECT_EQ(check_joint_state(m, "master", 3, bounds3()), Rejection::wrong_robot);
+  // Prefixes in either direction are other robots, not the same one.
+  EXPECT_EQ(check_joint_state(m, "slav", 3, bounds3()), Rejection::wrong_robot);
+  EXPECT_EQ(check_joint_state(m, "slave2", 3, bounds3()), Rejection::wrong_robot);
+  EXPECT_EQ(check_joint_state(m, "", 3, bounds3()), Rejection::wrong_robot);
+}
+
+TEST(CheckJointState, JointCount) {
+  auto m = good_state();
+  m.joint_count = 2;
+  EXPECT_EQ(check_joint_state(m, "slave", 3, bounds3()), Rejection::joint_count);
+  m.joint_count = 7;
+  EXPECT_EQ(check_joint_state(m, "slave", 3, bounds3()), Rejection::joint_count);
+  m.joint_count = 0;
+  EXPECT_EQ(check_joint_state(m, "slave", 3, bounds3()), Rejection::joint_count);
+}
+
+TEST(CheckJointState, NonFiniteInAnyField) {
+  for (double bad : {kNaN, kInf, -kInf}) {
+    for (int field = 0; field < 3; ++field) {
+      for (int joint = 0; joint < 3; ++joint) {
+        auto m = good_state();
+        double* arrays[] = {m.position, m.velocity, m.effort};
+        arrays[field][joint] = bad;
+        EXPECT_EQ(check_joint_state(m, "slave", 3, bounds3()), Rejection::non_finite)
+            << "field " << field << " joint " << joint << " value " << bad;
+      }
+    }
+  }
+}
+
+TEST(CheckJointState, UnusedTailIsIgnored) {
+  auto m = good_state();
+  m.position[5] = kNaN;  // index >= joint_count
+  m.velocity[3] = 1e9;
+  EXPECT_EQ(check_joint_state(m, "slave", 3, bounds3()), Rejection::none);
+}
+
+TEST(CheckJointState, OutOfRange) {
+  auto m = good_state();
+  m.position[1] = 1.01;
+  EXPECT_EQ(check_joint_state(m, "slave", 3, bounds3()), Rejection::out_of_range);
+  m = good_state();
+  m.position[2] = -1.01;
+  EXPECT_EQ(check_joint_state(m, "slave", 3, bounds3()), Rejection::out_of_range);
+  m = good_state();
+  m.velocity[0] = -10.5;
+  EXPECT_EQ(check_joint_state(m, "slave", 3, bounds3()), Rejection::out_of_range);
+  m = good_state();
+  m.effort[2] = 2.5;
+  EXPECT_EQ(check_joint_state(m, "slave", 3, bounds3()), Rejection::out_of_range);
+  // The bounds themselves are inside.
+  m = good_state();
+  m.position[0] = 1.0;
+  m.velocity[1] = 10.0;
+  m.effort[2] = -2.0;
+  EXPECT_EQ(check_joint_state(m, "slave", 3, bounds3()), Rejection::none);
+}
+
+TEST(CheckJointState, RobotCheckedBeforeContent) {
+  auto m = good_state();
+  m.joint_count = 2;
+  m.position[0] = kNaN;
+  EXPECT_EQ(check_joint_state(m, "master", 3, bounds3()), Rejection::wrong_robot);
+  EXPECT_EQ(check_joint_state(m, "slave", 3, bounds3()), Rejection::joint_count);
+}
+
+// ------------------------------------------------------------------------------- effort command
+
+TEST(CheckEffortCommand, EachReason) {
+  EXPECT_EQ(check_effort_command(good_command(), "slave", 3, 1.0), Rejection::none);
+  EXPECT_EQ(check_effort_command(good_command(), "master", 3, 1.0), Rejection::wrong_robot);
+  auto m = good_command();
+  m.joint_count = 4;
+  EXPECT_EQ(check_effort_command(m, "slave", 3, 1.0), Rejection::joint_count);
+  m = good_command();
+  m.effort[1] = kNaN;
+  EXPECT_EQ(check_effort_command(m, "slave", 3, 1.0), Rejection::non_finite);
+  m = good_command();
+  m.effort[2] = -kInf;
+  EXPECT_EQ(check_effort_command(m, "slave", 3, 1.0), Rejection::non_finite);
+  m = good_command();
+  m.effort[0] = -1.5;
+  EXPECT_EQ(check_effort_command(m, "slave", 3, 1.0), Rejection::out_of_range);
+  m = good_command();
+  m.effort[6] = kNaN;  // unused tail
+  EXPECT_EQ(check_effort_command(m, "slave", 3, 1.0), Rejection::none);
+}
+
+// ------------------------------------------------------------------------------- task state
+
+TEST(CheckTaskState, EachReason) {
+  EXPECT_EQ(check_task_state(good_task()), Rejection::none);
+  auto m = good_task();
+  m.position[0] = kNaN;
+  EXPECT_EQ(check_task_state(m), Rejection::non_finite);
+  m = good_task();
+  m.velocity[2] = kInf;
+  EXPECT_EQ(check_task_state(m), Rejection::non_finite);
+  m = good_task();
+  m.position[1] = 10.5;
+  EXPECT_EQ(check_task_state(m), Rejection::out_of_range);
+  m = good_task();
+  m.velocity[0] = -101.0;
+  EXPECT_EQ(check_task_state(m), Rejection::out_of_range);
+  m = good_task();
+  m.position[2] = 0.6;
+  EXPECT_EQ(check_task_state(m, 0.5, 100.0), Rejection::out_of_range);
+  EXPECT_EQ(check_task_state(m, 1.0, 100.0), Rejection::none);
+}
+
+// ------------------------------------------------------------------------------- counters
+
+TEST(RejectionCounters, CountEachReason) {
+  RejectionCounters c;
+  const Rejection seq[] = {Rejection::none,        Rejection::none,         Rejection::none,
+                           Rejection::wrong_robot, Rejection::joint_count,  Rejection::joint_count,
+                           Rejection::non_finite,  Rejection::non_finite,   Rejection::non_finite,
+                           Rejection::out_of_range};
+  for (auto r : seq) c.count(r);
+  EXPECT_EQ(c.accepted, 3);
+  EXPECT_EQ(c.wrong_robot, 1);
+  EXPECT_EQ(c.joint_count, 2);
+  EXPECT_EQ(c.non_finite, 3);
+  EXPECT_EQ(c.out_of_range, 1);
+  EXPECT_EQ(c.rejected(), 7);
+}
+
+TEST(RejectionCounters, CountsWhatTheChecksReturn) {
+  RejectionCounters c;
+  auto m = good_command();
+  c.count(check_effort_command(m, "slave", 3, 1.0));
+  m.effort[0] = kNaN;
+  c.count(check_effort_command(m, "slave", 3, 1.0));
+  c.count(check_effort_command(good_command(), "other", 3, 1.0));
+  EXPECT_EQ(c.accepted, 1);
+  EXPECT_EQ(c.non_finite, 1);
+  EXPECT_EQ(c.wrong_robot, 1);
+  EXPECT_EQ(c.rejected(), 2);
+}
+
+TEST(Rejection, Names) {
+  EXPECT_STREQ(to_string(Rejection::none), "accepted");
+  EXPECT_STREQ(to_string(Rejection::wrong_robot), "wrong_robot");
+  EXPECT_STREQ(to_string(Rejection::joint_count), "joint_count");
+  EXPECT_STREQ(to_string(Rejection::non_finite), "non_finite");
+  EXPECT_STREQ(to_string(Rejection::out_of_range), "out_of_range");
+}
+
+// ------------------------------------------------------------------------------- conversions
+
+TEST(MessageConversions, RobotIdIsTruncatedAndTerminated) {
+  char id[32];
+  std::memset(id, 'x', sizeof id);
+  set_robot_id(id, "slave");
+  EXPECT_STREQ(id, "slave");
+  EXPECT_TRUE(same_robot(id, "slave"));
+  const std::string longer(40, 'a');
+  set_robot_id(id, longer);
+  EXPECT_EQ(std::strlen(id), 31u);
+  EXPECT_TRUE(same_robot(id, std::string(31, 'a')));
+}
+
+TEST(MessageConversions, ArraysRoundTripAndZeroFillTail) {
+  double a[7];
+  for (double& x : a) x = 99.0;
+  JointVector v(3);
+  v << 1.0, -2.0, 3.5;
+  to_array(v, a);
+  for (int i = 3; i < 7; ++i) EXPECT_EQ(a[i], 0.0);
+  const JointVector back = to_vector(a, 3);
+  EXPECT_EQ(back, v);
+}
+
+}  // namespace
+}  // namespace teleop::runtime

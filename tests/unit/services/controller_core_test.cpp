@@ -1,0 +1,270 @@
+// ControllerCore: PD+G (literal and tracking) recomputed here from the model, reference mapping
+// target = offset + scale * p through the slave's IK, stale/invalid inputs, saturation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+
+#include <Eigen/LU>
+
+#include "controller/controller_core.hpp"
+#include "robots/robot_model.hpp"
+
+namespace teleop::controller {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+JointVector vec3(double a, double b, double c) {
+  JointVector v(3);
+  v << a, b, c;
+  return v;
+}
+
+teleop_msg_JointState state_msg(const JointVector& q, const JointVector& dq, uint64_t seq, const char* robot = "slave") {
+  teleop_msg_JointState m{};
+  runtime::set_robot_id(m.robot_id, robot);
+  m.sequence_number = seq;
+  m.source_time_ns = 1'000'000'000LL + static_cast<int64_t>(seq);
+  m.joint_count = 3;
+  runtime::to_array(q, m.position);
+  runtime::to_array(dq, m.velocity);
+  return m;
+}
+
+teleop_msg_TaskState task_msg(const Vector3& p, const Vector3& v, uint64_t seq) {
+  teleop_msg_TaskState m{};
+  runtime::set_robot_id(m.robot_id, "master");
+  m.sequence_number = seq;
+  m.source_time_ns = 2'000'000'000LL + static_cast<int64_t>(seq);
+  for (int i = 0; i < 3; ++i) {
+    m.position[i] = p(i);
+    m.velocity[i] = v(i);
+  }
+  return m;
+}
+
+class ControllerCoreTest : public ::testing::Test {
+ protected:
+  ControllerCoreTest() : model_(robots::make_robot_model("phantom_omni")) {}
+
+  ControllerSettings settings(control::PdForm form) const {
+    ControllerSettings s;
+    s.robot_id = "slave";
+    s.form = form;
+    s.gains = {vec3(1.5, 1.5, 1.5), vec3(0.04, 0.04, 0.04)};  // seed002_exp2.yaml controller gains
+    s.state_timeout_s = 0.05;
+    return s;
+  }
+
+  /// qd = IK(target) and dqd = J(qd)^-1 v, computed independently of task_to_joint.
+  void joint_target(const Vector3& p, const Vector3& v, JointVector& qd, JointVector& dqd) const {
+    auto ik = model_->inverse_kinematics(p);
+    ASSERT_TRUE(ik.has_value());
+    qd = *ik;
+    const Eigen::Matrix3d j = model_->jacobian(qd);
+    dqd = j.fullPivLu().solve(v);
+  }
+
+  std::unique_ptr<robots::RobotModel> model_;
+  // Measured state and a target posture inside the Omni's joint box.
+  const JointVector q_ = vec3(0.05, 0.1, 0.1);
+  const JointVector dq_ = vec3(0.2, -0.1, 0.05);
+  const JointVector q_target_ = vec3(0.1, 0.15, 0.05);
+  const JointVector dq_target_ = vec3(0.1, -0.1, 0.2);
+};
+
+TEST_F(ControllerCoreTest, NoCommandBeforeStateAndReference) {
+  ControllerCore only_state(*model_, settings(control::PdForm::tracking));
+  EXPECT_FALSE(only_state.step(0.0).has_value());
+  only_state.offer_state(state_msg(q_, dq_, 1), 0.0);
+  EXPECT_FALSE(only_state.step(0.0).has_value());
+
+  ControllerCore only_reference(*model_, settings(control::PdForm::tracking));
+  only_reference.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1));
+  EXPECT_FALSE(only_reference.step(0.0).has_value());
+  only_reference.offer_state(state_msg(q_, dq_, 1), 0.0);
+  EXPECT_TRUE(only_reference.step(0.0).has_value());
+}
+
+TEST_F(ControllerCoreTest, LiteralLaw) {
+  ControllerCore core(*model_, settings(control::PdForm::literal));
+  const Vector3 p = model_->forward_kinematics(q_target_);
+  const Vector3 v = model_->jacobian(q_target_) * dq_target_;
+  ASSERT_EQ(core.offer_state(state_msg(q_, dq_, 7), 0.0), runtime::Rejection::none);
+  ASSERT_EQ(core.offer_reference(task_msg(p, v, 9)), runtime::Rejection::none);
+  const auto c = core.step(0.001);
+  ASSERT_TRUE(c.has_value());
+
+  JointVector qd, dqd;
+  joint_target(p, v, qd, dqd);
+  JointVector expected = JointVector::Zero(3);
+  const JointVector g = model_->gravity(q_);
+  for (int i = 0; i < 3; ++i) expected(i) = 1.5 * (qd(i) - q_(i)) - 0.04 * dq_(i) + g(i);
+  for (int i = 0; i < 3; ++i) ASSERT_LT(std::abs(expected(i)), model_->limits().tau_max(i)) << "test needs no saturation";
+
+  EXPECT_NEAR((c->tau - expected).norm(), 0.0, 1e-12) << c->tau.transpose() << " vs " << expected.transpose();
+  EXPECT_NEAR((c->qd - q_target_).norm(), 0.0, 1e-9);  // IK inverts FK
+  EXPECT_NEAR((c->dqd - dqd).norm(), 0.0, 1e-9);
+  EXPECT_EQ(c->target.position, p);
+  EXPECT_EQ(c->state_sequence, 7u);
+  EXPECT_EQ(c->state_source_time_ns, 1'000'000'007LL);
+  EXPECT_EQ(c->reference_sequence, 9u);
+  EXPECT_EQ(c->reference_source_time_ns, 2'000'000'009LL);
+  EXPECT_EQ(core.saturated_commands(), 0);
+}
+
+TEST_F(ControllerCoreTest, TrackingLaw) {
+  ControllerCore core(*model_, settings(control::PdForm::tracking));
+  const Vector3 p = model_->forward_kinematics(q_target_);
+  const Vector3 v = model_->jacobian(q_target_) * dq_target_;
+  core.offer_state(state_msg(q_, dq_, 1), 0.0);
+  core.offer_reference(task_msg(p, v, 1));
+  const auto c = core.step(0.0);
+  ASSERT_TRUE(c.has_value());
+
+  JointVector qd, dqd;
+  joint_target(p, v, qd, dqd);
+  EXPECT_NEAR((dqd - dq_target_).norm(), 0.0, 1e-9);
+  const JointVector g = model_->gravity(q_);
+  JointVector expected(3);
+  for (int i = 0; i < 3; ++i) expected(i) = 1.5 * (qd(i) - q_(i)) + 0.04 * (dqd(i) - dq_(i)) + g(i);
+  EXPECT_NEAR((c->tau - expected).norm(), 0.0, 1e-12) << c->tau.transpose() << " vs " << expected.transpose();
+  EXPECT_NEAR((c->dqd - dqd).norm(), 0.0, 1e-9);
+}
+
+TEST_F(ControllerCoreTest, ReferenceMappedWithOffsetAndScale) {
+  auto s = settings(control::PdForm::tracking);
+  s.reference_offset_m = Vector3(0.01, -0.01, 0.02);
+  s.reference_scale = 0.5;
+  ControllerCore core(*model_, s);
+  // A master reference whose mapped target is the Omni's tip at q_target_.
+  const Vector3 slave_p = model_->forward_kinematics(q_target_);
+  const Vector3 slave_v = model_->jacobian(q_target_) * dq_target_;
+  const Vector3 master_p = (slave_p - s.reference_offset_m) / 0.5;
+  const Vector3 master_v = slave_v / 0.5;
+  core.offer_state(state_msg(q_, dq_, 1), 0.0);
+  core.offer_reference(task_msg(master_p, master_v, 1));
+  const auto c = core.step(0.0);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_NEAR((c->target.position - (s.reference_offset_m + 0.5 * master_p)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((c->target.velocity - 0.5 * master_v).norm(), 0.0, 1e-15);
+  JointVector qd, dqd;
+  joint_target(s.reference_offset_m + 0.5 * master_p, 0.5 * master_v, qd, dqd);
+  EXPECT_NEAR((c->qd - qd).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((c->qd - q_target_).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((c->dqd - dqd).norm(), 0.0, 1e-9);
+}
+
+TEST_F(ControllerCoreTest, HomeOffsetMapsMasterOriginToInitialPosture) {
+  // offset_m: home = FK(initial q); a reference at the master's origin is then the slave's home.
+  const JointVector home = vec3(0.0, 0.1, 0.0);
+  auto s = settings(control::PdForm::tracking);
+  s.reference_offset_m = model_->forward_kinematics(home);
+  ControllerCore core(*model_, s);
+  core.offer_state(state_msg(home, JointVector::Zero(3), 1), 0.0);
+  core.offer_reference(task_msg(Vector3::Zero(), Vector3::Zero(), 1));
+  const auto c = core.step(0.0);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_NEAR((c->qd - home).norm(), 0.0, 1e-9);
+  // At the target at rest: only gravity compensation.
+  EXPECT_NEAR((c->tau - model_->gravity(home)).norm(), 0.0, 1e-9);
+}
+
+TEST_F(ControllerCoreTest, StaleStateStopsCommanding) {
+  ControllerCore core(*model_, settings(control::PdForm::tracking));
+  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1));
+  core.offer_state(state_msg(q_, dq_, 1), 1.0);
+  EXPECT_TRUE(core.step(1.04).has_value());
+  EXPECT_FALSE(core.step(1.06).has_value());  // older than state_timeout_s = 50 ms
+  // An invalid state does not refresh it.
+  EXPECT_EQ(core.offer_state(state_msg(vec3(kNaN, 0, 0), dq_, 2), 1.06), runtime::Rejection::non_finite);
+  EXPECT_FALSE(core.step(1.06).has_value());
+  // A fresh valid state resumes.
+  core.offer_state(state_msg(q_, dq_, 3), 1.06);
+  const auto c = core.step(1.07);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->state_sequence, 3u);
+}
+
+TEST_F(ControllerCoreTest, RejectedStatesDoNotChangeTheCommand) {
+  ControllerCore core(*model_, settings(control::PdForm::tracking));
+  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1));
+  core.offer_state(state_msg(q_, dq_, 1), 0.0);
+  const auto before = core.step(0.01);
+  ASSERT_TRUE(before.has_value());
+
+  const JointVector other_q = vec3(-0.2, 0.3, -0.1);
+  EXPECT_EQ(core.offer_state(state_msg(vec3(kNaN, 0.1, 0.1), dq_, 2), 0.01), runtime::Rejection::non_finite);
+  EXPECT_EQ(core.offer_state(state_msg(other_q, vec3(0, std::numeric_limits<double>::infinity(), 0), 3), 0.01),
+            runtime::Rejection::non_finite);
+  EXPECT_EQ(core.offer_state(state_msg(other_q, dq_, 4, "master"), 0.01), runtime::Rejection::wrong_robot);
+  auto short_state = state_msg(other_q, dq_, 5);
+  short_state.joint_count = 2;
+  EXPECT_EQ(core.offer_state(short_state, 0.01), runtime::Rejection::joint_count);
+  EXPECT_EQ(core.offer_state(state_msg(vec3(10.0, 0, 0), dq_, 6), 0.01), runtime::Rejection::out_of_range);
+
+  const auto after = core.step(0.01);
+  ASSERT_TRUE(after.has_value());
+  EXPECT_EQ(after->tau, before->tau);
+  EXPECT_EQ(after->state_sequence, 1u);
+  const auto& c = core.state_counters();
+  EXPECT_EQ(c.accepted, 1);
+  EXPECT_EQ(c.non_finite, 2);
+  EXPECT_EQ(c.wrong_robot, 1);
+  EXPECT_EQ(c.joint_count, 1);
+  EXPECT_EQ(c.out_of_range, 1);
+}
+
+TEST_F(ControllerCoreTest, RejectedAndUnreachableReferences) {
+  ControllerCore core(*model_, settings(control::PdForm::tracking));
+  const Vector3 v = model_->jacobian(q_target_) * dq_target_;
+  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), v, 1));
+  core.offer_state(state_msg(q_, dq_, 1), 0.0);
+  const auto before = core.step(0.0);
+  ASSERT_TRUE(before.has_value());
+
+  EXPECT_EQ(core.offer_reference(task_msg(Vector3(kNaN, 0, 0), Vector3::Zero(), 2)), runtime::Rejection::non_finite);
+  const auto after_nan = core.step(0.0);
+  ASSERT_TRUE(after_nan.has_value());
+  EXPECT_EQ(after_nan->tau, before->tau);
+  EXPECT_EQ(after_nan->reference_sequence, 1u);
+  EXPECT_EQ(core.reference_counters().non_finite, 1);
+
+  // Out of the Omni's workspace: the last joint target is held, at rest.
+  EXPECT_EQ(core.offer_reference(task_msg(Vector3(1.0, 1.0, 1.0), Vector3::Zero(), 3)), runtime::Rejection::none);
+  EXPECT_EQ(core.unreachable_references(), 1);
+  const auto held = core.step(0.0);
+  ASSERT_TRUE(held.has_value());
+  EXPECT_EQ(held->qd, before->qd);
+  EXPECT_EQ(held->dqd, JointVector::Zero(3));
+}
+
+TEST_F(ControllerCoreTest, LargeErrorIsSaturated) {
+  auto s = settings(control::PdForm::literal);
+  s.gains.kp = vec3(100.0, 100.0, 100.0);
+  ControllerCore core(*model_, s);
+  // Target far from the state on every joint, in both directions.
+  const JointVector target = vec3(0.3, -0.2, 0.3);
+  const JointVector q = vec3(-0.3, 0.3, -0.3);
+  core.offer_reference(task_msg(model_->forward_kinematics(target), Vector3::Zero(), 1));
+  core.offer_state(state_msg(q, JointVector::Zero(3), 1), 0.0);
+  const auto c = core.step(0.0);
+  ASSERT_TRUE(c.has_value());
+  const auto& tau_max = model_->limits().tau_max;
+  EXPECT_EQ(c->tau(0), tau_max(0));
+  EXPECT_EQ(c->tau(1), -tau_max(1));
+  EXPECT_EQ(c->tau(2), tau_max(2));
+  EXPECT_EQ(core.saturated_commands(), 1);
+}
+
+TEST_F(ControllerCoreTest, GainsOfWrongSizeThrow) {
+  auto s = settings(control::PdForm::tracking);
+  s.gains.kd = JointVector::Constant(2, 0.01);
+  EXPECT_THROW(ControllerCore(*model_, s), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace teleop::controller

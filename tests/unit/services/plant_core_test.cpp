@@ -1,0 +1,300 @@
+// PlantCore: follows the newest valid command, drops invalid ones without effect, saturates to
+// tau_max, and falls back to a gravity-compensated damped safe stop when commands stop coming.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "plant/plant_core.hpp"
+#include "robots/robot_model.hpp"
+
+namespace teleop::plant {
+namespace {
+
+constexpr double kDt = 1e-3;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+JointVector vec3(double a, double b, double c) {
+  JointVector v(3);
+  v << a, b, c;
+  return v;
+}
+
+teleop_msg_JointEffortCommand command(const JointVector& tau, uint64_t seq, const char* robot = "slave") {
+  teleop_msg_JointEffortCommand c{};
+  runtime::set_robot_id(c.robot_id, robot);
+  c.sequence_number = seq;
+  c.state_sequence_number = seq + 1000;
+  c.joint_count = static_cast<uint8_t>(tau.size());
+  runtime::to_array(tau, c.effort);
+  return c;
+}
+
+class PlantCoreTest : public ::testing::Test {
+ protected:
+  PlantCoreTest() : model_(robots::make_robot_model("phantom_omni")) {}
+
+  PlantSettings settings() const {
+    PlantSettings s;
+    s.robot_id = "slave";
+    s.command_timeout_s = 0.05;
+    s.safe_stop_damping = JointVector::Constant(3, 0.01);  // the plant node's default
+    s.safe_stop_stiffness = JointVector::Zero(3);
+    return s;
+  }
+  /// A plant at q0 without friction (so that only the law under test moves it).
+  std::unique_ptr<PlantCore> make(const JointVector& q0) const {
+    return std::make_unique<PlantCore>(*model_, robots::JointFriction{}, q0, settings());
+  }
+
+  const JointVector q0_ = vec3(0.1, 0.2, 0.1);
+  std::unique_ptr<robots::RobotModel> model_;
+};
+
+TEST_F(PlantCoreTest, StartsAtRestInSafeStop) {
+  auto p = make(q0_);
+  EXPECT_EQ(p->mode(), Mode::safe_stop);
+  EXPECT_EQ(p->q(), q0_);
+  EXPECT_EQ(p->dq(), JointVector::Zero(3));
+  EXPECT_EQ(p->command_sequence(), 0u);
+  p->step(0.0, 1, kDt);
+  EXPECT_EQ(p->mode(), Mode::safe_stop);
+  EXPECT_FALSE(p->take_mode_change().has_value());  // it was in safe stop all along
+  // The safe stop compensates gravity at q0.
+  EXPECT_TRUE(p->applied_torque().isApprox(model_->gravity(q0_), 1e-12));
+}
+
+TEST_F(PlantCoreTest, RejectsBadSettings) {
+  auto s = settings();
+  s.safe_stop_damping = JointVector::Zero(2);
+  EXPECT_THROW(PlantCore(*model_, {}, q0_, s), std::invalid_argument);
+  s = settings();
+  s.command_timeout_s = 0.0;
+  EXPECT_THROW(PlantCore(*model_, {}, q0_, s), std::invalid_argument);
+}
+
+TEST_F(PlantCoreTest, ValidCommandIsFollowedAndApplied) {
+  auto commanded = make(q0_);
+  auto held = make(q0_);  // stays in the gravity-compensated safe stop
+  const JointVector push = vec3(0.02, 0.0, 0.0);
+  for (int k = 0; k < 100; ++k) {
+    const double t = k * kDt;
+    const JointVector tau = model_->gravity(commanded->q()) + push;
+    EXPECT_EQ(commanded->offer_command(command(tau, k + 1), t), runtime::Rejection::none);
+    commanded->step(t, 1, kDt);
+    held->step(t, 1, kDt);
+    EXPECT_EQ(commanded->applied_torque(), tau) << "tick " << k;  // below tau_max: applied unchanged
+    if (k == 0) {
+      EXPECT_EQ(commanded->mode(), Mode::following);
+      EXPECT_EQ(commanded->take_mode_change(), Mode::following);
+    }
+  }
+  EXPECT_FALSE(commanded->take_mode_change().has_value());  // reported once
+  EXPECT_EQ(commanded->command_sequence(), 100u);
+  EXPECT_EQ(commanded->command_state_sequence(), 1100u);
+  EXPECT_EQ(commanded->command_counters().accepted, 100);
+  EXPECT_EQ(commanded->safe_stop_entries(), 0);
+  // Joint 0 turned in the commanded (positive) direction; the held plant did not move.
+  EXPECT_GT(commanded->q()(0) - held->q()(0), 1e-3);
+  EXPECT_GT(commanded->dq()(0), 0.0);
+  EXPECT_NEAR((held->q() - q0_).norm(), 0.0, 1e-9);
+}
+
+/// Two plants get the same valid commands; `bad` additionally gets `invalid` at ticks 10..19,
+/// offered after the valid one (so it would replace it if accepted).
+void expect_rejected_without_effect(const robots::RobotModel& model, const PlantSettings& s, const JointVector& q0,
+                                    const teleop_msg_JointEffortCommand& invalid, runtime::Rejection reason) {
+  PlantCore good(model, {}, q0, s), bad(model, {}, q0, s);
+  const JointVector tau = model.gravity(q0) + vec3(0.01, -0.01, 0.01);
+  for (int k = 0; k < 30; ++k) {
+    const double t = k * kDt;
+    good.offer_command(command(tau, k + 1), t);
+    bad.offer_command(command(tau, k + 1), t);
+    if (k >= 10 && k < 20) {
+      EXPECT_EQ(bad.offer_command(invalid, t), reason);
+    }
+    good.step(t, 1, kDt);
+    bad.step(t, 1, kDt);
+  }
+  EXPECT_EQ(bad.q(), good.q());
+  EXPECT_EQ(bad.dq(), good.dq());
+  EXPECT_EQ(bad.applied_torque(), good.applied_torque());
+  EXPECT_EQ(bad.command_sequence(), good.command_sequence());
+  EXPECT_EQ(bad.mode(), Mode::following);
+  const auto& c = bad.command_counters();
+  EXPECT_EQ(c.accepted, 30);
+  EXPECT_EQ(c.rejected(), 10);
+  const int64_t by_reason = reason == runtime::Rejection::non_finite     ? c.non_finite
+                            : reason == runtime::Rejection::joint_count  ? c.joint_count
+                            : reason == runtime::Rejection::wrong_robot  ? c.wrong_robot
+                            : reason == runtime::Rejection::out_of_range ? c.out_of_range
+                                                                         : -1;
+  EXPECT_EQ(by_reason, 10);
+}
+
+TEST_F(PlantCoreTest, NaNCommandRejected) {
+  auto c = command(vec3(kNaN, -0.3, -0.3), 5000);
+  expect_rejected_without_effect(*model_, settings(), q0_, c, runtime::Rejection::non_finite);
+}
+
+TEST_F(PlantCoreTest, InfCommandRejected) {
+  auto c = command(vec3(-0.3, -0.3, kInf), 5000);
+  expect_rejected_without_effect(*model_, settings(), q0_, c, runtime::Rejection::non_finite);
+}
+
+TEST_F(PlantCoreTest, WrongJointCountRejected) {
+  auto c = command(vec3(-0.3, -0.3, -0.3), 5000);
+  c.joint_count = 2;
+  expect_rejected_without_effect(*model_, settings(), q0_, c, runtime::Rejection::joint_count);
+}
+
+TEST_F(PlantCoreTest, OtherRobotRejected) {
+  auto c = command(vec3(-0.3, -0.3, -0.3), 5000, "master");
+  expect_rejected_without_effect(*model_, settings(), q0_, c, runtime::Rejection::wrong_robot);
+}
+
+TEST_F(PlantCoreTest, ImplausibleEffortRejectedNotSaturated) {
+  auto c = command(vec3(150.0, 0.0, 0.0), 5000);
+  expect_rejected_without_effect(*model_, settings(), q0_, c, runtime::Rejection::out_of_range);
+}
+
+TEST_F(PlantCoreTest, InvalidFirstCommandKeepsSafeStop) {
+  auto p = make(q0_);
+  EXPECT_EQ(p->offer_command(command(vec3(kNaN, 0, 0), 1), 0.0), runtime::Rejection::non_finite);
+  p->step(0.0, 1, kDt);
+  EXPECT_EQ(p->mode(), Mode::safe_stop);
+  EXPECT_FALSE(p->take_mode_change().has_value());
+  EXPECT_EQ(p->command_sequence(), 0u);
+}
+
+TEST_F(PlantCoreTest, TorqueAboveLimitIsSaturated) {
+  auto p = make(q0_);
+  const JointVector& tau_max = model_->limits().tau_max;
+  p->offer_command(command(vec3(5.0, -5.0, 0.1), 1), 0.0);
+  p->step(0.0, 3, kDt);
+  EXPECT_EQ(p->applied_torque()(0), tau_max(0));
+  EXPECT_EQ(p->applied_torque()(1), -tau_max(1));
+  EXPECT_EQ(p->applied_torque()(2), 0.1);
+  EXPECT_EQ(p->saturated_steps(), 3);
+  p->offer_command(command(vec3(0.1, 0.1, 0.1), 2), kDt * 3);
+  p->step(kDt * 3, 1, kDt);
+  EXPECT_EQ(p->saturated_steps(), 3);  // an in-range command is not counted
+}
+
+TEST_F(PlantCoreTest, TimeoutEntersSafeStopOnce) {
+  auto p = make(q0_);
+  p->offer_command(command(model_->gravity(q0_), 1), 0.0);
+  std::vector<std::pair<int, Mode>> changes;
+  for (int k = 0; k < 200; ++k) {
+    p->step(k * kDt, 1, kDt);
+    if (auto m = p->take_mode_change()) changes.emplace_back(k, *m);
+    if (k == 40) {
+      EXPECT_EQ(p->mode(), Mode::following) << "40 ms after the command: within the timeout";
+    }
+  }
+  ASSERT_EQ(changes.size(), 2u);
+  EXPECT_EQ(changes[0], std::make_pair(0, Mode::following));
+  EXPECT_EQ(changes[1].second, Mode::safe_stop);
+  // 50 ms timeout at 1 kHz: the first tick more than 50 ms after the command.
+  EXPECT_GE(changes[1].first, 50);
+  EXPECT_LE(changes[1].first, 52);
+  EXPECT_EQ(p->mode(), Mode::safe_stop);
+  EXPECT_EQ(p->safe_stop_entries(), 1);
+}
+
+TEST_F(PlantCoreTest, SafeStopDampsMotionAndHoldsAgainstGravity) {
+  auto p = make(q0_);
+  // Move the arm for 0.2 s (mostly joint 0: ~0.3 rad/s), then stop commanding.
+  double t = 0;
+  int k = 0;
+  for (; k < 200; ++k, t = k * kDt) {
+    p->offer_command(command(model_->gravity(p->q()) + vec3(0.005, 0.002, -0.002), k + 1), t);
+    p->step(t, 1, kDt);
+  }
+  ASSERT_EQ(p->mode(), Mode::following);
+  while (p->mode() == Mode::following) {
+    p->step(t, 1, kDt);
+    t = ++k * kDt;
+  }
+  EXPECT_EQ(p->safe_stop_entries(), 1);
+  const double speed_at_stop = p->dq().norm();
+  ASSERT_GT(speed_at_stop, 0.05);
+  // Damping 0.01 N m s/rad on inertias of ~3e-3 kg m^2: time constants of ~0.3 s.
+  for (int i = 0; i < 500; ++i, t = ++k * kDt) p->step(t, 1, kDt);
+  EXPECT_LT(p->dq().norm(), 0.5 * speed_at_stop);
+  for (int i = 0; i < 2500; ++i, t = ++k * kDt) p->step(t, 1, kDt);
+  EXPECT_LT(p->dq().norm(), 0.01 * speed_at_stop);
+  // Gravity compensated: over the next 2 s the robot stays where it came to rest.
+  const JointVector q_rest = p->q();
+  for (int i = 0; i < 2000; ++i, t = ++k * kDt) p->step(t, 1, kDt);
+  EXPECT_LT((p->q() - q_rest).norm(), 1e-3);
+  EXPECT_EQ(p->mode(), Mode::safe_stop);
+  EXPECT_EQ(p->safe_stop_entries(), 1);
+}
+
+TEST_F(PlantCoreTest, UncompensatedRobotWouldFall) {
+  // Control for the hold test above: with zero torque the same robot swings away from q0.
+  ASSERT_GT(model_->gravity(q0_).norm(), 1e-3);
+  auto p = make(q0_);
+  double max_deviation = 0;
+  for (int k = 0; k < 500; ++k) {
+    p->offer_command(command(JointVector::Zero(3), k + 1), k * kDt);
+    p->step(k * kDt, 1, kDt);
+    max_deviation = std::max(max_deviation, (p->q() - q0_).norm());
+  }
+  EXPECT_GT(max_deviation, 0.05);
+  auto held = make(q0_);
+  for (int k = 0; k < 2000; ++k) held->step(k * kDt, 1, kDt);
+  EXPECT_LT((held->q() - q0_).norm(), 1e-6);
+}
+
+TEST_F(PlantCoreTest, NewValidCommandLeavesSafeStop) {
+  auto p = make(q0_);
+  p->offer_command(command(model_->gravity(q0_), 1), 0.0);
+  int k = 0;
+  for (; k < 100; ++k) p->step(k * kDt, 1, kDt);
+  ASSERT_EQ(p->mode(), Mode::safe_stop);
+  ASSERT_EQ(p->safe_stop_entries(), 1);
+  while (p->take_mode_change()) {
+  }
+  const JointVector tau = model_->gravity(p->q()) + vec3(0.01, 0, 0);
+  EXPECT_EQ(p->offer_command(command(tau, 2), k * kDt), runtime::Rejection::none);
+  p->step(k * kDt, 1, kDt);
+  EXPECT_EQ(p->mode(), Mode::following);
+  EXPECT_EQ(p->take_mode_change(), Mode::following);
+  EXPECT_EQ(p->applied_torque(), tau);
+  EXPECT_EQ(p->command_sequence(), 2u);
+  EXPECT_EQ(p->safe_stop_entries(), 1);
+}
+
+TEST_F(PlantCoreTest, SafeStopStiffnessPullsBackToStopPosture) {
+  auto s = settings();
+  s.safe_stop_stiffness = JointVector::Constant(3, 0.5);
+  s.safe_stop_damping = JointVector::Constant(3, 0.02);
+  PlantCore p(*model_, {}, q0_, s);
+  double t = 0;
+  int k = 0;
+  for (; k < 100; ++k, t = k * kDt) {
+    p.offer_command(command(model_->gravity(p.q()) + vec3(0.03, 0, 0), k + 1), t);
+    p.step(t, 1, kDt);
+  }
+  JointVector q_at_stop = p.q();
+  while (p.mode() == Mode::following) {
+    q_at_stop = p.q();  // the stop holds the posture at the start of the step that entered it
+    p.step(t, 1, kDt);
+    t = ++k * kDt;
+  }
+  ASSERT_GT(p.dq()(0), 0.05);  // still moving away when the stop began
+  for (int i = 0; i < 3000; ++i, t = ++k * kDt) p.step(t, 1, kDt);
+  EXPECT_NEAR((p.q() - q_at_stop).norm(), 0.0, 1e-3);  // pulled back, not just stopped
+  EXPECT_LT(p.dq().norm(), 1e-3);
+}
+
+}  // namespace
+}  // namespace teleop::plant
