@@ -115,6 +115,7 @@ class ScenarioTest : public ::testing::Test {
   void expect_error(const std::string& text, const std::string& field, const std::string& problem,
                     const std::string& value) {
     const std::string msg = error_of(text);
+    if (msg.empty()) return;  // error_of reported it
     const std::string file = std::filesystem::absolute(dir_.path() / "scenario.yaml").string();
     EXPECT_EQ(msg.rfind(file + ": ", 0), 0u) << "message must start with the file: " << msg;
     EXPECT_NE(msg.find(": " + field + ": "), std::string::npos) << "field '" << field << "' missing: " << msg;
@@ -388,6 +389,27 @@ TEST_F(ScenarioTest, BadHomeWord) {
 TEST_F(ScenarioTest, UnknownLaw) {
   expect_error(edited("      law: pd_gravity_tracking\n      kp: [1.5", "      law: pid\n      kp: [1.5"),
                "services.controller.control.law", "unknown control law", "pid");
+}
+
+// YAML requires unique keys, but yaml-cpp loads duplicates silently (node[key] finds the first):
+// a strict loader must reject them, or a second entry is ignored without a word.
+TEST_F(ScenarioTest, DuplicateScalarKey) {
+  expect_error(edited("    rate_hz: 1000\n    command:", "    rate_hz: 1000\n    rate_hz: 5\n    command:"),
+               "services.plant.rate_hz", "duplicate", "rate_hz");
+}
+
+TEST_F(ScenarioTest, DuplicateServiceName) {
+  // A second "controller" section: without the check the first one is parsed twice (the launcher
+  // would start two identical controllers) and the second one's gains are dropped.
+  const auto begin = kBase.find("  controller:\n");
+  const auto end = kBase.find("  plant:\n");
+  const std::string second = edited("      kp: [1.5, 1.5, 1.5]\n", "      kp: [9, 9, 9]\n", kBase.substr(begin, end - begin));
+  expect_error(edited("analysis:\n", second + "analysis:\n"), "services.controller", "duplicate", "controller");
+}
+
+TEST_F(ScenarioTest, DuplicateRobotName) {
+  expect_error(edited("services:\n", "  slave:\n    model: phantom_premium\n\nservices:\n"), "robots.slave", "duplicate",
+               "slave");
 }
 
 }  // namespace

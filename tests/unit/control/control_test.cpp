@@ -141,6 +141,19 @@ TEST(CsvReference, BadRowsNameFileAndLine) {
   EXPECT_NE(msg.find("no rows"), std::string::npos) << msg;
 }
 
+TEST(CsvReference, RowsWithOtherThanFourFieldsAreRejected) {
+  // "t_s,x,y,z": an empty cell must not shift the next values into its column, and neither extra
+  // fields nor trailing characters may be dropped silently.
+  TempDir dir;
+  const std::string file = (dir.path() / "bad.csv").string();
+  auto msg = csv_error(dir, "t_s,x,y,z\n0,0,0,0\n1,,0.02,0.03,0.04\n");  // would read as (0.02, 0.03, 0.04)
+  EXPECT_NE(msg.find(file + ":3:"), std::string::npos) << msg;
+  msg = csv_error(dir, "t_s,x,y,z\n0,0,0,0\n1,0.01,0.02,0.03,0.04\n");
+  EXPECT_NE(msg.find(file + ":3:"), std::string::npos) << msg;
+  msg = csv_error(dir, "t_s,x,y,z\n0,0,0,0\n1,0.01,0.02,0.03abc\n");
+  EXPECT_NE(msg.find(file + ":3:"), std::string::npos) << msg;
+}
+
 TEST(CsvReference, MissingFileNamesIt) {
   TempDir dir;
   try {

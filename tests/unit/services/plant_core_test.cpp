@@ -273,6 +273,41 @@ TEST_F(PlantCoreTest, NewValidCommandLeavesSafeStop) {
   EXPECT_EQ(p->safe_stop_entries(), 1);
 }
 
+TEST_F(PlantCoreTest, NewestOfSeveralCommandsInOneTickIsApplied) {
+  auto p = make(q0_);
+  const JointVector first = vec3(0.01, 0.01, 0.01), second = vec3(-0.02, 0.0, 0.02);
+  p->offer_command(command(first, 1), 0.0);
+  p->offer_command(command(second, 2), 0.0);
+  p->step(0.0, 1, kDt);
+  EXPECT_EQ(p->applied_torque(), second);
+  EXPECT_EQ(p->command_sequence(), 2u);
+}
+
+TEST_F(PlantCoreTest, MissedPeriodsAreIntegrated) {
+  // step(t, 3, dt) after an overrun equals three single periods, following or in safe stop.
+  auto once = make(q0_), thrice = make(q0_);
+  const JointVector tau = model_->gravity(q0_) + vec3(0.01, 0.005, -0.005);
+  once->offer_command(command(tau, 1), 0.0);
+  thrice->offer_command(command(tau, 1), 0.0);
+  once->step(0.0, 3, kDt);
+  for (int k = 0; k < 3; ++k) thrice->step(k * kDt, 1, kDt);
+  EXPECT_EQ(once->mode(), Mode::following);
+  EXPECT_GT((once->q() - q0_).norm(), 0.0);
+  EXPECT_NEAR((once->q() - thrice->q()).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((once->dq() - thrice->dq()).norm(), 0.0, 1e-15);
+  // Both time out at 60 ms while moving; the damped safe stop is recomputed every period.
+  for (int k = 3; k <= 60; ++k) {
+    once->step(k * kDt, 1, kDt);
+    thrice->step(k * kDt, 1, kDt);
+  }
+  ASSERT_EQ(once->mode(), Mode::safe_stop);
+  ASSERT_GT(once->dq().norm(), 0.0);
+  once->step(0.061, 3, kDt);
+  for (int k = 61; k < 64; ++k) thrice->step(k * kDt, 1, kDt);
+  EXPECT_NEAR((once->q() - thrice->q()).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((once->dq() - thrice->dq()).norm(), 0.0, 1e-15);
+}
+
 TEST_F(PlantCoreTest, SafeStopStiffnessPullsBackToStopPosture) {
   auto s = settings();
   s.safe_stop_stiffness = JointVector::Constant(3, 0.5);
