@@ -22,6 +22,8 @@ namespace teleop::dds {
 class MatchWaiter {
  public:
   MatchWaiter();
+  /// Same as MatchWaiter(); the participant is not needed (kept for call sites that pass it).
+  explicit MatchWaiter(const Participant& participant);
   ~MatchWaiter();
   MatchWaiter(MatchWaiter&&) noexcept;
   MatchWaiter& operator=(MatchWaiter&&) noexcept;

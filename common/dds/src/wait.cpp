@@ -71,6 +71,8 @@ bool ReaderCore::wait_for_writers(int min_count, int64_t timeout_ns) const {
 MatchWaiter::MatchWaiter()
     : waitset_(check(dds_create_waitset(DDS_CYCLONEDDS_HANDLE), "dds_create_waitset(match waiter)")) {}
 
+MatchWaiter::MatchWaiter(const Participant& /*participant*/) : MatchWaiter() {}
+
 MatchWaiter::~MatchWaiter() = default;
 MatchWaiter::MatchWaiter(MatchWaiter&&) noexcept = default;
 MatchWaiter& MatchWaiter::operator=(MatchWaiter&&) noexcept = default;
