@@ -19,11 +19,13 @@ bool finite(const Vector3& v) { return v.allFinite(); }
 struct ErrorAccumulator {
   double sum_sq = 0.0, sum = 0.0, max = 0.0;
   std::size_t n = 0;
+  std::vector<double> errors_mm;  // for the percentile
   void add(double e_m) {
     const double e = e_m * 1e3;
     sum_sq += e * e;
     sum += e;
     max = std::max(max, e);
+    errors_mm.push_back(e);
     ++n;
   }
   TrackingStats stats() const {
@@ -33,6 +35,10 @@ struct ErrorAccumulator {
       s.rms_mm = std::sqrt(sum_sq / static_cast<double>(n));
       s.mean_mm = sum / static_cast<double>(n);
       s.max_mm = max;
+      std::vector<double> sorted = errors_mm;
+      const auto rank = static_cast<std::size_t>(0.99 * static_cast<double>(n - 1));
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(rank), sorted.end());
+      s.p99_mm = sorted[rank];
     }
     return s;
   }
@@ -260,11 +266,13 @@ nlohmann::json to_json(const Summary& s) {
     if (tr.stats) {
       t["rms_mm"] = tr.stats->rms_mm;
       t["max_mm"] = tr.stats->max_mm;
+      t["p99_mm"] = tr.stats->p99_mm;
       t["mean_mm"] = tr.stats->mean_mm;
       t["samples"] = tr.stats->samples;
     } else {
       t["rms_mm"] = nullptr;
       t["max_mm"] = nullptr;
+      t["p99_mm"] = nullptr;
       t["samples"] = 0;
       t["error"] = tr.error;
     }
@@ -285,7 +293,7 @@ std::string format_summary(const Summary& s) {
   for (const auto& [robot, tr] : s.tracking) {
     o << "  " << std::left << std::setw(12) << robot << std::right;
     if (tr.stats)
-      o << " rms " << std::setprecision(3) << tr.stats->rms_mm << " mm  max " << tr.stats->max_mm
+      o << " rms " << std::setprecision(3) << tr.stats->rms_mm << " mm  p99 " << tr.stats->p99_mm << " mm  max " << tr.stats->max_mm
         << " mm  (" << tr.stats->samples << " samples after " << std::setprecision(1) << tr.settle_s
         << " s, vs " << tr.reference_service << " " << tr.reference_source << ")\n";
     else

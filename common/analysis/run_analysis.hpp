@@ -32,6 +32,7 @@ struct RunInfo {
 struct TrackingStats {
   double rms_mm = 0.0;      ///< root mean square of |tip - ref| [mm]
   double max_mm = 0.0;      ///< maximum of |tip - ref| [mm]
+  double p99_mm = 0.0;      ///< 99th percentile of |tip - ref| [mm]: robust to a rare scheduling stall
   double mean_mm = 0.0;     ///< mean of |tip - ref| [mm]
   std::size_t samples = 0;  ///< tip samples used (after settle, inside the reference's time range)
 };

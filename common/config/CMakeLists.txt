@@ -1,2 +1,3 @@
 add_library(teleop_config scenario.cpp)
-target_link_libraries(teleop_config PUBLIC teleop_core PRIVATE yaml-cpp)
+# Validation uses the one registry of models (robots) and of QoS profiles (dds/qos_profiles.hpp).
+target_link_libraries(teleop_config PUBLIC teleop_core teleop_dds PRIVATE teleop_robots yaml-cpp)

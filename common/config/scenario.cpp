@@ -1,6 +1,9 @@
 #include "config/scenario.hpp"
+#include "robots/robot_model.hpp"
 
 #include <yaml-cpp/yaml.h>
+
+#include <algorithm>
 
 #include <cmath>
 #include <fstream>
@@ -17,6 +20,12 @@ class Fields {
   Fields(const YAML::Node& node, std::string path, const std::string& file)
       : node_(node), path_(std::move(path)), file_(file) {
     if (!node_.IsMap()) fail(path_, "must be a mapping", describe(node_));
+    // yaml-cpp keeps repeated keys and lookups return the first: a second value would be ignored.
+    std::set<std::string> keys;
+    for (const auto& kv : node_) {
+      const auto key = kv.first.as<std::string>();
+      if (!keys.insert(key).second) fail(child_path(key), "duplicate key", key);
+    }
   }
 
   [[noreturn]] void fail(const std::string& field, const std::string& problem,
@@ -140,25 +149,24 @@ std::string join(const std::vector<double>& v) {
   return s.str();
 }
 
-/// Models this build knows, with their joint counts. Kept here (not from robots/) so the config
-/// library stays independent of the model code; a test checks both lists agree.
-const std::map<std::string, int>& model_dofs() {
-  static const std::map<std::string, int> dofs = {{"phantom_premium", 3}, {"phantom_omni", 3}};
-  return dofs;
+/// Joint count of a model known to robots::make_robot_model, or nothing.
+std::optional<int> model_dof(const std::string& model) {
+  for (const auto& name : robots::known_robot_models())
+    if (name == model) return robots::make_robot_model(model)->dof();
+  return std::nullopt;
 }
 
-const std::set<std::string>& qos_names() {
-  static const std::set<std::string> names = {"control", "control_reliable", "telemetry"};
-  return names;
+std::string list(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
 }
 
 std::string qos(Fields& f, const std::string& key, const std::string& fallback) {
   auto name = f.string(key, fallback);
-  if (!qos_names().count(name)) {
-    std::string known;
-    for (const auto& n : qos_names()) known += (known.empty() ? "" : ", ") + n;
-    f.fail(f.child_path(key), "unknown QoS profile (known: " + known + ")", name);
-  }
+  const auto known = dds::qos_profile_names();
+  if (std::find(known.begin(), known.end(), name) == known.end())
+    f.fail(f.child_path(key), "unknown QoS profile (known: " + list(known) + ")", name);
   return name;
 }
 
@@ -222,16 +230,23 @@ RobotConfig parse_robot(Fields f, const std::string& name) {
   RobotConfig r;
   r.name = name;
   r.model = f.string("model");
-  auto it = model_dofs().find(r.model);
-  if (it == model_dofs().end()) {
-    std::string known;
-    for (const auto& kv : model_dofs()) known += (known.empty() ? "" : ", ") + kv.first;
-    f.fail(f.child_path("model"), "unknown robot model (known: " + known + ")", r.model);
-  }
-  const int dof = it->second;
+  const auto dof_found = model_dof(r.model);
+  if (!dof_found)
+    f.fail(f.child_path("model"), "unknown robot model (known: " + list(robots::known_robot_models()) + ")", r.model);
+  const int dof = *dof_found;
   r.initial_q = f.numbers("initial_q", std::vector<double>(dof, 0.0));
   if (static_cast<int>(r.initial_q.size()) != dof)
     f.fail(f.child_path("initial_q"), "must have one entry per joint (" + std::to_string(dof) + ")", join(r.initial_q));
+  {
+    const auto model = robots::make_robot_model(r.model);
+    const auto& lim = model->limits();
+    for (int i = 0; i < dof; ++i)
+      if (r.initial_q[i] < lim.q_min(i) || r.initial_q[i] > lim.q_max(i))
+        f.fail(f.child_path("initial_q") + "[" + std::to_string(i) + "]",
+               "outside the " + r.model + " joint limits [" + fmt_num(lim.q_min(i)) + ", " + fmt_num(lim.q_max(i)) +
+                   "] rad (docs/models.md)",
+               fmt_num(r.initial_q[i]));
+  }
   if (f.has("friction")) {
     auto fr = f.map("friction");
     r.friction.viscous_nms_per_rad = per_joint(fr, "viscous", dof, 0.0, false);
@@ -272,7 +287,7 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
   svc.robot = f.string("robot");
   auto robot_it = s.robots.find(svc.robot);
   if (robot_it == s.robots.end()) f.fail(f.child_path("robot"), "names no robot of the scenario's robots section", svc.robot);
-  const int dof = model_dofs().at(robot_it->second.model);
+  const int dof = *model_dof(robot_it->second.model);
   const std::string& r = svc.robot;
 
   svc.rate_hz = f.number("rate_hz", 1000.0);
@@ -332,6 +347,18 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
 }
 
 }  // namespace
+
+std::optional<std::string> qos_mismatch(const dds::QosProfile& writer, const dds::QosProfile& reader) {
+  // DDS request/offered rules: a reader matches only a writer that offers at least what it requests.
+  if (reader.reliability == dds::Reliability::kReliable && writer.reliability != dds::Reliability::kReliable)
+    return std::string("a reliable reader needs a reliable writer");
+  if (reader.durability == dds::Durability::kTransientLocal && writer.durability != dds::Durability::kTransientLocal)
+    return std::string("a transient-local reader needs a transient-local writer");
+  if (reader.deadline_s && (!writer.deadline_s || *writer.deadline_s > *reader.deadline_s))
+    return "the reader requests a deadline of " + fmt_num(*reader.deadline_s) + " s, the writer offers " +
+           (writer.deadline_s ? fmt_num(*writer.deadline_s) + " s" : std::string("none"));
+  return std::nullopt;
+}
 
 const ServiceConfig& Scenario::service(const std::string& name) const {
   for (const auto& s : services)
@@ -416,30 +443,41 @@ Scenario load_scenario(const std::filesystem::path& path) {
   // Cross-checks: each robot is simulated by at most one service, and every reader has a writer
   // in the scenario (otherwise the run would wait for discovery forever).
   std::map<std::string, std::string> simulated_by;
-  std::map<std::string, std::string> writers;  // topic -> service
+  std::map<std::string, const ServiceConfig*> writers;  // topic -> service
+  auto add_writer = [&](const ServiceConfig& svc, const std::string& field, const std::string& topic) {
+    auto [it, fresh] = writers.emplace(topic, &svc);
+    if (!fresh)
+      throw ScenarioError(file + ": services." + svc.name + "." + field + ": topic already written by service '" +
+                          it->second->name + "'; two writers would fight over one robot (got '" + topic + "')");
+  };
   for (const auto& svc : s.services) {
     if (svc.kind == ServiceKind::station || svc.kind == ServiceKind::plant) {
       auto [it, fresh] = simulated_by.emplace(svc.robot, svc.name);
       if (!fresh)
         throw ScenarioError(file + ": services." + svc.name + ".robot: robot already simulated by service '" +
                             it->second + "' (got '" + svc.robot + "')");
-      writers[svc.measured_js_topic] = svc.name;
-      writers[svc.measured_cp_topic] = svc.name;
-      if (svc.kind == ServiceKind::station) writers[svc.setpoint_cp_topic] = svc.name;
+      add_writer(svc, "measured_js_topic", svc.measured_js_topic);
+      add_writer(svc, "measured_cp_topic", svc.measured_cp_topic);
+      if (svc.kind == ServiceKind::station) add_writer(svc, "setpoint_cp_topic", svc.setpoint_cp_topic);
     } else {
-      writers[svc.command_topic] = svc.name;
+      add_writer(svc, "command_topic", svc.command_topic);
     }
   }
-  auto check_reader = [&](const ServiceConfig& svc, const std::string& field, const std::string& topic) {
-    if (!writers.count(topic))
+  auto check_reader = [&](const ServiceConfig& svc, const std::string& field, const LinkConfig& link) {
+    auto w = writers.find(link.topic);
+    if (w == writers.end())
       throw ScenarioError(file + ": services." + svc.name + "." + field +
-                          ": no service of the scenario writes this topic (got '" + topic + "')");
+                          ".topic: no service of the scenario writes this topic (got '" + link.topic + "')");
+    if (auto why = qos_mismatch(dds::qos_profile(w->second->publish_qos), dds::qos_profile(link.qos)))
+      throw ScenarioError(file + ": services." + svc.name + "." + field + ".qos: does not match the writer's QoS (" +
+                          "services." + w->second->name + ".publish_qos '" + w->second->publish_qos + "'): " + *why +
+                          " (got '" + link.qos + "')");
   };
   for (const auto& svc : s.services) {
-    if (svc.kind == ServiceKind::plant) check_reader(svc, "command.topic", svc.command_in.topic);
+    if (svc.kind == ServiceKind::plant) check_reader(svc, "command", svc.command_in);
     if (svc.kind == ServiceKind::controller) {
-      check_reader(svc, "state.topic", svc.state_in.topic);
-      check_reader(svc, "reference.topic", svc.reference_in.topic);
+      check_reader(svc, "state", svc.state_in);
+      check_reader(svc, "reference", svc.reference_in);
     }
   }
   return s;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "dds/qos_profiles.hpp"
 
 namespace teleop::config {
 
@@ -135,5 +136,8 @@ Scenario load_scenario(const std::filesystem::path& file);
 std::string read_scenario_text(const std::filesystem::path& file);
 
 const char* to_string(ServiceKind kind);
+
+/// Why a reader with QoS `reader` would not match a writer with QoS `writer`, or nothing if it would.
+std::optional<std::string> qos_mismatch(const dds::QosProfile& writer, const dds::QosProfile& reader);
 
 }  // namespace teleop::config

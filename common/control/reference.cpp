@@ -1,6 +1,7 @@
 #include "control/reference.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -44,11 +45,30 @@ CsvReference::CsvReference(const std::filesystem::path& file) {
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
-    std::replace(line.begin(), line.end(), ',', ' ');
+    // Exactly four complete numeric fields: an empty or trailing-garbage cell must not shift columns.
+    std::vector<double> values;
     std::istringstream row(line);
-    double t, x, y, z;
-    if (!(row >> t >> x >> y >> z) || !std::isfinite(t) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+    bool ok = true;
+    for (std::string cell; std::getline(row, cell, ',');) {
+      std::size_t used = 0;
+      double v = 0;
+      try {
+        v = std::stod(cell, &used);
+      } catch (const std::exception&) {
+        ok = false;
+        break;
+      }
+      while (used < cell.size() && std::isspace(static_cast<unsigned char>(cell[used]))) ++used;
+      if (used != cell.size() || !std::isfinite(v)) {
+        ok = false;
+        break;
+      }
+      values.push_back(v);
+    }
+    if (!line.empty() && line.back() == ',') ok = false;
+    if (!ok || values.size() != 4)
       throw std::runtime_error(file.string() + ":" + std::to_string(line_no) + ": expected 4 finite numbers t_s,x,y,z");
+    const double t = values[0], x = values[1], y = values[2], z = values[3];
     if (!t_.empty() && t <= t_.back())
       throw std::runtime_error(file.string() + ":" + std::to_string(line_no) + ": t_s must increase (got " +
                                std::to_string(t) + ")");

@@ -1,5 +1,6 @@
 #include "robots/simulated_robot.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace teleop::robots {
@@ -51,8 +52,27 @@ void SimulatedRobot::step(const JointVector& tau, double dt_s, int substeps) {
     return model_.forward_dynamics(q, dq, tau - friction_.torque(dq));
   };
   const double h = dt_s / substeps;
-  for (int i = 0; i < substeps; ++i) state_ = rk4_step(state_, h, accel);
+  for (int i = 0; i < substeps; ++i) {
+    state_ = rk4_step(state_, h, accel);
+    if (end_stops_) apply_end_stops();
+  }
   time_s_ += dt_s;
+}
+
+void SimulatedRobot::apply_end_stops() {
+  const auto& lim = model_.limits();
+  for (int i = 0; i < model_.dof(); ++i) {
+    // Perfectly inelastic stop: clamp the position, drop the velocity into the stop.
+    if (state_.q(i) < lim.q_min(i)) {
+      state_.q(i) = lim.q_min(i);
+      state_.dq(i) = std::max(state_.dq(i), 0.0);
+      ++end_stop_hits_;
+    } else if (state_.q(i) > lim.q_max(i)) {
+      state_.q(i) = lim.q_max(i);
+      state_.dq(i) = std::min(state_.dq(i), 0.0);
+      ++end_stop_hits_;
+    }
+  }
 }
 
 Vector3 SimulatedRobot::tip_position() const { return model_.forward_kinematics(state_.q); }

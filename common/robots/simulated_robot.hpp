@@ -1,5 +1,7 @@
 #pragma once
 /// Simulated plant: a RobotModel plus joint friction, integrated with fixed-step RK4.
+#include <cstdint>
+
 #include "core/types.hpp"
 #include "robots/friction.hpp"
 #include "robots/integrators.hpp"
@@ -35,6 +37,14 @@ class SimulatedRobot {
   /// Mechanical energy T + U of the current state [J] (friction dissipates it).
   double energy() const { return model_.total_energy(state_.q, state_.dq); }
 
+  /// Mechanical end stops at the joint limits (off by default): after every RK4 substep a joint
+  /// beyond its limit is put back on it and its velocity into the stop is removed (an inelastic
+  /// impact). A simulated device needs them: outside the limits the printed models are not valid
+  /// (the Omni's H stops being positive definite) and integration would produce garbage.
+  void set_end_stops(bool enabled) { end_stops_ = enabled; }
+  /// Joint-substep events at an end stop since construction.
+  int64_t end_stop_hits() const { return end_stop_hits_; }
+
   const RobotModel& model() const { return model_; }
   const JointFriction& friction() const { return friction_; }
   /// @throws std::invalid_argument like the constructor.
@@ -45,6 +55,10 @@ class SimulatedRobot {
   JointFriction friction_;
   JointState state_;
   double time_s_ = 0.0;
+  bool end_stops_ = false;
+  int64_t end_stop_hits_ = 0;
+
+  void apply_end_stops();
 };
 
 }  // namespace teleop::robots

@@ -36,7 +36,7 @@ int64_t PeriodicLoop::run(int64_t start_wall_ns, double duration_s, const std::a
     sleep_until_monotonic(start_mono + index * period_ns_);
     const int64_t wake = monotonic_ns();
     stats_.record_wake(wake);
-    Tick tick{index, previous_index < 0 ? 1 : index - previous_index, wall_time_ns(),
+    Tick tick{index, previous_index < 0 ? 0 : index - previous_index, wall_time_ns(),
               static_cast<double>(index) * static_cast<double>(period_ns_) * 1e-9};
     body(tick);
     ++ran;

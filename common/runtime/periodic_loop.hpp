@@ -10,7 +10,8 @@ namespace teleop::runtime {
 /// What a loop body gets each tick.
 struct Tick {
   int64_t index;         ///< deadline index since the start: t = start + index * period
-  int64_t steps;         ///< deadlines elapsed since the previous tick (1 normally, more after an overrun)
+  int64_t steps;         ///< periods elapsed since the previous tick: 0 for the first tick, 1 normally,
+                         ///< more after an overrun (a simulator integrates this many periods)
   int64_t wall_time_ns;  ///< CLOCK_REALTIME when the tick woke [ns]
   double time_s;         ///< index * period: the tick's nominal time since the run start [s]
 };

@@ -30,8 +30,8 @@ services:
       plane: xz
     control:
       law: pd_gravity_tracking
-      kp: [1.0, 1.0, 1.0]
-      kd: [0.02, 0.02, 0.02]
+      kp: [2.0, 2.0, 2.0]
+      kd: [0.03, 0.03, 0.03]
 
   controller:
     kind: controller
@@ -39,8 +39,8 @@ services:
     rate_hz: 1000
     control:
       law: pd_gravity_tracking
-      kp: [1.5, 1.5, 1.5]
-      kd: [0.04, 0.04, 0.04]
+      kp: [2.5, 2.5, 2.5]
+      kd: [0.05, 0.05, 0.05]
     reference:
       topic: master/measured_cp   # the master's measured tip
       qos: control

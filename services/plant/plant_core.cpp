@@ -17,9 +17,10 @@ PlantCore::PlantCore(const robots::RobotModel& model, const robots::JointFrictio
     throw std::invalid_argument("PlantCore: safe-stop damping and stiffness need one entry per joint");
   if (!(settings_.command_timeout_s > 0)) throw std::invalid_argument("PlantCore: command_timeout_s must be > 0");
   robot_.set_state(q0, JointVector::Zero(n));
+  robot_.set_end_stops(true);
   command_ = JointVector::Zero(n);
-  tau_ = JointVector::Zero(n);
   hold_q_ = q0;
+  tau_ = model_.saturate(safe_stop_torque());  // hold from the first period on
 }
 
 runtime::Rejection PlantCore::offer_command(const teleop_msg_JointEffortCommand& command, double now_s) {
@@ -45,7 +46,18 @@ std::optional<Mode> PlantCore::take_mode_change() {
   return change;
 }
 
+JointVector PlantCore::safe_stop_torque() const {
+  const auto& q = robot_.q();
+  return model_.gravity(q) - settings_.safe_stop_damping.cwiseProduct(robot_.dq()) +
+         settings_.safe_stop_stiffness.cwiseProduct(hold_q_ - q);
+}
+
 void PlantCore::step(double now_s, int64_t steps, double dt_s) {
+  for (int64_t i = 0; i < steps; ++i) {
+    if (i > 0 && mode_ == Mode::safe_stop) tau_ = model_.saturate(safe_stop_torque());
+    robot_.step(tau_, dt_s, settings_.substeps);
+  }
+
   const bool command_fresh = last_command_time_s_ && now_s - *last_command_time_s_ <= settings_.command_timeout_s;
   const Mode wanted = command_fresh && fresh_since_stop_ ? Mode::following : Mode::safe_stop;
   if (wanted != mode_) {
@@ -56,19 +68,9 @@ void PlantCore::step(double now_s, int64_t steps, double dt_s) {
       fresh_since_stop_ = false;  // leave only on a command that arrives after the stop began
     }
   }
-  for (int64_t i = 0; i < steps; ++i) {
-    JointVector tau;
-    if (mode_ == Mode::following) {
-      tau = command_;
-    } else {
-      const auto& q = robot_.q();
-      tau = model_.gravity(q) - settings_.safe_stop_damping.cwiseProduct(robot_.dq()) +
-            settings_.safe_stop_stiffness.cwiseProduct(hold_q_ - q);
-    }
-    tau_ = model_.saturate(tau);
-    if (tau_ != tau) ++saturated_steps_;
-    robot_.step(tau_, dt_s, settings_.substeps);
-  }
+  const JointVector tau = mode_ == Mode::following ? command_ : safe_stop_torque();
+  tau_ = model_.saturate(tau);
+  if (tau_ != tau) ++saturated_steps_;
 }
 
 }  // namespace teleop::plant

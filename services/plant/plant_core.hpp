@@ -1,6 +1,7 @@
 #pragma once
 /// The simulated slave device, without DDS: applies the newest valid effort command, integrates
-/// the robot at the loop rate, and falls back to a safe stop when commands stop coming.
+/// the robot at the loop rate (with mechanical end stops at the joint limits), and falls back to a
+/// safe stop when commands stop coming.
 #include <optional>
 #include <string>
 
@@ -35,9 +36,10 @@ class PlantCore {
   /// count, NaN/Inf, absurd values) are counted and dropped; valid ones replace the held command.
   runtime::Rejection offer_command(const teleop_msg_JointEffortCommand& command, double now_s);
 
-  /// Chooses the torque for time `now_s` (newest valid command, or the safe stop if none arrived
-  /// within the timeout), saturates it to the actuator limits, and integrates `steps` periods of
-  /// `dt_s` with it held constant.
+  /// Advances to time `now_s` [s]: integrates the `steps` periods of `dt_s` since the previous call
+  /// with the torque chosen then (held, as a drive holds its last command; the safe-stop law is
+  /// re-evaluated every period), then chooses the torque from `now_s` on: the newest valid command,
+  /// or the safe stop if none arrived within the timeout, saturated to the actuator limits.
   void step(double now_s, int64_t steps, double dt_s);
 
   Mode mode() const { return mode_; }
@@ -45,7 +47,7 @@ class PlantCore {
   std::optional<Mode> take_mode_change();
   const JointVector& q() const { return robot_.q(); }
   const JointVector& dq() const { return robot_.dq(); }
-  /// Torque applied during the last step [N m] (after saturation).
+  /// Torque applied from the last step() on [N m] (after saturation).
   const JointVector& applied_torque() const { return tau_; }
   Vector3 tip_position() const { return robot_.tip_position(); }
   Vector3 tip_velocity() const { return robot_.tip_velocity(); }
@@ -53,12 +55,16 @@ class PlantCore {
   uint64_t command_sequence() const { return command_seq_; }
   uint64_t command_state_sequence() const { return command_state_seq_; }
   const runtime::RejectionCounters& command_counters() const { return counters_; }
+  /// Ticks whose chosen torque had to be clamped to tau_max.
   int64_t saturated_steps() const { return saturated_steps_; }
   int64_t safe_stop_entries() const { return safe_stop_entries_; }
+  /// Joint-substep events at the device's mechanical end stops (joint limits).
+  int64_t end_stop_hits() const { return robot_.end_stop_hits(); }
   const robots::RobotModel& model() const { return model_; }
 
  private:
   void enter_safe_stop();
+  JointVector safe_stop_torque() const;
 
   const robots::RobotModel& model_;
   robots::SimulatedRobot robot_;

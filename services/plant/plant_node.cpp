@@ -56,13 +56,13 @@ void PlantNode::tick(const runtime::Tick& tick) {
   command_reader_.take_each([&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta&) {
     core_->offer_command(c, tick.time_s);
   });
-  // Publish the state measured at this tick, then apply the command over the coming period.
+  // Bring the simulation to this tick's time, choose the torque for the coming period, publish.
+  core_->step(tick.time_s, tick.steps, dt_s_);
   publisher_.publish(tick.wall_time_ns, core_->q(), core_->dq(), core_->applied_torque(), core_->tip_position(),
                      core_->tip_velocity());
   log_->begin_row();
   log_->push_int(tick.wall_time_ns);
   log_->push_int(tick.index);
-  core_->step(tick.time_s, tick.steps, dt_s_);
   if (auto change = core_->take_mode_change()) {
     std::cerr << "teleop_plant[" << cfg_.name << "]: t=" << tick.time_s << " s: "
               << (*change == Mode::safe_stop ? "entering safe stop: no valid command for " +
@@ -92,6 +92,7 @@ nlohmann::json PlantNode::finish() {
       {"out_of_range", c.out_of_range}};
   j["safe_stop_entries"] = core_->safe_stop_entries();
   j["saturated_steps"] = core_->saturated_steps();
+  j["end_stop_hits"] = core_->end_stop_hits();
   j["final_mode"] = core_->mode() == Mode::safe_stop ? "safe_stop" : "following";
   return j;
 }

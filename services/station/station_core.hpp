@@ -16,8 +16,10 @@ class StationCore {
   StationCore(const robots::RobotModel& model, const robots::JointFriction& friction, const JointVector& q0,
               control::PdForm form, control::PdGains gains, std::unique_ptr<control::ReferenceGenerator> reference);
 
-  /// One tick at run time `t_s` [s]: samples the measured state and the reference at t_s, computes
-  /// the local law's torque (saturated), then integrates `steps` periods of `dt_s`.
+  /// Advances to run time `t_s` [s]: integrates the `steps` periods of `dt_s` since the previous
+  /// call, running the local law once per period (the master's servo loop is part of the simulated
+  /// device, so a stall of the host process does not show up as a stall of the device), then samples
+  /// the state and the reference at t_s and computes the torque for the coming period.
   /// After the call, measured_*() and reference() describe time t_s (what is published).
   void step(double t_s, int64_t steps, double dt_s);
 
@@ -43,6 +45,8 @@ class StationCore {
   JointVector measured_q_, measured_dq_, tau_;
   Vector3 measured_tip_ = Vector3::Zero(), measured_tip_velocity_ = Vector3::Zero();
   int64_t unreachable_ = 0;
+
+  void control_at(double t_s);
 };
 
 }  // namespace teleop::station

@@ -414,3 +414,31 @@ TEST_F(ScenarioTest, DuplicateRobotName) {
 
 }  // namespace
 }  // namespace teleop::config
+
+namespace teleop::config {
+namespace {
+
+TEST_F(ScenarioTest, InitialPostureOutsideTheJointLimits) {
+  expect_error(edited("    model: phantom_omni\n    initial_q: [0, 0, 0]", "    model: phantom_omni\n    initial_q: [3, 0, 0]"),
+               "robots.slave.initial_q[0]", "outside the phantom_omni joint limits", "3");
+}
+
+TEST_F(ScenarioTest, TwoWritersOfOneCommandTopic) {
+  // A second controller commanding the same robot: both would write slave/servo_jf.
+  const auto begin = kBase.find("  controller:\n");
+  const auto end = kBase.find("  plant:\n");
+  std::string second = kBase.substr(begin, end - begin);
+  second.replace(0, std::string("  controller:").size(), "  controller2:");
+  std::string text = kBase;
+  text.insert(end, second);
+  expect_error(text, "services.controller2.command_topic", "already written by service 'controller'", "slave/servo_jf");
+}
+
+TEST_F(ScenarioTest, ReaderQosStrongerThanTheWritersIsRefused) {
+  // A reliable reader cannot match the controller's best-effort writer: the run would never start.
+  expect_error(edited("      topic: slave/servo_jf\n      qos: control", "      topic: slave/servo_jf\n      qos: telemetry"),
+               "services.plant.command.qos", "a reliable reader needs a reliable writer", "telemetry");
+}
+
+}  // namespace
+}  // namespace teleop::config

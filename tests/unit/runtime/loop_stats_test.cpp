@@ -135,7 +135,7 @@ TEST(PeriodicLoop, RunsEveryDeadlineOfAShortRun) {
   // Deadlines 0, 1 ms, ..., 200 ms: 201 of them. Every one either ran or was skipped after an
   // overrun (then the ticks' steps account for it); on an undisturbed run all 201 ran.
   EXPECT_EQ(ticks.front().index, 0);
-  EXPECT_EQ(ticks.front().steps, 1);
+  EXPECT_EQ(ticks.front().steps, 0);  // nothing elapsed before the first tick
   EXPECT_LE(ticks.back().index, 200);
   int64_t steps = 0;
   for (std::size_t i = 0; i < ticks.size(); ++i) {
@@ -146,7 +146,7 @@ TEST(PeriodicLoop, RunsEveryDeadlineOfAShortRun) {
       EXPECT_EQ(ticks[i].steps, ticks[i].index - ticks[i - 1].index);
     }
   }
-  EXPECT_EQ(steps, ticks.back().index + 1);
+  EXPECT_EQ(steps, ticks.back().index);
   EXPECT_GE(ran + loop.stats().skipped_deadlines(), 201);
   EXPECT_LE(ran, 201);
   if (loop.stats().skipped_deadlines() == 0) {

@@ -177,14 +177,16 @@ TEST_F(PlantCoreTest, TorqueAboveLimitIsSaturated) {
   auto p = make(q0_);
   const JointVector& tau_max = model_->limits().tau_max;
   p->offer_command(command(vec3(5.0, -5.0, 0.1), 1), 0.0);
-  p->step(0.0, 3, kDt);
+  p->step(0.0, 0, kDt);
   EXPECT_EQ(p->applied_torque()(0), tau_max(0));
   EXPECT_EQ(p->applied_torque()(1), -tau_max(1));
   EXPECT_EQ(p->applied_torque()(2), 0.1);
-  EXPECT_EQ(p->saturated_steps(), 3);
+  EXPECT_EQ(p->saturated_steps(), 1);
+  p->step(kDt * 3, 3, kDt);            // the saturated torque stays applied: counted per tick
+  EXPECT_EQ(p->saturated_steps(), 2);
   p->offer_command(command(vec3(0.1, 0.1, 0.1), 2), kDt * 3);
-  p->step(kDt * 3, 1, kDt);
-  EXPECT_EQ(p->saturated_steps(), 3);  // an in-range command is not counted
+  p->step(kDt * 4, 1, kDt);
+  EXPECT_EQ(p->saturated_steps(), 2);  // an in-range command is not counted
 }
 
 TEST_F(PlantCoreTest, TimeoutEntersSafeStopOnce) {
@@ -289,21 +291,23 @@ TEST_F(PlantCoreTest, MissedPeriodsAreIntegrated) {
   const JointVector tau = model_->gravity(q0_) + vec3(0.01, 0.005, -0.005);
   once->offer_command(command(tau, 1), 0.0);
   thrice->offer_command(command(tau, 1), 0.0);
-  once->step(0.0, 3, kDt);
-  for (int k = 0; k < 3; ++k) thrice->step(k * kDt, 1, kDt);
+  once->step(0.0, 0, kDt);
+  thrice->step(0.0, 0, kDt);
+  once->step(3 * kDt, 3, kDt);
+  for (int k = 1; k <= 3; ++k) thrice->step(k * kDt, 1, kDt);
   EXPECT_EQ(once->mode(), Mode::following);
   EXPECT_GT((once->q() - q0_).norm(), 0.0);
   EXPECT_NEAR((once->q() - thrice->q()).norm(), 0.0, 1e-15);
   EXPECT_NEAR((once->dq() - thrice->dq()).norm(), 0.0, 1e-15);
   // Both time out at 60 ms while moving; the damped safe stop is recomputed every period.
-  for (int k = 3; k <= 60; ++k) {
+  for (int k = 4; k <= 60; ++k) {
     once->step(k * kDt, 1, kDt);
     thrice->step(k * kDt, 1, kDt);
   }
   ASSERT_EQ(once->mode(), Mode::safe_stop);
   ASSERT_GT(once->dq().norm(), 0.0);
-  once->step(0.061, 3, kDt);
-  for (int k = 61; k < 64; ++k) thrice->step(k * kDt, 1, kDt);
+  once->step(0.063, 3, kDt);
+  for (int k = 61; k <= 63; ++k) thrice->step(k * kDt, 1, kDt);
   EXPECT_NEAR((once->q() - thrice->q()).norm(), 0.0, 1e-15);
   EXPECT_NEAR((once->dq() - thrice->dq()).norm(), 0.0, 1e-15);
 }
@@ -319,12 +323,11 @@ TEST_F(PlantCoreTest, SafeStopStiffnessPullsBackToStopPosture) {
     p.offer_command(command(model_->gravity(p.q()) + vec3(0.03, 0, 0), k + 1), t);
     p.step(t, 1, kDt);
   }
-  JointVector q_at_stop = p.q();
   while (p.mode() == Mode::following) {
-    q_at_stop = p.q();  // the stop holds the posture at the start of the step that entered it
     p.step(t, 1, kDt);
     t = ++k * kDt;
   }
+  const JointVector q_at_stop = p.q();  // the stop holds the posture of the tick that entered it
   ASSERT_GT(p.dq()(0), 0.05);  // still moving away when the stop began
   for (int i = 0; i < 3000; ++i, t = ++k * kDt) p.step(t, 1, kDt);
   EXPECT_NEAR((p.q() - q_at_stop).norm(), 0.0, 1e-3);  // pulled back, not just stopped

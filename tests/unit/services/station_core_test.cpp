@@ -99,7 +99,7 @@ TEST(StationCore, FirstStepReportsTheInitialState) {
   StationCore core(*model, {}, q0, control::PdForm::tracking,
                    control::PdGains{JointVector::Constant(3, 1.0), JointVector::Constant(3, 0.02)},
                    std::make_unique<control::CircleReference>(Vector3::Zero(), 0.035, 6.0, "xz"));
-  core.step(0.0, 1, kDt);
+  core.step(0.0, 0, kDt);  // the first tick: nothing has elapsed yet
   EXPECT_EQ(core.measured_q(), q0);
   EXPECT_EQ(core.measured_dq(), JointVector::Zero(3));
   EXPECT_TRUE(core.measured_tip_position().isApprox(model->forward_kinematics(q0)));

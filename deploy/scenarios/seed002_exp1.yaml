@@ -1,0 +1,62 @@
+# Seed 002, experiment 1: the same reference to both devices, no coupling. The station's circle
+# (eq. 4.1) drives the PHANToM Premium 1.0 locally and, sent over DDS as setpoint_cp, is also the
+# reference of the PHANToM Omni (plant) steered by the remote PD+G controller.
+#
+# Defaults: tracking form of PD+G (damping on the velocity error) with gains chosen so that both
+# devices, with the documented joint friction of docs/models.md, track within 1 mm after 3 s.
+scenario: seed002_exp1
+description: the circle is the reference of both devices (no master-slave coupling)
+duration_s: 10
+
+robots:
+  master:
+    model: phantom_premium
+    initial_q: [0, 0, 0]
+  slave:
+    model: phantom_omni
+    initial_q: [0, 0, 0]
+
+services:
+  station:
+    kind: station
+    robot: master
+    rate_hz: 1000
+    reference:
+      type: circle          # seed 002 eq. 4.1
+      center_m: [0, 0, 0]   # the Premium's tip at q = 0
+      radius_m: 0.035
+      period_s: 6
+      plane: xz
+    control:
+      law: pd_gravity_tracking
+      kp: [2.0, 2.0, 2.0]
+      kd: [0.03, 0.03, 0.03]
+
+  controller:
+    kind: controller
+    robot: slave
+    rate_hz: 1000
+    control:
+      law: pd_gravity_tracking
+      kp: [2.5, 2.5, 2.5]
+      kd: [0.05, 0.05, 0.05]
+    reference:
+      topic: master/setpoint_cp   # the station's circle itself
+      qos: control
+      scale: 1.0
+      offset_m: home              # master origin -> the Omni's tip at its initial posture
+    state:
+      topic: slave/measured_js
+      qos: control
+
+  plant:
+    kind: plant
+    robot: slave
+    rate_hz: 1000
+    command:
+      topic: slave/servo_jf
+      qos: control
+    command_timeout_s: 0.05
+
+analysis:
+  settle_s: 3

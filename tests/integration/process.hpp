@@ -1,0 +1,27 @@
+#pragma once
+/// Small helpers for integration tests that start the real executables.
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace teleop::itest {
+
+/// Result of a finished command.
+struct CommandResult {
+  int exit_code = -1;  ///< exit status, or 128 + signal
+  std::string output;  ///< stdout and stderr, interleaved
+};
+
+/// Runs `command` through /bin/sh, capturing stdout and stderr.
+CommandResult run_command(const std::string& command);
+
+/// Path of one of the project's executables (teleop_launch, teleop_plant, ...).
+std::string executable(const std::string& name);
+/// Path of a file in the source tree.
+std::string source_path(const std::string& relative);
+/// A fresh, empty folder under the system's temp dir.
+std::filesystem::path fresh_dir(const std::string& name);
+nlohmann::json read_json(const std::filesystem::path& file);
+
+}  // namespace teleop::itest
