@@ -293,10 +293,13 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
   svc.rate_hz = f.number("rate_hz", 1000.0);
   require(svc.rate_hz > 0 && svc.rate_hz <= 20000, f, "rate_hz", "must be in (0, 20000] Hz", fmt_num(svc.rate_hz));
   svc.publish_qos = qos(f, "publish_qos", "control");
-  const double prio = f.number("realtime_priority", 20);
+  const double prio = f.number("realtime_priority", 0);
   require(prio >= 0 && prio <= 99 && prio == std::floor(prio), f, "realtime_priority", "must be an integer in [0, 99]",
           fmt_num(prio));
   svc.realtime_priority = static_cast<int>(prio);
+  svc.phase_s = f.number("phase_s", 0.0);
+  require(svc.phase_s >= 0 && svc.phase_s < 1.0 / svc.rate_hz, f, "phase_s", "must be in [0, 1/rate_hz) s",
+          fmt_num(svc.phase_s));
 
   switch (svc.kind) {
     case ServiceKind::station:

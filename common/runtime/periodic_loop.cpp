@@ -19,15 +19,18 @@ void sleep_until_monotonic(int64_t t_ns) {
 }
 }  // namespace
 
-PeriodicLoop::PeriodicLoop(double rate_hz)
-    : period_ns_(rate_hz > 0 ? static_cast<int64_t>(std::llround(1e9 / rate_hz)) : 0), stats_(period_ns_ > 0 ? period_ns_ : 1) {
+PeriodicLoop::PeriodicLoop(double rate_hz, double phase_s)
+    : period_ns_(rate_hz > 0 ? static_cast<int64_t>(std::llround(1e9 / rate_hz)) : 0),
+      phase_ns_(static_cast<int64_t>(std::llround(phase_s * 1e9))),
+      stats_(period_ns_ > 0 ? period_ns_ : 1) {
   if (!(rate_hz > 0) || period_ns_ <= 0) throw std::invalid_argument("PeriodicLoop: rate_hz must be > 0");
+  if (phase_ns_ < 0 || phase_ns_ >= period_ns_) throw std::invalid_argument("PeriodicLoop: phase_s must be in [0, period)");
 }
 
 int64_t PeriodicLoop::run(int64_t start_wall_ns, double duration_s, const std::atomic<bool>& stop,
                           const std::function<void(const Tick&)>& body) {
   // Map the shared wall-clock start onto this host's monotonic clock once.
-  const int64_t start_mono = monotonic_ns() + (start_wall_ns - wall_time_ns());
+  const int64_t start_mono = monotonic_ns() + (start_wall_ns - wall_time_ns()) + phase_ns_;
   const auto last_index = static_cast<int64_t>(std::floor(duration_s * 1e9 / static_cast<double>(period_ns_)));
   int64_t index = 0;
   int64_t previous_index = -1;
@@ -37,7 +40,7 @@ int64_t PeriodicLoop::run(int64_t start_wall_ns, double duration_s, const std::a
     const int64_t wake = monotonic_ns();
     stats_.record_wake(wake);
     Tick tick{index, previous_index < 0 ? 0 : index - previous_index, wall_time_ns(),
-              static_cast<double>(index) * static_cast<double>(period_ns_) * 1e-9};
+              static_cast<double>(phase_ns_ + index * period_ns_) * 1e-9};
     body(tick);
     ++ran;
     previous_index = index;

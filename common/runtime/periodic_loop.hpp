@@ -13,7 +13,7 @@ struct Tick {
   int64_t steps;         ///< periods elapsed since the previous tick: 0 for the first tick, 1 normally,
                          ///< more after an overrun (a simulator integrates this many periods)
   int64_t wall_time_ns;  ///< CLOCK_REALTIME when the tick woke [ns]
-  double time_s;         ///< index * period: the tick's nominal time since the run start [s]
+  double time_s;         ///< phase + index * period: the tick's nominal time since the run start [s]
 };
 
 /// Runs a body on absolute deadlines (clock_nanosleep TIMER_ABSTIME on CLOCK_MONOTONIC), so
@@ -23,7 +23,8 @@ struct Tick {
 class PeriodicLoop {
  public:
   /// @param rate_hz  ticks per second, > 0
-  explicit PeriodicLoop(double rate_hz);
+  /// @param phase_s  offset of every deadline from the run start [s], in [0, period)
+  explicit PeriodicLoop(double rate_hz, double phase_s = 0.0);
 
   /// Runs from wall-clock time `start_wall_ns` until `duration_s` has elapsed or `stop` is set.
   /// Sleeps until the start first. Returns the number of ticks run.
@@ -35,6 +36,7 @@ class PeriodicLoop {
 
  private:
   int64_t period_ns_;
+  int64_t phase_ns_;
   LoopStats stats_;
 };
 

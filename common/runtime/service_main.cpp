@@ -190,7 +190,7 @@ int service_main(int argc, char** argv, config::ServiceKind kind, const std::str
       if (auto problem = use_realtime_scheduling(svc->realtime_priority))
         std::cerr << tag << ": running without real-time scheduling: " << *problem << std::endl;
     }
-    PeriodicLoop loop(svc->rate_hz);
+    PeriodicLoop loop(svc->rate_hz, svc->phase_s);
     std::cerr << tag << ": running " << duration_s << " s at " << svc->rate_hz << " Hz" << std::endl;
     loop.run(start_ns, duration_s, g_stop, [&](const Tick& t) { node->tick(t); });
     loop_done.store(true);

@@ -21,6 +21,7 @@ services:
     kind: station
     robot: master
     rate_hz: 1000
+    phase_s: 0.0006       # within each 1 ms period: plant at 0, controller at 0.3 ms, station at 0.6 ms
     reference:
       type: circle          # seed 002 eq. 4.1
       center_m: [0, 0, 0]   # the Premium's tip at q = 0
@@ -36,6 +37,7 @@ services:
     kind: controller
     robot: slave
     rate_hz: 1000
+    phase_s: 0.0003       # runs 0.3 ms after the plant published its state
     control:
       law: pd_gravity_tracking
       kp: [2.5, 2.5, 2.5]

@@ -177,7 +177,7 @@ TEST(ScenarioSeed, Seed002Exp2LoadsWithExpectedValues) {
   EXPECT_EQ(station.robot, "master");
   EXPECT_DOUBLE_EQ(station.rate_hz, 1000.0);
   EXPECT_EQ(station.publish_qos, "control");
-  EXPECT_EQ(station.realtime_priority, 20);
+  EXPECT_EQ(station.realtime_priority, 0);
   ASSERT_TRUE(station.reference.has_value());
   EXPECT_EQ(station.reference->type, ReferenceConfig::Type::circle);
   EXPECT_DOUBLE_EQ(station.reference->radius_m, 0.035);
