@@ -1,4 +1,8 @@
-# IDL types compiled by Cyclone's idlc into one C library that services and tests link.
+# IDL types compiled by Cyclone's idlc into one static C library that services and tests link.
+# idlc_generate() only makes an INTERFACE target whose generated teleop.c would be compiled again in
+# every target that links it; wrapping the output in a static library compiles it once.
 idlc_generate(TARGET teleop_idl_gen FILES ${CMAKE_CURRENT_SOURCE_DIR}/teleop.idl WARNINGS no-implicit-extensibility)
-add_library(teleop_idl INTERFACE)
-target_link_libraries(teleop_idl INTERFACE teleop_idl_gen CycloneDDS::ddsc)
+add_library(teleop_idl STATIC ${CMAKE_CURRENT_BINARY_DIR}/teleop.c)
+target_include_directories(teleop_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(teleop_idl PUBLIC CycloneDDS::ddsc)
+set_target_properties(teleop_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
