@@ -82,9 +82,9 @@ struct ServiceConfig {
   std::string robot;                    ///< robot instance this service simulates or commands
   double rate_hz = 1000.0;              ///< loop rate [Hz], (0, 20000]
   std::string publish_qos = "control";  ///< QoS profile of every writer of this service
-  /// SCHED_FIFO priority of the loop thread (1..99); 0 = normal scheduling (the default: with
-  /// the DDS threads left at normal priority, real-time loops measured worse on a shared 2-core
-  /// machine, see docs/scenario.md). If the process may not use real-time scheduling it says so.
+  /// SCHED_FIFO priority (1..99) of the whole service process, set before any thread starts so the
+  /// DDS threads share it; 0 = normal scheduling (the default, needs no privileges). If the process
+  /// may not use real-time scheduling it says so and runs normally. See docs/scenario.md.
   int realtime_priority = 0;
   /// Offset of this loop's deadlines within its period [s], in [0, 1/rate_hz): staggering the
   /// services (plant, then controller, then station) keeps them from waking on the same instant

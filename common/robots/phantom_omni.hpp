@@ -7,8 +7,10 @@
 /// the user; the tip at q = 0 is at (0, L3 - L2, L1 - L4), not at the origin.
 #include <array>
 #include <optional>
+#include <string_view>
 
 #include "core/types.hpp"
+#include "robots/detail/free_function_model.hpp"
 #include "robots/friction.hpp"
 #include "robots/robot_model.hpp"
 
@@ -64,26 +66,14 @@ JointLimits limits(const Parameters& p);
 /// Proposed joint friction for simulation (assumed values, docs/models.md).
 JointFriction nominal_friction();
 
-/// RobotModel adapter over a fixed parameter set.
-class Model final : public RobotModel {
- public:
-  explicit Model(const Parameters& p = {});
-  std::string_view name() const override { return "phantom_omni"; }
-  int dof() const override { return kDof; }
-  Vector3 forward_kinematics(const JointVector& q) const override;
-  TaskJacobian jacobian(const JointVector& q) const override;
-  std::optional<JointVector> inverse_kinematics(const Vector3& x) const override;
-  JointMatrix mass_matrix(const JointVector& q) const override;
-  JointMatrix coriolis_matrix(const JointVector& q, const JointVector& dq) const override;
-  JointVector gravity(const JointVector& q) const override;
-  double potential_energy(const JointVector& q) const override;
-  const JointLimits& limits() const override { return limits_; }
-  /// The parameters this model was built with.
-  const Parameters& parameters() const { return p_; }
-
- private:
-  Parameters p_;
-  JointLimits limits_;
+/// Traits binding this namespace's free functions to detail::FreeFunctionModel.
+struct Device {
+  using Parameters = phantom_omni::Parameters;
+  static constexpr std::string_view kName = "phantom_omni";
+  static constexpr int kDof = phantom_omni::kDof;
 };
+
+/// RobotModel adapter over a fixed parameter set: Model(Parameters), parameters().
+using Model = detail::FreeFunctionModel<Device>;
 
 }  // namespace teleop::robots::phantom_omni

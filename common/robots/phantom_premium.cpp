@@ -106,13 +106,7 @@ double potential_energy(const Parameters& p, const JointVector& q) {
 }
 
 JointLimits limits(const Parameters& p) {
-  JointLimits l{JointVector(kDof), JointVector(kDof), JointVector(kDof)};
-  for (int i = 0; i < kDof; ++i) {
-    l.q_min(i) = p.q_min[i];
-    l.q_max(i) = p.q_max[i];
-    l.tau_max(i) = p.tau_max[i];
-  }
-  return l;
+  return detail::limits_from_arrays(p.q_min, p.q_max, p.tau_max);
 }
 
 JointFriction nominal_friction() {
@@ -121,37 +115,6 @@ JointFriction nominal_friction() {
   f.coulomb = JointVector::Constant(kDof, 1.0e-3);
   f.coulomb_smoothing_velocity = 0.01;
   return f;
-}
-
-Model::Model(const Parameters& p) : p_(p), limits_(phantom_premium::limits(p)) {}
-
-Vector3 Model::forward_kinematics(const JointVector& q) const {
-  check_size(q, "q");
-  return phantom_premium::forward_kinematics(p_, q);
-}
-TaskJacobian Model::jacobian(const JointVector& q) const {
-  check_size(q, "q");
-  return phantom_premium::jacobian(p_, q);
-}
-std::optional<JointVector> Model::inverse_kinematics(const Vector3& x) const {
-  return phantom_premium::inverse_kinematics(p_, x);
-}
-JointMatrix Model::mass_matrix(const JointVector& q) const {
-  check_size(q, "q");
-  return phantom_premium::mass_matrix(p_, q);
-}
-JointMatrix Model::coriolis_matrix(const JointVector& q, const JointVector& dq) const {
-  check_size(q, "q");
-  check_size(dq, "dq");
-  return phantom_premium::coriolis_matrix(p_, q, dq);
-}
-JointVector Model::gravity(const JointVector& q) const {
-  check_size(q, "q");
-  return phantom_premium::gravity(p_, q);
-}
-double Model::potential_energy(const JointVector& q) const {
-  check_size(q, "q");
-  return phantom_premium::potential_energy(p_, q);
 }
 
 }  // namespace teleop::robots::phantom_premium

@@ -122,6 +122,12 @@ int service_main(int argc, char** argv, config::ServiceKind kind, const std::str
 
   install_signal_handlers();
   try {
+    // Before any thread exists: the DDS layer's threads inherit the policy, so a real-time loop never
+    // waits on a DDS thread that runs at normal priority.
+    if (svc->realtime_priority > 0) {
+      if (auto problem = use_realtime_scheduling(svc->realtime_priority))
+        std::cerr << tag << ": running without real-time scheduling: " << *problem << std::endl;
+    }
     dds::use_default_config_if_unset();
     dds::Participant participant(domain, opt.partition);
     std::filesystem::create_directories(opt.log_dir);
@@ -186,10 +192,6 @@ int service_main(int argc, char** argv, config::ServiceKind kind, const std::str
       });
     }
 
-    if (svc->realtime_priority > 0) {
-      if (auto problem = use_realtime_scheduling(svc->realtime_priority))
-        std::cerr << tag << ": running without real-time scheduling: " << *problem << std::endl;
-    }
     PeriodicLoop loop(svc->rate_hz, svc->phase_s);
     std::cerr << tag << ": running " << duration_s << " s at " << svc->rate_hz << " Hz" << std::endl;
     loop.run(start_ns, duration_s, g_stop, [&](const Tick& t) { node->tick(t); });

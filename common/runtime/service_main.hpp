@@ -51,8 +51,8 @@ using NodeFactory = std::function<std::unique_ptr<ServiceNode>(ServiceContext&)>
 int service_main(int argc, char** argv, config::ServiceKind kind, const std::string& description,
                  const NodeFactory& make_node);
 
-/// Moves the calling thread to SCHED_FIFO at `priority` and locks the process's memory. Threads
-/// created before (the DDS layer's) keep normal scheduling. Returns what failed, or nothing.
+/// Moves the calling thread to SCHED_FIFO at `priority` and locks the process's memory. Threads it
+/// creates afterwards (the DDS layer's, the CSV writer) inherit the policy. Returns what failed, or nothing.
 std::optional<std::string> use_realtime_scheduling(int priority);
 
 /// Period of `rate_hz` [s].

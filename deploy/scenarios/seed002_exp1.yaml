@@ -21,6 +21,7 @@ services:
     kind: station
     robot: master
     rate_hz: 1000
+    realtime_priority: 30 # SCHED_FIFO for the whole process (falls back with a message if not allowed)
     phase_s: 0.0006       # within each 1 ms period: plant at 0, controller at 0.3 ms, station at 0.6 ms
     reference:
       type: circle          # seed 002 eq. 4.1
@@ -37,6 +38,7 @@ services:
     kind: controller
     robot: slave
     rate_hz: 1000
+    realtime_priority: 30 # SCHED_FIFO for the whole process (falls back with a message if not allowed)
     phase_s: 0.0003       # runs 0.3 ms after the plant published its state
     control:
       law: pd_gravity_tracking
@@ -55,6 +57,7 @@ services:
     kind: plant
     robot: slave
     rate_hz: 1000
+    realtime_priority: 30 # SCHED_FIFO for the whole process (falls back with a message if not allowed)
     command:
       topic: slave/servo_jf
       qos: control
