@@ -1,6 +1,7 @@
 # Scenario loader: every bad input of docs/scenario.md names file, field and value; the seed file loads.
 add_executable(teleop_config_tests scenario_test.cpp)
 target_link_libraries(teleop_config_tests PRIVATE teleop_config teleop_robots GTest::gtest_main)
+target_include_directories(teleop_config_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The shipped scenarios are read (never written) from the source tree.
 target_compile_definitions(teleop_config_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_config_tests TEST_PREFIX "config." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)

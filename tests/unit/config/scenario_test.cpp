@@ -8,7 +8,7 @@
 
 #include "config/scenario.hpp"
 #include "robots/robot_model.hpp"
-#include "temp_dir.hpp"
+#include "temp_dir.hpp"  // tests/unit/common
 
 namespace teleop::config {
 namespace {

@@ -1,4 +1,5 @@
 # Control: reference generators, PD+G, task-to-joint mapping.
 add_executable(teleop_control_tests control_test.cpp)
 target_link_libraries(teleop_control_tests PRIVATE teleop_control GTest::gtest_main)
+target_include_directories(teleop_control_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 gtest_discover_tests(teleop_control_tests TEST_PREFIX "control." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)

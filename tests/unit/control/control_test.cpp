@@ -13,7 +13,7 @@
 #include "control/reference.hpp"
 #include "control/task_to_joint.hpp"
 #include "robots/robot_model.hpp"
-#include "temp_dir.hpp"
+#include "temp_dir.hpp"  // tests/unit/common
 
 namespace teleop::control {
 namespace {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "runtime/csv_recorder.hpp"
-#include "temp_dir.hpp"
+#include "temp_dir.hpp"  // tests/unit/common
 
 namespace teleop::runtime {
 namespace {
