@@ -86,14 +86,14 @@ TEST(LaunchCli, HelpAndBadOptions) {
 
 TEST(LaunchCli, CheckAcceptsTheShippedScenarios) {
   const fs::path dir = fs::path(TELEOP_SOURCE_DIR) / "deploy" / "scenarios";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "no " << dir;
+  ASSERT_TRUE(fs::is_directory(dir)) << dir;
   int n = 0;
-  for (const auto& e : fs::directory_iterator(dir)) {
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {  // examples/ too
     if (e.path().extension() != ".yaml") continue;
     ++n;
     const auto r = run_launch(e.path().string() + " --check");
     EXPECT_EQ(r.code, 0) << e.path() << ": " << r.output;
     EXPECT_NE(r.output.find("scenario OK"), std::string::npos) << r.output;
   }
-  if (n == 0) GTEST_SKIP() << "no scenario in " << dir;
+  EXPECT_GE(n, 5) << "expected the seed002 scenarios and the examples in " << dir;
 }
