@@ -177,7 +177,8 @@ TEST(ScenarioSeed, Seed002Exp2LoadsWithExpectedValues) {
   EXPECT_EQ(station.robot, "master");
   EXPECT_DOUBLE_EQ(station.rate_hz, 1000.0);
   EXPECT_EQ(station.publish_qos, "control");
-  EXPECT_EQ(station.realtime_priority, 0);
+  EXPECT_EQ(station.realtime_priority, 30);
+  EXPECT_DOUBLE_EQ(station.phase_s, 0.0006);
   ASSERT_TRUE(station.reference.has_value());
   EXPECT_EQ(station.reference->type, ReferenceConfig::Type::circle);
   EXPECT_DOUBLE_EQ(station.reference->radius_m, 0.035);
@@ -222,6 +223,16 @@ TEST_F(ScenarioTest, DefaultsWhenOmitted) {
   EXPECT_DOUBLE_EQ(s.service("plant").command_timeout_s, 0.05);
   EXPECT_DOUBLE_EQ(s.analysis.settle_s, 3.0);
   EXPECT_FALSE(s.domain_id.has_value());
+  EXPECT_EQ(s.service("plant").realtime_priority, 0);  // normal scheduling unless asked for
+  EXPECT_DOUBLE_EQ(s.service("plant").phase_s, 0.0);
+}
+
+TEST_F(ScenarioTest, PhaseOutsideThePeriod) {
+  expect_error(edited("    rate_hz: 1000
+    command:", "    rate_hz: 1000
+    phase_s: 0.001
+    command:"),
+               "services.plant.phase_s", "must be in [0, 1/rate_hz)", "0.001");
 }
 
 TEST_F(ScenarioTest, ExplicitOffsetDomainAndCsvReference) {
