@@ -228,10 +228,7 @@ TEST_F(ScenarioTest, DefaultsWhenOmitted) {
 }
 
 TEST_F(ScenarioTest, PhaseOutsideThePeriod) {
-  expect_error(edited("    rate_hz: 1000
-    command:", "    rate_hz: 1000
-    phase_s: 0.001
-    command:"),
+  expect_error(edited("    rate_hz: 1000\n    command:", "    rate_hz: 1000\n    phase_s: 0.001\n    command:"),
                "services.plant.phase_s", "must be in [0, 1/rate_hz)", "0.001");
 }
 
