@@ -96,9 +96,13 @@ TEST(Launcher, MalformedScenarioExitsNonZeroNamingFileFieldAndValueBeforeStartin
     std::stringstream text;
     text << in.rdbuf();
     std::string yaml = text.str();
-    const std::string from = "    rate_hz: 1000\n    command:";
-    ASSERT_NE(yaml.find(from), std::string::npos);
-    yaml.replace(yaml.find(from), from.size(), "    rate_hz: -1000\n    command:");
+    // The plant's rate, made negative.
+    const auto plant = yaml.find("\n  plant:\n");
+    ASSERT_NE(plant, std::string::npos);
+    const std::string from = "    rate_hz: 1000\n";
+    const auto at = yaml.find(from, plant);
+    ASSERT_NE(at, std::string::npos);
+    yaml.replace(at, from.size(), "    rate_hz: -1000\n");
     std::ofstream(file) << yaml;
   }
   const auto run_dir = dir / "run";
