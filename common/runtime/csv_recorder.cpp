@@ -1,5 +1,8 @@
 #include "runtime/csv_recorder.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <cinttypes>
 #include <cstdio>
 #include <stdexcept>
@@ -72,6 +75,10 @@ void CsvRecorder::hand_over_current() {
 }
 
 void CsvRecorder::writer_main() {
+  // Formatting a chunk takes milliseconds: never at the loop's (possibly real-time) priority, where
+  // SCHED_FIFO would let it hold a core the loop needs.
+  sched_param normal{};
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
   std::unique_lock lock(mutex_);
   for (;;) {
     cv_.wait(lock, [this] { return closing_ || !full_.empty(); });
