@@ -34,3 +34,7 @@ if(TELEOP_BUILD_TESTS)
   include(GoogleTest)
   add_subdirectory(tests)
 endif()
+
+if(TELEOP_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,2 +1,2 @@
-add_library(teleop_control reference.cpp task_to_joint.cpp)
+add_library(teleop_control reference.cpp task_to_joint.cpp predictor.cpp)
 target_link_libraries(teleop_control PUBLIC teleop_core teleop_config teleop_robots)

@@ -1,0 +1,4 @@
+# Benchmark programs (Google Benchmark, libbenchmark-dev).
+find_package(benchmark REQUIRED)
+add_executable(predictor_benchmark predictor_benchmark.cpp)
+target_link_libraries(predictor_benchmark PRIVATE teleop_control teleop_robots benchmark::benchmark)

@@ -1,0 +1,383 @@
+// Krstic input-delay predictor (seed 002 eqs. 3.1-3.17) against an in-process delayed plant: a FIFO
+// of n commands in front of an RK4-integrated model (SimulatedRobot), no DDS. Deterministic: no
+// timing, no randomness. Figures are printed so docs/predictor.md can quote them.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include "control/pd_gravity.hpp"
+#include "control/predictor.hpp"
+#include "robots/robot_model.hpp"
+#include "robots/simulated_robot.hpp"
+
+namespace teleop::control {
+namespace {
+
+constexpr double kTs = 1e-3;
+constexpr double kPi = 3.14159265358979323846;
+
+/// A plant whose input reaches it n ticks late: u_k acts over [t_{k+n}, t_{k+n+1}).
+class DelayedPlant {
+ public:
+  DelayedPlant(const robots::RobotModel& model, int n, const JointVector& u_hold, const JointVector& q0)
+      : robot_(model), fifo_(static_cast<size_t>(n), u_hold) {
+    robot_.set_state(q0, JointVector::Zero(model.dof()));
+    robot_.set_end_stops(true);
+  }
+  /// Sends u at this tick and advances the plant by one sample.
+  void step(const JointVector& u) {
+    fifo_.push_back(u);
+    const JointVector applied = fifo_.front();
+    fifo_.pop_front();
+    robot_.step(applied, kTs);
+  }
+  JointState state() const { return robot_.state(); }
+  int64_t end_stop_hits() const { return robot_.end_stop_hits(); }
+
+ private:
+  robots::SimulatedRobot robot_;
+  std::deque<JointVector> fifo_;
+};
+
+double max_abs(const JointVector& v) { return v.cwiseAbs().maxCoeff(); }
+double state_error(const JointState& a, const JointState& b) {
+  return std::max(max_abs(a.q - b.q), max_abs(a.dq - b.dq));
+}
+
+PredictorConfig config(PredictorMode mode, double h, double max_h = 1.0, bool guard = true) {
+  PredictorConfig c;
+  c.sample_time_s = kTs;
+  c.horizon_s = h;
+  c.max_horizon_s = max_h;
+  c.mode = mode;
+  c.drift_guard = guard;
+  return c;
+}
+
+const PredictorMode kModes[] = {PredictorMode::incremental_rectangle, PredictorMode::incremental_trapezoid,
+                                PredictorMode::forward_integration};
+
+JointVector omni_q0() { return (JointVector(3) << 0.0, 0.1, 0.0).finished(); }
+
+/// Open-loop input: gravity hold at q0 plus small cosines (the Omni oscillates around q0).
+JointVector open_loop_input(const robots::RobotModel& m, int64_t k) {
+  const double t = k * kTs;
+  JointVector u = m.gravity(omni_q0());
+  u(0) += 0.004 * std::cos(2 * kPi * 0.7 * t);
+  u(1) += 0.006 * std::cos(2 * kPi * 1.3 * t);
+  u(2) += 0.005 * std::cos(2 * kPi * 0.9 * t + 0.4);
+  return u;
+}
+
+// ------------------------------------------------------------------------------- (a) h = 0
+
+TEST(KrsticPredictor, ZeroHorizonReturnsTheState) {
+  const auto model = robots::make_robot_model("phantom_omni");
+  for (const auto mode : kModes) {
+    KrsticPredictor p(*model, config(mode, 0.0));
+    p.reset(model->gravity(omni_q0()));
+    DelayedPlant plant(*model, 0, model->gravity(omni_q0()), omni_q0());
+    for (int64_t k = 0; k < 500; ++k) {
+      const JointState x = plant.state();
+      const JointState rho = p.predict(x);
+      ASSERT_EQ(rho.q, x.q) << to_string(mode);
+      ASSERT_EQ(rho.dq, x.dq) << to_string(mode);
+      const JointVector u = open_loop_input(*model, k);
+      p.commit_input(u);
+      plant.step(u);
+    }
+    EXPECT_EQ(p.horizon_samples(), 0);
+  }
+}
+
+// ------------------------------------------------------------------------------- (b) accuracy
+
+/// Runs the open-loop input through a plant delayed by n and returns max |rho_k - x_{k+n}|.
+double open_loop_prediction_error(PredictorMode mode, double h, int age_samples = 0) {
+  const auto model = robots::make_robot_model("phantom_omni");
+  const int n = static_cast<int>(std::lround(h / kTs));
+  const JointVector u_hold = model->gravity(omni_q0());
+  DelayedPlant plant(*model, n, u_hold, omni_q0());
+  KrsticPredictor p(*model, config(mode, h));
+  p.reset(u_hold);
+  const int64_t ticks = 3000;
+  std::vector<JointState> x(ticks + n + 1), rho(ticks);
+  for (int64_t k = 0; k < ticks + n + 1; ++k) {
+    x[k] = plant.state();
+    if (k < ticks) {
+      // The predictor sees a state age_samples old (the start holds still, so x_{<0} = x_0).
+      const JointState& seen = x[static_cast<size_t>(std::max<int64_t>(0, k - age_samples))];
+      rho[k] = p.predict(seen, k >= age_samples ? age_samples * kTs : k * kTs);
+      p.commit_input(open_loop_input(*model, k));
+    }
+    plant.step(open_loop_input(*model, k));
+  }
+  double err = 0.0;
+  for (int64_t k = 0; k < ticks; ++k) err = std::max(err, state_error(rho[k], x[k + n]));
+  return err;
+}
+
+TEST(KrsticPredictor, OpenLoopAccuracyOrderingOfTheModes) {
+  // Short horizons (the seed's characterised bound was 5 ms): forward < trapezoid << rectangle.
+  for (const double h : {0.005, 0.05}) {
+    const double e_rect = open_loop_prediction_error(PredictorMode::incremental_rectangle, h);
+    const double e_trap = open_loop_prediction_error(PredictorMode::incremental_trapezoid, h);
+    const double e_fwd = open_loop_prediction_error(PredictorMode::forward_integration, h);
+    std::printf("[open loop h = %3.0f ms] max |rho_k - x_{k+n}| (rad, rad/s): forward %.3e  trapezoid %.3e  "
+                "rectangle %.3e\n", h * 1e3, e_fwd, e_trap, e_rect);
+    EXPECT_LT(e_fwd, 1e-10) << h;  // the same RK4 as the plant: equal to rounding
+    EXPECT_LT(e_trap, 1e-4) << h;
+    EXPECT_LE(e_fwd, e_trap) << h;
+    EXPECT_LT(5 * e_trap, e_rect) << h;  // rectangle is first order, trapezoid second
+  }
+}
+
+TEST(KrsticPredictor, LongHorizonIncrementalModesAreNotInternallyStableOnTheUndampedOmni) {
+  // The incremental modes feed past predictions rho_i back into the sum: their error obeys
+  // e'(t) = A (e(t) - e(t - h)) with A the OPEN-LOOP Jacobian (the committed u_i do not react to e).
+  // The Omni has a free joint 1 and undamped gravity/spring oscillations on joints 2-3, so quadrature
+  // errors are not damped out: the rectangle rule diverges, the trapezoid rule grows more slowly.
+  // Forward integration does not reuse predictions and stays exact. Documented in docs/predictor.md.
+  for (const double h : {0.2, 0.5}) {
+    const double e_rect = open_loop_prediction_error(PredictorMode::incremental_rectangle, h);
+    const double e_trap = open_loop_prediction_error(PredictorMode::incremental_trapezoid, h);
+    const double e_fwd = open_loop_prediction_error(PredictorMode::forward_integration, h);
+    std::printf("[open loop h = %3.0f ms] max |rho_k - x_{k+n}| (rad, rad/s): forward %.3e  trapezoid %.3e  "
+                "rectangle %.3e\n", h * 1e3, e_fwd, e_trap, e_rect);
+    EXPECT_LT(e_fwd, 1e-10) << h;
+    EXPECT_LT(e_trap, e_rect) << h;
+    EXPECT_GT(e_rect, 1.0) << h;  // the thesis's rule: unbounded growth (asserted so a change is noticed)
+  }
+}
+
+TEST(KrsticPredictor, StateAgeExtendsTheHorizon) {
+  const int age = 20;  // the state sample is 20 ms old
+  const double e_fwd = open_loop_prediction_error(PredictorMode::forward_integration, 0.05, age);
+  const double e_trap = open_loop_prediction_error(PredictorMode::incremental_trapezoid, 0.05, age);
+  std::printf("[age 20 ms, h = 50 ms] forward %.3e  trapezoid %.3e\n", e_fwd, e_trap);
+  EXPECT_LT(e_fwd, 1e-10);
+  EXPECT_LT(e_trap, 1e-4);
+}
+
+// ------------------------------------------------------------------------------- (c) closed loop
+
+struct ClosedLoopResult {
+  double lag_err_max = 0;  ///< max_j |q_j(t) - qd_j(t - h)| over t in [3, 10] s [rad]
+  double raw_err_max = 0;  ///< max_j |q_j(t) - qd_j(t)| over the same span [rad]
+  int64_t end_stop_hits = 0;
+  bool finite = true;
+};
+
+JointVector ref_q(double t) {
+  const double w = 2 * kPi / 6.0;
+  JointVector q = omni_q0();
+  q(0) += 0.3 * std::sin(w * t);
+  q(1) += 0.15 * std::sin(w * t + 0.5);
+  q(2) += 0.2 * std::sin(w * t + 1.0);
+  return q;
+}
+JointVector ref_dq(double t) {
+  const double w = 2 * kPi / 6.0;
+  JointVector dq(3);
+  dq << 0.3 * w * std::cos(w * t), 0.15 * w * std::cos(w * t + 0.5), 0.2 * w * std::cos(w * t + 1.0);
+  return dq;
+}
+
+/// Omni, PD+G tracking form Kp 2.5 Kd 0.05, 500 ms input delay; with_predictor = false sends
+/// k(x(t)) uncompensated.
+ClosedLoopResult closed_loop(bool with_predictor, PredictorMode mode, double h = 0.5, double t_end = 10.0) {
+  const auto model = robots::make_robot_model("phantom_omni");
+  const int n = static_cast<int>(std::lround(h / kTs));
+  const PdGains gains{JointVector::Constant(3, 2.5), JointVector::Constant(3, 0.05)};
+  PdGravityLaw law(*model, PdForm::tracking, gains);
+  const JointVector u_hold = model->gravity(omni_q0());
+  PredictiveController ctrl(*model, config(mode, h), std::ref(law));
+  ctrl.predictor().reset(u_hold);
+  DelayedPlant plant(*model, n, u_hold, omni_q0());
+  ClosedLoopResult r;
+  const auto ticks = static_cast<int64_t>(std::lround(t_end / kTs));
+  for (int64_t k = 0; k < ticks; ++k) {
+    const double t = k * kTs;
+    const JointState x = plant.state();
+    if (!x.q.allFinite() || !x.dq.allFinite()) {
+      r.finite = false;
+      break;
+    }
+    if (t >= 3.0) {
+      r.lag_err_max = std::max(r.lag_err_max, max_abs(x.q - ref_q(t - h)));
+      r.raw_err_max = std::max(r.raw_err_max, max_abs(x.q - ref_q(t)));
+    }
+    law.set_reference(ref_q(t), ref_dq(t));
+    JointVector u;
+    if (with_predictor) {
+      u = ctrl.update(x);
+    } else {
+      u = model->saturate(law(x));
+    }
+    plant.step(u);
+  }
+  r.end_stop_hits = plant.end_stop_hits();
+  return r;
+}
+
+void print(const char* name, const ClosedLoopResult& r, double h = 0.5) {
+  std::printf("[closed loop Omni, h = %3.0f ms] %-22s lag error max %.3e rad  raw error max %.3e rad  "
+              "end-stop hits %lld%s\n", h * 1e3, name, r.lag_err_max, r.raw_err_max, static_cast<long long>(r.end_stop_hits),
+              r.finite ? "" : "  (diverged)");
+}
+
+TEST(KrsticPredictor, ClosedLoopOmniWith500msDelay) {
+  const ClosedLoopResult none = closed_loop(false, PredictorMode::forward_integration);
+  const ClosedLoopResult fwd = closed_loop(true, PredictorMode::forward_integration);
+  const ClosedLoopResult trap = closed_loop(true, PredictorMode::incremental_trapezoid);
+  const ClosedLoopResult rect = closed_loop(true, PredictorMode::incremental_rectangle);
+  print("no prediction", none);
+  print("forward_integration", fwd);
+  print("incremental_trapezoid", trap);
+  print("incremental_rectangle", rect);
+  // Without prediction the 500 ms delay destroys tracking (the loop limit-cycles on the end stops).
+  EXPECT_TRUE(!none.finite || none.lag_err_max > 0.1);
+  // With the exact-model forward predictor the lag-compensated error after 3 s is small.
+  ASSERT_TRUE(fwd.finite);
+  EXPECT_LT(fwd.lag_err_max, 1e-3);
+  EXPECT_EQ(fwd.end_stop_hits, 0);
+  // Outcome of the incremental modes at 500 ms (see the open-loop test for why): both lose the
+  // plant. Asserted as observed so that an improvement or regression is noticed.
+  EXPECT_TRUE(!trap.finite || trap.lag_err_max > 0.1);
+  EXPECT_TRUE(!rect.finite || rect.lag_err_max > 0.1);
+}
+
+TEST(KrsticPredictor, ClosedLoopOmniWith50msDelay) {
+  const ClosedLoopResult none = closed_loop(false, PredictorMode::forward_integration, 0.05);
+  const ClosedLoopResult fwd = closed_loop(true, PredictorMode::forward_integration, 0.05);
+  const ClosedLoopResult trap = closed_loop(true, PredictorMode::incremental_trapezoid, 0.05);
+  const ClosedLoopResult rect = closed_loop(true, PredictorMode::incremental_rectangle, 0.05);
+  print("no prediction", none, 0.05);
+  print("forward_integration", fwd, 0.05);
+  print("incremental_trapezoid", trap, 0.05);
+  print("incremental_rectangle", rect, 0.05);
+  ASSERT_TRUE(fwd.finite);
+  ASSERT_TRUE(trap.finite);
+  EXPECT_LT(fwd.lag_err_max, 1e-3);
+  EXPECT_LT(trap.lag_err_max, 1e-3);
+  EXPECT_LT(10 * fwd.lag_err_max, none.lag_err_max);
+}
+
+// ------------------------------------------------------------------------------- (d) set_horizon
+
+TEST(KrsticPredictor, SetHorizonChangesNAndKeepsPredicting) {
+  const auto model = robots::make_robot_model("phantom_omni");
+  const JointVector u_hold = model->gravity(omni_q0());
+  KrsticPredictor trap(*model, config(PredictorMode::incremental_trapezoid, 0.05));
+  KrsticPredictor rect(*model, config(PredictorMode::incremental_rectangle, 0.05));
+  KrsticPredictor fwd(*model, config(PredictorMode::forward_integration, 0.05));
+  for (auto* p : {&trap, &rect, &fwd}) p->reset(u_hold);
+  DelayedPlant plant(*model, 50, u_hold, omni_q0());
+  double worst = 0.0;
+  for (int64_t k = 0; k < 4000; ++k) {
+    if (k == 1000 || k == 2000 || k == 3000) {
+      const double h = k == 1000 ? 0.08 : k == 2000 ? 0.02 : 0.0;
+      for (auto* p : {&trap, &rect, &fwd}) p->set_horizon(h);
+      EXPECT_EQ(trap.horizon_samples(), static_cast<int>(std::lround(h / kTs)));
+    }
+    const JointState x = plant.state();
+    const JointState r_fwd = fwd.predict(x);
+    const JointState r_trap = trap.predict(x);
+    const JointState r_rect = rect.predict(x);
+    EXPECT_EQ(trap.window_samples(), fwd.window_samples());
+    worst = std::max(worst, state_error(r_trap, r_fwd));
+    // Both see the same history; the plant keeps its 50 ms delay, so after a change the stored
+    // terms no longer match the plant and the trapezoid departs from the exact integral (tens of
+    // mrad over 1 s at 80 ms: the internal-instability mechanism of the long-horizon test).
+    ASSERT_LT(state_error(r_trap, r_fwd), 0.1) << k;
+    ASSERT_TRUE(r_rect.q.allFinite());
+    const JointVector u = open_loop_input(*model, k);
+    for (auto* p : {&trap, &rect, &fwd}) p->commit_input(u);
+    plant.step(u);
+    for (auto* p : {&trap, &rect}) {
+      ASSERT_LT(state_error(p->window_sum(), p->window_sum_exact()), 1e-12) << k;
+    }
+  }
+  EXPECT_EQ(trap.rebuilds(), 4);  // start + three changes
+  EXPECT_EQ(trap.horizon_samples(), 0);
+  std::printf("[set_horizon 50 -> 80 -> 20 -> 0 ms] max |rho_trap - rho_forward| %.3e\n", worst);
+  EXPECT_THROW(trap.set_horizon(1.5), std::invalid_argument);
+  EXPECT_THROW(trap.set_horizon(-0.1), std::invalid_argument);
+}
+
+// ------------------------------------------------------------------------------- (e) drift
+
+TEST(KrsticPredictor, RunningSumStaysEqualToExactSumOverAMillionTicks) {
+  const auto model = robots::make_robot_model("phantom_omni");
+  const double h = 0.5;
+  const PdGains gains{JointVector::Constant(3, 2.5), JointVector::Constant(3, 0.05)};
+  PdGravityLaw law(*model, PdForm::tracking, gains);
+  const JointVector u_hold = model->gravity(omni_q0());
+  PredictiveController ctrl(*model, config(PredictorMode::incremental_trapezoid, h), std::ref(law));
+  ctrl.predictor().reset(u_hold);
+  // Observers fed the same states and inputs.
+  KrsticPredictor rect(*model, config(PredictorMode::incremental_rectangle, h));
+  KrsticPredictor rect_raw(*model, config(PredictorMode::incremental_rectangle, h, 1.0, false));
+  KrsticPredictor trap_raw(*model, config(PredictorMode::incremental_trapezoid, h, 1.0, false));
+  for (auto* p : {&rect, &rect_raw, &trap_raw}) p->reset(u_hold);
+  DelayedPlant plant(*model, 500, u_hold, omni_q0());
+  double d_trap = 0, d_rect = 0, d_rect_raw = 0, d_trap_raw = 0;
+  const int64_t ticks = 1'000'000;
+  for (int64_t k = 0; k < ticks; ++k) {
+    const double t = k * kTs;
+    const JointState x = plant.state();
+    law.set_reference(ref_q(t), ref_dq(t));
+    const JointVector u = ctrl.update(x);
+    for (auto* p : {&rect, &rect_raw, &trap_raw}) {
+      p->predict(x);
+      p->commit_input(u);
+    }
+    plant.step(u);
+    if (k % 997 == 0 || k == ticks - 1) {
+      const auto& tp = ctrl.predictor();
+      d_trap = std::max(d_trap, state_error(tp.window_sum(), tp.window_sum_exact()));
+      d_rect = std::max(d_rect, state_error(rect.window_sum(), rect.window_sum_exact()));
+      d_rect_raw = std::max(d_rect_raw, state_error(rect_raw.window_sum(), rect_raw.window_sum_exact()));
+      d_trap_raw = std::max(d_trap_raw, state_error(trap_raw.window_sum(), trap_raw.window_sum_exact()));
+    }
+  }
+  std::printf("[1e6 ticks, h = 500 ms] max |running - exact sum|: trapezoid %.3e rectangle %.3e (guarded); "
+              "without guard: trapezoid %.3e rectangle %.3e; resyncs %lld\n", d_trap, d_rect, d_trap_raw,
+              d_rect_raw, static_cast<long long>(ctrl.predictor().resyncs()));
+  EXPECT_LT(d_trap, 1e-9);
+  EXPECT_LT(d_rect, 1e-9);
+  EXPECT_GE(ctrl.predictor().resyncs(), ticks / 500 - 2);  // once per window length
+  EXPECT_EQ(ctrl.predictor().ticks(), ticks);
+}
+
+// ------------------------------------------------------------------------------- API contract
+
+TEST(KrsticPredictor, ValidatesConfigurationAndCallOrder) {
+  const auto model = robots::make_robot_model("phantom_omni");
+  EXPECT_THROW(KrsticPredictor(*model, config(PredictorMode::incremental_trapezoid, 0.1, 0.05)),
+               std::invalid_argument);
+  PredictorConfig bad = config(PredictorMode::incremental_trapezoid, 0.1);
+  bad.sample_time_s = 0.0;
+  EXPECT_THROW(KrsticPredictor(*model, bad), std::invalid_argument);
+  KrsticPredictor p(*model, config(PredictorMode::incremental_trapezoid, 0.1, 0.2));
+  EXPECT_EQ(p.horizon_samples(), 100);
+  EXPECT_THROW(p.commit_input(JointVector::Zero(3)), std::logic_error);
+  const JointState x{omni_q0(), JointVector::Zero(3)};
+  p.predict(x);
+  EXPECT_THROW(p.commit_input(JointVector::Zero(2)), std::invalid_argument);
+  p.predict(x);  // a missed commit holds the last input
+  EXPECT_EQ(p.ticks(), 1);
+  p.predict(x, 0.5);  // h + age beyond max_horizon_s: clamped and counted
+  EXPECT_EQ(p.clamped_ticks(), 1);
+  EXPECT_EQ(p.window_samples(), 200);
+}
+
+}  // namespace
+}  // namespace teleop::control
