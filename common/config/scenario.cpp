@@ -261,6 +261,49 @@ RobotConfig parse_robot(Fields f, const std::string& name) {
   return r;
 }
 
+/// Optional `latency:` block of a link: delay_s, jitter {type, s}, loss_probability, seed,
+/// preserve_order. Absent: nullopt.
+std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::string& key) {
+  if (!parent.has(key)) {
+    parent.raw(key);
+    return std::nullopt;
+  }
+  auto f = parent.map(key);
+  dds::LinkImpairment imp;
+  imp.delay_s = f.number("delay_s", 0.0);
+  require(imp.delay_s >= 0, f, "delay_s", "must be >= 0 s", fmt_num(imp.delay_s));
+  if (f.has("jitter")) {
+    auto j = f.map("jitter");
+    const auto type = j.string("type", std::string("none"));
+    if (type == "none") imp.jitter = dds::LinkImpairment::Jitter::none;
+    else if (type == "uniform") imp.jitter = dds::LinkImpairment::Jitter::uniform;
+    else if (type == "normal") imp.jitter = dds::LinkImpairment::Jitter::normal;
+    else j.fail(j.child_path("type"), "unknown jitter type (known: none, uniform, normal)", type);
+    imp.jitter_s = j.number("s", 0.0);
+    require(imp.jitter_s >= 0, j, "s", "must be >= 0 s", fmt_num(imp.jitter_s));
+    j.finish();
+  } else {
+    f.raw("jitter");
+  }
+  imp.loss_probability = f.number("loss_probability", 0.0);
+  require(imp.loss_probability >= 0 && imp.loss_probability <= 1, f, "loss_probability", "must be in [0, 1]",
+          fmt_num(imp.loss_probability));
+  const double seed = f.number("seed", 1.0);
+  require(seed >= 0 && seed <= 9007199254740992.0 && seed == std::floor(seed), f, "seed",
+          "must be an integer in [0, 2^53]", fmt_num(seed));
+  imp.seed = static_cast<uint64_t>(seed);
+  if (f.has("preserve_order")) {
+    const auto word = f.string("preserve_order");
+    require(word == "true" || word == "false", f, "preserve_order", "must be true or false", word);
+    imp.preserve_order = word == "true";
+  } else {
+    f.raw("preserve_order");
+  }
+  f.finish();
+  imp.validate();  // the checks above name the scenario field; this one guards the struct's own rules
+  return imp;
+}
+
 LinkConfig parse_link(Fields& parent, const std::string& key, const std::string& default_topic) {
   LinkConfig link{default_topic, "control"};
   if (!parent.has(key)) {
@@ -271,6 +314,7 @@ LinkConfig parse_link(Fields& parent, const std::string& key, const std::string&
   link.topic = f.string("topic", default_topic);
   require(!link.topic.empty(), f, "topic", "must not be empty", link.topic);
   link.qos = qos(f, "qos", "control");
+  link.latency = parse_latency(f, "latency");
   f.finish();
   return link;
 }
@@ -332,6 +376,7 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
       auto ref = f.map("reference");
       svc.reference_in.topic = ref.string("topic");
       svc.reference_in.qos = qos(ref, "qos", "control");
+      svc.reference_in.latency = parse_latency(ref, "latency");
       svc.reference_scale = ref.number("scale", 1.0);
       require(svc.reference_scale > 0, ref, "scale", "must be > 0", fmt_num(svc.reference_scale));
       if (ref.has("offset_m") && ref.node()["offset_m"].IsScalar()) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "dds/link_impairment.hpp"
 #include "dds/qos_profiles.hpp"
 
 namespace teleop::config {
@@ -43,6 +44,9 @@ struct RobotConfig {
 struct LinkConfig {
   std::string topic;
   std::string qos = "control";
+  /// Injected latency/loss of this reader (optional `latency:` block; docs/topics.md, "Latency
+  /// injection"). Absent: the reader is a pass-through.
+  std::optional<dds::LinkImpairment> latency;
 };
 
 /// Reference generator of a station.

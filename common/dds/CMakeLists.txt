@@ -7,6 +7,7 @@ add_library(teleop_dds STATIC
   src/qos_profiles.cpp
   src/entities.cpp
   src/wait.cpp
+  src/link_impairment.cpp
 )
 target_include_directories(teleop_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_dds PUBLIC teleop_idl CycloneDDS::ddsc)

@@ -38,8 +38,9 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
       state_topic_(ctx.participant, cfg_.state_in.topic),
       reference_topic_(ctx.participant, cfg_.reference_in.topic),
       command_topic_(ctx.participant, cfg_.command_topic),
-      state_reader_(ctx.participant, state_topic_, dds::qos_profile(cfg_.state_in.qos)),
-      reference_reader_(ctx.participant, reference_topic_, dds::qos_profile(cfg_.reference_in.qos)),
+      state_reader_(ctx.participant, state_topic_, dds::qos_profile(cfg_.state_in.qos), cfg_.state_in.latency),
+      reference_reader_(ctx.participant, reference_topic_, dds::qos_profile(cfg_.reference_in.qos),
+                        cfg_.reference_in.latency),
       command_writer_(ctx.participant, command_topic_, dds::qos_profile(cfg_.publish_qos)) {
   core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx.scenario, cfg_, *model_));
   runtime::set_robot_id(command_.robot_id, cfg_.robot);
@@ -48,7 +49,7 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
 }
 
 void ControllerNode::require_matches(dds::MatchWaiter& waiter) {
-  waiter.add(state_reader_).add(reference_reader_);
+  waiter.add(state_reader_.reader()).add(reference_reader_.reader());
 }
 
 void ControllerNode::tick(const runtime::Tick& tick) {
@@ -90,6 +91,8 @@ nlohmann::json ControllerNode::finish() {
   j["commands_sent"] = commands_sent_;
   j["saturated_commands"] = core_->saturated_commands();
   j["unreachable_references"] = core_->unreachable_references();
+  j["links"][cfg_.state_in.topic] = runtime::link_counters_json(state_reader_);
+  j["links"][cfg_.reference_in.topic] = runtime::link_counters_json(reference_reader_);
   return j;
 }
 

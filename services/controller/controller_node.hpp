@@ -4,9 +4,11 @@
 #include <memory>
 
 #include "controller/controller_core.hpp"
+#include "dds/impaired_reader.hpp"
 #include "dds/reader.hpp"
 #include "dds/writer.hpp"
 #include "runtime/csv_recorder.hpp"
+#include "runtime/link_report.hpp"
 #include "runtime/service_main.hpp"
 
 namespace teleop::controller {
@@ -25,8 +27,8 @@ class ControllerNode final : public runtime::ServiceNode {
   dds::Topic<teleop_msg_JointState> state_topic_;
   dds::Topic<teleop_msg_TaskState> reference_topic_;
   dds::Topic<teleop_msg_JointEffortCommand> command_topic_;
-  dds::Reader<teleop_msg_JointState> state_reader_;
-  dds::Reader<teleop_msg_TaskState> reference_reader_;
+  dds::ImpairedReader<teleop_msg_JointState> state_reader_;      ///< latency: cfg_.state_in.latency
+  dds::ImpairedReader<teleop_msg_TaskState> reference_reader_;  ///< latency: cfg_.reference_in.latency
   dds::Writer<teleop_msg_JointEffortCommand> command_writer_;
   teleop_msg_JointEffortCommand command_{};
   int64_t commands_sent_ = 0;

@@ -42,7 +42,7 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx)
       model_(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
       command_topic_(ctx.participant, cfg_.command_in.topic),
-      command_reader_(ctx.participant, command_topic_, dds::qos_profile(cfg_.command_in.qos)),
+      command_reader_(ctx.participant, command_topic_, dds::qos_profile(cfg_.command_in.qos), cfg_.command_in.latency),
       publisher_(ctx.participant, cfg_.robot, cfg_.measured_js_topic, cfg_.measured_cp_topic, cfg_.publish_qos) {
   const auto& robot = ctx.scenario.robot(cfg_.robot);
   core_ = std::make_unique<PlantCore>(*model_, runtime::simulated_friction(robot), runtime::to_joint_vector(robot.initial_q),
@@ -50,7 +50,7 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx)
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(model_->dof()));
 }
 
-void PlantNode::require_matches(dds::MatchWaiter& waiter) { waiter.add(command_reader_); }
+void PlantNode::require_matches(dds::MatchWaiter& waiter) { waiter.add(command_reader_.reader()); }
 
 void PlantNode::tick(const runtime::Tick& tick) {
   command_reader_.take_each([&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta&) {
@@ -94,6 +94,7 @@ nlohmann::json PlantNode::finish() {
   j["saturated_steps"] = core_->saturated_steps();
   j["end_stop_hits"] = core_->end_stop_hits();
   j["final_mode"] = core_->mode() == Mode::safe_stop ? "safe_stop" : "following";
+  j["links"][cfg_.command_in.topic] = runtime::link_counters_json(command_reader_);
   return j;
 }
 

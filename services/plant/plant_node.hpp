@@ -4,8 +4,10 @@
 
 #include "plant/plant_core.hpp"
 #include "runtime/csv_recorder.hpp"
+#include "runtime/link_report.hpp"
 #include "runtime/robot_state_publisher.hpp"
 #include "runtime/service_main.hpp"
+#include "dds/impaired_reader.hpp"
 #include "dds/reader.hpp"
 
 namespace teleop::plant {
@@ -23,7 +25,7 @@ class PlantNode final : public runtime::ServiceNode {
   std::unique_ptr<PlantCore> core_;
   double dt_s_;
   dds::Topic<teleop_msg_JointEffortCommand> command_topic_;
-  dds::Reader<teleop_msg_JointEffortCommand> command_reader_;
+  dds::ImpairedReader<teleop_msg_JointEffortCommand> command_reader_;  ///< latency: cfg_.command_in.latency
   runtime::RobotStatePublisher publisher_;
   std::unique_ptr<runtime::CsvRecorder> log_;
 };

@@ -1,0 +1,128 @@
+#pragma once
+/// A Reader<T> with optional per-link latency injection (LinkImpairment), same take interface.
+#include <time.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+#include "dds/link_impairment.hpp"
+#include "dds/reader.hpp"
+
+namespace teleop::dds {
+
+/// Current CLOCK_REALTIME [ns since the Unix epoch]: the clock of DDS source time stamps.
+inline int64_t realtime_now_ns() noexcept {
+  timespec ts{};
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
+}
+
+/// Reader<T> + DelayLine: take_each() drains the DDS reader into the delay line and then hands out
+/// the samples that are due (source time stamp + drawn delay <= now, CLOCK_REALTIME). Without an
+/// impairment it is a pass-through (samples are handed out as they are taken, only counted).
+/// SampleMeta.take_time_ns of a released sample is the release time. Never allocates after
+/// construction. One thread per reader.
+template <MessageType T>
+class ImpairedReader {
+ public:
+  /// Samples in flight before the oldest is dropped (overflow): 4 s at 1 kHz.
+  static constexpr std::size_t kDefaultCapacity = 4096;
+
+  /// Throws DdsError (entity creation) or std::invalid_argument (bad impairment).
+  ImpairedReader(const Participant& participant, const Topic<T>& topic, const QosProfile& profile,
+                 const std::optional<LinkImpairment>& impairment = std::nullopt,
+                 std::size_t capacity = kDefaultCapacity)
+      : reader_(participant, topic, profile) {
+    if (impairment) line_.emplace(*impairment, capacity);
+  }
+
+  /// As Reader::take_each (fn(const T&, const SampleMeta&)), with the impairment applied at the
+  /// current CLOCK_REALTIME. Returns the number of samples handed to fn.
+  template <class F>
+  std::size_t take_each(F&& fn) {
+    if (!line_) return pass_through(fn);
+    drain();
+    return release(realtime_now_ns(), fn);
+  }
+
+  /// As take_each(fn) with an explicit release time `now_ns` (CLOCK_REALTIME ns) — for tests.
+  template <class F>
+  std::size_t take_each(int64_t now_ns, F&& fn) {
+    if (!line_) return pass_through(fn);
+    drain();
+    return release(now_ns, fn);
+  }
+
+  /// As Reader::take_latest over the released samples (newest source time stamp wins).
+  bool take_latest(T& out, SampleMeta* meta = nullptr) {
+    bool found = false;
+    int64_t newest = 0;
+    take_each([&](const T& sample, const SampleMeta& m) {
+      if (!found || m.source_timestamp_ns >= newest) {
+        out = sample;
+        newest = m.source_timestamp_ns;
+        if (meta != nullptr) *meta = m;
+        found = true;
+      }
+    });
+    return found;
+  }
+
+  /// Waits for data in the DDS reader cache (arrival, not release: a delayed sample may still be
+  /// in flight in the delay line when this returns false).
+  bool wait_for_data(std::chrono::nanoseconds timeout) { return reader_.wait_for_data(timeout); }
+  [[nodiscard]] int matched_writers() const { return reader_.matched_writers(); }
+  bool wait_for_writers(int min_count, std::chrono::nanoseconds timeout) const {
+    return reader_.wait_for_writers(min_count, timeout);
+  }
+  [[nodiscard]] const std::string& topic_name() const noexcept { return reader_.topic_name(); }
+
+  /// Whether an impairment is applied (false: pass-through).
+  [[nodiscard]] bool impaired() const noexcept { return line_.has_value(); }
+  /// The impairment, if any.
+  [[nodiscard]] const LinkImpairment* impairment() const noexcept {
+    return line_ ? &line_->impairment() : nullptr;
+  }
+  /// offered / dropped / released / overflow. In pass-through offered == released.
+  [[nodiscard]] DelayLineCounters counters() const noexcept { return line_ ? line_->counters() : passthrough_; }
+  /// Samples taken from DDS and not yet released.
+  [[nodiscard]] std::size_t in_flight() const noexcept { return line_ ? line_->in_flight() : 0; }
+  Reader<T>& reader() noexcept { return reader_; }
+
+ private:
+  struct Item {
+    T sample;
+    SampleMeta meta;
+  };
+
+  template <class F>
+  std::size_t pass_through(F& fn) {
+    const std::size_t n = reader_.take_each(fn);
+    passthrough_.offered += n;
+    passthrough_.released += n;
+    return n;
+  }
+
+  void drain() {
+    const int64_t now = realtime_now_ns();
+    reader_.take_each([&](const T& sample, const SampleMeta& meta) {
+      line_->offer(Item{sample, meta}, meta.source_timestamp_ns, now);
+    });
+  }
+
+  template <class F>
+  std::size_t release(int64_t now_ns, F& fn) {
+    return line_->release_due(now_ns, [&](const Item& item, int64_t, int64_t) {
+      SampleMeta m = item.meta;
+      m.take_time_ns = now_ns;
+      fn(std::as_const(item.sample), std::as_const(m));
+    });
+  }
+
+  Reader<T> reader_;
+  std::optional<DelayLine<Item>> line_;
+  DelayLineCounters passthrough_;
+};
+
+}  // namespace teleop::dds

@@ -1,0 +1,52 @@
+#include "dds/link_impairment.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace teleop::dds {
+
+namespace {
+[[noreturn]] void bad(const std::string& field, const std::string& problem, double value) {
+  throw std::invalid_argument("LinkImpairment." + field + ": " + problem + " (got " + std::to_string(value) + ")");
+}
+}  // namespace
+
+void LinkImpairment::validate() const {
+  if (!std::isfinite(delay_s) || delay_s < 0) bad("delay_s", "must be finite and >= 0 s", delay_s);
+  if (!std::isfinite(jitter_s) || jitter_s < 0) bad("jitter_s", "must be finite and >= 0 s", jitter_s);
+  if (jitter != Jitter::none && jitter != Jitter::uniform && jitter != Jitter::normal)
+    bad("jitter", "unknown jitter kind", static_cast<double>(static_cast<int>(jitter)));
+  if (!(loss_probability >= 0 && loss_probability <= 1))
+    bad("loss_probability", "must be in [0, 1]", loss_probability);
+}
+
+const char* to_string(LinkImpairment::Jitter j) noexcept {
+  switch (j) {
+    case LinkImpairment::Jitter::none: return "none";
+    case LinkImpairment::Jitter::uniform: return "uniform";
+    case LinkImpairment::Jitter::normal: return "normal";
+  }
+  return "?";
+}
+
+ImpairmentSampler::ImpairmentSampler(const LinkImpairment& impairment) : imp_(impairment), rng_(impairment.seed) {
+  imp_.validate();
+}
+
+int64_t ImpairmentSampler::draw_delay_ns() {
+  double d = imp_.delay_s;
+  switch (imp_.jitter) {
+    case LinkImpairment::Jitter::none: break;
+    case LinkImpairment::Jitter::uniform: d += imp_.jitter_s * (2.0 * unit_(rng_) - 1.0); break;
+    case LinkImpairment::Jitter::normal: d += imp_.jitter_s * normal_(rng_); break;
+  }
+  if (d < 0) d = 0;  // clipped at zero: a sample is never released before it was written
+  return static_cast<int64_t>(std::llround(d * 1e9));
+}
+
+bool ImpairmentSampler::draw_loss() {
+  const double u = unit_(rng_);  // always drawn, so the sequence does not depend on the probability
+  return u < imp_.loss_probability;
+}
+
+}  // namespace teleop::dds

@@ -1,0 +1,28 @@
+#pragma once
+/// The per-link counters of an ImpairedReader as the "links" entry of a service's finish() JSON.
+#include <nlohmann/json.hpp>
+
+#include "dds/impaired_reader.hpp"
+
+namespace teleop::runtime {
+
+/// {"offered", "dropped", "released", "overflow", "in_flight", "impaired", and when impaired
+/// "delay_s", "jitter", "jitter_s", "loss_probability", "seed", "preserve_order"}.
+template <class T>
+nlohmann::json link_counters_json(const dds::ImpairedReader<T>& reader) {
+  const auto c = reader.counters();
+  nlohmann::json j = {{"offered", c.offered},     {"dropped", c.dropped},
+                      {"released", c.released},   {"overflow", c.overflow},
+                      {"in_flight", reader.in_flight()}, {"impaired", reader.impaired()}};
+  if (const auto* imp = reader.impairment()) {
+    j["delay_s"] = imp->delay_s;
+    j["jitter"] = dds::to_string(imp->jitter);
+    j["jitter_s"] = imp->jitter_s;
+    j["loss_probability"] = imp->loss_probability;
+    j["seed"] = imp->seed;
+    j["preserve_order"] = imp->preserve_order;
+  }
+  return j;
+}
+
+}  // namespace teleop::runtime

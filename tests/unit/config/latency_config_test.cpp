@@ -1,0 +1,198 @@
+// Scenario `latency:` blocks of links (docs/scenario.md): parsed into LinkConfig::latency, and every
+// bad value rejected with "<file>: <field.path>: <problem> (got '<value>')".
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "config/scenario.hpp"
+#include "temp_dir.hpp"  // tests/unit/common
+
+namespace teleop::config {
+namespace {
+
+using teleop::test::TempDir;
+using Jitter = dds::LinkImpairment::Jitter;
+
+/// The seed002_exp2 scenario without comments (as scenario_test.cpp): each test adds a latency block.
+const std::string kBase = R"(scenario: seed002_exp2
+description: master follows the circle, slave follows the master's tip over DDS
+duration_s: 10
+
+robots:
+  master:
+    model: phantom_premium
+    initial_q: [0, 0, 0]
+  slave:
+    model: phantom_omni
+    initial_q: [0, 0, 0]
+
+services:
+  station:
+    kind: station
+    robot: master
+    rate_hz: 1000
+    reference:
+      type: circle
+      center_m: [0, 0, 0]
+      radius_m: 0.035
+      period_s: 6
+      plane: xz
+    control:
+      law: pd_gravity_tracking
+      kp: [1.0, 1.0, 1.0]
+      kd: [0.02, 0.02, 0.02]
+
+  controller:
+    kind: controller
+    robot: slave
+    rate_hz: 1000
+    control:
+      law: pd_gravity_tracking
+      kp: [1.5, 1.5, 1.5]
+      kd: [0.04, 0.04, 0.04]
+    reference:
+      topic: master/measured_cp
+      qos: control
+      scale: 1.0
+      offset_m: home
+    state:
+      topic: slave/measured_js
+      qos: control
+
+  plant:
+    kind: plant
+    robot: slave
+    rate_hz: 1000
+    command:
+      topic: slave/servo_jf
+      qos: control
+    command_timeout_s: 0.05
+
+analysis:
+  settle_s: 3
+)";
+
+/// kBase with the one occurrence of `from` replaced by `to`.
+std::string edited(const std::string& from, const std::string& to, std::string text = kBase) {
+  const auto at = text.find(from);
+  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
+    ADD_FAILURE() << "test setup: '" << from << "' must occur exactly once in the scenario text";
+    return text;
+  }
+  return text.replace(at, from.size(), to);
+}
+
+/// kBase with `block` (indented for a link's body) after the plant's command link.
+std::string with_command_latency(const std::string& block) {
+  return edited("      topic: slave/servo_jf\n      qos: control\n",
+                "      topic: slave/servo_jf\n      qos: control\n      latency:\n" + block);
+}
+
+class LatencyConfigTest : public ::testing::Test {
+ protected:
+  std::filesystem::path write(const std::string& text) { return dir_.write("scenario.yaml", text); }
+
+  void expect_error(const std::string& text, const std::string& field, const std::string& problem,
+                    const std::string& value) {
+    const auto file = write(text);
+    try {
+      load_scenario(file);
+      ADD_FAILURE() << "expected a ScenarioError for " << field;
+    } catch (const ScenarioError& e) {
+      const std::string msg = e.what();
+      const std::string path = std::filesystem::absolute(file).string();
+      EXPECT_EQ(msg.rfind(path + ": ", 0), 0u) << msg;
+      EXPECT_NE(msg.find(": " + field + ": "), std::string::npos) << msg;
+      EXPECT_NE(msg.find(problem), std::string::npos) << msg;
+      if (!value.empty()) {
+        EXPECT_NE(msg.find("(got '" + value + "')"), std::string::npos) << msg;
+      }
+    }
+  }
+
+  TempDir dir_;
+};
+
+TEST_F(LatencyConfigTest, AbsentMeansNoImpairment) {
+  const Scenario s = load_scenario(write(kBase));
+  EXPECT_FALSE(s.service("plant").command_in.latency.has_value());
+  EXPECT_FALSE(s.service("controller").state_in.latency.has_value());
+  EXPECT_FALSE(s.service("controller").reference_in.latency.has_value());
+}
+
+TEST_F(LatencyConfigTest, FullBlockParses) {
+  const Scenario s = load_scenario(write(with_command_latency(
+      "        delay_s: 0.5\n"
+      "        jitter: {type: normal, s: 0.002}\n"
+      "        loss_probability: 0.01\n"
+      "        seed: 1234\n"
+      "        preserve_order: false\n")));
+  const auto& l = s.service("plant").command_in.latency;
+  ASSERT_TRUE(l.has_value());
+  EXPECT_DOUBLE_EQ(l->delay_s, 0.5);
+  EXPECT_EQ(l->jitter, Jitter::normal);
+  EXPECT_DOUBLE_EQ(l->jitter_s, 0.002);
+  EXPECT_DOUBLE_EQ(l->loss_probability, 0.01);
+  EXPECT_EQ(l->seed, 1234u);
+  EXPECT_FALSE(l->preserve_order);
+  EXPECT_EQ(s.service("plant").command_in.topic, "slave/servo_jf");
+}
+
+TEST_F(LatencyConfigTest, DefaultsOfAnEmptyishBlock) {
+  const Scenario s = load_scenario(write(with_command_latency("        delay_s: 0.01\n")));
+  const auto& l = s.service("plant").command_in.latency;
+  ASSERT_TRUE(l.has_value());
+  EXPECT_DOUBLE_EQ(l->delay_s, 0.01);
+  EXPECT_EQ(l->jitter, Jitter::none);
+  EXPECT_DOUBLE_EQ(l->jitter_s, 0.0);
+  EXPECT_DOUBLE_EQ(l->loss_probability, 0.0);
+  EXPECT_EQ(l->seed, 1u);
+  EXPECT_TRUE(l->preserve_order);
+}
+
+TEST_F(LatencyConfigTest, ControllerStateAndReferenceLinks) {
+  auto text = edited("      topic: slave/measured_js\n      qos: control\n",
+                     "      topic: slave/measured_js\n      qos: control\n      latency: {delay_s: 0.005}\n");
+  text = edited("      offset_m: home\n", "      offset_m: home\n      latency:\n        delay_s: 0.25\n"
+                "        jitter: {type: uniform, s: 0.01}\n", text);
+  const Scenario s = load_scenario(write(text));
+  const auto& c = s.service("controller");
+  ASSERT_TRUE(c.state_in.latency && c.reference_in.latency);
+  EXPECT_DOUBLE_EQ(c.state_in.latency->delay_s, 0.005);
+  EXPECT_DOUBLE_EQ(c.reference_in.latency->delay_s, 0.25);
+  EXPECT_EQ(c.reference_in.latency->jitter, Jitter::uniform);
+  EXPECT_DOUBLE_EQ(c.reference_in.latency->jitter_s, 0.01);
+}
+
+TEST_F(LatencyConfigTest, UnknownKeysAreRejected) {
+  expect_error(with_command_latency("        delay: 0.5\n"), "services.plant.command.latency.delay", "unknown key",
+               "delay");
+  expect_error(with_command_latency("        jitter: {type: normal, sd: 0.1}\n"),
+               "services.plant.command.latency.jitter.sd", "unknown key", "sd");
+}
+
+TEST_F(LatencyConfigTest, BadValuesNameFieldAndValue) {
+  expect_error(with_command_latency("        delay_s: -0.1\n"), "services.plant.command.latency.delay_s",
+               "must be >= 0", "-0.1");
+  expect_error(with_command_latency("        delay_s: soon\n"), "services.plant.command.latency.delay_s",
+               "must be a number", "soon");
+  expect_error(with_command_latency("        loss_probability: 1.5\n"),
+               "services.plant.command.latency.loss_probability", "must be in [0, 1]", "1.5");
+  expect_error(with_command_latency("        loss_probability: -0.01\n"),
+               "services.plant.command.latency.loss_probability", "must be in [0, 1]", "-0.01");
+  expect_error(with_command_latency("        jitter: {type: pareto, s: 0.1}\n"),
+               "services.plant.command.latency.jitter.type", "unknown jitter type", "pareto");
+  expect_error(with_command_latency("        jitter: {type: uniform, s: -0.001}\n"),
+               "services.plant.command.latency.jitter.s", "must be >= 0", "-0.001");
+  expect_error(with_command_latency("        seed: 1.5\n"), "services.plant.command.latency.seed", "integer", "1.5");
+  expect_error(with_command_latency("        seed: -3\n"), "services.plant.command.latency.seed", "integer", "-3");
+  expect_error(with_command_latency("        preserve_order: maybe\n"),
+               "services.plant.command.latency.preserve_order", "must be true or false", "maybe");
+  expect_error(edited("      topic: slave/servo_jf\n      qos: control\n",
+                      "      topic: slave/servo_jf\n      qos: control\n      latency: 0.5\n"),
+               "services.plant.command.latency", "must be a mapping", "0.5");
+}
+
+}  // namespace
+}  // namespace teleop::config
