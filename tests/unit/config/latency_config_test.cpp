@@ -6,82 +6,19 @@
 #include <string>
 
 #include "config/scenario.hpp"
+#include "base_scenario.hpp"
 #include "temp_dir.hpp"  // tests/unit/common
 
 namespace teleop::config {
 namespace {
 
 using teleop::test::TempDir;
+using test_data::edited;
+using test_data::kBase;
 using Jitter = dds::LinkImpairment::Jitter;
 
-/// The seed002_exp2 scenario without comments (as scenario_test.cpp): each test adds a latency block.
-const std::string kBase = R"(scenario: seed002_exp2
-description: master follows the circle, slave follows the master's tip over DDS
-duration_s: 10
 
-robots:
-  master:
-    model: phantom_premium
-    initial_q: [0, 0, 0]
-  slave:
-    model: phantom_omni
-    initial_q: [0, 0, 0]
 
-services:
-  station:
-    kind: station
-    robot: master
-    rate_hz: 1000
-    reference:
-      type: circle
-      center_m: [0, 0, 0]
-      radius_m: 0.035
-      period_s: 6
-      plane: xz
-    control:
-      law: pd_gravity_tracking
-      kp: [1.0, 1.0, 1.0]
-      kd: [0.02, 0.02, 0.02]
-
-  controller:
-    kind: controller
-    robot: slave
-    rate_hz: 1000
-    control:
-      law: pd_gravity_tracking
-      kp: [1.5, 1.5, 1.5]
-      kd: [0.04, 0.04, 0.04]
-    reference:
-      topic: master/measured_cp
-      qos: control
-      scale: 1.0
-      offset_m: home
-    state:
-      topic: slave/measured_js
-      qos: control
-
-  plant:
-    kind: plant
-    robot: slave
-    rate_hz: 1000
-    command:
-      topic: slave/servo_jf
-      qos: control
-    command_timeout_s: 0.05
-
-analysis:
-  settle_s: 3
-)";
-
-/// kBase with the one occurrence of `from` replaced by `to`.
-std::string edited(const std::string& from, const std::string& to, std::string text = kBase) {
-  const auto at = text.find(from);
-  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
-    ADD_FAILURE() << "test setup: '" << from << "' must occur exactly once in the scenario text";
-    return text;
-  }
-  return text.replace(at, from.size(), to);
-}
 
 /// kBase with `block` (indented for a link's body) after the plant's command link.
 std::string with_command_latency(const std::string& block) {
