@@ -17,9 +17,6 @@ using test_data::edited;
 using test_data::kBase;
 using Jitter = dds::LinkImpairment::Jitter;
 
-
-
-
 /// kBase with `block` (indented for a link's body) after the plant's command link.
 std::string with_command_latency(const std::string& block) {
   return edited("      topic: slave/servo_jf\n      qos: control\n",

@@ -18,8 +18,6 @@ using teleop::test::TempDir;
 using test_data::edited;
 using test_data::kBase;
 
-
-
 const std::string kStationReference = R"(    reference:
       type: circle
       center_m: [0, 0, 0]
@@ -27,7 +25,6 @@ const std::string kStationReference = R"(    reference:
       period_s: 6
       plane: xz
 )";
-
 
 class ScenarioTest : public ::testing::Test {
  protected:
