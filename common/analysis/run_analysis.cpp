@@ -78,6 +78,95 @@ std::string read_text(const std::filesystem::path& path) {
   return ss.str();
 }
 
+/// `j[key]` if j is an object that has it, else null (so chains of look-ups never throw).
+nlohmann::json member(const nlohmann::json& j, const std::string& key) {
+  if (!j.is_object()) return nullptr;
+  const auto it = j.find(key);
+  return it == j.end() ? nlohmann::json() : *it;
+}
+
+/// Constant delay of a link's latency block [s], 0 without one.
+double configured_delay_s(const config::LinkConfig& link) { return link.latency ? link.latency->delay_s : 0.0; }
+
+/// The reader links of a service that may carry a latency block.
+std::vector<const config::LinkConfig*> reader_links(const config::ServiceConfig& svc) {
+  switch (svc.kind) {
+    case config::ServiceKind::plant: return {&svc.command_in};
+    case config::ServiceKind::controller: return {&svc.reference_in, &svc.state_in};
+    default: return {};
+  }
+}
+
+/// Jitter kind as in the scenario file. Not dds::to_string: that lives in the DDS library, which
+/// the analysis does not link.
+const char* jitter_name(dds::LinkImpairment::Jitter j) {
+  switch (j) {
+    case dds::LinkImpairment::Jitter::uniform: return "uniform";
+    case dds::LinkImpairment::Jitter::normal: return "normal";
+    default: return "none";
+  }
+}
+
+nlohmann::json injected_json(const dds::LinkImpairment& imp) {
+  return {{"delay_ms", imp.delay_s * 1e3},
+          {"jitter", jitter_name(imp.jitter)},
+          {"jitter_ms", imp.jitter_s * 1e3},
+          {"loss_probability", imp.loss_probability},
+          {"seed", imp.seed},
+          {"preserve_order", imp.preserve_order}};
+}
+
+/// One estimate of a delay_estimator: the loop.json "estimates" entry plus the estimator's name.
+struct Estimate {
+  std::string estimator_service;
+  nlohmann::json estimate;
+};
+
+/// Every estimate of every `*.loop.json` in `run_dir` of kind "delay_estimator", in file-name order.
+/// Such services are not in config::ServiceKind, hence the scan instead of the scenario's list.
+/// Unreadable loop.json files of services not in `known` are reported in `errors` (the known ones
+/// already are).
+std::vector<Estimate> delay_estimates(const std::filesystem::path& run_dir, const config::Scenario& scenario,
+                                      std::vector<std::string>& errors) {
+  const std::string suffix = ".loop.json";
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(run_dir)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_regular_file() && name.size() > suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<Estimate> out;
+  for (const auto& file : files) {
+    const std::string fname = file.filename().string();
+    const std::string stem = fname.substr(0, fname.size() - suffix.size());
+    std::string err;
+    const auto j = read_json_file(file, err);
+    if (!j) {
+      const bool known = std::any_of(scenario.services.begin(), scenario.services.end(),
+                                     [&](const config::ServiceConfig& s) { return s.name == stem; });
+      if (!known) errors.push_back(err);
+      continue;
+    }
+    if (!j->is_object() || j->value("kind", std::string()) != "delay_estimator") continue;
+    const auto est = j->find("estimates");
+    if (est == j->end() || !est->is_object()) {
+      errors.push_back(file.string() + ": delay_estimator without an \"estimates\" object");
+      continue;
+    }
+    const std::string service = j->contains("service") && (*j)["service"].is_string()
+                                    ? (*j)["service"].get<std::string>() : stem;
+    for (const auto& [link, e] : est->items()) {
+      if (!e.is_object()) continue;
+      nlohmann::json copy = e;
+      if (!copy.contains("link")) copy["link"] = link;
+      out.push_back({service, std::move(copy)});
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 TrackingStats tracking_error_same_rows(const std::vector<std::int64_t>& t_ns,
@@ -133,12 +222,13 @@ std::optional<Vector3> interpolate(const ReferenceSeries& ref, std::int64_t t_ns
 
 TrackingStats tracking_error_interpolated(const std::vector<std::int64_t>& t_ns,
                                           const std::vector<Vector3>& tip, const ReferenceSeries& ref,
-                                          std::int64_t start_time_ns, double settle_s) {
+                                          std::int64_t start_time_ns, double settle_s,
+                                          std::int64_t ref_shift_ns) {
   ErrorAccumulator acc;
   const std::size_t n = std::min(t_ns.size(), tip.size());
   for (std::size_t i = 0; i < n; ++i) {
     if (!after_settle(t_ns[i], start_time_ns, settle_s) || !finite(tip[i])) continue;
-    const auto r = interpolate(ref, t_ns[i]);
+    const auto r = interpolate(ref, t_ns[i] - ref_shift_ns);
     if (!r) continue;
     acc.add((tip[i] - *r).norm());
   }
@@ -219,6 +309,7 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
         tr.reference_service = tip_svc->name;
         tr.reference_source = "station.ref";
         tr.stats = tracking_error_same_rows(t_ns, tip, vec3_columns(tip_t, "ref_"), start_time_ns, tr.settle_s);
+        tr.lag_stats = tr.stats;  // the reference is logged on the tip's own rows: no path delay
       } else {
         tr.reference_source = "controller.ref";
         if (!ctrl_svc) throw AnalysisError("no controller commands robot '" + robot + "', so it has no reference");
@@ -229,6 +320,14 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
         if (ref.t_ns.empty())
           throw AnalysisError(cit->second.path().string() + ": controller logged no reference sample");
         tr.stats = tracking_error_interpolated(t_ns, tip, ref, start_time_ns, tr.settle_s);
+        tr.lag_shift_s = configured_delay_s(ctrl_svc->reference_in) + configured_delay_s(tip_svc->command_in);
+        if (tr.lag_shift_s == 0.0) {
+          tr.lag_stats = tr.stats;
+        } else {
+          tr.lag_stats = tracking_error_interpolated(t_ns, tip, ref, start_time_ns, tr.settle_s,
+                                                     std::llround(tr.lag_shift_s * 1e9));
+          if (tr.lag_stats->samples == 0) tr.lag_stats.reset();  // run shorter than settle + shift
+        }
       }
       if (tr.stats->samples == 0) {
         std::ostringstream why;
@@ -242,7 +341,32 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
       tr.error = e.what();
       tr.stats.reset();
     }
+    if (!tr.stats) tr.lag_stats.reset();
     s.tracking[robot] = std::move(tr);
+  }
+
+  const std::vector<Estimate> estimates = delay_estimates(run_dir, scenario, s.errors);
+  for (const auto& svc : scenario.services) {
+    for (const config::LinkConfig* link : reader_links(svc)) {
+      if (!link->latency) continue;
+      DelayEntry d;
+      d.service = svc.name;
+      d.topic = link->topic;
+      d.injected = *link->latency;
+      if (const auto l = s.loops.find(svc.name); l != s.loops.end())
+        d.measured_ms = member(member(member(l->second, "links"), link->topic), "measured_delay_ms");
+      for (const auto& e : estimates) {
+        if (e.estimate.value("responder", std::string()) != svc.name ||
+            e.estimate.value("topic", std::string()) != link->topic)
+          continue;
+        d.estimator = e.estimate;
+        d.estimator.erase("responder");  // the same as the entry's service and topic
+        d.estimator.erase("topic");
+        d.estimator["service"] = e.estimator_service;
+        break;
+      }
+      s.delay[svc.name + ":" + link->topic] = std::move(d);
+    }
   }
   return s;
 }
@@ -276,8 +400,26 @@ nlohmann::json to_json(const Summary& s) {
       t["samples"] = 0;
       t["error"] = tr.error;
     }
+    t["lag_shift_s"] = tr.lag_shift_s;
+    if (tr.lag_stats) {
+      t["lag_rms_mm"] = tr.lag_stats->rms_mm;
+      t["lag_max_mm"] = tr.lag_stats->max_mm;
+      t["lag_p99_mm"] = tr.lag_stats->p99_mm;
+      t["lag_mean_mm"] = tr.lag_stats->mean_mm;
+      t["lag_samples"] = tr.lag_stats->samples;
+    } else {
+      for (const char* key : {"lag_rms_mm", "lag_max_mm", "lag_p99_mm", "lag_mean_mm"}) t[key] = nullptr;
+      t["lag_samples"] = 0;
+    }
     j["tracking"][robot] = std::move(t);
   }
+  j["delay"] = nlohmann::json::object();
+  for (const auto& [key, d] : s.delay)
+    j["delay"][key] = {{"service", d.service},
+                       {"topic", d.topic},
+                       {"injected", injected_json(d.injected)},
+                       {"measured_ms", d.measured_ms},
+                       {"estimator", d.estimator}};
   j["loops"] = nlohmann::json::object();
   for (const auto& [svc, l] : s.loops) j["loops"][svc] = l;
   j["samples"] = nlohmann::json::object();
@@ -298,6 +440,39 @@ std::string format_summary(const Summary& s) {
         << " s, vs " << tr.reference_service << " " << tr.reference_source << ")\n";
     else
       o << " n/a: " << tr.error << "\n";
+    if (tr.stats && tr.lag_shift_s > 0) {
+      o << "  " << std::string(12, ' ') << " lag (shift " << std::setprecision(1) << tr.lag_shift_s * 1e3 << " ms)";
+      if (tr.lag_stats)
+        o << " rms " << std::setprecision(3) << tr.lag_stats->rms_mm << " mm  p99 " << tr.lag_stats->p99_mm
+          << " mm  max " << tr.lag_stats->max_mm << " mm\n";
+      else
+        o << " n/a: no tip sample whose shifted time lies in the reference's time range\n";
+    }
+  }
+  for (const auto& [key, d] : s.delay) {
+    // A json number or NaN, so that a missing figure prints as "nan" instead of throwing.
+    auto num = [](const nlohmann::json& j, const char* k) {
+      const nlohmann::json v = member(j, k);
+      return v.is_number() ? v.get<double>() : NAN;
+    };
+    o << "delay " << key << "  injected " << std::setprecision(1) << d.injected.delay_s * 1e3 << " ms";
+    if (d.injected.jitter != dds::LinkImpairment::Jitter::none && d.injected.jitter_s > 0)
+      o << " (" << jitter_name(d.injected.jitter) << " jitter " << d.injected.jitter_s * 1e3 << " ms)";
+    if (d.injected.loss_probability > 0)
+      o << " (loss " << std::setprecision(3) << d.injected.loss_probability << ")";
+    o << std::setprecision(1);
+    if (d.measured_ms.is_object())
+      o << "  measured p50 " << num(d.measured_ms, "p50") << " p99 " << num(d.measured_ms, "p99");
+    else
+      o << "  measured n/a";
+    if (d.estimator.is_object()) {
+      const nlohmann::json forward = member(d.estimator, "forward_ms");
+      o << "  estimator p50 " << num(forward, "p50") << " bound " << num(d.estimator, "one_way_bound_ms")
+        << " offset " << std::setprecision(2) << num(d.estimator, "offset_ms") << " ms";
+    } else {
+      o << "  estimator n/a";
+    }
+    o << "\n";
   }
   o << "loops:\n";
   for (const auto& [svc, l] : s.loops) {

@@ -1,5 +1,6 @@
 #pragma once
-/// Analysis of one run folder: tracking error per robot, loop timing and sample counts per service.
+/// Analysis of one run folder: tracking error per robot, loop timing and sample counts per service,
+/// injected versus measured delay per impaired link.
 ///
 /// Input: the scenario as run and the folder the services wrote (`<service>.csv`,
 /// `<service>.loop.json`); output: a Summary, serialised to summary.json by to_json().
@@ -15,6 +16,7 @@
 
 #include "analysis/csv_table.hpp"
 #include "config/scenario.hpp"
+#include "dds/link_impairment.hpp"
 
 namespace teleop::analysis {
 
@@ -45,7 +47,28 @@ struct TrackingResult {
   std::string reference_service;    ///< service whose CSV gave the reference ("" if none)
   std::string reference_source;     ///< "station.ref" (same rows) or "controller.ref" (interpolated)
   std::optional<TrackingStats> stats;  ///< empty when it could not be computed, see `error`
+  /// Configured pure transport delay from the reference's time stamps to the tip [s]: for a plant,
+  /// the constant `delay_s` of its controller's reference reader plus that of its own command
+  /// reader (the logged reference is indexed by its source time stamp, so both delays lie between
+  /// it and the tip); 0 for a station.
+  double lag_shift_s = 0.0;
+  /// Error against the reference shifted by the path's delay, |tip(t) - ref(t - lag_shift_s)|:
+  /// what remains once the pure delay is taken out. Equal to `stats` when lag_shift_s is 0.
+  std::optional<TrackingStats> lag_stats;
   std::string error;                ///< why there are no stats (names the missing file/column)
+};
+
+/// Injected versus measured delay of one reader link that has a `latency:` block.
+struct DelayEntry {
+  std::string service;          ///< the reading service
+  std::string topic;
+  dds::LinkImpairment injected;  ///< the scenario's latency block
+  /// `links.<topic>.measured_delay_ms` of the service's loop.json ({samples, mean, p50, p99, max}
+  /// [ms]: release time minus DDS source time stamp); null if absent.
+  nlohmann::json measured_ms;
+  /// The delay estimator's estimate whose (responder, topic) is this link, plus "service" (the
+  /// estimator's name); null if no delay_estimator loop.json in the run folder has one.
+  nlohmann::json estimator;
 };
 
 /// Everything summary.json holds.
@@ -56,6 +79,7 @@ struct Summary {
   std::map<std::string, TrackingResult> tracking;   ///< by robot
   std::map<std::string, nlohmann::json> loops;      ///< by service: the loop json minus received/rejected
   std::map<std::string, nlohmann::json> samples;    ///< by service: {received, rejected, csv_rows}
+  std::map<std::string, DelayEntry> delay;          ///< by "<service>:<topic>"
   std::vector<std::string> errors;                  ///< files that were missing or unusable
 };
 
@@ -80,14 +104,17 @@ ReferenceSeries reference_from_controller(const CsvTable& controller);
 /// Linear interpolation of `ref` at `t_ns`; empty if outside [first, last] stamp.
 std::optional<Vector3> interpolate(const ReferenceSeries& ref, std::int64_t t_ns);
 
-/// Tracking error of a tip series against an interpolated reference: samples outside the
-/// reference's time range and those before start + settle are skipped.
+/// Tracking error of a tip series against an interpolated reference, |tip(t) - ref(t - ref_shift_ns)|:
+/// samples whose t - ref_shift_ns is outside the reference's time range and those with
+/// t - start < settle_s are skipped.
 TrackingStats tracking_error_interpolated(const std::vector<std::int64_t>& t_ns,
                                           const std::vector<Vector3>& tip, const ReferenceSeries& ref,
-                                          std::int64_t start_time_ns, double settle_s);
+                                          std::int64_t start_time_ns, double settle_s,
+                                          std::int64_t ref_shift_ns = 0);
 
 /// Analyses `run_dir` for `scenario`. Missing or malformed service files do not throw: they are
-/// listed in Summary::errors and explained in the affected tracking entries.
+/// listed in Summary::errors and explained in the affected tracking entries. Delay estimates are
+/// taken from any `*.loop.json` in `run_dir` whose "kind" is "delay_estimator".
 /// Throws AnalysisError if `run_dir` is not a folder.
 Summary analyse_run(const config::Scenario& scenario, const std::filesystem::path& run_dir,
                     std::int64_t start_time_ns);
@@ -95,8 +122,9 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
 /// summary.json contents (schema: docs/summary.md).
 nlohmann::json to_json(const Summary& summary);
 
-/// A few human-readable lines: tracking per robot [mm], loop rate/jitter/overruns per service,
-/// rejected samples.
+/// A few human-readable lines: tracking per robot [mm] (and its lag error when the path is
+/// delayed), injected/measured/estimated delay per impaired link, loop rate/jitter/overruns per
+/// service, rejected samples.
 std::string format_summary(const Summary& summary);
 
 }  // namespace teleop::analysis

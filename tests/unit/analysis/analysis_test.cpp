@@ -45,13 +45,37 @@ class RunFolder : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  void add_service(const std::string& name, config::ServiceKind kind, const std::string& robot) {
+  /// The new service (valid until the next add_service).
+  config::ServiceConfig& add_service(const std::string& name, config::ServiceKind kind, const std::string& robot) {
     config::ServiceConfig s;
     s.name = name;
     s.kind = kind;
     s.robot = robot;
     scenario_.services.push_back(s);
     scenario_.robots[robot].name = robot;
+    return scenario_.services.back();
+  }
+
+  static dds::LinkImpairment delay_of(double delay_s) {
+    dds::LinkImpairment imp;
+    imp.delay_s = delay_s;
+    return imp;
+  }
+
+  /// A controller CSV whose reference is the circle, one new sample per 1 ms tick stamped at the tick.
+  void write_circle_controller(const std::string& name, int ticks) {
+    write_csv(name, "t_ns,tick,ref_seq,ref_t_ns,ref_x,ref_y,ref_z", ticks, [&](int i) {
+      const std::int64_t t = kStart + i * kPeriod;
+      return std::to_string(t) + "," + std::to_string(i) + "," + std::to_string(i) + "," + std::to_string(t) + "," +
+             vec(circle(i * 1e-3));
+    });
+  }
+
+  /// A plant CSV whose tip is the circle `late_s` late.
+  void write_late_plant(const std::string& name, int ticks, double late_s) {
+    write_csv(name, "t_ns,tick,mode,tip_x,tip_y,tip_z", ticks, [&](int i) {
+      return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0," + vec(circle(i * 1e-3 - late_s));
+    });
   }
 
   /// Writes `<name>.csv` with `header` and one row per tick from row(i) (cells already joined).
@@ -276,6 +300,164 @@ TEST_F(RunFolder, SummaryJsonHasScenarioRunAndLoops) {
   EXPECT_NE(text.find("master"), std::string::npos);
   EXPECT_NE(text.find("rms 2.000 mm"), std::string::npos) << text;
   EXPECT_NE(text.find("a/measured_cp: 4"), std::string::npos) << text;
+}
+
+TEST_F(RunFolder, LagErrorRemovesTheConfiguredCommandDelay) {
+  // The slave follows the circle exactly 0.5 s late, the delay injected on the plant's command
+  // reader: its raw error is the 0.5 s chord of the circle, its lag error zero.
+  add_service("ctrl", config::ServiceKind::controller, "slave");
+  add_service("plant", config::ServiceKind::plant, "slave").command_in.latency = delay_of(0.5);
+  add_service("station", config::ServiceKind::station, "master");
+  write_circle_controller("ctrl", 10000);
+  write_late_plant("plant", 10000, 0.5);
+  const Vector3 offset(0, 0.0005, 0);
+  write_csv("station", "t_ns,tick,ref_x,ref_y,ref_z,tip_x,tip_y,tip_z", 10000, [&](int i) {
+    return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + "," + vec(circle(i * 1e-3)) + "," +
+           vec(circle(i * 1e-3) + offset);
+  });
+  const Summary s = analyse_run(scenario_, dir_, kStart);
+
+  const auto& slave = s.tracking.at("slave");
+  ASSERT_TRUE(slave.stats) << slave.error;
+  ASSERT_TRUE(slave.lag_stats);
+  const double chord_mm = 2 * 35.0 * std::sin(2 * kPi / 6.0 * 0.5 / 2);  // 18.1 mm
+  EXPECT_NEAR(slave.stats->rms_mm, chord_mm, 1e-6);
+  EXPECT_DOUBLE_EQ(slave.lag_shift_s, 0.5);
+  EXPECT_LT(slave.lag_stats->max_mm, 1e-9);
+  EXPECT_EQ(slave.lag_stats->samples, 7000u);  // t in [3, 9.999] s, t - 0.5 s inside the reference
+
+  const auto& master = s.tracking.at("master");
+  ASSERT_TRUE(master.stats && master.lag_stats);
+  EXPECT_EQ(master.lag_shift_s, 0.0);
+  EXPECT_NEAR(master.lag_stats->rms_mm, 0.5, 1e-9);
+  EXPECT_EQ(master.lag_stats->rms_mm, master.stats->rms_mm);
+  EXPECT_EQ(master.lag_stats->samples, master.stats->samples);
+
+  const auto j = to_json(s);
+  const auto& js = j["tracking"]["slave"];
+  EXPECT_NEAR(js["rms_mm"].get<double>(), chord_mm, 1e-6);
+  EXPECT_DOUBLE_EQ(js["lag_shift_s"].get<double>(), 0.5);
+  for (const char* key : {"lag_rms_mm", "lag_p99_mm", "lag_max_mm", "lag_mean_mm"})
+    EXPECT_LT(js[key].get<double>(), 1e-9) << key;
+  const auto& jm = j["tracking"]["master"];
+  for (const char* key : {"rms", "p99", "max", "mean"})
+    EXPECT_EQ(jm[std::string("lag_") + key + "_mm"], jm[std::string(key) + "_mm"]) << key;
+  EXPECT_EQ(jm["lag_shift_s"], 0.0);
+
+  const std::string text = format_summary(s);
+  EXPECT_NE(text.find("lag (shift 500.0 ms) rms 0.000 mm"), std::string::npos) << text;
+  EXPECT_EQ(text.find("lag (shift 0.0"), std::string::npos) << text;  // no lag line without delay
+}
+
+TEST_F(RunFolder, LagShiftAddsTheReferenceDelayAndSkipsShiftedSamplesBeforeTheReference) {
+  // The controller's reference is indexed by its source time stamp, so a delay on its reference
+  // reader lies between that reference and the tip as well.
+  add_service("ctrl", config::ServiceKind::controller, "slave").reference_in.latency = delay_of(0.1);
+  add_service("plant", config::ServiceKind::plant, "slave").command_in.latency = delay_of(0.4);
+  scenario_.analysis.settle_s = 0.2;
+  write_circle_controller("ctrl", 3000);
+  write_late_plant("plant", 3000, 0.5);
+  const Summary s = analyse_run(scenario_, dir_, kStart);
+  const auto& slave = s.tracking.at("slave");
+  ASSERT_TRUE(slave.stats && slave.lag_stats) << slave.error;
+  EXPECT_DOUBLE_EQ(slave.lag_shift_s, 0.5);
+  EXPECT_LT(slave.lag_stats->max_mm, 1e-9);
+  EXPECT_EQ(slave.stats->samples, 2800u);      // t in [0.2, 2.999] s
+  EXPECT_EQ(slave.lag_stats->samples, 2500u);  // t - 0.5 s must be >= 0: t in [0.5, 2.999] s
+}
+
+TEST_F(RunFolder, DelaySectionHasInjectedMeasuredAndEstimatedDelayPerImpairedLink) {
+  auto& ctrl = add_service("ctrl", config::ServiceKind::controller, "slave");
+  ctrl.reference_in.topic = "master/measured_cp";
+  ctrl.reference_in.latency = delay_of(0.1);
+  ctrl.state_in.topic = "slave/measured_js";  // no latency block: no entry
+  auto& plant = add_service("plant", config::ServiceKind::plant, "slave");
+  plant.command_in.topic = "slave/servo_jf";
+  plant.command_in.latency = delay_of(0.5);
+  plant.command_in.latency->jitter = dds::LinkImpairment::Jitter::normal;
+  plant.command_in.latency->jitter_s = 0.002;
+  plant.command_in.latency->seed = 7;
+  write_circle_controller("ctrl", 4000);
+  write_late_plant("plant", 4000, 0.6);
+  write_loop("plant", "plant", R"(, "links": {"slave/servo_jf": {"offered": 9500, "measured_delay_ms":
+      {"samples": 9500, "mean": 500.01, "p50": 500.0, "p99": 500.1, "max": 500.3}}})");
+  write_loop("ctrl", "controller", R"(, "links": {"master/measured_cp": {"offered": 9500}})");
+  std::ofstream(dir_ / "estimator.loop.json") << R"({"service": "delay_estimator", "kind": "delay_estimator",
+      "estimates": {
+        "slave_command": {"link": "slave_command", "responder": "plant", "topic": "slave/servo_jf", "samples": 50,
+                          "rtt_ms": {"mean": 1000.2, "p50": 1000.2, "p99": 1000.4, "max": 1000.5},
+                          "forward_ms": {"mean": 500.1, "p50": 500.1, "p99": 500.2, "max": 500.3, "jitter": 0.05},
+                          "backward_ms": {"mean": 500.1, "p50": 500.1, "p99": 500.2, "max": 500.3},
+                          "offset_ms": 0.01, "one_way_bound_ms": 500.2, "lost": 0, "rejected": 1,
+                          "sent": 50, "received": 50},
+        "other": {"link": "other", "responder": "ctrl", "topic": "slave/measured_js", "samples": 3}}})";
+
+  Summary s = analyse_run(scenario_, dir_, kStart);
+  EXPECT_TRUE(s.errors.empty()) << s.errors.front();
+  EXPECT_DOUBLE_EQ(s.tracking.at("slave").lag_shift_s, 0.6);
+  auto j = to_json(s);
+  ASSERT_EQ(j["delay"].size(), 2u) << j["delay"].dump(2);
+  const auto& cmd = j["delay"]["plant:slave/servo_jf"];
+  EXPECT_EQ(cmd["service"], "plant");
+  EXPECT_EQ(cmd["topic"], "slave/servo_jf");
+  EXPECT_DOUBLE_EQ(cmd["injected"]["delay_ms"].get<double>(), 500.0);
+  EXPECT_EQ(cmd["injected"]["jitter"], "normal");
+  EXPECT_DOUBLE_EQ(cmd["injected"]["jitter_ms"].get<double>(), 2.0);
+  EXPECT_EQ(cmd["injected"]["loss_probability"], 0.0);
+  EXPECT_EQ(cmd["injected"]["seed"], 7);
+  EXPECT_EQ(cmd["injected"]["preserve_order"], true);
+  EXPECT_EQ(cmd["measured_ms"]["samples"], 9500);
+  EXPECT_DOUBLE_EQ(cmd["measured_ms"]["p99"].get<double>(), 500.1);
+  const auto& est = cmd["estimator"];
+  EXPECT_EQ(est["service"], "delay_estimator");
+  EXPECT_EQ(est["link"], "slave_command");
+  EXPECT_EQ(est["samples"], 50);
+  EXPECT_DOUBLE_EQ(est["forward_ms"]["p50"].get<double>(), 500.1);
+  EXPECT_DOUBLE_EQ(est["forward_ms"]["jitter"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(est["rtt_ms"]["max"].get<double>(), 1000.5);
+  EXPECT_DOUBLE_EQ(est["offset_ms"].get<double>(), 0.01);
+  EXPECT_DOUBLE_EQ(est["one_way_bound_ms"].get<double>(), 500.2);
+  EXPECT_EQ(est["lost"], 0);
+  EXPECT_EQ(est["rejected"], 1);
+  EXPECT_FALSE(est.contains("responder"));
+  const auto& ref = j["delay"]["ctrl:master/measured_cp"];
+  EXPECT_DOUBLE_EQ(ref["injected"]["delay_ms"].get<double>(), 100.0);
+  EXPECT_EQ(ref["injected"]["jitter"], "none");
+  EXPECT_TRUE(ref["measured_ms"].is_null());  // the link has counters but no measured_delay_ms
+  EXPECT_TRUE(ref["estimator"].is_null());     // "other" estimates a different topic
+  std::string text = format_summary(s);
+  EXPECT_NE(text.find("delay plant:slave/servo_jf  injected 500.0 ms (normal jitter 2.0 ms)  measured p50 500.0 p99 "
+                      "500.1  estimator p50 500.1 bound 500.2 offset 0.01 ms"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("delay ctrl:master/measured_cp  injected 100.0 ms  measured n/a  estimator n/a"),
+            std::string::npos)
+      << text;
+
+  // Without any loop.json the entries remain, with nulls.
+  for (const char* f : {"plant.loop.json", "ctrl.loop.json", "estimator.loop.json"}) fs::remove(dir_ / f);
+  s = analyse_run(scenario_, dir_, kStart);
+  j = to_json(s);
+  ASSERT_EQ(j["delay"].size(), 2u);
+  EXPECT_TRUE(j["delay"]["plant:slave/servo_jf"]["measured_ms"].is_null());
+  EXPECT_TRUE(j["delay"]["plant:slave/servo_jf"]["estimator"].is_null());
+  EXPECT_DOUBLE_EQ(j["delay"]["plant:slave/servo_jf"]["injected"]["delay_ms"].get<double>(), 500.0);
+  text = format_summary(s);
+  EXPECT_NE(text.find("delay plant:slave/servo_jf  injected 500.0 ms (normal jitter 2.0 ms)  measured n/a  estimator n/a"),
+            std::string::npos)
+      << text;
+}
+
+TEST_F(RunFolder, NoLatencyBlockGivesAnEmptyDelaySectionAndLagEqualToRaw) {
+  add_service("ctrl", config::ServiceKind::controller, "slave");
+  add_service("plant", config::ServiceKind::plant, "slave");
+  write_circle_controller("ctrl", 4000);
+  write_late_plant("plant", 4000, 0.004);
+  const auto j = to_json(analyse_run(scenario_, dir_, kStart));
+  EXPECT_TRUE(j["delay"].is_object() && j["delay"].empty());
+  EXPECT_EQ(j["tracking"]["slave"]["lag_shift_s"], 0.0);
+  EXPECT_EQ(j["tracking"]["slave"]["lag_rms_mm"], j["tracking"]["slave"]["rms_mm"]);
+  EXPECT_GT(j["tracking"]["slave"]["rms_mm"].get<double>(), 0.1);
 }
 
 TEST(YamlToJson, ConvertsScalarsMapsAndSequences) {
