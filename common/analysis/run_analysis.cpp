@@ -124,8 +124,8 @@ struct Estimate {
 
 /// Every estimate of every `*.loop.json` in `run_dir` of kind "delay_estimator", in file-name order.
 /// Such services are not in config::ServiceKind, hence the scan instead of the scenario's list.
-/// Unreadable loop.json files of services not in `known` are reported in `errors` (the known ones
-/// already are).
+/// Unreadable loop.json files of services not in `scenario` are reported in `errors` (those of its
+/// services already are).
 std::vector<Estimate> delay_estimates(const std::filesystem::path& run_dir, const config::Scenario& scenario,
                                       std::vector<std::string>& errors) {
   const std::string suffix = ".loop.json";
@@ -326,7 +326,7 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
         } else {
           tr.lag_stats = tracking_error_interpolated(t_ns, tip, ref, start_time_ns, tr.settle_s,
                                                      std::llround(tr.lag_shift_s * 1e9));
-          if (tr.lag_stats->samples == 0) tr.lag_stats.reset();  // run shorter than settle + shift
+          if (tr.lag_stats->samples == 0) tr.lag_stats.reset();  // no tip sample late enough for the shift
         }
       }
       if (tr.stats->samples == 0) {
