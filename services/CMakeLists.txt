@@ -1,4 +1,5 @@
 add_subdirectory(station)
 add_subdirectory(plant)
 add_subdirectory(controller)
+add_subdirectory(delay_estimator)
 add_subdirectory(launcher)

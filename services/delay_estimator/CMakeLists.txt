@@ -1,0 +1,3 @@
+# Core (no DDS) as a library so unit tests link it directly; the node and main add the DDS wiring.
+add_library(teleop_delay_estimator_core estimator_core.cpp)
+target_include_directories(teleop_delay_estimator_core PUBLIC ${PROJECT_SOURCE_DIR}/services)
