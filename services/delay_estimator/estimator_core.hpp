@@ -12,7 +12,8 @@
 ///
 /// Why windowed quantiles and NTP's minimum-delay filter:
 /// - A sliding time window adapts in bounded time: after a step in delay, p50 switches once half
-///   the window holds new samples, i.e. within about window_s / 2 + the new delay. An EWMA such as
+///   the window holds new samples, i.e. within about window_s / 2 + the new delay (a step up is a
+///   little faster: no sample arrives for the step's height after the last old one). An EWMA such as
 ///   RFC 6298's SRTT (alpha = 1/8) needs ~30 samples to come within 2 % of a step, and one outlier
 ///   moves it; a quantile ignores single outliers (they show in max and the bound, where they belong).
 /// - Clock probes see queueing noise that is not symmetric per exchange; the exchange with the
@@ -29,7 +30,10 @@ struct EstimatorSettings {
   std::size_t max_window_samples = 1024;  ///< storage bound of the window (allocated once), >= 1
   std::size_t clock_filter_size = 8;      ///< NTP min-delay filter length [clock probes], >= 1
   double probe_timeout_s = 2.0;           ///< a probe with no reply after this is counted lost [s], > 0
-  std::size_t max_outstanding = 512;      ///< bound on probes awaiting a reply (allocated once), >= 1
+  /// Bound on probes awaiting a reply (allocated once), >= 1. Precisely it bounds the span of
+  /// sequence numbers from the oldest awaited probe to the newest, so that a reply is found by
+  /// index; at 100 Hz the default spans 5.1 s, beyond probe_timeout_s, so it only bites on misuse.
+  std::size_t max_outstanding = 512;
   /// Before any clock probe has been answered: if true take theta_hat = 0 (forward and backward are
   /// reported, offset_measured = false); if false report no forward/backward statistics until then.
   bool assume_synchronized_clocks_until_measured = true;

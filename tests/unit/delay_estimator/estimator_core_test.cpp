@@ -3,6 +3,7 @@
 // storage bounds, settings validation and allocation-free operation. Synthetic time stamps only.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -422,6 +423,35 @@ TEST(LinkDelayEstimatorTest, WindowStorageKeepsTheNewestSamples) {
   EXPECT_EQ(e.received, 30);
 }
 
+TEST(LinkDelayEstimatorTest, PercentilesAreNearestRank) {
+  // Forward delays 1..n ms, answered in a shuffled order: nearest rank ceil(p / 100 * n).
+  struct Case {
+    int64_t n;
+    double p50_ms, p99_ms;
+  };
+  for (const Case c : {Case{10, 5, 10}, Case{100, 50, 99}, Case{101, 51, 100}, Case{1, 1, 1}}) {
+    SCOPED_TRACE(c.n);
+    EstimatorSettings s;
+    s.window_s = 100.0;
+    LinkDelayEstimator est{s};
+    std::vector<int64_t> delays_ms;
+    for (int64_t i = 1; i <= c.n; ++i) delays_ms.push_back(i);
+    std::shuffle(delays_ms.begin(), delays_ms.end(), std::mt19937_64(3));
+    int64_t t = 1 * kS;
+    for (const int64_t d : delays_ms) {
+      const uint64_t seq = est.make_probe(ProbeKind::link, t);
+      ASSERT_EQ(est.on_reply(seq, t, t + d * kMs, t + d * kMs, t + d * kMs), ReplyVerdict::accepted);
+      t += 200 * kMs;
+    }
+    const DelayEstimate e = est.estimate(t);
+    EXPECT_EQ(e.forward.samples, static_cast<std::size_t>(c.n));
+    EXPECT_NEAR(e.forward.p50_s, c.p50_ms * 1e-3, 1e-12);
+    EXPECT_NEAR(e.forward.p99_s, c.p99_ms * 1e-3, 1e-12);
+    EXPECT_NEAR(e.forward.mean_s, (static_cast<double>(c.n) + 1) / 2 * 1e-3, 1e-12);
+    EXPECT_NEAR(e.forward.min_s, 1e-3, 1e-12);
+  }
+}
+
 TEST(LinkDelayEstimatorTest, TimeWindowExcludesOldAndFutureSamples) {
   EstimatorSettings s;
   s.window_s = 0.5;
@@ -482,10 +512,12 @@ TEST(LinkDelayEstimatorTest, UniformJitterGivesCentredMedianAndPositiveJitter) {
   EXPECT_LE(e.forward.max_s, 0.055);
   EXPECT_LE(e.forward.p99_s, e.forward.max_s);
   EXPECT_GT(e.forward.p99_s, e.forward.p50_s);
-  // Consecutive arrivals are not ordered by delay, so jitter is E|X - Y| = w / 3 = 3.33 ms for
-  // independent uniform delays of width w = 10 ms... roughly; arrival order correlates them.
+  // Consecutive delays are (nearly) independent uniform draws of width w = 10 ms, so the jitter
+  // estimates E|X - Y| = w / 3 = 3.33 ms.
+  std::cout << "[ uniform 45-55 ms ] forward p50 " << e.forward.p50_s << " s, jitter " << e.forward.jitter_s
+            << " s, p99 " << e.forward.p99_s << " s, max " << e.forward.max_s << " s\n";
   EXPECT_GT(e.forward.jitter_s, 0.0);
-  EXPECT_LT(e.forward.jitter_s, 0.010);
+  EXPECT_NEAR(e.forward.jitter_s, 0.010 / 3, 0.0003);
   EXPECT_NEAR(e.one_way_bound_s, e.forward.max_s, 1e-12);
 }
 
