@@ -66,7 +66,8 @@ int main(int argc, char** argv) {
   const std::pair<const char*, PredictorMode> modes[] = {
       {"incremental_rectangle", PredictorMode::incremental_rectangle},
       {"incremental_trapezoid", PredictorMode::incremental_trapezoid},
-      {"forward_integration", PredictorMode::forward_integration}};
+      {"forward_integration", PredictorMode::forward_integration},
+      {"forward_amortized", PredictorMode::forward_amortized}};
   for (const auto& [name, mode] : modes) {
     for (const double h : {0.005, 0.5}) {
       const std::string bm = std::string("predictor_tick/") + name + "/h_ms:" + std::to_string(int(h * 1e3));

@@ -257,6 +257,8 @@ RobotConfig parse_robot(Fields f, const std::string& name) {
     fr.finish();
     r.friction_given = true;
   }
+  r.mass_scale = f.number("mass_scale", 1.0);
+  require(r.mass_scale > 0 && r.mass_scale <= 10, f, "mass_scale", "must be in (0, 10]", fmt_num(r.mass_scale));
   f.finish();
   return r;
 }
@@ -285,6 +287,25 @@ std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::stri
   } else {
     f.raw("jitter");
   }
+  if (f.has("steps")) {
+    auto steps = f.raw("steps");
+    const std::string path = f.child_path("steps");
+    if (!steps.IsSequence()) f.fail(path, "must be a list of {at_s, delay_s}", Fields::describe(steps));
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      Fields step(steps[i], path + "[" + std::to_string(i) + "]", f.file());
+      dds::LinkImpairment::DelayStep st;
+      st.at_s = step.number("at_s");
+      require(st.at_s >= 0, step, "at_s", "must be >= 0 s", fmt_num(st.at_s));
+      require(imp.delay_steps.empty() || st.at_s > imp.delay_steps.back().at_s, step, "at_s",
+              "must be later than the previous step", fmt_num(st.at_s));
+      st.delay_s = step.number("delay_s");
+      require(st.delay_s >= 0, step, "delay_s", "must be >= 0 s", fmt_num(st.delay_s));
+      step.finish();
+      imp.delay_steps.push_back(st);
+    }
+  } else {
+    f.raw("steps");
+  }
   imp.loss_probability = f.number("loss_probability", 0.0);
   require(imp.loss_probability >= 0 && imp.loss_probability <= 1, f, "loss_probability", "must be in [0, 1]",
           fmt_num(imp.loss_probability));
@@ -305,7 +326,7 @@ std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::stri
 }
 
 LinkConfig parse_link(Fields& parent, const std::string& key, const std::string& default_topic) {
-  LinkConfig link{default_topic, "control"};
+  LinkConfig link{default_topic, "control", std::nullopt};
   if (!parent.has(key)) {
     parent.raw(key);
     return link;
@@ -319,6 +340,90 @@ LinkConfig parse_link(Fields& parent, const std::string& key, const std::string&
   return link;
 }
 
+PredictorSettings parse_predictor(Fields f) {
+  PredictorSettings p;
+  p.mode = f.string("mode", p.mode);
+  require(p.mode == "incremental_rectangle" || p.mode == "incremental_trapezoid" || p.mode == "forward_integration" ||
+              p.mode == "forward_amortized",
+          f, "mode",
+          "unknown predictor mode (known: incremental_rectangle, incremental_trapezoid, forward_integration, "
+          "forward_amortized)",
+          p.mode);
+  p.horizon_s = f.number("horizon_s");
+  require(p.horizon_s >= 0, f, "horizon_s", "must be >= 0 s", fmt_num(p.horizon_s));
+  p.max_horizon_s = f.number("max_horizon_s", std::max(1.0, 2 * p.horizon_s));
+  require(p.max_horizon_s >= p.horizon_s && p.max_horizon_s <= 10, f, "max_horizon_s", "must be in [horizon_s, 10] s",
+          fmt_num(p.max_horizon_s));
+  if (f.has("horizon_from")) {
+    auto h = f.map("horizon_from");
+    p.horizon_estimator = h.string("estimator");
+    p.horizon_link = h.string("link");
+    const auto stat = h.string("statistic", std::string("bound"));
+    if (stat == "bound") p.horizon_statistic = PredictorSettings::Statistic::bound;
+    else if (stat == "p50") p.horizon_statistic = PredictorSettings::Statistic::p50;
+    else h.fail(h.child_path("statistic"), "unknown statistic (known: bound, p50)", stat);
+    p.horizon_hysteresis_s = h.number("hysteresis_s", p.horizon_hysteresis_s);
+    require(p.horizon_hysteresis_s >= 0, h, "hysteresis_s", "must be >= 0 s", fmt_num(p.horizon_hysteresis_s));
+    h.finish();
+  } else {
+    f.raw("horizon_from");
+  }
+  if (f.has("actuation_delay_s")) {
+    p.actuation_delay_s = f.number("actuation_delay_s");
+    require(p.actuation_delay_s >= 0 && p.actuation_delay_s <= 1, f, "actuation_delay_s", "must be in [0, 1] s",
+            fmt_num(p.actuation_delay_s));
+  } else {
+    f.raw("actuation_delay_s");
+    p.actuation_delay_s = -1;  // resolved to the plant's period once all services are known
+  }
+  const auto friction = f.string("model_friction", std::string("none"));
+  require(friction == "none" || friction == "nominal", f, "model_friction", "must be none or nominal", friction);
+  p.model_nominal_friction = friction == "nominal";
+  if (f.has("use_state_age")) {
+    const auto word = f.string("use_state_age");
+    require(word == "true" || word == "false", f, "use_state_age", "must be true or false", word);
+    p.use_state_age = word == "true";
+  } else {
+    f.raw("use_state_age");
+  }
+  f.finish();
+  return p;
+}
+
+/// The `links:` map of a delay_estimator; the rest of its keys come from `svc`.
+DelayEstimatorSettings parse_estimator(Fields links, Fields& svc) {
+  DelayEstimatorSettings e;
+  e.window_s = svc.number("window_s", e.window_s);
+  require(e.window_s > 0 && e.window_s <= 60, svc, "window_s", "must be in (0, 60] s", fmt_num(e.window_s));
+  const double every = svc.number("clock_probe_every", e.clock_probe_every);
+  require(every >= 1 && every <= 1e6 && every == std::floor(every), svc, "clock_probe_every",
+          "must be an integer >= 1 (ticks)", fmt_num(every));
+  e.clock_probe_every = static_cast<int>(every);
+  e.probe_timeout_s = svc.number("probe_timeout_s", e.probe_timeout_s);
+  require(e.probe_timeout_s > 0, svc, "probe_timeout_s", "must be > 0 s", fmt_num(e.probe_timeout_s));
+  for (const auto& kv : links.node()) {
+    ProbedLinkConfig link;
+    link.name = kv.first.as<std::string>();
+    require(!link.name.empty() && link.name.size() <= 63, links, link.name, "link names need 1..63 characters", link.name);
+    auto l = links.map(link.name);
+    link.responder = l.string("service");
+    link.topic = l.string("topic");
+    if (l.has("return")) {
+      auto ret = l.map("return");
+      link.return_service = ret.string("service");
+      link.return_topic = ret.string("topic");
+      ret.finish();
+    } else {
+      l.raw("return");
+    }
+    l.finish();
+    e.links.push_back(std::move(link));
+  }
+  links.finish();
+  if (e.links.empty()) links.fail(links.path(), "must name at least one link", "");
+  return e;
+}
+
 ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s) {
   ServiceConfig svc;
   svc.name = name;
@@ -326,17 +431,26 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
   if (kind == "station") svc.kind = ServiceKind::station;
   else if (kind == "plant") svc.kind = ServiceKind::plant;
   else if (kind == "controller") svc.kind = ServiceKind::controller;
-  else f.fail(f.child_path("kind"), "unknown service kind (known: station, plant, controller)", kind);
+  else if (kind == "delay_estimator") svc.kind = ServiceKind::delay_estimator;
+  else f.fail(f.child_path("kind"), "unknown service kind (known: station, plant, controller, delay_estimator)", kind);
 
-  svc.robot = f.string("robot");
-  auto robot_it = s.robots.find(svc.robot);
-  if (robot_it == s.robots.end()) f.fail(f.child_path("robot"), "names no robot of the scenario's robots section", svc.robot);
-  const int dof = *model_dof(robot_it->second.model);
+  int dof = 0;
+  if (svc.kind == ServiceKind::delay_estimator) {
+    require(!f.has("robot"), f, "robot", "a delay_estimator commands no robot; remove the key",
+            f.has("robot") ? Fields::describe(f.raw("robot")) : "");
+  } else {
+    svc.robot = f.string("robot");
+    auto robot_it = s.robots.find(svc.robot);
+    if (robot_it == s.robots.end())
+      f.fail(f.child_path("robot"), "names no robot of the scenario's robots section", svc.robot);
+    dof = *model_dof(robot_it->second.model);
+  }
   const std::string& r = svc.robot;
 
   svc.rate_hz = f.number("rate_hz", 1000.0);
   require(svc.rate_hz > 0 && svc.rate_hz <= 20000, f, "rate_hz", "must be in (0, 20000] Hz", fmt_num(svc.rate_hz));
-  svc.publish_qos = qos(f, "publish_qos", "control");
+  // The estimator's estimates are state for monitors and controllers: every one of them counts.
+  svc.publish_qos = qos(f, "publish_qos", svc.kind == ServiceKind::delay_estimator ? "telemetry" : "control");
   const double prio = f.number("realtime_priority", 0);
   require(prio >= 0 && prio <= 99 && prio == std::floor(prio), f, "realtime_priority", "must be an integer in [0, 99]",
           fmt_num(prio));
@@ -344,6 +458,8 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
   svc.phase_s = f.number("phase_s", 0.0);
   require(svc.phase_s >= 0 && svc.phase_s < 1.0 / svc.rate_hz, f, "phase_s", "must be in [0, 1/rate_hz) s",
           fmt_num(svc.phase_s));
+  svc.clock_offset_s = f.number("clock_offset_s", 0.0);
+  require(std::abs(svc.clock_offset_s) <= 10, f, "clock_offset_s", "must be in [-10, 10] s", fmt_num(svc.clock_offset_s));
 
   switch (svc.kind) {
     case ServiceKind::station:
@@ -387,11 +503,69 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
         svc.reference_offset_m = ref.vector3("offset_m", Vector3::Zero());
       }
       ref.finish();
+      if (f.has("predictor")) svc.predictor = parse_predictor(f.map("predictor"));
+      else f.raw("predictor");
       break;
     }
+    case ServiceKind::delay_estimator:
+      svc.estimator = parse_estimator(f.map("links"), f);
+      break;
   }
   f.finish();
   return svc;
+}
+
+/// Checks every estimator link and the controllers' horizon_from against the services, and copies
+/// each probed reader's latency into the link (the probes take the same injected latency).
+void resolve_delay_links(Scenario& s) {
+  const std::string file = s.file.string();
+  auto find = [&](const std::string& name) -> const ServiceConfig* {
+    for (const auto& svc : s.services)
+      if (svc.name == name) return &svc;
+    return nullptr;
+  };
+  auto resolve = [&](const std::string& field, const std::string& service, const std::string& topic)
+      -> std::optional<dds::LinkImpairment> {
+    const ServiceConfig* owner = find(service);
+    if (owner == nullptr)
+      throw ScenarioError(file + ": " + field + ".service: names no service of the scenario (got '" + service + "')");
+    const LinkConfig* link = owner->reader_link(topic);
+    if (link == nullptr)
+      throw ScenarioError(file + ": " + field + ".topic: service '" + service +
+                          "' reads no such topic (a probed link is one of its readers) (got '" + topic + "')");
+    return link->latency;
+  };
+  for (auto& svc : s.services) {
+    if (!svc.estimator) continue;
+    for (auto& link : svc.estimator->links) {
+      const std::string field = "services." + svc.name + ".links." + link.name;
+      link.forward_latency = resolve(field, link.responder, link.topic);
+      if (!link.return_service.empty())
+        link.return_latency = resolve(field + ".return", link.return_service, link.return_topic);
+    }
+  }
+  for (auto& svc : s.services) {
+    if (!svc.predictor || svc.predictor->actuation_delay_s >= 0) continue;
+    svc.predictor->actuation_delay_s = 0;
+    for (const auto& other : s.services)
+      if (other.kind == ServiceKind::plant && other.robot == svc.robot) svc.predictor->actuation_delay_s = 1.0 / other.rate_hz;
+  }
+  for (const auto& svc : s.services) {
+    if (!svc.predictor || svc.predictor->horizon_estimator.empty()) continue;
+    const std::string field = "services." + svc.name + ".predictor.horizon_from";
+    const ServiceConfig* est = find(svc.predictor->horizon_estimator);
+    if (est == nullptr || !est->estimator)
+      throw ScenarioError(file + ": " + field + ".estimator: names no delay_estimator service (got '" +
+                          svc.predictor->horizon_estimator + "')");
+    const auto& links = est->estimator->links;
+    if (std::none_of(links.begin(), links.end(), [&](const auto& l) { return l.name == svc.predictor->horizon_link; }))
+      throw ScenarioError(file + ": " + field + ".link: estimator '" + est->name + "' probes no such link (got '" +
+                          svc.predictor->horizon_link + "')");
+    // Controllers read estimates with the "telemetry" profile (every estimate, never a stale one).
+    if (auto why = qos_mismatch(dds::qos_profile(est->publish_qos), dds::qos_profile("telemetry")))
+      throw ScenarioError(file + ": services." + est->name + ".publish_qos: controller '" + svc.name +
+                          "' reads its estimates with QoS 'telemetry': " + *why + " (got '" + est->publish_qos + "')");
+  }
 }
 
 }  // namespace
@@ -406,6 +580,17 @@ std::optional<std::string> qos_mismatch(const dds::QosProfile& writer, const dds
     return "the reader requests a deadline of " + fmt_num(*reader.deadline_s) + " s, the writer offers " +
            (writer.deadline_s ? fmt_num(*writer.deadline_s) + " s" : std::string("none"));
   return std::nullopt;
+}
+
+const LinkConfig* ServiceConfig::reader_link(const std::string& topic) const {
+  switch (kind) {
+    case ServiceKind::plant: return command_in.topic == topic ? &command_in : nullptr;
+    case ServiceKind::controller:
+      if (state_in.topic == topic) return &state_in;
+      if (reference_in.topic == topic) return &reference_in;
+      return nullptr;
+    default: return nullptr;
+  }
 }
 
 const ServiceConfig& Scenario::service(const std::string& name) const {
@@ -425,6 +610,7 @@ const char* to_string(ServiceKind kind) {
     case ServiceKind::station: return "station";
     case ServiceKind::plant: return "plant";
     case ServiceKind::controller: return "controller";
+    case ServiceKind::delay_estimator: return "delay_estimator";
   }
   return "?";
 }
@@ -507,7 +693,7 @@ Scenario load_scenario(const std::filesystem::path& path) {
       add_writer(svc, "measured_js_topic", svc.measured_js_topic);
       add_writer(svc, "measured_cp_topic", svc.measured_cp_topic);
       if (svc.kind == ServiceKind::station) add_writer(svc, "setpoint_cp_topic", svc.setpoint_cp_topic);
-    } else {
+    } else if (svc.kind == ServiceKind::controller) {
       add_writer(svc, "command_topic", svc.command_topic);
     }
   }
@@ -528,6 +714,7 @@ Scenario load_scenario(const std::filesystem::path& path) {
       check_reader(svc, "reference", svc.reference_in);
     }
   }
+  resolve_delay_links(s);
   return s;
 }
 

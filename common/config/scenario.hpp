@@ -38,6 +38,9 @@ struct RobotConfig {
   std::vector<double> initial_q;    ///< initial joint position [rad], size = dof
   FrictionConfig friction;          ///< defaults: the model's documented friction
   bool friction_given = false;      ///< false: the plant uses the model's documented defaults
+  /// Model error of the simulated device [-], > 0: its masses, hence H, C and G, are this factor
+  /// times the nominal model's, while controllers keep the nominal model (1 = no error).
+  double mass_scale = 1.0;
 };
 
 /// The reader side of a link: which topic, with which QoS profile (names from dds::qos_profile).
@@ -77,7 +80,52 @@ struct ControlLawConfig {
   std::vector<double> kd_nms_per_rad;   ///< per joint [N m s/rad], >= 0
 };
 
-enum class ServiceKind { station, plant, controller };
+/// The Krstic predictor of a controller (seed 002 eqs. 3.1-3.17; docs/predictor.md).
+struct PredictorSettings {
+  /// "incremental_rectangle" (eq. 3.17 as printed), "incremental_trapezoid",
+  /// "forward_integration" or "forward_amortized" (control::PredictorMode).
+  std::string mode = "forward_amortized";
+  double horizon_s = 0.0;         ///< fixed horizon, and the one used until an estimate arrives [s]
+  double max_horizon_s = 1.0;     ///< bound on horizon + state age; sizes the buffers [s]
+  /// Take the horizon from a delay_estimator's estimate of this link (empty: fixed horizon_s).
+  std::string horizon_estimator;  ///< service name of the delay_estimator
+  std::string horizon_link;       ///< link name in that estimator's `links`
+  enum class Statistic { bound, p50 };
+  Statistic horizon_statistic = Statistic::bound;  ///< which figure of the estimate is the horizon
+  double horizon_hysteresis_s = 0.001;  ///< re-set the horizon only when it moves more than this [s]
+  /// Add the age of the state sample (its source stamp, corrected by the estimator's clock offset)
+  /// to the horizon.
+  bool use_state_age = true;
+  /// Friction the predictor's plant model includes: false = none (the printed model), true = the
+  /// model's documented nominal friction (docs/models.md §3), the plant's default.
+  bool model_nominal_friction = false;
+  /// Added to every horizon [s]: the time from a command's arrival at the plant to its first
+  /// application, i.e. the plant's polling period (it takes commands once per tick). Default: the
+  /// period of the plant that simulates the controller's robot (0 if none in the scenario).
+  double actuation_delay_s = 0.0;
+};
+
+/// One link a delay_estimator probes: the reader `topic` of service `responder`. Forward probes
+/// take that reader's injected latency; replies take the latency of the optional return reader.
+struct ProbedLinkConfig {
+  std::string name;               ///< key in `links:`; the DelayEstimate's link name
+  std::string responder;          ///< service that owns the reader and answers the probes
+  std::string topic;              ///< the responder's reader
+  std::optional<dds::LinkImpairment> forward_latency;  ///< copied from the responder's reader
+  std::string return_service;     ///< optional: the reader of the reverse path ...
+  std::string return_topic;       ///< ... whose latency the replies take (empty: none)
+  std::optional<dds::LinkImpairment> return_latency;   ///< copied from that reader
+};
+
+/// The delay_estimator service's settings (rate_hz is the probe rate of each link).
+struct DelayEstimatorSettings {
+  std::vector<ProbedLinkConfig> links;
+  double window_s = 0.5;          ///< sliding window of the statistics [s], > 0
+  int clock_probe_every = 10;     ///< one clock probe per link every this many ticks, >= 1
+  double probe_timeout_s = 2.0;   ///< a probe unanswered this long is lost [s], > 0
+};
+
+enum class ServiceKind { station, plant, controller, delay_estimator };
 
 /// Options common to every service.
 struct ServiceConfig {
@@ -94,6 +142,11 @@ struct ServiceConfig {
   /// services (plant, then controller, then station) keeps them from waking on the same instant
   /// and sets the order in which state and commands flow within one period.
   double phase_s = 0.0;
+  /// Artificial offset of this service's application clock [s] (|offset| <= 10 s): added to every
+  /// time stamp it writes into a message (source_time_ns, probe t2/t3), never to the DDS source
+  /// time stamps, which the latency injection uses as the network's time. For tests of
+  /// distributed clocks on one host.
+  double clock_offset_s = 0.0;
 
   // station
   std::optional<ReferenceConfig> reference;
@@ -116,6 +169,13 @@ struct ServiceConfig {
   double reference_scale = 1.0;         ///< controller: target = offset + scale * reference [-], > 0
   Vector3 reference_offset_m = Vector3::Zero();  ///< [m]
   bool reference_offset_home = false;   ///< offset = FK(robot's initial_q) when the file says "home"
+  std::optional<PredictorSettings> predictor;  ///< controller: delay compensation (absent: none)
+
+  // delay_estimator
+  std::optional<DelayEstimatorSettings> estimator;
+
+  /// The reader link of this service that reads `topic`, or nullptr.
+  const LinkConfig* reader_link(const std::string& topic) const;
 };
 
 struct AnalysisConfig {

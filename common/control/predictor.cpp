@@ -35,6 +35,7 @@ std::string_view to_string(PredictorMode mode) {
     case PredictorMode::incremental_rectangle: return "incremental_rectangle";
     case PredictorMode::incremental_trapezoid: return "incremental_trapezoid";
     case PredictorMode::forward_integration: return "forward_integration";
+    case PredictorMode::forward_amortized: return "forward_amortized";
   }
   return "unknown";
 }
@@ -44,7 +45,13 @@ KrsticPredictor::KrsticPredictor(const robots::RobotModel& model, const Predicto
       ts_(c.sample_time_s),
       horizon_s_(c.horizon_s),
       mode_(c.mode),
-      drift_guard_(c.drift_guard) {
+      drift_guard_(c.drift_guard),
+      friction_(c.friction),
+      steps_per_tick_(c.amortized_steps_per_tick) {
+  if (c.amortized_steps_per_tick < 2) {
+    throw std::invalid_argument("KrsticPredictor: amortized_steps_per_tick must be >= 2, got " +
+                                std::to_string(c.amortized_steps_per_tick));
+  }
   if (!(c.sample_time_s > 0.0)) {
     throw std::invalid_argument("KrsticPredictor: sample_time_s must be > 0 s");
   }
@@ -84,7 +91,24 @@ void KrsticPredictor::reset(const JointVector& u_hold) {
   need_rebuild_ = true;
   awaiting_commit_ = false;
   last_window_ = 0;
-  resyncs_ = rebuilds_ = clamped_ = 0;
+  resyncs_ = rebuilds_ = clamped_ = held_ = reanchors_ = 0;
+  chain_ = zero_state(dof);
+  job_active_ = false;
+}
+
+void KrsticPredictor::hold_input(int ticks) {
+  if (ticks <= 0) return;
+  if (awaiting_commit_) commit_input(last_u_);
+  for (int t = 0; t < ticks; ++t) {
+    inputs_[slot(k_)] = last_u_;
+    if (mode_ == PredictorMode::forward_amortized) chain_ = rk4(chain_, last_u_);
+    ++k_;
+  }
+  held_ += ticks;
+  if (mode_ == PredictorMode::incremental_rectangle || mode_ == PredictorMode::incremental_trapezoid) {
+    need_rebuild_ = true;  // the stored rho_i have no terms for the held ticks
+    has_pending_ = false;
+  }
 }
 
 void KrsticPredictor::set_horizon(double horizon_s) {
@@ -101,12 +125,12 @@ void KrsticPredictor::set_horizon(double horizon_s) {
 }
 
 JointState KrsticPredictor::flow(const JointState& x, const JointVector& u) const {
-  return {x.dq, model_.forward_dynamics(x.q, x.dq, u)};
+  return {x.dq, model_.forward_dynamics(x.q, x.dq, u - friction_.torque(x.dq))};
 }
 
 JointState KrsticPredictor::rk4(const JointState& x, const JointVector& u) const {
   return robots::rk4_step(x, ts_, [this, &u](const JointVector& q, const JointVector& dq) {
-    return model_.forward_dynamics(q, dq, u);
+    return model_.forward_dynamics(q, dq, u - friction_.torque(dq));
   });
 }
 
@@ -201,6 +225,32 @@ JointState KrsticPredictor::predict(const JointState& x_now, double age_s) {
     JointState rho = x_now;
     for (int64_t i = first; i < k_; ++i) rho = rk4(rho, input(i));
     rho_ = rho;
+  } else if (mode_ == PredictorMode::forward_amortized) {
+    if (need_rebuild_) {
+      // Start and horizon change: one full integration now (O(window), once).
+      ++rebuilds_;
+      JointState rho = x_now;
+      for (int64_t i = first; i < k_; ++i) rho = rk4(rho, input(i));
+      chain_ = rho;
+      job_active_ = false;
+      need_rebuild_ = false;
+    } else {
+      if (!job_active_) {  // anchor a new background integration on this measurement
+        job_state_ = x_now;
+        job_next_ = first;
+        job_active_ = true;
+      }
+      for (int s = 0; s < steps_per_tick_ && job_next_ < k_; ++s) {
+        job_state_ = rk4(job_state_, input(job_next_));
+        ++job_next_;
+      }
+      if (job_next_ == k_) {  // caught up: the measurement-anchored prediction replaces the chain
+        chain_ = job_state_;
+        job_active_ = false;
+        ++reanchors_;
+      }
+    }
+    rho_ = chain_;
   } else if (need_rebuild_ || first < valid_lo_) {
     rho_ = rebuild(x_now, window);
   } else if (mode_ == PredictorMode::incremental_rectangle) {
@@ -235,7 +285,9 @@ void KrsticPredictor::commit_input(const JointVector& u) {
   }
   inputs_[slot(k_)] = u;
   last_u_ = u;
-  if (mode_ == PredictorMode::incremental_rectangle) {
+  if (mode_ == PredictorMode::forward_amortized) {
+    chain_ = rk4(rho_, u);  // open loop until the next re-anchoring
+  } else if (mode_ == PredictorMode::incremental_rectangle) {
     const JointState f = flow(rho_, u);
     push_term(k_, {ts_ * f.q, ts_ * f.dq});
   } else if (mode_ == PredictorMode::incremental_trapezoid) {

@@ -23,6 +23,7 @@
 
 #include "control/pd_gravity.hpp"
 #include "core/types.hpp"
+#include "robots/friction.hpp"
 #include "robots/integrators.hpp"
 #include "robots/robot_model.hpp"
 
@@ -35,6 +36,11 @@ enum class PredictorMode {
   incremental_rectangle,  ///< eq. 3.17 as printed: left rectangle rule, O(1) per tick
   incremental_trapezoid,  ///< trapezoid rule in the same incremental scheme, O(1) per tick
   forward_integration,    ///< RK4 of the model over the horizon, O(n) per tick (exact reference)
+  /// The forward integration spread over ticks: each tick advances the prediction by one RK4 step
+  /// with the newest input (open loop) and a background integration from a recent measurement by
+  /// `amortized_steps_per_tick` steps; when it has caught up it replaces the prediction. O(1) per
+  /// tick in n; the measurement behind the prediction is at most ~n / (steps - 1) ticks old.
+  forward_amortized,
 };
 
 /// "incremental_rectangle", "incremental_trapezoid", "forward_integration".
@@ -50,6 +56,12 @@ struct PredictorConfig {
   /// Replace the running window sum by a subtraction-free sum once per window length (O(1) per
   /// tick, see docs/predictor.md), so rounding drift of the add/subtract scheme stays bounded.
   bool drift_guard = true;
+  /// Joint friction of the plant as the predictor models it (default: none, the printed model):
+  /// f(x, u) = [dq; H^-1 (u - tau_f(dq) - C dq - G)]. Over a long horizon unmodelled friction
+  /// dominates the prediction error (docs/predictor.md).
+  robots::JointFriction friction;
+  /// forward_amortized: RK4 steps of the background integration per tick, >= 2.
+  int amortized_steps_per_tick = 20;
 };
 
 /// Discrete Krstic predictor around a RobotModel (the controller's model of the plant).
@@ -81,6 +93,11 @@ class KrsticPredictor {
   /// was not called since the last commit.
   void commit_input(const JointVector& u);
 
+  /// Ticks that ran no control step (skipped deadlines of an overrunning loop): the plant held the
+  /// last input over them, so it is recorded `ticks` more times. The incremental modes rebuild
+  /// their window at the next predict(); the forward modes just keep the inputs.
+  void hold_input(int ticks);
+
   /// Changes the horizon at run time (n = round(h / Ts)); the next predict() rebuilds the window
   /// from the stored inputs by one forward integration (O(n) once) and recomputes the sum.
   /// @throws std::invalid_argument if h < 0 or h > max_horizon_s.
@@ -103,8 +120,10 @@ class KrsticPredictor {
   int64_t resyncs() const { return resyncs_; }            ///< drift-guard replacements of the sum
   int64_t rebuilds() const { return rebuilds_; }          ///< window rebuilds (start, horizon change)
   int64_t clamped_ticks() const { return clamped_; }      ///< ticks whose h + age exceeded the max
+  int64_t held_ticks() const { return held_; }            ///< ticks recorded by hold_input()
+  int64_t reanchors() const { return reanchors_; }        ///< forward_amortized: predictions re-anchored
 
-  /// f(x, u) = f0(x) + f1(x) u = [dq; H^-1 (u - C dq - G)] of the model.
+  /// f(x, u) = f0(x) + f1(x) u = [dq; H^-1 (u - tau_f(dq) - C dq - G)] of the model.
   JointState flow(const JointState& x, const JointVector& u) const;
 
  private:
@@ -116,6 +135,7 @@ class KrsticPredictor {
   int cap_ = 0;  // ring capacity (max_samples_ + 2)
   PredictorMode mode_;
   bool drift_guard_;
+  robots::JointFriction friction_;
 
   std::vector<JointVector> inputs_;  // u_i at slot i % cap_
   std::vector<JointState> terms_;    // quadrature term of interval i at slot i % cap_
@@ -135,7 +155,13 @@ class KrsticPredictor {
   bool need_rebuild_ = true;
   bool awaiting_commit_ = false;
   int last_window_ = 0;
-  int64_t resyncs_ = 0, rebuilds_ = 0, clamped_ = 0;
+  int64_t resyncs_ = 0, rebuilds_ = 0, clamped_ = 0, held_ = 0, reanchors_ = 0;
+  // forward_amortized
+  int steps_per_tick_ = 20;
+  JointState chain_;       // open-loop prediction for the next tick: RK4(rho_k, u_k)
+  bool job_active_ = false;
+  JointState job_state_;   // background integration from a measurement ...
+  int64_t job_next_ = 0;   // ... next input index it integrates
 
   const JointVector& input(int64_t i) const;
   /// Ring slot of index i (indices before the first tick are negative).

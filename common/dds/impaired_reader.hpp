@@ -2,10 +2,13 @@
 /// A Reader<T> with optional per-link latency injection (LinkImpairment), same take interface.
 #include <time.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 
+#include "dds/delay_meter.hpp"
 #include "dds/link_impairment.hpp"
 #include "dds/reader.hpp"
 
@@ -21,7 +24,8 @@ inline int64_t realtime_now_ns() noexcept {
 /// Reader<T> + DelayLine: take_each() drains the DDS reader into the delay line and then hands out
 /// the samples that are due (source time stamp + drawn delay <= now, CLOCK_REALTIME). Without an
 /// impairment it is a pass-through (samples are handed out as they are taken, only counted).
-/// SampleMeta.take_time_ns of a released sample is the release time. Never allocates after
+/// SampleMeta.take_time_ns of a released sample is the time it was handed out, available_time_ns
+/// its scheduled release time (source stamp + drawn delay: when the simulated network delivered it). Never allocates after
 /// construction. One thread per reader.
 template <MessageType T>
 class ImpairedReader {
@@ -33,9 +37,14 @@ class ImpairedReader {
   ImpairedReader(const Participant& participant, const Topic<T>& topic, const QosProfile& profile,
                  const std::optional<LinkImpairment>& impairment = std::nullopt,
                  std::size_t capacity = kDefaultCapacity)
-      : reader_(participant, topic, profile) {
+      : reader_(participant, topic, impairment ? deep_history(profile) : profile) {
     if (impairment) line_.emplace(*impairment, capacity);
   }
+
+  /// History depth of an impaired reader's DDS cache, at least: the simulated network still
+  /// delivers every sample when the reading process stalls (a depth-1 cache would keep only the
+  /// newest). History is a reader-local policy: matching is unchanged.
+  static constexpr int kImpairedHistoryDepth = 256;
 
   /// As Reader::take_each (fn(const T&, const SampleMeta&)), with the impairment applied at the
   /// current CLOCK_REALTIME. Returns the number of samples handed to fn.
@@ -86,6 +95,8 @@ class ImpairedReader {
   }
   /// offered / dropped / released / overflow. In pass-through offered == released.
   [[nodiscard]] DelayLineCounters counters() const noexcept { return line_ ? line_->counters() : passthrough_; }
+  /// Delay of every handed-out sample: release (or take) time minus its DDS source time stamp.
+  [[nodiscard]] const DelayMeter& measured_delay() const noexcept { return *meter_; }
   /// Samples taken from DDS and not yet released.
   [[nodiscard]] std::size_t in_flight() const noexcept { return line_ ? line_->in_flight() : 0; }
   Reader<T>& reader() noexcept { return reader_; }
@@ -98,7 +109,10 @@ class ImpairedReader {
 
   template <class F>
   std::size_t pass_through(F& fn) {
-    const std::size_t n = reader_.take_each(fn);
+    const std::size_t n = reader_.take_each([&](const T& sample, const SampleMeta& meta) {
+      meter_->record(meta.take_time_ns - meta.source_timestamp_ns);
+      fn(sample, meta);
+    });
     passthrough_.offered += n;
     passthrough_.released += n;
     return n;
@@ -113,16 +127,24 @@ class ImpairedReader {
 
   template <class F>
   std::size_t release(int64_t now_ns, F& fn) {
-    return line_->release_due(now_ns, [&](const Item& item, int64_t, int64_t) {
+    return line_->release_due(now_ns, [&](const Item& item, int64_t, int64_t release_ns) {
       SampleMeta m = item.meta;
       m.take_time_ns = now_ns;
+      m.available_time_ns = release_ns;
+      meter_->record(now_ns - m.source_timestamp_ns);
       fn(std::as_const(item.sample), std::as_const(m));
     });
+  }
+
+  static QosProfile deep_history(QosProfile profile) {
+    profile.history_depth = std::max(profile.history_depth, kImpairedHistoryDepth);
+    return profile;
   }
 
   Reader<T> reader_;
   std::optional<DelayLine<Item>> line_;
   DelayLineCounters passthrough_;
+  std::unique_ptr<DelayMeter> meter_ = std::make_unique<DelayMeter>();  // 80 kB: off the stack
 };
 
 }  // namespace teleop::dds

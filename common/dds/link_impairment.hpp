@@ -33,12 +33,27 @@ struct LinkImpairment {
   /// If true a sample is never released before one offered earlier (its release time is
   /// max(own, previous release)); if false jitter may reorder samples.
   bool preserve_order = true;
+  /// A change of the constant delay during the run: from `at_s` after the link's first sample
+  /// (its source time stamp) on, the constant part is `delay_s`. For experiments on how
+  /// estimators and predictors follow a changing delay.
+  struct DelayStep {
+    double at_s = 0;     ///< [s] since the first sample offered to the line, >= 0, increasing
+    double delay_s = 0;  ///< new constant delay [s], >= 0
+  };
+  std::vector<DelayStep> delay_steps{};
 
   /// Throws std::invalid_argument naming the offending field.
   void validate() const;
   /// True if the impairment changes nothing (no delay, no jitter, no loss).
   [[nodiscard]] bool is_pass_through() const noexcept {
-    return delay_s == 0 && (jitter == Jitter::none || jitter_s == 0) && loss_probability == 0;
+    return delay_s == 0 && (jitter == Jitter::none || jitter_s == 0) && loss_probability == 0 && delay_steps.empty();
+  }
+  /// The constant delay in force `since_first_s` after the first sample [s].
+  [[nodiscard]] double delay_at(double since_first_s) const noexcept {
+    double d = delay_s;
+    for (const auto& step : delay_steps)
+      if (since_first_s >= step.at_s) d = step.delay_s;
+    return d;
   }
 };
 
@@ -59,8 +74,9 @@ class ImpairmentSampler {
   /// Throws std::invalid_argument if `impairment` is invalid.
   explicit ImpairmentSampler(const LinkImpairment& impairment);
   /// Delay of the next sample [ns], >= 0. Always consumes the same number of draws per call for a
-  /// given jitter kind, so loss and delay sequences are repeatable.
-  int64_t draw_delay_ns();
+  /// given jitter kind, so loss and delay sequences are repeatable. `source_time_ns` (any clock,
+  /// the same for every call) selects the delay step in force; the first call sets the origin.
+  int64_t draw_delay_ns(int64_t source_time_ns = 0);
   /// Whether the next sample is lost.
   bool draw_loss();
   [[nodiscard]] const LinkImpairment& impairment() const noexcept { return imp_; }
@@ -70,6 +86,8 @@ class ImpairmentSampler {
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> unit_{0.0, 1.0};
   std::normal_distribution<double> normal_{0.0, 1.0};
+  bool have_origin_ = false;
+  int64_t origin_ns_ = 0;
 };
 
 /// Fixed-capacity delay line of samples of type T (copyable). Storage is allocated once in the
@@ -94,7 +112,7 @@ class DelayLine {
     ++counters_.offered;
     // Both draws for every sample: the delay sequence does not depend on which samples are lost.
     const bool lost = sampler_.draw_loss();
-    const int64_t delay_ns = sampler_.draw_delay_ns();
+    const int64_t delay_ns = sampler_.draw_delay_ns(source_time_ns);
     if (lost) {
       ++counters_.dropped;
       return;

@@ -6,6 +6,7 @@
 /// | "control"          | best effort | keep last 1 | volatile        | 10 ms    |
 /// | "control_reliable" | reliable    | keep last 1 | volatile        | -        |
 /// | "telemetry"        | reliable    | keep last 100 | volatile      | -        |
+/// | "probe"            | best effort | keep last 64 | volatile       | -        |
 /// | "run_control"      | reliable    | keep last 1 | transient local | -        |
 ///
 /// Matching rule to remember: a reader only matches a writer whose offered QoS is at least as strong

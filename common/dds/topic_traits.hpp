@@ -36,6 +36,24 @@ struct TopicTraits<teleop_msg_RunControl> {
   static constexpr const char* type_name = "teleop::msg::RunControl";
 };
 
+template <>
+struct TopicTraits<teleop_msg_DelayProbe> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_msg_DelayProbe_desc; }
+  static constexpr const char* type_name = "teleop::msg::DelayProbe";
+};
+
+template <>
+struct TopicTraits<teleop_msg_DelayReply> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_msg_DelayReply_desc; }
+  static constexpr const char* type_name = "teleop::msg::DelayReply";
+};
+
+template <>
+struct TopicTraits<teleop_msg_DelayEstimate> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_msg_DelayEstimate_desc; }
+  static constexpr const char* type_name = "teleop::msg::DelayEstimate";
+};
+
 /// Satisfied by the message types that have a TopicTraits specialisation.
 template <class T>
 concept MessageType = requires {

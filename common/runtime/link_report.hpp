@@ -7,7 +7,8 @@
 namespace teleop::runtime {
 
 /// {"offered", "dropped", "released", "overflow", "in_flight", "impaired", and when impaired
-/// "delay_s", "jitter", "jitter_s", "loss_probability", "seed", "preserve_order"}.
+/// "delay_s", "jitter", "jitter_s", "loss_probability", "seed", "preserve_order"}, and
+/// "measured_delay_ms" {samples, mean, p50, p99, max, min}: release time minus DDS source stamp.
 template <class T>
 nlohmann::json link_counters_json(const dds::ImpairedReader<T>& reader) {
   const auto c = reader.counters();
@@ -22,6 +23,10 @@ nlohmann::json link_counters_json(const dds::ImpairedReader<T>& reader) {
     j["seed"] = imp->seed;
     j["preserve_order"] = imp->preserve_order;
   }
+  const auto& m = reader.measured_delay();
+  j["measured_delay_ms"] = {{"samples", m.count()},         {"mean", m.mean_ms()},
+                            {"p50", m.percentile_ms(50)},   {"p99", m.percentile_ms(99)},
+                            {"max", m.max_ms()},            {"min", m.min_ms()}};
   return j;
 }
 

@@ -4,6 +4,7 @@
 /// Every received sample passes one of the check_* functions before anything uses it: a sample
 /// for another robot, with the wrong joint count, a NaN/Inf, or a value outside its plausible range
 /// is rejected (and counted by the caller), never applied.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -42,12 +43,16 @@ inline bool same_robot(const char* id, std::string_view robot_id) {
   return std::strncmp(id, robot_id.data(), robot_id.size()) == 0 && id[robot_id.size()] == '\0';
 }
 
-/// Copies `robot_id` into a fixed IDL string (truncated to fit, always terminated).
-inline void set_robot_id(char (&dst)[32], std::string_view robot_id) {
-  const std::size_t n = std::min<std::size_t>(robot_id.size(), sizeof dst - 1);
-  std::memcpy(dst, robot_id.data(), n);
+/// Copies `text` into a fixed IDL string (string<N-1>: truncated to fit, always terminated).
+template <std::size_t N>
+inline void set_bounded_string(char (&dst)[N], std::string_view text) {
+  const std::size_t n = std::min<std::size_t>(text.size(), N - 1);
+  std::memcpy(dst, text.data(), n);
   dst[n] = '\0';
 }
+
+/// Copies `robot_id` into a fixed IDL string (truncated to fit, always terminated).
+inline void set_robot_id(char (&dst)[32], std::string_view robot_id) { set_bounded_string(dst, robot_id); }
 
 Rejection check_joint_state(const teleop_msg_JointState& m, std::string_view robot_id, int dof, const JointBounds& b);
 Rejection check_effort_command(const teleop_msg_JointEffortCommand& m, std::string_view robot_id, int dof,

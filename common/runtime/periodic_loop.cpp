@@ -39,8 +39,9 @@ int64_t PeriodicLoop::run(int64_t start_wall_ns, double duration_s, const std::a
     sleep_until_monotonic(start_mono + index * period_ns_);
     const int64_t wake = monotonic_ns();
     stats_.record_wake(wake);
-    Tick tick{index, previous_index < 0 ? 0 : index - previous_index, wall_time_ns(),
-              static_cast<double>(phase_ns_ + index * period_ns_) * 1e-9};
+    const int64_t wall = wall_time_ns();
+    Tick tick{index, previous_index < 0 ? 0 : index - previous_index, wall,
+              static_cast<double>(phase_ns_ + index * period_ns_) * 1e-9, wall + clock_offset_ns_};
     body(tick);
     ++ran;
     previous_index = index;

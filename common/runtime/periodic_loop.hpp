@@ -14,6 +14,10 @@ struct Tick {
                          ///< more after an overrun (a simulator integrates this many periods)
   int64_t wall_time_ns;  ///< CLOCK_REALTIME when the tick woke [ns]
   double time_s;         ///< phase + index * period: the tick's nominal time since the run start [s]
+  /// The service's application clock at the wake [ns]: wall_time_ns + the service's artificial
+  /// clock offset (ServiceConfig::clock_offset_s). Message time stamps use it; DDS source time
+  /// stamps and CSV rows keep wall_time_ns.
+  int64_t stamp_ns = 0;
 };
 
 /// Runs a body on absolute deadlines (clock_nanosleep TIMER_ABSTIME on CLOCK_MONOTONIC), so
@@ -33,10 +37,13 @@ class PeriodicLoop {
 
   const LoopStats& stats() const { return stats_; }
   int64_t period_ns() const { return period_ns_; }
+  /// Offset of Tick::stamp_ns from Tick::wall_time_ns [ns] (default 0).
+  void set_clock_offset_ns(int64_t offset_ns) { clock_offset_ns_ = offset_ns; }
 
  private:
   int64_t period_ns_;
   int64_t phase_ns_;
+  int64_t clock_offset_ns_ = 0;
   LoopStats stats_;
 };
 

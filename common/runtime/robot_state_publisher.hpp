@@ -24,8 +24,9 @@ class RobotStatePublisher {
     set_robot_id(cp_.robot_id, robot_id);
   }
 
-  /// Publishes the state sampled at `source_time_ns` with the next sequence number.
-  void publish(int64_t source_time_ns, const JointVector& q, const JointVector& dq, const JointVector& tau,
+  /// Publishes the state sampled at `source_time_ns` (application clock, written into the messages)
+  /// with the next sequence number; `dds_time_ns` (CLOCK_REALTIME) is the DDS source time stamp.
+  void publish(int64_t source_time_ns, int64_t dds_time_ns, const JointVector& q, const JointVector& dq, const JointVector& tau,
                const Vector3& tip, const Vector3& tip_velocity) {
     ++sequence_;
     js_.sequence_number = cp_.sequence_number = sequence_;
@@ -38,8 +39,8 @@ class RobotStatePublisher {
       cp_.position[i] = tip(i);
       cp_.velocity[i] = tip_velocity(i);
     }
-    js_writer_.write(js_, source_time_ns);
-    cp_writer_.write(cp_, source_time_ns);
+    js_writer_.write(js_, dds_time_ns);
+    cp_writer_.write(cp_, dds_time_ns);
   }
 
   uint64_t sequence() const { return sequence_; }

@@ -21,6 +21,7 @@
 #include "dds/reader.hpp"
 #include "dds/topic.hpp"
 #include "runtime/clock.hpp"
+#include "runtime/probe_responder.hpp"
 #include "teleop.h"
 
 namespace teleop::runtime {
@@ -147,6 +148,13 @@ int service_main(int argc, char** argv, config::ServiceKind kind, const std::str
     std::optional<dds::Reader<teleop_msg_RunControl>> run_reader;
     dds::MatchWaiter waiter(participant);
     node->require_matches(waiter);
+    // Answers delay probes on its own thread for the whole life of the service.
+    std::unique_ptr<ProbeResponder> responder;
+    if (ProbeResponder::needed(*scenario, *svc)) {
+      responder = std::make_unique<ProbeResponder>(participant, *scenario, *svc);
+      responder->require_matches(waiter);
+      responder->start();
+    }
     if (!opt.autostart) {
       run_reader.emplace(participant, run_topic, dds::qos_profile("run_control"));
       waiter.add(*run_reader);
@@ -193,12 +201,18 @@ int service_main(int argc, char** argv, config::ServiceKind kind, const std::str
     }
 
     PeriodicLoop loop(svc->rate_hz, svc->phase_s);
+    loop.set_clock_offset_ns(static_cast<int64_t>(svc->clock_offset_s * 1e9));
     std::cerr << tag << ": running " << duration_s << " s at " << svc->rate_hz << " Hz" << std::endl;
     loop.run(start_ns, duration_s, g_stop, [&](const Tick& t) { node->tick(t); });
     loop_done.store(true);
     if (stop_watcher.joinable()) stop_watcher.join();
 
     nlohmann::json report = node->finish();
+    if (responder) {
+      responder->stop();
+      report["probe_responder"] = responder->report();
+    }
+    if (svc->clock_offset_s != 0) report["clock_offset_s"] = svc->clock_offset_s;
     const auto& st = loop.stats();
     report["service"] = svc->name;
     report["kind"] = config::to_string(kind);

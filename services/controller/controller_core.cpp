@@ -1,5 +1,7 @@
 #include "controller/controller_core.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace teleop::controller {
@@ -17,6 +19,21 @@ ControllerCore::ControllerCore(const robots::RobotModel& model, ControllerSettin
   bounds_.q_min = model.limits().q_min.array() - kStateMarginRad;
   bounds_.q_max = model.limits().q_max.array() + kStateMarginRad;
   q_ = dq_ = JointVector::Zero(n);
+  if (settings_.predictor) predictor_ = std::make_unique<control::KrsticPredictor>(model, *settings_.predictor);
+}
+
+void ControllerCore::skipped_ticks(int ticks) {
+  if (predictor_ && predictor_started_) predictor_->hold_input(ticks);
+}
+
+void ControllerCore::set_delay_estimate(double horizon_s, double state_clock_offset_s) {
+  if (!predictor_ || !std::isfinite(horizon_s) || !std::isfinite(state_clock_offset_s) || horizon_s < 0) return;
+  state_clock_offset_ns_ = static_cast<int64_t>(state_clock_offset_s * 1e9);
+  const double h = std::min(horizon_s, settings_.predictor->max_horizon_s);
+  if (std::abs(h - predictor_->horizon_s()) > settings_.horizon_hysteresis_s) {
+    predictor_->set_horizon(h);
+    ++horizon_changes_;
+  }
 }
 
 runtime::Rejection ControllerCore::offer_state(const teleop_msg_JointState& state, double now_s) {
@@ -50,17 +67,36 @@ runtime::Rejection ControllerCore::offer_reference(const teleop_msg_TaskState& r
   return verdict;
 }
 
-std::optional<Command> ControllerCore::step(double now_s) {
+std::optional<Command> ControllerCore::step(double now_s, int64_t now_stamp_ns) {
   if (!have_state_ || !have_reference_ || !joint_target_) return std::nullopt;
   if (now_s - state_time_s_ > settings_.state_timeout_s) return std::nullopt;
   Command c;
   c.qd = joint_target_->q;
   c.dqd = joint_target_->dq;
   c.target = reference_;
-  const JointVector tau =
-      control::pd_gravity(settings_.form, settings_.gains, q_, dq_, c.qd, c.dqd, model_.gravity(q_));
+  c.q_used = q_;
+  c.dq_used = dq_;
+  if (predictor_) {
+    if (!predictor_started_) {
+      // Until the first command arrives the plant holds its gravity-compensated safe stop.
+      predictor_->reset(model_.gravity(q_));
+      predictor_started_ = true;
+    }
+    double age_s = 0;
+    if (settings_.use_state_age && now_stamp_ns > 0) {
+      // The state's stamp is on its writer's clock: bring it onto ours with the estimated offset.
+      age_s = std::max(0.0, static_cast<double>(now_stamp_ns - (state_stamp_ - state_clock_offset_ns_)) * 1e-9);
+    }
+    const auto rho = predictor_->predict({q_, dq_}, age_s);
+    c.q_used = rho.q;
+    c.dq_used = rho.dq;
+    c.horizon_s = predictor_->window_samples() * predictor_->sample_time_s();
+  }
+  const JointVector tau = control::pd_gravity(settings_.form, settings_.gains, c.q_used, c.dq_used, c.qd, c.dqd,
+                                              model_.gravity(c.q_used));
   c.tau = model_.saturate(tau);
   if (c.tau != tau) ++saturated_;
+  if (predictor_) predictor_->commit_input(c.tau);
   c.state_sequence = state_seq_;
   c.state_source_time_ns = state_stamp_;
   c.reference_sequence = reference_seq_;

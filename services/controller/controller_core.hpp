@@ -2,10 +2,14 @@
 /// The controller without DDS: PD+G on the slave (seed 002 eq. 2.2). The reference arrives in task
 /// space (the master's tip, or the station's setpoint), is mapped into the slave's workspace
 /// (target = offset + scale * reference) and into the slave's joints by the slave's IK.
+/// With a predictor (seed 002 section 3.3), PD+G acts on rho, the prediction of the slave's state
+/// when the command will reach it (horizon h + the state sample's age), instead of on the state.
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "control/pd_gravity.hpp"
+#include "control/predictor.hpp"
 #include "control/task_to_joint.hpp"
 #include "runtime/messages.hpp"
 
@@ -18,12 +22,18 @@ struct ControllerSettings {
   double reference_scale = 1.0;    ///< [-]
   Vector3 reference_offset_m = Vector3::Zero();  ///< [m] in the slave's base frame
   double state_timeout_s = 0.05;   ///< no valid state for longer -> stop commanding [s]
+  /// Delay compensation: the Krstic predictor's configuration (sample_time_s = the loop period).
+  std::optional<control::PredictorConfig> predictor;
+  bool use_state_age = true;       ///< add the state sample's age to the horizon
+  double horizon_hysteresis_s = 0.001;  ///< set_delay_estimate moves the horizon only beyond this [s]
 };
 
 /// One computed command and what it was computed from.
 struct Command {
   JointVector tau;                 ///< saturated to the model's limits [N m]
   JointVector qd, dqd;             ///< joint target [rad], [rad/s]
+  JointVector q_used, dq_used;     ///< state PD+G acted on: the measured one, or the prediction rho
+  double horizon_s = 0;            ///< predictor horizon + state age used [s] (0 without predictor)
   control::TaskTarget target;      ///< task-space target in the slave's frame
   uint64_t state_sequence = 0;
   int64_t state_source_time_ns = 0;
@@ -41,7 +51,21 @@ class ControllerCore {
   runtime::Rejection offer_reference(const teleop_msg_TaskState& reference);
 
   /// The command for time `now_s`, or nothing while there is no fresh state or no reference yet.
-  std::optional<Command> step(double now_s);
+  /// @param now_stamp_ns  the controller's application clock [ns] (0: unknown, state age taken as 0)
+  std::optional<Command> step(double now_s, int64_t now_stamp_ns = 0);
+
+  /// A delay estimate for the predictor: the horizon [s] (clamped to max_horizon_s, applied when it
+  /// moved by more than the hysteresis) and the clock offset of the state's writer relative to this
+  /// controller's clock [s] (for the state age). Ignored without a predictor or if not finite.
+  void set_delay_estimate(double horizon_s, double state_clock_offset_s);
+
+  /// `ticks` control periods ran no step (skipped deadlines): the plant holds the last command over
+  /// them, and the predictor records that (KrsticPredictor::hold_input).
+  void skipped_ticks(int ticks);
+
+  /// The predictor, if configured.
+  const control::KrsticPredictor* predictor() const { return predictor_.get(); }
+  int64_t horizon_changes() const { return horizon_changes_; }
 
   const runtime::RejectionCounters& state_counters() const { return state_counters_; }
   const runtime::RejectionCounters& reference_counters() const { return reference_counters_; }
@@ -66,6 +90,10 @@ class ControllerCore {
   runtime::RejectionCounters state_counters_, reference_counters_;
   int64_t unreachable_ = 0;
   int64_t saturated_ = 0;
+  std::unique_ptr<control::KrsticPredictor> predictor_;
+  bool predictor_started_ = false;
+  int64_t state_clock_offset_ns_ = 0;
+  int64_t horizon_changes_ = 0;
 };
 
 }  // namespace teleop::controller

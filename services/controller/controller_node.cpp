@@ -1,5 +1,6 @@
 #include "controller/controller_node.hpp"
 
+#include "runtime/probe_responder.hpp"
 #include "runtime/robot_setup.hpp"
 
 namespace teleop::controller {
@@ -11,9 +12,17 @@ std::vector<runtime::CsvRecorder::Column> columns(int n) {
                                                  {"state_seq", T::integer}, {"state_t_ns", T::integer},
                                                  {"ref_seq", T::integer},   {"ref_t_ns", T::integer}};
   for (const char* p : {"ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy", "ref_vz"}) c.push_back({p, T::real});
-  for (const char* p : {"qd", "dqd", "tau"})
+  for (const char* p : {"qd", "dqd", "tau", "q_used", "dq_used"})
     for (int i = 0; i < n; ++i) c.push_back({p + std::to_string(i), T::real});
+  c.push_back({"horizon_ms", T::real});
   return c;
+}
+
+control::PredictorMode predictor_mode(const std::string& name) {
+  for (auto m : {control::PredictorMode::incremental_rectangle, control::PredictorMode::incremental_trapezoid,
+                 control::PredictorMode::forward_integration, control::PredictorMode::forward_amortized})
+    if (control::to_string(m) == name) return m;
+  throw std::invalid_argument("unknown predictor mode '" + name + "'");  // the scenario loader checked it
 }
 
 ControllerSettings settings_from(const config::Scenario& scenario, const config::ServiceConfig& cfg,
@@ -28,6 +37,17 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
       cfg.reference_offset_home
           ? Vector3(model.forward_kinematics(runtime::to_joint_vector(scenario.robot(cfg.robot).initial_q)))
           : cfg.reference_offset_m;
+  if (cfg.predictor) {
+    control::PredictorConfig p;
+    p.sample_time_s = runtime::period_s(cfg.rate_hz);
+    p.horizon_s = cfg.predictor->horizon_s + cfg.predictor->actuation_delay_s;
+    p.max_horizon_s = cfg.predictor->max_horizon_s + cfg.predictor->actuation_delay_s;
+    p.mode = predictor_mode(cfg.predictor->mode);
+    if (cfg.predictor->model_nominal_friction) p.friction = robots::nominal_friction(model.name());
+    s.predictor = p;
+    s.use_state_age = cfg.predictor->use_state_age;
+    s.horizon_hysteresis_s = cfg.predictor->horizon_hysteresis_s;
+  }
   return s;
 }
 }  // namespace
@@ -46,19 +66,40 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
   runtime::set_robot_id(command_.robot_id, cfg_.robot);
   command_.joint_count = static_cast<uint8_t>(model_->dof());
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(model_->dof()));
+  if (cfg_.predictor && !cfg_.predictor->horizon_estimator.empty()) {
+    estimate_topic_.emplace(ctx.participant, runtime::kEstimateTopic);
+    estimate_reader_.emplace(ctx.participant, *estimate_topic_, dds::qos_profile("telemetry"));
+  }
 }
 
 void ControllerNode::require_matches(dds::MatchWaiter& waiter) {
   waiter.add(state_reader_.reader()).add(reference_reader_.reader());
+  if (estimate_reader_) waiter.add(*estimate_reader_);
+}
+
+void ControllerNode::take_estimates() {
+  const auto& p = *cfg_.predictor;
+  estimate_reader_->take_each([&](const teleop_msg_DelayEstimate& e, const dds::SampleMeta&) {
+    if (p.horizon_link != e.link || p.horizon_estimator != e.estimator) return;
+    if (!e.valid) return;  // nothing measured yet: keep the scenario's horizon_s
+    ++estimates_used_;
+    const double h = p.horizon_statistic == config::PredictorSettings::Statistic::bound ? e.one_way_bound_s
+                                                                                          : e.forward.p50_s;
+    // The estimator and this controller share a clock (one host); the estimate's offset is the
+    // responder's, which is the plant that also writes the state.
+    core_->set_delay_estimate(h + p.actuation_delay_s, e.offset_s);
+  });
 }
 
 void ControllerNode::tick(const runtime::Tick& tick) {
   state_reader_.take_each([&](const teleop_msg_JointState& s, const dds::SampleMeta&) { core_->offer_state(s, tick.time_s); });
   reference_reader_.take_each([&](const teleop_msg_TaskState& r, const dds::SampleMeta&) { core_->offer_reference(r); });
-  const auto command = core_->step(tick.time_s);
+  if (estimate_reader_) take_estimates();
+  if (tick.steps > 1) core_->skipped_ticks(static_cast<int>(tick.steps - 1));
+  const auto command = core_->step(tick.time_s, tick.stamp_ns);
   if (!command) return;  // nothing to act on yet: the plant holds its safe stop
   command_.sequence_number = static_cast<uint64_t>(++commands_sent_);
-  command_.source_time_ns = tick.wall_time_ns;
+  command_.source_time_ns = tick.stamp_ns;
   command_.state_sequence_number = command->state_sequence;
   command_.state_source_time_ns = command->state_source_time_ns;
   runtime::to_array(command->tau, command_.effort);
@@ -76,6 +117,9 @@ void ControllerNode::tick(const runtime::Tick& tick) {
   log_->push_all(command->qd);
   log_->push_all(command->dqd);
   log_->push_all(command->tau);
+  log_->push_all(command->q_used);
+  log_->push_all(command->dq_used);
+  log_->push(command->horizon_s * 1e3);
   log_->commit_row();
 }
 
@@ -93,6 +137,13 @@ nlohmann::json ControllerNode::finish() {
   j["unreachable_references"] = core_->unreachable_references();
   j["links"][cfg_.state_in.topic] = runtime::link_counters_json(state_reader_);
   j["links"][cfg_.reference_in.topic] = runtime::link_counters_json(reference_reader_);
+  if (const auto* p = core_->predictor()) {
+    j["predictor"] = {{"mode", control::to_string(p->mode())}, {"horizon_s", p->horizon_s()},
+                      {"window_samples", p->window_samples()}, {"horizon_changes", core_->horizon_changes()},
+                      {"estimates_used", estimates_used_},   {"clamped_ticks", p->clamped_ticks()},
+                      {"rebuilds", p->rebuilds()},           {"resyncs", p->resyncs()},
+                      {"held_ticks", p->held_ticks()},       {"reanchors", p->reanchors()}};
+  }
   return j;
 }
 

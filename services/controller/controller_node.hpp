@@ -2,6 +2,7 @@
 /// DDS wiring of the controller: the robot's measured_js and a TaskState reference in, servo_jf
 /// out, one CSV row per tick.
 #include <memory>
+#include <optional>
 
 #include "controller/controller_core.hpp"
 #include "dds/impaired_reader.hpp"
@@ -21,6 +22,7 @@ class ControllerNode final : public runtime::ServiceNode {
   nlohmann::json finish() override;
 
  private:
+  void take_estimates();  // the predictor's horizon from the delay estimator
   const config::ServiceConfig& cfg_;
   std::unique_ptr<robots::RobotModel> model_;
   std::unique_ptr<ControllerCore> core_;
@@ -33,6 +35,9 @@ class ControllerNode final : public runtime::ServiceNode {
   teleop_msg_JointEffortCommand command_{};
   int64_t commands_sent_ = 0;
   std::unique_ptr<runtime::CsvRecorder> log_;
+  std::optional<dds::Topic<teleop_msg_DelayEstimate>> estimate_topic_;  ///< with predictor.horizon_from
+  std::optional<dds::Reader<teleop_msg_DelayEstimate>> estimate_reader_;
+  int64_t estimates_used_ = 0;
 };
 
 }  // namespace teleop::controller

@@ -1,3 +1,6 @@
 # Core (no DDS) as a library so unit tests link it directly; the node and main add the DDS wiring.
 add_library(teleop_delay_estimator_core estimator_core.cpp)
 target_include_directories(teleop_delay_estimator_core PUBLIC ${PROJECT_SOURCE_DIR}/services)
+
+add_executable(teleop_delay_estimator main.cpp estimator_node.cpp)
+target_link_libraries(teleop_delay_estimator PRIVATE teleop_delay_estimator_core teleop_runtime)

@@ -2,6 +2,7 @@
 
 #include <iostream>
 
+#include "robots/scaled_mass_model.hpp"
 #include "runtime/robot_setup.hpp"
 
 namespace teleop::plant {
@@ -39,7 +40,8 @@ std::vector<runtime::CsvRecorder::Column> columns(int n) {
 
 PlantNode::PlantNode(runtime::ServiceContext& ctx)
     : cfg_(ctx.service),
-      model_(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model)),
+      model_(robots::with_mass_scale(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model),
+                                      ctx.scenario.robot(cfg_.robot).mass_scale)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
       command_topic_(ctx.participant, cfg_.command_in.topic),
       command_reader_(ctx.participant, command_topic_, dds::qos_profile(cfg_.command_in.qos), cfg_.command_in.latency),
@@ -50,15 +52,41 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx)
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(model_->dof()));
 }
 
+void PlantNode::replay_missed_periods(const runtime::Tick& tick) {
+  // The host stalled and deadlines were skipped. The simulated device did not stall: integrate
+  // the missed periods one by one, each with the commands that had arrived by then (their release
+  // time behind the injected latency), as if every tick had run on time.
+  pending_count_ = 0;
+  command_reader_.take_each([&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta& m) {
+    if (pending_count_ < pending_.size()) pending_[pending_count_++] = {c, m.available_time_ns};
+    else core_->offer_command(c, tick.time_s);  // more than the buffer holds: take it at once
+  });
+  const auto dt_ns = static_cast<int64_t>(dt_s_ * 1e9);
+  std::size_t next = 0;
+  for (int64_t i = 1; i <= tick.steps; ++i) {
+    const int64_t behind = tick.steps - i;  // periods before this tick
+    const int64_t period_wall_ns = tick.wall_time_ns - behind * dt_ns;
+    const double period_time_s = tick.time_s - static_cast<double>(behind) * dt_s_;
+    while (next < pending_count_ && (behind == 0 || pending_[next].available_ns <= period_wall_ns))
+      core_->offer_command(pending_[next++].command, period_time_s);
+    core_->step(period_time_s, 1, dt_s_);
+  }
+  replayed_periods_ += tick.steps - 1;
+}
+
 void PlantNode::require_matches(dds::MatchWaiter& waiter) { waiter.add(command_reader_.reader()); }
 
 void PlantNode::tick(const runtime::Tick& tick) {
-  command_reader_.take_each([&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta&) {
-    core_->offer_command(c, tick.time_s);
-  });
-  // Bring the simulation to this tick's time, choose the torque for the coming period, publish.
-  core_->step(tick.time_s, tick.steps, dt_s_);
-  publisher_.publish(tick.wall_time_ns, core_->q(), core_->dq(), core_->applied_torque(), core_->tip_position(),
+  if (tick.steps <= 1) {
+    command_reader_.take_each([&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta&) {
+      core_->offer_command(c, tick.time_s);
+    });
+    // Bring the simulation to this tick's time, choose the torque for the coming period, publish.
+    core_->step(tick.time_s, tick.steps, dt_s_);
+  } else {
+    replay_missed_periods(tick);
+  }
+  publisher_.publish(tick.stamp_ns, tick.wall_time_ns, core_->q(), core_->dq(), core_->applied_torque(), core_->tip_position(),
                      core_->tip_velocity());
   log_->begin_row();
   log_->push_int(tick.wall_time_ns);
@@ -91,6 +119,7 @@ nlohmann::json PlantNode::finish() {
       {"wrong_robot", c.wrong_robot}, {"joint_count", c.joint_count}, {"non_finite", c.non_finite},
       {"out_of_range", c.out_of_range}};
   j["safe_stop_entries"] = core_->safe_stop_entries();
+  j["replayed_periods"] = replayed_periods_;
   j["saturated_steps"] = core_->saturated_steps();
   j["end_stop_hits"] = core_->end_stop_hits();
   j["final_mode"] = core_->mode() == Mode::safe_stop ? "safe_stop" : "following";

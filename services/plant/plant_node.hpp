@@ -1,5 +1,6 @@
 #pragma once
 /// DDS wiring of the plant: servo_jf in, measured_js / measured_cp out, one CSV row per tick.
+#include <array>
 #include <memory>
 
 #include "plant/plant_core.hpp"
@@ -17,6 +18,8 @@ class PlantNode final : public runtime::ServiceNode {
   explicit PlantNode(runtime::ServiceContext& ctx);
   void require_matches(dds::MatchWaiter& waiter) override;
   void tick(const runtime::Tick& tick) override;
+  /// A tick after skipped deadlines: the missed periods are simulated one by one.
+  void replay_missed_periods(const runtime::Tick& tick);
   nlohmann::json finish() override;
 
  private:
@@ -28,6 +31,14 @@ class PlantNode final : public runtime::ServiceNode {
   dds::ImpairedReader<teleop_msg_JointEffortCommand> command_reader_;  ///< latency: cfg_.command_in.latency
   runtime::RobotStatePublisher publisher_;
   std::unique_ptr<runtime::CsvRecorder> log_;
+  /// Commands taken in a tick that follows skipped deadlines, replayed period by period.
+  struct PendingCommand {
+    teleop_msg_JointEffortCommand command;
+    int64_t available_ns;
+  };
+  std::array<PendingCommand, 256> pending_{};
+  std::size_t pending_count_ = 0;
+  int64_t replayed_periods_ = 0;
 };
 
 }  // namespace teleop::plant

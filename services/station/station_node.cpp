@@ -1,5 +1,6 @@
 #include "station/station_node.hpp"
 
+#include "robots/scaled_mass_model.hpp"
 #include "runtime/robot_setup.hpp"
 
 namespace teleop::station {
@@ -22,7 +23,8 @@ control::PdGains gains_from(const config::ControlLawConfig& law) {
 
 StationNode::StationNode(runtime::ServiceContext& ctx)
     : cfg_(ctx.service),
-      model_(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model)),
+      model_(robots::with_mass_scale(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model),
+                                      ctx.scenario.robot(cfg_.robot).mass_scale)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
       publisher_(ctx.participant, cfg_.robot, cfg_.measured_js_topic, cfg_.measured_cp_topic, cfg_.publish_qos),
       setpoint_topic_(ctx.participant, cfg_.setpoint_cp_topic),
@@ -40,11 +42,11 @@ StationNode::StationNode(runtime::ServiceContext& ctx)
 
 void StationNode::tick(const runtime::Tick& tick) {
   core_->step(tick.time_s, tick.steps, dt_s_);
-  publisher_.publish(tick.wall_time_ns, core_->measured_q(), core_->measured_dq(), core_->torque(),
+  publisher_.publish(tick.stamp_ns, tick.wall_time_ns, core_->measured_q(), core_->measured_dq(), core_->torque(),
                      core_->measured_tip_position(), core_->measured_tip_velocity());
   const auto& ref = core_->reference();
   setpoint_.sequence_number = publisher_.sequence();
-  setpoint_.source_time_ns = tick.wall_time_ns;
+  setpoint_.source_time_ns = tick.stamp_ns;
   for (int i = 0; i < 3; ++i) {
     setpoint_.position[i] = ref.position(i);
     setpoint_.velocity[i] = ref.velocity(i);

@@ -23,6 +23,9 @@ struct SampleMeta {
   /// exposes no reception timestamp, so this is the closest substitute (it includes the time the
   /// sample waited in the reader cache).
   int64_t take_time_ns = 0;
+  /// When the sample became available to the service [ns since the Unix epoch]: its scheduled
+  /// release time behind an injected latency (ImpairedReader), otherwise the take time.
+  int64_t available_time_ns = 0;
 };
 
 namespace detail {

@@ -113,6 +113,7 @@ std::size_t ReaderCore::take_batch(void** buffers, bool* valid, SampleMeta* meta
     valid[i] = infos[i].valid_data;
     meta[i].source_timestamp_ns = infos[i].source_timestamp;
     meta[i].take_time_ns = now;
+    meta[i].available_time_ns = now;
   }
   return static_cast<std::size_t>(rc);
 }

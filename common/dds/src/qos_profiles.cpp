@@ -31,6 +31,14 @@ const std::vector<QosProfile>& registry() {
        .history_depth = 100,
        .deadline_s = std::nullopt,
        .durability = Durability::kVolatile},
+      {.name = "probe",
+       .description = "delay-estimator probes and replies: a few per second per link, each one "
+                      "counts (a lost probe is counted, never retransmitted: a retransmission "
+                      "would measure the retry, not the link)",
+       .reliability = Reliability::kBestEffort,
+       .history_depth = 64,
+       .deadline_s = std::nullopt,
+       .durability = Durability::kVolatile},
       {.name = "run_control",
        .description = "launcher commands: late joiners receive the latest command",
        .reliability = Reliability::kReliable,

@@ -3,7 +3,11 @@
 // edits one thing of it with edited().
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
+
+#include "config/scenario.hpp"
+#include "temp_dir.hpp"  // tests/unit/common
 
 namespace teleop::config::test_data {
 
@@ -74,5 +78,31 @@ inline std::string edited(const std::string& from, const std::string& to, std::s
   }
   return text.replace(at, from.size(), to);
 }
+
+/// Writes scenario texts to a temporary folder and checks load errors.
+class ScenarioFileTest : public ::testing::Test {
+ protected:
+  std::filesystem::path write(const std::string& text) { return dir_.write("scenario.yaml", text); }
+
+  /// Loading `text` throws a ScenarioError "<file>: ...<field>: ...<problem>... (got '<value>')".
+  void expect_error(const std::string& text, const std::string& field, const std::string& problem,
+                    const std::string& value) {
+    const auto file = write(text);
+    try {
+      load_scenario(file);
+      ADD_FAILURE() << "expected a ScenarioError for " << field;
+    } catch (const ScenarioError& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.rfind(std::filesystem::absolute(file).string() + ": ", 0), 0u) << msg;
+      EXPECT_NE(msg.find(": " + field + ": "), std::string::npos) << msg;
+      EXPECT_NE(msg.find(problem), std::string::npos) << msg;
+      if (!value.empty()) {
+        EXPECT_NE(msg.find("(got '" + value + "')"), std::string::npos) << msg;
+      }
+    }
+  }
+
+  teleop::test::TempDir dir_;
+};
 
 }  // namespace teleop::config::test_data

@@ -7,12 +7,10 @@
 
 #include "config/scenario.hpp"
 #include "base_scenario.hpp"
-#include "temp_dir.hpp"  // tests/unit/common
 
 namespace teleop::config {
 namespace {
 
-using teleop::test::TempDir;
 using test_data::edited;
 using test_data::kBase;
 using Jitter = dds::LinkImpairment::Jitter;
@@ -23,30 +21,7 @@ std::string with_command_latency(const std::string& block) {
                 "      topic: slave/servo_jf\n      qos: control\n      latency:\n" + block);
 }
 
-class LatencyConfigTest : public ::testing::Test {
- protected:
-  std::filesystem::path write(const std::string& text) { return dir_.write("scenario.yaml", text); }
-
-  void expect_error(const std::string& text, const std::string& field, const std::string& problem,
-                    const std::string& value) {
-    const auto file = write(text);
-    try {
-      load_scenario(file);
-      ADD_FAILURE() << "expected a ScenarioError for " << field;
-    } catch (const ScenarioError& e) {
-      const std::string msg = e.what();
-      const std::string path = std::filesystem::absolute(file).string();
-      EXPECT_EQ(msg.rfind(path + ": ", 0), 0u) << msg;
-      EXPECT_NE(msg.find(": " + field + ": "), std::string::npos) << msg;
-      EXPECT_NE(msg.find(problem), std::string::npos) << msg;
-      if (!value.empty()) {
-        EXPECT_NE(msg.find("(got '" + value + "')"), std::string::npos) << msg;
-      }
-    }
-  }
-
-  TempDir dir_;
-};
+using LatencyConfigTest = test_data::ScenarioFileTest;
 
 TEST_F(LatencyConfigTest, AbsentMeansNoImpairment) {
   const Scenario s = load_scenario(write(kBase));

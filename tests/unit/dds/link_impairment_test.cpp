@@ -212,7 +212,9 @@ TEST(DelayLine, PreserveOrderNeverReorders) {
   for (std::size_t i = 0; i < out.size(); ++i) {
     EXPECT_EQ(out[i].value, static_cast<int>(i));
     EXPECT_GE(out[i].release_ns - out[i].source_ns, 10 * kMs);  // never below the smallest draw
-    if (i > 0) EXPECT_GE(out[i].release_ns, out[i - 1].release_ns);
+    if (i > 0) {
+      EXPECT_GE(out[i].release_ns, out[i - 1].release_ns);
+    }
   }
 }
 

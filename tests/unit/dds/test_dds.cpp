@@ -115,7 +115,7 @@ TEST(QosProfiles, UnknownProfileThrowsListingKnownOnes) {
 
 TEST(QosProfiles, NamesAreTheFourProfiles) {
   EXPECT_EQ(td::qos_profile_names(),
-            (std::vector<std::string>{"control", "control_reliable", "telemetry", "run_control"}));
+            (std::vector<std::string>{"control", "control_reliable", "telemetry", "probe", "run_control"}));
   for (const auto& name : td::qos_profile_names()) EXPECT_EQ(td::qos_profile(name).name, name);
 }
 
@@ -158,6 +158,7 @@ TEST(QosProfiles, PoliciesReadBackFromWriterAndReader) {
       {"control", {DDS_RELIABILITY_BEST_EFFORT, 1, DDS_DURABILITY_VOLATILE, DDS_MSECS(10)}},
       {"control_reliable", {DDS_RELIABILITY_RELIABLE, 1, DDS_DURABILITY_VOLATILE, DDS_INFINITY}},
       {"telemetry", {DDS_RELIABILITY_RELIABLE, 100, DDS_DURABILITY_VOLATILE, DDS_INFINITY}},
+      {"probe", {DDS_RELIABILITY_BEST_EFFORT, 64, DDS_DURABILITY_VOLATILE, DDS_INFINITY}},
       {"run_control", {DDS_RELIABILITY_RELIABLE, 1, DDS_DURABILITY_TRANSIENT_LOCAL, DDS_INFINITY}},
   };
   for (const auto& [name, want] : cases) {

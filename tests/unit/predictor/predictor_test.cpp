@@ -9,6 +9,7 @@
 #include <deque>
 #include <functional>
 #include <memory>
+#include <string>
 #include <stdexcept>
 #include <vector>
 
@@ -268,6 +269,80 @@ TEST(KrsticPredictor, ClosedLoopOmniWith50msDelay) {
   EXPECT_LT(fwd.lag_err_max, 1e-3);
   EXPECT_LT(trap.lag_err_max, 1e-3);
   EXPECT_LT(10 * fwd.lag_err_max, none.lag_err_max);
+}
+
+// ------------------------------------------------------------------------------- (c') forward_amortized
+
+TEST(KrsticPredictor, AmortizedForwardModeIsExactOpenLoopAtEveryHorizon) {
+  // Its open-loop chain and its re-anchored integrations use the plant's own RK4 with the
+  // inputs the plant will get: with an exact model it is as exact as forward integration.
+  for (const double h : {0.005, 0.05, 0.5}) {
+    const double e = open_loop_prediction_error(PredictorMode::forward_amortized, h);
+    std::printf("[open loop h = %3.0f ms] forward_amortized max |rho_k - x_{k+n}| %.3e\n", h * 1e3, e);
+    EXPECT_LT(e, 1e-9) << h;
+  }
+  EXPECT_LT(open_loop_prediction_error(PredictorMode::forward_amortized, 0.05, 20), 1e-9);  // with state age
+}
+
+TEST(KrsticPredictor, AmortizedForwardModeTracksWith500msDelayAndReanchorsEveryFewTicks) {
+  const ClosedLoopResult amortized = closed_loop(true, PredictorMode::forward_amortized);
+  const ClosedLoopResult fwd = closed_loop(true, PredictorMode::forward_integration);
+  print("forward_amortized", amortized);
+  ASSERT_TRUE(amortized.finite);
+  EXPECT_LT(amortized.lag_err_max, 1e-3);
+  EXPECT_EQ(amortized.end_stop_hits, 0);
+  EXPECT_NEAR(amortized.lag_err_max, fwd.lag_err_max, 1e-6);  // the same prediction, cheaper
+
+  // With 20 steps per tick a 500-sample window is caught up in ceil(500 / 19) = 27 ticks.
+  const auto model = robots::make_robot_model("phantom_omni");
+  KrsticPredictor p(*model, config(PredictorMode::forward_amortized, 0.5));
+  p.reset(model->gravity(omni_q0()));
+  const JointState x{omni_q0(), JointVector::Zero(3)};
+  for (int k = 0; k < 1 + 27 * 10; ++k) {
+    p.predict(x);
+    p.commit_input(model->gravity(omni_q0()));
+  }
+  EXPECT_EQ(p.rebuilds(), 1);
+  EXPECT_EQ(p.reanchors(), 10);
+}
+
+TEST(KrsticPredictor, HeldInputsOfSkippedTicksKeepThePredictionExact) {
+  // An overrunning controller skips deadlines; the plant holds the last input over them. Recording
+  // them with hold_input() keeps every mode's prediction equal to the plant's future state.
+  const auto model = robots::make_robot_model("phantom_omni");
+  const double h = 0.05;
+  const int n = 50;
+  for (const auto mode : {PredictorMode::forward_integration, PredictorMode::forward_amortized,
+                          PredictorMode::incremental_trapezoid}) {
+    const JointVector u_hold = model->gravity(omni_q0());
+    DelayedPlant plant(*model, n, u_hold, omni_q0());
+    KrsticPredictor p(*model, config(mode, h));
+    p.reset(u_hold);
+    std::vector<JointState> x, rho;
+    std::vector<int64_t> predicted_at;
+    JointVector u = u_hold;
+    for (int64_t k = 0; k < 2000 + n; ++k) {
+      x.push_back(plant.state());
+      const bool skipped = k % 97 == 50 || k % 97 == 51;  // two deadlines missed now and then
+      if (k < 2000) {
+        if (skipped) {
+          p.hold_input(1);
+        } else {
+          rho.push_back(p.predict(x.back()));
+          predicted_at.push_back(k);
+          u = open_loop_input(*model, k);
+          p.commit_input(u);
+        }
+      }
+      plant.step(u);  // skipped ticks: the plant gets the previous command again
+    }
+    double err = 0;
+    for (std::size_t i = 0; i < rho.size(); ++i) err = std::max(err, state_error(rho[i], x[predicted_at[i] + n]));
+    std::printf("[held inputs, h = 50 ms] %-22s max |rho_k - x_{k+n}| %.3e, held %lld\n",
+                std::string(to_string(mode)).c_str(), err, static_cast<long long>(p.held_ticks()));
+    EXPECT_GT(p.held_ticks(), 30);
+    EXPECT_LT(err, mode == PredictorMode::incremental_trapezoid ? 1e-4 : 1e-9) << to_string(mode);
+  }
 }
 
 // ------------------------------------------------------------------------------- (d) set_horizon

@@ -1,0 +1,74 @@
+#pragma once
+/// The responder side of the delay estimator's probes, run by any service that a delay_estimator
+/// names as the owner of a probed link (services.<estimator>.links.<link>.service).
+///
+/// It answers DelayProbe with DelayReply on its own thread, so a probe is answered at the moment
+/// its injected latency elapses, not at the next control tick, and the control loop never waits
+/// for it. A link probe first goes through a DelayLine with the same LinkImpairment as the
+/// service's reader of that topic (its own random stream: seed + 1, so probes draw delays from
+/// the same distribution without changing the data's draws); a clock probe is answered at once.
+/// t2 and t3 are read from the service's application clock (CLOCK_REALTIME + clock_offset_s).
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "config/scenario.hpp"
+#include "dds/link_impairment.hpp"
+#include "dds/participant.hpp"
+#include "dds/reader.hpp"
+#include "dds/topic.hpp"
+#include "dds/wait.hpp"
+#include "dds/writer.hpp"
+#include "teleop.h"
+
+namespace teleop::runtime {
+
+/// Topic names of the delay-estimation traffic (their own topics: never mixed with control data).
+inline constexpr const char* kProbeTopic = "delay/probe";
+inline constexpr const char* kReplyTopic = "delay/reply";
+inline constexpr const char* kEstimateTopic = "delay/estimate";
+
+class ProbeResponder {
+ public:
+  /// True if some delay_estimator of `scenario` probes a reader of service `self`.
+  static bool needed(const config::Scenario& scenario, const config::ServiceConfig& self);
+
+  /// Creates the probe reader, the reply writer and one delay line per probed topic.
+  ProbeResponder(dds::Participant& participant, const config::Scenario& scenario, const config::ServiceConfig& self);
+  ~ProbeResponder();
+  ProbeResponder(const ProbeResponder&) = delete;
+  ProbeResponder& operator=(const ProbeResponder&) = delete;
+
+  /// The probe reader must see the estimators' writers before the run starts.
+  void require_matches(dds::MatchWaiter& waiter) const;
+  /// Starts the answering thread (idempotent).
+  void start();
+  /// Stops and joins it.
+  void stop();
+  /// {"answered", "answered_clock", "ignored" (for other services), "unknown_topic", "dropped", "overflow"}.
+  nlohmann::json report() const;
+
+ private:
+  void run();
+  void reply(const teleop_msg_DelayProbe& probe, int64_t t2_ns);
+  int64_t app_now_ns() const;
+
+  std::string self_;
+  int64_t clock_offset_ns_;
+  dds::Topic<teleop_msg_DelayProbe> probe_topic_;
+  dds::Topic<teleop_msg_DelayReply> reply_topic_;
+  dds::Reader<teleop_msg_DelayProbe> probe_reader_;
+  dds::Writer<teleop_msg_DelayReply> reply_writer_;
+  /// Probed reader topic -> delay line with that reader's impairment (pass-through if none).
+  std::map<std::string, std::unique_ptr<dds::DelayLine<teleop_msg_DelayProbe>>> lines_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  std::atomic<int64_t> answered_{0}, answered_clock_{0}, ignored_{0}, unknown_topic_{0};
+};
+
+}  // namespace teleop::runtime

@@ -1,0 +1,89 @@
+# Seed 002, experiment 4: the 500 ms command delay of experiment 3, compensated by the Krstic
+# predictor (seed 002 eqs. 3.1-3.3) around the same PD+G. The horizon is the delay estimator's
+# upper bound of the link's one-way delay (0.5 s until its first estimate); the state sample's
+# age is added. Mode forward_amortized: the exact forward integration of the model, spread over
+# ticks so a tick costs the same at any horizon; the incremental modes of eq. 3.17 are not stable
+# at 500 ms on this plant (docs/predictor.md).
+scenario: seed002_exp4
+description: experiment 3 with the Krstic predictor compensating the 500 ms command delay
+duration_s: 10
+
+robots:
+  master:
+    model: phantom_premium
+    initial_q: [0, 0, 0]
+  slave:
+    model: phantom_omni
+    initial_q: [0, 0, 0]
+
+services:
+  station:
+    kind: station
+    robot: master
+    rate_hz: 1000
+    realtime_priority: 30 # SCHED_FIFO for the whole process (falls back with a message if not allowed)
+    phase_s: 0.0006       # within each 1 ms period: plant at 0, controller at 0.3 ms, station at 0.6 ms
+    reference:
+      type: circle          # seed 002 eq. 4.1
+      center_m: [0, 0, 0]   # the Premium's tip at q = 0
+      radius_m: 0.035
+      period_s: 6
+      plane: xz
+    control:
+      law: pd_gravity_tracking
+      kp: [2.0, 2.0, 2.0]
+      kd: [0.03, 0.03, 0.03]
+
+  controller:
+    kind: controller
+    robot: slave
+    rate_hz: 1000
+    realtime_priority: 30 # SCHED_FIFO for the whole process (falls back with a message if not allowed)
+    phase_s: 0.0003       # runs 0.3 ms after the plant published its state
+    control:
+      law: pd_gravity_tracking
+      kp: [2.5, 2.5, 2.5]
+      kd: [0.05, 0.05, 0.05]
+    reference:
+      topic: master/measured_cp   # the master's measured tip
+      qos: control
+      scale: 1.0
+      offset_m: home              # master origin -> the Omni's tip at its initial posture
+    state:
+      topic: slave/measured_js
+      qos: control
+    predictor:
+      mode: forward_amortized
+      horizon_s: 0.5              # used until the estimator's first estimate
+      max_horizon_s: 1.0
+      model_friction: nominal     # the plant's friction is part of the model it predicts with
+      horizon_from:
+        estimator: delay_estimator
+        link: slave_command
+        statistic: bound          # the seed compensated with the characterised upper bound
+
+  plant:
+    kind: plant
+    robot: slave
+    rate_hz: 1000
+    realtime_priority: 30 # SCHED_FIFO for the whole process (falls back with a message if not allowed)
+    command:
+      topic: slave/servo_jf
+      qos: control
+      latency:
+        delay_s: 0.5      # seed 002 section 4: 500 ms on the command path to the slave
+    command_timeout_s: 0.05
+
+  delay_estimator:
+    kind: delay_estimator
+    rate_hz: 100          # one probe per link every 10 ms (control traffic: 3 x 1000 samples/s)
+    realtime_priority: 30 # probe time stamps taken without being preempted by the 1 kHz loops
+    window_s: 0.5         # statistics over the last 0.5 s of probes
+    clock_probe_every: 10 # one clock-offset probe per link every 100 ms
+    links:
+      slave_command:      # the controller -> plant command link, as the plant reads it
+        service: plant
+        topic: slave/servo_jf
+
+analysis:
+  settle_s: 3
