@@ -104,7 +104,11 @@ void ProbeResponder::run() {
     });
     const int64_t release_now = dds::realtime_now_ns();
     for (auto& [topic, line] : lines_)
-      line->release_due(release_now, [&](const teleop_msg_DelayProbe& probe, int64_t, int64_t) { reply(probe, app_now_ns()); });
+      line->release_due(release_now, [&](const teleop_msg_DelayProbe& probe, int64_t, int64_t release_ns) {
+        // Received when the simulated network delivered it; this thread's wake-up latency is the
+        // responder's processing time (t3 - t2), which the round trip excludes.
+        reply(probe, release_ns + clock_offset_ns_);
+      });
   }
 }
 

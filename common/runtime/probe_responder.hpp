@@ -7,7 +7,8 @@
 /// for it. A link probe first goes through a DelayLine with the same LinkImpairment as the
 /// service's reader of that topic (its own random stream: seed + 1, so probes draw delays from
 /// the same distribution without changing the data's draws); a clock probe is answered at once.
-/// t2 and t3 are read from the service's application clock (CLOCK_REALTIME + clock_offset_s).
+/// t2 and t3 are on the service's application clock (CLOCK_REALTIME + clock_offset_s); t2 of a
+/// link probe is its release time (when the simulated network delivered it), t3 the reply's send.
 #include <atomic>
 #include <cstdint>
 #include <map>

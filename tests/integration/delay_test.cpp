@@ -116,7 +116,10 @@ TEST(DelayEstimatorOverDds, ConstantDelaysClockOffsetAndAStep) {
   // The summary's delay section puts injected, measured and estimated figures side by side.
   const auto& d = run.summary["delay"]["plant:slave/servo_jf"];
   ASSERT_FALSE(d.is_null()) << run.summary["delay"].dump(2);
-  EXPECT_NEAR(d["measured_ms"]["p50"].get<double>(), 5.0, 0.5) << d.dump();
+  // The plant takes commands once per 1 ms tick, 0.7 ms after the controller's phase: the delay it
+  // sees is the injected 5 ms plus that wait.
+  EXPECT_GE(d["measured_ms"]["p50"].get<double>(), 5.0) << d.dump();
+  EXPECT_LE(d["measured_ms"]["p50"].get<double>(), 6.2) << d.dump();
   EXPECT_EQ(d["estimator"]["link"], "command");
 }
 
