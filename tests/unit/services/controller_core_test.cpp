@@ -266,5 +266,81 @@ TEST_F(ControllerCoreTest, GainsOfWrongSizeThrow) {
   EXPECT_THROW(ControllerCore(*model_, s), std::invalid_argument);
 }
 
+// ------------------------------------------------------------------------------ predictor
+
+class ControllerPredictorTest : public ControllerCoreTest {
+ protected:
+  ControllerSettings predictive(double horizon_s) const {
+    ControllerSettings s = settings(control::PdForm::tracking);
+    control::PredictorConfig p;
+    p.sample_time_s = 1e-3;
+    p.horizon_s = horizon_s;
+    p.max_horizon_s = 1.0;
+    p.mode = control::PredictorMode::forward_integration;
+    s.predictor = p;
+    return s;
+  }
+  /// A core fed one state and a reachable reference.
+  void feed(ControllerCore& core, int64_t state_stamp_ns) const {
+    auto m = state_msg(q_, dq_, 1);
+    m.source_time_ns = state_stamp_ns;
+    ASSERT_EQ(core.offer_state(m, 0.0), runtime::Rejection::none);
+    ASSERT_EQ(core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1)),
+              runtime::Rejection::none);
+  }
+};
+
+TEST_F(ControllerPredictorTest, PdGravityActsOnTheStatePredictedOverHorizonAndAge) {
+  ControllerCore core(*model_, predictive(0.05));
+  const int64_t stamp = 5'000'000'000LL;
+  feed(core, stamp);
+  // The state is 10 ms old on the controller's clock: the window is 50 + 10 samples.
+  const auto c = core.step(0.0, stamp + 10'000'000);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_DOUBLE_EQ(c->horizon_s, 0.060);
+  // What PD+G acted on is the model's own forward integration of the held input G(q) from (q, dq).
+  control::KrsticPredictor reference(*model_, predictive(0.05).predictor.value());
+  reference.reset(model_->gravity(q_));
+  const auto rho = reference.predict({q_, dq_}, 0.010);
+  EXPECT_LT((c->q_used - rho.q).norm(), 1e-12);
+  EXPECT_GT((c->q_used - q_).norm(), 1e-3);  // 60 ms of motion at dq: the prediction moved
+  const JointVector tau = control::pd_gravity(control::PdForm::tracking, predictive(0.05).gains, rho.q, rho.dq,
+                                              c->qd, c->dqd, model_->gravity(rho.q));
+  EXPECT_LT((c->tau - model_->saturate(tau)).norm(), 1e-12);
+}
+
+TEST_F(ControllerPredictorTest, EstimatesMoveTheHorizonBeyondTheHysteresisAndCorrectTheClockOffset) {
+  ControllerCore core(*model_, predictive(0.05));
+  const int64_t stamp = 5'000'000'000LL;
+  feed(core, stamp);
+  core.set_delay_estimate(0.0505, 0.0);  // within the 1 ms hysteresis: unchanged
+  EXPECT_EQ(core.horizon_changes(), 0);
+  core.set_delay_estimate(0.2, 0.0);
+  EXPECT_EQ(core.horizon_changes(), 1);
+  EXPECT_DOUBLE_EQ(core.predictor()->horizon_s(), 0.2);
+  core.set_delay_estimate(5.0, 0.0);     // clamped to max_horizon_s
+  EXPECT_DOUBLE_EQ(core.predictor()->horizon_s(), 1.0);
+  core.set_delay_estimate(kNaN, 0.0);    // ignored
+  EXPECT_DOUBLE_EQ(core.predictor()->horizon_s(), 1.0);
+  core.set_delay_estimate(0.2, 0.030);   // the state's writer runs 30 ms ahead of this clock
+  // Stamped 30 ms "in the future" on the plant's clock: with the offset the age is 0, not -30 ms.
+  const auto c = core.step(0.0, stamp - 30'000'000);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_DOUBLE_EQ(c->horizon_s, 0.2);
+  const auto later = core.step(0.0, stamp - 30'000'000 + 20'000'000);  // 20 ms later: age 20 ms
+  ASSERT_TRUE(later.has_value());
+  EXPECT_DOUBLE_EQ(later->horizon_s, 0.22);
+}
+
+TEST_F(ControllerPredictorTest, WithoutPredictorTheMeasuredStateIsUsed) {
+  ControllerCore core(*model_, settings(control::PdForm::tracking));
+  feed(core, 1);
+  const auto c = core.step(0.0, 1'000'000'000);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->q_used, q_);
+  EXPECT_EQ(c->horizon_s, 0.0);
+  EXPECT_EQ(core.predictor(), nullptr);
+}
+
 }  // namespace
 }  // namespace teleop::controller
