@@ -376,6 +376,9 @@ PredictorSettings parse_predictor(Fields f) {
     f.raw("actuation_delay_s");
     p.actuation_delay_s = -1;  // resolved to the plant's period once all services are known
   }
+  p.correction_time_constant_s = f.number("correction_time_constant_s", 0.0);
+  require(p.correction_time_constant_s >= 0 && p.correction_time_constant_s <= 100, f, "correction_time_constant_s",
+          "must be in [0, 100] s (0 = no correction)", fmt_num(p.correction_time_constant_s));
   const auto friction = f.string("model_friction", std::string("none"));
   require(friction == "none" || friction == "nominal", f, "model_friction", "must be none or nominal", friction);
   p.model_nominal_friction = friction == "nominal";

@@ -103,6 +103,8 @@ struct PredictorSettings {
   /// application, i.e. the plant's polling period (it takes commands once per tick). Default: the
   /// period of the plant that simulates the controller's robot (0 if none in the scenario).
   double actuation_delay_s = 0.0;
+  /// Low-pass time constant of the prediction-error correction [s]; 0 = no correction.
+  double correction_time_constant_s = 0.0;
 };
 
 /// One link a delay_estimator probes: the reader `topic` of service `responder`. Forward probes

@@ -19,11 +19,37 @@ ControllerCore::ControllerCore(const robots::RobotModel& model, ControllerSettin
   bounds_.q_min = model.limits().q_min.array() - kStateMarginRad;
   bounds_.q_max = model.limits().q_max.array() + kStateMarginRad;
   q_ = dq_ = JointVector::Zero(n);
-  if (settings_.predictor) predictor_ = std::make_unique<control::KrsticPredictor>(model, *settings_.predictor);
+  if (settings_.predictor) {
+    predictor_ = std::make_unique<control::KrsticPredictor>(model, *settings_.predictor);
+    past_rho_.assign(static_cast<size_t>(predictor_->max_samples() + 2), control::JointState{q_, dq_});
+    correction_ = {JointVector::Zero(n), JointVector::Zero(n)};
+  }
+}
+
+control::JointState ControllerCore::corrected_rho(const control::JointState& rho, const control::JointState& x,
+                                                  int window) {
+  const auto cap = static_cast<int64_t>(past_rho_.size());
+  const int64_t k = predicted_ticks_;
+  if (settings_.correction_time_constant_s > 0 && window > 0 && k >= window) {
+    // x is what rho_{k - window} predicted; their difference is the model's error over the horizon.
+    const control::JointState& predicted = past_rho_[static_cast<size_t>((k - window) % cap)];
+    const double a = std::min(1.0, predictor_->sample_time_s() / settings_.correction_time_constant_s);
+    correction_.q += a * ((x.q - predicted.q) - correction_.q);
+    correction_.dq += a * ((x.dq - predicted.dq) - correction_.dq);
+  }
+  past_rho_[static_cast<size_t>(k % cap)] = rho;
+  ++predicted_ticks_;
+  if (settings_.correction_time_constant_s <= 0) return rho;
+  return {rho.q + correction_.q, rho.dq + correction_.dq};
 }
 
 void ControllerCore::skipped_ticks(int ticks) {
-  if (predictor_ && predictor_started_) predictor_->hold_input(ticks);
+  if (!predictor_ || !predictor_started_) return;
+  predictor_->hold_input(ticks);
+  // No prediction was made for those ticks: the last one stands in for them.
+  const auto cap = static_cast<int64_t>(past_rho_.size());
+  const control::JointState last = past_rho_[static_cast<size_t>((predicted_ticks_ + cap - 1) % cap)];
+  for (int i = 0; i < ticks; ++i) past_rho_[static_cast<size_t>(predicted_ticks_++ % cap)] = last;
 }
 
 void ControllerCore::set_delay_estimate(double horizon_s, double state_clock_offset_s) {
@@ -87,7 +113,8 @@ std::optional<Command> ControllerCore::step(double now_s, int64_t now_stamp_ns) 
       // The state's stamp is on its writer's clock: bring it onto ours with the estimated offset.
       age_s = std::max(0.0, static_cast<double>(now_stamp_ns - (state_stamp_ - state_clock_offset_ns_)) * 1e-9);
     }
-    const auto rho = predictor_->predict({q_, dq_}, age_s);
+    const control::JointState x{q_, dq_};
+    const auto rho = corrected_rho(predictor_->predict(x, age_s), x, predictor_->window_samples());
     c.q_used = rho.q;
     c.dq_used = rho.dq;
     c.horizon_s = predictor_->window_samples() * predictor_->sample_time_s();

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "control/pd_gravity.hpp"
 #include "control/predictor.hpp"
@@ -26,6 +27,12 @@ struct ControllerSettings {
   std::optional<control::PredictorConfig> predictor;
   bool use_state_age = true;       ///< add the state sample's age to the horizon
   double horizon_hysteresis_s = 0.001;  ///< set_delay_estimate moves the horizon only beyond this [s]
+  /// Prediction-error correction (0 = off) [s]: the time constant of a first-order low-pass on
+  /// e_k = x_k - rho_{k-w}, the measured state minus what was predicted for it w ticks ago; PD+G
+  /// then acts on rho + e_filtered. It removes a steady model bias (e.g. wrong masses, hence
+  /// gravity) that the open-loop prediction over the horizon cannot see (a filtered Smith-predictor
+  /// correction).
+  double correction_time_constant_s = 0.0;
 };
 
 /// One computed command and what it was computed from.
@@ -33,6 +40,7 @@ struct Command {
   JointVector tau;                 ///< saturated to the model's limits [N m]
   JointVector qd, dqd;             ///< joint target [rad], [rad/s]
   JointVector q_used, dq_used;     ///< state PD+G acted on: the measured one, or the prediction rho
+                                   ///< (plus the filtered prediction error with a correction)
   double horizon_s = 0;            ///< predictor horizon + state age used [s] (0 without predictor)
   control::TaskTarget target;      ///< task-space target in the slave's frame
   uint64_t state_sequence = 0;
@@ -94,6 +102,11 @@ class ControllerCore {
   bool predictor_started_ = false;
   int64_t state_clock_offset_ns_ = 0;
   int64_t horizon_changes_ = 0;
+  // prediction-error correction: past predictions by tick, and the filtered error
+  std::vector<control::JointState> past_rho_;
+  int64_t predicted_ticks_ = 0;
+  control::JointState correction_;
+  control::JointState corrected_rho(const control::JointState& rho, const control::JointState& x, int window);
 };
 
 }  // namespace teleop::controller

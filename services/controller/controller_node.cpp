@@ -47,6 +47,7 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
     s.predictor = p;
     s.use_state_age = cfg.predictor->use_state_age;
     s.horizon_hysteresis_s = cfg.predictor->horizon_hysteresis_s;
+    s.correction_time_constant_s = cfg.predictor->correction_time_constant_s;
   }
   return s;
 }

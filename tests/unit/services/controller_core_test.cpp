@@ -332,6 +332,33 @@ TEST_F(ControllerPredictorTest, EstimatesMoveTheHorizonBeyondTheHysteresisAndCor
   EXPECT_DOUBLE_EQ(later->horizon_s, 0.22);
 }
 
+TEST_F(ControllerPredictorTest, CorrectionPullsTheBiasedPredictionBackToTheMeasuredState) {
+  // A "plant" that stays where it is while the model predicts it moves (as a plant with wrong
+  // masses would): the filtered prediction error x_k - rho_{k-w} brings PD+G's state back to x.
+  ControllerSettings s = predictive(0.01);
+  s.correction_time_constant_s = 0.005;
+  ControllerCore corrected(*model_, s);
+  ControllerCore plain(*model_, predictive(0.01));
+  std::optional<Command> c_corr, c_plain;
+  for (int k = 0; k < 400; ++k) {
+    for (auto* core : {&corrected, &plain}) {
+      auto m = state_msg(q_, dq_, static_cast<uint64_t>(k + 1));
+      ASSERT_EQ(core->offer_state(m, 0.0), runtime::Rejection::none);
+      if (k == 0) {
+        ASSERT_EQ(core->offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1)),
+                  runtime::Rejection::none);
+      }
+    }
+    c_corr = corrected.step(0.0);
+    c_plain = plain.step(0.0);
+    ASSERT_TRUE(c_corr && c_plain);
+  }
+  const double plain_gap = (c_plain->q_used - q_).norm();
+  const double corrected_gap = (c_corr->q_used - q_).norm();
+  EXPECT_GT(plain_gap, 1e-3);                 // the open-loop prediction runs away from x
+  EXPECT_LT(corrected_gap, 0.05 * plain_gap);  // the correction has removed the bias
+}
+
 TEST_F(ControllerPredictorTest, WithoutPredictorTheMeasuredStateIsUsed) {
   ControllerCore core(*model_, settings(control::PdForm::tracking));
   feed(core, 1);
