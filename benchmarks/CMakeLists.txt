@@ -2,3 +2,5 @@
 find_package(benchmark REQUIRED)
 add_executable(predictor_benchmark predictor_benchmark.cpp)
 target_link_libraries(predictor_benchmark PRIVATE teleop_control teleop_robots benchmark::benchmark)
+add_executable(estimator_benchmark estimator_benchmark.cpp)
+target_link_libraries(estimator_benchmark PRIVATE teleop_delay_estimator_core teleop_runtime teleop_dds benchmark::benchmark)
