@@ -159,7 +159,7 @@ TEST(ImpairedReader, LossAndCountersOverDds) {
   EXPECT_EQ(reader.counters().dropped, 20u);
 }
 
-long operator_new_calls();  // alloc_counter.cpp
+long operator_new_calls();  // tests/unit/common/alloc_counter.cpp
 
 TEST(ImpairedReader, HotPathDoesNotAllocate) {
   td::Participant p(test_domain(), unique_partition());

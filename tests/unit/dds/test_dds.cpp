@@ -500,7 +500,7 @@ TEST(Env, UseDefaultConfigSetsFileUriWhenUnset) {
 
 // ---- no C++ heap allocation on the hot path -------------------------------------------------
 
-long operator_new_calls();  // alloc_counter.cpp replaces the global operator new to count calls
+long operator_new_calls();  // tests/unit/common/alloc_counter.cpp replaces the global operator new to count calls
 
 TEST(HotPath, WriteTakeLatestAndWaitDoNotAllocate) {
   td::Participant p(test_domain(), unique_partition());

@@ -4,12 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <functional>
 #include <iostream>
-#include <new>
 #include <queue>
 #include <random>
 #include <stdexcept>
@@ -18,20 +15,8 @@
 
 #include "delay_estimator/estimator_core.hpp"
 
-// Counts heap allocations of this test binary, to check that the estimator's hot path makes none.
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// Heap allocations of this test binary (tests/unit/common/alloc_counter.cpp replaces operator new).
+long operator_new_calls();
 
 namespace teleop::delay_estimator {
 namespace {
@@ -527,7 +512,7 @@ TEST(LinkDelayEstimatorTest, HotPathDoesNotAllocate) {
   s.max_window_samples = 16;
   LinkDelayEstimator est{s};
   int valid_estimates = 0;
-  const long before = g_allocations.load();
+  const long before = operator_new_calls();
   int64_t t = 1 * kS;
   for (int i = 0; i < 200; ++i, t += 10 * kMs) {
     const ProbeKind kind = i % 4 == 0 ? ProbeKind::clock : ProbeKind::link;
@@ -539,7 +524,7 @@ TEST(LinkDelayEstimatorTest, HotPathDoesNotAllocate) {
     est.expire(t + 4 * kMs);
     if (est.estimate(t + 4 * kMs).valid) ++valid_estimates;
   }
-  const long after = g_allocations.load();  // before any gtest macro, which may allocate
+  const long after = operator_new_calls();  // before any gtest macro, which may allocate
   EXPECT_EQ(after, before);
   EXPECT_GT(valid_estimates, 150);
   EXPECT_GT(est.estimate(t).lost, 0);
