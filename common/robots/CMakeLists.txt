@@ -1,10 +1,11 @@
-# Robot models (PHANToM Premium 1.0, PHANToM Omni), joint friction, integrators, simulated plant.
+# Robot models (PHANToM Premium 1.0, PHANToM Omni, 4B-SPM), joint friction, integrators, simulated plant.
 add_library(teleop_robots STATIC
   robot_model.cpp
   phantom_premium.cpp
   phantom_omni.cpp
   friction.cpp
   simulated_robot.cpp
+  spm4b.cpp
 )
 target_include_directories(teleop_robots PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_robots PUBLIC teleop_core)

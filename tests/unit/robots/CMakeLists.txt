@@ -4,6 +4,7 @@ add_executable(teleop_robots_tests
   phantom_premium_test.cpp
   phantom_omni_test.cpp
   simulation_test.cpp
+  spm4b_test.cpp
 )
 target_link_libraries(teleop_robots_tests PRIVATE teleop_robots GTest::gtest_main)
 gtest_discover_tests(teleop_robots_tests TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

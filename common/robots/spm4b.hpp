@@ -1,0 +1,182 @@
+#pragma once
+/// 4B-SPM rehabilitation robot (seed 000), simplified as in the seed: three legs A (universal) -
+/// B (revolute) - C (spherical) whose C joints hold a triangular platform on a sphere around O.
+/// DDS-free: kinematics, reduced dynamics on the three motors, and a simulator with
+/// singularity / loss-of-assembly detection.
+///
+/// Geometry (seed section 6.2, `positions()`): leg i is leg 1 turned about z by beta_i
+/// (0, +120, -120 deg; the seed's alpha_i = 90 deg). Leg 1: A1 = (a, 0, 0); theta_1 turns the leg
+/// plane about x; in that plane (coordinates along x and along n = (0, -sin theta, cos theta))
+///   B - A = b (-sin psi, cos psi),  C - B = c (-cos(psi + eta), -sin(psi + eta)).
+///
+/// Coordinate ordering used everywhere here (the seed's Java code puts the passive angles first):
+///   q = [theta1 theta2 theta3 | psi1 eta1 psi2 eta2 psi3 eta3]  (active, then passive x, by leg).
+/// Constraints, squared forms in the seed's order [m^2]:
+///   F = [|C1-C2|^2 - h^2, |C3-C2|^2 - h^2, |C3-C1|^2 - h^2, |C1|^2 - r^2, |C2|^2 - r^2, |C3|^2 - r^2].
+/// Dynamics: unit point masses at B1..B3, C1..C3 [kg], no gravity; see forward_dynamics().
+#include <array>
+#include <numbers>
+
+#include <Eigen/Core>
+
+namespace teleop::robots::spm4b {
+
+inline constexpr int kActive = 3;
+inline constexpr int kPassive = 6;
+inline constexpr int kAngles = 9;
+inline constexpr int kConstraints = 6;
+inline constexpr int kPoints = 6;  ///< B1, B2, B3, C1, C2, C3
+
+using Active = Eigen::Vector3d;                     ///< theta [rad] (or rad/s, rad/s^2, N m)
+using Passive = Eigen::Matrix<double, 6, 1>;        ///< x = [psi1 eta1 psi2 eta2 psi3 eta3] [rad]
+using Angles = Eigen::Matrix<double, 9, 1>;         ///< q = [theta; x] [rad]
+using Constraints = Eigen::Matrix<double, 6, 1>;    ///< F(q) [m^2]
+using PassiveJacobian = Eigen::Matrix<double, 6, 6>;  ///< A = dF/dx [m^2/rad]
+using ActiveJacobian = Eigen::Matrix<double, 6, 3>;   ///< Bm = dF/dtheta [m^2/rad]
+using ConstraintJacobian = Eigen::Matrix<double, 6, 9>;  ///< dF/dq = [Bm | A] [m^2/rad]
+using PointStack = Eigen::Matrix<double, 18, 1>;         ///< [B1; B2; B3; C1; C2; C3] [m]
+using PointJacobian = Eigen::Matrix<double, 18, 9>;      ///< d(PointStack)/dq [m/rad]
+using ReducedMatrix = Eigen::Matrix3d;                   ///< M(theta) [kg m^2]
+using Sensitivity = Eigen::Matrix<double, 6, 3>;         ///< G = -A^-1 Bm [rad/rad]
+
+/// Geometry [m], leg azimuths [rad] and the numerical settings of the solvers.
+struct Parameters {
+  double a = 0.4;   ///< |O - A_i|, centre of the sphere to the universal joint [m]
+  double b = 0.2;   ///< |A_i - B_i| [m]
+  double c = 0.3;   ///< |B_i - C_i| [m]
+  double r = 0.2;   ///< sphere radius, |C_i| [m]
+  double h = 0.25;  ///< side of the platform triangle, |C_i - C_j| [m]
+  /// Azimuth beta_i of leg i's motor axis in the xy plane [rad] (seed: 0, 120, -120 deg).
+  std::array<double, 3> beta{0.0, 2.0 * std::numbers::pi / 3.0, -2.0 * std::numbers::pi / 3.0};
+  /// Newton stops when max |F_k| <= this [m^2] (values are ~0.04 m^2; round-off ~1e-17).
+  double newton_tolerance = 1e-14;
+  /// Newton gives up after this many iterations: loss of assembly.
+  int newton_max_iterations = 20;
+  /// A Newton step larger than this [rad, max norm] is refused: the solver would jump branch.
+  double newton_max_step = 0.5;
+  /// Type-II singularity flag when sigma_min(A) / sigma_max(A) drops below this [-].
+  double singularity_threshold = 1e-3;
+};
+
+/// Positions of the B and C joints [m].
+struct Points {
+  std::array<Eigen::Vector3d, 3> B;
+  std::array<Eigen::Vector3d, 3> C;
+};
+
+/// q = [theta; x].
+Angles join(const Active& theta, const Passive& x);
+inline Active active_part(const Angles& q) { return q.head<3>(); }
+inline Passive passive_part(const Angles& q) { return q.tail<6>(); }
+
+/// B_i, C_i from the 9 angles (seed `positions()`, generalised to the leg azimuths) [m].
+Points positions(const Parameters& p, const Angles& q);
+/// Same, stacked as [B1; B2; B3; C1; C2; C3] [m].
+PointStack point_stack(const Parameters& p, const Angles& q);
+/// Analytic d(PointStack)/dq [m/rad]: point velocities are v = J_P dq.
+PointJacobian point_jacobian(const Parameters& p, const Angles& q);
+/// Analytic velocity-product part of the point accelerations, (dJ_P/dt) dq [m/s^2]:
+/// point accelerations are J_P ddq + point_bias(q, dq).
+PointStack point_bias(const Parameters& p, const Angles& q, const Angles& dq);
+
+/// The six constraints F(q) (squared forms, order in the file comment) [m^2]; zero when assembled.
+Constraints constraints(const Parameters& p, const Angles& q);
+/// Analytic dF/dq = [Bm | A] (6 x 9) [m^2/rad].
+ConstraintJacobian constraint_jacobian(const Parameters& p, const Angles& q);
+/// A = dF/dx (6 x 6) [m^2/rad]; det A = 0 is a Type-II (parallel) singularity.
+PassiveJacobian passive_jacobian(const Parameters& p, const Angles& q);
+/// Bm = dF/dtheta (6 x 3) [m^2/rad] (block diagonal per leg: only the sphere rows... see .cpp).
+ActiveJacobian active_jacobian(const Parameters& p, const Angles& q);
+/// gamma = (dA/dt) dx + (dBm/dt) dtheta [m^2/s^2], so that d^2F/dt^2 = Bm ddtheta + A ddx + gamma.
+Constraints constraint_bias(const Parameters& p, const Angles& q, const Angles& dq);
+
+/// Result of the forward position problem.
+struct PassiveSolution {
+  Passive x = Passive::Zero();  ///< passive angles [rad]
+  int iterations = 0;
+  double residual = 0.0;  ///< max |F_k| at x [m^2]
+  bool converged = false;  ///< false: loss of assembly (no solution near the guess)
+};
+
+/// Forward kinematics: Newton on F(theta, x) = 0 in x, started at `guess` (pass the previous
+/// solution, so the assembly branch is continued and never jumps). Does not allocate.
+PassiveSolution solve_passive(const Parameters& p, const Active& theta, const Passive& guess);
+
+/// The symmetric reference posture at theta = 0 (seed's linearisation point): every C_i at
+/// distance h/sqrt(3) from the z axis and height z = +sqrt(r^2 - h^2/3) in its leg plane, with
+/// the elbow B_i above the line A_i C_i (the branch whose M(0)^-1 matches the seed; see .cpp).
+Passive reference_passive(const Parameters& p);
+
+/// G = -A^-1 Bm: passive velocities dx = G dtheta. Does not allocate.
+Sensitivity sensitivity(const Parameters& p, const Angles& q);
+
+/// Reduced inertia on the motors [kg m^2]: with S = [I; G] and unit masses,
+/// M(theta) = (J_P S)^T (J_P S), so the kinetic energy is T = dtheta^T M dtheta / 2.
+ReducedMatrix reduced_mass_matrix(const Parameters& p, const Angles& q);
+
+/// Reduced model M ddtheta + n(q, dtheta) = tau. Velocity-product term [N m]:
+/// n = (J_P S)^T (J_P s + (dJ_P/dt) dq), with dq = S dtheta and s = [0; -A^-1 gamma]
+/// (the part of ddq not produced by ddtheta).
+Active velocity_product(const Parameters& p, const Angles& q, const Active& dtheta);
+
+/// ddtheta = M^-1 (tau - n) [rad/s^2] at an assembled q (x must solve F = 0). Does not allocate.
+Active forward_dynamics(const Parameters& p, const Angles& q, const Active& dtheta, const Active& tau);
+
+/// Kinetic energy 0.5 sum |v_i|^2 of the six unit masses [J] for full velocities dq.
+double kinetic_energy(const Parameters& p, const Angles& q, const Angles& dq);
+
+/// sigma_min(A) / sigma_max(A): the Type-II singularity measure [-]. Does not allocate.
+double inverse_condition(const Parameters& p, const Angles& q);
+
+/// Status of a simulator step.
+enum class StepStatus {
+  kOk,
+  kTypeIISingularity,  ///< inverse_condition(A) below threshold, or det A changed sign
+  kLossOfAssembly,     ///< Newton did not converge near the previous solution
+  kInvalidInput,       ///< non-finite torque or dt <= 0; the state is unchanged
+};
+
+/// Full-state simulator: RK4 on (theta, dtheta); after each step (and at each RK4 stage) the
+/// passive angles are re-solved by Newton from the previous solution (position-level projection:
+/// the constraint residual stays at Newton tolerance, and dx = G dtheta is exact).
+/// Once a singularity or a loss of assembly is flagged it refuses to step.
+class Spm4bSimulator {
+ public:
+  /// Starts at `theta` with velocity `dtheta`; the passive angles are solved from `guess`.
+  /// @throws std::invalid_argument if the start is not assembled or is singular.
+  Spm4bSimulator(const Parameters& p, const Active& theta, const Active& dtheta, const Passive& guess);
+  /// Starts at theta = 0 in the reference posture.
+  explicit Spm4bSimulator(const Parameters& p = {}, const Active& dtheta = Active::Zero());
+
+  /// Advances by dt [s] under motor torques tau [N m]. Does not allocate.
+  StepStatus step(const Active& tau, double dt);
+
+  const Active& theta() const { return theta_; }
+  const Active& dtheta() const { return dtheta_; }
+  const Passive& passive() const { return x_; }
+  Angles q() const { return join(theta_, x_); }
+  /// Full velocities [dtheta; G dtheta].
+  Angles dq() const;
+  double kinetic_energy() const;
+  double residual() const { return residual_; }          ///< max |F_k| after the last solve [m^2]
+  double inverse_condition() const { return inv_cond_; }  ///< of A at the current state
+  double time() const { return time_; }
+  StepStatus status() const { return status_; }
+
+ private:
+  /// Derivative of (theta, dtheta) at theta: solves x from `x_guess` (updated).
+  bool derivative(const Active& theta, const Active& dtheta, const Active& tau, Passive& x_guess,
+                  Active& dd) const;
+
+  Parameters p_;
+  Active theta_ = Active::Zero();
+  Active dtheta_ = Active::Zero();
+  Passive x_ = Passive::Zero();
+  double residual_ = 0.0;
+  double inv_cond_ = 1.0;
+  double det_sign_ = 1.0;
+  double time_ = 0.0;
+  StepStatus status_ = StepStatus::kOk;
+};
+
+}  // namespace teleop::robots::spm4b
