@@ -85,7 +85,7 @@ Constraints constraints(const Parameters& p, const Angles& q);
 ConstraintJacobian constraint_jacobian(const Parameters& p, const Angles& q);
 /// A = dF/dx (6 x 6) [m^2/rad]; det A = 0 is a Type-II (parallel) singularity.
 PassiveJacobian passive_jacobian(const Parameters& p, const Angles& q);
-/// Bm = dF/dtheta (6 x 3) [m^2/rad] (block diagonal per leg: only the sphere rows... see .cpp).
+/// Bm = dF/dtheta (6 x 3) [m^2/rad]; det(Bm^T Bm) = 0 would be a Type-I (serial) singularity.
 ActiveJacobian active_jacobian(const Parameters& p, const Angles& q);
 /// gamma = (dA/dt) dx + (dBm/dt) dtheta [m^2/s^2], so that d^2F/dt^2 = Bm ddtheta + A ddx + gamma.
 Constraints constraint_bias(const Parameters& p, const Angles& q, const Angles& dq);
@@ -102,9 +102,12 @@ struct PassiveSolution {
 /// solution, so the assembly branch is continued and never jumps). Does not allocate.
 PassiveSolution solve_passive(const Parameters& p, const Active& theta, const Passive& guess);
 
-/// The symmetric reference posture at theta = 0 (seed's linearisation point): every C_i at
-/// distance h/sqrt(3) from the z axis and height z = +sqrt(r^2 - h^2/3) in its leg plane, with
-/// the elbow B_i above the line A_i C_i (the branch whose M(0)^-1 matches the seed; see .cpp).
+/// The symmetric reference posture at theta = 0 (the seed's linearisation point; the seed prints
+/// no passive angles, so it is derived): every C_i at h/sqrt(3) from the z axis and at height
+/// z = +sqrt(r^2 - h^2/3) in its leg plane, the knee B_i above the line A_i C_i. With the
+/// defaults psi_i = -0.19484 rad, eta_i = 0.38863 rad. Of the four symmetric postures (z sign x
+/// knee) this one and its mirror in z = 0 give the seed's M(0)^-1; the two others give
+/// M(0)^-1 = [14.22 5.82 5.82; ...].
 Passive reference_passive(const Parameters& p);
 
 /// G = -A^-1 Bm: passive velocities dx = G dtheta. Does not allocate.
@@ -114,7 +117,9 @@ Sensitivity sensitivity(const Parameters& p, const Angles& q);
 /// M(theta) = (J_P S)^T (J_P S), so the kinetic energy is T = dtheta^T M dtheta / 2.
 ReducedMatrix reduced_mass_matrix(const Parameters& p, const Angles& q);
 
-/// Reduced model M ddtheta + n(q, dtheta) = tau. Velocity-product term [N m]:
+/// Reduced model M ddtheta + n(q, dtheta) = tau (Peidro et al. 2022 via S^T on the
+/// multiplier equations; unlike the seed's code, n keeps the constraint term gamma).
+/// Velocity-product term [N m]:
 /// n = (J_P S)^T (J_P s + (dJ_P/dt) dq), with dq = S dtheta and s = [0; -A^-1 gamma]
 /// (the part of ddq not produced by ddtheta).
 Active velocity_product(const Parameters& p, const Angles& q, const Active& dtheta);

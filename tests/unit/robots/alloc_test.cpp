@@ -8,6 +8,7 @@
 
 #include "robots/robot_model.hpp"
 #include "robots/simulated_robot.hpp"
+#include "robots/spm4b.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -58,6 +59,24 @@ TEST(HotPath, ModelCallsAndSimulationStepDoNotAllocate) {
     EXPECT_EQ(g_allocations.load() - before, 0) << name;
     EXPECT_TRUE(std::isfinite(sink));
   }
+}
+
+TEST(HotPath, Spm4bModelAndSimulatorStepDoNotAllocate) {
+  namespace s4 = spm4b;
+  const s4::Parameters p;
+  s4::Spm4bSimulator sim(p, s4::Active(0.05, -0.03, 0.02));
+  const s4::Active tau(0.001, -0.002, 0.001);
+  const long before = g_allocations.load();
+  double sink = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    sink += sim.step(tau, 1e-3) == s4::StepStatus::kOk ? 1.0 : 0.0;
+    const s4::Angles q = sim.q(), dq = sim.dq();
+    sink += s4::solve_passive(p, sim.theta(), sim.passive()).residual;
+    sink += s4::forward_dynamics(p, q, sim.dtheta(), tau).sum() + s4::reduced_mass_matrix(p, q).sum();
+    sink += s4::constraint_bias(p, q, dq).sum() + s4::inverse_condition(p, q) + sim.kinetic_energy();
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_TRUE(std::isfinite(sink));
 }
 
 }  // namespace

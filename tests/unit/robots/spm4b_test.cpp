@@ -195,6 +195,20 @@ TEST(Spm4b, SeedLinearisationAtThetaZero) {
   // At rest the velocity-product term vanishes (the seed's A_ss velocity block comes from its
   // finite-difference linearisation at a non-zero velocity; not reproduced here).
   EXPECT_LT(velocity_product(p, q, Active::Zero()).norm(), 1e-15);
+  // The seed forms M = a_qd - a_xd G - G^T c_qd + G^T c_xd G with G = -A^-1 B (cross terms with the
+  // opposite sign to [I; G]^T H [I; G]); harmless, because the cross inertia H_theta,x = J_theta^T J_x
+  // vanishes identically: theta moves each point normal to its leg plane, psi and eta within it.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double cross = 0.0;
+  for (int trial = 0; trial < 10; ++trial) {
+    Angles qr;
+    for (int i = 0; i < kAngles; ++i) qr(i) = u(rng);
+    const PointJacobian J = point_jacobian(p, qr);
+    cross = std::max(cross, (J.leftCols<kActive>().transpose() * J.rightCols<kPassive>()).cwiseAbs().maxCoeff());
+  }
+  std::printf("max |J_theta^T J_x| over 10 random q = %.1e kg m^2\n", cross);
+  EXPECT_LT(cross, 1e-16);
 }
 
 TEST(Spm4b, ReducedMassMatrixIsSymmetricPositiveDefinite) {
@@ -262,27 +276,36 @@ TEST(Spm4b, VelocityProductMatchesLagrangeFromTheReducedEnergy) {
 
 TEST(Spm4b, EnergyIsConservedWithoutControlFor10s) {
   const Parameters p;
-  // Small velocity: coasting at (0.2, -0.1, 0.05) rad/s drifts into the singular region after ~8 s.
-  Spm4bSimulator sim(p, Active(0.05, -0.03, 0.02));
-  const double T0 = sim.kinetic_energy();
-  double max_drift = 0.0, max_res = 0.0, min_ic = 1.0;
-  Active th_min = sim.theta(), th_max = sim.theta();
-  const int steps = 10000;  // dt = 1 ms, 10 s
-  for (int k = 0; k < steps; ++k) {
-    ASSERT_EQ(sim.step(Active::Zero(), 1e-3), StepStatus::kOk) << "t = " << sim.time();
-    max_drift = std::max(max_drift, std::abs(sim.kinetic_energy() - T0) / T0);
-    max_res = std::max(max_res, sim.residual());
-    min_ic = std::min(min_ic, sim.inverse_condition());
-    th_min = th_min.cwiseMin(sim.theta());
-    th_max = th_max.cwiseMax(sim.theta());
-  }
-  std::printf("10 s, dt = 1 ms, tau = 0: T0 = %.6e J, max rel. energy drift %.2e, max constraint residual "
-              "%.1e m^2, min sigma ratio %.3f\n",
-              T0, max_drift, max_res, min_ic);
-  std::printf("  theta range: [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] rad\n", th_min(0), th_min(1), th_min(2),
-              th_max(0), th_max(1), th_max(2));
-  EXPECT_LT(max_drift, 1e-6);
-  EXPECT_LT(max_res, p.newton_tolerance);
+  struct Run {
+    double max_drift = 0.0, max_res = 0.0, min_ic = 1.0, t_end = 0.0;
+    StepStatus status = StepStatus::kOk;
+  };
+  auto coast = [&](const Active& w0, double duration) {
+    Spm4bSimulator sim(p, w0);
+    const double T0 = sim.kinetic_energy();
+    Run r;
+    while (sim.time() < duration - 1e-9) {
+      r.status = sim.step(Active::Zero(), 1e-3);  // dt = 1 ms
+      if (r.status != StepStatus::kOk) break;
+      r.max_drift = std::max(r.max_drift, std::abs(sim.kinetic_energy() - T0) / T0);
+      r.max_res = std::max(r.max_res, sim.residual());
+      r.min_ic = std::min(r.min_ic, sim.inverse_condition());
+    }
+    r.t_end = sim.time();
+    std::printf("coasting from dtheta = (%.2f %.2f %.2f) rad/s, tau = 0, dt = 1 ms: %.3f s, status %d, max rel. "
+                "energy drift %.2e, max constraint residual %.1e m^2, min sigma ratio %.3f\n",
+                w0(0), w0(1), w0(2), r.t_end, static_cast<int>(r.status), r.max_drift, r.max_res, r.min_ic);
+    return r;
+  };
+  const Run slow = coast(Active(0.05, -0.03, 0.02), 10.0);
+  EXPECT_EQ(slow.status, StepStatus::kOk);
+  EXPECT_NEAR(slow.t_end, 10.0, 1e-6);
+  EXPECT_LT(slow.max_drift, 1e-6);
+  EXPECT_LT(slow.max_res, p.newton_tolerance);
+  // Four times faster: it coasts into the singular region (flagged after ~8 s); drift up to there.
+  const Run fast = coast(Active(0.2, -0.1, 0.05), 10.0);
+  EXPECT_LT(fast.max_drift, 1e-6);
+  EXPECT_LT(fast.max_res, p.newton_tolerance);
 }
 
 TEST(Spm4b, SingularityAlongTheSeedStepDirectionIsFlagged) {
