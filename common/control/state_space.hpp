@@ -135,7 +135,7 @@ VectorXd poly(const VectorXcd& poles);
 /// 4B-SPM design repeats each pole three times with three inputs (multiplicity up to 6 > rank B),
 /// which KNV cannot place; the block form places any multiplicity, each block non-derogatory.
 /// Its price is conditioning: T can be ill conditioned for large or badly scaled systems (fine for
-/// the n <= 2 * kMaxJoints + kMaxJoints robot designs here). Repeated poles are sensitive by nature
+/// the n <= 3 kMaxJoints = 21 robot designs with integral action here). Repeated poles are sensitive by nature
 /// (a Jordan block of size k moves by ~eps^(1/k)); compare them by characteristic polynomial.
 /// @param poles  n values, complex ones in conjugate pairs (tolerance 1e-9 relative)
 /// @throws std::invalid_argument on sizes, unpaired complex poles, rank B < m, or an uncontrollable
