@@ -27,6 +27,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(services)
+add_subdirectory(tools)
 
 if(TELEOP_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,2 @@
+# Command-line tools that are not services (no DDS): design-time helpers.
+add_subdirectory(linearize)
