@@ -1,0 +1,193 @@
+#include "control/step_experiment.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "control/model_linearization.hpp"
+
+namespace teleop::control {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
+
+std::string fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+VectorXcd block_poles_of(const Spm4bDesign& d) {
+  switch (d.kind) {
+    case Spm4bDesignKind::kCriticallyDamped: return critically_damped_poles(d.ts_s, 3);
+    case Spm4bDesignKind::kUnderdamped: return underdamped_poles(d.ts_s, d.overshoot);
+    case Spm4bDesignKind::kExactSettling: return exact_settling_poles(d.ts_s, d.band);
+    case Spm4bDesignKind::kExactUnderdamped: return exact_underdamped_poles(d.ts_s, d.overshoot, d.band);
+  }
+  fail("run_spm4b_step: unknown design kind");
+}
+
+}  // namespace
+
+StepMetrics step_metrics(const std::vector<double>& t, const std::vector<VectorXd>& q, const VectorXd& q0,
+                         const VectorXd& q_target, double band) {
+  if (!(band > 0.0 && band < 1.0)) fail("step_metrics: band must be in (0, 1), got " + std::to_string(band));
+  if (t.size() < 2) fail("step_metrics: needs at least 2 samples, got " + std::to_string(t.size()));
+  if (q.size() != t.size())
+    fail("step_metrics: " + std::to_string(t.size()) + " times but " + std::to_string(q.size()) + " samples");
+  const Eigen::Index n = q0.size();
+  if (q_target.size() != n)
+    fail("step_metrics: q0 has " + std::to_string(n) + " joints, q_target " + std::to_string(q_target.size()));
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    if (q[k].size() != n) fail("step_metrics: sample " + std::to_string(k) + " has the wrong size");
+    if (k > 0 && !(t[k] > t[k - 1])) fail("step_metrics: times must increase (sample " + std::to_string(k) + ")");
+  }
+
+  StepMetrics m;
+  const auto nj = static_cast<std::size_t>(n);
+  m.settling_time_s.assign(nj, 0.0);
+  m.overshoot.assign(nj, 0.0);
+  m.steady_state_error_rad.assign(nj, 0.0);
+  bool finite = true;
+  for (const auto& s : q) finite = finite && s.allFinite();
+
+  int unsettled = -1;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto ii = static_cast<std::size_t>(i);
+    const double size = q_target(i) - q0(i);
+    m.steady_state_error_rad[ii] = std::abs(q.back()(i) - q_target(i));
+    if (size == 0.0) continue;
+    const double bound = band * std::abs(size);
+    double peak = 0.0;
+    std::size_t last_out = t.size();  // index of the last sample outside the band
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      const double e = q[k](i) - q_target(i);
+      peak = std::max(peak, e / size);
+      if (!(std::abs(e) <= bound)) last_out = k;  // NaN counts as outside
+    }
+    m.overshoot[ii] = peak;
+    if (last_out == t.size()) {
+      m.settling_time_s[ii] = 0.0;
+    } else if (last_out + 1 == t.size()) {
+      m.settling_time_s[ii] = std::numeric_limits<double>::infinity();
+      if (unsettled < 0) unsettled = static_cast<int>(i);
+    } else {
+      const double e0 = q[last_out](i) - q_target(i), e1 = q[last_out + 1](i) - q_target(i);
+      const double edge = e0 > 0.0 ? bound : -bound;
+      const double frac = std::isfinite(e0) ? std::clamp((e0 - edge) / (e0 - e1), 0.0, 1.0) : 1.0;
+      m.settling_time_s[ii] = t[last_out] + frac * (t[last_out + 1] - t[last_out]) - t.front();
+    }
+  }
+  m.stable = finite && unsettled < 0;
+  if (!finite)
+    m.outcome = "non-finite response";
+  else if (unsettled >= 0)
+    m.outcome = "not settled (joint " + std::to_string(unsettled + 1) + " outside the band at the end)";
+  else
+    m.outcome = "settled";
+  return m;
+}
+
+std::string describe(const Spm4bDesign& d) {
+  const std::string ts = "ts = " + fixed(d.ts_s, 2) + " s";
+  switch (d.kind) {
+    case Spm4bDesignKind::kCriticallyDamped: return "critically damped " + ts;
+    case Spm4bDesignKind::kUnderdamped: return "underdamped " + ts + " Mp = " + fixed(d.overshoot, 2);
+    case Spm4bDesignKind::kExactSettling: return "exact settling " + ts;
+    case Spm4bDesignKind::kExactUnderdamped: return "exact underdamped " + ts + " Mp = " + fixed(d.overshoot, 2);
+  }
+  return "unknown design";
+}
+
+Spm4bStepResult run_spm4b_step(const Spm4bDesign& design, const Eigen::Vector3d& step, double duration_s,
+                               double Ts) {
+  namespace spm = robots::spm4b;
+  if (!(duration_s > 0.0)) fail("run_spm4b_step: duration_s must be > 0, got " + std::to_string(duration_s));
+  if (!(Ts > 0.0)) fail("run_spm4b_step: Ts must be > 0, got " + std::to_string(Ts));
+  if (!step.allFinite()) fail("run_spm4b_step: the step must be finite");
+
+  Spm4bStepResult r;
+  r.design = design;
+  r.step = step;
+  r.block_poles = block_poles_of(design);
+  r.predicted_settling_time_s = settling_time(r.block_poles, design.band);
+  r.predicted_overshoot = overshoot(r.block_poles);
+
+  std::vector<double> tau0;
+  const LinearModel lin = linearize_named("spm4b", {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, tau0);
+  VectorXcd poles(9);
+  poles << r.block_poles, r.block_poles, r.block_poles;
+  r.K = place_poles_integral(lin.A, lin.B, position_selector(3), poles);
+
+  DiscreteStateFeedbackConfig cfg;
+  cfg.K = r.K;
+  cfg.sample_time_s = Ts;
+  const auto steps = static_cast<std::size_t>(std::llround(duration_s / Ts));
+  const JointVector ref = step;
+
+  // Linear prediction: the same discrete controller on the ZOH plant (x = [theta; dtheta]).
+  {
+    DiscreteStateFeedback ctl(cfg);
+    const LinearModel d = discretize_zoh(lin.A, lin.B, Ts);
+    const Eigen::Matrix<double, 6, 6> Ad = d.A;
+    const Eigen::Matrix<double, 6, 3> Bd = d.B;
+    Eigen::Matrix<double, 6, 1> x = Eigen::Matrix<double, 6, 1>::Zero();
+    std::vector<double> t{0.0};
+    std::vector<VectorXd> q{VectorXd::Zero(3)};
+    t.reserve(steps + 1);
+    q.reserve(steps + 1);
+    for (std::size_t k = 0; k < steps; ++k) {
+      const JointVector tau = ctl.update(JointVector(x.head<3>()), JointVector(x.tail<3>()), ref);
+      x = Ad * x + Bd * Eigen::Vector3d(tau);
+      t.push_back(static_cast<double>(k + 1) * Ts);
+      q.emplace_back(x.head<3>());
+    }
+    r.linear = step_metrics(t, q, VectorXd::Zero(3), step, design.band);
+  }
+
+  // Nonlinear experiment.
+  DiscreteStateFeedback ctl(cfg);
+  spm::Spm4bSimulator sim;
+  r.t.reserve(steps + 1);
+  r.theta.reserve(steps + 1);
+  r.tau.reserve(steps);
+  r.inverse_condition.reserve(steps + 1);
+  r.t.push_back(0.0);
+  r.theta.emplace_back(sim.theta());
+  r.inverse_condition.push_back(sim.inverse_condition());
+  r.min_inverse_condition = sim.inverse_condition();
+  for (std::size_t k = 0; k < steps; ++k) {
+    const JointVector tau = ctl.update(JointVector(sim.theta()), JointVector(sim.dtheta()), ref);
+    const spm::StepStatus st = sim.step(spm::Active(tau), Ts);
+    r.status = st;
+    if (st == spm::StepStatus::kLossOfAssembly || st == spm::StepStatus::kInvalidInput) {
+      // The state is unchanged: the step that failed would have ended at (k + 1) Ts.
+      r.stop_time_s = static_cast<double>(k + 1) * Ts;
+      break;
+    }
+    r.tau.emplace_back(tau);
+    r.t.push_back(static_cast<double>(k + 1) * Ts);
+    r.theta.emplace_back(sim.theta());
+    r.inverse_condition.push_back(sim.inverse_condition());
+    r.min_inverse_condition = std::min(r.min_inverse_condition, sim.inverse_condition());
+    if (st == spm::StepStatus::kTypeIISingularity) {  // the state reached the singular sample: keep it, stop
+      r.stop_time_s = r.t.back();
+      break;
+    }
+  }
+  r.metrics = step_metrics(r.t, r.theta, VectorXd::Zero(3), step, design.band);
+  if (r.status != spm::StepStatus::kOk) {
+    r.metrics.stable = false;
+    const char* what = r.status == spm::StepStatus::kTypeIISingularity ? "singularity"
+                       : r.status == spm::StepStatus::kLossOfAssembly  ? "loss of assembly"
+                                                                       : "invalid torque";
+    r.metrics.outcome = std::string(what) + " at t = " + fixed(r.stop_time_s, 3) + " s";
+  }
+  return r;
+}
+
+}  // namespace teleop::control
