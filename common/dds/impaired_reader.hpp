@@ -65,17 +65,7 @@ class ImpairedReader {
 
   /// As Reader::take_latest over the released samples (newest source time stamp wins).
   bool take_latest(T& out, SampleMeta* meta = nullptr) {
-    bool found = false;
-    int64_t newest = 0;
-    take_each([&](const T& sample, const SampleMeta& m) {
-      if (!found || m.source_timestamp_ns >= newest) {
-        out = sample;
-        newest = m.source_timestamp_ns;
-        if (meta != nullptr) *meta = m;
-        found = true;
-      }
-    });
-    return found;
+    return detail::take_newest(*this, out, meta);
   }
 
   /// Waits for data in the DDS reader cache (arrival, not release: a delayed sample may still be

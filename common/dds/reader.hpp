@@ -3,6 +3,7 @@
 #include <array>
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <utility>
 
 #include "dds/detail/entity.hpp"
@@ -11,6 +12,25 @@
 #include "dds/topic.hpp"
 
 namespace teleop::dds {
+
+namespace detail {
+/// The newest (by source time stamp; the later-taken on ties) of the samples `reader.take_each`
+/// hands out, into `out` (and its metadata into `*meta` if non-null). False if there was none.
+template <class R, class T>
+bool take_newest(R& reader, T& out, SampleMeta* meta) {
+  bool found = false;
+  int64_t newest = 0;
+  reader.take_each([&](const T& sample, const SampleMeta& m) {
+    if (!found || m.source_timestamp_ns >= newest) {
+      out = sample;
+      newest = m.source_timestamp_ns;
+      if (meta != nullptr) *meta = m;
+      found = true;
+    }
+  });
+  return found;
+}
+}  // namespace detail
 
 /// Typed data reader (RAII, move-only) in the participant's subscriber (and so its partition), with
 /// its own waitset for wait_for_data(). Samples are fixed-size PODs taken into stack storage in
@@ -52,17 +72,7 @@ class Reader {
   bool take_latest(T& out) { return take_latest(out, nullptr); }
   /// As take_latest(T&), also reporting the chosen sample's metadata in `*meta` when non-null.
   bool take_latest(T& out, SampleMeta* meta) {
-    bool found = false;
-    int64_t newest = 0;
-    take_each([&](const T& sample, const SampleMeta& m) {
-      if (!found || m.source_timestamp_ns >= newest) {
-        out = sample;
-        newest = m.source_timestamp_ns;
-        if (meta != nullptr) *meta = m;
-        found = true;
-      }
-    });
-    return found;
+    return detail::take_newest(*this, out, meta);
   }
 
   /// Blocks (waitset on a read condition, no polling) until a sample is in the reader cache or

@@ -1,6 +1,7 @@
 # Unit tests of the DDS layer: real Cyclone DDS, in-process and one child process, loopback only.
 add_executable(test_dds test_dds.cpp ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp link_impairment_dds_test.cpp)
 target_link_libraries(test_dds PRIVATE teleop_dds GTest::gtest)
+target_include_directories(test_dds PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The tests set CYCLONEDDS_URI themselves (to deploy/cyclonedds/loopback.xml) unless it is set.
 gtest_discover_tests(test_dds DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS dds)
 

@@ -17,19 +17,15 @@
 #include <vector>
 
 #include "dds/all.hpp"
+#include "dds_test_util.hpp"  // tests/unit/common
 
 using namespace std::chrono_literals;
 namespace td = teleop::dds;
 
 namespace {
 
-uint32_t test_domain() { return static_cast<uint32_t>(::getpid() % 200 + 10); }
-
-std::string unique_partition() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return std::string("test-") + std::to_string(::getpid()) + "-" + info->test_suite_name() + "." +
-         info->name();
-}
+using teleop::test::test_domain;
+using teleop::test::unique_partition;
 
 constexpr auto kDiscoveryTimeout = 10s;
 
