@@ -246,6 +246,9 @@ RobotConfig parse_robot(Fields f, const std::string& name) {
                "outside the " + r.model + " joint limits [" + fmt_num(lim.q_min(i)) + ", " + fmt_num(lim.q_max(i)) +
                    "] rad (docs/models.md)",
                fmt_num(r.initial_q[i]));
+    // A parallel mechanism has no model where it does not assemble (robots/spm4b_model.hpp).
+    if (!model->mass_matrix(Eigen::Map<const Eigen::VectorXd>(r.initial_q.data(), dof)).allFinite())
+      f.fail(f.child_path("initial_q"), "the " + r.model + " does not assemble there, or is singular", join(r.initial_q));
   }
   if (f.has("friction")) {
     auto fr = f.map("friction");
@@ -259,6 +262,8 @@ RobotConfig parse_robot(Fields f, const std::string& name) {
   }
   r.mass_scale = f.number("mass_scale", 1.0);
   require(r.mass_scale > 0 && r.mass_scale <= 10, f, "mass_scale", "must be in (0, 10]", fmt_num(r.mass_scale));
+  require(r.mass_scale == 1.0 || r.model != "spm4b", f, "mass_scale",
+          "is not supported for the spm4b (its simulator has the seed's unit point masses)", fmt_num(r.mass_scale));
   f.finish();
   return r;
 }

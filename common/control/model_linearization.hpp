@@ -11,15 +11,15 @@
 
 namespace teleop::control {
 
-/// Model names accepted by linearize_named(): the serial robots of robots::known_robot_models()
-/// and "spm4b" (the 4B-SPM of seed 000, reduced to its active joints).
+/// Model names accepted by linearize_named(): robots::known_robot_models(), including "spm4b" (the
+/// 4B-SPM of seed 000, reduced to its active joints).
 std::vector<std::string> linearizable_models();
 
 /// x = [q; dq], u = tau, dx/dt = [dq; ddq(q, dq, tau)] of model `name`, linearised at (q0, dq0,
 /// tau0) by central differences (control::linearize). `tau0` empty: the torque that holds the
 /// model at rest at q0 (G(q0) for the serial robots, 0 for the 4B-SPM, which has no gravity).
-/// For "spm4b" the passive angles are solved by Newton from the symmetric reference posture
-/// (spm4b::reference_passive), continued along the way for every perturbed state.
+/// For "spm4b" the passive angles are continued by Newton from the symmetric reference posture
+/// (robots/spm4b_model.hpp), and the point must assemble.
 /// @throws std::invalid_argument naming the unknown model, a wrong vector size, or an operating
 ///         point where the 4B-SPM does not assemble.
 LinearModel linearize_named(const std::string& name, const std::vector<double>& q0, const std::vector<double>& dq0,

@@ -6,6 +6,8 @@ add_library(teleop_robots STATIC
   friction.cpp
   simulated_robot.cpp
   spm4b.cpp
+  spm4b_model.cpp
+  simulated_device.cpp
 )
 target_include_directories(teleop_robots PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_robots PUBLIC teleop_core)

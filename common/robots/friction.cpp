@@ -31,8 +31,11 @@ JointVector JointFriction::torque(const JointVector& dq) const {
 JointFriction nominal_friction(std::string_view robot_name) {
   if (robot_name == "phantom_premium") return phantom_premium::nominal_friction();
   if (robot_name == "phantom_omni") return phantom_omni::nominal_friction();
+  // Seed 000 states a frictionless mechanism (its printed A has -0.025 on the velocity diagonal,
+  // which that model does not produce: docs/models.md §6); give friction in the scenario to add it.
+  if (robot_name == "spm4b") return {};
   throw std::invalid_argument("nominal_friction: unknown robot model '" + std::string(robot_name) +
-                              "' (known: phantom_omni, phantom_premium)");
+                              "' (known: phantom_omni, phantom_premium, spm4b)");
 }
 
 }  // namespace teleop::robots

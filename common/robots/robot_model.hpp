@@ -22,7 +22,8 @@ struct JointLimits {
   JointVector tau_max;  ///< actuator limit: |tau_i| <= tau_max_i [N m]
 };
 
-/// Abstract kinematic and dynamic model of a serial robot with dof() <= kMaxJoints joints.
+/// Abstract kinematic and dynamic model of a robot with dof() <= kMaxJoints actuated joints: a serial
+/// robot, or a parallel mechanism reduced to its motors.
 ///
 /// Sizes: every JointVector argument must have size dof(); a wrong size throws
 /// std::invalid_argument (a programming error at the API boundary, never a runtime condition).
@@ -76,7 +77,8 @@ class RobotModel {
 };
 
 /// Builds a model with its nominal parameters.
-/// Known names: "phantom_premium", "phantom_omni".
+/// Known names: "phantom_premium", "phantom_omni", "spm4b" (the 4B-SPM on its motor angles,
+/// robots/spm4b_model.hpp: no IK, NaN outside its assembled set).
 /// @throws std::invalid_argument naming the unknown model and listing the known ones.
 std::unique_ptr<RobotModel> make_robot_model(std::string_view name);
 

@@ -40,7 +40,7 @@ void SimulatedRobot::set_state(const JointVector& q, const JointVector& dq) {
   state_.dq = dq;
 }
 
-void SimulatedRobot::step(const JointVector& tau, double dt_s, int substeps) {
+DeviceFault SimulatedRobot::step(const JointVector& tau, double dt_s, int substeps) {
   if (tau.size() != model_.dof()) {
     throw std::invalid_argument("SimulatedRobot::step: tau has size " + std::to_string(tau.size()) +
                                 ", expected " + std::to_string(model_.dof()));
@@ -57,6 +57,7 @@ void SimulatedRobot::step(const JointVector& tau, double dt_s, int substeps) {
     if (end_stops_) apply_end_stops();
   }
   time_s_ += dt_s;
+  return DeviceFault::none;
 }
 
 void SimulatedRobot::apply_end_stops() {

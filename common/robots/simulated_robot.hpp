@@ -6,6 +6,7 @@
 #include "robots/friction.hpp"
 #include "robots/integrators.hpp"
 #include "robots/robot_model.hpp"
+#include "robots/simulated_device.hpp"
 
 namespace teleop::robots {
 
@@ -14,7 +15,7 @@ namespace teleop::robots {
 /// Nothing is clamped: torques are applied as given (saturate them with RobotModel::saturate if
 /// the actuators should), and the state may leave the joint box; within_limits() reports it.
 /// The model is held by reference and must outlive this object. Stepping does not allocate.
-class SimulatedRobot {
+class SimulatedRobot final : public SimulatedDevice {
  public:
   /// Starts at rest at q = 0. @throws std::invalid_argument if a friction vector has a size other
   /// than 0 or model.dof().
@@ -22,18 +23,19 @@ class SimulatedRobot {
 
   /// Advances by dt_s [s] in `substeps` RK4 steps of dt_s / substeps; tau [N m] of size dof.
   /// @throws std::invalid_argument on wrong tau size, dt_s <= 0 or substeps < 1.
-  void step(const JointVector& tau, double dt_s, int substeps = 1);
+  /// A serial robot has no fault: always returns DeviceFault::none.
+  DeviceFault step(const JointVector& tau, double dt_s, int substeps = 1) override;
 
   /// Replaces the state (sizes dof). @throws std::invalid_argument on wrong sizes.
-  void set_state(const JointVector& q, const JointVector& dq);
+  void set_state(const JointVector& q, const JointVector& dq) override;
 
-  const JointVector& q() const { return state_.q; }    ///< joint positions [rad]
-  const JointVector& dq() const { return state_.dq; }  ///< joint velocities [rad/s]
+  const JointVector& q() const override { return state_.q; }    ///< joint positions [rad]
+  const JointVector& dq() const override { return state_.dq; }  ///< joint velocities [rad/s]
   const JointState& state() const { return state_; }
-  Vector3 tip_position() const;  ///< forward kinematics of q [m]
-  Vector3 tip_velocity() const;  ///< J(q) dq [m/s]
+  Vector3 tip_position() const override;  ///< forward kinematics of q [m]
+  Vector3 tip_velocity() const override;  ///< J(q) dq [m/s]
   bool within_limits() const { return model_.within_limits(state_.q); }
-  double time_s() const { return time_s_; }  ///< simulated time since construction [s]
+  double time_s() const override { return time_s_; }  ///< simulated time since construction [s]
   /// Mechanical energy T + U of the current state [J] (friction dissipates it).
   double energy() const { return model_.total_energy(state_.q, state_.dq); }
 
@@ -43,9 +45,9 @@ class SimulatedRobot {
   /// (the Omni's H stops being positive definite) and integration would produce garbage.
   void set_end_stops(bool enabled) { end_stops_ = enabled; }
   /// Joint-substep events at an end stop since construction.
-  int64_t end_stop_hits() const { return end_stop_hits_; }
+  int64_t end_stop_hits() const override { return end_stop_hits_; }
 
-  const RobotModel& model() const { return model_; }
+  const RobotModel& model() const override { return model_; }
   const JointFriction& friction() const { return friction_; }
   /// @throws std::invalid_argument like the constructor.
   void set_friction(const JointFriction& friction);

@@ -11,13 +11,12 @@ constexpr double kImplausibleEffortNm = 100.0;
 
 PlantCore::PlantCore(const robots::RobotModel& model, const robots::JointFriction& friction, const JointVector& q0,
                      PlantSettings settings)
-    : model_(model), robot_(model, friction), settings_(std::move(settings)) {
+    : model_(model), device_(robots::make_simulated_device(model, friction)), settings_(std::move(settings)) {
   const int n = model.dof();
   if (settings_.safe_stop_damping.size() != n || settings_.safe_stop_stiffness.size() != n)
     throw std::invalid_argument("PlantCore: safe-stop damping and stiffness need one entry per joint");
   if (!(settings_.command_timeout_s > 0)) throw std::invalid_argument("PlantCore: command_timeout_s must be > 0");
-  robot_.set_state(q0, JointVector::Zero(n));
-  robot_.set_end_stops(true);
+  device_->set_state(q0, JointVector::Zero(n));
   command_ = JointVector::Zero(n);
   hold_q_ = q0;
   tau_ = model_.saturate(safe_stop_torque());  // hold from the first period on
@@ -27,6 +26,10 @@ runtime::Rejection PlantCore::offer_command(const teleop_msg_JointEffortCommand&
   const auto verdict = runtime::check_effort_command(command, settings_.robot_id, model_.dof(), kImplausibleEffortNm);
   counters_.count(verdict);
   if (verdict != runtime::Rejection::none) return verdict;
+  if (mode_ == Mode::fault) {
+    ++ignored_in_fault_;
+    return verdict;
+  }
   command_ = runtime::to_vector(command.effort, model_.dof());
   command_seq_ = command.sequence_number;
   command_state_seq_ = command.state_sequence_number;
@@ -36,7 +39,7 @@ runtime::Rejection PlantCore::offer_command(const teleop_msg_JointEffortCommand&
 }
 
 void PlantCore::enter_safe_stop() {
-  hold_q_ = robot_.q();
+  hold_q_ = device_->q();
   ++safe_stop_entries_;
 }
 
@@ -47,16 +50,21 @@ std::optional<Mode> PlantCore::take_mode_change() {
 }
 
 JointVector PlantCore::safe_stop_torque() const {
-  const auto& q = robot_.q();
-  return model_.gravity(q) - settings_.safe_stop_damping.cwiseProduct(robot_.dq()) +
+  const auto& q = device_->q();
+  return model_.gravity(q) - settings_.safe_stop_damping.cwiseProduct(device_->dq()) +
          settings_.safe_stop_stiffness.cwiseProduct(hold_q_ - q);
 }
 
 void PlantCore::step(double now_s, int64_t steps, double dt_s) {
-  for (int64_t i = 0; i < steps; ++i) {
+  for (int64_t i = 0; i < steps && mode_ != Mode::fault; ++i) {
     if (i > 0 && mode_ == Mode::safe_stop) tau_ = model_.saturate(safe_stop_torque());
-    robot_.step(tau_, dt_s, settings_.substeps);
+    if (device_->step(tau_, dt_s, settings_.substeps) != robots::DeviceFault::none) {
+      mode_ = Mode::fault;
+      mode_change_ = Mode::fault;
+      tau_.setZero();
+    }
   }
+  if (mode_ == Mode::fault) return;
 
   const bool command_fresh = last_command_time_s_ && now_s - *last_command_time_s_ <= settings_.command_timeout_s;
   const Mode wanted = command_fresh && fresh_since_stop_ ? Mode::following : Mode::safe_stop;
@@ -71,6 +79,15 @@ void PlantCore::step(double now_s, int64_t steps, double dt_s) {
   const JointVector tau = mode_ == Mode::following ? command_ : safe_stop_torque();
   tau_ = model_.saturate(tau);
   if (tau_ != tau) ++saturated_steps_;
+}
+
+const char* to_string(Mode mode) {
+  switch (mode) {
+    case Mode::following: return "following";
+    case Mode::safe_stop: return "safe_stop";
+    case Mode::fault: return "fault";
+  }
+  return "unknown";
 }
 
 }  // namespace teleop::plant

@@ -1,11 +1,14 @@
 #pragma once
 /// The simulated slave device, without DDS: applies the newest valid effort command, integrates
-/// the robot at the loop rate (with mechanical end stops at the joint limits), and falls back to a
-/// safe stop when commands stop coming.
+/// the device at the loop rate (robots::make_simulated_device: a serial robot with mechanical end
+/// stops, or the 4B-SPM), falls back to a safe stop when commands stop coming, and latches a fault
+/// when the device reaches a state with no valid continuation (a Type-II singularity, a loss of
+/// assembly).
+#include <memory>
 #include <optional>
 #include <string>
 
-#include "robots/simulated_robot.hpp"
+#include "robots/simulated_device.hpp"
 #include "runtime/messages.hpp"
 
 namespace teleop::plant {
@@ -23,7 +26,13 @@ struct PlantSettings {
 enum class Mode {
   following = 0,  ///< applying the newest valid command
   safe_stop = 1,  ///< tau = G(q) - D dq + K (q_stop - q): gravity-compensated damped hold
+  /// The device faulted (fault()): the simulation stops there, motors off (tau = 0), the device is
+  /// held where it was with zero velocity, and commands are counted but never applied again. Latched
+  /// for the rest of the run: the simulated mechanism has no valid state to resume from.
+  fault = 2,
 };
+/// "following", "safe_stop", "fault".
+const char* to_string(Mode mode);
 
 /// Plant without DDS; the node feeds it commands and publishes its state.
 class PlantCore {
@@ -40,17 +49,18 @@ class PlantCore {
   /// with the torque chosen then (held, as a drive holds its last command; the safe-stop law is
   /// re-evaluated every period), then chooses the torque from `now_s` on: the newest valid command,
   /// or the safe stop if none arrived within the timeout, saturated to the actuator limits.
+  /// A device fault during the periods ends the integration and enters Mode::fault.
   void step(double now_s, int64_t steps, double dt_s);
 
   Mode mode() const { return mode_; }
   /// Set by step() when the mode changed in that step; cleared by take_mode_change().
   std::optional<Mode> take_mode_change();
-  const JointVector& q() const { return robot_.q(); }
-  const JointVector& dq() const { return robot_.dq(); }
+  const JointVector& q() const { return device_->q(); }
+  const JointVector& dq() const { return device_->dq(); }
   /// Torque applied from the last step() on [N m] (after saturation).
   const JointVector& applied_torque() const { return tau_; }
-  Vector3 tip_position() const { return robot_.tip_position(); }
-  Vector3 tip_velocity() const { return robot_.tip_velocity(); }
+  Vector3 tip_position() const { return device_->tip_position(); }
+  Vector3 tip_velocity() const { return device_->tip_velocity(); }
   /// Sequence number of the command in use (0 before the first).
   uint64_t command_sequence() const { return command_seq_; }
   uint64_t command_state_sequence() const { return command_state_seq_; }
@@ -59,15 +69,19 @@ class PlantCore {
   int64_t saturated_steps() const { return saturated_steps_; }
   int64_t safe_stop_entries() const { return safe_stop_entries_; }
   /// Joint-substep events at the device's mechanical end stops (joint limits).
-  int64_t end_stop_hits() const { return robot_.end_stop_hits(); }
+  int64_t end_stop_hits() const { return device_->end_stop_hits(); }
   const robots::RobotModel& model() const { return model_; }
+  /// The simulated device (fault, fault time, singularity measure, constraint residual).
+  const robots::SimulatedDevice& device() const { return *device_; }
+  /// Valid commands that arrived after a fault (never applied).
+  int64_t commands_ignored_in_fault() const { return ignored_in_fault_; }
 
  private:
   void enter_safe_stop();
   JointVector safe_stop_torque() const;
 
   const robots::RobotModel& model_;
-  robots::SimulatedRobot robot_;
+  std::unique_ptr<robots::SimulatedDevice> device_;
   PlantSettings settings_;
   Mode mode_ = Mode::safe_stop;
   std::optional<Mode> mode_change_;
@@ -81,6 +95,7 @@ class PlantCore {
   runtime::RejectionCounters counters_;
   int64_t saturated_steps_ = 0;
   int64_t safe_stop_entries_ = 0;
+  int64_t ignored_in_fault_ = 0;
 };
 
 }  // namespace teleop::plant

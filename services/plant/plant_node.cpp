@@ -33,6 +33,7 @@ std::vector<runtime::CsvRecorder::Column> columns(int n) {
   for (const char* p : {"q", "dq", "tau"})
     for (int i = 0; i < n; ++i) c.push_back({p + std::to_string(i), T::real});
   for (const char* p : {"tip_x", "tip_y", "tip_z", "tip_vx", "tip_vy", "tip_vz"}) c.push_back({p, T::real});
+  c.push_back({"singularity_measure", T::real});  // 1 for serial robots
   return c;
 }
 
@@ -74,6 +75,24 @@ void PlantNode::replay_missed_periods(const runtime::Tick& tick) {
   replayed_periods_ += tick.steps - 1;
 }
 
+void PlantNode::report_mode_change(Mode mode, double time_s) const {
+  std::cerr << "teleop_plant[" << cfg_.name << "]: t=" << time_s << " s: ";
+  switch (mode) {
+    case Mode::safe_stop:
+      std::cerr << "entering safe stop: no valid command for " << cfg_.command_timeout_s * 1e3 << " ms";
+      break;
+    case Mode::following: std::cerr << "valid commands: following them"; break;
+    case Mode::fault: {
+      const auto& d = core_->device();
+      std::cerr << "DEVICE FAULT: " << robots::to_string(d.fault()) << " at simulated t = " << d.fault_time_s().value_or(-1)
+                << " s, q = [" << core_->q().transpose() << "] rad, singularity measure " << d.singularity_measure()
+                << ": the simulation stops here, motors off; commands are ignored for the rest of the run";
+      break;
+    }
+  }
+  std::cerr << std::endl;
+}
+
 void PlantNode::require_matches(dds::MatchWaiter& waiter) { waiter.add(command_reader_.reader()); }
 
 void PlantNode::tick(const runtime::Tick& tick) {
@@ -91,13 +110,7 @@ void PlantNode::tick(const runtime::Tick& tick) {
   log_->begin_row();
   log_->push_int(tick.wall_time_ns);
   log_->push_int(tick.index);
-  if (auto change = core_->take_mode_change()) {
-    std::cerr << "teleop_plant[" << cfg_.name << "]: t=" << tick.time_s << " s: "
-              << (*change == Mode::safe_stop ? "entering safe stop: no valid command for " +
-                                                   std::to_string(cfg_.command_timeout_s * 1e3) + " ms"
-                                             : std::string("valid commands: following them"))
-              << std::endl;
-  }
+  if (auto change = core_->take_mode_change()) report_mode_change(*change, tick.time_s);
   log_->push_int(static_cast<int64_t>(core_->mode()));
   log_->push_int(static_cast<int64_t>(core_->command_sequence()));
   log_->push_int(static_cast<int64_t>(core_->command_state_sequence()));
@@ -106,6 +119,7 @@ void PlantNode::tick(const runtime::Tick& tick) {
   log_->push_all(core_->applied_torque());
   log_->push_all(core_->tip_position());
   log_->push_all(core_->tip_velocity());
+  log_->push(core_->device().singularity_measure());
   log_->commit_row();
 }
 
@@ -122,7 +136,15 @@ nlohmann::json PlantNode::finish() {
   j["replayed_periods"] = replayed_periods_;
   j["saturated_steps"] = core_->saturated_steps();
   j["end_stop_hits"] = core_->end_stop_hits();
-  j["final_mode"] = core_->mode() == Mode::safe_stop ? "safe_stop" : "following";
+  j["final_mode"] = to_string(core_->mode());
+  const auto& device = core_->device();
+  if (device.fault() != robots::DeviceFault::none) {
+    j["fault"] = {{"kind", robots::to_string(device.fault())},
+                  {"time_s", device.fault_time_s().value_or(-1.0)},
+                  {"q_rad", std::vector<double>(core_->q().data(), core_->q().data() + core_->q().size())},
+                  {"singularity_measure", device.singularity_measure()},
+                  {"commands_ignored", core_->commands_ignored_in_fault()}};
+  }
   j["links"][cfg_.command_in.topic] = runtime::link_counters_json(command_reader_);
   return j;
 }

@@ -23,6 +23,9 @@ class PlantNode final : public runtime::ServiceNode {
   nlohmann::json finish() override;
 
  private:
+  /// One stderr line per mode change (the fault line names the fault, time, posture).
+  void report_mode_change(Mode mode, double time_s) const;
+
   const config::ServiceConfig& cfg_;
   std::unique_ptr<robots::RobotModel> model_;
   std::unique_ptr<PlantCore> core_;

@@ -5,6 +5,7 @@ add_executable(teleop_robots_tests
   phantom_omni_test.cpp
   simulation_test.cpp
   spm4b_test.cpp
+  spm4b_model_test.cpp
 )
 target_link_libraries(teleop_robots_tests PRIVATE teleop_robots GTest::gtest_main)
 gtest_discover_tests(teleop_robots_tests TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

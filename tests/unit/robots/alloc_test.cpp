@@ -9,6 +9,8 @@
 #include "robots/robot_model.hpp"
 #include "robots/simulated_robot.hpp"
 #include "robots/spm4b.hpp"
+#include "robots/simulated_device.hpp"
+#include "robots/spm4b_model.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -74,6 +76,22 @@ TEST(HotPath, Spm4bModelAndSimulatorStepDoNotAllocate) {
     sink += s4::solve_passive(p, sim.theta(), sim.passive()).residual;
     sink += s4::forward_dynamics(p, q, sim.dtheta(), tau).sum() + s4::reduced_mass_matrix(p, q).sum();
     sink += s4::constraint_bias(p, q, dq).sum() + s4::inverse_condition(p, q) + sim.kinetic_energy();
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(HotPath, Spm4bDeviceStepAndModelAdapterDoNotAllocate) {
+  const spm4b::Model model;
+  spm4b::Spm4bDevice dev(model);
+  JointVector tau(3);
+  tau << 0.001, -0.002, 0.001;
+  const long before = g_allocations.load();
+  double sink = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    sink += dev.step(tau, 1e-3, 2) == DeviceFault::none ? 1.0 : 0.0;
+    sink += dev.tip_position().sum() + dev.tip_velocity().sum() + dev.singularity_measure();
+    sink += model.mass_matrix(dev.q()).sum() + model.coriolis_matrix(dev.q(), dev.dq()).sum();
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_TRUE(std::isfinite(sink));

@@ -187,7 +187,9 @@ TEST_P(ModelIdentities, RepeatedCallsGiveIdenticalResults) {
   EXPECT_EQ(model->forward_kinematics(q), model->forward_kinematics(q));
 }
 
-INSTANTIATE_TEST_SUITE_P(AllModels, ModelIdentities, ::testing::ValuesIn(known_robot_models()),
+// The serial robots: identities over their whole joint box, IK included. The 4B-SPM has no IK and
+// is not defined over its whole box; its identities are in spm4b_test.cpp.
+INSTANTIATE_TEST_SUITE_P(SerialModels, ModelIdentities, ::testing::Values("phantom_omni", "phantom_premium"),
                          [](const auto& info) { return info.param; });
 
 }  // namespace

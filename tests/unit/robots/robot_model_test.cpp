@@ -12,7 +12,7 @@ namespace {
 
 TEST(RobotModelFactory, BuildsEveryKnownModelUnderItsName) {
   const auto names = known_robot_models();
-  ASSERT_EQ(names, (std::vector<std::string>{"phantom_omni", "phantom_premium"}));
+  ASSERT_EQ(names, (std::vector<std::string>{"phantom_omni", "phantom_premium", "spm4b"}));
   for (const auto& n : names) {
     const auto m = make_robot_model(n);
     ASSERT_NE(m, nullptr);
@@ -123,7 +123,10 @@ TEST(JointFriction, RejectsBadCoefficients) {
 }
 
 TEST(JointFriction, NominalValuesByNameAreDocumentedAndNonZero) {
-  for (const auto& n : known_robot_models()) {
+  // The PHANToMs' proposed friction (docs/models.md); the 4B-SPM is frictionless as stated.
+  EXPECT_EQ(nominal_friction("spm4b").viscous.size(), 0);
+  EXPECT_EQ(nominal_friction("spm4b").coulomb.size(), 0);
+  for (const auto& n : {"phantom_omni", "phantom_premium"}) {
     const JointFriction f = nominal_friction(n);
     ASSERT_EQ(f.viscous.size(), 3) << n;
     ASSERT_EQ(f.coulomb.size(), 3) << n;

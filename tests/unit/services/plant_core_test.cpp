@@ -334,5 +334,55 @@ TEST_F(PlantCoreTest, SafeStopStiffnessPullsBackToStopPosture) {
   EXPECT_LT(p.dq().norm(), 1e-3);
 }
 
+// ------------------------------------------------------------------ the 4B-SPM: faults latch
+
+TEST(PlantCoreSpm4b, FollowsCommandsUntilTheSingularityThenLatchesAFaultWithMotorsOff) {
+  const auto model = robots::make_robot_model("spm4b");
+  PlantSettings s;
+  s.robot_id = "spm";
+  s.safe_stop_damping = JointVector::Constant(3, 0.01);
+  s.safe_stop_stiffness = JointVector::Zero(3);
+  PlantCore plant(*model, {}, JointVector::Zero(3), s);
+  const JointVector push = vec3(0.5, 0.5, -0.5);  // drives the mechanism into its Type-II singularity
+  double t = 0;
+  int k = 0;
+  for (; k < 5000 && plant.mode() != Mode::fault; ++k) {
+    t += kDt;
+    ASSERT_EQ(plant.offer_command(command(push, static_cast<uint64_t>(k + 1), "spm"), t), runtime::Rejection::none);
+    plant.step(t, 1, kDt);
+    if (k == 10) {
+      EXPECT_EQ(plant.mode(), Mode::following);
+      EXPECT_EQ(plant.applied_torque(), push);
+    }
+  }
+  ASSERT_EQ(plant.mode(), Mode::fault) << "q = " << plant.q().transpose();
+  EXPECT_EQ(plant.device().fault(), robots::DeviceFault::type_ii_singularity);
+  (void)plant.take_mode_change();
+  EXPECT_TRUE(plant.applied_torque().isZero(0.0));
+  EXPECT_TRUE(plant.dq().isZero(0.0));
+  // Latched: later commands are counted, never applied; the device does not move.
+  const JointVector held = plant.q();
+  for (int i = 0; i < 100; ++i) {
+    t += kDt;
+    plant.offer_command(command(-push, static_cast<uint64_t>(k + 10 + i), "spm"), t);
+    plant.step(t, 1, kDt);
+  }
+  EXPECT_EQ(plant.mode(), Mode::fault);
+  EXPECT_FALSE(plant.take_mode_change().has_value());
+  EXPECT_EQ(plant.q(), held);
+  EXPECT_TRUE(plant.applied_torque().isZero(0.0));
+  EXPECT_EQ(plant.commands_ignored_in_fault(), 100);
+  EXPECT_STREQ(to_string(plant.mode()), "fault");
+}
+
+TEST(PlantCoreSpm4b, StartPostureThatDoesNotAssembleIsRefused) {
+  const auto model = robots::make_robot_model("spm4b");
+  PlantSettings s;
+  s.robot_id = "spm";
+  s.safe_stop_damping = JointVector::Constant(3, 0.01);
+  s.safe_stop_stiffness = JointVector::Zero(3);
+  EXPECT_THROW(PlantCore(*model, {}, vec3(0.95, 0.95, -0.95), s), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace teleop::plant

@@ -1,0 +1,104 @@
+#pragma once
+/// What a plant simulates: a device driven by joint torques. Two kinds exist:
+/// - serial robots (SimulatedRobot: RobotModel + friction, RK4, mechanical end stops);
+/// - the 4B-SPM (Spm4bDevice: closed-chain simulator with Newton projection, which can reach a
+///   Type-II singularity or lose its assembly, reported as a fault).
+/// make_simulated_device() picks the kind from the model.
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "core/types.hpp"
+#include "robots/friction.hpp"
+#include "robots/robot_model.hpp"
+#include "robots/spm4b.hpp"
+
+namespace teleop::robots {
+
+/// A condition after which the simulation has no valid continuation.
+enum class DeviceFault {
+  none = 0,
+  type_ii_singularity = 1,  ///< a parallel mechanism's passive Jacobian lost rank (det A -> 0)
+  loss_of_assembly = 2,     ///< the closed chains cannot close near the previous posture
+};
+/// "none", "type_ii_singularity", "loss_of_assembly".
+const char* to_string(DeviceFault fault);
+
+class SimulatedDevice {
+ public:
+  virtual ~SimulatedDevice() = default;
+
+  /// Advances by dt_s [s] in `substeps` steps, tau [N m] held constant. After a fault the device
+  /// does not move any more (every later step is a no-op) and fault() says why.
+  /// @throws std::invalid_argument on a wrong tau size, non-finite tau, dt_s <= 0 or substeps < 1
+  virtual DeviceFault step(const JointVector& tau, double dt_s, int substeps = 1) = 0;
+  /// Replaces the state (sizes dof). @throws std::invalid_argument on wrong sizes, or where the
+  /// device cannot be (a posture that does not assemble).
+  virtual void set_state(const JointVector& q, const JointVector& dq) = 0;
+
+  virtual const JointVector& q() const = 0;   ///< joint (motor) positions [rad]
+  virtual const JointVector& dq() const = 0;  ///< joint velocities [rad/s]; zero after a fault
+  virtual Vector3 tip_position() const = 0;   ///< forward kinematics of q [m]
+  virtual Vector3 tip_velocity() const = 0;   ///< J(q) dq [m/s]
+  virtual double time_s() const = 0;          ///< simulated time since construction [s]
+  virtual const RobotModel& model() const = 0;
+
+  virtual DeviceFault fault() const { return DeviceFault::none; }
+  /// Simulated time of the fault [s], if one happened.
+  virtual std::optional<double> fault_time_s() const { return std::nullopt; }
+  /// Distance to a singularity in [0, 1]: sigma_min / sigma_max of the passive Jacobian for a
+  /// parallel mechanism, 1 for a serial robot (never singular in this sense).
+  virtual double singularity_measure() const { return 1.0; }
+  /// Residual of the closure constraints [model units, m^2 for the 4B-SPM]; 0 for a serial robot.
+  virtual double constraint_residual() const { return 0.0; }
+  /// Joint-substep events at mechanical end stops (serial robots).
+  virtual int64_t end_stop_hits() const { return 0; }
+};
+
+namespace spm4b {
+class Model;
+
+/// The 4B-SPM as a simulated device (Spm4bSimulator: RK4 on the motor angles, passive angles
+/// re-solved by Newton at every stage and step). Joint friction, if given, is evaluated at the
+/// start of each substep and held over it. No end stops: the model's box is not mechanical.
+class Spm4bDevice final : public SimulatedDevice {
+ public:
+  /// Starts at rest at theta = 0 in the reference posture.
+  /// @throws std::invalid_argument if a friction vector has a size other than 0 or 3
+  Spm4bDevice(const Model& model, const JointFriction& friction = {});
+
+  DeviceFault step(const JointVector& tau, double dt_s, int substeps = 1) override;
+  /// Solves the posture by continuation from the reference posture along the straight line.
+  void set_state(const JointVector& q, const JointVector& dq) override;
+  const JointVector& q() const override { return q_; }
+  const JointVector& dq() const override { return dq_; }
+  Vector3 tip_position() const override;
+  Vector3 tip_velocity() const override;
+  double time_s() const override { return time_s_; }
+  const RobotModel& model() const override;
+  DeviceFault fault() const override { return fault_; }
+  std::optional<double> fault_time_s() const override { return fault_time_s_; }
+  double singularity_measure() const override { return sim_->inverse_condition(); }
+  double constraint_residual() const override { return sim_->residual(); }
+  /// The underlying simulator (full posture, passive angles).
+  const Spm4bSimulator& simulator() const { return *sim_; }
+
+ private:
+  const Model& model_;
+  JointFriction friction_;
+  std::unique_ptr<Spm4bSimulator> sim_;
+  JointVector q_, dq_;
+  double time_s_ = 0.0;
+  DeviceFault fault_ = DeviceFault::none;
+  std::optional<double> fault_time_s_;
+
+  void sync();
+};
+}  // namespace spm4b
+
+/// The simulated device for `model`: an Spm4bDevice for the 4B-SPM, otherwise a SimulatedRobot
+/// with its mechanical end stops on (outside the joint box the serial models are not valid).
+/// `model` must outlive the device. @throws std::invalid_argument like the constructors.
+std::unique_ptr<SimulatedDevice> make_simulated_device(const RobotModel& model, const JointFriction& friction);
+
+}  // namespace teleop::robots

@@ -1,0 +1,142 @@
+#include "robots/spm4b_model.hpp"
+
+#include <Eigen/LU>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace teleop::robots::spm4b {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kBoxRad = 1.0;
+constexpr double kTorqueGuardNm = 10.0;
+
+Active active_of(const JointVector& q) { return Active(q(0), q(1), q(2)); }
+
+/// n(q, v) for several v at one posture, sharing the Jacobians (reduced_model in spm4b.cpp does
+/// the same for one v).
+class VelocityProduct {
+ public:
+  VelocityProduct(const Parameters& p, const Angles& q)
+      : p_(p), q_(q), J_(point_jacobian(p, q)), lu_(passive_jacobian(p, q)) {
+    G_ = -lu_.solve(active_jacobian(p, q));
+    JS_ = J_.leftCols<kActive>() + J_.rightCols<kPassive>() * G_;
+  }
+  Active operator()(const Active& v) const {
+    const Angles dq = join(v, G_ * v);
+    const Passive s = -lu_.solve(constraint_bias(p_, q_, dq));
+    return JS_.transpose() * (J_.rightCols<kPassive>() * s + point_bias(p_, q_, dq));
+  }
+
+ private:
+  const Parameters& p_;
+  Angles q_;
+  PointJacobian J_;
+  Eigen::PartialPivLU<PassiveJacobian> lu_;
+  Sensitivity G_;
+  Eigen::Matrix<double, 18, 3> JS_;
+};
+}  // namespace
+
+PassiveSolution continue_passive(const Parameters& p, const Active& theta_from, const Passive& x_from,
+                                 const Active& theta) {
+  const Active delta = theta - theta_from;
+  const int steps = std::max(1, static_cast<int>(std::ceil(delta.cwiseAbs().maxCoeff() / kContinuationStep)));
+  PassiveSolution s;
+  s.x = x_from;
+  Active at = theta_from;
+  for (int k = 1; k <= steps; ++k) {
+    const Active next = theta_from + (static_cast<double>(k) / steps) * delta;
+    // First-order predictor along dx = G dtheta keeps Newton within O(step^2) of the branch.
+    const Passive guess = s.x + sensitivity(p, join(at, s.x)) * (next - at);
+    s = solve_passive(p, next, guess);
+    if (!s.converged) return s;
+    at = next;
+  }
+  return s;
+}
+
+Model::Model(const Parameters& p) : p_(p), cached_x_(reference_passive(p)) {
+  limits_.q_min = JointVector::Constant(kActive, -kBoxRad);
+  limits_.q_max = JointVector::Constant(kActive, kBoxRad);
+  limits_.tau_max = JointVector::Constant(kActive, kTorqueGuardNm);
+  // The reference posture must assemble exactly (Newton polishes the closed-form angles).
+  cached_x_ = solve_passive(p_, Active::Zero(), cached_x_).x;
+}
+
+std::optional<Angles> Model::posture(const JointVector& theta_in) const {
+  check_size(theta_in, "q");
+  const Active theta = active_of(theta_in);
+  if (!theta.allFinite()) return std::nullopt;
+  PassiveSolution s;
+  {
+    const std::lock_guard<std::mutex> lock(cache_mutex_);
+    s = continue_passive(p_, cached_theta_, cached_x_, theta);
+    if (!s.converged) return std::nullopt;
+    const Angles q = join(theta, s.x);
+    if (spm4b::inverse_condition(p_, q) < p_.singularity_threshold) return std::nullopt;
+    cached_theta_ = theta;
+    cached_x_ = s.x;
+  }
+  return join(theta, s.x);
+}
+
+Vector3 platform_centre(const Parameters& p, const Angles& q) {
+  const Points pts = positions(p, q);
+  return (pts.C[0] + pts.C[1] + pts.C[2]) / 3.0;
+}
+
+TaskJacobian platform_centre_jacobian(const Parameters& p, const Angles& q) {
+  const PointJacobian J = point_jacobian(p, q);
+  const Eigen::Matrix<double, 18, 3> JS = J.leftCols<kActive>() + J.rightCols<kPassive>() * sensitivity(p, q);
+  // Rows 9..17 are C1, C2, C3.
+  return (JS.middleRows<3>(9) + JS.middleRows<3>(12) + JS.middleRows<3>(15)) / 3.0;
+}
+
+Vector3 Model::forward_kinematics(const JointVector& q) const {
+  const auto full = posture(q);
+  return full ? platform_centre(p_, *full) : Vector3::Constant(kNaN);
+}
+
+TaskJacobian Model::jacobian(const JointVector& q) const {
+  const auto full = posture(q);
+  return full ? platform_centre_jacobian(p_, *full) : TaskJacobian::Constant(3, kActive, kNaN);
+}
+
+std::optional<JointVector> Model::inverse_kinematics(const Vector3&) const { return std::nullopt; }
+
+JointMatrix Model::mass_matrix(const JointVector& q) const {
+  const auto full = posture(q);
+  if (!full) return JointMatrix::Constant(kActive, kActive, kNaN);
+  return reduced_mass_matrix(p_, *full);
+}
+
+JointMatrix Model::coriolis_matrix(const JointVector& q, const JointVector& dq) const {
+  check_size(dq, "dq");
+  const auto full = posture(q);
+  if (!full) return JointMatrix::Constant(kActive, kActive, kNaN);
+  const VelocityProduct n(p_, *full);
+  // c[j][k] = (c_ijk)_i: symbols of the first kind, symmetric in (j, k), so six evaluations.
+  std::array<std::array<Active, kActive>, kActive> c;
+  for (int j = 0; j < kActive; ++j) c[j][j] = n(Active::Unit(j));
+  for (int j = 0; j < kActive; ++j)
+    for (int k = j + 1; k < kActive; ++k)
+      c[j][k] = c[k][j] = 0.5 * (n(Active::Unit(j) + Active::Unit(k)) - c[j][j] - c[k][k]);
+  JointMatrix C = JointMatrix::Zero(kActive, kActive);
+  for (int j = 0; j < kActive; ++j)
+    for (int k = 0; k < kActive; ++k) C.col(j) += c[j][k] * dq(k);  // C_ij = sum_k c_ijk dq_k
+  return C;
+}
+
+JointVector Model::gravity(const JointVector& q) const {
+  check_size(q, "q");
+  return JointVector::Zero(kActive);
+}
+
+double Model::potential_energy(const JointVector& q) const {
+  check_size(q, "q");
+  return 0.0;
+}
+
+}  // namespace teleop::robots::spm4b
