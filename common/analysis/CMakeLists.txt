@@ -3,7 +3,8 @@ add_library(teleop_analysis STATIC
   csv_table.cpp
   yaml_json.cpp
   run_analysis.cpp
+  step_response.cpp
 )
 target_include_directories(teleop_analysis PUBLIC ${PROJECT_SOURCE_DIR}/common)
-# Only the scenario structs (header) are used, so the config library is not linked here.
-target_link_libraries(teleop_analysis PUBLIC teleop_core nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
+# teleop_control for step_metrics (seed 000 step responses); it brings the scenario structs' library.
+target_link_libraries(teleop_analysis PUBLIC teleop_core teleop_control nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
