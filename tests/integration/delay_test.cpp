@@ -12,25 +12,6 @@
 namespace teleop::itest {
 namespace {
 
-struct Run {
-  CommandResult launcher;
-  std::filesystem::path dir;
-  nlohmann::json summary;
-};
-
-Run launch(const std::string& scenario_file, const std::string& name) {
-  Run run;
-  run.dir = fresh_dir(name) / "run";
-  run.launcher = run_command(executable("teleop_launch") + " " + scenario_file + " --no-progress --run-dir " +
-                             run.dir.string());
-  if (std::filesystem::exists(run.dir / "summary.json")) run.summary = read_json(run.dir / "summary.json");
-  return run;
-}
-
-Run launch_seed(const std::string& scenario) {
-  return launch(source_path("deploy/scenarios/" + scenario + ".yaml"), scenario);
-}
-
 /// The tolerance for a one-way delay estimate: max(0.2 ms, 2 %).
 double tolerance_ms(double delay_ms) { return std::max(0.2, 0.02 * delay_ms); }
 

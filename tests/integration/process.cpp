@@ -39,4 +39,17 @@ nlohmann::json read_json(const std::filesystem::path& file) {
   return nlohmann::json::parse(in);
 }
 
+Run launch(const std::string& scenario_file, const std::string& name) {
+  Run run;
+  run.dir = fresh_dir(name) / "run";
+  run.launcher = run_command(executable("teleop_launch") + " " + scenario_file + " --no-progress --run-dir " +
+                             run.dir.string());
+  if (std::filesystem::exists(run.dir / "summary.json")) run.summary = read_json(run.dir / "summary.json");
+  return run;
+}
+
+Run launch_seed(const std::string& scenario) {
+  return launch(source_path("deploy/scenarios/" + scenario + ".yaml"), scenario);
+}
+
 }  // namespace teleop::itest

@@ -24,4 +24,16 @@ std::string source_path(const std::string& relative);
 std::filesystem::path fresh_dir(const std::string& name);
 nlohmann::json read_json(const std::filesystem::path& file);
 
+/// A finished launcher run.
+struct Run {
+  CommandResult launcher;
+  std::filesystem::path dir;  ///< the run folder
+  nlohmann::json summary;     ///< its summary.json (null if the launcher wrote none)
+};
+
+/// Runs `teleop_launch <scenario_file> --no-progress` into a fresh folder named after `name`.
+Run launch(const std::string& scenario_file, const std::string& name);
+/// launch() of deploy/scenarios/<scenario>.yaml.
+Run launch_seed(const std::string& scenario);
+
 }  // namespace teleop::itest

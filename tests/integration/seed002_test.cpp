@@ -10,20 +10,6 @@
 namespace teleop::itest {
 namespace {
 
-struct Run {
-  CommandResult launcher;
-  nlohmann::json summary;
-};
-
-Run launch(const std::string& scenario) {
-  const auto dir = fresh_dir(scenario) / "run";
-  Run run;
-  run.launcher = run_command(executable("teleop_launch") + " " + source_path("deploy/scenarios/" + scenario + ".yaml") +
-                             " --no-progress --run-dir " + dir.string());
-  if (std::filesystem::exists(dir / "summary.json")) run.summary = read_json(dir / "summary.json");
-  return run;
-}
-
 /// "Every loop ran at 1 kHz", asserted with robust statistics that a noisy shared 2-core machine
 /// cannot break by one stall: the median period is within 0.1 ms of 1 ms, the mean rate is within
 /// 5 % of nominal and at least 95 % of the deadlines were run. The exact figures are printed and
@@ -43,7 +29,7 @@ void expect_loops_at_nominal_rate(const nlohmann::json& summary, double duration
 }
 
 TEST(Seed002Exp2, MasterAndSlaveTrackWithinOneMillimetreAfterThreeSecondsAtOneKilohertz) {
-  const auto run = launch("seed002_exp2");
+  const auto run = launch_seed("seed002_exp2");
   ASSERT_EQ(run.launcher.exit_code, 0) << run.launcher.output;
   const auto& s = run.summary;
   ASSERT_EQ(s["run"]["status"], "completed") << s["run"].dump(2);
@@ -67,7 +53,7 @@ TEST(Seed002Exp2, MasterAndSlaveTrackWithinOneMillimetreAfterThreeSecondsAtOneKi
 }
 
 TEST(Seed002Exp1, BothDevicesTrackTheSameCircle) {
-  const auto run = launch("seed002_exp1");
+  const auto run = launch_seed("seed002_exp1");
   ASSERT_EQ(run.launcher.exit_code, 0) << run.launcher.output;
   const auto& s = run.summary;
   for (const char* robot : {"master", "slave"}) {
@@ -81,7 +67,7 @@ TEST(Seed002Exp1, BothDevicesTrackTheSameCircle) {
 TEST(Seed002Exp2Literal, SeedLawAndGainsTrackWorseThanTheDefaults) {
   // The seed's printed law damps the absolute velocity and its gains are low: with joint friction
   // the slave lags the master by millimetres. This is the comparison the defaults are chosen for.
-  const auto literal = launch("seed002_exp2_literal");
+  const auto literal = launch_seed("seed002_exp2_literal");
   ASSERT_EQ(literal.launcher.exit_code, 0) << literal.launcher.output;
   const double literal_rms = literal.summary["tracking"]["slave"]["rms_mm"].get<double>();
   EXPECT_GT(literal_rms, 1.0) << literal.summary["tracking"].dump(2);
