@@ -72,6 +72,8 @@ std::optional<Angles> Model::posture(const JointVector& theta_in) const {
   PassiveSolution s;
   {
     const std::lock_guard<std::mutex> lock(cache_mutex_);
+    // The same posture again (M, then C, in one control tick): already solved and checked.
+    if (theta == cached_theta_) return join(theta, cached_x_);
     s = continue_passive(p_, cached_theta_, cached_x_, theta);
     if (!s.converged) return std::nullopt;
     const Angles q = join(theta, s.x);
