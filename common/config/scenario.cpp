@@ -184,6 +184,23 @@ std::vector<double> per_joint(Fields& f, const std::string& key, int dof, double
   return v;
 }
 
+/// `key` as one position per joint of `model` [rad], each inside the model's joint limits.
+std::vector<double> joint_positions(Fields& f, const std::string& key, const std::string& model,
+                                    std::optional<std::vector<double>> fallback = {}) {
+  const auto m = robots::make_robot_model(model);
+  auto q = f.numbers(key, std::move(fallback));
+  if (static_cast<int>(q.size()) != m->dof())
+    f.fail(f.child_path(key), "must have one entry per joint (" + std::to_string(m->dof()) + ")", join(q));
+  const auto& lim = m->limits();
+  for (int i = 0; i < m->dof(); ++i)
+    if (q[i] < lim.q_min(i) || q[i] > lim.q_max(i))
+      f.fail(f.child_path(key) + "[" + std::to_string(i) + "]",
+             "outside the " + model + " joint limits [" + fmt_num(lim.q_min(i)) + ", " + fmt_num(lim.q_max(i)) +
+                 "] rad (docs/models.md)",
+             fmt_num(q[i]));
+  return q;
+}
+
 ControlLawConfig parse_law(Fields f, int dof) {
   ControlLawConfig law;
   const auto form = f.string("law");
@@ -194,6 +211,14 @@ ControlLawConfig parse_law(Fields f, int dof) {
   law.kd_nms_per_rad = per_joint(f, "kd", dof, 0.0, false);
   f.finish();
   return law;
+}
+
+/// The path of a reference CSV in `file`, resolved relative to the scenario's folder; it must exist.
+std::filesystem::path reference_file(Fields& f, const std::filesystem::path& scenario_dir) {
+  std::filesystem::path file = f.string("file");
+  if (file.is_relative()) file = scenario_dir / file;
+  require(std::filesystem::exists(file), f, "file", "file does not exist", file.string());
+  return file;
 }
 
 ReferenceConfig parse_reference(Fields f, const std::filesystem::path& scenario_dir) {
@@ -216,14 +241,66 @@ ReferenceConfig parse_reference(Fields f, const std::filesystem::path& scenario_
     require(r.step_time_s >= 0, f, "time_s", "must be >= 0", fmt_num(r.step_time_s));
   } else if (type == "csv") {
     r.type = ReferenceConfig::Type::csv;
-    r.csv_path = f.string("file");
-    if (r.csv_path.is_relative()) r.csv_path = scenario_dir / r.csv_path;
-    require(std::filesystem::exists(r.csv_path), f, "file", "file does not exist", r.csv_path.string());
+    r.csv_path = reference_file(f, scenario_dir);
   } else {
     f.fail(f.child_path("type"), "unknown reference type (known: circle, step, csv)", type);
   }
   f.finish();
   return r;
+}
+
+/// The `reference` block of a joint-space station commanding `robot` (its `space` key already read).
+JointReferenceConfig parse_joint_reference(Fields f, const RobotConfig& robot, const std::filesystem::path& scenario_dir) {
+  JointReferenceConfig r;
+  const auto type = f.string("type");
+  if (type == "step" || type == "ramp") {
+    r.type = type == "step" ? JointReferenceConfig::Type::step : JointReferenceConfig::Type::ramp;
+    r.start_rad = joint_positions(f, "start", robot.model, robot.initial_q);
+    r.target_rad = joint_positions(f, "target", robot.model);
+    r.time_s = f.number("time_s", 0.0);
+    require(r.time_s >= 0, f, "time_s", "must be >= 0 s", fmt_num(r.time_s));
+    if (r.type == JointReferenceConfig::Type::ramp) {
+      r.duration_s = f.number("duration_s");
+      require(r.duration_s > 0, f, "duration_s", "must be > 0 s", fmt_num(r.duration_s));
+    }
+  } else if (type == "csv") {
+    r.type = JointReferenceConfig::Type::csv;
+    r.csv_path = reference_file(f, scenario_dir);
+  } else {
+    f.fail(f.child_path("type"), "unknown joint reference type (known: step, ramp, csv)", type);
+  }
+  f.finish();
+  return r;
+}
+
+/// A station: task space (a reference for the simulated master device and its local law) or joint
+/// space (a setpoint for the joints of the robot it commands, no device).
+void parse_station(Fields& f, ServiceConfig& svc, const Scenario& s, int dof) {
+  const std::string& r = svc.robot;
+  auto ref = f.map("reference");
+  const auto space = ref.string("space", std::string("task"));
+  if (space == "task") {
+    svc.reference = parse_reference(ref, s.file.parent_path());
+    svc.local_control = parse_law(f.map("control"), dof);
+    svc.measured_js_topic = f.string("measured_js_topic", r + "/measured_js");
+    svc.measured_cp_topic = f.string("measured_cp_topic", r + "/measured_cp");
+    svc.setpoint_cp_topic = f.string("setpoint_cp_topic", r + "/setpoint_cp");
+    require(!f.has("setpoint_js_topic"), f, "setpoint_js_topic",
+            "only a joint-space station (reference.space: joint) writes a joint setpoint",
+            f.has("setpoint_js_topic") ? Fields::describe(f.raw("setpoint_js_topic")) : "");
+  } else if (space == "joint") {
+    svc.joint_reference = parse_joint_reference(ref, s.robots.at(r), s.file.parent_path());
+    // It simulates no master device: nothing for a local law to act on, no measured state.
+    const std::string why = "a joint-space station (reference.space: joint) simulates no device";
+    require(!f.has("control"), f, "control", why + ", so it has no local control law; remove the block",
+            f.has("control") ? Fields::describe(f.raw("control")) : "");
+    for (const char* key : {"measured_js_topic", "measured_cp_topic", "setpoint_cp_topic"})
+      require(!f.has(key), f, key, why + " and writes only setpoint_js_topic; remove it",
+              f.has(key) ? Fields::describe(f.raw(key)) : "");
+    svc.setpoint_js_topic = f.string("setpoint_js_topic", r + "/setpoint_js");
+  } else {
+    ref.fail(ref.child_path("space"), "unknown reference space (known: task, joint)", space);
+  }
 }
 
 RobotConfig parse_robot(Fields f, const std::string& name) {
@@ -234,19 +311,7 @@ RobotConfig parse_robot(Fields f, const std::string& name) {
   if (!dof_found)
     f.fail(f.child_path("model"), "unknown robot model (known: " + list(robots::known_robot_models()) + ")", r.model);
   const int dof = *dof_found;
-  r.initial_q = f.numbers("initial_q", std::vector<double>(dof, 0.0));
-  if (static_cast<int>(r.initial_q.size()) != dof)
-    f.fail(f.child_path("initial_q"), "must have one entry per joint (" + std::to_string(dof) + ")", join(r.initial_q));
-  {
-    const auto model = robots::make_robot_model(r.model);
-    const auto& lim = model->limits();
-    for (int i = 0; i < dof; ++i)
-      if (r.initial_q[i] < lim.q_min(i) || r.initial_q[i] > lim.q_max(i))
-        f.fail(f.child_path("initial_q") + "[" + std::to_string(i) + "]",
-               "outside the " + r.model + " joint limits [" + fmt_num(lim.q_min(i)) + ", " + fmt_num(lim.q_max(i)) +
-                   "] rad (docs/models.md)",
-               fmt_num(r.initial_q[i]));
-  }
+  r.initial_q = joint_positions(f, "initial_q", r.model, std::vector<double>(dof, 0.0));
   if (f.has("friction")) {
     auto fr = f.map("friction");
     r.friction.viscous_nms_per_rad = per_joint(fr, "viscous", dof, 0.0, false);
@@ -466,11 +531,7 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
 
   switch (svc.kind) {
     case ServiceKind::station:
-      svc.reference = parse_reference(f.map("reference"), s.file.parent_path());
-      svc.local_control = parse_law(f.map("control"), dof);
-      svc.measured_js_topic = f.string("measured_js_topic", r + "/measured_js");
-      svc.measured_cp_topic = f.string("measured_cp_topic", r + "/measured_cp");
-      svc.setpoint_cp_topic = f.string("setpoint_cp_topic", r + "/setpoint_cp");
+      parse_station(f, svc, s, dof);
       break;
     case ServiceKind::plant: {
       svc.command_in = parse_link(f, "command", r + "/servo_jf");
@@ -688,7 +749,7 @@ Scenario load_scenario(const std::filesystem::path& path) {
                           it->second->name + "'; two writers would fight over one robot (got '" + topic + "')");
   };
   for (const auto& svc : s.services) {
-    if (svc.kind == ServiceKind::station || svc.kind == ServiceKind::plant) {
+    if (svc.simulates_robot()) {
       auto [it, fresh] = simulated_by.emplace(svc.robot, svc.name);
       if (!fresh)
         throw ScenarioError(file + ": services." + svc.name + ".robot: robot already simulated by service '" +
@@ -696,6 +757,8 @@ Scenario load_scenario(const std::filesystem::path& path) {
       add_writer(svc, "measured_js_topic", svc.measured_js_topic);
       add_writer(svc, "measured_cp_topic", svc.measured_cp_topic);
       if (svc.kind == ServiceKind::station) add_writer(svc, "setpoint_cp_topic", svc.setpoint_cp_topic);
+    } else if (svc.kind == ServiceKind::station) {
+      add_writer(svc, "setpoint_js_topic", svc.setpoint_js_topic);  // joint space: commands the robot only
     } else if (svc.kind == ServiceKind::controller) {
       add_writer(svc, "command_topic", svc.command_topic);
     }

@@ -69,6 +69,22 @@ struct ReferenceConfig {
   std::filesystem::path csv_path;       ///< resolved relative to the scenario file's folder
 };
 
+/// Joint-space reference of a station (`reference.space: joint`): the setpoint (qd, dqd) it
+/// publishes on setpoint_js for the joints of the robot it commands. Values are validated against
+/// the robot model's joint limits.
+struct JointReferenceConfig {
+  enum class Type { step, ramp, csv };
+  Type type = Type::step;
+  // step: qd = start for t < time_s, target afterwards (dqd = 0);
+  // ramp: linear from start to target over [time_s, time_s + duration_s), dqd = the slope
+  std::vector<double> start_rad;        ///< [rad], size = dof; default the robot's initial_q
+  std::vector<double> target_rad;       ///< [rad], size = dof
+  double time_s = 0.0;                  ///< step time / ramp start [s] >= 0
+  double duration_s = 0.0;              ///< ramp length [s] > 0
+  // csv: header row t_s,q0,...,q{n-1}; linear interpolation, dqd = the segment's slope, held at the ends
+  std::filesystem::path csv_path;       ///< resolved relative to the scenario file's folder
+};
+
 /// A joint-space PD+G law (seed 002 eq. 2.2) and its gains.
 struct ControlLawConfig {
   enum class Form {
@@ -150,12 +166,15 @@ struct ServiceConfig {
   /// distributed clocks on one host.
   double clock_offset_s = 0.0;
 
-  // station
+  // station: either task space (reference and local_control: a simulated master device) or joint
+  // space (joint_reference only: no device, the setpoint of `robot`'s joints on setpoint_js_topic)
   std::optional<ReferenceConfig> reference;
   std::optional<ControlLawConfig> local_control;   ///< the master device's local loop
-  std::string measured_js_topic;        ///< station, plant: written (default "<robot>/measured_js")
-  std::string measured_cp_topic;        ///< station, plant: written (default "<robot>/measured_cp")
-  std::string setpoint_cp_topic;        ///< station: written (default "<robot>/setpoint_cp")
+  std::optional<JointReferenceConfig> joint_reference;  ///< station with `reference.space: joint`
+  std::string measured_js_topic;        ///< station (task space), plant: written (default "<robot>/measured_js")
+  std::string measured_cp_topic;        ///< station (task space), plant: written (default "<robot>/measured_cp")
+  std::string setpoint_cp_topic;        ///< station (task space): written (default "<robot>/setpoint_cp")
+  std::string setpoint_js_topic;        ///< station (joint space): written (default "<robot>/setpoint_js")
 
   // plant
   LinkConfig command_in;                ///< plant: servo_jf reader (default "<robot>/servo_jf")
@@ -178,6 +197,11 @@ struct ServiceConfig {
 
   /// The reader link of this service that reads `topic`, or nullptr.
   const LinkConfig* reader_link(const std::string& topic) const;
+  /// True if this service simulates its robot (a plant, or a task-space station with its master
+  /// device); a joint-space station only commands it.
+  bool simulates_robot() const {
+    return kind == ServiceKind::plant || (kind == ServiceKind::station && !joint_reference);
+  }
 };
 
 struct AnalysisConfig {
