@@ -1,11 +1,9 @@
 #include "control/reference.hpp"
 
-#include <algorithm>
-#include <cctype>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
+
+#include "control/detail/reference_csv.hpp"
 
 namespace teleop::control {
 
@@ -37,55 +35,16 @@ StepReference::StepReference(const Vector3& start_m, const Vector3& target_m, do
 TaskTarget StepReference::sample(double t_s) const { return {t_s < time_ ? start_ : target_, Vector3::Zero()}; }
 
 CsvReference::CsvReference(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": cannot open reference CSV");
-  std::string line;
-  std::getline(in, line);  // header
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) continue;
-    // Exactly four complete numeric fields: an empty or trailing-garbage cell must not shift columns.
-    std::vector<double> values;
-    std::istringstream row(line);
-    bool ok = true;
-    for (std::string cell; std::getline(row, cell, ',');) {
-      std::size_t used = 0;
-      double v = 0;
-      try {
-        v = std::stod(cell, &used);
-      } catch (const std::exception&) {
-        ok = false;
-        break;
-      }
-      while (used < cell.size() && std::isspace(static_cast<unsigned char>(cell[used]))) ++used;
-      if (used != cell.size() || !std::isfinite(v)) {
-        ok = false;
-        break;
-      }
-      values.push_back(v);
-    }
-    if (!line.empty() && line.back() == ',') ok = false;
-    if (!ok || values.size() != 4)
-      throw std::runtime_error(file.string() + ":" + std::to_string(line_no) + ": expected 4 finite numbers t_s,x,y,z");
-    const double t = values[0], x = values[1], y = values[2], z = values[3];
-    if (!t_.empty() && t <= t_.back())
-      throw std::runtime_error(file.string() + ":" + std::to_string(line_no) + ": t_s must increase (got " +
-                               std::to_string(t) + ")");
-    t_.push_back(t);
-    p_.emplace_back(x, y, z);
-  }
-  if (t_.empty()) throw std::runtime_error(file.string() + ": reference CSV has no rows");
+  // Any first row is taken as the header: task-space files were never required to name their columns.
+  const auto rows = detail::read_reference_csv(file, {"t_s", "x", "y", "z"}, false);
+  t_ = rows.t_s;
+  for (const auto& v : rows.values) p_.emplace_back(v[0], v[1], v[2]);
 }
 
 TaskTarget CsvReference::sample(double t_s) const {
-  if (t_s <= t_.front()) return {p_.front(), Vector3::Zero()};
-  if (t_s >= t_.back()) return {p_.back(), Vector3::Zero()};
-  const auto hi = static_cast<std::size_t>(std::upper_bound(t_.begin(), t_.end(), t_s) - t_.begin());
-  const std::size_t lo = hi - 1;
-  const double span = t_[hi] - t_[lo];
-  const double a = (t_s - t_[lo]) / span;
-  return {(1 - a) * p_[lo] + a * p_[hi], (p_[hi] - p_[lo]) / span};
+  TaskTarget out;
+  detail::sample_linear(t_, p_, t_s, out.position, out.velocity);
+  return out;
 }
 
 std::unique_ptr<ReferenceGenerator> make_reference(const config::ReferenceConfig& cfg) {

@@ -1,16 +1,11 @@
 #pragma once
 #include <optional>
 
+#include "control/joint_reference.hpp"
 #include "control/reference.hpp"
 #include "robots/robot_model.hpp"
 
 namespace teleop::control {
-
-/// A joint-space target.
-struct JointTarget {
-  JointVector q;   ///< [rad]
-  JointVector dq;  ///< [rad/s]
-};
 
 /// Maps a task-space target to joint space with the model's inverse kinematics: q = IK(p) and
 /// dq = J(q)^-1 v (least squares; zero velocity where J is near singular, condition > 1e6).
