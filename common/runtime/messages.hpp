@@ -68,4 +68,16 @@ inline void to_array(const JointVector& v, double (&a)[7]) {
   for (int i = 0; i < 7; ++i) a[i] = i < v.size() ? v(i) : 0.0;
 }
 
+/// Fills the data of a JointState sample (robot_id is left as it is): joint_count = q.size();
+/// q [rad], dq [rad/s], tau [N m] of that size; `source_time_ns` on the writer's application clock.
+inline void fill_joint_state(teleop_msg_JointState& m, uint64_t sequence, int64_t source_time_ns, const JointVector& q,
+                             const JointVector& dq, const JointVector& tau) {
+  m.sequence_number = sequence;
+  m.source_time_ns = source_time_ns;
+  m.joint_count = static_cast<uint8_t>(q.size());
+  to_array(q, m.position);
+  to_array(dq, m.velocity);
+  to_array(tau, m.effort);
+}
+
 }  // namespace teleop::runtime

@@ -29,12 +29,9 @@ class RobotStatePublisher {
   void publish(int64_t source_time_ns, int64_t dds_time_ns, const JointVector& q, const JointVector& dq, const JointVector& tau,
                const Vector3& tip, const Vector3& tip_velocity) {
     ++sequence_;
-    js_.sequence_number = cp_.sequence_number = sequence_;
-    js_.source_time_ns = cp_.source_time_ns = source_time_ns;
-    js_.joint_count = static_cast<uint8_t>(q.size());
-    to_array(q, js_.position);
-    to_array(dq, js_.velocity);
-    to_array(tau, js_.effort);
+    fill_joint_state(js_, sequence_, source_time_ns, q, dq, tau);
+    cp_.sequence_number = sequence_;
+    cp_.source_time_ns = source_time_ns;
     for (int i = 0; i < 3; ++i) {
       cp_.position[i] = tip(i);
       cp_.velocity[i] = tip_velocity(i);

@@ -1,6 +1,6 @@
-add_library(teleop_station_core station_core.cpp)
+add_library(teleop_station_core station_core.cpp joint_setpoint_core.cpp)
 target_include_directories(teleop_station_core PUBLIC ${PROJECT_SOURCE_DIR}/services)
 target_link_libraries(teleop_station_core PUBLIC teleop_robots teleop_control)
 
-add_executable(teleop_station main.cpp station_node.cpp)
+add_executable(teleop_station main.cpp station_node.cpp joint_station_node.cpp)
 target_link_libraries(teleop_station PRIVATE teleop_station_core teleop_runtime)

@@ -1,8 +1,10 @@
-# DDS-free service cores: plant, controller, station.
-add_executable(teleop_services_tests plant_core_test.cpp controller_core_test.cpp station_core_test.cpp)
+# DDS-free service cores: plant, controller, station (task and joint space).
+add_executable(teleop_services_tests plant_core_test.cpp controller_core_test.cpp station_core_test.cpp
+  joint_setpoint_core_test.cpp)
 target_link_libraries(teleop_services_tests PRIVATE
   teleop_plant_core teleop_controller_core teleop_station_core teleop_messages teleop_control teleop_config
   GTest::gtest_main)
+target_include_directories(teleop_services_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The station test runs the shipped seed scenario, read (never written) from the source tree.
 target_compile_definitions(teleop_services_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_services_tests TEST_PREFIX "services." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
