@@ -289,12 +289,12 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
     const config::ServiceConfig* ctrl_svc = nullptr;
     for (const auto& svc : scenario.services) {
       if (svc.robot != robot) continue;
-      if (!tip_svc && (svc.kind == config::ServiceKind::station || svc.kind == config::ServiceKind::plant))
-        tip_svc = &svc;
+      // A joint-space station only commands its robot: its CSV has setpoints, no tip.
+      if (!tip_svc && svc.simulates_robot()) tip_svc = &svc;
       if (!ctrl_svc && svc.kind == config::ServiceKind::controller) ctrl_svc = &svc;
     }
     if (!tip_svc) {
-      tr.error = "no station or plant service simulates robot '" + robot + "'";
+      tr.error = "no station or plant service simulates robot '" + robot + "' (a joint-space station does not)";
       s.tracking[robot] = std::move(tr);
       continue;
     }

@@ -264,6 +264,45 @@ TEST_F(RunFolder, RobotWithoutServiceIsExplained) {
   EXPECT_NE(s.tracking.at("ghost").error.find("ghost"), std::string::npos);
 }
 
+TEST_F(RunFolder, JointSpaceStationIsNoTipServiceItsRobotIsTrackedOnThePlant) {
+  // The joint station comes first in file order but only commands the slave: the plant's tip is
+  // the one tracked, and the station's CSV without master columns is no error.
+  add_service("station", config::ServiceKind::station, "slave").joint_reference = config::JointReferenceConfig{};
+  add_service("ctrl", config::ServiceKind::controller, "slave");
+  add_service("plant", config::ServiceKind::plant, "slave");
+  write_csv("station", "t_ns,tick,qd0,qd1,qd2,dqd0,dqd1,dqd2", 10000, [&](int i) {
+    return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0.1,0.1,-0.1,0,0,0";
+  });
+  write_circle_controller("ctrl", 10000);
+  write_late_plant("plant", 10000, 0.0);
+  for (const char* name : {"station", "ctrl", "plant"}) write_loop(name, name);
+  const Summary s = analyse_run(scenario_, dir_, kStart);
+  const auto& tr = s.tracking.at("slave");
+  ASSERT_TRUE(tr.stats) << tr.error;
+  EXPECT_EQ(tr.tip_service, "plant");
+  EXPECT_EQ(tr.reference_service, "ctrl");
+  EXPECT_NEAR(tr.stats->rms_mm, 0.0, 1e-9);
+  EXPECT_EQ(s.samples.at("station").at("csv_rows"), 10000);
+  EXPECT_TRUE(s.errors.empty());
+}
+
+TEST_F(RunFolder, RobotCommandedOnlyByAJointSpaceStationHasNoTrackingAndNoFileError) {
+  add_service("station", config::ServiceKind::station, "arm").joint_reference = config::JointReferenceConfig{};
+  write_csv("station", "t_ns,tick,qd0,qd1,qd2,dqd0,dqd1,dqd2", 100, [&](int i) {
+    return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0,0,0,0";
+  });
+  write_loop("station", "station");
+  const Summary s = analyse_run(scenario_, dir_, kStart);
+  const auto& tr = s.tracking.at("arm");
+  EXPECT_FALSE(tr.stats);
+  EXPECT_TRUE(tr.tip_service.empty());
+  EXPECT_NE(tr.error.find("simulates robot 'arm'"), std::string::npos) << tr.error;
+  EXPECT_TRUE(s.errors.empty());
+  EXPECT_EQ(s.samples.at("station").at("csv_rows"), 100);
+  EXPECT_TRUE(s.loops.count("station"));
+  EXPECT_NE(format_summary(s).find("n/a"), std::string::npos);
+}
+
 TEST_F(RunFolder, TruncatedLastRowIsSkippedAndCounted) {
   std::ofstream(dir_ / "t.csv") << "t_ns,tick,x\n1,0,0.5\n2,1,0.25\n3,2";
   const CsvTable t = CsvTable::read(dir_ / "t.csv");
