@@ -345,6 +345,41 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
     s.tracking[robot] = std::move(tr);
   }
 
+  // Joint-space steps (seed 000): the response of the plant simulating the station's robot.
+  for (const auto& station : scenario.services) {
+    if (station.kind != config::ServiceKind::station || !station.joint_reference ||
+        station.joint_reference->type != config::JointReferenceConfig::Type::step)
+      continue;
+    const config::ServiceConfig* plant = nullptr;
+    const config::ServiceConfig* controller = nullptr;
+    for (const auto& svc : scenario.services) {
+      if (svc.robot != station.robot) continue;
+      if (!plant && svc.kind == config::ServiceKind::plant) plant = &svc;
+      if (!controller && svc.kind == config::ServiceKind::controller) controller = &svc;
+    }
+    const auto& ref = *station.joint_reference;
+    const JointStep step{ref.time_s, ref.start_rad, ref.target_rad};
+    StepResponse r;
+    if (!plant) {
+      r.step = step;
+      r.error = "no plant simulates robot '" + station.robot + "'";
+    } else if (const auto it = csv.find(plant->name); it == csv.end()) {
+      r.step = step;
+      r.error = csv_error[plant->name];
+    } else {
+      r = analyse_step_response(it->second, step, start_time_ns);
+    }
+    r.robot = station.robot;
+    r.station_service = station.name;
+    r.plant_service = plant ? plant->name : "";
+    r.controller_service = controller ? controller->name : "";
+    if (plant)
+      if (const auto l = s.loops.find(plant->name); l != s.loops.end()) r.fault = member(l->second, "fault");
+    if (controller)
+      if (const auto l = s.loops.find(controller->name); l != s.loops.end()) r.design = member(l->second, "design");
+    s.step_response[station.robot] = std::move(r);
+  }
+
   const std::vector<Estimate> estimates = delay_estimates(run_dir, scenario, s.errors);
   for (const auto& svc : scenario.services) {
     for (const config::LinkConfig* link : reader_links(svc)) {
@@ -420,6 +455,10 @@ nlohmann::json to_json(const Summary& s) {
                        {"injected", injected_json(d.injected)},
                        {"measured_ms", d.measured_ms},
                        {"estimator", d.estimator}};
+  if (!s.step_response.empty()) {
+    j["step_response"] = nlohmann::json::object();
+    for (const auto& [robot, r] : s.step_response) j["step_response"][robot] = to_json(r);
+  }
   j["loops"] = nlohmann::json::object();
   for (const auto& [svc, l] : s.loops) j["loops"][svc] = l;
   j["samples"] = nlohmann::json::object();
@@ -474,6 +513,8 @@ std::string format_summary(const Summary& s) {
     }
     o << "\n";
   }
+  if (!s.step_response.empty()) o << "step response (from the step time):\n";
+  for (const auto& [robot, r] : s.step_response) o << format_step_response(r);
   o << "loops:\n";
   for (const auto& [svc, l] : s.loops) {
     auto num = [&](const char* key) { return l.contains(key) && l[key].is_number() ? l[key].get<double>() : NAN; };

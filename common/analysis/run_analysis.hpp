@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/csv_table.hpp"
+#include "analysis/step_response.hpp"
 #include "config/scenario.hpp"
 #include "dds/link_impairment.hpp"
 
@@ -80,6 +81,8 @@ struct Summary {
   std::map<std::string, nlohmann::json> loops;      ///< by service: the loop json minus received/rejected
   std::map<std::string, nlohmann::json> samples;    ///< by service: {received, rejected, csv_rows}
   std::map<std::string, DelayEntry> delay;          ///< by "<service>:<topic>"
+  /// By robot: the response to a joint-space step of its station (analysis/step_response.hpp).
+  std::map<std::string, StepResponse> step_response;
   std::vector<std::string> errors;                  ///< files that were missing or unusable
 };
 
