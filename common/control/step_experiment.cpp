@@ -21,16 +21,6 @@ std::string fixed(double v, int digits) {
   return buf;
 }
 
-VectorXcd block_poles_of(const Spm4bDesign& d) {
-  switch (d.kind) {
-    case Spm4bDesignKind::kCriticallyDamped: return critically_damped_poles(d.ts_s, 3);
-    case Spm4bDesignKind::kUnderdamped: return underdamped_poles(d.ts_s, d.overshoot);
-    case Spm4bDesignKind::kExactSettling: return exact_settling_poles(d.ts_s, d.band);
-    case Spm4bDesignKind::kExactUnderdamped: return exact_underdamped_poles(d.ts_s, d.overshoot, d.band);
-  }
-  fail("run_spm4b_step: unknown design kind");
-}
-
 }  // namespace
 
 StepMetrics step_metrics(const std::vector<double>& t, const std::vector<VectorXd>& q, const VectorXd& q0,
@@ -92,17 +82,6 @@ StepMetrics step_metrics(const std::vector<double>& t, const std::vector<VectorX
   return m;
 }
 
-std::string describe(const Spm4bDesign& d) {
-  const std::string ts = "ts = " + fixed(d.ts_s, 2) + " s";
-  switch (d.kind) {
-    case Spm4bDesignKind::kCriticallyDamped: return "critically damped " + ts;
-    case Spm4bDesignKind::kUnderdamped: return "underdamped " + ts + " Mp = " + fixed(d.overshoot, 2);
-    case Spm4bDesignKind::kExactSettling: return "exact settling " + ts;
-    case Spm4bDesignKind::kExactUnderdamped: return "exact underdamped " + ts + " Mp = " + fixed(d.overshoot, 2);
-  }
-  return "unknown design";
-}
-
 Spm4bStepResult run_spm4b_step(const Spm4bDesign& design, const Eigen::Vector3d& step, double duration_s,
                                double Ts) {
   namespace spm = robots::spm4b;
@@ -113,19 +92,17 @@ Spm4bStepResult run_spm4b_step(const Spm4bDesign& design, const Eigen::Vector3d&
   Spm4bStepResult r;
   r.design = design;
   r.step = step;
-  r.block_poles = block_poles_of(design);
-  r.predicted_settling_time_s = settling_time(r.block_poles, design.band);
-  r.predicted_overshoot = overshoot(r.block_poles);
-
   std::vector<double> tau0;
   const LinearModel lin = linearize_named("spm4b", {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, tau0);
-  VectorXcd poles(9);
-  poles << r.block_poles, r.block_poles, r.block_poles;
-  r.K = place_poles_integral(lin.A, lin.B, position_selector(3), poles);
+  StateFeedbackDesignSpec spec;
+  spec.poles = design;
+  const StateFeedbackDesign d = design_state_feedback(lin, spec, Ts);
+  r.block_poles = d.block_poles;
+  r.K = d.K;
+  r.predicted_settling_time_s = *d.predicted_settling_time_s;
+  r.predicted_overshoot = *d.predicted_overshoot;
 
-  DiscreteStateFeedbackConfig cfg;
-  cfg.K = r.K;
-  cfg.sample_time_s = Ts;
+  const DiscreteStateFeedbackConfig cfg = feedback_config(d, Ts);
   const auto steps = static_cast<std::size_t>(std::llround(duration_s / Ts));
   const JointVector ref = step;
 

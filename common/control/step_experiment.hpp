@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "control/state_feedback_design.hpp"
 #include "control/state_space.hpp"
 #include "robots/spm4b.hpp"
 
@@ -38,22 +39,8 @@ StepMetrics step_metrics(const std::vector<double>& t, const std::vector<VectorX
                          const VectorXd& q_target, double band = 0.05);
 
 /// Controller designs of seed 000 chapter 3 (each 3-pole set repeated for the three joints).
-enum class Spm4bDesignKind {
-  kCriticallyDamped,   ///< critically_damped_poles(ts): (s + sigma)^2 (s + 12 sigma), sigma = 4.73 / ts
-  kUnderdamped,        ///< underdamped_poles(ts, Mp): the seed's ts = pi / sigma, Mp = exp(-pi / tan theta) rule
-  kExactSettling,      ///< exact_settling_poles(ts, band): the critically damped pattern scaled to settle at ts
-  kExactUnderdamped,   ///< exact_underdamped_poles(ts, Mp, band): block overshoot Mp and settling ts exactly
-};
-
-struct Spm4bDesign {
-  Spm4bDesignKind kind = Spm4bDesignKind::kCriticallyDamped;
-  double ts_s = 2.5;       ///< design settling time [s]
-  double overshoot = 0.4;  ///< Mp (underdamped kinds only) [fraction]
-  double band = 0.05;      ///< settling band of the exact kinds and of the metrics
-};
-
-/// Short name of a design ("critically damped ts = 2.5 s", "underdamped ts = 2.5 s Mp = 0.40", ...).
-std::string describe(const Spm4bDesign& design);
+using Spm4bDesignKind = PoleSetKind;
+using Spm4bDesign = PoleSetSpec;
 
 /// One nonlinear step experiment and its linear prediction.
 struct Spm4bStepResult {
@@ -79,9 +66,9 @@ struct Spm4bStepResult {
 };
 
 /// Seed 000 chapter 4 experiment: linearise the 4B-SPM at theta = 0 (linearize_named("spm4b")), place the 9
-/// poles (block_poles three times) with integral action, run DiscreteStateFeedback at Ts in the loop of
-/// Spm4bSimulator (RK4 at Ts, torques held over each step) from rest at theta = 0 towards `step` for
-/// duration_s, and measure the response. The run stops at the first singularity / loss of assembly.
+/// poles (block_poles three times) with integral action (design_state_feedback), run DiscreteStateFeedback at
+/// Ts in the loop of Spm4bSimulator (RK4 at Ts, torques held over each step) from rest at theta = 0 towards
+/// `step` for duration_s, and measure the response. The run stops at the first singularity / loss of assembly.
 /// @throws std::invalid_argument on duration_s <= 0, Ts <= 0 or an invalid design
 Spm4bStepResult run_spm4b_step(const Spm4bDesign& design, const Eigen::Vector3d& step, double duration_s = 10.0,
                                double Ts = 1e-3);

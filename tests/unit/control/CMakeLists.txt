@@ -1,5 +1,6 @@
 # Control: reference generators, PD+G, task-to-joint mapping, state-space design.
 add_executable(teleop_control_tests control_test.cpp state_space_test.cpp model_linearization_test.cpp step_experiment_test.cpp
+  state_feedback_design_test.cpp
   ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp)
 target_link_libraries(teleop_control_tests PRIVATE teleop_control GTest::gtest_main)
 target_include_directories(teleop_control_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
