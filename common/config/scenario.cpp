@@ -95,6 +95,25 @@ class Fields {
     return Vector3(v[0], v[1], v[2]);
   }
 
+  /// A `rows` x `cols` matrix written as a list of rows, each a list of numbers.
+  std::vector<std::vector<double>> matrix(const std::string& key, int rows, int cols) {
+    auto n = raw(key);
+    if (!n) fail(child_path(key), "is required", "");
+    const std::string shape = " (a " + std::to_string(rows) + " x " + std::to_string(cols) + " matrix)";
+    if (!n.IsSequence() || static_cast<int>(n.size()) != rows)
+      fail(child_path(key), "must be a list of " + std::to_string(rows) + " rows" + shape, describe(n));
+    std::vector<std::vector<double>> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string row_path = child_path(key) + "[" + std::to_string(i) + "]";
+      if (!n[i].IsSequence() || static_cast<int>(n[i].size()) != cols)
+        fail(row_path, "must be a list of " + std::to_string(cols) + " numbers" + shape, describe(n[i]));
+      out.emplace_back();
+      for (std::size_t j = 0; j < n[i].size(); ++j)
+        out.back().push_back(as_number(n[i][j], row_path + "[" + std::to_string(j) + "]"));
+    }
+    return out;
+  }
+
   /// Rejects keys nobody asked for: a typo must not silently fall back to a default.
   void finish() const {
     for (const auto& kv : node_) {
@@ -184,14 +203,116 @@ std::vector<double> per_joint(Fields& f, const std::string& key, int dof, double
   return v;
 }
 
-ControlLawConfig parse_law(Fields f, int dof) {
+/// The index of `key`'s value in `names`; otherwise fails naming them as `what` (known: ...).
+std::size_t choice(Fields& f, const std::string& key, const std::vector<std::string>& names, const std::string& what,
+                   std::optional<std::string> fallback = {}) {
+  const auto value = f.string(key, std::move(fallback));
+  const auto it = std::find(names.begin(), names.end(), value);
+  if (it == names.end()) f.fail(f.child_path(key), "unknown " + what + " (known: " + list(names) + ")", value);
+  return static_cast<std::size_t>(it - names.begin());
+}
+
+/// Fails if `f` has any of `keys`: they do not apply, and silently ignoring them would mislead.
+void reject_keys(Fields& f, const std::vector<std::string>& keys, const std::string& why) {
+  for (const auto& key : keys)
+    if (f.has(key)) f.fail(f.child_path(key), why, Fields::describe(f.raw(key)));
+}
+
+/// A joint position [rad] of robot model `model`, inside its joint limits; default `fallback`.
+std::vector<double> posture(Fields& f, const std::string& key, const std::string& model, std::vector<double> fallback) {
+  const auto m = robots::make_robot_model(model);
+  const int dof = m->dof();
+  auto q = f.numbers(key, std::move(fallback));
+  if (static_cast<int>(q.size()) != dof)
+    f.fail(f.child_path(key), "must have one entry per joint (" + std::to_string(dof) + ")", join(q));
+  const auto& lim = m->limits();
+  for (int i = 0; i < dof; ++i)
+    if (q[i] < lim.q_min(i) || q[i] > lim.q_max(i))
+      f.fail(f.child_path(key) + "[" + std::to_string(i) + "]",
+             "outside the " + model + " joint limits [" + fmt_num(lim.q_min(i)) + ", " + fmt_num(lim.q_max(i)) +
+                 "] rad (docs/models.md)",
+             fmt_num(q[i]));
+  return q;
+}
+
+double in_unit_interval(Fields& f, const std::string& key, std::optional<double> fallback = {}) {
+  const double v = f.number(key, fallback);
+  require(v > 0 && v < 1, f, key, "must be in (0, 1)", fmt_num(v));
+  return v;
+}
+
+StateFeedbackLawConfig parse_state_feedback(Fields& f, const RobotConfig& robot) {
+  using SF = StateFeedbackLawConfig;
+  SF sf;
+  sf.operating_point = posture(f, "operating_point", robot.model, robot.initial_q);
+  const int dof = static_cast<int>(sf.operating_point.size());
+  if (f.has("gains")) {
+    reject_keys(f, {"design", "poles", "settling_time_s", "overshoot", "band", "lqr"},
+                "not allowed with gains (the gains are given, nothing is designed)");
+    sf.design = SF::Design::given;
+    sf.gains = f.matrix("gains", dof, 3 * dof);
+    return sf;
+  }
+  const bool lqr = choice(f, "design", {"pole_placement", "lqr"}, "design", "pole_placement") == 1;
+  sf.design = lqr ? SF::Design::lqr : SF::Design::pole_placement;
+  if (lqr) {
+    reject_keys(f, {"poles", "settling_time_s", "overshoot", "band"},
+                "applies to design: pole_placement only (design is lqr)");
+    auto l = f.map("lqr");
+    sf.lqr_q_position = per_joint(l, "q_position", dof, 0.0, false);
+    sf.lqr_q_velocity = per_joint(l, "q_velocity", dof, 0.0, false);
+    sf.lqr_q_integral = per_joint(l, "q_integral", dof, 0.0, false);
+    sf.lqr_r = per_joint(l, "r", dof, 0.0, true);
+    l.finish();
+    return sf;
+  }
+  reject_keys(f, {"lqr"}, "applies to design: lqr only (design is pole_placement)");
+  // In SF::Poles' order.
+  const std::vector<std::string> kinds = {"critically_damped", "underdamped", "exact_settling", "exact_underdamped"};
+  const auto kind = choice(f, "poles", kinds, "pole set", kinds[0]);
+  sf.poles = static_cast<SF::Poles>(kind);
+  sf.settling_time_s = f.number("settling_time_s");
+  require(sf.settling_time_s > 0, f, "settling_time_s", "must be > 0 s", fmt_num(sf.settling_time_s));
+  if (sf.poles == SF::Poles::underdamped || sf.poles == SF::Poles::exact_underdamped)
+    sf.overshoot = in_unit_interval(f, "overshoot");
+  else
+    reject_keys(f, {"overshoot"}, "applies to the underdamped pole sets only (poles is " + kinds[kind] + ")");
+  sf.band = in_unit_interval(f, "band", 0.05);
+  return sf;
+}
+
+ComputedTorqueLawConfig parse_computed_torque(Fields& f, int dof) {
+  ComputedTorqueLawConfig ct;
+  if (f.has("settling_time_s")) {
+    reject_keys(f, {"kp", "kd"}, "not allowed with settling_time_s (the gains follow from it)");
+    ct.settling_time_s = f.number("settling_time_s");
+    require(ct.settling_time_s > 0, f, "settling_time_s", "must be > 0 s", fmt_num(ct.settling_time_s));
+    ct.band = in_unit_interval(f, "band", 0.05);
+    return ct;
+  }
+  reject_keys(f, {"band"}, "applies with settling_time_s only");
+  if (!f.has("kp") && !f.has("kd")) f.fail(f.child_path("settling_time_s"), "is required (or give kp and kd)", "");
+  ct.kp_per_s2 = per_joint(f, "kp", dof, 0.0, true);
+  ct.kd_per_s = per_joint(f, "kd", dof, 0.0, false);
+  return ct;
+}
+
+/// A control law. `controlled` is the robot a controller commands (nullptr for a station's local
+/// loop, which runs the PD+G laws only).
+ControlLawConfig parse_law(Fields f, int dof, const RobotConfig* controlled = nullptr) {
+  using Form = ControlLawConfig::Form;
   ControlLawConfig law;
-  const auto form = f.string("law");
-  if (form == "pd_gravity_literal") law.form = ControlLawConfig::Form::literal;
-  else if (form == "pd_gravity_tracking") law.form = ControlLawConfig::Form::tracking;
-  else f.fail(f.child_path("law"), "unknown control law (known: pd_gravity_literal, pd_gravity_tracking)", form);
-  law.kp_nm_per_rad = per_joint(f, "kp", dof, 0.0, true);
-  law.kd_nms_per_rad = per_joint(f, "kd", dof, 0.0, false);
+  std::vector<std::string> names;  // in Form's order; the last two run in controllers only
+  for (auto form : {Form::literal, Form::tracking, Form::state_feedback_integral, Form::computed_torque})
+    if (controlled || form == Form::literal || form == Form::tracking) names.emplace_back(to_string(form));
+  law.form = static_cast<Form>(choice(f, "law", names, controlled ? "control law" : "control law of a station"));
+  switch (law.form) {
+    case Form::state_feedback_integral: law.state_feedback = parse_state_feedback(f, *controlled); break;
+    case Form::computed_torque: law.computed_torque = parse_computed_torque(f, dof); break;
+    default:
+      law.kp_nm_per_rad = per_joint(f, "kp", dof, 0.0, true);
+      law.kd_nms_per_rad = per_joint(f, "kd", dof, 0.0, false);
+  }
   f.finish();
   return law;
 }
@@ -234,19 +355,7 @@ RobotConfig parse_robot(Fields f, const std::string& name) {
   if (!dof_found)
     f.fail(f.child_path("model"), "unknown robot model (known: " + list(robots::known_robot_models()) + ")", r.model);
   const int dof = *dof_found;
-  r.initial_q = f.numbers("initial_q", std::vector<double>(dof, 0.0));
-  if (static_cast<int>(r.initial_q.size()) != dof)
-    f.fail(f.child_path("initial_q"), "must have one entry per joint (" + std::to_string(dof) + ")", join(r.initial_q));
-  {
-    const auto model = robots::make_robot_model(r.model);
-    const auto& lim = model->limits();
-    for (int i = 0; i < dof; ++i)
-      if (r.initial_q[i] < lim.q_min(i) || r.initial_q[i] > lim.q_max(i))
-        f.fail(f.child_path("initial_q") + "[" + std::to_string(i) + "]",
-               "outside the " + r.model + " joint limits [" + fmt_num(lim.q_min(i)) + ", " + fmt_num(lim.q_max(i)) +
-                   "] rad (docs/models.md)",
-               fmt_num(r.initial_q[i]));
-  }
+  r.initial_q = posture(f, "initial_q", r.model, std::vector<double>(dof, 0.0));
   if (f.has("friction")) {
     auto fr = f.map("friction");
     r.friction.viscous_nms_per_rad = per_joint(fr, "viscous", dof, 0.0, false);
@@ -489,25 +598,38 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
       break;
     }
     case ServiceKind::controller: {
-      svc.control = parse_law(f.map("control"), dof);
+      svc.control = parse_law(f.map("control"), dof, &s.robots.at(r));
       svc.state_in = parse_link(f, "state", r + "/measured_js");
       svc.command_topic = f.string("command_topic", r + "/servo_jf");
       auto ref = f.map("reference");
+      svc.reference_space = choice(ref, "space", {"task", "joint"}, "reference space", "task") == 0
+                                ? ServiceConfig::ReferenceSpace::task
+                                : ServiceConfig::ReferenceSpace::joint;
       svc.reference_in.topic = ref.string("topic");
       svc.reference_in.qos = qos(ref, "qos", "control");
       svc.reference_in.latency = parse_latency(ref, "latency");
-      svc.reference_scale = ref.number("scale", 1.0);
-      require(svc.reference_scale > 0, ref, "scale", "must be > 0", fmt_num(svc.reference_scale));
-      if (ref.has("offset_m") && ref.node()["offset_m"].IsScalar()) {
-        const auto word = ref.string("offset_m");
-        require(word == "home", ref, "offset_m", "must be [x, y, z] or 'home'", word);
-        svc.reference_offset_home = true;
+      if (svc.reference_space == ServiceConfig::ReferenceSpace::joint) {
+        reject_keys(ref, {"scale", "offset_m"}, "not allowed with space: joint (the reference is qd itself)");
       } else {
-        svc.reference_offset_m = ref.vector3("offset_m", Vector3::Zero());
+        svc.reference_scale = ref.number("scale", 1.0);
+        require(svc.reference_scale > 0, ref, "scale", "must be > 0", fmt_num(svc.reference_scale));
+        if (ref.has("offset_m") && ref.node()["offset_m"].IsScalar()) {
+          const auto word = ref.string("offset_m");
+          require(word == "home", ref, "offset_m", "must be [x, y, z] or 'home'", word);
+          svc.reference_offset_home = true;
+        } else {
+          svc.reference_offset_m = ref.vector3("offset_m", Vector3::Zero());
+        }
       }
       ref.finish();
-      if (f.has("predictor")) svc.predictor = parse_predictor(f.map("predictor"));
-      else f.raw("predictor");
+      if (f.has("predictor")) {
+        // The Krstic predictor and its correction are built around PD+G (docs/predictor.md).
+        require(svc.control->pd_gravity(), f, "predictor", "runs with the pd_gravity_* laws only, not with control.law",
+                to_string(svc.control->form));
+        svc.predictor = parse_predictor(f.map("predictor"));
+      } else {
+        f.raw("predictor");
+      }
       break;
     }
     case ServiceKind::delay_estimator:
@@ -608,6 +730,16 @@ const RobotConfig& Scenario::robot(const std::string& name) const {
   return it->second;
 }
 
+const char* to_string(ControlLawConfig::Form form) {
+  switch (form) {
+    case ControlLawConfig::Form::literal: return "pd_gravity_literal";
+    case ControlLawConfig::Form::tracking: return "pd_gravity_tracking";
+    case ControlLawConfig::Form::state_feedback_integral: return "state_feedback_integral";
+    case ControlLawConfig::Form::computed_torque: return "computed_torque";
+  }
+  return "?";
+}
+
 const char* to_string(ServiceKind kind) {
   switch (kind) {
     case ServiceKind::station: return "station";
@@ -678,14 +810,18 @@ Scenario load_scenario(const std::filesystem::path& path) {
   top.finish();
 
   // Cross-checks: each robot is simulated by at most one service, and every reader has a writer
-  // in the scenario (otherwise the run would wait for discovery forever).
+  // of its message type in the scenario (otherwise the run would wait for discovery forever).
+  struct Writer {
+    const ServiceConfig* svc;
+    const char* type;  // IDL message type written on the topic
+  };
   std::map<std::string, std::string> simulated_by;
-  std::map<std::string, const ServiceConfig*> writers;  // topic -> service
-  auto add_writer = [&](const ServiceConfig& svc, const std::string& field, const std::string& topic) {
-    auto [it, fresh] = writers.emplace(topic, &svc);
+  std::map<std::string, Writer> writers;  // topic -> writer
+  auto add_writer = [&](const ServiceConfig& svc, const std::string& field, const std::string& topic, const char* type) {
+    auto [it, fresh] = writers.emplace(topic, Writer{&svc, type});
     if (!fresh)
       throw ScenarioError(file + ": services." + svc.name + "." + field + ": topic already written by service '" +
-                          it->second->name + "'; two writers would fight over one robot (got '" + topic + "')");
+                          it->second.svc->name + "'; two writers would fight over one robot (got '" + topic + "')");
   };
   for (const auto& svc : s.services) {
     if (svc.kind == ServiceKind::station || svc.kind == ServiceKind::plant) {
@@ -693,28 +829,41 @@ Scenario load_scenario(const std::filesystem::path& path) {
       if (!fresh)
         throw ScenarioError(file + ": services." + svc.name + ".robot: robot already simulated by service '" +
                             it->second + "' (got '" + svc.robot + "')");
-      add_writer(svc, "measured_js_topic", svc.measured_js_topic);
-      add_writer(svc, "measured_cp_topic", svc.measured_cp_topic);
-      if (svc.kind == ServiceKind::station) add_writer(svc, "setpoint_cp_topic", svc.setpoint_cp_topic);
+      add_writer(svc, "measured_js_topic", svc.measured_js_topic, "JointState");
+      add_writer(svc, "measured_cp_topic", svc.measured_cp_topic, "TaskState");
+      if (svc.kind == ServiceKind::station) add_writer(svc, "setpoint_cp_topic", svc.setpoint_cp_topic, "TaskState");
     } else if (svc.kind == ServiceKind::controller) {
-      add_writer(svc, "command_topic", svc.command_topic);
+      add_writer(svc, "command_topic", svc.command_topic, "JointEffortCommand");
     }
   }
-  auto check_reader = [&](const ServiceConfig& svc, const std::string& field, const LinkConfig& link) {
+  // `unwritten_ok`: a joint-space reference may come from a writer this loader does not register
+  // yet (a station's joint setpoint); such a reader is allowed, as long as nothing else writes it.
+  auto check_reader = [&](const ServiceConfig& svc, const std::string& field, const LinkConfig& link, const char* type,
+                          bool unwritten_ok = false) {
     auto w = writers.find(link.topic);
-    if (w == writers.end())
+    if (w == writers.end()) {
+      if (unwritten_ok) return;
       throw ScenarioError(file + ": services." + svc.name + "." + field +
                           ".topic: no service of the scenario writes this topic (got '" + link.topic + "')");
-    if (auto why = qos_mismatch(dds::qos_profile(w->second->publish_qos), dds::qos_profile(link.qos)))
+    }
+    if (std::string(w->second.type) != type)
+      throw ScenarioError(file + ": services." + svc.name + "." + field + ".topic: reads " + type +
+                          " samples, but service '" + w->second.svc->name + "' writes " + w->second.type +
+                          " on this topic (got '" + link.topic + "')");
+    const ServiceConfig& writer = *w->second.svc;
+    if (auto why = qos_mismatch(dds::qos_profile(writer.publish_qos), dds::qos_profile(link.qos)))
       throw ScenarioError(file + ": services." + svc.name + "." + field + ".qos: does not match the writer's QoS (" +
-                          "services." + w->second->name + ".publish_qos '" + w->second->publish_qos + "'): " + *why +
+                          "services." + writer.name + ".publish_qos '" + writer.publish_qos + "'): " + *why +
                           " (got '" + link.qos + "')");
   };
   for (const auto& svc : s.services) {
-    if (svc.kind == ServiceKind::plant) check_reader(svc, "command", svc.command_in);
+    if (svc.kind == ServiceKind::plant) check_reader(svc, "command", svc.command_in, "JointEffortCommand");
     if (svc.kind == ServiceKind::controller) {
-      check_reader(svc, "state", svc.state_in);
-      check_reader(svc, "reference", svc.reference_in);
+      check_reader(svc, "state", svc.state_in, "JointState");
+      if (svc.reference_space == ServiceConfig::ReferenceSpace::joint)
+        check_reader(svc, "reference", svc.reference_in, "JointState", true);
+      else
+        check_reader(svc, "reference", svc.reference_in, "TaskState");
     }
   }
   resolve_delay_links(s);

@@ -69,15 +69,50 @@ struct ReferenceConfig {
   std::filesystem::path csv_path;       ///< resolved relative to the scenario file's folder
 };
 
-/// A joint-space PD+G law (seed 002 eq. 2.2) and its gains.
+/// State feedback with integral action (seed 000 chapter 3) of a controller: designed at start-up on
+/// the robot's linearisation at `operating_point` (pole placement or LQR), or given as `gains`.
+struct StateFeedbackLawConfig {
+  enum class Design { pole_placement, lqr, given };
+  /// The 3-pole block placed once per joint (control::PoleSetKind).
+  enum class Poles { critically_damped, underdamped, exact_settling, exact_underdamped };
+  Design design = Design::pole_placement;
+  Poles poles = Poles::critically_damped;
+  double settling_time_s = 0.0;       ///< ts of the block [s] > 0 (pole_placement)
+  double overshoot = 0.0;             ///< Mp in (0, 1) (underdamped kinds only; 0 otherwise)
+  double band = 0.05;                 ///< settling band of the exact kinds and of the prediction, (0, 1)
+  std::vector<double> operating_point;  ///< q0 [rad] of the linearisation; default the robot's initial_q
+  // lqr: diagonal weights per joint of [q - q0; dq; xi] and of tau
+  std::vector<double> lqr_q_position;  ///< [1/rad^2] >= 0
+  std::vector<double> lqr_q_velocity;  ///< [s^2/rad^2] >= 0
+  std::vector<double> lqr_q_integral;  ///< [1/(rad s)^2] >= 0
+  std::vector<double> lqr_r;           ///< [1/(N m)^2] > 0
+  /// given: K = [Kq Kdq Kxi], dof rows of 3 dof entries [N m/rad, N m s/rad, N m/(rad s)].
+  std::vector<std::vector<double>> gains;
+};
+
+/// Computed torque of a controller: e'' + Kd e' + Kp e = 0 with gains per joint, either explicit or
+/// critically damped with the exact settling time.
+struct ComputedTorqueLawConfig {
+  double settling_time_s = 0.0;       ///< > 0: Kp = w^2, Kd = 2 w for ts; 0: kp, kd given
+  double band = 0.05;                 ///< settling band of settling_time_s, (0, 1)
+  std::vector<double> kp_per_s2;      ///< per joint [1/s^2] > 0 (when settling_time_s is 0)
+  std::vector<double> kd_per_s;       ///< per joint [1/s] >= 0
+};
+
+/// A joint-space control law and its gains.
 struct ControlLawConfig {
   enum class Form {
-    literal,   ///< tau = Kp (qd - q) - Kd dq + G(q)            (the seed's printed law)
-    tracking,  ///< tau = Kp (qd - q) + Kd (dqd - dq) + G(q)    (damping on the velocity error)
+    literal,    ///< tau = Kp (qd - q) - Kd dq + G(q)            (the seed's printed law)
+    tracking,   ///< tau = Kp (qd - q) + Kd (dqd - dq) + G(q)    (damping on the velocity error)
+    state_feedback_integral,  ///< controllers only: `state_feedback`
+    computed_torque,          ///< controllers only: `computed_torque`
   };
   Form form = Form::tracking;
-  std::vector<double> kp_nm_per_rad;    ///< per joint [N m/rad], > 0
-  std::vector<double> kd_nms_per_rad;   ///< per joint [N m s/rad], >= 0
+  std::vector<double> kp_nm_per_rad;    ///< PD+G: per joint [N m/rad], > 0
+  std::vector<double> kd_nms_per_rad;   ///< PD+G: per joint [N m s/rad], >= 0
+  std::optional<StateFeedbackLawConfig> state_feedback;  ///< with Form::state_feedback_integral
+  std::optional<ComputedTorqueLawConfig> computed_torque;  ///< with Form::computed_torque
+  bool pd_gravity() const { return form == Form::literal || form == Form::tracking; }
 };
 
 /// The Krstic predictor of a controller (seed 002 eqs. 3.1-3.17; docs/predictor.md).
@@ -165,7 +200,12 @@ struct ServiceConfig {
 
   // controller
   std::optional<ControlLawConfig> control;
-  LinkConfig reference_in;              ///< controller: TaskState reference reader
+  LinkConfig reference_in;              ///< controller: reference reader (TaskState or JointState)
+  enum class ReferenceSpace {
+    task,   ///< TaskState, mapped by offset + scale and the robot's IK
+    joint,  ///< JointState of the controlled robot: position, velocity are qd, dqd
+  };
+  ReferenceSpace reference_space = ReferenceSpace::task;  ///< controller: `reference.space`
   LinkConfig state_in;                  ///< controller: JointState of its robot (default "<robot>/measured_js")
   std::string command_topic;            ///< controller: written (default "<robot>/servo_jf")
   double reference_scale = 1.0;         ///< controller: target = offset + scale * reference [-], > 0
@@ -207,6 +247,8 @@ Scenario load_scenario(const std::filesystem::path& file);
 std::string read_scenario_text(const std::filesystem::path& file);
 
 const char* to_string(ServiceKind kind);
+/// The law's name in scenario files ("pd_gravity_tracking", "computed_torque", ...).
+const char* to_string(ControlLawConfig::Form form);
 
 /// Why a reader with QoS `reader` would not match a writer with QoS `writer`, or nothing if it would.
 std::optional<std::string> qos_mismatch(const dds::QosProfile& writer, const dds::QosProfile& reader);

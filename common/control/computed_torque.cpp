@@ -8,7 +8,8 @@ namespace teleop::control {
 
 double critically_damped_settling_factor(double band) {
   if (!(band > 0.0 && band < 1.0))
-    throw std::invalid_argument("critically_damped_settling_factor: band must be in (0, 1), got " + std::to_string(band));
+    throw std::invalid_argument("critically_damped_settling_factor: band must be in (0, 1), got " +
+                                std::to_string(band));
   // f(x) = (1 + x) e^-x - band falls monotonically from 1 - band at x = 0 to -band: one root.
   auto f = [band](double x) { return (1.0 + x) * std::exp(-x) - band; };
   double lo = 0.0, hi = 1.0;
@@ -28,8 +29,8 @@ double critically_damped_settling_factor(double band) {
 
 ComputedTorqueGains critically_damped_gains(int dof, double ts, double band) {
   if (dof < 1 || dof > kMaxJoints)
-    throw std::invalid_argument("critically_damped_gains: dof must be in [1, " + std::to_string(kMaxJoints) + "], got " +
-                                std::to_string(dof));
+    throw std::invalid_argument("critically_damped_gains: dof must be in [1, " + std::to_string(kMaxJoints) +
+                                "], got " + std::to_string(dof));
   if (!(ts > 0.0) || !std::isfinite(ts))
     throw std::invalid_argument("critically_damped_gains: ts must be > 0 s, got " + std::to_string(ts));
   const double w = critically_damped_settling_factor(band) / ts;

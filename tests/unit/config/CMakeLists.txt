@@ -1,5 +1,6 @@
 # Scenario loader: every bad input of docs/scenario.md names file, field and value; the seed file loads.
-add_executable(teleop_config_tests scenario_test.cpp latency_config_test.cpp delay_config_test.cpp)
+add_executable(teleop_config_tests scenario_test.cpp latency_config_test.cpp delay_config_test.cpp
+  control_law_config_test.cpp)
 target_link_libraries(teleop_config_tests PRIVATE teleop_config teleop_robots GTest::gtest_main)
 target_include_directories(teleop_config_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The shipped scenarios are read (never written) from the source tree.

@@ -148,7 +148,8 @@ TEST_F(StateFeedbackDesignTest, EveryRobotModelAtItsMidPosture) {
 }
 
 TEST_F(StateFeedbackDesignTest, FeedbackConfigRunsTheDesign) {
-  const StateFeedbackDesign d = design_state_feedback(*model_, pole_placement(PoleSetKind::kCriticallyDamped, 2.5), 1e-3);
+  const StateFeedbackDesign d =
+      design_state_feedback(*model_, pole_placement(PoleSetKind::kCriticallyDamped, 2.5), 1e-3);
   const Eigen::VectorXd tau_max = model_->limits().tau_max;
   const DiscreteStateFeedbackConfig c = feedback_config(d, 1e-3, tau_max);
   EXPECT_EQ(c.K, d.K);
@@ -163,8 +164,8 @@ TEST_F(StateFeedbackDesignTest, FeedbackConfigRunsTheDesign) {
 TEST_F(StateFeedbackDesignTest, LqrOnTheAugmentedPlant) {
   StateFeedbackDesignSpec spec;
   spec.method = StateFeedbackDesignSpec::Method::kLqr;
-  spec.lqr = {Eigen::VectorXd::Constant(3, 100.0), Eigen::VectorXd::Constant(3, 1.0), Eigen::VectorXd::Constant(3, 500.0),
-              Eigen::VectorXd::Constant(3, 1e3)};
+  spec.lqr = {Eigen::VectorXd::Constant(3, 100.0), Eigen::VectorXd::Constant(3, 1.0),
+              Eigen::VectorXd::Constant(3, 500.0), Eigen::VectorXd::Constant(3, 1e3)};
   spec.q0 = q0_;
   const StateFeedbackDesign d = design_state_feedback(*model_, spec, 1e-3);
   const LinearModel aug = augment_integral(d.plant.A, d.plant.B, position_selector(3));
@@ -204,8 +205,9 @@ TEST_F(StateFeedbackDesignTest, GivenGainsAreCheckedNotDesigned) {
   EXPECT_FALSE(given.predicted_settling_time_s.has_value());
 
   spec.gains = -placed.K;  // positive feedback
-  EXPECT_NE(refusal([&] { design_state_feedback(*model_, spec, 1e-3); }).find("closed loop of the linearisation is unstable"),
-            std::string::npos);
+  EXPECT_NE(
+      refusal([&] { design_state_feedback(*model_, spec, 1e-3); }).find("closed loop of the linearisation is unstable"),
+      std::string::npos);
   spec.gains = placed.K.leftCols(6);
   EXPECT_NE(refusal([&] { design_state_feedback(*model_, spec, 1e-3); }).find("dof x 3 dof = 3 x 9, got 3 x 6"),
             std::string::npos);
@@ -238,10 +240,12 @@ TEST_F(StateFeedbackDesignTest, BadSizesAndSampleTime) {
   auto spec = pole_placement(PoleSetKind::kCriticallyDamped, 2.5);
   EXPECT_NE(refusal([&] { design_state_feedback(*model_, spec, 0.0); }).find("Ts must be > 0"), std::string::npos);
   spec.q0 = Eigen::VectorXd::Zero(2);
-  EXPECT_NE(refusal([&] { design_state_feedback(*model_, spec, 1e-3); }).find("operating point needs one entry per joint"),
-            std::string::npos);
-  EXPECT_NE(refusal([&] { design_state_feedback(LinearModel{MatrixXd::Zero(4, 4), MatrixXd::Zero(4, 1)}, spec, 1e-3); })
-                .find("x = [q; dq]"),
+  EXPECT_NE(
+      refusal([&] { design_state_feedback(*model_, spec, 1e-3); }).find("operating point needs one entry per joint"),
+      std::string::npos);
+  EXPECT_NE(refusal([&] {
+              design_state_feedback(LinearModel{MatrixXd::Zero(4, 4), MatrixXd::Zero(4, 1)}, spec, 1e-3);
+            }).find("x = [q; dq]"),
             std::string::npos);
 }
 
