@@ -14,8 +14,24 @@ constexpr double kStateMarginRad = 0.5;
 ControllerCore::ControllerCore(const robots::RobotModel& model, ControllerSettings settings)
     : model_(model), settings_(std::move(settings)) {
   const int n = model.dof();
-  if (settings_.gains.kp.size() != n || settings_.gains.kd.size() != n)
-    throw std::invalid_argument("ControllerCore: gains need one entry per joint");
+  switch (settings_.law) {
+    case ControlLaw::pd_gravity:
+      if (settings_.gains.kp.size() != n || settings_.gains.kd.size() != n)
+        throw std::invalid_argument("ControllerCore: gains need one entry per joint");
+      break;
+    case ControlLaw::state_feedback_integral:
+      if (!settings_.state_feedback)
+        throw std::invalid_argument("ControllerCore: state_feedback_integral needs its state_feedback configuration");
+      feedback_.emplace(*settings_.state_feedback);  // checks K, Ts, q0, tau0, tau_max
+      if (feedback_->dof() != n) throw std::invalid_argument("ControllerCore: state feedback gains need dof rows");
+      break;
+    case ControlLaw::computed_torque:
+      if (settings_.computed_torque.kp.size() != n || settings_.computed_torque.kd.size() != n)
+        throw std::invalid_argument("ControllerCore: computed torque gains need one entry per joint");
+      break;
+  }
+  if (settings_.predictor && settings_.law != ControlLaw::pd_gravity)
+    throw std::invalid_argument("ControllerCore: the predictor runs with the pd_gravity law only");
   bounds_.q_min = model.limits().q_min.array() - kStateMarginRad;
   bounds_.q_max = model.limits().q_max.array() + kStateMarginRad;
   q_ = dq_ = JointVector::Zero(n);
@@ -93,6 +109,41 @@ runtime::Rejection ControllerCore::offer_reference(const teleop_msg_TaskState& r
   return verdict;
 }
 
+runtime::Rejection ControllerCore::offer_joint_reference(const teleop_msg_JointState& reference) {
+  const auto verdict = runtime::check_joint_state(reference, settings_.robot_id, model_.dof(), bounds_);
+  reference_counters_.count(verdict);
+  if (verdict != runtime::Rejection::none) return verdict;
+  control::JointTarget target{runtime::to_vector(reference.position, model_.dof()),
+                              runtime::to_vector(reference.velocity, model_.dof())};
+  reference_.position = model_.forward_kinematics(target.q);
+  reference_.velocity = model_.jacobian(target.q) * target.dq;
+  reference_seq_ = reference.sequence_number;
+  reference_stamp_ = reference.source_time_ns;
+  have_reference_ = true;
+  joint_target_ = target;
+  return verdict;
+}
+
+JointVector ControllerCore::law_torque(Command& c, bool& clipped) {
+  switch (settings_.law) {
+    case ControlLaw::state_feedback_integral: {
+      const JointVector tau = feedback_->update(c.q_used, c.dq_used, c.qd);
+      c.xi = feedback_->integral();
+      // With limits update() has clamped already (its anti-windup needs them): an output sitting
+      // on its limit was cut.
+      clipped = settings_.state_feedback->tau_max &&
+                (tau.cwiseAbs().array() >= settings_.state_feedback->tau_max->array()).any();
+      return tau;
+    }
+    case ControlLaw::computed_torque:
+      return control::computed_torque(model_, settings_.computed_torque, c.q_used, c.dq_used, c.qd, c.dqd,
+                                      JointVector::Zero(model_.dof()));
+    case ControlLaw::pd_gravity: break;
+  }
+  return control::pd_gravity(settings_.form, settings_.gains, c.q_used, c.dq_used, c.qd, c.dqd,
+                             model_.gravity(c.q_used));
+}
+
 std::optional<Command> ControllerCore::step(double now_s, int64_t now_stamp_ns) {
   if (!have_state_ || !have_reference_ || !joint_target_) return std::nullopt;
   if (now_s - state_time_s_ > settings_.state_timeout_s) return std::nullopt;
@@ -119,10 +170,10 @@ std::optional<Command> ControllerCore::step(double now_s, int64_t now_stamp_ns) 
     c.dq_used = rho.dq;
     c.horizon_s = predictor_->window_samples() * predictor_->sample_time_s();
   }
-  const JointVector tau = control::pd_gravity(settings_.form, settings_.gains, c.q_used, c.dq_used, c.qd, c.dqd,
-                                              model_.gravity(c.q_used));
+  bool clipped = false;
+  const JointVector tau = law_torque(c, clipped);
   c.tau = model_.saturate(tau);
-  if (c.tau != tau) ++saturated_;
+  if (clipped || c.tau != tau) ++saturated_;
   if (predictor_) predictor_->commit_input(c.tau);
   c.state_sequence = state_seq_;
   c.state_source_time_ns = state_stamp_;

@@ -1,25 +1,43 @@
 #pragma once
-/// The controller without DDS: PD+G on the slave (seed 002 eq. 2.2). The reference arrives in task
-/// space (the master's tip, or the station's setpoint), is mapped into the slave's workspace
-/// (target = offset + scale * reference) and into the slave's joints by the slave's IK.
-/// With a predictor (seed 002 section 3.3), PD+G acts on rho, the prediction of the slave's state
-/// when the command will reach it (horizon h + the state sample's age), instead of on the state.
+/// The controller without DDS: a joint-space law on the slave. Laws: PD+G (seed 002 eq. 2.2), the
+/// state feedback with integral action designed on the linearisation (seed 000 chapter 3), and
+/// computed torque. The reference arrives either in task space (the master's tip, or the station's
+/// setpoint), mapped into the slave's workspace (target = offset + scale * reference) and into the
+/// slave's joints by the slave's IK, or in joint space (qd, dqd as they are).
+/// With a predictor (seed 002 section 3.3, PD+G only), PD+G acts on rho, the prediction of the
+/// slave's state when the command will reach it (horizon h + the state sample's age), instead of on
+/// the state.
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "control/computed_torque.hpp"
 #include "control/pd_gravity.hpp"
 #include "control/predictor.hpp"
+#include "control/state_space.hpp"
 #include "control/task_to_joint.hpp"
 #include "runtime/messages.hpp"
 
 namespace teleop::controller {
 
+/// Which law computes the torque.
+enum class ControlLaw {
+  pd_gravity,               ///< control::pd_gravity with `form` and `gains`
+  state_feedback_integral,  ///< tau = tau0 - Kq (q - q0) - Kdq dq - Kxi xi, xi_{k+1} = xi_k + Ts (qd - q)
+                            ///< (dqd is not used: the design regulates to a constant qd)
+  computed_torque,          ///< tau = H(q) (ddqd + Kp e + Kd de) + C(q, dq) dq + G(q), e = qd - q, ddqd = 0
+                            ///< (references carry position and velocity only)
+};
+
 struct ControllerSettings {
   std::string robot_id;            ///< robot commanded; states of any other robot are rejected
-  control::PdForm form = control::PdForm::tracking;
-  control::PdGains gains;
+  ControlLaw law = ControlLaw::pd_gravity;
+  control::PdForm form = control::PdForm::tracking;  ///< pd_gravity
+  control::PdGains gains;                            ///< pd_gravity
+  /// state_feedback_integral: gains, Ts, operating point and torque limits (control::feedback_config).
+  std::optional<control::DiscreteStateFeedbackConfig> state_feedback;
+  control::ComputedTorqueGains computed_torque;      ///< computed_torque: Kp [1/s^2], Kd [1/s]
   double reference_scale = 1.0;    ///< [-]
   Vector3 reference_offset_m = Vector3::Zero();  ///< [m] in the slave's base frame
   double state_timeout_s = 0.05;   ///< no valid state for longer -> stop commanding [s]
@@ -39,8 +57,9 @@ struct ControllerSettings {
 struct Command {
   JointVector tau;                 ///< saturated to the model's limits [N m]
   JointVector qd, dqd;             ///< joint target [rad], [rad/s]
-  JointVector q_used, dq_used;     ///< state PD+G acted on: the measured one, or the prediction rho
+  JointVector q_used, dq_used;     ///< state the law acted on: the measured one, or the prediction rho
                                    ///< (plus the filtered prediction error with a correction)
+  JointVector xi;                  ///< state_feedback_integral: integrator after this tick [rad s] (else empty)
   double horizon_s = 0;            ///< predictor horizon + state age used [s] (0 without predictor)
   control::TaskTarget target;      ///< task-space target in the slave's frame
   uint64_t state_sequence = 0;
@@ -57,6 +76,11 @@ class ControllerCore {
   runtime::Rejection offer_state(const teleop_msg_JointState& state, double now_s);
   /// Offers a received task-space reference; invalid ones are counted and dropped.
   runtime::Rejection offer_reference(const teleop_msg_TaskState& reference);
+  /// Offers a received joint-space reference: position and velocity are qd [rad], dqd [rad/s]. It must
+  /// name the commanded robot, have its joint count, be finite and lie in the joint box plus the
+  /// state margin (as states); otherwise it is counted and dropped. The task target of the command
+  /// is then FK(qd), J(qd) dqd (for the log and the analysis).
+  runtime::Rejection offer_joint_reference(const teleop_msg_JointState& reference);
 
   /// The command for time `now_s`, or nothing while there is no fresh state or no reference yet.
   /// @param now_stamp_ns  the controller's application clock [ns] (0: unknown, state age taken as 0)
@@ -80,6 +104,8 @@ class ControllerCore {
   /// References whose mapped target was outside the slave's workspace (last target held).
   int64_t unreachable_references() const { return unreachable_; }
   int64_t saturated_commands() const { return saturated_; }
+  /// The state feedback with integral action, if that is the law.
+  const control::DiscreteStateFeedback* state_feedback() const { return feedback_ ? &*feedback_ : nullptr; }
 
  private:
   const robots::RobotModel& model_;
@@ -98,6 +124,7 @@ class ControllerCore {
   runtime::RejectionCounters state_counters_, reference_counters_;
   int64_t unreachable_ = 0;
   int64_t saturated_ = 0;
+  std::optional<control::DiscreteStateFeedback> feedback_;
   std::unique_ptr<control::KrsticPredictor> predictor_;
   bool predictor_started_ = false;
   int64_t state_clock_offset_ns_ = 0;
@@ -107,6 +134,8 @@ class ControllerCore {
   int64_t predicted_ticks_ = 0;
   control::JointState correction_;
   control::JointState corrected_rho(const control::JointState& rho, const control::JointState& x, int window);
+  /// The law's torque for c (fills c.xi); `clipped` says whether the law saturated it itself.
+  JointVector law_torque(Command& c, bool& clipped);
 };
 
 }  // namespace teleop::controller

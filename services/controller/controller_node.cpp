@@ -1,12 +1,15 @@
 #include "controller/controller_node.hpp"
 
+#include <iostream>
+
+#include "control/state_feedback_design.hpp"
 #include "runtime/probe_responder.hpp"
 #include "runtime/robot_setup.hpp"
 
 namespace teleop::controller {
 
 namespace {
-std::vector<runtime::CsvRecorder::Column> columns(int n) {
+std::vector<runtime::CsvRecorder::Column> columns(int n, bool integrator) {
   using T = runtime::CsvRecorder::Type;
   std::vector<runtime::CsvRecorder::Column> c = {{"t_ns", T::integer},      {"tick", T::integer},
                                                  {"state_seq", T::integer}, {"state_t_ns", T::integer},
@@ -15,6 +18,8 @@ std::vector<runtime::CsvRecorder::Column> columns(int n) {
   for (const char* p : {"qd", "dqd", "tau", "q_used", "dq_used"})
     for (int i = 0; i < n; ++i) c.push_back({p + std::to_string(i), T::real});
   c.push_back({"horizon_ms", T::real});
+  if (integrator)
+    for (int i = 0; i < n; ++i) c.push_back({"xi" + std::to_string(i), T::real});
   return c;
 }
 
@@ -25,13 +30,94 @@ control::PredictorMode predictor_mode(const std::string& name) {
   throw std::invalid_argument("unknown predictor mode '" + name + "'");  // the scenario loader checked it
 }
 
+control::StateFeedbackDesignSpec design_spec(const config::StateFeedbackLawConfig& c) {
+  using SF = config::StateFeedbackLawConfig;
+  control::StateFeedbackDesignSpec spec;
+  spec.q0 = runtime::to_joint_vector(c.operating_point);
+  switch (c.design) {
+    case SF::Design::pole_placement: {
+      spec.method = control::StateFeedbackDesignSpec::Method::kPolePlacement;
+      // config::StateFeedbackLawConfig::Poles lists the kinds in control::PoleSetKind's order.
+      spec.poles = {static_cast<control::PoleSetKind>(c.poles), c.settling_time_s, c.overshoot, c.band};
+      break;
+    }
+    case SF::Design::lqr:
+      spec.method = control::StateFeedbackDesignSpec::Method::kLqr;
+      spec.lqr = {runtime::to_joint_vector(c.lqr_q_position), runtime::to_joint_vector(c.lqr_q_velocity),
+                  runtime::to_joint_vector(c.lqr_q_integral), runtime::to_joint_vector(c.lqr_r)};
+      break;
+    case SF::Design::given: {
+      spec.method = control::StateFeedbackDesignSpec::Method::kGiven;
+      const auto rows = static_cast<Eigen::Index>(c.gains.size());
+      spec.gains.resize(rows, rows ? static_cast<Eigen::Index>(c.gains[0].size()) : 0);
+      for (Eigen::Index i = 0; i < rows; ++i)
+        spec.gains.row(i) = runtime::to_joint_vector(c.gains[static_cast<size_t>(i)]).transpose();
+      break;
+    }
+  }
+  return spec;
+}
+
+/// Designs the state feedback at start-up; a design that fails names the controller and why.
+control::StateFeedbackDesign designed(const config::Scenario& scenario, const config::ServiceConfig& cfg,
+                                      const robots::RobotModel& model) {
+  try {
+    return control::design_state_feedback(model, design_spec(*cfg.control->state_feedback),
+                                          runtime::period_s(cfg.rate_hz));
+  } catch (const std::invalid_argument& e) {
+    throw config::ScenarioError(scenario.file.string() + ": services." + cfg.name +
+                                ".control: the state_feedback_integral design failed: " + e.what());
+  }
+}
+
 ControllerSettings settings_from(const config::Scenario& scenario, const config::ServiceConfig& cfg,
-                                 const robots::RobotModel& model) {
+                                 const robots::RobotModel& model, nlohmann::json& design) {
+  using Form = config::ControlLawConfig::Form;
   ControllerSettings s;
   s.robot_id = cfg.robot;
-  s.form = cfg.control->form == config::ControlLawConfig::Form::literal ? control::PdForm::literal
-                                                                         : control::PdForm::tracking;
-  s.gains = {runtime::to_joint_vector(cfg.control->kp_nm_per_rad), runtime::to_joint_vector(cfg.control->kd_nms_per_rad)};
+  const auto& law = *cfg.control;
+  design = {{"law", config::to_string(law.form)}};
+  switch (law.form) {
+    case Form::literal:
+    case Form::tracking:
+      s.law = ControlLaw::pd_gravity;
+      s.form = law.form == Form::literal ? control::PdForm::literal : control::PdForm::tracking;
+      s.gains = {runtime::to_joint_vector(law.kp_nm_per_rad), runtime::to_joint_vector(law.kd_nms_per_rad)};
+      break;
+    case Form::state_feedback_integral: {
+      s.law = ControlLaw::state_feedback_integral;
+      const auto& sf = *law.state_feedback;
+      const auto d = designed(scenario, cfg, model);
+      s.state_feedback =
+          control::feedback_config(d, runtime::period_s(cfg.rate_hz), Eigen::VectorXd(model.limits().tau_max));
+      using SF = config::StateFeedbackLawConfig;
+      design["method"] = sf.design == SF::Design::pole_placement ? "pole_placement"
+                         : sf.design == SF::Design::lqr          ? "lqr"
+                                                                 : "given";
+      if (sf.design == SF::Design::pole_placement) {
+        design["settling_time_s"] = sf.settling_time_s;
+        design["band"] = sf.band;
+      }
+      design.update(control::to_json(d));
+      break;
+    }
+    case Form::computed_torque: {
+      s.law = ControlLaw::computed_torque;
+      const auto& ct = *law.computed_torque;
+      if (ct.settling_time_s > 0) {
+        s.computed_torque = control::critically_damped_gains(model.dof(), ct.settling_time_s, ct.band);
+        // Exact model, no saturation: a step settles into the band in exactly ts.
+        design["predicted_settling_time_s"] = ct.settling_time_s;
+        design["band"] = ct.band;
+      } else {
+        s.computed_torque = {runtime::to_joint_vector(ct.kp_per_s2), runtime::to_joint_vector(ct.kd_per_s)};
+      }
+      const auto& g = s.computed_torque;
+      design["kp_per_s2"] = std::vector<double>(g.kp.begin(), g.kp.end());
+      design["kd_per_s"] = std::vector<double>(g.kd.begin(), g.kd.end());
+      break;
+    }
+  }
   s.reference_scale = cfg.reference_scale;
   s.reference_offset_m =
       cfg.reference_offset_home
@@ -57,16 +143,27 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
     : cfg_(ctx.service),
       model_(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model)),
       state_topic_(ctx.participant, cfg_.state_in.topic),
-      reference_topic_(ctx.participant, cfg_.reference_in.topic),
       command_topic_(ctx.participant, cfg_.command_topic),
       state_reader_(ctx.participant, state_topic_, dds::qos_profile(cfg_.state_in.qos), cfg_.state_in.latency),
-      reference_reader_(ctx.participant, reference_topic_, dds::qos_profile(cfg_.reference_in.qos),
-                        cfg_.reference_in.latency),
       command_writer_(ctx.participant, command_topic_, dds::qos_profile(cfg_.publish_qos)) {
-  core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx.scenario, cfg_, *model_));
+  core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx.scenario, cfg_, *model_, design_));
+  if (core_->state_feedback()) {
+    const std::string tag = "teleop_controller[" + cfg_.name + "]: state_feedback_integral: ";
+    std::cerr << tag << "K = " << design_["K"].dump() << "\n"
+              << tag << "closed-loop eigenvalues [re, im] 1/s = " << design_["poles"].dump() << std::endl;
+  }
+  const auto& ref = cfg_.reference_in;
+  if (cfg_.reference_space == config::ServiceConfig::ReferenceSpace::joint) {
+    joint_reference_topic_.emplace(ctx.participant, ref.topic);
+    joint_reference_reader_.emplace(ctx.participant, *joint_reference_topic_, dds::qos_profile(ref.qos), ref.latency);
+  } else {
+    task_reference_topic_.emplace(ctx.participant, ref.topic);
+    task_reference_reader_.emplace(ctx.participant, *task_reference_topic_, dds::qos_profile(ref.qos), ref.latency);
+  }
   runtime::set_robot_id(command_.robot_id, cfg_.robot);
   command_.joint_count = static_cast<uint8_t>(model_->dof());
-  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(model_->dof()));
+  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"),
+                                                columns(model_->dof(), core_->state_feedback() != nullptr));
   if (cfg_.predictor && !cfg_.predictor->horizon_estimator.empty()) {
     estimate_topic_.emplace(ctx.participant, runtime::kEstimateTopic);
     estimate_reader_.emplace(ctx.participant, *estimate_topic_, dds::qos_profile("telemetry"));
@@ -74,7 +171,9 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
 }
 
 void ControllerNode::require_matches(dds::MatchWaiter& waiter) {
-  waiter.add(state_reader_.reader()).add(reference_reader_.reader());
+  waiter.add(state_reader_.reader());
+  if (task_reference_reader_) waiter.add(task_reference_reader_->reader());
+  if (joint_reference_reader_) waiter.add(joint_reference_reader_->reader());
   if (estimate_reader_) waiter.add(*estimate_reader_);
 }
 
@@ -94,7 +193,12 @@ void ControllerNode::take_estimates() {
 
 void ControllerNode::tick(const runtime::Tick& tick) {
   state_reader_.take_each([&](const teleop_msg_JointState& s, const dds::SampleMeta&) { core_->offer_state(s, tick.time_s); });
-  reference_reader_.take_each([&](const teleop_msg_TaskState& r, const dds::SampleMeta&) { core_->offer_reference(r); });
+  if (task_reference_reader_)
+    task_reference_reader_->take_each(
+        [&](const teleop_msg_TaskState& r, const dds::SampleMeta&) { core_->offer_reference(r); });
+  if (joint_reference_reader_)
+    joint_reference_reader_->take_each(
+        [&](const teleop_msg_JointState& r, const dds::SampleMeta&) { core_->offer_joint_reference(r); });
   if (estimate_reader_) take_estimates();
   if (tick.steps > 1) core_->skipped_ticks(static_cast<int>(tick.steps - 1));
   const auto command = core_->step(tick.time_s, tick.stamp_ns);
@@ -121,6 +225,7 @@ void ControllerNode::tick(const runtime::Tick& tick) {
   log_->push_all(command->q_used);
   log_->push_all(command->dq_used);
   log_->push(command->horizon_s * 1e3);
+  if (core_->state_feedback()) log_->push_all(command->xi);
   log_->commit_row();
 }
 
@@ -137,7 +242,9 @@ nlohmann::json ControllerNode::finish() {
   j["saturated_commands"] = core_->saturated_commands();
   j["unreachable_references"] = core_->unreachable_references();
   j["links"][cfg_.state_in.topic] = runtime::link_counters_json(state_reader_);
-  j["links"][cfg_.reference_in.topic] = runtime::link_counters_json(reference_reader_);
+  j["links"][cfg_.reference_in.topic] = task_reference_reader_ ? runtime::link_counters_json(*task_reference_reader_)
+                                                              : runtime::link_counters_json(*joint_reference_reader_);
+  j["design"] = design_;
   if (const auto* p = core_->predictor()) {
     j["predictor"] = {{"mode", control::to_string(p->mode())}, {"horizon_s", p->horizon_s()},
                       {"window_samples", p->window_samples()}, {"horizon_changes", core_->horizon_changes()},

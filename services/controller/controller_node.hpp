@@ -1,6 +1,8 @@
 #pragma once
-/// DDS wiring of the controller: the robot's measured_js and a TaskState reference in, servo_jf
-/// out, one CSV row per tick.
+/// DDS wiring of the controller: the robot's measured_js and a reference (TaskState, or JointState
+/// with `reference.space: joint`) in, servo_jf out, one CSV row per tick. A state feedback law is
+/// designed here at start-up (control::design_state_feedback); a design that fails is a
+/// configuration error naming the controller and the reason.
 #include <memory>
 #include <optional>
 
@@ -26,11 +28,15 @@ class ControllerNode final : public runtime::ServiceNode {
   const config::ServiceConfig& cfg_;
   std::unique_ptr<robots::RobotModel> model_;
   std::unique_ptr<ControllerCore> core_;
+  nlohmann::json design_;  ///< what the law was designed as (finish() reports it)
   dds::Topic<teleop_msg_JointState> state_topic_;
-  dds::Topic<teleop_msg_TaskState> reference_topic_;
   dds::Topic<teleop_msg_JointEffortCommand> command_topic_;
   dds::ImpairedReader<teleop_msg_JointState> state_reader_;      ///< latency: cfg_.state_in.latency
-  dds::ImpairedReader<teleop_msg_TaskState> reference_reader_;  ///< latency: cfg_.reference_in.latency
+  // The reference reader of cfg_.reference_space, latency cfg_.reference_in.latency.
+  std::optional<dds::Topic<teleop_msg_TaskState>> task_reference_topic_;
+  std::optional<dds::ImpairedReader<teleop_msg_TaskState>> task_reference_reader_;
+  std::optional<dds::Topic<teleop_msg_JointState>> joint_reference_topic_;
+  std::optional<dds::ImpairedReader<teleop_msg_JointState>> joint_reference_reader_;
   dds::Writer<teleop_msg_JointEffortCommand> command_writer_;
   teleop_msg_JointEffortCommand command_{};
   int64_t commands_sent_ = 0;

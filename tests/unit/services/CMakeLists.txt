@@ -1,5 +1,6 @@
 # DDS-free service cores: plant, controller, station.
-add_executable(teleop_services_tests plant_core_test.cpp controller_core_test.cpp station_core_test.cpp)
+add_executable(teleop_services_tests plant_core_test.cpp controller_core_test.cpp station_core_test.cpp
+  ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp)
 target_link_libraries(teleop_services_tests PRIVATE
   teleop_plant_core teleop_controller_core teleop_station_core teleop_messages teleop_control teleop_config
   GTest::gtest_main)

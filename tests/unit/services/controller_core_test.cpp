@@ -1,16 +1,26 @@
-// ControllerCore: PD+G (literal and tracking) recomputed here from the model, reference mapping
-// target = offset + scale * p through the slave's IK, stale/invalid inputs, saturation.
+// ControllerCore: PD+G (literal and tracking), state feedback with integral action and computed
+// torque recomputed here from the model, reference mapping target = offset + scale * p through the
+// slave's IK or joint-space references, stale/invalid inputs, saturation, and closed loops around
+// the simulated robot.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <optional>
 
 #include <Eigen/LU>
 
+#include "control/state_feedback_design.hpp"
+#include "control/step_experiment.hpp"
 #include "controller/controller_core.hpp"
 #include "robots/robot_model.hpp"
+#include "robots/simulated_robot.hpp"
+
+// Heap allocations of this test binary (tests/unit/common/alloc_counter.cpp replaces operator new).
+long operator_new_calls();
 
 namespace teleop::controller {
 namespace {
@@ -367,6 +377,272 @@ TEST_F(ControllerPredictorTest, WithoutPredictorTheMeasuredStateIsUsed) {
   EXPECT_EQ(c->q_used, q_);
   EXPECT_EQ(c->horizon_s, 0.0);
   EXPECT_EQ(core.predictor(), nullptr);
+}
+
+// ------------------------------------------------------------------------------ model-based laws
+
+/// A joint-space reference message for robot `robot` (the controlled one by default).
+teleop_msg_JointState joint_ref_msg(const JointVector& qd, const JointVector& dqd, uint64_t seq,
+                                    const char* robot = "slave") {
+  auto m = state_msg(qd, dqd, seq, robot);
+  m.source_time_ns = 3'000'000'000LL + static_cast<int64_t>(seq);
+  return m;
+}
+
+class ControllerLawTest : public ControllerCoreTest {
+ protected:
+  static constexpr double kTs = 1e-3;
+
+  /// State feedback designed on the model's linearisation at q0 (critically damped blocks, ts).
+  ControllerSettings state_feedback(const robots::RobotModel& model, const JointVector& q0, double ts,
+                                    control::PoleSetKind kind = control::PoleSetKind::kCriticallyDamped) const {
+    control::StateFeedbackDesignSpec spec;
+    spec.poles = {kind, ts, 0.3, 0.05};
+    spec.q0 = q0;
+    design_ = control::design_state_feedback(model, spec, kTs);
+    ControllerSettings s;
+    s.robot_id = "slave";
+    s.law = ControlLaw::state_feedback_integral;
+    s.state_feedback = control::feedback_config(design_, kTs, Eigen::VectorXd(model.limits().tau_max));
+    return s;
+  }
+
+  ControllerSettings computed_torque(int dof, double ts) const {
+    ControllerSettings s;
+    s.robot_id = "slave";
+    s.law = ControlLaw::computed_torque;
+    s.computed_torque = control::critically_damped_gains(dof, ts);
+    return s;
+  }
+
+  /// Closes the loop of `core` around a frictionless simulation of `model` from rest at q_start with a
+  /// constant joint reference qd, for duration_s at kTs; returns the sampled positions (t = 0 first).
+  /// Counts heap allocations of the controller's per-tick calls into allocs.
+  std::vector<Eigen::VectorXd> closed_loop(ControllerCore& core, const robots::RobotModel& model,
+                                           const JointVector& q_start, const JointVector& qd, double duration_s,
+                                           std::vector<double>& t, long& allocs) const {
+    robots::SimulatedRobot sim(model, robots::JointFriction{});
+    sim.set_state(q_start, JointVector::Zero(model.dof()));
+    std::vector<Eigen::VectorXd> q{Eigen::VectorXd(sim.q())};
+    t = {0.0};
+    const auto steps = static_cast<int>(std::llround(duration_s / kTs));
+    auto ref = joint_ref_msg(qd, JointVector::Zero(model.dof()), 1);
+    ref.joint_count = static_cast<uint8_t>(model.dof());
+    allocs = 0;
+    for (int k = 0; k < steps; ++k) {
+      auto m = state_msg(sim.q(), sim.dq(), static_cast<uint64_t>(k + 1));
+      m.joint_count = static_cast<uint8_t>(model.dof());
+      const long before = operator_new_calls();
+      const auto state_verdict = core.offer_state(m, k * kTs);
+      const auto ref_verdict = k == 0 ? core.offer_joint_reference(ref) : runtime::Rejection::none;
+      const auto c = core.step(k * kTs);
+      allocs += operator_new_calls() - before;
+      EXPECT_EQ(state_verdict, runtime::Rejection::none);
+      EXPECT_EQ(ref_verdict, runtime::Rejection::none);
+      if (!c) {
+        ADD_FAILURE() << "no command at tick " << k;
+        break;
+      }
+      sim.step(c->tau, kTs);
+      t.push_back((k + 1) * kTs);
+      q.emplace_back(sim.q());
+    }
+    return q;
+  }
+
+  mutable control::StateFeedbackDesign design_;
+};
+
+TEST_F(ControllerLawTest, StateFeedbackTorqueAndIntegrator) {
+  const JointVector q0 = vec3(0.0, 0.1, 0.05);
+  ControllerCore core(*model_, state_feedback(*model_, q0, 2.5));
+  const Eigen::MatrixXd& K = design_.K;
+  const JointVector tau0 = model_->gravity(q0);
+  const JointVector qd = vec3(0.05, 0.15, 0.0);
+  ASSERT_EQ(core.offer_joint_reference(joint_ref_msg(qd, vec3(0.1, 0.0, 0.0), 4)), runtime::Rejection::none);
+
+  // Two ticks from two states: tau_k = tau0 - Kq (q_k - q0) - Kdq dq_k - Kxi xi_k, xi_{k+1} = xi_k + Ts (qd - q_k).
+  const JointVector qs[2] = {vec3(0.01, 0.12, 0.04), vec3(0.02, 0.125, 0.035)};
+  const JointVector dqs[2] = {vec3(0.1, 0.05, -0.1), vec3(0.08, 0.04, -0.05)};
+  Eigen::VectorXd xi = Eigen::VectorXd::Zero(3);
+  for (int k = 0; k < 2; ++k) {
+    ASSERT_EQ(core.offer_state(state_msg(qs[k], dqs[k], static_cast<uint64_t>(k + 1)), k * kTs),
+              runtime::Rejection::none);
+    const auto c = core.step(k * kTs);
+    ASSERT_TRUE(c.has_value());
+    const Eigen::VectorXd q = qs[k], dq = dqs[k];
+    const Eigen::VectorXd expected = Eigen::VectorXd(tau0) - K.leftCols(3) * (q - Eigen::VectorXd(q0)) -
+                                     K.middleCols(3, 3) * dq - K.rightCols(3) * xi;
+    ASSERT_LT(expected.cwiseAbs().maxCoeff(), 0.4) << "test needs no saturation";
+    EXPECT_LT((Eigen::VectorXd(c->tau) - expected).norm(), 1e-12)
+        << c->tau.transpose() << " vs " << expected.transpose();
+    xi += kTs * (Eigen::VectorXd(qd) - q);
+    ASSERT_EQ(c->xi.size(), 3);
+    EXPECT_LT((Eigen::VectorXd(c->xi) - xi).norm(), 1e-15);
+    EXPECT_EQ(c->qd, qd);
+    EXPECT_EQ(c->dqd, vec3(0.1, 0.0, 0.0));  // logged, not used by this law
+    EXPECT_EQ(c->reference_sequence, 4u);
+    EXPECT_EQ(c->reference_source_time_ns, 3'000'000'004LL);
+  }
+  ASSERT_NE(core.state_feedback(), nullptr);
+  EXPECT_EQ(core.saturated_commands(), 0);
+}
+
+TEST_F(ControllerLawTest, StateFeedbackFromATaskSpaceReference) {
+  // The law takes qd = IK(target) as well: the integrator sees qd - q.
+  ControllerCore core(*model_, state_feedback(*model_, vec3(0, 0, 0), 2.5));
+  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1));
+  core.offer_state(state_msg(q_, dq_, 1), 0.0);
+  ASSERT_TRUE(core.step(0.0).has_value());
+  const auto c = core.step(0.0);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_LT((c->qd - q_target_).norm(), 1e-9);
+  EXPECT_LT((c->xi - 2 * kTs * (c->qd - q_)).norm(), 1e-15);
+}
+
+TEST_F(ControllerLawTest, StateFeedbackSaturationIsCounted) {
+  ControllerCore core(*model_, state_feedback(*model_, vec3(0, 0, 0), 0.3));
+  core.offer_joint_reference(joint_ref_msg(vec3(0.8, 0.4, 0.4), JointVector::Zero(3), 1));
+  core.offer_state(state_msg(vec3(-0.8, -0.2, -0.4), vec3(0, 0, 0), 1), 0.0);
+  const auto c = core.step(0.0);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->tau.cwiseAbs().maxCoeff(), 0.4);  // the Omni's limit
+  EXPECT_EQ(core.saturated_commands(), 1);
+}
+
+TEST_F(ControllerLawTest, ComputedTorqueIsTheInverseDynamicsOfThePdAcceleration) {
+  const auto s = computed_torque(3, 0.5);
+  for (bool joint_space : {true, false}) {
+    SCOPED_TRACE(joint_space ? "joint-space reference" : "task-space reference");
+    ControllerCore core(*model_, s);
+    JointVector qd = q_target_, dqd = dq_target_;
+    if (joint_space) {
+      core.offer_joint_reference(joint_ref_msg(qd, dqd, 1));
+    } else {
+      const Vector3 p = model_->forward_kinematics(q_target_), v = model_->jacobian(q_target_) * dq_target_;
+      core.offer_reference(task_msg(p, v, 1));
+      joint_target(p, v, qd, dqd);
+    }
+    core.offer_state(state_msg(q_, dq_, 1), 0.0);
+    const auto c = core.step(0.0);
+    ASSERT_TRUE(c.has_value());
+    // ddqd = 0: tau = M (Kp e + Kd de) + C dq + G, from the model's own matrices.
+    const JointVector a = s.computed_torque.kp.cwiseProduct(qd - q_) + s.computed_torque.kd.cwiseProduct(dqd - dq_);
+    const JointVector expected =
+        model_->mass_matrix(q_) * a + model_->coriolis_matrix(q_, dq_) * dq_ + model_->gravity(q_);
+    ASSERT_LT(expected.cwiseAbs().maxCoeff(), 0.4) << "test needs no saturation";
+    EXPECT_LT((c->tau - expected).norm(), 1e-12) << c->tau.transpose() << " vs " << expected.transpose();
+    EXPECT_EQ(c->xi.size(), 0);
+  }
+}
+
+TEST_F(ControllerLawTest, ComputedTorqueSettlesAStepInTs) {
+  // Exact model, no friction, no saturation: each joint's error is e0 (1 + w t) e^(-w t), which enters
+  // the 5 % band at exactly ts. What moves it is the 1 kHz zero-order hold: the torque is held over a
+  // period while G(q) and C(q, dq) dq change (the Premium's third joint, with the stiffest gravity,
+  // settles 2 % early).
+  const double ts = 0.5;
+  for (const char* name : {"phantom_omni", "phantom_premium"}) {
+    SCOPED_TRACE(name);
+    const auto model = robots::make_robot_model(name);
+    ControllerCore core(*model, computed_torque(3, ts));
+    const JointVector q_start = vec3(0.0, 0.1, 0.0), qd = vec3(0.1, 0.2, -0.1);
+    std::vector<double> t;
+    long allocs = 0;
+    const auto q = closed_loop(core, *model, q_start, qd, 3 * ts, t, allocs);
+    const control::StepMetrics m = control::step_metrics(t, q, q_start, qd);
+    std::printf("%s computed torque ts = %.2f s: settling %.4f %.4f %.4f s, overshoot %.2g, %ld allocations\n", name,
+                ts, m.settling_time_s[0], m.settling_time_s[1], m.settling_time_s[2],
+                *std::max_element(m.overshoot.begin(), m.overshoot.end()), allocs);
+    ASSERT_TRUE(m.stable) << m.outcome;
+    for (double t_s : m.settling_time_s) EXPECT_NEAR(t_s, ts, 0.03 * ts);
+    EXPECT_EQ(core.saturated_commands(), 0);
+    EXPECT_EQ(allocs, 0);
+  }
+}
+
+TEST_F(ControllerLawTest, StateFeedbackClosedLoopOnTheOmniSettlesAsPredicted) {
+  // Designed at the start posture; a step of 0.05 rad per joint. The prediction is the decoupled
+  // linear block, settling_time(block poles). Three things separate the nonlinear loop from it: G(q)
+  // and H(q) change over the step (the design holds at q0 only), the MIMO design couples the joints'
+  // responses (its eigenvalues are the blocks', its r -> q transfer is not exactly diagonal), and the
+  // 1 kHz zero-order hold. For a step this small they stay below 1 % (printed); the bound is 3 %, as
+  // for the 4B-SPM's small steps (docs/state_space.md). Large steps leave the linear region: there
+  // the prediction is no bound at all.
+  const JointVector q_start = vec3(0.0, 0.1, 0.05), qd = q_start + vec3(0.05, 0.05, 0.05);
+  for (auto kind : {control::PoleSetKind::kCriticallyDamped, control::PoleSetKind::kExactSettling}) {
+    ControllerCore core(*model_, state_feedback(*model_, q_start, 1.0, kind));
+    std::vector<double> t;
+    long allocs = 0;
+    const auto q = closed_loop(core, *model_, q_start, qd, 4.0, t, allocs);
+    const control::StepMetrics m = control::step_metrics(t, q, q_start, qd);
+    const double predicted = *design_.predicted_settling_time_s;
+    std::printf("Omni state feedback (%s): predicted %.4f s, settling %.4f %.4f %.4f s, overshoot %.3f %.3f %.3f, "
+                "%ld allocations\n",
+                describe(control::PoleSetSpec{kind, 1.0, 0.3, 0.05}).c_str(), predicted, m.settling_time_s[0],
+                m.settling_time_s[1], m.settling_time_s[2], m.overshoot[0], m.overshoot[1], m.overshoot[2], allocs);
+    ASSERT_TRUE(m.stable) << m.outcome;
+    for (double t_s : m.settling_time_s) EXPECT_NEAR(t_s, predicted, 0.03 * predicted);
+    EXPECT_LT(m.steady_state_error_rad[0] + m.steady_state_error_rad[1] + m.steady_state_error_rad[2], 1e-3);
+    EXPECT_EQ(core.saturated_commands(), 0);
+    EXPECT_EQ(allocs, 0);
+  }
+}
+
+TEST_F(ControllerLawTest, PdGravityLoopDoesNotAllocateEither) {
+  ControllerCore core(*model_, settings(control::PdForm::tracking));
+  std::vector<double> t;
+  long allocs = 0;
+  closed_loop(core, *model_, vec3(0, 0, 0), vec3(0.05, 0.05, 0.05), 0.2, t, allocs);
+  EXPECT_EQ(allocs, 0);
+}
+
+TEST_F(ControllerLawTest, JointReferencesAreValidatedLikeStates) {
+  ControllerCore core(*model_, computed_torque(3, 0.5));
+  core.offer_joint_reference(joint_ref_msg(q_target_, dq_target_, 1));
+  core.offer_state(state_msg(q_, dq_, 1), 0.0);
+  const auto before = core.step(0.0);
+  ASSERT_TRUE(before.has_value());
+  // Its task target is FK(qd), J(qd) dqd, for the log and the analysis.
+  EXPECT_LT((before->target.position - model_->forward_kinematics(q_target_)).norm(), 1e-15);
+  EXPECT_LT((before->target.velocity - model_->jacobian(q_target_) * dq_target_).norm(), 1e-15);
+
+  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(kNaN, 0.1, 0.1), dq_target_, 2)),
+            runtime::Rejection::non_finite);
+  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(q_target_, vec3(0, kNaN, 0), 3)), runtime::Rejection::non_finite);
+  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(q_target_, dq_target_, 4, "master")),
+            runtime::Rejection::wrong_robot);
+  auto short_ref = joint_ref_msg(q_target_, dq_target_, 5);
+  short_ref.joint_count = 2;
+  EXPECT_EQ(core.offer_joint_reference(short_ref), runtime::Rejection::joint_count);
+  // Beyond the joint box plus the 0.5 rad margin of states.
+  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(0.0, 1.1, 0.0), dq_target_, 6)),
+            runtime::Rejection::out_of_range);
+  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(0.0, 0.9, 0.0), dq_target_, 7)), runtime::Rejection::none);
+
+  const auto& r = core.reference_counters();
+  EXPECT_EQ(r.accepted, 2);
+  EXPECT_EQ(r.non_finite, 2);
+  EXPECT_EQ(r.wrong_robot, 1);
+  EXPECT_EQ(r.joint_count, 1);
+  EXPECT_EQ(r.out_of_range, 1);
+  EXPECT_EQ(r.rejected(), 5);
+  const auto after = core.step(0.0);
+  ASSERT_TRUE(after.has_value());
+  EXPECT_EQ(after->reference_sequence, 7u);  // the rejected ones never became the target
+  EXPECT_EQ(after->qd, vec3(0.0, 0.9, 0.0));
+}
+
+TEST_F(ControllerLawTest, InconsistentSettingsThrow) {
+  ControllerSettings no_design;
+  no_design.robot_id = "slave";
+  no_design.law = ControlLaw::state_feedback_integral;
+  EXPECT_THROW(ControllerCore(*model_, no_design), std::invalid_argument);
+  auto short_gains = computed_torque(2, 0.5);
+  EXPECT_THROW(ControllerCore(*model_, short_gains), std::invalid_argument);
+  auto predicted = computed_torque(3, 0.5);
+  predicted.predictor = control::PredictorConfig{};
+  EXPECT_THROW(ControllerCore(*model_, predicted), std::invalid_argument);
 }
 
 }  // namespace
