@@ -15,12 +15,6 @@ namespace {
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
 
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
 }  // namespace
 
 StepMetrics step_metrics(const std::vector<double>& t, const std::vector<VectorXd>& q, const VectorXd& q0,
@@ -162,7 +156,9 @@ Spm4bStepResult run_spm4b_step(const Spm4bDesign& design, const Eigen::Vector3d&
     const char* what = r.status == spm::StepStatus::kTypeIISingularity ? "singularity"
                        : r.status == spm::StepStatus::kLossOfAssembly  ? "loss of assembly"
                                                                        : "invalid torque";
-    r.metrics.outcome = std::string(what) + " at t = " + fixed(r.stop_time_s, 3) + " s";
+    char at[32];
+    std::snprintf(at, sizeof at, "%.3f", r.stop_time_s);
+    r.metrics.outcome = std::string(what) + " at t = " + at + " s";
   }
   return r;
 }

@@ -11,21 +11,18 @@
 
 #include "control/computed_torque.hpp"
 #include "control/state_feedback_design.hpp"
+#include "error_of.hpp"  // tests/unit/common
 #include "robots/robot_model.hpp"
 
 namespace teleop::control {
 namespace {
 
-/// Message of the std::invalid_argument `fn` throws (empty, and a failure, if it throws none).
+/// Message of the std::invalid_argument `fn` throws (a failure if it throws none).
 template <class F>
 std::string refusal(F&& fn) {
-  try {
-    fn();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected std::invalid_argument";
-  return {};
+  const std::string msg = test::error_of(fn);
+  EXPECT_FALSE(msg.empty()) << "expected std::invalid_argument";
+  return msg;
 }
 
 // ------------------------------------------------------------------------------- computed torque gains

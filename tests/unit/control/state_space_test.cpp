@@ -15,6 +15,7 @@
 #include <Eigen/LU>
 
 #include "control/state_space.hpp"
+#include "error_of.hpp"  // tests/unit/common
 #include "robots/robot_model.hpp"
 
 // Heap allocations of this test binary (tests/unit/common/alloc_counter.cpp replaces operator new).
@@ -74,15 +75,7 @@ VectorXcd repeat3(const VectorXcd& p) {
   return out;
 }
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 // ------------------------------------------------------------------------------- linearisation
 

@@ -56,6 +56,15 @@ teleop_msg_TaskState task_msg(const Vector3& p, const Vector3& v, uint64_t seq) 
   return m;
 }
 
+/// Each count of a RejectionCounters, in its declaration order.
+void expect_counts(const runtime::RejectionCounters& got, const runtime::RejectionCounters& want) {
+  EXPECT_EQ(got.accepted, want.accepted);
+  EXPECT_EQ(got.wrong_robot, want.wrong_robot);
+  EXPECT_EQ(got.joint_count, want.joint_count);
+  EXPECT_EQ(got.non_finite, want.non_finite);
+  EXPECT_EQ(got.out_of_range, want.out_of_range);
+}
+
 class ControllerCoreTest : public ::testing::Test {
  protected:
   ControllerCoreTest() : model_(robots::make_robot_model("phantom_omni")) {}
@@ -220,12 +229,7 @@ TEST_F(ControllerCoreTest, RejectedStatesDoNotChangeTheCommand) {
   ASSERT_TRUE(after.has_value());
   EXPECT_EQ(after->tau, before->tau);
   EXPECT_EQ(after->state_sequence, 1u);
-  const auto& c = core.state_counters();
-  EXPECT_EQ(c.accepted, 1);
-  EXPECT_EQ(c.non_finite, 2);
-  EXPECT_EQ(c.wrong_robot, 1);
-  EXPECT_EQ(c.joint_count, 1);
-  EXPECT_EQ(c.out_of_range, 1);
+  expect_counts(core.state_counters(), {1, 1, 1, 2, 1});
 }
 
 TEST_F(ControllerCoreTest, RejectedAndUnreachableReferences) {
@@ -620,13 +624,8 @@ TEST_F(ControllerLawTest, JointReferencesAreValidatedLikeStates) {
             runtime::Rejection::out_of_range);
   EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(0.0, 0.9, 0.0), dq_target_, 7)), runtime::Rejection::none);
 
-  const auto& r = core.reference_counters();
-  EXPECT_EQ(r.accepted, 2);
-  EXPECT_EQ(r.non_finite, 2);
-  EXPECT_EQ(r.wrong_robot, 1);
-  EXPECT_EQ(r.joint_count, 1);
-  EXPECT_EQ(r.out_of_range, 1);
-  EXPECT_EQ(r.rejected(), 5);
+  expect_counts(core.reference_counters(), {2, 1, 1, 2, 1});
+  EXPECT_EQ(core.reference_counters().rejected(), 5);
   const auto after = core.step(0.0);
   ASSERT_TRUE(after.has_value());
   EXPECT_EQ(after->reference_sequence, 7u);  // the rejected ones never became the target
