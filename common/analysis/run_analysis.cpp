@@ -376,7 +376,12 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
     if (plant)
       if (const auto l = s.loops.find(plant->name); l != s.loops.end()) r.fault = member(l->second, "fault");
     if (controller)
-      if (const auto l = s.loops.find(controller->name); l != s.loops.end()) r.design = member(l->second, "design");
+      if (const auto l = s.loops.find(controller->name); l != s.loops.end()) {
+        r.design = member(l->second, "design");
+        const nlohmann::json rate = member(l->second, "nominal_rate_hz");
+        if (r.metrics && rate.is_number() && rate.get<double>() > 0)
+          predict_linear_response(r, 1.0 / rate.get<double>(), scenario.duration_s - r.step.time_s);
+      }
     s.step_response[station.robot] = std::move(r);
   }
 

@@ -51,6 +51,20 @@ StepResponse analyse_step_response(const CsvTable& plant, const JointStep& step,
   return r;
 }
 
+void predict_linear_response(StepResponse& r, double Ts, double duration_s) {
+  r.linear.reset();
+  if (!r.design.is_object() || !r.design.contains("A")) {
+    r.linear_error = "the controller's design has no linear plant (only state feedback designs have one)";
+    return;
+  }
+  try {
+    const control::StateFeedbackDesign d = control::design_from_json(r.design);
+    r.linear = control::linear_step_response(d, Ts, to_eigen(r.step.start), to_eigen(r.step.target), duration_s, r.band);
+  } catch (const std::exception& e) {
+    r.linear_error = e.what();
+  }
+}
+
 nlohmann::json to_json(const StepResponse& r) {
   nlohmann::json j = {{"plant_service", r.plant_service},
                       {"station_service", r.station_service},
@@ -62,6 +76,12 @@ nlohmann::json to_json(const StepResponse& r) {
                       {"samples", r.samples},
                       {"design", r.design},
                       {"fault", r.fault}};
+  if (r.linear)
+    j["linear_prediction"] = {{"settling_time_s", numbers_or_null(r.linear->settling_time_s)},
+                              {"overshoot", r.linear->overshoot},
+                              {"steady_state_error_rad", r.linear->steady_state_error_rad}};
+  else
+    j["linear_prediction"] = {{"error", r.linear_error}};
   if (r.metrics) {
     j["settling_time_s"] = numbers_or_null(r.metrics->settling_time_s);  // null: not settled
     j["overshoot"] = r.metrics->overshoot;
@@ -99,11 +119,15 @@ std::string format_step_response(const StepResponse& r) {
   o << "  sse [mrad]";
   for (double e : m.steady_state_error_rad) o << " " << std::setprecision(2) << e * 1e3;
   o << "\n  " << std::string(12, ' ');
-  const auto predicted_ts = r.design.is_object() ? r.design.value("predicted_settling_time_s", NAN) : NAN;
-  const auto predicted_os = r.design.is_object() ? r.design.value("predicted_overshoot", NAN) : NAN;
-  if (std::isfinite(predicted_ts))
-    o << " predicted (linear) " << std::setprecision(3) << predicted_ts << " s, overshoot " << std::setprecision(1)
-      << predicted_os * 100 << " %;";
+  if (r.linear) {
+    o << " linear loop: settling [s]";
+    for (double ts : r.linear->settling_time_s) o << " " << std::setprecision(3) << ts;
+    o << "  overshoot [%]";
+    for (double os : r.linear->overshoot) o << " " << std::setprecision(1) << os * 100;
+    o << ";";
+  } else if (r.design.is_object() && r.design.value("predicted_settling_time_s", nlohmann::json()).is_number()) {
+    o << " designed settling " << std::setprecision(3) << r.design["predicted_settling_time_s"].get<double>() << " s;";
+  }
   o << " " << to_json(r)["outcome"].get<std::string>() << "\n";
   return o.str();
 }

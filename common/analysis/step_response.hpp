@@ -34,6 +34,12 @@ struct StepResponse {
   std::size_t samples = 0;          ///< plant samples from the step time on
   /// The controller's `design` entry (poles, gains, predicted settling time and overshoot); null if none.
   nlohmann::json design;
+  /// The design's own linear closed loop run on this step (control::linear_step_response, at the
+  /// controller's loop rate, over the same time after the step): the per-joint prediction the
+  /// measured figures are compared with. Empty if the design has no linear plant (computed torque,
+  /// PD+G), see `linear_error`.
+  std::optional<control::StepMetrics> linear;
+  std::string linear_error;
   /// The plant's `fault` entry (kind, time_s, q_rad, ...); null if the device never faulted.
   nlohmann::json fault;
   std::string error;
@@ -44,6 +50,10 @@ struct StepResponse {
 /// the time after the step. Does not throw: an unusable table gives `error`.
 StepResponse analyse_step_response(const CsvTable& plant, const JointStep& step, std::int64_t start_time_ns,
                                    double band = 0.05);
+
+/// Fills r.linear from r.design (a state-feedback design with A, B, K, q0, tau0) at sample time Ts [s],
+/// over the response's duration; otherwise sets r.linear_error.
+void predict_linear_response(StepResponse& r, double Ts, double duration_s);
 
 nlohmann::json to_json(const StepResponse& r);
 /// One or two lines: per-joint settling time, overshoot, steady-state error; prediction; fault.

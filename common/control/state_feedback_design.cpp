@@ -196,10 +196,54 @@ DiscreteStateFeedbackConfig feedback_config(const StateFeedbackDesign& design, d
   return c;
 }
 
+namespace {
+nlohmann::json matrix_json(const MatrixXd& M) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < M.rows(); ++i) rows.push_back(vector_json(M.row(i).transpose()));
+  return rows;
+}
+
+MatrixXd matrix_of(const nlohmann::json& rows, const char* what) {
+  if (!rows.is_array() || rows.empty() || !rows[0].is_array())
+    throw std::invalid_argument(std::string("design json: '") + what + "' is not a matrix");
+  MatrixXd M(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(rows[0].size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].size() != rows[0].size())
+      throw std::invalid_argument(std::string("design json: '") + what + "' has rows of different lengths");
+    for (std::size_t j = 0; j < rows[i].size(); ++j)
+      M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = rows[i][j].get<double>();
+  }
+  return M;
+}
+
+VectorXd vector_of(const nlohmann::json& v, const char* what) {
+  if (!v.is_array()) throw std::invalid_argument(std::string("design json: '") + what + "' is not a vector");
+  const auto x = v.get<std::vector<double>>();
+  return Eigen::Map<const VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
+}
+}  // namespace
+
+StateFeedbackDesign design_from_json(const nlohmann::json& j) {
+  if (!j.is_object()) throw std::invalid_argument("design json: not an object");
+  for (const char* key : {"A", "B", "K", "q0", "tau0"})
+    if (!j.contains(key)) throw std::invalid_argument(std::string("design json: no '") + key + "'");
+  StateFeedbackDesign d;
+  d.plant.A = matrix_of(j["A"], "A");
+  d.plant.B = matrix_of(j["B"], "B");
+  d.K = matrix_of(j["K"], "K");
+  d.q0 = vector_of(j["q0"], "q0");
+  d.tau0 = vector_of(j["tau0"], "tau0");
+  const Eigen::Index n = d.K.rows();  // q0 and tau0 are empty for a design from a bare linear model
+  if (d.plant.A.rows() != 2 * n || d.plant.A.cols() != 2 * n || d.plant.B.rows() != 2 * n || d.plant.B.cols() != n ||
+      d.K.cols() != 3 * n || (d.q0.size() != 0 && d.q0.size() != n) || (d.tau0.size() != 0 && d.tau0.size() != n))
+    throw std::invalid_argument("design json: A, B, K, q0, tau0 have inconsistent sizes");
+  return d;
+}
+
 nlohmann::json to_json(const StateFeedbackDesign& d) {
-  nlohmann::json K = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < d.K.rows(); ++i) K.push_back(vector_json(d.K.row(i).transpose()));
-  nlohmann::json j = {{"K", K},
+  nlohmann::json j = {{"A", matrix_json(d.plant.A)},
+                      {"B", matrix_json(d.plant.B)},
+                      {"K", matrix_json(d.K)},
                       {"poles", complex_json(d.closed_loop_eigenvalues)},
                       {"block_poles", complex_json(d.block_poles)},
                       {"q0", vector_json(d.q0)},

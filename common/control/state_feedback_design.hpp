@@ -89,8 +89,13 @@ StateFeedbackDesign design_state_feedback(const robots::RobotModel& model, const
 DiscreteStateFeedbackConfig feedback_config(const StateFeedbackDesign& design, double Ts,
                                             std::optional<VectorXd> tau_max = std::nullopt);
 
-/// {"K": [[row], ...], "poles": [[re, im], ...] (closed loop), "block_poles", "q0", "tau0",
-///  "discrete_spectral_radius", "predicted_settling_time_s", "predicted_overshoot"} (absent ones null).
+/// {"A", "B" (the linearised plant), "K": [[row], ...], "poles": [[re, im], ...] (closed loop),
+///  "block_poles", "q0", "tau0", "discrete_spectral_radius", "predicted_settling_time_s",
+///  "predicted_overshoot"} (absent ones null).
 nlohmann::json to_json(const StateFeedbackDesign& design);
+
+/// The plant, K, q0 and tau0 back from to_json() (what linear_step_response() needs; the poles and
+/// predictions are not read). @throws std::invalid_argument naming a missing or inconsistent entry
+StateFeedbackDesign design_from_json(const nlohmann::json& j);
 
 }  // namespace teleop::control

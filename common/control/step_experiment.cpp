@@ -76,6 +76,33 @@ StepMetrics step_metrics(const std::vector<double>& t, const std::vector<VectorX
   return m;
 }
 
+StepMetrics linear_step_response(const StateFeedbackDesign& design, double Ts, const VectorXd& q_start,
+                                 const VectorXd& q_target, double duration_s, double band) {
+  const Eigen::Index n = design.K.rows();
+  if (q_start.size() != n || q_target.size() != n || design.plant.A.rows() != 2 * n || design.plant.B.cols() != n)
+    fail("linear_step_response: sizes of the design and of the step disagree");
+  if (!(Ts > 0.0) || !(duration_s > 0.0)) fail("linear_step_response: Ts and duration_s must be > 0");
+  const VectorXd q0 = design.q0.size() == n ? design.q0 : VectorXd::Zero(n);
+  const VectorXd tau0 = design.tau0.size() == n ? design.tau0 : VectorXd::Zero(n);
+  DiscreteStateFeedback ctl(feedback_config(design, Ts));
+  const LinearModel zoh = discretize_zoh(design.plant.A, design.plant.B, Ts);
+  VectorXd x = VectorXd::Zero(2 * n);  // [q - q0; dq]
+  x.head(n) = q_start - q0;
+  const auto steps = static_cast<std::size_t>(std::llround(duration_s / Ts));
+  std::vector<double> t{0.0};
+  std::vector<VectorXd> q{q_start};
+  t.reserve(steps + 1);
+  q.reserve(steps + 1);
+  const JointVector ref = q_target;
+  for (std::size_t k = 0; k < steps; ++k) {
+    const JointVector tau = ctl.update(JointVector(q0 + x.head(n)), JointVector(x.tail(n)), ref);
+    x = zoh.A * x + zoh.B * (VectorXd(tau) - tau0);
+    t.push_back(static_cast<double>(k + 1) * Ts);
+    q.emplace_back(q0 + x.head(n));
+  }
+  return step_metrics(t, q, q_start, q_target, band);
+}
+
 Spm4bStepResult run_spm4b_step(const Spm4bDesign& design, const Eigen::Vector3d& step, double duration_s,
                                double Ts) {
   namespace spm = robots::spm4b;
@@ -100,25 +127,8 @@ Spm4bStepResult run_spm4b_step(const Spm4bDesign& design, const Eigen::Vector3d&
   const auto steps = static_cast<std::size_t>(std::llround(duration_s / Ts));
   const JointVector ref = step;
 
-  // Linear prediction: the same discrete controller on the ZOH plant (x = [theta; dtheta]).
-  {
-    DiscreteStateFeedback ctl(cfg);
-    const LinearModel d = discretize_zoh(lin.A, lin.B, Ts);
-    const Eigen::Matrix<double, 6, 6> Ad = d.A;
-    const Eigen::Matrix<double, 6, 3> Bd = d.B;
-    Eigen::Matrix<double, 6, 1> x = Eigen::Matrix<double, 6, 1>::Zero();
-    std::vector<double> t{0.0};
-    std::vector<VectorXd> q{VectorXd::Zero(3)};
-    t.reserve(steps + 1);
-    q.reserve(steps + 1);
-    for (std::size_t k = 0; k < steps; ++k) {
-      const JointVector tau = ctl.update(JointVector(x.head<3>()), JointVector(x.tail<3>()), ref);
-      x = Ad * x + Bd * Eigen::Vector3d(tau);
-      t.push_back(static_cast<double>(k + 1) * Ts);
-      q.emplace_back(x.head<3>());
-    }
-    r.linear = step_metrics(t, q, VectorXd::Zero(3), step, design.band);
-  }
+  // Linear prediction: the same discrete controller on the ZOH plant.
+  r.linear = linear_step_response(d, Ts, VectorXd::Zero(3), step, duration_s, design.band);
 
   // Nonlinear experiment.
   DiscreteStateFeedback ctl(cfg);

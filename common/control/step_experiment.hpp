@@ -38,6 +38,14 @@ struct StepMetrics {
 StepMetrics step_metrics(const std::vector<double>& t, const std::vector<VectorXd>& q, const VectorXd& q0,
                          const VectorXd& q_target, double band = 0.05);
 
+/// The linear closed loop's own prediction of a step: `design`'s discrete controller (DiscreteStateFeedback
+/// at Ts) on the ZOH discretisation of its linearised plant (coupling included), from rest at q_start
+/// towards q_target, for duration_s, measured like the experiment (step_metrics with `band`).
+/// Deviations are taken about the design's operating point q0 (tau0 holds it).
+/// @throws std::invalid_argument on sizes, Ts <= 0 or duration_s <= 0
+StepMetrics linear_step_response(const StateFeedbackDesign& design, double Ts, const VectorXd& q_start,
+                                 const VectorXd& q_target, double duration_s, double band = 0.05);
+
 /// Controller designs of seed 000 chapter 3 (each 3-pole set repeated for the three joints).
 using Spm4bDesignKind = PoleSetKind;
 using Spm4bDesign = PoleSetSpec;

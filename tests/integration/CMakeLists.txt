@@ -7,6 +7,7 @@ add_executable(teleop_integration_tests
   plant_bad_input_test.cpp
   delay_test.cpp
   joint_station_test.cpp
+  seed000_test.cpp
 )
 target_link_libraries(teleop_integration_tests PRIVATE teleop_dds teleop_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(teleop_integration_tests PRIVATE

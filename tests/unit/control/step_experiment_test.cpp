@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "control/model_linearization.hpp"
+#include "control/state_feedback_design.hpp"
 #include "control/state_space.hpp"
 #include "control/step_experiment.hpp"
 
@@ -170,6 +172,28 @@ void print_summary(int i) {
               r.min_inverse_condition, r.t.size(), r.theta.back()(0), r.theta.back()(1), r.theta.back()(2));
   print_header();
   print_rows(i);
+}
+
+TEST(LinearStepResponse, DesignThroughJsonPredictsTheSameAsTheOfflineExperiment) {
+  // What the analysis does with a controller's loop.json: design -> json -> design -> linear loop.
+  const Spm4bStepResult& r = result(3);
+  std::vector<double> tau0;
+  const LinearModel lin = linearize_named("spm4b", {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, tau0);
+  StateFeedbackDesignSpec spec;
+  spec.poles = r.design;
+  const StateFeedbackDesign d = design_state_feedback(lin, spec, 1e-3);
+  const StateFeedbackDesign back = design_from_json(nlohmann::json::parse(to_json(d).dump()));
+  EXPECT_LT((back.K - d.K).cwiseAbs().maxCoeff(), 1e-12 * d.K.cwiseAbs().maxCoeff());
+  const StepMetrics m = linear_step_response(back, 1e-3, VectorXd::Zero(3), r.step, 10.0, 0.05);
+  for (std::size_t j = 0; j < 3; ++j) {
+    EXPECT_NEAR(m.settling_time_s[j], r.linear.settling_time_s[j], 1e-9) << j;
+    EXPECT_NEAR(m.overshoot[j], r.linear.overshoot[j], 1e-9) << j;
+  }
+  for (std::size_t j = 0; j < 3; ++j) EXPECT_LT(m.steady_state_error_rad[j], 1e-6) << j;  // integral action
+  EXPECT_THROW((void)design_from_json(nlohmann::json::object()), std::invalid_argument);
+  nlohmann::json bad = to_json(d);
+  bad["K"] = nlohmann::json::array({nlohmann::json::array({1.0, 2.0})});
+  EXPECT_THROW((void)design_from_json(bad), std::invalid_argument);
 }
 
 TEST(StepSeedExperiments, Exp1CriticallyDampedSmallStepSettlesAsPredicted) {

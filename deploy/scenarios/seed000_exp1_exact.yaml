@@ -1,0 +1,56 @@
+# Seed 000, chapter 4: the 4B-SPM rehabilitation robot (robots/spm4b_model.hpp) from theta = 0,
+# step (0.1, 0.1, -0.1) rad, exact-settling poles: the critically damped pattern scaled so the whole block settles at ts.
+# Not in the seed: the design rule that meets ts exactly (docs/state_space.md). Our figures: docs/results.md.
+#
+# An operator station without a master device publishes the joint-space step on spm/setpoint_js; the
+# controller runs at 1 kHz on the plant's measured_js; the plant simulates the closed-chain mechanism
+# and stops safely (mode fault) if it reaches a Type-II singularity or loses its assembly.
+scenario: seed000_exp1_exact
+description: "4B-SPM step (0.1, 0.1, -0.1) rad, exact-settling poles (critically damped pattern scaled so the block settles at ts)"
+duration_s: 7
+
+robots:
+  spm:
+    model: spm4b
+    initial_q: [0, 0, 0]   # the symmetric working posture the seed linearises at
+
+services:
+  station:
+    kind: station
+    robot: spm
+    rate_hz: 1000
+    realtime_priority: 30 # SCHED_FIFO for the whole process (falls back with a message if not allowed)
+    phase_s: 0.0006       # within each 1 ms period: plant at 0, controller at 0.3 ms, station at 0.6 ms
+    reference:
+      space: joint
+      type: step
+      start: [0, 0, 0]
+      target: [0.1, 0.1, -0.1]   # [rad]
+      time_s: 1.0       # settling is measured from here; 6 s of response follow
+
+  controller:
+    kind: controller
+    robot: spm
+    rate_hz: 1000
+    realtime_priority: 30
+    phase_s: 0.0003
+    control:
+      law: state_feedback_integral
+      design: pole_placement     # Luenberger block canonical form on the linearisation at theta = 0
+      poles: exact_settling   # the critically damped pattern scaled so the whole third-order block settles at ts
+      settling_time_s: 2.5
+      operating_point: [0, 0, 0]
+    reference:
+      topic: spm/setpoint_js
+      space: joint
+    state:
+      topic: spm/measured_js
+
+  plant:
+    kind: plant
+    robot: spm
+    rate_hz: 1000
+    realtime_priority: 30
+    command:
+      topic: spm/servo_jf
+    command_timeout_s: 0.05
