@@ -336,12 +336,17 @@ TEST_F(PlantCoreTest, SafeStopStiffnessPullsBackToStopPosture) {
 
 // ------------------------------------------------------------------ the 4B-SPM: faults latch
 
-TEST(PlantCoreSpm4b, FollowsCommandsUntilTheSingularityThenLatchesAFaultWithMotorsOff) {
-  const auto model = robots::make_robot_model("spm4b");
+PlantSettings spm4b_settings() {
   PlantSettings s;
   s.robot_id = "spm";
   s.safe_stop_damping = JointVector::Constant(3, 0.01);
   s.safe_stop_stiffness = JointVector::Zero(3);
+  return s;
+}
+
+TEST(PlantCoreSpm4b, FollowsCommandsUntilTheSingularityThenLatchesAFaultWithMotorsOff) {
+  const auto model = robots::make_robot_model("spm4b");
+  const PlantSettings s = spm4b_settings();
   PlantCore plant(*model, {}, JointVector::Zero(3), s);
   const JointVector push = vec3(0.5, 0.5, -0.5);  // drives the mechanism into its Type-II singularity
   double t = 0;
@@ -377,10 +382,7 @@ TEST(PlantCoreSpm4b, FollowsCommandsUntilTheSingularityThenLatchesAFaultWithMoto
 
 TEST(PlantCoreSpm4b, StartPostureThatDoesNotAssembleIsRefused) {
   const auto model = robots::make_robot_model("spm4b");
-  PlantSettings s;
-  s.robot_id = "spm";
-  s.safe_stop_damping = JointVector::Constant(3, 0.01);
-  s.safe_stop_stiffness = JointVector::Zero(3);
+  const PlantSettings s = spm4b_settings();
   EXPECT_THROW(PlantCore(*model, {}, vec3(0.95, 0.95, -0.95), s), std::invalid_argument);
 }
 
