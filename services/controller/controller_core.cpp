@@ -172,6 +172,12 @@ std::optional<Command> ControllerCore::step(double now_s, int64_t now_stamp_ns) 
   }
   bool clipped = false;
   const JointVector tau = law_torque(c, clipped);
+  if (!tau.allFinite()) {
+    // The model is undefined at this state (a parallel mechanism outside its assembled set gives
+    // NaN): send nothing, so the plant's command timeout brings it to its safe stop.
+    ++undefined_model_;
+    return std::nullopt;
+  }
   c.tau = model_.saturate(tau);
   if (clipped || c.tau != tau) ++saturated_;
   if (predictor_) predictor_->commit_input(c.tau);

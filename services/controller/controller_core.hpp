@@ -104,6 +104,9 @@ class ControllerCore {
   /// References whose mapped target was outside the slave's workspace (last target held).
   int64_t unreachable_references() const { return unreachable_; }
   int64_t saturated_commands() const { return saturated_; }
+  /// Ticks whose law gave a non-finite torque because the model is undefined at the state (e.g. the
+  /// 4B-SPM outside its assembled set): no command was sent.
+  int64_t undefined_model_ticks() const { return undefined_model_; }
   /// The state feedback with integral action, if that is the law.
   const control::DiscreteStateFeedback* state_feedback() const { return feedback_ ? &*feedback_ : nullptr; }
 
@@ -124,6 +127,7 @@ class ControllerCore {
   runtime::RejectionCounters state_counters_, reference_counters_;
   int64_t unreachable_ = 0;
   int64_t saturated_ = 0;
+  int64_t undefined_model_ = 0;
   std::optional<control::DiscreteStateFeedback> feedback_;
   std::unique_ptr<control::KrsticPredictor> predictor_;
   bool predictor_started_ = false;

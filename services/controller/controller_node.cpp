@@ -240,6 +240,7 @@ nlohmann::json ControllerNode::finish() {
   j["rejected"][cfg_.reference_in.topic] = r.rejected();
   j["commands_sent"] = commands_sent_;
   j["saturated_commands"] = core_->saturated_commands();
+  j["undefined_model_ticks"] = core_->undefined_model_ticks();
   j["unreachable_references"] = core_->unreachable_references();
   j["links"][cfg_.state_in.topic] = runtime::link_counters_json(state_reader_);
   j["links"][cfg_.reference_in.topic] = task_reference_reader_ ? runtime::link_counters_json(*task_reference_reader_)

@@ -540,6 +540,23 @@ TEST_F(ControllerLawTest, ComputedTorqueIsTheInverseDynamicsOfThePdAcceleration)
   }
 }
 
+TEST_F(ControllerLawTest, ComputedTorqueSendsNothingWhereTheModelIsUndefined) {
+  // The 4B-SPM does not assemble at (0.95, 0.95, -0.95) (inside its box plus the state margin): its
+  // M and C are NaN there, so the law has no torque and no command may leave the controller.
+  const auto spm = robots::make_robot_model("spm4b");
+  ControllerCore core(*spm, computed_torque(3, 1.0));
+  core.offer_joint_reference(joint_ref_msg(vec3(0.1, 0.1, -0.1), JointVector::Zero(3), 1));
+  ASSERT_EQ(core.offer_state(state_msg(vec3(0.95, 0.95, -0.95), JointVector::Zero(3), 1), 0.0), runtime::Rejection::none);
+  EXPECT_FALSE(core.step(0.0).has_value());
+  EXPECT_EQ(core.undefined_model_ticks(), 1);
+  // Back in the assembled set it commands again.
+  core.offer_state(state_msg(vec3(0.05, 0.05, -0.05), JointVector::Zero(3), 2), 0.001);
+  const auto c = core.step(0.001);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_TRUE(c->tau.allFinite());
+  EXPECT_EQ(core.undefined_model_ticks(), 1);
+}
+
 TEST_F(ControllerLawTest, ComputedTorqueSettlesAStepInTs) {
   // Exact model, no friction, no saturation: each joint's error is e0 (1 + w t) e^(-w t), which enters
   // the 5 % band at exactly ts. What moves it is the 1 kHz zero-order hold: the torque is held over a
