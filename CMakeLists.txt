@@ -10,9 +10,12 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(TELEOP_BUILD_TESTS "Build the unit and integration tests" ON)
-option(TELEOP_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+# Off by default: no test runs them, and they cost build time (deploy/test does not turn them on).
+option(TELEOP_BUILD_BENCHMARKS "Build the benchmark programs (build/bin/*_benchmark)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+
+include(cmake/build_speed.cmake)
 
 # Every dependency comes from Debian's archive; deploy/setup installs them.
 find_package(CycloneDDS REQUIRED)          # cyclonedds-dev: C library, idlc_generate()
@@ -39,3 +42,6 @@ endif()
 if(TELEOP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+# Last: needs every target defined above.
+teleop_apply_precompiled_headers()

@@ -5,4 +5,3 @@ idlc_generate(TARGET teleop_idl_gen FILES ${CMAKE_CURRENT_SOURCE_DIR}/teleop.idl
 add_library(teleop_idl STATIC ${CMAKE_CURRENT_BINARY_DIR}/teleop.c)
 target_include_directories(teleop_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(teleop_idl PUBLIC CycloneDDS::ddsc)
-set_target_properties(teleop_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,5 +1,7 @@
 #include "analysis/yaml_json.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <charconv>
 #include <cmath>
 

@@ -2,7 +2,7 @@
 /// YAML text to JSON, so summary.json can carry the scenario exactly as it was run.
 #include <string>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 namespace teleop::analysis {
 

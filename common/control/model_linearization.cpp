@@ -1,5 +1,7 @@
 #include "control/model_linearization.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <stdexcept>
 
 #include "robots/robot_model.hpp"

@@ -1,5 +1,7 @@
 #include "control/state_feedback_design.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <complex>

@@ -1,5 +1,7 @@
 #include "control/state_space.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -19,7 +19,7 @@
 #include <optional>
 
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "core/types.hpp"
 #include "robots/robot_model.hpp"

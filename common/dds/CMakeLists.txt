@@ -11,7 +11,6 @@ add_library(teleop_dds STATIC
 )
 target_include_directories(teleop_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_dds PUBLIC teleop_idl CycloneDDS::ddsc)
-set_target_properties(teleop_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Absolute path of the loopback-only Cyclone configuration, for launchers and tests.
 target_compile_definitions(teleop_dds PUBLIC
   TELEOP_DEFAULT_CYCLONEDDS_CONFIG="${PROJECT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml")

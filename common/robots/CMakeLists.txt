@@ -11,4 +11,3 @@ add_library(teleop_robots STATIC
 )
 target_include_directories(teleop_robots PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_robots PUBLIC teleop_core)
-set_target_properties(teleop_robots PROPERTIES POSITION_INDEPENDENT_CODE ON)

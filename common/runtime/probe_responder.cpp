@@ -1,5 +1,7 @@
 #include "runtime/probe_responder.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cstring>

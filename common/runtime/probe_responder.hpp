@@ -16,7 +16,7 @@
 #include <string>
 #include <thread>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "config/scenario.hpp"
 #include "dds/link_impairment.hpp"

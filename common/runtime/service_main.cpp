@@ -1,5 +1,7 @@
 #include "runtime/service_main.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <CLI/CLI.hpp>
 
 #include <sched.h>

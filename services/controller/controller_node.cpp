@@ -1,5 +1,7 @@
 #include "controller/controller_node.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <iostream>
 
 #include "control/state_feedback_design.hpp"

@@ -1,5 +1,7 @@
 #include "delay_estimator/estimator_node.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cstring>
 #include <set>

@@ -1,5 +1,7 @@
 #include "plant/plant_node.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <iostream>
 
 #include "robots/scaled_mass_model.hpp"

@@ -1,5 +1,7 @@
 #include "station/joint_station_node.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include "dds/qos_profiles.hpp"
 #include "runtime/messages.hpp"
 

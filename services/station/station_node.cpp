@@ -1,5 +1,7 @@
 #include "station/station_node.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include "robots/scaled_mass_model.hpp"
 #include "runtime/robot_setup.hpp"
 

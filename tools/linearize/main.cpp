@@ -3,6 +3,8 @@
 //   teleop_linearize --model phantom_omni --q 0,0.1,0 --dq 0,0,0      (tau0 default: G(q0))
 #include <CLI/CLI.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <iostream>
 #include <stdexcept>
 

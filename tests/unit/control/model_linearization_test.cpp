@@ -2,6 +2,8 @@
 // serial robots against H^-1, and errors that name what is wrong. The command itself is run once.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <array>
 #include <cstdio>
 #include <memory>

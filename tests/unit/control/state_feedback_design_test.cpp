@@ -2,6 +2,8 @@
 // refusals) on the robot models, and the computed-torque gains with the exact settling factor.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>

@@ -3,6 +3,8 @@
 // discrete controller. Each test prints the figures it checks.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

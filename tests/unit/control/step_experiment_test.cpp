@@ -4,6 +4,8 @@
 // Each test prints its figures; StepSeedExperiments.Table prints them all as one Markdown table.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <complex>
 #include <cstdio>
