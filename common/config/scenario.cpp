@@ -757,15 +757,8 @@ void resolve_delay_links(Scenario& s) {
 }  // namespace
 
 std::optional<std::string> qos_mismatch(const dds::QosProfile& writer, const dds::QosProfile& reader) {
-  // DDS request/offered rules: a reader matches only a writer that offers at least what it requests.
-  if (reader.reliability == dds::Reliability::kReliable && writer.reliability != dds::Reliability::kReliable)
-    return std::string("a reliable reader needs a reliable writer");
-  if (reader.durability == dds::Durability::kTransientLocal && writer.durability != dds::Durability::kTransientLocal)
-    return std::string("a transient-local reader needs a transient-local writer");
-  if (reader.deadline_s && (!writer.deadline_s || *writer.deadline_s > *reader.deadline_s))
-    return "the reader requests a deadline of " + fmt_num(*reader.deadline_s) + " s, the writer offers " +
-           (writer.deadline_s ? fmt_num(*writer.deadline_s) + " s" : std::string("none"));
-  return std::nullopt;
+  // The rule lives in common/dds; this forwarder goes away with the configuration split.
+  return dds::qos_incompatibility(writer, reader);
 }
 
 const LinkConfig* ServiceConfig::reader_link(const std::string& topic) const {

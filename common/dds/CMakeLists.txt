@@ -5,6 +5,7 @@ add_library(teleop_dds STATIC
   src/error.cpp
   src/env.cpp
   src/qos_profiles.cpp
+  src/qos_match.cpp
   src/entities.cpp
   src/wait.cpp
   src/link_impairment.cpp

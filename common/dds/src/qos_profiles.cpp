@@ -9,42 +9,68 @@
 namespace teleop::dds {
 namespace {
 
-// The single definition of every profile.
+// The single definition of every profile; every policy is spelled out so this table is the one to
+// read (docs/topics.md and the table in qos_profiles.hpp copy it).
 const std::vector<QosProfile>& registry() {
   static const std::vector<QosProfile> profiles = {
       {.name = "control",
        .description = "1 kHz state/command streams: only the newest sample matters, a lost one is "
                       "superseded 1 ms later, so never retransmit",
-       .reliability = Reliability::kBestEffort,
+       .reliability = Reliability::best_effort,
+       .history_kind = HistoryKind::keep_last,
        .history_depth = 1,
+       .durability = Durability::volatile_kind,
        .deadline_s = 0.010,
-       .durability = Durability::kVolatile},
+       .liveliness = LivelinessKind::automatic,
+       .liveliness_lease_s = std::nullopt,
+       .latency_budget_s = 0.0,
+       .max_blocking_time_s = 0.1},
       {.name = "control_reliable",
        .description = "newest-sample streams that must not silently drop a sample",
-       .reliability = Reliability::kReliable,
+       .reliability = Reliability::reliable,
+       .history_kind = HistoryKind::keep_last,
        .history_depth = 1,
+       .durability = Durability::volatile_kind,
        .deadline_s = std::nullopt,
-       .durability = Durability::kVolatile},
+       .liveliness = LivelinessKind::automatic,
+       .liveliness_lease_s = std::nullopt,
+       .latency_budget_s = 0.0,
+       .max_blocking_time_s = 0.1},
       {.name = "telemetry",
        .description = "recorders and monitors: every sample, buffered against short stalls",
-       .reliability = Reliability::kReliable,
+       .reliability = Reliability::reliable,
+       .history_kind = HistoryKind::keep_last,
        .history_depth = 100,
+       .durability = Durability::volatile_kind,
        .deadline_s = std::nullopt,
-       .durability = Durability::kVolatile},
+       .liveliness = LivelinessKind::automatic,
+       .liveliness_lease_s = std::nullopt,
+       .latency_budget_s = 0.0,
+       .max_blocking_time_s = 0.1},
       {.name = "probe",
        .description = "delay-estimator probes and replies: a few per second per link, each one "
                       "counts (a lost probe is counted, never retransmitted: a retransmission "
                       "would measure the retry, not the link)",
-       .reliability = Reliability::kBestEffort,
+       .reliability = Reliability::best_effort,
+       .history_kind = HistoryKind::keep_last,
        .history_depth = 64,
+       .durability = Durability::volatile_kind,
        .deadline_s = std::nullopt,
-       .durability = Durability::kVolatile},
+       .liveliness = LivelinessKind::automatic,
+       .liveliness_lease_s = std::nullopt,
+       .latency_budget_s = 0.0,
+       .max_blocking_time_s = 0.1},
       {.name = "run_control",
        .description = "launcher commands: late joiners receive the latest command",
-       .reliability = Reliability::kReliable,
+       .reliability = Reliability::reliable,
+       .history_kind = HistoryKind::keep_last,
        .history_depth = 1,
+       .durability = Durability::transient_local,
        .deadline_s = std::nullopt,
-       .durability = Durability::kTransientLocal},
+       .liveliness = LivelinessKind::automatic,
+       .liveliness_lease_s = std::nullopt,
+       .latency_budget_s = 0.0,
+       .max_blocking_time_s = 0.1},
   };
   return profiles;
 }
@@ -86,11 +112,11 @@ QosPtr make_qos(const QosProfile& profile) {
   }
   QosPtr qos = make_empty_qos();
   dds_qset_reliability(qos.get(),
-                       profile.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
+                       profile.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE
                                                                      : DDS_RELIABILITY_BEST_EFFORT,
                        to_duration(profile.max_blocking_time_s));
   dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, profile.history_depth);
-  dds_qset_durability(qos.get(), profile.durability == Durability::kTransientLocal
+  dds_qset_durability(qos.get(), profile.durability == Durability::transient_local
                                      ? DDS_DURABILITY_TRANSIENT_LOCAL
                                      : DDS_DURABILITY_VOLATILE);
   dds_qset_deadline(qos.get(), profile.deadline_s ? to_duration(*profile.deadline_s) : DDS_INFINITY);

@@ -299,7 +299,7 @@ TEST_F(ControlLawConfigTest, ReferenceOfTheWrongMessageType) {
                "reads TaskState samples, but service 'station' writes JointState on this topic", "master/measured_js");
   // A written joint topic still has its QoS checked.
   expect_error(with_reference("      space: joint\n      topic: master/measured_js\n      qos: telemetry\n"),
-               "services.controller.reference.qos", "a reliable reader needs a reliable writer", "telemetry");
+               "services.controller.reference.qos", "reliability: the reader requests reliable, the writer offers best_effort", "telemetry");
 }
 
 TEST_F(ControlLawConfigTest, PredictorRunsWithPdGravityOnly) {

@@ -379,7 +379,7 @@ TEST_F(ScenarioTest, TwoWritersOfOneCommandTopic) {
 TEST_F(ScenarioTest, ReaderQosStrongerThanTheWritersIsRefused) {
   // A reliable reader cannot match the controller's best-effort writer: the run would never start.
   expect_error(edited("      topic: slave/servo_jf\n      qos: control", "      topic: slave/servo_jf\n      qos: telemetry"),
-               "services.plant.command.qos", "a reliable reader needs a reliable writer", "telemetry");
+               "services.plant.command.qos", "reliability: the reader requests reliable, the writer offers best_effort", "telemetry");
 }
 
 }  // namespace
