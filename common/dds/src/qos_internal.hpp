@@ -3,6 +3,7 @@
 #include <dds/dds.h>
 
 #include <memory>
+#include <optional>
 
 #include "dds/qos_profiles.hpp"
 
@@ -17,10 +18,16 @@ using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
 /// A fresh, empty dds_qos_t (throws DdsError if allocation fails).
 QosPtr make_empty_qos();
 
-/// dds_qos_t carrying every policy of the profile (reliability, history, durability, deadline).
+/// dds_qos_t carrying every policy of the profile: reliability with max blocking time, history kind
+/// and depth, durability, deadline, liveliness kind and lease, latency budget. Throws
+/// std::invalid_argument naming the profile, the field and the value for a depth < 1 (keep_last)
+/// or a negative or NaN duration.
 QosPtr make_qos(const QosProfile& profile);
 
-/// Seconds to dds_duration_t nanoseconds.
+/// Seconds to dds_duration_t nanoseconds, rounded to the nearest; +infinity (or beyond the
+/// dds_duration_t range) is DDS_INFINITY.
 dds_duration_t to_duration(double seconds);
+/// As to_duration(double); empty is DDS_INFINITY.
+dds_duration_t to_duration(const std::optional<double>& seconds);
 
 }  // namespace teleop::dds::detail

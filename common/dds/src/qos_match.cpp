@@ -1,5 +1,4 @@
-// The DDS-free half of the QoS profiles: overrides, the request-vs-offered matching rule and the
-// one-line description. Kept apart from qos_profiles.cpp so it never sees <dds/dds.h>.
+// QoS overrides, the request-vs-offered matching rule and the one-line description of a profile.
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -7,6 +6,7 @@
 #include <vector>
 
 #include "dds/qos_profiles.hpp"
+#include "qos_internal.hpp"
 
 namespace teleop::dds {
 namespace {
@@ -23,7 +23,11 @@ std::string duration_text(const std::optional<double>& s) {
   return (s && std::isfinite(*s)) ? seconds_text(*s) : std::string("infinite");
 }
 
-double or_infinite(const std::optional<double>& s) { return s ? *s : INFINITY; }
+// Durations are compared as Cyclone compares them, in whole nanoseconds after the rounding that
+// make_qos applies, so the rule and the middleware agree to the last digit.
+bool longer(const std::optional<double>& a, const std::optional<double>& b) {
+  return detail::to_duration(a) > detail::to_duration(b);
+}
 
 // +infinity in an override means "no deadline / infinite lease": stored as an empty optional.
 std::optional<double> finite_or_empty(double s) {
@@ -62,8 +66,10 @@ QosProfile with_overrides(const QosProfile& base, const QosOverrides& o) {
 }
 
 std::optional<std::string> qos_incompatibility(const QosProfile& offered, const QosProfile& requested) {
-  // DDS 1.4 section 2.2.3 "RxO" policies: the offered value must be at least as strong as the requested
-  // one. Enumerators are declared weakest first, so "at least as strong" is >= on the enum.
+  // DDS 1.4 section 2.2.3, the "RxO" policies: the offered value must be at least as strong as the
+  // requested one. Enumerators are declared weakest first, so "at least as strong" is >= on the enum.
+  // Same checks as Cyclone's qos_match_mask_p; partition, ownership, presentation and destination
+  // order are not configurable here and equal on both ends.
   std::vector<std::string> why;
   if (offered.reliability < requested.reliability)
     why.push_back(reason("reliability", std::string(to_name(requested.reliability)),
@@ -71,15 +77,15 @@ std::optional<std::string> qos_incompatibility(const QosProfile& offered, const 
   if (offered.durability < requested.durability)
     why.push_back(reason("durability", std::string(to_name(requested.durability)),
                          std::string(to_name(offered.durability))));
-  if (or_infinite(offered.deadline_s) > or_infinite(requested.deadline_s))
+  if (longer(offered.deadline_s, requested.deadline_s))
     why.push_back(reason("deadline", duration_text(requested.deadline_s), duration_text(offered.deadline_s)));
   if (offered.liveliness < requested.liveliness)
     why.push_back(reason("liveliness", std::string(to_name(requested.liveliness)),
                          std::string(to_name(offered.liveliness))));
-  if (or_infinite(offered.liveliness_lease_s) > or_infinite(requested.liveliness_lease_s))
+  if (longer(offered.liveliness_lease_s, requested.liveliness_lease_s))
     why.push_back(reason("liveliness lease", duration_text(requested.liveliness_lease_s),
                          duration_text(offered.liveliness_lease_s)));
-  if (offered.latency_budget_s > requested.latency_budget_s)
+  if (longer(offered.latency_budget_s, requested.latency_budget_s))
     why.push_back(
         reason("latency_budget", seconds_text(requested.latency_budget_s), seconds_text(offered.latency_budget_s)));
   if (why.empty()) return std::nullopt;
