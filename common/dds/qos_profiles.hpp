@@ -63,19 +63,19 @@ constexpr auto enum_names(LivelinessKind) {
 
 /// One set of QoS policies applied to a writer or reader: a named profile, possibly with overrides.
 struct QosProfile {
-  std::string name;         ///< registry key, e.g. "control" (kept by with_overrides)
-  std::string description;  ///< what the profile is for
+  std::string name = {};         ///< registry key, e.g. "control" (kept by with_overrides)
+  std::string description = {};  ///< what the profile is for
   Reliability reliability = Reliability::reliable;
   HistoryKind history_kind = HistoryKind::keep_last;
   int history_depth = 1;  ///< KEEP_LAST depth [samples per instance], >= 1; unused with keep_all
   Durability durability = Durability::volatile_kind;
   /// DEADLINE period [s]; empty = infinite. A writer that does not write within it raises
   /// offered-deadline-missed, a reader that receives nothing raises requested-deadline-missed.
-  std::optional<double> deadline_s;
+  std::optional<double> deadline_s = std::nullopt;
   LivelinessKind liveliness = LivelinessKind::automatic;
   /// LIVELINESS lease duration [s]; empty = infinite. A writer not asserted alive within it is
   /// considered not alive by its readers.
-  std::optional<double> liveliness_lease_s;
+  std::optional<double> liveliness_lease_s = std::nullopt;
   /// LATENCY_BUDGET duration [s], >= 0: a hint of the acceptable delay from write to delivery.
   double latency_budget_s = 0.0;
   /// Longest a reliable write blocks when the history is full [s] (RELIABILITY max_blocking_time).
@@ -86,14 +86,14 @@ struct QosProfile {
 /// liveliness_lease_s means "remove it / infinite"). Values are taken as given: the scenario reader
 /// checks their ranges and names the field; Reader/Writer creation rejects what DDS cannot take.
 struct QosOverrides {
-  std::optional<Reliability> reliability;
-  std::optional<HistoryKind> history_kind;
-  std::optional<int> history_depth;  ///< [samples per instance]
-  std::optional<Durability> durability;
-  std::optional<double> deadline_s;  ///< [s]; +infinity = no deadline
-  std::optional<LivelinessKind> liveliness;
-  std::optional<double> liveliness_lease_s;  ///< [s]; +infinity = infinite lease
-  std::optional<double> latency_budget_s;    ///< [s]
+  std::optional<Reliability> reliability = std::nullopt;
+  std::optional<HistoryKind> history_kind = std::nullopt;
+  std::optional<int> history_depth = std::nullopt;  ///< [samples per instance]
+  std::optional<Durability> durability = std::nullopt;
+  std::optional<double> deadline_s = std::nullopt;  ///< [s]; +infinity = no deadline
+  std::optional<LivelinessKind> liveliness = std::nullopt;
+  std::optional<double> liveliness_lease_s = std::nullopt;  ///< [s]; +infinity = infinite lease
+  std::optional<double> latency_budget_s = std::nullopt;    ///< [s]
   /// True if no policy is overridden.
   [[nodiscard]] bool empty() const;
 };

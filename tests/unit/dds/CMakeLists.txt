@@ -9,3 +9,11 @@ gtest_discover_tests(test_dds DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS 
 add_executable(test_link_impairment link_impairment_test.cpp)
 target_link_libraries(test_link_impairment PRIVATE teleop_dds GTest::gtest_main)
 gtest_discover_tests(test_link_impairment TEST_PREFIX "dds_core." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS unit)
+
+# QoS profiles, overrides and the matching rule (qos_rule_test.cpp: no DDS traffic), and the same
+# rule and every applied policy checked against Cyclone in-process (qos_dds_test.cpp, own main: it
+# sets the loopback configuration).
+add_executable(test_qos qos_rule_test.cpp qos_dds_test.cpp)
+target_link_libraries(test_qos PRIVATE teleop_dds GTest::gtest)
+target_include_directories(test_qos PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
+gtest_discover_tests(test_qos TEST_PREFIX "dds_qos." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS "unit;dds")

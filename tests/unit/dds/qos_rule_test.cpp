@@ -1,0 +1,321 @@
+// The QoS profiles without DDS traffic: the enum name tables, QosOverrides / with_overrides,
+// describe() and the request-vs-offered rule qos_incompatibility(), one policy at a time (both
+// directions where the rule is asymmetric, and the equal case). qos_dds_test.cpp checks the same
+// rule against Cyclone itself.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dds/qos_profiles.hpp"
+
+namespace td = teleop::dds;
+using teleop::from_name;
+using teleop::names_list;
+using teleop::to_name;
+
+namespace {
+
+// A profile with every policy at its weakest: best effort, volatile, no deadline, automatic
+// liveliness with an infinite lease, zero latency budget. Each rule test strengthens one policy.
+td::QosProfile weakest() {
+  td::QosProfile p;
+  p.name = "test";
+  p.reliability = td::Reliability::best_effort;
+  return p;
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// Every enumerator's name reads back as that enumerator, and no two share a name.
+template <typename E>
+void expect_round_trip() {
+  const auto table = enum_names(E{});
+  for (const auto& entry : table) {
+    EXPECT_EQ(to_name(entry.value), entry.name);
+    EXPECT_EQ(from_name<E>(entry.name), entry.value) << entry.name;
+    int same = 0;
+    for (const auto& other : table) same += (other.name == entry.name) ? 1 : 0;
+    EXPECT_EQ(same, 1) << entry.name;
+  }
+  EXPECT_FALSE(from_name<E>("no_such_kind").has_value());
+}
+
+}  // namespace
+
+// ---- name tables ------------------------------------------------------------------------------
+
+TEST(QosNames, EveryTableRoundTrips) {
+  expect_round_trip<td::Reliability>();
+  expect_round_trip<td::HistoryKind>();
+  expect_round_trip<td::Durability>();
+  expect_round_trip<td::LivelinessKind>();
+}
+
+TEST(QosNames, SpellingsOfTheScenarioFiles) {
+  // The contract with the scenario reader (BRIEF-QOS-CONTRACT): these exact words are accepted.
+  EXPECT_EQ(names_list<td::Reliability>(), "best_effort or reliable");
+  EXPECT_EQ(names_list<td::HistoryKind>(), "keep_last or keep_all");
+  EXPECT_EQ(names_list<td::Durability>(), "volatile or transient_local");
+  EXPECT_EQ(names_list<td::LivelinessKind>(), "automatic, manual_by_participant or manual_by_topic");
+  EXPECT_EQ(from_name<td::Durability>("volatile"), td::Durability::volatile_kind);
+}
+
+// ---- overrides --------------------------------------------------------------------------------
+
+TEST(QosOverrides, EmptyUntilAnyPolicyIsSet) {
+  EXPECT_TRUE(td::QosOverrides{}.empty());
+  const std::vector<td::QosOverrides> one_each = {
+      {.reliability = td::Reliability::reliable},
+      {.history_kind = td::HistoryKind::keep_all},
+      {.history_depth = 5},
+      {.durability = td::Durability::transient_local},
+      {.deadline_s = 0.02},
+      {.liveliness = td::LivelinessKind::manual_by_topic},
+      {.liveliness_lease_s = 1.0},
+      {.latency_budget_s = 0.005},
+  };
+  for (std::size_t i = 0; i < one_each.size(); ++i) EXPECT_FALSE(one_each[i].empty()) << "override #" << i;
+}
+
+TEST(QosOverrides, NoOverrideKeepsTheProfile) {
+  for (const auto& name : td::qos_profile_names()) {
+    const td::QosProfile& base = td::qos_profile(name);
+    const td::QosProfile got = td::with_overrides(base, {});
+    EXPECT_EQ(got.name, base.name);
+    EXPECT_EQ(got.description, base.description);
+    EXPECT_EQ(td::describe(got), td::describe(base));
+  }
+}
+
+TEST(QosOverrides, EachOverrideChangesItsPolicyOnly) {
+  const td::QosProfile& base = td::qos_profile("control");
+  td::QosOverrides o;
+  o.reliability = td::Reliability::reliable;
+  o.history_kind = td::HistoryKind::keep_all;
+  o.history_depth = 7;
+  o.durability = td::Durability::transient_local;
+  o.deadline_s = 0.02;
+  o.liveliness = td::LivelinessKind::manual_by_participant;
+  o.liveliness_lease_s = 1.5;
+  o.latency_budget_s = 0.004;
+  const td::QosProfile all = td::with_overrides(base, o);
+  EXPECT_EQ(all.name, "control");
+  EXPECT_EQ(all.reliability, td::Reliability::reliable);
+  EXPECT_EQ(all.history_kind, td::HistoryKind::keep_all);
+  EXPECT_EQ(all.history_depth, 7);
+  EXPECT_EQ(all.durability, td::Durability::transient_local);
+  EXPECT_EQ(all.deadline_s, 0.02);
+  EXPECT_EQ(all.liveliness, td::LivelinessKind::manual_by_participant);
+  EXPECT_EQ(all.liveliness_lease_s, 1.5);
+  EXPECT_EQ(all.latency_budget_s, 0.004);
+  EXPECT_EQ(all.max_blocking_time_s, base.max_blocking_time_s);  // not overridable
+
+  // One at a time: the other policies stay the profile's.
+  td::QosOverrides only_depth;
+  only_depth.history_depth = 3;
+  const td::QosProfile depth = td::with_overrides(base, only_depth);
+  EXPECT_EQ(depth.history_depth, 3);
+  EXPECT_EQ(depth.reliability, base.reliability);
+  EXPECT_EQ(depth.history_kind, base.history_kind);
+  EXPECT_EQ(depth.deadline_s, base.deadline_s);
+  EXPECT_EQ(depth.liveliness_lease_s, base.liveliness_lease_s);
+}
+
+TEST(QosOverrides, InfinityRemovesDeadlineAndLease) {
+  td::QosProfile base = td::qos_profile("control");  // 10 ms deadline
+  base.liveliness_lease_s = 2.0;
+  td::QosOverrides o;
+  o.deadline_s = INFINITY;
+  o.liveliness_lease_s = INFINITY;
+  const td::QosProfile got = td::with_overrides(base, o);
+  EXPECT_FALSE(got.deadline_s.has_value());
+  EXPECT_FALSE(got.liveliness_lease_s.has_value());
+  // ... and the result matches a reader that requests no deadline from a writer that offers none.
+  EXPECT_EQ(td::qos_incompatibility(td::qos_profile("control_reliable"), got), std::nullopt);
+}
+
+// ---- the matching rule, one policy at a time ---------------------------------------------------
+
+TEST(QosRule, EqualProfilesAlwaysMatch) {
+  for (const auto& name : td::qos_profile_names())
+    EXPECT_EQ(td::qos_incompatibility(td::qos_profile(name), td::qos_profile(name)), std::nullopt) << name;
+}
+
+TEST(QosRule, Reliability) {
+  td::QosProfile be = weakest();
+  td::QosProfile rel = weakest();
+  rel.reliability = td::Reliability::reliable;
+  const auto why = td::qos_incompatibility(be, rel);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_EQ(*why, "reliability: the reader requests reliable, the writer offers best_effort");
+  EXPECT_EQ(td::qos_incompatibility(rel, be), std::nullopt);  // more than requested is fine
+  EXPECT_EQ(td::qos_incompatibility(rel, rel), std::nullopt);
+}
+
+TEST(QosRule, Durability) {
+  td::QosProfile vol = weakest();
+  td::QosProfile tl = weakest();
+  tl.durability = td::Durability::transient_local;
+  const auto why = td::qos_incompatibility(vol, tl);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_EQ(*why, "durability: the reader requests transient_local, the writer offers volatile");
+  EXPECT_EQ(td::qos_incompatibility(tl, vol), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(tl, tl), std::nullopt);
+}
+
+TEST(QosRule, Deadline) {
+  td::QosProfile none = weakest();
+  td::QosProfile d10 = weakest();
+  d10.deadline_s = 0.010;
+  td::QosProfile d20 = weakest();
+  d20.deadline_s = 0.020;
+  // A reader requesting 10 ms needs a writer that promises to write at least that often.
+  const auto why = td::qos_incompatibility(none, d10);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_EQ(*why, "deadline: the reader requests 0.01 s, the writer offers infinite");
+  const auto slower = td::qos_incompatibility(d20, d10);
+  ASSERT_TRUE(slower.has_value());
+  EXPECT_EQ(*slower, "deadline: the reader requests 0.01 s, the writer offers 0.02 s");
+  EXPECT_EQ(td::qos_incompatibility(d10, d20), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(d10, none), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(d10, d10), std::nullopt);
+}
+
+TEST(QosRule, LivelinessKindEveryPair) {
+  const auto& table = enum_names(td::LivelinessKind{});
+  for (const auto& offer : table) {
+    for (const auto& request : table) {
+      td::QosProfile offered = weakest();
+      offered.liveliness = offer.value;
+      td::QosProfile requested = weakest();
+      requested.liveliness = request.value;
+      const auto why = td::qos_incompatibility(offered, requested);
+      // automatic < manual_by_participant < manual_by_topic: the offer must be at least the request.
+      const bool weaker = static_cast<int>(offer.value) < static_cast<int>(request.value);
+      SCOPED_TRACE(std::string(offer.name) + " offered, " + std::string(request.name) + " requested");
+      ASSERT_EQ(why.has_value(), weaker);
+      if (weaker) {
+        EXPECT_EQ(*why, "liveliness: the reader requests " + std::string(request.name) + ", the writer offers " +
+                            std::string(offer.name));
+      }
+    }
+  }
+}
+
+TEST(QosRule, LivelinessLease) {
+  td::QosProfile infinite = weakest();
+  td::QosProfile s1 = weakest();
+  s1.liveliness_lease_s = 1.0;
+  td::QosProfile s2 = weakest();
+  s2.liveliness_lease_s = 2.0;
+  const auto why = td::qos_incompatibility(s2, s1);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_EQ(*why, "liveliness lease: the reader requests 1 s, the writer offers 2 s");
+  const auto inf = td::qos_incompatibility(infinite, s1);
+  ASSERT_TRUE(inf.has_value());
+  EXPECT_EQ(*inf, "liveliness lease: the reader requests 1 s, the writer offers infinite");
+  EXPECT_EQ(td::qos_incompatibility(s1, s2), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(s1, infinite), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(s1, s1), std::nullopt);
+}
+
+TEST(QosRule, LatencyBudget) {
+  td::QosProfile zero = weakest();
+  td::QosProfile ms5 = weakest();
+  ms5.latency_budget_s = 0.005;
+  const auto why = td::qos_incompatibility(ms5, zero);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_EQ(*why, "latency_budget: the reader requests 0 s, the writer offers 0.005 s");
+  EXPECT_EQ(td::qos_incompatibility(zero, ms5), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(ms5, ms5), std::nullopt);
+}
+
+TEST(QosRule, HistoryAndMaxBlockingTimeDoNotMatter) {
+  td::QosProfile a = weakest();
+  td::QosProfile b = weakest();
+  b.history_kind = td::HistoryKind::keep_all;
+  b.max_blocking_time_s = 5.0;
+  a.history_depth = 100;
+  EXPECT_EQ(td::qos_incompatibility(a, b), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(b, a), std::nullopt);
+}
+
+TEST(QosRule, EveryViolatedPolicyIsNamed) {
+  td::QosProfile offered = weakest();
+  offered.latency_budget_s = 0.001;
+  td::QosProfile requested = weakest();
+  requested.reliability = td::Reliability::reliable;
+  requested.durability = td::Durability::transient_local;
+  requested.deadline_s = 0.01;
+  requested.liveliness = td::LivelinessKind::manual_by_topic;
+  requested.liveliness_lease_s = 1.0;
+  const auto why = td::qos_incompatibility(offered, requested);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_EQ(*why,
+            "reliability: the reader requests reliable, the writer offers best_effort; "
+            "durability: the reader requests transient_local, the writer offers volatile; "
+            "deadline: the reader requests 0.01 s, the writer offers infinite; "
+            "liveliness: the reader requests manual_by_topic, the writer offers automatic; "
+            "liveliness lease: the reader requests 1 s, the writer offers infinite; "
+            "latency_budget: the reader requests 0 s, the writer offers 0.001 s");
+}
+
+TEST(QosRule, DurationsCompareInTheNanosecondsGivenToDds) {
+  // 10 ms + 1e-13 s rounds to the same 10'000'000 ns as 10 ms, so Cyclone sees equal deadlines.
+  td::QosProfile offered = weakest();
+  offered.deadline_s = 0.010 + 1e-13;
+  td::QosProfile requested = weakest();
+  requested.deadline_s = 0.010;
+  EXPECT_EQ(td::qos_incompatibility(offered, requested), std::nullopt);
+  offered.deadline_s = 0.010 + 1e-9;  // one nanosecond more is longer
+  EXPECT_TRUE(td::qos_incompatibility(offered, requested).has_value());
+}
+
+TEST(QosRule, ConsequencesDocumentedInTopicsMd) {
+  // docs/topics.md, "Matching rules".
+  const auto control = td::qos_profile("control");
+  const auto why = td::qos_incompatibility(td::qos_profile("control_reliable"), control);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_TRUE(contains(*why, "deadline")) << *why;
+  ASSERT_TRUE(td::qos_incompatibility(td::qos_profile("telemetry"), control).has_value());
+  EXPECT_TRUE(contains(*td::qos_incompatibility(control, td::qos_profile("telemetry")), "reliability"));
+  EXPECT_TRUE(contains(*td::qos_incompatibility(control, td::qos_profile("control_reliable")), "reliability"));
+  // The other way round both work: a best-effort, deadline-free reader takes anything.
+  EXPECT_EQ(td::qos_incompatibility(control, td::qos_profile("probe")), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(td::qos_profile("run_control"), td::qos_profile("telemetry")), std::nullopt);
+}
+
+// ---- describe ---------------------------------------------------------------------------------
+
+TEST(QosDescribe, NamesEveryPolicy) {
+  EXPECT_EQ(td::describe(td::qos_profile("control")),
+            "control: reliability best_effort, history keep_last 1, durability volatile, deadline 0.01 s, "
+            "liveliness automatic, lease infinite, latency_budget 0 s, max_blocking_time 0.1 s");
+  td::QosProfile p = weakest();
+  p.history_kind = td::HistoryKind::keep_all;
+  p.durability = td::Durability::transient_local;
+  p.liveliness = td::LivelinessKind::manual_by_participant;
+  p.liveliness_lease_s = 0.5;
+  p.latency_budget_s = 0.002;
+  EXPECT_EQ(td::describe(p),
+            "test: reliability best_effort, history keep_all, durability transient_local, deadline infinite, "
+            "liveliness manual_by_participant, lease 0.5 s, latency_budget 0.002 s, max_blocking_time 0.1 s");
+}
+
+TEST(QosDescribe, ListsTheOverriddenPolicies) {
+  td::QosOverrides o;
+  o.deadline_s = 0.02;
+  o.history_depth = 4;
+  o.liveliness_lease_s = 1.0;
+  const std::string text = td::describe(td::with_overrides(td::qos_profile("control"), o));
+  EXPECT_TRUE(contains(text, "deadline 0.02 s")) << text;
+  EXPECT_TRUE(contains(text, "history keep_last 4")) << text;
+  EXPECT_TRUE(text.ends_with(" (overrides: history, deadline, lease)")) << text;
+  // An override equal to the profile's value changes nothing and is not listed.
+  td::QosOverrides same;
+  same.deadline_s = 0.010;
+  EXPECT_FALSE(contains(td::describe(td::with_overrides(td::qos_profile("control"), same)), "overrides")) << text;
+}
