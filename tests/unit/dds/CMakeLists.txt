@@ -1,4 +1,7 @@
 # Unit tests of the DDS layer: real Cyclone DDS, in-process and one child process, loopback only.
+# Every test of this directory carries the area label `dds` (a directory property, because
+# gtest_discover_tests cannot pass a two-label list through to the discovered tests).
+set_property(DIRECTORY PROPERTY LABELS dds)
 add_executable(test_dds test_dds.cpp ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp link_impairment_dds_test.cpp)
 target_link_libraries(test_dds PRIVATE teleop_dds GTest::gtest)
 target_include_directories(test_dds PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
@@ -16,4 +19,4 @@ gtest_discover_tests(test_link_impairment TEST_PREFIX "dds_core." DISCOVERY_TIME
 add_executable(test_qos qos_rule_test.cpp qos_dds_test.cpp)
 target_link_libraries(test_qos PRIVATE teleop_dds GTest::gtest)
 target_include_directories(test_qos PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
-gtest_discover_tests(test_qos TEST_PREFIX "dds_qos." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS "unit;dds")
+gtest_discover_tests(test_qos TEST_PREFIX "dds_qos." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS unit)
