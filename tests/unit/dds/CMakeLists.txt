@@ -19,4 +19,6 @@ gtest_discover_tests(test_link_impairment TEST_PREFIX "dds_core." DISCOVERY_TIME
 add_executable(test_qos qos_rule_test.cpp qos_dds_test.cpp)
 target_link_libraries(test_qos PRIVATE teleop_dds GTest::gtest)
 target_include_directories(test_qos PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
+# The profiles table of docs/topics.md is checked against the registry (the docs cannot drift).
+target_compile_definitions(test_qos PRIVATE TELEOP_TOPICS_MD="${PROJECT_SOURCE_DIR}/docs/topics.md")
 gtest_discover_tests(test_qos TEST_PREFIX "dds_qos." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS unit)

@@ -1,11 +1,13 @@
 // The QoS profiles without DDS traffic: the enum name tables, QosOverrides / with_overrides,
 // describe() and the request-vs-offered rule qos_incompatibility(), one policy at a time (both
-// directions where the rule is asymmetric, and the equal case). qos_dds_test.cpp checks the same
-// rule against Cyclone itself.
+// directions where the rule is asymmetric, and the equal case), and the profiles table of
+// docs/topics.md against the registry. qos_dds_test.cpp checks the same rule against Cyclone itself.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -318,4 +320,63 @@ TEST(QosDescribe, ListsTheOverriddenPolicies) {
   td::QosOverrides same;
   same.deadline_s = 0.010;
   EXPECT_FALSE(contains(td::describe(td::with_overrides(td::qos_profile("control"), same)), "overrides")) << text;
+}
+
+// ---- docs/topics.md ---------------------------------------------------------------------------
+
+namespace {
+
+// A duration as the docs table writes it: "-" for infinite, "0", else milliseconds ("10 ms").
+std::string doc_duration(const std::optional<double>& s) {
+  if (!s) return "-";
+  if (*s == 0.0) return "0";
+  std::ostringstream out;
+  out << std::llround(*s * 1e6) / 1e3 << " ms";
+  return out.str();
+}
+
+std::string doc_history(const td::QosProfile& p) {
+  return p.history_kind == td::HistoryKind::keep_all ? std::string("keep_all")
+                                                     : "keep_last " + std::to_string(p.history_depth);
+}
+
+// The cells of the row "| `<profile>` | ..." of the section "## QoS profiles" (the topic table
+// above it has a `run_control` row too).
+std::vector<std::string> doc_row(const std::string& text, const std::string& profile) {
+  const auto section = text.find("\n## QoS profiles\n");
+  if (section == std::string::npos) return {};
+  const auto at = text.find("\n| `" + profile + "` |", section);
+  if (at == std::string::npos) return {};
+  const std::string line = text.substr(at + 1, text.find('\n', at + 1) - at - 1);
+  std::vector<std::string> cells;
+  std::stringstream in(line.substr(1));
+  for (std::string cell; std::getline(in, cell, '|');) {
+    const auto b = cell.find_first_not_of(' ');
+    const auto e = cell.find_last_not_of(' ');
+    cells.push_back(b == std::string::npos ? std::string() : cell.substr(b, e - b + 1));
+  }
+  return cells;
+}
+
+}  // namespace
+
+TEST(QosDocs, ProfilesTableOfTopicsMdIsTheRegistry) {
+  std::ifstream file(TELEOP_TOPICS_MD);
+  ASSERT_TRUE(file) << TELEOP_TOPICS_MD;
+  std::stringstream buf;
+  buf << file.rdbuf();
+  const std::string text = buf.str();
+  for (const auto& name : td::qos_profile_names()) {
+    const td::QosProfile& p = td::qos_profile(name);
+    const auto cells = doc_row(text, name);
+    ASSERT_GE(cells.size(), 8u) << "no row for profile '" << name << "' in " << TELEOP_TOPICS_MD;
+    SCOPED_TRACE(name);
+    EXPECT_EQ(cells[1], to_name(p.reliability));
+    EXPECT_EQ(cells[2], doc_history(p));
+    EXPECT_EQ(cells[3], to_name(p.durability));
+    EXPECT_EQ(cells[4], doc_duration(p.deadline_s));
+    EXPECT_EQ(cells[5], std::string(to_name(p.liveliness)) + " (" + doc_duration(p.liveliness_lease_s) + ")");
+    EXPECT_EQ(cells[6], doc_duration(p.latency_budget_s));
+    EXPECT_EQ(cells[7], doc_duration(p.max_blocking_time_s));
+  }
 }
