@@ -183,15 +183,11 @@ TEST(QosApplied, EveryPolicyOfEveryProfileIsOnWriterAndReader) {
 
 TEST(QosApplied, OverriddenPoliciesReachDds) {
   td::Participant p(test_domain(), unique_partition());
-  td::QosOverrides o;
-  o.reliability = td::Reliability::reliable;
-  o.durability = td::Durability::transient_local;
-  o.deadline_s = 0.25;
-  o.liveliness = td::LivelinessKind::manual_by_topic;
-  o.liveliness_lease_s = 3.0;
-  o.latency_budget_s = 0.004;
-  o.history_depth = 17;
-  td::QosProfile want = td::with_overrides(td::qos_profile("control"), o);
+  td::QosProfile want = td::with_overrides(
+      td::qos_profile("control"),
+      {.reliability = td::Reliability::reliable, .history_depth = 17, .durability = td::Durability::transient_local,
+       .deadline_s = 0.25, .liveliness = td::LivelinessKind::manual_by_topic, .liveliness_lease_s = 3.0,
+       .latency_budget_s = 0.004});
   want.name = "overridden";  // describe() then lists no overrides: compares the policies only
   td::Topic<teleop_msg_TaskState> topic(p, "qos_overridden");
   td::Writer<teleop_msg_TaskState> w(p, topic, want);

@@ -45,6 +45,41 @@ void expect_round_trip() {
   EXPECT_FALSE(from_name<E>("no_such_kind").has_value());
 }
 
+// weakest() with one policy changed.
+template <typename V>
+td::QosProfile with(V td::QosProfile::*field, V value) {
+  td::QosProfile p = weakest();
+  p.*field = value;
+  return p;
+}
+
+// A rule where `strong` requested needs `strong` offered: `weak` offered gives `why`, and `strong`
+// offered matches both, as does each against itself.
+void expect_stronger_offer_needed(const td::QosProfile& strong, const std::string& why,
+                                  const td::QosProfile& weak = weakest()) {
+  EXPECT_EQ(td::qos_incompatibility(weak, strong), why);
+  EXPECT_EQ(td::qos_incompatibility(strong, weak), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(strong, strong), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(weak, weak), std::nullopt);
+}
+
+// The rule for an optional duration (deadline, liveliness lease; empty = infinite): the writer must
+// offer a period no longer than the reader requests. `slower_why` is the reason for `longer`
+// offered against `shorter` requested, `infinite_why` for no offer against `shorter`.
+void expect_no_longer_offer(std::optional<double> td::QosProfile::*field, double shorter, double longer,
+                            const std::string& slower_why, const std::string& infinite_why) {
+  const td::QosProfile infinite = weakest();
+  td::QosProfile short_p = weakest();
+  short_p.*field = shorter;
+  td::QosProfile long_p = weakest();
+  long_p.*field = longer;
+  EXPECT_EQ(td::qos_incompatibility(long_p, short_p), slower_why);
+  EXPECT_EQ(td::qos_incompatibility(infinite, short_p), infinite_why);
+  EXPECT_EQ(td::qos_incompatibility(short_p, long_p), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(short_p, infinite), std::nullopt);
+  EXPECT_EQ(td::qos_incompatibility(short_p, short_p), std::nullopt);
+}
+
 }  // namespace
 
 // ---- name tables ------------------------------------------------------------------------------
@@ -147,43 +182,20 @@ TEST(QosRule, EqualProfilesAlwaysMatch) {
 }
 
 TEST(QosRule, Reliability) {
-  td::QosProfile be = weakest();
-  td::QosProfile rel = weakest();
-  rel.reliability = td::Reliability::reliable;
-  const auto why = td::qos_incompatibility(be, rel);
-  ASSERT_TRUE(why.has_value());
-  EXPECT_EQ(*why, "reliability: the reader requests reliable, the writer offers best_effort");
-  EXPECT_EQ(td::qos_incompatibility(rel, be), std::nullopt);  // more than requested is fine
-  EXPECT_EQ(td::qos_incompatibility(rel, rel), std::nullopt);
+  expect_stronger_offer_needed(with(&td::QosProfile::reliability, td::Reliability::reliable),
+                               "reliability: the reader requests reliable, the writer offers best_effort");
 }
 
 TEST(QosRule, Durability) {
-  td::QosProfile vol = weakest();
-  td::QosProfile tl = weakest();
-  tl.durability = td::Durability::transient_local;
-  const auto why = td::qos_incompatibility(vol, tl);
-  ASSERT_TRUE(why.has_value());
-  EXPECT_EQ(*why, "durability: the reader requests transient_local, the writer offers volatile");
-  EXPECT_EQ(td::qos_incompatibility(tl, vol), std::nullopt);
-  EXPECT_EQ(td::qos_incompatibility(tl, tl), std::nullopt);
+  expect_stronger_offer_needed(with(&td::QosProfile::durability, td::Durability::transient_local),
+                               "durability: the reader requests transient_local, the writer offers volatile");
 }
 
 TEST(QosRule, Deadline) {
-  td::QosProfile none = weakest();
-  td::QosProfile d10 = weakest();
-  d10.deadline_s = 0.010;
-  td::QosProfile d20 = weakest();
-  d20.deadline_s = 0.020;
   // A reader requesting 10 ms needs a writer that promises to write at least that often.
-  const auto why = td::qos_incompatibility(none, d10);
-  ASSERT_TRUE(why.has_value());
-  EXPECT_EQ(*why, "deadline: the reader requests 0.01 s, the writer offers infinite");
-  const auto slower = td::qos_incompatibility(d20, d10);
-  ASSERT_TRUE(slower.has_value());
-  EXPECT_EQ(*slower, "deadline: the reader requests 0.01 s, the writer offers 0.02 s");
-  EXPECT_EQ(td::qos_incompatibility(d10, d20), std::nullopt);
-  EXPECT_EQ(td::qos_incompatibility(d10, none), std::nullopt);
-  EXPECT_EQ(td::qos_incompatibility(d10, d10), std::nullopt);
+  expect_no_longer_offer(&td::QosProfile::deadline_s, 0.010, 0.020,
+                         "deadline: the reader requests 0.01 s, the writer offers 0.02 s",
+                         "deadline: the reader requests 0.01 s, the writer offers infinite");
 }
 
 TEST(QosRule, LivelinessKindEveryPair) {
@@ -208,31 +220,19 @@ TEST(QosRule, LivelinessKindEveryPair) {
 }
 
 TEST(QosRule, LivelinessLease) {
-  td::QosProfile infinite = weakest();
-  td::QosProfile s1 = weakest();
-  s1.liveliness_lease_s = 1.0;
-  td::QosProfile s2 = weakest();
-  s2.liveliness_lease_s = 2.0;
-  const auto why = td::qos_incompatibility(s2, s1);
-  ASSERT_TRUE(why.has_value());
-  EXPECT_EQ(*why, "liveliness lease: the reader requests 1 s, the writer offers 2 s");
-  const auto inf = td::qos_incompatibility(infinite, s1);
-  ASSERT_TRUE(inf.has_value());
-  EXPECT_EQ(*inf, "liveliness lease: the reader requests 1 s, the writer offers infinite");
-  EXPECT_EQ(td::qos_incompatibility(s1, s2), std::nullopt);
-  EXPECT_EQ(td::qos_incompatibility(s1, infinite), std::nullopt);
-  EXPECT_EQ(td::qos_incompatibility(s1, s1), std::nullopt);
+  expect_no_longer_offer(&td::QosProfile::liveliness_lease_s, 1.0, 2.0,
+                         "liveliness lease: the reader requests 1 s, the writer offers 2 s",
+                         "liveliness lease: the reader requests 1 s, the writer offers infinite");
 }
 
 TEST(QosRule, LatencyBudget) {
-  td::QosProfile zero = weakest();
-  td::QosProfile ms5 = weakest();
-  ms5.latency_budget_s = 0.005;
-  const auto why = td::qos_incompatibility(ms5, zero);
-  ASSERT_TRUE(why.has_value());
-  EXPECT_EQ(*why, "latency_budget: the reader requests 0 s, the writer offers 0.005 s");
-  EXPECT_EQ(td::qos_incompatibility(zero, ms5), std::nullopt);
-  EXPECT_EQ(td::qos_incompatibility(ms5, ms5), std::nullopt);
+  // A writer allowed to delay 5 ms more than the reader accepts (0) does not match it.
+  const td::QosProfile zero = weakest();
+  EXPECT_EQ(td::qos_incompatibility(with(&td::QosProfile::latency_budget_s, 0.005), zero),
+            "latency_budget: the reader requests 0 s, the writer offers 0.005 s");
+  expect_stronger_offer_needed(with(&td::QosProfile::latency_budget_s, 0.002),
+                               "latency_budget: the reader requests 0.002 s, the writer offers 0.005 s",
+                               with(&td::QosProfile::latency_budget_s, 0.005));
 }
 
 TEST(QosRule, HistoryAndMaxBlockingTimeDoNotMatter) {
