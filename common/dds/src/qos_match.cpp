@@ -18,9 +18,10 @@ std::string seconds_text(double s) {
   return std::string(buf, res.ptr) + " s";
 }
 
-// An optional duration: empty (or +infinity) is infinite.
+// An optional duration: empty (or +infinity) is infinite; anything else is printed as it is, so an
+// invalid value (negative, NaN) shows as such.
 std::string duration_text(const std::optional<double>& s) {
-  return (s && std::isfinite(*s)) ? seconds_text(*s) : std::string("infinite");
+  return (!s || (std::isinf(*s) && *s > 0)) ? std::string("infinite") : seconds_text(*s);
 }
 
 // Durations are compared as Cyclone compares them, in whole nanoseconds after the rounding that
