@@ -1,4 +1,7 @@
 # Unit tests of the DDS layer: real Cyclone DDS, in-process and one child process, loopback only.
+# Every test of this directory carries the area label `dds` (a directory property, because
+# gtest_discover_tests cannot pass a two-label list through to the discovered tests).
+set_property(DIRECTORY PROPERTY LABELS dds)
 add_executable(test_dds test_dds.cpp ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp link_impairment_dds_test.cpp)
 target_link_libraries(test_dds PRIVATE teleop_dds GTest::gtest)
 target_include_directories(test_dds PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
@@ -9,3 +12,13 @@ gtest_discover_tests(test_dds DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS 
 add_executable(test_link_impairment link_impairment_test.cpp)
 target_link_libraries(test_link_impairment PRIVATE teleop_dds GTest::gtest_main)
 gtest_discover_tests(test_link_impairment TEST_PREFIX "dds_core." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS unit)
+
+# QoS profiles, overrides and the matching rule (qos_rule_test.cpp: no DDS traffic), and the same
+# rule and every applied policy checked against Cyclone in-process (qos_dds_test.cpp, own main: it
+# sets the loopback configuration).
+add_executable(test_qos qos_rule_test.cpp qos_dds_test.cpp)
+target_link_libraries(test_qos PRIVATE teleop_dds GTest::gtest)
+target_include_directories(test_qos PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
+# The profiles table of docs/topics.md is checked against the registry (the docs cannot drift).
+target_compile_definitions(test_qos PRIVATE TELEOP_TOPICS_MD="${PROJECT_SOURCE_DIR}/docs/topics.md")
+gtest_discover_tests(test_qos TEST_PREFIX "dds_qos." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS unit)
