@@ -7,4 +7,4 @@ add_library(teleop_analysis STATIC
 )
 target_include_directories(teleop_analysis PUBLIC ${PROJECT_SOURCE_DIR}/common)
 # teleop_control for step_metrics (seed 000 step responses); it brings the scenario structs' library.
-target_link_libraries(teleop_analysis PUBLIC teleop_core teleop_control nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
+target_link_libraries(teleop_analysis PUBLIC teleop_core teleop_control nlohmann_json::nlohmann_json PRIVATE teleop_runfolder yaml-cpp)

@@ -9,9 +9,11 @@
 #include <unordered_set>
 
 #include "analysis/yaml_json.hpp"
+#include "runfolder/schema.hpp"
 
 namespace teleop::analysis {
 namespace {
+namespace rf = runfolder;
 
 bool finite(const Vector3& v) { return v.allFinite(); }
 
@@ -48,10 +50,11 @@ bool after_settle(std::int64_t t_ns, std::int64_t start_time_ns, double settle_s
   return static_cast<double>(t_ns - start_time_ns) >= settle_s * 1e9;
 }
 
-std::vector<Vector3> vec3_columns(const CsvTable& t, const std::string& prefix) {
-  const auto& x = t.col(prefix + "x");
-  const auto& y = t.col(prefix + "y");
-  const auto& z = t.col(prefix + "z");
+/// The rows of three columns (x, y, z; e.g. runfolder::csv::tip_xyz) as vectors.
+std::vector<Vector3> vec3_columns(const CsvTable& t, const char* const (&names)[3]) {
+  const auto& x = t.col(names[0]);
+  const auto& y = t.col(names[1]);
+  const auto& z = t.col(names[2]);
   std::vector<Vector3> out(t.rows());
   for (std::size_t i = 0; i < t.rows(); ++i) out[i] = Vector3(x[i], y[i], z[i]);
   return out;
@@ -149,18 +152,18 @@ std::vector<Estimate> delay_estimates(const std::filesystem::path& run_dir, cons
       if (!known) errors.push_back(err);
       continue;
     }
-    if (!j->is_object() || j->value("kind", std::string()) != "delay_estimator") continue;
-    const auto est = j->find("estimates");
+    if (!j->is_object() || j->value(rf::loop::kind, std::string()) != "delay_estimator") continue;
+    const auto est = j->find(rf::loop::estimates);
     if (est == j->end() || !est->is_object()) {
       errors.push_back(file.string() + ": delay_estimator without an \"estimates\" object");
       continue;
     }
-    const std::string service = j->contains("service") && (*j)["service"].is_string()
-                                    ? (*j)["service"].get<std::string>() : stem;
+    const std::string service = j->contains(rf::loop::service) && (*j)[rf::loop::service].is_string()
+                                    ? (*j)[rf::loop::service].get<std::string>() : stem;
     for (const auto& [link, e] : est->items()) {
       if (!e.is_object()) continue;
       nlohmann::json copy = e;
-      if (!copy.contains("link")) copy["link"] = link;
+      if (!copy.contains(rf::loop::estimate_link)) copy[rf::loop::estimate_link] = link;
       out.push_back({service, std::move(copy)});
     }
   }
@@ -183,10 +186,10 @@ TrackingStats tracking_error_same_rows(const std::vector<std::int64_t>& t_ns,
 }
 
 ReferenceSeries reference_from_controller(const CsvTable& c) {
-  const auto& t = c.col_i64("ref_t_ns");
-  const std::vector<Vector3> p = vec3_columns(c, "ref_");
-  const bool by_seq = c.has("ref_seq");
-  const std::vector<std::int64_t>& key = by_seq ? c.col_i64("ref_seq") : t;
+  const auto& t = c.col_i64(rf::csv::ref_t_ns);
+  const std::vector<Vector3> p = vec3_columns(c, rf::csv::ref_xyz);
+  const bool by_seq = c.has(rf::csv::ref_seq);
+  const std::vector<std::int64_t>& key = by_seq ? c.col_i64(rf::csv::ref_seq) : t;
 
   struct Point {
     std::int64_t t;
@@ -274,10 +277,10 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
     }
     nlohmann::json l = *loop;
     auto& smp = s.samples[svc.name];
-    smp["received"] = l.contains("received") ? l["received"] : nlohmann::json::object();
-    smp["rejected"] = l.contains("rejected") ? l["rejected"] : nlohmann::json::object();
-    l.erase("received");
-    l.erase("rejected");
+    smp[rf::loop::received] = l.contains(rf::loop::received) ? l[rf::loop::received] : nlohmann::json::object();
+    smp[rf::loop::rejected] = l.contains(rf::loop::rejected) ? l[rf::loop::rejected] : nlohmann::json::object();
+    l.erase(rf::loop::received);
+    l.erase(rf::loop::rejected);
     s.loops[svc.name] = std::move(l);
   }
 
@@ -303,12 +306,12 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
       const auto it = csv.find(tip_svc->name);
       if (it == csv.end()) throw AnalysisError(csv_error[tip_svc->name]);
       const CsvTable& tip_t = it->second;
-      const auto& t_ns = tip_t.col_i64("t_ns");
-      const auto tip = vec3_columns(tip_t, "tip_");
+      const auto& t_ns = tip_t.col_i64(rf::csv::t_ns);
+      const auto tip = vec3_columns(tip_t, rf::csv::tip_xyz);
       if (tip_svc->kind == config::ServiceKind::station) {
         tr.reference_service = tip_svc->name;
         tr.reference_source = "station.ref";
-        tr.stats = tracking_error_same_rows(t_ns, tip, vec3_columns(tip_t, "ref_"), start_time_ns, tr.settle_s);
+        tr.stats = tracking_error_same_rows(t_ns, tip, vec3_columns(tip_t, rf::csv::ref_xyz), start_time_ns, tr.settle_s);
         tr.lag_stats = tr.stats;  // the reference is logged on the tip's own rows: no path delay
       } else {
         tr.reference_source = "controller.ref";
@@ -374,11 +377,11 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
     r.plant_service = plant ? plant->name : "";
     r.controller_service = controller ? controller->name : "";
     if (plant)
-      if (const auto l = s.loops.find(plant->name); l != s.loops.end()) r.fault = member(l->second, "fault");
+      if (const auto l = s.loops.find(plant->name); l != s.loops.end()) r.fault = member(l->second, rf::loop::fault);
     if (controller)
       if (const auto l = s.loops.find(controller->name); l != s.loops.end()) {
-        r.design = member(l->second, "design");
-        const nlohmann::json rate = member(l->second, "nominal_rate_hz");
+        r.design = member(l->second, rf::loop::design);
+        const nlohmann::json rate = member(l->second, rf::loop::nominal_rate_hz);
         if (r.metrics && rate.is_number() && rate.get<double>() > 0)
           predict_linear_response(r, 1.0 / rate.get<double>(), scenario.duration_s - r.step.time_s);
       }
@@ -394,14 +397,14 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
       d.topic = link->topic;
       d.injected = *link->latency;
       if (const auto l = s.loops.find(svc.name); l != s.loops.end())
-        d.measured_ms = member(member(member(l->second, "links"), link->topic), "measured_delay_ms");
+        d.measured_ms = member(member(member(l->second, rf::loop::links), link->topic), rf::loop::measured_delay_ms);
       for (const auto& e : estimates) {
-        if (e.estimate.value("responder", std::string()) != svc.name ||
-            e.estimate.value("topic", std::string()) != link->topic)
+        if (e.estimate.value(rf::loop::estimate_responder, std::string()) != svc.name ||
+            e.estimate.value(rf::loop::estimate_topic, std::string()) != link->topic)
           continue;
         d.estimator = e.estimate;
-        d.estimator.erase("responder");  // the same as the entry's service and topic
-        d.estimator.erase("topic");
+        d.estimator.erase(rf::loop::estimate_responder);  // the same as the entry's service and topic
+        d.estimator.erase(rf::loop::estimate_topic);
         d.estimator["service"] = e.estimator_service;
         break;
       }
@@ -510,9 +513,9 @@ std::string format_summary(const Summary& s) {
     else
       o << "  measured n/a";
     if (d.estimator.is_object()) {
-      const nlohmann::json forward = member(d.estimator, "forward_ms");
-      o << "  estimator p50 " << num(forward, "p50") << " bound " << num(d.estimator, "one_way_bound_ms")
-        << " offset " << std::setprecision(2) << num(d.estimator, "offset_ms") << " ms";
+      const nlohmann::json forward = member(d.estimator, rf::loop::estimate_forward_ms);
+      o << "  estimator p50 " << num(forward, "p50") << " bound " << num(d.estimator, rf::loop::estimate_bound_ms)
+        << " offset " << std::setprecision(2) << num(d.estimator, rf::loop::estimate_offset_ms) << " ms";
     } else {
       o << "  estimator n/a";
     }
@@ -524,9 +527,10 @@ std::string format_summary(const Summary& s) {
   for (const auto& [svc, l] : s.loops) {
     auto num = [&](const char* key) { return l.contains(key) && l[key].is_number() ? l[key].get<double>() : NAN; };
     o << "  " << std::left << std::setw(12) << svc << std::right << " rate " << std::setprecision(1)
-      << num("rate_hz") << " Hz (nominal " << num("nominal_rate_hz") << ")  jitter p99 " << num("jitter_p99_us")
-      << " us  max " << num("jitter_max_us") << " us  overruns " << std::setprecision(0) << num("overruns");
-    if (l.contains("safe_stop_entries")) o << "  safe stops " << l["safe_stop_entries"];
+      << num(rf::loop::rate_hz) << " Hz (nominal " << num(rf::loop::nominal_rate_hz) << ")  jitter p99 "
+      << num(rf::loop::jitter_p99_us) << " us  max " << num(rf::loop::jitter_max_us) << " us  overruns "
+      << std::setprecision(0) << num(rf::loop::overruns);
+    if (l.contains(rf::loop::safe_stop_entries)) o << "  safe stops " << l[rf::loop::safe_stop_entries];
     o << "\n";
   }
   bool any_rejected = false;

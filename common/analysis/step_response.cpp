@@ -4,6 +4,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "runfolder/schema.hpp"
+
 namespace teleop::analysis {
 
 namespace {
@@ -26,9 +28,10 @@ StepResponse analyse_step_response(const CsvTable& plant, const JointStep& step,
   const std::size_t n = step.target.size();
   try {
     if (n == 0 || step.start.size() != n) throw AnalysisError("the step needs start and target of the same size");
-    const auto& t_ns = plant.col_i64("t_ns");
+    const auto& t_ns = plant.col_i64(runfolder::csv::t_ns);
     std::vector<const std::vector<double>*> q_cols;
-    for (std::size_t i = 0; i < n; ++i) q_cols.push_back(&plant.col("q" + std::to_string(i)));
+    for (std::size_t i = 0; i < n; ++i)
+      q_cols.push_back(&plant.col(runfolder::csv::joint(runfolder::csv::q, static_cast<int>(i))));
     const auto step_ns = start_time_ns + std::llround(step.time_s * 1e9);
     std::vector<double> t;
     std::vector<Eigen::VectorXd> q;

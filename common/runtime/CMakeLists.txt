@@ -6,5 +6,5 @@ target_link_libraries(teleop_messages PUBLIC teleop_core teleop_idl)
 find_package(Threads REQUIRED)
 add_library(teleop_runtime loop_stats.cpp periodic_loop.cpp csv_recorder.cpp probe_responder.cpp service_main.cpp)
 target_link_libraries(teleop_runtime
-  PUBLIC teleop_core teleop_config teleop_robots teleop_dds teleop_messages nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC teleop_core teleop_runfolder teleop_config teleop_robots teleop_dds teleop_messages nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE CLI11::CLI11)

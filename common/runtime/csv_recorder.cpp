@@ -125,4 +125,12 @@ void CsvRecorder::close() {
   out_.close();
 }
 
+std::vector<CsvRecorder::Column> recorder_columns(const std::vector<runfolder::Column>& columns) {
+  std::vector<CsvRecorder::Column> out;
+  out.reserve(columns.size());
+  for (const auto& c : columns)
+    out.push_back({c.name, c.type == runfolder::ColumnType::integer ? CsvRecorder::Type::integer : CsvRecorder::Type::real});
+  return out;
+}
+
 }  // namespace teleop::runtime

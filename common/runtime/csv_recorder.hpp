@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include "runfolder/schema.hpp"
+
 namespace teleop::runtime {
 
 /// Records one CSV row per loop tick without blocking the loop on file I/O.
@@ -82,5 +84,8 @@ class CsvRecorder {
   bool closed_ = false;
   std::thread writer_;
 };
+
+/// The recorder columns of run-folder schema columns (runfolder::columns()), same names and types.
+std::vector<CsvRecorder::Column> recorder_columns(const std::vector<runfolder::Column>& columns);
 
 }  // namespace teleop::runtime

@@ -20,6 +20,7 @@
 #include "dds/qos_profiles.hpp"
 #include "dds/reader.hpp"
 #include "dds/topic.hpp"
+#include "runfolder/schema.hpp"
 #include "runtime/clock.hpp"
 #include "runtime/probe_responder.hpp"
 #include "teleop.h"
@@ -210,23 +211,23 @@ int service_main(int argc, char** argv, config::ServiceKind kind, const std::str
     nlohmann::json report = node->finish();
     if (responder) {
       responder->stop();
-      report["probe_responder"] = responder->report();
+      report[runfolder::loop::probe_responder] = responder->report();
     }
-    if (svc->clock_offset_s != 0) report["clock_offset_s"] = svc->clock_offset_s;
+    if (svc->clock_offset_s != 0) report[runfolder::loop::clock_offset_s] = svc->clock_offset_s;
     const auto& st = loop.stats();
-    report["service"] = svc->name;
-    report["kind"] = config::to_string(kind);
-    report["robot"] = svc->robot;
-    report["nominal_rate_hz"] = svc->rate_hz;
-    report["rate_hz"] = st.rate_hz();
-    report["ticks"] = st.ticks();
-    report["jitter_p50_us"] = st.jitter_percentile_us(50);
-    report["jitter_p99_us"] = st.jitter_percentile_us(99);
-    report["jitter_max_us"] = st.jitter_max_us();
-    report["overruns"] = st.overruns();
-    report["skipped_deadlines"] = st.skipped_deadlines();
-    report["start_time_ns"] = start_ns;
-    report["duration_s"] = duration_s;
+    report[runfolder::loop::service] = svc->name;
+    report[runfolder::loop::kind] = config::to_string(kind);
+    report[runfolder::loop::robot] = svc->robot;
+    report[runfolder::loop::nominal_rate_hz] = svc->rate_hz;
+    report[runfolder::loop::rate_hz] = st.rate_hz();
+    report[runfolder::loop::ticks] = st.ticks();
+    report[runfolder::loop::jitter_p50_us] = st.jitter_percentile_us(50);
+    report[runfolder::loop::jitter_p99_us] = st.jitter_percentile_us(99);
+    report[runfolder::loop::jitter_max_us] = st.jitter_max_us();
+    report[runfolder::loop::overruns] = st.overruns();
+    report[runfolder::loop::skipped_deadlines] = st.skipped_deadlines();
+    report[runfolder::loop::start_time_ns] = start_ns;
+    report[runfolder::loop::duration_s] = duration_s;
     std::ofstream(std::filesystem::path(opt.log_dir) / (svc->name + ".loop.json")) << report.dump(2) << "\n";
     std::cout << "DONE " << opt.name << std::endl;
     return 0;

@@ -3,24 +3,17 @@
 #include <iostream>
 
 #include "control/state_feedback_design.hpp"
+#include "runfolder/schema.hpp"
 #include "runtime/probe_responder.hpp"
 #include "runtime/robot_setup.hpp"
 
 namespace teleop::controller {
 
 namespace {
-std::vector<runtime::CsvRecorder::Column> columns(int n, bool integrator) {
-  using T = runtime::CsvRecorder::Type;
-  std::vector<runtime::CsvRecorder::Column> c = {{"t_ns", T::integer},      {"tick", T::integer},
-                                                 {"state_seq", T::integer}, {"state_t_ns", T::integer},
-                                                 {"ref_seq", T::integer},   {"ref_t_ns", T::integer}};
-  for (const char* p : {"ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy", "ref_vz"}) c.push_back({p, T::real});
-  for (const char* p : {"qd", "dqd", "tau", "q_used", "dq_used"})
-    for (int i = 0; i < n; ++i) c.push_back({p + std::to_string(i), T::real});
-  c.push_back({"horizon_ms", T::real});
-  if (integrator)
-    for (int i = 0; i < n; ++i) c.push_back({"xi" + std::to_string(i), T::real});
-  return c;
+/// The controller's CSV columns: the schema's, then those its law adds.
+std::vector<runtime::CsvRecorder::Column> columns(int n, const std::optional<config::ControlLawConfig>& law) {
+  return runtime::recorder_columns(runfolder::columns(
+      "controller", n, law ? runfolder::law_columns(config::to_string(law->form)) : std::span<const runfolder::ColumnSpec>{}));
 }
 
 control::PredictorMode predictor_mode(const std::string& name) {
@@ -163,7 +156,7 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
   runtime::set_robot_id(command_.robot_id, cfg_.robot);
   command_.joint_count = static_cast<uint8_t>(model_->dof());
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"),
-                                                columns(model_->dof(), core_->state_feedback() != nullptr));
+                                                columns(model_->dof(), cfg_.control));
   if (cfg_.predictor && !cfg_.predictor->horizon_estimator.empty()) {
     estimate_topic_.emplace(ctx.participant, runtime::kEstimateTopic);
     estimate_reader_.emplace(ctx.participant, *estimate_topic_, dds::qos_profile("telemetry"));

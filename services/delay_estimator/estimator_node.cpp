@@ -6,6 +6,7 @@
 
 #include "dds/impaired_reader.hpp"
 #include "dds/qos_profiles.hpp"
+#include "runfolder/schema.hpp"
 #include "runtime/messages.hpp"
 #include "runtime/probe_responder.hpp"
 
@@ -34,14 +35,9 @@ nlohmann::json stats_ms(const DelayStatistics& s, bool with_jitter) {
 }
 
 std::vector<runtime::CsvRecorder::Column> columns(const config::DelayEstimatorSettings& e) {
-  using T = runtime::CsvRecorder::Type;
-  std::vector<runtime::CsvRecorder::Column> c = {{"t_ns", T::integer}, {"tick", T::integer}};
-  for (const auto& l : e.links) {
-    for (const char* f : {".rtt_p50_ms", ".fwd_p50_ms", ".fwd_p99_ms", ".fwd_max_ms", ".bound_ms", ".offset_ms"})
-      c.push_back({l.name + f, T::real});
-    c.push_back({l.name + ".samples", T::integer});
-  }
-  return c;
+  std::vector<std::string> links;
+  for (const auto& l : e.links) links.push_back(l.name);
+  return runtime::recorder_columns(runfolder::columns("delay_estimator", 0, {}, links));
 }
 }  // namespace
 

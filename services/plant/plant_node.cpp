@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "robots/scaled_mass_model.hpp"
+#include "runfolder/schema.hpp"
 #include "runtime/robot_setup.hpp"
 
 namespace teleop::plant {
@@ -25,18 +26,6 @@ PlantSettings settings_from(const config::ServiceConfig& cfg, int dof) {
   return s;
 }
 
-std::vector<runtime::CsvRecorder::Column> columns(int n) {
-  using Col = runtime::CsvRecorder::Column;
-  using T = runtime::CsvRecorder::Type;
-  std::vector<Col> c = {{"t_ns", T::integer}, {"tick", T::integer}, {"mode", T::integer}, {"cmd_seq", T::integer},
-                        {"cmd_state_seq", T::integer}};
-  for (const char* p : {"q", "dq", "tau"})
-    for (int i = 0; i < n; ++i) c.push_back({p + std::to_string(i), T::real});
-  for (const char* p : {"tip_x", "tip_y", "tip_z", "tip_vx", "tip_vy", "tip_vz"}) c.push_back({p, T::real});
-  c.push_back({"singularity_measure", T::real});  // 1 for serial robots
-  return c;
-}
-
 }  // namespace
 
 PlantNode::PlantNode(runtime::ServiceContext& ctx)
@@ -50,7 +39,7 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx)
   const auto& robot = ctx.scenario.robot(cfg_.robot);
   core_ = std::make_unique<PlantCore>(*model_, runtime::simulated_friction(robot), runtime::to_joint_vector(robot.initial_q),
                                       settings_from(cfg_, model_->dof()));
-  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(model_->dof()));
+  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("plant", model_->dof())));
 }
 
 void PlantNode::replay_missed_periods(const runtime::Tick& tick) {

@@ -1,19 +1,12 @@
 #include "station/joint_station_node.hpp"
 
 #include "dds/qos_profiles.hpp"
+#include "runfolder/schema.hpp"
 #include "runtime/messages.hpp"
 
 namespace teleop::station {
 
 namespace {
-std::vector<runtime::CsvRecorder::Column> columns(int n) {
-  using T = runtime::CsvRecorder::Type;
-  std::vector<runtime::CsvRecorder::Column> c = {{"t_ns", T::integer}, {"tick", T::integer}};
-  for (const char* p : {"qd", "dqd"})
-    for (int i = 0; i < n; ++i) c.push_back({p + std::to_string(i), T::real});
-  return c;
-}
-
 /// The generator of the station's joint reference. A CSV's rows are checked only here (the
 /// scenario loader checks that the file exists): a bad row is a configuration error of its field.
 std::unique_ptr<control::JointReferenceGenerator> make_generator(const runtime::ServiceContext& ctx) {
@@ -34,7 +27,7 @@ JointStationNode::JointStationNode(runtime::ServiceContext& ctx)
       writer_(ctx.participant, topic_, dds::qos_profile(cfg_.publish_qos)),
       zero_effort_(JointVector::Zero(core_.dof())) {
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
-  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(core_.dof()));
+  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("joint_station", core_.dof())));
 }
 
 void JointStationNode::tick(const runtime::Tick& tick) {

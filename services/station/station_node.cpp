@@ -1,21 +1,12 @@
 #include "station/station_node.hpp"
 
 #include "robots/scaled_mass_model.hpp"
+#include "runfolder/schema.hpp"
 #include "runtime/robot_setup.hpp"
 
 namespace teleop::station {
 
 namespace {
-std::vector<runtime::CsvRecorder::Column> columns(int n) {
-  using T = runtime::CsvRecorder::Type;
-  std::vector<runtime::CsvRecorder::Column> c = {{"t_ns", T::integer}, {"tick", T::integer}};
-  for (const char* p : {"ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy", "ref_vz"}) c.push_back({p, T::real});
-  for (const char* p : {"q", "dq", "tau"})
-    for (int i = 0; i < n; ++i) c.push_back({p + std::to_string(i), T::real});
-  for (const char* p : {"tip_x", "tip_y", "tip_z", "tip_vx", "tip_vy", "tip_vz"}) c.push_back({p, T::real});
-  return c;
-}
-
 control::PdGains gains_from(const config::ControlLawConfig& law) {
   return {runtime::to_joint_vector(law.kp_nm_per_rad), runtime::to_joint_vector(law.kd_nms_per_rad)};
 }
@@ -37,7 +28,7 @@ StationNode::StationNode(runtime::ServiceContext& ctx)
                                         runtime::to_joint_vector(robot.initial_q), form, gains_from(law),
                                         control::make_reference(*cfg_.reference));
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
-  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(model_->dof()));
+  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("station", model_->dof())));
 }
 
 void StationNode::tick(const runtime::Tick& tick) {

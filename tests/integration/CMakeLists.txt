@@ -9,7 +9,7 @@ add_executable(teleop_integration_tests
   joint_station_test.cpp
   seed000_test.cpp
 )
-target_link_libraries(teleop_integration_tests PRIVATE teleop_dds teleop_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(teleop_integration_tests PRIVATE teleop_dds teleop_runtime teleop_runfolder nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(teleop_integration_tests PRIVATE
   TELEOP_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
   TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "process.hpp"
+#include "runfolder/schema.hpp"
 
 namespace teleop::itest {
 namespace {
@@ -81,8 +82,8 @@ TEST(DelayEstimatorOverDds, ConstantDelaysClockOffsetAndAStep) {
   double before = -1;
   std::optional<double> settled_after_s;
   for (const auto& row : rows) {
-    const int64_t t = std::stoll(row.at("t_ns"));
-    const double p50 = std::stod(row.at("reference.fwd_p50_ms"));
+    const int64_t t = std::stoll(row.at(runfolder::csv::t_ns));
+    const double p50 = std::stod(row.at(runfolder::csv::link("reference", ".fwd_p50_ms")));
     if (t > step_ns - 500'000'000LL && t < step_ns) before = p50;
     if (t < step_ns) continue;
     const bool within = std::abs(p50 - 200.0) <= 0.02 * 200.0;

@@ -19,6 +19,7 @@
 #include "dds/reader.hpp"
 #include "dds/topic.hpp"
 #include "process.hpp"
+#include "runfolder/schema.hpp"
 #include "runtime/messages.hpp"
 
 namespace teleop::itest {
@@ -39,23 +40,35 @@ struct Row {
   double qd[3] = {}, dqd[3] = {};
 };
 
-/// The rows of `<dir>/station.csv`, whose header must be t_ns,tick,qd0..2,dqd0..2 (no master columns).
+/// The rows of `<dir>/station.csv`, whose header must be the schema's joint_station columns for 3 joints
+/// (t_ns, tick, qd0..2, dqd0..2: no master columns); cells read by column name.
 std::vector<Row> read_log(const std::filesystem::path& file) {
+  namespace csv_col = runfolder::csv;
+  std::string expected;
+  for (const auto& c : runfolder::columns("joint_station", 3)) expected += (expected.empty() ? "" : ",") + c.name;
   std::ifstream in(file);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "t_ns,tick,qd0,qd1,qd2,dqd0,dqd1,dqd2");
+  EXPECT_EQ(line, expected);
+  std::map<std::string, std::size_t> at;
+  {
+    std::istringstream cells(line);
+    std::size_t k = 0;
+    for (std::string c; std::getline(cells, c, ',');) at[c] = k++;
+  }
   std::vector<Row> rows;
   while (std::getline(in, line)) {
     std::istringstream cells(line);
-    std::string c;
+    std::vector<std::string> c;
+    for (std::string cell; std::getline(cells, cell, ',');) c.push_back(cell);
+    if (c.size() != at.size()) continue;
     Row r;
-    std::getline(cells, c, ',');
-    r.t_ns = std::stoll(c);
-    std::getline(cells, c, ',');
-    r.tick = std::stoll(c);
-    for (double& v : r.qd) std::getline(cells, c, ','), v = std::stod(c);
-    for (double& v : r.dqd) std::getline(cells, c, ','), v = std::stod(c);
+    r.t_ns = std::stoll(c[at.at(csv_col::t_ns)]);
+    r.tick = std::stoll(c[at.at(csv_col::tick)]);
+    for (int i = 0; i < 3; ++i) {
+      r.qd[i] = std::stod(c[at.at(csv_col::joint(csv_col::qd, i))]);
+      r.dqd[i] = std::stod(c[at.at(csv_col::joint(csv_col::dqd, i))]);
+    }
     rows.push_back(r);
   }
   return rows;

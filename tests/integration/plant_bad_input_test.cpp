@@ -17,6 +17,7 @@
 #include "dds/topic.hpp"
 #include "dds/writer.hpp"
 #include "process.hpp"
+#include "runfolder/schema.hpp"
 #include "runtime/clock.hpp"
 #include "runtime/messages.hpp"
 
@@ -107,7 +108,8 @@ TEST(PlantOverDds, RejectsCorruptCommandsSaturatesAndEntersAndLeavesSafeStop) {
     EXPECT_NE(it, header.end()) << name;
     return static_cast<std::size_t>(it - header.begin());
   };
-  const auto mode = col("mode"), cmd_seq = col("cmd_seq"), tau0 = col("tau0");
+  namespace csv_col = runfolder::csv;
+  const auto mode = col(csv_col::mode), cmd_seq = col(csv_col::cmd_seq), tau0 = col(csv_col::joint(csv_col::tau, 0));
   std::vector<int> modes;  // the mode sequence with repeats removed
   int saturated_rows = 0;
   for (const auto& row : rows) {

@@ -7,10 +7,12 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <vector>
 
 #include "process.hpp"
+#include "runfolder/schema.hpp"
 
 namespace teleop::itest {
 namespace {
@@ -131,17 +133,32 @@ TEST(Seed000, Exp4UnderdampedLargeStepReachesTheSingularityAndThePlantStopsSafel
   std::ifstream csv(run.dir / "plant.csv");
   std::string header, line;
   std::getline(csv, header);
+  // Columns by the schema's names (common/runfolder/schema.hpp), not by position.
+  std::map<std::string, std::size_t> at;
+  {
+    std::stringstream cells(header);
+    std::size_t k = 0;
+    for (std::string cell; std::getline(cells, cell, ',');) at[cell] = k++;
+  }
+  namespace csv_col = runfolder::csv;
+  ASSERT_TRUE(at.count(csv_col::mode)) << header;
+  std::vector<std::size_t> q_at, tau_at;
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(at.count(csv_col::joint(csv_col::q, i)) && at.count(csv_col::joint(csv_col::tau, i))) << header;
+    q_at.push_back(at[csv_col::joint(csv_col::q, i)]);
+    tau_at.push_back(at[csv_col::joint(csv_col::tau, i)]);
+  }
   int faulted_rows = 0;
   std::string held_q;
   while (std::getline(csv, line)) {
     std::stringstream cells(line);
     std::vector<std::string> c;
     for (std::string cell; std::getline(cells, cell, ',');) c.push_back(cell);
-    if (c.size() < 14 || c[2] != "2") continue;  // columns t_ns, tick, mode, cmd_seq, cmd_state_seq, q0..q2, dq0..2, tau0..2
-    const std::string q = c[5] + "," + c[6] + "," + c[7];
+    if (c.size() != at.size() || c[at[csv_col::mode]] != "2") continue;  // 2: fault
+    const std::string q = c[q_at[0]] + "," + c[q_at[1]] + "," + c[q_at[2]];
     if (held_q.empty()) held_q = q;
     EXPECT_EQ(q, held_q);
-    for (int k = 11; k < 14; ++k) EXPECT_EQ(std::stod(c[k]), 0.0) << line;
+    for (const std::size_t k : tau_at) EXPECT_EQ(std::stod(c[k]), 0.0) << line;
     ++faulted_rows;
   }
   EXPECT_GT(faulted_rows, 1000);

@@ -1,6 +1,7 @@
 # unit tests: one subfolder per library or service core
 add_subdirectory(dds)
 add_subdirectory(analysis)
+add_subdirectory(runfolder)
 add_subdirectory(robots)
 add_subdirectory(launcher)
 add_subdirectory(config)
@@ -9,3 +10,4 @@ add_subdirectory(control)
 add_subdirectory(services)
 add_subdirectory(predictor)
 add_subdirectory(delay_estimator)
+add_subdirectory(results)

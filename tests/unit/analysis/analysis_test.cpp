@@ -12,12 +12,21 @@
 #include "analysis/csv_table.hpp"
 #include "analysis/run_analysis.hpp"
 #include "analysis/yaml_json.hpp"
+#include "runfolder/schema.hpp"
 
 namespace fs = std::filesystem;
 using namespace teleop;
 using namespace teleop::analysis;
 
 namespace {
+namespace csv = runfolder::csv;
+
+/// A CSV header row of column names (the schema's, or a deliberately unknown one).
+std::string header(const std::vector<std::string>& names) {
+  std::string h;
+  for (const auto& n : names) h += (h.empty() ? "" : ",") + n;
+  return h;
+}
 
 constexpr std::int64_t kStart = 1'700'000'000'000'000'000;  // a realistic CLOCK_REALTIME stamp [ns]
 constexpr std::int64_t kPeriod = 1'000'000;                 // 1 kHz
@@ -64,7 +73,7 @@ class RunFolder : public ::testing::Test {
 
   /// A controller CSV whose reference is the circle, one new sample per 1 ms tick stamped at the tick.
   void write_circle_controller(const std::string& name, int ticks) {
-    write_csv(name, "t_ns,tick,ref_seq,ref_t_ns,ref_x,ref_y,ref_z", ticks, [&](int i) {
+    write_csv(name, header({csv::t_ns, csv::tick, csv::ref_seq, csv::ref_t_ns, csv::ref_x, csv::ref_y, csv::ref_z}), ticks, [&](int i) {
       const std::int64_t t = kStart + i * kPeriod;
       return std::to_string(t) + "," + std::to_string(i) + "," + std::to_string(i) + "," + std::to_string(t) + "," +
              vec(circle(i * 1e-3));
@@ -73,7 +82,7 @@ class RunFolder : public ::testing::Test {
 
   /// A plant CSV whose tip is the circle `late_s` late.
   void write_late_plant(const std::string& name, int ticks, double late_s) {
-    write_csv(name, "t_ns,tick,mode,tip_x,tip_y,tip_z", ticks, [&](int i) {
+    write_csv(name, header({csv::t_ns, csv::tick, csv::mode, csv::tip_x, csv::tip_y, csv::tip_z}), ticks, [&](int i) {
       return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0," + vec(circle(i * 1e-3 - late_s));
     });
   }
@@ -113,7 +122,7 @@ TEST_F(RunFolder, StationTipWithConstantOffsetGivesThatOffsetAsRmsAndMax) {
   add_service("station", config::ServiceKind::station, "master");
   const Vector3 offset(0.0003, -0.0004, 0.0);  // 0.5 mm
   // Extra unknown columns and a different column order must not matter.
-  write_csv("station", "t_ns,tick,extra,tip_x,tip_y,tip_z,ref_x,ref_y,ref_z,q0", 10000, [&](int i) {
+  write_csv("station", header({csv::t_ns, csv::tick, "extra", csv::tip_x, csv::tip_y, csv::tip_z, csv::ref_x, csv::ref_y, csv::ref_z, csv::joint(csv::q, 0)}), 10000, [&](int i) {
     const double t = i * 1e-3;
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",42," + vec(circle(t) + offset) +
            "," + vec(circle(t)) + ",0.1";
@@ -133,7 +142,7 @@ TEST_F(RunFolder, StationTipWithConstantOffsetGivesThatOffsetAsRmsAndMax) {
 TEST_F(RunFolder, SettleWindowExcludesEarlySamples) {
   add_service("station", config::ServiceKind::station, "master");
   // 10 mm error before 3 s, 1 mm after: only the 1 mm may count.
-  write_csv("station", "t_ns,tick,ref_x,ref_y,ref_z,tip_x,tip_y,tip_z", 6000, [&](int i) {
+  write_csv("station", header({csv::t_ns, csv::tick, csv::ref_x, csv::ref_y, csv::ref_z, csv::tip_x, csv::tip_y, csv::tip_z}), 6000, [&](int i) {
     const double e = i < 3000 ? 0.010 : 0.001;
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0," + num(e) + ",0,0";
   });
@@ -164,7 +173,7 @@ TEST_F(RunFolder, PlantAgainstInterpolatedControllerReference) {
   // circle by exactly `lag` and is offset by 0.2 mm in y.
   const double lag = 0.004;
   const Vector3 offset(0, 0.0002, 0);
-  write_csv("ctrl", "t_ns,tick,state_seq,state_t_ns,ref_seq,ref_t_ns,ref_x,ref_y,ref_z,ref_vx,ref_vy,ref_vz", 10000,
+  write_csv("ctrl", header({csv::t_ns, csv::tick, csv::state_seq, csv::state_t_ns, csv::ref_seq, csv::ref_t_ns, csv::ref_x, csv::ref_y, csv::ref_z, csv::ref_vx, csv::ref_vy, csv::ref_vz}), 10000,
             [&](int i) {
               const int seq = i / 4;
               if (i < 10) return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0,0,0,0,0,0,0,0";
@@ -173,7 +182,7 @@ TEST_F(RunFolder, PlantAgainstInterpolatedControllerReference) {
                      "," + std::to_string(ref_t) + "," + vec(circle((ref_t - kStart) * 1e-9)) + ",0,0,0";
             });
   // Plant ticks are shifted by 0.5 ms against the reference stamps, so interpolation is exercised.
-  write_csv("slave", "t_ns,tick,mode,cmd_seq,tip_x,tip_y,tip_z,tip_vx,tip_vy,tip_vz", 10000, [&](int i) {
+  write_csv("slave", header({csv::t_ns, csv::tick, csv::mode, csv::cmd_seq, csv::tip_x, csv::tip_y, csv::tip_z, csv::tip_vx, csv::tip_vy, csv::tip_vz}), 10000, [&](int i) {
     const std::int64_t t = kStart + i * kPeriod + kPeriod / 2;
     return std::to_string(t) + "," + std::to_string(i) + ",0,0," + vec(circle((t - kStart) * 1e-9 - lag) + offset) +
            ",0,0,0";
@@ -205,7 +214,7 @@ TEST_F(RunFolder, PlantAgainstInterpolatedControllerReference) {
 }
 
 TEST(ReferenceSeries, DeduplicatesBySeqSortsByStampAndInterpolates) {
-  const CsvTable c({"t_ns", "ref_seq", "ref_t_ns", "ref_x", "ref_y", "ref_z"},
+  const CsvTable c({csv::t_ns, csv::ref_seq, csv::ref_t_ns, csv::ref_x, csv::ref_y, csv::ref_z},
                    {{1, 0, 0, 9, 9, 9},  // nothing received yet
                     {2, 2, 2000, 2, 0, 0},
                     {3, 1, 1000, 1, 0, 0},  // arrived out of order
@@ -225,7 +234,7 @@ TEST(ReferenceSeries, DeduplicatesBySeqSortsByStampAndInterpolates) {
 TEST_F(RunFolder, MissingFilesAreNamedAndDoNotThrow) {
   add_service("slave", config::ServiceKind::plant, "slave");
   add_service("ctrl", config::ServiceKind::controller, "slave");
-  write_csv("slave", "t_ns,tick,tip_x,tip_y,tip_z", 10, [&](int i) {
+  write_csv("slave", header({csv::t_ns, csv::tick, csv::tip_x, csv::tip_y, csv::tip_z}), 10, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0";
   });
   // ctrl.csv and every loop json are missing.
@@ -243,11 +252,11 @@ TEST_F(RunFolder, MissingFilesAreNamedAndDoNotThrow) {
 
 TEST_F(RunFolder, MissingColumnAndMissingRunFolderAreClearErrors) {
   add_service("station", config::ServiceKind::station, "master");
-  write_csv("station", "t_ns,tick,tip_x,tip_y,tip_z", 5, [&](int i) {
+  write_csv("station", header({csv::t_ns, csv::tick, csv::tip_x, csv::tip_y, csv::tip_z}), 5, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0";
   });
   const Summary s = analyse_run(scenario_, dir_, kStart);
-  EXPECT_NE(s.tracking.at("master").error.find("ref_x"), std::string::npos) << s.tracking.at("master").error;
+  EXPECT_NE(s.tracking.at("master").error.find(csv::ref_x), std::string::npos) << s.tracking.at("master").error;
   EXPECT_THROW(analyse_run(scenario_, dir_ / "nope", kStart), AnalysisError);
   try {
     CsvTable::read(dir_ / "absent.csv");
@@ -270,7 +279,7 @@ TEST_F(RunFolder, JointSpaceStationIsNoTipServiceItsRobotIsTrackedOnThePlant) {
   add_service("station", config::ServiceKind::station, "slave").joint_reference = config::JointReferenceConfig{};
   add_service("ctrl", config::ServiceKind::controller, "slave");
   add_service("plant", config::ServiceKind::plant, "slave");
-  write_csv("station", "t_ns,tick,qd0,qd1,qd2,dqd0,dqd1,dqd2", 10000, [&](int i) {
+  write_csv("station", header({csv::t_ns, csv::tick, csv::joint(csv::qd, 0), csv::joint(csv::qd, 1), csv::joint(csv::qd, 2), csv::joint(csv::dqd, 0), csv::joint(csv::dqd, 1), csv::joint(csv::dqd, 2)}), 10000, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0.1,0.1,-0.1,0,0,0";
   });
   write_circle_controller("ctrl", 10000);
@@ -288,7 +297,7 @@ TEST_F(RunFolder, JointSpaceStationIsNoTipServiceItsRobotIsTrackedOnThePlant) {
 
 TEST_F(RunFolder, RobotCommandedOnlyByAJointSpaceStationHasNoTrackingAndNoFileError) {
   add_service("station", config::ServiceKind::station, "arm").joint_reference = config::JointReferenceConfig{};
-  write_csv("station", "t_ns,tick,qd0,qd1,qd2,dqd0,dqd1,dqd2", 100, [&](int i) {
+  write_csv("station", header({csv::t_ns, csv::tick, csv::joint(csv::qd, 0), csv::joint(csv::qd, 1), csv::joint(csv::qd, 2), csv::joint(csv::dqd, 0), csv::joint(csv::dqd, 1), csv::joint(csv::dqd, 2)}), 100, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0,0,0,0";
   });
   write_loop("station", "station");
@@ -304,17 +313,17 @@ TEST_F(RunFolder, RobotCommandedOnlyByAJointSpaceStationHasNoTrackingAndNoFileEr
 }
 
 TEST_F(RunFolder, TruncatedLastRowIsSkippedAndCounted) {
-  std::ofstream(dir_ / "t.csv") << "t_ns,tick,x\n1,0,0.5\n2,1,0.25\n3,2";
+  std::ofstream(dir_ / "t.csv") << header({csv::t_ns, csv::tick, "x"}) << "\n1,0,0.5\n2,1,0.25\n3,2";
   const CsvTable t = CsvTable::read(dir_ / "t.csv");
   EXPECT_EQ(t.rows(), 2u);
   EXPECT_EQ(t.skipped_rows(), 1u);
-  EXPECT_EQ(t.col_i64("t_ns")[1], 2);
+  EXPECT_EQ(t.col_i64(csv::t_ns)[1], 2);
   EXPECT_DOUBLE_EQ(t.col("x")[1], 0.25);
 }
 
 TEST_F(RunFolder, SummaryJsonHasScenarioRunAndLoops) {
   add_service("station", config::ServiceKind::station, "master");
-  write_csv("station", "t_ns,tick,ref_x,ref_y,ref_z,tip_x,tip_y,tip_z", 4000, [&](int i) {
+  write_csv("station", header({csv::t_ns, csv::tick, csv::ref_x, csv::ref_y, csv::ref_z, csv::tip_x, csv::tip_y, csv::tip_z}), 4000, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0,0,0,0.002";
   });
   write_loop("station", "station");
@@ -350,7 +359,7 @@ TEST_F(RunFolder, LagErrorRemovesTheConfiguredCommandDelay) {
   write_circle_controller("ctrl", 10000);
   write_late_plant("plant", 10000, 0.5);
   const Vector3 offset(0, 0.0005, 0);
-  write_csv("station", "t_ns,tick,ref_x,ref_y,ref_z,tip_x,tip_y,tip_z", 10000, [&](int i) {
+  write_csv("station", header({csv::t_ns, csv::tick, csv::ref_x, csv::ref_y, csv::ref_z, csv::tip_x, csv::tip_y, csv::tip_z}), 10000, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + "," + vec(circle(i * 1e-3)) + "," +
            vec(circle(i * 1e-3) + offset);
   });

@@ -5,9 +5,11 @@
 #include <cmath>
 
 #include "analysis/step_response.hpp"
+#include "runfolder/schema.hpp"
 
 namespace teleop::analysis {
 namespace {
+namespace csv = runfolder::csv;
 
 constexpr std::int64_t kStart = 1'000'000'000'000LL;
 
@@ -20,7 +22,7 @@ CsvTable first_order_log(double step_s, double tau, const std::vector<double>& t
     for (double x : target) row.push_back(t < step_s ? 0.0 : x * (1 - std::exp(-(t - step_s) / tau)));
     rows.push_back(row);
   }
-  return CsvTable({"t_ns", "q0", "q1", "q2"}, rows);
+  return CsvTable({csv::t_ns, csv::joint(csv::q, 0), csv::joint(csv::q, 1), csv::joint(csv::q, 2)}, rows);
 }
 
 TEST(StepResponse, FirstOrderSettlesAtTauLn20) {
@@ -63,10 +65,10 @@ TEST(StepResponse, PlantFaultNamesTheFaultAndIsNeverStable) {
 
 TEST(StepResponse, UnusableTablesGiveAnErrorNotAnException) {
   const JointStep step{1.0, {0, 0, 0}, {0.1, 0.1, -0.1}};
-  const CsvTable no_q({"t_ns", "x"}, {{static_cast<double>(kStart), 0.0}});
+  const CsvTable no_q({csv::t_ns, "x"}, {{static_cast<double>(kStart), 0.0}});
   const auto r = analyse_step_response(no_q, step, kStart);
   EXPECT_FALSE(r.metrics.has_value());
-  EXPECT_NE(r.error.find("q0"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find(csv::joint(csv::q, 0)), std::string::npos) << r.error;
   // Nothing after the step time.
   const auto early = analyse_step_response(first_order_log(1.0, 0.3, step.target, 0.5), step, kStart);
   EXPECT_FALSE(early.metrics.has_value());

@@ -1,0 +1,311 @@
+#include "runfolder/schema.hpp"
+
+#include <initializer_list>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+namespace teleop::runfolder {
+
+namespace {
+using R = Repeat;
+using T = ColumnType;
+
+// Groups of columns that several kinds write, then each kind's layout as a concatenation of groups
+// in the order the node push()es them.
+constexpr ColumnSpec kTick[] = {
+    {csv::t_ns, R::once, T::integer, "ns", "time of the tick, CLOCK_REALTIME since the Unix epoch"},
+    {csv::tick, R::once, T::integer, "count", "tick index: 0, 1, ..."},
+};
+constexpr ColumnSpec kTaskReference[] = {
+    {csv::ref_x, R::once, T::real, "m", "reference tip position x (station: what its robot follows; "
+                                        "controller: its target, in its robot's frame)"},
+    {csv::ref_y, R::once, T::real, "m", "reference tip position y"},
+    {csv::ref_z, R::once, T::real, "m", "reference tip position z"},
+    {csv::ref_vx, R::once, T::real, "m/s", "reference tip velocity x"},
+    {csv::ref_vy, R::once, T::real, "m/s", "reference tip velocity y"},
+    {csv::ref_vz, R::once, T::real, "m/s", "reference tip velocity z"},
+};
+constexpr ColumnSpec kJointState[] = {
+    {csv::q, R::per_joint, T::real, "rad", "joint position"},
+    {csv::dq, R::per_joint, T::real, "rad/s", "joint velocity"},
+    {csv::tau, R::per_joint, T::real, "N m", "joint torque applied to the robot"},
+};
+constexpr ColumnSpec kTip[] = {
+    {csv::tip_x, R::once, T::real, "m", "its robot's tip position x (FK of q)"},
+    {csv::tip_y, R::once, T::real, "m", "tip position y"},
+    {csv::tip_z, R::once, T::real, "m", "tip position z"},
+    {csv::tip_vx, R::once, T::real, "m/s", "tip velocity x (J dq)"},
+    {csv::tip_vy, R::once, T::real, "m/s", "tip velocity y"},
+    {csv::tip_vz, R::once, T::real, "m/s", "tip velocity z"},
+};
+constexpr ColumnSpec kJointSetpoint[] = {
+    {csv::qd, R::per_joint, T::real, "rad", "joint setpoint published on <robot>/setpoint_js"},
+    {csv::dqd, R::per_joint, T::real, "rad/s", "joint setpoint velocity"},
+};
+constexpr ColumnSpec kPlantCommand[] = {
+    {csv::mode, R::once, T::integer, "enum", "0 following commands, 1 safe stop, 2 fault"},
+    {csv::cmd_seq, R::once, T::integer, "count", "sequence number of the command in use"},
+    {csv::cmd_state_seq, R::once, T::integer, "count", "sequence number of the state that command was computed on"},
+};
+constexpr ColumnSpec kPlantSingularity[] = {
+    {csv::singularity_measure, R::once, T::real, "1",
+     "sigma_min/sigma_max of a parallel mechanism's passive Jacobian; 1 for serial robots"},
+};
+constexpr ColumnSpec kControllerInputs[] = {
+    {csv::state_seq, R::once, T::integer, "count", "sequence number of the joint state in use"},
+    {csv::state_t_ns, R::once, T::integer, "ns", "source time stamp of that joint state"},
+    {csv::ref_seq, R::once, T::integer, "count", "sequence number of the reference sample in use"},
+    {csv::ref_t_ns, R::once, T::integer, "ns", "its source time stamp; 0 before a reference arrived"},
+};
+constexpr ColumnSpec kControllerOutputs[] = {
+    {csv::qd, R::per_joint, T::real, "rad", "joint target (IK of the target, or the joint reference)"},
+    {csv::dqd, R::per_joint, T::real, "rad/s", "joint target velocity"},
+    {csv::tau, R::per_joint, T::real, "N m", "commanded torque (after saturation)"},
+    {csv::q_used, R::per_joint, T::real, "rad", "joint position the law acted on (measured, or predicted)"},
+    {csv::dq_used, R::per_joint, T::real, "rad/s", "joint velocity the law acted on"},
+    {csv::horizon_ms, R::once, T::real, "ms", "predictor horizon plus state age (0 without predictor)"},
+};
+constexpr ColumnSpec kEstimatorLink[] = {
+    {".rtt_p50_ms", R::per_link, T::real, "ms", "round trip, median over the window"},
+    {".fwd_p50_ms", R::per_link, T::real, "ms", "one-way delay estimator -> responder, median"},
+    {".fwd_p99_ms", R::per_link, T::real, "ms", "one-way delay, 99th percentile"},
+    {".fwd_max_ms", R::per_link, T::real, "ms", "one-way delay, maximum"},
+    {".bound_ms", R::per_link, T::real, "ms", "upper bound of the one-way delay"},
+    {".offset_ms", R::per_link, T::real, "ms", "estimated clock offset responder - estimator"},
+    {".samples", R::per_link, T::integer, "count", "exchanges in the window"},
+};
+
+std::vector<ColumnSpec> concat(std::initializer_list<std::span<const ColumnSpec>> groups) {
+  std::vector<ColumnSpec> out;
+  for (const auto& g : groups) out.insert(out.end(), g.begin(), g.end());
+  return out;
+}
+
+const std::vector<CsvLayout>& layouts() {
+  static const std::vector<ColumnSpec> station = concat({kTick, kTaskReference, kJointState, kTip});
+  static const std::vector<ColumnSpec> joint_station = concat({kTick, kJointSetpoint});
+  static const std::vector<ColumnSpec> plant = concat({kTick, kPlantCommand, kJointState, kTip, kPlantSingularity});
+  static const std::vector<ColumnSpec> controller =
+      concat({kTick, kControllerInputs, kTaskReference, kControllerOutputs});
+  static const std::vector<ColumnSpec> estimator = concat({kTick, kEstimatorLink});
+  static const std::vector<CsvLayout> all = {
+      {"station", "a station with a task-space reference (master device and its reference)", station},
+      {"joint_station", "a station with `reference.space: joint` (publishes the joint setpoint only)", joint_station},
+      {"plant", "a plant (the simulated robot)", plant},
+      {"controller", "a controller; its law may add columns after these (below)", controller},
+      {"delay_estimator", "a delay estimator: the link columns repeat for each `<link>` of its `links`", estimator},
+  };
+  return all;
+}
+
+constexpr ColumnSpec kStateFeedbackIntegral[] = {
+    {csv::xi, R::per_joint, T::real, "rad s", "integrator state after this tick, xi += Ts (qd - q)"},
+};
+
+constexpr LawColumns kLawColumns[] = {
+    {"state_feedback_integral", kStateFeedbackIntegral},
+};
+
+constexpr FieldSpec kLoopFields[] = {
+    {loop::service, "all", "text", "the service's name"},
+    {loop::kind, "all", "text", "its kind: station, plant, controller, delay_estimator"},
+    {loop::robot, "all", "text", "its robot (empty for a delay_estimator)"},
+    {loop::nominal_rate_hz, "all", "Hz", "the scenario's rate_hz"},
+    {loop::rate_hz, "all", "Hz", "mean tick rate between the first and the last tick"},
+    {loop::ticks, "all", "count", "ticks run"},
+    {loop::jitter_p50_us, "all", "us", "median of \\|actual period - nominal period\\|"},
+    {loop::jitter_p99_us, "all", "us", "99th percentile of the same"},
+    {loop::jitter_max_us, "all", "us", "maximum of the same"},
+    {loop::overruns, "all", "count", "ticks that ended after the next deadline"},
+    {loop::skipped_deadlines, "all", "count", "deadlines not run because whole periods passed in a late tick"},
+    {loop::start_time_ns, "all", "ns", "the run's common start time (RunControl)"},
+    {loop::duration_s, "all", "s", "the run's duration"},
+    {loop::clock_offset_s, "all", "s", "the service's simulated clock offset; only when not 0"},
+    {"received.<topic>", "all", "count", "samples received per reader topic ({} for a station)"},
+    {"rejected.<topic>", "all", "count", "of those, samples dropped by the message checks"},
+    {"links.<topic>.offered", "plant, controller", "count", "samples offered to the link's impairment"},
+    {"links.<topic>.dropped", "plant, controller", "count", "samples lost by the impairment"},
+    {"links.<topic>.released", "plant, controller", "count", "samples released to the service"},
+    {"links.<topic>.overflow", "plant, controller", "count", "samples dropped because the delay line was full"},
+    {"links.<topic>.in_flight", "plant, controller", "count", "samples still delayed at the end"},
+    {"links.<topic>.impaired", "plant, controller", "bool", "the link has a `latency:` block"},
+    {"links.<topic>.delay_s", "plant, controller", "s", "impaired links: the constant delay"},
+    {"links.<topic>.jitter", "plant, controller", "text", "impaired links: none, uniform or normal"},
+    {"links.<topic>.jitter_s", "plant, controller", "s", "impaired links: the jitter's size"},
+    {"links.<topic>.loss_probability", "plant, controller", "1", "impaired links: probability of a loss"},
+    {"links.<topic>.seed", "plant, controller", "count", "impaired links: the random seed"},
+    {"links.<topic>.preserve_order", "plant, controller", "bool", "impaired links: samples released in order"},
+    {"links.<topic>.measured_delay_ms", "plant, controller", "ms",
+     "release time minus DDS source time stamp: samples (count), mean, p50, p99, max, min"},
+    {"rejected_by_reason.<topic>", "plant", "count",
+     "rejected commands by reason: wrong_robot, joint_count, non_finite, out_of_range"},
+    {loop::safe_stop_entries, "plant", "count", "times the plant entered its safe stop"},
+    {"replayed_periods", "plant", "count", "periods integrated after a late tick"},
+    {"saturated_steps", "plant", "count", "steps whose command was saturated to the model's limits"},
+    {"end_stop_hits", "plant", "count", "steps that hit a joint end stop"},
+    {loop::final_mode, "plant", "enum", "mode at the end: following, safe_stop, fault"},
+    {"fault.kind", "plant", "enum", "after a device fault: type_ii_singularity, loss_of_assembly"},
+    {"fault.time_s", "plant", "s", "time of the fault since the run start"},
+    {"fault.q_rad", "plant", "rad", "joint positions held from the fault on"},
+    {"fault.singularity_measure", "plant", "1", "singularity measure at the fault"},
+    {"fault.commands_ignored", "plant", "count", "commands received after the fault"},
+    {"commands_sent", "controller", "count", "commands published"},
+    {"saturated_commands", "controller", "count", "commands saturated to the model's limits"},
+    {"undefined_model_ticks", "controller", "count", "ticks where the model was undefined (no command)"},
+    {"unreachable_references", "station, controller", "count", "targets outside the robot's workspace"},
+    {loop::design, "controller", "object",
+     "the law's start-up design (docs/state_space.md): poles, gains, predicted_settling_time_s [s], "
+     "predicted_overshoot [1]; null if the law has none"},
+    {"predictor.mode", "controller", "enum", "with a predictor: its integration mode"},
+    {"predictor.horizon_s", "controller", "s", "with a predictor: the horizon at the end"},
+    {"predictor.window_samples", "controller", "count", "with a predictor: samples in its input window"},
+    {"predictor.horizon_changes", "controller", "count", "with a predictor: horizon changes applied"},
+    {"predictor.estimates_used", "controller", "count", "with a predictor: delay estimates used"},
+    {"predictor.clamped_ticks", "controller", "count", "with a predictor: ticks with a clamped horizon"},
+    {"predictor.rebuilds", "controller", "count", "with a predictor: window rebuilds"},
+    {"predictor.resyncs", "controller", "count", "with a predictor: resynchronisations"},
+    {"predictor.held_ticks", "controller", "count", "with a predictor: ticks with a held prediction"},
+    {"predictor.reanchors", "controller", "count", "with a predictor: re-anchorings"},
+    {"setpoints_published", "joint_station", "count", "joint setpoints published"},
+    {"probe_responder", "plant, controller", "count",
+     "when the service answers delay probes: answered, answered_clock, ignored, unknown_topic, dropped, "
+     "overflow"},
+    {"estimates.<link>.link", "delay_estimator", "text", "the link's name"},
+    {"estimates.<link>.responder", "delay_estimator", "text", "the service that answers its probes"},
+    {"estimates.<link>.topic", "delay_estimator", "text", "the data topic the link measures"},
+    {"estimates.<link>.valid", "delay_estimator", "bool", "enough samples for an estimate"},
+    {"estimates.<link>.samples", "delay_estimator", "count", "exchanges in the window"},
+    {"estimates.<link>.rtt_ms", "delay_estimator", "ms", "round trip: mean, p50, p99, max, min, jitter; samples"},
+    {"estimates.<link>.forward_ms", "delay_estimator", "ms", "one-way estimator -> responder, as rtt_ms"},
+    {"estimates.<link>.backward_ms", "delay_estimator", "ms", "one-way responder -> estimator, as rtt_ms"},
+    {"estimates.<link>.offset_ms", "delay_estimator", "ms", "clock offset responder - estimator"},
+    {"estimates.<link>.offset_measured", "delay_estimator", "bool", "the offset was measured (not assumed 0)"},
+    {"estimates.<link>.one_way_bound_ms", "delay_estimator", "ms", "upper bound of the one-way delay"},
+    {"estimates.<link>.sent", "delay_estimator", "count", "probes sent"},
+    {"estimates.<link>.received", "delay_estimator", "count", "replies received"},
+    {"estimates.<link>.lost", "delay_estimator", "count", "probes without a reply within probe_timeout_s"},
+    {"estimates.<link>.rejected", "delay_estimator", "count", "replies rejected (malformed, late)"},
+    {"foreign_replies", "delay_estimator", "count", "replies to another estimator's probes"},
+    {"unknown_link_replies", "delay_estimator", "count", "replies naming no link of this estimator"},
+};
+
+const char* to_name(Repeat r) {
+  switch (r) {
+    case Repeat::per_joint: return "per_joint";
+    case Repeat::per_link: return "per_link";
+    default: return "once";
+  }
+}
+
+/// The name a declaration shows in the docs: q0..q{n-1}, <link>.fwd_p50_ms.
+std::string shown_name(const ColumnSpec& c) {
+  const std::string n(c.name);
+  switch (c.repeat) {
+    case Repeat::per_joint: return n + "0.." + n + "{n-1}";
+    case Repeat::per_link: return "<link>" + n;
+    default: return n;
+  }
+}
+
+nlohmann::json columns_json(std::span<const ColumnSpec> cols) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& c : cols)
+    a.push_back({{"name", c.name},
+                 {"repeat", to_name(c.repeat)},
+                 {"type", c.type == ColumnType::integer ? "integer" : "real"},
+                 {"unit", c.unit},
+                 {"meaning", c.meaning}});
+  return a;
+}
+
+constexpr std::string_view kBegin = "<!-- runfolder-schema:begin (generated by teleop_runfolder_schema --update-doc) -->";
+constexpr std::string_view kEnd = "<!-- runfolder-schema:end -->";
+}  // namespace
+
+std::string csv::joint(std::string_view prefix, int i) { return std::string(prefix) + std::to_string(i); }
+std::string csv::link(std::string_view link_name, std::string_view suffix) {
+  return std::string(link_name) + std::string(suffix);
+}
+
+std::span<const CsvLayout> csv_layouts() { return layouts(); }
+
+const CsvLayout& csv_layout(std::string_view kind) {
+  for (const auto& l : layouts())
+    if (l.kind == kind) return l;
+  throw std::out_of_range("run-folder schema: no CSV layout for service kind '" + std::string(kind) + "'");
+}
+
+std::span<const LawColumns> law_columns() { return kLawColumns; }
+
+std::span<const ColumnSpec> law_columns(std::string_view law) {
+  for (const auto& l : kLawColumns)
+    if (l.law == law) return l.columns;
+  return {};
+}
+
+std::span<const FieldSpec> loop_fields() { return kLoopFields; }
+
+std::vector<Column> expand(std::span<const ColumnSpec> specs, int joints, std::span<const std::string> link_names) {
+  std::vector<Column> out;
+  // Links are the outer loop: a delay estimator writes all columns of one link, then the next.
+  std::vector<const ColumnSpec*> per_link;
+  for (const auto& c : specs) {
+    if (c.repeat == Repeat::once) out.push_back({std::string(c.name), c.type});
+    if (c.repeat == Repeat::per_joint)
+      for (int i = 0; i < joints; ++i) out.push_back({csv::joint(c.name, i), c.type});
+    if (c.repeat == Repeat::per_link) per_link.push_back(&c);
+  }
+  for (const auto& l : link_names)
+    for (const auto* c : per_link) out.push_back({csv::link(l, c->name), c->type});
+  return out;
+}
+
+std::vector<Column> columns(std::string_view kind, int joints, std::span<const ColumnSpec> extra,
+                            std::span<const std::string> link_names) {
+  auto out = expand(csv_layout(kind).columns, joints, link_names);
+  for (auto& c : expand(extra, joints)) out.push_back(std::move(c));
+  return out;
+}
+
+std::string to_json_text() {
+  nlohmann::json j;
+  j["csv"] = nlohmann::json::object();
+  for (const auto& l : layouts()) j["csv"][std::string(l.kind)] = columns_json(l.columns);
+  j["laws"] = nlohmann::json::object();
+  for (const auto& l : kLawColumns) j["laws"][std::string(l.law)] = columns_json(l.columns);
+  j["loop_json"] = nlohmann::json::array();
+  for (const auto& f : kLoopFields)
+    j["loop_json"].push_back({{"path", f.path}, {"kinds", f.kinds}, {"unit", f.unit}, {"meaning", f.meaning}});
+  return j.dump(2) + "\n";
+}
+
+std::string markdown_tables() {
+  std::ostringstream o;
+  o << kBegin << "\n";
+  for (const auto& l : layouts()) {
+    o << "\n**`" << l.kind << "`**: " << l.description << ".\n\n| column | unit | meaning |\n|---|---|---|\n";
+    for (const auto& c : l.columns) o << "| `" << shown_name(c) << "` | " << c.unit << " | " << c.meaning << " |\n";
+  }
+  for (const auto& l : kLawColumns) {
+    o << "\n**`controller`, law `" << l.law << "`** adds:\n\n| column | unit | meaning |\n|---|---|---|\n";
+    for (const auto& c : l.columns) o << "| `" << shown_name(c) << "` | " << c.unit << " | " << c.meaning << " |\n";
+  }
+  o << "\n**`<service>.loop.json`** fields (`<topic>`, `<link>`: one key per reader topic or link):\n\n"
+    << "| field | written by | unit | meaning |\n|---|---|---|---|\n";
+  for (const auto& f : kLoopFields)
+    o << "| `" << f.path << "` | " << f.kinds << " | " << f.unit << " | " << f.meaning << " |\n";
+  o << "\n" << kEnd;
+  return o.str();
+}
+
+std::string with_markdown_tables(const std::string& doc) {
+  const auto begin = doc.find(kBegin);
+  const auto end = doc.find(kEnd);
+  if (begin == std::string::npos || end == std::string::npos || end < begin)
+    throw std::invalid_argument("no '" + std::string(kBegin) + "' ... '" + std::string(kEnd) + "' markers");
+  return doc.substr(0, begin) + markdown_tables() + doc.substr(end + kEnd.size());
+}
+
+}  // namespace teleop::runfolder

@@ -1,0 +1,171 @@
+#pragma once
+/// The run folder's format, declared once: every `<service>.csv` column (name, unit, type, meaning)
+/// per service kind, the columns a control law adds, and every `<service>.loop.json` field with its
+/// unit. The nodes write their CSV headers from it, the analysis and the tests read columns by the
+/// names below, docs/summary.md is generated from it (`teleop_runfolder_schema --update-doc`, checked
+/// by a unit test), and `teleop_runfolder_schema --json` gives it to the Python results page.
+///
+/// DDS-free and dependency-free: only the standard library.
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace teleop::runfolder {
+
+/// How a CSV cell is written: integers exactly (time stamps, sequence numbers), the rest as doubles.
+enum class ColumnType { integer, real };
+
+/// How many columns one declaration stands for.
+enum class Repeat {
+  once,       ///< one column named `name`
+  per_joint,  ///< `name`0 .. `name`{n-1}, one per joint of the service's robot
+  per_link,   ///< `<link>name` for every link of a delay_estimator (`name` starts with '.')
+};
+
+/// One declared CSV column (or one column per joint / per link).
+struct ColumnSpec {
+  std::string_view name;     ///< the column name, or the prefix (per joint) / suffix (per link)
+  Repeat repeat;
+  ColumnType type;
+  std::string_view unit;     ///< SI unit ("ns", "m", "rad/s", "N m", ...), "ms", "1" (ratio) or "count"/"enum"
+  std::string_view meaning;  ///< one line for docs/summary.md
+};
+
+/// The CSV columns of one kind of service, in the order the node writes them.
+struct CsvLayout {
+  std::string_view kind;                ///< "station", "joint_station", "plant", "controller", "delay_estimator"
+  std::string_view description;         ///< which service writes this layout
+  std::span<const ColumnSpec> columns;
+};
+
+/// The columns a controller's law adds after the controller's own (e.g. the integrator state).
+struct LawColumns {
+  std::string_view law;  ///< the law's name in scenario files (config::to_string(Form))
+  std::span<const ColumnSpec> columns;
+};
+
+/// One field of `<service>.loop.json`. `path` is dotted; `<topic>`/`<link>` stand for keys.
+struct FieldSpec {
+  std::string_view path;
+  std::string_view kinds;    ///< "all", or the service kinds that write it (comma-separated)
+  std::string_view unit;     ///< as ColumnSpec::unit, plus "text", "bool", "object"
+  std::string_view meaning;
+};
+
+/// Column names that code reads or writes directly. Per-joint names are prefixes: joint(q, 2) = "q2".
+namespace csv {
+inline constexpr const char* t_ns = "t_ns";
+inline constexpr const char* tick = "tick";
+inline constexpr const char* mode = "mode";
+inline constexpr const char* cmd_seq = "cmd_seq";
+inline constexpr const char* cmd_state_seq = "cmd_state_seq";
+inline constexpr const char* state_seq = "state_seq";
+inline constexpr const char* state_t_ns = "state_t_ns";
+inline constexpr const char* ref_seq = "ref_seq";
+inline constexpr const char* ref_t_ns = "ref_t_ns";
+inline constexpr const char* ref_x = "ref_x";
+inline constexpr const char* ref_y = "ref_y";
+inline constexpr const char* ref_z = "ref_z";
+inline constexpr const char* ref_vx = "ref_vx";
+inline constexpr const char* ref_vy = "ref_vy";
+inline constexpr const char* ref_vz = "ref_vz";
+inline constexpr const char* tip_x = "tip_x";
+inline constexpr const char* tip_y = "tip_y";
+inline constexpr const char* tip_z = "tip_z";
+inline constexpr const char* tip_vx = "tip_vx";
+inline constexpr const char* tip_vy = "tip_vy";
+inline constexpr const char* tip_vz = "tip_vz";
+inline constexpr const char* singularity_measure = "singularity_measure";
+inline constexpr const char* horizon_ms = "horizon_ms";
+// per joint (prefixes)
+inline constexpr const char* q = "q";
+inline constexpr const char* dq = "dq";
+inline constexpr const char* tau = "tau";
+inline constexpr const char* qd = "qd";
+inline constexpr const char* dqd = "dqd";
+inline constexpr const char* q_used = "q_used";
+inline constexpr const char* dq_used = "dq_used";
+inline constexpr const char* xi = "xi";
+
+/// The x, y, z columns of a reference position and of a tip position, in that order.
+inline constexpr const char* ref_xyz[3] = {ref_x, ref_y, ref_z};
+inline constexpr const char* tip_xyz[3] = {tip_x, tip_y, tip_z};
+
+/// The column of joint `i` of a per-joint group: joint("q", 2) = "q2".
+std::string joint(std::string_view prefix, int i);
+/// The column `suffix` (e.g. ".fwd_p50_ms") of delay-estimator link `link`.
+std::string link(std::string_view link_name, std::string_view suffix);
+}  // namespace csv
+
+/// loop.json field names that code writes or reads directly (top-level keys unless said otherwise).
+namespace loop {
+inline constexpr const char* service = "service";
+inline constexpr const char* kind = "kind";
+inline constexpr const char* robot = "robot";
+inline constexpr const char* nominal_rate_hz = "nominal_rate_hz";
+inline constexpr const char* rate_hz = "rate_hz";
+inline constexpr const char* ticks = "ticks";
+inline constexpr const char* jitter_p50_us = "jitter_p50_us";
+inline constexpr const char* jitter_p99_us = "jitter_p99_us";
+inline constexpr const char* jitter_max_us = "jitter_max_us";
+inline constexpr const char* overruns = "overruns";
+inline constexpr const char* skipped_deadlines = "skipped_deadlines";
+inline constexpr const char* start_time_ns = "start_time_ns";
+inline constexpr const char* duration_s = "duration_s";
+inline constexpr const char* clock_offset_s = "clock_offset_s";
+inline constexpr const char* probe_responder = "probe_responder";
+inline constexpr const char* received = "received";
+inline constexpr const char* rejected = "rejected";
+inline constexpr const char* links = "links";
+inline constexpr const char* measured_delay_ms = "measured_delay_ms";  ///< in links.<topic>
+inline constexpr const char* safe_stop_entries = "safe_stop_entries";
+inline constexpr const char* final_mode = "final_mode";
+inline constexpr const char* fault = "fault";
+inline constexpr const char* design = "design";
+inline constexpr const char* predictor = "predictor";
+inline constexpr const char* estimates = "estimates";
+inline constexpr const char* estimate_responder = "responder";  ///< in estimates.<link>
+inline constexpr const char* estimate_topic = "topic";          ///< in estimates.<link>
+inline constexpr const char* estimate_link = "link";            ///< in estimates.<link>
+inline constexpr const char* estimate_forward_ms = "forward_ms";  ///< in estimates.<link>
+inline constexpr const char* estimate_bound_ms = "one_way_bound_ms";  ///< in estimates.<link>
+inline constexpr const char* estimate_offset_ms = "offset_ms";  ///< in estimates.<link>
+}  // namespace loop
+
+/// Every service kind's CSV layout ("station" is a task-space station, "joint_station" a station with
+/// a joint-space reference). Every layout starts with t_ns, tick.
+std::span<const CsvLayout> csv_layouts();
+/// The layout of `kind`; throws std::out_of_range naming it if unknown.
+const CsvLayout& csv_layout(std::string_view kind);
+/// Every law that adds controller columns, with its columns.
+std::span<const LawColumns> law_columns();
+/// The columns `law` adds to the controller's CSV (empty for a law that adds none).
+std::span<const ColumnSpec> law_columns(std::string_view law);
+/// Every loop.json field.
+std::span<const FieldSpec> loop_fields();
+
+/// A concrete CSV column of one service: its name and type.
+struct Column {
+  std::string name;
+  ColumnType type;
+};
+
+/// The columns of `specs` for a robot of `joints` joints and a delay estimator's `link_names`.
+std::vector<Column> expand(std::span<const ColumnSpec> specs, int joints,
+                           std::span<const std::string> link_names = {});
+/// The columns of a service of `kind` (csv_layout(kind), expanded), followed by `extra`'s (a law's).
+std::vector<Column> columns(std::string_view kind, int joints, std::span<const ColumnSpec> extra = {},
+                            std::span<const std::string> link_names = {});
+
+/// The schema as JSON text: {"csv": {kind: [{name, repeat, type, unit, meaning}]},
+/// "laws": {law: [...]}, "loop_json": [{path, kinds, unit, meaning}]}.
+std::string to_json_text();
+/// The markdown tables of docs/summary.md's CSV and loop.json sections (what --update-doc writes
+/// between the `<!-- runfolder-schema:begin -->` and `<!-- runfolder-schema:end -->` markers).
+std::string markdown_tables();
+/// `doc` with the text between the markers replaced by markdown_tables(); throws
+/// std::invalid_argument if the markers are missing.
+std::string with_markdown_tables(const std::string& doc);
+
+}  // namespace teleop::runfolder

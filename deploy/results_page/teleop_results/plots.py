@@ -1,0 +1,232 @@
+"""The figures of the results page, drawn by matplotlib (Debian's python3-matplotlib) as SVG.
+
+seed 002: (a) tip trajectories in the circle's plane, (b) tracking error over time (log axis);
+seed 000: q_i(t) - start_i after the step, with the targets, the settling band, the measured and the
+predicted settling times and the plant's fault.
+"""
+import math
+import textwrap
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, no display
+import matplotlib.pyplot as plt  # noqa: E402
+
+MAX_POINTS = 2000          # per plotted series, so an SVG stays small
+ERROR_FLOOR_MM = 1e-3      # log axis floor: smaller errors (and exact zeros) are drawn on it
+ERROR_CEIL_MM = 1e3        # log axis ceiling: an unstable run is clipped here
+STEP_Y_LIMIT = 4.0         # seed 000 plots: the y axis is clipped at this many times the largest step
+COLORS = {"ref": "#999999", "master": "#1f77b4", "slave": "#d62728", "lag": "#2ca02c"}
+JOINT_COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"]
+FAULT_COLOR = "#d62728"
+CAPTION_WIDTH = 150        # characters per caption line
+
+# Reproducible files: the same data gives the same bytes (no date, fixed element ids).
+plt.rcParams["svg.hashsalt"] = "teleop-results"
+plt.rcParams["svg.fonttype"] = "none"  # text stays text: searchable, smaller
+plt.rcParams["font.size"] = 9
+
+
+def decimate(points, n=MAX_POINTS):
+    """Every k-th point so that about n remain (smooth trajectories)."""
+    k = max(1, math.ceil(len(points) / n))
+    return points[::k] + ([points[-1]] if points and (len(points) - 1) % k else [])
+
+
+def decimate_min_max(points, n=MAX_POINTS):
+    """Per bucket its minimum and maximum, in time order, so that spikes survive (about n points)."""
+    buckets = max(1, n // 2)
+    k = max(1, math.ceil(len(points) / buckets))
+    out = []
+    for i in range(0, len(points), k):
+        chunk = points[i:i + k]
+        lo = min(chunk, key=lambda p: p[1])
+        hi = max(chunk, key=lambda p: p[1])
+        out.extend(sorted({lo, hi}, key=lambda p: p[0]))
+    return out
+
+
+
+
+def series_style(label, master, slave):
+    """(color, line style) of a series by its label."""
+    if label == "reference":
+        return COLORS["ref"], (0, (4, 3))
+    if "lag" in label:
+        return COLORS["lag"], "-"
+    if master and label.startswith(master):
+        return COLORS["master"], "-"
+    return COLORS["slave"], "-"
+
+
+def _xy(points):
+    pts = [(x, y) for x, y in points if math.isfinite(x) and math.isfinite(y)]
+    return [p[0] for p in pts], [p[1] for p in pts]
+
+
+def _save(fig, path, caption):
+    """Writes `fig` with the caption lines under its axes."""
+    lines = [w for line in caption for w in textwrap.wrap(line, CAPTION_WIDTH)]
+    fig.text(0.01, 0.01, "\n".join(lines), ha="left", va="bottom", fontsize=8, color="#333")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, format="svg", metadata={"Date": None})
+    plt.close(fig)
+
+
+def seed002_caption(data, clipped):
+    lines = [f"(a) tips in the {data['plane']} plane over the whole run, each robot relative to the centre of its "
+             "own reference (its bounding box after settle), so both overlay; dashed: the reference.",
+             f"(b) |tip - reference| [mm] on a log axis: values below {ERROR_FLOOR_MM:g} mm are drawn at "
+             f"{ERROR_FLOOR_MM:g} mm" + (f", above {ERROR_CEIL_MM:g} mm at {ERROR_CEIL_MM:g} mm" if clipped else "")
+             + "; slave reference = controller's, interpolated at the plant's ticks; min/max per bucket."]
+    if data["notes"]:
+        lines.append("missing: " + "; ".join(data["notes"]))
+    return lines
+
+
+def write_seed002(path, scenario, data):
+    """(a) trajectories, equal aspect; (b) the error series over time on a log axis, with the settle time."""
+    err = {k: v for k, v in data["error"].items() if v}
+    peak = max((e for s in err.values() for _, e in s if math.isfinite(e)), default=0.0)
+    caption = seed002_caption(data, peak > ERROR_CEIL_MM)
+    n_lines = sum(len(textwrap.wrap(line, CAPTION_WIDTH)) for line in caption)
+    fig = plt.figure(figsize=(10, 5.2 + 0.16 * n_lines))
+    bottom = (0.5 + 0.16 * n_lines) / (5.2 + 0.16 * n_lines)
+    gs = fig.add_gridspec(1, 2, width_ratios=[1, 1.45], left=0.07, right=0.98, top=0.86, bottom=bottom + 0.04,
+                          wspace=0.22)
+    fig.suptitle(scenario, x=0.01, ha="left", fontweight="bold")
+
+    a = fig.add_subplot(gs[0])
+    traj = data["traj"]
+    radius = max((math.hypot(x, y) for x, y in traj.get("reference", [])), default=35.0) or 35.0
+    lim = math.ceil(radius * 1.5 / 5) * 5
+    for label in ["reference"] + [k for k in traj if k != "reference"]:
+        if label not in traj:
+            continue
+        color, style = series_style(label, data["master"], data["slave"])
+        a.plot(*_xy(decimate(traj[label])), color=color, linestyle=style,
+               linewidth=1.5 if label == "reference" else 1.0, label=label)
+    a.set_xlim(-lim, lim)
+    a.set_ylim(-lim, lim)
+    a.set_aspect("equal")
+    a.grid(True, color="#eee")
+    a.set_xlabel(f"{data['plane'][0]} - centre [mm]")
+    a.set_ylabel(f"{data['plane'][1]} - centre [mm]")
+    a.set_title("(a) tip trajectories", loc="left", fontweight="bold")
+    if traj:
+        a.legend(loc="lower left", bbox_to_anchor=(0, 1.06), ncol=2, fontsize=8, frameon=False)
+
+    b = fig.add_subplot(gs[1])
+    t_end = max((s[-1][0] for s in err.values()), default=10.0)
+    y_hi = min(ERROR_CEIL_MM, 10 ** math.ceil(math.log10(max(peak, 10 * ERROR_FLOOR_MM))))
+    for label, s in err.items():
+        color, style = series_style(label, data["master"], data["slave"])
+        x, y = _xy(decimate_min_max(s))
+        b.plot(x, [min(max(v, ERROR_FLOOR_MM), y_hi) for v in y], color=color, linestyle=style, linewidth=1.0,
+               label=label)
+    b.set_yscale("log")
+    b.set_xlim(0.0, t_end)
+    b.set_ylim(ERROR_FLOOR_MM, y_hi)
+    if 0 <= data["settle_s"] <= t_end:
+        b.axvline(data["settle_s"], color="#666", linestyle=(0, (2, 3)), linewidth=1)
+        b.annotate("settle", (data["settle_s"], ERROR_FLOOR_MM), xytext=(3, 3), textcoords="offset points",
+                   color="#666")
+    if not err:
+        b.text(0.5, 0.5, "no data", transform=b.transAxes, ha="center")
+    b.grid(True, which="major", color="#eee")
+    b.set_xlabel("time since run start [s]")
+    b.set_ylabel("error [mm] (log scale)")
+    b.set_title("(b) tracking error", loc="left", fontweight="bold")
+    if err:
+        b.legend(loc="lower left", bbox_to_anchor=(0, 1.06), ncol=2, fontsize=8, frameon=False)
+    _save(fig, path, caption)
+
+
+def step_caption(sr, data, clipped):
+    band = float(sr.get("band") or 0.05)
+    step_time = float(sr.get("step_time_s") or 0.0)
+    text = (f"q_i - start_i [rad] of the plant ({data['plant']}) against the time since the step (t = {step_time:g} s "
+            f"after the run start), min/max per bucket; dashed: the step targets; light bands: +/-{100 * band:g} % of "
+            "each joint's step around its target; short ticks on the time axis: measured settling time per joint "
+            "(summary.json step_response); dotted: the controller's predicted (linear) settling time.")
+    if isinstance(sr.get("fault"), dict):
+        text += " Red: the plant's fault; from then on the plant holds its state (motors off)."
+    if clipped:
+        text += f" The y axis is clipped at {STEP_Y_LIMIT:g} times the largest step."
+    if sr.get("from_scenario"):
+        text += " summary.json has no step_response: the step is the scenario's, no settling figures."
+    return [text]
+
+
+def predicted_settling(sr):
+    """The design's own linear loop on this step (its slowest joint), else the designed block's figure [s]."""
+    design = sr.get("design") if isinstance(sr.get("design"), dict) else {}
+    lin = sr.get("linear_prediction") if isinstance(sr.get("linear_prediction"), dict) else {}
+    lin_ts = lin.get("settling_time_s")
+    predicted = max(lin_ts) if isinstance(lin_ts, list) and lin_ts and \
+        all(isinstance(v, (int, float)) for v in lin_ts) else design.get("predicted_settling_time_s")
+    return predicted if isinstance(predicted, (int, float)) and math.isfinite(predicted) else None
+
+
+def write_step(path, scenario, sr, data):
+    """One panel: q_i - start_i against the time since the step, the targets (dashed), the settling band
+    around each, ticks at the measured settling times, the predicted settling time and the fault."""
+    series, steps = data["series"], data["steps"]
+    band = float(sr.get("band") or 0.05)
+    fault = sr.get("fault") if isinstance(sr.get("fault"), dict) else None
+    step_time = float(sr.get("step_time_s") or 0.0)
+    scale = max((abs(d) for d in steps), default=0.0) or 1e-3
+    t_end = max((s[-1][0] for s in series if s), default=1.0)
+    predicted = predicted_settling(sr)
+    fault_t = fault.get("time_s") if fault else None
+    fault_t = fault_t - step_time if isinstance(fault_t, (int, float)) else None
+    x_hi = max([t_end] + [v * 1.05 for v in (predicted, fault_t) if v is not None and v > 0])
+    x_lo = -data["pre_s"]
+
+    ys = [y for s in series for _, y in s] + [0.0] + [d * (1 + band) for d in steps] + [d * (1 - band) for d in steps]
+    lim = STEP_Y_LIMIT * scale
+    lo, hi = max(min(ys), -lim), min(max(ys), lim)
+    clipped = min(ys) < -lim or max(ys) > lim
+    pad = 0.06 * (hi - lo or 1.0)
+
+    caption = step_caption(sr, data, clipped)
+    n_lines = sum(len(textwrap.wrap(line, CAPTION_WIDTH)) for line in caption)
+    height = 5.0 + 0.16 * n_lines
+    fig, ax = plt.subplots(figsize=(10, height))
+    fig.subplots_adjust(left=0.08, right=0.98, top=0.80, bottom=(0.55 + 0.16 * n_lines) / height)
+    fig.suptitle(scenario, x=0.01, ha="left", fontweight="bold")
+    if fault_t is not None and x_lo <= fault_t <= x_hi:  # after the fault: the plant holds its state
+        ax.axvspan(fault_t, x_hi, color=FAULT_COLOR, alpha=0.05, linewidth=0)
+    for i, d in enumerate(steps):
+        color = JOINT_COLORS[i % len(JOINT_COLORS)]
+        if d:
+            ax.axhspan(d - band * abs(d), d + band * abs(d), color=color, alpha=0.12, linewidth=0)
+        ax.plot([x_lo, 0.0, 0.0, x_hi], [0.0, 0.0, d, d], color=color, linestyle=(0, (6, 3)), linewidth=1.0)
+    for i, s in enumerate(series):
+        ax.plot(*_xy(decimate_min_max(s)), color=JOINT_COLORS[i % len(JOINT_COLORS)], linewidth=1.4,
+                label=f"q{i} - start")
+    ax.plot([], [], color="#666", linestyle=(0, (6, 3)), label="targets")
+    ax.fill_between([], [], color="#cccccc", label=f"+/-{100 * band:g} % band")
+    for i, ts in enumerate(sr.get("settling_time_s") or []):
+        if isinstance(ts, (int, float)) and x_lo <= ts <= x_hi:
+            ax.plot([ts, ts], [0, 0.04], transform=ax.get_xaxis_transform(), linewidth=2.5,
+                    color=JOINT_COLORS[i % len(JOINT_COLORS)])
+    if predicted is not None and x_lo <= predicted <= x_hi:
+        ax.axvline(predicted, color="#444", linestyle=(0, (1, 2)), linewidth=1)
+        ax.annotate(f"predicted ts (linear) {predicted:.3g} s", (predicted, 0.96), xycoords=("data", "axes fraction"),
+                    xytext=(3, 0), textcoords="offset points", color="#444", va="top",
+                    bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
+    if fault_t is not None and x_lo <= fault_t <= x_hi:
+        ax.axvline(fault_t, color=FAULT_COLOR, linewidth=1.5)
+        ax.annotate(f"plant fault: {fault.get('kind', '?')} at {fault_t:.3g} s", (fault_t, 0.88),
+                    xycoords=("data", "axes fraction"), xytext=(3, 0), textcoords="offset points",
+                    color=FAULT_COLOR, va="top",
+                    bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
+    ax.set_xlim(x_lo, x_hi)
+    ax.set_ylim(lo - pad, hi + pad)
+    ax.grid(True, color="#eee")
+    ax.set_xlabel("time since the step [s]")
+    ax.set_ylabel("q - start [rad]")
+    ax.set_title("joint positions after the step", loc="left", fontweight="bold")
+    ax.legend(loc="lower left", bbox_to_anchor=(0, 1.02), ncol=len(series) + 2, fontsize=8, frameon=False)
+    _save(fig, path, caption)

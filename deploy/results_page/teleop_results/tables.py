@@ -1,0 +1,255 @@
+"""The tables of the results page: what each seed reports beside our figures from summary.json."""
+import datetime
+import math
+from xml.sax.saxutils import escape
+
+from .collect import first_of, service_roles
+
+#: What seed 002 reports per experiment (its text, not ours).
+SEED_REPORTS = {
+    "seed002_exp1": "master and slave converge to the circle within 2-3 s",
+    "seed002_exp2": "< 1 mm (< 0.2 mm master, < 0.5 mm slave)",
+    "seed002_exp3": "500 ms delay, no compensation: poor tracking / instability",
+    "seed002_exp4": "500 ms delay with predictor: < 0.5 mm",
+}
+BASE_EXPERIMENTS = list(SEED_REPORTS)
+
+#: Seed 000 chapter 4 (ts = 2.5 s, +/-5 % band, from theta = 0): the step [rad], the seed's controller and
+#: what it reports (its text, not ours; checked against the seed's sections 4.1-4.4).
+SEED000 = {
+    "seed000_exp1": ("(0.1, 0.1, -0.1)", "critically damped",
+                     "valid (the outputs reach values very close to the +/-5 % band at ts)"),
+    "seed000_exp2": ("(0.7, 0.7, -0.7)", "critically damped",
+                     "too slow: longer than ts = 2.5 s to enter the +/-5 % band (theta2 about 3.5 s); "
+                     "the linear design is not valid this far from theta = 0"),
+    "seed000_exp3": ("(0.1, 0.1, -0.1)", "underdamped, Mp = 0.4", "valid (meets ts and Mp approximately)"),
+    "seed000_exp4": ("(0.7, 0.7, -0.7)", "underdamped, Mp = 0.4",
+                     "never stabilises (neither the transient nor the steady state is met): not valid"),
+    "seed000_computed_torque": ("(0.7, 0.7, -0.7)", "computed torque",
+                                "(not run in the seed: its named future work)"),
+    "seed000_exp1_exact": ("(0.1, 0.1, -0.1)", "exact settling (whole 3-pole block settles at ts)",
+                           "(not in the seed)"),
+    "seed000_exp3_exact": ("(0.1, 0.1, -0.1)", "exact underdamped (block overshoot Mp and settling ts exact)",
+                           "(not in the seed)"),
+}
+SEED000_EXPERIMENTS = list(SEED000)
+
+
+def fnum(v, digits=3):
+    return f"{v:.{digits}f}" if isinstance(v, (int, float)) and v is not None and math.isfinite(v) else "n/a"
+
+
+def triple(tr):
+    if not tr or tr.get("rms_mm") is None:
+        return "n/a"
+    return f"{fnum(tr['rms_mm'])} / {fnum(tr['p99_mm'])} / {fnum(tr['max_mm'])}"
+
+
+def base_experiment(scenario, bases=BASE_EXPERIMENTS):
+    """The longest of `bases` that `scenario` is or is a variant of (`<base>_...`), or None."""
+    found = [b for b in bases if scenario == b or scenario.startswith(b + "_")]
+    return max(found, key=len) if found else None
+
+
+def gnum(v):
+    """A scenario value as written: numbers with %g, lists in brackets, anything else as text."""
+    if isinstance(v, bool) or v is None:
+        return str(v)
+    if isinstance(v, (int, float)):
+        return f"{v:g}"
+    if isinstance(v, list):
+        return "[" + ", ".join(gnum(x) for x in v) + "]"
+    return str(v)
+
+
+def vector(vs):
+    return "(" + ", ".join(gnum(v) for v in vs) + ")"
+
+
+def per_joint(values, scale=1.0, digits=3):
+    """'a / b / c' of a per-joint list; '-' for null (or non-numeric) entries."""
+    if not isinstance(values, list):
+        return "n/a"
+    return " / ".join(fnum(v * scale, digits) if isinstance(v, (int, float)) else "-" for v in values)
+
+
+def describe_control(cfg):
+    """The design of a controller from its scenario `control` block: law, pole set, ts, Mp, gains."""
+    c = cfg.get("control") if isinstance(cfg, dict) else None
+    if not isinstance(c, dict) or not c.get("law"):
+        return "n/a"
+    law, parts = c["law"], [str(c["law"])]
+    if law == "state_feedback_integral":
+        if "gains" in c:
+            parts.append("given gains")
+        elif c.get("design") == "lqr":
+            parts.append("LQR")
+        else:
+            parts.append(f"{c.get('poles', 'critically_damped')} poles")
+    if c.get("settling_time_s") is not None:
+        parts.append(f"ts = {gnum(c['settling_time_s'])} s")
+    if c.get("overshoot") is not None:
+        parts.append(f"Mp = {gnum(c['overshoot'])}")
+    if c.get("band") is not None and c.get("band") != 0.05:
+        parts.append(f"band {gnum(c['band'])}")
+    if law != "state_feedback_integral" and c.get("settling_time_s") is None:
+        parts += [f"{k} = {gnum(c[k])}" for k in ("kp", "kd") if k in c]
+    if c.get("operating_point") is not None:
+        parts.append(f"linearised at {gnum(c['operating_point'])}")
+    return ", ".join(parts)
+
+
+def step_outcome(sr):
+    """The outcome of a step response; a plant fault named with its time after the step."""
+    fault = sr.get("fault")
+    if isinstance(fault, dict):
+        text = f"plant fault: {fault.get('kind', '?')}"
+        if isinstance(fault.get("time_s"), (int, float)):
+            text += f" at {fault['time_s'] - float(sr.get('step_time_s') or 0.0):.3f} s after the step"
+        extra = []
+        if isinstance(fault.get("singularity_measure"), (int, float)):
+            extra.append(f"singularity measure {fault['singularity_measure']:.2g}")
+        if isinstance(fault.get("q_rad"), list):
+            extra.append(f"q = {vector([round(v, 3) if isinstance(v, float) else v for v in fault['q_rad']])} rad")
+        if isinstance(fault.get("commands_ignored"), (int, float)):
+            extra.append(f"{fault['commands_ignored']:g} commands ignored")
+        return text + (f" ({', '.join(extra)})" if extra else "")
+    if sr.get("error"):
+        return f"n/a: {sr['error']}"
+    return str(sr.get("outcome") or "n/a")
+
+
+def step_row(scenario, run_dir, summary, sr, seed):
+    """The cells of a seed 000 table row from a run (without the plot cell)."""
+    start, target = sr.get("start_rad") or [], sr.get("target_rad") or []
+    step = vector(target) if not any(start) else f"{vector(start)} -> {vector(target)}"
+    services = ((summary.get("scenario") or {}).get("services") or {})
+    controller = sr.get("controller_service") or first_of(service_roles(run_dir, summary), "controller")[0]
+    design = describe_control(services.get(controller)) if controller else "n/a (no controller)"
+    rid = summary["run"].get("run_id", run_dir.name)
+    ts = sr.get("settling_time_s")
+    if isinstance(ts, list) and ts:
+        worst = max(ts) if all(isinstance(v, (int, float)) for v in ts) else None
+        settling = f"{fnum(worst) if worst is not None else 'not settled'}<br>({per_joint(ts)})"
+    else:
+        settling = "n/a"
+    d = sr.get("design") if isinstance(sr.get("design"), dict) else {}
+    lin = sr.get("linear_prediction") if isinstance(sr.get("linear_prediction"), dict) else {}
+    lin_ts, lin_os = lin.get("settling_time_s"), lin.get("overshoot")
+    if isinstance(lin_ts, list) and lin_ts and isinstance(lin_os, list) and lin_os:
+        worst = max(lin_ts) if all(isinstance(v, (int, float)) for v in lin_ts) else None
+        predicted = f"{fnum(worst) if worst is not None else 'not settled'} s / {fnum(100 * max(lin_os), 1)} %"
+        if isinstance(d.get("predicted_settling_time_s"), (int, float)):
+            predicted += f"<br>(block {fnum(d['predicted_settling_time_s'])} s)"
+    elif d.get("predicted_settling_time_s") is not None or d.get("predicted_overshoot") is not None:
+        os_p = d.get("predicted_overshoot")
+        predicted = f"{fnum(d.get('predicted_settling_time_s'))} s / " + \
+                    (f"{fnum(100 * os_p, 1)} %" if isinstance(os_p, (int, float)) else "n/a")
+    else:
+        predicted = "n/a"
+    overshoot = per_joint(sr.get("overshoot"), 100, 1)
+    sse = per_joint(sr.get("steady_state_error_rad"), 1e3, 2)
+    outcome = step_outcome(sr) if not sr.get("from_scenario") else "n/a: no step_response in summary.json"
+    return [scenario, step, design, seed, f"`{rid}`<br>{run_date(summary)}",
+            settling, predicted, overshoot, sse, outcome]
+
+
+def run_date(summary):
+    ns = summary.get("run", {}).get("start_time_ns")
+    if not ns:
+        return "?"
+    return datetime.datetime.fromtimestamp(ns / 1e9, datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+
+
+
+def cell(text):
+    """Text safe inside a markdown table cell."""
+    return escape(str(text)).replace("|", "\\|").replace("\n", " ")
+
+
+
+# ----------------------------------------------------------------------------- seed 002 rows
+
+SEED002_HEADER = [
+    "| experiment | seed 002 reports | run | master rms / p99 / max [mm] | slave rms / p99 / max [mm] "
+    "| slave lag rms / max [mm] | plot |",
+    "|---|---|---|---|---|---|---|"]
+DELAY_HEADER = [
+    "| experiment | link | injected | measured p50 | measured p99 | estimator p50 | estimator bound |",
+    "|---|---|---|---|---|---|---|"]
+
+
+def seed002_reports(scenario):
+    """What seed 002 reports for `scenario` (or for the experiment it is a variant of)."""
+    base = base_experiment(scenario)
+    if scenario in SEED_REPORTS:
+        return SEED_REPORTS[scenario]
+    return f"(variant of {base[len('seed002_'):]}) {SEED_REPORTS[base]}" if base else ""
+
+
+def seed002_row(scenario, run_dir, summary, plot):
+    """The seed 002 table row of `scenario`'s run (None: not run yet); `plot` is the plot cell."""
+    seed = seed002_reports(scenario)
+    if not run_dir:
+        return f"| {scenario} | {seed} | not run yet | | | | |"
+    roles = service_roles(run_dir, summary)
+    _, master = first_of(roles, "station")
+    _, slave = first_of(roles, "plant")
+    tracking = summary.get("tracking", {})
+    st = tracking.get(slave, {}) if slave else {}
+    lag = "n/a"
+    if st.get("lag_rms_mm") is not None:
+        lag = f"{fnum(st['lag_rms_mm'])} / {fnum(st['lag_max_mm'])} (shift {fnum(1e3 * st.get('lag_shift_s', 0), 0)} ms)"
+    rid = summary["run"].get("run_id", run_dir.name)
+    return (f"| {scenario} | {seed} | `{rid}`<br>{run_date(summary)} | "
+            f"{triple(tracking.get(master)) if master else 'n/a'} | {triple(st)} | {lag} | {plot} |")
+
+
+def delay_rows(scenario, summary):
+    """One delay-table row per impaired link of the run: injected, measured, estimated [ms]."""
+    rows = []
+    for key, d in sorted((summary.get("delay") or {}).items()):
+        inj, meas, est = d.get("injected") or {}, d.get("measured_ms") or {}, d.get("estimator") or {}
+        fwd = est.get("forward_ms") or {}
+        rows.append(f"| {scenario} | `{key}` | {fnum(inj.get('delay_ms'), 1)} | {fnum(meas.get('p50'), 1)} | "
+                    f"{fnum(meas.get('p99'), 1)} | {fnum(fwd.get('p50'), 1)} | "
+                    f"{fnum(est.get('one_way_bound_ms'), 1)} |")
+    return rows
+
+
+# ----------------------------------------------------------------------------- seed 000 rows
+
+SEED000_HEADER = [
+    "| experiment | step [rad] | design | seed 000 reports | run | settling time [s]: worst<br>(q0 / q1 / q2) "
+    "| predicted (linear loop) ts / overshoot | overshoot [%] | steady-state error [mrad] | outcome | plot |",
+    "|---|---|---|---|---|---|---|---|---|---|---|"]
+
+
+def seed000_reports(scenario):
+    """(step, design, what seed 000 reports) for `scenario` or the experiment it is a variant of."""
+    base = base_experiment(scenario, SEED000_EXPERIMENTS)
+    seed_step, seed_design, seed = SEED000.get(scenario) or SEED000.get(base) or ("", "", "")
+    if scenario not in SEED000 and base:
+        seed = f"(variant of {base[len('seed000_'):]}) {seed}"
+    return seed_step, seed_design, seed
+
+
+def seed000_not_run_row(scenario):
+    seed_step, seed_design, seed = seed000_reports(scenario)
+    return f"| {scenario} | {seed_step} | {seed_design} | {seed} | not run yet | | | | | | |"
+
+
+def seed000_error_row(scenario, run_dir, summary, error):
+    """The row of a run whose step response cannot be read."""
+    seed = seed000_reports(scenario)[2]
+    rid = summary["run"].get("run_id", run_dir.name)
+    controller = first_of(service_roles(run_dir, summary), "controller")[0]
+    design = describe_control(((summary.get("scenario") or {}).get("services") or {}).get(controller))
+    return (f"| {scenario} | n/a | {cell(design)} | {seed} | `{rid}`<br>{run_date(summary)} | | | | | "
+            f"n/a: {cell(error)} | |")
+
+
+def seed000_row(scenario, run_dir, summary, sr, plot):
+    """The seed 000 table row of a run with step response `sr`; `plot` is the plot cell."""
+    cells = step_row(scenario, run_dir, summary, sr, seed000_reports(scenario)[2])
+    return "| " + " | ".join(cell(c) if k in (2, 3, 9) else c for k, c in enumerate(cells)) + f" | {plot} |"

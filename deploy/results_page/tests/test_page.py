@@ -1,0 +1,123 @@
+"""The results page rendered by the real command (deploy/results, which installs matplotlib when it is
+missing) from the committed fixture run folders (tests/fixtures/runs: real short runs, rows trimmed)
+into a temporary folder."""
+import json
+import subprocess
+import sys
+import tempfile
+import unittest
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[3]
+sys.path.insert(0, str(REPO / "deploy" / "results_page"))
+
+from teleop_results import tables  # noqa: E402
+
+FIXTURES = REPO / "tests" / "fixtures" / "runs"
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+def render(docs):
+    r = subprocess.run([str(REPO / "deploy" / "results"), "--runs-root", str(FIXTURES), "--docs", str(docs)],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise AssertionError(f"deploy/results failed ({r.returncode}):\n{r.stdout}\n{r.stderr}")
+    return r
+
+
+class PageTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.docs = Path(cls.tmp.name) / "docs"
+        cls.output = render(cls.docs)
+        cls.page = (cls.docs / "results.md").read_text()
+        cls.runs = {}
+        for d in FIXTURES.iterdir():
+            summary = json.loads((d / "summary.json").read_text())
+            cls.runs[summary["scenario"]["scenario"]] = (d, summary)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def row(self, scenario):
+        rows = [line for line in self.page.splitlines() if line.startswith(f"| {scenario} |")]
+        self.assertTrue(rows, f"no table row for {scenario}")
+        return rows[0]
+
+    def test_fixture_has_both_seeds(self):
+        self.assertIn("seed002_exp4", self.runs)
+        self.assertIn("seed000_exp1", self.runs)
+        self.assertIn("wrote", self.output.stdout)
+
+    def test_seed002_row_has_the_summary_figures(self):
+        d, summary = self.runs["seed002_exp4"]
+        row = self.row("seed002_exp4")
+        self.assertIn(summary["run"]["run_id"], row)
+        for robot in ("master", "slave"):
+            t = summary["tracking"][robot]
+            self.assertIn(f"{t['rms_mm']:.3f} / {t['p99_mm']:.3f} / {t['max_mm']:.3f}", row)
+        slave = summary["tracking"]["slave"]
+        self.assertIn(f"{slave['lag_rms_mm']:.3f} / {slave['lag_max_mm']:.3f} (shift 500 ms)", row)
+        self.assertIn(tables.SEED_REPORTS["seed002_exp4"], row)
+
+    def test_delay_rows_have_injected_measured_and_estimated(self):
+        _, summary = self.runs["seed002_exp4"]
+        self.assertTrue(summary["delay"])
+        for key, d in summary["delay"].items():
+            line = next(l for l in self.page.splitlines() if f"| `{key}` |" in l)
+            self.assertIn(f"| {d['injected']['delay_ms']:.1f} | {d['measured_ms']['p50']:.1f} |", line)
+            if d.get("estimator"):
+                self.assertIn(f"| {d['estimator']['forward_ms']['p50']:.1f} |", line)
+
+    def test_seed000_row_has_the_step_response(self):
+        _, summary = self.runs["seed000_exp1"]
+        sr = summary["step_response"]["spm"]
+        row = self.row("seed000_exp1")
+        self.assertIn(f"{max(sr['settling_time_s']):.3f}<br>(" +
+                      " / ".join(f"{v:.3f}" for v in sr["settling_time_s"]) + ")", row)
+        self.assertIn(" / ".join(f"{100 * v:.1f}" for v in sr["overshoot"]), row)
+        self.assertIn(" / ".join(f"{1e3 * v:.2f}" for v in sr["steady_state_error_rad"]), row)
+        self.assertIn(sr["outcome"], row)
+        self.assertIn("state_feedback_integral, critically_damped poles, ts = 2.5 s", row)
+
+    def test_scenarios_without_a_run_say_so(self):
+        self.assertIn("not run yet", self.row("seed002_exp1"))
+        self.assertIn("not run yet", self.row("seed000_exp4"))
+
+    def test_every_plot_is_a_valid_svg_and_linked(self):
+        for scenario in self.runs:
+            f = self.docs / "results" / f"{scenario}.svg"
+            self.assertTrue(f.is_file(), f)
+            root = ET.parse(f).getroot()
+            self.assertEqual(root.tag, f"{SVG}svg")
+            self.assertGreater(len(list(root.iter(f"{SVG}path"))), 10, f"{f}: no drawn data")
+            text = "".join(root.itertext())
+            self.assertIn(scenario, text)  # the title
+            self.assertIn(f"[svg](results/{scenario}.svg)", self.row(scenario))
+            self.assertIn(f"](results/{scenario}.svg)", self.page.split("## " + scenario, 1)[1])
+        self.assertEqual(sorted(p.stem for p in (self.docs / "results").iterdir()), sorted(self.runs))
+
+    def test_seed002_plot_has_both_panels_and_the_lag_series(self):
+        text = "".join(ET.parse(self.docs / "results" / "seed002_exp4.svg").getroot().itertext())
+        for label in ("(a) tip trajectories", "(b) tracking error", "reference", "master tip", "slave tip",
+                      "slave lag, ref shifted 500 ms", "settle"):
+            self.assertIn(label, text)
+
+    def test_step_plot_has_joints_targets_and_prediction(self):
+        text = "".join(ET.parse(self.docs / "results" / "seed000_exp1.svg").getroot().itertext())
+        for label in ("q0 - start", "q1 - start", "q2 - start", "targets", "+/-5 % band", "predicted ts (linear)"):
+            self.assertIn(label, text)
+
+    def test_same_runs_give_the_same_figures(self):
+        with tempfile.TemporaryDirectory() as other:
+            render(Path(other))
+            for scenario in self.runs:
+                name = f"results/{scenario}.svg"
+                self.assertEqual((Path(other) / name).read_bytes(), (self.docs / name).read_bytes(), name)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,2 @@
+add_executable(teleop_runfolder_schema main.cpp)
+target_link_libraries(teleop_runfolder_schema PRIVATE teleop_runfolder CLI11::CLI11)
