@@ -64,6 +64,16 @@ def _xy(points):
     return [p[0] for p in pts], [p[1] for p in pts]
 
 
+def _title_and_legend(ax, title, ncol):
+    """The panel's title, then its legend in rows between the title and the plot area (never over the data)."""
+    handles, _ = ax.get_legend_handles_labels()
+    rows = math.ceil(len(handles) / ncol) if handles else 0
+    if handles:
+        ax.legend(loc="lower left", bbox_to_anchor=(0, 1.0), ncol=ncol, fontsize=8, frameon=False,
+                  borderaxespad=0.2)
+    ax.set_title(title, loc="left", fontweight="bold", pad=4 + 13 * rows)
+
+
 def _save(fig, path, caption):
     """Writes `fig` with the caption lines under its axes."""
     lines = [w for line in caption for w in textwrap.wrap(line, CAPTION_WIDTH)]
@@ -92,7 +102,7 @@ def write_seed002(path, scenario, data):
     n_lines = sum(len(textwrap.wrap(line, CAPTION_WIDTH)) for line in caption)
     fig = plt.figure(figsize=(10, 5.2 + 0.16 * n_lines))
     bottom = (0.5 + 0.16 * n_lines) / (5.2 + 0.16 * n_lines)
-    gs = fig.add_gridspec(1, 2, width_ratios=[1, 1.45], left=0.07, right=0.98, top=0.86, bottom=bottom + 0.04,
+    gs = fig.add_gridspec(1, 2, width_ratios=[1, 1.45], left=0.07, right=0.98, top=0.82, bottom=bottom + 0.04,
                           wspace=0.22)
     fig.suptitle(scenario, x=0.01, ha="left", fontweight="bold")
 
@@ -112,9 +122,7 @@ def write_seed002(path, scenario, data):
     a.grid(True, color="#eee")
     a.set_xlabel(f"{data['plane'][0]} - centre [mm]")
     a.set_ylabel(f"{data['plane'][1]} - centre [mm]")
-    a.set_title("(a) tip trajectories", loc="left", fontweight="bold")
-    if traj:
-        a.legend(loc="lower left", bbox_to_anchor=(0, 1.06), ncol=2, fontsize=8, frameon=False)
+    _title_and_legend(a, "(a) tip trajectories", 2)
 
     b = fig.add_subplot(gs[1])
     t_end = max((s[-1][0] for s in err.values()), default=10.0)
@@ -136,9 +144,7 @@ def write_seed002(path, scenario, data):
     b.grid(True, which="major", color="#eee")
     b.set_xlabel("time since run start [s]")
     b.set_ylabel("error [mm] (log scale)")
-    b.set_title("(b) tracking error", loc="left", fontweight="bold")
-    if err:
-        b.legend(loc="lower left", bbox_to_anchor=(0, 1.06), ncol=2, fontsize=8, frameon=False)
+    _title_and_legend(b, "(b) tracking error", 2)
     _save(fig, path, caption)
 
 
@@ -193,7 +199,7 @@ def write_step(path, scenario, sr, data):
     n_lines = sum(len(textwrap.wrap(line, CAPTION_WIDTH)) for line in caption)
     height = 5.0 + 0.16 * n_lines
     fig, ax = plt.subplots(figsize=(10, height))
-    fig.subplots_adjust(left=0.08, right=0.98, top=0.80, bottom=(0.55 + 0.16 * n_lines) / height)
+    fig.subplots_adjust(left=0.08, right=0.98, top=0.84, bottom=(0.55 + 0.16 * n_lines) / height)
     fig.suptitle(scenario, x=0.01, ha="left", fontweight="bold")
     if fault_t is not None and x_lo <= fault_t <= x_hi:  # after the fault: the plant holds its state
         ax.axvspan(fault_t, x_hi, color=FAULT_COLOR, alpha=0.05, linewidth=0)
@@ -227,6 +233,5 @@ def write_step(path, scenario, sr, data):
     ax.grid(True, color="#eee")
     ax.set_xlabel("time since the step [s]")
     ax.set_ylabel("q - start [rad]")
-    ax.set_title("joint positions after the step", loc="left", fontweight="bold")
-    ax.legend(loc="lower left", bbox_to_anchor=(0, 1.02), ncol=len(series) + 2, fontsize=8, frameon=False)
+    _title_and_legend(ax, "joint positions after the step", len(series) + 2)
     _save(fig, path, caption)

@@ -2,6 +2,7 @@
 missing) from the committed fixture run folders (tests/fixtures/runs: real short runs, rows trimmed)
 into a temporary folder."""
 import json
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -18,8 +19,8 @@ FIXTURES = REPO / "tests" / "fixtures" / "runs"
 SVG = "{http://www.w3.org/2000/svg}"
 
 
-def render(docs):
-    r = subprocess.run([str(REPO / "deploy" / "results"), "--runs-root", str(FIXTURES), "--docs", str(docs)],
+def render(docs, runs_root=FIXTURES):
+    r = subprocess.run([str(REPO / "deploy" / "results"), "--runs-root", str(runs_root), "--docs", str(docs)],
                        capture_output=True, text=True)
     if r.returncode != 0:
         raise AssertionError(f"deploy/results failed ({r.returncode}):\n{r.stdout}\n{r.stderr}")
@@ -117,6 +118,33 @@ class PageTest(unittest.TestCase):
             for scenario in self.runs:
                 name = f"results/{scenario}.svg"
                 self.assertEqual((Path(other) / name).read_bytes(), (self.docs / name).read_bytes(), name)
+
+
+class FaultPageTest(unittest.TestCase):
+    """A seed 000 run whose plant faulted: the fixture's step run, renamed seed000_exp4 and given the
+    fault a Type-II singularity leaves in summary.json."""
+
+    def test_fault_is_named_in_the_row_and_drawn(self):
+        source = next(d for d in FIXTURES.iterdir() if d.name.startswith("seed000_exp1-"))
+        with tempfile.TemporaryDirectory() as tmp:
+            runs = Path(tmp) / "runs"
+            run = runs / source.name.replace("seed000_exp1", "seed000_exp4")
+            shutil.copytree(source, run)
+            summary = json.loads((run / "summary.json").read_text())
+            summary["scenario"]["scenario"] = "seed000_exp4"
+            sr = summary["step_response"]["spm"]
+            sr["fault"] = {"kind": "type_ii_singularity", "time_s": sr["step_time_s"] + 0.738, "q_rad": [0.5, 0.5, -0.6],
+                           "singularity_measure": 0.004, "commands_ignored": 6000}
+            sr["stable"] = False
+            (run / "summary.json").write_text(json.dumps(summary))
+            render(Path(tmp) / "docs", runs)
+            page = (Path(tmp) / "docs" / "results.md").read_text()
+            row = next(l for l in page.splitlines() if l.startswith("| seed000_exp4 |"))
+            self.assertIn("plant fault: type_ii_singularity at 0.738 s after the step", row)
+            self.assertIn(tables.SEED000["seed000_exp4"][2], row)
+            text = "".join(ET.parse(Path(tmp) / "docs" / "results" / "seed000_exp4.svg").getroot().itertext())
+            self.assertIn("plant fault: type_ii_singularity at 0.738 s", text)
+            self.assertIn("Red: the plant's fault", text)
 
 
 if __name__ == "__main__":

@@ -145,6 +145,7 @@ TEST(RunfolderSchema, FixtureRunFoldersWriteExactlyTheDeclaredColumnsAndFields) 
   for (const auto& [name, svc] : summary["scenario"]["services"].items()) {
     // CSV header: the kind's layout for the robot's joint count (the fixture robots have 3).
     std::string kind = svc["kind"];
+    if (kind == "station" && svc["reference"].value("space", std::string()) == "joint") kind = "joint_station";
     std::vector<std::string> links;
     if (kind == "delay_estimator")
       for (const auto& [link, _] : svc["links"].items()) links.push_back(link);
