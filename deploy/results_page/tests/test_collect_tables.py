@@ -12,7 +12,7 @@ sys.path.insert(0, str(REPO / "deploy" / "results_page"))
 
 from teleop_results import collect, schema, tables  # noqa: E402
 
-FIXTURES = REPO / "tests" / "fixtures" / "runs"
+FIXTURES = REPO / "tests" / "fixtures" / "run_folders"
 
 
 class SchemaTest(unittest.TestCase):

@@ -1,5 +1,5 @@
 """The results page rendered by the real command (deploy/results, which installs matplotlib when it is
-missing) from the committed fixture run folders (tests/fixtures/runs: real short runs, rows trimmed)
+missing) from the committed fixture run folders (tests/fixtures/run_folders: real short runs, rows trimmed)
 into a temporary folder."""
 import json
 import shutil
@@ -15,7 +15,7 @@ sys.path.insert(0, str(REPO / "deploy" / "results_page"))
 
 from teleop_results import tables  # noqa: E402
 
-FIXTURES = REPO / "tests" / "fixtures" / "runs"
+FIXTURES = REPO / "tests" / "fixtures" / "run_folders"
 SVG = "{http://www.w3.org/2000/svg}"
 
 

@@ -134,12 +134,12 @@ void paths(const nlohmann::json& j, const std::string& prefix, std::set<std::str
   }
 }
 
-/// Every committed fixture run folder (tests/fixtures/runs/: real runs, rows trimmed) against the schema.
+/// Every committed fixture run folder (tests/fixtures/run_folders/: real runs, rows trimmed) against the schema.
 TEST(RunfolderSchema, FixtureRunFoldersWriteExactlyTheDeclaredColumnsAndFields) {
   std::set<std::string> declared;
   for (const auto& f : loop_fields()) declared.insert(std::string(f.path));
   int checked = 0;
-  for (const auto& entry : fs::directory_iterator(fs::path(TELEOP_SOURCE_DIR) / "tests/fixtures/runs")) {
+  for (const auto& entry : fs::directory_iterator(fs::path(TELEOP_SOURCE_DIR) / "tests/fixtures/run_folders")) {
   const fs::path dir = entry.path();
   const auto summary = nlohmann::json::parse(read_text(dir / "summary.json"));
   for (const auto& [name, svc] : summary["scenario"]["services"].items()) {
