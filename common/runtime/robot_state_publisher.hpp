@@ -52,9 +52,4 @@ class RobotStatePublisher {
   uint64_t sequence_ = 0;
 };
 
-/// Column list helper: name0..name{n-1}.
-inline void add_joint_columns(std::vector<std::string>& names, const std::string& prefix, int n) {
-  for (int i = 0; i < n; ++i) names.push_back(prefix + std::to_string(i));
-}
-
 }  // namespace teleop::runtime
