@@ -2,4 +2,4 @@
 add_executable(teleop_runfolder_tests schema_test.cpp)
 target_link_libraries(teleop_runfolder_tests PRIVATE teleop_runfolder nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(teleop_runfolder_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(teleop_runfolder_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit;runfolder")
+gtest_discover_tests(teleop_runfolder_tests TEST_PREFIX "runfolder." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
