@@ -1,5 +1,6 @@
 #pragma once
-/// Process environment for Cyclone DDS: which configuration file the domain is created from.
+/// Process environment for Cyclone DDS: which configuration file the domain is created from. The one
+/// place of that default for the services, the launcher and the tests.
 #include <string>
 
 namespace teleop::dds {
@@ -8,9 +9,16 @@ namespace teleop::dds {
 /// fixed at build time.
 const std::string& default_config_path();
 
+/// The configuration a run uses when CYCLONEDDS_URI is unset: $TELEOP_CYCLONEDDS_CONFIG (made
+/// absolute) if set, else default_config_path().
+std::string config_path();
+
 /// Sets CYCLONEDDS_URI=file://<path> unless CYCLONEDDS_URI is already set (a user's choice wins).
 /// Must be called before the first Participant of the process is created: Cyclone reads the
-/// variable once per domain. Returns true if it set the variable.
-bool use_default_config_if_unset(const std::string& path = default_config_path());
+/// variable once per domain; child processes inherit it. Returns true if it set the variable.
+bool use_default_config_if_unset(const std::string& path = config_path());
+
+/// The value of CYCLONEDDS_URI now ("" if unset), for run logs.
+std::string config_uri();
 
 }  // namespace teleop::dds

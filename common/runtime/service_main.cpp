@@ -7,13 +7,13 @@
 
 #include <atomic>
 #include <cerrno>
-#include <cstring>
 #include <chrono>
-#include <csignal>
-#include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <thread>
+
+#include <nlohmann/json.hpp>
 
 #include "dds/env.hpp"
 #include "dds/error.hpp"
@@ -22,23 +22,16 @@
 #include "dds/topic.hpp"
 #include "runtime/clock.hpp"
 #include "runtime/probe_responder.hpp"
+#include "runtime/signals.hpp"
 #include "teleop.h"
 
 namespace teleop::runtime {
 
 namespace {
 
-std::atomic<bool> g_stop{false};
-
-extern "C" void on_signal(int) { g_stop.store(true); }
-
-void install_signal_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;
+constexpr int kExitConfigError = 2;
 
 struct Options {
   std::string scenario;
@@ -52,23 +45,210 @@ struct Options {
   double ready_timeout_s = 15;
 };
 
-/// Waits for the launcher's START for this run; returns its start time and duration, or nothing
-/// if the process was asked to stop first.
-std::optional<std::pair<int64_t, double>> wait_for_start(dds::Reader<teleop_msg_RunControl>& reader,
-                                                         const std::string& run_id) {
-  while (!g_stop.load()) {
-    if (!reader.wait_for_data(std::chrono::milliseconds(100))) continue;
-    std::optional<std::pair<int64_t, double>> start;
-    bool stop = false;
-    reader.take_each([&](const teleop_msg_RunControl& rc, const dds::SampleMeta&) {
-      if (run_id != rc.run_id) return;
-      if (rc.command == teleop_msg_RUN_START) start = std::make_pair(rc.start_time_ns, rc.duration_s);
-      if (rc.command == teleop_msg_RUN_STOP) stop = true;
-    });
-    if (stop) return std::nullopt;
-    if (start) return start;
+/// Parses the command line into `opt`; returns the exit code if the process should end now
+/// (--help: 0, a bad option: 2).
+std::optional<int> parse_options(int argc, char** argv, const std::string& description, const std::string& exe,
+                                 Options& opt) {
+  CLI::App app{description, exe};
+  app.add_option("--scenario", opt.scenario, "Scenario file (YAML)")->required();
+  app.add_option("--name", opt.name, "This service's name in the scenario's services section")->required();
+  app.add_option("--domain", opt.domain, "DDS domain id (default: the scenario's domain_id, else 0)");
+  app.add_option("--partition", opt.partition, "DDS partition isolating this run (default: the run id)");
+  app.add_option("--run-id", opt.run_id, "Run id to wait for in the launcher's RunControl (default: the scenario name)");
+  app.add_option("--log-dir", opt.log_dir, "Folder for <name>.csv and <name>.loop.json")->capture_default_str();
+  app.add_flag("--autostart", opt.autostart, "Start as soon as ready instead of waiting for the launcher");
+  app.add_option("--duration", opt.duration_s, "With --autostart: run length [s] (default: the scenario's)");
+  app.add_option("--ready-timeout", opt.ready_timeout_s, "Seconds to wait for every reader to match a writer")
+      ->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitConfigError;
   }
   return std::nullopt;
+}
+
+/// One service process, step by step (see service_main.hpp). A step that fails prints what failed
+/// on stderr, prefixed with the service's tag, and returns the exit code.
+class ServiceProcess {
+ public:
+  ServiceProcess(config::ServiceKind kind, Options opt)
+      : kind_(kind), opt_(std::move(opt)), tag_(std::string("teleop_") + config::to_string(kind) + "[" + opt_.name + "]") {}
+
+  std::optional<int> load();
+  std::optional<int> configure(const NodeFactory& make_node);
+  std::optional<int> await_ready();
+  /// The run's window, or nothing if the process was stopped (or RUN_STOP came) first.
+  std::optional<RunWindow> await_start();
+  void run(const RunWindow& window);
+  int finish(const std::optional<RunWindow>& window);
+
+  const std::string& tag() const { return tag_; }
+
+ private:
+  void watch_run_stop(const std::atomic<bool>& loop_done);
+  nlohmann::json loop_report(const RunWindow& window) const;
+
+  config::ServiceKind kind_;
+  Options opt_;
+  std::string tag_;
+  std::optional<config::Scenario> scenario_;
+  const config::ServiceConfig* svc_ = nullptr;
+  std::optional<dds::Participant> participant_;
+  std::optional<ServiceContext> ctx_;
+  Lifecycle lifecycle_;
+  std::optional<dds::Topic<teleop_msg_RunControl>> run_topic_;
+  std::optional<dds::Reader<teleop_msg_RunControl>> run_reader_;
+  std::optional<dds::MatchWaiter> waiter_;
+  std::unique_ptr<ProbeResponder> responder_;
+  std::optional<PeriodicLoop> loop_;
+};
+
+std::optional<int> ServiceProcess::load() {
+  try {
+    scenario_ = config::load_scenario(opt_.scenario);
+    svc_ = &scenario_->service(opt_.name);
+    if (svc_->kind != kind_)
+      throw config::ScenarioError(scenario_->file.string() + ": services." + opt_.name + ".kind: this executable runs a " +
+                                  config::to_string(kind_) + " (got '" + config::to_string(svc_->kind) + "')");
+  } catch (const config::ScenarioError& e) {
+    std::cerr << tag_ << ": configuration error: " << e.what() << std::endl;
+    return kExitConfigError;
+  }
+  if (opt_.run_id.empty()) opt_.run_id = scenario_->name;
+  if (opt_.partition.empty()) opt_.partition = opt_.run_id;
+  return std::nullopt;
+}
+
+std::optional<int> ServiceProcess::configure(const NodeFactory& make_node) {
+  // Before any thread exists: the DDS layer's threads inherit the policy, so a real-time loop never
+  // waits on a DDS thread that runs at normal priority.
+  if (svc_->realtime_priority > 0) {
+    if (auto problem = use_realtime_scheduling(svc_->realtime_priority))
+      std::cerr << tag_ << ": running without real-time scheduling: " << *problem << std::endl;
+  }
+  dds::use_default_config_if_unset();
+  const auto domain = static_cast<uint32_t>(opt_.domain >= 0 ? opt_.domain : scenario_->domain_id.value_or(0));
+  participant_.emplace(domain, opt_.partition);
+  std::filesystem::create_directories(opt_.log_dir);
+  ctx_.emplace(ServiceContext{*scenario_, *svc_, *participant_, opt_.log_dir, opt_.run_id});
+  try {
+    lifecycle_.configure([&] { return make_node(*ctx_); });
+  } catch (const config::ScenarioError& e) {
+    std::cerr << tag_ << ": configuration error: " << e.what() << std::endl;
+    return kExitConfigError;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << tag_ << ": configuration error: " << e.what() << std::endl;
+    return kExitConfigError;
+  }
+  run_topic_.emplace(*participant_, "run_control");
+  waiter_.emplace(*participant_);
+  lifecycle_.node().require_matches(*waiter_);
+  // Answers delay probes on its own thread for the whole life of the service.
+  if (ProbeResponder::needed(*scenario_, *svc_)) {
+    responder_ = std::make_unique<ProbeResponder>(*participant_, *scenario_, *svc_);
+    responder_->require_matches(*waiter_);
+    responder_->start();
+  }
+  if (!opt_.autostart) {
+    run_reader_.emplace(*participant_, *run_topic_, dds::qos_profile("run_control"));
+    waiter_->add(*run_reader_);
+  }
+  return std::nullopt;
+}
+
+std::optional<int> ServiceProcess::await_ready() {
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(opt_.ready_timeout_s));
+  while (!waiter_->wait(std::chrono::milliseconds(100))) {
+    if (stop_requested()) return kExitOk;
+    if (std::chrono::steady_clock::now() > deadline) {
+      std::cerr << tag_ << ": not ready after " << opt_.ready_timeout_s
+                << " s; unmatched: " << waiter_->describe_unmatched() << std::endl;
+      return kExitFailure;
+    }
+  }
+  std::cout << "READY " << opt_.name << std::endl;
+  return std::nullopt;
+}
+
+std::optional<RunWindow> ServiceProcess::await_start() {
+  const double duration_s = opt_.duration_s > 0 ? opt_.duration_s : scenario_->duration_s;
+  if (opt_.autostart) return RunWindow{wall_time_ns() + 100'000'000, duration_s};
+  while (!stop_requested()) {
+    if (!run_reader_->wait_for_data(std::chrono::milliseconds(100))) continue;
+    std::optional<RunWindow> start;
+    bool stop = false;
+    run_reader_->take_each([&](const teleop_msg_RunControl& rc, const dds::SampleMeta&) {
+      if (opt_.run_id != rc.run_id) return;
+      if (rc.command == teleop_msg_RUN_START) start = RunWindow{rc.start_time_ns, rc.duration_s};
+      if (rc.command == teleop_msg_RUN_STOP) stop = true;
+    });
+    if (stop) break;
+    if (start) return start;
+  }
+  std::cerr << tag_ << ": stopped before the run started" << std::endl;
+  return std::nullopt;
+}
+
+void ServiceProcess::watch_run_stop(const std::atomic<bool>& loop_done) {
+  while (!loop_done.load() && !stop_requested()) {
+    if (!run_reader_->wait_for_data(std::chrono::milliseconds(50))) continue;
+    run_reader_->take_each([&](const teleop_msg_RunControl& rc, const dds::SampleMeta&) {
+      if (opt_.run_id == rc.run_id && rc.command == teleop_msg_RUN_STOP) request_stop();
+    });
+  }
+}
+
+void ServiceProcess::run(const RunWindow& window) {
+  // RUN_STOP during the run: a watcher thread turns it into the stop flag the loop polls.
+  std::atomic<bool> loop_done{false};
+  std::thread stop_watcher;
+  if (run_reader_) stop_watcher = std::thread([&] { watch_run_stop(loop_done); });
+  loop_.emplace(svc_->rate_hz, svc_->phase_s);
+  loop_->set_clock_offset_ns(static_cast<int64_t>(svc_->clock_offset_s * 1e9));
+  std::cerr << tag_ << ": running " << window.duration_s << " s at " << svc_->rate_hz << " Hz" << std::endl;
+  lifecycle_.run(*loop_, window, stop_flag());
+  loop_done.store(true);
+  if (stop_watcher.joinable()) stop_watcher.join();
+  if (lifecycle_.error_ticks() > 0)
+    std::cerr << tag_ << ": " << lifecycle_.error_ticks() << " ticks returned ERROR (first: tick "
+              << lifecycle_.first_error_tick().value_or(-1) << ")" << std::endl;
+  if (lifecycle_.ended_by_node()) std::cerr << tag_ << ": the node ended the run (DEACTIVATE)" << std::endl;
+}
+
+nlohmann::json ServiceProcess::loop_report(const RunWindow& window) const {
+  const auto& st = loop_->stats();
+  nlohmann::json r;
+  r["service"] = svc_->name;
+  r["kind"] = config::to_string(kind_);
+  r["robot"] = svc_->robot;
+  r["nominal_rate_hz"] = svc_->rate_hz;
+  r["rate_hz"] = st.rate_hz();
+  r["ticks"] = st.ticks();
+  r["jitter_p50_us"] = st.jitter_percentile_us(50);
+  r["jitter_p99_us"] = st.jitter_percentile_us(99);
+  r["jitter_max_us"] = st.jitter_max_us();
+  r["overruns"] = st.overruns();
+  r["skipped_deadlines"] = st.skipped_deadlines();
+  r["start_time_ns"] = window.start_time_ns;
+  r["duration_s"] = window.duration_s;
+  return r;
+}
+
+int ServiceProcess::finish(const std::optional<RunWindow>& window) {
+  nlohmann::json report = lifecycle_.finish();
+  // Stopped before the run: the log is closed, nothing ran, so there is nothing to report.
+  if (!window) return kExitOk;
+  if (responder_) {
+    responder_->stop();
+    report["probe_responder"] = responder_->report();
+  }
+  if (svc_->clock_offset_s != 0) report["clock_offset_s"] = svc_->clock_offset_s;
+  report.update(loop_report(*window));
+  std::ofstream(std::filesystem::path(opt_.log_dir) / (svc_->name + ".loop.json")) << report.dump(2) << "\n";
+  std::cout << "DONE " << opt_.name << std::endl;
+  return kExitOk;
 }
 
 }  // namespace
@@ -85,157 +265,24 @@ std::optional<std::string> use_realtime_scheduling(int priority) {
 
 int service_main(int argc, char** argv, config::ServiceKind kind, const std::string& description,
                  const NodeFactory& make_node) {
-  const std::string exe = std::string("teleop_") + config::to_string(kind);
   Options opt;
-  CLI::App app{description, exe};
-  app.add_option("--scenario", opt.scenario, "Scenario file (YAML)")->required();
-  app.add_option("--name", opt.name, "This service's name in the scenario's services section")->required();
-  app.add_option("--domain", opt.domain, "DDS domain id (default: the scenario's domain_id, else 0)");
-  app.add_option("--partition", opt.partition, "DDS partition isolating this run (default: the run id)");
-  app.add_option("--run-id", opt.run_id, "Run id to wait for in the launcher's RunControl (default: the scenario name)");
-  app.add_option("--log-dir", opt.log_dir, "Folder for <name>.csv and <name>.loop.json")->capture_default_str();
-  app.add_flag("--autostart", opt.autostart, "Start as soon as ready instead of waiting for the launcher");
-  app.add_option("--duration", opt.duration_s, "With --autostart: run length [s] (default: the scenario's)");
-  app.add_option("--ready-timeout", opt.ready_timeout_s, "Seconds to wait for every reader to match a writer")
-      ->capture_default_str();
+  if (auto code = parse_options(argc, argv, description, std::string("teleop_") + config::to_string(kind), opt))
+    return *code;
+  ServiceProcess process(kind, std::move(opt));
+  if (auto code = process.load()) return *code;
+  install_stop_signal_handlers();
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  const std::string tag = exe + "[" + opt.name + "]";
-
-  std::optional<config::Scenario> scenario;
-  const config::ServiceConfig* svc = nullptr;
-  try {
-    scenario = config::load_scenario(opt.scenario);
-    svc = &scenario->service(opt.name);
-    if (svc->kind != kind)
-      throw config::ScenarioError(scenario->file.string() + ": services." + opt.name + ".kind: this executable runs a " +
-                                  config::to_string(kind) + " (got '" + config::to_string(svc->kind) + "')");
-  } catch (const config::ScenarioError& e) {
-    std::cerr << tag << ": configuration error: " << e.what() << std::endl;
-    return 2;
-  }
-  if (opt.run_id.empty()) opt.run_id = scenario->name;
-  if (opt.partition.empty()) opt.partition = opt.run_id;
-  const uint32_t domain = static_cast<uint32_t>(opt.domain >= 0 ? opt.domain : scenario->domain_id.value_or(0));
-
-  install_signal_handlers();
-  try {
-    // Before any thread exists: the DDS layer's threads inherit the policy, so a real-time loop never
-    // waits on a DDS thread that runs at normal priority.
-    if (svc->realtime_priority > 0) {
-      if (auto problem = use_realtime_scheduling(svc->realtime_priority))
-        std::cerr << tag << ": running without real-time scheduling: " << *problem << std::endl;
-    }
-    dds::use_default_config_if_unset();
-    dds::Participant participant(domain, opt.partition);
-    std::filesystem::create_directories(opt.log_dir);
-    ServiceContext ctx{*scenario, *svc, participant, opt.log_dir, opt.run_id};
-    std::unique_ptr<ServiceNode> node;
-    try {
-      node = make_node(ctx);
-    } catch (const config::ScenarioError& e) {
-      std::cerr << tag << ": configuration error: " << e.what() << std::endl;
-      return 2;
-    } catch (const std::invalid_argument& e) {
-      std::cerr << tag << ": configuration error: " << e.what() << std::endl;
-      return 2;
-    }
-
-    dds::Topic<teleop_msg_RunControl> run_topic(participant, "run_control");
-    std::optional<dds::Reader<teleop_msg_RunControl>> run_reader;
-    dds::MatchWaiter waiter(participant);
-    node->require_matches(waiter);
-    // Answers delay probes on its own thread for the whole life of the service.
-    std::unique_ptr<ProbeResponder> responder;
-    if (ProbeResponder::needed(*scenario, *svc)) {
-      responder = std::make_unique<ProbeResponder>(participant, *scenario, *svc);
-      responder->require_matches(waiter);
-      responder->start();
-    }
-    if (!opt.autostart) {
-      run_reader.emplace(participant, run_topic, dds::qos_profile("run_control"));
-      waiter.add(*run_reader);
-    }
-    const auto ready_deadline = std::chrono::steady_clock::now() +
-                                std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(opt.ready_timeout_s));
-    while (!waiter.wait(std::chrono::milliseconds(100))) {
-      if (g_stop.load()) return 0;
-      if (std::chrono::steady_clock::now() > ready_deadline) {
-        std::cerr << tag << ": not ready after " << opt.ready_timeout_s
-                  << " s; unmatched: " << waiter.describe_unmatched() << std::endl;
-        return 1;
-      }
-    }
-    std::cout << "READY " << opt.name << std::endl;
-
-    int64_t start_ns = 0;
-    double duration_s = opt.duration_s > 0 ? opt.duration_s : scenario->duration_s;
-    if (opt.autostart) {
-      start_ns = wall_time_ns() + 100'000'000;
-    } else {
-      auto start = wait_for_start(*run_reader, opt.run_id);
-      if (!start) {
-        std::cerr << tag << ": stopped before the run started" << std::endl;
-        nlohmann::json ignored = node->finish();
-        return 0;
-      }
-      start_ns = start->first;
-      duration_s = start->second;
-    }
-
-    // RUN_STOP during the run: a watcher thread turns it into the stop flag the loop polls.
-    std::atomic<bool> loop_done{false};
-    std::thread stop_watcher;
-    if (run_reader) {
-      stop_watcher = std::thread([&] {
-        while (!loop_done.load() && !g_stop.load()) {
-          if (!run_reader->wait_for_data(std::chrono::milliseconds(50))) continue;
-          run_reader->take_each([&](const teleop_msg_RunControl& rc, const dds::SampleMeta&) {
-            if (opt.run_id == rc.run_id && rc.command == teleop_msg_RUN_STOP) g_stop.store(true);
-          });
-        }
-      });
-    }
-
-    PeriodicLoop loop(svc->rate_hz, svc->phase_s);
-    loop.set_clock_offset_ns(static_cast<int64_t>(svc->clock_offset_s * 1e9));
-    std::cerr << tag << ": running " << duration_s << " s at " << svc->rate_hz << " Hz" << std::endl;
-    loop.run(start_ns, duration_s, g_stop, [&](const Tick& t) { node->tick(t); });
-    loop_done.store(true);
-    if (stop_watcher.joinable()) stop_watcher.join();
-
-    nlohmann::json report = node->finish();
-    if (responder) {
-      responder->stop();
-      report["probe_responder"] = responder->report();
-    }
-    if (svc->clock_offset_s != 0) report["clock_offset_s"] = svc->clock_offset_s;
-    const auto& st = loop.stats();
-    report["service"] = svc->name;
-    report["kind"] = config::to_string(kind);
-    report["robot"] = svc->robot;
-    report["nominal_rate_hz"] = svc->rate_hz;
-    report["rate_hz"] = st.rate_hz();
-    report["ticks"] = st.ticks();
-    report["jitter_p50_us"] = st.jitter_percentile_us(50);
-    report["jitter_p99_us"] = st.jitter_percentile_us(99);
-    report["jitter_max_us"] = st.jitter_max_us();
-    report["overruns"] = st.overruns();
-    report["skipped_deadlines"] = st.skipped_deadlines();
-    report["start_time_ns"] = start_ns;
-    report["duration_s"] = duration_s;
-    std::ofstream(std::filesystem::path(opt.log_dir) / (svc->name + ".loop.json")) << report.dump(2) << "\n";
-    std::cout << "DONE " << opt.name << std::endl;
-    return 0;
+    if (auto code = process.configure(make_node)) return *code;
+    if (auto code = process.await_ready()) return *code;
+    const auto window = process.await_start();
+    if (window) process.run(*window);
+    return process.finish(window);
   } catch (const dds::DdsError& e) {
-    std::cerr << tag << ": DDS error: " << e.what() << std::endl;
-    return 1;
+    std::cerr << process.tag() << ": DDS error: " << e.what() << std::endl;
+    return kExitFailure;
   } catch (const std::exception& e) {
-    std::cerr << tag << ": error: " << e.what() << std::endl;
-    return 1;
+    std::cerr << process.tag() << ": error: " << e.what() << std::endl;
+    return kExitFailure;
   }
 }
 

@@ -1,11 +1,15 @@
 #pragma once
-/// The lifecycle every service shares, so each main() is a few lines:
+/// The process every service shares, so each main() is a few lines. Its steps, each in its own
+/// function with its own failure report:
 ///
-///   configure  parse the command line, load and validate the scenario, create the DDS entities and
-///              the service's core (exit 2 on a configuration error, naming file, field and value)
-///   ready      wait until every reader has matched a writer, print "READY <name>"
-///   run        wait for the launcher's RunControl START (or start at once with --autostart), run the
-///              loop on absolute deadlines until the duration ends, RUN_STOP, SIGINT or SIGTERM
+///   load       parse the command line, load and validate the scenario (exit 2 on a configuration
+///              error, naming file, field and value)
+///   configure  create the participant, the node (its DDS entities and core; exit 2 on bad
+///              configuration) and the probe responder; the node declares what must be matched
+///   ready      wait until every reader has matched a writer, print "READY <name>" (exit 1 on timeout)
+///   start      wait for the launcher's RunControl START (or start at once with --autostart)
+///   run        activate the node, tick it on absolute deadlines until the duration ends, RUN_STOP,
+///              SIGINT/SIGTERM or a DEACTIVATE tick, deactivate it (runtime/lifecycle.hpp)
 ///   finish     flush the CSV log, write <name>.loop.json, print "DONE <name>", exit 0
 #include <filesystem>
 #include <functional>
@@ -13,11 +17,10 @@
 #include <optional>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "config/scenario.hpp"
 #include "dds/participant.hpp"
 #include "dds/wait.hpp"
+#include "runtime/lifecycle.hpp"
 #include "runtime/periodic_loop.hpp"
 
 namespace teleop::runtime {
@@ -29,20 +32,6 @@ struct ServiceContext {
   dds::Participant& participant;
   std::filesystem::path log_dir;  ///< where <name>.csv goes
   std::string run_id;
-};
-
-/// The DDS-facing part of a service: owns its readers, writers, core and CSV log.
-class ServiceNode {
- public:
-  virtual ~ServiceNode() = default;
-  /// Adds every endpoint that must be matched before the run starts (readers need their writers).
-  virtual void require_matches(dds::MatchWaiter& waiter) = 0;
-  /// One loop tick: take inputs, step the core, publish, record a CSV row. Must not throw for bad
-  /// input samples (they are rejected and counted) and must not allocate.
-  virtual void tick(const Tick& tick) = 0;
-  /// Closes the log and returns the service's counters for <name>.loop.json
-  /// ("received", "rejected", and anything service-specific).
-  virtual nlohmann::json finish() = 0;
 };
 
 using NodeFactory = std::function<std::unique_ptr<ServiceNode>(ServiceContext&)>;

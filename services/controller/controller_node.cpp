@@ -1,5 +1,7 @@
 #include "controller/controller_node.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <iostream>
 
 #include "control/state_feedback_design.hpp"
@@ -191,7 +193,7 @@ void ControllerNode::take_estimates() {
   });
 }
 
-void ControllerNode::tick(const runtime::Tick& tick) {
+runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
   state_reader_.take_each([&](const teleop_msg_JointState& s, const dds::SampleMeta&) { core_->offer_state(s, tick.time_s); });
   if (task_reference_reader_)
     task_reference_reader_->take_each(
@@ -202,7 +204,7 @@ void ControllerNode::tick(const runtime::Tick& tick) {
   if (estimate_reader_) take_estimates();
   if (tick.steps > 1) core_->skipped_ticks(static_cast<int>(tick.steps - 1));
   const auto command = core_->step(tick.time_s, tick.stamp_ns);
-  if (!command) return;  // nothing to act on yet: the plant holds its safe stop
+  if (!command) return runtime::TickStatus::ok;  // nothing to act on yet: the plant holds its safe stop
   command_.sequence_number = static_cast<uint64_t>(++commands_sent_);
   command_.source_time_ns = tick.stamp_ns;
   command_.state_sequence_number = command->state_sequence;
@@ -227,6 +229,7 @@ void ControllerNode::tick(const runtime::Tick& tick) {
   log_->push(command->horizon_s * 1e3);
   if (core_->state_feedback()) log_->push_all(command->xi);
   log_->commit_row();
+  return runtime::TickStatus::ok;
 }
 
 nlohmann::json ControllerNode::finish() {

@@ -20,7 +20,7 @@ class ControllerNode final : public runtime::ServiceNode {
  public:
   explicit ControllerNode(runtime::ServiceContext& ctx);
   void require_matches(dds::MatchWaiter& waiter) override;
-  void tick(const runtime::Tick& tick) override;
+  runtime::TickStatus tick(const runtime::Tick& tick) override;
   nlohmann::json finish() override;
 
  private:

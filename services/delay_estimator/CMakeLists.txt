@@ -2,5 +2,9 @@
 add_library(teleop_delay_estimator_core estimator_core.cpp)
 target_include_directories(teleop_delay_estimator_core PUBLIC ${PROJECT_SOURCE_DIR}/services)
 
-add_executable(teleop_delay_estimator main.cpp estimator_node.cpp)
-target_link_libraries(teleop_delay_estimator PRIVATE teleop_delay_estimator_core teleop_runtime)
+# The DDS node as a library, so the allocation tests can tick it.
+add_library(teleop_delay_estimator_node estimator_node.cpp)
+target_link_libraries(teleop_delay_estimator_node PUBLIC teleop_delay_estimator_core teleop_runtime)
+
+add_executable(teleop_delay_estimator main.cpp)
+target_link_libraries(teleop_delay_estimator PRIVATE teleop_delay_estimator_node)

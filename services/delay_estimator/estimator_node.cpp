@@ -1,5 +1,7 @@
 #include "delay_estimator/estimator_node.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cstring>
 #include <set>
@@ -142,7 +144,7 @@ void EstimatorNode::receive() {
   }
 }
 
-void EstimatorNode::tick(const runtime::Tick& tick) {
+runtime::TickStatus EstimatorNode::tick(const runtime::Tick& tick) {
   const bool clock_tick = tick.index % cfg_.estimator->clock_probe_every == 0;
   log_->begin_row();
   log_->push_int(tick.wall_time_ns);
@@ -194,6 +196,7 @@ void EstimatorNode::tick(const runtime::Tick& tick) {
     log_->push_int(static_cast<int64_t>(e.forward.samples));
   }
   log_->commit_row();
+  return runtime::TickStatus::ok;
 }
 
 nlohmann::json EstimatorNode::finish() {

@@ -23,7 +23,7 @@ class EstimatorNode final : public runtime::ServiceNode {
   explicit EstimatorNode(runtime::ServiceContext& ctx);
   ~EstimatorNode() override;
   void require_matches(dds::MatchWaiter& waiter) override;
-  void tick(const runtime::Tick& tick) override;
+  runtime::TickStatus tick(const runtime::Tick& tick) override;
   nlohmann::json finish() override;
 
  private:

@@ -1,6 +1,6 @@
 #pragma once
-/// The launcher core: runs one scenario end to end (validate, start the services, wait until they
-/// are ready, start the run, supervise it, stop everything, analyse the run folder).
+/// The launcher core: runs one scenario end to end (validate, then the run session's steps: prepare,
+/// spawn, await ready, start, supervise, stop, summarise; see run_session.hpp).
 ///
 /// DDS stays behind RunControlPublisher (made by a factory once the domain and partition are
 /// known), processes behind Supervisor, so the whole flow is testable with fake services.
@@ -58,29 +58,16 @@ std::string make_run_id(const std::string& scenario_name, int pid);
 /// Default domain when neither the command line nor the scenario fixes one: 1 + pid % 200.
 int default_domain(int pid);
 
-/// Path of the Cyclone configuration the runs use: $TELEOP_CYCLONEDDS_CONFIG, else the repository's
-/// deploy/cyclonedds/loopback.xml.
-std::filesystem::path cyclonedds_config_path();
-
-/// Sets CYCLONEDDS_URI=file://<cyclonedds_config_path()> unless it is set. Returns the value in use.
-std::string export_cyclonedds_uri();
-
 /// Folder of the running executable (/proc/self/exe).
 std::filesystem::path own_bin_dir();
-
-/// Installs SIGINT/SIGTERM handlers that set the interrupt flag (checked by run_scenario()).
-void install_interrupt_handlers();
-/// Sets the interrupt flag as a signal would (tests).
-void request_interrupt();
-/// Clears the interrupt flag.
-void clear_interrupt();
 
 /// Loads and validates options.scenario_file, then run_scenario(). A ScenarioError is printed to
 /// `err` and returns kExitConfigError before anything is started.
 int launch(const LaunchOptions& options, const PublisherFactory& make_publisher, std::ostream& out,
            std::ostream& err);
 
-/// Runs a validated scenario; returns an ExitCode. Never leaves a child process running.
+/// Runs a validated scenario as a RunSession (run_session.hpp); returns an ExitCode. Never leaves a
+/// child process running. SIGINT/SIGTERM (runtime/signals.hpp) interrupt it.
 int run_scenario(const config::Scenario& scenario, const LaunchOptions& options,
                  const PublisherFactory& make_publisher, std::ostream& out, std::ostream& err);
 

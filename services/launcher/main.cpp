@@ -7,6 +7,7 @@
 #include "dds/error.hpp"
 #include "dds_run_control.hpp"
 #include "launcher.hpp"
+#include "runtime/signals.hpp"
 
 int main(int argc, char** argv) {
   using namespace teleop::launcher;
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
   if (!run_dir.empty()) opt.run_dir = run_dir;
   if (domain >= 0) opt.domain = domain;
 
-  install_interrupt_handlers();
+  teleop::runtime::install_stop_signal_handlers();
   try {
     return launch(
         opt, [](const RunSetup& s) { return make_dds_run_control(static_cast<std::uint32_t>(s.domain), s.partition); },

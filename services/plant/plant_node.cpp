@@ -1,5 +1,7 @@
 #include "plant/plant_node.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <iostream>
 
 #include "robots/scaled_mass_model.hpp"
@@ -95,7 +97,7 @@ void PlantNode::report_mode_change(Mode mode, double time_s) const {
 
 void PlantNode::require_matches(dds::MatchWaiter& waiter) { waiter.add(command_reader_.reader()); }
 
-void PlantNode::tick(const runtime::Tick& tick) {
+runtime::TickStatus PlantNode::tick(const runtime::Tick& tick) {
   if (tick.steps <= 1) {
     command_reader_.take_each([&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta&) {
       core_->offer_command(c, tick.time_s);
@@ -121,6 +123,7 @@ void PlantNode::tick(const runtime::Tick& tick) {
   log_->push_all(core_->tip_velocity());
   log_->push(core_->device().singularity_measure());
   log_->commit_row();
+  return runtime::TickStatus::ok;
 }
 
 nlohmann::json PlantNode::finish() {

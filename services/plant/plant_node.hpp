@@ -17,7 +17,7 @@ class PlantNode final : public runtime::ServiceNode {
  public:
   explicit PlantNode(runtime::ServiceContext& ctx);
   void require_matches(dds::MatchWaiter& waiter) override;
-  void tick(const runtime::Tick& tick) override;
+  runtime::TickStatus tick(const runtime::Tick& tick) override;
   /// A tick after skipped deadlines: the missed periods are simulated one by one.
   void replay_missed_periods(const runtime::Tick& tick);
   nlohmann::json finish() override;

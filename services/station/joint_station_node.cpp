@@ -1,5 +1,7 @@
 #include "station/joint_station_node.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include "dds/qos_profiles.hpp"
 #include "runtime/messages.hpp"
 
@@ -37,7 +39,7 @@ JointStationNode::JointStationNode(runtime::ServiceContext& ctx)
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(core_.dof()));
 }
 
-void JointStationNode::tick(const runtime::Tick& tick) {
+runtime::TickStatus JointStationNode::tick(const runtime::Tick& tick) {
   core_.step(tick.time_s);
   runtime::fill_joint_state(setpoint_, ++sequence_, tick.stamp_ns, core_.qd(), core_.dqd(), zero_effort_);
   writer_.write(setpoint_, tick.wall_time_ns);
@@ -48,6 +50,7 @@ void JointStationNode::tick(const runtime::Tick& tick) {
   log_->push_all(core_.qd());
   log_->push_all(core_.dqd());
   log_->commit_row();
+  return runtime::TickStatus::ok;
 }
 
 nlohmann::json JointStationNode::finish() {

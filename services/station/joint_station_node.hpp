@@ -18,7 +18,7 @@ class JointStationNode final : public runtime::ServiceNode {
   /// Throws config::ScenarioError naming the reference file if its CSV cannot be used.
   explicit JointStationNode(runtime::ServiceContext& ctx);
   void require_matches(dds::MatchWaiter&) override {}  // reads nothing but RunControl
-  void tick(const runtime::Tick& tick) override;
+  runtime::TickStatus tick(const runtime::Tick& tick) override;
   nlohmann::json finish() override;
 
  private:

@@ -1,5 +1,7 @@
 #include "station/station_node.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include "robots/scaled_mass_model.hpp"
 #include "runtime/robot_setup.hpp"
 
@@ -40,7 +42,7 @@ StationNode::StationNode(runtime::ServiceContext& ctx)
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(model_->dof()));
 }
 
-void StationNode::tick(const runtime::Tick& tick) {
+runtime::TickStatus StationNode::tick(const runtime::Tick& tick) {
   core_->step(tick.time_s, tick.steps, dt_s_);
   publisher_.publish(tick.stamp_ns, tick.wall_time_ns, core_->measured_q(), core_->measured_dq(), core_->torque(),
                      core_->measured_tip_position(), core_->measured_tip_velocity());
@@ -64,6 +66,7 @@ void StationNode::tick(const runtime::Tick& tick) {
   log_->push_all(core_->measured_tip_position());
   log_->push_all(core_->measured_tip_velocity());
   log_->commit_row();
+  return runtime::TickStatus::ok;
 }
 
 nlohmann::json StationNode::finish() {

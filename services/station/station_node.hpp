@@ -14,7 +14,7 @@ class StationNode final : public runtime::ServiceNode {
  public:
   explicit StationNode(runtime::ServiceContext& ctx);
   void require_matches(dds::MatchWaiter&) override {}  // reads nothing but RunControl
-  void tick(const runtime::Tick& tick) override;
+  runtime::TickStatus tick(const runtime::Tick& tick) override;
   nlohmann::json finish() override;
 
  private:

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "dds/env.hpp"
 #include "dds/participant.hpp"
 #include "dds/qos_profiles.hpp"
 #include "dds/reader.hpp"
@@ -30,7 +31,7 @@ std::vector<teleop_msg_RunControl> take_all(dds::Reader<teleop_msg_RunControl>& 
 }  // namespace
 
 TEST(DdsRunControl, LateReaderGetsStartThenStop) {
-  launcher::export_cyclonedds_uri();
+  dds::use_default_config_if_unset();
   const int domain = launcher::default_domain(static_cast<int>(::getpid()));
   const std::string run_id = "rc_test-" + std::to_string(::getpid());
   auto pub = launcher::make_dds_run_control(static_cast<std::uint32_t>(domain), run_id);

@@ -1,6 +1,7 @@
 // The launcher core's run flow with fake services (the test child behind teleop_<kind> symlinks)
 // and a fake RunControl publisher: completion, crashes, timeouts, stragglers, interrupts.
 #include "launcher.hpp"
+#include "runtime/signals.hpp"
 
 #include <chrono>
 #include <sstream>
@@ -43,7 +44,7 @@ class FakePublisher final : public RunControlPublisher {
 class LauncherRun : public ::testing::Test {
  protected:
   void SetUp() override {
-    clear_interrupt();
+    runtime::clear_stop();
     bin_ = tmp_.path() / "bin";
     fs::create_directories(bin_);
     for (const char* kind : {"station", "plant", "controller"})
@@ -61,7 +62,7 @@ class LauncherRun : public ::testing::Test {
     opt_.stop_wait_s = 0.3;
     opt_.kill_grace_s = 1.0;
   }
-  void TearDown() override { clear_interrupt(); }
+  void TearDown() override { runtime::clear_stop(); }
 
   void add(const std::string& name, config::ServiceKind kind, const std::string& robot) {
     config::ServiceConfig s;
@@ -193,7 +194,7 @@ TEST_F(LauncherRun, InterruptStopsEverythingAndReturns130) {
   scenario_.duration_s = 30;
   std::thread ctrl_c([] {
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-    request_interrupt();
+    runtime::request_stop();
   });
   EXPECT_EQ(run(), kExitInterrupted);
   ctrl_c.join();

@@ -1,0 +1,347 @@
+#include "run_session.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/run_analysis.hpp"
+#include "dds/env.hpp"
+#include "runtime/signals.hpp"
+
+namespace teleop::launcher {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+std::int64_t realtime_now_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+/// The steady-clock instant corresponding to a CLOCK_REALTIME time stamp (close enough for timeouts).
+Clock::time_point steady_at(std::int64_t realtime_ns) {
+  return Clock::now() + std::chrono::nanoseconds(realtime_ns - realtime_now_ns());
+}
+
+milliseconds ms(double seconds) { return milliseconds(static_cast<long long>(seconds * 1000.0)); }
+
+double seconds_since(Clock::time_point t0, Clock::time_point t) {
+  return std::chrono::duration<double>(t - t0).count();
+}
+
+void print_log_tail(std::ostream& err, const ChildInfo& c, std::size_t n = 12) {
+  const auto lines = tail_lines(c.log_file, n);
+  if (lines.empty()) {
+    err << "    (log " << c.log_file.string() << " is empty)\n";
+    return;
+  }
+  err << "    last lines of " << c.log_file.string() << ":\n";
+  for (const auto& l : lines) err << "    | " << l << "\n";
+}
+
+/// One line per second, or a \r-updated line on a terminal.
+class Progress {
+ public:
+  Progress(std::ostream& out, bool enabled, bool tty) : out_(out), enabled_(enabled), tty_(tty) {}
+  void update(double elapsed_s, double duration_s, std::size_t alive, std::size_t total) {
+    if (!enabled_) return;
+    const auto now = Clock::now();
+    if (tty_ ? now - last_ < milliseconds(200) : now - last_ < milliseconds(1000)) return;
+    last_ = now;
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(1) << "  [" << std::setw(6) << std::max(0.0, elapsed_s) << " / "
+         << duration_s << " s]  services alive " << alive << "/" << total;
+    if (tty_) {
+      out_ << "\r" << line.str() << "   " << std::flush;
+      open_ = true;
+    } else {
+      out_ << line.str() << "\n" << std::flush;
+    }
+  }
+  void finish() {
+    if (open_) out_ << "\n" << std::flush;
+    open_ = false;
+  }
+
+ private:
+  std::ostream& out_;
+  bool enabled_, tty_;
+  bool open_ = false;
+  Clock::time_point last_{};
+};
+
+/// First child that failed: any exit before READY/START (`before_start`), else a non-zero exit or
+/// signal, or an exit 0 without DONE before the run's end.
+const ChildInfo* find_failure(const Supervisor& sup, bool before_start, bool before_end) {
+  for (const auto& c : sup.children()) {
+    if (!c.exit) continue;
+    if (before_start || !c.exit->success() || (!c.done && before_end)) return &c;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+std::string StepFailure::describe() const {
+  std::string s = std::string(to_name(step)) + ": ";
+  if (!service.empty()) s += "service '" + service + "' ";
+  return s + what;
+}
+
+RunSession::RunSession(const config::Scenario& scenario, const LaunchOptions& options, PublisherFactory make_publisher,
+                       std::ostream& out, std::ostream& err)
+    : scenario_(scenario), options_(options), make_publisher_(std::move(make_publisher)), out_(out), err_(err) {}
+
+RunSession::~RunSession() { sup_.terminate_all(ms(options_.kill_grace_s)); }
+
+StepFailure RunSession::fail(Step step, const std::string& service, const std::string& what, int code) const {
+  StepFailure f{step, service, what, code};
+  err_ << "teleop_launch: " << f.describe() << "\n";
+  return f;
+}
+
+StepFailure RunSession::service_failure(Step step, const ChildInfo& c, const char* when) const {
+  std::string what = std::string(when) + ": " + c.exit->describe();
+  if (!c.exit->signaled && c.exit->code == 2) what += " (configuration error)";
+  if (!c.exit->signaled && c.exit->code == 1) what += " (runtime failure)";
+  auto f = fail(step, c.name, what);
+  print_log_tail(err_, c);
+  return f;
+}
+
+std::optional<StepFailure> RunSession::prepare() {
+  namespace fs = std::filesystem;
+  const int pid = static_cast<int>(::getpid());
+  setup_.run_id = make_run_id(scenario_.name, pid);
+  setup_.partition = setup_.run_id;
+  setup_.domain = options_.domain ? *options_.domain : scenario_.domain_id ? *scenario_.domain_id : default_domain(pid);
+  if (setup_.domain < 0 || setup_.domain > 232)
+    return fail(Step::prepare, "",
+                "--domain: must be an integer in [0, 232] (got '" + std::to_string(setup_.domain) + "')",
+                kExitConfigError);
+  setup_.run_dir = fs::absolute(options_.run_dir ? *options_.run_dir : options_.runs_root / setup_.run_id);
+
+  // Everything that can be checked is checked before the first process starts.
+  const fs::path bin = options_.bin_dir.empty() ? own_bin_dir() : options_.bin_dir;
+  for (const auto& svc : scenario_.services) {
+    ProcessSpec p;
+    p.name = svc.name;
+    p.executable = bin / (std::string("teleop_") + config::to_string(svc.kind));
+    if (::access(p.executable.c_str(), X_OK) != 0)
+      return fail(Step::prepare, svc.name,
+                  "cannot execute " + p.executable.string() + ": " + std::strerror(errno) + " (is it built?)");
+    p.log_file = setup_.run_dir / (svc.name + ".log");
+    p.args = {"--scenario", scenario_.file.string(), "--name", svc.name, "--domain", std::to_string(setup_.domain),
+              "--partition", setup_.partition, "--run-id", setup_.run_id, "--log-dir", setup_.run_dir.string()};
+    specs_.push_back(std::move(p));
+  }
+  try {
+    fs::create_directories(setup_.run_dir);
+    fs::copy_file(scenario_.file, setup_.run_dir / "scenario.yaml", fs::copy_options::overwrite_existing);
+  } catch (const fs::filesystem_error& e) {
+    return fail(Step::prepare, "", std::string("cannot prepare run folder: ") + e.what());
+  }
+  // The services inherit CYCLONEDDS_URI: the same default as a service started by hand.
+  dds::use_default_config_if_unset();
+  out_ << "run " << setup_.run_id << "\n  domain " << setup_.domain << ", partition " << setup_.partition
+       << "\n  CYCLONEDDS_URI " << dds::config_uri() << "\n  folder " << setup_.run_dir.string() << "\n"
+       << std::flush;
+  try {
+    publisher_ = make_publisher_(setup_);
+  } catch (const std::exception& e) {
+    return fail(Step::prepare, "", std::string("cannot create the RunControl writer: ") + e.what());
+  }
+  return std::nullopt;
+}
+
+std::optional<StepFailure> RunSession::spawn() {
+  t_spawn_ = Clock::now();
+  for (const auto& spec : specs_) {
+    try {
+      const auto& c = sup_.spawn(spec);
+      out_ << "  started " << spec.name << " (pid " << c.pid << ")\n";
+    } catch (const SupervisorError& e) {
+      return fail(Step::spawn, spec.name, e.what());
+    }
+  }
+  return std::nullopt;
+}
+
+void RunSession::announce_ready(std::vector<bool>& announced) const {
+  announced.resize(sup_.children().size(), false);
+  for (std::size_t i = 0; i < sup_.children().size(); ++i) {
+    const auto& c = sup_.children()[i];
+    if (!c.ready() || announced[i]) continue;
+    announced[i] = true;
+    std::ostringstream line;
+    line << "  ready " << c.name << " after " << std::fixed << std::setprecision(2)
+         << seconds_since(t_spawn_, *c.ready_at) << " s\n";
+    out_ << line.str() << std::flush;
+  }
+}
+
+std::optional<StepFailure> RunSession::await_ready() {
+  const auto deadline = t_spawn_ + ms(options_.ready_timeout_s);
+  std::vector<bool> announced;
+  while (!sup_.all_ready()) {
+    if (runtime::stop_requested())
+      return fail(Step::await_ready, "", "interrupted while waiting for the services; stopping them", kExitInterrupted);
+    if (const ChildInfo* f = find_failure(sup_, true, true))
+      return service_failure(Step::await_ready, *f, "exited before it was ready");
+    if (Clock::now() >= deadline) {
+      std::ostringstream what;
+      what << "timeout: not ready after " << options_.ready_timeout_s << " s:";
+      const auto missing = sup_.not_ready();
+      for (const auto& n : missing) what << " " << n;
+      auto f = fail(Step::await_ready, missing.size() == 1 ? missing.front() : "", what.str());
+      for (const auto& c : sup_.children())
+        if (!c.ready()) print_log_tail(err_, c);
+      return f;
+    }
+    sup_.poll(milliseconds(100));
+    announce_ready(announced);
+  }
+  return std::nullopt;
+}
+
+std::optional<StepFailure> RunSession::start() {
+  start_ns_ = realtime_now_ns() + static_cast<std::int64_t>(options_.start_delay_s * 1e9);
+  try {
+    publisher_->start(setup_.run_id, start_ns_, scenario_.duration_s);
+  } catch (const std::exception& e) {
+    return fail(Step::start, "", std::string("RUN_START failed: ") + e.what());
+  }
+  started_ = true;
+  out_ << "  RUN_START: " << scenario_.duration_s << " s from start_time_ns " << start_ns_ << "\n" << std::flush;
+  return std::nullopt;
+}
+
+std::optional<StepFailure> RunSession::supervise() {
+  const auto t_start = steady_at(start_ns_);
+  const auto t_end = t_start + ms(scenario_.duration_s);
+  const auto t_deadline = t_end + ms(options_.stop_grace_s);
+  Progress progress(out_, options_.progress, &out_ == &std::cout && ::isatty(STDOUT_FILENO));
+  while (!sup_.all_exited()) {
+    if (runtime::stop_requested()) {
+      progress.finish();
+      return fail(Step::supervise, "", "interrupted; stopping the services", kExitInterrupted);
+    }
+    if (const ChildInfo* f = find_failure(sup_, false, Clock::now() < t_end)) {
+      progress.finish();
+      auto failure = service_failure(Step::supervise, *f,
+                                     f->exit->success() ? "exited before the end of the run without DONE" : "failed");
+      err_ << "  stopping the other services\n";
+      return failure;
+    }
+    if (Clock::now() >= t_deadline) {
+      progress.finish();
+      std::string late;
+      for (const auto& c : sup_.children())
+        if (c.alive()) late += (late.empty() ? "" : " ") + c.name;
+      auto failure = fail(Step::supervise, late,
+                          "still running " + std::to_string(options_.stop_grace_s) +
+                              " s after the end of the run; sending RUN_STOP");
+      stop(false);
+      for (const auto& c : sup_.children())
+        if (!c.exit->success()) failure = service_failure(Step::stop, c, "did not stop in time");
+      return failure;
+    }
+    sup_.poll(milliseconds(100));
+    progress.update(seconds_since(t_start, Clock::now()), scenario_.duration_s, sup_.alive_count(),
+                    sup_.children().size());
+  }
+  progress.finish();
+  return std::nullopt;
+}
+
+void RunSession::stop(bool forward) {
+  if (started_ && sup_.alive_count() > 0) {
+    try {
+      publisher_->stop(setup_.run_id);
+    } catch (const std::exception& e) {
+      err_ << "teleop_launch: " << to_name(Step::stop) << ": RUN_STOP failed: " << e.what() << "\n";
+    }
+  }
+  if (!forward && started_) sup_.wait_all_exited(ms(options_.stop_wait_s));
+  sup_.terminate_all(ms(options_.kill_grace_s));
+}
+
+int RunSession::summarise(const std::optional<StepFailure>& failure) {
+  int code = failure ? failure->exit_code : kExitOk;
+  std::string status = "completed";
+  if (failure) {
+    status = failure->exit_code == kExitInterrupted ? "interrupted" : "failed: " + failure->describe();
+  }
+  analysis::Summary summary;
+  try {
+    summary = analysis::analyse_run(scenario_, setup_.run_dir, start_ns_);
+  } catch (const std::exception& e) {
+    err_ << "teleop_launch: " << to_name(Step::summarise) << ": analysis failed: " << e.what() << "\n";
+    summary.errors.push_back(e.what());
+  }
+  summary.run.run_id = setup_.run_id;
+  summary.run.domain = setup_.domain;
+  summary.run.partition = setup_.partition;
+  summary.run.start_time_ns = start_ns_;
+  summary.run.duration_s = scenario_.duration_s;
+  summary.run.extra["status"] = status;
+  if (failure) {
+    summary.run.extra["failed_step"] = std::string(to_name(failure->step));
+    summary.run.extra["failed_service"] = failure->service;
+  }
+  summary.run.extra["run_dir"] = setup_.run_dir.string();
+  for (const auto& c : sup_.children()) {
+    summary.run.extra["services"][c.name] = {
+        {"pid", c.pid},
+        {"ready_after_s", c.ready_at ? seconds_since(t_spawn_, *c.ready_at) : -1.0},
+        {"done", c.done},
+        {"exit", c.exit ? c.exit->describe() : "running"},
+        {"terminated_by_launcher", c.signalled_by_us}};
+  }
+  const auto summary_path = setup_.run_dir / "summary.json";
+  {
+    std::ofstream f(summary_path);
+    f << analysis::to_json(summary).dump(2) << "\n";
+    if (!f) {
+      err_ << "teleop_launch: " << to_name(Step::summarise) << ": cannot write " << summary_path.string() << "\n";
+      code = code == kExitOk ? kExitFailure : code;
+    }
+  }
+  out_ << "\n" << analysis::format_summary(summary);
+  out_ << "status: " << status << "\nrun folder: " << setup_.run_dir.string() << "\nsummary: "
+       << summary_path.string() << "\n"
+       << std::flush;
+  return code;
+}
+
+int RunSession::run() {
+  if (auto f = prepare()) return f->exit_code;
+  if (auto f = spawn()) {
+    stop(false);
+    return f->exit_code;
+  }
+  if (auto f = await_ready()) {
+    stop(f->exit_code == kExitInterrupted);
+    return f->exit_code;
+  }
+  if (auto f = start()) {
+    stop(false);
+    return f->exit_code;
+  }
+  const auto failure = supervise();
+  // After supervise the services are done, or stop() ends them; an interrupt forwards SIGTERM at once.
+  stop(failure && failure->exit_code == kExitInterrupted);
+  return summarise(failure);
+}
+
+}  // namespace teleop::launcher

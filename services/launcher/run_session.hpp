@@ -1,0 +1,100 @@
+#pragma once
+/// One run of a validated scenario as a session of named steps, each with its own failure report
+/// (which step, which service, what happened):
+///
+///   prepare     run id, domain, run folder, the command line of every service; nothing started yet
+///   spawn       start every service process
+///   await_ready wait until every service printed READY (or one exited, or the timeout passed)
+///   start       publish RUN_START with the run's start time and duration
+///   supervise   watch the services until all are DONE, one fails, the launcher is interrupted or
+///               the run overstays its end by stop_grace_s
+///   stop        RUN_STOP (if the run started), a moment to write logs, then SIGTERM and SIGKILL
+///   summarise   analyse the run folder and write summary.json (only if the run started)
+///
+/// DDS stays behind RunControlPublisher, processes behind Supervisor, so every step is testable with
+/// fake services (tests/unit/launcher/test_child.cpp behind teleop_<kind> symlinks).
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/scenario.hpp"
+#include "core/enum_names.hpp"
+#include "launcher.hpp"
+#include "supervisor.hpp"
+
+namespace teleop::launcher {
+
+/// The steps of a run session, in order.
+enum class Step { prepare, spawn, await_ready, start, supervise, stop, summarise };
+constexpr auto enum_names(Step) {
+  return std::array{EnumName{Step::prepare, "prepare"},         EnumName{Step::spawn, "spawn"},
+                    EnumName{Step::await_ready, "await_ready"}, EnumName{Step::start, "start"},
+                    EnumName{Step::supervise, "supervise"},     EnumName{Step::stop, "stop"},
+                    EnumName{Step::summarise, "summarise"}};
+}
+
+/// Why a step ended the run early.
+struct StepFailure {
+  Step step = Step::prepare;
+  std::string service;     ///< the service concerned, "" if none (e.g. a DDS error)
+  std::string what;        ///< one line: what happened
+  int exit_code = kExitFailure;
+  /// "<step>: service '<service>' <what>" or "<step>: <what>".
+  [[nodiscard]] std::string describe() const;
+};
+
+class RunSession {
+ public:
+  RunSession(const config::Scenario& scenario, const LaunchOptions& options, PublisherFactory make_publisher,
+             std::ostream& out, std::ostream& err);
+  /// Never leaves a child process running.
+  ~RunSession();
+  RunSession(const RunSession&) = delete;
+  RunSession& operator=(const RunSession&) = delete;
+
+  /// Runs every step in order; returns an ExitCode.
+  int run();
+
+  // The steps (see the file header). Each returns what ended the run, or nothing; a failing step has
+  // printed its report to `err`. Call them in order.
+  std::optional<StepFailure> prepare();
+  std::optional<StepFailure> spawn();
+  std::optional<StepFailure> await_ready();
+  std::optional<StepFailure> start();
+  std::optional<StepFailure> supervise();
+  /// `forward`: SIGTERM at once (the launcher itself was interrupted), else RUN_STOP and stop_wait_s first.
+  void stop(bool forward);
+  /// Writes summary.json with `failure` (from supervise) as the run's status; returns the exit code.
+  int summarise(const std::optional<StepFailure>& failure);
+
+  [[nodiscard]] const RunSetup& setup() const { return setup_; }
+  [[nodiscard]] const Supervisor& supervisor() const { return sup_; }
+  [[nodiscard]] bool started() const { return started_; }
+  [[nodiscard]] std::int64_t start_time_ns() const { return start_ns_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  StepFailure fail(Step step, const std::string& service, const std::string& what, int code = kExitFailure) const;
+  StepFailure service_failure(Step step, const ChildInfo& c, const char* when) const;
+  void announce_ready(std::vector<bool>& announced) const;
+
+  const config::Scenario& scenario_;
+  const LaunchOptions& options_;
+  PublisherFactory make_publisher_;
+  std::ostream& out_;
+  std::ostream& err_;
+  RunSetup setup_;
+  std::vector<ProcessSpec> specs_;
+  std::unique_ptr<RunControlPublisher> publisher_;
+  Supervisor sup_;
+  Clock::time_point t_spawn_{};
+  bool started_ = false;
+  std::int64_t start_ns_ = 0;
+};
+
+}  // namespace teleop::launcher
