@@ -6,4 +6,4 @@ target_link_libraries(teleop_config_tests PRIVATE teleop_config teleop_robots GT
 target_include_directories(teleop_config_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The shipped scenarios are read (never written) from the source tree.
 target_compile_definitions(teleop_config_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(teleop_config_tests TEST_PREFIX "config." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
+gtest_discover_tests(teleop_config_tests TEST_PREFIX "config." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit;config")

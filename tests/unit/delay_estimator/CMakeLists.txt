@@ -1,4 +1,5 @@
 # Delay estimator core: NTP exchange arithmetic, min-delay clock filter, windowed statistics, losses.
-add_executable(teleop_delay_estimator_tests estimator_core_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp)
+add_executable(teleop_delay_estimator_tests exchange_test.cpp statistics_test.cpp bookkeeping_test.cpp
+  estimator_settings_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp)
 target_link_libraries(teleop_delay_estimator_tests PRIVATE teleop_delay_estimator_core GTest::gtest_main)
-gtest_discover_tests(teleop_delay_estimator_tests TEST_PREFIX "delay_estimator." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
+gtest_discover_tests(teleop_delay_estimator_tests TEST_PREFIX "delay_estimator." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit;delay_estimator")

@@ -8,9 +8,9 @@ add_executable(teleop_robots_tests
   spm4b_model_test.cpp
 )
 target_link_libraries(teleop_robots_tests PRIVATE teleop_robots GTest::gtest_main)
-gtest_discover_tests(teleop_robots_tests TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+gtest_discover_tests(teleop_robots_tests TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;robots")
 
 # Replaces global operator new to count allocations: kept in its own executable.
 add_executable(teleop_robots_alloc_test alloc_test.cpp)
 target_link_libraries(teleop_robots_alloc_test PRIVATE teleop_robots GTest::gtest_main)
-gtest_discover_tests(teleop_robots_alloc_test TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+gtest_discover_tests(teleop_robots_alloc_test TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;robots")

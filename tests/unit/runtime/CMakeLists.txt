@@ -2,7 +2,7 @@
 add_executable(teleop_runtime_tests messages_test.cpp loop_stats_test.cpp csv_recorder_test.cpp)
 target_link_libraries(teleop_runtime_tests PRIVATE teleop_runtime teleop_messages GTest::gtest_main)
 target_include_directories(teleop_runtime_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
-gtest_discover_tests(teleop_runtime_tests TEST_PREFIX "runtime." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
+gtest_discover_tests(teleop_runtime_tests TEST_PREFIX "runtime." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit;runtime")
 
 # The service lifecycle state machine and the stop signals with a fake node: no DDS linked.
 add_executable(teleop_lifecycle_tests lifecycle_test.cpp)

@@ -7,4 +7,4 @@ target_link_libraries(teleop_services_tests PRIVATE
 target_include_directories(teleop_services_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The station test runs the shipped seed scenario, read (never written) from the source tree.
 target_compile_definitions(teleop_services_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(teleop_services_tests TEST_PREFIX "services." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
+gtest_discover_tests(teleop_services_tests TEST_PREFIX "services." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit;services")

@@ -1,0 +1,112 @@
+// Reader semantics (take_latest, take_each, wait_for_data) and the allocation-free hot path.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+#include "dds/all.hpp"
+#include "dds_fixtures.hpp"
+
+using namespace std::chrono_literals;
+using namespace teleop::dds::test;
+namespace td = teleop::dds;
+
+// ---- reader semantics -----------------------------------------------------------------------
+
+TEST(Reader, TakeLatestReturnsNewestOfSeveralAndEmptiesCache) {
+  td::Participant p(test_domain(), unique_partition());
+  Link<teleop_msg_JointState> link(p, "master/measured_js", "telemetry");  // keeps all 40
+  ASSERT_TRUE(link.reader.wait_for_writers(1, kDiscoveryTimeout));
+  for (uint64_t seq = 1; seq <= 40; ++seq) link.writer.write(make_joint_state(seq));  // > one batch
+  ASSERT_TRUE(td::wait_until([&] { return link.reader.wait_for_data(0ns); }, 5s));
+  std::this_thread::sleep_for(50ms);  // let all 40 arrive (local delivery is synchronous anyway)
+  teleop_msg_JointState got{};
+  ASSERT_TRUE(link.reader.take_latest(got));
+  EXPECT_EQ(got.sequence_number, 40u);
+  EXPECT_FALSE(link.reader.take_latest(got)) << "cache should be empty after take_latest";
+  EXPECT_EQ(got.sequence_number, 40u) << "out untouched when nothing was taken";
+}
+
+TEST(Reader, TakeEachSeesEverySampleWithSourceTimestamp) {
+  td::Participant p(test_domain(), unique_partition());
+  Link<teleop_msg_JointState> link(p, "master/measured_js", "telemetry");
+  ASSERT_TRUE(link.reader.wait_for_writers(1, kDiscoveryTimeout));
+  for (uint64_t seq = 1; seq <= 20; ++seq) {
+    const auto s = make_joint_state(seq);
+    link.writer.write(s, s.source_time_ns);
+  }
+  ASSERT_TRUE(link.reader.wait_for_data(5s));
+  std::this_thread::sleep_for(50ms);
+  uint64_t expected = 1;
+  const std::size_t n = link.reader.take_each([&](const teleop_msg_JointState& s, const td::SampleMeta& m) {
+    EXPECT_EQ(s.sequence_number, expected++);
+    EXPECT_EQ(m.source_timestamp_ns, s.source_time_ns);
+    EXPECT_GT(m.take_time_ns, 0);
+  });
+  EXPECT_EQ(n, 20u);
+}
+
+TEST(Reader, WaitForDataTimesOutWhenNothingComes) {
+  td::Participant p(test_domain(), unique_partition());
+  Link<teleop_msg_JointState> link(p, "master/measured_js");
+  const auto timeout = 200ms;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(link.reader.wait_for_data(timeout));
+  const auto elapsed = std::chrono::steady_clock::now() - t0;
+  EXPECT_GE(elapsed, timeout * 0.9);
+  EXPECT_LT(elapsed, timeout * 5);
+}
+
+TEST(Reader, WaitForDataWakesOnSampleFromAnotherThread) {
+  td::Participant p(test_domain(), unique_partition());
+  Link<teleop_msg_JointState> link(p, "master/measured_js");
+  ASSERT_TRUE(link.reader.wait_for_writers(1, kDiscoveryTimeout));
+  std::thread writer([&] {
+    std::this_thread::sleep_for(50ms);
+    link.writer.write(make_joint_state(5));
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool got_data = link.reader.wait_for_data(5s);
+  const auto elapsed = std::chrono::steady_clock::now() - t0;
+  writer.join();
+  ASSERT_TRUE(got_data);
+  EXPECT_LT(elapsed, 2s);
+  teleop_msg_JointState got{};
+  ASSERT_TRUE(link.reader.take_latest(got));
+  EXPECT_EQ(got.sequence_number, 5u);
+}
+
+// ---- no C++ heap allocation on the hot path -------------------------------------------------
+
+long operator_new_calls();  // tests/unit/common/alloc_counter.cpp replaces the global operator new to count calls
+
+TEST(HotPath, WriteTakeLatestAndWaitDoNotAllocate) {
+  td::Participant p(test_domain(), unique_partition());
+  Link<teleop_msg_JointState> link(p, "master/measured_js", "control");
+  ASSERT_TRUE(link.reader.wait_for_writers(1, kDiscoveryTimeout));
+  auto sample = make_joint_state(1);
+  teleop_msg_JointState got{};
+  std::size_t seen = 0;
+  const long before = operator_new_calls();
+  for (uint64_t seq = 1; seq <= 100; ++seq) {
+    sample.sequence_number = seq;
+    link.writer.write(sample);
+    link.writer.write(sample, sample.source_time_ns);
+    (void)link.reader.wait_for_data(std::chrono::milliseconds(100));
+    if (seq % 2 == 0) {
+      (void)link.reader.take_latest(got);
+    } else {
+      seen += link.reader.take_each([&](const teleop_msg_JointState&, const td::SampleMeta&) {});
+    }
+    (void)link.reader.matched_writers();
+    (void)link.writer.matched_readers();
+  }
+  const long allocations = operator_new_calls() - before;
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(got.sequence_number, 100u);
+  EXPECT_GT(seen, 0u);
+}
