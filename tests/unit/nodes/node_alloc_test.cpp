@@ -1,0 +1,288 @@
+// The real service nodes over real in-process Cyclone DDS (loopback, own domain and partition): after
+// start-up and a warm-up, N ticks of each node allocate nothing on the ticking thread, and the probe
+// responder's reply path allocates nothing at all. Counted with tests/unit/common/alloc_counter.cpp,
+// which replaces the global operator new (C++ allocations; Cyclone's own C allocations are not C++
+// operator new calls and are not counted).
+//
+// The nodes tick one after another on this thread, 1 ms apart, as their services would: a 1 kHz node
+// every round, the 100 Hz delay estimator every tenth. Allocations of the threads around the ticks (CSV
+// writers, the estimator's reply thread, the probe responder) are printed, not asserted: they are not
+// the tick's path.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "config/scenario.hpp"
+#include "controller/controller_node.hpp"
+#include "dds/env.hpp"
+#include "dds/participant.hpp"
+#include "dds/qos_profiles.hpp"
+#include "dds/reader.hpp"
+#include "dds/topic.hpp"
+#include "dds/wait.hpp"
+#include "dds/writer.hpp"
+#include "dds_test_util.hpp"  // tests/unit/common
+#include "delay_estimator/estimator_node.hpp"
+#include "plant/plant_node.hpp"
+#include "runtime/clock.hpp"
+#include "runtime/messages.hpp"
+#include "runtime/probe_responder.hpp"
+#include "station/joint_station_node.hpp"
+#include "station/station_node.hpp"
+
+long operator_new_calls();
+long operator_new_calls_on_this_thread();
+long malloc_calls_on_this_thread();  // malloc_counter.cpp: C heap calls, Cyclone's included
+long malloc_calls();
+
+namespace {
+
+using namespace teleop;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+constexpr int64_t kWarmupRounds = 800;    // > the 0.5 s command latency of seed002_exp4: its release path runs
+constexpr int64_t kMeasuredRounds = 1000;  // 1 s of 1 kHz ticks
+constexpr double kRoundRateHz = 1000.0;
+
+fs::path scenario_file(const std::string& name) {
+  return fs::path(TELEOP_SOURCE_DIR) / "deploy" / "scenarios" / (name + ".yaml");
+}
+
+/// A folder of its own for the nodes' CSV logs, removed at the end.
+class LogDir {
+ public:
+  LogDir() {
+    path_ = fs::temp_directory_path() / ("teleop_node_alloc_" + teleop::test::unique_partition());
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~LogDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+/// The nodes of one scenario on one participant, ticked in rounds of 1 ms.
+class NodeRig {
+ public:
+  NodeRig(const config::Scenario& scenario, dds::Participant& participant, const fs::path& log_dir)
+      : scenario_(scenario), participant_(participant), log_dir_(log_dir) {}
+  ~NodeRig() {
+    for (auto& r : responders_) r->stop();
+  }
+
+  template <class Node>
+  void add(const std::string& service) {
+    const auto& svc = scenario_.service(service);
+    contexts_.push_back(runtime::ServiceContext{scenario_, svc, participant_, log_dir_, "alloc-test"});
+    Entry e;
+    e.name = service;
+    e.node = std::make_unique<Node>(contexts_.back());
+    e.every = static_cast<int64_t>(kRoundRateHz / svc.rate_hz + 0.5);
+    e.rate_hz = svc.rate_hz;
+    e.node->require_matches(waiter_);
+    if (runtime::ProbeResponder::needed(scenario_, svc)) {
+      responders_.push_back(std::make_unique<runtime::ProbeResponder>(participant_, scenario_, svc));
+      responders_.back()->require_matches(waiter_);
+      responders_.back()->start();
+    }
+    entries_.push_back(std::move(e));
+  }
+
+  bool wait_matched() { return waiter_.wait(15s); }
+  std::string unmatched() const { return waiter_.describe_unmatched(); }
+
+  /// Runs `rounds` rounds; with `count`, adds each tick's allocations on this thread to its node.
+  void run(int64_t rounds, bool count) {
+    for (int64_t r = 0; r < rounds; ++r, ++round_) {
+      for (auto& e : entries_) {
+        if (round_ % e.every != 0) continue;
+        const int64_t index = round_ / e.every;
+        const int64_t wall = runtime::wall_time_ns();
+        const runtime::Tick tick{index, index == 0 ? 0 : 1, wall, static_cast<double>(index) / e.rate_hz, wall};
+        const long mallocs_before = malloc_calls_on_this_thread();
+        const long before = operator_new_calls_on_this_thread();
+        const auto status = e.node->tick(tick);
+        const long allocations = operator_new_calls_on_this_thread() - before;
+        const long mallocs = malloc_calls_on_this_thread() - mallocs_before;
+        if (status != runtime::TickStatus::ok) ++e.not_ok;
+        if (count) {
+          e.allocations += allocations;
+          e.mallocs += mallocs;
+          ++e.ticks;
+        }
+      }
+      std::this_thread::sleep_for(1ms);
+    }
+  }
+
+  /// Finishes every node and returns their reports by service name.
+  nlohmann::json finish() {
+    nlohmann::json j;
+    for (auto& e : entries_) j[e.name] = e.node->finish();
+    return j;
+  }
+
+  struct Entry {
+    std::string name;
+    std::unique_ptr<runtime::ServiceNode> node;
+    int64_t every = 1;  ///< ticks every this many rounds
+    double rate_hz = 1000;
+    int64_t ticks = 0, allocations = 0, mallocs = 0, not_ok = 0;
+  };
+  const std::vector<Entry>& entries() const { return entries_; }
+
+ private:
+  const config::Scenario& scenario_;
+  dds::Participant& participant_;
+  fs::path log_dir_;
+  std::deque<runtime::ServiceContext> contexts_;  // the nodes keep references into them
+  dds::MatchWaiter waiter_;
+  std::vector<std::unique_ptr<runtime::ProbeResponder>> responders_;
+  std::vector<Entry> entries_;
+  int64_t round_ = 0;
+};
+
+/// Starts the rig's nodes, warms them up, measures kMeasuredRounds rounds and checks every node.
+void expect_ticks_do_not_allocate(NodeRig& rig) {
+  ASSERT_TRUE(rig.wait_matched()) << "not matched: " << rig.unmatched();
+  rig.run(kWarmupRounds, false);
+  const long process_before = operator_new_calls();
+  rig.run(kMeasuredRounds, true);
+  const long process_allocations = operator_new_calls() - process_before;
+  std::printf("[ alloc ] %ld operator new calls in the whole process (all threads) over %lld rounds\n",
+              process_allocations, static_cast<long long>(kMeasuredRounds));
+  for (const auto& e : rig.entries()) {
+    // operator new is ours to keep at zero; malloc also counts the DDS layer's C allocations inside
+    // Cyclone (reported, not asserted: not this project's code).
+    std::printf("[ alloc ] %-16s %6lld ticks: %lld operator new, %lld malloc/calloc/realloc (%.2f per tick) "
+                "on the ticking thread\n",
+                e.name.c_str(), static_cast<long long>(e.ticks), static_cast<long long>(e.allocations),
+                static_cast<long long>(e.mallocs), e.ticks ? static_cast<double>(e.mallocs) / e.ticks : 0.0);
+    EXPECT_GT(e.ticks, 0) << e.name;
+    EXPECT_EQ(e.allocations, 0) << e.name << ": its tick allocates";
+    EXPECT_EQ(e.not_ok, 0) << e.name << ": a tick did not return ok";
+  }
+}
+
+class NodeAlloc : public ::testing::Test {
+ protected:
+  void SetUp() override { dds::use_default_config_if_unset(); }
+  LogDir logs_;
+};
+
+}  // namespace
+
+// seed002_exp4: task-space station, PD+G controller with the Krstic predictor fed by the delay
+// estimator, the Omni plant behind a 0.5 s command latency (and its probe responder).
+TEST_F(NodeAlloc, TaskSpaceStationControllerWithPredictorPlantAndDelayEstimatorTicksDoNotAllocate) {
+  const auto scenario = config::load_scenario(scenario_file("seed002_exp4"));
+  dds::Participant participant(teleop::test::test_domain(), teleop::test::unique_partition());
+  NodeRig rig(scenario, participant, logs_.path());
+  rig.add<plant::PlantNode>("plant");
+  rig.add<controller::ControllerNode>("controller");
+  rig.add<station::StationNode>("station");
+  rig.add<delay_estimator::EstimatorNode>("delay_estimator");
+  expect_ticks_do_not_allocate(rig);
+  // The data really flowed: the controller took states and references, the plant commands, the
+  // estimator answers.
+  const auto report = rig.finish();
+  EXPECT_GT(report["controller"]["commands_sent"].get<int64_t>(), 0) << report["controller"].dump();
+  EXPECT_GT(report["plant"]["received"]["slave/servo_jf"].get<int64_t>(), 0) << report["plant"].dump();
+  EXPECT_GT(report["delay_estimator"]["estimates"]["slave_command"]["received"].get<int64_t>(), 0)
+      << report["delay_estimator"].dump();
+}
+
+// seed000_exp1: joint-space station (a setpoint, no device), state feedback with integral action on
+// the 4B-SPM, its plant.
+TEST_F(NodeAlloc, JointSpaceStationStateFeedbackControllerAndPlantTicksDoNotAllocate) {
+  const auto scenario = config::load_scenario(scenario_file("seed000_exp1"));
+  dds::Participant participant(teleop::test::test_domain(), teleop::test::unique_partition());
+  NodeRig rig(scenario, participant, logs_.path());
+  rig.add<plant::PlantNode>("plant");
+  rig.add<controller::ControllerNode>("controller");
+  rig.add<station::JointStationNode>("station");
+  expect_ticks_do_not_allocate(rig);
+  const auto report = rig.finish();
+  EXPECT_GT(report["controller"]["commands_sent"].get<int64_t>(), 0) << report["controller"].dump();
+  EXPECT_GT(report["station"]["setpoints_published"].get<int64_t>(), 0) << report["station"].dump();
+}
+
+// The probe responder's thread (take, delay line, reply) over a probed topic whose name is longer
+// than std::string's small-buffer: an estimator stand-in on this thread writes probes and takes the
+// replies; every operator new of the process in the window is counted (this thread's write and take
+// do not allocate: see test_dds's HotPath test).
+TEST_F(NodeAlloc, ProbeResponderReplyPathDoesNotAllocate) {
+  const std::string long_topic = "slave/servo_jf_behind_a_long_topic_name";
+  std::ostringstream text;
+  text << std::ifstream(scenario_file("seed002_exp4")).rdbuf();
+  std::string yaml = text.str();
+  for (std::size_t at = yaml.find("slave/servo_jf"); at != std::string::npos; at = yaml.find("slave/servo_jf", at + long_topic.size()))
+    yaml.replace(at, std::string("slave/servo_jf").size(), long_topic);
+  const auto file = logs_.path() / "long_topic.yaml";
+  std::ofstream(file) << yaml;
+  const auto scenario = config::load_scenario(file);
+  const auto& plant = scenario.service("plant");
+  ASSERT_TRUE(runtime::ProbeResponder::needed(scenario, plant));
+
+  dds::Participant participant(teleop::test::test_domain(), teleop::test::unique_partition());
+  dds::Topic<teleop_msg_DelayProbe> probe_topic(participant, runtime::kProbeTopic);
+  dds::Topic<teleop_msg_DelayReply> reply_topic(participant, runtime::kReplyTopic);
+  dds::Writer<teleop_msg_DelayProbe> probes(participant, probe_topic, dds::qos_profile("probe"));
+  dds::Reader<teleop_msg_DelayReply> replies(participant, reply_topic, dds::qos_profile("probe"));
+  runtime::ProbeResponder responder(participant, scenario, plant);
+  dds::MatchWaiter waiter;
+  waiter.add(probes).add(replies);
+  responder.require_matches(waiter);
+  ASSERT_TRUE(waiter.wait(15s)) << waiter.describe_unmatched();
+  responder.start();
+
+  teleop_msg_DelayProbe probe{};
+  runtime::set_bounded_string(probe.estimator, "delay_estimator");
+  runtime::set_bounded_string(probe.responder, "plant");
+  runtime::set_bounded_string(probe.link, "slave_command");
+  runtime::set_bounded_string(probe.topic, long_topic);
+  int64_t link_replies = 0, clock_replies = 0;
+  auto exchange = [&](int64_t i) {
+    probe.sequence_number = static_cast<uint64_t>(i + 1);
+    probe.clock_probe = i % 10 == 0;
+    probe.t1_ns = runtime::wall_time_ns();
+    probes.write(probe);
+    replies.take_each([&](const teleop_msg_DelayReply& r, const dds::SampleMeta&) {
+      ++(r.clock_probe ? clock_replies : link_replies);
+    });
+    std::this_thread::sleep_for(2ms);
+  };
+  // Warm-up beyond the link's 0.5 s latency, so delayed probes are being released and answered.
+  int64_t i = 0;
+  for (; i < 400; ++i) exchange(i);
+  const int64_t link_before = link_replies, clock_before = clock_replies;
+  const long before = operator_new_calls();
+  const long mallocs_before = malloc_calls();
+  for (; i < 900; ++i) exchange(i);
+  const long allocations = operator_new_calls() - before;
+  const long mallocs = malloc_calls() - mallocs_before;
+  responder.stop();
+  std::printf("[ alloc ] probe responder: %lld link and %lld clock replies, %ld operator new in the process; "
+              "%ld malloc/calloc/realloc in the process (Cyclone's threads included) for 500 probes\n",
+              static_cast<long long>(link_replies - link_before), static_cast<long long>(clock_replies - clock_before),
+              allocations, mallocs);
+  EXPECT_GT(link_replies - link_before, 0);
+  EXPECT_GT(clock_replies - clock_before, 0);
+  EXPECT_EQ(allocations, 0);
+  const auto report = responder.report();
+  EXPECT_EQ(report["unknown_topic"], 0) << report.dump();
+}
