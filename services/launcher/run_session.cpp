@@ -231,15 +231,19 @@ std::optional<StepFailure> RunSession::supervise() {
   const auto t_end = t_start + ms(scenario_.duration_s);
   const auto t_deadline = t_end + ms(options_.stop_grace_s);
   Progress progress(out_, options_.progress, &out_ == &std::cout && ::isatty(STDOUT_FILENO));
+  auto service_failed = [&]() -> std::optional<StepFailure> {
+    const ChildInfo* f = find_failure(sup_, false, Clock::now() < t_end);
+    if (f == nullptr) return std::nullopt;
+    progress.finish();
+    return service_failure(Step::supervise, *f,
+                           f->exit->success() ? "exited before the end of the run without DONE" : "failed");
+  };
   while (!sup_.all_exited()) {
     if (runtime::stop_requested()) {
       progress.finish();
       return fail(Step::supervise, "", "interrupted; stopping the services", kExitInterrupted);
     }
-    if (const ChildInfo* f = find_failure(sup_, false, Clock::now() < t_end)) {
-      progress.finish();
-      auto failure = service_failure(Step::supervise, *f,
-                                     f->exit->success() ? "exited before the end of the run without DONE" : "failed");
+    if (auto failure = service_failed()) {
       err_ << "  stopping the other services\n";
       return failure;
     }
@@ -260,6 +264,8 @@ std::optional<StepFailure> RunSession::supervise() {
     progress.update(seconds_since(t_start, Clock::now()), scenario_.duration_s, sup_.alive_count(),
                     sup_.children().size());
   }
+  // The last services may have failed in the poll that saw them exit (a crash of the only one).
+  if (auto failure = service_failed()) return failure;
   progress.finish();
   return std::nullopt;
 }

@@ -89,7 +89,9 @@ TEST_F(RunSessionSteps, AwaitReadyNamesTheServiceThatNeverGetsReady) {
   EXPECT_EQ(s.supervisor().alive_count(), 0u);
 }
 
-TEST_F(RunSessionSteps, SuperviseNamesTheServiceThatCrashed) {
+// The only service crashes: the poll that sees it exit ends the loop, and the crash must still be reported
+// (before the run session, such a run ended as "completed").
+TEST_F(RunSessionSteps, SuperviseReportsACrashOfTheOnlyService) {
   add("crash_before", config::ServiceKind::plant, "slave");
   RunSession s(scenario_, opt_, fake_publisher(), out_, err_);
   ASSERT_FALSE(s.prepare());

@@ -179,8 +179,10 @@ TEST_F(LifecycleTest, RunOnALoopEndsAtTheNodesDeactivate) {
 TEST_F(LifecycleTest, RunOnALoopEndsWhenStopIsSet) {
   FakeNode& node = configure();
   std::atomic<bool> stop{false};
-  node.on_tick = [&](const Tick& t) {
-    if (t.index == 3) stop.store(true);  // as the signal handler or RUN_STOP would
+  // At the fourth tick (counted, not by index: a loaded host may skip deadlines), as the signal
+  // handler or RUN_STOP would.
+  node.on_tick = [&](const Tick&) {
+    if (node.ticked.size() == 4) stop.store(true);
   };
   PeriodicLoop loop(1000.0);
   const int64_t ran = lc_.run(loop, {wall_time_ns(), 10.0}, stop);
