@@ -26,6 +26,9 @@ CsvRecorder::CsvRecorder(const std::filesystem::path& file, std::vector<Column> 
   };
   current_ = make_chunk();
   for (std::size_t i = 0; i < kPreallocatedChunks; ++i) free_.push_back(make_chunk());
+  // Room for every preallocated chunk in the hand-over queue: the loop's first hand-over must not
+  // grow the vector (it did, once per log, on the tick that filled the first chunk).
+  full_.reserve(kPreallocatedChunks + 1);
   writer_ = std::thread([this] { writer_main(); });
 }
 

@@ -11,6 +11,7 @@
 /// link probe is its release time (when the simulated network delivered it), t3 the reply's send.
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -66,7 +67,9 @@ class ProbeResponder {
   dds::Reader<teleop_msg_DelayProbe> probe_reader_;
   dds::Writer<teleop_msg_DelayReply> reply_writer_;
   /// Probed reader topic -> delay line with that reader's impairment (pass-through if none).
-  std::map<std::string, std::unique_ptr<dds::DelayLine<teleop_msg_DelayProbe>>> lines_;
+  /// Transparent comparator: looking up a probe's topic (a char array) makes no std::string, which
+  /// allocated for every link probe whose topic is longer than the small-string buffer.
+  std::map<std::string, std::unique_ptr<dds::DelayLine<teleop_msg_DelayProbe>>, std::less<>> lines_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
   std::atomic<int64_t> answered_{0}, answered_clock_{0}, ignored_{0}, unknown_topic_{0};

@@ -10,6 +10,7 @@
 // the tick's path.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <deque>
@@ -200,7 +201,8 @@ TEST_F(NodeAlloc, TaskSpaceStationControllerWithPredictorPlantAndDelayEstimatorT
   // The data really flowed: the controller took states and references, the plant commands, the
   // estimator answers.
   const auto report = rig.finish();
-  EXPECT_GT(report["controller"]["commands_sent"].get<int64_t>(), 0) << report["controller"].dump();
+  // Commands in the measured rounds too (there were more than the warm-up's rounds).
+  EXPECT_GT(report["controller"]["commands_sent"].get<int64_t>(), kWarmupRounds) << report["controller"].dump();
   EXPECT_GT(report["plant"]["received"]["slave/servo_jf"].get<int64_t>(), 0) << report["plant"].dump();
   EXPECT_GT(report["delay_estimator"]["estimates"]["slave_command"]["received"].get<int64_t>(), 0)
       << report["delay_estimator"].dump();
@@ -217,21 +219,24 @@ TEST_F(NodeAlloc, JointSpaceStationStateFeedbackControllerAndPlantTicksDoNotAllo
   rig.add<station::JointStationNode>("station");
   expect_ticks_do_not_allocate(rig);
   const auto report = rig.finish();
-  EXPECT_GT(report["controller"]["commands_sent"].get<int64_t>(), 0) << report["controller"].dump();
+  EXPECT_GT(report["controller"]["commands_sent"].get<int64_t>(), kWarmupRounds) << report["controller"].dump();
   EXPECT_GT(report["station"]["setpoints_published"].get<int64_t>(), 0) << report["station"].dump();
 }
 
 // The probe responder's thread (take, delay line, reply) over a probed topic whose name is longer
-// than std::string's small-buffer: an estimator stand-in on this thread writes probes and takes the
+// than std::string's small buffer (15 characters): an estimator stand-in on this thread writes probes and takes the
 // replies; every operator new of the process in the window is counted (this thread's write and take
 // do not allocate: see test_dds's HotPath test).
 TEST_F(NodeAlloc, ProbeResponderReplyPathDoesNotAllocate) {
-  const std::string long_topic = "slave/servo_jf_behind_a_long_topic_name";
+  // The robot "slave" renamed: its topics ("<robot>/servo_jf") become longer than the small buffer.
+  const std::string robot = "slave_robot_with_a_long_name";
+  const std::string long_topic = robot + "/servo_jf";
+  const std::string link = robot + "_command";
   std::ostringstream text;
   text << std::ifstream(scenario_file("seed002_exp4")).rdbuf();
   std::string yaml = text.str();
-  for (std::size_t at = yaml.find("slave/servo_jf"); at != std::string::npos; at = yaml.find("slave/servo_jf", at + long_topic.size()))
-    yaml.replace(at, std::string("slave/servo_jf").size(), long_topic);
+  for (std::size_t at = yaml.find("slave"); at != std::string::npos; at = yaml.find("slave", at + robot.size()))
+    yaml.replace(at, 5, robot);
   const auto file = logs_.path() / "long_topic.yaml";
   std::ofstream(file) << yaml;
   const auto scenario = config::load_scenario(file);
@@ -253,7 +258,7 @@ TEST_F(NodeAlloc, ProbeResponderReplyPathDoesNotAllocate) {
   teleop_msg_DelayProbe probe{};
   runtime::set_bounded_string(probe.estimator, "delay_estimator");
   runtime::set_bounded_string(probe.responder, "plant");
-  runtime::set_bounded_string(probe.link, "slave_command");
+  runtime::set_bounded_string(probe.link, link);
   runtime::set_bounded_string(probe.topic, long_topic);
   int64_t link_replies = 0, clock_replies = 0;
   auto exchange = [&](int64_t i) {
@@ -285,4 +290,45 @@ TEST_F(NodeAlloc, ProbeResponderReplyPathDoesNotAllocate) {
   EXPECT_EQ(allocations, 0);
   const auto report = responder.report();
   EXPECT_EQ(report["unknown_topic"], 0) << report.dump();
+}
+
+// Cyclone's own C heap use on the write and take path, measured on this thread (not this project's
+// code, so reported rather than held to zero): malloc calls per write and per take of a JointState
+// with one matched reader in the same participant. Asserted: no operator new, and every sample taken.
+TEST_F(NodeAlloc, CycloneWriteAndTakeCHeapUseIsMeasured) {
+  dds::Participant participant(teleop::test::test_domain(), teleop::test::unique_partition());
+  dds::Topic<teleop_msg_JointState> topic(participant, "alloc/measured_js");
+  dds::Writer<teleop_msg_JointState> writer(participant, topic, dds::qos_profile("control"));
+  dds::Reader<teleop_msg_JointState> reader(participant, topic, dds::qos_profile("control"));
+  dds::MatchWaiter waiter;
+  waiter.add(writer).add(reader);
+  ASSERT_TRUE(waiter.wait(15s)) << waiter.describe_unmatched();
+  teleop_msg_JointState sample{};
+  runtime::set_robot_id(sample.robot_id, "slave");
+  sample.joint_count = 3;
+  constexpr int kWarmup = 100, kMeasured = 1000;
+  long write_mallocs = 0, take_mallocs = 0, new_calls = 0, min_write = 1 << 30, max_write = 0;
+  std::size_t taken = 0;
+  for (int i = 0; i < kWarmup + kMeasured; ++i) {
+    sample.sequence_number = static_cast<uint64_t>(i + 1);
+    const long n0 = operator_new_calls_on_this_thread();
+    const long m0 = malloc_calls_on_this_thread();
+    writer.write(sample);
+    const long m1 = malloc_calls_on_this_thread();
+    const std::size_t got = reader.take_each([](const teleop_msg_JointState&, const dds::SampleMeta&) {});
+    const long m2 = malloc_calls_on_this_thread();
+    if (i < kWarmup) continue;
+    taken += got;
+    write_mallocs += m1 - m0;
+    take_mallocs += m2 - m1;
+    min_write = std::min(min_write, m1 - m0);
+    max_write = std::max(max_write, m1 - m0);
+    new_calls += operator_new_calls_on_this_thread() - n0;
+  }
+  std::printf("[ alloc ] Cyclone, JointState, local reader: %.2f malloc per write (min %ld, max %ld), %.2f per take; "
+              "%ld operator new\n",
+              static_cast<double>(write_mallocs) / kMeasured, min_write, max_write,
+              static_cast<double>(take_mallocs) / kMeasured, new_calls);
+  EXPECT_EQ(new_calls, 0);
+  EXPECT_EQ(taken, static_cast<std::size_t>(kMeasured));
 }
