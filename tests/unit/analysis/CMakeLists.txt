@@ -1,4 +1,7 @@
+# Every test of this folder carries the labels `unit` and `analysis` (a directory property: ctest labels
+# given through gtest_discover_tests PROPERTIES cannot hold a list).
+set_property(DIRECTORY PROPERTY LABELS unit analysis)
 # Unit tests of the run analysis on synthetic run folders written by the tests.
 add_executable(teleop_analysis_tests analysis_test.cpp step_response_test.cpp)
 target_link_libraries(teleop_analysis_tests PRIVATE teleop_analysis GTest::gtest_main)
-gtest_discover_tests(teleop_analysis_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit;analysis")
+gtest_discover_tests(teleop_analysis_tests DISCOVERY_TIMEOUT 30)

@@ -1,3 +1,6 @@
+# Every test of this folder carries the labels `unit` and `config` (a directory property: ctest labels
+# given through gtest_discover_tests PROPERTIES cannot hold a list).
+set_property(DIRECTORY PROPERTY LABELS unit config)
 # Scenario loader: every bad input of docs/scenario.md names file, field and value; the seed file loads.
 add_executable(teleop_config_tests scenario_test.cpp latency_config_test.cpp delay_config_test.cpp
   joint_station_config_test.cpp
@@ -6,4 +9,4 @@ target_link_libraries(teleop_config_tests PRIVATE teleop_config teleop_robots GT
 target_include_directories(teleop_config_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The shipped scenarios are read (never written) from the source tree.
 target_compile_definitions(teleop_config_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(teleop_config_tests TEST_PREFIX "config." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit;config")
+gtest_discover_tests(teleop_config_tests TEST_PREFIX "config." DISCOVERY_TIMEOUT 30)

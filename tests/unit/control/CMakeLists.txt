@@ -1,3 +1,6 @@
+# Every test of this folder carries the labels `unit` and `control` (a directory property: ctest labels
+# given through gtest_discover_tests PROPERTIES cannot hold a list).
+set_property(DIRECTORY PROPERTY LABELS unit control)
 # Control: reference generators (task and joint space), PD+G, task-to-joint mapping, state-space design.
 add_executable(teleop_control_tests control_test.cpp joint_reference_test.cpp linearize_test.cpp pole_sets_test.cpp
   pole_placement_test.cpp discrete_state_feedback_test.cpp model_linearization_test.cpp step_experiment_test.cpp state_feedback_design_test.cpp
@@ -7,4 +10,4 @@ target_include_directories(teleop_control_tests PRIVATE ${PROJECT_SOURCE_DIR}/te
 # The linearisation test also runs the teleop_linearize command once.
 target_compile_definitions(teleop_control_tests PRIVATE TELEOP_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 add_dependencies(teleop_control_tests teleop_linearize)
-gtest_discover_tests(teleop_control_tests TEST_PREFIX "control." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit;control")
+gtest_discover_tests(teleop_control_tests TEST_PREFIX "control." DISCOVERY_TIMEOUT 30)

@@ -1,3 +1,6 @@
+# Every test of this folder carries the labels `unit` and `launcher` (a directory property: ctest labels
+# given through gtest_discover_tests PROPERTIES cannot hold a list).
+set_property(DIRECTORY PROPERTY LABELS unit launcher)
 # Unit tests of the launcher core (process supervision and run flow, with fake services) and of the
 # real teleop_launch on bad input.
 add_executable(launcher_test_child test_child.cpp)
@@ -10,4 +13,4 @@ target_compile_definitions(teleop_launcher_tests PRIVATE
   TEST_CHILD="$<TARGET_FILE:launcher_test_child>"
   TELEOP_LAUNCH="$<TARGET_FILE:teleop_launch>")
 add_dependencies(teleop_launcher_tests launcher_test_child teleop_launch)
-gtest_discover_tests(teleop_launcher_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS "unit;launcher")
+gtest_discover_tests(teleop_launcher_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)

@@ -1,3 +1,6 @@
+# Every test of this folder carries the labels `unit` and `services` (a directory property: ctest labels
+# given through gtest_discover_tests PROPERTIES cannot hold a list).
+set_property(DIRECTORY PROPERTY LABELS unit services)
 # The real service nodes (teleop_*_node libraries) over in-process Cyclone DDS: their ticks and the
 # probe responder's reply path do not allocate. Replaces operator new: its own executable.
 add_executable(teleop_node_alloc_tests node_alloc_test.cpp malloc_counter.cpp
@@ -8,4 +11,4 @@ target_include_directories(teleop_node_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}
 # The shipped scenarios are read (never written) from the source tree.
 target_compile_definitions(teleop_node_alloc_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_node_alloc_tests TEST_PREFIX "nodes." DISCOVERY_TIMEOUT 30
-  PROPERTIES TIMEOUT 120 LABELS "unit;services")
+  PROPERTIES TIMEOUT 120)

@@ -4,13 +4,14 @@
 // which replaces the global operator new (C++ allocations; Cyclone's own C allocations are not C++
 // operator new calls and are not counted).
 //
-// The nodes tick one after another on this thread, 1 ms apart, as their services would: a 1 kHz node
-// every round, the 100 Hz delay estimator every tenth. Allocations of the threads around the ticks (CSV
+// The nodes tick one after another on this thread on 1 ms absolute deadlines, as their services would:
+// a 1 kHz node every round, the 100 Hz delay estimator every tenth. Allocations of the threads around the ticks (CSV
 // writers, the estimator's reply thread, the probe responder) are printed, not asserted: they are not
 // the tick's path.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <deque>
@@ -38,6 +39,7 @@
 #include "plant/plant_node.hpp"
 #include "runtime/clock.hpp"
 #include "runtime/messages.hpp"
+#include "runtime/periodic_loop.hpp"
 #include "runtime/probe_responder.hpp"
 #include "station/joint_station_node.hpp"
 #include "station/station_node.hpp"
@@ -106,14 +108,21 @@ class NodeRig {
   bool wait_matched() { return waiter_.wait(15s); }
   std::string unmatched() const { return waiter_.describe_unmatched(); }
 
-  /// Runs `rounds` rounds; with `count`, adds each tick's allocations on this thread to its node.
-  void run(int64_t rounds, bool count) {
-    for (int64_t r = 0; r < rounds; ++r, ++round_) {
+  /// Runs the nodes on 1 kHz absolute deadlines (PeriodicLoop, as their services do, so simulated and
+  /// wall time agree and the injected latencies match the predictor's horizon) for warm-up + measured
+  /// rounds; adds each tick's allocations on this thread to its node from round `warmup_rounds` on.
+  void run(int64_t warmup_rounds, int64_t measured_rounds) {
+    runtime::PeriodicLoop loop(kRoundRateHz);
+    std::atomic<bool> stop{false};
+    const double duration_s = static_cast<double>(warmup_rounds + measured_rounds - 1) / kRoundRateHz;
+    loop.run(runtime::wall_time_ns() + 20'000'000, duration_s, stop, [&](const runtime::Tick& round) {
+      const bool count = round.index >= warmup_rounds;
       for (auto& e : entries_) {
-        if (round_ % e.every != 0) continue;
-        const int64_t index = round_ / e.every;
-        const int64_t wall = runtime::wall_time_ns();
-        const runtime::Tick tick{index, index == 0 ? 0 : 1, wall, static_cast<double>(index) / e.rate_hz, wall};
+        const int64_t index = round.index / e.every;
+        if (index == e.last_index) continue;  // not this node's period yet
+        const runtime::Tick tick{index, e.last_index < 0 ? 0 : index - e.last_index, round.wall_time_ns,
+                                 static_cast<double>(index) / e.rate_hz, round.stamp_ns};
+        e.last_index = index;
         const long mallocs_before = malloc_calls_on_this_thread();
         const long before = operator_new_calls_on_this_thread();
         const auto status = e.node->tick(tick);
@@ -126,9 +135,10 @@ class NodeRig {
           ++e.ticks;
         }
       }
-      std::this_thread::sleep_for(1ms);
-    }
+    });
+    skipped_deadlines_ = loop.stats().skipped_deadlines();
   }
+  int64_t skipped_deadlines() const { return skipped_deadlines_; }
 
   /// Finishes every node and returns their reports by service name.
   nlohmann::json finish() {
@@ -142,6 +152,7 @@ class NodeRig {
     std::unique_ptr<runtime::ServiceNode> node;
     int64_t every = 1;  ///< ticks every this many rounds
     double rate_hz = 1000;
+    int64_t last_index = -1;  ///< index of its last tick
     int64_t ticks = 0, allocations = 0, mallocs = 0, not_ok = 0;
   };
   const std::vector<Entry>& entries() const { return entries_; }
@@ -154,18 +165,19 @@ class NodeRig {
   dds::MatchWaiter waiter_;
   std::vector<std::unique_ptr<runtime::ProbeResponder>> responders_;
   std::vector<Entry> entries_;
-  int64_t round_ = 0;
+  int64_t skipped_deadlines_ = 0;
 };
 
 /// Starts the rig's nodes, warms them up, measures kMeasuredRounds rounds and checks every node.
 void expect_ticks_do_not_allocate(NodeRig& rig) {
   ASSERT_TRUE(rig.wait_matched()) << "not matched: " << rig.unmatched();
-  rig.run(kWarmupRounds, false);
   const long process_before = operator_new_calls();
-  rig.run(kMeasuredRounds, true);
+  rig.run(kWarmupRounds, kMeasuredRounds);
   const long process_allocations = operator_new_calls() - process_before;
-  std::printf("[ alloc ] %ld operator new calls in the whole process (all threads) over %lld rounds\n",
-              process_allocations, static_cast<long long>(kMeasuredRounds));
+  std::printf("[ alloc ] %ld operator new calls in the whole process (all threads) over the %lld warm-up and "
+              "%lld measured rounds; %lld deadlines skipped by the loop\n",
+              process_allocations, static_cast<long long>(kWarmupRounds), static_cast<long long>(kMeasuredRounds),
+              static_cast<long long>(rig.skipped_deadlines()));
   for (const auto& e : rig.entries()) {
     // operator new is ours to keep at zero; malloc also counts the DDS layer's C allocations inside
     // Cyclone (reported, not asserted: not this project's code).

@@ -1,3 +1,6 @@
+# Every test of this folder carries the labels `unit` and `robots` (a directory property: ctest labels
+# given through gtest_discover_tests PROPERTIES cannot hold a list).
+set_property(DIRECTORY PROPERTY LABELS unit robots)
 add_executable(teleop_robots_tests
   model_identities_test.cpp
   robot_model_test.cpp
@@ -8,9 +11,9 @@ add_executable(teleop_robots_tests
   spm4b_model_test.cpp
 )
 target_link_libraries(teleop_robots_tests PRIVATE teleop_robots GTest::gtest_main)
-gtest_discover_tests(teleop_robots_tests TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;robots")
+gtest_discover_tests(teleop_robots_tests TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60)
 
 # Replaces global operator new to count allocations: kept in its own executable.
 add_executable(teleop_robots_alloc_test alloc_test.cpp)
 target_link_libraries(teleop_robots_alloc_test PRIVATE teleop_robots GTest::gtest_main)
-gtest_discover_tests(teleop_robots_alloc_test TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;robots")
+gtest_discover_tests(teleop_robots_alloc_test TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60)
