@@ -1,9 +1,16 @@
+# The Cyclone configuration default (CYCLONEDDS_URI) without the DDS library itself, so the
+# DDS-free launcher core uses the same default as the services.
+add_library(teleop_dds_env STATIC src/env.cpp)
+target_include_directories(teleop_dds_env PUBLIC ${PROJECT_SOURCE_DIR}/common)
+# Absolute path of the loopback-only Cyclone configuration, for launchers and tests.
+target_compile_definitions(teleop_dds_env PUBLIC
+  TELEOP_DEFAULT_CYCLONEDDS_CONFIG="${PROJECT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml")
+
 # teleop_dds: the thin RAII C++ layer over the Cyclone DDS C API. This is the only library that
 # includes <dds/dds.h>; its public headers (dds/*.hpp) expose only the generated "teleop.h" types
 # and plain C++.
 add_library(teleop_dds STATIC
   src/error.cpp
-  src/env.cpp
   src/qos_profiles.cpp
   src/qos_match.cpp
   src/entities.cpp
@@ -11,7 +18,4 @@ add_library(teleop_dds STATIC
   src/link_impairment.cpp
 )
 target_include_directories(teleop_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
-target_link_libraries(teleop_dds PUBLIC teleop_idl CycloneDDS::ddsc)
-# Absolute path of the loopback-only Cyclone configuration, for launchers and tests.
-target_compile_definitions(teleop_dds PUBLIC
-  TELEOP_DEFAULT_CYCLONEDDS_CONFIG="${PROJECT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml")
+target_link_libraries(teleop_dds PUBLIC teleop_dds_env teleop_idl CycloneDDS::ddsc)

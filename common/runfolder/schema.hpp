@@ -131,6 +131,9 @@ inline constexpr const char* estimate_link = "link";            ///< in estimate
 inline constexpr const char* estimate_forward_ms = "forward_ms";  ///< in estimates.<link>
 inline constexpr const char* estimate_bound_ms = "one_way_bound_ms";  ///< in estimates.<link>
 inline constexpr const char* estimate_offset_ms = "offset_ms";  ///< in estimates.<link>
+inline constexpr const char* ticks_by_status = "ticks_by_status";
+inline constexpr const char* first_error_tick = "first_error_tick";
+inline constexpr const char* ended_by_node = "ended_by_node";
 }  // namespace loop
 
 /// Every service kind's CSV layout ("station" is a task-space station, "joint_station" a station with

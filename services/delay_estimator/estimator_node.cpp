@@ -140,7 +140,7 @@ void EstimatorNode::receive() {
   }
 }
 
-void EstimatorNode::tick(const runtime::Tick& tick) {
+runtime::TickStatus EstimatorNode::tick(const runtime::Tick& tick) {
   const bool clock_tick = tick.index % cfg_.estimator->clock_probe_every == 0;
   log_->begin_row();
   log_->push_int(tick.wall_time_ns);
@@ -192,6 +192,7 @@ void EstimatorNode::tick(const runtime::Tick& tick) {
     log_->push_int(static_cast<int64_t>(e.forward.samples));
   }
   log_->commit_row();
+  return runtime::TickStatus::ok;
 }
 
 nlohmann::json EstimatorNode::finish() {

@@ -32,7 +32,7 @@ JointStationNode::JointStationNode(runtime::ServiceContext& ctx)
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("joint_station", core_.dof())));
 }
 
-void JointStationNode::tick(const runtime::Tick& tick) {
+runtime::TickStatus JointStationNode::tick(const runtime::Tick& tick) {
   core_.step(tick.time_s);
   runtime::fill_joint_state(setpoint_, ++sequence_, tick.stamp_ns, core_.qd(), core_.dqd(), zero_effort_);
   writer_.write(setpoint_, tick.wall_time_ns);
@@ -43,6 +43,7 @@ void JointStationNode::tick(const runtime::Tick& tick) {
   log_->push_all(core_.qd());
   log_->push_all(core_.dqd());
   log_->commit_row();
+  return runtime::TickStatus::ok;
 }
 
 nlohmann::json JointStationNode::finish() {

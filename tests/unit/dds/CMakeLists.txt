@@ -1,17 +1,18 @@
+# Every test of this folder carries the labels `unit` and `dds` (a directory property: ctest labels
+# given through gtest_discover_tests PROPERTIES cannot hold a list).
+set_property(DIRECTORY PROPERTY LABELS unit dds)
 # Unit tests of the DDS layer: real Cyclone DDS, in-process and one child process, loopback only.
-# Every test of this directory carries the area label `dds` (a directory property, because
-# gtest_discover_tests cannot pass a two-label list through to the discovered tests).
-set_property(DIRECTORY PROPERTY LABELS dds)
-add_executable(test_dds test_dds.cpp ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp link_impairment_dds_test.cpp)
+add_executable(test_dds test_dds.cpp qos_profiles_test.cpp round_trip_test.cpp reader_test.cpp matching_test.cpp
+  entities_test.cpp link_impairment_dds_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp)
 target_link_libraries(test_dds PRIVATE teleop_dds GTest::gtest)
 target_include_directories(test_dds PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The tests set CYCLONEDDS_URI themselves (to deploy/cyclonedds/loopback.xml) unless it is set.
-gtest_discover_tests(test_dds DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS dds)
+gtest_discover_tests(test_dds DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 
 # LinkImpairment / DelayLine core: fake clock, deterministic, no DDS traffic.
 add_executable(test_link_impairment link_impairment_test.cpp)
 target_link_libraries(test_link_impairment PRIVATE teleop_dds GTest::gtest_main)
-gtest_discover_tests(test_link_impairment TEST_PREFIX "dds_core." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS unit)
+gtest_discover_tests(test_link_impairment TEST_PREFIX "dds_core." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 
 # QoS profiles, overrides and the matching rule (qos_rule_test.cpp: no DDS traffic), and the same
 # rule and every applied policy checked against Cyclone in-process (qos_dds_test.cpp, own main: it
@@ -21,4 +22,4 @@ target_link_libraries(test_qos PRIVATE teleop_dds GTest::gtest)
 target_include_directories(test_qos PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The profiles table of docs/topics.md is checked against the registry (the docs cannot drift).
 target_compile_definitions(test_qos PRIVATE TELEOP_TOPICS_MD="${PROJECT_SOURCE_DIR}/docs/topics.md")
-gtest_discover_tests(test_qos TEST_PREFIX "dds_qos." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS unit)
+gtest_discover_tests(test_qos TEST_PREFIX "dds_qos." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
