@@ -12,6 +12,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <nlohmann/json.hpp>
 
 #include "control/state_space.hpp"
 #include "error_of.hpp"  // tests/unit/common
