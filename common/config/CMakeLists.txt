@@ -1,3 +1,4 @@
-add_library(teleop_config scenario.cpp)
+add_library(teleop_config scenario.cpp fields.cpp)
 # Validation uses the one registry of models (robots) and of QoS profiles (dds/qos_profiles.hpp).
 target_link_libraries(teleop_config PUBLIC teleop_core teleop_dds PRIVATE teleop_robots yaml-cpp)
+target_link_libraries(teleop_config PRIVATE teleop_control)  # the law registry (control/law_registry.hpp)

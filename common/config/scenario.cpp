@@ -1,4 +1,6 @@
 #include "config/scenario.hpp"
+#include "config/fields.hpp"
+#include "control/law_registry.hpp"
 #include "robots/robot_model.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -11,240 +13,8 @@
 #include <sstream>
 
 namespace teleop::config {
-namespace {
 
-/// Reads one YAML mapping strictly: every key must be consumed or it is reported as unknown.
-/// Field paths ("services.plant.rate_hz") travel along so every error names where it happened.
-class Fields {
- public:
-  Fields(const YAML::Node& node, std::string path, const std::string& file)
-      : node_(node), path_(std::move(path)), file_(file) {
-    if (!node_.IsMap()) fail(path_, "must be a mapping", describe(node_));
-    // yaml-cpp keeps repeated keys and lookups return the first: a second value would be ignored.
-    std::set<std::string> keys;
-    for (const auto& kv : node_) {
-      const auto key = kv.first.as<std::string>();
-      if (!keys.insert(key).second) fail(child_path(key), "duplicate key", key);
-    }
-  }
-
-  [[noreturn]] void fail(const std::string& field, const std::string& problem,
-                         const std::string& value) const {
-    std::ostringstream msg;
-    msg << file_ << ": " << (field.empty() ? "<top level>" : field) << ": " << problem;
-    if (!value.empty()) msg << " (got '" << value << "')";
-    throw ScenarioError(msg.str());
-  }
-
-  std::string child_path(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
-  }
-
-  bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
-
-  YAML::Node raw(const std::string& key) {
-    seen_.insert(key);
-    return node_[key];
-  }
-
-  Fields map(const std::string& key) {
-    auto n = raw(key);
-    if (!n) fail(child_path(key), "is required", "");
-    return Fields(n, child_path(key), file_);
-  }
-
-  std::string string(const std::string& key, std::optional<std::string> fallback = {}) {
-    auto n = raw(key);
-    if (!n) {
-      if (fallback) return *fallback;
-      fail(child_path(key), "is required", "");
-    }
-    if (!n.IsScalar()) fail(child_path(key), "must be a string", describe(n));
-    return n.as<std::string>();
-  }
-
-  double number(const std::string& key, std::optional<double> fallback = {}) {
-    auto n = raw(key);
-    if (!n) {
-      if (fallback) return *fallback;
-      fail(child_path(key), "is required", "");
-    }
-    return as_number(n, child_path(key));
-  }
-
-  std::vector<double> numbers(const std::string& key, std::optional<std::vector<double>> fallback = {}) {
-    auto n = raw(key);
-    if (!n) {
-      if (fallback) return *fallback;
-      fail(child_path(key), "is required", "");
-    }
-    if (!n.IsSequence()) fail(child_path(key), "must be a list of numbers", describe(n));
-    std::vector<double> out;
-    for (std::size_t i = 0; i < n.size(); ++i)
-      out.push_back(as_number(n[i], child_path(key) + "[" + std::to_string(i) + "]"));
-    return out;
-  }
-
-  Vector3 vector3(const std::string& key, Vector3 fallback) {
-    if (!has(key)) {
-      raw(key);
-      return fallback;
-    }
-    auto v = numbers(key);
-    if (v.size() != 3) fail(child_path(key), "must have 3 entries [x, y, z]", std::to_string(v.size()) + " entries");
-    return Vector3(v[0], v[1], v[2]);
-  }
-
-  /// A `rows` x `cols` matrix written as a list of rows, each a list of numbers.
-  std::vector<std::vector<double>> matrix(const std::string& key, int rows, int cols) {
-    auto n = raw(key);
-    if (!n) fail(child_path(key), "is required", "");
-    const std::string shape = " (a " + std::to_string(rows) + " x " + std::to_string(cols) + " matrix)";
-    if (!n.IsSequence() || static_cast<int>(n.size()) != rows)
-      fail(child_path(key), "must be a list of " + std::to_string(rows) + " rows" + shape, describe(n));
-    std::vector<std::vector<double>> out;
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      const std::string row_path = child_path(key) + "[" + std::to_string(i) + "]";
-      if (!n[i].IsSequence() || static_cast<int>(n[i].size()) != cols)
-        fail(row_path, "must be a list of " + std::to_string(cols) + " numbers" + shape, describe(n[i]));
-      out.emplace_back();
-      for (std::size_t j = 0; j < n[i].size(); ++j)
-        out.back().push_back(as_number(n[i][j], row_path + "[" + std::to_string(j) + "]"));
-    }
-    return out;
-  }
-
-  /// Rejects keys nobody asked for: a typo must not silently fall back to a default.
-  void finish() const {
-    for (const auto& kv : node_) {
-      const auto key = kv.first.as<std::string>();
-      if (!seen_.count(key)) fail(child_path(key), "unknown key", key);
-    }
-  }
-
-  const std::string& path() const { return path_; }
-  const YAML::Node& node() const { return node_; }
-  const std::string& file() const { return file_; }
-
-  static std::string describe(const YAML::Node& n) {
-    if (!n) return "nothing";
-    if (n.IsScalar()) return n.as<std::string>();
-    YAML::Emitter e;
-    e << YAML::Flow << n;
-    return e.c_str();
-  }
-
- private:
-  double as_number(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) fail(field, "must be a number", describe(n));
-    double v = 0;
-    if (!YAML::convert<double>::decode(n, v)) fail(field, "must be a number", n.as<std::string>());
-    if (!std::isfinite(v)) fail(field, "must be finite", n.as<std::string>());
-    return v;
-  }
-
-  YAML::Node node_;
-  std::string path_;
-  const std::string& file_;
-  std::set<std::string> seen_;
-};
-
-void require(bool ok, const Fields& f, const std::string& key, const std::string& problem,
-             const std::string& value) {
-  if (!ok) f.fail(f.child_path(key), problem, value);
-}
-
-std::string fmt_num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-std::string join(const std::vector<double>& v) {
-  std::ostringstream s;
-  s << "[";
-  for (std::size_t i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i];
-  s << "]";
-  return s.str();
-}
-
-/// Joint count of a model known to robots::make_robot_model, or nothing.
-std::optional<int> model_dof(const std::string& model) {
-  for (const auto& name : robots::known_robot_models())
-    if (name == model) return robots::make_robot_model(model)->dof();
-  return std::nullopt;
-}
-
-std::string list(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
-
-std::string qos(Fields& f, const std::string& key, const std::string& fallback) {
-  auto name = f.string(key, fallback);
-  const auto known = dds::qos_profile_names();
-  if (std::find(known.begin(), known.end(), name) == known.end())
-    f.fail(f.child_path(key), "unknown QoS profile (known: " + list(known) + ")", name);
-  return name;
-}
-
-std::vector<double> per_joint(Fields& f, const std::string& key, int dof, double min_value,
-                              bool strictly_greater, std::optional<std::vector<double>> fallback = {}) {
-  auto v = f.numbers(key, fallback);
-  if (static_cast<int>(v.size()) != dof)
-    f.fail(f.child_path(key), "must have one entry per joint (" + std::to_string(dof) + ")", join(v));
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    const bool ok = strictly_greater ? v[i] > min_value : v[i] >= min_value;
-    if (!ok)
-      f.fail(f.child_path(key) + "[" + std::to_string(i) + "]",
-             std::string("must be ") + (strictly_greater ? "> " : ">= ") + fmt_num(min_value), fmt_num(v[i]));
-  }
-  return v;
-}
-
-/// The index of `key`'s value in `names`; otherwise fails naming them as `what` (known: ...).
-std::size_t choice(Fields& f, const std::string& key, const std::vector<std::string>& names, const std::string& what,
-                   std::optional<std::string> fallback = {}) {
-  const auto value = f.string(key, std::move(fallback));
-  const auto it = std::find(names.begin(), names.end(), value);
-  if (it == names.end()) f.fail(f.child_path(key), "unknown " + what + " (known: " + list(names) + ")", value);
-  return static_cast<std::size_t>(it - names.begin());
-}
-
-/// Fails if `f` has any of `keys`: they do not apply, and silently ignoring them would mislead.
-void reject_keys(Fields& f, const std::vector<std::string>& keys, const std::string& why) {
-  for (const auto& key : keys)
-    if (f.has(key)) f.fail(f.child_path(key), why, Fields::describe(f.raw(key)));
-}
-
-/// `key` as one position per joint of `model` [rad], each inside the model's joint limits.
-std::vector<double> joint_positions(Fields& f, const std::string& key, const std::string& model,
-                                    std::optional<std::vector<double>> fallback = {}) {
-  const auto m = robots::make_robot_model(model);
-  auto q = f.numbers(key, std::move(fallback));
-  if (static_cast<int>(q.size()) != m->dof())
-    f.fail(f.child_path(key), "must have one entry per joint (" + std::to_string(m->dof()) + ")", join(q));
-  const auto& lim = m->limits();
-  for (int i = 0; i < m->dof(); ++i)
-    if (q[i] < lim.q_min(i) || q[i] > lim.q_max(i))
-      f.fail(f.child_path(key) + "[" + std::to_string(i) + "]",
-             "outside the " + model + " joint limits [" + fmt_num(lim.q_min(i)) + ", " + fmt_num(lim.q_max(i)) +
-                 "] rad (docs/models.md)",
-             fmt_num(q[i]));
-  // A parallel mechanism has no model where it does not assemble (robots/spm4b_model.hpp).
-  if (!m->mass_matrix(Eigen::Map<const Eigen::VectorXd>(q.data(), m->dof())).allFinite())
-    f.fail(f.child_path(key), "the " + model + " does not assemble there, or is singular", join(q));
-  return q;
-}
-
-double in_unit_interval(Fields& f, const std::string& key, std::optional<double> fallback = {}) {
-  const double v = f.number(key, fallback);
-  require(v > 0 && v < 1, f, key, "must be in (0, 1)", fmt_num(v));
-  return v;
-}
-
-StateFeedbackLawConfig parse_state_feedback(Fields& f, const RobotConfig& robot) {
+StateFeedbackLawConfig parse_state_feedback_section(Fields& f, const RobotConfig& robot) {
   using SF = StateFeedbackLawConfig;
   SF sf;
   sf.operating_point = joint_positions(f, "operating_point", robot.model, robot.initial_q);
@@ -284,6 +54,8 @@ StateFeedbackLawConfig parse_state_feedback(Fields& f, const RobotConfig& robot)
   return sf;
 }
 
+namespace {
+
 ComputedTorqueLawConfig parse_computed_torque(Fields& f, int dof) {
   ComputedTorqueLawConfig ct;
   if (f.has("settling_time_s")) {
@@ -305,13 +77,18 @@ ComputedTorqueLawConfig parse_computed_torque(Fields& f, int dof) {
 ControlLawConfig parse_law(Fields f, int dof, const RobotConfig* controlled = nullptr) {
   using Form = ControlLawConfig::Form;
   ControlLawConfig law;
-  std::vector<std::string> names;  // in Form's order; the last two run in controllers only
+  std::vector<std::string> names;  // control::law_registry()'s order; a station runs the PD+G laws only
+  for (const auto& entry : control::law_registry())
+    if (controlled || entry.runs_in_station) names.emplace_back(entry.name);
+  law.name = names[choice(f, "law", names, controlled ? "control law" : "control law of a station")];
+  const control::LawEntry& entry = *control::find_law(law.name);
+  law.form = Form::registered;
   for (auto form : {Form::literal, Form::tracking, Form::state_feedback_integral, Form::computed_torque})
-    if (controlled || form == Form::literal || form == Form::tracking) names.emplace_back(to_string(form));
-  law.form = static_cast<Form>(choice(f, "law", names, controlled ? "control law" : "control law of a station"));
+    if (law.name == to_string(form)) law.form = form;
   switch (law.form) {
-    case Form::state_feedback_integral: law.state_feedback = parse_state_feedback(f, *controlled); break;
+    case Form::state_feedback_integral: law.state_feedback = parse_state_feedback_section(f, *controlled); break;
     case Form::computed_torque: law.computed_torque = parse_computed_torque(f, dof); break;
+    case Form::registered: law.settings = entry.parse(f, *controlled); break;
     default:
       law.kp_nm_per_rad = per_joint(f, "kp", dof, 0.0, true);
       law.kd_nms_per_rad = per_joint(f, "kd", dof, 0.0, false);
@@ -686,7 +463,7 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
       if (f.has("predictor")) {
         // The Krstic predictor and its correction are built around PD+G (docs/predictor.md).
         require(svc.control->pd_gravity(), f, "predictor", "runs with the pd_gravity_* laws only, not with control.law",
-                to_string(svc.control->form));
+                svc.control->name);
         svc.predictor = parse_predictor(f.map("predictor"));
       } else {
         f.raw("predictor");
@@ -797,6 +574,7 @@ const char* to_string(ControlLawConfig::Form form) {
     case ControlLawConfig::Form::tracking: return "pd_gravity_tracking";
     case ControlLawConfig::Form::state_feedback_integral: return "state_feedback_integral";
     case ControlLawConfig::Form::computed_torque: return "computed_torque";
+    case ControlLawConfig::Form::registered: return "registered";
   }
   return "?";
 }

@@ -7,6 +7,7 @@
 /// state but the file they were started with. Schema: docs/scenario.md.
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -115,6 +116,12 @@ struct ComputedTorqueLawConfig {
   std::vector<double> kd_per_s;       ///< per joint [1/s] >= 0
 };
 
+/// Base of a registered law's own settings: what its registry entry parsed from its `control`
+/// section (control/law_registry.hpp), read back by the same law's builder.
+struct LawSettings {
+  virtual ~LawSettings() = default;
+};
+
 /// A joint-space control law and its gains.
 struct ControlLawConfig {
   enum class Form {
@@ -122,8 +129,13 @@ struct ControlLawConfig {
     tracking,   ///< tau = Kp (qd - q) + Kd (dqd - dq) + G(q)    (damping on the velocity error)
     state_feedback_integral,  ///< controllers only: `state_feedback`
     computed_torque,          ///< controllers only: `computed_torque`
+    registered,               ///< controllers only: a law with its own section (`settings`)
   };
   Form form = Form::tracking;
+  /// The law's scenario name (`law:`), the key of control::law_registry(), for every form.
+  std::string name = "pd_gravity_tracking";
+  /// Form::registered: the law's own section as its registry entry parsed it.
+  std::shared_ptr<const LawSettings> settings;
   std::vector<double> kp_nm_per_rad;    ///< PD+G: per joint [N m/rad], > 0
   std::vector<double> kd_nms_per_rad;   ///< PD+G: per joint [N m s/rad], >= 0
   std::optional<StateFeedbackLawConfig> state_feedback;  ///< with Form::state_feedback_integral
@@ -271,7 +283,8 @@ Scenario load_scenario(const std::filesystem::path& file);
 std::string read_scenario_text(const std::filesystem::path& file);
 
 const char* to_string(ServiceKind kind);
-/// The law's name in scenario files ("pd_gravity_tracking", "computed_torque", ...).
+/// The law's name in scenario files ("pd_gravity_tracking", "computed_torque", ...; "registered"
+/// for the laws with their own section: their name is ControlLawConfig::name).
 const char* to_string(ControlLawConfig::Form form);
 
 /// Why a reader with QoS `reader` would not match a writer with QoS `writer`, or nothing if it would.

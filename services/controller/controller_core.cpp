@@ -14,23 +14,31 @@ constexpr double kStateMarginRad = 0.5;
 ControllerCore::ControllerCore(const robots::RobotModel& model, ControllerSettings settings)
     : model_(model), settings_(std::move(settings)) {
   const int n = model.dof();
-  switch (settings_.law) {
-    case ControlLaw::pd_gravity:
-      if (settings_.gains.kp.size() != n || settings_.gains.kd.size() != n)
-        throw std::invalid_argument("ControllerCore: gains need one entry per joint");
-      break;
-    case ControlLaw::state_feedback_integral:
-      if (!settings_.state_feedback)
-        throw std::invalid_argument("ControllerCore: state_feedback_integral needs its state_feedback configuration");
-      feedback_.emplace(*settings_.state_feedback);  // checks K, Ts, q0, tau0, tau_max
-      if (feedback_->dof() != n) throw std::invalid_argument("ControllerCore: state feedback gains need dof rows");
-      break;
-    case ControlLaw::computed_torque:
-      if (settings_.computed_torque.kp.size() != n || settings_.computed_torque.kd.size() != n)
-        throw std::invalid_argument("ControllerCore: computed torque gains need one entry per joint");
-      break;
+  if (settings_.law_instance) {
+    law_ = settings_.law_instance;
+  } else {
+    switch (settings_.law) {
+      case ControlLaw::pd_gravity:
+        if (settings_.gains.kp.size() != n || settings_.gains.kd.size() != n)
+          throw std::invalid_argument("ControllerCore: gains need one entry per joint");
+        law_ = control::make_pd_gravity_law(model, settings_.form, settings_.gains);
+        break;
+      case ControlLaw::state_feedback_integral: {
+        if (!settings_.state_feedback)
+          throw std::invalid_argument("ControllerCore: state_feedback_integral needs its state_feedback configuration");
+        law_ = control::make_state_feedback_law(*settings_.state_feedback);  // checks K, Ts, q0, tau0, tau_max
+        if (law_->state_feedback()->dof() != n)
+          throw std::invalid_argument("ControllerCore: state feedback gains need dof rows");
+        break;
+      }
+      case ControlLaw::computed_torque:
+        if (settings_.computed_torque.kp.size() != n || settings_.computed_torque.kd.size() != n)
+          throw std::invalid_argument("ControllerCore: computed torque gains need one entry per joint");
+        law_ = control::make_computed_torque_law(model, settings_.computed_torque);
+        break;
+    }
   }
-  if (settings_.predictor && settings_.law != ControlLaw::pd_gravity)
+  if (settings_.predictor && !law_->supports_predictor())
     throw std::invalid_argument("ControllerCore: the predictor runs with the pd_gravity law only");
   bounds_.q_min = model.limits().q_min.array() - kStateMarginRad;
   bounds_.q_max = model.limits().q_max.array() + kStateMarginRad;
@@ -124,26 +132,6 @@ runtime::Rejection ControllerCore::offer_joint_reference(const teleop_msg_JointS
   return verdict;
 }
 
-JointVector ControllerCore::law_torque(Command& c, bool& clipped) {
-  switch (settings_.law) {
-    case ControlLaw::state_feedback_integral: {
-      const JointVector tau = feedback_->update(c.q_used, c.dq_used, c.qd);
-      c.xi = feedback_->integral();
-      // With limits update() has clamped already (its anti-windup needs them): an output sitting
-      // on its limit was cut.
-      clipped = settings_.state_feedback->tau_max &&
-                (tau.cwiseAbs().array() >= settings_.state_feedback->tau_max->array()).any();
-      return tau;
-    }
-    case ControlLaw::computed_torque:
-      return control::computed_torque(model_, settings_.computed_torque, c.q_used, c.dq_used, c.qd, c.dqd,
-                                      JointVector::Zero(model_.dof()));
-    case ControlLaw::pd_gravity: break;
-  }
-  return control::pd_gravity(settings_.form, settings_.gains, c.q_used, c.dq_used, c.qd, c.dqd,
-                             model_.gravity(c.q_used));
-}
-
 std::optional<Command> ControllerCore::step(double now_s, int64_t now_stamp_ns) {
   if (!have_state_ || !have_reference_ || !joint_target_) return std::nullopt;
   if (now_s - state_time_s_ > settings_.state_timeout_s) return std::nullopt;
@@ -171,7 +159,8 @@ std::optional<Command> ControllerCore::step(double now_s, int64_t now_stamp_ns) 
     c.horizon_s = predictor_->window_samples() * predictor_->sample_time_s();
   }
   bool clipped = false;
-  const JointVector tau = law_torque(c, clipped);
+  const JointVector tau = law_->compute(c.q_used, c.dq_used, c.qd, c.dqd, clipped);
+  law_->csv_values(c.xi);
   if (!tau.allFinite()) {
     // The model is undefined at this state (a parallel mechanism outside its assembled set gives
     // NaN): send nothing, so the plant's command timeout brings it to its safe stop.

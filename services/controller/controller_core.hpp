@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "control/computed_torque.hpp"
+#include "control/control_law.hpp"
 #include "control/pd_gravity.hpp"
 #include "control/predictor.hpp"
 #include "control/state_space.hpp"
@@ -38,6 +39,9 @@ struct ControllerSettings {
   /// state_feedback_integral: gains, Ts, operating point and torque limits (control::feedback_config).
   std::optional<control::DiscreteStateFeedbackConfig> state_feedback;
   control::ComputedTorqueGains computed_torque;      ///< computed_torque: Kp [1/s^2], Kd [1/s]
+  /// A law built by its registry entry (control/law_registry.hpp); when set, `law` and the fields
+  /// above are not used.
+  std::shared_ptr<control::ControlLaw> law_instance;
   double reference_scale = 1.0;    ///< [-]
   Vector3 reference_offset_m = Vector3::Zero();  ///< [m] in the slave's base frame
   double state_timeout_s = 0.05;   ///< no valid state for longer -> stop commanding [s]
@@ -59,7 +63,9 @@ struct Command {
   JointVector qd, dqd;             ///< joint target [rad], [rad/s]
   JointVector q_used, dq_used;     ///< state the law acted on: the measured one, or the prediction rho
                                    ///< (plus the filtered prediction error with a correction)
-  JointVector xi;                  ///< state_feedback_integral: integrator after this tick [rad s] (else empty)
+  /// The law's CSV extras after this tick (control::ControlLaw::csv_values; state_feedback_integral:
+  /// the integrator xi [rad s], linearized_integral: sigma [rad s]); empty for the other laws.
+  JointVector xi;
   double horizon_s = 0;            ///< predictor horizon + state age used [s] (0 without predictor)
   control::TaskTarget target;      ///< task-space target in the slave's frame
   uint64_t state_sequence = 0;
@@ -108,7 +114,9 @@ class ControllerCore {
   /// 4B-SPM outside its assembled set): no command was sent.
   int64_t undefined_model_ticks() const { return undefined_model_; }
   /// The state feedback with integral action, if that is the law.
-  const control::DiscreteStateFeedback* state_feedback() const { return feedback_ ? &*feedback_ : nullptr; }
+  const control::DiscreteStateFeedback* state_feedback() const { return law_->state_feedback(); }
+  /// The law this controller runs.
+  const control::ControlLaw& law() const { return *law_; }
 
  private:
   const robots::RobotModel& model_;
@@ -128,7 +136,7 @@ class ControllerCore {
   int64_t unreachable_ = 0;
   int64_t saturated_ = 0;
   int64_t undefined_model_ = 0;
-  std::optional<control::DiscreteStateFeedback> feedback_;
+  std::shared_ptr<control::ControlLaw> law_;
   std::unique_ptr<control::KrsticPredictor> predictor_;
   bool predictor_started_ = false;
   int64_t state_clock_offset_ns_ = 0;
@@ -138,8 +146,6 @@ class ControllerCore {
   int64_t predicted_ticks_ = 0;
   control::JointState correction_;
   control::JointState corrected_rho(const control::JointState& rho, const control::JointState& x, int window);
-  /// The law's torque for c (fills c.xi); `clipped` says whether the law saturated it itself.
-  JointVector law_torque(Command& c, bool& clipped);
 };
 
 }  // namespace teleop::controller

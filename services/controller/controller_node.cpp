@@ -2,14 +2,16 @@
 
 #include <iostream>
 
-#include "control/state_feedback_design.hpp"
+#include <nlohmann/json.hpp>
+
+#include "control/law_registry.hpp"
 #include "runtime/probe_responder.hpp"
 #include "runtime/robot_setup.hpp"
 
 namespace teleop::controller {
 
 namespace {
-std::vector<runtime::CsvRecorder::Column> columns(int n, bool integrator) {
+std::vector<runtime::CsvRecorder::Column> columns(int n, const std::vector<std::string>& law_columns) {
   using T = runtime::CsvRecorder::Type;
   std::vector<runtime::CsvRecorder::Column> c = {{"t_ns", T::integer},      {"tick", T::integer},
                                                  {"state_seq", T::integer}, {"state_t_ns", T::integer},
@@ -18,8 +20,7 @@ std::vector<runtime::CsvRecorder::Column> columns(int n, bool integrator) {
   for (const char* p : {"qd", "dqd", "tau", "q_used", "dq_used"})
     for (int i = 0; i < n; ++i) c.push_back({p + std::to_string(i), T::real});
   c.push_back({"horizon_ms", T::real});
-  if (integrator)
-    for (int i = 0; i < n; ++i) c.push_back({"xi" + std::to_string(i), T::real});
+  for (const auto& name : law_columns) c.push_back({name, T::real});
   return c;
 }
 
@@ -30,94 +31,16 @@ control::PredictorMode predictor_mode(const std::string& name) {
   throw std::invalid_argument("unknown predictor mode '" + name + "'");  // the scenario loader checked it
 }
 
-control::StateFeedbackDesignSpec design_spec(const config::StateFeedbackLawConfig& c) {
-  using SF = config::StateFeedbackLawConfig;
-  control::StateFeedbackDesignSpec spec;
-  spec.q0 = runtime::to_joint_vector(c.operating_point);
-  switch (c.design) {
-    case SF::Design::pole_placement: {
-      spec.method = control::StateFeedbackDesignSpec::Method::kPolePlacement;
-      // config::StateFeedbackLawConfig::Poles lists the kinds in control::PoleSetKind's order.
-      spec.poles = {static_cast<control::PoleSetKind>(c.poles), c.settling_time_s, c.overshoot, c.band};
-      break;
-    }
-    case SF::Design::lqr:
-      spec.method = control::StateFeedbackDesignSpec::Method::kLqr;
-      spec.lqr = {runtime::to_joint_vector(c.lqr_q_position), runtime::to_joint_vector(c.lqr_q_velocity),
-                  runtime::to_joint_vector(c.lqr_q_integral), runtime::to_joint_vector(c.lqr_r)};
-      break;
-    case SF::Design::given: {
-      spec.method = control::StateFeedbackDesignSpec::Method::kGiven;
-      const auto rows = static_cast<Eigen::Index>(c.gains.size());
-      spec.gains.resize(rows, rows ? static_cast<Eigen::Index>(c.gains[0].size()) : 0);
-      for (Eigen::Index i = 0; i < rows; ++i)
-        spec.gains.row(i) = runtime::to_joint_vector(c.gains[static_cast<size_t>(i)]).transpose();
-      break;
-    }
-  }
-  return spec;
-}
-
-/// Designs the state feedback at start-up; a design that fails names the controller and why.
-control::StateFeedbackDesign designed(const config::Scenario& scenario, const config::ServiceConfig& cfg,
-                                      const robots::RobotModel& model) {
-  try {
-    return control::design_state_feedback(model, design_spec(*cfg.control->state_feedback),
-                                          runtime::period_s(cfg.rate_hz));
-  } catch (const std::invalid_argument& e) {
-    throw config::ScenarioError(scenario.file.string() + ": services." + cfg.name +
-                                ".control: the state_feedback_integral design failed: " + e.what());
-  }
-}
-
 ControllerSettings settings_from(const config::Scenario& scenario, const config::ServiceConfig& cfg,
                                  const robots::RobotModel& model, nlohmann::json& design) {
-  using Form = config::ControlLawConfig::Form;
   ControllerSettings s;
   s.robot_id = cfg.robot;
   const auto& law = *cfg.control;
-  design = {{"law", config::to_string(law.form)}};
-  switch (law.form) {
-    case Form::literal:
-    case Form::tracking:
-      s.law = ControlLaw::pd_gravity;
-      s.form = law.form == Form::literal ? control::PdForm::literal : control::PdForm::tracking;
-      s.gains = {runtime::to_joint_vector(law.kp_nm_per_rad), runtime::to_joint_vector(law.kd_nms_per_rad)};
-      break;
-    case Form::state_feedback_integral: {
-      s.law = ControlLaw::state_feedback_integral;
-      const auto& sf = *law.state_feedback;
-      const auto d = designed(scenario, cfg, model);
-      s.state_feedback =
-          control::feedback_config(d, runtime::period_s(cfg.rate_hz), Eigen::VectorXd(model.limits().tau_max));
-      using SF = config::StateFeedbackLawConfig;
-      design["method"] = sf.design == SF::Design::pole_placement ? "pole_placement"
-                         : sf.design == SF::Design::lqr          ? "lqr"
-                                                                 : "given";
-      if (sf.design == SF::Design::pole_placement) {
-        design["settling_time_s"] = sf.settling_time_s;
-        design["band"] = sf.band;
-      }
-      design.update(control::to_json(d));
-      break;
-    }
-    case Form::computed_torque: {
-      s.law = ControlLaw::computed_torque;
-      const auto& ct = *law.computed_torque;
-      if (ct.settling_time_s > 0) {
-        s.computed_torque = control::critically_damped_gains(model.dof(), ct.settling_time_s, ct.band);
-        // Exact model, no saturation: a step settles into the band in exactly ts.
-        design["predicted_settling_time_s"] = ct.settling_time_s;
-        design["band"] = ct.band;
-      } else {
-        s.computed_torque = {runtime::to_joint_vector(ct.kp_per_s2), runtime::to_joint_vector(ct.kd_per_s)};
-      }
-      const auto& g = s.computed_torque;
-      design["kp_per_s2"] = std::vector<double>(g.kp.begin(), g.kp.end());
-      design["kd_per_s"] = std::vector<double>(g.kd.begin(), g.kd.end());
-      break;
-    }
-  }
+  const control::LawBuildContext ctx{model, law, runtime::period_s(cfg.rate_hz),
+                                     scenario.file.string() + ": services." + cfg.name + ".control"};
+  s.law_instance = control::find_law(law.name)->build(ctx);  // the scenario loader checked the name
+  design = {{"law", law.name}};
+  s.law_instance->report(design);
   s.reference_scale = cfg.reference_scale;
   s.reference_offset_m =
       cfg.reference_offset_home
@@ -147,11 +70,8 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
       state_reader_(ctx.participant, state_topic_, dds::qos_profile(cfg_.state_in.qos), cfg_.state_in.latency),
       command_writer_(ctx.participant, command_topic_, dds::qos_profile(cfg_.publish_qos)) {
   core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx.scenario, cfg_, *model_, design_));
-  if (core_->state_feedback()) {
-    const std::string tag = "teleop_controller[" + cfg_.name + "]: state_feedback_integral: ";
-    std::cerr << tag << "K = " << design_["K"].dump() << "\n"
-              << tag << "closed-loop eigenvalues [re, im] 1/s = " << design_["poles"].dump() << std::endl;
-  }
+  for (const auto& line : core_->law().startup_log())
+    std::cerr << "teleop_controller[" << cfg_.name << "]: " << core_->law().name() << ": " << line << std::endl;
   const auto& ref = cfg_.reference_in;
   if (cfg_.reference_space == config::ServiceConfig::ReferenceSpace::joint) {
     joint_reference_topic_.emplace(ctx.participant, ref.topic);
@@ -163,7 +83,7 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
   runtime::set_robot_id(command_.robot_id, cfg_.robot);
   command_.joint_count = static_cast<uint8_t>(model_->dof());
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"),
-                                                columns(model_->dof(), core_->state_feedback() != nullptr));
+                                                columns(model_->dof(), core_->law().csv_columns()));
   if (cfg_.predictor && !cfg_.predictor->horizon_estimator.empty()) {
     estimate_topic_.emplace(ctx.participant, runtime::kEstimateTopic);
     estimate_reader_.emplace(ctx.participant, *estimate_topic_, dds::qos_profile("telemetry"));
@@ -225,7 +145,7 @@ void ControllerNode::tick(const runtime::Tick& tick) {
   log_->push_all(command->q_used);
   log_->push_all(command->dq_used);
   log_->push(command->horizon_s * 1e3);
-  if (core_->state_feedback()) log_->push_all(command->xi);
+  log_->push_all(command->xi);  // the law's extras (csv_columns), none for most laws
   log_->commit_row();
 }
 

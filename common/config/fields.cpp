@@ -1,0 +1,105 @@
+#include "config/fields.hpp"
+
+#include <algorithm>
+
+#include "dds/qos_profiles.hpp"
+#include "robots/robot_model.hpp"
+
+namespace teleop::config {
+
+void require(bool ok, const Fields& f, const std::string& key, const std::string& problem,
+             const std::string& value) {
+  if (!ok) f.fail(f.child_path(key), problem, value);
+}
+
+std::string fmt_num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string join(const std::vector<double>& v) {
+  std::ostringstream s;
+  s << "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i];
+  s << "]";
+  return s.str();
+}
+
+/// Joint count of a model known to robots::make_robot_model, or nothing.
+std::optional<int> model_dof(const std::string& model) {
+  for (const auto& name : robots::known_robot_models())
+    if (name == model) return robots::make_robot_model(model)->dof();
+  return std::nullopt;
+}
+
+std::string list(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+std::string qos(Fields& f, const std::string& key, const std::string& fallback) {
+  auto name = f.string(key, fallback);
+  const auto known = dds::qos_profile_names();
+  if (std::find(known.begin(), known.end(), name) == known.end())
+    f.fail(f.child_path(key), "unknown QoS profile (known: " + list(known) + ")", name);
+  return name;
+}
+
+std::vector<double> per_joint(Fields& f, const std::string& key, int dof, double min_value,
+                              bool strictly_greater, std::optional<std::vector<double>> fallback) {
+  auto v = f.numbers(key, fallback);
+  if (static_cast<int>(v.size()) != dof)
+    f.fail(f.child_path(key), "must have one entry per joint (" + std::to_string(dof) + ")", join(v));
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const bool ok = strictly_greater ? v[i] > min_value : v[i] >= min_value;
+    if (!ok)
+      f.fail(f.child_path(key) + "[" + std::to_string(i) + "]",
+             std::string("must be ") + (strictly_greater ? "> " : ">= ") + fmt_num(min_value), fmt_num(v[i]));
+  }
+  return v;
+}
+
+/// The index of `key`'s value in `names`; otherwise fails naming them as `what` (known: ...).
+std::size_t choice(Fields& f, const std::string& key, const std::vector<std::string>& names, const std::string& what,
+                   std::optional<std::string> fallback) {
+  const auto value = f.string(key, std::move(fallback));
+  const auto it = std::find(names.begin(), names.end(), value);
+  if (it == names.end()) f.fail(f.child_path(key), "unknown " + what + " (known: " + list(names) + ")", value);
+  return static_cast<std::size_t>(it - names.begin());
+}
+
+/// Fails if `f` has any of `keys`: they do not apply, and silently ignoring them would mislead.
+void reject_keys(Fields& f, const std::vector<std::string>& keys, const std::string& why) {
+  for (const auto& key : keys)
+    if (f.has(key)) f.fail(f.child_path(key), why, Fields::describe(f.raw(key)));
+}
+
+/// `key` as one position per joint of `model` [rad], each inside the model's joint limits.
+std::vector<double> joint_positions(Fields& f, const std::string& key, const std::string& model,
+                                    std::optional<std::vector<double>> fallback) {
+  const auto m = robots::make_robot_model(model);
+  auto q = f.numbers(key, std::move(fallback));
+  if (static_cast<int>(q.size()) != m->dof())
+    f.fail(f.child_path(key), "must have one entry per joint (" + std::to_string(m->dof()) + ")", join(q));
+  const auto& lim = m->limits();
+  for (int i = 0; i < m->dof(); ++i)
+    if (q[i] < lim.q_min(i) || q[i] > lim.q_max(i))
+      f.fail(f.child_path(key) + "[" + std::to_string(i) + "]",
+             "outside the " + model + " joint limits [" + fmt_num(lim.q_min(i)) + ", " + fmt_num(lim.q_max(i)) +
+                 "] rad (docs/models.md)",
+             fmt_num(q[i]));
+  // A parallel mechanism has no model where it does not assemble (robots/spm4b_model.hpp).
+  if (!m->mass_matrix(Eigen::Map<const Eigen::VectorXd>(q.data(), m->dof())).allFinite())
+    f.fail(f.child_path(key), "the " + model + " does not assemble there, or is singular", join(q));
+  return q;
+}
+
+double in_unit_interval(Fields& f, const std::string& key, std::optional<double> fallback) {
+  const double v = f.number(key, fallback);
+  require(v > 0 && v < 1, f, key, "must be in (0, 1)", fmt_num(v));
+  return v;
+}
+
+}  // namespace teleop::config

@@ -1,0 +1,207 @@
+#pragma once
+/// The one reader of scenario fields: a strict YAML mapping reader (every key consumed or reported
+/// as unknown) and the typed readers every section uses (numbers, per-joint lists, joint positions,
+/// matrices, enums by their name table). Every error is "<file>: <field.path>: <problem> (got
+/// '<value>')". Used by the section modules of common/config and by the control laws' own sections
+/// (control/law_registry.hpp); yaml-cpp stays out of every other header.
+#include <cmath>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "config/scenario.hpp"
+#include "core/enum_names.hpp"
+
+namespace teleop::config {
+
+/// Reads one YAML mapping strictly: every key must be consumed or it is reported as unknown.
+/// Field paths ("services.plant.rate_hz") travel along so every error names where it happened.
+class Fields {
+ public:
+  Fields(const YAML::Node& node, std::string path, const std::string& file)
+      : node_(node), path_(std::move(path)), file_(file) {
+    if (!node_.IsMap()) fail(path_, "must be a mapping", describe(node_));
+    // yaml-cpp keeps repeated keys and lookups return the first: a second value would be ignored.
+    std::set<std::string> keys;
+    for (const auto& kv : node_) {
+      const auto key = kv.first.as<std::string>();
+      if (!keys.insert(key).second) fail(child_path(key), "duplicate key", key);
+    }
+  }
+
+  [[noreturn]] void fail(const std::string& field, const std::string& problem,
+                         const std::string& value) const {
+    std::ostringstream msg;
+    msg << file_ << ": " << (field.empty() ? "<top level>" : field) << ": " << problem;
+    if (!value.empty()) msg << " (got '" << value << "')";
+    throw ScenarioError(msg.str());
+  }
+
+  std::string child_path(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+
+  bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+
+  YAML::Node raw(const std::string& key) {
+    seen_.insert(key);
+    return node_[key];
+  }
+
+  Fields map(const std::string& key) {
+    auto n = raw(key);
+    if (!n) fail(child_path(key), "is required", "");
+    return Fields(n, child_path(key), file_);
+  }
+
+  std::string string(const std::string& key, std::optional<std::string> fallback = {}) {
+    auto n = raw(key);
+    if (!n) {
+      if (fallback) return *fallback;
+      fail(child_path(key), "is required", "");
+    }
+    if (!n.IsScalar()) fail(child_path(key), "must be a string", describe(n));
+    return n.as<std::string>();
+  }
+
+  double number(const std::string& key, std::optional<double> fallback = {}) {
+    auto n = raw(key);
+    if (!n) {
+      if (fallback) return *fallback;
+      fail(child_path(key), "is required", "");
+    }
+    return as_number(n, child_path(key));
+  }
+
+  std::vector<double> numbers(const std::string& key, std::optional<std::vector<double>> fallback = {}) {
+    auto n = raw(key);
+    if (!n) {
+      if (fallback) return *fallback;
+      fail(child_path(key), "is required", "");
+    }
+    if (!n.IsSequence()) fail(child_path(key), "must be a list of numbers", describe(n));
+    std::vector<double> out;
+    for (std::size_t i = 0; i < n.size(); ++i)
+      out.push_back(as_number(n[i], child_path(key) + "[" + std::to_string(i) + "]"));
+    return out;
+  }
+
+  Vector3 vector3(const std::string& key, Vector3 fallback) {
+    if (!has(key)) {
+      raw(key);
+      return fallback;
+    }
+    auto v = numbers(key);
+    if (v.size() != 3) fail(child_path(key), "must have 3 entries [x, y, z]", std::to_string(v.size()) + " entries");
+    return Vector3(v[0], v[1], v[2]);
+  }
+
+  /// A `rows` x `cols` matrix written as a list of rows, each a list of numbers.
+  std::vector<std::vector<double>> matrix(const std::string& key, int rows, int cols) {
+    auto n = raw(key);
+    if (!n) fail(child_path(key), "is required", "");
+    const std::string shape = " (a " + std::to_string(rows) + " x " + std::to_string(cols) + " matrix)";
+    if (!n.IsSequence() || static_cast<int>(n.size()) != rows)
+      fail(child_path(key), "must be a list of " + std::to_string(rows) + " rows" + shape, describe(n));
+    std::vector<std::vector<double>> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string row_path = child_path(key) + "[" + std::to_string(i) + "]";
+      if (!n[i].IsSequence() || static_cast<int>(n[i].size()) != cols)
+        fail(row_path, "must be a list of " + std::to_string(cols) + " numbers" + shape, describe(n[i]));
+      out.emplace_back();
+      for (std::size_t j = 0; j < n[i].size(); ++j)
+        out.back().push_back(as_number(n[i][j], row_path + "[" + std::to_string(j) + "]"));
+    }
+    return out;
+  }
+
+  /// Rejects keys nobody asked for: a typo must not silently fall back to a default.
+  void finish() const {
+    for (const auto& kv : node_) {
+      const auto key = kv.first.as<std::string>();
+      if (!seen_.count(key)) fail(child_path(key), "unknown key", key);
+    }
+  }
+
+  const std::string& path() const { return path_; }
+  const YAML::Node& node() const { return node_; }
+  const std::string& file() const { return file_; }
+
+  static std::string describe(const YAML::Node& n) {
+    if (!n) return "nothing";
+    if (n.IsScalar()) return n.as<std::string>();
+    YAML::Emitter e;
+    e << YAML::Flow << n;
+    return e.c_str();
+  }
+
+ private:
+  double as_number(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(field, "must be a number", describe(n));
+    double v = 0;
+    if (!YAML::convert<double>::decode(n, v)) fail(field, "must be a number", n.as<std::string>());
+    if (!std::isfinite(v)) fail(field, "must be finite", n.as<std::string>());
+    return v;
+  }
+
+  YAML::Node node_;
+  std::string path_;
+  const std::string& file_;
+  std::set<std::string> seen_;
+};
+
+/// Fails naming `key` of `f` unless `ok`.
+void require(bool ok, const Fields& f, const std::string& key, const std::string& problem, const std::string& value);
+
+/// A number as the error messages print it (shortest round-trip-ish form of operator<<).
+std::string fmt_num(double v);
+/// "[a, b, c]".
+std::string join(const std::vector<double>& v);
+/// "a, b, c".
+std::string list(const std::vector<std::string>& names);
+
+/// Joint count of a model known to robots::make_robot_model, or nothing.
+std::optional<int> model_dof(const std::string& model);
+
+/// The QoS profile named by `key` (one of dds::qos_profile_names()).
+std::string qos(Fields& f, const std::string& key, const std::string& fallback);
+
+/// `key` as one number per joint, each >= (or >, with strictly_greater) `min_value`.
+std::vector<double> per_joint(Fields& f, const std::string& key, int dof, double min_value, bool strictly_greater,
+                              std::optional<std::vector<double>> fallback = {});
+
+/// The index of `key`'s value in `names`; otherwise fails naming them as `what` (known: ...).
+std::size_t choice(Fields& f, const std::string& key, const std::vector<std::string>& names, const std::string& what,
+                   std::optional<std::string> fallback = {});
+
+/// The enumerator of E named by `key` (E's enum_names table, core/enum_names.hpp); otherwise fails
+/// naming the table's names as `what` (known: ...).
+template <typename E>
+E enum_field(Fields& f, const std::string& key, const std::string& what, std::optional<E> fallback = {}) {
+  std::vector<std::string> names;
+  for (const auto& entry : enum_names(E{})) names.emplace_back(entry.name);
+  std::optional<std::string> fallback_name;
+  if (fallback) fallback_name = std::string(to_name(*fallback));
+  return enum_names(E{})[choice(f, key, names, what, fallback_name)].value;
+}
+
+/// Fails if `f` has any of `keys`: they do not apply, and silently ignoring them would mislead.
+void reject_keys(Fields& f, const std::vector<std::string>& keys, const std::string& why);
+
+/// `key` as one position per joint of `model` [rad], each inside the model's joint limits.
+std::vector<double> joint_positions(Fields& f, const std::string& key, const std::string& model,
+                                    std::optional<std::vector<double>> fallback = {});
+
+/// `key` in the open interval (0, 1).
+double in_unit_interval(Fields& f, const std::string& key, std::optional<double> fallback = {});
+
+/// The design keys of a state-feedback section (operating_point; design pole_placement | lqr with
+/// poles, settling_time_s, overshoot, band or lqr; or gains) for `robot`, shared by the laws
+/// designed on a linearisation. The caller reads its other keys and finishes `f`.
+StateFeedbackLawConfig parse_state_feedback_section(Fields& f, const RobotConfig& robot);
+
+}  // namespace teleop::config

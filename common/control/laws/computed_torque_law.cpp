@@ -1,0 +1,59 @@
+// Computed torque (inverse dynamics): e'' + Kd e' + Kp e = 0 with an exact model.
+#include <nlohmann/json.hpp>
+
+#include "control/law_registry.hpp"
+#include "control/laws/builtin_laws.hpp"
+
+namespace teleop::control {
+namespace {
+
+class ComputedTorque : public ControlLaw {
+ public:
+  ComputedTorque(const robots::RobotModel& model, ComputedTorqueGains gains)
+      : model_(model), gains_(std::move(gains)), zero_(JointVector::Zero(model.dof())) {}
+  std::string name() const override { return "computed_torque"; }
+  JointVector compute(const JointVector& q, const JointVector& dq, const JointVector& qd, const JointVector& dqd,
+                      bool&) override {
+    return computed_torque(model_, gains_, q, dq, qd, dqd, zero_);  // references carry no acceleration
+  }
+  void report(nlohmann::json& design) const override {
+    design["kp_per_s2"] = std::vector<double>(gains_.kp.begin(), gains_.kp.end());
+    design["kd_per_s"] = std::vector<double>(gains_.kd.begin(), gains_.kd.end());
+  }
+
+ private:
+  const robots::RobotModel& model_;
+  ComputedTorqueGains gains_;
+  JointVector zero_;
+};
+
+std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
+  const auto& ct = *ctx.law.computed_torque;
+  if (ct.settling_time_s <= 0)
+    return make_computed_torque_law(ctx.model, {laws::joint_vector(ct.kp_per_s2), laws::joint_vector(ct.kd_per_s)});
+  // Exact model, no saturation: a step settles into the band in exactly ts.
+  struct Exact final : public ComputedTorque {
+    Exact(const robots::RobotModel& m, ComputedTorqueGains g, double ts, double band)
+        : ComputedTorque(m, std::move(g)), ts_(ts), band_(band) {}
+    void report(nlohmann::json& design) const override {
+      design["predicted_settling_time_s"] = ts_;
+      design["band"] = band_;
+      ComputedTorque::report(design);
+    }
+    double ts_, band_;
+  };
+  return std::make_unique<Exact>(ctx.model, critically_damped_gains(ctx.model.dof(), ct.settling_time_s, ct.band),
+                                 ct.settling_time_s, ct.band);
+}
+
+}  // namespace
+
+std::unique_ptr<ControlLaw> make_computed_torque_law(const robots::RobotModel& model, ComputedTorqueGains gains) {
+  return std::make_unique<ComputedTorque>(model, std::move(gains));
+}
+
+namespace laws {
+LawEntry computed_torque_law() { return {"computed_torque", false, nullptr, build}; }
+}  // namespace laws
+
+}  // namespace teleop::control
