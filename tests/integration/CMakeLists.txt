@@ -8,8 +8,9 @@ add_executable(teleop_integration_tests
   delay_test.cpp
   joint_station_test.cpp
   seed000_test.cpp
+  seed002_appA_test.cpp
 )
-target_link_libraries(teleop_integration_tests PRIVATE teleop_dds teleop_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(teleop_integration_tests PRIVATE teleop_dds teleop_runtime teleop_analysis nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(teleop_integration_tests PRIVATE
   TELEOP_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
   TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
