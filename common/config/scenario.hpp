@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.hpp"
 #include "core/types.hpp"
 #include "dds/link_impairment.hpp"
 #include "dds/qos_profiles.hpp"
@@ -70,6 +71,11 @@ struct ReferenceConfig {
   std::filesystem::path csv_path;       ///< resolved relative to the scenario file's folder
 };
 
+constexpr auto enum_names(ReferenceConfig::Type) {
+  using T = ReferenceConfig::Type;
+  return std::array{EnumName{T::circle, "circle"}, EnumName{T::step, "step"}, EnumName{T::csv, "csv"}};
+}
+
 /// Joint-space reference of a station (`reference.space: joint`): the setpoint (qd, dqd) it
 /// publishes on setpoint_js for the joints of the robot it commands. Values are validated against
 /// the robot model's joint limits.
@@ -85,6 +91,11 @@ struct JointReferenceConfig {
   // csv: header row t_s,q0,...,q{n-1}; linear interpolation, dqd = the segment's slope, held at the ends
   std::filesystem::path csv_path;       ///< resolved relative to the scenario file's folder
 };
+
+constexpr auto enum_names(JointReferenceConfig::Type) {
+  using T = JointReferenceConfig::Type;
+  return std::array{EnumName{T::step, "step"}, EnumName{T::ramp, "ramp"}, EnumName{T::csv, "csv"}};
+}
 
 /// State feedback with integral action (seed 000 chapter 3) of a controller: designed at start-up on
 /// the robot's linearisation at `operating_point` (pole placement or LQR), or given as `gains`.
@@ -106,6 +117,18 @@ struct StateFeedbackLawConfig {
   /// given: K = [Kq Kdq Kxi], dof rows of 3 dof entries [N m/rad, N m s/rad, N m/(rad s)].
   std::vector<std::vector<double>> gains;
 };
+
+constexpr auto enum_names(StateFeedbackLawConfig::Poles) {
+  using P = StateFeedbackLawConfig::Poles;
+  return std::array{EnumName{P::critically_damped, "critically_damped"}, EnumName{P::underdamped, "underdamped"},
+                    EnumName{P::exact_settling, "exact_settling"},
+                    EnumName{P::exact_underdamped, "exact_underdamped"}};
+}
+constexpr auto enum_names(StateFeedbackLawConfig::Design) {
+  using D = StateFeedbackLawConfig::Design;
+  return std::array{EnumName{D::pole_placement, "pole_placement"}, EnumName{D::lqr, "lqr"},
+                    EnumName{D::given, "given"}};
+}
 
 /// Computed torque of a controller: e'' + Kd e' + Kp e = 0 with gains per joint, either explicit or
 /// critically damped with the exact settling time.
@@ -170,6 +193,11 @@ struct PredictorSettings {
   double correction_time_constant_s = 0.0;
 };
 
+constexpr auto enum_names(PredictorSettings::Statistic) {
+  using S = PredictorSettings::Statistic;
+  return std::array{EnumName{S::bound, "bound"}, EnumName{S::p50, "p50"}};
+}
+
 /// One link a delay_estimator probes: the reader `topic` of service `responder`. Forward probes
 /// take that reader's injected latency; replies take the latency of the optional return reader.
 struct ProbedLinkConfig {
@@ -191,6 +219,11 @@ struct DelayEstimatorSettings {
 };
 
 enum class ServiceKind { station, plant, controller, delay_estimator };
+constexpr auto enum_names(ServiceKind) {
+  using K = ServiceKind;
+  return std::array{EnumName{K::station, "station"}, EnumName{K::plant, "plant"}, EnumName{K::controller, "controller"},
+                    EnumName{K::delay_estimator, "delay_estimator"}};
+}
 
 /// Options common to every service.
 struct ServiceConfig {
@@ -255,6 +288,11 @@ struct ServiceConfig {
     return kind == ServiceKind::plant || (kind == ServiceKind::station && !joint_reference);
   }
 };
+
+constexpr auto enum_names(ServiceConfig::ReferenceSpace) {
+  using R = ServiceConfig::ReferenceSpace;
+  return std::array{EnumName{R::task, "task"}, EnumName{R::joint, "joint"}};
+}
 
 struct AnalysisConfig {
   double settle_s = 3.0;                ///< tracking errors are measured after this time [s]

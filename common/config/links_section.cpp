@@ -1,0 +1,84 @@
+// The reader links of services: topic, QoS profile and the optional injected `latency`.
+#include "config/fields.hpp"
+#include "config/sections.hpp"
+
+namespace teleop::config {
+
+/// Optional `latency:` block of a link: delay_s, jitter {type, s}, loss_probability, seed,
+/// preserve_order. Absent: nullopt.
+std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::string& key) {
+  if (!parent.has(key)) {
+    parent.raw(key);
+    return std::nullopt;
+  }
+  auto f = parent.map(key);
+  dds::LinkImpairment imp;
+  imp.delay_s = f.number("delay_s", imp.delay_s);
+  require(imp.delay_s >= 0, f, "delay_s", "must be >= 0 s", fmt_num(imp.delay_s));
+  if (f.has("jitter")) {
+    auto j = f.map("jitter");
+    const auto type = j.string("type", std::string("none"));
+    if (type == "none") imp.jitter = dds::LinkImpairment::Jitter::none;
+    else if (type == "uniform") imp.jitter = dds::LinkImpairment::Jitter::uniform;
+    else if (type == "normal") imp.jitter = dds::LinkImpairment::Jitter::normal;
+    else j.fail(j.child_path("type"), "unknown jitter type (known: none, uniform, normal)", type);
+    imp.jitter_s = j.number("s", imp.jitter_s);
+    require(imp.jitter_s >= 0, j, "s", "must be >= 0 s", fmt_num(imp.jitter_s));
+    j.finish();
+  } else {
+    f.raw("jitter");
+  }
+  if (f.has("steps")) {
+    auto steps = f.raw("steps");
+    const std::string path = f.child_path("steps");
+    if (!steps.IsSequence()) f.fail(path, "must be a list of {at_s, delay_s}", Fields::describe(steps));
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      Fields step(steps[i], path + "[" + std::to_string(i) + "]", f.file());
+      dds::LinkImpairment::DelayStep st;
+      st.at_s = step.number("at_s");
+      require(st.at_s >= 0, step, "at_s", "must be >= 0 s", fmt_num(st.at_s));
+      require(imp.delay_steps.empty() || st.at_s > imp.delay_steps.back().at_s, step, "at_s",
+              "must be later than the previous step", fmt_num(st.at_s));
+      st.delay_s = step.number("delay_s");
+      require(st.delay_s >= 0, step, "delay_s", "must be >= 0 s", fmt_num(st.delay_s));
+      step.finish();
+      imp.delay_steps.push_back(st);
+    }
+  } else {
+    f.raw("steps");
+  }
+  imp.loss_probability = f.number("loss_probability", imp.loss_probability);
+  require(imp.loss_probability >= 0 && imp.loss_probability <= 1, f, "loss_probability", "must be in [0, 1]",
+          fmt_num(imp.loss_probability));
+  const double seed = f.number("seed", static_cast<double>(imp.seed));
+  require(seed >= 0 && seed <= 9007199254740992.0 && seed == std::floor(seed), f, "seed",
+          "must be an integer in [0, 2^53]", fmt_num(seed));
+  imp.seed = static_cast<uint64_t>(seed);
+  if (f.has("preserve_order")) {
+    const auto word = f.string("preserve_order");
+    require(word == "true" || word == "false", f, "preserve_order", "must be true or false", word);
+    imp.preserve_order = word == "true";
+  } else {
+    f.raw("preserve_order");
+  }
+  f.finish();
+  imp.validate();  // the checks above name the scenario field; this one guards the struct's own rules
+  return imp;
+}
+
+LinkConfig parse_link(Fields& parent, const std::string& key, const std::string& default_topic) {
+  LinkConfig link{default_topic, "control", std::nullopt};
+  if (!parent.has(key)) {
+    parent.raw(key);
+    return link;
+  }
+  auto f = parent.map(key);
+  link.topic = f.string("topic", default_topic);
+  require(!link.topic.empty(), f, "topic", "must not be empty", link.topic);
+  link.qos = qos(f, "qos", "control");
+  link.latency = parse_latency(f, "latency");
+  f.finish();
+  return link;
+}
+
+}  // namespace teleop::config

@@ -1,0 +1,59 @@
+// A controller's `predictor` (the Krstic delay compensation).
+#include "config/fields.hpp"
+#include "config/sections.hpp"
+
+#include <algorithm>
+
+namespace teleop::config {
+
+PredictorSettings parse_predictor(Fields f) {
+  PredictorSettings p;
+  p.mode = f.string("mode", p.mode);
+  require(p.mode == "incremental_rectangle" || p.mode == "incremental_trapezoid" || p.mode == "forward_integration" ||
+              p.mode == "forward_amortized",
+          f, "mode",
+          "unknown predictor mode (known: incremental_rectangle, incremental_trapezoid, forward_integration, "
+          "forward_amortized)",
+          p.mode);
+  p.horizon_s = f.number("horizon_s");
+  require(p.horizon_s >= 0, f, "horizon_s", "must be >= 0 s", fmt_num(p.horizon_s));
+  p.max_horizon_s = f.number("max_horizon_s", std::max(1.0, 2 * p.horizon_s));
+  require(p.max_horizon_s >= p.horizon_s && p.max_horizon_s <= 10, f, "max_horizon_s", "must be in [horizon_s, 10] s",
+          fmt_num(p.max_horizon_s));
+  if (f.has("horizon_from")) {
+    auto h = f.map("horizon_from");
+    p.horizon_estimator = h.string("estimator");
+    p.horizon_link = h.string("link");
+    p.horizon_statistic = enum_field<PredictorSettings::Statistic>(h, "statistic", "statistic", p.horizon_statistic);
+    p.horizon_hysteresis_s = h.number("hysteresis_s", p.horizon_hysteresis_s);
+    require(p.horizon_hysteresis_s >= 0, h, "hysteresis_s", "must be >= 0 s", fmt_num(p.horizon_hysteresis_s));
+    h.finish();
+  } else {
+    f.raw("horizon_from");
+  }
+  if (f.has("actuation_delay_s")) {
+    p.actuation_delay_s = f.number("actuation_delay_s");
+    require(p.actuation_delay_s >= 0 && p.actuation_delay_s <= 1, f, "actuation_delay_s", "must be in [0, 1] s",
+            fmt_num(p.actuation_delay_s));
+  } else {
+    f.raw("actuation_delay_s");
+    p.actuation_delay_s = -1;  // resolved to the plant's period once all services are known
+  }
+  p.correction_time_constant_s = f.number("correction_time_constant_s", p.correction_time_constant_s);
+  require(p.correction_time_constant_s >= 0 && p.correction_time_constant_s <= 100, f, "correction_time_constant_s",
+          "must be in [0, 100] s (0 = no correction)", fmt_num(p.correction_time_constant_s));
+  const auto friction = f.string("model_friction", std::string("none"));
+  require(friction == "none" || friction == "nominal", f, "model_friction", "must be none or nominal", friction);
+  p.model_nominal_friction = friction == "nominal";
+  if (f.has("use_state_age")) {
+    const auto word = f.string("use_state_age");
+    require(word == "true" || word == "false", f, "use_state_age", "must be true or false", word);
+    p.use_state_age = word == "true";
+  } else {
+    f.raw("use_state_age");
+  }
+  f.finish();
+  return p;
+}
+
+}  // namespace teleop::config

@@ -1,0 +1,136 @@
+// The cross-service checks of a loaded scenario: the topic graph (one simulator per robot, a writer
+// of the right message type for every reader, matching QoS) and the delay-estimator links.
+#include <algorithm>
+#include <map>
+
+#include "config/fields.hpp"
+#include "config/sections.hpp"
+
+namespace teleop::config {
+
+/// Each robot is simulated by at most one service, and every reader has a writer of its message
+/// type in the scenario (otherwise the run would wait for discovery forever) whose QoS it matches.
+void check_topology(const Scenario& s) {
+  const std::string file = s.file.string();
+  struct Writer {
+    const ServiceConfig* svc;
+    const char* type;  // IDL message type written on the topic
+  };
+  std::map<std::string, std::string> simulated_by;
+  std::map<std::string, Writer> writers;  // topic -> writer
+  auto add_writer = [&](const ServiceConfig& svc, const std::string& field, const std::string& topic, const char* type) {
+    auto [it, fresh] = writers.emplace(topic, Writer{&svc, type});
+    if (!fresh)
+      throw ScenarioError(file + ": services." + svc.name + "." + field + ": topic already written by service '" +
+                          it->second.svc->name + "'; two writers would fight over one robot (got '" + topic + "')");
+  };
+  for (const auto& svc : s.services) {
+    if (svc.simulates_robot()) {
+      auto [it, fresh] = simulated_by.emplace(svc.robot, svc.name);
+      if (!fresh)
+        throw ScenarioError(file + ": services." + svc.name + ".robot: robot already simulated by service '" +
+                            it->second + "' (got '" + svc.robot + "')");
+      add_writer(svc, "measured_js_topic", svc.measured_js_topic, "JointState");
+      add_writer(svc, "measured_cp_topic", svc.measured_cp_topic, "TaskState");
+      if (svc.kind == ServiceKind::station) add_writer(svc, "setpoint_cp_topic", svc.setpoint_cp_topic, "TaskState");
+    } else if (svc.kind == ServiceKind::station) {
+      // joint space: commands the robot only
+      add_writer(svc, "setpoint_js_topic", svc.setpoint_js_topic, "JointState");
+    } else if (svc.kind == ServiceKind::controller) {
+      add_writer(svc, "command_topic", svc.command_topic, "JointEffortCommand");
+    }
+  }
+  auto check_reader = [&](const ServiceConfig& svc, const std::string& field, const LinkConfig& link, const char* type) {
+    auto w = writers.find(link.topic);
+    if (w == writers.end()) {
+      throw ScenarioError(file + ": services." + svc.name + "." + field +
+                          ".topic: no service of the scenario writes this topic (got '" + link.topic + "')");
+    }
+    if (std::string(w->second.type) != type)
+      throw ScenarioError(file + ": services." + svc.name + "." + field + ".topic: reads " + type +
+                          " samples, but service '" + w->second.svc->name + "' writes " + w->second.type +
+                          " on this topic (got '" + link.topic + "')");
+    const ServiceConfig& writer = *w->second.svc;
+    if (auto why = qos_mismatch(dds::qos_profile(writer.publish_qos), dds::qos_profile(link.qos)))
+      throw ScenarioError(file + ": services." + svc.name + "." + field + ".qos: does not match the writer's QoS (" +
+                          "services." + writer.name + ".publish_qos '" + writer.publish_qos + "'): " + *why +
+                          " (got '" + link.qos + "')");
+  };
+  for (const auto& svc : s.services) {
+    if (svc.kind == ServiceKind::plant) check_reader(svc, "command", svc.command_in, "JointEffortCommand");
+    if (svc.kind == ServiceKind::controller) {
+      check_reader(svc, "state", svc.state_in, "JointState");
+      if (svc.reference_space == ServiceConfig::ReferenceSpace::joint)
+        check_reader(svc, "reference", svc.reference_in, "JointState");
+      else
+        check_reader(svc, "reference", svc.reference_in, "TaskState");
+    }
+  }
+}
+
+/// Checks every estimator link and the controllers' horizon_from against the services, and copies
+/// each probed reader's latency into the link (the probes take the same injected latency).
+void resolve_delay_links(Scenario& s) {
+  const std::string file = s.file.string();
+  auto find = [&](const std::string& name) -> const ServiceConfig* {
+    for (const auto& svc : s.services)
+      if (svc.name == name) return &svc;
+    return nullptr;
+  };
+  auto resolve = [&](const std::string& field, const std::string& service, const std::string& topic)
+      -> std::optional<dds::LinkImpairment> {
+    const ServiceConfig* owner = find(service);
+    if (owner == nullptr)
+      throw ScenarioError(file + ": " + field + ".service: names no service of the scenario (got '" + service + "')");
+    const LinkConfig* link = owner->reader_link(topic);
+    if (link == nullptr)
+      throw ScenarioError(file + ": " + field + ".topic: service '" + service +
+                          "' reads no such topic (a probed link is one of its readers) (got '" + topic + "')");
+    return link->latency;
+  };
+  for (auto& svc : s.services) {
+    if (!svc.estimator) continue;
+    for (auto& link : svc.estimator->links) {
+      const std::string field = "services." + svc.name + ".links." + link.name;
+      link.forward_latency = resolve(field, link.responder, link.topic);
+      if (!link.return_service.empty())
+        link.return_latency = resolve(field + ".return", link.return_service, link.return_topic);
+    }
+  }
+  for (auto& svc : s.services) {
+    if (!svc.predictor || svc.predictor->actuation_delay_s >= 0) continue;
+    svc.predictor->actuation_delay_s = 0;
+    for (const auto& other : s.services)
+      if (other.kind == ServiceKind::plant && other.robot == svc.robot) svc.predictor->actuation_delay_s = 1.0 / other.rate_hz;
+  }
+  for (const auto& svc : s.services) {
+    if (!svc.predictor || svc.predictor->horizon_estimator.empty()) continue;
+    const std::string field = "services." + svc.name + ".predictor.horizon_from";
+    const ServiceConfig* est = find(svc.predictor->horizon_estimator);
+    if (est == nullptr || !est->estimator)
+      throw ScenarioError(file + ": " + field + ".estimator: names no delay_estimator service (got '" +
+                          svc.predictor->horizon_estimator + "')");
+    const auto& links = est->estimator->links;
+    if (std::none_of(links.begin(), links.end(), [&](const auto& l) { return l.name == svc.predictor->horizon_link; }))
+      throw ScenarioError(file + ": " + field + ".link: estimator '" + est->name + "' probes no such link (got '" +
+                          svc.predictor->horizon_link + "')");
+    // Controllers read estimates with the "telemetry" profile (every estimate, never a stale one).
+    if (auto why = qos_mismatch(dds::qos_profile(est->publish_qos), dds::qos_profile("telemetry")))
+      throw ScenarioError(file + ": services." + est->name + ".publish_qos: controller '" + svc.name +
+                          "' reads its estimates with QoS 'telemetry': " + *why + " (got '" + est->publish_qos + "')");
+  }
+}
+
+std::optional<std::string> qos_mismatch(const dds::QosProfile& writer, const dds::QosProfile& reader) {
+  // DDS request/offered rules: a reader matches only a writer that offers at least what it requests.
+  if (reader.reliability == dds::Reliability::kReliable && writer.reliability != dds::Reliability::kReliable)
+    return std::string("a reliable reader needs a reliable writer");
+  if (reader.durability == dds::Durability::kTransientLocal && writer.durability != dds::Durability::kTransientLocal)
+    return std::string("a transient-local reader needs a transient-local writer");
+  if (reader.deadline_s && (!writer.deadline_s || *writer.deadline_s > *reader.deadline_s))
+    return "the reader requests a deadline of " + fmt_num(*reader.deadline_s) + " s, the writer offers " +
+           (writer.deadline_s ? fmt_num(*writer.deadline_s) + " s" : std::string("none"));
+  return std::nullopt;
+}
+
+}  // namespace teleop::config

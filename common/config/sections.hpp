@@ -1,0 +1,40 @@
+#pragma once
+/// The section readers of the scenario loader, one module each (common/config/*_section.cpp), and
+/// the cross-service checks (scenario_checks.cpp). Internal to common/config and the laws' sections.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "config/scenario.hpp"
+
+namespace teleop::config {
+
+class Fields;
+
+// shared blocks
+RobotConfig parse_robot(Fields f, const std::string& name);
+/// Optional `latency:` block of a link (absent: nullopt).
+std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::string& key);
+/// A reader link `key` (topic default `default_topic`, qos, latency); absent: the defaults.
+LinkConfig parse_link(Fields& parent, const std::string& key, const std::string& default_topic);
+ReferenceConfig parse_reference(Fields f, const std::filesystem::path& scenario_dir);
+JointReferenceConfig parse_joint_reference(Fields f, const RobotConfig& robot, const std::filesystem::path& scenario_dir);
+/// A control law. `controlled` is the robot a controller commands (nullptr for a station's local
+/// loop, which runs the laws with runs_in_station only).
+ControlLawConfig parse_law(Fields f, int dof, const RobotConfig* controlled = nullptr);
+PredictorSettings parse_predictor(Fields f);
+
+// service kinds (the common keys are read by parse_service in scenario.cpp)
+void parse_station(Fields& f, ServiceConfig& svc, const Scenario& s, int dof);
+void parse_plant(Fields& f, ServiceConfig& svc, int dof);
+void parse_controller(Fields& f, ServiceConfig& svc, const Scenario& s, int dof);
+/// The `links:` map of a delay_estimator; the rest of its keys come from `svc`.
+DelayEstimatorSettings parse_estimator(Fields links, Fields& svc);
+
+// cross-service checks (scenario_checks.cpp)
+void check_topology(const Scenario& s);
+/// Checks every estimator link and the controllers' horizon_from against the services, and copies
+/// each probed reader's latency into the link (the probes take the same injected latency).
+void resolve_delay_links(Scenario& s);
+
+}  // namespace teleop::config
