@@ -12,7 +12,11 @@ void parse_controller(Fields& f, ServiceConfig& svc, const Scenario& s, int dof)
   auto ref = f.map("reference");
   svc.reference_space = enum_field<ServiceConfig::ReferenceSpace>(ref, "space", "reference space", svc.reference_space);
   svc.reference_in.topic = ref.string("topic");
-  svc.reference_in.qos = qos(ref, "qos", "control");
+  {
+    auto q = qos(ref, "qos", "control");
+    svc.reference_in.qos = q.name;
+    svc.reference_in.qos_profile = q.profile;
+  }
   svc.reference_in.latency = parse_latency(ref, "latency");
   if (svc.reference_space == ServiceConfig::ReferenceSpace::joint) {
     reject_keys(ref, {"scale", "offset_m"}, "not allowed with space: joint (the reference is qd itself)");

@@ -1,6 +1,7 @@
 #include "config/fields.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "dds/qos_profiles.hpp"
 #include "robots/robot_model.hpp"
@@ -39,12 +40,83 @@ std::string list(const std::vector<std::string>& names) {
   return out;
 }
 
-std::string qos(Fields& f, const std::string& key, const std::string& fallback) {
-  auto name = f.string(key, fallback);
+namespace {
+
+/// A duration in seconds >= 0, or "none" (infinite: +infinity in dds::QosOverrides).
+double seconds_or_none(Fields& f, const std::string& key) {
+  const auto n = f.node()[key];
+  if (n.IsScalar() && n.as<std::string>() == "none") {
+    f.raw(key);
+    return std::numeric_limits<double>::infinity();
+  }
+  const double v = f.number(key);
+  require(v >= 0, f, key, "must be >= 0 s or \"none\"", fmt_num(v));
+  return v;
+}
+
+}  // namespace
+
+QosChoice qos(Fields& f, const std::string& key, const std::string& fallback) {
   const auto known = dds::qos_profile_names();
-  if (std::find(known.begin(), known.end(), name) == known.end())
-    f.fail(f.child_path(key), "unknown QoS profile (known: " + list(known) + ")", name);
-  return name;
+  auto profile_name = [&](Fields& m, const std::string& k, std::optional<std::string> dflt) {
+    auto name = m.string(k, std::move(dflt));
+    if (std::find(known.begin(), known.end(), name) == known.end())
+      m.fail(m.child_path(k), "unknown QoS profile (known: " + list(known) + ")", name);
+    return name;
+  };
+  if (!f.has(key) || f.node()[key].IsScalar()) {
+    const auto name = profile_name(f, key, fallback);
+    return {name, dds::qos_profile(name)};
+  }
+  // A mapping: a profile and single-policy overrides of it (docs/topics.md, "Per-link overrides").
+  auto m = f.map(key);
+  const auto name = profile_name(m, "profile", std::nullopt);
+  dds::QosOverrides o;
+  if (m.has("reliability")) o.reliability = enum_field<dds::Reliability>(m, "reliability", "reliability");
+  else m.raw("reliability");
+  if (m.has("durability")) o.durability = enum_field<dds::Durability>(m, "durability", "durability");
+  else m.raw("durability");
+  if (m.has("history")) {
+    if (m.node()["history"].IsScalar()) {
+      o.history_kind = enum_field<dds::HistoryKind>(m, "history", "history kind");
+      require(*o.history_kind == dds::HistoryKind::keep_all, m, "history",
+              "must be keep_all or {kind: keep_last, depth: <n>}", "keep_last");
+    } else {
+      auto h = m.map("history");
+      o.history_kind = enum_field<dds::HistoryKind>(h, "kind", "history kind");
+      if (*o.history_kind == dds::HistoryKind::keep_last) {
+        const double depth = h.number("depth");
+        require(depth >= 1 && depth <= 10000 && depth == std::floor(depth), h, "depth",
+                "must be an integer in [1, 10000] (samples)", fmt_num(depth));
+        o.history_depth = static_cast<int>(depth);
+      } else {
+        reject_keys(h, {"depth"}, "applies to kind: keep_last only");
+      }
+      h.finish();
+    }
+  } else {
+    m.raw("history");
+  }
+  if (m.has("deadline_s")) o.deadline_s = seconds_or_none(m, "deadline_s");
+  else m.raw("deadline_s");
+  if (m.has("liveliness")) {
+    auto l = m.map("liveliness");
+    if (l.has("kind")) o.liveliness = enum_field<dds::LivelinessKind>(l, "kind", "liveliness kind");
+    else l.raw("kind");
+    if (l.has("lease_s")) o.liveliness_lease_s = seconds_or_none(l, "lease_s");
+    else l.raw("lease_s");
+    l.finish();
+  } else {
+    m.raw("liveliness");
+  }
+  if (m.has("latency_budget_s")) {
+    o.latency_budget_s = m.number("latency_budget_s");
+    require(*o.latency_budget_s >= 0, m, "latency_budget_s", "must be >= 0 s", fmt_num(*o.latency_budget_s));
+  } else {
+    m.raw("latency_budget_s");
+  }
+  m.finish();
+  return {name, dds::with_overrides(dds::qos_profile(name), o)};
 }
 
 std::vector<double> per_joint(Fields& f, const std::string& key, int dof, double min_value,

@@ -15,6 +15,7 @@
 
 #include "config/scenario.hpp"
 #include "core/enum_names.hpp"
+#include "dds/qos_profiles.hpp"
 
 namespace teleop::config {
 
@@ -167,8 +168,15 @@ std::string list(const std::vector<std::string>& names);
 /// Joint count of a model known to robots::make_robot_model, or nothing.
 std::optional<int> model_dof(const std::string& model);
 
-/// The QoS profile named by `key` (one of dds::qos_profile_names()).
-std::string qos(Fields& f, const std::string& key, const std::string& fallback);
+/// A `qos:` setting: its base profile's name and the resolved profile.
+struct QosChoice {
+  std::string name;         ///< one of dds::qos_profile_names()
+  dds::QosProfile profile;  ///< that profile with the setting's overrides
+};
+/// `key` as a profile name (one of dds::qos_profile_names()) or a mapping {profile, reliability,
+/// history, durability, deadline_s, liveliness {kind, lease_s}, latency_budget_s} overriding single
+/// policies of it (docs/topics.md, "Per-link overrides"); absent: the profile `fallback`.
+QosChoice qos(Fields& f, const std::string& key, const std::string& fallback);
 
 /// `key` as one number per joint, each >= (or >, with strictly_greater) `min_value`.
 std::vector<double> per_joint(Fields& f, const std::string& key, int dof, double min_value, bool strictly_greater,

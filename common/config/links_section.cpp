@@ -67,7 +67,8 @@ std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::stri
 }
 
 LinkConfig parse_link(Fields& parent, const std::string& key, const std::string& default_topic) {
-  LinkConfig link{default_topic, "control", std::nullopt};
+  LinkConfig link;
+  link.topic = default_topic;
   if (!parent.has(key)) {
     parent.raw(key);
     return link;
@@ -75,7 +76,11 @@ LinkConfig parse_link(Fields& parent, const std::string& key, const std::string&
   auto f = parent.map(key);
   link.topic = f.string("topic", default_topic);
   require(!link.topic.empty(), f, "topic", "must not be empty", link.topic);
-  link.qos = qos(f, "qos", "control");
+  {
+    auto q = qos(f, "qos", "control");
+    link.qos = q.name;
+    link.qos_profile = q.profile;
+  }
   link.latency = parse_latency(f, "latency");
   f.finish();
   return link;

@@ -28,7 +28,11 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
   svc.rate_hz = f.number("rate_hz", svc.rate_hz);  // defaults: the struct's member initialisers
   require(svc.rate_hz > 0 && svc.rate_hz <= 20000, f, "rate_hz", "must be in (0, 20000] Hz", fmt_num(svc.rate_hz));
   // The estimator's estimates are state for monitors and controllers: every one of them counts.
-  svc.publish_qos = qos(f, "publish_qos", svc.kind == ServiceKind::delay_estimator ? "telemetry" : "control");
+  {
+    auto q = qos(f, "publish_qos", svc.kind == ServiceKind::delay_estimator ? "telemetry" : "control");
+    svc.publish_qos = q.name;
+    svc.publish_qos_profile = q.profile;
+  }
   const double prio = f.number("realtime_priority", svc.realtime_priority);
   require(prio >= 0 && prio <= 99 && prio == std::floor(prio), f, "realtime_priority", "must be an integer in [0, 99]",
           fmt_num(prio));

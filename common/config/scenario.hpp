@@ -48,7 +48,9 @@ struct RobotConfig {
 /// The reader side of a link: which topic, with which QoS profile (names from dds::qos_profile).
 struct LinkConfig {
   std::string topic;
-  std::string qos = "control";
+  std::string qos = "control";  ///< the base profile's name (`qos:` or its `profile:`)
+  /// The profile the reader is created with: `qos` with the link's overrides applied.
+  dds::QosProfile qos_profile = dds::qos_profile("control");
   /// Injected latency/loss of this reader (optional `latency:` block; docs/topics.md, "Latency
   /// injection"). Absent: the reader is a pass-through.
   std::optional<dds::LinkImpairment> latency;
@@ -231,7 +233,9 @@ struct ServiceConfig {
   ServiceKind kind = ServiceKind::station;
   std::string robot;                    ///< robot instance this service simulates or commands
   double rate_hz = 1000.0;              ///< loop rate [Hz], (0, 20000]
-  std::string publish_qos = "control";  ///< QoS profile of every writer of this service
+  std::string publish_qos = "control";  ///< QoS profile of every writer of this service (its name)
+  /// The profile every writer of this service is created with: publish_qos with its overrides.
+  dds::QosProfile publish_qos_profile = dds::qos_profile("control");
   /// SCHED_FIFO priority (1..99) of the whole service process, set before any thread starts so the
   /// DDS threads share it; 0 = normal scheduling (the default, needs no privileges). If the process
   /// may not use real-time scheduling it says so and runs normally. See docs/scenario.md.
@@ -324,8 +328,5 @@ const char* to_string(ServiceKind kind);
 /// The law's name in scenario files ("pd_gravity_tracking", "computed_torque", ...; "registered"
 /// for the laws with their own section: their name is ControlLawConfig::name).
 const char* to_string(ControlLawConfig::Form form);
-
-/// Why a reader with QoS `reader` would not match a writer with QoS `writer`, or nothing if it would.
-std::optional<std::string> qos_mismatch(const dds::QosProfile& writer, const dds::QosProfile& reader);
 
 }  // namespace teleop::config

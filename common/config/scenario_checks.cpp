@@ -51,7 +51,7 @@ void check_topology(const Scenario& s) {
                           " samples, but service '" + w->second.svc->name + "' writes " + w->second.type +
                           " on this topic (got '" + link.topic + "')");
     const ServiceConfig& writer = *w->second.svc;
-    if (auto why = qos_mismatch(dds::qos_profile(writer.publish_qos), dds::qos_profile(link.qos)))
+    if (auto why = dds::qos_incompatibility(writer.publish_qos_profile, link.qos_profile))
       throw ScenarioError(file + ": services." + svc.name + "." + field + ".qos: does not match the writer's QoS (" +
                           "services." + writer.name + ".publish_qos '" + writer.publish_qos + "'): " + *why +
                           " (got '" + link.qos + "')");
@@ -115,22 +115,10 @@ void resolve_delay_links(Scenario& s) {
       throw ScenarioError(file + ": " + field + ".link: estimator '" + est->name + "' probes no such link (got '" +
                           svc.predictor->horizon_link + "')");
     // Controllers read estimates with the "telemetry" profile (every estimate, never a stale one).
-    if (auto why = qos_mismatch(dds::qos_profile(est->publish_qos), dds::qos_profile("telemetry")))
+    if (auto why = dds::qos_incompatibility(est->publish_qos_profile, dds::qos_profile("telemetry")))
       throw ScenarioError(file + ": services." + est->name + ".publish_qos: controller '" + svc.name +
                           "' reads its estimates with QoS 'telemetry': " + *why + " (got '" + est->publish_qos + "')");
   }
-}
-
-std::optional<std::string> qos_mismatch(const dds::QosProfile& writer, const dds::QosProfile& reader) {
-  // DDS request/offered rules: a reader matches only a writer that offers at least what it requests.
-  if (reader.reliability == dds::Reliability::kReliable && writer.reliability != dds::Reliability::kReliable)
-    return std::string("a reliable reader needs a reliable writer");
-  if (reader.durability == dds::Durability::kTransientLocal && writer.durability != dds::Durability::kTransientLocal)
-    return std::string("a transient-local reader needs a transient-local writer");
-  if (reader.deadline_s && (!writer.deadline_s || *writer.deadline_s > *reader.deadline_s))
-    return "the reader requests a deadline of " + fmt_num(*reader.deadline_s) + " s, the writer offers " +
-           (writer.deadline_s ? fmt_num(*writer.deadline_s) + " s" : std::string("none"));
-  return std::nullopt;
 }
 
 }  // namespace teleop::config

@@ -15,11 +15,11 @@ namespace teleop::runtime {
 class RobotStatePublisher {
  public:
   RobotStatePublisher(dds::Participant& participant, const std::string& robot_id, const std::string& js_topic,
-                      const std::string& cp_topic, const std::string& qos)
+                      const std::string& cp_topic, const dds::QosProfile& qos)
       : js_topic_(participant, js_topic),
         cp_topic_(participant, cp_topic),
-        js_writer_(participant, js_topic_, dds::qos_profile(qos)),
-        cp_writer_(participant, cp_topic_, dds::qos_profile(qos)) {
+        js_writer_(participant, js_topic_, qos),
+        cp_writer_(participant, cp_topic_, qos) {
     set_robot_id(js_.robot_id, robot_id);
     set_robot_id(cp_.robot_id, robot_id);
   }

@@ -67,18 +67,18 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
       model_(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model)),
       state_topic_(ctx.participant, cfg_.state_in.topic),
       command_topic_(ctx.participant, cfg_.command_topic),
-      state_reader_(ctx.participant, state_topic_, dds::qos_profile(cfg_.state_in.qos), cfg_.state_in.latency),
-      command_writer_(ctx.participant, command_topic_, dds::qos_profile(cfg_.publish_qos)) {
+      state_reader_(ctx.participant, state_topic_, cfg_.state_in.qos_profile, cfg_.state_in.latency),
+      command_writer_(ctx.participant, command_topic_, cfg_.publish_qos_profile) {
   core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx.scenario, cfg_, *model_, design_));
   for (const auto& line : core_->law().startup_log())
     std::cerr << "teleop_controller[" << cfg_.name << "]: " << core_->law().name() << ": " << line << std::endl;
   const auto& ref = cfg_.reference_in;
   if (cfg_.reference_space == config::ServiceConfig::ReferenceSpace::joint) {
     joint_reference_topic_.emplace(ctx.participant, ref.topic);
-    joint_reference_reader_.emplace(ctx.participant, *joint_reference_topic_, dds::qos_profile(ref.qos), ref.latency);
+    joint_reference_reader_.emplace(ctx.participant, *joint_reference_topic_, ref.qos_profile, ref.latency);
   } else {
     task_reference_topic_.emplace(ctx.participant, ref.topic);
-    task_reference_reader_.emplace(ctx.participant, *task_reference_topic_, dds::qos_profile(ref.qos), ref.latency);
+    task_reference_reader_.emplace(ctx.participant, *task_reference_topic_, ref.qos_profile, ref.latency);
   }
   runtime::set_robot_id(command_.robot_id, cfg_.robot);
   command_.joint_count = static_cast<uint8_t>(model_->dof());

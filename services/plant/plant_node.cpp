@@ -45,8 +45,8 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx)
                                       ctx.scenario.robot(cfg_.robot).mass_scale)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
       command_topic_(ctx.participant, cfg_.command_in.topic),
-      command_reader_(ctx.participant, command_topic_, dds::qos_profile(cfg_.command_in.qos), cfg_.command_in.latency),
-      publisher_(ctx.participant, cfg_.robot, cfg_.measured_js_topic, cfg_.measured_cp_topic, cfg_.publish_qos) {
+      command_reader_(ctx.participant, command_topic_, cfg_.command_in.qos_profile, cfg_.command_in.latency),
+      publisher_(ctx.participant, cfg_.robot, cfg_.measured_js_topic, cfg_.measured_cp_topic, cfg_.publish_qos_profile) {
   const auto& robot = ctx.scenario.robot(cfg_.robot);
   core_ = std::make_unique<PlantCore>(*model_, runtime::simulated_friction(robot), runtime::to_joint_vector(robot.initial_q),
                                       settings_from(cfg_, model_->dof()));

@@ -31,7 +31,7 @@ JointStationNode::JointStationNode(runtime::ServiceContext& ctx)
     : cfg_(ctx.service),
       core_(make_generator(ctx)),
       topic_(ctx.participant, cfg_.setpoint_js_topic),
-      writer_(ctx.participant, topic_, dds::qos_profile(cfg_.publish_qos)),
+      writer_(ctx.participant, topic_, cfg_.publish_qos_profile),
       zero_effort_(JointVector::Zero(core_.dof())) {
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(core_.dof()));
