@@ -27,7 +27,7 @@ std::string with_command_qos(const std::string& qos_text) {
 TEST_F(QosConfigTest, OverridesOfAProfileAreParsedAndResolved) {
   const Scenario s = load_scenario(write(with_command_qos(
       "        profile: control\n        history: {kind: keep_last, depth: 4}\n        deadline_s: none\n"
-      "        liveliness: {kind: automatic, lease_s: 2.5}\n        latency_budget_s: 0.001\n")));
+      "        liveliness: {kind: automatic, lease_s: none}\n        latency_budget_s: 0.001\n")));
   const LinkConfig& link = s.service("plant").command_in;
   EXPECT_EQ(link.qos, "control");
   EXPECT_EQ(link.qos_profile.name, "control");
@@ -35,22 +35,25 @@ TEST_F(QosConfigTest, OverridesOfAProfileAreParsedAndResolved) {
   EXPECT_EQ(link.qos_profile.history_kind, dds::HistoryKind::keep_last);
   EXPECT_EQ(link.qos_profile.history_depth, 4);
   EXPECT_FALSE(link.qos_profile.deadline_s.has_value());  // "none": no deadline requested
-  ASSERT_TRUE(link.qos_profile.liveliness_lease_s.has_value());
-  EXPECT_DOUBLE_EQ(*link.qos_profile.liveliness_lease_s, 2.5);
+  EXPECT_FALSE(link.qos_profile.liveliness_lease_s.has_value());
   EXPECT_DOUBLE_EQ(link.qos_profile.latency_budget_s, 0.001);
   // A plain name still works and resolves to the registry's profile.
   EXPECT_EQ(s.service("controller").state_in.qos_profile.deadline_s, dds::qos_profile("control").deadline_s);
 }
 
 TEST_F(QosConfigTest, PublishQosOverrideKeepAllAndAStricterDeadlineOfferIsAccepted) {
-  // The writer offers a 5 ms deadline; the readers request 10 ms ("control"): the offer is enough.
+  // The writer offers a 5 ms deadline and a 2.5 s lease; the readers request 10 ms and an infinite
+  // lease ("control"): the offer is enough.
   const Scenario s = load_scenario(write(edited(
       "    kind: controller\n",
-      "    kind: controller\n    publish_qos: {profile: control, history: keep_all, deadline_s: 0.005}\n")));
+      "    kind: controller\n    publish_qos: {profile: control, history: keep_all, deadline_s: 0.005,\n"
+      "                  liveliness: {lease_s: 2.5}}\n")));
   const auto& p = s.service("controller").publish_qos_profile;
   EXPECT_EQ(p.history_kind, dds::HistoryKind::keep_all);
   ASSERT_TRUE(p.deadline_s.has_value());
   EXPECT_DOUBLE_EQ(*p.deadline_s, 0.005);
+  ASSERT_TRUE(p.liveliness_lease_s.has_value());
+  EXPECT_DOUBLE_EQ(*p.liveliness_lease_s, 2.5);
 }
 
 TEST_F(QosConfigTest, BadPolicyValuesNameTheirField) {
@@ -69,28 +72,27 @@ TEST_F(QosConfigTest, BadPolicyValuesNameTheirField) {
                "services.plant.command.qos.durabilty", "unknown key", "durabilty");
 }
 
-TEST_F(QosConfigTest, ReliableReaderOfABestEffortWriterIsRefusedNamingBothServicesAndThePolicy) {
+/// Loading `text` fails naming the plant's command link, the controller's publish_qos and `policy`.
+void expect_incompatible(const std::filesystem::path& file, const std::string& policy) {
   try {
-    load_scenario(write(with_command_qos("        profile: control\n        reliability: reliable\n")));
-    ADD_FAILURE() << "a reliable reader of a best-effort writer was accepted";
+    load_scenario(file);
+    ADD_FAILURE() << "an incompatible " << policy << " override was accepted";
   } catch (const ScenarioError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find(": services.plant.command.qos: "), std::string::npos) << msg;
     EXPECT_NE(msg.find("services.controller.publish_qos"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("reliability"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(policy), std::string::npos) << msg;
   }
 }
 
+TEST_F(QosConfigTest, ReliableReaderOfABestEffortWriterIsRefusedNamingBothServicesAndThePolicy) {
+  expect_incompatible(write(with_command_qos("        profile: control\n        reliability: reliable\n")),
+                      "reliability");
+}
+
 TEST_F(QosConfigTest, DeadlineRequestShorterThanTheOfferIsRefused) {
-  try {
-    load_scenario(write(with_command_qos("        profile: control\n        deadline_s: 0.005\n")));
-    ADD_FAILURE() << "a 5 ms deadline request against a 10 ms offer was accepted";
-  } catch (const ScenarioError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find(": services.plant.command.qos: "), std::string::npos) << msg;
-    EXPECT_NE(msg.find("services.controller.publish_qos"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("deadline"), std::string::npos) << msg;
-  }
+  // The writer ("control") offers 10 ms; a 5 ms request cannot be met.
+  expect_incompatible(write(with_command_qos("        profile: control\n        deadline_s: 0.005\n")), "deadline");
 }
 
 }  // namespace
