@@ -69,6 +69,17 @@ class Fields {
     return n.as<std::string>();
   }
 
+  /// `true` or `false` (YAML's other spellings are refused: one way to write it).
+  bool boolean(const std::string& key, bool fallback) {
+    if (!has(key)) {
+      raw(key);
+      return fallback;
+    }
+    const auto word = string(key);
+    if (word != "true" && word != "false") fail(child_path(key), "must be true or false", word);
+    return word == "true";
+  }
+
   double number(const std::string& key, std::optional<double> fallback = {}) {
     auto n = raw(key);
     if (!n) {

@@ -54,13 +54,7 @@ std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::stri
   require(seed >= 0 && seed <= 9007199254740992.0 && seed == std::floor(seed), f, "seed",
           "must be an integer in [0, 2^53]", fmt_num(seed));
   imp.seed = static_cast<uint64_t>(seed);
-  if (f.has("preserve_order")) {
-    const auto word = f.string("preserve_order");
-    require(word == "true" || word == "false", f, "preserve_order", "must be true or false", word);
-    imp.preserve_order = word == "true";
-  } else {
-    f.raw("preserve_order");
-  }
+  imp.preserve_order = f.boolean("preserve_order", imp.preserve_order);
   f.finish();
   imp.validate();  // the checks above name the scenario field; this one guards the struct's own rules
   return imp;

@@ -45,13 +45,7 @@ PredictorSettings parse_predictor(Fields f) {
   const auto friction = f.string("model_friction", std::string("none"));
   require(friction == "none" || friction == "nominal", f, "model_friction", "must be none or nominal", friction);
   p.model_nominal_friction = friction == "nominal";
-  if (f.has("use_state_age")) {
-    const auto word = f.string("use_state_age");
-    require(word == "true" || word == "false", f, "use_state_age", "must be true or false", word);
-    p.use_state_age = word == "true";
-  } else {
-    f.raw("use_state_age");
-  }
+  p.use_state_age = f.boolean("use_state_age", p.use_state_age);
   f.finish();
   return p;
 }
