@@ -1,6 +1,7 @@
 // A controller's `predictor` (the Krstic delay compensation).
 #include "config/fields.hpp"
 #include "config/sections.hpp"
+#include "control/predictor.hpp"
 
 #include <algorithm>
 
@@ -8,13 +9,9 @@ namespace teleop::config {
 
 PredictorSettings parse_predictor(Fields f) {
   PredictorSettings p;
-  p.mode = f.string("mode", p.mode);
-  require(p.mode == "incremental_rectangle" || p.mode == "incremental_trapezoid" || p.mode == "forward_integration" ||
-              p.mode == "forward_amortized",
-          f, "mode",
-          "unknown predictor mode (known: incremental_rectangle, incremental_trapezoid, forward_integration, "
-          "forward_amortized)",
-          p.mode);
+  // The names are control::PredictorMode's table; the setting keeps the name (docs/predictor.md).
+  p.mode = std::string(to_name(
+      enum_field<control::PredictorMode>(f, "mode", "predictor mode", from_name<control::PredictorMode>(p.mode))));
   p.horizon_s = f.number("horizon_s");
   require(p.horizon_s >= 0, f, "horizon_s", "must be >= 0 s", fmt_num(p.horizon_s));
   p.max_horizon_s = f.number("max_horizon_s", std::max(1.0, 2 * p.horizon_s));

@@ -30,16 +30,6 @@ int samples(double t_s, double ts) { return static_cast<int>(std::lround(t_s / t
 
 }  // namespace
 
-std::string_view to_string(PredictorMode mode) {
-  switch (mode) {
-    case PredictorMode::incremental_rectangle: return "incremental_rectangle";
-    case PredictorMode::incremental_trapezoid: return "incremental_trapezoid";
-    case PredictorMode::forward_integration: return "forward_integration";
-    case PredictorMode::forward_amortized: return "forward_amortized";
-  }
-  return "unknown";
-}
-
 KrsticPredictor::KrsticPredictor(const robots::RobotModel& model, const PredictorConfig& c)
     : model_(model),
       ts_(c.sample_time_s),

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "control/pd_gravity.hpp"
+#include "core/enum_names.hpp"
 #include "core/types.hpp"
 #include "robots/friction.hpp"
 #include "robots/integrators.hpp"
@@ -43,8 +44,17 @@ enum class PredictorMode {
   forward_amortized,
 };
 
-/// "incremental_rectangle", "incremental_trapezoid", "forward_integration".
-std::string_view to_string(PredictorMode mode);
+/// The modes' names in scenario files (`predictor.mode`), logs and loop.json: one table.
+constexpr auto enum_names(PredictorMode) {
+  using M = PredictorMode;
+  return std::array{EnumName{M::incremental_rectangle, "incremental_rectangle"},
+                    EnumName{M::incremental_trapezoid, "incremental_trapezoid"},
+                    EnumName{M::forward_integration, "forward_integration"},
+                    EnumName{M::forward_amortized, "forward_amortized"}};
+}
+
+/// to_name(mode): "incremental_rectangle", "incremental_trapezoid", ...
+inline std::string_view to_string(PredictorMode mode) { return to_name(mode); }
 
 /// Predictor parameters (validated by the KrsticPredictor constructor).
 struct PredictorConfig {

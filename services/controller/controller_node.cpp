@@ -24,13 +24,6 @@ std::vector<runtime::CsvRecorder::Column> columns(int n, const std::vector<std::
   return c;
 }
 
-control::PredictorMode predictor_mode(const std::string& name) {
-  for (auto m : {control::PredictorMode::incremental_rectangle, control::PredictorMode::incremental_trapezoid,
-                 control::PredictorMode::forward_integration, control::PredictorMode::forward_amortized})
-    if (control::to_string(m) == name) return m;
-  throw std::invalid_argument("unknown predictor mode '" + name + "'");  // the scenario loader checked it
-}
-
 ControllerSettings settings_from(const config::Scenario& scenario, const config::ServiceConfig& cfg,
                                  const robots::RobotModel& model, nlohmann::json& design) {
   ControllerSettings s;
@@ -51,7 +44,7 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
     p.sample_time_s = runtime::period_s(cfg.rate_hz);
     p.horizon_s = cfg.predictor->horizon_s + cfg.predictor->actuation_delay_s;
     p.max_horizon_s = cfg.predictor->max_horizon_s + cfg.predictor->actuation_delay_s;
-    p.mode = predictor_mode(cfg.predictor->mode);
+    p.mode = *from_name<control::PredictorMode>(cfg.predictor->mode);  // the loader checked the name
     if (cfg.predictor->model_nominal_friction) p.friction = robots::nominal_friction(model.name());
     s.predictor = p;
     s.use_state_age = cfg.predictor->use_state_age;
