@@ -7,11 +7,13 @@
 /// state but the file they were started with. Schema: docs/scenario.md.
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "core/enum_names.hpp"
 #include "core/types.hpp"
 #include "dds/link_impairment.hpp"
 #include "dds/qos_profiles.hpp"
@@ -46,7 +48,9 @@ struct RobotConfig {
 /// The reader side of a link: which topic, with which QoS profile (names from dds::qos_profile).
 struct LinkConfig {
   std::string topic;
-  std::string qos = "control";
+  std::string qos = "control";  ///< the base profile's name (`qos:` or its `profile:`)
+  /// The profile the reader is created with: `qos` with the link's overrides applied.
+  dds::QosProfile qos_profile = dds::qos_profile("control");
   /// Injected latency/loss of this reader (optional `latency:` block; docs/topics.md, "Latency
   /// injection"). Absent: the reader is a pass-through.
   std::optional<dds::LinkImpairment> latency;
@@ -69,6 +73,11 @@ struct ReferenceConfig {
   std::filesystem::path csv_path;       ///< resolved relative to the scenario file's folder
 };
 
+constexpr auto enum_names(ReferenceConfig::Type) {
+  using T = ReferenceConfig::Type;
+  return std::array{EnumName{T::circle, "circle"}, EnumName{T::step, "step"}, EnumName{T::csv, "csv"}};
+}
+
 /// Joint-space reference of a station (`reference.space: joint`): the setpoint (qd, dqd) it
 /// publishes on setpoint_js for the joints of the robot it commands. Values are validated against
 /// the robot model's joint limits.
@@ -84,6 +93,11 @@ struct JointReferenceConfig {
   // csv: header row t_s,q0,...,q{n-1}; linear interpolation, dqd = the segment's slope, held at the ends
   std::filesystem::path csv_path;       ///< resolved relative to the scenario file's folder
 };
+
+constexpr auto enum_names(JointReferenceConfig::Type) {
+  using T = JointReferenceConfig::Type;
+  return std::array{EnumName{T::step, "step"}, EnumName{T::ramp, "ramp"}, EnumName{T::csv, "csv"}};
+}
 
 /// State feedback with integral action (seed 000 chapter 3) of a controller: designed at start-up on
 /// the robot's linearisation at `operating_point` (pole placement or LQR), or given as `gains`.
@@ -106,6 +120,18 @@ struct StateFeedbackLawConfig {
   std::vector<std::vector<double>> gains;
 };
 
+constexpr auto enum_names(StateFeedbackLawConfig::Poles) {
+  using P = StateFeedbackLawConfig::Poles;
+  return std::array{EnumName{P::critically_damped, "critically_damped"}, EnumName{P::underdamped, "underdamped"},
+                    EnumName{P::exact_settling, "exact_settling"},
+                    EnumName{P::exact_underdamped, "exact_underdamped"}};
+}
+constexpr auto enum_names(StateFeedbackLawConfig::Design) {
+  using D = StateFeedbackLawConfig::Design;
+  return std::array{EnumName{D::pole_placement, "pole_placement"}, EnumName{D::lqr, "lqr"},
+                    EnumName{D::given, "given"}};
+}
+
 /// Computed torque of a controller: e'' + Kd e' + Kp e = 0 with gains per joint, either explicit or
 /// critically damped with the exact settling time.
 struct ComputedTorqueLawConfig {
@@ -115,6 +141,12 @@ struct ComputedTorqueLawConfig {
   std::vector<double> kd_per_s;       ///< per joint [1/s] >= 0
 };
 
+/// Base of a registered law's own settings: what its registry entry parsed from its `control`
+/// section (control/law_registry.hpp), read back by the same law's builder.
+struct LawSettings {
+  virtual ~LawSettings() = default;
+};
+
 /// A joint-space control law and its gains.
 struct ControlLawConfig {
   enum class Form {
@@ -122,8 +154,13 @@ struct ControlLawConfig {
     tracking,   ///< tau = Kp (qd - q) + Kd (dqd - dq) + G(q)    (damping on the velocity error)
     state_feedback_integral,  ///< controllers only: `state_feedback`
     computed_torque,          ///< controllers only: `computed_torque`
+    registered,               ///< controllers only: a law with its own section (`settings`)
   };
   Form form = Form::tracking;
+  /// The law's scenario name (`law:`), the key of control::law_registry(), for every form.
+  std::string name = "pd_gravity_tracking";
+  /// Form::registered: the law's own section as its registry entry parsed it.
+  std::shared_ptr<const LawSettings> settings;
   std::vector<double> kp_nm_per_rad;    ///< PD+G: per joint [N m/rad], > 0
   std::vector<double> kd_nms_per_rad;   ///< PD+G: per joint [N m s/rad], >= 0
   std::optional<StateFeedbackLawConfig> state_feedback;  ///< with Form::state_feedback_integral
@@ -158,6 +195,11 @@ struct PredictorSettings {
   double correction_time_constant_s = 0.0;
 };
 
+constexpr auto enum_names(PredictorSettings::Statistic) {
+  using S = PredictorSettings::Statistic;
+  return std::array{EnumName{S::bound, "bound"}, EnumName{S::p50, "p50"}};
+}
+
 /// One link a delay_estimator probes: the reader `topic` of service `responder`. Forward probes
 /// take that reader's injected latency; replies take the latency of the optional return reader.
 struct ProbedLinkConfig {
@@ -179,6 +221,11 @@ struct DelayEstimatorSettings {
 };
 
 enum class ServiceKind { station, plant, controller, delay_estimator };
+constexpr auto enum_names(ServiceKind) {
+  using K = ServiceKind;
+  return std::array{EnumName{K::station, "station"}, EnumName{K::plant, "plant"}, EnumName{K::controller, "controller"},
+                    EnumName{K::delay_estimator, "delay_estimator"}};
+}
 
 /// Options common to every service.
 struct ServiceConfig {
@@ -186,7 +233,9 @@ struct ServiceConfig {
   ServiceKind kind = ServiceKind::station;
   std::string robot;                    ///< robot instance this service simulates or commands
   double rate_hz = 1000.0;              ///< loop rate [Hz], (0, 20000]
-  std::string publish_qos = "control";  ///< QoS profile of every writer of this service
+  std::string publish_qos = "control";  ///< QoS profile of every writer of this service (its name)
+  /// The profile every writer of this service is created with: publish_qos with its overrides.
+  dds::QosProfile publish_qos_profile = dds::qos_profile("control");
   /// SCHED_FIFO priority (1..99) of the whole service process, set before any thread starts so the
   /// DDS threads share it; 0 = normal scheduling (the default, needs no privileges). If the process
   /// may not use real-time scheduling it says so and runs normally. See docs/scenario.md.
@@ -244,6 +293,11 @@ struct ServiceConfig {
   }
 };
 
+constexpr auto enum_names(ServiceConfig::ReferenceSpace) {
+  using R = ServiceConfig::ReferenceSpace;
+  return std::array{EnumName{R::task, "task"}, EnumName{R::joint, "joint"}};
+}
+
 struct AnalysisConfig {
   double settle_s = 3.0;                ///< tracking errors are measured after this time [s]
 };
@@ -271,10 +325,8 @@ Scenario load_scenario(const std::filesystem::path& file);
 std::string read_scenario_text(const std::filesystem::path& file);
 
 const char* to_string(ServiceKind kind);
-/// The law's name in scenario files ("pd_gravity_tracking", "computed_torque", ...).
+/// The law's name in scenario files ("pd_gravity_tracking", "computed_torque", ...; "registered"
+/// for the laws with their own section: their name is ControlLawConfig::name).
 const char* to_string(ControlLawConfig::Form form);
-
-/// Why a reader with QoS `reader` would not match a writer with QoS `writer`, or nothing if it would.
-std::optional<std::string> qos_mismatch(const dds::QosProfile& writer, const dds::QosProfile& reader);
 
 }  // namespace teleop::config

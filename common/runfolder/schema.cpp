@@ -104,8 +104,13 @@ constexpr ColumnSpec kStateFeedbackIntegral[] = {
     {csv::xi, R::per_joint, T::real, "rad s", "integrator state after this tick, xi += Ts (qd - q)"},
 };
 
+constexpr ColumnSpec kLinearizedIntegral[] = {
+    {csv::sigma, R::per_joint, T::real, "rad s", "integrator state after this tick, sigma += Ts (q - qd) (seed 002 App. A)"},
+};
+
 constexpr LawColumns kLawColumns[] = {
     {"state_feedback_integral", kStateFeedbackIntegral},
+    {"linearized_integral", kLinearizedIntegral},
 };
 
 constexpr FieldSpec kLoopFields[] = {

@@ -87,6 +87,7 @@ inline constexpr const char* dqd = "dqd";
 inline constexpr const char* q_used = "q_used";
 inline constexpr const char* dq_used = "dq_used";
 inline constexpr const char* xi = "xi";
+inline constexpr const char* sigma = "sigma";
 
 /// The x, y, z columns of a reference position and of a tip position, in that order.
 inline constexpr const char* ref_xyz[3] = {ref_x, ref_y, ref_z};

@@ -4,7 +4,9 @@
 
 #include <iostream>
 
-#include "control/state_feedback_design.hpp"
+#include <nlohmann/json.hpp>
+
+#include "control/law_registry.hpp"
 #include "runfolder/schema.hpp"
 #include "runtime/probe_responder.hpp"
 #include "runtime/robot_setup.hpp"
@@ -12,107 +14,27 @@
 namespace teleop::controller {
 
 namespace {
-/// The controller's CSV columns: the schema's, then those its law adds.
-std::vector<runtime::CsvRecorder::Column> columns(int n, const std::optional<config::ControlLawConfig>& law) {
-  return runtime::recorder_columns(runfolder::columns(
-      "controller", n, law ? runfolder::law_columns(config::to_string(law->form)) : std::span<const runfolder::ColumnSpec>{}));
-}
-
-control::PredictorMode predictor_mode(const std::string& name) {
-  for (auto m : {control::PredictorMode::incremental_rectangle, control::PredictorMode::incremental_trapezoid,
-                 control::PredictorMode::forward_integration, control::PredictorMode::forward_amortized})
-    if (control::to_string(m) == name) return m;
-  throw std::invalid_argument("unknown predictor mode '" + name + "'");  // the scenario loader checked it
-}
-
-control::StateFeedbackDesignSpec design_spec(const config::StateFeedbackLawConfig& c) {
-  using SF = config::StateFeedbackLawConfig;
-  control::StateFeedbackDesignSpec spec;
-  spec.q0 = runtime::to_joint_vector(c.operating_point);
-  switch (c.design) {
-    case SF::Design::pole_placement: {
-      spec.method = control::StateFeedbackDesignSpec::Method::kPolePlacement;
-      // config::StateFeedbackLawConfig::Poles lists the kinds in control::PoleSetKind's order.
-      spec.poles = {static_cast<control::PoleSetKind>(c.poles), c.settling_time_s, c.overshoot, c.band};
-      break;
-    }
-    case SF::Design::lqr:
-      spec.method = control::StateFeedbackDesignSpec::Method::kLqr;
-      spec.lqr = {runtime::to_joint_vector(c.lqr_q_position), runtime::to_joint_vector(c.lqr_q_velocity),
-                  runtime::to_joint_vector(c.lqr_q_integral), runtime::to_joint_vector(c.lqr_r)};
-      break;
-    case SF::Design::given: {
-      spec.method = control::StateFeedbackDesignSpec::Method::kGiven;
-      const auto rows = static_cast<Eigen::Index>(c.gains.size());
-      spec.gains.resize(rows, rows ? static_cast<Eigen::Index>(c.gains[0].size()) : 0);
-      for (Eigen::Index i = 0; i < rows; ++i)
-        spec.gains.row(i) = runtime::to_joint_vector(c.gains[static_cast<size_t>(i)]).transpose();
-      break;
-    }
-  }
-  return spec;
-}
-
-/// Designs the state feedback at start-up; a design that fails names the controller and why.
-control::StateFeedbackDesign designed(const config::Scenario& scenario, const config::ServiceConfig& cfg,
-                                      const robots::RobotModel& model) {
-  try {
-    return control::design_state_feedback(model, design_spec(*cfg.control->state_feedback),
-                                          runtime::period_s(cfg.rate_hz));
-  } catch (const std::invalid_argument& e) {
-    throw config::ScenarioError(scenario.file.string() + ": services." + cfg.name +
-                                ".control: the state_feedback_integral design failed: " + e.what());
-  }
+/// The controller's CSV columns: the schema's, then those its law adds (declared in the schema under
+/// the law's name; a law whose own column names differ from its schema entry is a programming error).
+std::vector<runtime::CsvRecorder::Column> columns(int n, const control::ControlLaw& law) {
+  const auto extra = runfolder::law_columns(law.name());
+  std::vector<std::string> declared;
+  for (const auto& c : runfolder::expand(extra, n)) declared.push_back(c.name);
+  if (declared != law.csv_columns())
+    throw std::logic_error("control law '" + law.name() + "': its CSV columns are not the ones common/runfolder/schema.cpp declares for it");
+  return runtime::recorder_columns(runfolder::columns("controller", n, extra));
 }
 
 ControllerSettings settings_from(const config::Scenario& scenario, const config::ServiceConfig& cfg,
                                  const robots::RobotModel& model, nlohmann::json& design) {
-  using Form = config::ControlLawConfig::Form;
   ControllerSettings s;
   s.robot_id = cfg.robot;
   const auto& law = *cfg.control;
-  design = {{"law", config::to_string(law.form)}};
-  switch (law.form) {
-    case Form::literal:
-    case Form::tracking:
-      s.law = ControlLaw::pd_gravity;
-      s.form = law.form == Form::literal ? control::PdForm::literal : control::PdForm::tracking;
-      s.gains = {runtime::to_joint_vector(law.kp_nm_per_rad), runtime::to_joint_vector(law.kd_nms_per_rad)};
-      break;
-    case Form::state_feedback_integral: {
-      s.law = ControlLaw::state_feedback_integral;
-      const auto& sf = *law.state_feedback;
-      const auto d = designed(scenario, cfg, model);
-      s.state_feedback =
-          control::feedback_config(d, runtime::period_s(cfg.rate_hz), Eigen::VectorXd(model.limits().tau_max));
-      using SF = config::StateFeedbackLawConfig;
-      design["method"] = sf.design == SF::Design::pole_placement ? "pole_placement"
-                         : sf.design == SF::Design::lqr          ? "lqr"
-                                                                 : "given";
-      if (sf.design == SF::Design::pole_placement) {
-        design["settling_time_s"] = sf.settling_time_s;
-        design["band"] = sf.band;
-      }
-      design.update(control::to_json(d));
-      break;
-    }
-    case Form::computed_torque: {
-      s.law = ControlLaw::computed_torque;
-      const auto& ct = *law.computed_torque;
-      if (ct.settling_time_s > 0) {
-        s.computed_torque = control::critically_damped_gains(model.dof(), ct.settling_time_s, ct.band);
-        // Exact model, no saturation: a step settles into the band in exactly ts.
-        design["predicted_settling_time_s"] = ct.settling_time_s;
-        design["band"] = ct.band;
-      } else {
-        s.computed_torque = {runtime::to_joint_vector(ct.kp_per_s2), runtime::to_joint_vector(ct.kd_per_s)};
-      }
-      const auto& g = s.computed_torque;
-      design["kp_per_s2"] = std::vector<double>(g.kp.begin(), g.kp.end());
-      design["kd_per_s"] = std::vector<double>(g.kd.begin(), g.kd.end());
-      break;
-    }
-  }
+  const control::LawBuildContext ctx{model, law, runtime::period_s(cfg.rate_hz),
+                                     scenario.file.string() + ": services." + cfg.name + ".control"};
+  s.law_instance = control::find_law(law.name)->build(ctx);  // the scenario loader checked the name
+  design = {{"law", law.name}};
+  s.law_instance->report(design);
   s.reference_scale = cfg.reference_scale;
   s.reference_offset_m =
       cfg.reference_offset_home
@@ -123,7 +45,7 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
     p.sample_time_s = runtime::period_s(cfg.rate_hz);
     p.horizon_s = cfg.predictor->horizon_s + cfg.predictor->actuation_delay_s;
     p.max_horizon_s = cfg.predictor->max_horizon_s + cfg.predictor->actuation_delay_s;
-    p.mode = predictor_mode(cfg.predictor->mode);
+    p.mode = *from_name<control::PredictorMode>(cfg.predictor->mode);  // the loader checked the name
     if (cfg.predictor->model_nominal_friction) p.friction = robots::nominal_friction(model.name());
     s.predictor = p;
     s.use_state_age = cfg.predictor->use_state_age;
@@ -139,26 +61,23 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
       model_(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model)),
       state_topic_(ctx.participant, cfg_.state_in.topic),
       command_topic_(ctx.participant, cfg_.command_topic),
-      state_reader_(ctx.participant, state_topic_, dds::qos_profile(cfg_.state_in.qos), cfg_.state_in.latency),
-      command_writer_(ctx.participant, command_topic_, dds::qos_profile(cfg_.publish_qos)) {
+      state_reader_(ctx.participant, state_topic_, cfg_.state_in.qos_profile, cfg_.state_in.latency),
+      command_writer_(ctx.participant, command_topic_, cfg_.publish_qos_profile) {
   core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx.scenario, cfg_, *model_, design_));
-  if (core_->state_feedback()) {
-    const std::string tag = "teleop_controller[" + cfg_.name + "]: state_feedback_integral: ";
-    std::cerr << tag << "K = " << design_["K"].dump() << "\n"
-              << tag << "closed-loop eigenvalues [re, im] 1/s = " << design_["poles"].dump() << std::endl;
-  }
+  for (const auto& line : core_->law().startup_log())
+    std::cerr << "teleop_controller[" << cfg_.name << "]: " << core_->law().name() << ": " << line << std::endl;
   const auto& ref = cfg_.reference_in;
   if (cfg_.reference_space == config::ServiceConfig::ReferenceSpace::joint) {
     joint_reference_topic_.emplace(ctx.participant, ref.topic);
-    joint_reference_reader_.emplace(ctx.participant, *joint_reference_topic_, dds::qos_profile(ref.qos), ref.latency);
+    joint_reference_reader_.emplace(ctx.participant, *joint_reference_topic_, ref.qos_profile, ref.latency);
   } else {
     task_reference_topic_.emplace(ctx.participant, ref.topic);
-    task_reference_reader_.emplace(ctx.participant, *task_reference_topic_, dds::qos_profile(ref.qos), ref.latency);
+    task_reference_reader_.emplace(ctx.participant, *task_reference_topic_, ref.qos_profile, ref.latency);
   }
   runtime::set_robot_id(command_.robot_id, cfg_.robot);
   command_.joint_count = static_cast<uint8_t>(model_->dof());
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"),
-                                                columns(model_->dof(), cfg_.control));
+                                                columns(model_->dof(), core_->law()));
   if (cfg_.predictor && !cfg_.predictor->horizon_estimator.empty()) {
     estimate_topic_.emplace(ctx.participant, runtime::kEstimateTopic);
     estimate_reader_.emplace(ctx.participant, *estimate_topic_, dds::qos_profile("telemetry"));
@@ -220,7 +139,7 @@ runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
   log_->push_all(command->q_used);
   log_->push_all(command->dq_used);
   log_->push(command->horizon_s * 1e3);
-  if (core_->state_feedback()) log_->push_all(command->xi);
+  log_->push_all(command->xi);  // the law's extras (csv_columns), none for most laws
   log_->commit_row();
   return runtime::TickStatus::ok;
 }

@@ -51,7 +51,7 @@ EstimatorNode::EstimatorNode(runtime::ServiceContext& ctx)
       estimate_topic_(ctx.participant, runtime::kEstimateTopic),
       probe_writer_(ctx.participant, probe_topic_, dds::qos_profile("probe")),
       reply_reader_(ctx.participant, reply_topic_, dds::qos_profile("probe")),
-      estimate_writer_(ctx.participant, estimate_topic_, dds::qos_profile(cfg_.publish_qos)) {
+      estimate_writer_(ctx.participant, estimate_topic_, cfg_.publish_qos_profile) {
   const auto& settings = *cfg_.estimator;
   EstimatorSettings core_settings;
   core_settings.window_s = settings.window_s;

@@ -19,9 +19,9 @@ StationNode::StationNode(runtime::ServiceContext& ctx)
       model_(robots::with_mass_scale(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model),
                                       ctx.scenario.robot(cfg_.robot).mass_scale)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
-      publisher_(ctx.participant, cfg_.robot, cfg_.measured_js_topic, cfg_.measured_cp_topic, cfg_.publish_qos),
+      publisher_(ctx.participant, cfg_.robot, cfg_.measured_js_topic, cfg_.measured_cp_topic, cfg_.publish_qos_profile),
       setpoint_topic_(ctx.participant, cfg_.setpoint_cp_topic),
-      setpoint_writer_(ctx.participant, setpoint_topic_, dds::qos_profile(cfg_.publish_qos)) {
+      setpoint_writer_(ctx.participant, setpoint_topic_, cfg_.publish_qos_profile) {
   const auto& robot = ctx.scenario.robot(cfg_.robot);
   const auto& law = *cfg_.local_control;
   const auto form = law.form == config::ControlLawConfig::Form::literal ? control::PdForm::literal

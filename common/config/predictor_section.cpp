@@ -1,0 +1,50 @@
+// A controller's `predictor` (the Krstic delay compensation).
+#include "config/fields.hpp"
+#include "config/sections.hpp"
+#include "control/predictor.hpp"
+
+#include <algorithm>
+
+namespace teleop::config {
+
+PredictorSettings parse_predictor(Fields f) {
+  PredictorSettings p;
+  // The names are control::PredictorMode's table; the setting keeps the name (docs/predictor.md).
+  p.mode = std::string(to_name(
+      enum_field<control::PredictorMode>(f, "mode", "predictor mode", from_name<control::PredictorMode>(p.mode))));
+  p.horizon_s = f.number("horizon_s");
+  require(p.horizon_s >= 0, f, "horizon_s", "must be >= 0 s", fmt_num(p.horizon_s));
+  p.max_horizon_s = f.number("max_horizon_s", std::max(1.0, 2 * p.horizon_s));
+  require(p.max_horizon_s >= p.horizon_s && p.max_horizon_s <= 10, f, "max_horizon_s", "must be in [horizon_s, 10] s",
+          fmt_num(p.max_horizon_s));
+  if (f.has("horizon_from")) {
+    auto h = f.map("horizon_from");
+    p.horizon_estimator = h.string("estimator");
+    p.horizon_link = h.string("link");
+    p.horizon_statistic = enum_field<PredictorSettings::Statistic>(h, "statistic", "statistic", p.horizon_statistic);
+    p.horizon_hysteresis_s = h.number("hysteresis_s", p.horizon_hysteresis_s);
+    require(p.horizon_hysteresis_s >= 0, h, "hysteresis_s", "must be >= 0 s", fmt_num(p.horizon_hysteresis_s));
+    h.finish();
+  } else {
+    f.raw("horizon_from");
+  }
+  if (f.has("actuation_delay_s")) {
+    p.actuation_delay_s = f.number("actuation_delay_s");
+    require(p.actuation_delay_s >= 0 && p.actuation_delay_s <= 1, f, "actuation_delay_s", "must be in [0, 1] s",
+            fmt_num(p.actuation_delay_s));
+  } else {
+    f.raw("actuation_delay_s");
+    p.actuation_delay_s = -1;  // resolved to the plant's period once all services are known
+  }
+  p.correction_time_constant_s = f.number("correction_time_constant_s", p.correction_time_constant_s);
+  require(p.correction_time_constant_s >= 0 && p.correction_time_constant_s <= 100, f, "correction_time_constant_s",
+          "must be in [0, 100] s (0 = no correction)", fmt_num(p.correction_time_constant_s));
+  const auto friction = f.string("model_friction", std::string("none"));
+  require(friction == "none" || friction == "nominal", f, "model_friction", "must be none or nominal", friction);
+  p.model_nominal_friction = friction == "nominal";
+  p.use_state_age = f.boolean("use_state_age", p.use_state_age);
+  f.finish();
+  return p;
+}
+
+}  // namespace teleop::config
