@@ -6,16 +6,24 @@ target_include_directories(teleop_dds_env PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_compile_definitions(teleop_dds_env PUBLIC
   TELEOP_DEFAULT_CYCLONEDDS_CONFIG="${PROJECT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml")
 
+# The plain-C++ part of the DDS layer: QoS profiles, overrides and their matching rule, link
+# impairment. Configuration, control and analysis need these types but not Cyclone, so they link
+# this and never carry the middleware (its headers include no Cyclone header).
+add_library(teleop_dds_policies STATIC
+  src/qos_profiles.cpp
+  src/qos_match.cpp
+  src/link_impairment.cpp
+)
+target_include_directories(teleop_dds_policies PUBLIC ${PROJECT_SOURCE_DIR}/common)
+
 # teleop_dds: the thin RAII C++ layer over the Cyclone DDS C API. This is the only library that
 # includes <dds/dds.h>; its public headers (dds/*.hpp) expose only the generated "teleop.h" types
 # and plain C++.
 add_library(teleop_dds STATIC
   src/error.cpp
-  src/qos_profiles.cpp
-  src/qos_match.cpp
+  src/qos_cyclone.cpp
   src/entities.cpp
   src/wait.cpp
-  src/link_impairment.cpp
 )
 target_include_directories(teleop_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
-target_link_libraries(teleop_dds PUBLIC teleop_dds_env teleop_idl CycloneDDS::ddsc)
+target_link_libraries(teleop_dds PUBLIC teleop_dds_policies teleop_dds_env teleop_idl CycloneDDS::ddsc)

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "dds/qos_profiles.hpp"
-#include "qos_internal.hpp"
+#include "duration_ns.hpp"
 
 namespace teleop::dds {
 namespace {
@@ -27,7 +27,7 @@ std::string duration_text(const std::optional<double>& s) {
 // Durations are compared as Cyclone compares them, in whole nanoseconds after the rounding that
 // make_qos applies, so the rule and the middleware agree to the last digit.
 bool longer(const std::optional<double>& a, const std::optional<double>& b) {
-  return detail::to_duration(a) > detail::to_duration(b);
+  return detail::duration_ns(a) > detail::duration_ns(b);
 }
 
 // +infinity in an override means "no deadline / infinite lease": stored as an empty optional.
