@@ -17,11 +17,7 @@ std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::stri
   require(imp.delay_s >= 0, f, "delay_s", "must be >= 0 s", fmt_num(imp.delay_s));
   if (f.has("jitter")) {
     auto j = f.map("jitter");
-    const auto type = j.string("type", std::string("none"));
-    if (type == "none") imp.jitter = dds::LinkImpairment::Jitter::none;
-    else if (type == "uniform") imp.jitter = dds::LinkImpairment::Jitter::uniform;
-    else if (type == "normal") imp.jitter = dds::LinkImpairment::Jitter::normal;
-    else j.fail(j.child_path("type"), "unknown jitter type (known: none, uniform, normal)", type);
+    imp.jitter = enum_field<dds::LinkImpairment::Jitter>(j, "type", "jitter type", imp.jitter);
     imp.jitter_s = j.number("s", imp.jitter_s);
     require(imp.jitter_s >= 0, j, "s", "must be >= 0 s", fmt_num(imp.jitter_s));
     j.finish();

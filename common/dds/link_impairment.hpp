@@ -13,6 +13,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/enum_names.hpp"
+
 namespace teleop::dds {
 
 /// Impairment of one link. Units: seconds, probability in [0, 1].
@@ -57,7 +59,12 @@ struct LinkImpairment {
   }
 };
 
-/// Name of a jitter kind ("none", "uniform", "normal").
+constexpr auto enum_names(LinkImpairment::Jitter) {
+  using J = LinkImpairment::Jitter;
+  return std::array{EnumName{J::none, "none"}, EnumName{J::uniform, "uniform"}, EnumName{J::normal, "normal"}};
+}
+
+/// Name of a jitter kind ("none", "uniform", "normal"): its enum_names entry.
 const char* to_string(LinkImpairment::Jitter j) noexcept;
 
 /// Counters of one delay line.

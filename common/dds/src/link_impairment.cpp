@@ -29,14 +29,7 @@ void LinkImpairment::validate() const {
   }
 }
 
-const char* to_string(LinkImpairment::Jitter j) noexcept {
-  switch (j) {
-    case LinkImpairment::Jitter::none: return "none";
-    case LinkImpairment::Jitter::uniform: return "uniform";
-    case LinkImpairment::Jitter::normal: return "normal";
-  }
-  return "?";
-}
+const char* to_string(LinkImpairment::Jitter j) noexcept { return to_name(j).data(); }
 
 ImpairmentSampler::ImpairmentSampler(const LinkImpairment& impairment) : imp_(impairment), rng_(impairment.seed) {
   imp_.validate();
