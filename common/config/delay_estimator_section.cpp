@@ -19,7 +19,7 @@ DelayEstimatorSettings parse_estimator(Fields links, Fields& svc) {
     ProbedLinkConfig link;
     link.name = kv.first.as<std::string>();
     require(!link.name.empty() && link.name.size() <= 63, links, link.name, "link names need 1..63 characters", link.name);
-    auto l = links.map(link.name);
+    auto l = links.entry(link.name);
     link.responder = l.string("service");
     link.topic = l.string("topic");
     if (l.has("return")) {

@@ -8,12 +8,14 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
 
 #include "config/scenario.hpp"
+#include "config/schema.hpp"
 #include "core/enum_names.hpp"
 #include "dds/qos_profiles.hpp"
 
@@ -21,18 +23,13 @@ namespace teleop::config {
 
 /// Reads one YAML mapping strictly: every key must be consumed or it is reported as unknown.
 /// Field paths ("services.plant.rate_hz") travel along so every error names where it happened.
+/// It knows the mapping's node of the scenario schema (config/schema.hpp): reading, or asking for,
+/// a key the schema does not declare there is a programming error (std::logic_error).
 class Fields {
  public:
-  Fields(const YAML::Node& node, std::string path, const std::string& file)
-      : node_(node), path_(std::move(path)), file_(file) {
-    if (!node_.IsMap()) fail(path_, "must be a mapping", describe(node_));
-    // yaml-cpp keeps repeated keys and lookups return the first: a second value would be ignored.
-    std::set<std::string> keys;
-    for (const auto& kv : node_) {
-      const auto key = kv.first.as<std::string>();
-      if (!keys.insert(key).second) fail(child_path(key), "duplicate key", key);
-    }
-  }
+  /// `schema`: the mapping's node (schema::scenario() for a file's top level).
+  Fields(const YAML::Node& node, std::string path, const std::string& file, const schema::Node& schema)
+      : Fields(node, std::move(path), file, Schema{&schema}) {}
 
   [[noreturn]] void fail(const std::string& field, const std::string& problem,
                          const std::string& value) const {
@@ -46,9 +43,13 @@ class Fields {
     return path_.empty() ? key : path_ + "." + key;
   }
 
-  bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+  bool has(const std::string& key) const {
+    check_declared(key);
+    return static_cast<bool>(node_[key]);
+  }
 
   YAML::Node raw(const std::string& key) {
+    check_declared(key);
     seen_.insert(key);
     return node_[key];
   }
@@ -56,7 +57,24 @@ class Fields {
   Fields map(const std::string& key) {
     auto n = raw(key);
     if (!n) fail(child_path(key), "is required", "");
-    return Fields(n, child_path(key), file_);
+    return Fields(n, child_path(key), file_, nodes_of(key));
+  }
+
+  /// The entry `name` of a map of named entries (`robots.<name>`, `services.<name>`, ...).
+  Fields entry(const std::string& name) {
+    Schema entry;
+    for (const auto* s : schema_)
+      if (s->type == schema::Type::entries) entry.push_back(&s->children.front());
+    if (entry.empty()) undeclared("<name>");
+    seen_.insert(name);
+    auto n = node_[name];
+    if (!n) fail(child_path(name), "is required", "");
+    return Fields(n, child_path(name), file_, std::move(entry));
+  }
+
+  /// Item `i` of the list of mappings `key` (which must be a sequence), as "key[i]".
+  Fields item(const std::string& key, std::size_t i) {
+    return Fields(raw(key)[i], child_path(key) + "[" + std::to_string(i) + "]", file_, nodes_of(key));
   }
 
   std::string string(const std::string& key, std::optional<std::string> fallback = {}) {
@@ -152,6 +170,46 @@ class Fields {
   }
 
  private:
+  /// The schema nodes of this mapping: one, or one per variant of a key that has several
+  /// (`services.<name>.reference` of a station and of a controller).
+  using Schema = std::vector<const schema::Node*>;
+
+  Fields(const YAML::Node& node, std::string path, const std::string& file, Schema schema)
+      : node_(node), path_(std::move(path)), file_(file), schema_(std::move(schema)) {
+    if (!node_.IsMap()) fail(path_, "must be a mapping", describe(node_));
+    // yaml-cpp keeps repeated keys and lookups return the first: a second value would be ignored.
+    std::set<std::string> keys;
+    for (const auto& kv : node_) {
+      const auto key = kv.first.as<std::string>();
+      if (!keys.insert(key).second) fail(child_path(key), "duplicate key", key);
+    }
+  }
+
+  /// Throws std::logic_error unless the schema declares `key` here (a scan of a few keys).
+  void check_declared(const std::string& key) const {
+    for (const auto* s : schema_)
+      if (s->type != schema::Type::entries)
+        for (const auto& c : s->children)
+          if (c.key == key) return;
+    undeclared(key);
+  }
+
+  /// The schema nodes of `key` here (one per variant); throws std::logic_error if there are none.
+  Schema nodes_of(const std::string& key) const {
+    Schema found;
+    for (const auto* s : schema_)
+      if (s->type != schema::Type::entries)
+        for (const auto& c : s->children)
+          if (c.key == key) found.push_back(&c);
+    if (found.empty()) undeclared(key);
+    return found;
+  }
+
+  [[noreturn]] void undeclared(const std::string& key) const {
+    const std::string& at = schema_.empty() ? path_ : schema_.front()->path;
+    throw std::logic_error("scenario schema does not declare " + (at.empty() ? key : at + "." + key));
+  }
+
   double as_number(const YAML::Node& n, const std::string& field) const {
     if (!n.IsScalar()) fail(field, "must be a number", describe(n));
     double v = 0;
@@ -163,6 +221,7 @@ class Fields {
   YAML::Node node_;
   std::string path_;
   const std::string& file_;
+  Schema schema_;
   std::set<std::string> seen_;
 };
 

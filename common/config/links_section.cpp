@@ -29,7 +29,7 @@ std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::stri
     const std::string path = f.child_path("steps");
     if (!steps.IsSequence()) f.fail(path, "must be a list of {at_s, delay_s}", Fields::describe(steps));
     for (std::size_t i = 0; i < steps.size(); ++i) {
-      Fields step(steps[i], path + "[" + std::to_string(i) + "]", f.file());
+      Fields step = f.item("steps", i);
       dds::LinkImpairment::DelayStep st;
       st.at_s = step.number("at_s");
       require(st.at_s >= 0, step, "at_s", "must be >= 0 s", fmt_num(st.at_s));

@@ -107,7 +107,7 @@ Scenario load_scenario(const std::filesystem::path& path) {
   } catch (const YAML::Exception& e) {
     throw ScenarioError(file + ": not valid YAML: " + e.what());
   }
-  Fields top(root, "", file);
+  Fields top(root, "", file, schema::scenario());
   s.name = top.string("scenario");
   s.description = top.string("description", std::string());
   s.duration_s = top.number("duration_s");  // required: Scenario::duration_s's value is no default
@@ -123,7 +123,7 @@ Scenario load_scenario(const std::filesystem::path& path) {
   auto robots = top.map("robots");
   for (const auto& kv : robots.node()) {
     const auto name = kv.first.as<std::string>();
-    s.robots.emplace(name, parse_robot(robots.map(name), name));
+    s.robots.emplace(name, parse_robot(robots.entry(name), name));
   }
   robots.finish();
   if (s.robots.empty()) top.fail("robots", "must name at least one robot", "");
@@ -131,7 +131,7 @@ Scenario load_scenario(const std::filesystem::path& path) {
   auto services = top.map("services");
   for (const auto& kv : services.node()) {
     const auto name = kv.first.as<std::string>();
-    s.services.push_back(parse_service(services.map(name), name, s));
+    s.services.push_back(parse_service(services.entry(name), name, s));
   }
   services.finish();
   if (s.services.empty()) top.fail("services", "must name at least one service", "");

@@ -1,8 +1,9 @@
 #pragma once
 /// The registry of control laws, keyed by the law's scenario name (`control.law`). Each entry says
-/// how to read the law's own config section (checked against the controlled robot at load), and how
-/// to build the law at a controller's start-up. Adding a law: its source file in control/laws/, its
-/// section parser and builder there, and one line in law_registry.cpp.
+/// how to read the law's own config section (checked against the controlled robot at load), which
+/// keys that section has (the scenario schema, config/schema.hpp), and how to build the law at a
+/// controller's start-up. Adding a law: its source file in control/laws/, its section parser, schema
+/// and builder there, and one line in law_registry.cpp.
 #include <functional>
 #include <memory>
 #include <string>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "config/scenario.hpp"
+#include "config/schema.hpp"
 #include "control/control_law.hpp"
 
 namespace teleop::config {
@@ -34,6 +36,9 @@ struct LawEntry {
   /// robot the controller commands. nullptr: the section is one of config::ControlLawConfig's own
   /// (the built-in laws, parsed by the scenario loader).
   std::function<std::shared_ptr<const config::LawSettings>(config::Fields&, const config::RobotConfig&)> parse;
+  /// The keys of the law's section besides `law` (the scenario schema adds the condition
+  /// `law: <name>` to each); the reader may read no other key of it.
+  std::vector<config::schema::Node> (*schema)();
   /// Builds the law; throws config::ScenarioError naming ctx.where when a design fails.
   std::function<std::unique_ptr<ControlLaw>(const LawBuildContext&)> build;
 };

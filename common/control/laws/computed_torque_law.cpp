@@ -46,6 +46,21 @@ std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
                                  ct.settling_time_s, ct.band);
 }
 
+/// settling_time_s (and band), or kp and kd (read by the scenario loader: config::ComputedTorqueLawConfig).
+std::vector<config::schema::Node> schema() {
+  using config::schema::Type;
+  using config::schema::absent;
+  using config::schema::present;
+  return {{.key = "settling_time_s", .type = Type::number, .default_note = "none: kp and kd given", .unit = "s",
+           .range = "> 0", .meaning = "critically damped error dynamics entering the band exactly at ts"},
+          {.key = "band", .type = Type::number, .fallback = config::ComputedTorqueLawConfig{}.band, .range = "(0, 1)",
+           .meaning = "settling band of settling_time_s", .when = {present("settling_time_s")}},
+          {.key = "kp", .type = Type::per_joint, .required = true, .unit = "1/s^2", .range = "> 0",
+           .meaning = "Kp per joint", .when = {absent("settling_time_s")}},
+          {.key = "kd", .type = Type::per_joint, .required = true, .unit = "1/s", .range = ">= 0",
+           .meaning = "Kd per joint", .when = {absent("settling_time_s")}}};
+}
+
 }  // namespace
 
 std::unique_ptr<ControlLaw> make_computed_torque_law(const robots::RobotModel& model, ComputedTorqueGains gains) {
@@ -53,7 +68,7 @@ std::unique_ptr<ControlLaw> make_computed_torque_law(const robots::RobotModel& m
 }
 
 namespace laws {
-LawEntry computed_torque_law() { return {"computed_torque", false, nullptr, build}; }
+LawEntry computed_torque_law() { return {"computed_torque", false, nullptr, schema, build}; }
 }  // namespace laws
 
 }  // namespace teleop::control

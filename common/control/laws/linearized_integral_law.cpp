@@ -138,6 +138,21 @@ std::shared_ptr<const config::LawSettings> parse(config::Fields& f, const config
   return s;
 }
 
+/// `gravity` and the state-feedback design keys, its `gains` being kappa (what parse() reads).
+std::vector<config::schema::Node> schema() {
+  using config::schema::Type;
+  auto keys = config::schema::state_feedback_design();
+  for (auto& key : keys)
+    if (key.key == "gains")
+      key.meaning = "kappa = [k1 k2] given in the seed's convention (sigma = q - qd), dof rows of 3 dof numbers";
+  const config::schema::Node gravity{.key = "gravity", .type = Type::enumeration,
+                                     .fallback = config::schema::name(LinearizedIntegralSettings{}.gravity),
+                                     .meaning = "what G(q) is left to: fed forward, or G(q0) and the integrator",
+                                     .names = config::schema::names_of<GravityHandling>()};
+  keys.insert(keys.begin(), gravity);
+  return keys;
+}
+
 std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
   const auto& s = dynamic_cast<const LinearizedIntegralSettings&>(*ctx.law.settings);
   const int n = ctx.model.dof();
@@ -171,6 +186,6 @@ std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
 
 }  // namespace
 
-LawEntry linearized_integral_law() { return {kName, false, parse, build}; }
+LawEntry linearized_integral_law() { return {kName, false, parse, schema, build}; }
 
 }  // namespace teleop::control::laws

@@ -27,8 +27,17 @@ class PdGravity final : public ControlLaw {
   PdGains gains_;
 };
 
+/// kp and kd per joint (read by the scenario loader: config::ControlLawConfig's own keys).
+std::vector<config::schema::Node> pd_schema() {
+  using config::schema::Type;
+  return {{.key = "kp", .type = Type::per_joint, .required = true, .unit = "N m/rad", .range = "> 0",
+           .meaning = "proportional gain per joint"},
+          {.key = "kd", .type = Type::per_joint, .required = true, .unit = "N m s/rad", .range = ">= 0",
+           .meaning = "damping gain per joint"}};
+}
+
 LawEntry pd_entry(std::string_view name, PdForm form) {
-  return {name, true, nullptr, [form](const LawBuildContext& ctx) {
+  return {name, true, nullptr, pd_schema, [form](const LawBuildContext& ctx) {
             return make_pd_gravity_law(ctx.model, form,
                                        {laws::joint_vector(ctx.law.kp_nm_per_rad),
                                         laws::joint_vector(ctx.law.kd_nms_per_rad)});

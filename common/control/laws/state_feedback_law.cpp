@@ -114,7 +114,10 @@ StateFeedbackDesign checked_design(const LinearModel& plant, const StateFeedback
   }
 }
 
-LawEntry state_feedback_integral_law() { return {"state_feedback_integral", false, nullptr, build}; }
+/// The design keys (read by the scenario loader: config::parse_state_feedback_section).
+LawEntry state_feedback_integral_law() {
+  return {"state_feedback_integral", false, nullptr, config::schema::state_feedback_design, build};
+}
 
 }  // namespace laws
 }  // namespace teleop::control

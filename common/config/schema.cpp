@@ -1,0 +1,638 @@
+// The scenario schema's tree (every key docs/scenario.md documents) and its JSON Schema.
+// Numeric defaults come from the config structs' member initialisers, enum names from the enum
+// tables, the laws' sections from the law registry: each is written once, where the reader takes it.
+#include "config/schema.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <stdexcept>
+#include <type_traits>
+
+#include <nlohmann/json.hpp>
+
+#include "config/scenario.hpp"
+#include "control/law_registry.hpp"
+#include "control/predictor.hpp"
+#include "dds/link_impairment.hpp"
+#include "dds/qos_profiles.hpp"
+#include "robots/robot_model.hpp"
+
+namespace teleop::config::schema {
+namespace {
+
+using Kind = ServiceKind;
+using Space = ServiceConfig::ReferenceSpace;
+
+std::vector<double> values(const Vector3& v) { return {v.x(), v.y(), v.z()}; }
+
+When kind_is(std::initializer_list<Kind> kinds) { return is("kind", kinds); }
+
+// ---------------------------------------------------------------- links: qos, latency
+
+/// A `qos:` / `publish_qos:` key: a profile name or {profile, single-policy overrides}
+/// (config::qos in fields.cpp; docs/topics.md, "Per-link overrides").
+Node qos(std::string key, std::string fallback, std::string note = {}) {
+  const std::string profiles_note = "the profile's";
+  const std::string seconds_or_none = ">= 0, or none (infinite)";
+  return {.key = std::move(key), .type = Type::qos, .fallback = std::move(fallback), .default_note = std::move(note),
+          .meaning = "QoS profile (docs/topics.md), or a mapping overriding single policies of one",
+          .names = dds::qos_profile_names(),
+          .children = {
+              {.key = "profile", .type = Type::enumeration, .required = true, .meaning = "the base profile",
+               .names = dds::qos_profile_names()},
+              {.key = "reliability", .type = Type::enumeration, .default_note = profiles_note,
+               .meaning = "RELIABILITY kind", .names = names_of<dds::Reliability>()},
+              {.key = "history", .type = Type::mapping, .default_note = profiles_note,
+               .meaning = "HISTORY: keep_all, or {kind, depth}", .words = {name(dds::HistoryKind::keep_all)},
+               .children = {{.key = "kind", .type = Type::enumeration, .required = true, .meaning = "HISTORY kind",
+                             .names = names_of<dds::HistoryKind>()},
+                            {.key = "depth", .type = Type::integer, .required = true, .unit = "samples",
+                             .range = "[1, 10000]", .meaning = "KEEP_LAST depth",
+                             .when = {is("kind", {dds::HistoryKind::keep_last})}}}},
+              {.key = "durability", .type = Type::enumeration, .default_note = profiles_note,
+               .meaning = "DURABILITY kind", .names = names_of<dds::Durability>()},
+              {.key = "deadline_s", .type = Type::number, .default_note = profiles_note, .unit = "s",
+               .range = seconds_or_none, .meaning = "DEADLINE period", .words = {"none"}},
+              {.key = "liveliness", .type = Type::mapping, .default_note = profiles_note, .meaning = "LIVELINESS",
+               .children = {{.key = "kind", .type = Type::enumeration, .default_note = profiles_note,
+                             .meaning = "LIVELINESS kind", .names = names_of<dds::LivelinessKind>()},
+                            {.key = "lease_s", .type = Type::number, .default_note = profiles_note, .unit = "s",
+                             .range = seconds_or_none, .meaning = "LIVELINESS lease duration", .words = {"none"}}}},
+              {.key = "latency_budget_s", .type = Type::number, .default_note = profiles_note, .unit = "s",
+               .range = ">= 0", .meaning = "LATENCY_BUDGET duration"},
+          }};
+}
+
+/// The optional `latency:` block of a reader link (parse_latency; docs/topics.md, "Latency injection").
+Node latency() {
+  const dds::LinkImpairment d;
+  return {.key = "latency", .type = Type::mapping, .default_note = "absent: no injected latency",
+          .meaning = "injected latency and loss on this reader",
+          .children = {
+              {.key = "delay_s", .type = Type::number, .fallback = d.delay_s, .unit = "s", .range = ">= 0",
+               .meaning = "constant added delay, from the sample's source time stamp"},
+              {.key = "jitter", .type = Type::mapping, .meaning = "per-sample variation of the delay",
+               .children = {{.key = "type", .type = Type::enumeration, .fallback = name(d.jitter),
+                             .meaning = "distribution of the variation (the total is clipped at 0)",
+                             .names = names_of<dds::LinkImpairment::Jitter>()},
+                            {.key = "s", .type = Type::number, .fallback = d.jitter_s, .unit = "s", .range = ">= 0",
+                             .meaning = "uniform: half-width; normal: standard deviation"}}},
+              {.key = "steps", .type = Type::list, .default_note = "none",
+               .meaning = "changes of the constant delay during the run",
+               .children = {{.key = "at_s", .type = Type::number, .required = true, .unit = "s",
+                             .range = ">= 0, increasing", .meaning = "from this time after the link's first sample"},
+                            {.key = "delay_s", .type = Type::number, .required = true, .unit = "s", .range = ">= 0",
+                             .meaning = "the constant delay from then on"}}},
+              {.key = "loss_probability", .type = Type::number, .fallback = d.loss_probability, .range = "[0, 1]",
+               .meaning = "probability that a sample is dropped"},
+              {.key = "seed", .type = Type::integer, .fallback = static_cast<double>(d.seed), .range = "[0, 2^53]",
+               .meaning = "seed of the link's random engine"},
+              {.key = "preserve_order", .type = Type::boolean, .fallback = d.preserve_order,
+               .meaning = "never release a sample before one that arrived earlier"},
+          }};
+}
+
+/// A reader link `key` of a plant or controller (parse_link): topic, qos, latency.
+Node link(std::string key, std::string topic_note, std::string meaning, When kind) {
+  return {.key = std::move(key), .type = Type::mapping, .meaning = std::move(meaning), .when = {std::move(kind)},
+          .children = {{.key = "topic", .type = Type::string, .default_note = std::move(topic_note),
+                        .meaning = "the topic read"},
+                       qos("qos", "control"), latency()}};
+}
+
+/// A topic a service writes, by default "<robot>/<suffix>".
+Node topic(std::string key, const std::string& suffix, std::vector<When> when) {
+  return {.key = std::move(key), .type = Type::string, .default_note = "<robot>/" + suffix, .meaning = "topic written",
+          .when = std::move(when)};
+}
+
+// ---------------------------------------------------------------- control laws
+
+/// Adds `n` to `children`, or, if a node equal to it but for its `law` condition is there, adds
+/// the law to that node's condition (laws sharing a section's keys share their nodes).
+void add_law_node(std::vector<Node>& children, Node n) {
+  auto without_law = [](Node x) {
+    std::erase_if(x.when, [](const When& w) { return w.key == "law"; });
+    return x;
+  };
+  for (auto& c : children) {
+    if (c.key != n.key || without_law(c) != without_law(n)) continue;
+    for (auto& w : c.when)
+      if (w.key == "law") w.values.push_back(n.when.front().values.front());
+    return;
+  }
+  children.push_back(std::move(n));
+}
+
+/// A `control:` section (parse_law): `law` and each registered law's own keys (LawEntry::schema).
+/// A station's local loop runs the laws with runs_in_station only.
+Node control(bool station, std::vector<When> when) {
+  Node c{.key = "control", .type = Type::mapping, .required = true,
+         .meaning = station ? "the master device's local control law" : "the control law", .when = std::move(when)};
+  std::vector<std::string> laws;
+  for (const auto& entry : control::law_registry())
+    if (!station || entry.runs_in_station) laws.emplace_back(entry.name);
+  c.children.push_back({.key = "law", .type = Type::enumeration, .required = true,
+                        .meaning = station ? "the law (a station runs the PD+G laws only)" : "the law",
+                        .names = laws});
+  for (const auto& entry : control::law_registry()) {
+    if (station && !entry.runs_in_station) continue;
+    if (!entry.schema)
+      throw std::logic_error("law " + std::string(entry.name) + " has no schema in its registry entry");
+    for (Node n : entry.schema()) {
+      n.when.insert(n.when.begin(), When{"law", {std::string(entry.name)}});
+      add_law_node(c.children, std::move(n));
+    }
+  }
+  return c;
+}
+
+// ---------------------------------------------------------------- services
+
+std::vector<Node> station_keys() {
+  const ReferenceConfig task;
+  const JointReferenceConfig joint;
+  const When station = kind_is({Kind::station});
+  const When in_task = is("reference.space", {Space::task});
+  const When in_joint = is("reference.space", {Space::joint});
+  const When task_ref = is("space", {Space::task}), joint_ref = is("space", {Space::joint});
+  using T = ReferenceConfig::Type;
+  using J = JointReferenceConfig::Type;
+  auto csv_file = [](std::string columns, When space, When csv) {
+    return Node{.key = "file", .type = Type::string, .required = true,
+                .meaning = "CSV " + columns + " with a header row, relative to the scenario's folder",
+                .when = {std::move(space), std::move(csv)}};
+  };
+  Node reference{
+      .key = "reference", .type = Type::mapping, .required = true, .meaning = "the reference generator",
+      .when = {station},
+      .children = {
+          {.key = "space", .type = Type::enumeration, .fallback = name(Space::task),
+           .meaning = "task: a tip reference for the master device; joint: a joint setpoint",
+           .names = names_of<Space>()},
+          // task space
+          {.key = "type", .type = Type::enumeration, .required = true, .meaning = "the reference's form",
+           .names = names_of<T>(), .when = {task_ref}},
+          {.key = "center_m", .type = Type::numbers, .fallback = values(task.center_m), .unit = "m",
+           .meaning = "circle centre in the robot's base frame", .size = 3,
+           .when = {task_ref, is("type", {T::circle})}},
+          {.key = "radius_m", .type = Type::number, .required = true, .unit = "m", .range = "> 0",
+           .meaning = "circle radius", .when = {task_ref, is("type", {T::circle})}},
+          {.key = "period_s", .type = Type::number, .required = true, .unit = "s", .range = "> 0",
+           .meaning = "circle period", .when = {task_ref, is("type", {T::circle})}},
+          {.key = "plane", .type = Type::enumeration, .fallback = task.plane, .meaning = "the circle's (e1, e2) axes",
+           .names = {"xz", "xy", "yz"}, .when = {task_ref, is("type", {T::circle})}},
+          {.key = "start_m", .type = Type::numbers, .fallback = values(task.step_start_m), .unit = "m",
+           .meaning = "step: the tip position before time_s", .size = 3, .when = {task_ref, is("type", {T::step})}},
+          {.key = "target_m", .type = Type::numbers, .fallback = values(task.step_target_m), .unit = "m",
+           .meaning = "step: the tip position from time_s on", .size = 3, .when = {task_ref, is("type", {T::step})}},
+          {.key = "time_s", .type = Type::number, .fallback = task.step_time_s, .unit = "s", .range = ">= 0",
+           .meaning = "step time", .when = {task_ref, is("type", {T::step})}},
+          csv_file("t_s,x,y,z", task_ref, is("type", {T::csv})),
+          // joint space
+          {.key = "type", .type = Type::enumeration, .required = true, .meaning = "the setpoint's form",
+           .names = names_of<J>(), .when = {joint_ref}},
+          {.key = "start", .type = Type::per_joint, .default_note = "the robot's initial_q", .unit = "rad",
+           .range = "inside the joint limits", .meaning = "step and ramp: the setpoint before time_s",
+           .when = {joint_ref, is("type", {J::step, J::ramp})}},
+          {.key = "target", .type = Type::per_joint, .required = true, .unit = "rad",
+           .range = "inside the joint limits",
+           .meaning = "step and ramp: the setpoint reached", .when = {joint_ref, is("type", {J::step, J::ramp})}},
+          {.key = "time_s", .type = Type::number, .fallback = joint.time_s, .unit = "s", .range = ">= 0",
+           .meaning = "the step time / the ramp's start", .when = {joint_ref, is("type", {J::step, J::ramp})}},
+          {.key = "duration_s", .type = Type::number, .required = true, .unit = "s", .range = "> 0",
+           .meaning = "the ramp's length", .when = {joint_ref, is("type", {J::ramp})}},
+          csv_file("t_s,q0,...,q{n-1}", joint_ref, is("type", {J::csv})),
+      }};
+  return {reference,
+          control(true, {station, in_task}),
+          topic("measured_js_topic", "measured_js", {station, in_task}),
+          topic("measured_cp_topic", "measured_cp", {station, in_task}),
+          topic("setpoint_cp_topic", "setpoint_cp", {station, in_task}),
+          topic("setpoint_js_topic", "setpoint_js", {station, in_joint})};
+}
+
+std::vector<Node> plant_keys() {
+  const When plant = kind_is({Kind::plant});
+  return {link("command", "<robot>/servo_jf", "the effort command reader", plant),
+          topic("measured_js_topic", "measured_js", {plant}),
+          topic("measured_cp_topic", "measured_cp", {plant}),
+          {.key = "command_timeout_s", .type = Type::number, .fallback = ServiceConfig{}.command_timeout_s, .unit = "s",
+           .range = "> 0", .meaning = "no valid command for longer: safe stop", .when = {plant}},
+          {.key = "safe_stop", .type = Type::mapping,
+           .default_note = "a damping of 0.01 N m s/rad per joint, no stiffness",
+           .meaning = "the safe stop tau = G(q) - D dq + K (q_stop - q)", .when = {plant},
+           .children = {{.key = "damping", .type = Type::per_joint, .required = true, .unit = "N m s/rad",
+                         .range = ">= 0", .meaning = "D"},
+                        {.key = "stiffness", .type = Type::per_joint, .required = true, .unit = "N m/rad",
+                         .range = ">= 0", .meaning = "K"}}}};
+}
+
+Node predictor() {
+  const PredictorSettings p;
+  return {.key = "predictor", .type = Type::mapping, .default_note = "absent: no delay compensation",
+          .meaning = "the Krstic predictor (pd_gravity_* laws only)",
+          .when = {kind_is({Kind::controller})},
+          .children = {
+              {.key = "mode", .type = Type::enumeration, .fallback = p.mode,
+               .meaning = "how the prediction's integral is evaluated (docs/predictor.md)",
+               .names = names_of<control::PredictorMode>()},
+              {.key = "horizon_s", .type = Type::number, .required = true, .unit = "s", .range = ">= 0",
+               .meaning = "fixed horizon, and the one used until an estimate arrives"},
+              {.key = "max_horizon_s", .type = Type::number, .default_note = "max(1, 2 horizon_s)", .unit = "s",
+               .range = "[horizon_s, 10]", .meaning = "bound on horizon + state age (sizes the buffers)"},
+              {.key = "horizon_from", .type = Type::mapping, .default_note = "absent: the fixed horizon_s",
+               .meaning = "follow a delay_estimator's estimate of a link",
+               .children = {{.key = "estimator", .type = Type::string, .required = true,
+                             .meaning = "the delay_estimator service"},
+                            {.key = "link", .type = Type::string, .required = true,
+                             .meaning = "the link in its links"},
+                            {.key = "statistic", .type = Type::enumeration, .fallback = name(p.horizon_statistic),
+                             .meaning = "which figure of the estimate is the horizon",
+                             .names = names_of<PredictorSettings::Statistic>()},
+                            {.key = "hysteresis_s", .type = Type::number, .fallback = p.horizon_hysteresis_s,
+                             .unit = "s", .range = ">= 0",
+                             .meaning = "re-set the horizon only when the estimate moved more than this"}}},
+              {.key = "actuation_delay_s", .type = Type::number,
+               .default_note = "one period of the plant simulating the robot (0 if none)", .unit = "s",
+               .range = "[0, 1]", .meaning = "added to every horizon"},
+              {.key = "correction_time_constant_s", .type = Type::number, .fallback = p.correction_time_constant_s,
+               .unit = "s", .range = "[0, 100]", .meaning = "low-pass of the prediction-error correction; 0 = none"},
+              {.key = "model_friction", .type = Type::enumeration,
+               .fallback = std::string(p.model_nominal_friction ? "nominal" : "none"),
+               .meaning = "friction of the prediction's model (docs/models.md §3)", .names = {"none", "nominal"}},
+              {.key = "use_state_age", .type = Type::boolean, .fallback = p.use_state_age,
+               .meaning = "add the state sample's age (offset-corrected) to the horizon"},
+          }};
+}
+
+std::vector<Node> controller_keys() {
+  const When controller = kind_is({Kind::controller});
+  const ServiceConfig d;
+  const When task_ref = is("space", {Space::task});
+  Node reference{
+      .key = "reference", .type = Type::mapping, .required = true, .meaning = "the reference reader",
+      .when = {controller},
+      .children = {{.key = "space", .type = Type::enumeration, .fallback = name(d.reference_space),
+                    .meaning = "task: a TaskState mapped through the IK; joint: a JointState of qd, dqd",
+                    .names = names_of<Space>()},
+                   {.key = "topic", .type = Type::string, .required = true, .meaning = "the topic read"},
+                   qos("qos", "control"),
+                   latency(),
+                   {.key = "scale", .type = Type::number, .fallback = d.reference_scale, .range = "> 0",
+                    .meaning = "target = offset + scale * reference", .when = {task_ref}},
+                   {.key = "offset_m", .type = Type::numbers, .fallback = values(d.reference_offset_m), .unit = "m",
+                    .meaning = "target offset; home: the robot's tip at its initial_q", .words = {"home"},
+                    .size = 3, .when = {task_ref}}}};
+  return {control(false, {controller}),
+          reference,
+          link("state", "<robot>/measured_js", "the commanded robot's joint state reader", controller),
+          topic("command_topic", "servo_jf", {controller}),
+          predictor()};
+}
+
+std::vector<Node> delay_estimator_keys() {
+  const When estimator = kind_is({Kind::delay_estimator});
+  const DelayEstimatorSettings d;
+  return {{.key = "window_s", .type = Type::number, .fallback = d.window_s, .unit = "s", .range = "(0, 60]",
+           .meaning = "sliding window of the statistics", .when = {estimator}},
+          {.key = "clock_probe_every", .type = Type::integer, .fallback = static_cast<double>(d.clock_probe_every),
+           .unit = "ticks", .range = ">= 1", .meaning = "one clock-offset probe per link every this many ticks",
+           .when = {estimator}},
+          {.key = "probe_timeout_s", .type = Type::number, .fallback = d.probe_timeout_s, .unit = "s", .range = "> 0",
+           .meaning = "a probe unanswered this long is lost", .when = {estimator}},
+          {.key = "links", .type = Type::entries, .required = true,
+           .meaning = "the probed links by name (1..63 characters; the DelayEstimate's key), at least one",
+           .when = {estimator},
+           .children = {{.key = "<name>", .type = Type::mapping, .meaning = "one probed link",
+                         .children = {{.key = "service", .type = Type::string, .required = true,
+                                       .meaning = "the service that reads the link and answers the probes"},
+                                      {.key = "topic", .type = Type::string, .required = true,
+                                       .meaning = "its reader; probes take that reader's latency"},
+                                      {.key = "return", .type = Type::mapping, .default_note = "absent: none",
+                                       .meaning = "the reader whose latency the replies take",
+                                       .children = {{.key = "service", .type = Type::string, .required = true,
+                                                     .meaning = "its service"},
+                                                    {.key = "topic", .type = Type::string, .required = true,
+                                                     .meaning = "its topic"}}}}}}}};
+}
+
+Node service() {
+  const ServiceConfig d;
+  Node s{.key = "<name>", .type = Type::mapping, .meaning = "one service",
+         .children = {
+             {.key = "kind", .type = Type::enumeration, .required = true, .meaning = "what the service is",
+              .names = names_of<Kind>()},
+             {.key = "robot", .type = Type::string, .required = true,
+              .meaning = "the robot instance it simulates (station, plant) or commands (controller)",
+              .when = {kind_is({Kind::station, Kind::plant, Kind::controller})}},
+             {.key = "rate_hz", .type = Type::number, .fallback = d.rate_hz, .unit = "Hz", .range = "(0, 20000]",
+              .meaning = "loop rate"},
+             {.key = "phase_s", .type = Type::number, .fallback = d.phase_s, .unit = "s", .range = "[0, 1/rate_hz)",
+              .meaning = "offset of the loop's deadlines within its period"},
+             qos("publish_qos", d.publish_qos, "telemetry for a delay_estimator"),
+             {.key = "realtime_priority", .type = Type::integer, .fallback = static_cast<double>(d.realtime_priority),
+              .range = "[0, 99]", .meaning = "SCHED_FIFO priority of the process; 0 = normal scheduling"},
+             {.key = "clock_offset_s", .type = Type::number, .fallback = d.clock_offset_s, .unit = "s",
+              .range = "[-10, 10]", .meaning = "artificial offset of the service's application clock"},
+         }};
+  for (auto keys : {station_keys(), plant_keys(), controller_keys(), delay_estimator_keys()})
+    for (auto& k : keys) s.children.push_back(std::move(k));
+  return s;
+}
+
+Node robot() {
+  const RobotConfig d;
+  return {.key = "<name>", .type = Type::mapping, .meaning = "one robot instance",
+          .children = {
+              {.key = "model", .type = Type::enumeration, .required = true,
+               .meaning = "the robot model (docs/models.md)",
+               .names = robots::known_robot_models()},
+              {.key = "initial_q", .type = Type::per_joint, .default_note = "zeros", .unit = "rad",
+               .range = "inside the joint limits", .meaning = "initial joint position"},
+              {.key = "friction", .type = Type::mapping, .default_note = "the model's documented friction",
+               .meaning = "simulated joint friction (plant or station side only)",
+               .children = {{.key = "viscous", .type = Type::per_joint, .required = true, .unit = "N m s/rad",
+                             .range = ">= 0", .meaning = "viscous friction"},
+                            {.key = "coulomb", .type = Type::per_joint, .required = true, .unit = "N m",
+                             .range = ">= 0", .meaning = "Coulomb friction"},
+                            {.key = "smoothing_velocity", .type = Type::number,
+                             .fallback = d.friction.smoothing_velocity_rad_s, .unit = "rad/s", .range = "> 0",
+                             .meaning = "tanh smoothing of the Coulomb term"}}},
+              {.key = "mass_scale", .type = Type::number, .fallback = d.mass_scale, .range = "(0, 10]",
+               .meaning = "model error of the simulated device: its masses times this (not for the spm4b)"},
+          }};
+}
+
+void set_paths(Node& n, const std::string& path) {
+  n.path = path;
+  const std::string prefix = path.empty() ? "" : path + (n.type == Type::list ? "[]." : ".");
+  for (auto& c : n.children) set_paths(c, prefix + c.key);
+}
+
+Node build() {
+  const Scenario d;
+  Node root{.key = "", .type = Type::mapping, .meaning = "a scenario file",
+            .children = {
+                {.key = "scenario", .type = Type::string, .required = true,
+                 .meaning = "name; the run id starts with it"},
+                {.key = "description", .type = Type::string, .fallback = d.description, .meaning = "free text"},
+                {.key = "duration_s", .type = Type::number, .required = true, .unit = "s", .range = "(0, 86400]",
+                 .meaning = "run length"},
+                {.key = "domain_id", .type = Type::integer, .default_note = "the launcher picks one per run",
+                 .range = "[0, 232]", .meaning = "fixed DDS domain"},
+                {.key = "robots", .type = Type::entries, .required = true,
+                 .meaning = "robot instances by name, at least one", .children = {robot()}},
+                {.key = "services", .type = Type::entries, .required = true,
+                 .meaning = "services by name, at least one, started in file order", .children = {service()}},
+                {.key = "analysis", .type = Type::mapping, .meaning = "the run analysis",
+                 .children = {{.key = "settle_s", .type = Type::number, .fallback = d.analysis.settle_s, .unit = "s",
+                               .range = "[0, duration_s)", .meaning = "tracking errors are measured after this time"}}},
+            }};
+  set_paths(root, "");
+  return root;
+}
+
+// ---------------------------------------------------------------- JSON Schema
+
+using nlohmann::json;
+
+json value_json(const Node& n) {
+  return std::visit(
+      [&](const auto& v) -> json {
+        using V = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<V, std::monostate>) return nullptr;
+        else if constexpr (std::is_same_v<V, double>)
+          return n.type == Type::integer ? json(static_cast<std::int64_t>(v)) : json(v);
+        else return json(v);
+      },
+      n.fallback);
+}
+
+json numbers_json() { return {{"type", "array"}, {"items", {{"type", "number"}}}}; }
+
+/// {"properties": {a: {"properties": {b: inner}}}} for the dotted key "a.b.<leaf>".
+json nested(const std::vector<std::string>& outer, json inner) {
+  for (auto it = outer.rbegin(); it != outer.rend(); ++it) inner = {{"properties", {{*it, inner}}}};
+  return inner;
+}
+
+std::vector<std::string> split(const std::string& dotted) {
+  std::vector<std::string> out;
+  std::size_t from = 0;
+  for (auto dot = dotted.find('.'); dot != std::string::npos; from = dot + 1, dot = dotted.find('.', from))
+    out.push_back(dotted.substr(from, dot - from));
+  out.push_back(dotted.substr(from));
+  return out;
+}
+
+/// The JSON Schema condition of `w`, seen from the mapping of `siblings`.
+json condition_json(const When& w, const std::vector<Node>& siblings) {
+  auto path = split(w.key);
+  const std::string leaf = path.back();
+  path.pop_back();
+  const std::vector<Node>* level = &siblings;
+  for (const auto& key : path) {
+    const Node* next = nullptr;
+    for (const auto& c : *level)
+      if (c.key == key) next = &c;
+    if (!next) throw std::logic_error("scenario schema: condition on an undeclared key " + w.key);
+    level = &next->children;
+  }
+  const Node* discriminator = nullptr;
+  for (const auto& c : *level)
+    if (c.key == leaf) discriminator = &c;
+  if (!discriminator) throw std::logic_error("scenario schema: condition on an undeclared key " + w.key);
+  json c;
+  switch (w.test) {
+    case When::Test::present: c = {{"required", {leaf}}}; break;
+    case When::Test::absent: c = {{"not", {{"required", {leaf}}}}}; break;
+    case When::Test::one_of: {
+      c = {{"properties", {{leaf, {{"enum", w.values}}}}}};
+      // An absent discriminator takes its default: it meets the condition only if that is one of the values.
+      const auto* dflt = std::get_if<std::string>(&discriminator->fallback);
+      if (!dflt || std::find(w.values.begin(), w.values.end(), *dflt) == w.values.end()) c["required"] = {leaf};
+      break;
+    }
+  }
+  return nested(path, c);
+}
+
+json conditions_json(const Node& n, const std::vector<Node>& siblings) {
+  json all = json::array();
+  for (const auto& w : n.when) all.push_back(condition_json(w, siblings));
+  return all.size() == 1 ? all[0] : json{{"allOf", all}};
+}
+
+/// Writes the JSON Schema of nodes. Each schema knows its JSON pointer, so a key's variants are
+/// written once (in its property's anyOf) and referred to from their if/then, and a large object
+/// written before (the QoS and latency blocks of every link) is referred to rather than repeated.
+class Generator {
+ public:
+  /// The schema of `n`'s value (its conditions are its mapping's business), at pointer `at`.
+  json node(const Node& n, const std::string& at) {
+    const std::string base = n.words.empty() ? at : at + "/anyOf/0";
+    json s;
+    switch (n.type) {
+      case Type::string: s = {{"type", "string"}}; break;
+      case Type::number: s = {{"type", "number"}}; break;
+      case Type::integer: s = {{"type", "integer"}}; break;
+      case Type::boolean: s = {{"type", "boolean"}}; break;
+      case Type::enumeration: s = {{"type", "string"}, {"enum", n.names}}; break;
+      case Type::numbers:
+        s = numbers_json();
+        if (n.size > 0) s["minItems"] = s["maxItems"] = n.size;
+        break;
+      case Type::per_joint:
+        s = numbers_json();
+        s["minItems"] = 1;
+        break;
+      case Type::matrix: s = {{"type", "array"}, {"items", numbers_json()}}; break;
+      case Type::mapping: s = mapping(n.children, base); break;
+      case Type::entries:
+        s = {{"type", "object"}, {"minProperties", 1},
+             {"additionalProperties", node(n.children.at(0), base + "/additionalProperties")}};
+        break;
+      case Type::list: s = {{"type", "array"}, {"items", mapping(n.children, base + "/items")}}; break;
+      case Type::qos:
+        s = {{"anyOf", {{{"type", "string"}, {"enum", n.names}}, mapping(n.children, base + "/anyOf/1")}}};
+        break;
+    }
+    if (!n.words.empty()) s = {{"anyOf", {s, {{"type", "string"}, {"enum", n.words}}}}};
+    std::string d = n.meaning;
+    if (!n.unit.empty()) d += " [" + n.unit + "]";
+    if (!n.range.empty()) d += ", " + n.range;
+    if (!n.when.empty()) d += "; applies when " + applies(n);
+    if (!n.default_note.empty()) d += "; default: " + n.default_note;
+    s["description"] = d;
+    if (const auto v = value_json(n); !v.is_null()) s["default"] = v;
+    return s;
+  }
+
+  /// An object of `children`, at pointer `at`: no other keys; a key that applies to some variants
+  /// only is required (if so) where it applies and refused elsewhere (if/then/else on its
+  /// discriminators).
+  json mapping(const std::vector<Node>& children, const std::string& at) {
+    json properties = json::object(), required = json::array(), rules = json::array();
+    std::vector<std::string> keys;
+    for (const auto& c : children)
+      if (std::find(keys.begin(), keys.end(), c.key) == keys.end()) keys.push_back(c.key);
+    for (const auto& key : keys) {
+      const std::string property = at + "/properties/" + key;
+      std::vector<const Node*> variants;
+      for (const auto& c : children)
+        if (c.key == key) variants.push_back(&c);
+      if (variants.size() == 1 && variants[0]->when.empty()) {
+        properties[key] = node(*variants[0], property);
+        if (variants[0]->required) required.push_back(key);
+        continue;
+      }
+      json any = json::array(), conds = json::array();
+      for (const Node* v : variants) {
+        if (v->when.empty())
+          throw std::logic_error("scenario schema: " + v->path + " has variants, this one without a condition");
+        const std::string pointer = variants.size() == 1 ? property : property + "/anyOf/" + std::to_string(any.size());
+        any.push_back(node(*v, pointer));
+        conds.push_back(conditions_json(*v, children));
+        json then = json::object();
+        if (variants.size() > 1) then["properties"] = {{key, {{"$ref", "#" + pointer}}}};
+        if (v->required) then["required"] = {key};
+        if (!then.empty()) rules.push_back({{"if", conds.back()}, {"then", then}});
+      }
+      properties[key] = variants.size() == 1 ? any[0] : json{{"anyOf", any}};
+      rules.push_back({{"if", conds.size() == 1 ? conds[0] : json{{"anyOf", conds}}},
+                       {"else", {{"properties", {{key, false}}}}}});
+    }
+    json s = {{"type", "object"}, {"properties", properties}, {"additionalProperties", false}};
+    if (!required.empty()) s["required"] = required;
+    if (!rules.empty()) s["allOf"] = rules;
+    const auto text = s.dump();
+    if (text.size() < 400) return s;
+    const auto [it, first] = written_.emplace(text, at);
+    return first ? s : json{{"$ref", "#" + it->second}};
+  }
+
+ private:
+  std::map<std::string, std::string> written_;  ///< a large object schema's text -> where it is
+};
+
+}  // namespace
+
+const Node& scenario() {
+  static const Node root = build();
+  return root;
+}
+
+const Node* child(const Node& n, std::string_view key) {
+  for (const auto& c : n.children)
+    if (c.key == key) return &c;
+  return nullptr;
+}
+
+std::string applies(const Node& n) {
+  std::string out;
+  for (const auto& w : n.when) {
+    out += out.empty() ? "" : ", ";
+    switch (w.test) {
+      case When::Test::present: out += w.key + " is given"; break;
+      case When::Test::absent: out += w.key + " is not given"; break;
+      case When::Test::one_of: {
+        out += w.key + " is ";
+        for (std::size_t i = 0; i < w.values.size(); ++i)
+          out += (i == 0 ? "" : i + 1 == w.values.size() ? " or " : ", ") + w.values[i];
+      }
+    }
+  }
+  return out;
+}
+
+json json_schema() {
+  json s = Generator().mapping(scenario().children, "");
+  s["$schema"] = "https://json-schema.org/draft/2020-12/schema";
+  s["title"] = "teleop scenario file";
+  s["description"] =
+      "A scenario of the teleoperation project (docs/scenario.md), generated from common/config/schema.cpp by "
+      "teleop_launch --schema. Keys of one service kind, control law or reference space are conditioned on "
+      "their discriminator (if/then); the loader checks more (ranges, joint counts, links between services).";
+  return s;
+}
+
+std::vector<Node> state_feedback_design() {
+  using SF = StateFeedbackLawConfig;
+  const SF d;
+  const When no_gains = absent("gains");
+  const When placed = is("design", {SF::Design::pole_placement});
+  std::vector<std::string> designs;  // `given` is no value of `design`: it is what `gains` means
+  for (auto design : {SF::Design::pole_placement, SF::Design::lqr}) designs.push_back(name(design));
+  auto weights = [](std::string key, std::string unit, std::string range, std::string of) {
+    return Node{.key = std::move(key), .type = Type::per_joint, .required = true, .unit = std::move(unit),
+                .range = std::move(range), .meaning = "diagonal LQR weight of " + of};
+  };
+  return {
+      {.key = "operating_point", .type = Type::per_joint, .default_note = "the robot's initial_q", .unit = "rad",
+       .range = "inside the joint limits", .meaning = "q0 of the linearisation"},
+      {.key = "design", .type = Type::enumeration, .fallback = name(d.design),
+       .meaning = "pole_placement: the block of `poles` per joint; lqr: continuous LQR", .names = designs,
+       .when = {no_gains}},
+      {.key = "poles", .type = Type::enumeration, .fallback = name(d.poles),
+       .meaning = "the 3-pole block placed per joint (docs/state_space.md)", .names = names_of<SF::Poles>(),
+       .when = {no_gains, placed}},
+      {.key = "settling_time_s", .type = Type::number, .required = true, .unit = "s", .range = "> 0",
+       .meaning = "ts of the block", .when = {no_gains, placed}},
+      {.key = "overshoot", .type = Type::number, .required = true, .range = "(0, 1)", .meaning = "Mp of the block",
+       .when = {no_gains, placed, is("poles", {SF::Poles::underdamped, SF::Poles::exact_underdamped})}},
+      {.key = "band", .type = Type::number, .fallback = d.band, .range = "(0, 1)",
+       .meaning = "settling band of the exact kinds and of the prediction", .when = {no_gains, placed}},
+      {.key = "lqr", .type = Type::mapping, .required = true, .meaning = "the LQR weights",
+       .when = {no_gains, is("design", {SF::Design::lqr})},
+       .children = {weights("q_position", "1/rad^2", ">= 0", "q - q0"),
+                    weights("q_velocity", "s^2/rad^2", ">= 0", "dq"),
+                    weights("q_integral", "1/(rad s)^2", ">= 0", "the integral"),
+                    weights("r", "1/(N m)^2", "> 0", "tau")}},
+      {.key = "gains", .type = Type::matrix, .default_note = "none: designed",
+       .meaning = "K = [Kq Kdq Kxi] given, dof rows of 3 dof numbers; then nothing is designed"},
+  };
+}
+
+}  // namespace teleop::config::schema

@@ -1,0 +1,112 @@
+#pragma once
+/// The scenario schema, declared once: a tree of every key a scenario file may hold, with its type,
+/// whether it is required or its default, unit, range, a one-line meaning, and the variants it
+/// applies to (service `kind`, control `law`, `reference.space` / `type`, `design`, ...).
+///
+/// Three things are checked against it: the reader (config::Fields knows the node of the mapping it
+/// reads, and reading a key this tree does not declare there is a std::logic_error), the docs
+/// (docs/scenario.md's tables, by tests/unit/config/schema_docs_test.cpp) and the JSON Schema that
+/// `teleop_launch --schema` prints (json_schema()). The control laws' own section keys come from the
+/// law registry (control::LawEntry::schema), so a new law brings its schema with it.
+#include <initializer_list>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "core/enum_names.hpp"
+
+namespace teleop::config::schema {
+
+enum class Type {
+  string,
+  number,
+  integer,
+  boolean,
+  enumeration,  ///< one of `names`
+  numbers,      ///< a list of numbers; `size` of them when size > 0 (e.g. [x, y, z])
+  per_joint,    ///< a list of one number per joint of the service's robot
+  matrix,       ///< a list of rows, each a list of numbers
+  mapping,      ///< fixed keys: `children`
+  entries,      ///< a map of named entries (`robots.<name>`): each key a name, each value `children[0]`
+  list,         ///< a list of mappings, each with the keys `children`
+  qos,          ///< a QoS profile name (`names`) or a mapping overriding single policies (`children`)
+};
+
+/// A condition for a key to apply. `key` is a key of the same mapping, or dotted a key of a mapping
+/// inside it (`reference.space` seen from a service). one_of: it has one of `values` (an absent key
+/// counts with its default); present / absent: the key is given / not given.
+struct When {
+  enum class Test { one_of, present, absent };
+  std::string key = {};
+  std::vector<std::string> values = {};
+  Test test = Test::one_of;
+  bool operator==(const When&) const = default;
+};
+
+/// A default the reader uses when the key is absent, when it is one value.
+using Value = std::variant<std::monostate, double, bool, std::string, std::vector<double>>;
+
+/// One key of a scenario file. Written with designated initialisers, in this order.
+struct Node {
+  std::string key = {};                 ///< "<name>" for the entry of an entries node
+  Type type = Type::string;             ///< what its value is
+  bool required = false;                ///< where it applies (see `when`)
+  Value fallback = {};                  ///< the default, when it is one value
+  std::string default_note = {};        ///< the default in words when it is none ("the robot's initial_q")
+  std::string unit = {};                ///< "s", "Hz", "N m/rad", ...
+  std::string range = {};               ///< "(0, 20000]", "> 0", ...
+  std::string meaning = {};             ///< one line
+  std::vector<std::string> names = {};  ///< enumeration, qos: the accepted names
+  std::vector<std::string> words = {};  ///< words accepted in place of the type ("home", "none", "keep_all")
+  int size = 0;                         ///< numbers: the fixed count (0: any)
+  std::vector<When> when = {};          ///< all must hold for the key to apply (none: always)
+  std::vector<Node> children = {};      ///< mapping, list, qos: the keys; entries: the one entry
+  std::string path = {};                ///< set by the tree: "services.<name>.rate_hz", "...steps[].at_s"
+  bool operator==(const Node&) const = default;
+};
+
+/// The whole tree (its root is the file's top-level mapping, key and path ""); built once.
+const Node& scenario();
+
+/// The first child of `n` named `key`, or nullptr (a key may have one node per variant).
+const Node* child(const Node& n, std::string_view key);
+
+/// The JSON Schema (draft 2020-12) of a scenario file, generated from scenario(): per-variant keys
+/// are conditioned with if/then on their discriminators (docs/scenario.md, "Schema").
+nlohmann::json json_schema();
+
+/// "kind is station, reference.space is task": the variants a node applies to, for descriptions.
+std::string applies(const Node& n);
+
+// ---- helpers for writing nodes (used by the tree and by the law files)
+
+/// The names of E's enum_names table, in its order.
+template <typename E>
+std::vector<std::string> names_of() {
+  std::vector<std::string> out;
+  for (const auto& entry : enum_names(E{})) out.emplace_back(entry.name);
+  return out;
+}
+/// One enumerator's name, as a Value or a condition's value.
+template <typename E>
+std::string name(E value) {
+  return std::string(to_name(value));
+}
+/// The condition "`key` is one of `values`" with the values named by E's table.
+template <typename E>
+When is(std::string key, std::initializer_list<E> values) {
+  When w{std::move(key), {}, When::Test::one_of};
+  for (auto v : values) w.values.push_back(name(v));
+  return w;
+}
+inline When present(std::string key) { return {std::move(key), {}, When::Test::present}; }
+inline When absent(std::string key) { return {std::move(key), {}, When::Test::absent}; }
+
+/// The keys of a state-feedback design section (operating_point; design pole_placement | lqr with
+/// poles, settling_time_s, overshoot, band or lqr; or gains), as parse_state_feedback_section reads
+/// them; shared by the laws designed on a linearisation.
+std::vector<Node> state_feedback_design();
+
+}  // namespace teleop::config::schema
