@@ -2,7 +2,9 @@
 #include <iostream>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
+#include "config/schema.hpp"
 #include "dds/env.hpp"
 #include "dds/error.hpp"
 #include "dds_run_control.hpp"
@@ -25,6 +27,14 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (default: the scenario's domain_id, else 1 + pid % 200)")
       ->check(CLI::Range(0, 232));
   app.add_flag("--check", opt.check_only, "only load and validate the scenario, print 'scenario OK'");
+  // Before the required scenario is checked: --schema needs none.
+  app.add_flag_callback(
+      "--schema",
+      [] {
+        std::cout << teleop::config::schema::json_schema().dump(2) << "\n";
+        throw CLI::Success();
+      },
+      "print the JSON Schema (draft 2020-12) of scenario files and exit (docs/scenario.md)");
   app.add_flag("--no-progress", [&](std::int64_t) { opt.progress = false; }, "no progress display");
   app.add_option("--ready-timeout", opt.ready_timeout_s, "seconds to wait for every service's READY")
       ->capture_default_str()

@@ -5,6 +5,9 @@
 #include <array>
 #include <cstdio>
 
+#include <nlohmann/json.hpp>
+
+#include "config/schema.hpp"
 #include "test_util.hpp"
 
 using namespace teleop::launcher::test;
@@ -82,6 +85,15 @@ TEST(LaunchCli, HelpAndBadOptions) {
   EXPECT_NE(help.output.find("--ready-timeout"), std::string::npos) << help.output;
   EXPECT_EQ(run_launch("x.yaml --domain 999").code, 2);
   EXPECT_EQ(run_launch("").code, 2);
+}
+
+TEST(LaunchCli, SchemaPrintsTheScenariosJsonSchema) {
+  const auto r = run_launch("--schema");  // no scenario needed
+  EXPECT_EQ(r.code, 0) << r.output;
+  const auto printed = nlohmann::json::parse(r.output, nullptr, false);
+  ASSERT_FALSE(printed.is_discarded()) << r.output.substr(0, 500);
+  EXPECT_EQ(printed, teleop::config::schema::json_schema());
+  EXPECT_EQ(printed["$schema"], "https://json-schema.org/draft/2020-12/schema");
 }
 
 TEST(LaunchCli, CheckAcceptsTheShippedScenarios) {
