@@ -93,11 +93,9 @@ double configured_delay_s(const config::LinkConfig& link) { return link.latency 
 
 /// The reader links of a service that may carry a latency block.
 std::vector<const config::LinkConfig*> reader_links(const config::ServiceConfig& svc) {
-  switch (svc.kind) {
-    case config::ServiceKind::plant: return {&svc.command_in};
-    case config::ServiceKind::controller: return {&svc.reference_in, &svc.state_in};
-    default: return {};
-  }
+  if (const auto* plant = std::get_if<config::PlantConfig>(&svc.role)) return {&plant->command_in};
+  if (const auto* c = std::get_if<config::ControllerConfig>(&svc.role)) return {&c->reference_in, &c->state_in};
+  return {};
 }
 
 /// Jitter kind as in the scenario file. Not dds::to_string: that lives in the DDS library, which
@@ -294,7 +292,7 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
       if (svc.robot != robot) continue;
       // A joint-space station only commands its robot: its CSV has setpoints, no tip.
       if (!tip_svc && svc.simulates_robot()) tip_svc = &svc;
-      if (!ctrl_svc && svc.kind == config::ServiceKind::controller) ctrl_svc = &svc;
+      if (!ctrl_svc && svc.kind() == config::ServiceKind::controller) ctrl_svc = &svc;
     }
     if (!tip_svc) {
       tr.error = "no station or plant service simulates robot '" + robot + "' (a joint-space station does not)";
@@ -308,7 +306,7 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
       const CsvTable& tip_t = it->second;
       const auto& t_ns = tip_t.col_i64(rf::csv::t_ns);
       const auto tip = vec3_columns(tip_t, rf::csv::tip_xyz);
-      if (tip_svc->kind == config::ServiceKind::station) {
+      if (tip_svc->kind() == config::ServiceKind::station) {
         tr.reference_service = tip_svc->name;
         tr.reference_source = "station.ref";
         tr.stats = tracking_error_same_rows(t_ns, tip, vec3_columns(tip_t, rf::csv::ref_xyz), start_time_ns, tr.settle_s);
@@ -323,7 +321,8 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
         if (ref.t_ns.empty())
           throw AnalysisError(cit->second.path().string() + ": controller logged no reference sample");
         tr.stats = tracking_error_interpolated(t_ns, tip, ref, start_time_ns, tr.settle_s);
-        tr.lag_shift_s = configured_delay_s(ctrl_svc->reference_in) + configured_delay_s(tip_svc->command_in);
+        tr.lag_shift_s = configured_delay_s(ctrl_svc->controller().reference_in) +
+                        configured_delay_s(tip_svc->plant().command_in);
         if (tr.lag_shift_s == 0.0) {
           tr.lag_stats = tr.stats;
         } else {
@@ -336,7 +335,7 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
         std::ostringstream why;
         why << "no tip sample of " << tip_svc->name << ".csv (" << tip_t.rows() << " rows) at t >= settle_s ("
             << tr.settle_s << " s after start) with a finite reference";
-        if (tip_svc->kind == config::ServiceKind::plant) why << " inside the controller's reference time range";
+        if (tip_svc->kind() == config::ServiceKind::plant) why << " inside the controller's reference time range";
         tr.error = why.str();
         tr.stats.reset();
       }
@@ -350,17 +349,16 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
 
   // Joint-space steps (seed 000): the response of the plant simulating the station's robot.
   for (const auto& station : scenario.services) {
-    if (station.kind != config::ServiceKind::station || !station.joint_reference ||
-        station.joint_reference->type != config::JointReferenceConfig::Type::step)
-      continue;
+    const auto* st = std::get_if<config::StationConfig>(&station.role);
+    if (!st || !st->joint_reference || st->joint_reference->type != config::JointReferenceConfig::Type::step) continue;
     const config::ServiceConfig* plant = nullptr;
     const config::ServiceConfig* controller = nullptr;
     for (const auto& svc : scenario.services) {
       if (svc.robot != station.robot) continue;
-      if (!plant && svc.kind == config::ServiceKind::plant) plant = &svc;
-      if (!controller && svc.kind == config::ServiceKind::controller) controller = &svc;
+      if (!plant && svc.kind() == config::ServiceKind::plant) plant = &svc;
+      if (!controller && svc.kind() == config::ServiceKind::controller) controller = &svc;
     }
-    const auto& ref = *station.joint_reference;
+    const auto& ref = *st->joint_reference;
     const JointStep step{ref.time_s, ref.start_rad, ref.target_rad};
     StepResponse r;
     if (!plant) {

@@ -5,8 +5,8 @@
 namespace teleop::config {
 
 /// The `links:` map of a delay_estimator; the rest of its keys come from `svc`.
-DelayEstimatorSettings parse_estimator(Fields links, Fields& svc) {
-  DelayEstimatorSettings e;
+DelayEstimatorConfig parse_estimator(Fields links, Fields& svc) {
+  DelayEstimatorConfig e;
   e.window_s = svc.number("window_s", e.window_s);
   require(e.window_s > 0 && e.window_s <= 60, svc, "window_s", "must be in (0, 60] s", fmt_num(e.window_s));
   const double every = svc.number("clock_probe_every", e.clock_probe_every);

@@ -4,21 +4,22 @@
 
 namespace teleop::config {
 
-void parse_plant(Fields& f, ServiceConfig& svc, int dof) {
-  const std::string& r = svc.robot;
-  svc.command_in = parse_link(f, "command", r + "/servo_jf");
-  svc.measured_js_topic = f.string("measured_js_topic", r + "/measured_js");
-  svc.measured_cp_topic = f.string("measured_cp_topic", r + "/measured_cp");
-  svc.command_timeout_s = f.number("command_timeout_s", svc.command_timeout_s);
-  require(svc.command_timeout_s > 0, f, "command_timeout_s", "must be > 0", fmt_num(svc.command_timeout_s));
+PlantConfig parse_plant(Fields& f, const std::string& r, int dof) {
+  PlantConfig p;
+  p.command_in = parse_link(f, "command", r + "/servo_jf");
+  p.measured_js_topic = f.string("measured_js_topic", r + "/measured_js");
+  p.measured_cp_topic = f.string("measured_cp_topic", r + "/measured_cp");
+  p.command_timeout_s = f.number("command_timeout_s", p.command_timeout_s);
+  require(p.command_timeout_s > 0, f, "command_timeout_s", "must be > 0", fmt_num(p.command_timeout_s));
   if (f.has("safe_stop")) {
     auto ss = f.map("safe_stop");
-    svc.safe_stop_damping_nms_per_rad = per_joint(ss, "damping", dof, 0.0, false);
-    svc.safe_stop_stiffness_nm_per_rad = per_joint(ss, "stiffness", dof, 0.0, false);
+    p.safe_stop_damping_nms_per_rad = per_joint(ss, "damping", dof, 0.0, false);
+    p.safe_stop_stiffness_nm_per_rad = per_joint(ss, "stiffness", dof, 0.0, false);
     ss.finish();
   } else {
     f.raw("safe_stop");
   }
+  return p;
 }
 
 }  // namespace teleop::config

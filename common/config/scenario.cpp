@@ -11,10 +11,10 @@ namespace {
 ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s) {
   ServiceConfig svc;
   svc.name = name;
-  svc.kind = enum_field<ServiceKind>(f, "kind", "service kind");
+  const auto kind = enum_field<ServiceKind>(f, "kind", "service kind");
 
   int dof = 0;
-  if (svc.kind == ServiceKind::delay_estimator) {
+  if (kind == ServiceKind::delay_estimator) {
     require(!f.has("robot"), f, "robot", "a delay_estimator commands no robot; remove the key",
             f.has("robot") ? Fields::describe(f.raw("robot")) : "");
   } else {
@@ -29,7 +29,7 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
   require(svc.rate_hz > 0 && svc.rate_hz <= 20000, f, "rate_hz", "must be in (0, 20000] Hz", fmt_num(svc.rate_hz));
   // The estimator's estimates are state for monitors and controllers: every one of them counts.
   {
-    auto q = qos(f, "publish_qos", svc.kind == ServiceKind::delay_estimator ? "telemetry" : "control");
+    auto q = qos(f, "publish_qos", kind == ServiceKind::delay_estimator ? "telemetry" : "control");
     svc.publish_qos = q.name;
     svc.publish_qos_profile = q.profile;
   }
@@ -43,35 +43,50 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
   svc.clock_offset_s = f.number("clock_offset_s", svc.clock_offset_s);
   require(std::abs(svc.clock_offset_s) <= 10, f, "clock_offset_s", "must be in [-10, 10] s", fmt_num(svc.clock_offset_s));
 
-  switch (svc.kind) {
+  switch (kind) {
     case ServiceKind::station:
-      parse_station(f, svc, s, dof);
+      svc.role.emplace<StationConfig>(parse_station(f, svc.robot, s, dof));
       break;
     case ServiceKind::plant:
-      parse_plant(f, svc, dof);
+      svc.role.emplace<PlantConfig>(parse_plant(f, svc.robot, dof));
       break;
     case ServiceKind::controller:
-      parse_controller(f, svc, s, dof);
+      svc.role.emplace<ControllerConfig>(parse_controller(f, svc.robot, s, dof));
       break;
     case ServiceKind::delay_estimator:
-      svc.estimator = parse_estimator(f.map("links"), f);
+      svc.role.emplace<DelayEstimatorConfig>(parse_estimator(f.map("links"), f));
       break;
   }
   f.finish();
   return svc;
 }
 
+/// svc's settings of kind Role::kind; throws std::logic_error naming the service and its kind otherwise.
+template <typename Role, typename Service>
+auto& role_of(Service& svc) {
+  if (auto* role = std::get_if<Role>(&svc.role)) return *role;
+  throw std::logic_error("service '" + svc.name + "' is a " + to_string(svc.kind()) + ", not a " +
+                         to_string(Role::kind));
+}
+
 }  // namespace
 
+const StationConfig& ServiceConfig::station() const { return role_of<StationConfig>(*this); }
+StationConfig& ServiceConfig::station() { return role_of<StationConfig>(*this); }
+const PlantConfig& ServiceConfig::plant() const { return role_of<PlantConfig>(*this); }
+PlantConfig& ServiceConfig::plant() { return role_of<PlantConfig>(*this); }
+const ControllerConfig& ServiceConfig::controller() const { return role_of<ControllerConfig>(*this); }
+ControllerConfig& ServiceConfig::controller() { return role_of<ControllerConfig>(*this); }
+const DelayEstimatorConfig& ServiceConfig::delay_estimator() const { return role_of<DelayEstimatorConfig>(*this); }
+DelayEstimatorConfig& ServiceConfig::delay_estimator() { return role_of<DelayEstimatorConfig>(*this); }
+
 const LinkConfig* ServiceConfig::reader_link(const std::string& topic) const {
-  switch (kind) {
-    case ServiceKind::plant: return command_in.topic == topic ? &command_in : nullptr;
-    case ServiceKind::controller:
-      if (state_in.topic == topic) return &state_in;
-      if (reference_in.topic == topic) return &reference_in;
-      return nullptr;
-    default: return nullptr;
+  if (const auto* p = std::get_if<PlantConfig>(&role)) return p->command_in.topic == topic ? &p->command_in : nullptr;
+  if (const auto* c = std::get_if<ControllerConfig>(&role)) {
+    if (c->state_in.topic == topic) return &c->state_in;
+    if (c->reference_in.topic == topic) return &c->reference_in;
   }
+  return nullptr;
 }
 
 const ServiceConfig& Scenario::service(const std::string& name) const {

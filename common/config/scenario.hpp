@@ -11,6 +11,8 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "core/enum_names.hpp"
@@ -25,6 +27,14 @@ class ScenarioError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// What a service is; each kind has its own settings (StationConfig, ..., ServiceConfig::role).
+enum class ServiceKind { station, plant, controller, delay_estimator };
+constexpr auto enum_names(ServiceKind) {
+  using K = ServiceKind;
+  return std::array{EnumName{K::station, "station"}, EnumName{K::plant, "plant"}, EnumName{K::controller, "controller"},
+                    EnumName{K::delay_estimator, "delay_estimator"}};
+}
 
 /// Simulated joint friction of a robot instance (plant or station side; never known to controllers).
 struct FrictionConfig {
@@ -212,25 +222,70 @@ struct ProbedLinkConfig {
   std::optional<dds::LinkImpairment> return_latency;   ///< copied from that reader
 };
 
-/// The delay_estimator service's settings (rate_hz is the probe rate of each link).
-struct DelayEstimatorSettings {
-  std::vector<ProbedLinkConfig> links;
+/// The delay_estimator service's settings (its rate_hz is the probe rate of each link).
+struct DelayEstimatorConfig {
+  static constexpr ServiceKind kind = ServiceKind::delay_estimator;
+  std::vector<ProbedLinkConfig> links;  ///< the probed links, in file order (at least one)
   double window_s = 0.5;          ///< sliding window of the statistics [s], > 0
   int clock_probe_every = 10;     ///< one clock probe per link every this many ticks, >= 1
   double probe_timeout_s = 2.0;   ///< a probe unanswered this long is lost [s], > 0
 };
 
-enum class ServiceKind { station, plant, controller, delay_estimator };
-constexpr auto enum_names(ServiceKind) {
-  using K = ServiceKind;
-  return std::array{EnumName{K::station, "station"}, EnumName{K::plant, "plant"}, EnumName{K::controller, "controller"},
-                    EnumName{K::delay_estimator, "delay_estimator"}};
+/// A station: either task space (`reference` and `local_control`: a simulated master device) or
+/// joint space (`joint_reference` only: no device, the setpoint of its robot's joints on
+/// setpoint_js_topic). The fields of the other space stay empty.
+struct StationConfig {
+  static constexpr ServiceKind kind = ServiceKind::station;
+  std::optional<ReferenceConfig> reference;        ///< task space: the master device's reference
+  std::optional<ControlLawConfig> local_control;   ///< task space: the master device's local loop
+  std::optional<JointReferenceConfig> joint_reference;  ///< joint space (`reference.space: joint`)
+  std::string measured_js_topic;        ///< task space: written (default "<robot>/measured_js")
+  std::string measured_cp_topic;        ///< task space: written (default "<robot>/measured_cp")
+  std::string setpoint_cp_topic;        ///< task space: written (default "<robot>/setpoint_cp")
+  std::string setpoint_js_topic;        ///< joint space: written (default "<robot>/setpoint_js")
+};
+
+/// A plant: the simulated device of its robot, driven by the commands it reads.
+struct PlantConfig {
+  static constexpr ServiceKind kind = ServiceKind::plant;
+  LinkConfig command_in;                ///< servo_jf reader (default "<robot>/servo_jf")
+  double command_timeout_s = 0.05;      ///< no valid command for this long -> safe stop [s], > 0
+  /// Safe-stop joint damping per joint [N m s/rad], >= 0 (empty: the plant node's default,
+  /// kDefaultSafeStopDamping in services/plant/plant_node.cpp).
+  std::vector<double> safe_stop_damping_nms_per_rad;
+  /// Safe-stop hold stiffness per joint [N m/rad], >= 0 (empty: zero, no hold).
+  std::vector<double> safe_stop_stiffness_nm_per_rad;
+  std::string measured_js_topic;        ///< written (default "<robot>/measured_js")
+  std::string measured_cp_topic;        ///< written (default "<robot>/measured_cp")
+};
+
+/// A controller: its law commands its robot from a reference and the robot's measured state.
+struct ControllerConfig {
+  static constexpr ServiceKind kind = ServiceKind::controller;
+  enum class ReferenceSpace {
+    task,   ///< TaskState, mapped by offset + scale and the robot's IK
+    joint,  ///< JointState of the controlled robot: position, velocity are qd, dqd
+  };
+  ControlLawConfig control;             ///< the law and its gains (`control:`)
+  /// Reference reader (TaskState or JointState, by reference_space); its topic has no default.
+  LinkConfig reference_in;
+  ReferenceSpace reference_space = ReferenceSpace::task;  ///< `reference.space`
+  LinkConfig state_in;                  ///< JointState of its robot (default "<robot>/measured_js")
+  std::string command_topic;            ///< written (default "<robot>/servo_jf")
+  double reference_scale = 1.0;         ///< task space: target = offset + scale * reference [-], > 0
+  Vector3 reference_offset_m = Vector3::Zero();  ///< task space: that offset [m] (unless reference_offset_home)
+  bool reference_offset_home = false;   ///< offset = FK(robot's initial_q) when the file says "home"
+  std::optional<PredictorSettings> predictor;  ///< delay compensation (absent: none)
+};
+
+constexpr auto enum_names(ControllerConfig::ReferenceSpace) {
+  using R = ControllerConfig::ReferenceSpace;
+  return std::array{EnumName{R::task, "task"}, EnumName{R::joint, "joint"}};
 }
 
-/// Options common to every service.
+/// One service: the options common to every kind, and its kind's own settings (`role`).
 struct ServiceConfig {
   std::string name;                     ///< unique in the scenario; also the log file's name
-  ServiceKind kind = ServiceKind::station;
   std::string robot;                    ///< robot instance this service simulates or commands
   double rate_hz = 1000.0;              ///< loop rate [Hz], (0, 20000]
   std::string publish_qos = "control";  ///< QoS profile of every writer of this service (its name)
@@ -249,54 +304,33 @@ struct ServiceConfig {
   /// time stamps, which the latency injection uses as the network's time. For tests of
   /// distributed clocks on one host.
   double clock_offset_s = 0.0;
+  /// The settings of this service's kind (`kind:`); the alternative held is the kind.
+  std::variant<StationConfig, PlantConfig, ControllerConfig, DelayEstimatorConfig> role;
 
-  // station: either task space (reference and local_control: a simulated master device) or joint
-  // space (joint_reference only: no device, the setpoint of `robot`'s joints on setpoint_js_topic)
-  std::optional<ReferenceConfig> reference;
-  std::optional<ControlLawConfig> local_control;   ///< the master device's local loop
-  std::optional<JointReferenceConfig> joint_reference;  ///< station with `reference.space: joint`
-  std::string measured_js_topic;        ///< station (task space), plant: written (default "<robot>/measured_js")
-  std::string measured_cp_topic;        ///< station (task space), plant: written (default "<robot>/measured_cp")
-  std::string setpoint_cp_topic;        ///< station (task space): written (default "<robot>/setpoint_cp")
-  std::string setpoint_js_topic;        ///< station (joint space): written (default "<robot>/setpoint_js")
-
-  // plant
-  LinkConfig command_in;                ///< plant: servo_jf reader (default "<robot>/servo_jf")
-  double command_timeout_s = 0.05;      ///< plant: no valid command for this long -> safe stop [s]
-  std::vector<double> safe_stop_damping_nms_per_rad;  ///< plant: safe-stop joint damping
-  std::vector<double> safe_stop_stiffness_nm_per_rad; ///< plant: safe-stop hold stiffness
-
-  // controller
-  std::optional<ControlLawConfig> control;
-  LinkConfig reference_in;              ///< controller: reference reader (TaskState or JointState)
-  enum class ReferenceSpace {
-    task,   ///< TaskState, mapped by offset + scale and the robot's IK
-    joint,  ///< JointState of the controlled robot: position, velocity are qd, dqd
-  };
-  ReferenceSpace reference_space = ReferenceSpace::task;  ///< controller: `reference.space`
-  LinkConfig state_in;                  ///< controller: JointState of its robot (default "<robot>/measured_js")
-  std::string command_topic;            ///< controller: written (default "<robot>/servo_jf")
-  double reference_scale = 1.0;         ///< controller: target = offset + scale * reference [-], > 0
-  Vector3 reference_offset_m = Vector3::Zero();  ///< [m]
-  bool reference_offset_home = false;   ///< offset = FK(robot's initial_q) when the file says "home"
-  std::optional<PredictorSettings> predictor;  ///< controller: delay compensation (absent: none)
-
-  // delay_estimator
-  std::optional<DelayEstimatorSettings> estimator;
+  /// The kind of the settings `role` holds.
+  ServiceKind kind() const {
+    return std::visit([](const auto& r) { return std::decay_t<decltype(r)>::kind; }, role);
+  }
+  /// The kind's settings; each throws std::logic_error naming the service and its kind if it is
+  /// another kind.
+  const StationConfig& station() const;
+  StationConfig& station();
+  const PlantConfig& plant() const;
+  PlantConfig& plant();
+  const ControllerConfig& controller() const;
+  ControllerConfig& controller();
+  const DelayEstimatorConfig& delay_estimator() const;
+  DelayEstimatorConfig& delay_estimator();
 
   /// The reader link of this service that reads `topic`, or nullptr.
   const LinkConfig* reader_link(const std::string& topic) const;
   /// True if this service simulates its robot (a plant, or a task-space station with its master
   /// device); a joint-space station only commands it.
   bool simulates_robot() const {
-    return kind == ServiceKind::plant || (kind == ServiceKind::station && !joint_reference);
+    const auto* st = std::get_if<StationConfig>(&role);
+    return std::holds_alternative<PlantConfig>(role) || (st && !st->joint_reference);
   }
 };
-
-constexpr auto enum_names(ServiceConfig::ReferenceSpace) {
-  using R = ServiceConfig::ReferenceSpace;
-  return std::array{EnumName{R::task, "task"}, EnumName{R::joint, "joint"}};
-}
 
 struct AnalysisConfig {
   double settle_s = 3.0;                ///< tracking errors are measured after this time [s]

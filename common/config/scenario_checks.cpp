@@ -24,20 +24,28 @@ void check_topology(const Scenario& s) {
       throw ScenarioError(file + ": services." + svc.name + "." + field + ": topic already written by service '" +
                           it->second.svc->name + "'; two writers would fight over one robot (got '" + topic + "')");
   };
+  // The writers of a robot's simulator: its measured state.
+  auto add_state_writers = [&](const ServiceConfig& svc, const std::string& js_topic, const std::string& cp_topic) {
+    auto [it, fresh] = simulated_by.emplace(svc.robot, svc.name);
+    if (!fresh)
+      throw ScenarioError(file + ": services." + svc.name + ".robot: robot already simulated by service '" +
+                          it->second + "' (got '" + svc.robot + "')");
+    add_writer(svc, "measured_js_topic", js_topic, "JointState");
+    add_writer(svc, "measured_cp_topic", cp_topic, "TaskState");
+  };
   for (const auto& svc : s.services) {
-    if (svc.simulates_robot()) {
-      auto [it, fresh] = simulated_by.emplace(svc.robot, svc.name);
-      if (!fresh)
-        throw ScenarioError(file + ": services." + svc.name + ".robot: robot already simulated by service '" +
-                            it->second + "' (got '" + svc.robot + "')");
-      add_writer(svc, "measured_js_topic", svc.measured_js_topic, "JointState");
-      add_writer(svc, "measured_cp_topic", svc.measured_cp_topic, "TaskState");
-      if (svc.kind == ServiceKind::station) add_writer(svc, "setpoint_cp_topic", svc.setpoint_cp_topic, "TaskState");
-    } else if (svc.kind == ServiceKind::station) {
-      // joint space: commands the robot only
-      add_writer(svc, "setpoint_js_topic", svc.setpoint_js_topic, "JointState");
-    } else if (svc.kind == ServiceKind::controller) {
-      add_writer(svc, "command_topic", svc.command_topic, "JointEffortCommand");
+    if (const auto* plant = std::get_if<PlantConfig>(&svc.role)) {
+      add_state_writers(svc, plant->measured_js_topic, plant->measured_cp_topic);
+    } else if (const auto* st = std::get_if<StationConfig>(&svc.role)) {
+      if (svc.simulates_robot()) {
+        add_state_writers(svc, st->measured_js_topic, st->measured_cp_topic);
+        add_writer(svc, "setpoint_cp_topic", st->setpoint_cp_topic, "TaskState");
+      } else {
+        // joint space: commands the robot only
+        add_writer(svc, "setpoint_js_topic", st->setpoint_js_topic, "JointState");
+      }
+    } else if (const auto* c = std::get_if<ControllerConfig>(&svc.role)) {
+      add_writer(svc, "command_topic", c->command_topic, "JointEffortCommand");
     }
   }
   auto check_reader = [&](const ServiceConfig& svc, const std::string& field, const LinkConfig& link, const char* type) {
@@ -57,13 +65,14 @@ void check_topology(const Scenario& s) {
                           " (got '" + link.qos + "')");
   };
   for (const auto& svc : s.services) {
-    if (svc.kind == ServiceKind::plant) check_reader(svc, "command", svc.command_in, "JointEffortCommand");
-    if (svc.kind == ServiceKind::controller) {
-      check_reader(svc, "state", svc.state_in, "JointState");
-      if (svc.reference_space == ServiceConfig::ReferenceSpace::joint)
-        check_reader(svc, "reference", svc.reference_in, "JointState");
+    if (const auto* plant = std::get_if<PlantConfig>(&svc.role))
+      check_reader(svc, "command", plant->command_in, "JointEffortCommand");
+    if (const auto* c = std::get_if<ControllerConfig>(&svc.role)) {
+      check_reader(svc, "state", c->state_in, "JointState");
+      if (c->reference_space == ControllerConfig::ReferenceSpace::joint)
+        check_reader(svc, "reference", c->reference_in, "JointState");
       else
-        check_reader(svc, "reference", svc.reference_in, "TaskState");
+        check_reader(svc, "reference", c->reference_in, "TaskState");
     }
   }
 }
@@ -89,31 +98,40 @@ void resolve_delay_links(Scenario& s) {
     return link->latency;
   };
   for (auto& svc : s.services) {
-    if (!svc.estimator) continue;
-    for (auto& link : svc.estimator->links) {
+    auto* estimator = std::get_if<DelayEstimatorConfig>(&svc.role);
+    if (!estimator) continue;
+    for (auto& link : estimator->links) {
       const std::string field = "services." + svc.name + ".links." + link.name;
       link.forward_latency = resolve(field, link.responder, link.topic);
       if (!link.return_service.empty())
         link.return_latency = resolve(field + ".return", link.return_service, link.return_topic);
     }
   }
+  // The predictor of each controller that has one.
+  auto predictor_of = [](auto& svc) {
+    auto* c = std::get_if<ControllerConfig>(&svc.role);
+    return c && c->predictor ? &*c->predictor : nullptr;
+  };
   for (auto& svc : s.services) {
-    if (!svc.predictor || svc.predictor->actuation_delay_s >= 0) continue;
-    svc.predictor->actuation_delay_s = 0;
+    auto* predictor = predictor_of(svc);
+    if (!predictor || predictor->actuation_delay_s >= 0) continue;
+    predictor->actuation_delay_s = 0;
     for (const auto& other : s.services)
-      if (other.kind == ServiceKind::plant && other.robot == svc.robot) svc.predictor->actuation_delay_s = 1.0 / other.rate_hz;
+      if (other.kind() == ServiceKind::plant && other.robot == svc.robot)
+        predictor->actuation_delay_s = 1.0 / other.rate_hz;
   }
   for (const auto& svc : s.services) {
-    if (!svc.predictor || svc.predictor->horizon_estimator.empty()) continue;
+    const auto* predictor = predictor_of(svc);
+    if (!predictor || predictor->horizon_estimator.empty()) continue;
     const std::string field = "services." + svc.name + ".predictor.horizon_from";
-    const ServiceConfig* est = find(svc.predictor->horizon_estimator);
-    if (est == nullptr || !est->estimator)
+    const ServiceConfig* est = find(predictor->horizon_estimator);
+    if (est == nullptr || est->kind() != ServiceKind::delay_estimator)
       throw ScenarioError(file + ": " + field + ".estimator: names no delay_estimator service (got '" +
-                          svc.predictor->horizon_estimator + "')");
-    const auto& links = est->estimator->links;
-    if (std::none_of(links.begin(), links.end(), [&](const auto& l) { return l.name == svc.predictor->horizon_link; }))
+                          predictor->horizon_estimator + "')");
+    const auto& links = est->delay_estimator().links;
+    if (std::none_of(links.begin(), links.end(), [&](const auto& l) { return l.name == predictor->horizon_link; }))
       throw ScenarioError(file + ": " + field + ".link: estimator '" + est->name + "' probes no such link (got '" +
-                          svc.predictor->horizon_link + "')");
+                          predictor->horizon_link + "')");
     // Controllers read estimates with the "telemetry" profile (every estimate, never a stale one).
     if (auto why = dds::qos_incompatibility(est->publish_qos_profile, dds::qos_profile("telemetry")))
       throw ScenarioError(file + ": services." + est->name + ".publish_qos: controller '" + svc.name +

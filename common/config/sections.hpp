@@ -24,12 +24,13 @@ JointReferenceConfig parse_joint_reference(Fields f, const RobotConfig& robot, c
 ControlLawConfig parse_law(Fields f, int dof, const RobotConfig* controlled = nullptr);
 PredictorSettings parse_predictor(Fields f);
 
-// service kinds (the common keys are read by parse_service in scenario.cpp)
-void parse_station(Fields& f, ServiceConfig& svc, const Scenario& s, int dof);
-void parse_plant(Fields& f, ServiceConfig& svc, int dof);
-void parse_controller(Fields& f, ServiceConfig& svc, const Scenario& s, int dof);
+// service kinds: the keys of the kind's own struct (the common keys are read by parse_service in
+// scenario.cpp, which emplaces the result into ServiceConfig::role); `robot` is the service's robot.
+StationConfig parse_station(Fields& f, const std::string& robot, const Scenario& s, int dof);
+PlantConfig parse_plant(Fields& f, const std::string& robot, int dof);
+ControllerConfig parse_controller(Fields& f, const std::string& robot, const Scenario& s, int dof);
 /// The `links:` map of a delay_estimator; the rest of its keys come from `svc`.
-DelayEstimatorSettings parse_estimator(Fields links, Fields& svc);
+DelayEstimatorConfig parse_estimator(Fields links, Fields& svc);
 
 // cross-service checks (scenario_checks.cpp)
 void check_topology(const Scenario& s);

@@ -6,22 +6,22 @@ namespace teleop::config {
 
 /// A station: task space (a reference for the simulated master device and its local law) or joint
 /// space (a setpoint for the joints of the robot it commands, no device).
-void parse_station(Fields& f, ServiceConfig& svc, const Scenario& s, int dof) {
-  const std::string& r = svc.robot;
+StationConfig parse_station(Fields& f, const std::string& r, const Scenario& s, int dof) {
+  StationConfig st;
   auto ref = f.map("reference");
-  using Space = ServiceConfig::ReferenceSpace;
+  using Space = ControllerConfig::ReferenceSpace;
   const auto space = enum_field<Space>(ref, "space", "reference space", Space::task);
   if (space == Space::task) {
-    svc.reference = parse_reference(ref, s.file.parent_path());
-    svc.local_control = parse_law(f.map("control"), dof);
-    svc.measured_js_topic = f.string("measured_js_topic", r + "/measured_js");
-    svc.measured_cp_topic = f.string("measured_cp_topic", r + "/measured_cp");
-    svc.setpoint_cp_topic = f.string("setpoint_cp_topic", r + "/setpoint_cp");
+    st.reference = parse_reference(ref, s.file.parent_path());
+    st.local_control = parse_law(f.map("control"), dof);
+    st.measured_js_topic = f.string("measured_js_topic", r + "/measured_js");
+    st.measured_cp_topic = f.string("measured_cp_topic", r + "/measured_cp");
+    st.setpoint_cp_topic = f.string("setpoint_cp_topic", r + "/setpoint_cp");
     require(!f.has("setpoint_js_topic"), f, "setpoint_js_topic",
             "only a joint-space station (reference.space: joint) writes a joint setpoint",
             f.has("setpoint_js_topic") ? Fields::describe(f.raw("setpoint_js_topic")) : "");
   } else {
-    svc.joint_reference = parse_joint_reference(ref, s.robots.at(r), s.file.parent_path());
+    st.joint_reference = parse_joint_reference(ref, s.robots.at(r), s.file.parent_path());
     // It simulates no master device: nothing for a local law to act on, no measured state.
     const std::string why = "a joint-space station (reference.space: joint) simulates no device";
     require(!f.has("control"), f, "control", why + ", so it has no local control law; remove the block",
@@ -29,8 +29,9 @@ void parse_station(Fields& f, ServiceConfig& svc, const Scenario& s, int dof) {
     for (const char* key : {"measured_js_topic", "measured_cp_topic", "setpoint_cp_topic"})
       require(!f.has(key), f, key, why + " and writes only setpoint_js_topic; remove it",
               f.has(key) ? Fields::describe(f.raw(key)) : "");
-    svc.setpoint_js_topic = f.string("setpoint_js_topic", r + "/setpoint_js");
+    st.setpoint_js_topic = f.string("setpoint_js_topic", r + "/setpoint_js");
   }
+  return st;
 }
 
 }  // namespace teleop::config

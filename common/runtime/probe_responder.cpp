@@ -21,8 +21,9 @@ constexpr std::size_t kLineCapacity = 1024;
 
 bool ProbeResponder::needed(const config::Scenario& scenario, const config::ServiceConfig& self) {
   for (const auto& svc : scenario.services) {
-    if (!svc.estimator) continue;
-    for (const auto& link : svc.estimator->links)
+    const auto* estimator = std::get_if<config::DelayEstimatorConfig>(&svc.role);
+    if (!estimator) continue;
+    for (const auto& link : estimator->links)
       if (link.responder == self.name) return true;
   }
   return false;
@@ -37,8 +38,9 @@ ProbeResponder::ProbeResponder(dds::Participant& participant, const config::Scen
       probe_reader_(participant, probe_topic_, dds::qos_profile("probe")),
       reply_writer_(participant, reply_topic_, dds::qos_profile("probe")) {
   for (const auto& svc : scenario.services) {
-    if (!svc.estimator) continue;
-    for (const auto& link : svc.estimator->links) {
+    const auto* estimator = std::get_if<config::DelayEstimatorConfig>(&svc.role);
+    if (!estimator) continue;
+    for (const auto& link : estimator->links) {
       if (link.responder != self.name || lines_.count(link.topic)) continue;
       dds::LinkImpairment imp = link.forward_latency.value_or(dds::LinkImpairment{});
       imp.seed += 1;  // an own random stream: the data link's draws stay as they are without probes

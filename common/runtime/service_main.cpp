@@ -109,9 +109,9 @@ std::optional<int> ServiceProcess::load() {
   try {
     scenario_ = config::load_scenario(opt_.scenario);
     svc_ = &scenario_->service(opt_.name);
-    if (svc_->kind != kind_)
+    if (svc_->kind() != kind_)
       throw config::ScenarioError(scenario_->file.string() + ": services." + opt_.name + ".kind: this executable runs a " +
-                                  config::to_string(kind_) + " (got '" + config::to_string(svc_->kind) + "')");
+                                  config::to_string(kind_) + " (got '" + config::to_string(svc_->kind()) + "')");
   } catch (const config::ScenarioError& e) {
     std::cerr << tag_ << ": configuration error: " << e.what() << std::endl;
     return kExitConfigError;

@@ -29,28 +29,29 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
                                  const robots::RobotModel& model, nlohmann::json& design) {
   ControllerSettings s;
   s.robot_id = cfg.robot;
-  const auto& law = *cfg.control;
+  const auto& c = cfg.controller();
+  const auto& law = c.control;
   const control::LawBuildContext ctx{model, law, runtime::period_s(cfg.rate_hz),
                                      scenario.file.string() + ": services." + cfg.name + ".control"};
   s.law_instance = control::find_law(law.name)->build(ctx);  // the scenario loader checked the name
   design = {{"law", law.name}};
   s.law_instance->report(design);
-  s.reference_scale = cfg.reference_scale;
+  s.reference_scale = c.reference_scale;
   s.reference_offset_m =
-      cfg.reference_offset_home
+      c.reference_offset_home
           ? Vector3(model.forward_kinematics(runtime::to_joint_vector(scenario.robot(cfg.robot).initial_q)))
-          : cfg.reference_offset_m;
-  if (cfg.predictor) {
+          : c.reference_offset_m;
+  if (c.predictor) {
     control::PredictorConfig p;
     p.sample_time_s = runtime::period_s(cfg.rate_hz);
-    p.horizon_s = cfg.predictor->horizon_s + cfg.predictor->actuation_delay_s;
-    p.max_horizon_s = cfg.predictor->max_horizon_s + cfg.predictor->actuation_delay_s;
-    p.mode = *from_name<control::PredictorMode>(cfg.predictor->mode);  // the loader checked the name
-    if (cfg.predictor->model_nominal_friction) p.friction = robots::nominal_friction(model.name());
+    p.horizon_s = c.predictor->horizon_s + c.predictor->actuation_delay_s;
+    p.max_horizon_s = c.predictor->max_horizon_s + c.predictor->actuation_delay_s;
+    p.mode = *from_name<control::PredictorMode>(c.predictor->mode);  // the loader checked the name
+    if (c.predictor->model_nominal_friction) p.friction = robots::nominal_friction(model.name());
     s.predictor = p;
-    s.use_state_age = cfg.predictor->use_state_age;
-    s.horizon_hysteresis_s = cfg.predictor->horizon_hysteresis_s;
-    s.correction_time_constant_s = cfg.predictor->correction_time_constant_s;
+    s.use_state_age = c.predictor->use_state_age;
+    s.horizon_hysteresis_s = c.predictor->horizon_hysteresis_s;
+    s.correction_time_constant_s = c.predictor->correction_time_constant_s;
   }
   return s;
 }
@@ -58,16 +59,17 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
 
 ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
     : cfg_(ctx.service),
+      ctrl_(cfg_.controller()),
       model_(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model)),
-      state_topic_(ctx.participant, cfg_.state_in.topic),
-      command_topic_(ctx.participant, cfg_.command_topic),
-      state_reader_(ctx.participant, state_topic_, cfg_.state_in.qos_profile, cfg_.state_in.latency),
+      state_topic_(ctx.participant, ctrl_.state_in.topic),
+      command_topic_(ctx.participant, ctrl_.command_topic),
+      state_reader_(ctx.participant, state_topic_, ctrl_.state_in.qos_profile, ctrl_.state_in.latency),
       command_writer_(ctx.participant, command_topic_, cfg_.publish_qos_profile) {
   core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx.scenario, cfg_, *model_, design_));
   for (const auto& line : core_->law().startup_log())
     std::cerr << "teleop_controller[" << cfg_.name << "]: " << core_->law().name() << ": " << line << std::endl;
-  const auto& ref = cfg_.reference_in;
-  if (cfg_.reference_space == config::ServiceConfig::ReferenceSpace::joint) {
+  const auto& ref = ctrl_.reference_in;
+  if (ctrl_.reference_space == config::ControllerConfig::ReferenceSpace::joint) {
     joint_reference_topic_.emplace(ctx.participant, ref.topic);
     joint_reference_reader_.emplace(ctx.participant, *joint_reference_topic_, ref.qos_profile, ref.latency);
   } else {
@@ -78,7 +80,7 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
   command_.joint_count = static_cast<uint8_t>(model_->dof());
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"),
                                                 columns(model_->dof(), core_->law()));
-  if (cfg_.predictor && !cfg_.predictor->horizon_estimator.empty()) {
+  if (ctrl_.predictor && !ctrl_.predictor->horizon_estimator.empty()) {
     estimate_topic_.emplace(ctx.participant, runtime::kEstimateTopic);
     estimate_reader_.emplace(ctx.participant, *estimate_topic_, dds::qos_profile("telemetry"));
   }
@@ -92,7 +94,7 @@ void ControllerNode::require_matches(dds::MatchWaiter& waiter) {
 }
 
 void ControllerNode::take_estimates() {
-  const auto& p = *cfg_.predictor;
+  const auto& p = *ctrl_.predictor;
   estimate_reader_->take_each([&](const teleop_msg_DelayEstimate& e, const dds::SampleMeta&) {
     if (p.horizon_link != e.link || p.horizon_estimator != e.estimator) return;
     if (!e.valid) return;  // nothing measured yet: keep the scenario's horizon_s
@@ -149,16 +151,16 @@ nlohmann::json ControllerNode::finish() {
   nlohmann::json j;
   const auto& s = core_->state_counters();
   const auto& r = core_->reference_counters();
-  j["received"][cfg_.state_in.topic] = s.accepted + s.rejected();
-  j["received"][cfg_.reference_in.topic] = r.accepted + r.rejected();
-  j["rejected"][cfg_.state_in.topic] = s.rejected();
-  j["rejected"][cfg_.reference_in.topic] = r.rejected();
+  j["received"][ctrl_.state_in.topic] = s.accepted + s.rejected();
+  j["received"][ctrl_.reference_in.topic] = r.accepted + r.rejected();
+  j["rejected"][ctrl_.state_in.topic] = s.rejected();
+  j["rejected"][ctrl_.reference_in.topic] = r.rejected();
   j["commands_sent"] = commands_sent_;
   j["saturated_commands"] = core_->saturated_commands();
   j["undefined_model_ticks"] = core_->undefined_model_ticks();
   j["unreachable_references"] = core_->unreachable_references();
-  j["links"][cfg_.state_in.topic] = runtime::link_counters_json(state_reader_);
-  j["links"][cfg_.reference_in.topic] = task_reference_reader_ ? runtime::link_counters_json(*task_reference_reader_)
+  j["links"][ctrl_.state_in.topic] = runtime::link_counters_json(state_reader_);
+  j["links"][ctrl_.reference_in.topic] = task_reference_reader_ ? runtime::link_counters_json(*task_reference_reader_)
                                                               : runtime::link_counters_json(*joint_reference_reader_);
   j["design"] = design_;
   if (const auto* p = core_->predictor()) {

@@ -26,13 +26,14 @@ class ControllerNode final : public runtime::ServiceNode {
  private:
   void take_estimates();  // the predictor's horizon from the delay estimator
   const config::ServiceConfig& cfg_;
+  const config::ControllerConfig& ctrl_;  ///< cfg_.controller()
   std::unique_ptr<robots::RobotModel> model_;
   std::unique_ptr<ControllerCore> core_;
   nlohmann::json design_;  ///< what the law was designed as (finish() reports it)
   dds::Topic<teleop_msg_JointState> state_topic_;
   dds::Topic<teleop_msg_JointEffortCommand> command_topic_;
-  dds::ImpairedReader<teleop_msg_JointState> state_reader_;      ///< latency: cfg_.state_in.latency
-  // The reference reader of cfg_.reference_space, latency cfg_.reference_in.latency.
+  dds::ImpairedReader<teleop_msg_JointState> state_reader_;      ///< latency: ctrl_.state_in.latency
+  // The reference reader of ctrl_.reference_space, latency ctrl_.reference_in.latency.
   std::optional<dds::Topic<teleop_msg_TaskState>> task_reference_topic_;
   std::optional<dds::ImpairedReader<teleop_msg_TaskState>> task_reference_reader_;
   std::optional<dds::Topic<teleop_msg_JointState>> joint_reference_topic_;

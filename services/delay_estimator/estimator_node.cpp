@@ -36,7 +36,7 @@ nlohmann::json stats_ms(const DelayStatistics& s, bool with_jitter) {
   return j;
 }
 
-std::vector<runtime::CsvRecorder::Column> columns(const config::DelayEstimatorSettings& e) {
+std::vector<runtime::CsvRecorder::Column> columns(const config::DelayEstimatorConfig& e) {
   std::vector<std::string> links;
   for (const auto& l : e.links) links.push_back(l.name);
   return runtime::recorder_columns(runfolder::columns("delay_estimator", 0, {}, links));
@@ -52,7 +52,7 @@ EstimatorNode::EstimatorNode(runtime::ServiceContext& ctx)
       probe_writer_(ctx.participant, probe_topic_, dds::qos_profile("probe")),
       reply_reader_(ctx.participant, reply_topic_, dds::qos_profile("probe")),
       estimate_writer_(ctx.participant, estimate_topic_, cfg_.publish_qos_profile) {
-  const auto& settings = *cfg_.estimator;
+  const auto& settings = cfg_.delay_estimator();
   EstimatorSettings core_settings;
   core_settings.window_s = settings.window_s;
   core_settings.probe_timeout_s = settings.probe_timeout_s;
@@ -141,7 +141,7 @@ void EstimatorNode::receive() {
 }
 
 runtime::TickStatus EstimatorNode::tick(const runtime::Tick& tick) {
-  const bool clock_tick = tick.index % cfg_.estimator->clock_probe_every == 0;
+  const bool clock_tick = tick.index % cfg_.delay_estimator().clock_probe_every == 0;
   log_->begin_row();
   log_->push_int(tick.wall_time_ns);
   log_->push_int(tick.index);

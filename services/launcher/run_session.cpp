@@ -136,7 +136,7 @@ std::optional<StepFailure> RunSession::prepare() {
   for (const auto& svc : scenario_.services) {
     ProcessSpec p;
     p.name = svc.name;
-    p.executable = bin / (std::string("teleop_") + config::to_string(svc.kind));
+    p.executable = bin / (std::string("teleop_") + config::to_string(svc.kind()));
     if (::access(p.executable.c_str(), X_OK) != 0)
       return fail(Step::prepare, svc.name,
                   "cannot execute " + p.executable.string() + ": " + std::strerror(errno) + " (is it built?)");

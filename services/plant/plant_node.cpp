@@ -18,13 +18,14 @@ constexpr double kDefaultSafeStopDamping = 0.01;
 PlantSettings settings_from(const config::ServiceConfig& cfg, int dof) {
   PlantSettings s;
   s.robot_id = cfg.robot;
-  s.command_timeout_s = cfg.command_timeout_s;
-  s.safe_stop_damping = cfg.safe_stop_damping_nms_per_rad.empty()
+  const auto& plant = cfg.plant();
+  s.command_timeout_s = plant.command_timeout_s;
+  s.safe_stop_damping = plant.safe_stop_damping_nms_per_rad.empty()
                             ? JointVector(JointVector::Constant(dof, kDefaultSafeStopDamping))
-                            : runtime::to_joint_vector(cfg.safe_stop_damping_nms_per_rad);
-  s.safe_stop_stiffness = cfg.safe_stop_stiffness_nm_per_rad.empty()
+                            : runtime::to_joint_vector(plant.safe_stop_damping_nms_per_rad);
+  s.safe_stop_stiffness = plant.safe_stop_stiffness_nm_per_rad.empty()
                               ? JointVector(JointVector::Zero(dof))
-                              : runtime::to_joint_vector(cfg.safe_stop_stiffness_nm_per_rad);
+                              : runtime::to_joint_vector(plant.safe_stop_stiffness_nm_per_rad);
   return s;
 }
 
@@ -32,12 +33,14 @@ PlantSettings settings_from(const config::ServiceConfig& cfg, int dof) {
 
 PlantNode::PlantNode(runtime::ServiceContext& ctx)
     : cfg_(ctx.service),
+      plant_(cfg_.plant()),
       model_(robots::with_mass_scale(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model),
                                       ctx.scenario.robot(cfg_.robot).mass_scale)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
-      command_topic_(ctx.participant, cfg_.command_in.topic),
-      command_reader_(ctx.participant, command_topic_, cfg_.command_in.qos_profile, cfg_.command_in.latency),
-      publisher_(ctx.participant, cfg_.robot, cfg_.measured_js_topic, cfg_.measured_cp_topic, cfg_.publish_qos_profile) {
+      command_topic_(ctx.participant, plant_.command_in.topic),
+      command_reader_(ctx.participant, command_topic_, plant_.command_in.qos_profile, plant_.command_in.latency),
+      publisher_(ctx.participant, cfg_.robot, plant_.measured_js_topic, plant_.measured_cp_topic,
+                 cfg_.publish_qos_profile) {
   const auto& robot = ctx.scenario.robot(cfg_.robot);
   core_ = std::make_unique<PlantCore>(*model_, runtime::simulated_friction(robot), runtime::to_joint_vector(robot.initial_q),
                                       settings_from(cfg_, model_->dof()));
@@ -70,7 +73,7 @@ void PlantNode::report_mode_change(Mode mode, double time_s) const {
   std::cerr << "teleop_plant[" << cfg_.name << "]: t=" << time_s << " s: ";
   switch (mode) {
     case Mode::safe_stop:
-      std::cerr << "entering safe stop: no valid command for " << cfg_.command_timeout_s * 1e3 << " ms";
+      std::cerr << "entering safe stop: no valid command for " << plant_.command_timeout_s * 1e3 << " ms";
       break;
     case Mode::following: std::cerr << "valid commands: following them"; break;
     case Mode::fault: {
@@ -119,9 +122,9 @@ nlohmann::json PlantNode::finish() {
   log_->close();
   const auto& c = core_->command_counters();
   nlohmann::json j;
-  j["received"][cfg_.command_in.topic] = c.accepted + c.rejected();
-  j["rejected"][cfg_.command_in.topic] = c.rejected();
-  j["rejected_by_reason"][cfg_.command_in.topic] = {
+  j["received"][plant_.command_in.topic] = c.accepted + c.rejected();
+  j["rejected"][plant_.command_in.topic] = c.rejected();
+  j["rejected_by_reason"][plant_.command_in.topic] = {
       {"wrong_robot", c.wrong_robot}, {"joint_count", c.joint_count}, {"non_finite", c.non_finite},
       {"out_of_range", c.out_of_range}};
   j["safe_stop_entries"] = core_->safe_stop_entries();
@@ -137,7 +140,7 @@ nlohmann::json PlantNode::finish() {
                   {"singularity_measure", device.singularity_measure()},
                   {"commands_ignored", core_->commands_ignored_in_fault()}};
   }
-  j["links"][cfg_.command_in.topic] = runtime::link_counters_json(command_reader_);
+  j["links"][plant_.command_in.topic] = runtime::link_counters_json(command_reader_);
   return j;
 }
 

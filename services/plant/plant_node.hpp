@@ -27,11 +27,12 @@ class PlantNode final : public runtime::ServiceNode {
   void report_mode_change(Mode mode, double time_s) const;
 
   const config::ServiceConfig& cfg_;
+  const config::PlantConfig& plant_;  ///< cfg_.plant()
   std::unique_ptr<robots::RobotModel> model_;
   std::unique_ptr<PlantCore> core_;
   double dt_s_;
   dds::Topic<teleop_msg_JointEffortCommand> command_topic_;
-  dds::ImpairedReader<teleop_msg_JointEffortCommand> command_reader_;  ///< latency: cfg_.command_in.latency
+  dds::ImpairedReader<teleop_msg_JointEffortCommand> command_reader_;  ///< latency: plant_.command_in.latency
   runtime::RobotStatePublisher publisher_;
   std::unique_ptr<runtime::CsvRecorder> log_;
   /// Commands taken in a tick that follows skipped deadlines, replayed period by period.

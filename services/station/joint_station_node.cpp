@@ -14,7 +14,7 @@ namespace {
 std::unique_ptr<control::JointReferenceGenerator> make_generator(const runtime::ServiceContext& ctx) {
   const auto& cfg = ctx.service;
   try {
-    return control::make_joint_reference(*cfg.joint_reference,
+    return control::make_joint_reference(*cfg.station().joint_reference,
                                          *robots::make_robot_model(ctx.scenario.robot(cfg.robot).model));
   } catch (const std::runtime_error& e) {
     throw config::ScenarioError(ctx.scenario.file.string() + ": services." + cfg.name + ".reference.file: " + e.what());
@@ -25,7 +25,7 @@ std::unique_ptr<control::JointReferenceGenerator> make_generator(const runtime::
 JointStationNode::JointStationNode(runtime::ServiceContext& ctx)
     : cfg_(ctx.service),
       core_(make_generator(ctx)),
-      topic_(ctx.participant, cfg_.setpoint_js_topic),
+      topic_(ctx.participant, cfg_.station().setpoint_js_topic),
       writer_(ctx.participant, topic_, cfg_.publish_qos_profile),
       zero_effort_(JointVector::Zero(core_.dof())) {
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);

@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
       "reference.space: joint, no device: publishes a joint setpoint (step, ramp, CSV replay) of the robot it "
       "commands.",
       [](teleop::runtime::ServiceContext& ctx) -> std::unique_ptr<teleop::runtime::ServiceNode> {
-        if (ctx.service.joint_reference) return std::make_unique<teleop::station::JointStationNode>(ctx);
+        if (ctx.service.station().joint_reference) return std::make_unique<teleop::station::JointStationNode>(ctx);
         return std::make_unique<teleop::station::StationNode>(ctx);
       });
 }

@@ -19,16 +19,17 @@ StationNode::StationNode(runtime::ServiceContext& ctx)
       model_(robots::with_mass_scale(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model),
                                       ctx.scenario.robot(cfg_.robot).mass_scale)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
-      publisher_(ctx.participant, cfg_.robot, cfg_.measured_js_topic, cfg_.measured_cp_topic, cfg_.publish_qos_profile),
-      setpoint_topic_(ctx.participant, cfg_.setpoint_cp_topic),
+      publisher_(ctx.participant, cfg_.robot, cfg_.station().measured_js_topic, cfg_.station().measured_cp_topic,
+                 cfg_.publish_qos_profile),
+      setpoint_topic_(ctx.participant, cfg_.station().setpoint_cp_topic),
       setpoint_writer_(ctx.participant, setpoint_topic_, cfg_.publish_qos_profile) {
   const auto& robot = ctx.scenario.robot(cfg_.robot);
-  const auto& law = *cfg_.local_control;
+  const auto& law = *cfg_.station().local_control;
   const auto form = law.form == config::ControlLawConfig::Form::literal ? control::PdForm::literal
                                                                          : control::PdForm::tracking;
   core_ = std::make_unique<StationCore>(*model_, runtime::simulated_friction(robot),
                                         runtime::to_joint_vector(robot.initial_q), form, gains_from(law),
-                                        control::make_reference(*cfg_.reference));
+                                        control::make_reference(*cfg_.station().reference));
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("station", model_->dof())));
 }

@@ -54,15 +54,17 @@ class RunFolder : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  /// The new service (valid until the next add_service).
-  config::ServiceConfig& add_service(const std::string& name, config::ServiceKind kind, const std::string& robot) {
+  /// A new service of `role`'s kind (config::StationConfig{}, ...) on `robot`; returns its kind's
+  /// settings (valid until the next add_service).
+  template <typename Role>
+  Role& add_service(const std::string& name, Role role, const std::string& robot) {
     config::ServiceConfig s;
     s.name = name;
-    s.kind = kind;
+    s.role = std::move(role);
     s.robot = robot;
     scenario_.services.push_back(s);
     scenario_.robots[robot].name = robot;
-    return scenario_.services.back();
+    return std::get<Role>(scenario_.services.back().role);
   }
 
   static dds::LinkImpairment delay_of(double delay_s) {
@@ -119,7 +121,7 @@ class RunFolder : public ::testing::Test {
 }  // namespace
 
 TEST_F(RunFolder, StationTipWithConstantOffsetGivesThatOffsetAsRmsAndMax) {
-  add_service("station", config::ServiceKind::station, "master");
+  add_service("station", config::StationConfig{}, "master");
   const Vector3 offset(0.0003, -0.0004, 0.0);  // 0.5 mm
   // Extra unknown columns and a different column order must not matter.
   write_csv("station", header({csv::t_ns, csv::tick, "extra", csv::tip_x, csv::tip_y, csv::tip_z, csv::ref_x, csv::ref_y, csv::ref_z, csv::joint(csv::q, 0)}), 10000, [&](int i) {
@@ -140,7 +142,7 @@ TEST_F(RunFolder, StationTipWithConstantOffsetGivesThatOffsetAsRmsAndMax) {
 }
 
 TEST_F(RunFolder, SettleWindowExcludesEarlySamples) {
-  add_service("station", config::ServiceKind::station, "master");
+  add_service("station", config::StationConfig{}, "master");
   // 10 mm error before 3 s, 1 mm after: only the 1 mm may count.
   write_csv("station", header({csv::t_ns, csv::tick, csv::ref_x, csv::ref_y, csv::ref_z, csv::tip_x, csv::tip_y, csv::tip_z}), 6000, [&](int i) {
     const double e = i < 3000 ? 0.010 : 0.001;
@@ -166,8 +168,8 @@ TEST_F(RunFolder, SettleWindowExcludesEarlySamples) {
 }
 
 TEST_F(RunFolder, PlantAgainstInterpolatedControllerReference) {
-  add_service("slave", config::ServiceKind::plant, "slave");
-  add_service("ctrl", config::ServiceKind::controller, "slave");
+  add_service("slave", config::PlantConfig{}, "slave");
+  add_service("ctrl", config::ControllerConfig{}, "slave");
   // The controller logs at 1 kHz, but its reference arrives at 250 Hz (each sample repeated 4 times,
   // same ref_seq) stamped at its source time. The reference is the circle; the plant's tip lags the
   // circle by exactly `lag` and is offset by 0.2 mm in y.
@@ -232,8 +234,8 @@ TEST(ReferenceSeries, DeduplicatesBySeqSortsByStampAndInterpolates) {
 }
 
 TEST_F(RunFolder, MissingFilesAreNamedAndDoNotThrow) {
-  add_service("slave", config::ServiceKind::plant, "slave");
-  add_service("ctrl", config::ServiceKind::controller, "slave");
+  add_service("slave", config::PlantConfig{}, "slave");
+  add_service("ctrl", config::ControllerConfig{}, "slave");
   write_csv("slave", header({csv::t_ns, csv::tick, csv::tip_x, csv::tip_y, csv::tip_z}), 10, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0";
   });
@@ -251,7 +253,7 @@ TEST_F(RunFolder, MissingFilesAreNamedAndDoNotThrow) {
 }
 
 TEST_F(RunFolder, MissingColumnAndMissingRunFolderAreClearErrors) {
-  add_service("station", config::ServiceKind::station, "master");
+  add_service("station", config::StationConfig{}, "master");
   write_csv("station", header({csv::t_ns, csv::tick, csv::tip_x, csv::tip_y, csv::tip_z}), 5, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0";
   });
@@ -276,9 +278,9 @@ TEST_F(RunFolder, RobotWithoutServiceIsExplained) {
 TEST_F(RunFolder, JointSpaceStationIsNoTipServiceItsRobotIsTrackedOnThePlant) {
   // The joint station comes first in file order but only commands the slave: the plant's tip is
   // the one tracked, and the station's CSV without master columns is no error.
-  add_service("station", config::ServiceKind::station, "slave").joint_reference = config::JointReferenceConfig{};
-  add_service("ctrl", config::ServiceKind::controller, "slave");
-  add_service("plant", config::ServiceKind::plant, "slave");
+  add_service("station", config::StationConfig{}, "slave").joint_reference = config::JointReferenceConfig{};
+  add_service("ctrl", config::ControllerConfig{}, "slave");
+  add_service("plant", config::PlantConfig{}, "slave");
   write_csv("station", header({csv::t_ns, csv::tick, csv::joint(csv::qd, 0), csv::joint(csv::qd, 1), csv::joint(csv::qd, 2), csv::joint(csv::dqd, 0), csv::joint(csv::dqd, 1), csv::joint(csv::dqd, 2)}), 10000, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0.1,0.1,-0.1,0,0,0";
   });
@@ -296,7 +298,7 @@ TEST_F(RunFolder, JointSpaceStationIsNoTipServiceItsRobotIsTrackedOnThePlant) {
 }
 
 TEST_F(RunFolder, RobotCommandedOnlyByAJointSpaceStationHasNoTrackingAndNoFileError) {
-  add_service("station", config::ServiceKind::station, "arm").joint_reference = config::JointReferenceConfig{};
+  add_service("station", config::StationConfig{}, "arm").joint_reference = config::JointReferenceConfig{};
   write_csv("station", header({csv::t_ns, csv::tick, csv::joint(csv::qd, 0), csv::joint(csv::qd, 1), csv::joint(csv::qd, 2), csv::joint(csv::dqd, 0), csv::joint(csv::dqd, 1), csv::joint(csv::dqd, 2)}), 100, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0,0,0,0";
   });
@@ -322,7 +324,7 @@ TEST_F(RunFolder, TruncatedLastRowIsSkippedAndCounted) {
 }
 
 TEST_F(RunFolder, SummaryJsonHasScenarioRunAndLoops) {
-  add_service("station", config::ServiceKind::station, "master");
+  add_service("station", config::StationConfig{}, "master");
   write_csv("station", header({csv::t_ns, csv::tick, csv::ref_x, csv::ref_y, csv::ref_z, csv::tip_x, csv::tip_y, csv::tip_z}), 4000, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0,0,0,0.002";
   });
@@ -353,9 +355,9 @@ TEST_F(RunFolder, SummaryJsonHasScenarioRunAndLoops) {
 TEST_F(RunFolder, LagErrorRemovesTheConfiguredCommandDelay) {
   // The slave follows the circle exactly 0.5 s late, the delay injected on the plant's command
   // reader: its raw error is the 0.5 s chord of the circle, its lag error zero.
-  add_service("ctrl", config::ServiceKind::controller, "slave");
-  add_service("plant", config::ServiceKind::plant, "slave").command_in.latency = delay_of(0.5);
-  add_service("station", config::ServiceKind::station, "master");
+  add_service("ctrl", config::ControllerConfig{}, "slave");
+  add_service("plant", config::PlantConfig{}, "slave").command_in.latency = delay_of(0.5);
+  add_service("station", config::StationConfig{}, "master");
   write_circle_controller("ctrl", 10000);
   write_late_plant("plant", 10000, 0.5);
   const Vector3 offset(0, 0.0005, 0);
@@ -400,8 +402,8 @@ TEST_F(RunFolder, LagErrorRemovesTheConfiguredCommandDelay) {
 TEST_F(RunFolder, LagShiftAddsTheReferenceDelayAndSkipsShiftedSamplesBeforeTheReference) {
   // The controller's reference is indexed by its source time stamp, so a delay on its reference
   // reader lies between that reference and the tip as well.
-  add_service("ctrl", config::ServiceKind::controller, "slave").reference_in.latency = delay_of(0.1);
-  add_service("plant", config::ServiceKind::plant, "slave").command_in.latency = delay_of(0.4);
+  add_service("ctrl", config::ControllerConfig{}, "slave").reference_in.latency = delay_of(0.1);
+  add_service("plant", config::PlantConfig{}, "slave").command_in.latency = delay_of(0.4);
   scenario_.analysis.settle_s = 0.2;
   write_circle_controller("ctrl", 3000);
   write_late_plant("plant", 3000, 0.5);
@@ -415,11 +417,11 @@ TEST_F(RunFolder, LagShiftAddsTheReferenceDelayAndSkipsShiftedSamplesBeforeTheRe
 }
 
 TEST_F(RunFolder, DelaySectionHasInjectedMeasuredAndEstimatedDelayPerImpairedLink) {
-  auto& ctrl = add_service("ctrl", config::ServiceKind::controller, "slave");
+  auto& ctrl = add_service("ctrl", config::ControllerConfig{}, "slave");
   ctrl.reference_in.topic = "master/measured_cp";
   ctrl.reference_in.latency = delay_of(0.1);
   ctrl.state_in.topic = "slave/measured_js";  // no latency block: no entry
-  auto& plant = add_service("plant", config::ServiceKind::plant, "slave");
+  auto& plant = add_service("plant", config::PlantConfig{}, "slave");
   plant.command_in.topic = "slave/servo_jf";
   plant.command_in.latency = delay_of(0.5);
   plant.command_in.latency->jitter = dds::LinkImpairment::Jitter::normal;
@@ -497,8 +499,8 @@ TEST_F(RunFolder, DelaySectionHasInjectedMeasuredAndEstimatedDelayPerImpairedLin
 }
 
 TEST_F(RunFolder, NoLatencyBlockGivesAnEmptyDelaySectionAndLagEqualToRaw) {
-  add_service("ctrl", config::ServiceKind::controller, "slave");
-  add_service("plant", config::ServiceKind::plant, "slave");
+  add_service("ctrl", config::ControllerConfig{}, "slave");
+  add_service("plant", config::PlantConfig{}, "slave");
   write_circle_controller("ctrl", 4000);
   write_late_plant("plant", 4000, 0.004);
   const auto j = to_json(analyse_run(scenario_, dir_, kStart));

@@ -44,7 +44,7 @@ TEST_F(ControlLawConfigTest, StateFeedbackPolePlacementKeys) {
   const Scenario s = load_scenario(write(with_control(
       "      law: state_feedback_integral\n      design: pole_placement\n      poles: exact_underdamped\n"
       "      settling_time_s: 2.5\n      overshoot: 0.3\n      band: 0.02\n      operating_point: [0.1, 0.2, 0.3]\n")));
-  const auto& law = *s.service("controller").control;
+  const auto& law = s.service("controller").controller().control;
   EXPECT_EQ(law.form, ControlLawConfig::Form::state_feedback_integral);
   EXPECT_FALSE(law.pd_gravity());
   EXPECT_STREQ(to_string(law.form), "state_feedback_integral");
@@ -65,7 +65,7 @@ TEST_F(ControlLawConfigTest, StateFeedbackDefaults) {
   text = edited("    model: phantom_omni\n    initial_q: [0, 0, 0]",
                 "    model: phantom_omni\n    initial_q: [0.1, -0.1, 0.2]", text);
   const Scenario sf_s = load_scenario(write(text));
-  const auto& sf = *sf_s.service("controller").control->state_feedback;
+  const auto& sf = *sf_s.service("controller").controller().control.state_feedback;
   EXPECT_EQ(sf.design, SF::Design::pole_placement);
   EXPECT_EQ(sf.poles, SF::Poles::critically_damped);
   EXPECT_DOUBLE_EQ(sf.settling_time_s, 1.5);
@@ -79,7 +79,7 @@ TEST_F(ControlLawConfigTest, StateFeedbackLqrKeys) {
       load_scenario(write(with_control("      law: state_feedback_integral\n      design: lqr\n      lqr:\n"
                                        "        q_position: [100, 100, 100]\n        q_velocity: [1, 1, 1]\n"
                                        "        q_integral: [1000, 1000, 2000]\n        r: [10, 10, 20]\n")));
-  const auto& sf = *sf_s.service("controller").control->state_feedback;
+  const auto& sf = *sf_s.service("controller").controller().control.state_feedback;
   EXPECT_EQ(sf.design, SF::Design::lqr);
   EXPECT_EQ(sf.lqr_q_position, (std::vector<double>{100, 100, 100}));
   EXPECT_EQ(sf.lqr_q_velocity, (std::vector<double>{1, 1, 1}));
@@ -90,7 +90,7 @@ TEST_F(ControlLawConfigTest, StateFeedbackLqrKeys) {
 TEST_F(ControlLawConfigTest, StateFeedbackGivenGains) {
   const Scenario sf_s = load_scenario(
       write(with_control("      law: state_feedback_integral\n" + kGains3x9 + "      operating_point: [0, 0.1, 0]\n")));
-  const auto& sf = *sf_s.service("controller").control->state_feedback;
+  const auto& sf = *sf_s.service("controller").controller().control.state_feedback;
   EXPECT_EQ(sf.design, SF::Design::given);
   ASSERT_EQ(sf.gains.size(), 3u);
   for (const auto& row : sf.gains) EXPECT_EQ(row.size(), 9u);
@@ -102,7 +102,7 @@ TEST_F(ControlLawConfigTest, StateFeedbackGivenGains) {
 TEST_F(ControlLawConfigTest, ComputedTorqueKeys) {
   const Scenario by_ts_s =
       load_scenario(write(with_control("      law: computed_torque\n      settling_time_s: 0.4\n")));
-  const auto& by_ts = *by_ts_s.service("controller").control;
+  const auto& by_ts = by_ts_s.service("controller").controller().control;
   EXPECT_EQ(by_ts.form, ControlLawConfig::Form::computed_torque);
   ASSERT_TRUE(by_ts.computed_torque.has_value());
   EXPECT_DOUBLE_EQ(by_ts.computed_torque->settling_time_s, 0.4);
@@ -112,25 +112,26 @@ TEST_F(ControlLawConfigTest, ComputedTorqueKeys) {
   const Scenario banded_s =
       load_scenario(write(with_control("      law: computed_torque\n      settling_time_s: 0.4\n"
                                        "      band: 0.02\n")));
-  const auto& banded = *banded_s.service("controller").control->computed_torque;
+  const auto& banded = *banded_s.service("controller").controller().control.computed_torque;
   EXPECT_DOUBLE_EQ(banded.band, 0.02);
 
   const Scenario explicit_gains_s =
       load_scenario(write(with_control("      law: computed_torque\n      kp: [100, 200, 300]\n"
                                        "      kd: [20, 0, 30]\n")));
-  const auto& explicit_gains = *explicit_gains_s.service("controller").control->computed_torque;
+  const auto& explicit_gains = *explicit_gains_s.service("controller").controller().control.computed_torque;
   EXPECT_DOUBLE_EQ(explicit_gains.settling_time_s, 0.0);
   EXPECT_EQ(explicit_gains.kp_per_s2, (std::vector<double>{100, 200, 300}));
   EXPECT_EQ(explicit_gains.kd_per_s, (std::vector<double>{20, 0, 30}));
 }
 
 TEST_F(ControlLawConfigTest, ReferenceSpace) {
-  EXPECT_EQ(load_scenario(write(kBase)).service("controller").reference_space, ServiceConfig::ReferenceSpace::task);
+  EXPECT_EQ(load_scenario(write(kBase)).service("controller").controller().reference_space,
+            ControllerConfig::ReferenceSpace::task);
   // Any JointState topic that is written can be a joint-space reference (a joint station's
   // setpoint_js: tests/unit/config/joint_station_config_test.cpp), with its QoS checked.
   const Scenario s = load_scenario(write(with_reference("      space: joint\n      topic: master/measured_js\n")));
-  const auto& c = s.service("controller");
-  EXPECT_EQ(c.reference_space, ServiceConfig::ReferenceSpace::joint);
+  const auto& c = s.service("controller").controller();
+  EXPECT_EQ(c.reference_space, ControllerConfig::ReferenceSpace::joint);
   EXPECT_EQ(c.reference_in.topic, "master/measured_js");
   EXPECT_DOUBLE_EQ(c.reference_scale, 1.0);
   EXPECT_FALSE(c.reference_offset_home);

@@ -41,19 +41,19 @@ TEST_F(DelayConfigTest, EstimatorLinksTakeTheProbedReadersLatency) {
                                           "        return: {service: plant, topic: slave/servo_jf}\n"));
   const Scenario s = load_scenario(write(text));
   const auto& e = s.service("delay_estimator");
-  EXPECT_EQ(e.kind, ServiceKind::delay_estimator);
+  EXPECT_EQ(e.kind(), ServiceKind::delay_estimator);
   EXPECT_TRUE(e.robot.empty());
   EXPECT_EQ(e.publish_qos, "telemetry");
-  ASSERT_TRUE(e.estimator.has_value());
-  EXPECT_DOUBLE_EQ(e.estimator->window_s, 0.5);
-  EXPECT_EQ(e.estimator->clock_probe_every, 10);
-  ASSERT_EQ(e.estimator->links.size(), 2u);
-  const auto& cmd = e.estimator->links[0];
+  const auto& est = e.delay_estimator();
+  EXPECT_DOUBLE_EQ(est.window_s, 0.5);
+  EXPECT_EQ(est.clock_probe_every, 10);
+  ASSERT_EQ(est.links.size(), 2u);
+  const auto& cmd = est.links[0];
   EXPECT_EQ(cmd.name, "cmd");
   EXPECT_EQ(cmd.responder, "plant");
   ASSERT_TRUE(cmd.forward_latency.has_value());
   EXPECT_DOUBLE_EQ(cmd.forward_latency->delay_s, 0.5);
-  const auto& state = e.estimator->links[1];
+  const auto& state = est.links[1];
   EXPECT_FALSE(state.forward_latency.has_value());
   ASSERT_TRUE(state.return_latency.has_value());
   EXPECT_DOUBLE_EQ(state.return_latency->delay_s, 0.5);
@@ -80,7 +80,7 @@ TEST_F(DelayConfigTest, PredictorBlockParsesAndChecksItsEstimator) {
       "      mode: incremental_trapezoid\n      horizon_s: 0.05\n"
       "      horizon_from: {estimator: delay_estimator, link: cmd, statistic: p50}\n      use_state_age: false\n";
   const Scenario s = load_scenario(write(with_predictor(block, with_estimator(kCommandLink))));
-  const auto& p = s.service("controller").predictor;
+  const auto& p = s.service("controller").controller().predictor;
   ASSERT_TRUE(p.has_value());
   EXPECT_EQ(p->mode, "incremental_trapezoid");
   EXPECT_DOUBLE_EQ(p->horizon_s, 0.05);
@@ -112,7 +112,7 @@ TEST_F(DelayConfigTest, LatencyStepsClockOffsetAndMassScale) {
   text = edited("    command_timeout_s: 0.05\n", "    command_timeout_s: 0.05\n    clock_offset_s: 0.03\n", text);
   text = edited("    model: phantom_omni\n", "    model: phantom_omni\n    mass_scale: 1.05\n", text);
   const Scenario s = load_scenario(write(text));
-  const auto& l = *s.service("plant").command_in.latency;
+  const auto& l = *s.service("plant").plant().command_in.latency;
   ASSERT_EQ(l.delay_steps.size(), 2u);
   EXPECT_DOUBLE_EQ(l.delay_at(3.9), 0.05);
   EXPECT_DOUBLE_EQ(l.delay_at(4.0), 0.2);

@@ -41,12 +41,13 @@ using JointStationConfigTest = test_data::ScenarioFileTest;
 TEST_F(JointStationConfigTest, StepIsParsedAndTheStationCommandsTheRobotWithoutSimulatingIt) {
   // The plant simulates the slave; the joint station beside it is no second simulator.
   const Scenario s = load_scenario(write(joint()));
-  const auto& st = s.service("joint_station");
-  EXPECT_EQ(st.kind, ServiceKind::station);
-  EXPECT_EQ(st.robot, "slave");
-  EXPECT_FALSE(st.simulates_robot());
+  const auto& svc = s.service("joint_station");
+  EXPECT_EQ(svc.kind(), ServiceKind::station);
+  EXPECT_EQ(svc.robot, "slave");
+  EXPECT_FALSE(svc.simulates_robot());
   EXPECT_TRUE(s.service("station").simulates_robot());
   EXPECT_TRUE(s.service("plant").simulates_robot());
+  const auto& st = svc.station();
   ASSERT_TRUE(st.joint_reference.has_value());
   EXPECT_FALSE(st.reference.has_value());
   EXPECT_FALSE(st.local_control.has_value());
@@ -61,8 +62,8 @@ TEST_F(JointStationConfigTest, StepIsParsedAndTheStationCommandsTheRobotWithoutS
   EXPECT_TRUE(st.measured_cp_topic.empty());
   EXPECT_TRUE(st.setpoint_cp_topic.empty());
   // The task-space station is unchanged.
-  EXPECT_FALSE(s.service("station").joint_reference.has_value());
-  EXPECT_TRUE(s.service("station").setpoint_js_topic.empty());
+  EXPECT_FALSE(s.service("station").station().joint_reference.has_value());
+  EXPECT_TRUE(s.service("station").station().setpoint_js_topic.empty());
 }
 
 TEST_F(JointStationConfigTest, StartDefaultsToTheInitialPostureAndTimeToZero) {
@@ -71,7 +72,7 @@ TEST_F(JointStationConfigTest, StartDefaultsToTheInitialPostureAndTimeToZero) {
   text = edited("    model: phantom_omni\n    initial_q: [0, 0, 0]", "    model: phantom_omni\n    initial_q: [0.2, 0.1, -0.1]",
                 text);
   const Scenario s = load_scenario(write(text));
-  const auto& r = *s.service("joint_station").joint_reference;
+  const auto& r = *s.service("joint_station").station().joint_reference;
   EXPECT_EQ(r.start_rad, (std::vector<double>{0.2, 0.1, -0.1}));
   EXPECT_DOUBLE_EQ(r.time_s, 0.0);
 }
@@ -80,7 +81,7 @@ TEST_F(JointStationConfigTest, RampWithDurationAndAnExplicitTopic) {
   auto text = joint("      type: step\n", "      type: ramp\n      duration_s: 2.5\n");
   text = edited("      time_s: 1.0\n", "      time_s: 0.5\n    setpoint_js_topic: arm/qd\n", text);
   const Scenario s = load_scenario(write(text));
-  const auto& st = s.service("joint_station");
+  const auto& st = s.service("joint_station").station();
   const auto& r = *st.joint_reference;
   EXPECT_EQ(r.type, JointReferenceConfig::Type::ramp);
   EXPECT_DOUBLE_EQ(r.time_s, 0.5);
@@ -93,7 +94,7 @@ TEST_F(JointStationConfigTest, CsvFileRelativeToTheScenario) {
   const auto text = joint("      type: step\n      start: [0, 0, 0]\n      target: [0.1, 0.1, -0.1]\n      time_s: 1.0\n",
                           "      type: csv\n      file: q.csv\n");
   const Scenario s = load_scenario(write(text));
-  const auto& r = *s.service("joint_station").joint_reference;
+  const auto& r = *s.service("joint_station").station().joint_reference;
   EXPECT_EQ(r.type, JointReferenceConfig::Type::csv);
   EXPECT_EQ(r.csv_path, dir_.path() / "q.csv");
 }
@@ -101,11 +102,12 @@ TEST_F(JointStationConfigTest, CsvFileRelativeToTheScenario) {
 TEST_F(JointStationConfigTest, ExplicitTaskSpaceIsTheDefault) {
   const auto text = edited("    reference:\n      type: circle\n", "    reference:\n      space: task\n      type: circle\n");
   const Scenario s = load_scenario(write(text));
-  const auto& st = s.service("station");
+  const auto& svc = s.service("station");
+  const auto& st = svc.station();
   ASSERT_TRUE(st.reference.has_value());
   EXPECT_EQ(st.reference->type, ReferenceConfig::Type::circle);
   EXPECT_FALSE(st.joint_reference.has_value());
-  EXPECT_TRUE(st.simulates_robot());
+  EXPECT_TRUE(svc.simulates_robot());
 }
 
 // ------------------------------------------------------------------------------- bad inputs

@@ -25,9 +25,9 @@ using LatencyConfigTest = test_data::ScenarioFileTest;
 
 TEST_F(LatencyConfigTest, AbsentMeansNoImpairment) {
   const Scenario s = load_scenario(write(kBase));
-  EXPECT_FALSE(s.service("plant").command_in.latency.has_value());
-  EXPECT_FALSE(s.service("controller").state_in.latency.has_value());
-  EXPECT_FALSE(s.service("controller").reference_in.latency.has_value());
+  EXPECT_FALSE(s.service("plant").plant().command_in.latency.has_value());
+  EXPECT_FALSE(s.service("controller").controller().state_in.latency.has_value());
+  EXPECT_FALSE(s.service("controller").controller().reference_in.latency.has_value());
 }
 
 TEST_F(LatencyConfigTest, FullBlockParses) {
@@ -37,7 +37,7 @@ TEST_F(LatencyConfigTest, FullBlockParses) {
       "        loss_probability: 0.01\n"
       "        seed: 1234\n"
       "        preserve_order: false\n")));
-  const auto& l = s.service("plant").command_in.latency;
+  const auto& l = s.service("plant").plant().command_in.latency;
   ASSERT_TRUE(l.has_value());
   EXPECT_DOUBLE_EQ(l->delay_s, 0.5);
   EXPECT_EQ(l->jitter, Jitter::normal);
@@ -45,12 +45,12 @@ TEST_F(LatencyConfigTest, FullBlockParses) {
   EXPECT_DOUBLE_EQ(l->loss_probability, 0.01);
   EXPECT_EQ(l->seed, 1234u);
   EXPECT_FALSE(l->preserve_order);
-  EXPECT_EQ(s.service("plant").command_in.topic, "slave/servo_jf");
+  EXPECT_EQ(s.service("plant").plant().command_in.topic, "slave/servo_jf");
 }
 
 TEST_F(LatencyConfigTest, DefaultsOfAnEmptyishBlock) {
   const Scenario s = load_scenario(write(with_command_latency("        delay_s: 0.01\n")));
-  const auto& l = s.service("plant").command_in.latency;
+  const auto& l = s.service("plant").plant().command_in.latency;
   ASSERT_TRUE(l.has_value());
   EXPECT_DOUBLE_EQ(l->delay_s, 0.01);
   EXPECT_EQ(l->jitter, Jitter::none);
@@ -66,7 +66,7 @@ TEST_F(LatencyConfigTest, ControllerStateAndReferenceLinks) {
   text = edited("      offset_m: home\n", "      offset_m: home\n      latency:\n        delay_s: 0.25\n"
                 "        jitter: {type: uniform, s: 0.01}\n", text);
   const Scenario s = load_scenario(write(text));
-  const auto& c = s.service("controller");
+  const auto& c = s.service("controller").controller();
   ASSERT_TRUE(c.state_in.latency && c.reference_in.latency);
   EXPECT_DOUBLE_EQ(c.state_in.latency->delay_s, 0.005);
   EXPECT_DOUBLE_EQ(c.reference_in.latency->delay_s, 0.25);

@@ -28,7 +28,7 @@ TEST_F(QosConfigTest, OverridesOfAProfileAreParsedAndResolved) {
   const Scenario s = load_scenario(write(with_command_qos(
       "        profile: control\n        history: {kind: keep_last, depth: 4}\n        deadline_s: none\n"
       "        liveliness: {kind: automatic, lease_s: none}\n        latency_budget_s: 0.001\n")));
-  const LinkConfig& link = s.service("plant").command_in;
+  const LinkConfig& link = s.service("plant").plant().command_in;
   EXPECT_EQ(link.qos, "control");
   EXPECT_EQ(link.qos_profile.name, "control");
   EXPECT_EQ(link.qos_profile.reliability, dds::Reliability::best_effort);  // the profile's, not overridden
@@ -38,7 +38,8 @@ TEST_F(QosConfigTest, OverridesOfAProfileAreParsedAndResolved) {
   EXPECT_FALSE(link.qos_profile.liveliness_lease_s.has_value());
   EXPECT_DOUBLE_EQ(link.qos_profile.latency_budget_s, 0.001);
   // A plain name still works and resolves to the registry's profile.
-  EXPECT_EQ(s.service("controller").state_in.qos_profile.deadline_s, dds::qos_profile("control").deadline_s);
+  EXPECT_EQ(s.service("controller").controller().state_in.qos_profile.deadline_s,
+            dds::qos_profile("control").deadline_s);
 }
 
 TEST_F(QosConfigTest, PublishQosOverrideKeepAllAndAStricterDeadlineOfferIsAccepted) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -103,9 +104,9 @@ TEST(ScenarioSeed, Seed002Exp2LoadsWithExpectedValues) {
   EXPECT_EQ(s.services[0].name, "station");
   EXPECT_EQ(s.services[1].name, "controller");
   EXPECT_EQ(s.services[2].name, "plant");
-  EXPECT_EQ(s.services[0].kind, ServiceKind::station);
-  EXPECT_EQ(s.services[1].kind, ServiceKind::controller);
-  EXPECT_EQ(s.services[2].kind, ServiceKind::plant);
+  EXPECT_EQ(s.services[0].kind(), ServiceKind::station);
+  EXPECT_EQ(s.services[1].kind(), ServiceKind::controller);
+  EXPECT_EQ(s.services[2].kind(), ServiceKind::plant);
 
   const auto& station = s.service("station");
   EXPECT_EQ(station.robot, "master");
@@ -113,40 +114,42 @@ TEST(ScenarioSeed, Seed002Exp2LoadsWithExpectedValues) {
   EXPECT_EQ(station.publish_qos, "control");
   EXPECT_EQ(station.realtime_priority, 30);
   EXPECT_DOUBLE_EQ(station.phase_s, 0.0006);
-  ASSERT_TRUE(station.reference.has_value());
-  EXPECT_EQ(station.reference->type, ReferenceConfig::Type::circle);
-  EXPECT_DOUBLE_EQ(station.reference->radius_m, 0.035);
-  EXPECT_DOUBLE_EQ(station.reference->period_s, 6.0);
-  EXPECT_EQ(station.reference->plane, "xz");
-  EXPECT_EQ(station.reference->center_m, Vector3::Zero());
-  ASSERT_TRUE(station.local_control.has_value());
-  EXPECT_EQ(station.local_control->form, ControlLawConfig::Form::tracking);
+  const auto& st = station.station();
+  ASSERT_TRUE(st.reference.has_value());
+  EXPECT_EQ(st.reference->type, ReferenceConfig::Type::circle);
+  EXPECT_DOUBLE_EQ(st.reference->radius_m, 0.035);
+  EXPECT_DOUBLE_EQ(st.reference->period_s, 6.0);
+  EXPECT_EQ(st.reference->plane, "xz");
+  EXPECT_EQ(st.reference->center_m, Vector3::Zero());
+  ASSERT_TRUE(st.local_control.has_value());
+  EXPECT_EQ(st.local_control->form, ControlLawConfig::Form::tracking);
   // Gains are tuned in the file (docs/scenario.md); here only their shape and sign.
-  expect_gains(*station.local_control);
-  EXPECT_EQ(station.measured_js_topic, "master/measured_js");
-  EXPECT_EQ(station.measured_cp_topic, "master/measured_cp");
-  EXPECT_EQ(station.setpoint_cp_topic, "master/setpoint_cp");
+  expect_gains(*st.local_control);
+  EXPECT_EQ(st.measured_js_topic, "master/measured_js");
+  EXPECT_EQ(st.measured_cp_topic, "master/measured_cp");
+  EXPECT_EQ(st.setpoint_cp_topic, "master/setpoint_cp");
 
   const auto& controller = s.service("controller");
   EXPECT_EQ(controller.robot, "slave");
-  ASSERT_TRUE(controller.control.has_value());
-  EXPECT_EQ(controller.control->form, ControlLawConfig::Form::tracking);
-  expect_gains(*controller.control);
-  EXPECT_EQ(controller.reference_in.topic, "master/measured_cp");
-  EXPECT_EQ(controller.reference_in.qos, "control");
-  EXPECT_DOUBLE_EQ(controller.reference_scale, 1.0);
-  EXPECT_TRUE(controller.reference_offset_home);
-  EXPECT_EQ(controller.state_in.topic, "slave/measured_js");
-  EXPECT_EQ(controller.command_topic, "slave/servo_jf");  // default "<robot>/servo_jf"
+  const auto& ctrl = controller.controller();
+  EXPECT_EQ(ctrl.control.form, ControlLawConfig::Form::tracking);
+  expect_gains(ctrl.control);
+  EXPECT_EQ(ctrl.reference_in.topic, "master/measured_cp");
+  EXPECT_EQ(ctrl.reference_in.qos, "control");
+  EXPECT_DOUBLE_EQ(ctrl.reference_scale, 1.0);
+  EXPECT_TRUE(ctrl.reference_offset_home);
+  EXPECT_EQ(ctrl.state_in.topic, "slave/measured_js");
+  EXPECT_EQ(ctrl.command_topic, "slave/servo_jf");  // default "<robot>/servo_jf"
 
   const auto& plant = s.service("plant");
   EXPECT_EQ(plant.robot, "slave");
-  EXPECT_EQ(plant.command_in.topic, "slave/servo_jf");
-  EXPECT_EQ(plant.command_in.qos, "control");
-  EXPECT_DOUBLE_EQ(plant.command_timeout_s, 0.05);
-  EXPECT_EQ(plant.measured_js_topic, "slave/measured_js");
-  EXPECT_TRUE(plant.safe_stop_damping_nms_per_rad.empty());
-  EXPECT_TRUE(plant.safe_stop_stiffness_nm_per_rad.empty());
+  const auto& pl = plant.plant();
+  EXPECT_EQ(pl.command_in.topic, "slave/servo_jf");
+  EXPECT_EQ(pl.command_in.qos, "control");
+  EXPECT_DOUBLE_EQ(pl.command_timeout_s, 0.05);
+  EXPECT_EQ(pl.measured_js_topic, "slave/measured_js");
+  EXPECT_TRUE(pl.safe_stop_damping_nms_per_rad.empty());
+  EXPECT_TRUE(pl.safe_stop_stiffness_nm_per_rad.empty());
 }
 
 TEST_F(ScenarioTest, DefaultsWhenOmitted) {
@@ -154,7 +157,7 @@ TEST_F(ScenarioTest, DefaultsWhenOmitted) {
   auto text = edited("    command_timeout_s: 0.05\n", "");
   text = edited("analysis:\n  settle_s: 3\n", "", text);
   const Scenario s = load_scenario(write(text));
-  EXPECT_DOUBLE_EQ(s.service("plant").command_timeout_s, 0.05);
+  EXPECT_DOUBLE_EQ(s.service("plant").plant().command_timeout_s, 0.05);
   EXPECT_DOUBLE_EQ(s.analysis.settle_s, 3.0);
   EXPECT_FALSE(s.domain_id.has_value());
   EXPECT_EQ(s.service("plant").realtime_priority, 0);  // normal scheduling unless asked for
@@ -173,10 +176,10 @@ TEST_F(ScenarioTest, ExplicitOffsetDomainAndCsvReference) {
   text = edited(kStationReference, "    reference:\n      type: csv\n      file: path.csv\n", text);
   const Scenario s = load_scenario(write(text));
   EXPECT_EQ(s.domain_id, 7);
-  const auto& c = s.service("controller");
+  const auto& c = s.service("controller").controller();
   EXPECT_FALSE(c.reference_offset_home);
   EXPECT_EQ(c.reference_offset_m, Vector3(0.01, -0.02, 0.03));
-  const auto& ref = *s.service("station").reference;
+  const auto& ref = *s.service("station").station().reference;
   EXPECT_EQ(ref.type, ReferenceConfig::Type::csv);
   // Relative to the scenario file's folder.
   EXPECT_EQ(ref.csv_path, dir_.path() / "path.csv");
@@ -186,6 +189,18 @@ TEST_F(ScenarioTest, ServiceLookupOfUnknownNameThrows) {
   const Scenario s = load_scenario(write(kBase));
   EXPECT_THROW(s.service("nope"), ScenarioError);
   EXPECT_THROW(s.robot("nope"), ScenarioError);
+}
+
+TEST_F(ScenarioTest, KindSettingsOfAnotherKindThrowNamingTheServiceAndItsKind) {
+  const Scenario s = load_scenario(write(kBase));
+  EXPECT_NO_THROW(s.service("plant").plant());
+  try {
+    s.service("plant").controller();
+    FAIL() << "no exception";
+  } catch (const std::logic_error& e) {
+    EXPECT_STREQ(e.what(), "service 'plant' is a plant, not a controller");
+  }
+  EXPECT_THROW(s.service("station").delay_estimator(), std::logic_error);
 }
 
 // ------------------------------------------------------------------------------- bad inputs

@@ -65,10 +65,12 @@ class LauncherRun : public ::testing::Test {
   }
   void TearDown() override { runtime::clear_stop(); }
 
-  void add(const std::string& name, config::ServiceKind kind, const std::string& robot) {
+  /// A service of `role`'s kind (config::StationConfig{}, ...) on `robot`.
+  template <typename Role>
+  void add(const std::string& name, Role role, const std::string& robot) {
     config::ServiceConfig s;
     s.name = name;
-    s.kind = kind;
+    s.role = std::move(role);
     s.robot = robot;
     scenario_.services.push_back(s);
     scenario_.robots[robot].name = robot;

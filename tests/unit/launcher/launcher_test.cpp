@@ -18,7 +18,7 @@ using namespace teleop::launcher::test;
 namespace fs = std::filesystem;
 
 TEST_F(LauncherRun, CompletedRunWritesSummaryAndScenarioCopy) {
-  add("station", config::ServiceKind::station, "master");
+  add("station", config::StationConfig{}, "master");
   ASSERT_EQ(run(), kExitOk) << err_.str() << out_.str();
   EXPECT_EQ(pub_.starts, 1);
   EXPECT_EQ(pub_.duration_s, 0.5);
@@ -40,8 +40,8 @@ TEST_F(LauncherRun, CompletedRunWritesSummaryAndScenarioCopy) {
 }
 
 TEST_F(LauncherRun, CrashingServiceStopsTheOthersAndIsReported) {
-  add("long", config::ServiceKind::station, "master");
-  add("crash", config::ServiceKind::plant, "slave");
+  add("long", config::StationConfig{}, "master");
+  add("crash", config::PlantConfig{}, "slave");
   scenario_.duration_s = 30;
   EXPECT_EQ(run(), kExitFailure);
   const std::string err = err_.str();
@@ -57,8 +57,8 @@ TEST_F(LauncherRun, CrashingServiceStopsTheOthersAndIsReported) {
 }
 
 TEST_F(LauncherRun, NonZeroExitIsReported) {
-  add("long", config::ServiceKind::station, "master");
-  add("exit3", config::ServiceKind::controller, "master");
+  add("long", config::StationConfig{}, "master");
+  add("exit3", config::ControllerConfig{}, "master");
   scenario_.duration_s = 30;
   EXPECT_EQ(run(), kExitFailure);
   EXPECT_NE(err_.str().find("service 'exit3' failed: exit code 3"), std::string::npos) << err_.str();
@@ -67,8 +67,8 @@ TEST_F(LauncherRun, NonZeroExitIsReported) {
 }
 
 TEST_F(LauncherRun, ServiceThatNeverGetsReadyTimesOut) {
-  add("long", config::ServiceKind::station, "master");
-  add("never", config::ServiceKind::plant, "slave");
+  add("long", config::StationConfig{}, "master");
+  add("never", config::PlantConfig{}, "slave");
   opt_.ready_timeout_s = 1.0;
   EXPECT_EQ(run(), kExitFailure);
   const std::string err = err_.str();
@@ -81,7 +81,7 @@ TEST_F(LauncherRun, ServiceThatNeverGetsReadyTimesOut) {
 }
 
 TEST_F(LauncherRun, ServiceThatIgnoresStopAndSigtermIsKilled) {
-  add("stubborn", config::ServiceKind::station, "master");
+  add("stubborn", config::StationConfig{}, "master");
   scenario_.duration_s = 0.2;
   opt_.stop_grace_s = 0.3;
   opt_.kill_grace_s = 0.5;
@@ -92,8 +92,8 @@ TEST_F(LauncherRun, ServiceThatIgnoresStopAndSigtermIsKilled) {
 }
 
 TEST_F(LauncherRun, InterruptStopsEverythingAndReturns130) {
-  add("long", config::ServiceKind::station, "master");
-  add("long2", config::ServiceKind::plant, "slave");
+  add("long", config::StationConfig{}, "master");
+  add("long2", config::PlantConfig{}, "slave");
   scenario_.duration_s = 30;
   std::thread ctrl_c([] {
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
@@ -110,7 +110,7 @@ TEST_F(LauncherRun, InterruptStopsEverythingAndReturns130) {
 }
 
 TEST_F(LauncherRun, MissingServiceExecutableFailsBeforeStartingAnything) {
-  add("station", config::ServiceKind::station, "master");
+  add("station", config::StationConfig{}, "master");
   fs::remove(bin_ / "teleop_station");
   EXPECT_EQ(run(), kExitFailure);
   EXPECT_NE(err_.str().find("teleop_station"), std::string::npos) << err_.str();

@@ -19,7 +19,7 @@ using RunSessionSteps = LauncherRun;
 }  // namespace
 
 TEST_F(RunSessionSteps, StepsInOrderCompleteARun) {
-  add("station", config::ServiceKind::station, "master");
+  add("station", config::StationConfig{}, "master");
   RunSession s(scenario_, opt_, fake_publisher(), out_, err_);
   ASSERT_FALSE(s.prepare()) << err_.str();
   EXPECT_TRUE(s.supervisor().children().empty());  // prepare starts nothing
@@ -46,8 +46,8 @@ TEST_F(RunSessionSteps, StepsInOrderCompleteARun) {
 }
 
 TEST_F(RunSessionSteps, PrepareNamesTheServiceWhoseExecutableIsMissing) {
-  add("station", config::ServiceKind::station, "master");
-  add("plant", config::ServiceKind::plant, "slave");
+  add("station", config::StationConfig{}, "master");
+  add("plant", config::PlantConfig{}, "slave");
   fs::remove(bin_ / "teleop_plant");
   RunSession s(scenario_, opt_, fake_publisher(), out_, err_);
   const auto f = s.prepare();
@@ -61,7 +61,7 @@ TEST_F(RunSessionSteps, PrepareNamesTheServiceWhoseExecutableIsMissing) {
 }
 
 TEST_F(RunSessionSteps, PrepareRefusesABadDomainAsAConfigurationError) {
-  add("station", config::ServiceKind::station, "master");
+  add("station", config::StationConfig{}, "master");
   opt_.domain = 300;
   RunSession s(scenario_, opt_, fake_publisher(), out_, err_);
   const auto f = s.prepare();
@@ -72,8 +72,8 @@ TEST_F(RunSessionSteps, PrepareRefusesABadDomainAsAConfigurationError) {
 }
 
 TEST_F(RunSessionSteps, AwaitReadyNamesTheServiceThatNeverGetsReady) {
-  add("long", config::ServiceKind::station, "master");
-  add("never", config::ServiceKind::plant, "slave");
+  add("long", config::StationConfig{}, "master");
+  add("never", config::PlantConfig{}, "slave");
   opt_.ready_timeout_s = 1.0;
   RunSession s(scenario_, opt_, fake_publisher(), out_, err_);
   ASSERT_FALSE(s.prepare());
@@ -92,7 +92,7 @@ TEST_F(RunSessionSteps, AwaitReadyNamesTheServiceThatNeverGetsReady) {
 // The only service crashes: the poll that sees it exit ends the loop, and the crash must still be reported
 // (before the run session, such a run ended as "completed").
 TEST_F(RunSessionSteps, SuperviseReportsACrashOfTheOnlyService) {
-  add("crash_before", config::ServiceKind::plant, "slave");
+  add("crash_before", config::PlantConfig{}, "slave");
   RunSession s(scenario_, opt_, fake_publisher(), out_, err_);
   ASSERT_FALSE(s.prepare());
   ASSERT_FALSE(s.spawn());
@@ -113,7 +113,7 @@ TEST_F(RunSessionSteps, SuperviseReportsACrashOfTheOnlyService) {
 }
 
 TEST_F(RunSessionSteps, SuperviseReportsAnInterruptAsItsOwnExitCode) {
-  add("long", config::ServiceKind::station, "master");
+  add("long", config::StationConfig{}, "master");
   scenario_.duration_s = 30;
   RunSession s(scenario_, opt_, fake_publisher(), out_, err_);
   ASSERT_FALSE(s.prepare());
@@ -133,7 +133,7 @@ TEST_F(RunSessionSteps, SuperviseReportsAnInterruptAsItsOwnExitCode) {
 }
 
 TEST_F(RunSessionSteps, DestroyingASessionLeavesNoProcess) {
-  add("long", config::ServiceKind::station, "master");
+  add("long", config::StationConfig{}, "master");
   {
     RunSession s(scenario_, opt_, fake_publisher(), out_, err_);
     ASSERT_FALSE(s.prepare());

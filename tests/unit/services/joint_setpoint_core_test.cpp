@@ -63,9 +63,9 @@ services:
 )");
   const auto scenario = config::load_scenario(file);
   const auto& cfg = scenario.service("station");
-  ASSERT_TRUE(cfg.joint_reference.has_value());
+  ASSERT_TRUE(cfg.station().joint_reference.has_value());
   const auto model = robots::make_robot_model(scenario.robot(cfg.robot).model);
-  JointSetpointCore core(control::make_joint_reference(*cfg.joint_reference, *model));
+  JointSetpointCore core(control::make_joint_reference(*cfg.station().joint_reference, *model));
   core.step(0.999);
   EXPECT_EQ(core.qd(), joints(0.05, 0, 0));  // start defaults to the robot's initial_q
   core.step(1.0);

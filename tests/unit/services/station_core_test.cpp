@@ -43,7 +43,7 @@ TrackingResult run_station(control::PdForm form, const control::PdGains& gains) 
   const auto& robot = scenario.robot(cfg.robot);
   const auto model = robots::make_robot_model(robot.model);
   StationCore core(*model, runtime::simulated_friction(robot), runtime::to_joint_vector(robot.initial_q), form, gains,
-                   control::make_reference(*cfg.reference));
+                   control::make_reference(*cfg.station().reference));
   const double dt = 1.0 / cfg.rate_hz;
   const auto ticks = static_cast<int>(std::lround(scenario.duration_s * cfg.rate_hz));
   TrackingResult r;
@@ -68,7 +68,7 @@ TrackingResult run_station(control::PdForm form, const control::PdGains& gains) 
 
 /// The seed file's own station law and gains.
 TrackingResult run_seed_defaults() {
-  const auto& law = *seed().service("station").local_control;
+  const auto& law = *seed().service("station").station().local_control;
   const auto form = law.form == config::ControlLawConfig::Form::literal ? control::PdForm::literal
                                                                          : control::PdForm::tracking;
   return run_station(form, {runtime::to_joint_vector(law.kp_nm_per_rad), runtime::to_joint_vector(law.kd_nms_per_rad)});
@@ -83,13 +83,13 @@ TEST(StationCore, SeedScenarioIsTheOneTheseTestsAssume) {
   const auto& s = seed();
   const auto& cfg = s.service("station");
   EXPECT_EQ(s.robot(cfg.robot).model, "phantom_premium");
-  ASSERT_TRUE(cfg.reference.has_value());
-  EXPECT_EQ(cfg.reference->type, config::ReferenceConfig::Type::circle);
+  ASSERT_TRUE(cfg.station().reference.has_value());
+  EXPECT_EQ(cfg.station().reference->type, config::ReferenceConfig::Type::circle);
   EXPECT_DOUBLE_EQ(cfg.rate_hz, 1000.0);
   EXPECT_DOUBLE_EQ(s.duration_s, 10.0);
   EXPECT_DOUBLE_EQ(s.analysis.settle_s, 3.0);
-  ASSERT_TRUE(cfg.local_control.has_value());
-  EXPECT_EQ(cfg.local_control->form, config::ControlLawConfig::Form::tracking);
+  ASSERT_TRUE(cfg.station().local_control.has_value());
+  EXPECT_EQ(cfg.station().local_control->form, config::ControlLawConfig::Form::tracking);
 }
 
 TEST(StationCore, FirstStepReportsTheInitialState) {
