@@ -22,7 +22,7 @@ namespace teleop::config::schema {
 namespace {
 
 using Kind = ServiceKind;
-using Space = ServiceConfig::ReferenceSpace;
+using Space = ControllerConfig::ReferenceSpace;
 
 std::vector<double> values(const Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -218,7 +218,7 @@ std::vector<Node> plant_keys() {
   return {link("command", "<robot>/servo_jf", "the effort command reader", plant),
           topic("measured_js_topic", "measured_js", {plant}),
           topic("measured_cp_topic", "measured_cp", {plant}),
-          {.key = "command_timeout_s", .type = Type::number, .fallback = ServiceConfig{}.command_timeout_s, .unit = "s",
+          {.key = "command_timeout_s", .type = Type::number, .fallback = PlantConfig{}.command_timeout_s, .unit = "s",
            .range = "> 0", .meaning = "no valid command for longer: safe stop", .when = {plant}},
           {.key = "safe_stop", .type = Type::mapping,
            .default_note = "a damping of 0.01 N m s/rad per joint, no stiffness",
@@ -269,7 +269,7 @@ Node predictor() {
 
 std::vector<Node> controller_keys() {
   const When controller = kind_is({Kind::controller});
-  const ServiceConfig d;
+  const ControllerConfig d;
   const When task_ref = is("space", {Space::task});
   Node reference{
       .key = "reference", .type = Type::mapping, .required = true, .meaning = "the reference reader",
@@ -294,7 +294,7 @@ std::vector<Node> controller_keys() {
 
 std::vector<Node> delay_estimator_keys() {
   const When estimator = kind_is({Kind::delay_estimator});
-  const DelayEstimatorSettings d;
+  const DelayEstimatorConfig d;
   return {{.key = "window_s", .type = Type::number, .fallback = d.window_s, .unit = "s", .range = "(0, 60]",
            .meaning = "sliding window of the statistics", .when = {estimator}},
           {.key = "clock_probe_every", .type = Type::integer, .fallback = static_cast<double>(d.clock_probe_every),
