@@ -306,11 +306,16 @@ VectorXcd uncontrollable_modes(const MatrixXd& A, const MatrixXd& B, double tol)
   const VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(A, false).eigenvalues();
   std::vector<cd> modes;
   for (Eigen::Index i = 0; i < n; ++i) {
-    Eigen::MatrixXcd M(n, n + m);
-    M.leftCols(n) = lambda(i) * Eigen::MatrixXcd::Identity(n, n) - A.cast<cd>();
-    M.rightCols(m) = B.cast<cd>();
-    const VectorXd s = Eigen::JacobiSVD<Eigen::MatrixXcd>(M).singularValues();
-    if (s(n - 1) <= tol * s(0)) modes.push_back(lambda(i));
+    // PBH test: rank [lambda I - A, B] < n. The complex matrix M = Mr + j Mi has the singular values
+    // of the real [Mr -Mi; Mi Mr], each twice, so the real SVD (instantiated once, for rank_of)
+    // serves and the complex one need not be compiled.
+    MatrixXd M = MatrixXd::Zero(2 * n, 2 * (n + m));
+    MatrixXd Mr(n, n + m), Mi = MatrixXd::Zero(n, n + m);
+    Mr << lambda(i).real() * MatrixXd::Identity(n, n) - A, B;
+    Mi.leftCols(n).diagonal().setConstant(lambda(i).imag());
+    M << Mr, -Mi, Mi, Mr;
+    const VectorXd s = Eigen::JacobiSVD<MatrixXd>(M).singularValues();
+    if (s(2 * n - 1) <= tol * s(0)) modes.push_back(lambda(i));
   }
   VectorXcd out(static_cast<Eigen::Index>(modes.size()));
   for (size_t i = 0; i < modes.size(); ++i) out(static_cast<Eigen::Index>(i)) = modes[i];

@@ -26,14 +26,14 @@ void Handle::reset() noexcept {
 
 namespace {
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+std::string in_quotes(const std::string& s) { return "'" + s + "'"; }
 
 }  // namespace
 
 dds_entity_t create_topic(const Participant& participant, const dds_topic_descriptor_t* descriptor,
                           const std::string& name) {
   return check(dds_create_topic(participant.handle(), descriptor, name.c_str(), nullptr, nullptr),
-               "dds_create_topic(" + quoted(name) + " type " + descriptor->m_typename + ")");
+               "dds_create_topic(" + in_quotes(name) + " type " + descriptor->m_typename + ")");
 }
 
 // ---- WriterCore ---------------------------------------------------------------------------------
@@ -43,40 +43,40 @@ WriterCore::WriterCore(const Participant& participant, dds_entity_t topic,
     : topic_name_(topic_name) {
   const QosPtr qos = make_qos(profile);
   writer_ = Handle(check(dds_create_writer(participant.publisher(), topic, qos.get(), nullptr),
-                         "dds_create_writer(topic " + quoted(topic_name_) + ", profile " +
-                             quoted(profile.name) + ")"));
+                         "dds_create_writer(topic " + in_quotes(topic_name_) + ", profile " +
+                             in_quotes(profile.name) + ")"));
   check(dds_set_status_mask(writer_.get(), DDS_PUBLICATION_MATCHED_STATUS),
-        "dds_set_status_mask(writer of " + quoted(topic_name_) + ")");
+        "dds_set_status_mask(writer of " + in_quotes(topic_name_) + ")");
 }
 
 void WriterCore::write(const void* sample) {
   const dds_return_t rc = dds_write(writer_.get(), sample);
-  if (rc < 0) check(rc, "dds_write(topic " + quoted(topic_name_) + ")");  // builds the text only on failure
+  if (rc < 0) check(rc, "dds_write(topic " + in_quotes(topic_name_) + ")");  // builds the text only on failure
 }
 
 void WriterCore::write(const void* sample, int64_t source_timestamp_ns) {
   const dds_return_t rc = dds_write_ts(writer_.get(), sample, source_timestamp_ns);
-  if (rc < 0) check(rc, "dds_write_ts(topic " + quoted(topic_name_) + ")");
+  if (rc < 0) check(rc, "dds_write_ts(topic " + in_quotes(topic_name_) + ")");
 }
 
 bool WriterCore::try_write(const void* sample) {
   const dds_return_t rc = dds_write(writer_.get(), sample);
   if (rc == DDS_RETCODE_TIMEOUT) return false;
-  if (rc < 0) check(rc, "dds_write(topic " + quoted(topic_name_) + ")");
+  if (rc < 0) check(rc, "dds_write(topic " + in_quotes(topic_name_) + ")");
   return true;
 }
 
 int WriterCore::matched_readers() const {
   dds_publication_matched_status_t status{};
   const dds_return_t rc = dds_get_publication_matched_status(writer_.get(), &status);
-  if (rc < 0) check(rc, "dds_get_publication_matched_status(topic " + quoted(topic_name_) + ")");
+  if (rc < 0) check(rc, "dds_get_publication_matched_status(topic " + in_quotes(topic_name_) + ")");
   return static_cast<int>(status.current_count);
 }
 
 bool WriterCore::wait_for_acks(int64_t timeout_ns) const {
   const dds_return_t rc = dds_wait_for_acks(writer_.get(), timeout_ns < 0 ? 0 : timeout_ns);
   if (rc == DDS_RETCODE_TIMEOUT) return false;
-  check(rc, "dds_wait_for_acks(topic " + quoted(topic_name_) + ")");
+  check(rc, "dds_wait_for_acks(topic " + in_quotes(topic_name_) + ")");
   return true;
 }
 
@@ -87,18 +87,18 @@ ReaderCore::ReaderCore(const Participant& participant, dds_entity_t topic,
     : topic_name_(topic_name) {
   const QosPtr qos = make_qos(profile);
   reader_ = Handle(check(dds_create_reader(participant.subscriber(), topic, qos.get(), nullptr),
-                         "dds_create_reader(topic " + quoted(topic_name_) + ", profile " +
-                             quoted(profile.name) + ")"));
+                         "dds_create_reader(topic " + in_quotes(topic_name_) + ", profile " +
+                             in_quotes(profile.name) + ")"));
   // Only the matched status may trigger the reader's status condition; data arrival is signalled by
   // the read condition below (a DATA_AVAILABLE flag nobody resets would make match waits spin).
   check(dds_set_status_mask(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS),
-        "dds_set_status_mask(reader of " + quoted(topic_name_) + ")");
+        "dds_set_status_mask(reader of " + in_quotes(topic_name_) + ")");
   read_condition_ = Handle(check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE),
-                                 "dds_create_readcondition(topic " + quoted(topic_name_) + ")"));
+                                 "dds_create_readcondition(topic " + in_quotes(topic_name_) + ")"));
   waitset_ = Handle(check(dds_create_waitset(participant.handle()),
-                          "dds_create_waitset(reader of " + quoted(topic_name_) + ")"));
+                          "dds_create_waitset(reader of " + in_quotes(topic_name_) + ")"));
   check(dds_waitset_attach(waitset_.get(), read_condition_.get(), 0),
-        "dds_waitset_attach(read condition of " + quoted(topic_name_) + ")");
+        "dds_waitset_attach(read condition of " + in_quotes(topic_name_) + ")");
 }
 
 std::size_t ReaderCore::take_batch(void** buffers, bool* valid, SampleMeta* meta, std::size_t n) {
@@ -106,7 +106,7 @@ std::size_t ReaderCore::take_batch(void** buffers, bool* valid, SampleMeta* meta
   dds_sample_info_t infos[kMaxTakeBatch];
   const dds_return_t rc =
       dds_take(reader_.get(), buffers, infos, n, static_cast<uint32_t>(n));
-  if (rc < 0) check(rc, "dds_take(topic " + quoted(topic_name_) + ")");
+  if (rc < 0) check(rc, "dds_take(topic " + in_quotes(topic_name_) + ")");
   if (rc == 0) return 0;
   const int64_t now = dds_time();
   for (dds_return_t i = 0; i < rc; ++i) {
@@ -121,14 +121,14 @@ std::size_t ReaderCore::take_batch(void** buffers, bool* valid, SampleMeta* meta
 bool ReaderCore::wait_for_data(int64_t timeout_ns) {
   const dds_return_t rc =
       dds_waitset_wait(waitset_.get(), nullptr, 0, timeout_ns < 0 ? 0 : timeout_ns);
-  if (rc < 0) check(rc, "dds_waitset_wait(data on " + quoted(topic_name_) + ")");
+  if (rc < 0) check(rc, "dds_waitset_wait(data on " + in_quotes(topic_name_) + ")");
   return rc > 0;
 }
 
 int ReaderCore::matched_writers() const {
   dds_subscription_matched_status_t status{};
   const dds_return_t rc = dds_get_subscription_matched_status(reader_.get(), &status);
-  if (rc < 0) check(rc, "dds_get_subscription_matched_status(topic " + quoted(topic_name_) + ")");
+  if (rc < 0) check(rc, "dds_get_subscription_matched_status(topic " + in_quotes(topic_name_) + ")");
   return static_cast<int>(status.current_count);
 }
 
