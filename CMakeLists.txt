@@ -1,4 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
+# The default build, RelWithDebInfo, keeps line tables only (-g1): backtraces, perf and gdb's
+# `bt` name file:line, while the full variable info (-g) cost 15% of the compile time and most of
+# the link time (docs/building.md). -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g -DNDEBUG" restores it.
+set(CMAKE_USER_MAKE_RULES_OVERRIDE ${CMAKE_CURRENT_SOURCE_DIR}/cmake/default_flags.cmake)
 project(teleop VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)

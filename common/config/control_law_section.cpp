@@ -14,13 +14,13 @@ StateFeedbackLawConfig parse_state_feedback_section(Fields& f, const RobotConfig
   if (f.has("gains")) {
     reject_keys(f, {"design", "poles", "settling_time_s", "overshoot", "band", "lqr"},
                 "not allowed with gains (the gains are given, nothing is designed)");
-    sf.design = SF::Design::given;
+    sf.design = control::DesignMethod::given;
     sf.gains = f.matrix("gains", dof, 3 * dof);
     return sf;
   }
   // `given` is not a value of `design`: it is what `gains` means.
   const bool lqr = choice(f, "design", {"pole_placement", "lqr"}, "design", "pole_placement") == 1;
-  sf.design = lqr ? SF::Design::lqr : SF::Design::pole_placement;
+  sf.design = lqr ? control::DesignMethod::lqr : control::DesignMethod::pole_placement;
   if (lqr) {
     reject_keys(f, {"poles", "settling_time_s", "overshoot", "band"},
                 "applies to design: pole_placement only (design is lqr)");
@@ -33,10 +33,10 @@ StateFeedbackLawConfig parse_state_feedback_section(Fields& f, const RobotConfig
     return sf;
   }
   reject_keys(f, {"lqr"}, "applies to design: lqr only (design is pole_placement)");
-  sf.poles = enum_field<SF::Poles>(f, "poles", "pole set", SF::Poles::critically_damped);
+  sf.poles = enum_field<control::PoleSetKind>(f, "poles", "pole set", control::PoleSetKind::critically_damped);
   sf.settling_time_s = f.number("settling_time_s");
   require(sf.settling_time_s > 0, f, "settling_time_s", "must be > 0 s", fmt_num(sf.settling_time_s));
-  if (sf.poles == SF::Poles::underdamped || sf.poles == SF::Poles::exact_underdamped)
+  if (sf.poles == control::PoleSetKind::underdamped || sf.poles == control::PoleSetKind::exact_underdamped)
     sf.overshoot = in_unit_interval(f, "overshoot");
   else
     reject_keys(f, {"overshoot"}, "applies to the underdamped pole sets only (poles is " + std::string(to_name(sf.poles)) + ")");

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/enum_names.hpp"
+#include "control/design_kinds.hpp"
 #include "core/types.hpp"
 #include "dds/link_impairment.hpp"
 #include "dds/qos_profiles.hpp"
@@ -112,11 +113,9 @@ constexpr auto enum_names(JointReferenceConfig::Type) {
 /// State feedback with integral action (seed 000 chapter 3) of a controller: designed at start-up on
 /// the robot's linearisation at `operating_point` (pole placement or LQR), or given as `gains`.
 struct StateFeedbackLawConfig {
-  enum class Design { pole_placement, lqr, given };
-  /// The 3-pole block placed once per joint (control::PoleSetKind).
-  enum class Poles { critically_damped, underdamped, exact_settling, exact_underdamped };
-  Design design = Design::pole_placement;
-  Poles poles = Poles::critically_damped;
+  /// `design:` (`gains:` given: DesignMethod::given); the enums and their names are the design code's.
+  control::DesignMethod design = control::DesignMethod::pole_placement;
+  control::PoleSetKind poles = control::PoleSetKind::critically_damped;  ///< the 3-pole block placed once per joint
   double settling_time_s = 0.0;       ///< ts of the block [s] > 0 (pole_placement)
   double overshoot = 0.0;             ///< Mp in (0, 1) (underdamped kinds only; 0 otherwise)
   double band = 0.05;                 ///< settling band of the exact kinds and of the prediction, (0, 1)
@@ -129,18 +128,6 @@ struct StateFeedbackLawConfig {
   /// given: K = [Kq Kdq Kxi], dof rows of 3 dof entries [N m/rad, N m s/rad, N m/(rad s)].
   std::vector<std::vector<double>> gains;
 };
-
-constexpr auto enum_names(StateFeedbackLawConfig::Poles) {
-  using P = StateFeedbackLawConfig::Poles;
-  return std::array{EnumName{P::critically_damped, "critically_damped"}, EnumName{P::underdamped, "underdamped"},
-                    EnumName{P::exact_settling, "exact_settling"},
-                    EnumName{P::exact_underdamped, "exact_underdamped"}};
-}
-constexpr auto enum_names(StateFeedbackLawConfig::Design) {
-  using D = StateFeedbackLawConfig::Design;
-  return std::array{EnumName{D::pole_placement, "pole_placement"}, EnumName{D::lqr, "lqr"},
-                    EnumName{D::given, "given"}};
-}
 
 /// Computed torque of a controller: e'' + Kd e' + Kp e = 0 with gains per joint, either explicit or
 /// critically damped with the exact settling time.

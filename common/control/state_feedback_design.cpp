@@ -101,10 +101,10 @@ MatrixXd place_scaled(const LinearModel& plant, const VectorXcd& poles) {
 
 VectorXcd block_poles(const PoleSetSpec& d) {
   switch (d.kind) {
-    case PoleSetKind::kCriticallyDamped: return critically_damped_poles(d.ts_s, 3);
-    case PoleSetKind::kUnderdamped: return underdamped_poles(d.ts_s, d.overshoot);
-    case PoleSetKind::kExactSettling: return exact_settling_poles(d.ts_s, d.band);
-    case PoleSetKind::kExactUnderdamped: return exact_underdamped_poles(d.ts_s, d.overshoot, d.band);
+    case PoleSetKind::critically_damped: return critically_damped_poles(d.ts_s, 3);
+    case PoleSetKind::underdamped: return underdamped_poles(d.ts_s, d.overshoot);
+    case PoleSetKind::exact_settling: return exact_settling_poles(d.ts_s, d.band);
+    case PoleSetKind::exact_underdamped: return exact_underdamped_poles(d.ts_s, d.overshoot, d.band);
   }
   fail("block_poles: unknown pole set kind");
 }
@@ -112,10 +112,10 @@ VectorXcd block_poles(const PoleSetSpec& d) {
 std::string describe(const PoleSetSpec& d) {
   const std::string ts = "ts = " + fixed(d.ts_s, 2) + " s";
   switch (d.kind) {
-    case PoleSetKind::kCriticallyDamped: return "critically damped " + ts;
-    case PoleSetKind::kUnderdamped: return "underdamped " + ts + " Mp = " + fixed(d.overshoot, 2);
-    case PoleSetKind::kExactSettling: return "exact settling " + ts;
-    case PoleSetKind::kExactUnderdamped: return "exact underdamped " + ts + " Mp = " + fixed(d.overshoot, 2);
+    case PoleSetKind::critically_damped: return "critically damped " + ts;
+    case PoleSetKind::underdamped: return "underdamped " + ts + " Mp = " + fixed(d.overshoot, 2);
+    case PoleSetKind::exact_settling: return "exact settling " + ts;
+    case PoleSetKind::exact_underdamped: return "exact underdamped " + ts + " Mp = " + fixed(d.overshoot, 2);
   }
   return "unknown design";
 }
@@ -133,7 +133,7 @@ StateFeedbackDesign design_state_feedback(const LinearModel& plant, const StateF
   const MatrixXd C = position_selector(static_cast<int>(dof));
   const LinearModel aug = augment_integral(plant.A, plant.B, C);
   switch (spec.method) {
-    case StateFeedbackDesignSpec::Method::kPolePlacement: {
+    case DesignMethod::pole_placement: {
       d.block_poles = block_poles(spec.poles);
       VectorXcd poles(3 * dof);
       for (Eigen::Index j = 0; j < dof; ++j) poles.segment(3 * j, 3) = d.block_poles;
@@ -142,8 +142,8 @@ StateFeedbackDesign design_state_feedback(const LinearModel& plant, const StateF
       d.predicted_overshoot = overshoot(d.block_poles);
       break;
     }
-    case StateFeedbackDesignSpec::Method::kLqr: d.K = lqr_gain(aug, spec.lqr, dof); break;
-    case StateFeedbackDesignSpec::Method::kGiven:
+    case DesignMethod::lqr: d.K = lqr_gain(aug, spec.lqr, dof); break;
+    case DesignMethod::given:
       if (spec.gains.rows() != dof || spec.gains.cols() != 3 * dof || !spec.gains.allFinite())
         fail("design_state_feedback: the given gains must be finite and dof x 3 dof = " + std::to_string(dof) + " x " +
              std::to_string(3 * dof) + ", got " + std::to_string(spec.gains.rows()) + " x " +

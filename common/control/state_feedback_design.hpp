@@ -8,22 +8,15 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "control/design_kinds.hpp"
 #include "control/state_space.hpp"
 #include "robots/robot_model.hpp"
 
 namespace teleop::control {
 
-/// Seed 000's 3-pole sets (state_space.hpp), one per joint.
-enum class PoleSetKind {
-  kCriticallyDamped,   ///< critically_damped_poles(ts): (s + sigma)^2 (s + 12 sigma), sigma = 4.73 / ts
-  kUnderdamped,        ///< underdamped_poles(ts, Mp): the seed's ts = pi / sigma, Mp = exp(-pi / tan theta) rule
-  kExactSettling,      ///< exact_settling_poles(ts, band): the critically damped pattern scaled to settle at ts
-  kExactUnderdamped,   ///< exact_underdamped_poles(ts, Mp, band): block overshoot Mp and settling ts exactly
-};
-
 /// One 3-pole block and the band its settling time is measured in.
 struct PoleSetSpec {
-  PoleSetKind kind = PoleSetKind::kCriticallyDamped;
+  PoleSetKind kind = PoleSetKind::critically_damped;
   double ts_s = 2.5;       ///< design settling time [s] > 0
   double overshoot = 0.4;  ///< Mp (underdamped kinds only) [fraction], in (0, 1)
   double band = 0.05;      ///< settling band of the exact kinds and of the prediction, in (0, 1)
@@ -45,15 +38,12 @@ struct LqrWeights {
 
 /// What to design (or to take as given).
 struct StateFeedbackDesignSpec {
-  enum class Method {
-    kPolePlacement,  ///< place_poles_integral with `poles` repeated dof times
-    kLqr,            ///< continuous lqr() on augment_integral(A, B, position_selector(dof))
-    kGiven,          ///< K = `gains`, only checked
-  };
-  Method method = Method::kPolePlacement;
-  PoleSetSpec poles;   ///< kPolePlacement
-  LqrWeights lqr;      ///< kLqr
-  MatrixXd gains;      ///< kGiven: dof x 3 dof, [Kq Kdq Kxi]
+  /// pole_placement: place_poles_integral with `poles` repeated dof times; lqr: continuous lqr() on
+  /// augment_integral(A, B, position_selector(dof)); given: K = `gains`, only checked.
+  DesignMethod method = DesignMethod::pole_placement;
+  PoleSetSpec poles;   ///< pole_placement
+  LqrWeights lqr;      ///< lqr
+  MatrixXd gains;      ///< given: dof x 3 dof, [Kq Kdq Kxi]
   VectorXd q0;         ///< operating point of the linearisation [rad] (robot overload; empty: zero)
 };
 

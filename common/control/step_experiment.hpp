@@ -47,7 +47,6 @@ StepMetrics linear_step_response(const StateFeedbackDesign& design, double Ts, c
                                  const VectorXd& q_target, double duration_s, double band = 0.05);
 
 /// Controller designs of seed 000 chapter 3 (each 3-pole set repeated for the three joints).
-using Spm4bDesignKind = PoleSetKind;
 using Spm4bDesign = PoleSetSpec;
 
 /// One nonlinear step experiment and its linear prediction.

@@ -158,7 +158,7 @@ std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
   const int n = ctx.model.dof();
   StateFeedbackDesignSpec spec = design_spec(s.design);
   // Given gains are the seed's kappa = [k1 k2] (sigma = y - r); the design's K integrates r - y.
-  if (spec.method == StateFeedbackDesignSpec::Method::kGiven) spec.gains.rightCols(n) *= -1.0;
+  if (spec.method == DesignMethod::given) spec.gains.rightCols(n) *= -1.0;
   const JointVector q0 = spec.q0;
   StateFeedbackDesign d =
       checked_design(integral_design_plant(ctx.model, q0, s.gravity), spec, ctx.sample_time_s, ctx.where, kName);
@@ -174,10 +174,8 @@ std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
   r["k1"] = rows(k1);
   r["k2"] = rows(k2);
   using SF = config::StateFeedbackLawConfig;
-  r["method"] = s.design.design == SF::Design::pole_placement ? "pole_placement"
-                : s.design.design == SF::Design::lqr          ? "lqr"
-                                                              : "given";
-  if (s.design.design == SF::Design::pole_placement) {
+  r["method"] = std::string(to_name(s.design.design));
+  if (s.design.design == DesignMethod::pole_placement) {
     r["settling_time_s"] = s.design.settling_time_s;
     r["band"] = s.design.band;
   }

@@ -54,10 +54,8 @@ std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
   auto law = std::make_unique<StateFeedbackIntegral>(
       feedback_config(d, ctx.sample_time_s, Eigen::VectorXd(ctx.model.limits().tau_max)));
   auto& r = law->report_;
-  r["method"] = sf.design == SF::Design::pole_placement ? "pole_placement"
-                : sf.design == SF::Design::lqr          ? "lqr"
-                                                        : "given";
-  if (sf.design == SF::Design::pole_placement) {
+  r["method"] = std::string(to_name(sf.design));
+  if (sf.design == DesignMethod::pole_placement) {
     r["settling_time_s"] = sf.settling_time_s;
     r["band"] = sf.band;
   }
@@ -82,18 +80,17 @@ StateFeedbackDesignSpec design_spec(const config::StateFeedbackLawConfig& c) {
   StateFeedbackDesignSpec spec;
   spec.q0 = joint_vector(c.operating_point);
   switch (c.design) {
-    case SF::Design::pole_placement:
-      spec.method = StateFeedbackDesignSpec::Method::kPolePlacement;
-      // config::StateFeedbackLawConfig::Poles lists the kinds in control::PoleSetKind's order.
-      spec.poles = {static_cast<PoleSetKind>(c.poles), c.settling_time_s, c.overshoot, c.band};
+    case DesignMethod::pole_placement:
+      spec.method = DesignMethod::pole_placement;
+      spec.poles = {c.poles, c.settling_time_s, c.overshoot, c.band};
       break;
-    case SF::Design::lqr:
-      spec.method = StateFeedbackDesignSpec::Method::kLqr;
+    case DesignMethod::lqr:
+      spec.method = DesignMethod::lqr;
       spec.lqr = {joint_vector(c.lqr_q_position), joint_vector(c.lqr_q_velocity), joint_vector(c.lqr_q_integral),
                   joint_vector(c.lqr_r)};
       break;
-    case SF::Design::given: {
-      spec.method = StateFeedbackDesignSpec::Method::kGiven;
+    case DesignMethod::given: {
+      spec.method = DesignMethod::given;
       const auto rows = static_cast<Eigen::Index>(c.gains.size());
       spec.gains.resize(rows, rows ? static_cast<Eigen::Index>(c.gains[0].size()) : 0);
       for (Eigen::Index i = 0; i < rows; ++i)

@@ -50,8 +50,8 @@ TEST_F(ControlLawConfigTest, StateFeedbackPolePlacementKeys) {
   EXPECT_STREQ(to_string(law.form), "state_feedback_integral");
   ASSERT_TRUE(law.state_feedback.has_value());
   const auto& sf = *law.state_feedback;
-  EXPECT_EQ(sf.design, SF::Design::pole_placement);
-  EXPECT_EQ(sf.poles, SF::Poles::exact_underdamped);
+  EXPECT_EQ(sf.design, control::DesignMethod::pole_placement);
+  EXPECT_EQ(sf.poles, control::PoleSetKind::exact_underdamped);
   EXPECT_DOUBLE_EQ(sf.settling_time_s, 2.5);
   EXPECT_DOUBLE_EQ(sf.overshoot, 0.3);
   EXPECT_DOUBLE_EQ(sf.band, 0.02);
@@ -66,8 +66,8 @@ TEST_F(ControlLawConfigTest, StateFeedbackDefaults) {
                 "    model: phantom_omni\n    initial_q: [0.1, -0.1, 0.2]", text);
   const Scenario sf_s = load_scenario(write(text));
   const auto& sf = *sf_s.service("controller").controller().control.state_feedback;
-  EXPECT_EQ(sf.design, SF::Design::pole_placement);
-  EXPECT_EQ(sf.poles, SF::Poles::critically_damped);
+  EXPECT_EQ(sf.design, control::DesignMethod::pole_placement);
+  EXPECT_EQ(sf.poles, control::PoleSetKind::critically_damped);
   EXPECT_DOUBLE_EQ(sf.settling_time_s, 1.5);
   EXPECT_DOUBLE_EQ(sf.overshoot, 0.0);
   EXPECT_DOUBLE_EQ(sf.band, 0.05);
@@ -80,7 +80,7 @@ TEST_F(ControlLawConfigTest, StateFeedbackLqrKeys) {
                                        "        q_position: [100, 100, 100]\n        q_velocity: [1, 1, 1]\n"
                                        "        q_integral: [1000, 1000, 2000]\n        r: [10, 10, 20]\n")));
   const auto& sf = *sf_s.service("controller").controller().control.state_feedback;
-  EXPECT_EQ(sf.design, SF::Design::lqr);
+  EXPECT_EQ(sf.design, control::DesignMethod::lqr);
   EXPECT_EQ(sf.lqr_q_position, (std::vector<double>{100, 100, 100}));
   EXPECT_EQ(sf.lqr_q_velocity, (std::vector<double>{1, 1, 1}));
   EXPECT_EQ(sf.lqr_q_integral, (std::vector<double>{1000, 1000, 2000}));
@@ -91,7 +91,7 @@ TEST_F(ControlLawConfigTest, StateFeedbackGivenGains) {
   const Scenario sf_s = load_scenario(
       write(with_control("      law: state_feedback_integral\n" + kGains3x9 + "      operating_point: [0, 0.1, 0]\n")));
   const auto& sf = *sf_s.service("controller").controller().control.state_feedback;
-  EXPECT_EQ(sf.design, SF::Design::given);
+  EXPECT_EQ(sf.design, control::DesignMethod::given);
   ASSERT_EQ(sf.gains.size(), 3u);
   for (const auto& row : sf.gains) EXPECT_EQ(row.size(), 9u);
   EXPECT_DOUBLE_EQ(sf.gains[1][4], 0.1);

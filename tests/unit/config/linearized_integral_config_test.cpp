@@ -29,7 +29,7 @@ TEST_F(LinearizedIntegralConfigTest, SectionParsedByItsRegistryEntry) {
   const auto* settings = dynamic_cast<const LinearizedIntegralSettings*>(law.settings.get());
   ASSERT_NE(settings, nullptr);
   EXPECT_EQ(settings->gravity, GravityHandling::operating_point);
-  EXPECT_EQ(settings->design.design, StateFeedbackLawConfig::Design::pole_placement);
+  EXPECT_EQ(settings->design.design, control::DesignMethod::pole_placement);
   EXPECT_DOUBLE_EQ(settings->design.settling_time_s, 0.5);
   EXPECT_EQ(settings->design.operating_point, (std::vector<double>{0.1, 0.2, 0.3}));
   EXPECT_EQ(settings->rank_a14, 9);  // n + p = 6 + 3 for the 3-joint Omni

@@ -94,8 +94,8 @@ class StateFeedbackDesignTest : public ::testing::Test {
 };
 
 TEST_F(StateFeedbackDesignTest, PolePlacementAtTheOperatingPoint) {
-  for (auto kind : {PoleSetKind::kCriticallyDamped, PoleSetKind::kUnderdamped, PoleSetKind::kExactSettling,
-                    PoleSetKind::kExactUnderdamped}) {
+  for (auto kind : {PoleSetKind::critically_damped, PoleSetKind::underdamped, PoleSetKind::exact_settling,
+                    PoleSetKind::exact_underdamped}) {
     const auto spec = pole_placement(kind, 2.5);
     const StateFeedbackDesign d = design_state_feedback(*model_, spec, 1e-3);
     SCOPED_TRACE(describe(spec.poles));
@@ -135,7 +135,7 @@ TEST_F(StateFeedbackDesignTest, EveryRobotModelAtItsMidPosture) {
   for (const auto& name : robots::known_robot_models()) {
     SCOPED_TRACE(name);
     const auto model = robots::make_robot_model(name);
-    auto spec = pole_placement(PoleSetKind::kExactSettling, 1.0);
+    auto spec = pole_placement(PoleSetKind::exact_settling, 1.0);
     spec.q0 = 0.5 * (model->limits().q_min + model->limits().q_max);
     const StateFeedbackDesign d = design_state_feedback(*model, spec, 1e-3);
     const auto dof = model->dof();
@@ -148,7 +148,7 @@ TEST_F(StateFeedbackDesignTest, EveryRobotModelAtItsMidPosture) {
 
 TEST_F(StateFeedbackDesignTest, FeedbackConfigRunsTheDesign) {
   const StateFeedbackDesign d =
-      design_state_feedback(*model_, pole_placement(PoleSetKind::kCriticallyDamped, 2.5), 1e-3);
+      design_state_feedback(*model_, pole_placement(PoleSetKind::critically_damped, 2.5), 1e-3);
   const Eigen::VectorXd tau_max = model_->limits().tau_max;
   const DiscreteStateFeedbackConfig c = feedback_config(d, 1e-3, tau_max);
   EXPECT_EQ(c.K, d.K);
@@ -162,7 +162,7 @@ TEST_F(StateFeedbackDesignTest, FeedbackConfigRunsTheDesign) {
 
 TEST_F(StateFeedbackDesignTest, LqrOnTheAugmentedPlant) {
   StateFeedbackDesignSpec spec;
-  spec.method = StateFeedbackDesignSpec::Method::kLqr;
+  spec.method = DesignMethod::lqr;
   spec.lqr = {Eigen::VectorXd::Constant(3, 100.0), Eigen::VectorXd::Constant(3, 1.0),
               Eigen::VectorXd::Constant(3, 500.0), Eigen::VectorXd::Constant(3, 1e3)};
   spec.q0 = q0_;
@@ -193,9 +193,9 @@ TEST_F(StateFeedbackDesignTest, LqrOnTheAugmentedPlant) {
 
 TEST_F(StateFeedbackDesignTest, GivenGainsAreCheckedNotDesigned) {
   const StateFeedbackDesign placed =
-      design_state_feedback(*model_, pole_placement(PoleSetKind::kCriticallyDamped, 2.5), 1e-3);
+      design_state_feedback(*model_, pole_placement(PoleSetKind::critically_damped, 2.5), 1e-3);
   StateFeedbackDesignSpec spec;
-  spec.method = StateFeedbackDesignSpec::Method::kGiven;
+  spec.method = DesignMethod::given;
   spec.gains = placed.K;
   spec.q0 = q0_;
   const StateFeedbackDesign given = design_state_feedback(*model_, spec, 1e-3);
@@ -215,7 +215,7 @@ TEST_F(StateFeedbackDesignTest, GivenGainsAreCheckedNotDesigned) {
 TEST_F(StateFeedbackDesignTest, PolesTooFastForTheLoopRateAreRefused) {
   // ts = 10 ms: the third pole at 12 * 4.73 / 0.01 = 5676 1/s is far beyond a 1 kHz loop, though the
   // continuous design is fine; at 20 kHz the same design runs.
-  const auto spec = pole_placement(PoleSetKind::kCriticallyDamped, 0.01);
+  const auto spec = pole_placement(PoleSetKind::critically_damped, 0.01);
   const std::string msg = refusal([&] { design_state_feedback(*model_, spec, 1e-3); });
   std::printf("%s\n", msg.c_str());
   EXPECT_NE(msg.find("unstable at Ts = 0.001"), std::string::npos) << msg;
@@ -229,14 +229,14 @@ TEST_F(StateFeedbackDesignTest, UncontrollablePlantIsRefusedNamingTheModes) {
   plant.A.topRightCorner(3, 3).setIdentity();
   plant.B(3, 0) = plant.B(4, 1) = 1.0;
   const std::string msg =
-      refusal([&] { design_state_feedback(plant, pole_placement(PoleSetKind::kCriticallyDamped, 2.5), 1e-3); });
+      refusal([&] { design_state_feedback(plant, pole_placement(PoleSetKind::critically_damped, 2.5), 1e-3); });
   std::printf("%s\n", msg.c_str());
   EXPECT_NE(msg.find("not controllable"), std::string::npos) << msg;
   EXPECT_NE(msg.find("uncontrollable mode"), std::string::npos) << msg;
 }
 
 TEST_F(StateFeedbackDesignTest, BadSizesAndSampleTime) {
-  auto spec = pole_placement(PoleSetKind::kCriticallyDamped, 2.5);
+  auto spec = pole_placement(PoleSetKind::critically_damped, 2.5);
   EXPECT_NE(refusal([&] { design_state_feedback(*model_, spec, 0.0); }).find("Ts must be > 0"), std::string::npos);
   spec.q0 = Eigen::VectorXd::Zero(2);
   EXPECT_NE(

@@ -119,9 +119,9 @@ struct Experiment {
 
 Experiment experiment(int i) {
   const Eigen::Vector3d small(0.1, 0.1, -0.1), large(0.7, 0.7, -0.7);
-  const Spm4bDesign crit{Spm4bDesignKind::kCriticallyDamped, kTs, 0.0, 0.05};
-  const Spm4bDesign under{Spm4bDesignKind::kUnderdamped, kTs, 0.4, 0.05};
-  const Spm4bDesign exact{Spm4bDesignKind::kExactSettling, kTs, 0.0, 0.05};
+  const Spm4bDesign crit{PoleSetKind::critically_damped, kTs, 0.0, 0.05};
+  const Spm4bDesign under{PoleSetKind::underdamped, kTs, 0.4, 0.05};
+  const Spm4bDesign exact{PoleSetKind::exact_settling, kTs, 0.0, 0.05};
   switch (i) {
     case 1: return {"1", crit, small};
     case 2: return {"2", crit, large};

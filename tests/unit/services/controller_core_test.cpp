@@ -399,7 +399,7 @@ class ControllerLawTest : public ControllerCoreTest {
 
   /// State feedback designed on the model's linearisation at q0 (critically damped blocks, ts).
   ControllerSettings state_feedback(const robots::RobotModel& model, const JointVector& q0, double ts,
-                                    control::PoleSetKind kind = control::PoleSetKind::kCriticallyDamped) const {
+                                    control::PoleSetKind kind = control::PoleSetKind::critically_damped) const {
     control::StateFeedbackDesignSpec spec;
     spec.poles = {kind, ts, 0.3, 0.05};
     spec.q0 = q0;
@@ -591,7 +591,7 @@ TEST_F(ControllerLawTest, StateFeedbackClosedLoopOnTheOmniSettlesAsPredicted) {
   // for the 4B-SPM's small steps (docs/state_space.md). Large steps leave the linear region: there
   // the prediction is no bound at all.
   const JointVector q_start = vec3(0.0, 0.1, 0.05), qd = q_start + vec3(0.05, 0.05, 0.05);
-  for (auto kind : {control::PoleSetKind::kCriticallyDamped, control::PoleSetKind::kExactSettling}) {
+  for (auto kind : {control::PoleSetKind::critically_damped, control::PoleSetKind::exact_settling}) {
     ControllerCore core(*model_, state_feedback(*model_, q_start, 1.0, kind));
     std::vector<double> t;
     long allocs = 0;
