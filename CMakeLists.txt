@@ -48,4 +48,4 @@ if(TELEOP_BUILD_BENCHMARKS)
 endif()
 
 # Last: needs every target defined above.
-teleop_apply_precompiled_headers()
+teleop_apply_build_speed()

@@ -1,10 +1,17 @@
-# Build-time settings: ccache when installed, and one precompiled header shared by every C++ target.
+# Build-time settings: ccache when installed, one precompiled header shared by every C++ target, and
+# unity builds of the libraries and services.
 #
 # Why: most translation units include Eigen/Core and the standard library, and the costliest part of
 # compiling them is parsing those headers again and again (docs/building.md has the measurements).
 
 option(TELEOP_USE_CCACHE "Compile through ccache when it is installed" ON)
 option(TELEOP_USE_PCH "Precompile Eigen/Core and the standard headers once for every C++ target" ON)
+# Unity builds of the libraries and services (not the tests): the sources of one target are compiled
+# in batches, so the Eigen, json and yaml-cpp templates they share are instantiated once per batch
+# instead of once per file. That is where most of the compile time went (docs/building.md); the
+# price is that touching one file recompiles its batch. Names at file scope (anonymous namespaces
+# included) must therefore be unique within a target.
+option(TELEOP_UNITY_BUILD "Compile each library's and service's sources in batches (CMake unity build)" ON)
 
 if(TELEOP_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   find_program(TELEOP_CCACHE_PROGRAM ccache)
@@ -19,8 +26,9 @@ if(TELEOP_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
 endif()
 
 # Called once at the end of the top-level CMakeLists.txt: gives every C++ library and executable the
-# one precompiled header of target teleop_pch (REUSE_FROM: it is compiled once, not once per target).
-function(teleop_apply_precompiled_headers)
+# one precompiled header of target teleop_pch (REUSE_FROM: it is compiled once, not once per target)
+# and, outside tests/, the unity build.
+function(teleop_apply_build_speed)
   if(NOT TELEOP_USE_PCH)
     return()
   endif()
@@ -45,6 +53,10 @@ function(teleop_apply_precompiled_headers)
       # Only targets with C++ sources (teleop_idl is C).
       get_target_property(sources ${target} SOURCES)
       list(FILTER sources INCLUDE REGEX "\\.cpp$")
+      get_target_property(target_dir ${target} SOURCE_DIR)
+      if(sources AND TELEOP_UNITY_BUILD AND NOT target_dir MATCHES "^${PROJECT_SOURCE_DIR}/tests(/|$)")
+        set_target_properties(${target} PROPERTIES UNITY_BUILD ON)
+      endif()
       if(sources)
         target_precompile_headers(${target} REUSE_FROM teleop_pch)
         # The consumer needs Eigen's include path for the header text behind the PCH.

@@ -98,19 +98,9 @@ std::vector<const config::LinkConfig*> reader_links(const config::ServiceConfig&
   return {};
 }
 
-/// Jitter kind as in the scenario file. Not dds::to_string: that lives in the DDS library, which
-/// the analysis does not link.
-const char* jitter_name(dds::LinkImpairment::Jitter j) {
-  switch (j) {
-    case dds::LinkImpairment::Jitter::uniform: return "uniform";
-    case dds::LinkImpairment::Jitter::normal: return "normal";
-    default: return "none";
-  }
-}
-
 nlohmann::json injected_json(const dds::LinkImpairment& imp) {
   return {{"delay_ms", imp.delay_s * 1e3},
-          {"jitter", jitter_name(imp.jitter)},
+          {"jitter", std::string(to_name(imp.jitter))},
           {"jitter_ms", imp.jitter_s * 1e3},
           {"loss_probability", imp.loss_probability},
           {"seed", imp.seed},
@@ -502,7 +492,7 @@ std::string format_summary(const Summary& s) {
     };
     o << "delay " << key << "  injected " << std::setprecision(1) << d.injected.delay_s * 1e3 << " ms";
     if (d.injected.jitter != dds::LinkImpairment::Jitter::none && d.injected.jitter_s > 0)
-      o << " (" << jitter_name(d.injected.jitter) << " jitter " << d.injected.jitter_s * 1e3 << " ms)";
+      o << " (" << to_name(d.injected.jitter) << " jitter " << d.injected.jitter_s * 1e3 << " ms)";
     if (d.injected.loss_probability > 0)
       o << " (loss " << std::setprecision(3) << d.injected.loss_probability << ")";
     o << std::setprecision(1);

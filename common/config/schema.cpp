@@ -602,9 +602,9 @@ std::vector<Node> state_feedback_design() {
   using SF = StateFeedbackLawConfig;
   const SF d;
   const When no_gains = absent("gains");
-  const When placed = is("design", {SF::Design::pole_placement});
+  const When placed = is("design", {control::DesignMethod::pole_placement});
   std::vector<std::string> designs;  // `given` is no value of `design`: it is what `gains` means
-  for (auto design : {SF::Design::pole_placement, SF::Design::lqr}) designs.push_back(name(design));
+  for (auto design : {control::DesignMethod::pole_placement, control::DesignMethod::lqr}) designs.push_back(name(design));
   auto weights = [](std::string key, std::string unit, std::string range, std::string of) {
     return Node{.key = std::move(key), .type = Type::per_joint, .required = true, .unit = std::move(unit),
                 .range = std::move(range), .meaning = "diagonal LQR weight of " + of};
@@ -616,16 +616,16 @@ std::vector<Node> state_feedback_design() {
        .meaning = "pole_placement: the block of `poles` per joint; lqr: continuous LQR", .names = designs,
        .when = {no_gains}},
       {.key = "poles", .type = Type::enumeration, .fallback = name(d.poles),
-       .meaning = "the 3-pole block placed per joint (docs/state_space.md)", .names = names_of<SF::Poles>(),
+       .meaning = "the 3-pole block placed per joint (docs/state_space.md)", .names = names_of<control::PoleSetKind>(),
        .when = {no_gains, placed}},
       {.key = "settling_time_s", .type = Type::number, .required = true, .unit = "s", .range = "> 0",
        .meaning = "ts of the block", .when = {no_gains, placed}},
       {.key = "overshoot", .type = Type::number, .required = true, .range = "(0, 1)", .meaning = "Mp of the block",
-       .when = {no_gains, placed, is("poles", {SF::Poles::underdamped, SF::Poles::exact_underdamped})}},
+       .when = {no_gains, placed, is("poles", {control::PoleSetKind::underdamped, control::PoleSetKind::exact_underdamped})}},
       {.key = "band", .type = Type::number, .fallback = d.band, .range = "(0, 1)",
        .meaning = "settling band of the exact kinds and of the prediction", .when = {no_gains, placed}},
       {.key = "lqr", .type = Type::mapping, .required = true, .meaning = "the LQR weights",
-       .when = {no_gains, is("design", {SF::Design::lqr})},
+       .when = {no_gains, is("design", {control::DesignMethod::lqr})},
        .children = {weights("q_position", "1/rad^2", ">= 0", "q - q0"),
                     weights("q_velocity", "s^2/rad^2", ">= 0", "dq"),
                     weights("q_integral", "1/(rad s)^2", ">= 0", "the integral"),

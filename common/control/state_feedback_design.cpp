@@ -1,4 +1,5 @@
 #include "control/state_feedback_design.hpp"
+#include "control/detail/fail.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -16,7 +17,7 @@ namespace teleop::control {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
+using detail::fail;
 
 std::string fixed(double v, int digits) {
   char buf[64];

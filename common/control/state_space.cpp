@@ -1,4 +1,5 @@
 #include "control/state_space.hpp"
+#include "control/detail/fail.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -23,7 +24,7 @@ namespace {
 
 using cd = std::complex<double>;
 
-[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
+using detail::fail;
 
 void check_square(const MatrixXd& A, const char* fn) {
   if (A.rows() == 0 || A.rows() != A.cols())

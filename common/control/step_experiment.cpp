@@ -8,12 +8,13 @@
 #include <string>
 
 #include "control/model_linearization.hpp"
+#include "control/detail/fail.hpp"
 
 namespace teleop::control {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
+using detail::fail;
 
 }  // namespace
 

@@ -64,8 +64,6 @@ constexpr auto enum_names(LinkImpairment::Jitter) {
   return std::array{EnumName{J::none, "none"}, EnumName{J::uniform, "uniform"}, EnumName{J::normal, "normal"}};
 }
 
-/// Name of a jitter kind ("none", "uniform", "normal"): its enum_names entry.
-const char* to_string(LinkImpairment::Jitter j) noexcept;
 
 /// Counters of one delay line.
 struct DelayLineCounters {

@@ -17,7 +17,7 @@ nlohmann::json link_counters_json(const dds::ImpairedReader<T>& reader) {
                       {"in_flight", reader.in_flight()}, {"impaired", reader.impaired()}};
   if (const auto* imp = reader.impairment()) {
     j["delay_s"] = imp->delay_s;
-    j["jitter"] = dds::to_string(imp->jitter);
+    j["jitter"] = std::string(to_name(imp->jitter));
     j["jitter_s"] = imp->jitter_s;
     j["loss_probability"] = imp->loss_probability;
     j["seed"] = imp->seed;

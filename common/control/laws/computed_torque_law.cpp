@@ -27,7 +27,7 @@ class ComputedTorque : public ControlLaw {
   JointVector zero_;
 };
 
-std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
+std::unique_ptr<ControlLaw> build_computed_torque(const LawBuildContext& ctx) {
   const auto& ct = *ctx.law.computed_torque;
   if (ct.settling_time_s <= 0)
     return make_computed_torque_law(ctx.model, {laws::joint_vector(ct.kp_per_s2), laws::joint_vector(ct.kd_per_s)});
@@ -47,7 +47,7 @@ std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
 }
 
 /// settling_time_s (and band), or kp and kd (read by the scenario loader: config::ComputedTorqueLawConfig).
-std::vector<config::schema::Node> schema() {
+std::vector<config::schema::Node> schema_computed_torque() {
   using config::schema::Type;
   using config::schema::absent;
   using config::schema::present;
@@ -68,7 +68,7 @@ std::unique_ptr<ControlLaw> make_computed_torque_law(const robots::RobotModel& m
 }
 
 namespace laws {
-LawEntry computed_torque_law() { return {"computed_torque", false, nullptr, schema, build}; }
+LawEntry computed_torque_law() { return {"computed_torque", false, nullptr, schema_computed_torque, build_computed_torque}; }
 }  // namespace laws
 
 }  // namespace teleop::control

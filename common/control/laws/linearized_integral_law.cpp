@@ -121,7 +121,7 @@ nlohmann::json rows(const MatrixXd& m) {
   return j;
 }
 
-std::shared_ptr<const config::LawSettings> parse(config::Fields& f, const config::RobotConfig& robot) {
+std::shared_ptr<const config::LawSettings> parse_linearized_integral(config::Fields& f, const config::RobotConfig& robot) {
   auto s = std::make_shared<LinearizedIntegralSettings>();
   s->gravity = config::enum_field<GravityHandling>(f, "gravity", "gravity handling", GravityHandling::feedforward);
   s->design = config::parse_state_feedback_section(f, robot);
@@ -138,8 +138,8 @@ std::shared_ptr<const config::LawSettings> parse(config::Fields& f, const config
   return s;
 }
 
-/// `gravity` and the state-feedback design keys, its `gains` being kappa (what parse() reads).
-std::vector<config::schema::Node> schema() {
+/// `gravity` and the state-feedback design keys, its `gains` being kappa (what parse_linearized_integral() reads).
+std::vector<config::schema::Node> schema_linearized_integral() {
   using config::schema::Type;
   auto keys = config::schema::state_feedback_design();
   for (auto& key : keys)
@@ -153,7 +153,7 @@ std::vector<config::schema::Node> schema() {
   return keys;
 }
 
-std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
+std::unique_ptr<ControlLaw> build_linearized_integral(const LawBuildContext& ctx) {
   const auto& s = dynamic_cast<const LinearizedIntegralSettings&>(*ctx.law.settings);
   const int n = ctx.model.dof();
   StateFeedbackDesignSpec spec = design_spec(s.design);
@@ -173,7 +173,6 @@ std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
   r["rank_a14"] = s.rank_a14;
   r["k1"] = rows(k1);
   r["k2"] = rows(k2);
-  using SF = config::StateFeedbackLawConfig;
   r["method"] = std::string(to_name(s.design.design));
   if (s.design.design == DesignMethod::pole_placement) {
     r["settling_time_s"] = s.design.settling_time_s;
@@ -184,6 +183,6 @@ std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
 
 }  // namespace
 
-LawEntry linearized_integral_law() { return {kName, false, parse, schema, build}; }
+LawEntry linearized_integral_law() { return {kName, false, parse_linearized_integral, schema_linearized_integral, build_linearized_integral}; }
 
 }  // namespace teleop::control::laws

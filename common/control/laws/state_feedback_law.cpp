@@ -41,8 +41,7 @@ class StateFeedbackIntegral final : public ControlLaw {
   std::optional<VectorXd> tau_max_;
 };
 
-std::unique_ptr<ControlLaw> build(const LawBuildContext& ctx) {
-  using SF = config::StateFeedbackLawConfig;
+std::unique_ptr<ControlLaw> build_state_feedback(const LawBuildContext& ctx) {
   const auto& sf = *ctx.law.state_feedback;
   const auto spec = laws::design_spec(sf);
   StateFeedbackDesign d;
@@ -76,7 +75,6 @@ JointVector joint_vector(const std::vector<double>& v) {
 }
 
 StateFeedbackDesignSpec design_spec(const config::StateFeedbackLawConfig& c) {
-  using SF = config::StateFeedbackLawConfig;
   StateFeedbackDesignSpec spec;
   spec.q0 = joint_vector(c.operating_point);
   switch (c.design) {
@@ -113,7 +111,7 @@ StateFeedbackDesign checked_design(const LinearModel& plant, const StateFeedback
 
 /// The design keys (read by the scenario loader: config::parse_state_feedback_section).
 LawEntry state_feedback_integral_law() {
-  return {"state_feedback_integral", false, nullptr, config::schema::state_feedback_design, build};
+  return {"state_feedback_integral", false, nullptr, config::schema::state_feedback_design, build_state_feedback};
 }
 
 }  // namespace laws

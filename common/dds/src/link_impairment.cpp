@@ -29,8 +29,6 @@ void LinkImpairment::validate() const {
   }
 }
 
-const char* to_string(LinkImpairment::Jitter j) noexcept { return to_name(j).data(); }
-
 ImpairmentSampler::ImpairmentSampler(const LinkImpairment& impairment) : imp_(impairment), rng_(impairment.seed) {
   imp_.validate();
 }
