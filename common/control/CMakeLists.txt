@@ -7,3 +7,7 @@ target_link_libraries(teleop_control PUBLIC teleop_core teleop_config teleop_rob
 # The laws read their own config sections with config/fields.hpp (yaml-cpp); config in turn asks the
 # law registry for the laws' names and sections (a cycle of two static libraries, which CMake links).
 target_link_libraries(teleop_control PRIVATE yaml-cpp)
+
+# state_space.cpp is the costliest file (about 60 CPU-s): outside the unity batch it compiles beside
+# the batches instead of making the control batch the build's tail (first command 185 -> 173 s, docs/building.md).
+set_source_files_properties(state_space.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
