@@ -111,7 +111,7 @@ std::string read_scenario_text(const std::filesystem::path& file) {
   return s.str();
 }
 
-Scenario load_scenario(const std::filesystem::path& path) {
+Scenario load_scenario(const std::filesystem::path& path, std::optional<TimeMode> time_mode) {
   Scenario s;
   s.file = std::filesystem::absolute(path);
   const std::string file = s.file.string();
@@ -160,10 +160,15 @@ Scenario load_scenario(const std::filesystem::path& path) {
   } else {
     top.raw("analysis");
   }
+  if (top.has("time")) s.time = parse_time(top.map("time"));
+  else top.raw("time");
   top.finish();
+  if (time_mode) s.time.mode = *time_mode;
 
   check_topology(s);
   resolve_delay_links(s);
+  check_lockstep(s);
+  apply_time_mode(s);
   return s;
 }
 

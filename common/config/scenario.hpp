@@ -5,6 +5,7 @@
 /// error names the file, the field path and the offending value. The launcher validates the whole
 /// file; each service loads the same file and picks its own section by name, so services share no
 /// state but the file they were started with. Schema: docs/scenario.md.
+#include <array>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -319,6 +320,29 @@ struct ServiceConfig {
   }
 };
 
+/// How a run's time relates to the host clock (docs/time.md).
+enum class TimeMode {
+  realtime,  ///< loops tick on the host clock: figures depend on the host's load
+  lockstep,  ///< simulated time: a tick runs once its inputs are in, results do not depend on the host
+};
+constexpr auto enum_names(TimeMode) {
+  return std::array{EnumName{TimeMode::realtime, "realtime"}, EnumName{TimeMode::lockstep, "lockstep"}};
+}
+
+/// The scenario's `time:` block.
+struct TimeConfig {
+  TimeMode mode = TimeMode::realtime;
+  /// lockstep: no tick runs before its wall-clock time (the run takes its simulated duration, as
+  /// a real-time run would, and stays deterministic); false: as fast as the slowest service allows.
+  bool paced = false;
+  /// lockstep: the furthest [s] a service's simulated time runs ahead of any other service's, > 0.
+  /// Bounds the samples in flight (a station without inputs would otherwise run to the end at once).
+  double max_lead_s = 0.02;
+  /// lockstep: the longest [s] a service waits for one tick's inputs before it fails, naming the
+  /// service and topic it waits for (a lost or stopped peer), > 0.
+  double stall_timeout_s = 10.0;
+};
+
 struct AnalysisConfig {
   double settle_s = 3.0;                ///< tracking errors are measured after this time [s]
 };
@@ -333,6 +357,11 @@ struct Scenario {
   std::map<std::string, RobotConfig> robots;
   std::vector<ServiceConfig> services;  ///< in file order (the launcher starts them in this order)
   AnalysisConfig analysis;
+  TimeConfig time;
+
+  /// The named QoS profile (dds/qos_profiles.hpp) as this run's time mode uses it: in lockstep every
+  /// endpoint is reliable and keeps all samples, so nothing a tick waits for is ever lost.
+  dds::QosProfile qos_profile(const std::string& name) const;
 
   /// The service named `name`; throws ScenarioError if there is none.
   const ServiceConfig& service(const std::string& name) const;
@@ -340,7 +369,12 @@ struct Scenario {
 };
 
 /// Loads, validates and fills defaults. Throws ScenarioError naming file, field and value.
-Scenario load_scenario(const std::filesystem::path& file);
+/// `time_mode`, if given, replaces the scenario's time.mode (teleop_launch --time) before the
+/// checks that depend on it.
+Scenario load_scenario(const std::filesystem::path& file, std::optional<TimeMode> time_mode = std::nullopt);
+
+/// `profile` as lockstep uses it: reliable, keep all (DDS must not drop what a tick waits for).
+dds::QosProfile lockstep_qos(dds::QosProfile profile);
 
 /// The scenario file's text as it was loaded (for the run folder's summary.json).
 std::string read_scenario_text(const std::filesystem::path& file);

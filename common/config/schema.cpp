@@ -386,6 +386,21 @@ Node build() {
                  .meaning = "robot instances by name, at least one", .children = {robot()}},
                 {.key = "services", .type = Type::entries, .required = true,
                  .meaning = "services by name, at least one, started in file order", .children = {service()}},
+                {.key = "time", .type = Type::mapping, .meaning = "how the run's time relates to the host clock (docs/time.md)",
+                 .children = {{.key = "mode", .type = Type::enumeration, .fallback = name(d.time.mode),
+                               .meaning = "realtime: loops on the host clock; lockstep: simulated time, a tick "
+                                          "runs once its inputs are in (results do not depend on the host)",
+                               .names = names_of<TimeMode>()},
+                              {.key = "paced", .type = Type::boolean, .fallback = d.time.paced,
+                               .meaning = "lockstep: no tick before its wall-clock time (otherwise as fast as "
+                                          "the slowest service allows)"},
+                              {.key = "max_lead_s", .type = Type::number, .fallback = d.time.max_lead_s, .unit = "s",
+                               .range = "(0, 10]",
+                               .meaning = "lockstep: how far a service may run ahead of the others"},
+                              {.key = "stall_timeout_s", .type = Type::number, .fallback = d.time.stall_timeout_s,
+                               .unit = "s", .range = "(0, 3600]",
+                               .meaning = "lockstep: longest wait for one tick's inputs before the service fails "
+                                          "naming what it waits for"}}},
                 {.key = "analysis", .type = Type::mapping, .meaning = "the run analysis",
                  .children = {{.key = "settle_s", .type = Type::number, .fallback = d.analysis.settle_s, .unit = "s",
                                .range = "[0, duration_s)", .meaning = "tracking errors are measured after this time"}}},

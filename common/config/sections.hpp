@@ -23,6 +23,10 @@ JointReferenceConfig parse_joint_reference(Fields f, const RobotConfig& robot, c
 /// loop, which runs the laws with runs_in_station only).
 ControlLawConfig parse_law(Fields f, int dof, const RobotConfig* controlled = nullptr);
 PredictorSettings parse_predictor(Fields f);
+TimeConfig parse_time(Fields f);
+/// In lockstep: every service's publish profile and reader links made reliable and keep-all
+/// (lockstep_qos). Realtime: nothing.
+void apply_time_mode(Scenario& s);
 
 // service kinds: the keys of the kind's own struct (the common keys are read by parse_service in
 // scenario.cpp, which emplaces the result into ServiceConfig::role); `robot` is the service's robot.
@@ -37,5 +41,7 @@ void check_topology(const Scenario& s);
 /// Checks every estimator link and the controllers' horizon_from against the services, and copies
 /// each probed reader's latency into the link (the probes take the same injected latency).
 void resolve_delay_links(Scenario& s);
+/// lockstep_graph.hpp
+void check_lockstep(const Scenario& s);
 
 }  // namespace teleop::config

@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 #include "dds/delay_meter.hpp"
 #include "dds/link_impairment.hpp"
@@ -55,13 +58,29 @@ class ImpairedReader {
     return release(realtime_now_ns(), fn);
   }
 
-  /// As take_each(fn) with an explicit release time `now_ns` (CLOCK_REALTIME ns) — for tests.
+  /// As take_each(fn) with an explicit release time `now_ns` [ns]: a lockstep tick's simulated time
+  /// (the clock of the writers' source time stamps there), or a test's.
   template <class F>
   std::size_t take_each(int64_t now_ns, F&& fn) {
     if (!line_) return pass_through(fn);
     drain();
     return release(now_ns, fn);
   }
+
+  /// Moves every sample waiting in the DDS cache into the delay line, handing none out; returns
+  /// how many. Lockstep drains its inputs this way before a tick. Only with an impairment (a
+  /// pass-through reader has no line to hold samples in).
+  std::size_t drain() {
+    if (!line_) throw std::logic_error("ImpairedReader::drain: '" + topic_name() + "' has no delay line");
+    const int64_t now = realtime_now_ns();
+    return reader_.take_each([&](const T& sample, const SampleMeta& meta) {
+      if (on_arrival_) on_arrival_(sample);
+      line_->offer(Item{sample, meta}, meta.source_timestamp_ns, now);
+    });
+  }
+  /// Calls `fn(const T&)` for every sample taken from DDS from now on, by drain() or take_each()
+  /// (lockstep counts arrivals per writer this way). Set before the run; the call does not allocate.
+  void on_arrival(std::function<void(const T&)> fn) { on_arrival_ = std::move(fn); }
 
   /// As Reader::take_latest over the released samples (newest source time stamp wins).
   bool take_latest(T& out, SampleMeta* meta = nullptr) {
@@ -90,6 +109,7 @@ class ImpairedReader {
   /// Samples taken from DDS and not yet released.
   [[nodiscard]] std::size_t in_flight() const noexcept { return line_ ? line_->in_flight() : 0; }
   Reader<T>& reader() noexcept { return reader_; }
+  const Reader<T>& reader() const noexcept { return reader_; }
 
  private:
   struct Item {
@@ -100,19 +120,13 @@ class ImpairedReader {
   template <class F>
   std::size_t pass_through(F& fn) {
     const std::size_t n = reader_.take_each([&](const T& sample, const SampleMeta& meta) {
+      if (on_arrival_) on_arrival_(sample);
       meter_->record(meta.take_time_ns - meta.source_timestamp_ns);
       fn(sample, meta);
     });
     passthrough_.offered += n;
     passthrough_.released += n;
     return n;
-  }
-
-  void drain() {
-    const int64_t now = realtime_now_ns();
-    reader_.take_each([&](const T& sample, const SampleMeta& meta) {
-      line_->offer(Item{sample, meta}, meta.source_timestamp_ns, now);
-    });
   }
 
   template <class F>
@@ -134,6 +148,7 @@ class ImpairedReader {
   Reader<T> reader_;
   std::optional<DelayLine<Item>> line_;
   DelayLineCounters passthrough_;
+  std::function<void(const T&)> on_arrival_;
   std::unique_ptr<DelayMeter> meter_ = std::make_unique<DelayMeter>();  // 80 kB: off the stack
 };
 

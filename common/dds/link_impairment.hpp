@@ -50,6 +50,15 @@ struct LinkImpairment {
   [[nodiscard]] bool is_pass_through() const noexcept {
     return delay_s == 0 && (jitter == Jitter::none || jitter_s == 0) && loss_probability == 0 && delay_steps.empty();
   }
+  /// The smallest delay a sample can get [s]: the smallest constant part (delay_s or a step's)
+  /// minus the jitter's reach (uniform: jitter_s; normal: unbounded), clipped at zero.
+  [[nodiscard]] double min_delay_s() const noexcept {
+    double d = delay_s;
+    for (const auto& step : delay_steps) d = std::min(d, step.delay_s);
+    if (jitter == Jitter::uniform) d -= jitter_s;
+    if (jitter == Jitter::normal && jitter_s > 0) d = 0;
+    return std::max(0.0, d);
+  }
   /// The constant delay in force `since_first_s` after the first sample [s].
   [[nodiscard]] double delay_at(double since_first_s) const noexcept {
     double d = delay_s;

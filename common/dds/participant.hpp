@@ -1,7 +1,12 @@
 #pragma once
 /// DDS domain participant plus the publisher and subscriber every writer/reader of it uses.
+#include <atomic>
 #include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "dds/detail/entity.hpp"
 
@@ -36,12 +41,25 @@ class Participant {
   [[nodiscard]] uint32_t domain_id() const noexcept { return domain_id_; }
   [[nodiscard]] const std::string& partition() const noexcept { return partition_; }
 
+  /// What this participant's writers of one topic wrote so far, and which writers they are.
+  struct TopicWrites {
+    std::atomic<uint64_t> written{0};   ///< samples written (successful writes)
+    std::vector<dds_entity_t> writers;  ///< the writers' handles, in creation order
+  };
+  using WriteTally = std::map<std::string, TopicWrites, std::less<>>;
+  /// Per topic, every sample this participant's writers wrote. A lockstep service reports these
+  /// counts after each tick, so its readers know how many samples to wait for (docs/time.md).
+  [[nodiscard]] const WriteTally& writes() const noexcept { return *writes_; }
+  /// The entry of `topic`, made on first use; every Writer registers itself here at creation.
+  TopicWrites& topic_writes(const std::string& topic) const;
+
  private:
   uint32_t domain_id_;
   std::string partition_;
   detail::Handle participant_;  // declared first: deleted last (deleting it deletes the children)
   detail::Handle publisher_;
   detail::Handle subscriber_;
+  std::unique_ptr<WriteTally> writes_ = std::make_unique<WriteTally>();  // a stable address: writers point into it
 };
 
 }  // namespace teleop::dds

@@ -9,6 +9,7 @@
 /// | "telemetry"        | reliable    | keep last 100 | volatile        | -        | automatic  | 0              |
 /// | "probe"            | best effort | keep last 64  | volatile        | -        | automatic  | 0              |
 /// | "run_control"      | reliable    | keep last 1   | transient local | -        | automatic  | 0              |
+/// | "lockstep_clock"   | reliable    | keep last 1   | transient local | -        | automatic  | 0              |
 ///
 /// (- = infinite; every profile's liveliness lease is infinite and its max blocking time 100 ms.)
 ///

@@ -54,6 +54,12 @@ struct TopicTraits<teleop_msg_DelayEstimate> {
   static constexpr const char* type_name = "teleop::msg::DelayEstimate";
 };
 
+template <>
+struct TopicTraits<teleop_msg_LockstepClock> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_msg_LockstepClock_desc; }
+  static constexpr const char* type_name = "teleop::msg::LockstepClock";
+};
+
 /// Satisfied by the message types that have a TopicTraits specialisation.
 template <class T>
 concept MessageType = requires {

@@ -43,6 +43,13 @@ class MatchWaiter {
     return *this;
   }
 
+  /// Requires the writer `writer` (a Writer's handle(), e.g. from Participant::writes()) of
+  /// `topic_name` to have at least `min_readers` matched readers.
+  MatchWaiter& add_writer(dds_entity_t writer, int min_readers, const std::string& topic_name) {
+    add_entity(writer, /*is_reader=*/false, min_readers, topic_name);
+    return *this;
+  }
+
   /// Blocks until every added endpoint reaches its count or `timeout` passes; true if all reached.
   bool wait(std::chrono::nanoseconds timeout);
   /// Endpoints below their count right now, e.g. "reader 'master/measured_js' (0/1 writers)".
@@ -62,6 +69,24 @@ class MatchWaiter {
 
   detail::Handle waitset_;
   std::vector<Target> targets_;
+};
+
+/// Waits on ONE waitset until any of several readers has a sample in its cache (a read condition
+/// per reader), so a loop that needs input from many readers sleeps until one of them has data.
+class DataWaiter {
+ public:
+  DataWaiter();
+  ~DataWaiter();
+  DataWaiter(const DataWaiter&) = delete;
+  DataWaiter& operator=(const DataWaiter&) = delete;
+  /// Wakes wait() while `reader` (a Reader's handle()) holds samples. The reader must outlive the waiter.
+  void add(dds_entity_t reader, const std::string& topic_name);
+  /// Blocks until some added reader holds a sample (true) or `timeout` passes (false).
+  bool wait(std::chrono::nanoseconds timeout);
+
+ private:
+  detail::Handle waitset_;
+  std::vector<detail::Handle> conditions_;  // declared after the waitset: deleted (detached) first
 };
 
 /// Calls `predicate` every `poll_period` until it returns true (then returns true) or `timeout`

@@ -5,12 +5,12 @@ target_link_libraries(teleop_messages PUBLIC teleop_core teleop_idl)
 # The periodic loop, the service lifecycle state machine and the stop signals: no DDS, so the
 # launcher and the lifecycle's unit test link them without Cyclone.
 find_package(Threads REQUIRED)
-add_library(teleop_loop loop_stats.cpp periodic_loop.cpp signals.cpp lifecycle.cpp)
+add_library(teleop_loop loop_stats.cpp periodic_loop.cpp signals.cpp lifecycle.cpp lockstep_schedule.cpp)
 target_include_directories(teleop_loop PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_loop PUBLIC nlohmann_json::nlohmann_json PRIVATE teleop_runfolder)
 
 # Logging and the shared service process (this part uses the DDS layer).
-add_library(teleop_runtime csv_recorder.cpp probe_responder.cpp service_main.cpp)
+add_library(teleop_runtime csv_recorder.cpp probe_responder.cpp service_main.cpp lockstep_loop.cpp)
 target_link_libraries(teleop_runtime
   PUBLIC teleop_loop teleop_core teleop_runfolder teleop_config teleop_robots teleop_dds teleop_messages
          nlohmann_json::nlohmann_json Threads::Threads

@@ -67,7 +67,7 @@ nlohmann::json Lifecycle::finish() {
   return report;
 }
 
-int64_t Lifecycle::run(PeriodicLoop& loop, const RunWindow& run, const std::atomic<bool>& stop) {
+int64_t Lifecycle::run(TickLoop& loop, const RunWindow& run, const std::atomic<bool>& stop) {
   activate(run);
   // The loop polls one flag: it is set by the outside stop (signal, RUN_STOP) or by a DEACTIVATE tick.
   std::atomic<bool> end{stop.load()};

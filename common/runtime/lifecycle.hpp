@@ -99,7 +99,7 @@ class Lifecycle {
 
   /// Runs the active phase on `loop`: activate, tick on the loop's deadlines until the duration ends,
   /// `stop` is set or the node returns DEACTIVATE, deactivate. Returns the number of ticks run.
-  int64_t run(PeriodicLoop& loop, const RunWindow& run, const std::atomic<bool>& stop);
+  int64_t run(TickLoop& loop, const RunWindow& run, const std::atomic<bool>& stop);
 
   State state() const { return state_; }
   /// The configured node (std::logic_error before configure).

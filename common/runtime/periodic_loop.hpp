@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <functional>
 
+#include "runtime/clock.hpp"
 #include "runtime/loop_stats.hpp"
 
 namespace teleop::runtime {
@@ -12,19 +13,38 @@ struct Tick {
   int64_t index;         ///< deadline index since the start: t = start + index * period
   int64_t steps;         ///< periods elapsed since the previous tick: 0 for the first tick, 1 normally,
                          ///< more after an overrun (a simulator integrates this many periods)
-  int64_t wall_time_ns;  ///< CLOCK_REALTIME when the tick woke [ns]
+  /// The run clock at the tick [ns since the Unix epoch]: CLOCK_REALTIME when the tick woke in
+  /// real time; in lockstep the tick's simulated time, start + phase + index * period (docs/time.md).
+  /// DDS source time stamps and CSV rows use it.
+  int64_t wall_time_ns;
   double time_s;         ///< phase + index * period: the tick's nominal time since the run start [s]
   /// The service's application clock at the wake [ns]: wall_time_ns + the service's artificial
   /// clock offset (ServiceConfig::clock_offset_s). Message time stamps use it; DDS source time
   /// stamps and CSV rows keep wall_time_ns.
   int64_t stamp_ns = 0;
+  /// True in lockstep: wall_time_ns is simulated time.
+  bool simulated = false;
+
+  /// The time at which readers release delayed samples in this tick [ns]: the simulated time in
+  /// lockstep, the current CLOCK_REALTIME in real time.
+  [[nodiscard]] int64_t release_time_ns() const { return simulated ? wall_time_ns : runtime::wall_time_ns(); }
+};
+
+/// What drives a node's ticks: the host clock (PeriodicLoop) or simulated time (LockstepLoop).
+class TickLoop {
+ public:
+  virtual ~TickLoop() = default;
+  /// Runs the ticks of the window that starts at `start_wall_ns` and lasts `duration_s`, until it
+  /// ends or `stop` is set. Returns the number of ticks run.
+  virtual int64_t run(int64_t start_wall_ns, double duration_s, const std::atomic<bool>& stop,
+                      const std::function<void(const Tick&)>& body) = 0;
 };
 
 /// Runs a body on absolute deadlines (clock_nanosleep TIMER_ABSTIME on CLOCK_MONOTONIC), so
 /// timing errors do not accumulate. When a tick runs past one or more later deadlines those are
 /// counted as overruns and skipped (no burst of catch-up ticks); the body sees them in Tick::steps,
 /// so a simulator can integrate the missed time.
-class PeriodicLoop {
+class PeriodicLoop final : public TickLoop {
  public:
   /// @param rate_hz  ticks per second, > 0
   /// @param phase_s  offset of every deadline from the run start [s], in [0, period)
@@ -33,7 +53,7 @@ class PeriodicLoop {
   /// Runs from wall-clock time `start_wall_ns` until `duration_s` has elapsed or `stop` is set.
   /// Sleeps until the start first. Returns the number of ticks run.
   int64_t run(int64_t start_wall_ns, double duration_s, const std::atomic<bool>& stop,
-              const std::function<void(const Tick&)>& body);
+              const std::function<void(const Tick&)>& body) override;
 
   const LoopStats& stats() const { return stats_; }
   int64_t period_ns() const { return period_ns_; }

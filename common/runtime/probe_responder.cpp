@@ -8,6 +8,7 @@
 
 #include "dds/impaired_reader.hpp"
 #include "dds/qos_profiles.hpp"
+#include "runtime/lockstep_loop.hpp"
 #include "runtime/messages.hpp"
 
 namespace teleop::runtime {
@@ -35,8 +36,8 @@ ProbeResponder::ProbeResponder(dds::Participant& participant, const config::Scen
       clock_offset_ns_(static_cast<int64_t>(self.clock_offset_s * 1e9)),
       probe_topic_(participant, kProbeTopic),
       reply_topic_(participant, kReplyTopic),
-      probe_reader_(participant, probe_topic_, dds::qos_profile("probe")),
-      reply_writer_(participant, reply_topic_, dds::qos_profile("probe")) {
+      probe_reader_(participant, probe_topic_, scenario.qos_profile("probe"), lockstep_hold(scenario)),
+      reply_writer_(participant, reply_topic_, scenario.qos_profile("probe")) {
   for (const auto& svc : scenario.services) {
     const auto* estimator = std::get_if<config::DelayEstimatorConfig>(&svc.role);
     if (!estimator) continue;
@@ -51,7 +52,7 @@ ProbeResponder::ProbeResponder(dds::Participant& participant, const config::Scen
 
 ProbeResponder::~ProbeResponder() { stop(); }
 
-void ProbeResponder::require_matches(dds::MatchWaiter& waiter) const { waiter.add(probe_reader_); }
+void ProbeResponder::require_matches(dds::MatchWaiter& waiter) const { waiter.add(probe_reader_.reader()); }
 
 void ProbeResponder::start() {
   if (thread_.joinable()) return;
@@ -64,9 +65,7 @@ void ProbeResponder::stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-int64_t ProbeResponder::app_now_ns() const { return dds::realtime_now_ns() + clock_offset_ns_; }
-
-void ProbeResponder::reply(const teleop_msg_DelayProbe& probe, int64_t t2_ns) {
+void ProbeResponder::reply(const teleop_msg_DelayProbe& probe, int64_t t2_ns, int64_t now_ns) {
   teleop_msg_DelayReply r{};
   set_bounded_string(r.estimator, probe.estimator);
   set_bounded_string(r.responder, self_);
@@ -75,9 +74,44 @@ void ProbeResponder::reply(const teleop_msg_DelayProbe& probe, int64_t t2_ns) {
   r.sequence_number = probe.sequence_number;
   r.t1_ns = probe.t1_ns;
   r.t2_ns = t2_ns;
-  r.t3_ns = app_now_ns();
-  reply_writer_.write(r, dds::realtime_now_ns());
+  r.t3_ns = now_ns + clock_offset_ns_;
+  reply_writer_.write(r, now_ns);
   ++(probe.clock_probe ? answered_clock_ : answered_);
+}
+
+void ProbeResponder::take(const teleop_msg_DelayProbe& probe, const dds::SampleMeta& meta, int64_t now_ns) {
+  if (self_ != probe.responder) {
+    ++ignored_;
+    return;
+  }
+  if (probe.clock_probe) {
+    // Received when it became available (real time: now; lockstep: its simulated arrival).
+    reply(probe, meta.available_time_ns + clock_offset_ns_, now_ns);
+    return;
+  }
+  auto it = lines_.find(probe.topic);
+  if (it == lines_.end()) {
+    ++unknown_topic_;
+    return;
+  }
+  it->second->offer(probe, meta.source_timestamp_ns, now_ns);
+}
+
+void ProbeResponder::release_due(int64_t now_ns) {
+  for (auto& [topic, line] : lines_)
+    line->release_due(now_ns, [&](const teleop_msg_DelayProbe& probe, int64_t, int64_t release_ns) {
+      // Received when the simulated network delivered it; the wait until this reply (the thread's
+      // wake-up, or the next lockstep tick) is the responder's processing time (t3 - t2), which
+      // the round trip excludes.
+      reply(probe, release_ns + clock_offset_ns_, now_ns);
+    });
+}
+
+void ProbeResponder::answer(int64_t now_ns) {
+  probe_reader_.take_each(now_ns, [&](const teleop_msg_DelayProbe& probe, const dds::SampleMeta& meta) {
+    take(probe, meta, now_ns);
+  });
+  release_due(now_ns);
 }
 
 void ProbeResponder::run() {
@@ -91,28 +125,9 @@ void ProbeResponder::run() {
     }
     if (wait_ns > 0) probe_reader_.wait_for_data(std::chrono::nanoseconds(wait_ns));
     probe_reader_.take_each([&](const teleop_msg_DelayProbe& probe, const dds::SampleMeta& meta) {
-      if (self_ != probe.responder) {
-        ++ignored_;
-        return;
-      }
-      if (probe.clock_probe) {
-        reply(probe, app_now_ns());
-        return;
-      }
-      auto it = lines_.find(probe.topic);
-      if (it == lines_.end()) {
-        ++unknown_topic_;
-        return;
-      }
-      it->second->offer(probe, meta.source_timestamp_ns, dds::realtime_now_ns());
+      take(probe, meta, dds::realtime_now_ns());
     });
-    const int64_t release_now = dds::realtime_now_ns();
-    for (auto& [topic, line] : lines_)
-      line->release_due(release_now, [&](const teleop_msg_DelayProbe& probe, int64_t, int64_t release_ns) {
-        // Received when the simulated network delivered it; this thread's wake-up latency is the
-        // responder's processing time (t3 - t2), which the round trip excludes.
-        reply(probe, release_ns + clock_offset_ns_);
-      });
+    release_due(dds::realtime_now_ns());
   }
 }
 

@@ -9,6 +9,10 @@
 /// the same distribution without changing the data's draws); a clock probe is answered at once.
 /// t2 and t3 are on the service's application clock (CLOCK_REALTIME + clock_offset_s); t2 of a
 /// link probe is its release time (when the simulated network delivered it), t3 the reply's send.
+///
+/// In lockstep there is no thread: the service calls answer() after each tick with the tick's
+/// simulated time, so replies go out at the responder's ticks (t3 = the tick's time) and every
+/// time stamp is simulated time (docs/time.md).
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -19,7 +23,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "config/lockstep_graph.hpp"
 #include "config/scenario.hpp"
+#include "dds/impaired_reader.hpp"
 #include "dds/link_impairment.hpp"
 #include "dds/participant.hpp"
 #include "dds/reader.hpp"
@@ -30,10 +36,10 @@
 
 namespace teleop::runtime {
 
-/// Topic names of the delay-estimation traffic (their own topics: never mixed with control data).
-inline constexpr const char* kProbeTopic = "delay/probe";
-inline constexpr const char* kReplyTopic = "delay/reply";
-inline constexpr const char* kEstimateTopic = "delay/estimate";
+/// Topic names of the delay-estimation traffic (config/lockstep_graph.hpp: the lockstep graph names them too).
+inline constexpr const char* kProbeTopic = config::kProbeTopic;
+inline constexpr const char* kReplyTopic = config::kReplyTopic;
+inline constexpr const char* kEstimateTopic = config::kEstimateTopic;
 
 class ProbeResponder {
  public:
@@ -48,8 +54,12 @@ class ProbeResponder {
 
   /// The probe reader must see the estimators' writers before the run starts.
   void require_matches(dds::MatchWaiter& waiter) const;
-  /// Starts the answering thread (idempotent).
+  /// Starts the answering thread (idempotent). Real time only.
   void start();
+  /// Lockstep: answers every probe released by `now_ns` (the tick's simulated time, run clock).
+  void answer(int64_t now_ns);
+  /// The probe reader (lockstep registers it as an input of the service).
+  dds::ImpairedReader<teleop_msg_DelayProbe>& probe_reader() { return probe_reader_; }
   /// Stops and joins it.
   void stop();
   /// {"answered", "answered_clock", "ignored" (for other services), "unknown_topic", "dropped", "overflow"}.
@@ -57,14 +67,18 @@ class ProbeResponder {
 
  private:
   void run();
-  void reply(const teleop_msg_DelayProbe& probe, int64_t t2_ns);
-  int64_t app_now_ns() const;
+  /// Writes the reply; `t2_ns` on the application clock, `now_ns` on the run clock (t3 = now + offset).
+  void reply(const teleop_msg_DelayProbe& probe, int64_t t2_ns, int64_t now_ns);
+  /// Offers a probe taken from the reader at `now_ns`: a clock probe is answered at once, a link
+  /// probe goes into its topic's delay line.
+  void take(const teleop_msg_DelayProbe& probe, const dds::SampleMeta& meta, int64_t now_ns);
+  void release_due(int64_t now_ns);
 
   std::string self_;
   int64_t clock_offset_ns_;
   dds::Topic<teleop_msg_DelayProbe> probe_topic_;
   dds::Topic<teleop_msg_DelayReply> reply_topic_;
-  dds::Reader<teleop_msg_DelayProbe> probe_reader_;
+  dds::ImpairedReader<teleop_msg_DelayProbe> probe_reader_;
   dds::Writer<teleop_msg_DelayReply> reply_writer_;
   /// Probed reader topic -> delay line with that reader's impairment (pass-through if none).
   /// Transparent comparator: looking up a probe's topic (a char array) makes no std::string, which

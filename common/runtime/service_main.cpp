@@ -44,6 +44,7 @@ struct Options {
   bool autostart = false;
   double duration_s = -1;
   double ready_timeout_s = 15;
+  std::string time_mode;  ///< --time: overrides the scenario's time.mode
 };
 
 /// Parses the command line into `opt`; returns the exit code if the process should end now
@@ -61,6 +62,8 @@ std::optional<int> parse_options(int argc, char** argv, const std::string& descr
   app.add_option("--duration", opt.duration_s, "With --autostart: run length [s] (default: the scenario's)");
   app.add_option("--ready-timeout", opt.ready_timeout_s, "Seconds to wait for every reader to match a writer")
       ->capture_default_str();
+  app.add_option("--time", opt.time_mode, "Time mode, overriding the scenario's time.mode")
+      ->check(CLI::IsMember({"realtime", "lockstep"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -88,6 +91,7 @@ class ServiceProcess {
 
  private:
   void watch_run_stop(const std::atomic<bool>& loop_done);
+  bool lockstep() const { return scenario_->time.mode == config::TimeMode::lockstep; }
   nlohmann::json loop_report(const RunWindow& window) const;
 
   config::ServiceKind kind_;
@@ -102,12 +106,16 @@ class ServiceProcess {
   std::optional<dds::Reader<teleop_msg_RunControl>> run_reader_;
   std::optional<dds::MatchWaiter> waiter_;
   std::unique_ptr<ProbeResponder> responder_;
+  LockstepInputs lockstep_inputs_;
+  std::optional<LockstepLoop> lockstep_;
   std::optional<PeriodicLoop> loop_;
 };
 
 std::optional<int> ServiceProcess::load() {
   try {
-    scenario_ = config::load_scenario(opt_.scenario);
+    std::optional<config::TimeMode> time_mode;
+    if (!opt_.time_mode.empty()) time_mode = from_name<config::TimeMode>(opt_.time_mode);
+    scenario_ = config::load_scenario(opt_.scenario, time_mode);
     svc_ = &scenario_->service(opt_.name);
     if (svc_->kind() != kind_)
       throw config::ScenarioError(scenario_->file.string() + ": services." + opt_.name + ".kind: this executable runs a " +
@@ -132,7 +140,7 @@ std::optional<int> ServiceProcess::configure(const NodeFactory& make_node) {
   const auto domain = static_cast<uint32_t>(opt_.domain >= 0 ? opt_.domain : scenario_->domain_id.value_or(0));
   participant_.emplace(domain, opt_.partition);
   std::filesystem::create_directories(opt_.log_dir);
-  ctx_.emplace(ServiceContext{*scenario_, *svc_, *participant_, opt_.log_dir, opt_.run_id});
+  ctx_.emplace(ServiceContext{*scenario_, *svc_, *participant_, opt_.log_dir, opt_.run_id, lockstep_inputs_});
   try {
     lifecycle_.configure([&] { return make_node(*ctx_); });
   } catch (const config::ScenarioError& e) {
@@ -145,11 +153,18 @@ std::optional<int> ServiceProcess::configure(const NodeFactory& make_node) {
   run_topic_.emplace(*participant_, "run_control");
   waiter_.emplace(*participant_);
   lifecycle_.node().require_matches(*waiter_);
-  // Answers delay probes on its own thread for the whole life of the service.
+  // Answers delay probes: in real time on its own thread for the whole life of the service, in
+  // lockstep after each tick.
   if (ProbeResponder::needed(*scenario_, *svc_)) {
     responder_ = std::make_unique<ProbeResponder>(*participant_, *scenario_, *svc_);
     responder_->require_matches(*waiter_);
-    responder_->start();
+    if (lockstep()) lockstep_inputs_.add(responder_->probe_reader());
+    else responder_->start();
+  }
+  if (lockstep()) {
+    lockstep_.emplace(*participant_, *scenario_, *svc_, lockstep_inputs_);
+    lockstep_->require_matches(*waiter_);
+    if (responder_) lockstep_->set_after_tick([this](const Tick& tick) { responder_->answer(tick.wall_time_ns); });
   }
   if (!opt_.autostart) {
     run_reader_.emplace(*participant_, *run_topic_, dds::qos_profile("run_control"));
@@ -206,10 +221,21 @@ void ServiceProcess::run(const RunWindow& window) {
   std::atomic<bool> loop_done{false};
   std::thread stop_watcher;
   if (run_reader_) stop_watcher = std::thread([&] { watch_run_stop(loop_done); });
-  loop_.emplace(svc_->rate_hz, svc_->phase_s);
-  loop_->set_clock_offset_ns(static_cast<int64_t>(svc_->clock_offset_s * 1e9));
-  std::cerr << tag_ << ": running " << window.duration_s << " s at " << svc_->rate_hz << " Hz" << std::endl;
-  lifecycle_.run(*loop_, window, stop_flag());
+  std::cerr << tag_ << ": running " << window.duration_s << " s at " << svc_->rate_hz << " Hz"
+            << (lockstep() ? " in lockstep" : "") << std::endl;
+  try {
+    if (lockstep()) {
+      lifecycle_.run(*lockstep_, window, stop_flag());
+    } else {
+      loop_.emplace(svc_->rate_hz, svc_->phase_s);
+      loop_->set_clock_offset_ns(static_cast<int64_t>(svc_->clock_offset_s * 1e9));
+      lifecycle_.run(*loop_, window, stop_flag());
+    }
+  } catch (...) {
+    loop_done.store(true);
+    if (stop_watcher.joinable()) stop_watcher.join();
+    throw;
+  }
   loop_done.store(true);
   if (stop_watcher.joinable()) stop_watcher.join();
   if (lifecycle_.error_ticks() > 0)
@@ -219,19 +245,27 @@ void ServiceProcess::run(const RunWindow& window) {
 }
 
 nlohmann::json ServiceProcess::loop_report(const RunWindow& window) const {
-  const auto& st = loop_->stats();
   nlohmann::json r;
   r[runfolder::loop::service] = svc_->name;
   r[runfolder::loop::kind] = config::to_string(kind_);
   r[runfolder::loop::robot] = svc_->robot;
   r[runfolder::loop::nominal_rate_hz] = svc_->rate_hz;
-  r[runfolder::loop::rate_hz] = st.rate_hz();
-  r[runfolder::loop::ticks] = st.ticks();
-  r[runfolder::loop::jitter_p50_us] = st.jitter_percentile_us(50);
-  r[runfolder::loop::jitter_p99_us] = st.jitter_percentile_us(99);
-  r[runfolder::loop::jitter_max_us] = st.jitter_max_us();
-  r[runfolder::loop::overruns] = st.overruns();
-  r[runfolder::loop::skipped_deadlines] = st.skipped_deadlines();
+  if (lockstep_) {
+    // Simulated time: ticks run on their grid by construction; no wake-up figures exist.
+    r.update(lockstep_->report());
+    r[runfolder::loop::rate_hz] = svc_->rate_hz;
+    r[runfolder::loop::ticks] = lockstep_->ticks();
+  } else {
+    const auto& st = loop_->stats();
+    r[runfolder::loop::time_mode] = "realtime";
+    r[runfolder::loop::rate_hz] = st.rate_hz();
+    r[runfolder::loop::ticks] = st.ticks();
+    r[runfolder::loop::jitter_p50_us] = st.jitter_percentile_us(50);
+    r[runfolder::loop::jitter_p99_us] = st.jitter_percentile_us(99);
+    r[runfolder::loop::jitter_max_us] = st.jitter_max_us();
+    r[runfolder::loop::overruns] = st.overruns();
+    r[runfolder::loop::skipped_deadlines] = st.skipped_deadlines();
+  }
   r[runfolder::loop::start_time_ns] = window.start_time_ns;
   r[runfolder::loop::duration_s] = window.duration_s;
   return r;

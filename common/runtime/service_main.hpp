@@ -6,10 +6,12 @@
 ///              error, naming file, field and value)
 ///   configure  create the participant, the node (its DDS entities and core; exit 2 on bad
 ///              configuration) and the probe responder; the node declares what must be matched
-///   ready      wait until every reader has matched a writer, print "READY <name>" (exit 1 on timeout)
+///   ready      wait until every reader has matched a writer (in lockstep also every writer its
+///              readers and the lockstep clocks of every service), print "READY <name>" (exit 1 on timeout)
 ///   start      wait for the launcher's RunControl START (or start at once with --autostart)
-///   run        activate the node, tick it on absolute deadlines until the duration ends, RUN_STOP,
-///              SIGINT/SIGTERM or a DEACTIVATE tick, deactivate it (runtime/lifecycle.hpp)
+///   run        activate the node, tick it until the duration ends, RUN_STOP, SIGINT/SIGTERM or a
+///              DEACTIVATE tick, deactivate it (runtime/lifecycle.hpp). Ticks come from the host
+///              clock (PeriodicLoop) or, in lockstep, from simulated time (LockstepLoop, docs/time.md)
 ///   finish     flush the CSV log, write <name>.loop.json, print "DONE <name>", exit 0
 #include <filesystem>
 #include <functional>
@@ -21,6 +23,7 @@
 #include "dds/participant.hpp"
 #include "dds/wait.hpp"
 #include "runtime/lifecycle.hpp"
+#include "runtime/lockstep_loop.hpp"
 #include "runtime/periodic_loop.hpp"
 
 namespace teleop::runtime {
@@ -32,6 +35,8 @@ struct ServiceContext {
   dds::Participant& participant;
   std::filesystem::path log_dir;  ///< where <name>.csv goes
   std::string run_id;
+  /// Where the node registers every reader whose samples its tick needs (used in lockstep mode).
+  LockstepInputs& lockstep_inputs;
 };
 
 using NodeFactory = std::function<std::unique_ptr<ServiceNode>(ServiceContext&)>;

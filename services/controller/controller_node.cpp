@@ -8,6 +8,7 @@
 
 #include "control/law_registry.hpp"
 #include "runfolder/schema.hpp"
+#include "runtime/lockstep_loop.hpp"
 #include "runtime/probe_responder.hpp"
 #include "runtime/robot_setup.hpp"
 
@@ -82,20 +83,25 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
                                                 columns(model_->dof(), core_->law()));
   if (ctrl_.predictor && !ctrl_.predictor->horizon_estimator.empty()) {
     estimate_topic_.emplace(ctx.participant, runtime::kEstimateTopic);
-    estimate_reader_.emplace(ctx.participant, *estimate_topic_, dds::qos_profile("telemetry"));
+    estimate_reader_.emplace(ctx.participant, *estimate_topic_, ctx.scenario.qos_profile("telemetry"),
+                             runtime::lockstep_hold(ctx.scenario));
   }
+  ctx.lockstep_inputs.add(state_reader_);
+  if (task_reference_reader_) ctx.lockstep_inputs.add(*task_reference_reader_);
+  if (joint_reference_reader_) ctx.lockstep_inputs.add(*joint_reference_reader_);
+  if (estimate_reader_) ctx.lockstep_inputs.add(*estimate_reader_);
 }
 
 void ControllerNode::require_matches(dds::MatchWaiter& waiter) {
   waiter.add(state_reader_.reader());
   if (task_reference_reader_) waiter.add(task_reference_reader_->reader());
   if (joint_reference_reader_) waiter.add(joint_reference_reader_->reader());
-  if (estimate_reader_) waiter.add(*estimate_reader_);
+  if (estimate_reader_) waiter.add(estimate_reader_->reader());
 }
 
-void ControllerNode::take_estimates() {
+void ControllerNode::take_estimates(int64_t now_ns) {
   const auto& p = *ctrl_.predictor;
-  estimate_reader_->take_each([&](const teleop_msg_DelayEstimate& e, const dds::SampleMeta&) {
+  estimate_reader_->take_each(now_ns, [&](const teleop_msg_DelayEstimate& e, const dds::SampleMeta&) {
     if (p.horizon_link != e.link || p.horizon_estimator != e.estimator) return;
     if (!e.valid) return;  // nothing measured yet: keep the scenario's horizon_s
     ++estimates_used_;
@@ -108,14 +114,15 @@ void ControllerNode::take_estimates() {
 }
 
 runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
-  state_reader_.take_each([&](const teleop_msg_JointState& s, const dds::SampleMeta&) { core_->offer_state(s, tick.time_s); });
+  const int64_t now = tick.release_time_ns();
+  state_reader_.take_each(now, [&](const teleop_msg_JointState& s, const dds::SampleMeta&) { core_->offer_state(s, tick.time_s); });
   if (task_reference_reader_)
     task_reference_reader_->take_each(
-        [&](const teleop_msg_TaskState& r, const dds::SampleMeta&) { core_->offer_reference(r); });
+        now, [&](const teleop_msg_TaskState& r, const dds::SampleMeta&) { core_->offer_reference(r); });
   if (joint_reference_reader_)
     joint_reference_reader_->take_each(
-        [&](const teleop_msg_JointState& r, const dds::SampleMeta&) { core_->offer_joint_reference(r); });
-  if (estimate_reader_) take_estimates();
+        now, [&](const teleop_msg_JointState& r, const dds::SampleMeta&) { core_->offer_joint_reference(r); });
+  if (estimate_reader_) take_estimates(now);
   if (tick.steps > 1) core_->skipped_ticks(static_cast<int>(tick.steps - 1));
   const auto command = core_->step(tick.time_s, tick.stamp_ns);
   if (!command) return runtime::TickStatus::ok;  // nothing to act on yet: the plant holds its safe stop

@@ -24,7 +24,7 @@ class ControllerNode final : public runtime::ServiceNode {
   nlohmann::json finish() override;
 
  private:
-  void take_estimates();  // the predictor's horizon from the delay estimator
+  void take_estimates(int64_t now_ns);  // the predictor's horizon from the delay estimator
   const config::ServiceConfig& cfg_;
   const config::ControllerConfig& ctrl_;  ///< cfg_.controller()
   std::unique_ptr<robots::RobotModel> model_;
@@ -43,7 +43,7 @@ class ControllerNode final : public runtime::ServiceNode {
   int64_t commands_sent_ = 0;
   std::unique_ptr<runtime::CsvRecorder> log_;
   std::optional<dds::Topic<teleop_msg_DelayEstimate>> estimate_topic_;  ///< with predictor.horizon_from
-  std::optional<dds::Reader<teleop_msg_DelayEstimate>> estimate_reader_;
+  std::optional<dds::ImpairedReader<teleop_msg_DelayEstimate>> estimate_reader_;
   int64_t estimates_used_ = 0;
 };
 

@@ -49,9 +49,10 @@ EstimatorNode::EstimatorNode(runtime::ServiceContext& ctx)
       probe_topic_(ctx.participant, runtime::kProbeTopic),
       reply_topic_(ctx.participant, runtime::kReplyTopic),
       estimate_topic_(ctx.participant, runtime::kEstimateTopic),
-      probe_writer_(ctx.participant, probe_topic_, dds::qos_profile("probe")),
-      reply_reader_(ctx.participant, reply_topic_, dds::qos_profile("probe")),
-      estimate_writer_(ctx.participant, estimate_topic_, cfg_.publish_qos_profile) {
+      probe_writer_(ctx.participant, probe_topic_, ctx.scenario.qos_profile("probe")),
+      reply_reader_(ctx.participant, reply_topic_, ctx.scenario.qos_profile("probe"), runtime::lockstep_hold(ctx.scenario)),
+      estimate_writer_(ctx.participant, estimate_topic_, cfg_.publish_qos_profile),
+      lockstep_(ctx.scenario.time.mode == config::TimeMode::lockstep) {
   const auto& settings = cfg_.delay_estimator();
   EstimatorSettings core_settings;
   core_settings.window_s = settings.window_s;
@@ -79,7 +80,9 @@ EstimatorNode::EstimatorNode(runtime::ServiceContext& ctx)
   }
   responders_ = static_cast<int>(responders.size());
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(settings));
-  receiver_ = std::thread([this] { receive(); });
+  ctx.lockstep_inputs.add(reply_reader_);
+  // Real time: replies are taken on their own thread as they come. Lockstep: at each tick (take_replies).
+  if (!lockstep_) receiver_ = std::thread([this] { receive(); });
 }
 
 EstimatorNode::~EstimatorNode() {
@@ -89,7 +92,7 @@ EstimatorNode::~EstimatorNode() {
 
 void EstimatorNode::require_matches(dds::MatchWaiter& waiter) {
   // Every responder's probe reader and reply writer, so no probe of the run goes unanswered.
-  waiter.add(probe_writer_, responders_).add(reply_reader_, responders_);
+  waiter.add(probe_writer_, responders_).add(reply_reader_.reader(), responders_);
 }
 
 int64_t EstimatorNode::app_now_ns() const { return dds::realtime_now_ns() + clock_offset_ns_; }
@@ -100,15 +103,35 @@ EstimatorNode::Link* EstimatorNode::find(const char* link_name) {
   return nullptr;
 }
 
-void EstimatorNode::on_reply(const teleop_msg_DelayReply& reply) {
+void EstimatorNode::on_reply(const teleop_msg_DelayReply& reply, int64_t t4_ns) {
   Link* link = find(reply.link);
   if (link == nullptr) {
     ++unknown_link_replies_;
     return;
   }
-  const int64_t t4 = app_now_ns();
   std::lock_guard lock(mutex_);
-  link->core->on_reply(reply.sequence_number, reply.t1_ns, reply.t2_ns, reply.t3_ns, t4);
+  link->core->on_reply(reply.sequence_number, reply.t1_ns, reply.t2_ns, reply.t3_ns, t4_ns);
+}
+
+void EstimatorNode::take_reply(const teleop_msg_DelayReply& reply, const dds::SampleMeta& meta, int64_t now_ns) {
+  if (cfg_.name != reply.estimator) {
+    ++foreign_replies_;
+    return;
+  }
+  Link* link = find(reply.link);
+  // Clock probes take the raw path; link replies take the return reader's latency if any.
+  if (link != nullptr && link->return_line && !reply.clock_probe)
+    link->return_line->offer(reply, meta.source_timestamp_ns, now_ns);
+  else
+    on_reply(reply, meta.available_time_ns + clock_offset_ns_);
+}
+
+void EstimatorNode::release_replies(int64_t now_ns) {
+  for (auto& l : links_)
+    if (l.return_line)
+      l.return_line->release_due(now_ns, [&](const teleop_msg_DelayReply& r, int64_t, int64_t release_ns) {
+        on_reply(r, release_ns + clock_offset_ns_);
+      });
 }
 
 void EstimatorNode::receive() {
@@ -122,25 +145,24 @@ void EstimatorNode::receive() {
     }
     if (wait_ns > 0) reply_reader_.wait_for_data(std::chrono::nanoseconds(wait_ns));
     reply_reader_.take_each([&](const teleop_msg_DelayReply& reply, const dds::SampleMeta& meta) {
-      if (cfg_.name != reply.estimator) {
-        ++foreign_replies_;
-        return;
-      }
-      Link* link = find(reply.link);
-      // Clock probes take the raw path; link replies take the return reader's latency if any.
-      if (link != nullptr && link->return_line && !reply.clock_probe)
-        link->return_line->offer(reply, meta.source_timestamp_ns, dds::realtime_now_ns());
-      else
-        on_reply(reply);
+      take_reply(reply, meta, dds::realtime_now_ns());
     });
-    const int64_t release_now = dds::realtime_now_ns();
-    for (auto& l : links_)
-      if (l.return_line)
-        l.return_line->release_due(release_now, [&](const teleop_msg_DelayReply& r, int64_t, int64_t) { on_reply(r); });
+    release_replies(dds::realtime_now_ns());
   }
 }
 
 runtime::TickStatus EstimatorNode::tick(const runtime::Tick& tick) {
+  if (lockstep_) {
+    // The replies that reached this service by the tick's simulated time, received then.
+    const int64_t now = tick.wall_time_ns;
+    reply_reader_.take_each(now, [&](const teleop_msg_DelayReply& reply, const dds::SampleMeta& meta) {
+      take_reply(reply, meta, now);
+    });
+    release_replies(now);
+  }
+  // Real time: the application clock now, and the DDS stamp now; lockstep: the tick's simulated time.
+  auto app_now = [&] { return lockstep_ ? tick.stamp_ns : app_now_ns(); };
+  auto dds_now = [&] { return lockstep_ ? tick.wall_time_ns : dds::realtime_now_ns(); };
   const bool clock_tick = tick.index % cfg_.delay_estimator().clock_probe_every == 0;
   log_->begin_row();
   log_->push_int(tick.wall_time_ns);
@@ -148,24 +170,24 @@ runtime::TickStatus EstimatorNode::tick(const runtime::Tick& tick) {
   for (auto& l : links_) {
     {
       std::lock_guard lock(mutex_);
-      l.core->expire(app_now_ns());
+      l.core->expire(app_now());
       l.probe.clock_probe = false;
-      l.probe.t1_ns = app_now_ns();
+      l.probe.t1_ns = app_now();
       l.probe.sequence_number = l.core->make_probe(ProbeKind::link, l.probe.t1_ns);
     }
-    probe_writer_.write(l.probe, dds::realtime_now_ns());
+    probe_writer_.write(l.probe, dds_now());
     if (clock_tick) {
       {
         std::lock_guard lock(mutex_);
         l.probe.clock_probe = true;
-        l.probe.t1_ns = app_now_ns();
+        l.probe.t1_ns = app_now();
         l.probe.sequence_number = l.core->make_probe(ProbeKind::clock, l.probe.t1_ns);
       }
-      probe_writer_.write(l.probe, dds::realtime_now_ns());
+      probe_writer_.write(l.probe, dds_now());
     }
     {
       std::lock_guard lock(mutex_);
-      l.last = l.core->estimate(app_now_ns());
+      l.last = l.core->estimate(app_now());
     }
     const DelayEstimate& e = l.last;
     auto& m = l.estimate;

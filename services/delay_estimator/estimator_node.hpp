@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "delay_estimator/estimator_core.hpp"
+#include "dds/impaired_reader.hpp"
 #include "dds/link_impairment.hpp"
 #include "dds/reader.hpp"
 #include "dds/topic.hpp"
@@ -37,8 +38,13 @@ class EstimatorNode final : public runtime::ServiceNode {
     DelayEstimate last;
   };
 
-  void receive();  // the reply thread
-  void on_reply(const teleop_msg_DelayReply& reply);
+  void receive();  // the reply thread (real time)
+  /// A reply taken from the reader at `now_ns` (run clock): straight to on_reply, or into its
+  /// link's return line.
+  void take_reply(const teleop_msg_DelayReply& reply, const dds::SampleMeta& meta, int64_t now_ns);
+  void release_replies(int64_t now_ns);
+  /// `t4_ns`: when the reply arrived, on the application clock.
+  void on_reply(const teleop_msg_DelayReply& reply, int64_t t4_ns);
   int64_t app_now_ns() const;
   Link* find(const char* link_name);
 
@@ -49,8 +55,9 @@ class EstimatorNode final : public runtime::ServiceNode {
   dds::Topic<teleop_msg_DelayReply> reply_topic_;
   dds::Topic<teleop_msg_DelayEstimate> estimate_topic_;
   dds::Writer<teleop_msg_DelayProbe> probe_writer_;
-  dds::Reader<teleop_msg_DelayReply> reply_reader_;
+  dds::ImpairedReader<teleop_msg_DelayReply> reply_reader_;
   dds::Writer<teleop_msg_DelayEstimate> estimate_writer_;
+  bool lockstep_;
   std::vector<Link> links_;
   std::mutex mutex_;  // links_[i].core: written by the reply thread, read by the tick
   std::atomic<bool> stop_{false};

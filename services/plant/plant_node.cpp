@@ -45,6 +45,7 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx)
   core_ = std::make_unique<PlantCore>(*model_, runtime::simulated_friction(robot), runtime::to_joint_vector(robot.initial_q),
                                       settings_from(cfg_, model_->dof()));
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("plant", model_->dof())));
+  ctx.lockstep_inputs.add(command_reader_);
 }
 
 void PlantNode::replay_missed_periods(const runtime::Tick& tick) {
@@ -91,7 +92,7 @@ void PlantNode::require_matches(dds::MatchWaiter& waiter) { waiter.add(command_r
 
 runtime::TickStatus PlantNode::tick(const runtime::Tick& tick) {
   if (tick.steps <= 1) {
-    command_reader_.take_each([&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta&) {
+    command_reader_.take_each(tick.release_time_ns(), [&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta&) {
       core_->offer_command(c, tick.time_s);
     });
     // Bring the simulation to this tick's time, choose the torque for the coming period, publish.

@@ -2,6 +2,7 @@
 // Implementation details of the typed wrappers: untyped cores whose bodies (src/entities.cpp) are
 // the only code calling the Cyclone C API. Not for direct use by services.
 #include <cstddef>
+#include <atomic>
 #include <cstdint>
 #include <string>
 
@@ -85,6 +86,7 @@ class WriterCore {
  private:
   std::string topic_name_;
   Handle writer_;
+  std::atomic<uint64_t>* written_ = nullptr;  // the participant's count of this topic (Participant::writes)
 };
 
 /// Untyped reader with its own waitset + read condition.

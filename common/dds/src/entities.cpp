@@ -47,22 +47,28 @@ WriterCore::WriterCore(const Participant& participant, dds_entity_t topic,
                              in_quotes(profile.name) + ")"));
   check(dds_set_status_mask(writer_.get(), DDS_PUBLICATION_MATCHED_STATUS),
         "dds_set_status_mask(writer of " + in_quotes(topic_name_) + ")");
+  auto& tally = participant.topic_writes(topic_name_);
+  tally.writers.push_back(writer_.get());
+  written_ = &tally.written;
 }
 
 void WriterCore::write(const void* sample) {
   const dds_return_t rc = dds_write(writer_.get(), sample);
   if (rc < 0) check(rc, "dds_write(topic " + in_quotes(topic_name_) + ")");  // builds the text only on failure
+  written_->fetch_add(1, std::memory_order_relaxed);
 }
 
 void WriterCore::write(const void* sample, int64_t source_timestamp_ns) {
   const dds_return_t rc = dds_write_ts(writer_.get(), sample, source_timestamp_ns);
   if (rc < 0) check(rc, "dds_write_ts(topic " + in_quotes(topic_name_) + ")");
+  written_->fetch_add(1, std::memory_order_relaxed);
 }
 
 bool WriterCore::try_write(const void* sample) {
   const dds_return_t rc = dds_write(writer_.get(), sample);
   if (rc == DDS_RETCODE_TIMEOUT) return false;
   if (rc < 0) check(rc, "dds_write(topic " + in_quotes(topic_name_) + ")");
+  written_->fetch_add(1, std::memory_order_relaxed);
   return true;
 }
 
@@ -137,6 +143,10 @@ int ReaderCore::matched_writers() const {
 // ---- Participant --------------------------------------------------------------------------------
 
 Participant::Participant(uint32_t domain_id) : Participant(domain_id, std::string()) {}
+
+Participant::TopicWrites& Participant::topic_writes(const std::string& topic) const {
+  return (*writes_)[topic];
+}
 
 Participant::Participant(uint32_t domain_id, std::string partition)
     : domain_id_(domain_id), partition_(std::move(partition)) {

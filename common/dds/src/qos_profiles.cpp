@@ -70,6 +70,17 @@ const std::vector<QosProfile>& registry() {
        .liveliness_lease_s = std::nullopt,
        .latency_budget_s = 0.0,
        .max_blocking_time_s = 0.1},
+      {.name = "lockstep_clock",
+       .description = "lockstep progress of each service: the latest reaches every peer, late joiners too",
+       .reliability = Reliability::reliable,
+       .history_kind = HistoryKind::keep_last,
+       .history_depth = 1,
+       .durability = Durability::transient_local,
+       .deadline_s = std::nullopt,
+       .liveliness = LivelinessKind::automatic,
+       .liveliness_lease_s = std::nullopt,
+       .latency_budget_s = 0.0,
+       .max_blocking_time_s = 1.0},
   };
   return profiles;
 }

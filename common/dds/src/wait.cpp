@@ -122,6 +122,25 @@ std::string MatchWaiter::describe_unmatched() const {
   return s;
 }
 
+DataWaiter::DataWaiter()
+    : waitset_(check(dds_create_waitset(DDS_CYCLONEDDS_HANDLE), "dds_create_waitset(data waiter)")) {}
+
+DataWaiter::~DataWaiter() = default;
+
+void DataWaiter::add(dds_entity_t reader, const std::string& topic_name) {
+  detail::Handle condition(check(dds_create_readcondition(reader, DDS_ANY_STATE),
+                                 "dds_create_readcondition(data waiter, topic '" + topic_name + "')"));
+  check(dds_waitset_attach(waitset_.get(), condition.get(), static_cast<dds_attach_t>(conditions_.size())),
+        "dds_waitset_attach(data waiter, topic '" + topic_name + "')");
+  conditions_.push_back(std::move(condition));
+}
+
+bool DataWaiter::wait(std::chrono::nanoseconds timeout) {
+  const dds_return_t n = dds_waitset_wait(waitset_.get(), nullptr, 0, timeout.count() < 0 ? 0 : timeout.count());
+  check(n, "dds_waitset_wait(data waiter)");
+  return n > 0;
+}
+
 bool wait_until(const std::function<bool()>& predicate, std::chrono::nanoseconds timeout,
                 std::chrono::nanoseconds poll_period) {
   const auto deadline = Clock::now() + timeout;

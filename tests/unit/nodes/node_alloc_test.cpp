@@ -90,7 +90,7 @@ class NodeRig {
   template <class Node>
   void add(const std::string& service) {
     const auto& svc = scenario_.service(service);
-    contexts_.push_back(runtime::ServiceContext{scenario_, svc, participant_, log_dir_, "alloc-test"});
+    contexts_.push_back(runtime::ServiceContext{scenario_, svc, participant_, log_dir_, "alloc-test", lockstep_inputs_});
     Entry e;
     e.name = service;
     e.node = std::make_unique<Node>(contexts_.back());
@@ -161,6 +161,7 @@ class NodeRig {
   const config::Scenario& scenario_;
   dds::Participant& participant_;
   fs::path log_dir_;
+  runtime::LockstepInputs lockstep_inputs_;  // unused: these nodes run in real time
   std::deque<runtime::ServiceContext> contexts_;  // the nodes keep references into them
   dds::MatchWaiter waiter_;
   std::vector<std::unique_ptr<runtime::ProbeResponder>> responders_;
