@@ -514,10 +514,16 @@ std::string format_summary(const Summary& s) {
   o << "loops:\n";
   for (const auto& [svc, l] : s.loops) {
     auto num = [&](const char* key) { return l.contains(key) && l[key].is_number() ? l[key].get<double>() : NAN; };
-    o << "  " << std::left << std::setw(12) << svc << std::right << " rate " << std::setprecision(1)
-      << num(rf::loop::rate_hz) << " Hz (nominal " << num(rf::loop::nominal_rate_hz) << ")  jitter p99 "
-      << num(rf::loop::jitter_p99_us) << " us  max " << num(rf::loop::jitter_max_us) << " us  overruns "
-      << std::setprecision(0) << num(rf::loop::overruns);
+    o << "  " << std::left << std::setw(12) << svc << std::right;
+    if (l.value(rf::loop::time_mode, "") == "lockstep")
+      o << " lockstep " << std::setprecision(0) << num(rf::loop::ticks) << " ticks at " << std::setprecision(1)
+        << num(rf::loop::nominal_rate_hz) << " Hz in " << std::setprecision(2) << num(rf::loop::wall_time_s)
+        << " s wall (" << std::setprecision(1) << num(rf::loop::speed) << "x real time, waited "
+        << std::setprecision(2) << num(rf::loop::lockstep_wait_s) << " s)";
+    else
+      o << " rate " << std::setprecision(1) << num(rf::loop::rate_hz) << " Hz (nominal "
+        << num(rf::loop::nominal_rate_hz) << ")  jitter p99 " << num(rf::loop::jitter_p99_us) << " us  max "
+        << num(rf::loop::jitter_max_us) << " us  overruns " << std::setprecision(0) << num(rf::loop::overruns);
     if (l.contains(rf::loop::safe_stop_entries)) o << "  safe stops " << l[rf::loop::safe_stop_entries];
     o << "\n";
   }

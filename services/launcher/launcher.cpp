@@ -43,7 +43,7 @@ int launch(const LaunchOptions& options, const PublisherFactory& make_publisher,
            std::ostream& err) {
   config::Scenario scenario;
   try {
-    scenario = config::load_scenario(options.scenario_file);
+    scenario = config::load_scenario(options.scenario_file, options.time_mode);
   } catch (const config::ScenarioError& e) {
     err << "teleop_launch: invalid scenario: " << e.what() << "\n";
     return kExitConfigError;

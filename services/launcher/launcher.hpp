@@ -32,6 +32,7 @@ struct LaunchOptions {
   std::optional<std::filesystem::path> run_dir;      ///< ... unless given explicitly
   std::optional<int> domain;                         ///< overrides the scenario's domain_id
   bool check_only = false;                           ///< validate, print "scenario OK", exit
+  std::optional<config::TimeMode> time_mode;         ///< --time: overrides the scenario's time.mode
   bool progress = true;                              ///< progress display while running
   double ready_timeout_s = 20.0;                     ///< [s] to wait for every READY
   std::filesystem::path bin_dir;                     ///< where teleop_<kind> live (default: next to us)

@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
         throw CLI::Success();
       },
       "print the JSON Schema (draft 2020-12) of scenario files and exit (docs/scenario.md)");
+  std::string time_mode;
+  app.add_option("--time", time_mode, "time mode for this run, overriding the scenario's time.mode (docs/time.md)")
+      ->check(CLI::IsMember({"realtime", "lockstep"}));
   app.add_flag("--no-progress", [&](std::int64_t) { opt.progress = false; }, "no progress display");
   app.add_option("--ready-timeout", opt.ready_timeout_s, "seconds to wait for every service's READY")
       ->capture_default_str()
@@ -46,6 +49,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? kExitOk : kExitConfigError;
   }
   opt.scenario_file = scenario;
+  if (!time_mode.empty()) opt.time_mode = teleop::from_name<teleop::config::TimeMode>(time_mode);
   opt.runs_root = runs_root;
   if (!run_dir.empty()) opt.run_dir = run_dir;
   if (domain >= 0) opt.domain = domain;

@@ -142,7 +142,8 @@ std::optional<StepFailure> RunSession::prepare() {
                   "cannot execute " + p.executable.string() + ": " + std::strerror(errno) + " (is it built?)");
     p.log_file = setup_.run_dir / (svc.name + ".log");
     p.args = {"--scenario", scenario_.file.string(), "--name", svc.name, "--domain", std::to_string(setup_.domain),
-              "--partition", setup_.partition, "--run-id", setup_.run_id, "--log-dir", setup_.run_dir.string()};
+              "--partition", setup_.partition, "--run-id", setup_.run_id, "--log-dir", setup_.run_dir.string(),
+              "--time", std::string(to_name(scenario_.time.mode))};
     specs_.push_back(std::move(p));
   }
   try {
@@ -229,7 +230,11 @@ std::optional<StepFailure> RunSession::start() {
 std::optional<StepFailure> RunSession::supervise() {
   const auto t_start = steady_at(start_ns_);
   const auto t_end = t_start + ms(scenario_.duration_s);
-  const auto t_deadline = t_end + ms(options_.stop_grace_s);
+  // Lockstep runs at the pace the host allows, faster or slower than real time; a service that waits
+  // too long for its peers fails by itself (time.stall_timeout_s), so the launcher's own limit is wide.
+  const bool lockstep = scenario_.time.mode == config::TimeMode::lockstep;
+  const auto t_deadline = t_end + ms(options_.stop_grace_s) +
+                          (lockstep ? ms(20 * scenario_.duration_s + 2 * scenario_.time.stall_timeout_s) : ms(0));
   Progress progress(out_, options_.progress, &out_ == &std::cout && ::isatty(STDOUT_FILENO));
   auto service_failed = [&]() -> std::optional<StepFailure> {
     const ChildInfo* f = find_failure(sup_, false, Clock::now() < t_end);

@@ -1,6 +1,7 @@
 // Discovery waits: status conditions of readers/writers attached to a waitset.
 #include <dds/dds.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -79,6 +80,12 @@ MatchWaiter& MatchWaiter::operator=(MatchWaiter&&) noexcept = default;
 
 void MatchWaiter::add_entity(dds_entity_t entity, bool is_reader, int min_count,
                              const std::string& topic_name) {
+  // Added twice (the node and the lockstep loop both ask): one target with the larger count.
+  for (auto& t : targets_)
+    if (t.entity == entity) {
+      t.min_count = std::max(t.min_count, min_count);
+      return;
+    }
   check(dds_waitset_attach(waitset_.get(), entity, static_cast<dds_attach_t>(targets_.size())),
         "dds_waitset_attach(match waiter, topic '" + topic_name + "')");
   targets_.push_back(Target{entity, is_reader, min_count, topic_name});
