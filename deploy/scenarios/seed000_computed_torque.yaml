@@ -54,3 +54,6 @@ services:
     command:
       topic: spm/servo_jf
     command_timeout_s: 0.05
+
+time:
+  mode: lockstep        # the seed's experiments are simulations: figures independent of the host (docs/time.md)

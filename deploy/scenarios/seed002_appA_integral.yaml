@@ -70,3 +70,6 @@ services:
 
 analysis:
   settle_s: 1   # the seed's claim: converged in joint space within 1 s
+
+time:
+  mode: lockstep        # the seed's experiments are simulations: figures independent of the host (docs/time.md)

@@ -65,3 +65,6 @@ services:
 
 analysis:
   settle_s: 3
+
+time:
+  mode: lockstep        # the seed's experiments are simulations: figures independent of the host (docs/time.md)

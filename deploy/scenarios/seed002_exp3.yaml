@@ -65,6 +65,7 @@ services:
   delay_estimator:
     kind: delay_estimator
     rate_hz: 100          # one probe per link every 10 ms (control traffic: 3 x 1000 samples/s)
+    phase_s: 0.0002       # off the plant's instants: in lockstep a clock probe and its reply never wait on one instant
     realtime_priority: 30 # probe time stamps taken without being preempted by the 1 kHz loops
     window_s: 0.5         # statistics over the last 0.5 s of probes
     clock_probe_every: 10 # one clock-offset probe per link every 100 ms
@@ -75,3 +76,6 @@ services:
 
 analysis:
   settle_s: 3
+
+time:
+  mode: lockstep        # the seed's experiments are simulations: figures independent of the host (docs/time.md)
