@@ -30,9 +30,10 @@ TEST(QosProfiles, UnknownProfileThrowsListingKnownOnes) {
   }
 }
 
-TEST(QosProfiles, NamesAreTheFourProfiles) {
+TEST(QosProfiles, NamesAreTheSixProfiles) {
   EXPECT_EQ(td::qos_profile_names(),
-            (std::vector<std::string>{"control", "control_reliable", "telemetry", "probe", "run_control"}));
+            (std::vector<std::string>{"control", "control_reliable", "telemetry", "probe", "run_control",
+                                      "lockstep_clock"}));
   for (const auto& name : td::qos_profile_names()) EXPECT_EQ(td::qos_profile(name).name, name);
 }
 

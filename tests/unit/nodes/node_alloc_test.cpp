@@ -203,7 +203,7 @@ class NodeAlloc : public ::testing::Test {
 // seed002_exp4: task-space station, PD+G controller with the Krstic predictor fed by the delay
 // estimator, the Omni plant behind a 0.5 s command latency (and its probe responder).
 TEST_F(NodeAlloc, TaskSpaceStationControllerWithPredictorPlantAndDelayEstimatorTicksDoNotAllocate) {
-  const auto scenario = config::load_scenario(scenario_file("seed002_exp4"));
+  const auto scenario = config::load_scenario(scenario_file("seed002_exp4"), config::TimeMode::realtime);
   dds::Participant participant(teleop::test::test_domain(), teleop::test::unique_partition());
   NodeRig rig(scenario, participant, logs_.path());
   rig.add<plant::PlantNode>("plant");
@@ -224,7 +224,7 @@ TEST_F(NodeAlloc, TaskSpaceStationControllerWithPredictorPlantAndDelayEstimatorT
 // seed000_exp1: joint-space station (a setpoint, no device), state feedback with integral action on
 // the 4B-SPM, its plant.
 TEST_F(NodeAlloc, JointSpaceStationStateFeedbackControllerAndPlantTicksDoNotAllocate) {
-  const auto scenario = config::load_scenario(scenario_file("seed000_exp1"));
+  const auto scenario = config::load_scenario(scenario_file("seed000_exp1"), config::TimeMode::realtime);
   dds::Participant participant(teleop::test::test_domain(), teleop::test::unique_partition());
   NodeRig rig(scenario, participant, logs_.path());
   rig.add<plant::PlantNode>("plant");
@@ -252,7 +252,7 @@ TEST_F(NodeAlloc, ProbeResponderReplyPathDoesNotAllocate) {
     yaml.replace(at, 5, robot);
   const auto file = logs_.path() / "long_topic.yaml";
   std::ofstream(file) << yaml;
-  const auto scenario = config::load_scenario(file);
+  const auto scenario = config::load_scenario(file, config::TimeMode::realtime);  // the responder's thread
   const auto& plant = scenario.service("plant");
   ASSERT_TRUE(runtime::ProbeResponder::needed(scenario, plant));
 
