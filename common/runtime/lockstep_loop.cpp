@@ -123,13 +123,16 @@ void LockstepLoop::publish(int64_t t_ns, bool finished) {
 
 void LockstepLoop::await_all_finished(const std::atomic<bool>& stop) {
   const int64_t deadline = monotonic_ns() + static_cast<int64_t>(scenario_.time.stall_timeout_s * 1e9);
+  // Until every peer has finished and everything it wrote is here: the counters in loop.json
+  // (samples offered, in flight) then do not depend on how far ahead a writer ran at the end.
   for (;;) {
+    for (const auto& e : inputs_.entries()) e.drain();
     take_clocks();
-    if (schedule_->all_finished() || stop.load(std::memory_order_relaxed)) return;
+    if ((schedule_->all_finished() && schedule_->all_received()) || stop.load(std::memory_order_relaxed)) return;
     if (monotonic_ns() > deadline)
       throw std::runtime_error("lockstep: finished, but after " + std::to_string(scenario_.time.stall_timeout_s) +
                                " s (time.stall_timeout_s) these services had not: " + schedule_->unfinished());
-    clock_reader_.wait_for_data(std::chrono::nanoseconds(kMaxWaitSliceNs));
+    waiter_.wait(std::chrono::nanoseconds(kMaxWaitSliceNs));
   }
 }
 

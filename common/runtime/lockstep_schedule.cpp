@@ -106,6 +106,10 @@ bool LockstepSchedule::all_finished() const {
   return std::all_of(peers_.begin(), peers_.end(), [](const PeerState& p) { return p.finished; });
 }
 
+bool LockstepSchedule::all_received() const {
+  return std::all_of(inputs_.begin(), inputs_.end(), [](const InputState& in) { return in.received >= in.expected; });
+}
+
 std::string LockstepSchedule::unfinished() const {
   std::string s;
   for (const auto& p : peers_)

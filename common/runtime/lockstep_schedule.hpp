@@ -52,6 +52,8 @@ class LockstepSchedule {
   [[nodiscard]] std::string waiting_for(int64_t t_ns) const;
   /// True once every peer has reported that it finished.
   [[nodiscard]] bool all_finished() const;
+  /// True once every sample the peers' latest reports count has arrived.
+  [[nodiscard]] bool all_received() const;
   /// Peers that have not finished yet, comma-separated.
   [[nodiscard]] std::string unfinished() const;
 

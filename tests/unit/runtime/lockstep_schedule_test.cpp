@@ -82,9 +82,11 @@ TEST(LockstepSchedule, AFinishedWriterIsWaitedForOnlyUpToItsLastCount) {
   report(s, "station", 5 * kMs + 600'000, "master/measured_cp", 6, /*finished=*/true);
   for (int i = 0; i < 6; ++i) s.on_arrival("slave/measured_js", "");
   EXPECT_FALSE(s.ready(kStart + 9 * kMs)) << "the station's six samples are not all here";
+  EXPECT_FALSE(s.all_received());
   for (int i = 0; i < 6; ++i) s.on_arrival("master/measured_cp", "");
   EXPECT_TRUE(s.ready(kStart + 9 * kMs));
   EXPECT_TRUE(s.all_finished());
+  EXPECT_TRUE(s.all_received());
 }
 
 TEST(LockstepSchedule, ArrivalsAreCountedPerWritingServiceOnSharedTopics) {
