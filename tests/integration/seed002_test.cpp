@@ -10,10 +10,8 @@
 namespace teleop::itest {
 namespace {
 
-/// Every loop was configured at 1 kHz and ran at least 95 % of its deadlines. The rate and jitter
-/// are printed (and kept in summary.json) but not asserted: they follow the host's load, so they
-/// belong in a benchmark as ratios to a baseline (issue 13), and tick-exact checks in lockstep time
-/// (issue 10).
+/// Every loop was configured at 1 kHz and ran its ticks (the seed scenarios run in lockstep, so every
+/// tick runs). Real-time rates and jitter belong in a benchmark as ratios to a baseline.
 void expect_loops_configured_at_1khz(const nlohmann::json& summary, double duration_s) {
   ASSERT_TRUE(summary.contains("loops"));
   ASSERT_EQ(summary["loops"].size(), 3u) << summary["loops"].dump(2);
