@@ -1,6 +1,7 @@
 #pragma once
 /// Time sources. Wall-clock (CLOCK_REALTIME) stamps what crosses process boundaries (source time
 /// stamps, run start); the monotonic clock drives the loop deadlines so clock steps cannot stall a loop.
+#include <cerrno>
 #include <cstdint>
 #include <ctime>
 
@@ -18,6 +19,15 @@ inline int64_t monotonic_ns() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+/// Sleeps until CLOCK_MONOTONIC reaches `t_ns` (absolute; a signal does not cut it short).
+inline void sleep_until_monotonic(int64_t t_ns) {
+  timespec ts{};
+  ts.tv_sec = t_ns / 1'000'000'000;
+  ts.tv_nsec = t_ns % 1'000'000'000;
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
 }
 
 }  // namespace teleop::runtime

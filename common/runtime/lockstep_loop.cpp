@@ -1,7 +1,6 @@
 #include "runtime/lockstep_loop.hpp"
 
 #include <array>
-#include <cerrno>
 #include <cmath>
 #include <ctime>
 #include <set>
@@ -20,14 +19,6 @@ namespace teleop::runtime {
 namespace {
 constexpr int64_t kMaxWaitSliceNs = 50'000'000;  // longest single wait before the stop flag is checked
 constexpr std::size_t kMaxTopics = sizeof(teleop_msg_LockstepClock::topics) / sizeof(teleop_msg_TopicCount);
-
-void sleep_until_monotonic(int64_t t_ns) {
-  timespec ts{};
-  ts.tv_sec = t_ns / 1'000'000'000;
-  ts.tv_nsec = t_ns % 1'000'000'000;
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
 }  // namespace
 
 LockstepLoop::LockstepLoop(dds::Participant& participant, const config::Scenario& scenario,

@@ -1,6 +1,5 @@
 #include "runtime/periodic_loop.hpp"
 
-#include <cerrno>
 #include <cmath>
 #include <ctime>
 #include <stdexcept>
@@ -8,16 +7,6 @@
 #include "runtime/clock.hpp"
 
 namespace teleop::runtime {
-
-namespace {
-void sleep_until_monotonic(int64_t t_ns) {
-  timespec ts{};
-  ts.tv_sec = t_ns / 1'000'000'000;
-  ts.tv_nsec = t_ns % 1'000'000'000;
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
-}  // namespace
 
 PeriodicLoop::PeriodicLoop(double rate_hz, double phase_s)
     : period_ns_(rate_hz > 0 ? static_cast<int64_t>(std::llround(1e9 / rate_hz)) : 0),
