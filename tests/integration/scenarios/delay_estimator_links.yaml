@@ -44,9 +44,13 @@ services:
   delay_estimator:
     kind: delay_estimator
     rate_hz: 100
+    phase_s: 0.0002       # off the plant's and the controller's instants (lockstep: docs/time.md)
     window_s: 0.5
     clock_probe_every: 10
     links:
       command: {service: plant, topic: slave/servo_jf}
       state: {service: controller, topic: slave/measured_js}
       reference: {service: controller, topic: master/measured_cp}
+
+time:
+  mode: lockstep        # the estimator's accuracy, not the host's load, is under test
