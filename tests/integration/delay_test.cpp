@@ -118,10 +118,13 @@ TEST(Seed002Exp3, UncompensatedHalfSecondCommandDelayTracksAtLeastFiveTimesWorse
   const auto& t = slave(run);
   ASSERT_TRUE(t.contains("lag_rms_mm")) << t.dump();
   EXPECT_DOUBLE_EQ(t["lag_shift_s"].get<double>(), 0.5);
-  // exp2's slave is asserted below 1 mm rms (0.23 mm measured): 5 mm is 5x that bound. Even
-  // against the shifted reference, the part a controller could remove, it stays far off.
-  EXPECT_GT(t["lag_rms_mm"].get<double>(), 5.0) << t.dump();
-  EXPECT_GT(t["rms_mm"].get<double>(), 5.0) << t.dump();
+  // Against exp2 run here (lockstep: the same figures as any other run of it). Even against the
+  // shifted reference, the part a controller could remove, exp3 stays far off.
+  const auto exp2 = launch_seed("seed002_exp2");
+  ASSERT_EQ(exp2.launcher.exit_code, 0) << exp2.launcher.output;
+  const double exp2_rms = slave(exp2)["rms_mm"].get<double>();
+  EXPECT_GT(t["lag_rms_mm"].get<double>(), 5.0 * exp2_rms) << t.dump() << " vs exp2 rms " << exp2_rms;
+  EXPECT_GT(t["rms_mm"].get<double>(), 5.0 * exp2_rms) << t.dump() << " vs exp2 rms " << exp2_rms;
 }
 
 TEST(Seed002Exp4, PredictorCompensatesTheHalfSecondDelayWithinHalfAMillimetreAndTwiceExp2) {

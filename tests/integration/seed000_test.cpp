@@ -114,7 +114,12 @@ TEST(Seed000, Exp2CriticallyDampedLargeStepIsReported) {
   const auto run = run_experiment("seed000_exp2");
   const auto& step = step_of(run);
   ASSERT_TRUE(step.is_object());
-  EXPECT_TRUE(step["stable"].get<bool>() || step["fault"].is_object()) << step["outcome"];
+  // Lockstep makes the outcome one outcome: it settles (2.546 s worst joint), no fault. The seed's
+  // ~3.5 s for theta2 is not reproduced; README and docs/results.md say so.
+  EXPECT_TRUE(step["stable"].get<bool>()) << step["outcome"];
+  EXPECT_TRUE(step["fault"].is_null()) << step["outcome"];
+  EXPECT_GT(worst_settling(step), 2.4);
+  EXPECT_LT(worst_settling(step), 2.65);
 }
 
 TEST(Seed000, Exp4UnderdampedLargeStepReachesTheSingularityAndThePlantStopsSafely) {
