@@ -100,6 +100,14 @@ TEST(Seed000, Exp1ExactRuleSettlesAtTs) {
   expect_settled_near(run, 2.5, 0.03);
 }
 
+TEST(Seed000, Exp3ExactRuleSettlesAtTsAndOvershootsAsDesigned) {
+  const auto run = run_experiment("seed000_exp3_exact");
+  const auto& step = step_of(run);
+  EXPECT_NEAR(step["design"]["predicted_settling_time_s"].get<double>(), 2.5, 1e-6);
+  expect_settled_near(run, 2.5, 0.03);
+  EXPECT_NEAR(worst_overshoot(step), 0.4, 0.03);
+}
+
 TEST(Seed000, ComputedTorqueLargeStepSettlesWithin2_5s) {
   const auto run = run_experiment("seed000_computed_torque");
   const auto& step = step_of(run);

@@ -56,6 +56,7 @@ TEST(Seed002Exp1, BothDevicesTrackTheSameCircle) {
     const auto& t = s["tracking"][robot];
     ASSERT_TRUE(t.contains("rms_mm")) << robot << ": " << t.dump();
     EXPECT_LT(t["rms_mm"].get<double>(), 1.0) << robot << ": " << t.dump();
+    EXPECT_LT(t["p99_mm"].get<double>(), 1.0) << robot << ": " << t.dump();  // README: "p99 < 1 mm"
   }
   expect_loops_configured_at_1khz(s, 10.0);
 }

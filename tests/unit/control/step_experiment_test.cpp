@@ -258,7 +258,16 @@ TEST(StepSeedExperiments, Table) {
               "10 s, +/-5 %% band\n");
   print_header();
   for (int i = 1; i <= 5; ++i) print_rows(i);
-  SUCCEED();
+  // What the table claims holds row by row: a run called stable settled every joint within the
+  // run, and one that did not names why (unsettled or a singularity).
+  for (int i = 1; i <= 5; ++i) {
+    const Spm4bStepResult& r = result(i);
+    bool all_settled = true;
+    for (std::size_t j = 0; j < 3; ++j) all_settled = all_settled && std::isfinite(r.metrics.settling_time_s[j]);
+    EXPECT_EQ(r.metrics.stable, all_settled && r.status == robots::spm4b::StepStatus::kOk)
+        << "experiment " << i << ": " << r.metrics.outcome;
+    EXPECT_FALSE(r.metrics.outcome.empty()) << "experiment " << i;
+  }
 }
 
 TEST(StepSeedExperiments, BadArgumentsAreRefused) {
