@@ -271,6 +271,7 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
     l.erase(rf::loop::rejected);
     s.loops[svc.name] = std::move(l);
   }
+  s.host_load = host_load(s.loops);
 
   for (const auto& [robot, _] : scenario.robots) {
     TrackingResult tr;
@@ -402,6 +403,32 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
   return s;
 }
 
+nlohmann::json host_load(const std::map<std::string, nlohmann::json>& loops) {
+  constexpr double kMaxSkippedPct = 1.0;           // of the deadlines
+  constexpr double kMaxWakeP99OfPeriod = 0.1;      // of the period
+  nlohmann::json out = {{"too_loaded", false},
+                        {"limits", {{"skipped_deadlines_pct", kMaxSkippedPct},
+                                    {"wake_latency_p99_fraction_of_period", kMaxWakeP99OfPeriod}}},
+                        {"loops", nlohmann::json::object()}};
+  bool any = false;
+  for (const auto& [svc, l] : loops) {
+    if (l.value(rf::loop::time_mode, "") != "realtime") continue;
+    const double rate = l.value(rf::loop::nominal_rate_hz, 0.0);
+    const double ticks = l.value(rf::loop::ticks, 0.0);
+    const double skipped = l.value(rf::loop::skipped_deadlines, 0.0);
+    if (rate <= 0) continue;
+    any = true;
+    const double period_us = 1e6 / rate;
+    const double skipped_pct = ticks + skipped > 0 ? 100.0 * skipped / (ticks + skipped) : 0.0;
+    const double wake_p99 = l.value(rf::loop::wake_latency_p99_us, 0.0);
+    const bool bad = skipped_pct > kMaxSkippedPct || wake_p99 > kMaxWakeP99OfPeriod * period_us;
+    out["loops"][svc] = {{"skipped_deadlines_pct", skipped_pct}, {"wake_latency_p99_us", wake_p99},
+                         {"period_us", period_us}, {"too_loaded", bad}};
+    if (bad) out["too_loaded"] = true;
+  }
+  return any ? out : nlohmann::json();
+}
+
 nlohmann::json to_json(const Summary& s) {
   nlohmann::json j;
   j["run"] = {{"run_id", s.run.run_id},
@@ -460,6 +487,7 @@ nlohmann::json to_json(const Summary& s) {
   j["samples"] = nlohmann::json::object();
   for (const auto& [svc, smp] : s.samples) j["samples"][svc] = smp;
   j["errors"] = s.errors;
+  j["host_load"] = s.host_load;
   return j;
 }
 
@@ -538,6 +566,18 @@ std::string format_summary(const Summary& s) {
     }
   }
   if (!any_rejected) o << "rejected samples: none\n";
+  if (s.host_load.is_object() && s.host_load.value("too_loaded", false)) {
+    o << "warning: host too loaded for a real-time run: figures not representative (";
+    bool first = true;
+    for (const auto& [svc, l] : s.host_load["loops"].items()) {
+      if (!l.value("too_loaded", false)) continue;
+      o << (first ? "" : "; ") << svc << ": " << std::setprecision(1) << l["skipped_deadlines_pct"].get<double>()
+        << " % of deadlines skipped, wake-up p99 " << std::setprecision(0) << l["wake_latency_p99_us"].get<double>()
+        << " us against " << 0.1 * l["period_us"].get<double>() << " us allowed";
+      first = false;
+    }
+    o << "); run it in lockstep (--time lockstep) for figures that do not depend on the host\n";
+  }
   for (const auto& e : s.errors) o << "warning: " << e << "\n";
   return o.str();
 }

@@ -84,7 +84,15 @@ struct Summary {
   /// By robot: the response to a joint-space step of its station (analysis/step_response.hpp).
   std::map<std::string, StepResponse> step_response;
   std::vector<std::string> errors;                  ///< files that were missing or unusable
+  /// Whether the host spoiled a real-time run (host_load()); null for lockstep runs.
+  nlohmann::json host_load;
 };
+
+/// Real-time loops that the host's load spoiled: a loop that skipped more than 1 % of its deadlines,
+/// or whose wake-up latency p99 exceeded a tenth of its period, makes the run's figures not
+/// representative. Returns {"too_loaded", "limits", "loops": {service: {"skipped_deadlines_pct",
+/// "wake_latency_p99_us", "period_us", "too_loaded"}}}; null if no loop ran in real time.
+nlohmann::json host_load(const std::map<std::string, nlohmann::json>& loops);
 
 /// Tracking error of `tip` (t_ns [ns], positions [m]) against `ref` (positions [m]) at the same
 /// indices. Samples with t_ns - start_time_ns < settle_s are skipped, as are non-finite ones.

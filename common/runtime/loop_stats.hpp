@@ -6,15 +6,17 @@ namespace teleop::runtime {
 
 /// Timing statistics of a periodic loop, allocation-free while recording.
 ///
-/// Jitter is |measured period - nominal period|, kept in a histogram of 1 us bins (up to 100 ms,
+/// Jitter is |measured period - nominal period|; wake-up latency is how late a tick woke after its
+/// deadline (what cyclictest measures). Both are kept in histograms of 1 us bins (up to 100 ms,
 /// larger values land in the last bin), so percentiles are exact to 1 us at any run length.
 class LoopStats {
  public:
   /// @param nominal_period_ns  the loop's nominal period [ns], > 0
   explicit LoopStats(int64_t nominal_period_ns);
 
-  /// Records one tick that woke at monotonic time `wake_ns` [ns].
-  void record_wake(int64_t wake_ns);
+  /// Records one tick that woke at monotonic time `wake_ns` [ns], for the deadline `deadline_ns`
+  /// (monotonic [ns]; negative: none, only the jitter is recorded).
+  void record_wake(int64_t wake_ns, int64_t deadline_ns = -1);
   /// Counts one tick that ended after the next deadline, of which `skipped` whole deadlines passed
   /// and were not run.
   void record_overrun(int64_t skipped) {
@@ -32,6 +34,9 @@ class LoopStats {
   /// Percentile `p` in [0, 100] of |period - nominal| [us].
   double jitter_percentile_us(double p) const;
   double jitter_max_us() const { return static_cast<double>(max_jitter_ns_) / 1e3; }
+  /// Percentile `p` in [0, 100] of the wake-up latency (wake - deadline) [us]; 0 before any.
+  double wake_latency_percentile_us(double p) const;
+  double wake_latency_max_us() const { return static_cast<double>(max_latency_ns_) / 1e3; }
   int64_t nominal_period_ns() const { return nominal_ns_; }
 
  private:
@@ -42,7 +47,9 @@ class LoopStats {
   int64_t first_wake_ns_ = 0;
   int64_t last_wake_ns_ = 0;
   int64_t max_jitter_ns_ = 0;
+  int64_t max_latency_ns_ = 0;
   std::vector<uint32_t> histogram_us_;
+  std::vector<uint32_t> latency_us_;
 };
 
 }  // namespace teleop::runtime

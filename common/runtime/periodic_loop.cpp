@@ -25,9 +25,10 @@ int64_t PeriodicLoop::run(int64_t start_wall_ns, double duration_s, const std::a
   int64_t previous_index = -1;
   int64_t ran = 0;
   while (index <= last_index && !stop.load(std::memory_order_relaxed)) {
-    sleep_until_monotonic(start_mono + index * period_ns_);
+    const int64_t deadline = start_mono + index * period_ns_;
+    sleep_until_monotonic(deadline);
     const int64_t wake = monotonic_ns();
-    stats_.record_wake(wake);
+    stats_.record_wake(wake, deadline);
     const int64_t wall = wall_time_ns();
     Tick tick{index, previous_index < 0 ? 0 : index - previous_index, wall,
               static_cast<double>(phase_ns_ + index * period_ns_) * 1e-9, wall + clock_offset_ns_};

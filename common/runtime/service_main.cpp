@@ -263,6 +263,9 @@ nlohmann::json ServiceProcess::loop_report(const RunWindow& window) const {
     r[runfolder::loop::jitter_p50_us] = st.jitter_percentile_us(50);
     r[runfolder::loop::jitter_p99_us] = st.jitter_percentile_us(99);
     r[runfolder::loop::jitter_max_us] = st.jitter_max_us();
+    r[runfolder::loop::wake_latency_p50_us] = st.wake_latency_percentile_us(50);
+    r[runfolder::loop::wake_latency_p99_us] = st.wake_latency_percentile_us(99);
+    r[runfolder::loop::wake_latency_max_us] = st.wake_latency_max_us();
     r[runfolder::loop::overruns] = st.overruns();
     r[runfolder::loop::skipped_deadlines] = st.skipped_deadlines();
   }

@@ -520,3 +520,37 @@ TEST(YamlToJson, ConvertsScalarsMapsAndSequences) {
   EXPECT_EQ(j["c"]["d"], "3");
   EXPECT_THROW(yaml_to_json("a: [1, 2"), AnalysisError);
 }
+
+namespace teleop::analysis {
+namespace {
+
+nlohmann::json realtime_loop(double ticks, double skipped, double wake_p99_us) {
+  return {{"time_mode", "realtime"}, {"nominal_rate_hz", 1000.0}, {"ticks", ticks},
+          {"skipped_deadlines", skipped}, {"wake_latency_p99_us", wake_p99_us}};
+}
+
+TEST(HostLoad, FlagsSkippedDeadlinesAndLateWakeUpsOfRealTimeLoops) {
+  std::map<std::string, nlohmann::json> loops;
+  loops["plant"] = realtime_loop(10000, 50, 40);      // 0.5 %, 40 us: fine
+  loops["controller"] = realtime_loop(9800, 200, 40);  // 2 % skipped
+  loops["station"] = realtime_loop(10000, 0, 150);     // p99 150 us > 100 us
+  const auto h = host_load(loops);
+  ASSERT_TRUE(h.is_object());
+  EXPECT_TRUE(h["too_loaded"].get<bool>());
+  EXPECT_FALSE(h["loops"]["plant"]["too_loaded"].get<bool>());
+  EXPECT_TRUE(h["loops"]["controller"]["too_loaded"].get<bool>());
+  EXPECT_NEAR(h["loops"]["controller"]["skipped_deadlines_pct"].get<double>(), 2.0, 1e-9);
+  EXPECT_TRUE(h["loops"]["station"]["too_loaded"].get<bool>());
+  loops.erase("controller");
+  loops.erase("station");
+  EXPECT_FALSE(host_load(loops)["too_loaded"].get<bool>());
+}
+
+TEST(HostLoad, LockstepRunsAreNotJudged) {
+  std::map<std::string, nlohmann::json> loops;
+  loops["plant"] = {{"time_mode", "lockstep"}, {"nominal_rate_hz", 1000.0}, {"ticks", 10001}};
+  EXPECT_TRUE(host_load(loops).is_null());
+}
+
+}  // namespace
+}  // namespace teleop::analysis

@@ -42,6 +42,23 @@ TEST(LoopStats, EmptyAndSingleTick) {
   EXPECT_EQ(s.nominal_period_ns(), kMs);
 }
 
+TEST(LoopStats, WakeLatencyIsWakeMinusDeadline) {
+  // 98 wakes 20 us after their deadline, one 2 ms late, one early (counted as 0).
+  LoopStats s(kMs);
+  EXPECT_EQ(s.wake_latency_percentile_us(99), 0.0);
+  for (int64_t i = 0; i < 98; ++i) s.record_wake(i * kMs + 20 * kUs, i * kMs);
+  s.record_wake(98 * kMs + 2 * kMs, 98 * kMs);
+  s.record_wake(99 * kMs - 5 * kUs, 99 * kMs);
+  EXPECT_EQ(s.wake_latency_percentile_us(50), 20.0);
+  EXPECT_EQ(s.wake_latency_percentile_us(100), 2000.0);
+  EXPECT_EQ(s.wake_latency_max_us(), 2000.0);
+  EXPECT_EQ(s.wake_latency_percentile_us(0), 0.0);
+  // Without deadlines only the jitter is recorded.
+  LoopStats no_deadline(kMs);
+  no_deadline.record_wake(3 * kMs);
+  EXPECT_EQ(no_deadline.wake_latency_max_us(), 0.0);
+}
+
 TEST(LoopStats, PercentilesOfFewLatePeriods) {
   // 97 exact periods and 3 of 1500 us: 100 jitter samples, 97 x 0 us and 3 x 500 us.
   std::vector<int64_t> periods(97, 1000 * kUs);
