@@ -376,6 +376,11 @@ Scenario load_scenario(const std::filesystem::path& file, std::optional<TimeMode
 /// `profile` as lockstep uses it: reliable, keep all (DDS must not drop what a tick waits for).
 dds::QosProfile lockstep_qos(dds::QosProfile profile);
 
+/// The impairment of a lockstep reader that has none: no delay, and each sample released at its own
+/// time stamp (not after an earlier-offered one: on a topic several services write, the order in
+/// which their samples arrive must not move a release).
+dds::LinkImpairment lockstep_hold();
+
 /// The scenario file's text as it was loaded (for the run folder's summary.json).
 std::string read_scenario_text(const std::filesystem::path& file);
 

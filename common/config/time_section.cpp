@@ -27,13 +27,19 @@ dds::QosProfile lockstep_qos(dds::QosProfile profile) {
   return profile;
 }
 
+dds::LinkImpairment lockstep_hold() {
+  dds::LinkImpairment hold;
+  hold.preserve_order = false;
+  return hold;
+}
+
 void apply_time_mode(Scenario& s) {
   if (s.time.mode != TimeMode::lockstep) return;
   // Every reader link holds its samples until their simulated time (a zero delay where none is
   // injected), so a writer running ahead is never read early.
   auto lockstep_link = [](LinkConfig& link) {
     link.qos_profile = lockstep_qos(link.qos_profile);
-    if (!link.latency) link.latency = dds::LinkImpairment{};
+    if (!link.latency) link.latency = lockstep_hold();
   };
   for (auto& svc : s.services) {
     svc.publish_qos_profile = lockstep_qos(svc.publish_qos_profile);

@@ -44,7 +44,7 @@ std::string_view writing_service(const T&) {
 /// until the simulated time of its time stamp, so a writer running ahead is never read early.
 /// Realtime: nothing (a pass-through reader).
 inline std::optional<dds::LinkImpairment> lockstep_hold(const config::Scenario& s) {
-  if (s.time.mode == config::TimeMode::lockstep) return dds::LinkImpairment{};
+  if (s.time.mode == config::TimeMode::lockstep) return config::lockstep_hold();
   return std::nullopt;
 }
 

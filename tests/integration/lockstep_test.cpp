@@ -89,6 +89,20 @@ TEST(Lockstep, Seed000Exp1GivesIdenticalFiguresTwice) {
   EXPECT_EQ(first.summary["step_response"], second.summary["step_response"]);
 }
 
+TEST(Lockstep, RepliesOfTwoRespondersOnOneTopicGiveIdenticalEstimatesTwice) {
+  // The plant and the controller both answer on delay/reply; the order in which their replies
+  // arrive must not move a reply's release (it did: 4 of 8 runs had a -0.35 ms offset).
+  const auto scenario = source_path("tests/integration/scenarios/delay_estimator_links.yaml");
+  const auto first = launch(scenario, "estimates-1");
+  expect_completed(first);
+  const auto second = launch(scenario, "estimates-2");
+  expect_completed(second);
+  const auto estimates = [](const itest::Run& run) { return read_json(run.dir / "delay_estimator.loop.json")["estimates"]; };
+  EXPECT_EQ(estimates(first), estimates(second));
+  EXPECT_EQ(control_figures(first.summary), control_figures(second.summary));
+  EXPECT_DOUBLE_EQ(estimates(first)["state"]["offset_ms"].get<double>(), 0.0);
+}
+
 TEST(Lockstep, ADeadlockingScenarioIsRefusedBeforeAnythingStarts) {
   const auto dir = fresh_dir("lockstep-deadlock");
   const auto file = dir / "deadlock.yaml";

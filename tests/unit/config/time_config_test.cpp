@@ -50,6 +50,7 @@ TEST_F(TimeConfigTest, LockstepMakesEveryEndpointReliableKeepAllAndEveryReaderHo
   EXPECT_EQ(command.qos_profile.reliability, dds::Reliability::reliable);
   ASSERT_TRUE(command.latency.has_value()) << "a lockstep reader holds samples until their time";
   EXPECT_TRUE(command.latency->is_pass_through());
+  EXPECT_FALSE(command.latency->preserve_order) << "a release must not depend on arrival order";
   EXPECT_EQ(s.qos_profile("probe").reliability, dds::Reliability::reliable);
 }
 
