@@ -1,6 +1,8 @@
 // The lockstep dependency graph and its deadlock check (docs/time.md, "Why lockstep cannot deadlock").
 #include "config/lockstep_graph.hpp"
 
+#include "config/sections.hpp"
+
 #include <cmath>
 #include <functional>
 #include <map>
@@ -17,18 +19,9 @@ int64_t min_delay_ns(const std::optional<dds::LinkImpairment>& latency) {
 
 /// The one service that writes `topic` (check_topology made sure there is exactly one).
 const ServiceConfig* writer_of(const Scenario& s, const std::string& topic) {
-  for (const auto& svc : s.services) {
-    if (const auto* p = std::get_if<PlantConfig>(&svc.role)) {
-      if (p->measured_js_topic == topic || p->measured_cp_topic == topic) return &svc;
-    } else if (const auto* st = std::get_if<StationConfig>(&svc.role)) {
-      if (svc.simulates_robot() ? (st->measured_js_topic == topic || st->measured_cp_topic == topic ||
-                                   st->setpoint_cp_topic == topic)
-                                : st->setpoint_js_topic == topic)
-        return &svc;
-    } else if (const auto* c = std::get_if<ControllerConfig>(&svc.role)) {
-      if (c->command_topic == topic) return &svc;
-    }
-  }
+  for (const auto& svc : s.services)
+    for (const auto& w : written_topics(svc))
+      if (w.topic == topic) return &svc;
   return nullptr;
 }
 

@@ -8,6 +8,21 @@
 
 namespace teleop::config {
 
+std::vector<WrittenTopic> written_topics(const ServiceConfig& svc) {
+  if (const auto* plant = std::get_if<PlantConfig>(&svc.role))
+    return {{"measured_js_topic", plant->measured_js_topic, "JointState"},
+            {"measured_cp_topic", plant->measured_cp_topic, "TaskState"}};
+  if (const auto* st = std::get_if<StationConfig>(&svc.role)) {
+    if (!svc.simulates_robot()) return {{"setpoint_js_topic", st->setpoint_js_topic, "JointState"}};  // commands the robot only
+    return {{"measured_js_topic", st->measured_js_topic, "JointState"},
+            {"measured_cp_topic", st->measured_cp_topic, "TaskState"},
+            {"setpoint_cp_topic", st->setpoint_cp_topic, "TaskState"}};
+  }
+  if (const auto* c = std::get_if<ControllerConfig>(&svc.role))
+    return {{"command_topic", c->command_topic, "JointEffortCommand"}};
+  return {};
+}
+
 /// Each robot is simulated by at most one service, and every reader has a writer of its message
 /// type in the scenario (otherwise the run would wait for discovery forever) whose QoS it matches.
 void check_topology(const Scenario& s) {
@@ -18,34 +33,18 @@ void check_topology(const Scenario& s) {
   };
   std::map<std::string, std::string> simulated_by;
   std::map<std::string, Writer> writers;  // topic -> writer
-  auto add_writer = [&](const ServiceConfig& svc, const std::string& field, const std::string& topic, const char* type) {
-    auto [it, fresh] = writers.emplace(topic, Writer{&svc, type});
-    if (!fresh)
-      throw ScenarioError(file + ": services." + svc.name + "." + field + ": topic already written by service '" +
-                          it->second.svc->name + "'; two writers would fight over one robot (got '" + topic + "')");
-  };
-  // The writers of a robot's simulator: its measured state.
-  auto add_state_writers = [&](const ServiceConfig& svc, const std::string& js_topic, const std::string& cp_topic) {
-    auto [it, fresh] = simulated_by.emplace(svc.robot, svc.name);
-    if (!fresh)
-      throw ScenarioError(file + ": services." + svc.name + ".robot: robot already simulated by service '" +
-                          it->second + "' (got '" + svc.robot + "')");
-    add_writer(svc, "measured_js_topic", js_topic, "JointState");
-    add_writer(svc, "measured_cp_topic", cp_topic, "TaskState");
-  };
   for (const auto& svc : s.services) {
-    if (const auto* plant = std::get_if<PlantConfig>(&svc.role)) {
-      add_state_writers(svc, plant->measured_js_topic, plant->measured_cp_topic);
-    } else if (const auto* st = std::get_if<StationConfig>(&svc.role)) {
-      if (svc.simulates_robot()) {
-        add_state_writers(svc, st->measured_js_topic, st->measured_cp_topic);
-        add_writer(svc, "setpoint_cp_topic", st->setpoint_cp_topic, "TaskState");
-      } else {
-        // joint space: commands the robot only
-        add_writer(svc, "setpoint_js_topic", st->setpoint_js_topic, "JointState");
-      }
-    } else if (const auto* c = std::get_if<ControllerConfig>(&svc.role)) {
-      add_writer(svc, "command_topic", c->command_topic, "JointEffortCommand");
+    if (svc.simulates_robot()) {
+      auto [it, fresh] = simulated_by.emplace(svc.robot, svc.name);
+      if (!fresh)
+        throw ScenarioError(file + ": services." + svc.name + ".robot: robot already simulated by service '" +
+                            it->second + "' (got '" + svc.robot + "')");
+    }
+    for (const auto& w : written_topics(svc)) {
+      auto [it, fresh] = writers.emplace(w.topic, Writer{&svc, w.type});
+      if (!fresh)
+        throw ScenarioError(file + ": services." + svc.name + "." + w.field + ": topic already written by service '" +
+                            it->second.svc->name + "'; two writers would fight over one robot (got '" + w.topic + "')");
     }
   }
   auto check_reader = [&](const ServiceConfig& svc, const std::string& field, const LinkConfig& link, const char* type) {

@@ -4,7 +4,9 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "config/lockstep_graph.hpp"  // check_lockstep
 #include "config/scenario.hpp"
 
 namespace teleop::config {
@@ -37,11 +39,17 @@ ControllerConfig parse_controller(Fields& f, const std::string& robot, const Sce
 DelayEstimatorConfig parse_estimator(Fields links, Fields& svc);
 
 // cross-service checks (scenario_checks.cpp)
+/// A topic a service writes: the field that names it, the topic, its IDL message type.
+struct WrittenTopic {
+  std::string field;
+  std::string topic;
+  const char* type;
+};
+/// Every topic `svc` writes (its kind's output topics), in the order check_topology reports them.
+std::vector<WrittenTopic> written_topics(const ServiceConfig& svc);
 void check_topology(const Scenario& s);
 /// Checks every estimator link and the controllers' horizon_from against the services, and copies
 /// each probed reader's latency into the link (the probes take the same injected latency).
 void resolve_delay_links(Scenario& s);
-/// lockstep_graph.hpp
-void check_lockstep(const Scenario& s);
 
 }  // namespace teleop::config
