@@ -135,7 +135,7 @@ int64_t LockstepLoop::run(int64_t start_wall_ns, double duration_s, const std::a
   const auto last_index = static_cast<int64_t>(std::floor(duration_s * 1e9 / static_cast<double>(period)));
   start_ns_of_run_ = start_wall_ns;
   schedule_.emplace(start_wall_ns, peers_, links_, static_cast<int64_t>(std::llround(scenario_.time.max_lead_s * 1e9)));
-  inputs_.bind(&*schedule_);
+  inputs_.bind(*schedule_);
   // Wall time of the start on this host's monotonic clock, for pacing and the speed figure.
   const int64_t start_mono = monotonic_ns() + (start_wall_ns - wall_time_ns());
   sleep_until_monotonic(start_mono);

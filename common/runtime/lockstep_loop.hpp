@@ -56,24 +56,28 @@ class LockstepInputs {
     std::string topic;
     dds_entity_t reader;          ///< for the loop's waitset
     std::function<void()> drain;  ///< ImpairedReader::drain
+    std::function<void(LockstepSchedule&)> count_into;  ///< installs the arrival counter
   };
-  /// Registers `reader` (which must hold samples: an impairment, see lockstep_hold) and counts what
-  /// it takes from DDS, per writing service, into `schedule` once bind() names it. The reader must
-  /// outlive the run.
+  /// Registers `reader` (which must hold samples in lockstep: an impairment, see lockstep_hold).
+  /// Nothing changes for it until bind(): a real-time run never counts. The reader must outlive the run.
   template <dds::MessageType T>
   void add(dds::ImpairedReader<T>& reader) {
-    reader.on_arrival([this, &reader](const T& sample) {
-      if (schedule_ != nullptr) schedule_->on_arrival(reader.topic_name(), writing_service(sample));
-    });
-    entries_.push_back({reader.topic_name(), reader.reader().handle(), [&reader] { reader.drain(); }});
+    entries_.push_back({reader.topic_name(), reader.reader().handle(), [&reader] { reader.drain(); },
+                        [&reader](LockstepSchedule& schedule) {
+                          reader.on_arrival([&reader, &schedule](const T& sample) {
+                            schedule.on_arrival(reader.topic_name(), writing_service(sample));
+                          });
+                        }});
   }
-  /// Where arrivals are counted from now on (nullptr: nowhere).
-  void bind(LockstepSchedule* schedule) { schedule_ = schedule; }
+  /// From now on every registered reader counts what it takes from DDS, per writing service, into
+  /// `schedule` (which must outlive the readers' use).
+  void bind(LockstepSchedule& schedule) {
+    for (auto& e : entries_) e.count_into(schedule);
+  }
   [[nodiscard]] const std::vector<Entry>& entries() const { return entries_; }
 
  private:
   std::vector<Entry> entries_;
-  LockstepSchedule* schedule_ = nullptr;
 };
 
 /// Runs a service's ticks in lockstep with the other services of the scenario.
