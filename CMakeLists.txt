@@ -32,6 +32,11 @@ find_package(CLI11 REQUIRED)               # libcli11-dev: --help and option par
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_subdirectory(idl)
+# The message types' identity, announced by the host agents (docs/hosts.md): hosts whose builds
+# have other types are refused before a run. Re-computed whenever the IDL changes.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/idl/teleop.idl)
+file(SHA256 ${PROJECT_SOURCE_DIR}/idl/teleop.idl TELEOP_IDL_SHA256_FULL)
+string(SUBSTRING "${TELEOP_IDL_SHA256_FULL}" 0 16 TELEOP_IDL_SHA256)
 add_subdirectory(common)
 add_subdirectory(services)
 add_subdirectory(tools)

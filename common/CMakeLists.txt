@@ -7,6 +7,7 @@
 #   runtime  periodic loops with timing statistics, CSV recording, the common service lifecycle
 #   runfolder the run folder's schema: CSV columns and loop.json fields with units
 #   analysis run-folder analysis: tracking errors and loop figures for summary.json
+#   process  child-process supervision (the launcher's and the host agents')
 add_subdirectory(core)
 add_subdirectory(robots)
 add_subdirectory(dds)
@@ -15,3 +16,4 @@ add_subdirectory(control)
 add_subdirectory(runfolder)
 add_subdirectory(runtime)
 add_subdirectory(analysis)
+add_subdirectory(process)

@@ -1,5 +1,5 @@
 add_library(teleop_config scenario.cpp schema.cpp fields.cpp scenario_checks.cpp robots_section.cpp links_section.cpp
-  reference_section.cpp control_law_section.cpp time_section.cpp lockstep_graph.cpp predictor_section.cpp station_section.cpp plant_section.cpp
+  reference_section.cpp control_law_section.cpp time_section.cpp hosts_section.cpp cyclone_config.cpp lockstep_graph.cpp predictor_section.cpp station_section.cpp plant_section.cpp
   controller_section.cpp delay_estimator_section.cpp)
 # Validation uses the one registry of models (robots) and of QoS profiles (dds/qos_profiles.hpp).
 target_link_libraries(teleop_config PUBLIC teleop_core teleop_dds_policies PRIVATE teleop_robots yaml-cpp)

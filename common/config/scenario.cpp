@@ -1,5 +1,6 @@
 #include "config/scenario.hpp"
 
+#include <algorithm>
 #include <fstream>
 
 #include "config/fields.hpp"
@@ -42,6 +43,16 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
           fmt_num(svc.phase_s));
   svc.clock_offset_s = f.number("clock_offset_s", svc.clock_offset_s);
   require(std::abs(svc.clock_offset_s) <= 10, f, "clock_offset_s", "must be in [-10, 10] s", fmt_num(svc.clock_offset_s));
+  svc.host = f.string("host", "");
+  if (f.has("host") &&
+      std::none_of(s.hosts.begin(), s.hosts.end(), [&](const HostConfig& h) { return h.name == svc.host; })) {
+    std::string known;
+    for (const auto& h : s.hosts) known += (known.empty() ? "" : ", ") + h.name;
+    f.fail(f.child_path("host"),
+           s.hosts.empty() ? "names a host, but the scenario has no hosts section"
+                           : "names no host of the scenario's hosts section (" + known + ")",
+           svc.host);
+  }
 
   switch (kind) {
     case ServiceKind::station:
@@ -101,6 +112,19 @@ const RobotConfig& Scenario::robot(const std::string& name) const {
   return it->second;
 }
 
+const HostConfig& Scenario::host(const std::string& name) const {
+  for (const auto& h : hosts)
+    if (h.name == name) return h;
+  throw ScenarioError(file.string() + ": hosts." + name + ": no such host in the scenario");
+}
+
+std::vector<const ServiceConfig*> Scenario::services_on(const std::string& name) const {
+  std::vector<const ServiceConfig*> out;
+  for (const auto& s : services)
+    if (s.host == name) out.push_back(&s);
+  return out;
+}
+
 const char* to_string(ServiceKind kind) { return to_name(kind).data(); }
 
 std::string read_scenario_text(const std::filesystem::path& file) {
@@ -134,6 +158,9 @@ Scenario load_scenario(const std::filesystem::path& path, std::optional<TimeMode
   } else {
     top.raw("domain_id");
   }
+
+  if (top.has("hosts")) s.hosts = parse_hosts(top.map("hosts"));
+  else top.raw("hosts");
 
   auto robots = top.map("robots");
   for (const auto& kv : robots.node()) {

@@ -292,6 +292,8 @@ struct ServiceConfig {
   /// time stamps, which the latency injection uses as the network's time. For tests of
   /// distributed clocks on one host.
   double clock_offset_s = 0.0;
+  /// The host (a key of the scenario's `hosts:`) this service runs on; "" = the launcher's host.
+  std::string host;
   /// The settings of this service's kind (`kind:`); the alternative held is the kind.
   std::variant<StationConfig, PlantConfig, ControllerConfig, DelayEstimatorConfig> role;
 
@@ -343,6 +345,19 @@ struct TimeConfig {
   double stall_timeout_s = 10.0;
 };
 
+/// Longest host name [characters] (the agent protocol's AgentMessage.host holds 31).
+inline constexpr std::size_t kMaxHostNameLength = 31;
+
+/// One entry of the scenario's `hosts:` (docs/hosts.md): a machine that runs some of the services.
+struct HostConfig {
+  std::string name;     ///< the key: 1..31 characters of [A-Za-z0-9_.-]; services name it in `host:`
+  std::string address;  ///< IPv4 address or DNS name its peers reach it at (Cyclone's unicast peer)
+  /// Artificial error of this host's clock [s] (|offset| <= 10 s), for tests on namespace hosts,
+  /// which share the kernel clock: every service on the host (and its agent) runs on CLOCK_REALTIME
+  /// + this, DDS source time stamps included, as a real host with a wrong clock would.
+  double clock_offset_s = 0.0;
+};
+
 struct AnalysisConfig {
   double settle_s = 3.0;                ///< tracking errors are measured after this time [s]
 };
@@ -356,6 +371,8 @@ struct Scenario {
   std::optional<int> domain_id;         ///< fixed DDS domain; default: the launcher picks one per run
   std::map<std::string, RobotConfig> robots;
   std::vector<ServiceConfig> services;  ///< in file order (the launcher starts them in this order)
+  /// The machines of a run over several hosts, in file order; empty: every service is local.
+  std::vector<HostConfig> hosts;
   AnalysisConfig analysis;
   TimeConfig time;
 
@@ -366,6 +383,10 @@ struct Scenario {
   /// The service named `name`; throws ScenarioError if there is none.
   const ServiceConfig& service(const std::string& name) const;
   const RobotConfig& robot(const std::string& name) const;
+  /// The host named `name`; throws ScenarioError if there is none.
+  const HostConfig& host(const std::string& name) const;
+  /// The services placed on host `name` ("" = those without a `host:`), in file order.
+  std::vector<const ServiceConfig*> services_on(const std::string& name) const;
 };
 
 /// Loads, validates and fills defaults. Throws ScenarioError naming file, field and value.

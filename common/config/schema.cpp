@@ -336,6 +336,8 @@ Node service() {
               .range = "[0, 99]", .meaning = "SCHED_FIFO priority of the process; 0 = normal scheduling"},
              {.key = "clock_offset_s", .type = Type::number, .fallback = d.clock_offset_s, .unit = "s",
               .range = "[-10, 10]", .meaning = "artificial offset of the service's application clock"},
+             {.key = "host", .type = Type::string, .default_note = "the launcher's host",
+              .meaning = "the host (a key of hosts) the service runs on (docs/hosts.md)"},
          }};
   for (auto keys : {station_keys(), plant_keys(), controller_keys(), delay_estimator_keys()})
     for (auto& k : keys) s.children.push_back(std::move(k));
@@ -365,6 +367,19 @@ Node robot() {
           }};
 }
 
+Node host() {
+  const HostConfig d;
+  return {.key = "<name>", .type = Type::mapping,
+          .meaning = "one host; 1..31 characters of A-Z a-z 0-9 _ - .",
+          .children = {
+              {.key = "address", .type = Type::string, .required = true,
+               .meaning = "IPv4 address or DNS name its peers reach it at (unique)"},
+              {.key = "clock_offset_s", .type = Type::number, .fallback = d.clock_offset_s, .unit = "s",
+               .range = "[-10, 10]",
+               .meaning = "artificial error of the host's clock, for tests on namespace hosts"},
+          }};
+}
+
 void set_paths(Node& n, const std::string& path) {
   n.path = path;
   const std::string prefix = path.empty() ? "" : path + (n.type == Type::list ? "[]." : ".");
@@ -382,6 +397,9 @@ Node build() {
                  .meaning = "run length"},
                 {.key = "domain_id", .type = Type::integer, .default_note = "the launcher picks one per run",
                  .range = "[0, 232]", .meaning = "fixed DDS domain"},
+                {.key = "hosts", .type = Type::entries, .default_note = "absent: every service on the launcher's host",
+                 .meaning = "the machines of a run over several hosts, by name (docs/hosts.md)",
+                 .children = {host()}},
                 {.key = "robots", .type = Type::entries, .required = true,
                  .meaning = "robot instances by name, at least one", .children = {robot()}},
                 {.key = "services", .type = Type::entries, .required = true,

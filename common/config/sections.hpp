@@ -26,6 +26,8 @@ JointReferenceConfig parse_joint_reference(Fields f, const RobotConfig& robot, c
 ControlLawConfig parse_law(Fields f, int dof, const RobotConfig* controlled = nullptr);
 PredictorSettings parse_predictor(Fields f);
 TimeConfig parse_time(Fields f);
+/// The `hosts:` block (at least one host, names and addresses unique).
+std::vector<HostConfig> parse_hosts(Fields f);
 /// In lockstep: every service's publish profile and reader links made reliable and keep-all
 /// (lockstep_qos). Realtime: nothing.
 void apply_time_mode(Scenario& s);

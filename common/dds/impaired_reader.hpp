@@ -11,18 +11,16 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/run_clock.hpp"
 #include "dds/delay_meter.hpp"
 #include "dds/link_impairment.hpp"
 #include "dds/reader.hpp"
 
 namespace teleop::dds {
 
-/// Current CLOCK_REALTIME [ns since the Unix epoch]: the clock of DDS source time stamps.
-inline int64_t realtime_now_ns() noexcept {
-  timespec ts{};
-  ::clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
-}
+/// The run clock now [ns since the Unix epoch] (core/run_clock.hpp): the clock of DDS source time
+/// stamps, CLOCK_REALTIME on one host.
+inline int64_t realtime_now_ns() noexcept { return run_clock_now_ns(); }
 
 /// Reader<T> + DelayLine: take_each() drains the DDS reader into the delay line and then hands out
 /// the samples that are due (source time stamp + drawn delay <= now, CLOCK_REALTIME). Without an

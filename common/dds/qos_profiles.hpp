@@ -10,8 +10,11 @@
 /// | "probe"            | best effort | keep last 64  | volatile        | -        | automatic  | 0              |
 /// | "run_control"      | reliable    | keep last 1   | transient local | -        | automatic  | 0              |
 /// | "lockstep_clock"   | reliable    | keep last 1   | transient local | -        | automatic  | 0              |
+/// | "agent"            | reliable    | keep all      | volatile        | -        | automatic  | 0              |
+/// | "agent_heartbeat"  | best effort | keep last 8   | volatile        | -        | automatic  | 0              |
 ///
-/// (- = infinite; every profile's liveliness lease is infinite and its max blocking time 100 ms.)
+/// (- = infinite; every profile's liveliness lease is infinite and its max blocking time 100 ms, 1 s for
+/// "lockstep_clock", 2 s for "agent".)
 ///
 /// Matching rule (qos_incompatibility): a reader only matches a writer whose offered QoS is at least
 /// as strong as requested: reliable >= best effort, transient local >= volatile, offered deadline <=

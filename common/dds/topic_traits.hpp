@@ -60,6 +60,12 @@ struct TopicTraits<teleop_msg_LockstepClock> {
   static constexpr const char* type_name = "teleop::msg::LockstepClock";
 };
 
+template <>
+struct TopicTraits<teleop_msg_AgentMessage> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_msg_AgentMessage_desc; }
+  static constexpr const char* type_name = "teleop::msg::AgentMessage";
+};
+
 /// Satisfied by the message types that have a TopicTraits specialisation.
 template <class T>
 concept MessageType = requires {

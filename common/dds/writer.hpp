@@ -19,7 +19,7 @@ class Writer {
   Writer(const Participant& participant, const Topic<T>& topic, const QosProfile& profile)
       : core_(participant, topic.handle(), topic.name(), profile) {}
 
-  /// Publishes one sample; the DDS source timestamp is the current CLOCK_REALTIME.
+  /// Publishes one sample; the DDS source timestamp is the run clock now (core/run_clock.hpp: CLOCK_REALTIME on one host).
   /// Throws DdsError on failure (including a reliable write blocked longer than max_blocking_time).
   void write(const T& sample) { core_.write(&sample); }
   /// Publishes one sample with an explicit DDS source timestamp [ns since the Unix epoch], e.g. the

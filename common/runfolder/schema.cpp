@@ -138,6 +138,10 @@ constexpr FieldSpec kLoopFields[] = {
     {loop::start_time_ns, "all", "ns", "the run's common start time (RunControl)"},
     {loop::duration_s, "all", "s", "the run's duration"},
     {loop::clock_offset_s, "all", "s", "the service's simulated clock offset; only when not 0"},
+    {loop::host, "all", "-", "the host it ran on (docs/hosts.md); only in a scenario with hosts"},
+    {loop::run_clock_shift_ms, "all", "ms",
+     "its run clock minus CLOCK_REALTIME: the host's artificial clock error minus its measured offset to "
+     "the launcher's host (docs/hosts.md#clocks); only in a scenario with hosts"},
     {"ticks_by_status.ok", "all", "count", "ticks whose node returned OK (common/runtime/lifecycle.hpp)"},
     {"ticks_by_status.error", "all", "count", "ticks whose node returned ERROR (counted, the run goes on)"},
     {"ticks_by_status.deactivate", "all", "count", "1 if the node ended the run with a DEACTIVATE tick, else 0"},

@@ -5,14 +5,12 @@
 #include <cstdint>
 #include <ctime>
 
+#include "core/run_clock.hpp"
+
 namespace teleop::runtime {
 
-/// Nanoseconds since the Unix epoch (CLOCK_REALTIME).
-inline int64_t wall_time_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+/// Nanoseconds since the Unix epoch on the run clock (core/run_clock.hpp: CLOCK_REALTIME on one host).
+inline int64_t wall_time_ns() { return run_clock_now_ns(); }
 
 /// Nanoseconds of CLOCK_MONOTONIC.
 inline int64_t monotonic_ns() {

@@ -5,7 +5,9 @@
 #include <sched.h>
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -15,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/run_clock.hpp"
 #include "dds/env.hpp"
 #include "dds/error.hpp"
 #include "dds/qos_profiles.hpp"
@@ -45,6 +48,8 @@ struct Options {
   double duration_s = -1;
   double ready_timeout_s = 15;
   std::string time_mode;  ///< --time: overrides the scenario's time.mode
+  std::string host;       ///< --host: where the launcher placed it ("" = the scenario's `host:`)
+  long long clock_correction_ns = 0;  ///< --clock-correction: its host's measured offset to the launcher's
 };
 
 /// Parses the command line into `opt`; returns the exit code if the process should end now
@@ -64,6 +69,9 @@ std::optional<int> parse_options(int argc, char** argv, const std::string& descr
       ->capture_default_str();
   app.add_option("--time", opt.time_mode, "Time mode, overriding the scenario's time.mode")
       ->check(CLI::IsMember({"realtime", "lockstep"}));
+  app.add_option("--host", opt.host, "The scenario host this service runs on (default: its host: key)");
+  app.add_option("--clock-correction", opt.clock_correction_ns,
+                 "This host's clock minus the launcher host's [ns], as the agent measured it (docs/hosts.md)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -126,6 +134,18 @@ std::optional<int> ServiceProcess::load() {
   }
   if (opt_.run_id.empty()) opt_.run_id = scenario_->name;
   if (opt_.partition.empty()) opt_.partition = opt_.run_id;
+  // The run clock (core/run_clock.hpp) before any DDS entity stamps with it.
+  if (opt_.host.empty()) opt_.host = svc_->host;
+  if (!opt_.host.empty()) {
+    const auto host = std::find_if(scenario_->hosts.begin(), scenario_->hosts.end(),
+                                    [&](const config::HostConfig& h) { return h.name == opt_.host; });
+    if (host == scenario_->hosts.end()) {
+      std::cerr << tag_ << ": configuration error: --host: names no host of " << scenario_->file.string()
+                << " (got '" << opt_.host << "')" << std::endl;
+      return kExitConfigError;
+    }
+    set_run_clock_shift_ns(std::llround(host->clock_offset_s * 1e9) - opt_.clock_correction_ns);
+  }
   return std::nullopt;
 }
 
@@ -283,6 +303,10 @@ int ServiceProcess::finish(const std::optional<RunWindow>& window) {
     report[runfolder::loop::probe_responder] = responder_->report();
   }
   if (svc_->clock_offset_s != 0) report[runfolder::loop::clock_offset_s] = svc_->clock_offset_s;
+  if (!opt_.host.empty()) {
+    report[runfolder::loop::host] = opt_.host;
+    report[runfolder::loop::run_clock_shift_ms] = static_cast<double>(run_clock_shift_ns()) * 1e-6;
+  }
   report.update(loop_report(*window));
   std::ofstream(std::filesystem::path(opt_.log_dir) / (svc_->name + ".loop.json")) << report.dump(2) << "\n";
   std::cout << "DONE " << opt_.name << std::endl;

@@ -1,13 +1,14 @@
 # teleop_launch: starts the services of a scenario, supervises the run, writes summary.json.
 # The core (process supervision, run flow) has no DDS; only dds_run_control.cpp uses the DDS layer.
 add_library(teleop_launcher_core STATIC
-  supervisor.cpp
   run_session.cpp
   launcher.cpp
+  fleet.cpp
+  remote_hosts.cpp
 )
 target_include_directories(teleop_launcher_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # teleop_loop for the stop signals, teleop_dds_env for the Cyclone configuration default (no DDS).
-target_link_libraries(teleop_launcher_core PUBLIC teleop_config teleop_analysis teleop_loop teleop_dds_env)
+target_link_libraries(teleop_launcher_core PUBLIC teleop_process teleop_agent_protocol teleop_config teleop_analysis teleop_loop teleop_dds_env)
 
 # The RunControl writer over DDS (the launcher's only DDS code).
 add_library(teleop_launcher_dds STATIC dds_run_control.cpp)
@@ -15,4 +16,4 @@ target_include_directories(teleop_launcher_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(teleop_launcher_dds PUBLIC teleop_dds)
 
 add_executable(teleop_launch main.cpp)
-target_link_libraries(teleop_launch PRIVATE teleop_launcher_core teleop_launcher_dds CLI11::CLI11)
+target_link_libraries(teleop_launch PRIVATE teleop_launcher_core teleop_launcher_dds teleop_agent_dds CLI11::CLI11)

@@ -1,5 +1,10 @@
 #include "launcher.hpp"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+
+#include <algorithm>
 #include <cctype>
 #include <ctime>
 #include <ostream>
@@ -40,7 +45,7 @@ std::filesystem::path own_bin_dir() {
 }
 
 int launch(const LaunchOptions& options, const PublisherFactory& make_publisher, std::ostream& out,
-           std::ostream& err) {
+           std::ostream& err, const AgentTransportFactory& make_transport) {
   config::Scenario scenario;
   try {
     scenario = config::load_scenario(options.scenario_file, options.time_mode);
@@ -56,12 +61,41 @@ int launch(const LaunchOptions& options, const PublisherFactory& make_publisher,
         << " services, " << scenario.robots.size() << " robots, " << scenario.duration_s << " s)\n";
     return kExitOk;
   }
-  return run_scenario(scenario, options, make_publisher, out, err);
+  return run_scenario(scenario, options, make_publisher, out, err, make_transport);
 }
 
 int run_scenario(const config::Scenario& scenario, const LaunchOptions& options,
-                 const PublisherFactory& make_publisher, std::ostream& out, std::ostream& err) {
-  return RunSession(scenario, options, make_publisher, out, err).run();
+                 const PublisherFactory& make_publisher, std::ostream& out, std::ostream& err,
+                 const AgentTransportFactory& make_transport) {
+  return RunSession(scenario, options, make_publisher, out, err, make_transport).run();
+}
+
+std::string launcher_host(const config::Scenario& scenario, const std::optional<std::string>& requested) {
+  std::string names;
+  for (const auto& h : scenario.hosts) names += (names.empty() ? "" : ", ") + h.name;
+  if (requested) {
+    for (const auto& h : scenario.hosts)
+      if (h.name == *requested) return h.name;
+    throw config::ScenarioError("--host: names no host of " + scenario.file.string() + " (" + names + ") (got '" +
+                                *requested + "')");
+  }
+  std::vector<std::string> own;
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) == 0) {
+    for (auto* a = list; a != nullptr; a = a->ifa_next) {
+      if (a->ifa_addr == nullptr || a->ifa_addr->sa_family != AF_INET) continue;
+      char text[INET_ADDRSTRLEN];
+      ::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(a->ifa_addr)->sin_addr, text, sizeof text);
+      own.emplace_back(text);
+    }
+    ::freeifaddrs(list);
+  }
+  for (const auto& h : scenario.hosts)
+    if (std::find(own.begin(), own.end(), h.address) != own.end()) return h.name;
+  std::string mine;
+  for (const auto& a : own) mine += (mine.empty() ? "" : ", ") + a;
+  throw config::ScenarioError(scenario.file.string() + ": hosts: none of them (" + names +
+                              ") has an address of this machine (" + mine + "); say which one it is with --host");
 }
 
 }  // namespace teleop::launcher

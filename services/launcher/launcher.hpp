@@ -13,6 +13,7 @@
 #include <string>
 
 #include "config/scenario.hpp"
+#include "agent_packet.hpp"
 #include "run_control.hpp"
 
 namespace teleop::launcher {
@@ -40,6 +41,13 @@ struct LaunchOptions {
   double stop_grace_s = 3.0;                         ///< wait this long after start + duration [s]
   double stop_wait_s = 1.0;                          ///< after RUN_STOP, before SIGTERM [s]
   double kill_grace_s = 2.0;                         ///< after SIGTERM, before SIGKILL [s]
+  /// A scenario with hosts: which of them this machine is (default: the one whose address is one
+  /// of this machine's, docs/hosts.md).
+  std::optional<std::string> host;
+  double agent_timeout_s = 2.0;                      ///< [s] of silence after which an agent is lost
+  int clock_sync_rounds = 16;                        ///< clock probes per remote host
+  bool clock_sync = true;                            ///< false: measure the offsets, do not correct them
+  double fetch_timeout_s = 60.0;                     ///< [s] to fetch the remote hosts' run-folder files
 };
 
 /// Where and as what one run happens (known before any process starts).
@@ -52,6 +60,8 @@ struct RunSetup {
 
 /// Makes the RunControl publisher of a run (called before the services start, so they can match it).
 using PublisherFactory = std::function<std::unique_ptr<RunControlPublisher>(const RunSetup&)>;
+/// Makes the transport to the host agents (only for a run with services on other hosts).
+using AgentTransportFactory = std::function<std::unique_ptr<agent::Transport>(const RunSetup&)>;
 
 /// The run id for `scenario_name` now: name (sanitised, shortened) + UTC time + pid.
 std::string make_run_id(const std::string& scenario_name, int pid);
@@ -65,11 +75,16 @@ std::filesystem::path own_bin_dir();
 /// Loads and validates options.scenario_file, then run_scenario(). A ScenarioError is printed to
 /// `err` and returns kExitConfigError before anything is started.
 int launch(const LaunchOptions& options, const PublisherFactory& make_publisher, std::ostream& out,
-           std::ostream& err);
+           std::ostream& err, const AgentTransportFactory& make_transport = {});
 
 /// Runs a validated scenario as a RunSession (run_session.hpp); returns an ExitCode. Never leaves a
 /// child process running. SIGINT/SIGTERM (runtime/signals.hpp) interrupt it.
 int run_scenario(const config::Scenario& scenario, const LaunchOptions& options,
-                 const PublisherFactory& make_publisher, std::ostream& out, std::ostream& err);
+                 const PublisherFactory& make_publisher, std::ostream& out, std::ostream& err,
+                 const AgentTransportFactory& make_transport = {});
+
+/// The host of `scenario` this machine is: `requested` if given (it must be one), else the one whose
+/// address is one of this machine's IPv4 addresses. Throws config::ScenarioError saying why not.
+std::string launcher_host(const config::Scenario& scenario, const std::optional<std::string>& requested);
 
 }  // namespace teleop::launcher

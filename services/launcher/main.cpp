@@ -4,7 +4,9 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "config/cyclone_config.hpp"
 #include "config/schema.hpp"
+#include "dds_agent_transport.hpp"
 #include "dds/env.hpp"
 #include "dds/error.hpp"
 #include "dds_run_control.hpp"
@@ -38,6 +40,16 @@ int main(int argc, char** argv) {
   std::string time_mode;
   app.add_option("--time", time_mode, "time mode for this run, overriding the scenario's time.mode (docs/time.md)")
       ->check(CLI::IsMember({"realtime", "lockstep"}));
+  std::string host, cyclone_for;
+  app.add_option("--host", host,
+                 "a scenario with hosts: the one this machine is (default: the host whose address is one of its own)");
+  app.add_option("--agent-timeout", opt.agent_timeout_s, "seconds of silence after which a host's agent is lost")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--no-clock-sync", [&](std::int64_t) { opt.clock_sync = false; },
+               "measure the remote hosts' clock offsets but do not correct them (to see what they do)");
+  app.add_option("--cyclone-config", cyclone_for,
+                 "print the Cyclone DDS configuration of this host of the scenario and exit (docs/hosts.md)");
   app.add_flag("--no-progress", [&](std::int64_t) { opt.progress = false; }, "no progress display");
   app.add_option("--ready-timeout", opt.ready_timeout_s, "seconds to wait for every service's READY")
       ->capture_default_str()
@@ -53,12 +65,26 @@ int main(int argc, char** argv) {
   opt.runs_root = runs_root;
   if (!run_dir.empty()) opt.run_dir = run_dir;
   if (domain >= 0) opt.domain = domain;
+  if (!host.empty()) opt.host = host;
+  if (!cyclone_for.empty()) {
+    try {
+      const auto s = teleop::config::load_scenario(opt.scenario_file);
+      std::cout << teleop::config::cyclone_config_xml(s.hosts, cyclone_for, s.file.string());
+      return kExitOk;
+    } catch (const teleop::config::ScenarioError& e) {
+      std::cerr << "teleop_launch: --cyclone-config: " << e.what() << "\n";
+      return kExitConfigError;
+    }
+  }
 
   teleop::runtime::install_stop_signal_handlers();
   try {
     return launch(
         opt, [](const RunSetup& s) { return make_dds_run_control(static_cast<std::uint32_t>(s.domain), s.partition); },
-        std::cout, std::cerr);
+        std::cout, std::cerr,
+        [](const RunSetup& s) {
+          return teleop::agent::make_dds_transport(static_cast<std::uint32_t>(s.domain), teleop::agent::Side::launcher);
+        });
   } catch (const std::exception& e) {
     std::cerr << "teleop_launch: " << e.what() << "\n";
     return kExitFailure;

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -13,6 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/run_analysis.hpp"
+#include "config/cyclone_config.hpp"
+#include "core/run_clock.hpp"
 #include "dds/env.hpp"
 #include "runtime/signals.hpp"
 
@@ -22,11 +25,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
-std::int64_t realtime_now_ns() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+/// The run clock (core/run_clock.hpp): the clock of the run's start time.
+std::int64_t realtime_now_ns() { return run_clock_now_ns(); }
 
 /// The steady-clock instant corresponding to a CLOCK_REALTIME time stamp (close enough for timeouts).
 Clock::time_point steady_at(std::int64_t realtime_ns) {
@@ -40,7 +40,17 @@ double seconds_since(Clock::time_point t0, Clock::time_point t) {
 }
 
 void print_log_tail(std::ostream& err, const ChildInfo& c, std::size_t n = 12) {
-  const auto lines = tail_lines(c.log_file, n);
+  if (!c.host.empty()) {
+    // A remote service: the tail its agent sent with its exit.
+    if (c.log_tail.empty()) {
+      err << "    (no log lines from host '" << c.host << "')\n";
+      return;
+    }
+    err << "    last lines of its log on host '" << c.host << "':\n";
+    for (const auto& l : c.log_tail) err << "    | " << l << "\n";
+    return;
+  }
+  const auto lines = process::tail_lines(c.log_file, n);
   if (lines.empty()) {
     err << "    (log " << c.log_file.string() << " is empty)\n";
     return;
@@ -82,7 +92,7 @@ class Progress {
 
 /// First child that failed: any exit before READY/START (`before_start`), else a non-zero exit or
 /// signal, or an exit 0 without DONE before the run's end.
-const ChildInfo* find_failure(const Supervisor& sup, bool before_start, bool before_end) {
+const ChildInfo* find_failure(const Fleet& sup, bool before_start, bool before_end) {
   for (const auto& c : sup.children()) {
     if (!c.exit) continue;
     if (before_start || !c.exit->success() || (!c.done && before_end)) return &c;
@@ -99,10 +109,18 @@ std::string StepFailure::describe() const {
 }
 
 RunSession::RunSession(const config::Scenario& scenario, const LaunchOptions& options, PublisherFactory make_publisher,
-                       std::ostream& out, std::ostream& err)
-    : scenario_(scenario), options_(options), make_publisher_(std::move(make_publisher)), out_(out), err_(err) {}
+                       std::ostream& out, std::ostream& err, AgentTransportFactory make_transport)
+    : scenario_(scenario),
+      options_(options),
+      make_publisher_(std::move(make_publisher)),
+      make_transport_(std::move(make_transport)),
+      out_(out),
+      err_(err) {}
 
-RunSession::~RunSession() { sup_.terminate_all(ms(options_.kill_grace_s)); }
+RunSession::~RunSession() {
+  sup_.terminate_all(ms(options_.kill_grace_s));
+  if (remote_) remote_->end();
+}
 
 StepFailure RunSession::fail(Step step, const std::string& service, const std::string& what, int code) const {
   StepFailure f{step, service, what, code};
@@ -111,7 +129,7 @@ StepFailure RunSession::fail(Step step, const std::string& service, const std::s
 }
 
 StepFailure RunSession::service_failure(Step step, const ChildInfo& c, const char* when) const {
-  std::string what = std::string(when) + ": " + c.exit->describe();
+  std::string what = (c.host.empty() ? std::string() : "on host '" + c.host + "' ") + when + ": " + c.exit->describe();
   if (!c.exit->signaled && c.exit->code == 2) what += " (configuration error)";
   if (!c.exit->signaled && c.exit->code == 1) what += " (runtime failure)";
   auto f = fail(step, c.name, what);
@@ -121,10 +139,13 @@ StepFailure RunSession::service_failure(Step step, const ChildInfo& c, const cha
 
 std::optional<StepFailure> RunSession::prepare() {
   namespace fs = std::filesystem;
+  t_launch_ = Clock::now();
   const int pid = static_cast<int>(::getpid());
   setup_.run_id = make_run_id(scenario_.name, pid);
   setup_.partition = setup_.run_id;
-  setup_.domain = options_.domain ? *options_.domain : scenario_.domain_id ? *scenario_.domain_id : default_domain(pid);
+  // The agents wait on a domain known in advance: a run over several hosts does not pick one.
+  const int fallback_domain = scenario_.hosts.empty() ? default_domain(pid) : 0;
+  setup_.domain = options_.domain ? *options_.domain : scenario_.domain_id ? *scenario_.domain_id : fallback_domain;
   if (setup_.domain < 0 || setup_.domain > 232)
     return fail(Step::prepare, "",
                 "--domain: must be an integer in [0, 232] (got '" + std::to_string(setup_.domain) + "')",
@@ -133,7 +154,24 @@ std::optional<StepFailure> RunSession::prepare() {
 
   // Everything that can be checked is checked before the first process starts.
   const fs::path bin = options_.bin_dir.empty() ? own_bin_dir() : options_.bin_dir;
+  if (!scenario_.hosts.empty()) {
+    try {
+      host_ = launcher_host(scenario_, options_.host);
+    } catch (const config::ScenarioError& e) {
+      return fail(Step::prepare, "", e.what(), kExitConfigError);
+    }
+    // This host's run clock is the run's reference; its artificial error (tests) applies here too.
+    set_run_clock_shift_ns(std::llround(scenario_.host(host_).clock_offset_s * 1e9));
+    for (const auto& h : scenario_.hosts) {
+      if (h.name == host_) continue;
+      RemotePlacement r{h.name, {}};
+      for (const auto* svc : scenario_.services_on(h.name))
+        r.services.push_back({svc->name, config::to_string(svc->kind())});
+      if (!r.services.empty()) remote_placement_.push_back(std::move(r));
+    }
+  }
   for (const auto& svc : scenario_.services) {
+    if (!svc.host.empty() && svc.host != host_) continue;  // its host's agent starts it
     ProcessSpec p;
     p.name = svc.name;
     p.executable = bin / (std::string("teleop_") + config::to_string(svc.kind()));
@@ -144,6 +182,7 @@ std::optional<StepFailure> RunSession::prepare() {
     p.args = {"--scenario", scenario_.file.string(), "--name", svc.name, "--domain", std::to_string(setup_.domain),
               "--partition", setup_.partition, "--run-id", setup_.run_id, "--log-dir", setup_.run_dir.string(),
               "--time", std::string(to_name(scenario_.time.mode))};
+    if (!host_.empty()) p.args.insert(p.args.end(), {"--host", host_, "--clock-correction", "0"});
     specs_.push_back(std::move(p));
   }
   try {
@@ -152,11 +191,28 @@ std::optional<StepFailure> RunSession::prepare() {
   } catch (const fs::filesystem_error& e) {
     return fail(Step::prepare, "", std::string("cannot prepare run folder: ") + e.what());
   }
-  // The services inherit CYCLONEDDS_URI: the same default as a service started by hand.
+  // The services inherit CYCLONEDDS_URI: the same default as a service started by hand; over several
+  // hosts, this host's configuration generated from the scenario (docs/hosts.md#network).
+  if (!host_.empty() && dds::config_uri().empty()) {
+    const auto xml = setup_.run_dir / ("cyclonedds." + host_ + ".xml");
+    std::ofstream(xml) << config::cyclone_config_xml(scenario_.hosts, host_, scenario_.file.string());
+    dds::use_default_config_if_unset(xml.string());
+  }
   dds::use_default_config_if_unset();
   out_ << "run " << setup_.run_id << "\n  domain " << setup_.domain << ", partition " << setup_.partition
        << "\n  CYCLONEDDS_URI " << dds::config_uri() << "\n  folder " << setup_.run_dir.string() << "\n"
        << std::flush;
+  if (!host_.empty()) {
+    for (const auto& h : scenario_.hosts) {
+      std::string names;
+      for (const auto* svc : scenario_.services_on(h.name)) names += " " + svc->name;
+      if (h.name == host_)
+        for (const auto& svc : scenario_.services)
+          if (svc.host.empty()) names += " " + svc.name;
+      out_ << "  host " << h.name << " (" << h.address << (h.name == host_ ? ", this host" : "") << "):"
+           << (names.empty() ? " nothing" : names) << "\n";
+    }
+  }
   try {
     publisher_ = make_publisher_(setup_);
   } catch (const std::exception& e) {
@@ -175,7 +231,89 @@ std::optional<StepFailure> RunSession::spawn() {
       return fail(Step::spawn, spec.name, e.what());
     }
   }
+  if (!remote_placement_.empty()) return spawn_remote();
   return std::nullopt;
+}
+
+std::optional<StepFailure> RunSession::spawn_remote() {
+  namespace fs = std::filesystem;
+  if (!make_transport_) return fail(Step::spawn, "", "this launcher has no connection to host agents");
+  try {
+    transport_ = make_transport_(setup_);
+  } catch (const std::exception& e) {
+    return fail(Step::spawn, "", std::string("cannot join the host agents' partition: ") + e.what());
+  }
+  remote_ = std::make_unique<RemoteHosts>(*transport_, setup_.run_id, options_.agent_timeout_s);
+  sup_.set_remote(remote_.get());
+  std::vector<std::string> hosts;
+  for (const auto& r : remote_placement_) hosts.push_back(r.host);
+  const auto missing = remote_->connect(hosts, ms(options_.ready_timeout_s));
+  if (!missing.empty()) {
+    std::string list;
+    for (const auto& h : missing) list += (list.empty() ? "'" : ", '") + h + "' (" + scenario_.host(h).address + ")";
+    return fail(Step::spawn, "",
+                "no agent answered for host " + list + " within " + std::to_string(options_.ready_timeout_s) +
+                    " s on domain " + std::to_string(setup_.domain) + ": start `teleop_agent --host <name> --scenario " +
+                    scenario_.file.filename().string() + "` there (docs/hosts.md)");
+  }
+  // What a remote service needs of the scenario: the file and the files it names.
+  std::vector<std::pair<fs::path, std::string>> bundle{{scenario_.file, "scenario/" + scenario_.file.filename().string()}};
+  for (const auto& svc : scenario_.services) {
+    const auto* st = std::get_if<config::StationConfig>(&svc.role);
+    if (st == nullptr) continue;
+    for (const fs::path* csv : {st->reference ? &st->reference->csv_path : nullptr,
+                                st->joint_reference ? &st->joint_reference->csv_path : nullptr}) {
+      if (csv == nullptr || csv->empty()) continue;
+      const auto rel = csv->lexically_relative(scenario_.file.parent_path()).generic_string();
+      if (!agent::is_safe_relative_name(rel))
+        return fail(Step::spawn, svc.name, "its reference file " + csv->string() +
+                                               " is outside the scenario's folder, so it cannot be sent to other hosts");
+      bundle.emplace_back(*csv, "scenario/" + rel);
+    }
+  }
+  for (const auto& r : remote_placement_) {
+    const auto& info = remote_->agent(r.host);
+    if (info.build != TELEOP_IDL_SHA256)
+      return fail(Step::spawn, "",
+                  "host '" + r.host + "': its agent (pid " + std::to_string(info.pid) +
+                      ") was built from other message types (idl/teleop.idl " + info.build + ", this launcher's " +
+                      TELEOP_IDL_SHA256 + "): build both from the same sources (docs/hosts.md#builds)");
+    const auto& host = scenario_.host(r.host);
+    ClockSync sync;
+    try {
+      remote_->begin(r.host, std::llround(host.clock_offset_s * 1e9), ms(5.0));
+      sync = remote_->sync(r.host, options_.clock_sync_rounds, ms(1.0));
+      for (const auto& [path, name] : bundle) remote_->send_file(r.host, path, name);
+    } catch (const std::exception& e) {
+      return fail(Step::spawn, "", "host '" + r.host + "': " + e.what());
+    }
+    clock_sync_[r.host] = sync;
+    const int64_t correction = options_.clock_sync ? sync.offset_ns : 0;
+    const nlohmann::json spawn_spec{{"domain", setup_.domain},
+                                    {"partition", setup_.partition},
+                                    {"time", std::string(to_name(scenario_.time.mode))},
+                                    {"correction_ns", correction},
+                                    {"scenario", bundle.front().second}};
+    remote_->spawn(r.host, spawn_spec.dump(), r.services);
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(3) << "  host " << r.host << ": agent pid " << info.pid
+         << ", clock offset " << std::showpos << static_cast<double>(sync.offset_ns) * 1e-6 << std::noshowpos
+         << " ms (round trip " << static_cast<double>(sync.rtt_ns) * 1e-6 << " ms, best of " << sync.rounds
+         << " probes)" << (options_.clock_sync ? "" : ", NOT corrected (--no-clock-sync)") << "; starting";
+    for (const auto& svc : r.services) line << " " << svc.name;
+    out_ << line.str() << "\n" << std::flush;
+  }
+  sup_.poll(milliseconds(0));
+  return std::nullopt;
+}
+
+void RunSession::fetch_remote() {
+  if (!remote_) return;
+  fetched_ = remote_->fetch(setup_.run_dir, ms(options_.fetch_timeout_s));
+  for (const auto& [host, what] : fetched_) out_ << "  fetched from " << host << ": " << what << "\n";
+  for (const auto& e : remote_->errors()) err_ << "teleop_launch: host " << e << "\n";
+  remote_->end();
+  out_ << std::flush;
 }
 
 void RunSession::announce_ready(std::vector<bool>& announced) const {
@@ -223,7 +361,10 @@ std::optional<StepFailure> RunSession::start() {
     return fail(Step::start, "", std::string("RUN_START failed: ") + e.what());
   }
   started_ = true;
-  out_ << "  RUN_START: " << scenario_.duration_s << " s from start_time_ns " << start_ns_ << "\n" << std::flush;
+  std::ostringstream line;
+  line << std::fixed << std::setprecision(2) << "  RUN_START " << seconds_since(t_launch_, Clock::now())
+       << " s after launch: " << scenario_.duration_s << " s from start_time_ns " << start_ns_ << "\n";
+  out_ << line.str() << std::flush;
   return std::nullopt;
 }
 
@@ -318,7 +459,14 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
         {"done", c.done},
         {"exit", c.exit ? c.exit->describe() : "running"},
         {"terminated_by_launcher", c.signalled_by_us}};
+    if (!c.host.empty() || !host_.empty())
+      summary.run.extra["services"][c.name]["host"] = c.host.empty() ? host_ : c.host;
   }
+  for (const auto& [host, sync] : clock_sync_)
+    summary.run.extra["hosts"][host] = {{"clock_offset_ms", static_cast<double>(sync.offset_ns) * 1e-6},
+                                        {"clock_sync_rtt_ms", static_cast<double>(sync.rtt_ns) * 1e-6},
+                                        {"clock_corrected", options_.clock_sync},
+                                        {"fetched", fetched_.count(host) ? fetched_.at(host) : "not fetched"}};
   const auto summary_path = setup_.run_dir / "summary.json";
   {
     std::ofstream f(summary_path);
@@ -352,6 +500,7 @@ int RunSession::run() {
   const auto failure = supervise();
   // After supervise the services are done, or stop() ends them; an interrupt forwards SIGTERM at once.
   stop(failure && failure->exit_code == kExitInterrupted);
+  fetch_remote();
   return summarise(failure);
 }
 

@@ -2,14 +2,17 @@
 /// One run of a validated scenario as a session of named steps, each with its own failure report
 /// (which step, which service, what happened):
 ///
-///   prepare     run id, domain, run folder, the command line of every service; nothing started yet
-///   spawn       start every service process
+///   prepare     run id, domain, run folder, the command line of every service, the placement of
+///               the services on the scenario's hosts; nothing started yet
+///   spawn       start every service process: this host's, and through the host agents those of the
+///               other hosts (find the agents, measure their clocks, send the scenario, spawn)
 ///   await_ready wait until every service printed READY (or one exited, or the timeout passed)
 ///   start       publish RUN_START with the run's start time and duration
 ///   supervise   watch the services until all are DONE, one fails, the launcher is interrupted or
 ///               the run overstays its end by stop_grace_s
 ///   stop        RUN_STOP (if the run started), a moment to write logs, then SIGTERM and SIGKILL
-///   summarise   analyse the run folder and write summary.json (only if the run started)
+///   summarise   fetch the other hosts' run-folder files, analyse the run folder and write
+///               summary.json (only if the run started)
 ///
 /// DDS stays behind RunControlPublisher, processes behind Supervisor, so every step is testable with
 /// fake services (tests/unit/launcher/test_child.cpp behind teleop_<kind> symlinks).
@@ -17,6 +20,7 @@
 #include <chrono>
 #include <cstdint>
 #include <iosfwd>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -25,7 +29,8 @@
 #include "config/scenario.hpp"
 #include "core/enum_names.hpp"
 #include "launcher.hpp"
-#include "supervisor.hpp"
+#include "fleet.hpp"
+#include "remote_hosts.hpp"
 
 namespace teleop::launcher {
 
@@ -51,7 +56,7 @@ struct StepFailure {
 class RunSession {
  public:
   RunSession(const config::Scenario& scenario, const LaunchOptions& options, PublisherFactory make_publisher,
-             std::ostream& out, std::ostream& err);
+             std::ostream& out, std::ostream& err, AgentTransportFactory make_transport = {});
   /// Never leaves a child process running.
   ~RunSession();
   RunSession(const RunSession&) = delete;
@@ -73,7 +78,7 @@ class RunSession {
   int summarise(const std::optional<StepFailure>& failure);
 
   [[nodiscard]] const RunSetup& setup() const { return setup_; }
-  [[nodiscard]] const Supervisor& supervisor() const { return sup_; }
+  [[nodiscard]] const Fleet& supervisor() const { return sup_; }
   [[nodiscard]] bool started() const { return started_; }
   [[nodiscard]] std::int64_t start_time_ns() const { return start_ns_; }
 
@@ -82,16 +87,32 @@ class RunSession {
   StepFailure fail(Step step, const std::string& service, const std::string& what, int code = kExitFailure) const;
   StepFailure service_failure(Step step, const ChildInfo& c, const char* when) const;
   void announce_ready(std::vector<bool>& announced) const;
+  std::optional<StepFailure> spawn_remote();
+  void fetch_remote();
+
+  /// The services one remote host runs.
+  struct RemotePlacement {
+    std::string host;
+    std::vector<RemoteService> services;
+  };
 
   const config::Scenario& scenario_;
   const LaunchOptions& options_;
   PublisherFactory make_publisher_;
+  AgentTransportFactory make_transport_;
   std::ostream& out_;
   std::ostream& err_;
   RunSetup setup_;
   std::vector<ProcessSpec> specs_;
   std::unique_ptr<RunControlPublisher> publisher_;
-  Supervisor sup_;
+  std::string host_;                          ///< this host's name in a scenario with hosts, else ""
+  std::vector<RemotePlacement> remote_placement_;
+  std::unique_ptr<agent::Transport> transport_;
+  std::unique_ptr<RemoteHosts> remote_;
+  std::map<std::string, ClockSync> clock_sync_;
+  std::map<std::string, std::string> fetched_;
+  Fleet sup_;
+  Clock::time_point t_launch_{};  ///< when prepare() began
   Clock::time_point t_spawn_{};
   bool started_ = false;
   std::int64_t start_ns_ = 0;

@@ -10,6 +10,7 @@ add_executable(teleop_integration_tests
   seed000_test.cpp
   seed002_appA_test.cpp
   lockstep_test.cpp
+  hosts_test.cpp
 )
 target_link_libraries(teleop_integration_tests PRIVATE teleop_dds teleop_runtime teleop_runfolder teleop_analysis
   nlohmann_json::nlohmann_json GTest::gtest_main)

@@ -15,17 +15,6 @@
 namespace teleop::itest {
 namespace {
 
-/// What a run computed, without what the host's clock measured (wall time, speed, waits, start).
-nlohmann::json control_figures(const nlohmann::json& summary) {
-  nlohmann::json f = {{"tracking", summary["tracking"]}, {"delay", summary["delay"]}, {"samples", summary["samples"]}};
-  for (const auto& [name, loop] : summary["loops"].items()) {
-    nlohmann::json l = loop;
-    for (const char* key : {"wall_time_s", "speed", "lockstep_wait_s", "lockstep_waits", "start_time_ns"}) l.erase(key);
-    f["loops"][name] = l;
-  }
-  return f;
-}
-
 /// Keeps every core of the host busy while it lives: one spinning child process per core.
 class BusyHost {
  public:

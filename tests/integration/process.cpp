@@ -52,4 +52,16 @@ Run launch_seed(const std::string& scenario) {
   return launch(source_path("deploy/scenarios/" + scenario + ".yaml"), scenario);
 }
 
+nlohmann::json control_figures(const nlohmann::json& summary) {
+  nlohmann::json f = {{"tracking", summary["tracking"]}, {"delay", summary["delay"]}, {"samples", summary["samples"]}};
+  for (const auto& [name, loop] : summary["loops"].items()) {
+    nlohmann::json l = loop;
+    for (const char* key : {"wall_time_s", "speed", "lockstep_wait_s", "lockstep_waits", "start_time_ns", "host",
+                            "run_clock_shift_ms"})
+      l.erase(key);
+    f["loops"][name] = l;
+  }
+  return f;
+}
+
 }  // namespace teleop::itest

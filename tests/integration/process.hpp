@@ -36,4 +36,8 @@ Run launch(const std::string& scenario_file, const std::string& name);
 /// launch() of deploy/scenarios/<scenario>.yaml.
 Run launch_seed(const std::string& scenario);
 
+/// What a run computed, without what the host's clock measured (wall time, speed, waits, start) or
+/// where it ran (host, run clock shift): equal for two lockstep runs of one scenario.
+nlohmann::json control_figures(const nlohmann::json& summary);
+
 }  // namespace teleop::itest

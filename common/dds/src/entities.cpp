@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <type_traits>
 
+#include "core/run_clock.hpp"
 #include "dds/detail/entity.hpp"
 #include "dds/error.hpp"
 #include "dds/participant.hpp"
@@ -52,9 +53,10 @@ WriterCore::WriterCore(const Participant& participant, dds_entity_t topic,
   written_ = &tally.written;
 }
 
+// The source time stamp is the run clock (CLOCK_REALTIME shifted on a host of a multi-host run).
 void WriterCore::write(const void* sample) {
-  const dds_return_t rc = dds_write(writer_.get(), sample);
-  if (rc < 0) check(rc, "dds_write(topic " + in_quotes(topic_name_) + ")");  // builds the text only on failure
+  const dds_return_t rc = dds_write_ts(writer_.get(), sample, run_clock_now_ns());
+  if (rc < 0) check(rc, "dds_write_ts(topic " + in_quotes(topic_name_) + ")");  // builds the text only on failure
   written_->fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -65,9 +67,9 @@ void WriterCore::write(const void* sample, int64_t source_timestamp_ns) {
 }
 
 bool WriterCore::try_write(const void* sample) {
-  const dds_return_t rc = dds_write(writer_.get(), sample);
+  const dds_return_t rc = dds_write_ts(writer_.get(), sample, run_clock_now_ns());
   if (rc == DDS_RETCODE_TIMEOUT) return false;
-  if (rc < 0) check(rc, "dds_write(topic " + in_quotes(topic_name_) + ")");
+  if (rc < 0) check(rc, "dds_write_ts(topic " + in_quotes(topic_name_) + ")");
   written_->fetch_add(1, std::memory_order_relaxed);
   return true;
 }
@@ -114,7 +116,7 @@ std::size_t ReaderCore::take_batch(void** buffers, bool* valid, SampleMeta* meta
       dds_take(reader_.get(), buffers, infos, n, static_cast<uint32_t>(n));
   if (rc < 0) check(rc, "dds_take(topic " + in_quotes(topic_name_) + ")");
   if (rc == 0) return 0;
-  const int64_t now = dds_time();
+  const int64_t now = run_clock_now_ns();
   for (dds_return_t i = 0; i < rc; ++i) {
     valid[i] = infos[i].valid_data;
     meta[i].source_timestamp_ns = infos[i].source_timestamp;

@@ -184,6 +184,7 @@ struct Section {
 
 const std::vector<Section> kSections = {
     {"Top level", {""}, {}},
+    {"`hosts.<name>`", {"hosts.<name>"}, {}},
     {"`robots.<name>`", {"robots.<name>"}, {}},
     {"`services.<name>`: common keys", {"services.<name>"}, {{"kind", "", Match::not_alone}}},
     {"QoS overrides", {"services.<name>.publish_qos", "services.<name>.*.qos"}, {}},

@@ -30,10 +30,10 @@ TEST(QosProfiles, UnknownProfileThrowsListingKnownOnes) {
   }
 }
 
-TEST(QosProfiles, NamesAreTheSixProfiles) {
+TEST(QosProfiles, NamesAreTheEightProfiles) {
   EXPECT_EQ(td::qos_profile_names(),
             (std::vector<std::string>{"control", "control_reliable", "telemetry", "probe", "run_control",
-                                      "lockstep_clock"}));
+                                      "lockstep_clock", "agent", "agent_heartbeat"}));
   for (const auto& name : td::qos_profile_names()) EXPECT_EQ(td::qos_profile(name).name, name);
 }
 

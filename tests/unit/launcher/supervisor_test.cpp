@@ -1,5 +1,5 @@
 // Supervisor: protocol lines, exit reporting, and that nothing is left running.
-#include "supervisor.hpp"
+#include "process/supervisor.hpp"
 
 #include <signal.h>
 
@@ -8,6 +8,7 @@
 #include "test_util.hpp"
 
 using namespace teleop::launcher;
+using namespace teleop::process;
 using namespace teleop::launcher::test;
 using namespace std::chrono_literals;
 

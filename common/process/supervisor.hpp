@@ -5,7 +5,7 @@
 /// Each child runs in its own process group (so a terminal's Ctrl-C reaches only the launcher,
 /// which forwards it deliberately, and signals reach grandchildren too) and gets
 /// PR_SET_PDEATHSIG(SIGTERM), so it is stopped even if the launcher itself is killed.
-/// No DDS in here.
+/// No DDS in here. Used by the launcher (its host) and the host agents (theirs).
 #include <sys/types.h>
 
 #include <chrono>
@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace teleop::launcher {
+namespace teleop::process {
 
 /// A child could not be started (what() names it and the reason).
 class SupervisorError : public std::runtime_error {
@@ -38,7 +38,9 @@ struct ExitStatus {
   bool signaled = false;  ///< true: killed by `signal`; false: exited with `code`
   int code = 0;
   int signal = 0;
-  [[nodiscard]] bool success() const { return !signaled && code == 0; }
+  /// Not known: the child ran on another host whose agent was lost (`lost` says why).
+  std::string lost;
+  [[nodiscard]] bool success() const { return lost.empty() && !signaled && code == 0; }
   /// "exit code 3" or "killed by signal 11 (Segmentation fault)".
   [[nodiscard]] std::string describe() const;
 };
@@ -46,16 +48,24 @@ struct ExitStatus {
 /// What the supervisor knows about one child.
 struct ChildInfo {
   std::string name;
-  pid_t pid = -1;
+  std::string host;                  ///< the host it runs on ("" = this one)
+  pid_t pid = -1;                    ///< on its host (-1 until a remote agent has started it)
   std::filesystem::path log_file;
   std::chrono::steady_clock::time_point started;
   std::optional<std::chrono::steady_clock::time_point> ready_at;  ///< when "READY" was read
   bool done = false;                 ///< "DONE" was read
   std::optional<ExitStatus> exit;    ///< set once reaped
   bool signalled_by_us = false;      ///< we sent it SIGTERM/SIGKILL
+  std::vector<std::string> log_tail; ///< remote children: the last lines of its log, from its agent
   [[nodiscard]] bool ready() const { return ready_at.has_value(); }
   [[nodiscard]] bool alive() const { return !exit.has_value(); }
 };
+
+/// Whether every child printed READY / has exited; how many are alive; names of those not READY.
+bool all_ready(const std::vector<ChildInfo>& children);
+bool all_exited(const std::vector<ChildInfo>& children);
+std::size_t alive_count(const std::vector<ChildInfo>& children);
+std::vector<std::string> not_ready(const std::vector<ChildInfo>& children);
 
 /// Starts and supervises child processes. Not thread-safe; one instance per run.
 /// The destructor stops every child still running (SIGTERM, then SIGKILL) and reaps it.
@@ -79,11 +89,11 @@ class Supervisor {
   void poll(std::chrono::milliseconds timeout);
 
   [[nodiscard]] const std::vector<ChildInfo>& children() const { return children_; }
-  [[nodiscard]] bool all_ready() const;
-  [[nodiscard]] bool all_exited() const;
-  [[nodiscard]] std::size_t alive_count() const;
+  [[nodiscard]] bool all_ready() const { return process::all_ready(children_); }
+  [[nodiscard]] bool all_exited() const { return process::all_exited(children_); }
+  [[nodiscard]] std::size_t alive_count() const { return process::alive_count(children_); }
   /// Names of the children that have not printed READY.
-  [[nodiscard]] std::vector<std::string> not_ready() const;
+  [[nodiscard]] std::vector<std::string> not_ready() const { return process::not_ready(children_); }
 
   /// Sends `sig` to the process group of every child still alive.
   void signal_all(int sig);
@@ -116,4 +126,4 @@ class Supervisor {
 /// The last `n` lines of a text file (empty if it cannot be read).
 std::vector<std::string> tail_lines(const std::filesystem::path& file, std::size_t n);
 
-}  // namespace teleop::launcher
+}  // namespace teleop::process

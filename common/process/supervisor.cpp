@@ -1,4 +1,4 @@
-#include "supervisor.hpp"
+#include "process/supervisor.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -16,7 +16,7 @@
 
 extern char** environ;
 
-namespace teleop::launcher {
+namespace teleop::process {
 namespace {
 
 std::string errno_text(int e) { return std::string(std::strerror(e)); }
@@ -29,6 +29,7 @@ void close_fd(int& fd) {
 }  // namespace
 
 std::string ExitStatus::describe() const {
+  if (!lost.empty()) return lost;
   if (signaled) {
     const char* s = ::strsignal(signal);
     return "killed by signal " + std::to_string(signal) + (s ? std::string(" (") + s + ")" : std::string());
@@ -209,22 +210,22 @@ void Supervisor::poll(std::chrono::milliseconds timeout) {
   reap();
 }
 
-bool Supervisor::all_ready() const {
-  return std::all_of(children_.begin(), children_.end(), [](const ChildInfo& c) { return c.ready(); });
+bool all_ready(const std::vector<ChildInfo>& children) {
+  return std::all_of(children.begin(), children.end(), [](const ChildInfo& c) { return c.ready(); });
 }
 
-bool Supervisor::all_exited() const {
-  return std::all_of(children_.begin(), children_.end(), [](const ChildInfo& c) { return !c.alive(); });
+bool all_exited(const std::vector<ChildInfo>& children) {
+  return std::all_of(children.begin(), children.end(), [](const ChildInfo& c) { return !c.alive(); });
 }
 
-std::size_t Supervisor::alive_count() const {
+std::size_t alive_count(const std::vector<ChildInfo>& children) {
   return static_cast<std::size_t>(
-      std::count_if(children_.begin(), children_.end(), [](const ChildInfo& c) { return c.alive(); }));
+      std::count_if(children.begin(), children.end(), [](const ChildInfo& c) { return c.alive(); }));
 }
 
-std::vector<std::string> Supervisor::not_ready() const {
+std::vector<std::string> not_ready(const std::vector<ChildInfo>& children) {
   std::vector<std::string> out;
-  for (const auto& c : children_)
+  for (const auto& c : children)
     if (!c.ready()) out.push_back(c.name);
   return out;
 }
@@ -288,4 +289,4 @@ std::vector<std::string> tail_lines(const std::filesystem::path& file, std::size
   return {lines.begin(), lines.end()};
 }
 
-}  // namespace teleop::launcher
+}  // namespace teleop::process

@@ -1,0 +1,75 @@
+#pragma once
+/// The host agent's core (docs/hosts.md), without DDS: it answers the launcher's commands for one
+/// run at a time through a Transport and supervises the run's services on this host with a
+/// process::Supervisor, so that it can be tested with an in-memory transport and fake services.
+///
+/// A run on an agent: BEGIN (the host's artificial clock error for tests) -> SYNC rounds (the
+/// launcher measures this host's clock offset) -> FILE parts (the scenario and its files) -> SPAWN
+/// (start the services: SPAWNED, then LINE for their READY and DONE, EXITED with a log tail) ->
+/// STOP (SIGTERM, SIGKILL after the grace) -> FETCH (every file of the run folder back as FILE
+/// parts, then FETCHED) -> END (stop what is left, delete the run folder). If the launcher falls
+/// silent for launcher_timeout_s during a run, the agent stops the run's services and forgets it.
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agent_packet.hpp"
+#include "process/supervisor.hpp"
+
+namespace teleop::agent {
+
+struct AgentOptions {
+  std::string host;                  ///< this agent's host: the name of a scenario host
+  std::filesystem::path work_dir;    ///< run folders are <work_dir>/<run id>
+  std::filesystem::path bin_dir;     ///< where teleop_<kind> are
+  double heartbeat_s = 0.2;          ///< [s] between HELLOs
+  double launcher_timeout_s = 2.0;   ///< [s] without a launcher HEARTBEAT before a run is stopped
+  std::string build;                 ///< announced in HELLO (the message types' hash)
+  bool keep_run_folders = false;     ///< END leaves the run folder (for debugging)
+};
+
+class AgentCore {
+ public:
+  AgentCore(AgentOptions options, Transport& transport, std::ostream& log);
+  ~AgentCore();
+  AgentCore(const AgentCore&) = delete;
+  AgentCore& operator=(const AgentCore&) = delete;
+
+  /// One step: handles the commands that arrive within `timeout_ms`, supervises the services,
+  /// sends the due HELLO. Never throws for a bad command: it answers with an ERROR packet.
+  void step(int timeout_ms);
+  /// Stops every service of the current run (SIGTERM, then SIGKILL after `grace`); the agent's exit.
+  void shutdown(std::chrono::milliseconds grace);
+
+  /// The current run's id, "" if none (safe to call from another thread).
+  [[nodiscard]] std::string run_id() const;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct Run;
+  void handle(const Packet& p, int64_t received_ns);
+  void on_begin(const Packet& p);
+  void on_spawn(const Packet& p);
+  void on_fetch(const Packet& p);
+  void end_run(const std::string& why);
+  void supervise();
+  void send(Packet p);
+  void error(const Packet& cause, const std::string& what);
+  void set_run_id(const std::string& id);
+
+  AgentOptions opt_;
+  Transport& transport_;
+  std::ostream& log_;
+  std::unique_ptr<Run> run_;
+  Clock::time_point next_hello_{};
+  mutable std::mutex run_id_mutex_;
+  std::string run_id_;  ///< run_'s id, for run_id() from other threads
+};
+
+}  // namespace teleop::agent

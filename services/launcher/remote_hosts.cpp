@@ -1,0 +1,292 @@
+#include "remote_hosts.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "core/run_clock.hpp"
+
+namespace teleop::launcher {
+namespace {
+
+using nlohmann::json;
+using std::chrono::milliseconds;
+constexpr auto kHeartbeat = milliseconds(200);
+
+milliseconds after_s(double seconds) { return milliseconds(static_cast<long long>(seconds * 1000.0)); }
+
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", s);
+  return buf;
+}
+
+}  // namespace
+
+RemoteHosts::RemoteHosts(agent::Transport& transport, std::string run_id, double agent_timeout_s)
+    : transport_(transport), run_id_(std::move(run_id)), agent_timeout_s_(agent_timeout_s) {}
+
+agent::Packet RemoteHosts::command(const std::string& host, agent::Kind kind) const {
+  agent::Packet p;
+  p.host = host;
+  p.run_id = run_id_;
+  p.kind = kind;
+  return p;
+}
+
+std::vector<std::string> RemoteHosts::hosts() const {
+  std::vector<std::string> out;
+  for (const auto& [name, h] : hosts_) out.push_back(name);
+  return out;
+}
+
+void RemoteHosts::send(agent::Packet p) {
+  // A write that times out (a peer stopped acknowledging) must not end the launcher: the host's
+  // silence is what marks it lost.
+  const std::string what = p.host + ": cannot send " + std::string(to_name(p.kind)) + ": ";
+  try {
+    transport_.send(std::move(p));
+  } catch (const std::exception& e) {
+    errors_.push_back(what + e.what());
+  }
+}
+
+void RemoteHosts::receive(int timeout_ms) {
+  for (const auto& p : transport_.receive(timeout_ms)) {
+    try {
+      handle(p);
+    } catch (const std::exception& e) {
+      errors_.push_back(p.host + ": bad " + std::string(to_name(p.kind)) + " event: " + e.what());
+    }
+  }
+}
+
+process::ChildInfo* RemoteHosts::child(const std::string& host, const std::string& service) {
+  for (auto& c : children_)
+    if (c.host == host && c.name == service) return &c;
+  return nullptr;
+}
+
+std::vector<std::string> RemoteHosts::connect(const std::vector<std::string>& hosts, milliseconds timeout) {
+  for (const auto& h : hosts) hosts_[h];
+  const auto deadline = Clock::now() + timeout;
+  auto missing = [&] {
+    std::vector<std::string> m;
+    for (const auto& h : hosts)
+      if (!agents_.count(h)) m.push_back(h);
+    return m;
+  };
+  while (!missing().empty() && Clock::now() < deadline)
+    receive(50);
+  const auto now = Clock::now();
+  for (auto& [name, h] : hosts_) h.last_seen = now;
+  return missing();
+}
+
+void RemoteHosts::handle(const agent::Packet& p) {
+  using agent::Kind;
+  if (p.kind == Kind::hello) {
+    try {
+      const auto j = json::parse(p.data);
+      agents_[p.host] = AgentInfo{j.value("pid", 0), j.value("build", ""), j.value("bin_dir", "")};
+    } catch (const std::exception&) {
+      agents_[p.host] = AgentInfo{};
+    }
+  }
+  auto it = hosts_.find(p.host);
+  if (it == hosts_.end()) return;
+  it->second.last_seen = Clock::now();
+  if (p.run_id != run_id_) return;
+  switch (p.kind) {
+    case Kind::begin:
+      it->second.begun = true;
+      return;
+    case Kind::sync:
+      sync_replies_.push_back(p);
+      return;
+    case Kind::spawned:
+      if (auto* c = child(p.host, p.service)) c->pid = json::parse(p.data).value("pid", -1);
+      return;
+    case Kind::line:
+      if (auto* c = child(p.host, p.service)) {
+        if (p.data.rfind("READY", 0) == 0 && !c->ready_at) c->ready_at = Clock::now();
+        if (p.data.rfind("DONE", 0) == 0) c->done = true;
+      }
+      return;
+    case Kind::exited:
+      if (auto* c = child(p.host, p.service)) {
+        const auto j = json::parse(p.data);
+        process::ExitStatus es;
+        es.signaled = j.value("signaled", false);
+        es.code = j.value("code", 0);
+        es.signal = j.value("signal", 0);
+        c->exit = es;
+        c->signalled_by_us = j.value("by_agent", false);
+        c->done = c->done || j.value("done", false);
+        c->log_tail = j.value("log_tail", std::vector<std::string>{});
+      }
+      return;
+    case Kind::file:
+      if (files_) files_->add(p);
+      return;
+    case Kind::fetched:
+      it->second.fetched = true;
+      try {
+        const auto j = json::parse(p.data);
+        it->second.fetch_result = std::to_string(j.value("files", 0)) + " files, " +
+                                  std::to_string(j.value("bytes", 0)) + " bytes";
+      } catch (const std::exception&) {
+        it->second.fetch_result = "fetched";
+      }
+      return;
+    case Kind::error: {
+      errors_.push_back(p.host + ": " + p.data);
+      // A service the agent could not start has ended before it began.
+      if (auto* c = child(p.host, p.service); c && !c->exit && c->pid < 0) {
+        process::ExitStatus es;
+        es.code = 127;
+        c->exit = es;
+        c->log_tail = {p.data};
+      }
+      return;
+    }
+    default:
+      return;
+  }
+}
+
+void RemoteHosts::begin(const std::string& host, int64_t clock_offset_ns, milliseconds timeout) {
+  auto p = command(host, agent::Kind::begin);
+  p.data = json{{"clock_offset_ns", clock_offset_ns}}.dump();
+  send(p);
+  const auto deadline = Clock::now() + timeout;
+  while (!hosts_[host].begun) {
+    if (Clock::now() >= deadline)
+      throw std::runtime_error("its agent did not accept the run within " +
+                               seconds_text(std::chrono::duration<double>(timeout).count()) + " s" +
+                               (errors_.empty() ? std::string() : ": " + errors_.back()));
+    receive(50);
+  }
+}
+
+ClockSync RemoteHosts::sync(const std::string& host, int rounds, milliseconds timeout) {
+  ClockSync best;
+  best.rtt_ns = INT64_MAX;
+  for (int i = 0; i < rounds; ++i) {
+    sync_replies_.clear();
+    auto p = command(host, agent::Kind::sync);
+    p.t1_ns = run_clock_now_ns();
+    send(p);
+    const auto deadline = Clock::now() + timeout;
+    std::optional<agent::Packet> reply;
+    while (!reply && Clock::now() < deadline) {
+      receive(20);
+      for (const auto& r : sync_replies_)
+        if (r.host == host && r.t1_ns == p.t1_ns) reply = r;
+    }
+    const int64_t t4 = run_clock_now_ns();
+    if (!reply) continue;
+    // NTP's estimate: the offset is exact when both directions take equally long.
+    const int64_t rtt = (t4 - reply->t1_ns) - (reply->t3_ns - reply->t2_ns);
+    if (rtt < best.rtt_ns) {
+      best.rtt_ns = rtt;
+      best.offset_ns = ((reply->t2_ns - reply->t1_ns) + (reply->t3_ns - t4)) / 2;
+    }
+    ++best.rounds;
+  }
+  if (best.rounds == 0) throw std::runtime_error("its agent answered none of " + std::to_string(rounds) + " clock probes");
+  return best;
+}
+
+void RemoteHosts::send_file(const std::string& host, const std::filesystem::path& path, const std::string& name) {
+  for (auto& p : agent::file_packets(path, name, command(host, agent::Kind::file))) send(std::move(p));
+}
+
+void RemoteHosts::spawn(const std::string& host, std::string spawn_json, const std::vector<RemoteService>& services) {
+  auto j = json::parse(spawn_json);
+  j["services"] = json::array();
+  for (const auto& s : services) {
+    j["services"].push_back({{"name", s.name}, {"kind", s.kind}});
+    process::ChildInfo c;
+    c.name = s.name;
+    c.host = host;
+    c.started = Clock::now();
+    children_.push_back(std::move(c));
+  }
+  auto p = command(host, agent::Kind::spawn);
+  p.data = j.dump();
+  send(p);
+}
+
+void RemoteHosts::poll(milliseconds timeout) {
+  const auto now = Clock::now();
+  if (now >= next_heartbeat_) {
+    next_heartbeat_ = now + kHeartbeat;
+    for (const auto& [name, h] : hosts_)
+      if (!h.lost) send(command(name, agent::Kind::heartbeat));
+  }
+  receive(static_cast<int>(std::min(timeout, kHeartbeat).count()));
+  for (auto& [name, h] : hosts_) {
+    if (h.lost || Clock::now() - h.last_seen <= after_s(agent_timeout_s_)) continue;
+    h.lost = "agent lost: no word from host '" + name + "' for " + seconds_text(agent_timeout_s_) + " s";
+    for (auto& c : children_) {
+      if (c.host != name || c.exit) continue;
+      process::ExitStatus es;
+      es.lost = "lost with its host: " + *h.lost;
+      c.exit = es;
+    }
+  }
+}
+
+std::optional<std::string> RemoteHosts::lost_host() const {
+  for (const auto& [name, h] : hosts_)
+    if (h.lost) return name + ": " + *h.lost;
+  return std::nullopt;
+}
+
+void RemoteHosts::stop(milliseconds grace) {
+  for (const auto& [name, h] : hosts_) {
+    if (h.lost) continue;
+    const bool alive = std::any_of(children_.begin(), children_.end(),
+                                   [&](const process::ChildInfo& c) { return c.host == name && !c.exit; });
+    if (!alive) continue;
+    auto p = command(name, agent::Kind::stop);
+    p.data = json{{"grace_ms", grace.count()}}.dump();
+    send(p);
+  }
+  // Each agent sends SIGKILL after the grace; the exits follow, or the host is lost.
+  const auto deadline = Clock::now() + grace + after_s(agent_timeout_s_) + milliseconds(500);
+  while (Clock::now() < deadline &&
+         std::any_of(children_.begin(), children_.end(), [](const process::ChildInfo& c) { return !c.exit; }))
+    poll(milliseconds(50));
+}
+
+std::map<std::string, std::string> RemoteHosts::fetch(const std::filesystem::path& run_dir, milliseconds timeout) {
+  files_.emplace(run_dir);
+  for (auto& [name, h] : hosts_)
+    if (!h.lost) send(command(name, agent::Kind::fetch));
+  const auto deadline = Clock::now() + timeout;
+  auto pending = [&] {
+    return std::any_of(hosts_.begin(), hosts_.end(), [](const auto& kv) { return !kv.second.lost && !kv.second.fetched; });
+  };
+  while (pending() && Clock::now() < deadline) {
+    poll(milliseconds(50));
+  }
+  std::map<std::string, std::string> out;
+  for (const auto& [name, h] : hosts_) {
+    if (h.lost) out[name] = "not fetched: " + *h.lost;
+    else if (!h.fetched) out[name] = "not fetched: no answer within " + seconds_text(std::chrono::duration<double>(timeout).count()) + " s";
+    else out[name] = h.fetch_result;
+  }
+  for (const auto& f : files_->incomplete()) out["(incomplete)"] += f + " ";
+  files_.reset();
+  return out;
+}
+
+void RemoteHosts::end() {
+  for (const auto& [name, h] : hosts_)
+    if (!h.lost) send(command(name, agent::Kind::end));
+}
+
+}  // namespace teleop::launcher

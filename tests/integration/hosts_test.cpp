@@ -1,0 +1,279 @@
+// Runs over several hosts (docs/hosts.md) on namespace hosts (deploy/hosts): three network
+// namespaces on one bridge, a host agent in two of them, the launcher in the first, and the
+// services placed across them talking real DDS over the bridge. Host clocks are made wrong on
+// purpose (h2 +50 ms, h3 -50 ms; namespaces share the kernel clock, so the application clock is
+// offset): the launcher measures and corrects them.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "process.hpp"
+
+namespace teleop::itest {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+constexpr const char* kPrefix = "itest";
+
+std::string hosts_script() { return source_path("deploy/hosts"); }
+
+/// `command` in namespace host `host`, without a CYCLONEDDS_URI from the test's environment (each
+/// program there generates its host's configuration from the scenario).
+std::string in_host(const std::string& host, const std::string& command) {
+  return hosts_script() + " exec " + host + " --prefix " + kPrefix + " env -u CYCLONEDDS_URI " + command;
+}
+
+/// A process started in the background (stdout and stderr to `log`), killed when this goes.
+class Background {
+ public:
+  Background(const std::string& command, fs::path log) : log_(std::move(log)) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      setpgid(0, 0);
+      execl("/bin/sh", "sh", "-c", ("exec " + command + " > " + log_.string() + " 2>&1").c_str(), nullptr);
+      _exit(127);
+    }
+  }
+  ~Background() { stop(SIGTERM); }
+  Background(const Background&) = delete;
+  Background& operator=(const Background&) = delete;
+
+  [[nodiscard]] pid_t pid() const { return pid_; }
+  [[nodiscard]] std::string log() const {
+    std::ifstream in(log_);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  /// Waits up to `timeout` until the log holds `text`.
+  bool wait_for(const std::string& text, std::chrono::milliseconds timeout) const {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (log().find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(50ms);
+    }
+    return false;
+  }
+  /// Sends `sig`, waits up to 5 s, then SIGKILL; returns the exit status (-1 if not started).
+  int stop(int sig) {
+    if (pid_ <= 0) return -1;
+    kill(pid_, sig);
+    int status = 0;
+    for (int i = 0; i < 100; ++i) {
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return status;
+      }
+      std::this_thread::sleep_for(50ms);
+    }
+    kill(pid_, SIGKILL);
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return status;
+  }
+  /// Waits up to `timeout` for it to exit by itself; its exit code, or nothing if still running.
+  std::optional<int> wait_exit(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(50ms);
+    }
+    return std::nullopt;
+  }
+
+ private:
+  fs::path log_;
+  pid_t pid_ = -1;
+};
+
+/// The pids of the processes in namespace host `host`.
+std::vector<int> pids_in(const std::string& host) {
+  const auto r = run_command("ip netns pids " + std::string(kPrefix) + "-" + host);
+  std::vector<int> pids;
+  std::istringstream in(r.output);
+  for (int pid; in >> pid;) pids.push_back(pid);
+  return pids;
+}
+
+/// Seconds from launch to RUN_START, from the launcher's "RUN_START <s> s after launch" line.
+double run_start_after_s(const std::string& launcher_output) {
+  std::smatch m;
+  if (!std::regex_search(launcher_output, m, std::regex("RUN_START ([0-9.]+) s after launch"))) return -1;
+  return std::stod(m[1]);
+}
+
+class NamespaceHosts : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // CI runs as root; elsewhere this test says why it cannot run rather than pass.
+    ASSERT_EQ(geteuid(), 0) << "namespace hosts need root (ip netns): run the integration tests as root";
+    const auto up = run_command(hosts_script() + " up 3 --prefix " + kPrefix);
+    ASSERT_EQ(up.exit_code, 0) << up.output;
+    dir_ = fresh_dir(std::string("hosts-") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override {
+    agents_.clear();
+    run_command(hosts_script() + " down --prefix " + kPrefix);
+  }
+
+  /// deploy/scenarios/<seed>.yaml placed on the namespace hosts: station on h1 (the launcher's),
+  /// controller and delay estimator on h2, plant on h3; h2's clock +50 ms, h3's -50 ms.
+  fs::path placed(const std::string& seed) {
+    std::ifstream in(source_path("deploy/scenarios/" + seed + ".yaml"));
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string s = text.str();
+    for (const auto& [svc, host] : std::vector<std::pair<std::string, std::string>>{
+             {"station", "h1"}, {"controller", "h2"}, {"plant", "h3"}, {"delay_estimator", "h2"}}) {
+      const std::string key = "\n  " + svc + ":\n";
+      const auto at = s.find(key);
+      if (at != std::string::npos) s.insert(at + key.size(), "    host: " + host + "\n");
+    }
+    s += "\ndomain_id: 177\nhosts:\n  h1: {address: 10.77.0.1}\n  h2: {address: 10.77.0.2, clock_offset_s: 0.05}\n"
+         "  h3: {address: 10.77.0.3, clock_offset_s: -0.05}\n";
+    const auto file = dir_ / (seed + "_on_three_hosts.yaml");
+    std::ofstream(file) << s;
+    return file;
+  }
+
+  /// Starts the agents of h2 and h3 and waits until each is ready.
+  void start_agents(const fs::path& scenario) {
+    for (const char* host : {"h2", "h3"}) {
+      agents_.push_back(std::make_unique<Background>(
+          in_host(host, executable("teleop_agent") + " --host " + host + " --scenario " + scenario.string() +
+                            " --work-dir " + (dir_ / (std::string("agent-") + host)).string()),
+          dir_ / (std::string("agent-") + host + ".log")));
+      ASSERT_TRUE(agents_.back()->wait_for(std::string("READY ") + host, 10s)) << agents_.back()->log();
+    }
+  }
+
+  /// teleop_launch on h1.
+  itest::Run launch_on_h1(const fs::path& scenario, const std::string& name, const std::string& options = "") {
+    itest::Run run;
+    run.dir = dir_ / name;
+    run.launcher = run_command(in_host("h1", executable("teleop_launch") + " " + scenario.string() +
+                                                 " --no-progress --run-dir " + run.dir.string() + " " + options));
+    if (fs::exists(run.dir / "summary.json")) run.summary = read_json(run.dir / "summary.json");
+    return run;
+  }
+
+  void expect_completed_on_three_hosts(const itest::Run& run) {
+    ASSERT_EQ(run.launcher.exit_code, 0) << run.launcher.output;
+    ASSERT_EQ(run.summary["run"]["status"], "completed") << run.summary["run"].dump(2);
+    const auto& services = run.summary["run"]["services"];
+    EXPECT_EQ(services["station"]["host"], "h1");
+    EXPECT_EQ(services["controller"]["host"], "h2");
+    EXPECT_EQ(services["plant"]["host"], "h3");
+    // The other hosts' files came back: the analysis read them (their loops are in the summary).
+    for (const char* svc : {"controller", "plant"}) {
+      EXPECT_TRUE(fs::exists(run.dir / (std::string(svc) + ".csv"))) << svc;
+      EXPECT_TRUE(fs::exists(run.dir / (std::string(svc) + ".log"))) << svc;
+      EXPECT_TRUE(run.summary["loops"].contains(svc)) << svc;
+    }
+    EXPECT_EQ(run.summary["loops"]["plant"]["host"], "h3");
+  }
+
+  fs::path dir_;
+  std::vector<std::unique_ptr<Background>> agents_;
+};
+
+TEST_F(NamespaceHosts, Seed002Exp2InLockstepOnThreeHostsGivesTheOneHostFigures) {
+  const auto one_host = launch_seed("seed002_exp2");
+  ASSERT_EQ(one_host.launcher.exit_code, 0) << one_host.launcher.output;
+  const auto scenario = placed("seed002_exp2");
+  start_agents(scenario);
+  const auto three_hosts = launch_on_h1(scenario, "three_hosts");
+  expect_completed_on_three_hosts(three_hosts);
+  EXPECT_EQ(control_figures(one_host.summary), control_figures(three_hosts.summary))
+      << "the lockstep run over three hosts differs from the one on one host";
+  // The wrong clocks were measured (and did not matter in simulated time).
+  EXPECT_NEAR(three_hosts.summary["run"]["hosts"]["h2"]["clock_offset_ms"].get<double>(), 50.0, 5.0);
+  EXPECT_NEAR(three_hosts.summary["run"]["hosts"]["h3"]["clock_offset_ms"].get<double>(), -50.0, 5.0);
+  std::cout << "launch to RUN_START: one host " << run_start_after_s(one_host.launcher.output) << " s, three hosts "
+            << run_start_after_s(three_hosts.launcher.output) << " s" << std::endl;
+}
+
+TEST_F(NamespaceHosts, Seed002Exp4InLockstepOnThreeHostsGivesTheOneHostFigures) {
+  const auto one_host = launch_seed("seed002_exp4");
+  ASSERT_EQ(one_host.launcher.exit_code, 0) << one_host.launcher.output;
+  const auto scenario = placed("seed002_exp4");
+  start_agents(scenario);
+  const auto three_hosts = launch_on_h1(scenario, "three_hosts");
+  expect_completed_on_three_hosts(three_hosts);
+  EXPECT_EQ(three_hosts.summary["run"]["services"]["delay_estimator"]["host"], "h2");
+  EXPECT_EQ(control_figures(one_host.summary), control_figures(three_hosts.summary))
+      << "the lockstep run over three hosts differs from the one on one host";
+  EXPECT_LT(three_hosts.summary["tracking"]["slave"]["lag_rms_mm"].get<double>(), 0.5);
+}
+
+// Real time across hosts whose clocks are 100 ms apart: corrected, the links' measured delays are
+// the network's; uncorrected (--no-clock-sync), they carry the clocks' error, which shows the
+// offsets really reach the time stamps. Real-time figures are printed, not asserted.
+TEST_F(NamespaceHosts, Seed002Exp2InRealTimeAcrossHostsWithWrongClocks) {
+  const auto scenario = placed("seed002_exp2");
+  start_agents(scenario);
+  const auto corrected = launch_on_h1(scenario, "corrected", "--time realtime");
+  expect_completed_on_three_hosts(corrected);
+  const auto uncorrected = launch_on_h1(scenario, "uncorrected", "--time realtime --no-clock-sync");
+  ASSERT_EQ(uncorrected.launcher.exit_code, 0) << uncorrected.launcher.output;
+  EXPECT_EQ(uncorrected.summary["run"]["hosts"]["h2"]["clock_corrected"], false);
+  // slave/measured_js goes from h3 (-50 ms) to h2 (+50 ms): uncorrected it looks 100 ms late.
+  auto p50 = [](const itest::Run& r, const char* svc, const char* topic) {
+    return r.summary["loops"][svc]["links"][topic]["measured_delay_ms"]["p50"].get<double>();
+  };
+  const double error_ms = p50(uncorrected, "controller", "slave/measured_js") - p50(corrected, "controller", "slave/measured_js");
+  EXPECT_NEAR(error_ms, 100.0, 10.0) << "the hosts' clock error did not reach the time stamps as it should";
+  const double shift_ms = corrected.summary["loops"]["controller"]["run_clock_shift_ms"].get<double>();
+  EXPECT_NEAR(shift_ms, 0.0, 5.0) << "h2's run clock is not the launcher's after the correction";
+  for (const auto* r : {&corrected, &uncorrected})
+    std::cout << (r == &corrected ? "corrected  " : "uncorrected") << ": slave rms "
+              << r->summary["tracking"]["slave"]["rms_mm"] << " mm, max " << r->summary["tracking"]["slave"]["max_mm"]
+              << " mm; controller slave/measured_js p50 " << p50(*r, "controller", "slave/measured_js")
+              << " ms, master/measured_cp p50 " << p50(*r, "controller", "master/measured_cp")
+              << " ms; plant slave/servo_jf p50 " << p50(*r, "plant", "slave/servo_jf") << " ms" << std::endl;
+}
+
+TEST_F(NamespaceHosts, AKilledAgentStopsTheRunNamingItsHostAndLeavesNothingRunning) {
+  const auto scenario = placed("seed002_exp2");
+  start_agents(scenario);
+  const auto run_dir = dir_ / "killed";
+  Background launcher(in_host("h1", executable("teleop_launch") + " " + scenario.string() +
+                                        " --time realtime --no-progress --run-dir " + run_dir.string()),
+                      dir_ / "launcher.log");
+  ASSERT_TRUE(launcher.wait_for("RUN_START", 30s)) << launcher.log();
+  std::this_thread::sleep_for(2s);
+  const auto killed_at = std::chrono::steady_clock::now();
+  agents_.back()->stop(SIGKILL);  // h3's agent: the plant's host
+  const auto code = launcher.wait_exit(30s);
+  const double stopped_after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
+  ASSERT_TRUE(code.has_value()) << "the launcher did not stop after the agent was killed\n" << launcher.log();
+  EXPECT_EQ(*code, 1) << launcher.log();
+  const auto out = launcher.log();
+  EXPECT_NE(out.find("agent lost: no word from host 'h3'"), std::string::npos) << out;
+  EXPECT_NE(out.find("service 'plant' on host 'h3'"), std::string::npos) << out;
+  const auto summary = read_json(run_dir / "summary.json");
+  EXPECT_NE(summary["run"]["status"].get<std::string>().find("h3"), std::string::npos) << summary["run"].dump(2);
+  // Nothing is left: h3 is empty (its agent's services died with it), h2 runs only its agent, h1 nothing.
+  std::this_thread::sleep_for(500ms);
+  EXPECT_TRUE(pids_in("h3").empty()) << "left running on h3: " << run_command("ip netns pids itest-h3").output;
+  EXPECT_EQ(pids_in("h2"), (std::vector<int>{agents_.front()->pid()}));
+  EXPECT_TRUE(pids_in("h1").empty());
+  std::cout << "launcher exit " << *code << " " << stopped_after_s << " s after the agent of h3 was killed" << std::endl;
+}
+
+}  // namespace
+}  // namespace teleop::itest

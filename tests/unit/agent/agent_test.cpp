@@ -1,0 +1,237 @@
+// The host agent protocol end to end without DDS (docs/hosts.md): the launcher's RemoteHosts talks
+// to an AgentCore on its own thread through an in-memory transport; the agent runs fake services.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "agent_core.hpp"
+#include "remote_hosts.hpp"
+#include "test_util.hpp"
+
+namespace teleop {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using agent::Packet;
+
+/// One direction of the in-memory wire.
+class Queue {
+ public:
+  void push(Packet p) {
+    {
+      std::lock_guard lock(m_);
+      q_.push_back(std::move(p));
+    }
+    cv_.notify_all();
+  }
+  std::vector<Packet> pop_all(int timeout_ms) {
+    std::unique_lock lock(m_);
+    cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return !q_.empty(); });
+    std::vector<Packet> out(q_.begin(), q_.end());
+    q_.clear();
+    return out;
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<Packet> q_;
+};
+
+class End final : public agent::Transport {
+ public:
+  End(Queue& out, Queue& in) : out_(out), in_(in) {}
+  void send(Packet p) override { out_.push(std::move(p)); }
+  std::vector<Packet> receive(int timeout_ms) override { return in_.pop_all(timeout_ms); }
+
+ private:
+  Queue& out_;
+  Queue& in_;
+};
+
+int read_pid(const fs::path& pid_file) {
+  std::ifstream in(pid_file);
+  int pid = 0;
+  in >> pid;
+  return pid;
+}
+
+class AgentProtocol : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    bin_ = tmp_.path() / "bin";
+    fs::create_directories(bin_);
+    for (const char* kind : {"station", "plant", "controller"})
+      fs::create_symlink(TEST_CHILD, bin_ / (std::string("teleop_") + kind));
+    scenario_ = tmp_.path() / "fake.yaml";
+    std::ofstream(scenario_) << "scenario: fake\n";
+    agent::AgentOptions o;
+    o.host = "hA";
+    o.work_dir = tmp_.path() / "agent";
+    o.bin_dir = bin_;
+    o.heartbeat_s = 0.05;
+    o.launcher_timeout_s = 0.6;
+    o.build = TELEOP_IDL_SHA256;
+    core_ = std::make_unique<agent::AgentCore>(o, agent_end_, log_);
+    thread_ = std::thread([this] {
+      while (!agent_stop_) core_->step(10);
+    });
+  }
+  void TearDown() override { kill_agent(); }
+  /// Stops the agent's loop as a SIGKILL would stop its process: no goodbye.
+  void kill_agent() {
+    agent_stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+
+  /// BEGIN, SYNC, the scenario file and SPAWN of `services` on hA.
+  void start(launcher::RemoteHosts& remote, const std::vector<launcher::RemoteService>& services) {
+    ASSERT_TRUE(remote.connect({"hA"}, 5s).empty());
+    EXPECT_EQ(remote.agent("hA").build, TELEOP_IDL_SHA256);
+    remote.begin("hA", 0, 5s);
+    const auto sync = remote.sync("hA", 4, 1s);
+    EXPECT_EQ(sync.rounds, 4);
+    EXPECT_LT(std::abs(sync.offset_ns), 5'000'000) << "one process, one clock";
+    remote.send_file("hA", scenario_, "scenario/fake.yaml");
+    const nlohmann::json spec{{"domain", 0}, {"partition", "p"}, {"time", "realtime"}, {"correction_ns", 0},
+                              {"scenario", "scenario/fake.yaml"}};
+    remote.spawn("hA", spec.dump(), services);
+  }
+
+  launcher::test::TempDir tmp_;
+  fs::path bin_, scenario_;
+  Queue to_agent_, to_launcher_;
+  End agent_end_{to_launcher_, to_agent_};
+  End launcher_end_{to_agent_, to_launcher_};
+  std::ostringstream log_;
+  std::unique_ptr<agent::AgentCore> core_;
+  std::atomic<bool> agent_stop_{false};
+  std::thread thread_;
+};
+
+TEST_F(AgentProtocol, ServicesRunReportTheirEndAndTheirFilesComeBack) {
+  launcher::RemoteHosts remote(launcher_end_, "run1", 2.0);
+  start(remote, {{"run", "station"}, {"crash", "plant"}});
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  auto all_exited = [&] {
+    return remote.children().size() == 2 &&
+           std::all_of(remote.children().begin(), remote.children().end(), [](const auto& c) { return c.exit.has_value(); });
+  };
+  while (!all_exited() && std::chrono::steady_clock::now() < deadline) remote.poll(50ms);
+  ASSERT_TRUE(all_exited()) << log_.str();
+  const auto& run = remote.children()[0];
+  EXPECT_EQ(run.host, "hA");
+  EXPECT_GT(run.pid, 0);
+  EXPECT_TRUE(run.ready());
+  EXPECT_TRUE(run.done);
+  EXPECT_TRUE(run.exit->success()) << run.exit->describe();
+  const auto& crash = remote.children()[1];
+  EXPECT_TRUE(crash.ready());
+  EXPECT_TRUE(crash.exit->signaled);
+  EXPECT_EQ(crash.exit->signal, SIGSEGV);
+  const auto run_dir = tmp_.path() / "launcher_run";
+  const auto fetched = remote.fetch(run_dir, 10s);
+  ASSERT_EQ(fetched.count("hA"), 1u);
+  EXPECT_NE(fetched.at("hA").find(" files, "), std::string::npos) << fetched.at("hA");
+  EXPECT_EQ(fetched.count("(incomplete)"), 0u);
+  for (const char* f : {"run.csv", "run.loop.json", "run.log", "crash.log"})
+    EXPECT_TRUE(fs::exists(run_dir / f)) << f;
+  EXPECT_FALSE(fs::exists(run_dir / "scenario")) << "the launcher's own files are not sent back";
+  EXPECT_TRUE(remote.errors().empty()) << remote.errors().front();
+  remote.end();
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (core_->run_id() != "" && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
+  EXPECT_EQ(core_->run_id(), "");
+  EXPECT_FALSE(fs::exists(tmp_.path() / "agent" / "run1")) << "END removes the agent's run folder";
+}
+
+TEST_F(AgentProtocol, StopEndsLongServicesOnTheAgentsHost) {
+  launcher::RemoteHosts remote(launcher_end_, "run2", 2.0);
+  start(remote, {{"long", "controller"}});
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (!(remote.children().size() == 1 && remote.children()[0].ready()) && std::chrono::steady_clock::now() < deadline)
+    remote.poll(50ms);
+  ASSERT_TRUE(remote.children()[0].ready());
+  const int pid = read_pid(tmp_.path() / "agent" / "run2" / "long.pid");
+  ASSERT_GT(pid, 0);
+  remote.stop(1000ms);
+  ASSERT_TRUE(remote.children()[0].exit.has_value());
+  EXPECT_TRUE(remote.children()[0].signalled_by_us);
+  EXPECT_NE(::kill(pid, 0), 0) << "the service still runs";
+}
+
+TEST_F(AgentProtocol, ALostAgentMarksItsServicesLostNamingTheHost) {
+  launcher::RemoteHosts remote(launcher_end_, "run3", 0.5);
+  start(remote, {{"long", "controller"}});
+  for (int i = 0; i < 10; ++i) remote.poll(20ms);
+  kill_agent();
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (!remote.lost_host() && std::chrono::steady_clock::now() < deadline) remote.poll(50ms);
+  ASSERT_TRUE(remote.lost_host());
+  EXPECT_NE(remote.lost_host()->find("agent lost: no word from host 'hA'"), std::string::npos) << *remote.lost_host();
+  ASSERT_TRUE(remote.children()[0].exit.has_value());
+  EXPECT_FALSE(remote.children()[0].exit->success());
+  EXPECT_NE(remote.children()[0].exit->describe().find("lost with its host"), std::string::npos);
+  core_->shutdown(1000ms);  // what the agent's SIGKILL does to its services (PR_SET_PDEATHSIG)
+}
+
+TEST_F(AgentProtocol, AnAgentWhoseLauncherFallsSilentStopsTheRunsServices) {
+  int pid = 0;
+  {
+    launcher::RemoteHosts remote(launcher_end_, "run4", 2.0);
+    start(remote, {{"long", "controller"}});
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (!(remote.children().size() == 1 && remote.children()[0].ready()) &&
+           std::chrono::steady_clock::now() < deadline)
+      remote.poll(50ms);
+    ASSERT_TRUE(remote.children()[0].ready());
+    pid = read_pid(tmp_.path() / "agent" / "run4" / "long.pid");
+    ASSERT_GT(pid, 0);
+  }  // the launcher is gone: no more heartbeats
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (core_->run_id() != "" && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(core_->run_id(), "");
+  EXPECT_NE(::kill(pid, 0), 0) << "the service still runs";
+  kill_agent();  // its log is read here, not while it writes
+  EXPECT_NE(log_.str().find("launcher lost"), std::string::npos) << log_.str();
+}
+
+TEST(FileParts, AFileSplitIntoPartsIsReassembledAndUnsafeNamesAreRefused) {
+  launcher::test::TempDir tmp;
+  const auto src = tmp.path() / "big.bin";
+  std::string bytes(agent::kPartBytes * 2 + 17, '\0');
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>(i * 31);
+  std::ofstream(src, std::ios::binary) << bytes;
+  auto parts = agent::file_packets(src, "sub/big.bin", Packet{});
+  ASSERT_EQ(parts.size(), 3u);
+  agent::FileAssembler files(tmp.path() / "out");
+  std::swap(parts[0], parts[2]);  // order does not matter
+  EXPECT_FALSE(files.add(parts[0]));
+  EXPECT_FALSE(files.add(parts[1]));
+  const auto done = files.add(parts[2]);
+  ASSERT_TRUE(done);
+  std::ifstream in(*done, std::ios::binary);
+  std::stringstream got;
+  got << in.rdbuf();
+  EXPECT_EQ(got.str(), bytes);
+  Packet evil = parts[0];
+  for (const char* name : {"../x", "/etc/passwd", "a/../../b", "", "a//b"}) {
+    evil.name = name;
+    EXPECT_THROW(files.add(evil), std::runtime_error) << name;
+  }
+  EXPECT_EQ(agent::file_packets(tmp.path() / "out/sub/big.bin", "x", Packet{}).size(), 3u);
+}
+
+}  // namespace
+}  // namespace teleop
