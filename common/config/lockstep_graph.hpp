@@ -13,6 +13,13 @@ namespace teleop::config {
 inline constexpr const char* kProbeTopic = "delay/probe";
 inline constexpr const char* kReplyTopic = "delay/reply";
 inline constexpr const char* kEstimateTopic = "delay/estimate";
+/// Topic of the lockstep clocks (docs/time.md).
+inline constexpr const char* kLockstepClockTopic = "lockstep/clock";
+
+/// Every topic `svc` may write in a run of `s`: its data topics, the lockstep clock, and the delay
+/// traffic it takes part in (probes and estimates of an estimator, replies of a responder). What
+/// its DDS Security permissions grant it (docs/security.md).
+std::vector<std::string> published_topics(const Scenario& s, const ServiceConfig& svc);
 
 /// One link a reader waits on in lockstep: tick t of `reader` needs every sample `writer` wrote
 /// on `topic` with a time stamp <= t - min_delay_ns.

@@ -23,6 +23,22 @@ std::vector<WrittenTopic> written_topics(const ServiceConfig& svc) {
   return {};
 }
 
+std::vector<std::string> published_topics(const Scenario& s, const ServiceConfig& svc) {
+  std::vector<std::string> topics;
+  for (const auto& w : written_topics(svc)) topics.push_back(w.topic);
+  topics.emplace_back(kLockstepClockTopic);
+  if (std::holds_alternative<DelayEstimatorConfig>(svc.role)) {
+    topics.emplace_back(kProbeTopic);
+    topics.emplace_back(kEstimateTopic);
+  }
+  const bool responds = std::any_of(s.services.begin(), s.services.end(), [&](const ServiceConfig& e) {
+    const auto* est = std::get_if<DelayEstimatorConfig>(&e.role);
+    return est && std::any_of(est->links.begin(), est->links.end(), [&](const auto& l) { return l.responder == svc.name; });
+  });
+  if (responds) topics.emplace_back(kReplyTopic);
+  return topics;
+}
+
 /// Each robot is simulated by at most one service, and every reader has a writer of its message
 /// type in the scenario (otherwise the run would wait for discovery forever) whose QoS it matches.
 void check_topology(const Scenario& s) {

@@ -55,6 +55,18 @@ const ChildInfo& Supervisor::spawn(const ProcessSpec& spec) {
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
   const std::string exe = spec.executable.string();
+  std::vector<std::string> env_s;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string entry = *e;
+    const auto name = entry.substr(0, entry.find('=') + 1);
+    const bool replaced = std::any_of(spec.env.begin(), spec.env.end(),
+                                      [&](const std::string& o) { return o.rfind(name, 0) == 0; });
+    if (!replaced) env_s.push_back(entry);
+  }
+  env_s.insert(env_s.end(), spec.env.begin(), spec.env.end());
+  std::vector<char*> envp;
+  for (auto& e : env_s) envp.push_back(e.data());
+  envp.push_back(nullptr);
 
   const int log_fd = ::open(spec.log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
   if (log_fd < 0)
@@ -93,7 +105,7 @@ const ChildInfo& Supervisor::spawn(const ProcessSpec& spec) {
     if (devnull >= 0) ::dup2(devnull, 0);
     ::dup2(out[1], 1);
     ::dup2(log_fd, 2);
-    ::execve(exe.c_str(), argv.data(), environ);
+    ::execve(exe.c_str(), argv.data(), envp.data());
     const int e = errno;
     [[maybe_unused]] auto n = ::write(err[1], &e, sizeof e);
     ::_exit(127);

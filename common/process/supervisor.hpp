@@ -31,6 +31,8 @@ struct ProcessSpec {
   std::filesystem::path executable;  ///< absolute path
   std::vector<std::string> args;     ///< arguments after argv[0]
   std::filesystem::path log_file;    ///< receives stderr and the non-protocol stdout lines (truncated)
+  /// "NAME=value" entries that replace or add to the environment it inherits.
+  std::vector<std::string> env;
 };
 
 /// How a child ended.

@@ -15,7 +15,7 @@ using T = ColumnType;
 // Groups of columns that several kinds write, then each kind's layout as a concatenation of groups
 // in the order the node push()es them.
 constexpr ColumnSpec kTick[] = {
-    {csv::t_ns, R::once, T::integer, "ns", "time of the tick, CLOCK_REALTIME since the Unix epoch"},
+    {csv::t_ns, R::once, T::integer, "ns", "time of the tick since the Unix epoch, on the run clock (CLOCK_REALTIME on one host, docs/hosts.md#clocks)"},
     {csv::tick, R::once, T::integer, "count", "tick index: 0, 1, ..."},
 };
 constexpr ColumnSpec kTaskReference[] = {

@@ -22,13 +22,14 @@
 #include "dds/wait.hpp"
 #include "dds/writer.hpp"
 #include "runtime/lockstep_schedule.hpp"
+#include "config/lockstep_graph.hpp"
 #include "runtime/periodic_loop.hpp"
 #include "teleop.h"
 
 namespace teleop::runtime {
 
 /// Topic of the lockstep clocks.
-inline constexpr const char* kLockstepClockTopic = "lockstep/clock";
+inline constexpr const char* kLockstepClockTopic = config::kLockstepClockTopic;
 
 /// The service that wrote a sample, for the types several services write on one topic; the other
 /// types have one writer per topic (the scenario's topology check), so the topic names it.

@@ -1,7 +1,7 @@
 # teleop_agent: the host agent of runs over several hosts (docs/hosts.md).
 # The protocol (packets, file parts) and the core have no DDS; dds_agent_transport.cpp is its DDS
 # side, which the launcher uses too.
-add_library(teleop_agent_protocol STATIC agent_packet.cpp)
+add_library(teleop_agent_protocol STATIC agent_packet.cpp credentials.cpp)
 target_include_directories(teleop_agent_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(teleop_agent_protocol PUBLIC teleop_core)
 # The message types' hash: agents and launchers of other builds cannot exchange samples.

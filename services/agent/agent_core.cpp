@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/run_clock.hpp"
+#include "credentials.hpp"
 
 namespace teleop::agent {
 namespace {
@@ -170,6 +171,10 @@ void AgentCore::on_spawn(const Packet& p) {
   const auto j = json::parse(p.data);
   const std::string scenario = j.at("scenario").get<std::string>();
   if (!is_safe_relative_name(scenario)) throw std::runtime_error("scenario name '" + scenario + "' refused");
+  const bool secured = j.value("security", false);
+  if (secured != opt_.security_dir.has_value())
+    throw std::runtime_error(secured ? "the run is secured but this agent runs without --security"
+                                     : "this agent runs with --security but the run is not secured");
   for (const auto& s : j.at("services")) {
     process::ProcessSpec spec;
     spec.name = s.at("name").get<std::string>();
@@ -179,6 +184,10 @@ void AgentCore::on_spawn(const Packet& p) {
                  "--domain", std::to_string(j.at("domain").get<int>()), "--partition", j.at("partition").get<std::string>(),
                  "--run-id", run_->id, "--log-dir", run_->dir.string(), "--time", j.at("time").get<std::string>(),
                  "--host", opt_.host, "--clock-correction", std::to_string(j.at("correction_ns").get<int64_t>())};
+    if (secured) {
+      if (auto missing = missing_credentials(*opt_.security_dir, {spec.name})) throw std::runtime_error(*missing);
+      spec.env.push_back("CYCLONEDDS_URI=" + secured_uri(opt_.base_uri, *opt_.security_dir, spec.name));
+    }
     Packet r;
     r.service = spec.name;
     try {

@@ -32,6 +32,9 @@ struct AgentOptions {
   double launcher_timeout_s = 2.0;   ///< [s] without a launcher HEARTBEAT before a run is stopped
   std::string build;                 ///< announced in HELLO (the message types' hash)
   bool keep_run_folders = false;     ///< END leaves the run folder (for debugging)
+  /// DDS Security: credentials folder (docs/security.md); the services get base_uri + their fragment.
+  std::optional<std::filesystem::path> security_dir;
+  std::string base_uri;              ///< CYCLONEDDS_URI without the agent's own credentials
 };
 
 class AgentCore {

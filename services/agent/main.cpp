@@ -9,6 +9,7 @@
 
 #include "agent_core.hpp"
 #include "config/cyclone_config.hpp"
+#include "credentials.hpp"
 #include "config/scenario.hpp"
 #include "dds/env.hpp"
 #include "dds/error.hpp"
@@ -46,6 +47,10 @@ int main(int argc, char** argv) {
                  "seconds without the launcher's heartbeat before the run's services are stopped")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  std::string security;
+  app.add_option("--security", security,
+                 "DDS Security: this agent's identity and its services' from this credentials folder "
+                 "(deploy/security/make-credentials; docs/security.md)");
   app.add_flag("--keep-runs", opt.keep_run_folders, "leave each run folder in place when the run ends");
   try {
     app.parse(argc, argv);
@@ -68,6 +73,15 @@ int main(int argc, char** argv) {
       }
     }
     dds::use_default_config_if_unset();
+    if (!security.empty()) {
+      opt.security_dir = std::filesystem::absolute(security);
+      if (auto missing = agent::missing_credentials(*opt.security_dir, {agent::agent_identity(opt.host)})) {
+        std::cerr << tag << ": " << *missing << std::endl;
+        return 2;
+      }
+      opt.base_uri = dds::config_uri();
+      ::setenv("CYCLONEDDS_URI", agent::secured_uri(opt.base_uri, *opt.security_dir, agent::agent_identity(opt.host)).c_str(), 1);
+    }
     runtime::install_stop_signal_handlers();
     auto transport = agent::make_dds_transport(static_cast<uint32_t>(domain), agent::Side::agent);
     std::cerr << tag << ": pid " << ::getpid() << ", domain " << domain << ", CYCLONEDDS_URI " << dds::config_uri()

@@ -5,6 +5,7 @@ add_library(teleop_launcher_core STATIC
   launcher.cpp
   fleet.cpp
   remote_hosts.cpp
+  security.cpp
 )
 target_include_directories(teleop_launcher_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # teleop_loop for the stop signals, teleop_dds_env for the Cyclone configuration default (no DDS).

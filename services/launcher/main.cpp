@@ -11,6 +11,7 @@
 #include "dds/error.hpp"
 #include "dds_run_control.hpp"
 #include "launcher.hpp"
+#include "security.hpp"
 #include "runtime/signals.hpp"
 
 int main(int argc, char** argv) {
@@ -50,6 +51,14 @@ int main(int argc, char** argv) {
                "measure the remote hosts' clock offsets but do not correct them (to see what they do)");
   app.add_option("--cyclone-config", cyclone_for,
                  "print the Cyclone DDS configuration of this host of the scenario and exit (docs/hosts.md)");
+  std::string security;
+  bool grants = false;
+  app.add_option("--security", security,
+                 "DDS Security: run every process with its identity from this credentials folder "
+                 "(deploy/security/make-credentials; docs/security.md)");
+  app.add_flag("--security-grants", grants,
+               "print, per identity of the scenario's run, the topics it may publish (input of "
+               "deploy/security/make-credentials) and exit");
   app.add_flag("--no-progress", [&](std::int64_t) { opt.progress = false; }, "no progress display");
   app.add_option("--ready-timeout", opt.ready_timeout_s, "seconds to wait for every service's READY")
       ->capture_default_str()
@@ -66,6 +75,21 @@ int main(int argc, char** argv) {
   if (!run_dir.empty()) opt.run_dir = run_dir;
   if (domain >= 0) opt.domain = domain;
   if (!host.empty()) opt.host = host;
+  if (!security.empty()) opt.security_dir = std::filesystem::absolute(security);
+  if (grants) {
+    try {
+      const auto s = teleop::config::load_scenario(opt.scenario_file);
+      for (const auto& [identity, topics] : security_grants(s)) {
+        std::cout << identity << ":";
+        for (std::size_t i = 0; i < topics.size(); ++i) std::cout << (i ? "," : "") << topics[i];
+        std::cout << "\n";
+      }
+      return kExitOk;
+    } catch (const teleop::config::ScenarioError& e) {
+      std::cerr << "teleop_launch: --security-grants: " << e.what() << "\n";
+      return kExitConfigError;
+    }
+  }
   if (!cyclone_for.empty()) {
     try {
       const auto s = teleop::config::load_scenario(opt.scenario_file);

@@ -15,6 +15,7 @@
 
 #include "analysis/run_analysis.hpp"
 #include "config/cyclone_config.hpp"
+#include "credentials.hpp"
 #include "core/run_clock.hpp"
 #include "dds/env.hpp"
 #include "runtime/signals.hpp"
@@ -199,6 +200,17 @@ std::optional<StepFailure> RunSession::prepare() {
     dds::use_default_config_if_unset(xml.string());
   }
   dds::use_default_config_if_unset();
+  if (options_.security_dir) {
+    // Each process its own identity: the base configuration plus its credentials (docs/security.md).
+    std::vector<std::string> identities{agent::kLauncherIdentity};
+    for (const auto& spec : specs_) identities.push_back(spec.name);
+    if (auto missing = agent::missing_credentials(*options_.security_dir, identities))
+      return fail(Step::prepare, "", *missing, kExitConfigError);
+    const std::string base = dds::config_uri();
+    for (auto& spec : specs_) spec.env.push_back("CYCLONEDDS_URI=" + agent::secured_uri(base, *options_.security_dir, spec.name));
+    ::setenv("CYCLONEDDS_URI", agent::secured_uri(base, *options_.security_dir, agent::kLauncherIdentity).c_str(), 1);
+    out_ << "  DDS Security: credentials from " << options_.security_dir->string() << "\n";
+  }
   out_ << "run " << setup_.run_id << "\n  domain " << setup_.domain << ", partition " << setup_.partition
        << "\n  CYCLONEDDS_URI " << dds::config_uri() << "\n  folder " << setup_.run_dir.string() << "\n"
        << std::flush;
@@ -293,6 +305,7 @@ std::optional<StepFailure> RunSession::spawn_remote() {
                                     {"partition", setup_.partition},
                                     {"time", std::string(to_name(scenario_.time.mode))},
                                     {"correction_ns", correction},
+                                    {"security", options_.security_dir.has_value()},
                                     {"scenario", bundle.front().second}};
     remote_->spawn(r.host, spawn_spec.dump(), r.services);
     std::ostringstream line;
@@ -452,6 +465,7 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
     summary.run.extra["failed_service"] = failure->service;
   }
   summary.run.extra["run_dir"] = setup_.run_dir.string();
+  summary.run.extra["dds_security"] = options_.security_dir ? options_.security_dir->string() : std::string();
   for (const auto& c : sup_.children()) {
     summary.run.extra["services"][c.name] = {
         {"pid", c.pid},

@@ -1,6 +1,10 @@
 #pragma once
 /// Small helpers for integration tests that start the real executables.
+#include <sys/types.h>
+
+#include <chrono>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -35,6 +39,30 @@ struct Run {
 Run launch(const std::string& scenario_file, const std::string& name);
 /// launch() of deploy/scenarios/<scenario>.yaml.
 Run launch_seed(const std::string& scenario);
+
+/// A process started in the background through /bin/sh (stdout and stderr to `log`); stopped
+/// (SIGTERM, then SIGKILL) when this goes.
+class Background {
+ public:
+  Background(const std::string& command, std::filesystem::path log);
+  ~Background();
+  Background(const Background&) = delete;
+  Background& operator=(const Background&) = delete;
+
+  [[nodiscard]] pid_t pid() const { return pid_; }
+  /// What it wrote so far.
+  [[nodiscard]] std::string log() const;
+  /// Waits up to `timeout` until the log holds `text`.
+  bool wait_for(const std::string& text, std::chrono::milliseconds timeout) const;
+  /// Sends `sig`, waits up to 5 s, then SIGKILL; returns the wait status (-1 if not running).
+  int stop(int sig);
+  /// Waits up to `timeout` for it to exit by itself: its exit code (128 + signal), or nothing.
+  std::optional<int> wait_exit(std::chrono::milliseconds timeout);
+
+ private:
+  std::filesystem::path log_;
+  pid_t pid_ = -1;
+};
 
 /// What a run computed, without what the host's clock measured (wall time, speed, waits, start) or
 /// where it ran (host, run clock shift): equal for two lockstep runs of one scenario.
