@@ -33,10 +33,14 @@ if(NOT joint_state_v1)
 endif()
 string(REPLACE "};" "  double appended_in_v2;              // the newer build's member\n    };" joint_state_v2
        "${joint_state_v1}")
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/type_evolution/joint_state_v2.idl
+# Written through configure_file(COPYONLY), which replaces the file only when its text changed, so
+# the peer is not rebuilt on every configure.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/type_evolution/joint_state_v2.idl.new
      "// Generated from idl/teleop.idl by tests/integration/CMakeLists.txt: JointState plus one member.\n"
      "module teleop { module msg {\n    typedef string<31> RobotId;\n    typedef double JointArray[7];\n"
      "    ${joint_state_v2}\n}; };\n")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/type_evolution/joint_state_v2.idl.new
+               ${CMAKE_CURRENT_BINARY_DIR}/type_evolution/joint_state_v2.idl COPYONLY)
 idlc_generate(TARGET joint_state_v2_idl FILES ${CMAKE_CURRENT_BINARY_DIR}/type_evolution/joint_state_v2.idl)
 add_executable(type_evolution_peer_v2 type_evolution/peer_v2.c)
 target_link_libraries(type_evolution_peer_v2 PRIVATE joint_state_v2_idl CycloneDDS::ddsc)

@@ -151,6 +151,14 @@ TEST_F(NamespaceHosts, Seed002Exp4InLockstepOnThreeHostsGivesTheOneHostFigures) 
   EXPECT_EQ(control_figures(one_host.summary), control_figures(three_hosts.summary))
       << "the lockstep run over three hosts differs from the one on one host";
   EXPECT_LT(three_hosts.summary["tracking"]["slave"]["lag_rms_mm"].get<double>(), 0.5);
+  // The same placement in real time, host clocks corrected: figures printed, not asserted.
+  const auto realtime = launch_on_h1(scenario, "three_hosts_realtime", "--time realtime");
+  expect_completed_on_three_hosts(realtime);
+  const auto& rt = realtime.summary["tracking"]["slave"];
+  const auto& est = realtime.summary["loops"]["delay_estimator"]["estimates"];
+  std::cout << "seed002_exp4 real time on three hosts: slave rms " << rt["rms_mm"] << " mm, lag rms " << rt["lag_rms_mm"]
+            << " mm (lockstep " << three_hosts.summary["tracking"]["slave"]["lag_rms_mm"] << " mm); estimates "
+            << est.dump() << std::endl;
 }
 
 // Real time across hosts whose clocks are 100 ms apart: corrected, the links' measured delays are
