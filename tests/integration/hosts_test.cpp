@@ -83,12 +83,12 @@ class NamespaceHosts : public ::testing::Test {
     return file;
   }
 
-  /// Starts the agents of h2 and h3 and waits until each is ready.
-  void start_agents(const fs::path& scenario) {
+  /// Starts the agents of h2 and h3 (with `options`) and waits until each is ready.
+  void start_agents(const fs::path& scenario, const std::string& options = "") {
     for (const char* host : {"h2", "h3"}) {
       agents_.push_back(std::make_unique<Background>(
           in_host(host, executable("teleop_agent") + " --host " + host + " --scenario " + scenario.string() +
-                            " --work-dir " + (dir_ / (std::string("agent-") + host)).string()),
+                            " --work-dir " + (dir_ / (std::string("agent-") + host)).string() + " " + options),
           dir_ / (std::string("agent-") + host + ".log")));
       ASSERT_TRUE(agents_.back()->wait_for(std::string("READY ") + host, 10s)) << agents_.back()->log();
     }
@@ -159,6 +159,23 @@ TEST_F(NamespaceHosts, Seed002Exp4InLockstepOnThreeHostsGivesTheOneHostFigures) 
   std::cout << "seed002_exp4 real time on three hosts: slave rms " << rt["rms_mm"] << " mm, lag rms " << rt["lag_rms_mm"]
             << " mm (lockstep " << three_hosts.summary["tracking"]["slave"]["lag_rms_mm"] << " mm); estimates "
             << est.dump() << std::endl;
+}
+
+// DDS Security across hosts (docs/security.md): the agents and every service with their identities.
+TEST_F(NamespaceHosts, ASecuredRunOnThreeHostsGivesTheOneHostFigures) {
+  const auto one_host = launch_seed("seed002_exp2");
+  ASSERT_EQ(one_host.launcher.exit_code, 0) << one_host.launcher.output;
+  const auto scenario = placed("seed002_exp2");
+  const auto creds = dir_ / "creds";
+  const auto made = run_command(source_path("deploy/security/make-credentials") + " " + scenario.string() + " " +
+                                creds.string());
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  start_agents(scenario, "--security " + creds.string());
+  const auto secured = launch_on_h1(scenario, "secured", "--security " + creds.string());
+  expect_completed_on_three_hosts(secured);
+  EXPECT_EQ(secured.summary["run"]["dds_security"], creds.string());
+  EXPECT_EQ(control_figures(one_host.summary), control_figures(secured.summary))
+      << "the secured run over three hosts differs from the unsecured one on one host";
 }
 
 // Real time across hosts whose clocks are 100 ms apart: corrected, the links' measured delays are
