@@ -71,7 +71,7 @@ std::optional<int> parse_options(int argc, char** argv, const std::string& descr
       ->check(CLI::IsMember({"realtime", "lockstep"}));
   app.add_option("--host", opt.host, "The scenario host this service runs on (default: its host: key)");
   app.add_option("--clock-correction", opt.clock_correction_ns,
-                 "This host's clock minus the launcher host's [ns], as the agent measured it (docs/hosts.md)");
+                 "This host's clock minus the launcher host's [ns], as the launcher measured it through this host's agent (docs/hosts.md)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -110,14 +110,55 @@ bool MatchWaiter::wait(std::chrono::nanoseconds timeout) {
   }
 }
 
+namespace {
+
+/// What DDS says about peers it refused to match with `entity`: "" if none, else e.g.
+/// "; refused 1 peer: incompatible deadline". Most often a QoS profile mismatch; the type policies
+/// mean the peer's message type differs (another build's idl/teleop.idl, docs/hosts.md#builds).
+std::string refused_peers(dds_entity_t entity, bool is_reader) {
+  uint32_t total = 0;
+  dds_qos_policy_id_t policy = DDS_INVALID_QOS_POLICY_ID;
+  if (is_reader) {
+    dds_requested_incompatible_qos_status_t s{};
+    if (dds_get_requested_incompatible_qos_status(entity, &s) < 0) return "";
+    total = s.total_count;
+    policy = static_cast<dds_qos_policy_id_t>(s.last_policy_id);
+  } else {
+    dds_offered_incompatible_qos_status_t s{};
+    if (dds_get_offered_incompatible_qos_status(entity, &s) < 0) return "";
+    total = s.total_count;
+    policy = static_cast<dds_qos_policy_id_t>(s.last_policy_id);
+  }
+  if (total == 0) return "";
+  const char* what = "QoS";
+  switch (policy) {
+    case DDS_RELIABILITY_QOS_POLICY_ID: what = "reliability"; break;
+    case DDS_DURABILITY_QOS_POLICY_ID: what = "durability"; break;
+    case DDS_DEADLINE_QOS_POLICY_ID: what = "deadline"; break;
+    case DDS_LIVELINESS_QOS_POLICY_ID: what = "liveliness"; break;
+    case DDS_LATENCYBUDGET_QOS_POLICY_ID: what = "latency budget"; break;
+    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID:
+      what = "message type (a build with another idl/teleop.idl?)";
+      break;
+    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID:
+      what = "data representation (a build with @final types?)";
+      break;
+    default: break;
+  }
+  return "; refused " + std::to_string(total) + (total == 1 ? " peer" : " peers") + ": incompatible " + what +
+         " (policy " + std::to_string(static_cast<int>(policy)) + ")";
+}
+
+}  // namespace
+
 std::vector<std::string> MatchWaiter::unmatched() const {
   std::vector<std::string> out;
   for (const auto& t : targets_) {
     const int n = current_matched(t.entity, t.is_reader, t.topic_name);
     if (n < t.min_count) {
       out.push_back(std::string(t.is_reader ? "reader" : "writer") + " '" + t.topic_name + "' (" +
-                    std::to_string(n) + "/" + std::to_string(t.min_count) +
-                    (t.is_reader ? " writers)" : " readers)"));
+                    std::to_string(n) + "/" + std::to_string(t.min_count) + (t.is_reader ? " writers" : " readers") +
+                    refused_peers(t.entity, t.is_reader) + ")");
     }
   }
   return out;

@@ -74,3 +74,15 @@ TEST(Matching, ControlReaderDoesNotMatchWriterWithoutDeadline) {
   td::Reader<teleop_msg_JointState> r(p, t, td::qos_profile("control"));
   EXPECT_FALSE(r.wait_for_writers(1, 300ms));
 }
+
+TEST(Matching, TheUnmatchedDescriptionSaysWhichPolicyRefusedAPeer) {
+  td::Participant p(test_domain(), unique_partition());
+  td::Topic<teleop_msg_JointState> t(p, "master/measured_js");
+  td::Writer<teleop_msg_JointState> w(p, t, td::qos_profile("control_reliable"));
+  td::Reader<teleop_msg_JointState> r(p, t, td::qos_profile("control"));
+  td::MatchWaiter waiter;
+  waiter.add(r);
+  EXPECT_FALSE(waiter.wait(300ms));
+  EXPECT_EQ(waiter.describe_unmatched(),
+            "reader 'master/measured_js' (0/1 writers; refused 1 peer: incompatible deadline (policy 4))");
+}
