@@ -13,6 +13,24 @@ void require(bool ok, const Fields& f, const std::string& key, const std::string
   if (!ok) f.fail(f.child_path(key), problem, value);
 }
 
+std::string message_text(const std::string& text, std::size_t max_bytes) {
+  std::string out;
+  const std::size_t n = std::min(text.size(), max_bytes);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out.push_back(static_cast<char>(c));
+    } else {
+      static const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out.push_back(hex[c >> 4]);
+      out.push_back(hex[c & 15]);
+    }
+  }
+  if (text.size() > n) out += "... (" + std::to_string(text.size() - n) + " more bytes)";
+  return out;
+}
+
 std::string fmt_num(double v) {
   std::ostringstream s;
   s << v;

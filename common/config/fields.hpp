@@ -25,17 +25,23 @@ namespace teleop::config {
 /// Field paths ("services.plant.rate_hz") travel along so every error names where it happened.
 /// It knows the mapping's node of the scenario schema (config/schema.hpp): reading, or asking for,
 /// a key the schema does not declare there is a programming error (std::logic_error).
+/// `text` as it may appear in a message: control bytes, DEL and bytes >= 0x80 (so also invalid
+/// UTF-8) as \xNN, and at most `max_bytes` of it ("... (N more bytes)").
+std::string message_text(const std::string& text, std::size_t max_bytes = 200);
+
 class Fields {
  public:
   /// `schema`: the mapping's node (schema::scenario() for a file's top level).
   Fields(const YAML::Node& node, std::string path, const std::string& file, const schema::Node& schema)
       : Fields(node, std::move(path), file, Schema{&schema}) {}
 
+  /// Throws ScenarioError "<file>: <field>: <problem> (got '<value>')", the file, field and value
+  /// made printable (message_text) so that no byte of the file reaches a terminal as a control code.
   [[noreturn]] void fail(const std::string& field, const std::string& problem,
                          const std::string& value) const {
     std::ostringstream msg;
-    msg << file_ << ": " << (field.empty() ? "<top level>" : field) << ": " << problem;
-    if (!value.empty()) msg << " (got '" << value << "')";
+    msg << message_text(file_) << ": " << (field.empty() ? "<top level>" : message_text(field)) << ": " << problem;
+    if (!value.empty()) msg << " (got '" << message_text(value) << "')";
     throw ScenarioError(msg.str());
   }
 

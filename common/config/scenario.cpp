@@ -1,6 +1,7 @@
 #include "config/scenario.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 
 #include "config/fields.hpp"
@@ -8,6 +9,18 @@
 
 namespace teleop::config {
 namespace {
+
+/// Service and robot names become file names (<service>.csv, .log, .loop.json) and DDS keys
+/// (string<31>): 1..31 characters of A-Z a-z 0-9 _ -, starting with a letter or digit.
+void check_name(const Fields& parent, const std::string& name, const char* what) {
+  const bool ok = !name.empty() && name.size() <= 31 && std::isalnum(static_cast<unsigned char>(name.front())) &&
+                  std::all_of(name.begin(), name.end(), [](unsigned char c) { return std::isalnum(c) || c == '_' || c == '-'; });
+  if (!ok)
+    parent.fail(parent.child_path(name),
+                std::string(what) + " name is 1..31 characters of A-Z a-z 0-9 _ -, starting with a letter or digit "
+                                    "(it names files and DDS keys)",
+                name);
+}
 
 ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s) {
   ServiceConfig svc;
@@ -27,7 +40,8 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
   }
 
   svc.rate_hz = f.number("rate_hz", svc.rate_hz);  // defaults: the struct's member initialisers
-  require(svc.rate_hz > 0 && svc.rate_hz <= 20000, f, "rate_hz", "must be in (0, 20000] Hz", fmt_num(svc.rate_hz));
+  // >= 1 Hz: a loop's period is at most 1 s (and 1e9 / rate fits the loops' integer nanoseconds).
+  require(svc.rate_hz >= 1 && svc.rate_hz <= 20000, f, "rate_hz", "must be in [1, 20000] Hz", fmt_num(svc.rate_hz));
   // The estimator's estimates are state for monitors and controllers: every one of them counts.
   {
     auto q = qos(f, "publish_qos", kind == ServiceKind::delay_estimator ? "telemetry" : "control");
@@ -142,9 +156,14 @@ Scenario load_scenario(const std::filesystem::path& path, std::optional<TimeMode
   if (!std::filesystem::exists(s.file)) throw ScenarioError(file + ": file does not exist");
   YAML::Node root;
   try {
-    root = YAML::LoadFile(file);
+    // A second document (a stray '---') would otherwise be dropped without a word.
+    const auto documents = YAML::LoadAllFromFile(file);
+    if (documents.size() > 1)
+      throw ScenarioError(message_text(file) + ": holds " + std::to_string(documents.size()) +
+                          " YAML documents (a '---' line starts another); a scenario file holds one");
+    if (!documents.empty()) root = documents.front();
   } catch (const YAML::Exception& e) {
-    throw ScenarioError(file + ": not valid YAML: " + e.what());
+    throw ScenarioError(message_text(file) + ": not valid YAML: " + message_text(e.what()));
   }
   Fields top(root, "", file, schema::scenario());
   s.name = top.string("scenario");
@@ -165,6 +184,7 @@ Scenario load_scenario(const std::filesystem::path& path, std::optional<TimeMode
   auto robots = top.map("robots");
   for (const auto& kv : robots.node()) {
     const auto name = kv.first.as<std::string>();
+    check_name(robots, name, "a robot");
     s.robots.emplace(name, parse_robot(robots.entry(name), name));
   }
   robots.finish();
@@ -173,6 +193,7 @@ Scenario load_scenario(const std::filesystem::path& path, std::optional<TimeMode
   auto services = top.map("services");
   for (const auto& kv : services.node()) {
     const auto name = kv.first.as<std::string>();
+    check_name(services, name, "a service");
     s.services.push_back(parse_service(services.entry(name), name, s));
   }
   services.finish();

@@ -275,7 +275,7 @@ constexpr auto enum_names(ControllerConfig::ReferenceSpace) {
 struct ServiceConfig {
   std::string name;                     ///< unique in the scenario; also the log file's name
   std::string robot;                    ///< robot instance this service simulates or commands
-  double rate_hz = 1000.0;              ///< loop rate [Hz], (0, 20000]
+  double rate_hz = 1000.0;              ///< loop rate [Hz], [1, 20000]
   std::string publish_qos = "control";  ///< QoS profile of every writer of this service (its name)
   /// The profile every writer of this service is created with: publish_qos with its overrides.
   dds::QosProfile publish_qos_profile = dds::qos_profile("control");

@@ -327,7 +327,7 @@ Node service() {
              {.key = "robot", .type = Type::string, .required = true,
               .meaning = "the robot instance it simulates (station, plant) or commands (controller)",
               .when = {kind_is({Kind::station, Kind::plant, Kind::controller})}},
-             {.key = "rate_hz", .type = Type::number, .fallback = d.rate_hz, .unit = "Hz", .range = "(0, 20000]",
+             {.key = "rate_hz", .type = Type::number, .fallback = d.rate_hz, .unit = "Hz", .range = "[1, 20000]",
               .meaning = "loop rate"},
              {.key = "phase_s", .type = Type::number, .fallback = d.phase_s, .unit = "s", .range = "[0, 1/rate_hz)",
               .meaning = "offset of the loop's deadlines within its period"},

@@ -23,6 +23,7 @@
 #include "dds/qos_profiles.hpp"
 #include "dds/reader.hpp"
 #include "dds/topic.hpp"
+#include "runfolder/atomic_file.hpp"
 #include "runfolder/schema.hpp"
 #include "runtime/clock.hpp"
 #include "runtime/probe_responder.hpp"
@@ -308,7 +309,12 @@ int ServiceProcess::finish(const std::optional<RunWindow>& window) {
     report[runfolder::loop::run_clock_shift_ms] = static_cast<double>(run_clock_shift_ns()) * 1e-6;
   }
   report.update(loop_report(*window));
-  std::ofstream(std::filesystem::path(opt_.log_dir) / (svc_->name + ".loop.json")) << report.dump(2) << "\n";
+  // Written whole or not at all (a reader or a crash never sees half of it).
+  if (auto problem = runfolder::write_file_atomically(std::filesystem::path(opt_.log_dir) / (svc_->name + ".loop.json"),
+                                                      report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n")) {
+    std::cerr << tag_ << ": " << *problem << std::endl;
+    return kExitFailure;
+  }
   std::cout << "DONE " << opt_.name << std::endl;
   return kExitOk;
 }

@@ -17,6 +17,7 @@
 #include "config/cyclone_config.hpp"
 #include "credentials.hpp"
 #include "core/run_clock.hpp"
+#include "runfolder/atomic_file.hpp"
 #include "dds/env.hpp"
 #include "runtime/signals.hpp"
 
@@ -482,13 +483,11 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
                                         {"clock_corrected", options_.clock_sync},
                                         {"fetched", fetched_.count(host) ? fetched_.at(host) : "not fetched"}};
   const auto summary_path = setup_.run_dir / "summary.json";
-  {
-    std::ofstream f(summary_path);
-    f << analysis::to_json(summary).dump(2) << "\n";
-    if (!f) {
-      err_ << "teleop_launch: " << to_name(Step::summarise) << ": cannot write " << summary_path.string() << "\n";
-      code = code == kExitOk ? kExitFailure : code;
-    }
+  // Written whole or not at all: never an empty or half summary.json.
+  if (auto problem = runfolder::write_file_atomically(
+          summary_path, analysis::to_json(summary).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n")) {
+    err_ << "teleop_launch: " << to_name(Step::summarise) << ": " << *problem << "\n";
+    code = code == kExitOk ? kExitFailure : code;
   }
   out_ << "\n" << analysis::format_summary(summary);
   out_ << "status: " << status << "\nrun folder: " << setup_.run_dir.string() << "\nsummary: "

@@ -249,7 +249,7 @@ TEST_F(ScenarioTest, KpScalarInsteadOfList) {
 
 TEST_F(ScenarioTest, NegativeRate) {
   expect_error(edited("    rate_hz: 1000\n    command:", "    rate_hz: -5\n    command:"), "services.plant.rate_hz",
-               "must be in (0, 20000] Hz", "-5");
+               "must be in [1, 20000] Hz", "-5");
 }
 
 TEST_F(ScenarioTest, ZeroAndExcessiveRate) {
