@@ -21,6 +21,18 @@ namespace {
 
 std::string errno_text(int e) { return std::string(std::strerror(e)); }
 
+/// How a child ended, from waitpid's status.
+ExitStatus exit_status_of(int status) {
+  ExitStatus es;
+  if (WIFSIGNALED(status)) {
+    es.signaled = true;
+    es.signal = WTERMSIG(status);
+  } else {
+    es.code = WEXITSTATUS(status);
+  }
+  return es;
+}
+
 void close_fd(int& fd) {
   if (fd >= 0) ::close(fd);
   fd = -1;
@@ -189,14 +201,7 @@ void Supervisor::reap() {
     const pid_t r = ::waitpid(c.pid, &status, WNOHANG);
     if (r != c.pid) continue;
     drain(i);  // whatever it printed before exiting (e.g. DONE) is in the pipe
-    ExitStatus es;
-    if (WIFSIGNALED(status)) {
-      es.signaled = true;
-      es.signal = WTERMSIG(status);
-    } else {
-      es.code = WEXITSTATUS(status);
-    }
-    c.exit = es;
+    c.exit = exit_status_of(status);
   }
 }
 
@@ -279,14 +284,7 @@ void Supervisor::terminate_all(std::chrono::milliseconds grace) {
     while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
     }
     drain(i);
-    ExitStatus es;
-    if (WIFSIGNALED(status)) {
-      es.signaled = true;
-      es.signal = WTERMSIG(status);
-    } else {
-      es.code = WEXITSTATUS(status);
-    }
-    c.exit = es;
+    c.exit = exit_status_of(status);
   }
 }
 
