@@ -7,7 +7,7 @@ namespace teleop::config {
 ControllerConfig parse_controller(Fields& f, const std::string& r, const Scenario& s, int dof) {
   ControllerConfig c;
   c.control = parse_law(f.map("control"), dof, &s.robots.at(r));
-  c.state_in = parse_link(f, "state", r + "/measured_js");
+  c.state_in = parse_link(f, "state", r + "/measured_js", true);
   c.command_topic = f.string("command_topic", r + "/servo_jf");
   auto ref = f.map("reference");
   using Space = ControllerConfig::ReferenceSpace;
@@ -19,6 +19,7 @@ ControllerConfig parse_controller(Fields& f, const std::string& r, const Scenari
     c.reference_in.qos_profile = q.profile;
   }
   c.reference_in.latency = parse_latency(ref, "latency");
+  parse_max_age(ref, c.reference_in);
   if (c.reference_space == Space::joint) {
     reject_keys(ref, {"scale", "offset_m"}, "not allowed with space: joint (the reference is qd itself)");
   } else {
@@ -41,6 +42,8 @@ ControllerConfig parse_controller(Fields& f, const std::string& r, const Scenari
   } else {
     f.raw("predictor");
   }
+  c.resume_ramp_s = f.number("resume_ramp_s", c.resume_ramp_s);
+  require(c.resume_ramp_s >= 0 && c.resume_ramp_s <= 10, f, "resume_ramp_s", "must be in [0, 10] s", fmt_num(c.resume_ramp_s));
   return c;
 }
 

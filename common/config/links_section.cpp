@@ -2,6 +2,9 @@
 #include "config/fields.hpp"
 #include "config/sections.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace teleop::config {
 
 /// Optional `latency:` block of a link: delay_s, jitter {type, s}, loss_probability, seed,
@@ -56,7 +59,41 @@ std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::stri
   return imp;
 }
 
-LinkConfig parse_link(Fields& parent, const std::string& key, const std::string& default_topic) {
+void parse_max_age(Fields& f, LinkConfig& link) {
+  if (!f.has("max_age_s")) {
+    f.raw("max_age_s");
+    return;
+  }
+  link.max_age_s = f.number("max_age_s");
+  require(link.max_age_s > 0 && link.max_age_s <= 60, f, "max_age_s", "must be in (0, 60] s", fmt_num(link.max_age_s));
+  link.max_age_from_file = true;
+}
+
+double derive_max_age_s(const LinkConfig& link, double writer_rate_hz) {
+  const double period_s = 1.0 / writer_rate_hz;
+  // Consecutive samples a link may lose with a chance of at most 1e-9 (5 without loss).
+  double lost = 5;
+  const double p = link.latency ? link.latency->loss_probability : 0.0;
+  if (p >= 1) lost = 1e4;
+  else if (p > 0) lost = std::clamp(std::ceil(std::log(1e-9) / std::log(p)), 5.0, 1e4);
+  double age = std::max(kMinDerivedMaxAgeS, lost * period_s);
+  if (link.latency) {
+    const auto& imp = *link.latency;
+    // Jitter spreads arrivals: two samples one period apart can arrive this much further apart.
+    if (imp.jitter == dds::LinkImpairment::Jitter::uniform) age += 2 * imp.jitter_s;
+    if (imp.jitter == dds::LinkImpairment::Jitter::normal) age += 8 * imp.jitter_s;
+    // A delay step up holds the samples back by the step: a gap in arrivals as long as the step.
+    double previous = imp.delay_s, largest_step = 0;
+    for (const auto& step : imp.delay_steps) {
+      largest_step = std::max(largest_step, step.delay_s - previous);
+      previous = step.delay_s;
+    }
+    age += largest_step;
+  }
+  return std::min(age, 60.0);
+}
+
+LinkConfig parse_link(Fields& parent, const std::string& key, const std::string& default_topic, bool with_max_age) {
   LinkConfig link;
   link.topic = default_topic;
   if (!parent.has(key)) {
@@ -72,6 +109,7 @@ LinkConfig parse_link(Fields& parent, const std::string& key, const std::string&
     link.qos_profile = q.profile;
   }
   link.latency = parse_latency(f, "latency");
+  if (with_max_age) parse_max_age(f, link);
   f.finish();
   return link;
 }

@@ -68,6 +68,18 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
            svc.host);
   }
 
+  if (f.has("restart")) {
+    auto r = f.map("restart");
+    svc.restart.when = enum_field<RestartPolicy::When>(r, "policy", "restart policy");
+    const double limit = r.number("limit", svc.restart.limit);
+    require(limit >= 1 && limit <= 100 && limit == std::floor(limit), r, "limit", "must be an integer in [1, 100]",
+            fmt_num(limit));
+    svc.restart.limit = static_cast<int>(limit);
+    r.finish();
+  } else {
+    f.raw("restart");
+  }
+
   switch (kind) {
     case ServiceKind::station:
       svc.role.emplace<StationConfig>(parse_station(f, svc.robot, s, dof));
@@ -215,6 +227,7 @@ Scenario load_scenario(const std::filesystem::path& path, std::optional<TimeMode
 
   check_topology(s);
   resolve_delay_links(s);
+  resolve_input_ages(s);
   check_lockstep(s);
   apply_time_mode(s);
   return s;

@@ -66,6 +66,12 @@ struct LinkConfig {
   /// Injected latency/loss of this reader (optional `latency:` block; docs/topics.md, "Latency
   /// injection"). Absent: the reader is a pass-through.
   std::optional<dds::LinkImpairment> latency;
+  /// Longest time [s] the reading service goes on without a new valid sample before it treats the
+  /// input as stale (its own tick time; docs/topics.md, "Stale inputs"). `max_age_s:` in the link
+  /// block, in (0, 60]; otherwise derived at load time from the writer's period, the link's jitter,
+  /// loss and delay steps (derive_max_age_s). The plant's command link uses command_timeout_s.
+  double max_age_s = 0;
+  bool max_age_from_file = false;  ///< true if the scenario set max_age_s
 };
 
 /// Reference generator of a station.
@@ -237,7 +243,10 @@ struct StationConfig {
 struct PlantConfig {
   static constexpr ServiceKind kind = ServiceKind::plant;
   LinkConfig command_in;                ///< servo_jf reader (default "<robot>/servo_jf")
-  double command_timeout_s = 0.05;      ///< no valid command for this long -> safe stop [s], > 0
+  /// The watchdog: no valid command for this long -> safe stop [s], in (0, 1]; checked every tick,
+  /// so the stop begins within command_timeout_s + one period of the last valid command. 30 ms by
+  /// default (dVRK's figure); links with jitter or loss may need more (docs/scenario.md).
+  double command_timeout_s = 0.03;
   /// Safe-stop joint damping per joint [N m s/rad], >= 0 (empty: the plant node's default,
   /// kDefaultSafeStopDamping in services/plant/plant_node.cpp).
   std::vector<double> safe_stop_damping_nms_per_rad;
@@ -264,11 +273,29 @@ struct ControllerConfig {
   Vector3 reference_offset_m = Vector3::Zero();  ///< task space: that offset [m] (unless reference_offset_home)
   bool reference_offset_home = false;   ///< offset = FK(robot's initial_q) when the file says "home"
   std::optional<PredictorSettings> predictor;  ///< delay compensation (absent: none)
+  /// After a stale reference (safe hold) the target moves from the hold position to the live
+  /// reference over this long [s], >= 0 (0: at once), so the slave does not jump to where the
+  /// master went meanwhile.
+  double resume_ramp_s = 0.5;
 };
 
 constexpr auto enum_names(ControllerConfig::ReferenceSpace) {
   using R = ControllerConfig::ReferenceSpace;
   return std::array{EnumName{R::task, "task"}, EnumName{R::joint, "joint"}};
+}
+
+/// What the launcher does when a service fails during the run (`restart:`; docs/scenario.md).
+struct RestartPolicy {
+  enum class When {
+    never,       ///< a failure ends the run (the default)
+    on_failure,  ///< a failed service is started again and rejoins the running run
+  };
+  When when = When::never;
+  int limit = 3;  ///< on_failure: at most this many restarts per run, in [1, 100]
+};
+constexpr auto enum_names(RestartPolicy::When) {
+  using W = RestartPolicy::When;
+  return std::array{EnumName{W::never, "never"}, EnumName{W::on_failure, "on-failure"}};
 }
 
 /// One service: the options common to every kind, and its kind's own settings (`role`).
@@ -294,6 +321,8 @@ struct ServiceConfig {
   double clock_offset_s = 0.0;
   /// The host (a key of the scenario's `hosts:`) this service runs on; "" = the launcher's host.
   std::string host;
+  /// Restart after a failure (real time only: a lockstep run cannot go on without a service).
+  RestartPolicy restart;
   /// The settings of this service's kind (`kind:`); the alternative held is the kind.
   std::variant<StationConfig, PlantConfig, ControllerConfig, DelayEstimatorConfig> role;
 
@@ -393,6 +422,14 @@ struct Scenario {
 /// `time_mode`, if given, replaces the scenario's time.mode (teleop_launch --time) before the
 /// checks that depend on it.
 Scenario load_scenario(const std::filesystem::path& file, std::optional<TimeMode> time_mode = std::nullopt);
+
+/// The smallest derived max_age_s of a reader link [s].
+inline constexpr double kMinDerivedMaxAgeS = 0.02;
+/// The max_age_s of `link` when the scenario gives none [s]: max(kMinDerivedMaxAgeS, n writer
+/// periods), n = 5, or the consecutive losses that have a chance of at most 1e-9 at the link's
+/// loss_probability; plus the arrival spread of its jitter (uniform: 2 jitter_s, normal: 8 sigma)
+/// and its largest delay step up; at most 60 s.
+double derive_max_age_s(const LinkConfig& link, double writer_rate_hz);
 
 /// `profile` as lockstep uses it: reliable, keep all (DDS must not drop what a tick waits for).
 dds::QosProfile lockstep_qos(dds::QosProfile profile);

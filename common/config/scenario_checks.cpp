@@ -154,4 +154,28 @@ void resolve_delay_links(Scenario& s) {
   }
 }
 
+void resolve_input_ages(Scenario& s) {
+  const std::string file = s.file.string();
+  std::map<std::string, const ServiceConfig*> writer_of;
+  for (const auto& svc : s.services)
+    for (const auto& w : written_topics(svc)) writer_of.emplace(w.topic, &svc);
+  auto resolve = [&](LinkConfig& link) {
+    if (link.max_age_from_file) return;
+    const auto w = writer_of.find(link.topic);  // check_topology found a writer for every reader
+    link.max_age_s = derive_max_age_s(link, w == writer_of.end() ? 1.0 : w->second->rate_hz);
+  };
+  for (auto& svc : s.services) {
+    if (svc.restart.when != RestartPolicy::When::never && s.time.mode == TimeMode::lockstep)
+      throw ScenarioError(file + ": services." + svc.name +
+                          ".restart.policy: needs time.mode realtime: a lockstep run waits for every service's "
+                          "clock, so it cannot go on while one is restarted (got '" +
+                          std::string(to_name(svc.restart.when)) + "')");
+    if (auto* plant = std::get_if<PlantConfig>(&svc.role)) plant->command_in.max_age_s = plant->command_timeout_s;
+    if (auto* c = std::get_if<ControllerConfig>(&svc.role)) {
+      resolve(c->state_in);
+      resolve(c->reference_in);
+    }
+  }
+}
+
 }  // namespace teleop::config

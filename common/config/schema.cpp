@@ -94,11 +94,22 @@ Node latency() {
 }
 
 /// A reader link `key` of a plant or controller (parse_link): topic, qos, latency.
-Node link(std::string key, std::string topic_note, std::string meaning, When kind) {
-  return {.key = std::move(key), .type = Type::mapping, .meaning = std::move(meaning), .when = {std::move(kind)},
-          .children = {{.key = "topic", .type = Type::string, .default_note = std::move(topic_note),
-                        .meaning = "the topic read"},
-                       qos("qos", "control"), latency()}};
+Node max_age() {
+  return {.key = "max_age_s", .type = Type::number,
+          .default_note = "derived: max(20 ms, 5 writer periods, or more with loss) + the jitter's spread + the largest delay step up",
+          .unit = "s", .range = "(0, 60]",
+          .meaning = "no valid sample for longer: the input is stale (controller: state -> no commands, reference -> safe hold; "
+                     "not for a plant's command link, whose watchdog is command_timeout_s)"};
+}
+
+/// A reader link; `max_age_s` for a controller's (a plant's command link has command_timeout_s instead).
+Node link(std::string key, std::string topic_note, std::string meaning, When kind, bool with_max_age) {
+  Node n{.key = std::move(key), .type = Type::mapping, .meaning = std::move(meaning), .when = {std::move(kind)},
+         .children = {{.key = "topic", .type = Type::string, .default_note = std::move(topic_note),
+                       .meaning = "the topic read"},
+                      qos("qos", "control"), latency()}};
+  if (with_max_age) n.children.push_back(max_age());
+  return n;
 }
 
 /// A topic a service writes, by default "<robot>/<suffix>".
@@ -215,13 +226,14 @@ std::vector<Node> station_keys() {
 
 std::vector<Node> plant_keys() {
   const When plant = kind_is({Kind::plant});
-  return {link("command", "<robot>/servo_jf", "the effort command reader", plant),
+  return {link("command", "<robot>/servo_jf", "the effort command reader", plant, false),
           topic("measured_js_topic", "measured_js", {plant}),
           topic("measured_cp_topic", "measured_cp", {plant}),
           {.key = "command_timeout_s", .type = Type::number, .fallback = PlantConfig{}.command_timeout_s, .unit = "s",
-           .range = "> 0", .meaning = "no valid command for longer: safe stop", .when = {plant}},
+           .range = "(0, 1]", .meaning = "the watchdog: no valid command for longer: safe stop (checked every tick)",
+           .when = {plant}},
           {.key = "safe_stop", .type = Type::mapping,
-           .default_note = "a damping of 0.01 N m s/rad per joint, no stiffness",
+           .default_note = "per joint a critically damped 5 Hz hold on the joint's inertia at initial_q",
            .meaning = "the safe stop tau = G(q) - D dq + K (q_stop - q)", .when = {plant},
            .children = {{.key = "damping", .type = Type::per_joint, .required = true, .unit = "N m s/rad",
                          .range = ">= 0", .meaning = "D"},
@@ -280,6 +292,7 @@ std::vector<Node> controller_keys() {
                    {.key = "topic", .type = Type::string, .required = true, .meaning = "the topic read"},
                    qos("qos", "control"),
                    latency(),
+                   max_age(),
                    {.key = "scale", .type = Type::number, .fallback = d.reference_scale, .range = "> 0",
                     .meaning = "target = offset + scale * reference", .when = {task_ref}},
                    {.key = "offset_m", .type = Type::numbers, .fallback = values(d.reference_offset_m), .unit = "m",
@@ -287,9 +300,12 @@ std::vector<Node> controller_keys() {
                     .size = 3, .when = {task_ref}}}};
   return {control(false, {controller}),
           reference,
-          link("state", "<robot>/measured_js", "the commanded robot's joint state reader", controller),
+          link("state", "<robot>/measured_js", "the commanded robot's joint state reader", controller, true),
           topic("command_topic", "servo_jf", {controller}),
-          predictor()};
+          predictor(),
+          {.key = "resume_ramp_s", .type = Type::number, .fallback = d.resume_ramp_s, .unit = "s", .range = "[0, 10]",
+           .meaning = "after a stale input, the target moves from the slave's position to the live reference over this long",
+           .when = {controller}}};
 }
 
 std::vector<Node> delay_estimator_keys() {
@@ -338,6 +354,13 @@ Node service() {
               .range = "[-10, 10]", .meaning = "artificial offset of the service's application clock"},
              {.key = "host", .type = Type::string, .default_note = "the launcher's host",
               .meaning = "the host (a key of hosts) the service runs on (docs/hosts.md)"},
+             {.key = "restart", .type = Type::mapping, .default_note = "never: a failure ends the run",
+              .meaning = "what the launcher does when the service fails during the run (real time only)",
+              .children = {{.key = "policy", .type = Type::enumeration, .required = true,
+                            .meaning = "on-failure: start it again; it rejoins the running run",
+                            .names = names_of<RestartPolicy::When>()},
+                           {.key = "limit", .type = Type::integer, .fallback = static_cast<double>(d.restart.limit),
+                            .range = "[1, 100]", .meaning = "restarts per run at most"}}},
          }};
   for (auto keys : {station_keys(), plant_keys(), controller_keys(), delay_estimator_keys()})
     for (auto& k : keys) s.children.push_back(std::move(k));

@@ -18,7 +18,11 @@ RobotConfig parse_robot(Fields f, const std::string& name);
 /// Optional `latency:` block of a link (absent: nullopt).
 std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::string& key);
 /// A reader link `key` (topic default `default_topic`, qos, latency); absent: the defaults.
-LinkConfig parse_link(Fields& parent, const std::string& key, const std::string& default_topic);
+/// A reader link block; `with_max_age`: it takes `max_age_s` (a controller's links; a plant's command
+/// link has command_timeout_s instead).
+LinkConfig parse_link(Fields& parent, const std::string& key, const std::string& default_topic, bool with_max_age);
+/// The optional `max_age_s` of a link block into `link`.
+void parse_max_age(Fields& f, LinkConfig& link);
 ReferenceConfig parse_reference(Fields f, const std::filesystem::path& scenario_dir);
 JointReferenceConfig parse_joint_reference(Fields f, const RobotConfig& robot, const std::filesystem::path& scenario_dir);
 /// A control law. `controlled` is the robot a controller commands (nullptr for a station's local
@@ -53,5 +57,8 @@ void check_topology(const Scenario& s);
 /// Checks every estimator link and the controllers' horizon_from against the services, and copies
 /// each probed reader's latency into the link (the probes take the same injected latency).
 void resolve_delay_links(Scenario& s);
+/// Fills every reader link's max_age_s that the file left out (derive_max_age_s, from its writer's
+/// rate) and refuses restart policies a run cannot honour.
+void resolve_input_ages(Scenario& s);
 
 }  // namespace teleop::config

@@ -80,7 +80,8 @@ const ChildInfo& Supervisor::spawn(const ProcessSpec& spec) {
   for (auto& e : env_s) envp.push_back(e.data());
   envp.push_back(nullptr);
 
-  const int log_fd = ::open(spec.log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+  const int log_fd =
+      ::open(spec.log_file.c_str(), O_WRONLY | O_CREAT | (spec.append_log ? 0 : O_TRUNC) | O_APPEND | O_CLOEXEC, 0644);
   if (log_fd < 0)
     throw SupervisorError(spec.name + ": cannot create log " + spec.log_file.string() + ": " + errno_text(errno));
   int out[2];
@@ -228,7 +229,7 @@ void Supervisor::poll(std::chrono::milliseconds timeout) {
 }
 
 bool all_ready(const std::vector<ChildInfo>& children) {
-  return std::all_of(children.begin(), children.end(), [](const ChildInfo& c) { return c.ready(); });
+  return std::all_of(children.begin(), children.end(), [](const ChildInfo& c) { return c.replaced || c.ready(); });
 }
 
 bool all_exited(const std::vector<ChildInfo>& children) {
@@ -243,7 +244,7 @@ std::size_t alive_count(const std::vector<ChildInfo>& children) {
 std::vector<std::string> not_ready(const std::vector<ChildInfo>& children) {
   std::vector<std::string> out;
   for (const auto& c : children)
-    if (!c.ready()) out.push_back(c.name);
+    if (!c.replaced && !c.ready()) out.push_back(c.name);
   return out;
 }
 

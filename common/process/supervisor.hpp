@@ -33,6 +33,8 @@ struct ProcessSpec {
   std::filesystem::path log_file;    ///< receives stderr and the non-protocol stdout lines (truncated)
   /// "NAME=value" entries that replace or add to the environment it inherits.
   std::vector<std::string> env;
+  /// Keep what the log holds and append to it (a service started again during its run).
+  bool append_log = false;
 };
 
 /// How a child ended.
@@ -59,11 +61,14 @@ struct ChildInfo {
   std::optional<ExitStatus> exit;    ///< set once reaped
   bool signalled_by_us = false;      ///< we sent it SIGTERM/SIGKILL
   std::vector<std::string> log_tail; ///< remote children: the last lines of its log, from its agent
+  /// A later start of the same service took over (a restart): this entry is history.
+  bool replaced = false;
   [[nodiscard]] bool ready() const { return ready_at.has_value(); }
   [[nodiscard]] bool alive() const { return !exit.has_value(); }
 };
 
 /// Whether every child printed READY / has exited; how many are alive; names of those not READY.
+/// Replaced children (restarted services' earlier lives) are left out of all_ready and not_ready.
 bool all_ready(const std::vector<ChildInfo>& children);
 bool all_exited(const std::vector<ChildInfo>& children);
 std::size_t alive_count(const std::vector<ChildInfo>& children);
@@ -96,6 +101,9 @@ class Supervisor {
   [[nodiscard]] std::size_t alive_count() const { return process::alive_count(children_); }
   /// Names of the children that have not printed READY.
   [[nodiscard]] std::vector<std::string> not_ready() const { return process::not_ready(children_); }
+
+  /// Marks children()[index] replaced (a restart of its service follows it).
+  void mark_replaced(std::size_t index) { children_.at(index).replaced = true; }
 
   /// Sends `sig` to the process group of every child still alive.
   void signal_all(int sig);

@@ -13,11 +13,20 @@ namespace {
 constexpr std::size_t kPreallocatedChunks = 4;
 }
 
-CsvRecorder::CsvRecorder(const std::filesystem::path& file, std::vector<Column> columns, std::size_t rows_per_chunk)
-    : columns_(std::move(columns)), rows_per_chunk_(rows_per_chunk > 0 ? rows_per_chunk : 1), out_(file) {
+CsvRecorder::CsvRecorder(const std::filesystem::path& file, std::vector<Column> columns, std::size_t rows_per_chunk,
+                         Open open)
+    : columns_(std::move(columns)), rows_per_chunk_(rows_per_chunk > 0 ? rows_per_chunk : 1) {
+  std::string header;
+  for (std::size_t i = 0; i < columns_.size(); ++i) header += (i ? "," : "") + columns_[i].name;
+  bool keep = false;
+  if (open == Open::append) {
+    std::ifstream existing(file);
+    std::string first;
+    keep = existing && std::getline(existing, first) && first == header;
+  }
+  out_.open(file, keep ? std::ios::app : std::ios::trunc);
   if (!out_) throw std::runtime_error("cannot open log file for writing: " + file.string());
-  for (std::size_t i = 0; i < columns_.size(); ++i) out_ << (i ? "," : "") << columns_[i].name;
-  out_ << '\n';
+  if (!keep) out_ << header << '\n';
   auto make_chunk = [this] {
     Chunk c;
     c.cells.resize(rows_per_chunk_ * columns_.size());

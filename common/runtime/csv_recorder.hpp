@@ -28,8 +28,16 @@ class CsvRecorder {
     Type type = Type::real;
   };
 
-  /// Opens `file` for writing and writes the header row. Throws std::runtime_error if it cannot.
-  CsvRecorder(const std::filesystem::path& file, std::vector<Column> columns, std::size_t rows_per_chunk = 1000);
+  /// How an existing file is treated.
+  enum class Open {
+    truncate,  ///< start it anew with the header row
+    append,    ///< keep its rows and add to them (a restarted service); a file that is missing, empty or
+               ///< has another header is started anew
+  };
+  /// Opens `file` for writing and writes the header row (unless appending to a file that has it).
+  /// Throws std::runtime_error if it cannot.
+  CsvRecorder(const std::filesystem::path& file, std::vector<Column> columns, std::size_t rows_per_chunk = 1000,
+              Open open = Open::truncate);
   ~CsvRecorder();
   CsvRecorder(const CsvRecorder&) = delete;
   CsvRecorder& operator=(const CsvRecorder&) = delete;

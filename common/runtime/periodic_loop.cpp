@@ -21,7 +21,11 @@ int64_t PeriodicLoop::run(int64_t start_wall_ns, double duration_s, const std::a
   // Map the shared wall-clock start onto this host's monotonic clock once.
   const int64_t start_mono = monotonic_ns() + (start_wall_ns - wall_time_ns()) + phase_ns_;
   const auto last_index = static_cast<int64_t>(std::floor(duration_s * 1e9 / static_cast<double>(period_ns_)));
-  int64_t index = 0;
+  // A service started more than a period after the run began (restarted by the launcher) joins at
+  // the next deadline instead of running the ones it missed.
+  const int64_t late_ns = monotonic_ns() - start_mono;
+  int64_t index = late_ns > period_ns_ ? (late_ns + period_ns_ - 1) / period_ns_ : 0;
+  first_index_ = index;
   int64_t previous_index = -1;
   int64_t ran = 0;
   while (index <= last_index && !stop.load(std::memory_order_relaxed)) {

@@ -51,11 +51,14 @@ class PeriodicLoop final : public TickLoop {
   explicit PeriodicLoop(double rate_hz, double phase_s = 0.0);
 
   /// Runs from wall-clock time `start_wall_ns` until `duration_s` has elapsed or `stop` is set.
-  /// Sleeps until the start first. Returns the number of ticks run.
+  /// Sleeps until the start first; a loop started after it (a restarted service) begins at the next
+  /// deadline (first_index()). Returns the number of ticks run.
   int64_t run(int64_t start_wall_ns, double duration_s, const std::atomic<bool>& stop,
               const std::function<void(const Tick&)>& body) override;
 
   const LoopStats& stats() const { return stats_; }
+  /// Index of the first tick of the last run(): 0, or later for a loop that joined a running run.
+  int64_t first_index() const { return first_index_; }
   int64_t period_ns() const { return period_ns_; }
   /// Offset of Tick::stamp_ns from Tick::wall_time_ns [ns] (default 0).
   void set_clock_offset_ns(int64_t offset_ns) { clock_offset_ns_ = offset_ns; }
@@ -64,6 +67,7 @@ class PeriodicLoop final : public TickLoop {
   int64_t period_ns_;
   int64_t phase_ns_;
   int64_t clock_offset_ns_ = 0;
+  int64_t first_index_ = 0;
   LoopStats stats_;
 };
 

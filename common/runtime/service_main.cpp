@@ -51,6 +51,7 @@ struct Options {
   std::string time_mode;  ///< --time: overrides the scenario's time.mode
   std::string host;       ///< --host: where the launcher placed it ("" = the scenario's `host:`)
   long long clock_correction_ns = 0;  ///< --clock-correction: its host's measured offset to the launcher's
+  bool rejoin = false;  ///< --rejoin: a restart during the run (the launcher's restart: policy)
 };
 
 /// Parses the command line into `opt`; returns the exit code if the process should end now
@@ -73,6 +74,8 @@ std::optional<int> parse_options(int argc, char** argv, const std::string& descr
   app.add_option("--host", opt.host, "The scenario host this service runs on (default: its host: key)");
   app.add_option("--clock-correction", opt.clock_correction_ns,
                  "This host's clock minus the launcher host's [ns], as the launcher measured it through this host's agent (docs/hosts.md)");
+  app.add_flag("--rejoin", opt.rejoin,
+               "Started again during a running run (the launcher's restart: policy): append to the CSV log");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -161,7 +164,7 @@ std::optional<int> ServiceProcess::configure(const NodeFactory& make_node) {
   const auto domain = static_cast<uint32_t>(opt_.domain >= 0 ? opt_.domain : scenario_->domain_id.value_or(0));
   participant_.emplace(domain, opt_.partition);
   std::filesystem::create_directories(opt_.log_dir);
-  ctx_.emplace(ServiceContext{*scenario_, *svc_, *participant_, opt_.log_dir, opt_.run_id, lockstep_inputs_});
+  ctx_.emplace(ServiceContext{*scenario_, *svc_, *participant_, opt_.log_dir, opt_.run_id, lockstep_inputs_, opt_.rejoin});
   try {
     lifecycle_.configure([&] { return make_node(*ctx_); });
   } catch (const config::ScenarioError& e) {
@@ -289,6 +292,8 @@ nlohmann::json ServiceProcess::loop_report(const RunWindow& window) const {
     r[runfolder::loop::wake_latency_max_us] = st.wake_latency_max_us();
     r[runfolder::loop::overruns] = st.overruns();
     r[runfolder::loop::skipped_deadlines] = st.skipped_deadlines();
+    // A restarted service joined the running run at this tick (0: it ran from the start).
+    r["first_tick"] = loop_->first_index();
   }
   r[runfolder::loop::start_time_ns] = window.start_time_ns;
   r[runfolder::loop::duration_s] = window.duration_s;

@@ -22,6 +22,7 @@
 #include "config/scenario.hpp"
 #include "dds/participant.hpp"
 #include "dds/wait.hpp"
+#include "runtime/csv_recorder.hpp"
 #include "runtime/lifecycle.hpp"
 #include "runtime/lockstep_loop.hpp"
 #include "runtime/periodic_loop.hpp"
@@ -37,6 +38,14 @@ struct ServiceContext {
   std::string run_id;
   /// Where the node registers every reader whose samples its tick needs (used in lockstep mode).
   LockstepInputs& lockstep_inputs;
+  /// Started again during a running run (--rejoin): its CSV log is appended to.
+  bool rejoin = false;
+
+  /// The node's CSV log, <log_dir>/<service name>.csv (appended to when rejoining).
+  std::unique_ptr<CsvRecorder> open_log(std::vector<CsvRecorder::Column> columns) const {
+    return std::make_unique<CsvRecorder>(log_dir / (service.name + ".csv"), std::move(columns), 1000,
+                                         rejoin ? CsvRecorder::Open::append : CsvRecorder::Open::truncate);
+  }
 };
 
 using NodeFactory = std::function<std::unique_ptr<ServiceNode>(ServiceContext&)>;

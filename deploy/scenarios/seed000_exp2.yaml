@@ -53,7 +53,7 @@ services:
     realtime_priority: 30
     command:
       topic: spm/servo_jf
-    command_timeout_s: 0.05
+    command_timeout_s: 0.03
 
 time:
   mode: lockstep        # the seed's experiments are simulations: figures independent of the host (docs/time.md)

@@ -72,7 +72,7 @@ services:
       qos: control
       latency:
         delay_s: 0.5      # seed 002 section 4: 500 ms on the command path to the slave
-    command_timeout_s: 0.05
+    command_timeout_s: 0.03
 
   delay_estimator:
     kind: delay_estimator

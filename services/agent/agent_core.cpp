@@ -184,6 +184,10 @@ void AgentCore::on_spawn(const Packet& p) {
                  "--domain", std::to_string(j.at("domain").get<int>()), "--partition", j.at("partition").get<std::string>(),
                  "--run-id", run_->id, "--log-dir", run_->dir.string(), "--time", j.at("time").get<std::string>(),
                  "--host", opt_.host, "--clock-correction", std::to_string(j.at("correction_ns").get<int64_t>())};
+    if (j.value("rejoin", false)) {  // a restart: keep the earlier life's log lines and CSV rows
+      spec.append_log = true;
+      spec.args.emplace_back("--rejoin");
+    }
     if (secured) {
       if (auto missing = missing_credentials(*opt_.security_dir, {spec.name})) throw std::runtime_error(*missing);
       spec.env.push_back("CYCLONEDDS_URI=" + secured_uri(opt_.base_uri, *opt_.security_dir, spec.name));

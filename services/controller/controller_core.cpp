@@ -12,7 +12,13 @@ constexpr double kStateMarginRad = 0.5;
 }  // namespace
 
 ControllerCore::ControllerCore(const robots::RobotModel& model, ControllerSettings settings)
-    : model_(model), settings_(std::move(settings)) {
+    : model_(model),
+      settings_(std::move(settings)),
+      state_watch_(settings_.state_max_age_s),
+      reference_watch_(settings_.reference_max_age_s) {
+  if (!(settings_.state_max_age_s > 0) || !(settings_.reference_max_age_s > 0))
+    throw std::invalid_argument("ControllerCore: the state and reference max ages must be > 0");
+  if (!(settings_.resume_ramp_s >= 0)) throw std::invalid_argument("ControllerCore: resume_ramp_s must be >= 0");
   const int n = model.dof();
   if (settings_.law_instance) {
     law_ = settings_.law_instance;
@@ -43,6 +49,7 @@ ControllerCore::ControllerCore(const robots::RobotModel& model, ControllerSettin
   bounds_.q_min = model.limits().q_min.array() - kStateMarginRad;
   bounds_.q_max = model.limits().q_max.array() + kStateMarginRad;
   q_ = dq_ = JointVector::Zero(n);
+  hold_q_ = ramp_from_q_ = q_;
   if (settings_.predictor) {
     predictor_ = std::make_unique<control::KrsticPredictor>(model, *settings_.predictor);
     past_rho_.assign(static_cast<size_t>(predictor_->max_samples() + 2), control::JointState{q_, dq_});
@@ -94,12 +101,12 @@ runtime::Rejection ControllerCore::offer_state(const teleop_msg_JointState& stat
   dq_ = runtime::to_vector(state.velocity, model_.dof());
   state_seq_ = state.sequence_number;
   state_stamp_ = state.source_time_ns;
-  state_time_s_ = now_s;
+  state_watch_.accepted(now_s);
   have_state_ = true;
   return verdict;
 }
 
-runtime::Rejection ControllerCore::offer_reference(const teleop_msg_TaskState& reference) {
+runtime::Rejection ControllerCore::offer_reference(const teleop_msg_TaskState& reference, double now_s) {
   const auto verdict = runtime::check_task_state(reference);
   reference_counters_.count(verdict);
   if (verdict != runtime::Rejection::none) return verdict;
@@ -107,6 +114,7 @@ runtime::Rejection ControllerCore::offer_reference(const teleop_msg_TaskState& r
   reference_.velocity = settings_.reference_scale * Vector3(reference.velocity);
   reference_seq_ = reference.sequence_number;
   reference_stamp_ = reference.source_time_ns;
+  reference_watch_.accepted(now_s);
   have_reference_ = true;
   if (auto target = control::task_to_joint(model_, reference_)) {
     joint_target_ = *target;
@@ -117,7 +125,7 @@ runtime::Rejection ControllerCore::offer_reference(const teleop_msg_TaskState& r
   return verdict;
 }
 
-runtime::Rejection ControllerCore::offer_joint_reference(const teleop_msg_JointState& reference) {
+runtime::Rejection ControllerCore::offer_joint_reference(const teleop_msg_JointState& reference, double now_s) {
   const auto verdict = runtime::check_joint_state(reference, settings_.robot_id, model_.dof(), bounds_);
   reference_counters_.count(verdict);
   if (verdict != runtime::Rejection::none) return verdict;
@@ -127,18 +135,72 @@ runtime::Rejection ControllerCore::offer_joint_reference(const teleop_msg_JointS
   reference_.velocity = model_.jacobian(target.q) * target.dq;
   reference_seq_ = reference.sequence_number;
   reference_stamp_ = reference.source_time_ns;
+  reference_watch_.accepted(now_s);
   have_reference_ = true;
   joint_target_ = target;
   return verdict;
 }
 
+void ControllerCore::start_ramp(double now_s) {
+  if (settings_.resume_ramp_s <= 0) return;
+  ramp_start_s_ = now_s;
+  ramp_from_q_ = q_;
+}
+
+control::JointTarget ControllerCore::ramped(const control::JointTarget& live, double now_s) {
+  if (!ramp_start_s_) return live;
+  const double x = (now_s - *ramp_start_s_) / settings_.resume_ramp_s;
+  if (x >= 1) {
+    ramp_start_s_.reset();
+    return live;
+  }
+  // Smoothstep s(x) = 3x^2 - 2x^3: starts and ends with zero velocity relative to the live target.
+  const double a = std::max(0.0, x);
+  const double s = a * a * (3 - 2 * a);
+  const double ds = 6 * a * (1 - a) / settings_.resume_ramp_s;
+  const JointVector gap = live.q - ramp_from_q_;
+  return {ramp_from_q_ + s * gap, s * live.dq + ds * gap};
+}
+
 std::optional<Command> ControllerCore::step(double now_s, int64_t now_stamp_ns) {
+  const bool state_fresh = state_watch_.update(now_s);
+  reference_watch_.update(now_s);
   if (!have_state_ || !have_reference_ || !joint_target_) return std::nullopt;
-  if (now_s - state_time_s_ > settings_.state_timeout_s) return std::nullopt;
+  if (!state_fresh) {
+    // The slave cannot be controlled without its state: send nothing, so the plant's watchdog brings
+    // it to its safe stop; afterwards ramp from where the slave is found.
+    ++stale_state_ticks_;
+    stopped_for_state_ = true;
+    return std::nullopt;
+  }
+  if (stopped_for_state_) {
+    stopped_for_state_ = false;
+    if (!holding_) start_ramp(now_s);
+  }
+  if (reference_watch_.stale()) {
+    if (!holding_) {
+      holding_ = true;
+      hold_q_ = q_;
+      ramp_start_s_.reset();
+      ++hold_entries_;
+    }
+    ++hold_ticks_;
+  } else if (holding_) {
+    holding_ = false;
+    start_ramp(now_s);
+  }
   Command c;
-  c.qd = joint_target_->q;
-  c.dqd = joint_target_->dq;
-  c.target = reference_;
+  if (holding_) {
+    c.qd = hold_q_;
+    c.dqd = JointVector::Zero(model_.dof());
+    c.target = {model_.forward_kinematics(hold_q_), Vector3::Zero()};
+  } else {
+    const auto target = ramped(*joint_target_, now_s);
+    c.qd = target.q;
+    c.dqd = target.dq;
+    c.target = ramp_start_s_ ? control::TaskTarget{model_.forward_kinematics(target.q), model_.jacobian(target.q) * target.dq}
+                             : reference_;
+  }
   c.q_used = q_;
   c.dq_used = dq_;
   if (predictor_) {

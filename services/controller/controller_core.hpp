@@ -19,6 +19,7 @@
 #include "control/state_space.hpp"
 #include "control/task_to_joint.hpp"
 #include "runtime/messages.hpp"
+#include "runtime/stale_watch.hpp"
 
 namespace teleop::controller {
 
@@ -44,7 +45,13 @@ struct ControllerSettings {
   std::shared_ptr<control::ControlLaw> law_instance;
   double reference_scale = 1.0;    ///< [-]
   Vector3 reference_offset_m = Vector3::Zero();  ///< [m] in the slave's base frame
-  double state_timeout_s = 0.05;   ///< no valid state for longer -> stop commanding [s]
+  /// No valid state for longer -> stop commanding (the plant's watchdog takes over) [s], > 0.
+  double state_max_age_s = 0.05;
+  /// No valid reference for longer -> safe hold: the law holds the slave where it was [s], > 0.
+  double reference_max_age_s = 0.05;
+  /// After a safe hold or a stop for a stale state, the target moves from where the slave was to the
+  /// live reference over this long [s] (0: at once).
+  double resume_ramp_s = 0.5;
   /// Delay compensation: the Krstic predictor's configuration (sample_time_s = the loop period).
   std::optional<control::PredictorConfig> predictor;
   bool use_state_age = true;       ///< add the state sample's age to the horizon
@@ -80,15 +87,19 @@ class ControllerCore {
 
   /// Offers a received joint state at controller time `now_s`; invalid ones are counted and dropped.
   runtime::Rejection offer_state(const teleop_msg_JointState& state, double now_s);
-  /// Offers a received task-space reference; invalid ones are counted and dropped.
-  runtime::Rejection offer_reference(const teleop_msg_TaskState& reference);
+  /// Offers a received task-space reference at controller time `now_s` [s]; invalid ones are
+  /// counted and dropped.
+  runtime::Rejection offer_reference(const teleop_msg_TaskState& reference, double now_s);
   /// Offers a received joint-space reference: position and velocity are qd [rad], dqd [rad/s]. It must
   /// name the commanded robot, have its joint count, be finite and lie in the joint box plus the
   /// state margin (as states); otherwise it is counted and dropped. The task target of the command
   /// is then FK(qd), J(qd) dqd (for the log and the analysis).
-  runtime::Rejection offer_joint_reference(const teleop_msg_JointState& reference);
+  runtime::Rejection offer_joint_reference(const teleop_msg_JointState& reference, double now_s);
 
   /// The command for time `now_s`, or nothing while there is no fresh state or no reference yet.
+  /// While the reference is stale (its writer stalled or died) the law holds the slave at the
+  /// position it had when the reference went stale (qd = that position, dqd = 0): a safe hold. When
+  /// fresh samples return, the target ramps to the live reference over resume_ramp_s.
   /// @param now_stamp_ns  the controller's application clock [ns] (0: unknown, state age taken as 0)
   std::optional<Command> step(double now_s, int64_t now_stamp_ns = 0);
 
@@ -104,6 +115,19 @@ class ControllerCore {
   /// The predictor, if configured.
   const control::KrsticPredictor* predictor() const { return predictor_.get(); }
   int64_t horizon_changes() const { return horizon_changes_; }
+
+  /// Freshness of the state and reference inputs (stale episodes, for the report).
+  const runtime::StaleWatch& state_watch() const { return state_watch_; }
+  const runtime::StaleWatch& reference_watch() const { return reference_watch_; }
+  /// The inputs' last fresh/stale transition, once (StaleWatch::take_change).
+  std::optional<bool> take_state_change() { return state_watch_.take_change(); }
+  std::optional<bool> take_reference_change() { return reference_watch_.take_change(); }
+  /// True while the reference is stale and the slave is held.
+  bool holding() const { return holding_; }
+  int64_t hold_entries() const { return hold_entries_; }
+  int64_t hold_ticks() const { return hold_ticks_; }
+  /// Ticks without a command because the state was stale.
+  int64_t stale_state_ticks() const { return stale_state_ticks_; }
 
   const runtime::RejectionCounters& state_counters() const { return state_counters_; }
   const runtime::RejectionCounters& reference_counters() const { return reference_counters_; }
@@ -124,7 +148,17 @@ class ControllerCore {
   runtime::JointBounds bounds_;
   // newest valid inputs
   bool have_state_ = false, have_reference_ = false;
-  double state_time_s_ = 0;
+  runtime::StaleWatch state_watch_;
+  runtime::StaleWatch reference_watch_;
+  bool holding_ = false;
+  JointVector hold_q_;
+  int64_t hold_entries_ = 0, hold_ticks_ = 0, stale_state_ticks_ = 0;
+  // resume ramp: from ramp_from_q_ at ramp_start_s_ to the live target over resume_ramp_s
+  std::optional<double> ramp_start_s_;
+  JointVector ramp_from_q_;
+  bool stopped_for_state_ = false;
+  void start_ramp(double now_s);
+  control::JointTarget ramped(const control::JointTarget& live, double now_s);
   JointVector q_, dq_;
   uint64_t state_seq_ = 0;
   int64_t state_stamp_ = 0;

@@ -37,6 +37,9 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
   s.law_instance = control::find_law(law.name)->build(ctx);  // the scenario loader checked the name
   design = {{"law", law.name}};
   s.law_instance->report(design);
+  s.state_max_age_s = c.state_in.max_age_s;
+  s.reference_max_age_s = c.reference_in.max_age_s;
+  s.resume_ramp_s = c.resume_ramp_s;
   s.reference_scale = c.reference_scale;
   s.reference_offset_m =
       c.reference_offset_home
@@ -79,8 +82,7 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
   }
   runtime::set_robot_id(command_.robot_id, cfg_.robot);
   command_.joint_count = static_cast<uint8_t>(model_->dof());
-  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"),
-                                                columns(model_->dof(), core_->law()));
+  log_ = ctx.open_log(columns(model_->dof(), core_->law()));
   if (ctrl_.predictor && !ctrl_.predictor->horizon_estimator.empty()) {
     estimate_topic_.emplace(ctx.participant, runtime::kEstimateTopic);
     estimate_reader_.emplace(ctx.participant, *estimate_topic_, ctx.scenario.qos_profile("telemetry"),
@@ -118,13 +120,14 @@ runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
   state_reader_.take_each(now, [&](const teleop_msg_JointState& s, const dds::SampleMeta&) { core_->offer_state(s, tick.time_s); });
   if (task_reference_reader_)
     task_reference_reader_->take_each(
-        now, [&](const teleop_msg_TaskState& r, const dds::SampleMeta&) { core_->offer_reference(r); });
+        now, [&](const teleop_msg_TaskState& r, const dds::SampleMeta&) { core_->offer_reference(r, tick.time_s); });
   if (joint_reference_reader_)
     joint_reference_reader_->take_each(
-        now, [&](const teleop_msg_JointState& r, const dds::SampleMeta&) { core_->offer_joint_reference(r); });
+        now, [&](const teleop_msg_JointState& r, const dds::SampleMeta&) { core_->offer_joint_reference(r, tick.time_s); });
   if (estimate_reader_) take_estimates(now);
   if (tick.steps > 1) core_->skipped_ticks(static_cast<int>(tick.steps - 1));
   const auto command = core_->step(tick.time_s, tick.stamp_ns);
+  report_staleness(tick.time_s);
   if (!command) return runtime::TickStatus::ok;  // nothing to act on yet: the plant holds its safe stop
   command_.sequence_number = static_cast<uint64_t>(++commands_sent_);
   command_.source_time_ns = tick.stamp_ns;
@@ -153,6 +156,25 @@ runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
   return runtime::TickStatus::ok;
 }
 
+void ControllerNode::report_staleness(double time_s) {
+  // Rare transitions only: the stream of a fault, not of every tick.
+  auto report = [&](std::optional<bool> change, const runtime::StaleWatch& watch, const std::string& topic,
+                    const char* action) {
+    if (!change) return;
+    std::cerr << "teleop_controller[" << cfg_.name << "]: t=" << time_s << " s: " << topic;
+    if (*change)
+      std::cerr << " fresh again: resuming";
+    else
+      std::cerr << " stale: no valid sample for " << watch.max_age_s() * 1e3 << " ms (since t=" << watch.last_sample_s().value_or(0)
+                << " s): " << action;
+    std::cerr << std::endl;
+  };
+  report(core_->take_state_change(), core_->state_watch(), ctrl_.state_in.topic,
+         "sending no commands (the plant's watchdog stops the slave)");
+  report(core_->take_reference_change(), core_->reference_watch(), ctrl_.reference_in.topic,
+         "holding the slave where it is (safe hold)");
+}
+
 nlohmann::json ControllerNode::finish() {
   log_->close();
   nlohmann::json j;
@@ -169,6 +191,20 @@ nlohmann::json ControllerNode::finish() {
   j["links"][ctrl_.state_in.topic] = runtime::link_counters_json(state_reader_);
   j["links"][ctrl_.reference_in.topic] = task_reference_reader_ ? runtime::link_counters_json(*task_reference_reader_)
                                                               : runtime::link_counters_json(*joint_reference_reader_);
+  auto input = [](const runtime::StaleWatch& w) {
+    nlohmann::json episodes = nlohmann::json::array();
+    for (std::size_t i = 0; i < std::min<std::size_t>(static_cast<std::size_t>(w.episodes()), w.kept().size()); ++i) {
+      const auto& e = w.kept()[i];
+      episodes.push_back({{"from_s", e.from_s}, {"to_s", e.to_s < 0 ? nlohmann::json() : nlohmann::json(e.to_s)}});
+    }
+    return nlohmann::json{{"max_age_ms", w.max_age_s() * 1e3}, {"stale_episodes", w.episodes()},
+                          {"stale_s", w.stale_s()},         {"longest_stale_s", w.longest_s()},
+                          {"episodes", episodes}};
+  };
+  j["inputs"][ctrl_.state_in.topic] = input(core_->state_watch());
+  j["inputs"][ctrl_.reference_in.topic] = input(core_->reference_watch());
+  j["safe_hold"] = {{"entries", core_->hold_entries()}, {"ticks", core_->hold_ticks()}};
+  j["stale_state_ticks"] = core_->stale_state_ticks();
   j["design"] = design_;
   if (const auto* p = core_->predictor()) {
     j["predictor"] = {{"mode", control::to_string(p->mode())}, {"horizon_s", p->horizon_s()},

@@ -25,6 +25,7 @@ class ControllerNode final : public runtime::ServiceNode {
 
  private:
   void take_estimates(int64_t now_ns);  // the predictor's horizon from the delay estimator
+  void report_staleness(double time_s);  // a line on stderr when an input turns stale or fresh
   const config::ServiceConfig& cfg_;
   const config::ControllerConfig& ctrl_;  ///< cfg_.controller()
   std::unique_ptr<robots::RobotModel> model_;

@@ -79,7 +79,7 @@ EstimatorNode::EstimatorNode(runtime::ServiceContext& ctx)
     links_.push_back(std::move(link));
   }
   responders_ = static_cast<int>(responders.size());
-  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(settings));
+  log_ = ctx.open_log(columns(settings));
   ctx.lockstep_inputs.add(reply_reader_);
   // Real time: replies are taken on their own thread as they come. Lockstep: at each tick (take_replies).
   if (!lockstep_) receiver_ = std::thread([this] { receive(); });

@@ -16,6 +16,19 @@ const ChildInfo& Fleet::spawn(const ProcessSpec& spec) {
   return c;
 }
 
+const ChildInfo& Fleet::restart_local(ProcessSpec spec) {
+  const auto& children = local_.children();
+  for (std::size_t i = children.size(); i-- > 0;) {
+    if (children[i].name == spec.name && !children[i].replaced) {
+      local_.mark_replaced(i);
+      break;
+    }
+  }
+  spec.append_log = true;
+  spec.args.emplace_back("--rejoin");
+  return spawn(spec);
+}
+
 void Fleet::poll(std::chrono::milliseconds timeout) {
   if (remote_) {
     // Both are watched: the local children without waiting, the agents for the timeout.

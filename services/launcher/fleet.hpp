@@ -25,6 +25,9 @@ class Fleet {
 
   /// Starts a service on this host (see process::Supervisor::spawn).
   const ChildInfo& spawn(const ProcessSpec& spec);
+  /// Starts the local service `spec.name` again after it failed: its current entry is marked
+  /// replaced, the new one (log appended to) follows it in children().
+  const ChildInfo& restart_local(ProcessSpec spec);
   /// The services on other hosts (the run session owns the RemoteHosts; may stay unset).
   void set_remote(RemoteHosts* remote) { remote_ = remote; refresh(); }
   [[nodiscard]] RemoteHosts* remote() const { return remote_; }

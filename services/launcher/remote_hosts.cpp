@@ -63,8 +63,9 @@ void RemoteHosts::receive(int timeout_ms) {
 }
 
 process::ChildInfo* RemoteHosts::child(const std::string& host, const std::string& service) {
-  for (auto& c : children_)
-    if (c.host == host && c.name == service) return &c;
+  // The newest start of the service: a restarted one's earlier lives are history.
+  for (auto it = children_.rbegin(); it != children_.rend(); ++it)
+    if (it->host == host && it->name == service && !it->replaced) return &*it;
   return nullptr;
 }
 
@@ -217,6 +218,13 @@ void RemoteHosts::spawn(const std::string& host, std::string spawn_json, const s
   auto p = command(host, agent::Kind::spawn);
   p.data = j.dump();
   send(p);
+}
+
+void RemoteHosts::restart(const std::string& host, std::string spawn_json, const RemoteService& service) {
+  if (auto* c = child(host, service.name)) c->replaced = true;
+  auto j = json::parse(spawn_json);
+  j["rejoin"] = true;
+  spawn(host, j.dump(), {service});
 }
 
 void RemoteHosts::poll(milliseconds timeout) {

@@ -56,6 +56,9 @@ class RemoteHosts {
   void send_file(const std::string& host, const std::filesystem::path& path, const std::string& name);
   /// SPAWN: `spawn_json` holds everything but the services; the services become children.
   void spawn(const std::string& host, std::string spawn_json, const std::vector<RemoteService>& services);
+  /// SPAWN of `service` again after it failed (a restart): its current child is marked replaced and
+  /// a new one follows it; its log on `host` is appended to.
+  void restart(const std::string& host, std::string spawn_json, const RemoteService& service);
 
   /// Reads the agents' events for up to `timeout`, sends the due heartbeats, marks lost hosts.
   void poll(std::chrono::milliseconds timeout);

@@ -8,6 +8,7 @@
 #include <ctime>
 #include <fstream>
 #include <iomanip>
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 
@@ -96,7 +97,7 @@ class Progress {
 /// signal, or an exit 0 without DONE before the run's end.
 const ChildInfo* find_failure(const Fleet& sup, bool before_start, bool before_end) {
   for (const auto& c : sup.children()) {
-    if (!c.exit) continue;
+    if (!c.exit || c.replaced) continue;
     if (before_start || !c.exit->success() || (!c.done && before_end)) return &c;
   }
   return nullptr;
@@ -308,6 +309,7 @@ std::optional<StepFailure> RunSession::spawn_remote() {
                                     {"correction_ns", correction},
                                     {"security", options_.security_dir.has_value()},
                                     {"scenario", bundle.front().second}};
+    remote_spawn_json_[r.host] = spawn_spec.dump();
     remote_->spawn(r.host, spawn_spec.dump(), r.services);
     std::ostringstream line;
     line << std::fixed << std::setprecision(3) << "  host " << r.host << ": agent pid " << info.pid
@@ -394,6 +396,7 @@ std::optional<StepFailure> RunSession::supervise() {
   auto service_failed = [&]() -> std::optional<StepFailure> {
     const ChildInfo* f = find_failure(sup_, false, Clock::now() < t_end);
     if (f == nullptr) return std::nullopt;
+    if (restart(*f, t_start, t_end)) return std::nullopt;
     progress.finish();
     return service_failure(Step::supervise, *f,
                            f->exit->success() ? "exited before the end of the run without DONE" : "failed");
@@ -428,6 +431,42 @@ std::optional<StepFailure> RunSession::supervise() {
   if (auto failure = service_failed()) return failure;
   progress.finish();
   return std::nullopt;
+}
+
+bool RunSession::restart(const ChildInfo& c, Clock::time_point t_start, Clock::time_point t_end) {
+  const auto& policy = scenario_.service(c.name).restart;
+  if (policy.when != config::RestartPolicy::When::on_failure || c.signalled_by_us) return false;
+  auto& log = restarts_[c.name];
+  const auto now = Clock::now();
+  if (static_cast<int>(log.size()) >= policy.limit) {
+    err_ << "teleop_launch: service '" << c.name << "' failed again; its " << policy.limit
+         << " restart(s) (restart.limit) are used up\n";
+    return false;
+  }
+  if (now >= t_end) return false;  // the run is over: nothing to rejoin
+  const double at_s = seconds_since(t_start, now);
+  std::ostringstream line;
+  line << std::fixed << std::setprecision(2) << "  restarting " << c.name << (c.host.empty() ? "" : " on host " + c.host)
+       << ": it failed " << at_s << " s into the run (" << c.exit->describe() << "); restart " << log.size() + 1 << " of "
+       << policy.limit << "\n";
+  out_ << line.str() << std::flush;
+  print_log_tail(err_, c, 6);
+  try {
+    if (c.host.empty() || c.host == host_) {
+      const auto spec = std::find_if(specs_.begin(), specs_.end(), [&](const ProcessSpec& s) { return s.name == c.name; });
+      if (spec == specs_.end()) return false;
+      sup_.restart_local(*spec);
+    } else {
+      remote_->restart(c.host, remote_spawn_json_.at(c.host),
+                       {c.name, config::to_string(scenario_.service(c.name).kind())});
+      sup_.poll(milliseconds(0));
+    }
+  } catch (const std::exception& e) {
+    err_ << "teleop_launch: cannot restart service '" << c.name << "': " << e.what() << "\n";
+    return false;
+  }
+  log.push_back({{"at_s", at_s}, {"exit", c.exit->describe()}, {"pid", c.pid}});
+  return true;
 }
 
 void RunSession::stop(bool forward) {
@@ -468,6 +507,7 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
   summary.run.extra["run_dir"] = setup_.run_dir.string();
   summary.run.extra["dds_security"] = options_.security_dir ? options_.security_dir->string() : std::string();
   for (const auto& c : sup_.children()) {
+    if (c.replaced) continue;  // an earlier life of a restarted service: in its restarts below
     summary.run.extra["services"][c.name] = {
         {"pid", c.pid},
         {"ready_after_s", c.ready_at ? seconds_since(t_spawn_, *c.ready_at) : -1.0},
@@ -476,6 +516,9 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
         {"terminated_by_launcher", c.signalled_by_us}};
     if (!c.host.empty() || !host_.empty())
       summary.run.extra["services"][c.name]["host"] = c.host.empty() ? host_ : c.host;
+    const auto restarts = restarts_.find(c.name);
+    summary.run.extra["services"][c.name]["restarts"] = restarts == restarts_.end() ? 0 : restarts->second.size();
+    if (restarts != restarts_.end()) summary.run.extra["services"][c.name]["restart_log"] = restarts->second;
   }
   for (const auto& [host, sync] : clock_sync_)
     summary.run.extra["hosts"][host] = {{"clock_offset_ms", static_cast<double>(sync.offset_ns) * 1e-6},

@@ -9,7 +9,8 @@
 ///   await_ready wait until every service printed READY (or one exited, or the timeout passed)
 ///   start       publish RUN_START with the run's start time and duration
 ///   supervise   watch the services until all are DONE, one fails, the launcher is interrupted or
-///               the run overstays its end by stop_grace_s
+///               the run overstays its end by stop_grace_s; a failed service whose `restart:`
+///               policy allows it is started again instead and rejoins the running run
 ///   stop        RUN_STOP (if the run started), a moment to write logs, then SIGTERM and SIGKILL
 ///   summarise   fetch the other hosts' run-folder files, analyse the run folder and write
 ///               summary.json (only if the run started)
@@ -25,6 +26,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "config/scenario.hpp"
 #include "core/enum_names.hpp"
@@ -89,6 +92,9 @@ class RunSession {
   void announce_ready(std::vector<bool>& announced) const;
   std::optional<StepFailure> spawn_remote();
   void fetch_remote();
+  /// Starts failed service `c` again if its restart policy allows it and the run has time left
+  /// (t_start..t_end: the run's window); returns whether it did.
+  bool restart(const ChildInfo& c, Clock::time_point t_start, Clock::time_point t_end);
 
   /// The services one remote host runs.
   struct RemotePlacement {
@@ -111,6 +117,8 @@ class RunSession {
   std::unique_ptr<RemoteHosts> remote_;
   std::map<std::string, ClockSync> clock_sync_;
   std::map<std::string, std::string> fetched_;
+  std::map<std::string, std::string> remote_spawn_json_;  ///< per host: its SPAWN (restarts reuse it)
+  std::map<std::string, std::vector<nlohmann::json>> restarts_;  ///< per service: {at_s, exit, pid}
   Fleet sup_;
   Clock::time_point t_launch_{};  ///< when prepare() began
   Clock::time_point t_spawn_{};

@@ -12,6 +12,7 @@ add_executable(teleop_integration_tests
   lockstep_test.cpp
   hosts_test.cpp
   type_evolution_test.cpp
+  faults_test.cpp
   security_test.cpp
 )
 target_link_libraries(teleop_integration_tests PRIVATE teleop_dds teleop_runtime teleop_runfolder teleop_analysis

@@ -26,22 +26,6 @@ namespace {
 
 using namespace std::chrono_literals;
 
-std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& file, std::vector<std::string>& header) {
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);
-  std::stringstream hs(line);
-  for (std::string cell; std::getline(hs, cell, ',');) header.push_back(cell);
-  std::vector<std::vector<std::string>> rows;
-  while (std::getline(in, line)) {
-    std::vector<std::string> row;
-    std::stringstream rs(line);
-    for (std::string cell; std::getline(rs, cell, ',');) row.push_back(cell);
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 TEST(PlantOverDds, RejectsCorruptCommandsSaturatesAndEntersAndLeavesSafeStop) {
   const auto dir = fresh_dir("plant-bad-input");
   const int domain = 100 + getpid() % 100;
@@ -100,14 +84,10 @@ TEST(PlantOverDds, RejectsCorruptCommandsSaturatesAndEntersAndLeavesSafeStop) {
   EXPECT_EQ(report["received"]["slave/servo_jf"], 860);
   EXPECT_GE(report["safe_stop_entries"].get<int>(), 2) << "timeout after each command burst";
 
-  std::vector<std::string> header;
-  const auto rows = read_csv(dir / "plant.csv", header);
+  const auto csv_file = read_csv(dir / "plant.csv");
+  const auto& rows = csv_file.rows;
   ASSERT_GT(rows.size(), 1000u);
-  auto col = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    EXPECT_NE(it, header.end()) << name;
-    return static_cast<std::size_t>(it - header.begin());
-  };
+  auto col = [&](const std::string& name) { return csv_file.col(name); };
   namespace csv_col = runfolder::csv;
   const auto mode = col(csv_col::mode), cmd_seq = col(csv_col::cmd_seq), tau0 = col(csv_col::joint(csv_col::tau, 0));
   std::vector<int> modes;  // the mode sequence with repeats removed

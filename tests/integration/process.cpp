@@ -1,5 +1,7 @@
 #include "process.hpp"
 
+#include <algorithm>
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -40,6 +42,29 @@ nlohmann::json read_json(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw std::runtime_error("cannot read " + file.string());
   return nlohmann::json::parse(in);
+}
+
+std::size_t CsvFile::col(const std::string& name) const {
+  const auto it = std::find(header.begin(), header.end(), name);
+  if (it == header.end()) throw std::out_of_range("no CSV column '" + name + "'");
+  return static_cast<std::size_t>(it - header.begin());
+}
+
+CsvFile read_csv(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot read " + file.string());
+  CsvFile csv;
+  std::string line;
+  std::getline(in, line);
+  std::stringstream hs(line);
+  for (std::string cell; std::getline(hs, cell, ',');) csv.header.push_back(cell);
+  while (std::getline(in, line)) {
+    std::vector<std::string> row;
+    std::stringstream rs(line);
+    for (std::string cell; std::getline(rs, cell, ',');) row.push_back(cell);
+    csv.rows.push_back(std::move(row));
+  }
+  return csv;
 }
 
 Run launch(const std::string& scenario_file, const std::string& name) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -63,6 +64,18 @@ class Background {
   std::filesystem::path log_;
   pid_t pid_ = -1;
 };
+
+/// A CSV file's header and rows, as text cells.
+struct CsvFile {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  /// Index of column `name` (throws std::out_of_range naming it if absent).
+  [[nodiscard]] std::size_t col(const std::string& name) const;
+  /// Column `name` of row `row` as a number.
+  [[nodiscard]] double number(std::size_t row, const std::string& name) const { return std::stod(rows.at(row).at(col(name))); }
+};
+/// Reads a CSV file with a header row (throws std::runtime_error if it cannot be read).
+CsvFile read_csv(const std::filesystem::path& file);
 
 /// What a run computed, without what the host's clock measured (wall time, speed, waits, start) or
 /// where it ran (host, run clock shift): equal for two lockstep runs of one scenario.

@@ -61,7 +61,7 @@ services:
     command:
       topic: slave/servo_jf
       qos: control
-    command_timeout_s: 0.05
+    command_timeout_s: 0.03
 
 analysis:
   settle_s: 3

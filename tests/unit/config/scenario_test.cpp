@@ -146,7 +146,7 @@ TEST(ScenarioSeed, Seed002Exp2LoadsWithExpectedValues) {
   const auto& pl = plant.plant();
   EXPECT_EQ(pl.command_in.topic, "slave/servo_jf");
   EXPECT_EQ(pl.command_in.qos, "control");
-  EXPECT_DOUBLE_EQ(pl.command_timeout_s, 0.05);
+  EXPECT_DOUBLE_EQ(pl.command_timeout_s, 0.03);
   EXPECT_EQ(pl.measured_js_topic, "slave/measured_js");
   EXPECT_TRUE(pl.safe_stop_damping_nms_per_rad.empty());
   EXPECT_TRUE(pl.safe_stop_stiffness_nm_per_rad.empty());
@@ -157,7 +157,7 @@ TEST_F(ScenarioTest, DefaultsWhenOmitted) {
   auto text = edited("    command_timeout_s: 0.05\n", "");
   text = edited("analysis:\n  settle_s: 3\n", "", text);
   const Scenario s = load_scenario(write(text));
-  EXPECT_DOUBLE_EQ(s.service("plant").plant().command_timeout_s, 0.05);
+  EXPECT_DOUBLE_EQ(s.service("plant").plant().command_timeout_s, 0.03);  // the 30 ms watchdog
   EXPECT_DOUBLE_EQ(s.analysis.settle_s, 3.0);
   EXPECT_FALSE(s.domain_id.has_value());
   EXPECT_EQ(s.service("plant").realtime_priority, 0);  // normal scheduling unless asked for

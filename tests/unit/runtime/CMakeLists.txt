@@ -7,7 +7,8 @@ target_link_libraries(teleop_runtime_tests PRIVATE teleop_runtime teleop_message
 target_include_directories(teleop_runtime_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 gtest_discover_tests(teleop_runtime_tests TEST_PREFIX "runtime." DISCOVERY_TIMEOUT 30)
 
-# The service lifecycle state machine, the stop signals with a fake node and the lockstep schedule: no DDS linked.
-add_executable(teleop_lifecycle_tests lifecycle_test.cpp lockstep_schedule_test.cpp)
+# The service lifecycle state machine, the stop signals with a fake node, the lockstep schedule and the
+# inputs' stale watch: no DDS linked.
+add_executable(teleop_lifecycle_tests lifecycle_test.cpp lockstep_schedule_test.cpp stale_watch_test.cpp)
 target_link_libraries(teleop_lifecycle_tests PRIVATE teleop_loop GTest::gtest_main)
 gtest_discover_tests(teleop_lifecycle_tests TEST_PREFIX "runtime." DISCOVERY_TIMEOUT 30)

@@ -74,7 +74,8 @@ class ControllerCoreTest : public ::testing::Test {
     s.robot_id = "slave";
     s.form = form;
     s.gains = {vec3(1.5, 1.5, 1.5), vec3(0.04, 0.04, 0.04)};  // seed002_exp2.yaml controller gains
-    s.state_timeout_s = 0.05;
+    s.state_max_age_s = 0.05;
+    s.reference_max_age_s = 0.05;
     return s;
   }
 
@@ -102,7 +103,7 @@ TEST_F(ControllerCoreTest, NoCommandBeforeStateAndReference) {
   EXPECT_FALSE(only_state.step(0.0).has_value());
 
   ControllerCore only_reference(*model_, settings(control::PdForm::tracking));
-  only_reference.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1));
+  only_reference.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1), 0.0);
   EXPECT_FALSE(only_reference.step(0.0).has_value());
   only_reference.offer_state(state_msg(q_, dq_, 1), 0.0);
   EXPECT_TRUE(only_reference.step(0.0).has_value());
@@ -113,7 +114,7 @@ TEST_F(ControllerCoreTest, LiteralLaw) {
   const Vector3 p = model_->forward_kinematics(q_target_);
   const Vector3 v = model_->jacobian(q_target_) * dq_target_;
   ASSERT_EQ(core.offer_state(state_msg(q_, dq_, 7), 0.0), runtime::Rejection::none);
-  ASSERT_EQ(core.offer_reference(task_msg(p, v, 9)), runtime::Rejection::none);
+  ASSERT_EQ(core.offer_reference(task_msg(p, v, 9), 0.0), runtime::Rejection::none);
   const auto c = core.step(0.001);
   ASSERT_TRUE(c.has_value());
 
@@ -140,7 +141,7 @@ TEST_F(ControllerCoreTest, TrackingLaw) {
   const Vector3 p = model_->forward_kinematics(q_target_);
   const Vector3 v = model_->jacobian(q_target_) * dq_target_;
   core.offer_state(state_msg(q_, dq_, 1), 0.0);
-  core.offer_reference(task_msg(p, v, 1));
+  core.offer_reference(task_msg(p, v, 1), 0.0);
   const auto c = core.step(0.0);
   ASSERT_TRUE(c.has_value());
 
@@ -165,7 +166,7 @@ TEST_F(ControllerCoreTest, ReferenceMappedWithOffsetAndScale) {
   const Vector3 master_p = (slave_p - s.reference_offset_m) / 0.5;
   const Vector3 master_v = slave_v / 0.5;
   core.offer_state(state_msg(q_, dq_, 1), 0.0);
-  core.offer_reference(task_msg(master_p, master_v, 1));
+  core.offer_reference(task_msg(master_p, master_v, 1), 0.0);
   const auto c = core.step(0.0);
   ASSERT_TRUE(c.has_value());
   EXPECT_NEAR((c->target.position - (s.reference_offset_m + 0.5 * master_p)).norm(), 0.0, 1e-15);
@@ -184,7 +185,7 @@ TEST_F(ControllerCoreTest, HomeOffsetMapsMasterOriginToInitialPosture) {
   s.reference_offset_m = model_->forward_kinematics(home);
   ControllerCore core(*model_, s);
   core.offer_state(state_msg(home, JointVector::Zero(3), 1), 0.0);
-  core.offer_reference(task_msg(Vector3::Zero(), Vector3::Zero(), 1));
+  core.offer_reference(task_msg(Vector3::Zero(), Vector3::Zero(), 1), 0.0);
   const auto c = core.step(0.0);
   ASSERT_TRUE(c.has_value());
   EXPECT_NEAR((c->qd - home).norm(), 0.0, 1e-9);
@@ -194,10 +195,11 @@ TEST_F(ControllerCoreTest, HomeOffsetMapsMasterOriginToInitialPosture) {
 
 TEST_F(ControllerCoreTest, StaleStateStopsCommanding) {
   ControllerCore core(*model_, settings(control::PdForm::tracking));
-  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1));
+  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1), 1.0);
   core.offer_state(state_msg(q_, dq_, 1), 1.0);
   EXPECT_TRUE(core.step(1.04).has_value());
-  EXPECT_FALSE(core.step(1.06).has_value());  // older than state_timeout_s = 50 ms
+  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 2), 1.06);
+  EXPECT_FALSE(core.step(1.06).has_value());  // older than state_max_age_s = 50 ms
   // An invalid state does not refresh it.
   EXPECT_EQ(core.offer_state(state_msg(vec3(kNaN, 0, 0), dq_, 2), 1.06), runtime::Rejection::non_finite);
   EXPECT_FALSE(core.step(1.06).has_value());
@@ -208,9 +210,63 @@ TEST_F(ControllerCoreTest, StaleStateStopsCommanding) {
   EXPECT_EQ(c->state_sequence, 3u);
 }
 
+TEST_F(ControllerCoreTest, StaleReferenceHoldsTheSlaveWhereItWasAndRampsBackWhenItReturns) {
+  ControllerSettings st = settings(control::PdForm::tracking);
+  st.resume_ramp_s = 0.2;
+  ControllerCore core(*model_, st);
+  const Vector3 target = model_->forward_kinematics(q_target_);
+  core.offer_reference(task_msg(target, Vector3::Zero(), 1), 0.0);
+  core.offer_state(state_msg(q_, dq_, 1), 0.0);
+  const auto live = core.step(0.0);
+  ASSERT_TRUE(live.has_value());
+  EXPECT_NEAR((live->qd - q_target_).norm(), 0.0, 1e-9);
+  EXPECT_FALSE(core.holding());
+
+  // The reference stops (its station stalled); the state keeps coming.
+  double t = 0;
+  for (; t < 0.05 - 1e-9; t += 0.001) {
+    core.offer_state(state_msg(q_, dq_, 2), t);
+    ASSERT_TRUE(core.step(t).has_value());
+    EXPECT_FALSE(core.holding()) << "t = " << t << ": within max age 50 ms";
+  }
+  const JointVector hold_q = vec3(0.06, 0.11, 0.09);  // where the slave is when the hold begins
+  core.offer_state(state_msg(hold_q, dq_, 3), 0.051);
+  const auto held = core.step(0.051);
+  ASSERT_TRUE(held.has_value());
+  EXPECT_TRUE(core.holding());
+  EXPECT_EQ(held->qd, hold_q) << "holds the slave where it was, not where the stale reference points";
+  EXPECT_EQ(held->dqd, JointVector::Zero(3));
+  EXPECT_NEAR((held->target.position - model_->forward_kinematics(hold_q)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(core.take_reference_change(), std::optional<bool>(false));
+  // Later states move the slave; the hold position stays.
+  core.offer_state(state_msg(q_, dq_, 4), 0.5);
+  EXPECT_EQ(core.step(0.5)->qd, hold_q);
+  EXPECT_EQ(core.hold_entries(), 1);
+
+  // Fresh again at 1 s: the target starts at the slave's position and reaches the live one after the ramp.
+  core.offer_reference(task_msg(target, Vector3::Zero(), 5), 1.0);
+  core.offer_state(state_msg(q_, dq_, 5), 1.0);
+  const auto resumed = core.step(1.0);
+  ASSERT_TRUE(resumed.has_value());
+  EXPECT_FALSE(core.holding());
+  EXPECT_EQ(core.take_reference_change(), std::optional<bool>(true));
+  EXPECT_NEAR((resumed->qd - q_).norm(), 0.0, 1e-12) << "the ramp starts where the slave is";
+  core.offer_reference(task_msg(target, Vector3::Zero(), 6), 1.1);
+  core.offer_state(state_msg(q_, dq_, 6), 1.1);
+  const auto mid = core.step(1.1);
+  EXPECT_NEAR((mid->qd - (q_ + 0.5 * (q_target_ - q_))).norm(), 0.0, 1e-9) << "half way at half the ramp";
+  EXPECT_GT(mid->dqd.norm(), 0.0);
+  core.offer_reference(task_msg(target, Vector3::Zero(), 7), 1.2);
+  core.offer_state(state_msg(q_, dq_, 7), 1.2);
+  EXPECT_NEAR((core.step(1.2)->qd - q_target_).norm(), 0.0, 1e-9) << "the live target after the ramp";
+  EXPECT_EQ(core.reference_watch().episodes(), 1);
+  EXPECT_NEAR(core.reference_watch().stale_s(), 1.0 - 0.05, 1e-9);
+  EXPECT_GT(core.hold_ticks(), 0);
+}
+
 TEST_F(ControllerCoreTest, RejectedStatesDoNotChangeTheCommand) {
   ControllerCore core(*model_, settings(control::PdForm::tracking));
-  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1));
+  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1), 0.0);
   core.offer_state(state_msg(q_, dq_, 1), 0.0);
   const auto before = core.step(0.01);
   ASSERT_TRUE(before.has_value());
@@ -235,12 +291,12 @@ TEST_F(ControllerCoreTest, RejectedStatesDoNotChangeTheCommand) {
 TEST_F(ControllerCoreTest, RejectedAndUnreachableReferences) {
   ControllerCore core(*model_, settings(control::PdForm::tracking));
   const Vector3 v = model_->jacobian(q_target_) * dq_target_;
-  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), v, 1));
+  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), v, 1), 0.0);
   core.offer_state(state_msg(q_, dq_, 1), 0.0);
   const auto before = core.step(0.0);
   ASSERT_TRUE(before.has_value());
 
-  EXPECT_EQ(core.offer_reference(task_msg(Vector3(kNaN, 0, 0), Vector3::Zero(), 2)), runtime::Rejection::non_finite);
+  EXPECT_EQ(core.offer_reference(task_msg(Vector3(kNaN, 0, 0), Vector3::Zero(), 2), 0.0), runtime::Rejection::non_finite);
   const auto after_nan = core.step(0.0);
   ASSERT_TRUE(after_nan.has_value());
   EXPECT_EQ(after_nan->tau, before->tau);
@@ -248,7 +304,7 @@ TEST_F(ControllerCoreTest, RejectedAndUnreachableReferences) {
   EXPECT_EQ(core.reference_counters().non_finite, 1);
 
   // Out of the Omni's workspace: the last joint target is held, at rest.
-  EXPECT_EQ(core.offer_reference(task_msg(Vector3(1.0, 1.0, 1.0), Vector3::Zero(), 3)), runtime::Rejection::none);
+  EXPECT_EQ(core.offer_reference(task_msg(Vector3(1.0, 1.0, 1.0), Vector3::Zero(), 3), 0.0), runtime::Rejection::none);
   EXPECT_EQ(core.unreachable_references(), 1);
   const auto held = core.step(0.0);
   ASSERT_TRUE(held.has_value());
@@ -263,7 +319,7 @@ TEST_F(ControllerCoreTest, LargeErrorIsSaturated) {
   // Target far from the state on every joint, in both directions.
   const JointVector target = vec3(0.3, -0.2, 0.3);
   const JointVector q = vec3(-0.3, 0.3, -0.3);
-  core.offer_reference(task_msg(model_->forward_kinematics(target), Vector3::Zero(), 1));
+  core.offer_reference(task_msg(model_->forward_kinematics(target), Vector3::Zero(), 1), 0.0);
   core.offer_state(state_msg(q, JointVector::Zero(3), 1), 0.0);
   const auto c = core.step(0.0);
   ASSERT_TRUE(c.has_value());
@@ -299,7 +355,7 @@ class ControllerPredictorTest : public ControllerCoreTest {
     auto m = state_msg(q_, dq_, 1);
     m.source_time_ns = state_stamp_ns;
     ASSERT_EQ(core.offer_state(m, 0.0), runtime::Rejection::none);
-    ASSERT_EQ(core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1)),
+    ASSERT_EQ(core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1), 0.0),
               runtime::Rejection::none);
   }
 };
@@ -359,7 +415,7 @@ TEST_F(ControllerPredictorTest, CorrectionPullsTheBiasedPredictionBackToTheMeasu
       auto m = state_msg(q_, dq_, static_cast<uint64_t>(k + 1));
       ASSERT_EQ(core->offer_state(m, 0.0), runtime::Rejection::none);
       if (k == 0) {
-        ASSERT_EQ(core->offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1)),
+        ASSERT_EQ(core->offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1), 0.0),
                   runtime::Rejection::none);
       }
     }
@@ -438,7 +494,7 @@ class ControllerLawTest : public ControllerCoreTest {
       m.joint_count = static_cast<uint8_t>(model.dof());
       const long before = operator_new_calls();
       const auto state_verdict = core.offer_state(m, k * kTs);
-      const auto ref_verdict = k == 0 ? core.offer_joint_reference(ref) : runtime::Rejection::none;
+      const auto ref_verdict = core.offer_joint_reference(ref, k * kTs);  // the station publishes every tick
       const auto c = core.step(k * kTs);
       allocs += operator_new_calls() - before;
       EXPECT_EQ(state_verdict, runtime::Rejection::none);
@@ -463,7 +519,7 @@ TEST_F(ControllerLawTest, StateFeedbackTorqueAndIntegrator) {
   const Eigen::MatrixXd& K = design_.K;
   const JointVector tau0 = model_->gravity(q0);
   const JointVector qd = vec3(0.05, 0.15, 0.0);
-  ASSERT_EQ(core.offer_joint_reference(joint_ref_msg(qd, vec3(0.1, 0.0, 0.0), 4)), runtime::Rejection::none);
+  ASSERT_EQ(core.offer_joint_reference(joint_ref_msg(qd, vec3(0.1, 0.0, 0.0), 4), 0.0), runtime::Rejection::none);
 
   // Two ticks from two states: tau_k = tau0 - Kq (q_k - q0) - Kdq dq_k - Kxi xi_k, xi_{k+1} = xi_k + Ts (qd - q_k).
   const JointVector qs[2] = {vec3(0.01, 0.12, 0.04), vec3(0.02, 0.125, 0.035)};
@@ -495,7 +551,7 @@ TEST_F(ControllerLawTest, StateFeedbackTorqueAndIntegrator) {
 TEST_F(ControllerLawTest, StateFeedbackFromATaskSpaceReference) {
   // The law takes qd = IK(target) as well: the integrator sees qd - q.
   ControllerCore core(*model_, state_feedback(*model_, vec3(0, 0, 0), 2.5));
-  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1));
+  core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1), 0.0);
   core.offer_state(state_msg(q_, dq_, 1), 0.0);
   ASSERT_TRUE(core.step(0.0).has_value());
   const auto c = core.step(0.0);
@@ -506,7 +562,7 @@ TEST_F(ControllerLawTest, StateFeedbackFromATaskSpaceReference) {
 
 TEST_F(ControllerLawTest, StateFeedbackSaturationIsCounted) {
   ControllerCore core(*model_, state_feedback(*model_, vec3(0, 0, 0), 0.3));
-  core.offer_joint_reference(joint_ref_msg(vec3(0.8, 0.4, 0.4), JointVector::Zero(3), 1));
+  core.offer_joint_reference(joint_ref_msg(vec3(0.8, 0.4, 0.4), JointVector::Zero(3), 1), 0.0);
   core.offer_state(state_msg(vec3(-0.8, -0.2, -0.4), vec3(0, 0, 0), 1), 0.0);
   const auto c = core.step(0.0);
   ASSERT_TRUE(c.has_value());
@@ -521,10 +577,10 @@ TEST_F(ControllerLawTest, ComputedTorqueIsTheInverseDynamicsOfThePdAcceleration)
     ControllerCore core(*model_, s);
     JointVector qd = q_target_, dqd = dq_target_;
     if (joint_space) {
-      core.offer_joint_reference(joint_ref_msg(qd, dqd, 1));
+      core.offer_joint_reference(joint_ref_msg(qd, dqd, 1), 0.0);
     } else {
       const Vector3 p = model_->forward_kinematics(q_target_), v = model_->jacobian(q_target_) * dq_target_;
-      core.offer_reference(task_msg(p, v, 1));
+      core.offer_reference(task_msg(p, v, 1), 0.0);
       joint_target(p, v, qd, dqd);
     }
     core.offer_state(state_msg(q_, dq_, 1), 0.0);
@@ -545,7 +601,7 @@ TEST_F(ControllerLawTest, ComputedTorqueSendsNothingWhereTheModelIsUndefined) {
   // M and C are NaN there, so the law has no torque and no command may leave the controller.
   const auto spm = robots::make_robot_model("spm4b");
   ControllerCore core(*spm, computed_torque(3, 1.0));
-  core.offer_joint_reference(joint_ref_msg(vec3(0.1, 0.1, -0.1), JointVector::Zero(3), 1));
+  core.offer_joint_reference(joint_ref_msg(vec3(0.1, 0.1, -0.1), JointVector::Zero(3), 1), 0.0);
   ASSERT_EQ(core.offer_state(state_msg(vec3(0.95, 0.95, -0.95), JointVector::Zero(3), 1), 0.0), runtime::Rejection::none);
   EXPECT_FALSE(core.step(0.0).has_value());
   EXPECT_EQ(core.undefined_model_ticks(), 1);
@@ -620,7 +676,7 @@ TEST_F(ControllerLawTest, PdGravityLoopDoesNotAllocateEither) {
 
 TEST_F(ControllerLawTest, JointReferencesAreValidatedLikeStates) {
   ControllerCore core(*model_, computed_torque(3, 0.5));
-  core.offer_joint_reference(joint_ref_msg(q_target_, dq_target_, 1));
+  core.offer_joint_reference(joint_ref_msg(q_target_, dq_target_, 1), 0.0);
   core.offer_state(state_msg(q_, dq_, 1), 0.0);
   const auto before = core.step(0.0);
   ASSERT_TRUE(before.has_value());
@@ -628,18 +684,18 @@ TEST_F(ControllerLawTest, JointReferencesAreValidatedLikeStates) {
   EXPECT_LT((before->target.position - model_->forward_kinematics(q_target_)).norm(), 1e-15);
   EXPECT_LT((before->target.velocity - model_->jacobian(q_target_) * dq_target_).norm(), 1e-15);
 
-  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(kNaN, 0.1, 0.1), dq_target_, 2)),
+  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(kNaN, 0.1, 0.1), dq_target_, 2), 0.0),
             runtime::Rejection::non_finite);
-  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(q_target_, vec3(0, kNaN, 0), 3)), runtime::Rejection::non_finite);
-  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(q_target_, dq_target_, 4, "master")),
+  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(q_target_, vec3(0, kNaN, 0), 3), 0.0), runtime::Rejection::non_finite);
+  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(q_target_, dq_target_, 4, "master"), 0.0),
             runtime::Rejection::wrong_robot);
   auto short_ref = joint_ref_msg(q_target_, dq_target_, 5);
   short_ref.joint_count = 2;
-  EXPECT_EQ(core.offer_joint_reference(short_ref), runtime::Rejection::joint_count);
+  EXPECT_EQ(core.offer_joint_reference(short_ref, 0.0), runtime::Rejection::joint_count);
   // Beyond the joint box plus the 0.5 rad margin of states.
-  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(0.0, 1.1, 0.0), dq_target_, 6)),
+  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(0.0, 1.1, 0.0), dq_target_, 6), 0.0),
             runtime::Rejection::out_of_range);
-  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(0.0, 0.9, 0.0), dq_target_, 7)), runtime::Rejection::none);
+  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(0.0, 0.9, 0.0), dq_target_, 7), 0.0), runtime::Rejection::none);
 
   expect_counts(core.reference_counters(), {2, 1, 1, 2, 1});
   EXPECT_EQ(core.reference_counters().rejected(), 5);
