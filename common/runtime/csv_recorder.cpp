@@ -1,38 +1,60 @@
 #include "runtime/csv_recorder.hpp"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 namespace teleop::runtime {
 
 namespace {
-constexpr std::size_t kPreallocatedChunks = 4;
+/// Chunks made at construction: 1.6 s of rows at 100 ms a chunk before the loop would allocate.
+constexpr std::size_t kPreallocatedChunks = 16;
+/// Characters of one formatted cell at most ("%.10g" of a double, or an int64) plus its comma.
+constexpr std::size_t kMaxCellChars = 26;
+}  // namespace
+
+std::size_t CsvRecorder::rows_per_chunk_for_rate(double rate_hz) {
+  if (!(rate_hz > 0) || !std::isfinite(rate_hz)) return 1;
+  const double rows = std::floor(rate_hz * kMaxUnwrittenS + 1e-9);
+  return rows < 1 ? 1 : static_cast<std::size_t>(rows);
 }
 
 CsvRecorder::CsvRecorder(const std::filesystem::path& file, std::vector<Column> columns, std::size_t rows_per_chunk)
-    : columns_(std::move(columns)), rows_per_chunk_(rows_per_chunk > 0 ? rows_per_chunk : 1), out_(file) {
-  if (!out_) throw std::runtime_error("cannot open log file for writing: " + file.string());
-  for (std::size_t i = 0; i < columns_.size(); ++i) out_ << (i ? "," : "") << columns_[i].name;
-  out_ << '\n';
-  auto make_chunk = [this] {
-    Chunk c;
-    c.cells.resize(rows_per_chunk_ * columns_.size());
-    c.present.resize(rows_per_chunk_ * columns_.size());
-    return c;
-  };
+    : file_(file), columns_(std::move(columns)), rows_per_chunk_(rows_per_chunk > 0 ? rows_per_chunk : 1) {
+  fd_ = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw std::runtime_error("cannot open log file for writing: " + file.string() + ": " + std::strerror(errno));
+  text_.reserve(rows_per_chunk_ * (columns_.size() * kMaxCellChars + 1));
+  for (std::size_t i = 0; i < columns_.size(); ++i) (text_ += (i ? "," : "")) += columns_[i].name;
+  text_ += '\n';
+  write_text();
+  if (write_failed_) {
+    ::close(fd_);
+    throw std::runtime_error("cannot write the header of log file " + file.string());
+  }
   current_ = make_chunk();
   for (std::size_t i = 0; i < kPreallocatedChunks; ++i) free_.push_back(make_chunk());
-  // Room for every preallocated chunk in the hand-over queue: the loop's first hand-over must not
-  // grow the vector (it did, once per log, on the tick that filled the first chunk).
+  // Room for every chunk in the hand-over queue: a hand-over must not grow the vector.
   full_.reserve(kPreallocatedChunks + 1);
   writer_ = std::thread([this] { writer_main(); });
 }
 
 CsvRecorder::~CsvRecorder() { close(); }
+
+CsvRecorder::Chunk CsvRecorder::make_chunk() const {
+  Chunk c;
+  c.cells.resize(rows_per_chunk_ * columns_.size());
+  c.present.resize(rows_per_chunk_ * columns_.size());
+  return c;
+}
 
 std::size_t CsvRecorder::index(const std::string& name) const {
   for (std::size_t i = 0; i < columns_.size(); ++i)
@@ -68,9 +90,7 @@ void CsvRecorder::hand_over_current() {
     current_ = std::move(free_.back());
     free_.pop_back();
   } else {  // the writer fell behind: grow rather than drop rows
-    current_ = Chunk{};
-    current_.cells.resize(rows_per_chunk_ * columns_.size());
-    current_.present.resize(rows_per_chunk_ * columns_.size());
+    current_ = make_chunk();
   }
   current_.rows = 0;
   lock.unlock();
@@ -78,7 +98,7 @@ void CsvRecorder::hand_over_current() {
 }
 
 void CsvRecorder::writer_main() {
-  // Formatting a chunk takes milliseconds: never at the loop's (possibly real-time) priority, where
+  // Formatting a chunk takes time: never at the loop's (possibly real-time) priority, where
   // SCHED_FIFO would let it hold a core the loop needs.
   sched_param normal{};
   pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
@@ -101,17 +121,41 @@ void CsvRecorder::writer_main() {
 void CsvRecorder::write_chunk(const Chunk& chunk) {
   char buf[40];
   const std::size_t n = columns_.size();
+  text_.clear();
   for (std::size_t r = 0; r < chunk.rows; ++r) {
     for (std::size_t c = 0; c < n; ++c) {
-      if (c) out_.put(',');
+      if (c) text_ += ',';
       const std::size_t i = r * n + c;
       if (!chunk.present[i]) continue;
-      int len = columns_[c].type == Type::integer ? std::snprintf(buf, sizeof buf, "%" PRId64, chunk.cells[i].integer)
-                                                  : std::snprintf(buf, sizeof buf, "%.10g", chunk.cells[i].real);
-      out_.write(buf, len);
+      const int len = columns_[c].type == Type::integer
+                          ? std::snprintf(buf, sizeof buf, "%" PRId64, chunk.cells[i].integer)
+                          : std::snprintf(buf, sizeof buf, "%.10g", chunk.cells[i].real);
+      text_.append(buf, static_cast<std::size_t>(len));
     }
-    out_.put('\n');
+    text_ += '\n';
   }
+  write_text();
+  if (!write_failed_) rows_written_.fetch_add(chunk.rows, std::memory_order_release);
+}
+
+void CsvRecorder::write_text() {
+  if (write_failed_ || text_.empty()) return;
+  std::size_t done = 0;
+  while (done < text_.size()) {
+    const ssize_t w = ::write(fd_, text_.data() + done, text_.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      const int err = w < 0 ? errno : ENOSPC;
+      // Back to the last row boundary, so that the file never ends in a partial row.
+      if (::ftruncate(fd_, file_size_) == 0) ::lseek(fd_, file_size_, SEEK_SET);
+      std::fprintf(stderr, "csv: cannot write %s: %s; no more rows are written to it\n", file_.c_str(),
+                   std::strerror(err));
+      write_failed_ = true;
+      return;
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  file_size_ += static_cast<off_t>(done);
 }
 
 void CsvRecorder::close() {
@@ -124,8 +168,8 @@ void CsvRecorder::close() {
   }
   cv_.notify_one();
   if (writer_.joinable()) writer_.join();
-  out_.flush();
-  out_.close();
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
 }
 
 std::vector<CsvRecorder::Column> recorder_columns(const std::vector<runfolder::Column>& columns) {

@@ -1,8 +1,8 @@
 #pragma once
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -14,11 +14,15 @@
 
 namespace teleop::runtime {
 
-/// Records one CSV row per loop tick without blocking the loop on file I/O.
+/// Records one CSV row per loop tick without blocking the loop on file I/O, so that a killed
+/// service loses at most its last chunk of rows and never leaves a partial row.
 ///
 /// The loop fills rows into a preallocated chunk; a full chunk is handed to a writer thread that
-/// formats and writes it, and comes back empty to a free list. The loop takes the mutex once per
+/// formats it into one buffer ending at a row boundary and writes it with write(2) (no stdio
+/// buffer), then gives the chunk back empty to a free list. The loop takes the mutex once per
 /// chunk (not per row) and never allocates after construction unless every chunk is in flight.
+/// A chunk of rows_per_chunk_for_rate(rate) rows is 100 ms of a loop's rows (kMaxUnwrittenS): what
+/// a SIGKILL can lose, plus the chunks the writer has not written yet (normally none).
 /// Integer columns (time stamps, sequence numbers) are kept exactly; the rest are doubles.
 class CsvRecorder {
  public:
@@ -28,8 +32,14 @@ class CsvRecorder {
     Type type = Type::real;
   };
 
-  /// Opens `file` for writing and writes the header row. Throws std::runtime_error if it cannot.
-  CsvRecorder(const std::filesystem::path& file, std::vector<Column> columns, std::size_t rows_per_chunk = 1000);
+  /// Time span of rows the loop keeps before handing them to the writer [s].
+  static constexpr double kMaxUnwrittenS = 0.1;
+  /// Rows per chunk for a loop of `rate_hz` [Hz]: the rows of kMaxUnwrittenS, at least 1.
+  static std::size_t rows_per_chunk_for_rate(double rate_hz);
+
+  /// Creates (truncates) `file` and writes the header row. Throws std::runtime_error if it cannot.
+  /// `rows_per_chunk`: rows handed to the writer at once (rows_per_chunk_for_rate() of the loop).
+  CsvRecorder(const std::filesystem::path& file, std::vector<Column> columns, std::size_t rows_per_chunk = 100);
   ~CsvRecorder();
   CsvRecorder(const CsvRecorder&) = delete;
   CsvRecorder& operator=(const CsvRecorder&) = delete;
@@ -46,13 +56,17 @@ class CsvRecorder {
   void push_all(const V& v) {
     for (Eigen::Index i = 0; i < v.size(); ++i) push(v(i));
   }
+  /// Ends the row; the row that fills a chunk hands the chunk to the writer.
   void commit_row();
-  /// Flushes every pending row and closes the file.
+  /// Writes every pending row and closes the file.
   void close();
 
   std::size_t column_count() const { return columns_.size(); }
+  std::size_t rows_per_chunk() const { return rows_per_chunk_; }
   /// Index of a column by name; throws std::out_of_range naming it if absent.
   std::size_t index(const std::string& name) const;
+  /// Rows the writer has passed to the kernel so far (whole rows; they survive a kill of the process).
+  std::size_t rows_written() const { return rows_written_.load(std::memory_order_acquire); }
 
  private:
   union Cell {
@@ -65,16 +79,26 @@ class CsvRecorder {
     std::size_t rows = 0;
   };
 
+  Chunk make_chunk() const;
   void hand_over_current();
   void writer_main();
+  /// Formats `chunk` into text_ (whole rows) and writes it.
   void write_chunk(const Chunk& chunk);
+  /// write(2) of all of text_; on failure cuts the file back to its last row boundary, says so on
+  /// stderr once and stops writing (the loop goes on).
+  void write_text();
 
+  std::filesystem::path file_;
   std::vector<Column> columns_;
   std::size_t rows_per_chunk_;
-  std::ofstream out_;
+  int fd_ = -1;
+  off_t file_size_ = 0;   // bytes written so far: always at a row boundary (writer thread only)
+  bool write_failed_ = false;
+  std::string text_;      // the writer's formatting buffer, reused
   Chunk current_;
   std::size_t row_base_ = 0;
   std::size_t cursor_ = 0;
+  std::atomic<std::size_t> rows_written_{0};
 
   std::mutex mutex_;
   std::condition_variable cv_;

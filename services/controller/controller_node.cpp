@@ -80,7 +80,8 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
   runtime::set_robot_id(command_.robot_id, cfg_.robot);
   command_.joint_count = static_cast<uint8_t>(model_->dof());
   log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"),
-                                                columns(model_->dof(), core_->law()));
+                                                columns(model_->dof(), core_->law()),
+                                                runtime::CsvRecorder::rows_per_chunk_for_rate(cfg_.rate_hz));
   if (ctrl_.predictor && !ctrl_.predictor->horizon_estimator.empty()) {
     estimate_topic_.emplace(ctx.participant, runtime::kEstimateTopic);
     estimate_reader_.emplace(ctx.participant, *estimate_topic_, ctx.scenario.qos_profile("telemetry"),

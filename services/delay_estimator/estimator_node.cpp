@@ -79,7 +79,8 @@ EstimatorNode::EstimatorNode(runtime::ServiceContext& ctx)
     links_.push_back(std::move(link));
   }
   responders_ = static_cast<int>(responders.size());
-  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(settings));
+  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), columns(settings),
+                                                runtime::CsvRecorder::rows_per_chunk_for_rate(cfg_.rate_hz));
   ctx.lockstep_inputs.add(reply_reader_);
   // Real time: replies are taken on their own thread as they come. Lockstep: at each tick (take_replies).
   if (!lockstep_) receiver_ = std::thread([this] { receive(); });

@@ -44,7 +44,8 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx)
   const auto& robot = ctx.scenario.robot(cfg_.robot);
   core_ = std::make_unique<PlantCore>(*model_, runtime::simulated_friction(robot), runtime::to_joint_vector(robot.initial_q),
                                       settings_from(cfg_, model_->dof()));
-  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("plant", model_->dof())));
+  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("plant", model_->dof())),
+                                                runtime::CsvRecorder::rows_per_chunk_for_rate(cfg_.rate_hz));
   ctx.lockstep_inputs.add(command_reader_);
 }
 

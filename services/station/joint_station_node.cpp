@@ -29,7 +29,8 @@ JointStationNode::JointStationNode(runtime::ServiceContext& ctx)
       writer_(ctx.participant, topic_, cfg_.publish_qos_profile),
       zero_effort_(JointVector::Zero(core_.dof())) {
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
-  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("joint_station", core_.dof())));
+  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("joint_station", core_.dof())),
+                                                runtime::CsvRecorder::rows_per_chunk_for_rate(cfg_.rate_hz));
 }
 
 runtime::TickStatus JointStationNode::tick(const runtime::Tick& tick) {

@@ -31,7 +31,8 @@ StationNode::StationNode(runtime::ServiceContext& ctx)
                                         runtime::to_joint_vector(robot.initial_q), form, gains_from(law),
                                         control::make_reference(*cfg_.station().reference));
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
-  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("station", model_->dof())));
+  log_ = std::make_unique<runtime::CsvRecorder>(ctx.log_dir / (cfg_.name + ".csv"), runtime::recorder_columns(runfolder::columns("station", model_->dof())),
+                                                runtime::CsvRecorder::rows_per_chunk_for_rate(cfg_.rate_hz));
 }
 
 runtime::TickStatus StationNode::tick(const runtime::Tick& tick) {

@@ -1,10 +1,18 @@
 // CsvRecorder: header and rows exactly as recorded, across many chunks (more than are preallocated),
-// exact 64-bit integers, doubles that parse back, empty unset cells.
+// exact 64-bit integers, doubles that parse back, empty unset cells; and what a SIGKILL leaves: the
+// rows handed to the writer, whole, and nothing of the chunk the loop was filling.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
 
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -183,6 +191,96 @@ TEST(CsvRecorder, CloseIsIdempotentAndFlushes) {
   EXPECT_EQ(read_lines(file), (std::vector<std::string>{"a", "42"}));
   rec.close();
   EXPECT_EQ(read_lines(file), (std::vector<std::string>{"a", "42"}));
+}
+
+TEST(CsvRecorder, ChunksHoldAHundredMillisecondsOfTheLoopsRows) {
+  EXPECT_EQ(CsvRecorder::rows_per_chunk_for_rate(1000.0), 100u);
+  EXPECT_EQ(CsvRecorder::rows_per_chunk_for_rate(20000.0), 2000u);
+  EXPECT_EQ(CsvRecorder::rows_per_chunk_for_rate(250.0), 25u);
+  EXPECT_EQ(CsvRecorder::rows_per_chunk_for_rate(15.0), 1u);  // 1.5 rows: every row at once
+  EXPECT_EQ(CsvRecorder::rows_per_chunk_for_rate(1.0), 1u);
+  EXPECT_EQ(CsvRecorder::rows_per_chunk_for_rate(0.0), 1u);
+}
+
+/// In a forked child: a recorder of 10-row chunks commits `handed` rows (whole chunks), waits until
+/// the writer has written them, commits `pending` more (not handed over), tells the parent through
+/// `ready` and sleeps until killed.
+/// Any failure ends the child with a non-zero exit (never back into the test runner).
+[[noreturn]] void record_then_wait_for_kill(const std::filesystem::path& file, int handed, int pending, int ready) try {
+  CsvRecorder rec(file, four_columns(), 10);
+  auto row = [&](int i) {
+    rec.begin_row();
+    rec.push_int(1797206925630482585 + i);
+    rec.push_int(i);
+    rec.push(0.125 * i);
+    rec.push(-1.0 / 3.0);
+    rec.commit_row();
+  };
+  int i = 0;
+  for (; i < handed; ++i) row(i);
+  for (int ms = 0; rec.rows_written() < static_cast<std::size_t>(handed); ++ms) {
+    if (ms > 10000) ::_exit(2);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  for (; i < handed + pending; ++i) row(i);
+  const char c = 'k';
+  (void)!::write(ready, &c, 1);
+  for (;;) ::pause();
+} catch (...) {
+  ::_exit(1);
+}
+
+TEST(CsvRecorder, SigkillLeavesEveryHandedOverRowWholeAndNoPartialRow) {
+  TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::close(fds[0]);
+    record_then_wait_for_kill(file, 30, 7, fds[1]);
+  }
+  ::close(fds[1]);
+  char c = 0;
+  ASSERT_EQ(::read(fds[0], &c, 1), 1) << "the child died before it was ready";
+  ::close(fds[0]);
+  ASSERT_EQ(::kill(child, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+
+  std::ifstream in(file, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n') << "the file ends inside a row";
+  const auto lines = read_lines(file);
+  // The three chunks handed over, not the 7 rows of the chunk being filled.
+  ASSERT_EQ(lines.size(), 1u + 30) << text;
+  EXPECT_EQ(lines[0], "t_ns,seq,x,y");
+  for (int i = 0; i < 30; ++i) {
+    const auto cells = split(lines[i + 1]);
+    ASSERT_EQ(cells.size(), 4u) << lines[i + 1];
+    EXPECT_EQ(std::stoll(cells[0]), 1797206925630482585 + i);
+    EXPECT_EQ(cells[1], std::to_string(i));
+    EXPECT_DOUBLE_EQ(std::stod(cells[2]), 0.125 * i);
+    EXPECT_EQ(cells[3], "-0.3333333333");
+  }
+}
+
+TEST(CsvRecorder, RowsWrittenCountsWholeChunksAndClose) {
+  TempDir dir;
+  CsvRecorder rec(dir.path() / "log.csv", {{"a", T::integer}}, 4);
+  for (int i = 0; i < 9; ++i) {
+    rec.begin_row();
+    rec.push_int(i);
+    rec.commit_row();
+  }
+  for (int k = 0; k < 5000 && rec.rows_written() < 8; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(rec.rows_written(), 8u);  // two chunks of 4; the ninth row waits for its chunk
+  rec.close();
+  EXPECT_EQ(rec.rows_written(), 9u);
+  EXPECT_EQ(read_lines(dir.path() / "log.csv").size(), 10u);
 }
 
 TEST(CsvRecorder, UnwritableFileThrows) {
