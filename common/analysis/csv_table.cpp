@@ -57,6 +57,7 @@ CsvTable CsvTable::read(const std::filesystem::path& path) {
   std::string line;
   if (!std::getline(in, line) || trim(line).empty())
     throw AnalysisError(path.string() + ": empty file, expected a header row");
+  if (in.eof()) throw AnalysisError(path.string() + ": header row cut short (no newline after it)");
   std::vector<std::string_view> cells;
   split(line, cells);
   for (const auto c : cells) {
@@ -68,6 +69,11 @@ CsvTable CsvTable::read(const std::filesystem::path& path) {
   t.d_.resize(t.header_.size());
   t.i_.resize(t.header_.size());
   while (std::getline(in, line)) {
+    if (in.eof()) {  // no newline after it: the writer was killed inside this row
+      t.cut_last_line_ = true;
+      ++t.skipped_rows_;
+      break;
+    }
     if (trim(line).empty()) continue;
     split(line, cells);
     if (cells.size() != t.header_.size()) {

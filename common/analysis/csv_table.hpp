@@ -21,9 +21,11 @@ class AnalysisError : public std::runtime_error {
 /// Column-wise contents of one CSV file.
 class CsvTable {
  public:
-  /// Reads `path`. Throws AnalysisError ("<path>: ...") if it is missing, empty or has no header.
-  /// Rows whose field count differs from the header's (e.g. a last line cut short) are skipped
-  /// and counted in skipped_rows().
+  /// Reads `path`. Throws AnalysisError ("<path>: ...") if it is missing, empty, has no header or
+  /// its header is cut (no newline after it). Rows whose field count differs from the header's are
+  /// skipped and counted in skipped_rows(); so is a last line without its newline (a service killed
+  /// while writing it), whatever its field count, since its last cell may be cut short (see
+  /// cut_last_line()).
   static CsvTable read(const std::filesystem::path& path);
 
   /// Builds a table from memory (tests). Every row must have header.size() cells.
@@ -33,6 +35,8 @@ class CsvTable {
   const std::vector<std::string>& header() const { return header_; }
   std::size_t rows() const { return rows_; }
   std::size_t skipped_rows() const { return skipped_rows_; }
+  /// Whether the file's last line had no newline, i.e. was cut while being written (skipped).
+  bool cut_last_line() const { return cut_last_line_; }
   bool has(const std::string& name) const { return index_.count(name) != 0; }
 
   /// Column `name` as double (NaN where a cell was empty or not a number).
@@ -52,6 +56,7 @@ class CsvTable {
   std::vector<std::vector<std::int64_t>> i_;
   std::size_t rows_ = 0;
   std::size_t skipped_rows_ = 0;
+  bool cut_last_line_ = false;
 };
 
 }  // namespace teleop::analysis

@@ -4,6 +4,7 @@ Column names come from the run-folder schema (schema.py), never from literals he
 """
 import bisect
 import csv
+import io
 import json
 import math
 import re
@@ -80,25 +81,31 @@ def first_of(roles, kind, robot=None):
 
 def read_columns(path, names, layout):
     """Columns `names` of a CSV as lists: the schema's integer columns of `layout` as int, others as
-    float; unparsable cells as 0 / NaN. Rows whose field count differs from the header's are skipped."""
+    float; unparsable cells as 0 / NaN. Rows whose field count differs from the header's are skipped,
+    and so is a last line without its newline (cut by a killed service: its last cell may be short)."""
     integer = {n for n in names if layout.is_integer(n)}
     with open(path, newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader)
-        index = {h: i for i, h in enumerate(header)}
-        missing = [n for n in names if n not in index]
-        if missing:
-            raise ValueError(f"{path}: no column {', '.join(missing)}")
-        cols = {n: [] for n in names}
-        for row in reader:
-            if len(row) != len(header):
-                continue
-            for n in names:
-                cell = row[index[n]]
-                try:
-                    cols[n].append(int(cell) if n in integer else float(cell))
-                except ValueError:
-                    cols[n].append(0 if n in integer else math.nan)
+        text = f.read()
+    if not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    reader = csv.reader(io.StringIO(text))
+    header = next(reader, None)
+    if header is None:
+        raise ValueError(f"{path}: no complete header row")
+    index = {h: i for i, h in enumerate(header)}
+    missing = [n for n in names if n not in index]
+    if missing:
+        raise ValueError(f"{path}: no column {', '.join(missing)}")
+    cols = {n: [] for n in names}
+    for row in reader:
+        if len(row) != len(header):
+            continue
+        for n in names:
+            cell = row[index[n]]
+            try:
+                cols[n].append(int(cell) if n in integer else float(cell))
+            except ValueError:
+                cols[n].append(0 if n in integer else math.nan)
     return cols
 
 

@@ -86,6 +86,12 @@ class CollectTest(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "no column tip_x"):
             collect.read_columns(f, ["tip_x"], c)
 
+    def test_read_columns_skips_a_cut_last_line_even_with_all_its_fields(self):
+        c = schema.Layout("controller")
+        f = self.root / "cut.csv"
+        f.write_text(f"{c.ref_seq},{c.ref_x}\n1,0.5\n2,0.1234\n3,0.12")  # killed inside "0.1234..."
+        self.assertEqual(collect.read_columns(f, [c.ref_x], c)[c.ref_x], [0.5, 0.1234])
+
     def test_controller_reference_deduplicates_and_interpolates(self):
         c = schema.Layout("controller")
         cols = {c.ref_t_ns: [0, 100, 100, 300, 300], c.ref_seq: [0, 1, 1, 2, 3],
