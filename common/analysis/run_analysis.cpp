@@ -158,7 +158,94 @@ std::vector<Estimate> delay_estimates(const std::filesystem::path& run_dir, cons
   return out;
 }
 
+/// Seconds since the run start of a t_ns stamp.
+double since_start_s(std::int64_t t_ns, std::int64_t start_time_ns) {
+  return static_cast<double>(t_ns - start_time_ns) * 1e-9;
+}
+
+/// The window [from_s, run end] over the logs of `services` (those without an extent are left out):
+/// where their data ends, whether one ends early and which, and their gaps inside it.
+DataWindow data_window(double from_s, double expected_to_s, const std::vector<std::string>& services,
+                       const std::map<std::string, LogExtent>& logs) {
+  DataWindow w;
+  w.from_s = from_s;
+  w.expected_to_s = expected_to_s;
+  w.to_s = expected_to_s;
+  double first_cut = INFINITY;
+  bool any = false;
+  for (const auto& name : services) {
+    const auto it = logs.find(name);
+    if (it == logs.end()) continue;
+    const LogExtent& e = it->second;
+    const double end = e.ends_at_s.value_or(-INFINITY);
+    w.to_s = any ? std::min(w.to_s, end) : end;
+    any = true;
+    if (e.truncated && end < first_cut) {
+      first_cut = end;
+      w.truncated = true;
+      w.truncated_by = name;
+    }
+    for (const LogGap& g : e.gaps)
+      if (g.to_s > from_s) w.gaps.push_back(g);
+  }
+  std::sort(w.gaps.begin(), w.gaps.end(), [](const LogGap& a, const LogGap& b) { return a.from_s < b.from_s; });
+  return w;
+}
+
+/// "truncated: plant log ends at 3.003 s (run 10 s)": why a figure over `w` is not given.
+std::string truncation_text(const DataWindow& w, const std::map<std::string, LogExtent>& logs) {
+  std::ostringstream o;
+  o << "truncated: " << w.truncated_by << " log ";
+  const auto it = logs.find(w.truncated_by);
+  if (it != logs.end() && it->second.ends_at_s)
+    o << "ends at " << std::fixed << std::setprecision(3) << *it->second.ends_at_s << " s";
+  else
+    o << "has no row";
+  o << " (run " << std::defaultfloat << w.expected_to_s << " s)";
+  return o.str();
+}
+
+nlohmann::json gaps_json(const std::vector<LogGap>& gaps) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& g : gaps) out.push_back({{"from_s", g.from_s}, {"to_s", g.to_s}});
+  return out;
+}
+
+nlohmann::json extent_json(const LogExtent& e) {
+  auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
+  return {{"rows", e.rows},           {"starts_at_s", opt(e.starts_at_s)}, {"ends_at_s", opt(e.ends_at_s)},
+          {"expected_end_s", e.expected_end_s}, {"gap_limit_s", e.gap_limit_s}, {"truncated", e.truncated},
+          {"cut_last_line", e.cut_last_line}, {"gaps", gaps_json(e.gaps)}};
+}
+
 }  // namespace
+
+LogExtent log_extent(const CsvTable& table, std::int64_t start_time_ns, double duration_s, double period_s) {
+  LogExtent e;
+  e.rows = table.rows();
+  e.cut_last_line = table.cut_last_line();
+  e.expected_end_s = duration_s;
+  e.gap_limit_s = std::max(0.1, 10.0 * period_s);
+  if (!table.has(rf::csv::t_ns) || table.rows() == 0) {
+    e.truncated = table.rows() == 0 && duration_s > e.gap_limit_s;
+    return e;
+  }
+  const auto& t = table.col_i64(rf::csv::t_ns);
+  e.starts_at_s = since_start_s(t.front(), start_time_ns);
+  e.ends_at_s = since_start_s(t.back(), start_time_ns);
+  for (std::size_t i = 1; i < t.size(); ++i)
+    if (static_cast<double>(t[i] - t[i - 1]) * 1e-9 > e.gap_limit_s)
+      e.gaps.push_back({since_start_s(t[i - 1], start_time_ns), since_start_s(t[i], start_time_ns)});
+  e.truncated = duration_s - *e.ends_at_s > e.gap_limit_s;
+  return e;
+}
+
+nlohmann::json to_json(const DataWindow& w) {
+  nlohmann::json j = {{"from_s", w.from_s}, {"to_s", w.to_s}, {"expected_to_s", w.expected_to_s},
+                      {"truncated", w.truncated}, {"gaps", gaps_json(w.gaps)}};
+  if (w.truncated) j["truncated_by"] = w.truncated_by;
+  return j;
+}
 
 TrackingStats tracking_error_same_rows(const std::vector<std::int64_t>& t_ns,
                                        const std::vector<Vector3>& tip, const std::vector<Vector3>& ref,
@@ -251,6 +338,7 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
     try {
       auto [it, _] = csv.emplace(svc.name, CsvTable::read(csv_path));
       s.samples[svc.name]["csv_rows"] = it->second.rows();
+      s.logs[svc.name] = log_extent(it->second, start_time_ns, scenario.duration_s, 1.0 / svc.rate_hz);
       if (it->second.skipped_rows() > 0) s.samples[svc.name]["csv_skipped_rows"] = it->second.skipped_rows();
     } catch (const AnalysisError& e) {
       csv_error[svc.name] = e.what();
@@ -322,7 +410,14 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
           if (tr.lag_stats->samples == 0) tr.lag_stats.reset();  // no tip sample late enough for the shift
         }
       }
-      if (tr.stats->samples == 0) {
+      std::vector<std::string> used = {tip_svc->name};
+      if (!tr.reference_service.empty() && tr.reference_service != tip_svc->name) used.push_back(tr.reference_service);
+      tr.window = data_window(tr.settle_s, scenario.duration_s, used, s.logs);
+      if (tr.window->truncated) {
+        // Figures over the part of the window that was logged would read as the run's: none.
+        tr.error = truncation_text(*tr.window, s.logs) + ": no tracking figures from a cut window";
+        tr.stats.reset();
+      } else if (tr.stats->samples == 0) {
         std::ostringstream why;
         why << "no tip sample of " << tip_svc->name << ".csv (" << tip_t.rows() << " rows) at t >= settle_s ("
             << tr.settle_s << " s after start) with a finite reference";
@@ -360,6 +455,13 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
       r.error = csv_error[plant->name];
     } else {
       r = analyse_step_response(it->second, step, start_time_ns);
+      const DataWindow w = data_window(step.time_s, scenario.duration_s, {plant->name}, s.logs);
+      r.window = to_json(w);
+      if (w.truncated) {  // "not settled by the end of the run" would be wrong: the log ended first
+        r.metrics.reset();
+        r.linear.reset();
+        r.error = truncation_text(w, s.logs) + ": no step-response figures from a cut window";
+      }
     }
     r.robot = station.robot;
     r.station_service = station.name;
@@ -458,6 +560,7 @@ nlohmann::json to_json(const Summary& s) {
       t["samples"] = 0;
       t["error"] = tr.error;
     }
+    if (tr.window) t["window"] = to_json(*tr.window);
     t["lag_shift_s"] = tr.lag_shift_s;
     if (tr.lag_stats) {
       t["lag_rms_mm"] = tr.lag_stats->rms_mm;
@@ -486,6 +589,8 @@ nlohmann::json to_json(const Summary& s) {
   for (const auto& [svc, l] : s.loops) j["loops"][svc] = l;
   j["samples"] = nlohmann::json::object();
   for (const auto& [svc, smp] : s.samples) j["samples"][svc] = smp;
+  j["services"] = nlohmann::json::object();
+  for (const auto& [svc, e] : s.logs) j["services"][svc]["log"] = extent_json(e);
   j["errors"] = s.errors;
   j["host_load"] = s.host_load;
   return j;
@@ -501,8 +606,13 @@ std::string format_summary(const Summary& s) {
       o << " rms " << std::setprecision(3) << tr.stats->rms_mm << " mm  p99 " << tr.stats->p99_mm << " mm  max " << tr.stats->max_mm
         << " mm  (" << tr.stats->samples << " samples after " << std::setprecision(1) << tr.settle_s
         << " s, vs " << tr.reference_service << " " << tr.reference_source << ")\n";
+    else if (tr.window && tr.window->truncated)
+      o << " " << tr.error << "\n";
     else
       o << " n/a: " << tr.error << "\n";
+    if (tr.stats && tr.window && !tr.window->gaps.empty())
+      o << "  " << std::string(12, ' ') << " over a window with " << tr.window->gaps.size()
+        << " gap(s) in its logs (below)\n";
     if (tr.stats && tr.lag_shift_s > 0) {
       o << "  " << std::string(12, ' ') << " lag (shift " << std::setprecision(1) << tr.lag_shift_s * 1e3 << " ms)";
       if (tr.lag_stats)
@@ -535,6 +645,30 @@ std::string format_summary(const Summary& s) {
     } else {
       o << "  estimator n/a";
     }
+    o << "\n";
+  }
+  for (const auto& [svc, e] : s.logs) {
+    if (!e.truncated && !e.cut_last_line && e.gaps.empty()) continue;
+    std::vector<std::string> parts;
+    std::ostringstream p;
+    p << std::fixed;
+    if (e.truncated) {
+      p << "truncated: ";
+      if (e.ends_at_s)
+        p << "ends at " << std::setprecision(2) << *e.ends_at_s << " s";
+      else
+        p << "no row";
+      p << " of the run's " << std::setprecision(2) << e.expected_end_s << " s (" << e.rows << " rows)";
+      parts.push_back(p.str());
+    }
+    if (e.cut_last_line) parts.emplace_back("last line cut short (skipped)");
+    for (const auto& g : e.gaps) {
+      p.str("");
+      p << "gap " << std::setprecision(3) << g.from_s << " - " << g.to_s << " s";
+      parts.push_back(p.str());
+    }
+    o << "log " << svc << ":";
+    for (std::size_t i = 0; i < parts.size(); ++i) o << (i ? "; " : " ") << parts[i];
     o << "\n";
   }
   if (!s.step_response.empty()) o << "step response (from the step time):\n";

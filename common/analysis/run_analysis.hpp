@@ -40,6 +40,40 @@ struct TrackingStats {
   std::size_t samples = 0;  ///< tip samples used (after settle, inside the reference's time range)
 };
 
+/// A stretch of run time with no row in a log: consecutive rows further apart than its gap limit.
+struct LogGap {
+  double from_s = 0.0;  ///< time of the row before the gap, since the run start [s]
+  double to_s = 0.0;    ///< time of the row after it [s]
+};
+
+/// How much of the run one service's CSV covers (summary.json `services.<name>.log`).
+struct LogExtent {
+  std::size_t rows = 0;           ///< rows read (a cut last line not counted)
+  std::optional<double> starts_at_s;  ///< first row's t_ns since the run start [s]; empty without rows
+  std::optional<double> ends_at_s;    ///< last row's t_ns since the run start [s]; empty without rows
+  double expected_end_s = 0.0;    ///< where a complete log ends: the run's duration [s]
+  /// Rows further apart than this are a gap, and a log that ends more than this before
+  /// expected_end_s is truncated: max(100 ms, 10 periods of the service's loop) [s].
+  double gap_limit_s = 0.1;
+  bool truncated = false;         ///< ends early (killed, crashed or stopped before the run's end)
+  bool cut_last_line = false;     ///< the file ended inside a row (skipped by the reader)
+  std::vector<LogGap> gaps;       ///< in time order
+};
+
+/// The extent of `table` (column t_ns [ns]) for a run that starts at start_time_ns [ns] and lasts
+/// duration_s [s], written by a loop of period period_s [s]. A table without t_ns gives only rows.
+LogExtent log_extent(const CsvTable& table, std::int64_t start_time_ns, double duration_s, double period_s);
+
+/// The run time a figure was computed over, and whether its logs cover it.
+struct DataWindow {
+  double from_s = 0.0;         ///< start of the window since the run start [s] (e.g. settle_s)
+  double to_s = 0.0;           ///< where the data of its logs ends [s] (the earliest end of them)
+  double expected_to_s = 0.0;  ///< where it ends for a complete run: the run's duration [s]
+  bool truncated = false;      ///< one of its logs ends early: the figure is not computed
+  std::string truncated_by;    ///< the log (service) that ends first among the truncated ones
+  std::vector<LogGap> gaps;    ///< gaps of its logs inside [from_s, to_s] (figures computed regardless)
+};
+
 /// Tracking result of one robot instance.
 struct TrackingResult {
   std::string robot;
@@ -56,6 +90,9 @@ struct TrackingResult {
   /// Error against the reference shifted by the path's delay, |tip(t) - ref(t - lag_shift_s)|:
   /// what remains once the pure delay is taken out. Equal to `stats` when lag_shift_s is 0.
   std::optional<TrackingStats> lag_stats;
+  /// The window of the figures; empty when a log could not be read. When it is truncated, stats
+  /// and lag_stats are empty and `error` says which log ends where.
+  std::optional<DataWindow> window;
   std::string error;                ///< why there are no stats (names the missing file/column)
 };
 
@@ -80,6 +117,7 @@ struct Summary {
   std::map<std::string, TrackingResult> tracking;   ///< by robot
   std::map<std::string, nlohmann::json> loops;      ///< by service: the loop json minus received/rejected
   std::map<std::string, nlohmann::json> samples;    ///< by service: {received, rejected, csv_rows}
+  std::map<std::string, LogExtent> logs;            ///< by service whose CSV could be read
   std::map<std::string, DelayEntry> delay;          ///< by "<service>:<topic>"
   /// By robot: the response to a joint-space step of its station (analysis/step_response.hpp).
   std::map<std::string, StepResponse> step_response;
@@ -133,9 +171,12 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
 /// summary.json contents (schema: docs/summary.md).
 nlohmann::json to_json(const Summary& summary);
 
+nlohmann::json to_json(const DataWindow& window);
+
 /// A few human-readable lines: tracking per robot [mm] (and its lag error when the path is
-/// delayed), injected/measured/estimated delay per impaired link, loop rate/jitter/overruns per
-/// service, rejected samples.
+/// delayed; "truncated: <service> log ends at .. s" instead when a log ends early),
+/// injected/measured/estimated delay per impaired link, loop rate/jitter/overruns per service,
+/// rejected samples, and the logs that end early, have gaps or a cut last line.
 std::string format_summary(const Summary& summary);
 
 }  // namespace teleop::analysis

@@ -79,6 +79,7 @@ nlohmann::json to_json(const StepResponse& r) {
                       {"samples", r.samples},
                       {"design", r.design},
                       {"fault", r.fault}};
+  if (!r.window.is_null()) j["window"] = r.window;
   if (r.linear)
     j["linear_prediction"] = {{"settling_time_s", numbers_or_null(r.linear->settling_time_s)},
                               {"overshoot", r.linear->overshoot},

@@ -42,6 +42,9 @@ struct StepResponse {
   std::string linear_error;
   /// The plant's `fault` entry (kind, time_s, q_rad, ...); null if the device never faulted.
   nlohmann::json fault;
+  /// The window of the plant log the figures come from (to_json(DataWindow): from the step time);
+  /// null if not known. A truncated window leaves `metrics` empty and `error` set.
+  nlohmann::json window;
   std::string error;
 };
 

@@ -150,6 +150,7 @@ TEST_F(RunFolder, SettleWindowExcludesEarlySamples) {
   });
   write_loop("station", "station");
   scenario_.analysis.settle_s = 3.0;
+  scenario_.duration_s = 6.0;  // the log covers the whole run
   auto s = analyse_run(scenario_, dir_, kStart);
   ASSERT_TRUE(s.tracking.at("master").stats);
   EXPECT_NEAR(s.tracking.at("master").stats->max_mm, 1.0, 1e-9);
@@ -321,6 +322,139 @@ TEST_F(RunFolder, TruncatedLastRowIsSkippedAndCounted) {
   EXPECT_EQ(t.skipped_rows(), 1u);
   EXPECT_EQ(t.col_i64(csv::t_ns)[1], 2);
   EXPECT_DOUBLE_EQ(t.col("x")[1], 0.25);
+  EXPECT_TRUE(t.cut_last_line());
+}
+
+TEST_F(RunFolder, CutLastLineWithAllItsFieldsIsSkippedNotMisparsed) {
+  // "0.1234" cut to "0.12": the field count is right, the value is not. No newline: not a row.
+  std::ofstream(dir_ / "t.csv") << header({csv::t_ns, csv::tick, "x"}) << "\n1,0,0.5\n2,1,0.25\n3,2,0.12";
+  const CsvTable t = CsvTable::read(dir_ / "t.csv");
+  EXPECT_EQ(t.rows(), 2u);
+  EXPECT_EQ(t.skipped_rows(), 1u);
+  EXPECT_TRUE(t.cut_last_line());
+  EXPECT_DOUBLE_EQ(t.col("x").back(), 0.25);
+  // A complete file has no cut line; a header without its newline is an error naming the file.
+  std::ofstream(dir_ / "whole.csv") << header({csv::t_ns, "x"}) << "\n1,0.5\n";
+  EXPECT_FALSE(CsvTable::read(dir_ / "whole.csv").cut_last_line());
+  EXPECT_EQ(CsvTable::read(dir_ / "whole.csv").rows(), 1u);
+  std::ofstream(dir_ / "header.csv") << "t_ns,ti";
+  try {
+    CsvTable::read(dir_ / "header.csv");
+    FAIL() << "a cut header was read";
+  } catch (const AnalysisError& e) {
+    EXPECT_NE(std::string(e.what()).find("header.csv: header row cut short"), std::string::npos) << e.what();
+  }
+}
+
+TEST(LogExtent, EndGapsAndTruncationRelativeToTheRunStart) {
+  // 1 kHz rows from 0 to 2.999 s, none in (1.0, 1.5) s: a restart's gap; the run lasts 10 s.
+  // An in-memory table holds doubles: a start time they represent exactly.
+  constexpr std::int64_t kStart = 1'000'000'000'000;
+  std::vector<std::vector<double>> rows;
+  for (int i = 0; i < 3000; ++i)
+    if (i <= 1000 || i >= 1500) rows.push_back({static_cast<double>(kStart + i * kPeriod)});
+  const CsvTable t({csv::t_ns}, rows);
+  const LogExtent e = log_extent(t, kStart, 10.0, 1e-3);
+  EXPECT_EQ(e.rows, rows.size());
+  ASSERT_TRUE(e.starts_at_s && e.ends_at_s);
+  EXPECT_DOUBLE_EQ(*e.starts_at_s, 0.0);
+  EXPECT_NEAR(*e.ends_at_s, 2.999, 1e-12);
+  EXPECT_DOUBLE_EQ(e.gap_limit_s, 0.1);  // max(100 ms, 10 periods of 1 ms)
+  EXPECT_TRUE(e.truncated);
+  ASSERT_EQ(e.gaps.size(), 1u);
+  EXPECT_NEAR(e.gaps[0].from_s, 1.0, 1e-12);
+  EXPECT_NEAR(e.gaps[0].to_s, 1.5, 1e-12);
+  // The same rows for a 3 s run are complete; a 20 ms period makes the limit 200 ms.
+  EXPECT_FALSE(log_extent(t, kStart, 3.0, 1e-3).truncated);
+  EXPECT_FALSE(log_extent(t, kStart, 3.05, 1e-3).truncated);  // 51 ms short: within the limit
+  EXPECT_TRUE(log_extent(t, kStart, 3.2, 1e-3).truncated);    // 201 ms short
+  EXPECT_DOUBLE_EQ(log_extent(t, kStart, 3.0, 0.02).gap_limit_s, 0.2);
+  EXPECT_TRUE(log_extent(t, kStart, 3.0, 0.1).gaps.empty());  // 500 ms < 10 periods of 100 ms
+}
+
+TEST_F(RunFolder, KilledPlantMarksItsLogAndTheTrackingWindowTruncated) {
+  // The plant's log ends at 3.003 s of a 10 s run, its last line cut (as after a SIGKILL): the
+  // slave's figures would come from 3 samples, so there are none, and the summary says why.
+  add_service("ctrl", config::ControllerConfig{}, "slave");
+  add_service("plant", config::PlantConfig{}, "slave");
+  add_service("station", config::StationConfig{}, "master");
+  write_circle_controller("ctrl", 10000);
+  write_late_plant("plant", 3004, 0.0);
+  {
+    std::ofstream f(dir_ / "plant.csv", std::ios::app);
+    f << kStart + 3004 * kPeriod << ",3004,0,0.03";  // cut inside its tip_x
+  }
+  write_csv("station", header({csv::t_ns, csv::tick, csv::ref_x, csv::ref_y, csv::ref_z, csv::tip_x, csv::tip_y, csv::tip_z}), 10000, [&](int i) {
+    return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0,0,0,0.001";
+  });
+  const Summary s = analyse_run(scenario_, dir_, kStart);
+  const auto& log = s.logs.at("plant");
+  EXPECT_TRUE(log.truncated);
+  EXPECT_TRUE(log.cut_last_line);
+  EXPECT_EQ(log.rows, 3004u);
+  EXPECT_NEAR(*log.ends_at_s, 3.003, 1e-12);
+  EXPECT_FALSE(s.logs.at("ctrl").truncated);
+  EXPECT_FALSE(s.logs.at("station").truncated);
+
+  const auto& slave = s.tracking.at("slave");
+  EXPECT_FALSE(slave.stats);
+  EXPECT_FALSE(slave.lag_stats);
+  ASSERT_TRUE(slave.window);
+  EXPECT_TRUE(slave.window->truncated);
+  EXPECT_EQ(slave.window->truncated_by, "plant");
+  EXPECT_NEAR(slave.window->to_s, 3.003, 1e-12);
+  EXPECT_EQ(slave.error, "truncated: plant log ends at 3.003 s (run 10 s): no tracking figures from a cut window");
+  const auto& master = s.tracking.at("master");  // its own log is complete
+  ASSERT_TRUE(master.stats) << master.error;
+  EXPECT_FALSE(master.window->truncated);
+  EXPECT_NEAR(master.stats->rms_mm, 1.0, 1e-9);
+
+  const auto j = to_json(s);
+  const auto& jl = j["services"]["plant"]["log"];
+  EXPECT_EQ(jl["rows"], 3004);
+  EXPECT_NEAR(jl["ends_at_s"].get<double>(), 3.003, 1e-12);
+  EXPECT_EQ(jl["truncated"], true);
+  EXPECT_EQ(jl["cut_last_line"], true);
+  EXPECT_TRUE(jl["gaps"].empty());
+  EXPECT_EQ(j["services"]["ctrl"]["log"]["truncated"], false);
+  const auto& js = j["tracking"]["slave"];
+  EXPECT_TRUE(js["rms_mm"].is_null());
+  EXPECT_EQ(js["samples"], 0);
+  EXPECT_EQ(js["window"]["truncated"], true);
+  EXPECT_EQ(js["window"]["truncated_by"], "plant");
+  EXPECT_DOUBLE_EQ(js["window"]["from_s"].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(js["window"]["expected_to_s"].get<double>(), 10.0);
+  EXPECT_EQ(j["tracking"]["master"]["window"]["truncated"], false);
+  EXPECT_EQ(j["samples"]["plant"]["csv_skipped_rows"], 1);
+
+  const std::string text = format_summary(s);
+  EXPECT_NE(text.find("slave        truncated: plant log ends at 3.003 s"), std::string::npos) << text;
+  EXPECT_NE(text.find("log plant: truncated: ends at 3.00 s of the run's 10.00 s (3004 rows); last line cut short"),
+            std::string::npos) << text;
+  EXPECT_EQ(text.find("samples after"), text.rfind("samples after")) << "only the master's figures: " << text;
+}
+
+TEST_F(RunFolder, GapInsideTheWindowIsReportedWithTheFigures) {
+  // The station restarted: no rows between 5 and 6 s. The figures stand, the window lists the gap.
+  add_service("station", config::StationConfig{}, "master");
+  write_csv("station", header({csv::t_ns, csv::tick, csv::ref_x, csv::ref_y, csv::ref_z, csv::tip_x, csv::tip_y, csv::tip_z}), 9000, [&](int i) {
+    const int k = i < 5000 ? i : i + 1000;
+    return std::to_string(kStart + k * kPeriod) + "," + std::to_string(k) + ",0,0,0,0,0,0.001";
+  });
+  const Summary s = analyse_run(scenario_, dir_, kStart);
+  const auto& tr = s.tracking.at("master");
+  ASSERT_TRUE(tr.stats) << tr.error;
+  ASSERT_TRUE(tr.window);
+  EXPECT_FALSE(tr.window->truncated);
+  ASSERT_EQ(tr.window->gaps.size(), 1u);
+  EXPECT_NEAR(tr.window->gaps[0].from_s, 4.999, 1e-12);
+  EXPECT_NEAR(tr.window->gaps[0].to_s, 6.0, 1e-12);
+  const auto j = to_json(s);
+  EXPECT_NEAR(j["services"]["station"]["log"]["gaps"][0]["to_s"].get<double>(), 6.0, 1e-12);
+  EXPECT_EQ(j["tracking"]["master"]["window"]["gaps"].size(), 1u);
+  const std::string text = format_summary(s);
+  EXPECT_NE(text.find("log station: gap 4.999 - 6.000 s"), std::string::npos) << text;
+  EXPECT_NE(text.find("1 gap(s)"), std::string::npos) << text;
 }
 
 TEST_F(RunFolder, SummaryJsonHasScenarioRunAndLoops) {
@@ -329,6 +463,7 @@ TEST_F(RunFolder, SummaryJsonHasScenarioRunAndLoops) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0,0,0,0.002";
   });
   write_loop("station", "station");
+  scenario_.duration_s = 4.0;
   Summary s = analyse_run(scenario_, dir_, kStart);
   s.run.run_id = "synthetic-20260101T000000-1";
   s.run.domain = 7;
@@ -405,6 +540,7 @@ TEST_F(RunFolder, LagShiftAddsTheReferenceDelayAndSkipsShiftedSamplesBeforeTheRe
   add_service("ctrl", config::ControllerConfig{}, "slave").reference_in.latency = delay_of(0.1);
   add_service("plant", config::PlantConfig{}, "slave").command_in.latency = delay_of(0.4);
   scenario_.analysis.settle_s = 0.2;
+  scenario_.duration_s = 3.0;
   write_circle_controller("ctrl", 3000);
   write_late_plant("plant", 3000, 0.5);
   const Summary s = analyse_run(scenario_, dir_, kStart);
@@ -427,6 +563,7 @@ TEST_F(RunFolder, DelaySectionHasInjectedMeasuredAndEstimatedDelayPerImpairedLin
   plant.command_in.latency->jitter = dds::LinkImpairment::Jitter::normal;
   plant.command_in.latency->jitter_s = 0.002;
   plant.command_in.latency->seed = 7;
+  scenario_.duration_s = 4.0;
   write_circle_controller("ctrl", 4000);
   write_late_plant("plant", 4000, 0.6);
   write_loop("plant", "plant", R"(, "links": {"slave/servo_jf": {"offered": 9500, "measured_delay_ms":
@@ -501,6 +638,7 @@ TEST_F(RunFolder, DelaySectionHasInjectedMeasuredAndEstimatedDelayPerImpairedLin
 TEST_F(RunFolder, NoLatencyBlockGivesAnEmptyDelaySectionAndLagEqualToRaw) {
   add_service("ctrl", config::ControllerConfig{}, "slave");
   add_service("plant", config::PlantConfig{}, "slave");
+  scenario_.duration_s = 4.0;
   write_circle_controller("ctrl", 4000);
   write_late_plant("plant", 4000, 0.004);
   const auto j = to_json(analyse_run(scenario_, dir_, kStart));
