@@ -43,7 +43,8 @@ struct ServiceContext {
 
   /// The node's CSV log, <log_dir>/<service name>.csv (appended to when rejoining).
   std::unique_ptr<CsvRecorder> open_log(std::vector<CsvRecorder::Column> columns) const {
-    return std::make_unique<CsvRecorder>(log_dir / (service.name + ".csv"), std::move(columns), 1000,
+    return std::make_unique<CsvRecorder>(log_dir / (service.name + ".csv"), std::move(columns),
+                                         CsvRecorder::rows_per_chunk_for_rate(service.rate_hz),
                                          rejoin ? CsvRecorder::Open::append : CsvRecorder::Open::truncate);
   }
 };
