@@ -15,9 +15,10 @@ DelayEstimatorConfig parse_estimator(Fields links, Fields& svc) {
   e.clock_probe_every = static_cast<int>(every);
   e.probe_timeout_s = svc.number("probe_timeout_s", e.probe_timeout_s);
   require(e.probe_timeout_s > 0, svc, "probe_timeout_s", "must be > 0 s", fmt_num(e.probe_timeout_s));
-  for (const auto& kv : links.node()) {
+  links.limit_entries("links");
+  for (const auto& name : links.keys()) {
     ProbedLinkConfig link;
-    link.name = kv.first.as<std::string>();
+    link.name = name;
     require(!link.name.empty() && link.name.size() <= 63, links, link.name, "link names need 1..63 characters", link.name);
     auto l = links.entry(link.name);
     link.responder = l.string("service");

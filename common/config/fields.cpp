@@ -31,6 +31,13 @@ std::string message_text(const std::string& text, std::size_t max_bytes) {
   return out;
 }
 
+std::string location(const YAML::Node& node) {
+  if (!node.IsDefined()) return "";
+  const auto mark = node.Mark();
+  if (mark.is_null()) return "";
+  return " at line " + std::to_string(mark.line + 1) + ", column " + std::to_string(mark.column + 1);
+}
+
 std::string fmt_num(double v) {
   std::ostringstream s;
   s << v;
@@ -70,6 +77,16 @@ double seconds_or_none(Fields& f, const std::string& key) {
   const double v = f.number(key);
   require(v >= 0, f, key, "must be >= 0 s or \"none\"", fmt_num(v));
   return v;
+}
+
+/// A per-joint list longer than any robot's joint count is refused by its length, before its
+/// entries are read or printed.
+void refuse_long_joint_list(Fields& f, const std::string& key, int dof) {
+  if (!f.has(key)) return;
+  const auto n = f.node()[key];
+  if (n.IsSequence() && n.size() > static_cast<std::size_t>(kMaxJoints))
+    f.fail_at(n, f.child_path(key), "must have one entry per joint (" + std::to_string(dof) + ")",
+              std::to_string(n.size()) + " entries");
 }
 
 }  // namespace
@@ -139,6 +156,7 @@ QosChoice qos(Fields& f, const std::string& key, const std::string& fallback) {
 
 std::vector<double> per_joint(Fields& f, const std::string& key, int dof, double min_value,
                               bool strictly_greater, std::optional<std::vector<double>> fallback) {
+  refuse_long_joint_list(f, key, dof);
   auto v = f.numbers(key, fallback);
   if (static_cast<int>(v.size()) != dof)
     f.fail(f.child_path(key), "must have one entry per joint (" + std::to_string(dof) + ")", join(v));
@@ -170,6 +188,7 @@ void reject_keys(Fields& f, const std::vector<std::string>& keys, const std::str
 std::vector<double> joint_positions(Fields& f, const std::string& key, const std::string& model,
                                     std::optional<std::vector<double>> fallback) {
   const auto m = robots::make_robot_model(model);
+  refuse_long_joint_list(f, key, m->dof());
   auto q = f.numbers(key, std::move(fallback));
   if (static_cast<int>(q.size()) != m->dof())
     f.fail(f.child_path(key), "must have one entry per joint (" + std::to_string(m->dof()) + ")", join(q));

@@ -29,6 +29,19 @@ namespace teleop::config {
 /// UTF-8) as \xNN, and at most `max_bytes` of it ("... (N more bytes)").
 std::string message_text(const std::string& text, std::size_t max_bytes = 200);
 
+/// Longest string value a scenario may hold [bytes]: names, topics and file names are short, and a
+/// description is one line.
+inline constexpr std::size_t kMaxStringBytes = 4096;
+/// Longest list of numbers [entries] (per-joint lists are further held to kMaxJoints, matrices to
+/// their shape).
+inline constexpr std::size_t kMaxListEntries = 1000;
+/// Most entries of a map of named entries (robots, services, hosts, an estimator's links).
+inline constexpr std::size_t kMaxNamedEntries = 64;
+
+/// " at line L, column C" of `node` in its file (1-based, as yaml-cpp's own messages count), or ""
+/// for a node that has no position.
+std::string location(const YAML::Node& node);
+
 class Fields {
  public:
   /// `schema`: the mapping's node (schema::scenario() for a file's top level).
@@ -43,6 +56,12 @@ class Fields {
     msg << message_text(file_) << ": " << (field.empty() ? "<top level>" : message_text(field)) << ": " << problem;
     if (!value.empty()) msg << " (got '" << message_text(value) << "')";
     throw ScenarioError(msg.str());
+  }
+
+  /// As fail(), with the position of `node` in the file (" at line L, column C") after `problem`.
+  [[noreturn]] void fail_at(const YAML::Node& node, const std::string& field, const std::string& problem,
+                            const std::string& value) const {
+    fail(field, problem + location(node), value);
   }
 
   std::string child_path(const std::string& key) const {
@@ -89,8 +108,12 @@ class Fields {
       if (fallback) return *fallback;
       fail(child_path(key), "is required", "");
     }
-    if (!n.IsScalar()) fail(child_path(key), "must be a string", describe(n));
-    return n.as<std::string>();
+    if (!n.IsScalar()) fail_at(n, child_path(key), "must be a string, not " + kind_of(n), describe(n));
+    auto text = n.as<std::string>();
+    if (text.size() > kMaxStringBytes)
+      fail_at(n, child_path(key), "must be at most " + std::to_string(kMaxStringBytes) + " bytes long",
+              std::to_string(text.size()) + " bytes");
+    return text;
   }
 
   /// `true` or `false` (YAML's other spellings are refused: one way to write it).
@@ -119,7 +142,10 @@ class Fields {
       if (fallback) return *fallback;
       fail(child_path(key), "is required", "");
     }
-    if (!n.IsSequence()) fail(child_path(key), "must be a list of numbers", describe(n));
+    if (!n.IsSequence()) fail_at(n, child_path(key), "must be a list of numbers, not " + kind_of(n), describe(n));
+    if (n.size() > kMaxListEntries)
+      fail_at(n, child_path(key), "must have at most " + std::to_string(kMaxListEntries) + " entries",
+              std::to_string(n.size()) + " entries");
     std::vector<double> out;
     for (std::size_t i = 0; i < n.size(); ++i)
       out.push_back(as_number(n[i], child_path(key) + "[" + std::to_string(i) + "]"));
@@ -142,12 +168,12 @@ class Fields {
     if (!n) fail(child_path(key), "is required", "");
     const std::string shape = " (a " + std::to_string(rows) + " x " + std::to_string(cols) + " matrix)";
     if (!n.IsSequence() || static_cast<int>(n.size()) != rows)
-      fail(child_path(key), "must be a list of " + std::to_string(rows) + " rows" + shape, describe(n));
+      fail_at(n, child_path(key), "must be a list of " + std::to_string(rows) + " rows" + shape, describe(n));
     std::vector<std::vector<double>> out;
     for (std::size_t i = 0; i < n.size(); ++i) {
       const std::string row_path = child_path(key) + "[" + std::to_string(i) + "]";
       if (!n[i].IsSequence() || static_cast<int>(n[i].size()) != cols)
-        fail(row_path, "must be a list of " + std::to_string(cols) + " numbers" + shape, describe(n[i]));
+        fail_at(n[i], row_path, "must be a list of " + std::to_string(cols) + " numbers" + shape, describe(n[i]));
       out.emplace_back();
       for (std::size_t j = 0; j < n[i].size(); ++j)
         out.back().push_back(as_number(n[i][j], row_path + "[" + std::to_string(j) + "]"));
@@ -155,24 +181,52 @@ class Fields {
     return out;
   }
 
-  /// Rejects keys nobody asked for: a typo must not silently fall back to a default.
+  /// Rejects keys nobody asked for: a typo must not silently fall back to a default. The message
+  /// names the key, its path and the keys that were read here (those that apply).
   void finish() const {
-    for (const auto& kv : node_) {
-      const auto key = kv.first.as<std::string>();
-      if (!seen_.count(key)) fail(child_path(key), "unknown key", key);
+    for (std::size_t i = 0; i < keys_.size(); ++i) {
+      const auto& key = keys_[i];
+      if (seen_.count(key)) continue;
+      std::string allowed;
+      for (const auto& k : seen_) allowed += (allowed.empty() ? "" : ", ") + k;
+      fail(child_path(key),
+           std::string(key.empty() ? "unknown key '' (an empty key)" : "unknown key") + location(key_nodes_[i]) +
+               (allowed.empty() ? std::string(" (none applies here)") : " (expected one of: " + allowed + ")"),
+           key);
     }
+  }
+
+  /// The keys of this mapping in file order (each a plain scalar: the constructor refuses others).
+  const std::vector<std::string>& keys() const { return keys_; }
+
+  /// Fails unless this map of named entries has at most kMaxNamedEntries entries.
+  void limit_entries(const std::string& what) const {
+    if (keys_.size() > kMaxNamedEntries)
+      fail_at(node_, path_.empty() ? "<top level>" : path_,
+              "names at most " + std::to_string(kMaxNamedEntries) + " " + what, std::to_string(keys_.size()) + " entries");
   }
 
   const std::string& path() const { return path_; }
   const YAML::Node& node() const { return node_; }
   const std::string& file() const { return file_; }
 
+  /// `n` as a message shows it: a scalar's text, a small list or mapping in flow style, a large one
+  /// by its size only (a message never grows with the file).
   static std::string describe(const YAML::Node& n) {
     if (!n) return "nothing";
     if (n.IsScalar()) return n.as<std::string>();
-    YAML::Emitter e;
-    e << YAML::Flow << n;
-    return e.c_str();
+    if (n.IsNull()) return "null";
+    if ((n.IsSequence() || n.IsMap()) && (n.size() > 16 || !small(n, 3)))
+      return kind_of(n) + " of " + std::to_string(n.size()) + " entries";
+    return flow(n);
+  }
+
+  /// "a mapping", "a list", "a string", "null".
+  static std::string kind_of(const YAML::Node& n) {
+    if (n.IsMap()) return "a mapping";
+    if (n.IsSequence()) return "a list";
+    if (n.IsScalar()) return "a string";
+    return "null";
   }
 
  private:
@@ -182,13 +236,42 @@ class Fields {
 
   Fields(const YAML::Node& node, std::string path, const std::string& file, Schema schema)
       : node_(node), path_(std::move(path)), file_(file), schema_(std::move(schema)) {
-    if (!node_.IsMap()) fail(path_, "must be a mapping", describe(node_));
+    if (!node_.IsMap())
+      fail_at(node_, path_.empty() ? "<top level>" : path_, "must be a mapping, not " + kind_of(node_), describe(node_));
     // yaml-cpp keeps repeated keys and lookups return the first: a second value would be ignored.
     std::set<std::string> keys;
     for (const auto& kv : node_) {
+      // A mapping or a list as a key (`[a]: 1`, `? {a: 1}`) names no field.
+      if (!kv.first.IsScalar())
+        fail_at(kv.first, path_.empty() ? "<top level>" : path_, "keys must be plain names, not " + kind_of(kv.first),
+                describe(kv.first));
       const auto key = kv.first.as<std::string>();
-      if (!keys.insert(key).second) fail(child_path(key), "duplicate key", key);
+      if (!keys.insert(key).second) fail_at(kv.first, child_path(key), "duplicate key", key);
+      keys_.push_back(key);
+      key_nodes_.push_back(kv.first);
     }
+  }
+
+  /// A small node on one line, as YAML's flow style writes it: "[1, 2]", "{a: 1}".
+  static std::string flow(const YAML::Node& n) {
+    if (n.IsScalar()) return n.Scalar();
+    if (!n.IsSequence() && !n.IsMap()) return "null";
+    std::string out = n.IsMap() ? "{" : "[";
+    for (const auto& c : n) {
+      if (out.size() > 1) out += ", ";
+      out += n.IsMap() ? flow(c.first) + ": " + flow(c.second) : flow(c);
+    }
+    return out + (n.IsMap() ? "}" : "]");
+  }
+
+  /// True if `n` nests no deeper than `depth` levels (describe() prints only shallow values).
+  static bool small(const YAML::Node& n, int depth) {
+    if (!n.IsSequence() && !n.IsMap()) return true;
+    if (depth == 0) return false;
+    for (const auto& c : n) {
+      if (n.IsMap() ? !(small(c.first, depth - 1) && small(c.second, depth - 1)) : !small(c, depth - 1)) return false;
+    }
+    return true;
   }
 
   /// Throws std::logic_error unless the schema declares `key` here (a scan of a few keys).
@@ -217,7 +300,7 @@ class Fields {
   }
 
   double as_number(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) fail(field, "must be a number", describe(n));
+    if (!n.IsScalar()) fail_at(n, field, "must be a number, not " + kind_of(n), describe(n));
     double v = 0;
     if (!YAML::convert<double>::decode(n, v)) fail(field, "must be a number", n.as<std::string>());
     if (!std::isfinite(v)) fail(field, "must be finite", n.as<std::string>());
@@ -229,6 +312,8 @@ class Fields {
   const std::string& file_;
   Schema schema_;
   std::set<std::string> seen_;
+  std::vector<std::string> keys_;      ///< in file order
+  std::vector<YAML::Node> key_nodes_;  ///< the key nodes of keys_ (their positions)
 };
 
 /// Fails naming `key` of `f` unless `ok`.

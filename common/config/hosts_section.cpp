@@ -29,8 +29,8 @@ bool is_address(const std::string& s) {
 
 std::vector<HostConfig> parse_hosts(Fields f) {
   std::vector<HostConfig> hosts;
-  for (const auto& kv : f.node()) {
-    const auto name = kv.first.as<std::string>();
+  f.limit_entries("hosts");
+  for (const auto& name : f.keys()) {
     if (!is_host_name(name))
       f.fail(f.child_path(name), "a host name is 1.." + std::to_string(kMaxHostNameLength) +
                                      " characters of A-Z a-z 0-9 _ - .", name);

@@ -10,7 +10,12 @@ namespace teleop::config {
 std::filesystem::path reference_file(Fields& f, const std::filesystem::path& scenario_dir) {
   std::filesystem::path file = f.string("file");
   if (file.is_relative()) file = scenario_dir / file;
-  require(std::filesystem::exists(file), f, "file", "file does not exist", file.string());
+  std::error_code ec;  // exists() without it throws on a name too long for the file system
+  require(std::filesystem::is_regular_file(file, ec), f, "file", "file does not exist (or is no regular file)", file.string());
+  const auto bytes = std::filesystem::file_size(file, ec);
+  require(!ec && bytes <= kMaxReferenceCsvBytes, f, "file",
+          "is larger than " + std::to_string(kMaxReferenceCsvBytes) + " bytes (the station reads it whole)",
+          ec ? file.string() : std::to_string(bytes) + " bytes");
   return file;
 }
 

@@ -142,22 +142,70 @@ std::vector<const ServiceConfig*> Scenario::services_on(const std::string& name)
 const char* to_string(ServiceKind kind) { return to_name(kind).data(); }
 
 std::string read_scenario_text(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw ScenarioError(file.string() + ": cannot be read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ScenarioError(message_text(file.string()) + ": cannot be read");
+  // At most one byte more than the limit: a huge file (or /dev/zero) is refused, not read whole.
+  std::string text(kMaxScenarioBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (in.bad()) throw ScenarioError(message_text(file.string()) + ": cannot be read");
+  if (text.size() > kMaxScenarioBytes)
+    throw ScenarioError(message_text(file.string()) + ": is more than " + std::to_string(kMaxScenarioBytes) +
+                        " bytes; a scenario file holds at most that (the shipped ones hold a few kB)");
+  return text;
 }
 
 Scenario load_scenario(const std::filesystem::path& path, std::optional<TimeMode> time_mode) {
-  Scenario s;
-  s.file = std::filesystem::absolute(path);
-  const std::string file = s.file.string();
-  if (!std::filesystem::exists(s.file)) throw ScenarioError(file + ": file does not exist");
+  const auto file = std::filesystem::absolute(path);
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) throw ScenarioError(message_text(file.string()) + ": file does not exist");
+  if (std::filesystem::is_directory(file, ec)) throw ScenarioError(message_text(file.string()) + ": is a folder, not a file");
+  return load_scenario_text(read_scenario_text(file), file, time_mode);
+}
+
+namespace {
+
+/// The field path of the node at `mark` under `node` (`path` being node's), or "" if none is there:
+/// names the field of a yaml-cpp exception that escaped the readers.
+/// `budget`: nodes left to visit (aliases can make a small file a huge tree).
+std::string path_at(const YAML::Node& node, const YAML::Mark& mark, const std::string& path, long& budget,
+                    int depth = 0) {
+  if (depth > 64 || --budget < 0) return "";
+  const auto at = [&](const YAML::Node& n) {
+    return n.IsDefined() && n.Mark().line == mark.line && n.Mark().column == mark.column;
+  };
+  if (node.IsMap()) {
+    for (const auto& kv : node) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "<key>";
+      const std::string child = path.empty() ? key : path + "." + key;
+      if (at(kv.first) || at(kv.second)) return child;
+      if (auto p = path_at(kv.second, mark, child, budget, depth + 1); !p.empty()) return p;
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const std::string child = path + "[" + std::to_string(i) + "]";
+      if (at(node[i])) return child;
+      if (auto p = path_at(node[i], mark, child, budget, depth + 1); !p.empty()) return p;
+    }
+  }
+  return "";
+}
+
+/// What `load_scenario_text` does once the text is one parsed YAML document.
+Scenario load_document(const YAML::Node& root, const std::filesystem::path& path, std::optional<TimeMode> time_mode);
+
+}  // namespace
+
+Scenario load_scenario_text(const std::string& text, const std::filesystem::path& path,
+                            std::optional<TimeMode> time_mode) {
+  const std::string file = path.string();
+  if (text.size() > kMaxScenarioBytes)
+    throw ScenarioError(message_text(file) + ": is more than " + std::to_string(kMaxScenarioBytes) +
+                        " bytes; a scenario file holds at most that");
   YAML::Node root;
   try {
     // A second document (a stray '---') would otherwise be dropped without a word.
-    const auto documents = YAML::LoadAllFromFile(file);
+    const auto documents = YAML::LoadAll(text);
     if (documents.size() > 1)
       throw ScenarioError(message_text(file) + ": holds " + std::to_string(documents.size()) +
                           " YAML documents (a '---' line starts another); a scenario file holds one");
@@ -165,6 +213,30 @@ Scenario load_scenario(const std::filesystem::path& path, std::optional<TimeMode
   } catch (const YAML::Exception& e) {
     throw ScenarioError(message_text(file) + ": not valid YAML: " + message_text(e.what()));
   }
+  try {
+    return load_document(root, path, time_mode);
+  } catch (const ScenarioError& e) {
+    // Every message printable and short, whichever check wrote it (scenario_checks.cpp echoes names).
+    throw ScenarioError(message_text(e.what(), 2000));
+  } catch (const YAML::Exception& e) {
+    // A conversion no reader guarded (each should: this names the field from the position).
+    long budget = 100000;
+    const std::string field = e.mark.is_null() ? "" : path_at(root, e.mark, "", budget);
+    throw ScenarioError(message_text(file) + ": " + (field.empty() ? "<unknown field>" : message_text(field)) +
+                        ": cannot be read as the loader expects" +
+                        (e.mark.is_null() ? std::string()
+                                          : " at line " + std::to_string(e.mark.line + 1) + ", column " +
+                                                std::to_string(e.mark.column + 1)) +
+                        " (" + message_text(e.msg) + ")");
+  }
+}
+
+namespace {
+
+Scenario load_document(const YAML::Node& root, const std::filesystem::path& path, std::optional<TimeMode> time_mode) {
+  Scenario s;
+  s.file = path;
+  const std::string file = s.file.string();
   Fields top(root, "", file, schema::scenario());
   s.name = top.string("scenario");
   s.description = top.string("description", std::string());
@@ -182,8 +254,8 @@ Scenario load_scenario(const std::filesystem::path& path, std::optional<TimeMode
   else top.raw("hosts");
 
   auto robots = top.map("robots");
-  for (const auto& kv : robots.node()) {
-    const auto name = kv.first.as<std::string>();
+  robots.limit_entries("robots");
+  for (const auto& name : robots.keys()) {
     check_name(robots, name, "a robot");
     s.robots.emplace(name, parse_robot(robots.entry(name), name));
   }
@@ -191,8 +263,8 @@ Scenario load_scenario(const std::filesystem::path& path, std::optional<TimeMode
   if (s.robots.empty()) top.fail("robots", "must name at least one robot", "");
 
   auto services = top.map("services");
-  for (const auto& kv : services.node()) {
-    const auto name = kv.first.as<std::string>();
+  services.limit_entries("services");
+  for (const auto& name : services.keys()) {
     check_name(services, name, "a service");
     s.services.push_back(parse_service(services.entry(name), name, s));
   }
@@ -219,5 +291,7 @@ Scenario load_scenario(const std::filesystem::path& path, std::optional<TimeMode
   apply_time_mode(s);
   return s;
 }
+
+}  // namespace
 
 }  // namespace teleop::config

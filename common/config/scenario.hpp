@@ -6,6 +6,8 @@
 /// file; each service loads the same file and picks its own section by name, so services share no
 /// state but the file they were started with. Schema: docs/scenario.md.
 #include <array>
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -389,10 +391,21 @@ struct Scenario {
   std::vector<const ServiceConfig*> services_on(const std::string& name) const;
 };
 
-/// Loads, validates and fills defaults. Throws ScenarioError naming file, field and value.
+/// Largest scenario file the loader reads [bytes]; a larger one is refused before it is parsed.
+inline constexpr std::size_t kMaxScenarioBytes = 256 * 1024;
+/// Largest reference CSV a scenario may name [bytes] (checked at load; the station reads it whole).
+inline constexpr std::uintmax_t kMaxReferenceCsvBytes = 64ull * 1024 * 1024;
+
+/// Loads, validates and fills defaults. Throws ScenarioError naming file, field and value (and
+/// nothing else for any content of the file: tests/fuzz/scenario_loader_fuzzer.cpp).
 /// `time_mode`, if given, replaces the scenario's time.mode (teleop_launch --time) before the
 /// checks that depend on it.
 Scenario load_scenario(const std::filesystem::path& file, std::optional<TimeMode> time_mode = std::nullopt);
+
+/// As load_scenario, from the file's `text`; `file` names it in messages and is the folder that
+/// relative paths (reference CSV files) start from. Used by load_scenario and by the fuzzer.
+Scenario load_scenario_text(const std::string& text, const std::filesystem::path& file,
+                            std::optional<TimeMode> time_mode = std::nullopt);
 
 /// `profile` as lockstep uses it: reliable, keep all (DDS must not drop what a tick waits for).
 dds::QosProfile lockstep_qos(dds::QosProfile profile);
@@ -402,7 +415,8 @@ dds::QosProfile lockstep_qos(dds::QosProfile profile);
 /// which their samples arrive must not move a release).
 dds::LinkImpairment lockstep_hold();
 
-/// The scenario file's text as it was loaded (for the run folder's summary.json).
+/// The scenario file's text as it was loaded (for the run folder's summary.json); a file larger than
+/// kMaxScenarioBytes is refused (ScenarioError) without being read whole.
 std::string read_scenario_text(const std::filesystem::path& file);
 
 const char* to_string(ServiceKind kind);
