@@ -3,6 +3,11 @@
 #include <algorithm>
 #include <cctype>
 #include <fstream>
+#include <sstream>
+#include <vector>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 
 #include "config/fields.hpp"
 #include "config/sections.hpp"
@@ -191,6 +196,20 @@ std::string path_at(const YAML::Node& node, const YAML::Mark& mark, const std::s
   return "";
 }
 
+/// Records where each document starts and ignores the rest (counting documents without building them).
+struct DocumentStarts final : YAML::EventHandler {
+  std::vector<YAML::Mark> marks;
+  void OnDocumentStart(const YAML::Mark& mark) override { marks.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 /// What `load_scenario_text` does once the text is one parsed YAML document.
 Scenario load_document(const YAML::Node& root, const std::filesystem::path& path, std::optional<TimeMode> time_mode);
 
@@ -204,12 +223,24 @@ Scenario load_scenario_text(const std::string& text, const std::filesystem::path
                         " bytes; a scenario file holds at most that");
   YAML::Node root;
   try {
-    // A second document (a stray '---') would otherwise be dropped without a word.
-    const auto documents = YAML::LoadAll(text);
-    if (documents.size() > 1)
-      throw ScenarioError(message_text(file) + ": holds " + std::to_string(documents.size()) +
-                          " YAML documents (a '---' line starts another); a scenario file holds one");
-    if (!documents.empty()) root = documents.front();
+    // A second document (a stray '---') would otherwise be dropped without a word. Counted by a
+    // parser of our own, not YAML::LoadAll: yaml-cpp 0.7's LoadAll never returns (allocating until
+    // memory runs out) on a parser that makes no progress, e.g. a ',' at the start of a line
+    // (yaml-cpp issue 1040, fixed in 0.8 by its pull request 1319); found by the fuzzer.
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentStarts starts;
+    for (int n = 0; n < 2 && parser.HandleNextDocument(starts);) n = static_cast<int>(starts.marks.size());
+    if (starts.marks.size() > 1) {
+      if (starts.marks[1].pos == starts.marks[0].pos)
+        throw ScenarioError(message_text(file) + ": not valid YAML: yaml-cpp: error at line " +
+                            std::to_string(starts.marks[0].line + 1) + ", column " +
+                            std::to_string(starts.marks[0].column + 1) +
+                            ": the parser cannot go on (a ',' outside [] or {}?)");
+      throw ScenarioError(message_text(file) + ": holds 2 YAML documents (a '---' line starts another); a scenario "
+                          "file holds one");
+    }
+    if (!starts.marks.empty()) root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(message_text(file) + ": not valid YAML: " + message_text(e.what()));
   }

@@ -175,5 +175,15 @@ TEST_F(LoaderHardening, DeepNestingIsRefusedAsInvalidYaml) {
   EXPECT_NE(msg.find("/virtual/scenario.yaml: "), std::string::npos) << msg;
 }
 
+TEST_F(LoaderHardening, ACommaOutsideAFlowCollectionIsASyntaxErrorNotAHang) {
+  // Found by the fuzzer: YAML::LoadAll of yaml-cpp 0.7 never returned on these (it kept adding
+  // null documents until memory ran out).
+  for (const std::string& text : {std::string(",\n"), std::string(",scenario: x\n"), "#\n," + kBase}) {
+    const auto msg = refusal(text);
+    EXPECT_NE(msg.find("/virtual/scenario.yaml: not valid YAML: yaml-cpp: error at line "), std::string::npos) << msg;
+  }
+  EXPECT_NE(refusal(",\n").find("at line 1, column 1: the parser cannot go on"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace teleop::config
