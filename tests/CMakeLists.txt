@@ -1,3 +1,11 @@
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(deploy)
+
+# Fuzzing (tests/fuzz, docs/testing.md): each libFuzzer harness runs for 60 s in its own clang
+# build (ASan + UBSan, build-fuzz/, built by deploy/fuzz on first use); a crash, a hang, a leak or
+# any exception but ScenarioError out of the loader fails the test. The first of them builds.
+foreach(harness loader messages)
+  add_test(NAME fuzz.${harness} COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz --seconds 60 --target ${harness})
+  set_tests_properties(fuzz.${harness} PROPERTIES LABELS fuzz RUN_SERIAL TRUE TIMEOUT 2400)
+endforeach()
