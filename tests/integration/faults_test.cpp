@@ -215,6 +215,18 @@ class FaultRun : public ::testing::Test {
     return static_cast<pid_t>(std::stoi(first_group(launcher.log(), "started " + service + " \\(pid (\\d+)\\)").value_or("-1")));
   }
 
+  /// run() with `service` stopped (SIGSTOP) 3.5 s into the run for `how_long`, then continued.
+  Result run_with_stopped(const std::string& name, const std::string& service, std::chrono::milliseconds how_long) {
+    return run(name, [&](Background& launcher, int64_t start_ns) {
+      sleep_until_run_time(start_ns, 3.5);
+      const pid_t pid = pid_of(launcher, service);
+      ASSERT_GT(pid, 0) << launcher.log();
+      ASSERT_EQ(kill(pid, SIGSTOP), 0);
+      std::this_thread::sleep_for(how_long);
+      ASSERT_EQ(kill(pid, SIGCONT), 0);
+    });
+  }
+
   /// Sleeps until `t_s` seconds after the run's start.
   static void sleep_until_run_time(int64_t start_ns, double t_s) {
     const int64_t wait_ns = start_ns + static_cast<int64_t>(t_s * 1e9) - runtime::wall_time_ns();
@@ -263,14 +275,7 @@ TEST_F(FaultRun, AKilledControllerIsRestartedRejoinsTheRunAndTheSlaveHoldsMeanwh
 }
 
 TEST_F(FaultRun, AStoppedStationIsCaughtAtTheControllerWhichHoldsTheSlave) {
-  const auto r = run("station-stopped", [&](Background& launcher, int64_t start_ns) {
-    sleep_until_run_time(start_ns, 3.5);
-    const pid_t pid = pid_of(launcher, "station");
-    ASSERT_GT(pid, 0) << launcher.log();
-    ASSERT_EQ(kill(pid, SIGSTOP), 0);
-    std::this_thread::sleep_for(1s);
-    ASSERT_EQ(kill(pid, SIGCONT), 0);
-  });
+  const auto r = run_with_stopped("station-stopped", "station", 1s);
   ASSERT_EQ(r.exit_code, 0) << r.log;
   const auto loop = read_json(r.dir / "controller.loop.json");
   const auto& input = loop["inputs"]["master/measured_cp"];
@@ -293,14 +298,7 @@ TEST_F(FaultRun, AStoppedStationIsCaughtAtTheControllerWhichHoldsTheSlave) {
 }
 
 TEST_F(FaultRun, AStoppedControllerBringsThePlantToItsSafeStopWithinTheWatchdogAndBack) {
-  const auto r = run("controller-stopped", [&](Background& launcher, int64_t start_ns) {
-    sleep_until_run_time(start_ns, 3.5);
-    const pid_t pid = pid_of(launcher, "controller");
-    ASSERT_GT(pid, 0) << launcher.log();
-    ASSERT_EQ(kill(pid, SIGSTOP), 0);
-    std::this_thread::sleep_for(200ms);
-    ASSERT_EQ(kill(pid, SIGCONT), 0);
-  });
+  const auto r = run_with_stopped("controller-stopped", "controller", 200ms);
   ASSERT_EQ(r.exit_code, 0) << r.log;
   const PlantTrace plant(r.dir / "plant.csv");
   const auto stops = safe_stops(plant);
@@ -319,14 +317,7 @@ TEST_F(FaultRun, AStoppedControllerBringsThePlantToItsSafeStopWithinTheWatchdogA
 }
 
 TEST_F(FaultRun, AStoppedPlantMakesTheControllerStopCommanding) {
-  const auto r = run("plant-stopped", [&](Background& launcher, int64_t start_ns) {
-    sleep_until_run_time(start_ns, 3.5);
-    const pid_t pid = pid_of(launcher, "plant");
-    ASSERT_GT(pid, 0) << launcher.log();
-    ASSERT_EQ(kill(pid, SIGSTOP), 0);
-    std::this_thread::sleep_for(300ms);
-    ASSERT_EQ(kill(pid, SIGCONT), 0);
-  });
+  const auto r = run_with_stopped("plant-stopped", "plant", 300ms);
   ASSERT_EQ(r.exit_code, 0) << r.log;
   const auto loop = read_json(r.dir / "controller.loop.json");
   const auto& state = loop["inputs"]["slave/measured_js"];
