@@ -14,8 +14,9 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(TELEOP_BUILD_TESTS "Build the unit and integration tests" ON)
-# Off by default: no test runs them, and they cost build time (deploy/test does not turn them on).
-option(TELEOP_BUILD_BENCHMARKS "Build the benchmark programs (build/bin/*_benchmark)" OFF)
+# On by default: deploy/bench runs them and deploy/test smoke-tests each (label `bench`); OFF saves
+# their build time where only the services are wanted.
+option(TELEOP_BUILD_BENCHMARKS "Build the benchmark programs (build/bin/*_benchmark, hop_benchmark)" ON)
 # Set by deploy/sanitize (an ASan + UBSan build): leaves out the tests that cannot run under ASan
 # (tests/unit/nodes interposes glibc's malloc, which ASan's allocator must own).
 option(TELEOP_SANITIZE "This build is instrumented with sanitizers (deploy/sanitize)" OFF)

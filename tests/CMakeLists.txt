@@ -1,6 +1,7 @@
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(deploy)
+add_subdirectory(bench)
 
 # Fuzzing (tests/fuzz, docs/testing.md): each libFuzzer harness runs for 60 s in its own clang
 # build (ASan + UBSan, build-fuzz/, built by deploy/fuzz on first use); a crash, a hang, a leak or

@@ -4,6 +4,7 @@ add_library(teleop_analysis STATIC
   yaml_json.cpp
   run_analysis.cpp
   step_response.cpp
+  tick_latency.cpp
 )
 target_include_directories(teleop_analysis PUBLIC ${PROJECT_SOURCE_DIR}/common)
 # teleop_control for step_metrics (seed 000 step responses); it brings the scenario structs' library.

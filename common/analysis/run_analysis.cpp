@@ -479,6 +479,12 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
     s.step_response[station.robot] = std::move(r);
   }
 
+  for (const auto& svc : scenario.services) {
+    if (svc.kind() != config::ServiceKind::plant) continue;
+    if (const auto it = csv.find(svc.name); it != csv.end())
+      s.latency[svc.name] = analyse_tick_latency(scenario, svc, it->second, start_time_ns, scenario.analysis.settle_s);
+  }
+
   const std::vector<Estimate> estimates = delay_estimates(run_dir, scenario, s.errors);
   for (const auto& svc : scenario.services) {
     for (const config::LinkConfig* link : reader_links(svc)) {
@@ -581,6 +587,8 @@ nlohmann::json to_json(const Summary& s) {
                        {"injected", injected_json(d.injected)},
                        {"measured_ms", d.measured_ms},
                        {"estimator", d.estimator}};
+  j["latency"] = nlohmann::json::object();
+  for (const auto& [plant, l] : s.latency) j["latency"][plant] = to_json(l);
   if (!s.step_response.empty()) {
     j["step_response"] = nlohmann::json::object();
     for (const auto& [robot, r] : s.step_response) j["step_response"][robot] = to_json(r);
@@ -645,6 +653,18 @@ std::string format_summary(const Summary& s) {
     } else {
       o << "  estimator n/a";
     }
+    o << "\n";
+  }
+  for (const auto& [plant, l] : s.latency) {
+    o << "latency " << (l.station.empty() ? "?" : l.station) << " -> " << plant << ":";
+    if (l.e2e.samples == 0) {
+      o << " n/a: " << l.error << "\n";
+      continue;
+    }
+    o << std::setprecision(3) << " e2e p50 " << l.e2e.p50_ms << " p99 " << l.e2e.p99_ms << " max " << l.e2e.max_ms << " ms";
+    if (l.budget_e2e_s)
+      o << " (phases allow " << *l.budget_e2e_s * 1e3 << " ms; " << std::setprecision(1) << l.over_budget_pct
+        << " % over by more than half a period)";
     o << "\n";
   }
   for (const auto& [svc, e] : s.logs) {

@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/tick_latency.hpp"
+
 #include "analysis/csv_table.hpp"
 #include "analysis/step_response.hpp"
 #include "config/scenario.hpp"
@@ -119,6 +121,8 @@ struct Summary {
   std::map<std::string, nlohmann::json> samples;    ///< by service: {received, rejected, csv_rows}
   std::map<std::string, LogExtent> logs;            ///< by service whose CSV could be read
   std::map<std::string, DelayEntry> delay;          ///< by "<service>:<topic>"
+  /// By plant service: station sample -> command applied, with the phases' budget (tick_latency.hpp).
+  std::map<std::string, TickLatency> latency;
   /// By robot: the response to a joint-space step of its station (analysis/step_response.hpp).
   std::map<std::string, StepResponse> step_response;
   std::vector<std::string> errors;                  ///< files that were missing or unusable

@@ -27,6 +27,22 @@ void check_name(const Fields& parent, const std::string& name, const char* what)
                 name);
 }
 
+/// A list of CPU indices (cpu_affinity): absent = empty; present = 1..1024 distinct integers in
+/// [0, 1023] (CPU_SETSIZE). Whether the CPUs exist is checked where the service runs.
+std::vector<int> cpu_list(Fields& f, const std::string& key) {
+  if (!f.has(key)) return {};
+  const std::vector<double> v = f.numbers(key);
+  require(!v.empty(), f, key, "must list at least one CPU (leave it out for any CPU)", "[]");
+  std::vector<int> cpus;
+  for (double c : v) {
+    require(c >= 0 && c <= 1023 && c == std::floor(c), f, key, "must list CPU indices: integers in [0, 1023]", fmt_num(c));
+    const int cpu = static_cast<int>(c);
+    require(std::find(cpus.begin(), cpus.end(), cpu) == cpus.end(), f, key, "lists a CPU twice", fmt_num(c));
+    cpus.push_back(cpu);
+  }
+  return cpus;
+}
+
 ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s) {
   ServiceConfig svc;
   svc.name = name;
@@ -57,6 +73,9 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
   require(prio >= 0 && prio <= 99 && prio == std::floor(prio), f, "realtime_priority", "must be an integer in [0, 99]",
           fmt_num(prio));
   svc.realtime_priority = static_cast<int>(prio);
+  svc.lock_memory = f.boolean("lock_memory", svc.realtime_priority > 0);
+  svc.cpu_affinity = cpu_list(f, "cpu_affinity");
+  svc.log_writer_cpu_affinity = cpu_list(f, "log_writer_cpu_affinity");
   svc.phase_s = f.number("phase_s", svc.phase_s);
   require(svc.phase_s >= 0 && svc.phase_s < 1.0 / svc.rate_hz, f, "phase_s", "must be in [0, 1/rate_hz) s",
           fmt_num(svc.phase_s));

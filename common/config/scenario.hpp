@@ -312,6 +312,15 @@ struct ServiceConfig {
   /// DDS threads share it; 0 = normal scheduling (the default, needs no privileges). If the process
   /// may not use real-time scheduling it says so and runs normally. See docs/scenario.md.
   int realtime_priority = 0;
+  /// Lock the process's memory (mlockall) before the loop starts, so the loop path takes no page
+  /// faults. Default: on when realtime_priority > 0, off otherwise (`lock_memory:` sets it).
+  bool lock_memory = false;
+  /// CPUs (indices, as in /proc/cpuinfo) the whole service process may run on, set before any thread
+  /// starts so the DDS threads and the CSV writer share it; empty = any CPU (the default).
+  std::vector<int> cpu_affinity;
+  /// CPUs the service's CSV writer thread may run on (it formats and writes the log off the loop
+  /// thread); empty = those of the process.
+  std::vector<int> log_writer_cpu_affinity;
   /// Offset of this loop's deadlines within its period [s], in [0, 1/rate_hz): staggering the
   /// services (plant, then controller, then station) keeps them from waking on the same instant
   /// and sets the order in which state and commands flow within one period.

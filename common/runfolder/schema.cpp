@@ -48,6 +48,9 @@ constexpr ColumnSpec kPlantCommand[] = {
     {csv::mode, R::once, T::integer, "enum", "0 following commands, 1 safe stop, 2 fault"},
     {csv::cmd_seq, R::once, T::integer, "count", "sequence number of the command in use"},
     {csv::cmd_state_seq, R::once, T::integer, "count", "sequence number of the state that command was computed on"},
+    {csv::cmd_t_ns, R::once, T::integer, "ns", "source time stamp of that command (the controller's tick); 0 before the first"},
+    {csv::cmd_ref_t_ns, R::once, T::integer, "ns",
+     "source time stamp of the reference sample that command followed (the station's); 0: none"},
 };
 constexpr ColumnSpec kPlantSingularity[] = {
     {csv::singularity_measure, R::once, T::real, "1",
@@ -119,6 +122,9 @@ constexpr FieldSpec kLoopFields[] = {
     {loop::robot, "all", "text", "its robot (empty for a delay_estimator)"},
     {loop::nominal_rate_hz, "all", "Hz", "the scenario's rate_hz"},
     {loop::time_mode, "all", "text", "realtime or lockstep (the scenario's time.mode, docs/time.md)"},
+    {"scheduling", "all (real time)", "object",
+     "what the real-time options achieved: policy (fifo, other), priority, memory_locked, cpus (the process's "
+     "affinity), log_writer_cpus (empty: the process's)"},
     {loop::rate_hz, "all", "Hz", "mean tick rate between the first and the last tick (lockstep: the nominal rate)"},
     {loop::ticks, "all", "count", "ticks run"},
     {loop::jitter_p50_us, "all", "us", "median of \\|actual period - nominal period\\| (realtime only)"},

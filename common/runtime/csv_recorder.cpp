@@ -51,8 +51,11 @@ std::optional<off_t> whole_rows_end(const std::filesystem::path& file, const std
 }  // namespace
 
 CsvRecorder::CsvRecorder(const std::filesystem::path& file, std::vector<Column> columns, std::size_t rows_per_chunk,
-                         Open open)
-    : file_(file), columns_(std::move(columns)), rows_per_chunk_(rows_per_chunk > 0 ? rows_per_chunk : 1) {
+                         Open open, std::vector<int> writer_cpus)
+    : file_(file),
+      columns_(std::move(columns)),
+      rows_per_chunk_(rows_per_chunk > 0 ? rows_per_chunk : 1),
+      writer_cpus_(std::move(writer_cpus)) {
   std::string header;
   for (std::size_t i = 0; i < columns_.size(); ++i) (header += (i ? "," : "")) += columns_[i].name;
   const auto keep = open == Open::append ? whole_rows_end(file, header) : std::nullopt;
@@ -137,6 +140,12 @@ void CsvRecorder::writer_main() {
   // SCHED_FIFO would let it hold a core the loop needs.
   sched_param normal{};
   pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  if (!writer_cpus_.empty()) {  // e.g. away from the CPU the loop is pinned to (cpu_affinity)
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    for (int cpu : writer_cpus_) CPU_SET(cpu, &set);
+    pthread_setaffinity_np(pthread_self(), sizeof(set), &set);  // best effort: the service checked the CPUs exist
+  }
   std::unique_lock lock(mutex_);
   for (;;) {
     cv_.wait(lock, [this] { return closing_ || !full_.empty(); });

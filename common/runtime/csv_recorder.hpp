@@ -47,7 +47,7 @@ class CsvRecorder {
   /// std::runtime_error if it cannot. `rows_per_chunk`: rows handed to the writer at once
   /// (rows_per_chunk_for_rate() of the loop).
   CsvRecorder(const std::filesystem::path& file, std::vector<Column> columns, std::size_t rows_per_chunk = 100,
-              Open open = Open::truncate);
+              Open open = Open::truncate, std::vector<int> writer_cpus = {});
   ~CsvRecorder();
   CsvRecorder(const CsvRecorder&) = delete;
   CsvRecorder& operator=(const CsvRecorder&) = delete;
@@ -99,6 +99,7 @@ class CsvRecorder {
   std::filesystem::path file_;
   std::vector<Column> columns_;
   std::size_t rows_per_chunk_;
+  std::vector<int> writer_cpus_;  // the writer thread's CPUs; empty: the process's
   int fd_ = -1;
   off_t file_size_ = 0;   // bytes written so far: always at a row boundary (writer thread only)
   bool write_failed_ = false;

@@ -110,6 +110,8 @@ class ServiceProcess {
   Options opt_;
   std::string tag_;
   std::optional<config::Scenario> scenario_;
+  bool realtime_scheduling_ = false;  // SCHED_FIFO was granted
+  bool memory_locked_ = false;        // mlockall succeeded
   const config::ServiceConfig* svc_ = nullptr;
   std::optional<dds::Participant> participant_;
   std::optional<ServiceContext> ctx_;
@@ -156,9 +158,29 @@ std::optional<int> ServiceProcess::load() {
 std::optional<int> ServiceProcess::configure(const NodeFactory& make_node) {
   // Before any thread exists: the DDS layer's threads inherit the policy, so a real-time loop never
   // waits on a DDS thread that runs at normal priority.
+  if (!svc_->cpu_affinity.empty()) {
+    if (auto problem = pin_to_cpus(svc_->cpu_affinity)) {
+      std::cerr << tag_ << ": configuration error: services." << svc_->name << ".cpu_affinity: " << *problem << std::endl;
+      return kExitConfigError;
+    }
+  }
+  if (!svc_->log_writer_cpu_affinity.empty()) {
+    if (auto problem = check_cpus_exist(svc_->log_writer_cpu_affinity)) {
+      std::cerr << tag_ << ": configuration error: services." << svc_->name << ".log_writer_cpu_affinity: " << *problem
+                << std::endl;
+      return kExitConfigError;
+    }
+  }
   if (svc_->realtime_priority > 0) {
     if (auto problem = use_realtime_scheduling(svc_->realtime_priority))
       std::cerr << tag_ << ": running without real-time scheduling: " << *problem << std::endl;
+    else
+      realtime_scheduling_ = true;
+  }
+  // Page faults on the loop path would cost more than any scheduling gain.
+  if (svc_->lock_memory) {
+    memory_locked_ = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    if (!memory_locked_) std::cerr << tag_ << ": running without locked memory: mlockall: " << std::strerror(errno) << std::endl;
   }
   dds::use_default_config_if_unset();
   const auto domain = static_cast<uint32_t>(opt_.domain >= 0 ? opt_.domain : scenario_->domain_id.value_or(0));
@@ -294,6 +316,18 @@ nlohmann::json ServiceProcess::loop_report(const RunWindow& window) const {
     r[runfolder::loop::skipped_deadlines] = st.skipped_deadlines();
     // A restarted service joined the running run at this tick (0: it ran from the start).
     r["first_tick"] = loop_->first_index();
+    // What the real-time options achieved (benchmarks/loop_latency compares them).
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    std::vector<int> cpus;
+    if (sched_getaffinity(0, sizeof(set), &set) == 0)
+      for (int c = 0; c < CPU_SETSIZE; ++c)
+        if (CPU_ISSET(c, &set)) cpus.push_back(c);
+    r["scheduling"] = {{"policy", realtime_scheduling_ ? "fifo" : "other"},
+                       {"priority", realtime_scheduling_ ? svc_->realtime_priority : 0},
+                       {"memory_locked", memory_locked_},
+                       {"cpus", cpus},
+                       {"log_writer_cpus", svc_->log_writer_cpu_affinity}};
   }
   r[runfolder::loop::start_time_ns] = window.start_time_ns;
   r[runfolder::loop::duration_s] = window.duration_s;
@@ -331,8 +365,23 @@ std::optional<std::string> use_realtime_scheduling(int priority) {
   param.sched_priority = priority;
   if (sched_setscheduler(0, SCHED_FIFO, &param) != 0)
     return std::string("sched_setscheduler(SCHED_FIFO, ") + std::to_string(priority) + "): " + std::strerror(errno);
-  // Page faults on the loop path would cost more than any scheduling gain.
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) return std::string("mlockall: ") + std::strerror(errno);
+  return std::nullopt;
+}
+
+std::optional<std::string> check_cpus_exist(const std::vector<int>& cpus) {
+  const long configured = sysconf(_SC_NPROCESSORS_CONF);
+  for (int cpu : cpus)
+    if (cpu >= configured)
+      return "CPU " + std::to_string(cpu) + " does not exist on this host (CPUs 0-" + std::to_string(configured - 1) + ")";
+  return std::nullopt;
+}
+
+std::optional<std::string> pin_to_cpus(const std::vector<int>& cpus) {
+  if (auto problem = check_cpus_exist(cpus)) return problem;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (int cpu : cpus) CPU_SET(cpu, &set);
+  if (sched_setaffinity(0, sizeof(set), &set) != 0) return std::string("sched_setaffinity: ") + std::strerror(errno);
   return std::nullopt;
 }
 

@@ -45,7 +45,8 @@ struct ServiceContext {
   std::unique_ptr<CsvRecorder> open_log(std::vector<CsvRecorder::Column> columns) const {
     return std::make_unique<CsvRecorder>(log_dir / (service.name + ".csv"), std::move(columns),
                                          CsvRecorder::rows_per_chunk_for_rate(service.rate_hz),
-                                         rejoin ? CsvRecorder::Open::append : CsvRecorder::Open::truncate);
+                                         rejoin ? CsvRecorder::Open::append : CsvRecorder::Open::truncate,
+                                         service.log_writer_cpu_affinity);
   }
 };
 
@@ -55,9 +56,16 @@ using NodeFactory = std::function<std::unique_ptr<ServiceNode>(ServiceContext&)>
 int service_main(int argc, char** argv, config::ServiceKind kind, const std::string& description,
                  const NodeFactory& make_node);
 
-/// Moves the calling thread to SCHED_FIFO at `priority` and locks the process's memory. Threads it
-/// creates afterwards (the DDS layer's, the CSV writer) inherit the policy. Returns what failed, or nothing.
+/// Moves the calling thread to SCHED_FIFO at `priority`. Threads it creates afterwards (the DDS
+/// layer's, the CSV writer) inherit the policy. Returns what failed, or nothing.
 std::optional<std::string> use_realtime_scheduling(int priority);
+
+/// Restricts the calling thread, and the threads it creates afterwards, to `cpus`. Returns what
+/// failed (a CPU this host does not have, or sched_setaffinity's error), or nothing.
+std::optional<std::string> pin_to_cpus(const std::vector<int>& cpus);
+
+/// "CPU 3 does not exist on this host (CPUs 0-1)" for the first of `cpus` beyond the host's, or nothing.
+std::optional<std::string> check_cpus_exist(const std::vector<int>& cpus);
 
 /// Period of `rate_hz` [s].
 inline double period_s(double rate_hz) { return 1.0 / rate_hz; }

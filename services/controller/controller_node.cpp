@@ -133,6 +133,7 @@ runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
   command_.source_time_ns = tick.stamp_ns;
   command_.state_sequence_number = command->state_sequence;
   command_.state_source_time_ns = command->state_source_time_ns;
+  command_.reference_source_time_ns = command->reference_source_time_ns;
   runtime::to_array(command->tau, command_.effort);
   command_writer_.write(command_, tick.wall_time_ns);
 

@@ -33,6 +33,8 @@ runtime::Rejection PlantCore::offer_command(const teleop_msg_JointEffortCommand&
   command_ = runtime::to_vector(command.effort, model_.dof());
   command_seq_ = command.sequence_number;
   command_state_seq_ = command.state_sequence_number;
+  command_time_ns_ = command.source_time_ns;
+  command_reference_time_ns_ = command.reference_source_time_ns;
   last_command_time_s_ = now_s;
   fresh_since_stop_ = true;
   return verdict;

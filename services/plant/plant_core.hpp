@@ -64,6 +64,11 @@ class PlantCore {
   /// Sequence number of the command in use (0 before the first).
   uint64_t command_sequence() const { return command_seq_; }
   uint64_t command_state_sequence() const { return command_state_seq_; }
+  /// Source time stamp of the command in use: the controller's tick that computed it [ns, run clock].
+  int64_t command_time_ns() const { return command_time_ns_; }
+  /// Source time stamp of the reference sample that command followed (the station's sample) [ns];
+  /// 0 before the first command or if the controller had no reference.
+  int64_t command_reference_time_ns() const { return command_reference_time_ns_; }
   const runtime::RejectionCounters& command_counters() const { return counters_; }
   /// Ticks whose chosen torque had to be clamped to tau_max.
   int64_t saturated_steps() const { return saturated_steps_; }
@@ -90,6 +95,8 @@ class PlantCore {
   bool fresh_since_stop_ = false;
   uint64_t command_seq_ = 0;
   uint64_t command_state_seq_ = 0;
+  int64_t command_time_ns_ = 0;
+  int64_t command_reference_time_ns_ = 0;
   JointVector hold_q_;
   JointVector tau_;
   runtime::RejectionCounters counters_;

@@ -114,6 +114,8 @@ runtime::TickStatus PlantNode::tick(const runtime::Tick& tick) {
   log_->push_int(static_cast<int64_t>(core_->mode()));
   log_->push_int(static_cast<int64_t>(core_->command_sequence()));
   log_->push_int(static_cast<int64_t>(core_->command_state_sequence()));
+  log_->push_int(core_->command_time_ns());
+  log_->push_int(core_->command_reference_time_ns());
   log_->push_all(core_->q());
   log_->push_all(core_->dq());
   log_->push_all(core_->applied_torque());

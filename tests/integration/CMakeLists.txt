@@ -12,6 +12,7 @@ add_executable(teleop_integration_tests
   lockstep_test.cpp
   hosts_test.cpp
   type_evolution_test.cpp
+  realtime_options_test.cpp
   faults_test.cpp
   security_test.cpp
   crash_log_test.cpp

@@ -48,6 +48,25 @@ TEST(Seed002Exp2, MasterAndSlaveTrackWithinOneMillimetreAfterThreeSecondsAtOneKi
     for (const auto& [topic, n] : samples["rejected"].items()) EXPECT_EQ(n, 0) << name << " rejected " << topic;
 }
 
+// In lockstep every sample arrives in simulated time exactly as the phases plan it: the station's
+// sample at 0.6 ms reaches the controller's tick at 1.3 ms, its command the plant's tick at 2.0 ms.
+// So the tick latency measured from the plant's stamps is the budget (docs/summary.md, latency).
+TEST(Seed002Exp2, InLockstepEveryCommandReachesThePlantWithinTheBudgetThePhasesAllow) {
+  const auto run = launch_seed("seed002_exp2");
+  ASSERT_EQ(run.launcher.exit_code, 0) << run.launcher.output;
+  const auto& l = run.summary["latency"]["plant"];
+  ASSERT_TRUE(l["e2e_ms"].is_object()) << l.dump(2);
+  EXPECT_EQ(l["station"], "station");
+  EXPECT_EQ(l["controller"], "controller");
+  EXPECT_NEAR(l["budget_ms"]["e2e"].get<double>(), 1.4, 1e-9) << l.dump(2);
+  EXPECT_GT(l["e2e_ms"]["samples"].get<int>(), 6000) << l.dump(2);
+  EXPECT_NEAR(l["e2e_ms"]["p50"].get<double>(), 1.4, 1e-6) << l.dump(2);
+  EXPECT_NEAR(l["e2e_ms"]["max"].get<double>(), 1.4, 1e-6) << l.dump(2);
+  EXPECT_NEAR(l["reference_hop_ms"]["p50"].get<double>(), 0.7, 1e-6) << l.dump(2);
+  EXPECT_NEAR(l["command_hop_ms"]["p50"].get<double>(), 0.7, 1e-6) << l.dump(2);
+  EXPECT_EQ(l["over_budget_pct"].get<double>(), 0.0) << l.dump(2);
+}
+
 TEST(Seed002Exp1, BothDevicesTrackTheSameCircle) {
   const auto run = launch_seed("seed002_exp1");
   ASSERT_EQ(run.launcher.exit_code, 0) << run.launcher.output;

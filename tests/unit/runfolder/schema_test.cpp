@@ -48,7 +48,7 @@ TEST(RunfolderSchema, EveryLayoutStartsWithTheTickAndHasUniqueNames) {
 
 TEST(RunfolderSchema, ExpandsPerJointPerLinkAndLawColumns) {
   const auto plant = names(columns("plant", 2));
-  EXPECT_EQ(std::vector<std::string>(plant.begin() + 5, plant.begin() + 11),
+  EXPECT_EQ(std::vector<std::string>(plant.begin() + 7, plant.begin() + 13),
             (std::vector<std::string>{"q0", "q1", "dq0", "dq1", "tau0", "tau1"}));
   const auto sf = names(columns("controller", 3, law_columns("state_feedback_integral")));
   EXPECT_EQ(std::vector<std::string>(sf.end() - 4, sf.end()),
@@ -120,7 +120,7 @@ bool declared_path(const std::string& path) {
 }
 
 void paths(const nlohmann::json& j, const std::string& prefix, std::set<std::string>& out) {
-  static const std::set<std::string> by_topic = {"received", "rejected", "links", "rejected_by_reason"};
+  static const std::set<std::string> by_topic = {"received", "rejected", "links", "rejected_by_reason", "inputs"};
   for (const auto& [k, v] : j.items()) {
     std::string key = k;
     if (by_topic.count(prefix)) key = "<topic>";
