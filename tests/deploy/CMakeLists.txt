@@ -15,3 +15,16 @@ set_tests_properties(deploy.Compose PROPERTIES
   FIXTURES_REQUIRED deploy_teleop_launch
   LABELS unit
   TIMEOUT 120)
+
+# deploy/sweep --quick (docs/sweeps.md): a few lockstep points of deploy/sweeps/delay.yaml run for real,
+# the table's shape checked (never its figures' size). The services are built first, as above.
+add_test(NAME deploy.Sweep.build_services
+  COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target teleop_launch teleop_station teleop_plant
+          teleop_controller teleop_delay_estimator)
+set_tests_properties(deploy.Sweep.build_services PROPERTIES FIXTURES_SETUP deploy_sweep_services LABELS bench)
+add_test(NAME deploy.Sweep.Quick COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/sweep_tool/tests/test_smoke.py -v)
+set_tests_properties(deploy.Sweep.Quick PROPERTIES
+  ENVIRONMENT BUILD_DIR=${PROJECT_BINARY_DIR}
+  FIXTURES_REQUIRED deploy_sweep_services
+  LABELS "bench;sweep"
+  TIMEOUT 600)

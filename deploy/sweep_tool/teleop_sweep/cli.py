@@ -1,0 +1,124 @@
+"""The command line of deploy/sweep (its header comment documents the options and the JSON keys)."""
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+from . import plots, progress, rows, runner, spec
+
+
+def parse(argv):
+    p = argparse.ArgumentParser(prog="deploy/sweep", description="Runs a delay sweep (docs/sweeps.md).")
+    p.add_argument("sweep", help="the sweep file, e.g. deploy/sweeps/delay.yaml")
+    p.add_argument("--out", help="output folder (default: sweeps/<sweep name>, or sweeps/<name>-quick)")
+    p.add_argument("--jobs", type=int, help="lockstep points run at a time (default: the file's parallel, 2)")
+    p.add_argument("--quick", action="store_true",
+                   help="the short version: lockstep blocks only, first and last value of each axis, 3 s runs")
+    p.add_argument("--json", help="also write the sweep's JSON document to this file")
+    p.add_argument("--keep-csv", action="store_true", help="keep the services' CSVs in the points' run folders")
+    p.add_argument("--no-progress", action="store_true", help="no progress lines on stderr")
+    args = p.parse_args(argv)
+    if args.jobs is not None and not 1 <= args.jobs <= 64:
+        p.error(f"--jobs: must be in [1, 64] (got {args.jobs})")
+    return args
+
+
+def _fmt(value, digits=3):
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.{digits}g}" if abs(value) < 1e4 else f"{value:.0f}"
+    return str(value)
+
+
+def table(rows_, boundaries, timing, sweep):
+    """The human-readable table: one line per point, then the boundaries and the timing."""
+    lines = []
+    header = (f"{'block':<14} {'controller':<22} {'delay':>7} {'jitter':>7} {'loss':>5} {'qos':<11} {'time':<8} "
+              f"{'slave rms':>9} {'p99':>8} {'max':>8} {'lag rms':>8} {'lag max':>8} {'est err':>7} {'stable':<6}")
+    lines.append(header)
+    lines.append(f"{'':<14} {'':<22} {'[ms]':>7} {'[ms]':>7} {'':>5} {'':<11} {'':<8} "
+                 f"{'[mm]':>9} {'[mm]':>8} {'[mm]':>8} {'[mm]':>8} {'[mm]':>8} {'[ms]':>7}")
+    for r in rows_:
+        time_mode = r["time"] + (f"/{r['hosts']}h" if r["hosts"] else "")
+        lines.append(
+            f"{r['blocks'][:14]:<14} {r['controller']:<22} {1e3 * r['delay_s']:>7g} {1e3 * r['jitter_s']:>7g} "
+            f"{r['loss']:>5g} {r['qos']:<11} {time_mode:<8} {_fmt(r['slave_rms_mm']):>9} {_fmt(r['slave_p99_mm']):>8} "
+            f"{_fmt(r['slave_max_mm']):>8} {_fmt(r['slave_lag_rms_mm']):>8} {_fmt(r['slave_lag_max_mm']):>8} "
+            f"{_fmt(r['estimator_error_ms']):>7} {r['stable']:<6}"
+            + ("" if r["stable"] == "yes" else f"  {r['reason']}"))
+    lines.append("")
+    lines.append(f"where each controller stops being stable (lockstep, stable = lag error max <= "
+                 f"{sweep.stability.max_lag_mm:g} mm, no end-stop hit, no safe stop or fault, <= "
+                 f"{100 * sweep.stability.max_saturated_fraction:g} % saturated commands):")
+    for controller, b in boundaries.items():
+        up_to = "none" if b["stable_up_to_s"] is None else f"{1e3 * b['stable_up_to_s']:g} ms"
+        first = "none" if b["first_unstable_s"] is None else f"{1e3 * b['first_unstable_s']:g} ms"
+        lines.append(f"  {controller:<22} stable up to {up_to:>8}, first unstable at {first:>8} "
+                     f"({b['points']} points, {b['failed_points']} failed)")
+    spots = [r for r in rows_ if r["time"] == "realtime"]
+    if spots:
+        lines.append("")
+        lines.append("real-time spot checks against their lockstep twins (slave lag rms [mm]):")
+        for r in spots:
+            loaded = " (host too loaded: not representative)" if r["host_too_loaded"] else ""
+            lines.append(f"  {r['id']:<60} realtime {_fmt(r['slave_lag_rms_mm']):>8}  lockstep "
+                         f"{_fmt(r['lockstep_slave_lag_rms_mm']):>8}  {r['stable']}{loaded}")
+    failed = sum(1 for r in rows_ if r["status"] != "completed")
+    lines.append("")
+    lines.append(f"timing: {timing['points']} points ({timing['run']} run, {timing['skipped']} taken from the "
+                 f"folder, {failed} failed) in {timing['wall_s']:.1f} s wall; lockstep "
+                 f"{timing.get('lockstep_wall_s', 0):.1f} s with {timing['jobs']} at a time, real time "
+                 f"{timing.get('realtime_wall_s', 0):.1f} s")
+    return "\n".join(lines)
+
+
+def main(repo, argv):
+    args = parse(argv)
+    try:
+        sweep = spec.load(args.sweep, quick=args.quick)
+    except spec.SweepError as e:
+        print(f"sweep: invalid sweep file: {e}", file=sys.stderr)
+        return 2
+    bin_dir = Path(os.environ.get("BUILD_DIR") or (repo / "build")) / "bin"
+    runner.check_binaries(bin_dir, any(p.hosts >= 2 for p, _ in sweep.points))
+    out = Path(args.out or repo / "sweeps" / (sweep.name + ("-quick" if sweep.quick else "")))
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = args.jobs or sweep.parallel
+    runner.install_exit_handlers()
+    bar = None if args.no_progress else progress.Progress()
+    try:
+        run = runner.Runner(sweep, repo, bin_dir, out, jobs, keep_csv=args.keep_csv, progress=bar)
+        result_rows, timing = run.run()
+    except (runner.variant.VariantError, RuntimeError) as e:
+        print(f"sweep: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("\nsweep: interrupted; the points done so far stay in " + str(out) + " (run again to resume)",
+              file=sys.stderr)
+        return 130
+    timing["jobs"] = jobs
+    delay_blocks = [b.name for b in sweep.blocks if b.varies("delay_s")]
+    bounds = rows.boundaries(result_rows, delay_blocks)
+    figures = plots.draw_all(sweep, result_rows, bounds, out)
+    document = {
+        "sweep": sweep.name, "description": sweep.description, "file": str(Path(args.sweep).resolve()),
+        "base": str(sweep.base), "quick": sweep.quick, "duration_s": sweep.duration_s, "settle_s": sweep.settle_s,
+        "stability": {"max_lag_mm": sweep.stability.max_lag_mm,
+                      "max_saturated_fraction": sweep.stability.max_saturated_fraction},
+        "generated_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "columns": rows.COLUMNS, "rows": result_rows, "boundaries": bounds, "timing": timing,
+        "plots": figures, "out": str(out.resolve()),
+    }
+    rows.write_csv(result_rows, out / "sweep.csv")
+    rows.write_json(document, out / "sweep.json")
+    if args.json:
+        rows.write_json(document, args.json)
+    print(table(result_rows, bounds, timing, sweep))
+    print(f"\ntable: {out / 'sweep.csv'}, {out / 'sweep.json'}; plots: "
+          + ", ".join(str(out / f) for f in figures))
+    if not any(r["status"] == "completed" for r in result_rows):
+        print("sweep: no point completed", file=sys.stderr)
+        return 1
+    return 0
