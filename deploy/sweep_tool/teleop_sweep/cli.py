@@ -70,7 +70,8 @@ def table(rows_, boundaries, timing, sweep):
     lines.append(f"timing: {timing['points']} points ({timing['run']} run, {timing['skipped']} taken from the "
                  f"folder, {failed} failed) in {timing['wall_s']:.1f} s wall; lockstep "
                  f"{timing.get('lockstep_wall_s', 0):.1f} s with {timing['jobs']} at a time, real time "
-                 f"{timing.get('realtime_wall_s', 0):.1f} s")
+                 f"{timing.get('realtime_wall_s', 0):.1f} s; the points' own wall time adds up to "
+                 f"{timing['points_wall_s']:.1f} s")
     return "\n".join(lines)
 
 

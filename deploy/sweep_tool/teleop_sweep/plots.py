@@ -15,9 +15,9 @@ def _rows_of(rows, blocks):
     return [r for r in rows if r["time"] == "lockstep" and set(r["blocks"].split(";")) & names]
 
 
-def _base(rows, varying):
-    """The rows at the first value of every axis but `varying` (and the controller)."""
-    others = [a for a in ("delay_s", "jitter_s", "loss") if a != varying]
+def _base(rows, varying, kept=()):
+    """The rows at the first value of every axis but `varying`, the controller and those `kept` (lines)."""
+    others = [a for a in ("delay_s", "jitter_s", "loss") if a != varying and a not in kept]
     if not rows:
         return []
     key = min(tuple(r[a] for a in others) + (r["qos"] != "best_effort",) for r in rows)
@@ -93,14 +93,15 @@ def stability_map(rows, blocks, boundaries, path, title):
 
 def estimator_against(rows, blocks, axis, path, title):
     """The estimator's error (forward p50 and bound, minus the injected delay) against `axis`."""
-    data = _base(_rows_of(rows, blocks), axis)
+    data = _base(_rows_of(rows, blocks), axis, kept=("delay_s",))
     if not data:
         return False
     scale, xlabel = (1e3, "jitter [ms] (standard deviation or half-width)") if axis == "jitter_s" \
         else (1.0, "loss probability")
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharex=True)
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.8), sharex=True)
     for ax, key, label in ((axes[0], "estimator_error_ms", "estimator p50 - injected delay [ms]"),
-                           (axes[1], "estimator_bound_error_ms", "estimator bound - injected delay [ms]")):
+                           (axes[1], "estimator_bound_error_ms", "estimator bound - injected delay [ms]"),
+                           (axes[2], "estimator_lost_fraction", "probes lost (share of those sent)")):
         for group in sorted({(r["controller"], r["delay_s"]) for r in data}):
             items = sorted((r for r in data if (r["controller"], r["delay_s"]) == group), key=lambda r: r[axis])
             xs = [scale * r[axis] for r in items]

@@ -20,7 +20,7 @@ COLUMNS = [
     "slave_lag_rms_mm", "slave_lag_p99_mm", "slave_lag_max_mm",
     # the command link's delay [ms]: measured by the plant, estimated, and the estimator's errors
     "measured_delay_p50_ms", "estimator_p50_ms", "estimator_bound_ms", "estimator_error_ms",
-    "estimator_bound_error_ms",
+    "estimator_bound_error_ms", "estimator_lost_fraction",
     # what the stability verdict looks at
     "end_stop_hits", "saturated_fraction", "nonfinite_ticks", "safe_stop_entries", "host_too_loaded",
     "stable", "reason",
@@ -80,6 +80,8 @@ def figures(summary):
     for key, value in (("estimator_error_ms", row["estimator_p50_ms"]),
                        ("estimator_bound_error_ms", row["estimator_bound_ms"])):
         row[key] = value - injected if _finite(value) and _finite(injected) else None
+    sent, lost = _get(command, "estimator", "sent"), _get(command, "estimator", "lost")
+    row["estimator_lost_fraction"] = lost / sent if _finite(sent) and sent > 0 and _finite(lost) else None
     row["end_stop_hits"] = plant_loop.get("end_stop_hits")
     row["safe_stop_entries"] = plant_loop.get("safe_stop_entries")
     row["final_mode"] = plant_loop.get("final_mode")

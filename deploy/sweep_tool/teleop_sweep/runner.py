@@ -249,6 +249,8 @@ class Runner:
         timing["run"] = len(todo_lockstep) + len(todo_realtime)
         timing["wall_s"] = time.monotonic() - started
         ordered = [results[p] for p, _ in self.sweep.points]
+        # The points' own wall time, also of those taken from the folder: what the whole sweep costs.
+        timing["points_wall_s"] = sum(r["wall_s"] or 0 for r in ordered)
         self._fill_twins(ordered)
         return ordered, timing
 

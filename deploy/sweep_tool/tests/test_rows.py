@@ -34,7 +34,7 @@ def summary(lag_max=0.4, lag_rms=0.26, end_stops=0, saturated=33, nonfinite=0, s
             "plant:slave/servo_jf": {
                 "service": "plant", "topic": "slave/servo_jf", "injected": {"delay_ms": 500.0},
                 "measured_ms": {"p50": 500.7},
-                "estimator": {"forward_ms": {"p50": estimate}, "one_way_bound_ms": bound}}},
+                "estimator": {"forward_ms": {"p50": estimate}, "one_way_bound_ms": bound, "sent": 1000, "lost": 100}}},
         "loops": {
             "station": {"kind": "station", "robot": "master"},
             "plant": {"kind": "plant", "robot": "slave", "end_stop_hits": end_stops,
@@ -54,6 +54,7 @@ class RowTest(unittest.TestCase):
         self.assertEqual(row["measured_delay_p50_ms"], 500.7)
         self.assertAlmostEqual(row["estimator_error_ms"], 0.2)
         self.assertAlmostEqual(row["estimator_bound_error_ms"], 0.4)
+        self.assertAlmostEqual(row["estimator_lost_fraction"], 0.1)
         self.assertAlmostEqual(row["saturated_fraction"], 0.0033)
         self.assertEqual((row["blocks"], row["status"], row["wall_s"]), ("delay", "completed", 2.5))
         self.assertEqual(row["id"], point().id)
