@@ -52,6 +52,8 @@ def table(rows_, boundaries, timing, sweep):
     lines.append(f"where each controller stops being stable (lockstep, stable = lag error max <= "
                  f"{sweep.stability.max_lag_mm:g} mm, no end-stop hit, no safe stop or fault, <= "
                  f"{100 * sweep.stability.max_saturated_fraction:g} % saturated commands):")
+    if not boundaries:
+        lines.append("  (no lockstep block varies the delay)")
     for controller, b in boundaries.items():
         up_to = "none" if b["stable_up_to_s"] is None else f"{1e3 * b['stable_up_to_s']:g} ms"
         first = "none" if b["first_unstable_s"] is None else f"{1e3 * b['first_unstable_s']:g} ms"
