@@ -79,7 +79,20 @@ def loops_section(j):
                   "loop p99 [us]", "p50 ratio", "p99 ratio", "skipped deadlines", "what the service got"], rows)
 
 
-SECTIONS = {"tick": tick_section, "loops": loops_section}
+def sweep_section(j):
+    def ms(v):
+        return "none" if v is None else f"{v * 1e3:g}"
+    rows = [[c, ms(b.get("stable_up_to_s")), ms(b.get("first_unstable_s")), b.get("points"), b.get("failed_points")]
+            for c, b in j.get("boundaries", {}).items()]
+    t = j.get("timing", {})
+    return (table(["controller", "stable up to [ms]", "first unstable at [ms]", "points", "failed points"], rows) +
+            f"\n\n{t.get('points')} points in {num(t.get('wall_s'), 0)} s wall ({t.get('jobs')} at a time in lockstep; "
+            f"lockstep {num(t.get('lockstep_wall_s'), 0)} s, real-time spot checks {num(t.get('realtime_wall_s'), 0)} s). "
+            f"Stable: {j.get('stability')}; the table of every point is `sweep/sweep.csv` of the run folder "
+            "(docs/sweeps.md).")
+
+
+SECTIONS = {"tick": tick_section, "loops": loops_section, "sweep": sweep_section}
 
 
 def render(bench, plots_dir=None, plots_link=None):
