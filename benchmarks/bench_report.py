@@ -6,6 +6,7 @@ that failed or did not run says so instead of a table.
 """
 import math
 import os
+import re
 
 TITLES = {
     "predictor": "Cost per tick: the predictor",
@@ -92,7 +93,26 @@ def sweep_section(j):
             "(docs/sweeps.md).")
 
 
+ALLOC_LINE = re.compile(r"\[ alloc \] (\S+)\s+(\d+) ticks: (\d+) operator new, (\d+) malloc/calloc/realloc \(([\d.]+) per tick\)")
+
+
+def alloc_section(output):
+    """From the test's printed lines: per node and test, ticks, operator new and C heap calls."""
+    rows, test = [], ""
+    for line in output.splitlines():
+        if line.startswith("[ RUN      ] "):
+            test = line.split(".", 1)[-1]
+        m = ALLOC_LINE.search(line)
+        if m:
+            rows.append([test, m.group(1), m.group(2), m.group(3), m.group(5)])
+    return (table(["test", "node", "ticks", "operator new (ours: must be 0)", "C heap calls per tick (Cyclone's)"], rows) +
+            "\n\nThe test fails on any operator new in a tick. The C heap calls are counted by interposing "
+            "malloc: they are Cyclone DDS's own, inside dds_write (4 per JointState write, "
+            "`NodeAlloc.CycloneWriteAndTakeCHeapUseIsMeasured`), reported, not asserted.")
+
+
 SECTIONS = {"tick": tick_section, "loops": loops_section, "sweep": sweep_section}
+TEXT_SECTIONS = {"alloc": alloc_section}
 
 
 def render(bench, plots_dir=None, plots_link=None):
@@ -120,6 +140,8 @@ def render(bench, plots_dir=None, plots_link=None):
         lines += [f"## {TITLES.get(name, name)}", "", WHAT.get(name, ""), ""]
         if p["exit"] != 0:
             lines += [f"**This part failed** (exit {p['exit']}); its output:", ""]
+        elif name in TEXT_SECTIONS:
+            lines += [TEXT_SECTIONS[name](p["output"]), ""]
         elif name in SECTIONS and "json" in p:
             try:
                 lines += [SECTIONS[name](p["json"]), ""]
