@@ -6,3 +6,7 @@ add_executable(estimator_benchmark estimator_benchmark.cpp)
 target_link_libraries(estimator_benchmark PRIVATE teleop_delay_estimator_core teleop_runtime teleop_dds benchmark::benchmark)
 add_executable(device_benchmark device_benchmark.cpp)
 target_link_libraries(device_benchmark PRIVATE teleop_robots benchmark::benchmark)
+
+# One DDS hop through common/dds, round trip, beside ddsperf's (benchmarks/hop_latency drives both).
+add_executable(hop_benchmark hop_benchmark.cpp)
+target_link_libraries(hop_benchmark PRIVATE teleop_messages teleop_dds)

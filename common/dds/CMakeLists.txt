@@ -24,6 +24,7 @@ add_library(teleop_dds STATIC
   src/qos_cyclone.cpp
   src/entities.cpp
   src/wait.cpp
+  src/serialized_size.cpp
 )
 target_include_directories(teleop_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_dds PUBLIC teleop_dds_policies teleop_dds_env teleop_idl CycloneDDS::ddsc)

@@ -1,0 +1,292 @@
+// One DDS hop of this project's layer, round trip, as ddsperf ping/pong measures Cyclone's own
+// (benchmarks/hop_latency runs both side by side and prints the ratios).
+//
+//   hop_benchmark pong --seconds S [--domain D] [--partition P]
+//       Serves for S seconds (or until SIGTERM/SIGINT): takes each JointState from "hop/ping" the
+//       way a service takes an input (ImpairedReader without impairment, its wait_for_data, the
+//       received-sample check runtime::check_joint_state) and writes it back on "hop/pong".
+//   hop_benchmark ping --seconds S [--rate-hz R] [--warmup-s W] [--domain D] [--partition P]
+//       Writes JointState on "hop/ping" at R Hz (default 1000) for S seconds, after the pong has
+//       matched; takes the replies the same way and records each round trip (steady clock, from
+//       just before the write to just after the reply's check). Prints per second of the run one line in
+//       ddsperf's format ("... size B mean Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N"),
+//       then the exact figures of the whole run after the first W seconds (default 1), and the same
+//       as one JSON line "HOP_RESULT {...}" with keys: samples, sent, rejected, median_us, p99_us,
+//       p999_us, max_us, size_bytes, rate_hz, profile, windows (list of [second, min, p50, p90,
+//       p99, max in us, count] per second of the run, from 1, warm-up included).
+//   hop_benchmark size
+//       Prints the serialised size [bytes] of the JointState sample ping sends (what ddsperf's
+//       "size" must be to move as many bytes).
+//
+// Both sides use the QoS profile "control" (best effort, keep last 1, 10 ms deadline): the profile of
+// the 1 kHz state and command links. The sample is a 7-joint JointState of robot "puppet".
+// Nothing allocates between the first write and the last reply: the round trips go into storage
+// reserved for the whole run.
+#include <signal.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dds/env.hpp"
+#include "dds/impaired_reader.hpp"
+#include "dds/qos_profiles.hpp"
+#include "dds/serialized_size.hpp"
+#include "dds/wait.hpp"
+#include "dds/writer.hpp"
+#include "runtime/messages.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kProfile = "control";
+constexpr const char* kRobot = "puppet";
+constexpr int kJoints = 7;
+constexpr const char* kPingTopic = "hop/ping";
+constexpr const char* kPongTopic = "hop/pong";
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+struct Options {
+  std::string role;
+  double seconds = 5;
+  double rate_hz = 1000;
+  double warmup_s = 1;
+  uint32_t domain = 0;
+  std::string partition = "hop";
+};
+
+[[noreturn]] void usage_error(const std::string& message) {
+  std::fprintf(stderr,
+               "hop_benchmark: %s\nusage: hop_benchmark ping|pong|size [--seconds S] [--rate-hz R] [--warmup-s W] "
+               "[--domain D] [--partition P]\n",
+               message.c_str());
+  std::exit(2);
+}
+
+double positive_number(const std::string& flag, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(v) || v < 0) usage_error(flag + ": expected a number >= 0, got '" + text + "'");
+  return v;
+}
+
+Options parse(int argc, char** argv) {
+  if (argc < 2) usage_error("missing role");
+  Options o;
+  o.role = argv[1];
+  if (o.role != "ping" && o.role != "pong" && o.role != "size") usage_error("unknown role '" + o.role + "'");
+  for (int i = 2; i < argc; i += 2) {
+    const std::string flag = argv[i];
+    if (i + 1 >= argc) usage_error(flag + ": missing value");
+    const std::string value = argv[i + 1];
+    if (flag == "--seconds") o.seconds = positive_number(flag, value);
+    else if (flag == "--rate-hz") o.rate_hz = positive_number(flag, value);
+    else if (flag == "--warmup-s") o.warmup_s = positive_number(flag, value);
+    else if (flag == "--domain") {
+      const double d = positive_number(flag, value);
+      if (d != std::floor(d) || d > 232) usage_error("--domain: expected an integer 0..232, got '" + value + "'");
+      o.domain = static_cast<uint32_t>(d);
+    } else if (flag == "--partition") o.partition = value;
+    else usage_error("unknown option '" + flag + "'");
+  }
+  if (o.rate_hz <= 0) usage_error("--rate-hz must be > 0");
+  return o;
+}
+
+teleop_msg_JointState make_sample() {
+  teleop_msg_JointState s{};
+  teleop::runtime::set_robot_id(s.robot_id, kRobot);
+  s.joint_count = kJoints;
+  for (int i = 0; i < kJoints; ++i) {
+    s.position[i] = 0.1 * i;
+    s.velocity[i] = 0.01 * i;
+    s.effort[i] = 0.5 * i;
+  }
+  return s;
+}
+
+teleop::runtime::JointBounds make_bounds() {
+  teleop::runtime::JointBounds b;
+  b.q_min = teleop::JointVector::Constant(kJoints, -M_PI);
+  b.q_max = teleop::JointVector::Constant(kJoints, M_PI);
+  return b;
+}
+
+/// The endpoints of one side: a writer on `out_topic` and a pass-through ImpairedReader on `in_topic`.
+struct Endpoints {
+  Endpoints(const Options& o, const char* out_topic, const char* in_topic)
+      : participant(o.domain, o.partition),
+        out(participant, out_topic),
+        in(participant, in_topic),
+        writer(participant, out, teleop::dds::qos_profile(kProfile)),
+        reader(participant, in, teleop::dds::qos_profile(kProfile), std::nullopt) {}
+  teleop::dds::Participant participant;
+  teleop::dds::Topic<teleop_msg_JointState> out;
+  teleop::dds::Topic<teleop_msg_JointState> in;
+  teleop::dds::Writer<teleop_msg_JointState> writer;
+  teleop::dds::ImpairedReader<teleop_msg_JointState> reader;
+};
+
+int run_pong(const Options& o) {
+  Endpoints e(o, kPongTopic, kPingTopic);
+  const auto bounds = make_bounds();
+  int64_t answered = 0, rejected = 0;
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
+  while (!g_stop.load(std::memory_order_relaxed) && Clock::now() < end) {
+    if (!e.reader.wait_for_data(std::chrono::milliseconds(100))) continue;
+    e.reader.take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta&) {
+      if (teleop::runtime::check_joint_state(s, kRobot, kJoints, bounds) != teleop::runtime::Rejection::none) {
+        ++rejected;
+        return;
+      }
+      e.writer.write(s);
+      ++answered;
+    });
+  }
+  std::printf("pong: answered %lld, rejected %lld\n", static_cast<long long>(answered), static_cast<long long>(rejected));
+  return rejected == 0 ? 0 : 1;
+}
+
+struct RoundTrip {
+  int64_t sent_ns;  // since the start of the run, steady clock
+  int64_t rtt_ns;
+};
+
+/// Nearest-rank percentile of sorted `v` (q in [0, 1]).
+int64_t percentile(const std::vector<int64_t>& sorted, double q) {
+  if (sorted.empty()) return 0;
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
+  return sorted[std::min(sorted.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+double us(int64_t ns) { return static_cast<double>(ns) / 1000.0; }
+
+int run_ping(const Options& o) {
+  Endpoints e(o, kPingTopic, kPongTopic);
+  teleop::dds::MatchWaiter waiter;
+  waiter.add(e.writer).add(e.reader.reader());
+  if (!waiter.wait(std::chrono::seconds(20))) {
+    std::fprintf(stderr, "hop_benchmark ping: no pong within 20 s: %s\n", waiter.describe_unmatched().c_str());
+    return 1;
+  }
+  const auto bounds = make_bounds();
+  teleop_msg_JointState sample = make_sample();
+  const std::size_t size = teleop::dds::serialized_size(e.participant, sample);
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.rate_hz));
+  const auto expected = static_cast<std::size_t>(o.seconds * o.rate_hz) + 16;
+  std::vector<RoundTrip> trips;
+  trips.reserve(expected);
+  int64_t rejected = 0, sent = 0;
+
+  const auto start = Clock::now();
+  const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
+  auto next = start;
+  const auto on_reply = [&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta&) {
+    if (teleop::runtime::check_joint_state(s, kRobot, kJoints, bounds) != teleop::runtime::Rejection::none) {
+      ++rejected;
+      return;
+    }
+    const int64_t now = (Clock::now() - start).count();
+    if (trips.size() < trips.capacity()) trips.push_back(RoundTrip{s.source_time_ns, now - s.source_time_ns});
+  };
+  while (next < end && !g_stop.load(std::memory_order_relaxed)) {
+    sample.sequence_number = static_cast<uint64_t>(sent);
+    sample.source_time_ns = (Clock::now() - start).count();  // the echo carries its own send time
+    e.writer.write(sample);
+    ++sent;
+    next += period;
+    // Take replies until the next write is due (the reply to this ping is usually among them).
+    for (auto left = next - Clock::now(); left.count() > 0; left = next - Clock::now()) {
+      if (e.reader.wait_for_data(left)) e.reader.take_each(on_reply);
+    }
+  }
+  // Replies still in flight.
+  const auto drain_end = Clock::now() + std::chrono::milliseconds(50);
+  while (Clock::now() < drain_end)
+    if (e.reader.wait_for_data(std::chrono::milliseconds(10))) e.reader.take_each(on_reply);
+
+  // Per second of the run (by send time), in ddsperf's line format.
+  const int64_t second = 1'000'000'000;
+  const auto seconds = static_cast<std::size_t>(std::ceil(o.seconds));
+  std::vector<std::vector<int64_t>> windows(seconds + 1);
+  std::vector<int64_t> measured;
+  const auto warmup_ns = static_cast<int64_t>(o.warmup_s * 1e9);
+  for (const auto& t : trips) {
+    windows[std::min<std::size_t>(seconds, static_cast<std::size_t>(t.sent_ns / second))].push_back(t.rtt_ns);
+    if (t.sent_ns >= warmup_ns) measured.push_back(t.rtt_ns);
+  }
+  std::string windows_json;
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    auto& w = windows[i];
+    if (w.empty()) continue;
+    std::sort(w.begin(), w.end());
+    double mean = 0;
+    for (const int64_t v : w) mean += us(v) / static_cast<double>(w.size());
+    std::printf("%zu.000 hop size %zu mean %.3fus min %.3fus 50%% %.3fus 90%% %.3fus 99%% %.3fus max %.3fus cnt %zu\n",
+                i + 1, size, mean, us(w.front()), us(percentile(w, 0.5)), us(percentile(w, 0.9)),
+                us(percentile(w, 0.99)), us(w.back()), w.size());
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%s[%zu, %.3f, %.3f, %.3f, %.3f, %.3f, %zu]", windows_json.empty() ? "" : ", ",
+                  i + 1, us(w.front()), us(percentile(w, 0.5)), us(percentile(w, 0.9)), us(percentile(w, 0.99)),
+                  us(w.back()), w.size());
+    windows_json += buf;
+  }
+  std::sort(measured.begin(), measured.end());
+  const double median = us(percentile(measured, 0.5)), p99 = us(percentile(measured, 0.99)),
+               p999 = us(percentile(measured, 0.999)), max = measured.empty() ? 0 : us(measured.back());
+  std::printf("ping: sent %lld, round trips %zu after %.1f s warm-up, rejected %lld; RTT median %.1f us, p99 %.1f us, "
+              "p99.9 %.1f us, max %.1f us (profile %s, %zu-byte JointState, %.0f Hz)\n",
+              static_cast<long long>(sent), measured.size(), o.warmup_s, static_cast<long long>(rejected), median, p99,
+              p999, max, kProfile, size, o.rate_hz);
+  std::printf("HOP_RESULT {\"samples\": %zu, \"sent\": %lld, \"rejected\": %lld, \"median_us\": %.3f, \"p99_us\": %.3f, "
+              "\"p999_us\": %.3f, \"max_us\": %.3f, \"size_bytes\": %zu, \"rate_hz\": %.1f, \"profile\": \"%s\", "
+              "\"windows\": [%s]}\n",
+              measured.size(), static_cast<long long>(sent), static_cast<long long>(rejected), median, p99, p999, max,
+              size, o.rate_hz, kProfile, windows_json.c_str());
+  std::fflush(stdout);
+  if (measured.empty()) {
+    std::fprintf(stderr, "hop_benchmark ping: no round trip completed after the warm-up\n");
+    return 1;
+  }
+  return rejected == 0 ? 0 : 1;
+}
+
+int run_size(const Options& o) {
+  teleop::dds::Participant participant(o.domain, o.partition);
+  std::printf("%zu\n", teleop::dds::serialized_size(participant, make_sample()));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options options = parse(argc, argv);
+  signal(SIGTERM, on_signal);
+  signal(SIGINT, on_signal);
+  try {
+    teleop::dds::use_default_config_if_unset();
+    if (options.role == "pong") return run_pong(options);
+    if (options.role == "ping") return run_ping(options);
+    return run_size(options);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hop_benchmark %s: %s\n", options.role.c_str(), e.what());
+    return 1;
+  }
+}
