@@ -144,29 +144,13 @@ struct Endpoints {
   teleop::dds::ImpairedReader<teleop_msg_JointState> reader;
 };
 
-int run_pong(const Options& o) {
-  Endpoints e(o, kPongTopic, kPingTopic);
-  const auto bounds = make_bounds();
-  int64_t answered = 0, rejected = 0;
-  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
-  while (!g_stop.load(std::memory_order_relaxed) && Clock::now() < end) {
-    if (!e.reader.wait_for_data(std::chrono::milliseconds(100))) continue;
-    e.reader.take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta&) {
-      if (teleop::runtime::check_joint_state(s, kRobot, kJoints, bounds) != teleop::runtime::Rejection::none) {
-        ++rejected;
-        return;
-      }
-      e.writer.write(s);
-      ++answered;
-    });
-  }
-  std::printf("pong: answered %lld, rejected %lld\n", static_cast<long long>(answered), static_cast<long long>(rejected));
-  return rejected == 0 ? 0 : 1;
-}
-
-struct RoundTrip {
-  int64_t sent_ns;  // since the start of the run, steady clock
-  int64_t rtt_ns;
+/// Where one hop's time goes inside pong, per answered sample [ns, steady clock]: from the wait's
+/// return to the sample in hand (dds_take and the copy out of the cache, ImpairedReader
+/// pass-through), the received-sample check, and the reply's write.
+struct HopSteps {
+  int64_t take_ns;
+  int64_t check_ns;
+  int64_t write_ns;
 };
 
 /// Nearest-rank percentile of sorted `v` (q in [0, 1]).
@@ -177,6 +161,57 @@ int64_t percentile(const std::vector<int64_t>& sorted, double q) {
 }
 
 double us(int64_t ns) { return static_cast<double>(ns) / 1000.0; }
+
+/// "median M us, p99 P us" of `v` (sorted here).
+std::string median_p99(std::vector<int64_t> v) {
+  std::sort(v.begin(), v.end());
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "median %.2f us, p99 %.2f us", us(percentile(v, 0.5)), us(percentile(v, 0.99)));
+  return buf;
+}
+
+int run_pong(const Options& o) {
+  Endpoints e(o, kPongTopic, kPingTopic);
+  const auto bounds = make_bounds();
+  int64_t answered = 0, rejected = 0;
+  std::vector<HopSteps> steps;
+  steps.reserve(static_cast<std::size_t>(o.seconds * 2000) + 16);  // up to 2 kHz for the whole run
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
+  while (!g_stop.load(std::memory_order_relaxed) && Clock::now() < end) {
+    if (!e.reader.wait_for_data(std::chrono::milliseconds(100))) continue;
+    auto woke = Clock::now();
+    e.reader.take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta&) {
+      const auto taken = Clock::now();
+      if (teleop::runtime::check_joint_state(s, kRobot, kJoints, bounds) != teleop::runtime::Rejection::none) {
+        ++rejected;
+        return;
+      }
+      const auto checked = Clock::now();
+      e.writer.write(s);
+      const auto written = Clock::now();
+      ++answered;
+      if (steps.size() < steps.capacity())
+        steps.push_back(HopSteps{(taken - woke).count(), (checked - taken).count(), (written - checked).count()});
+      woke = written;  // the next sample of the batch was taken before this one's check
+    });
+  }
+  std::vector<int64_t> take, check, write;
+  for (const auto& st : steps) {
+    take.push_back(st.take_ns);
+    check.push_back(st.check_ns);
+    write.push_back(st.write_ns);
+  }
+  std::printf("pong: answered %lld, rejected %lld; in pong per hop: wake-up to sample in hand (take, copy) %s; "
+              "check %s; reply write %s\n",
+              static_cast<long long>(answered), static_cast<long long>(rejected), median_p99(take).c_str(),
+              median_p99(check).c_str(), median_p99(write).c_str());
+  return rejected == 0 ? 0 : 1;
+}
+
+struct RoundTrip {
+  int64_t sent_ns;  // since the start of the run, steady clock
+  int64_t rtt_ns;
+};
 
 int run_ping(const Options& o) {
   Endpoints e(o, kPingTopic, kPongTopic);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dds/all.hpp"
+#include "dds/serialized_size.hpp"
 #include "dds_fixtures.hpp"
 
 using namespace std::chrono_literals;
@@ -50,4 +51,17 @@ TEST(MessageUtil, SetStringFitsOrThrows) {
   EXPECT_THROW(td::set_string(s.robot_id, std::string(32, 'x')), std::invalid_argument);
   td::set_string(s.robot_id, std::string(31, 'y'));
   EXPECT_EQ(td::get_string(s.robot_id).size(), 31u);
+}
+
+// ---- serialized_size ------------------------------------------------------------------------
+
+// XCDR2 of an @appendable JointState: DHEADER 4 + robot_id (4-byte length + characters + NUL, padded
+// to 4) + sequence_number 8 + source_time_ns 8 + joint_count 1 (padded to 4) + 3 * 7 doubles 168.
+TEST(Entities, SerializedSizeOfJointStateFollowsXcdr2) {
+  td::Participant p(test_domain(), unique_partition());
+  teleop_msg_JointState s{};
+  td::set_string(s.robot_id, "puppet");  // 6 characters + NUL = 7, padded to 8
+  EXPECT_EQ(td::serialized_size(p, s), 4u + (4 + 8) + 8 + 8 + 4 + 168);
+  td::set_string(s.robot_id, "a_much_longer_robot_id");  // 22 + NUL = 23, padded to 24
+  EXPECT_EQ(td::serialized_size(p, s), 4u + (4 + 24) + 8 + 8 + 4 + 168);
 }

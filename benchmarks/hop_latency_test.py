@@ -1,0 +1,48 @@
+#!/usr/bin/env python3
+"""Smoke test of benchmarks/hop_latency: `--quick` (loopback only, no root) runs both sides and writes
+JSON whose figures are finite and positive, with ratios for median, p99 and p99.9. Asserts the shape
+of the result, never a latency: figures of a shared machine are not a test's business."""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+BIN = os.environ.get("HOP_BENCHMARK_BIN", os.path.join(os.path.dirname(HERE), "build", "bin"))
+
+
+class HopLatencyQuick(unittest.TestCase):
+    def test_quick_loopback_writes_finite_positive_figures_for_both_sides(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "hop.json")
+            run = subprocess.run([os.path.join(HERE, "hop_latency"), "--quick", "--json", out, "--bin", BIN],
+                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
+            self.assertEqual(run.returncode, 0, run.stdout)
+            self.assertIn("ratio hop/ddsperf", run.stdout)
+            with open(out) as f:
+                report = json.load(f)
+        self.assertEqual(list(report["paths"]), ["loopback"])
+        self.assertGreater(report["payload_bytes"], 12)  # a JointState, not ddsperf's minimal sample
+        path = report["paths"]["loopback"]
+        for side in ("ddsperf", "hop"):
+            for key in ("median_us", "p99_us", "p999_us", "max_us"):
+                value = path[side][key]
+                self.assertTrue(math.isfinite(value) and value > 0, "%s %s = %r" % (side, key, value))
+            self.assertGreater(path[side]["samples"], 0)
+            self.assertLessEqual(path[side]["median_us"], path[side]["p99_us"])
+        for key in ("median", "p99", "p999"):
+            self.assertTrue(math.isfinite(path["ratio"][key]) and path["ratio"][key] > 0)
+        self.assertEqual(set(path["met"]), {"median", "p99"})
+
+    def test_bad_argument_names_it_and_fails(self):
+        run = subprocess.run([os.path.join(HERE, "hop_latency"), "--paths", "moon", "--bin", BIN],
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=30)
+        self.assertNotEqual(run.returncode, 0)
+        self.assertIn("moon", run.stdout)
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1] + ["-v"])
