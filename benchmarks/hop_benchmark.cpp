@@ -12,16 +12,20 @@
 //       ddsperf's format ("... size B mean Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N"),
 //       then the exact figures of the whole run after the first W seconds (default 1), and the same
 //       as one JSON line "HOP_RESULT {...}" with keys: samples, sent, rejected, median_us, p99_us,
-//       p999_us, max_us, size_bytes, rate_hz, profile, windows (list of [second, min, p50, p90,
+//       p999_us, max_us, size_bytes, rate_hz, profile, plain, windows (list of [second, min, p50, p90,
 //       p99, max in us, count] per second of the run, from 1, warm-up included).
+//   --plain (either role): a diagnostic variant taking from the bare Reader<T> under the
+//       ImpairedReader, without the check: the difference to the default is what the service path
+//       adds on top of the DDS layer's reader.
 //   hop_benchmark size
 //       Prints the serialised size [bytes] of the JointState sample ping sends (what ddsperf's
 //       "size" must be to move as many bytes).
 //
 // Both sides use the QoS profile "control" (best effort, keep last 1, 10 ms deadline): the profile of
 // the 1 kHz state and command links. The sample is a 7-joint JointState of robot "puppet".
-// Nothing allocates between the first write and the last reply: the round trips go into storage
-// reserved for the whole run.
+// This program's code allocates nothing between the first write and the last reply (the round trips
+// go into storage reserved for the whole run); Cyclone's own C-heap use inside write and take is
+// what tests/unit/nodes/node_alloc_test.cpp measures.
 #include <signal.h>
 
 #include <algorithm>
@@ -65,12 +69,15 @@ struct Options {
   double warmup_s = 1;
   uint32_t domain = 0;
   std::string partition = "hop";
+  /// Diagnostic variant: the bare Reader<T> under the ImpairedReader, no received-sample check (what
+  /// the service path costs on top of the DDS layer's own reader).
+  bool plain = false;
 };
 
 [[noreturn]] void usage_error(const std::string& message) {
   std::fprintf(stderr,
                "hop_benchmark: %s\nusage: hop_benchmark ping|pong|size [--seconds S] [--rate-hz R] [--warmup-s W] "
-               "[--domain D] [--partition P]\n",
+               "[--domain D] [--partition P] [--plain]\n",
                message.c_str());
   std::exit(2);
 }
@@ -94,6 +101,11 @@ Options parse(int argc, char** argv) {
   if (o.role != "ping" && o.role != "pong" && o.role != "size") usage_error("unknown role '" + o.role + "'");
   for (int i = 2; i < argc; i += 2) {
     const std::string flag = argv[i];
+    if (flag == "--plain") {
+      o.plain = true;
+      --i;
+      continue;
+    }
     if (i + 1 >= argc) usage_error(flag + ": missing value");
     const std::string value = argv[i + 1];
     if (flag == "--seconds") o.seconds = positive_number(flag, value);
@@ -153,6 +165,30 @@ struct HopSteps {
   int64_t write_ns;
 };
 
+/// Takes the samples waiting for `e` the service way (ImpairedReader pass-through, then
+/// runtime::check_joint_state) or, with --plain, from the bare Reader<T> without the check; calls
+/// `on_taken()` as each sample is in hand and `on_sample(sample)` for each accepted one, and counts
+/// the rejected ones in `rejected`.
+template <class T, class F>
+void take_samples(Endpoints& e, const Options& o, const teleop::runtime::JointBounds& bounds, int64_t& rejected,
+                  T&& on_taken, F&& on_sample) {
+  if (o.plain) {
+    e.reader.reader().take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta&) {
+      on_taken();
+      on_sample(s);
+    });
+    return;
+  }
+  e.reader.take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta&) {
+    on_taken();
+    if (teleop::runtime::check_joint_state(s, kRobot, kJoints, bounds) != teleop::runtime::Rejection::none) {
+      ++rejected;
+      return;
+    }
+    on_sample(s);
+  });
+}
+
 /// Nearest-rank percentile of sorted `v` (q in [0, 1]).
 int64_t percentile(const std::vector<int64_t>& sorted, double q) {
   if (sorted.empty()) return 0;
@@ -180,19 +216,15 @@ int run_pong(const Options& o) {
   while (!g_stop.load(std::memory_order_relaxed) && Clock::now() < end) {
     if (!e.reader.wait_for_data(std::chrono::milliseconds(100))) continue;
     auto woke = Clock::now();
-    e.reader.take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta&) {
-      const auto taken = Clock::now();
-      if (teleop::runtime::check_joint_state(s, kRobot, kJoints, bounds) != teleop::runtime::Rejection::none) {
-        ++rejected;
-        return;
-      }
+    auto taken = woke;
+    take_samples(e, o, bounds, rejected, [&] { taken = Clock::now(); }, [&](const teleop_msg_JointState& s) {
       const auto checked = Clock::now();
       e.writer.write(s);
       const auto written = Clock::now();
       ++answered;
       if (steps.size() < steps.capacity())
         steps.push_back(HopSteps{(taken - woke).count(), (checked - taken).count(), (written - checked).count()});
-      woke = written;  // the next sample of the batch was taken before this one's check
+      woke = written;  // the next sample of the batch was taken before this one's write
     });
   }
   std::vector<int64_t> take, check, write;
@@ -233,14 +265,11 @@ int run_ping(const Options& o) {
   const auto start = Clock::now();
   const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
   auto next = start;
-  const auto on_reply = [&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta&) {
-    if (teleop::runtime::check_joint_state(s, kRobot, kJoints, bounds) != teleop::runtime::Rejection::none) {
-      ++rejected;
-      return;
-    }
+  const auto on_reply = [&](const teleop_msg_JointState& s) {
     const int64_t now = (Clock::now() - start).count();
     if (trips.size() < trips.capacity()) trips.push_back(RoundTrip{s.source_time_ns, now - s.source_time_ns});
   };
+  const auto take_replies = [&] { take_samples(e, o, bounds, rejected, [] {}, on_reply); };
   while (next < end && !g_stop.load(std::memory_order_relaxed)) {
     sample.sequence_number = static_cast<uint64_t>(sent);
     sample.source_time_ns = (Clock::now() - start).count();  // the echo carries its own send time
@@ -249,13 +278,13 @@ int run_ping(const Options& o) {
     next += period;
     // Take replies until the next write is due (the reply to this ping is usually among them).
     for (auto left = next - Clock::now(); left.count() > 0; left = next - Clock::now()) {
-      if (e.reader.wait_for_data(left)) e.reader.take_each(on_reply);
+      if (e.reader.wait_for_data(left)) take_replies();
     }
   }
   // Replies still in flight.
   const auto drain_end = Clock::now() + std::chrono::milliseconds(50);
   while (Clock::now() < drain_end)
-    if (e.reader.wait_for_data(std::chrono::milliseconds(10))) e.reader.take_each(on_reply);
+    if (e.reader.wait_for_data(std::chrono::milliseconds(10))) take_replies();
 
   // Per second of the run (by send time), in ddsperf's line format.
   const int64_t second = 1'000'000'000;
@@ -292,9 +321,9 @@ int run_ping(const Options& o) {
               p999, max, kProfile, size, o.rate_hz);
   std::printf("HOP_RESULT {\"samples\": %zu, \"sent\": %lld, \"rejected\": %lld, \"median_us\": %.3f, \"p99_us\": %.3f, "
               "\"p999_us\": %.3f, \"max_us\": %.3f, \"size_bytes\": %zu, \"rate_hz\": %.1f, \"profile\": \"%s\", "
-              "\"windows\": [%s]}\n",
+              "\"plain\": %s, \"windows\": [%s]}\n",
               measured.size(), static_cast<long long>(sent), static_cast<long long>(rejected), median, p99, p999, max,
-              size, o.rate_hz, kProfile, windows_json.c_str());
+              size, o.rate_hz, kProfile, o.plain ? "true" : "false", windows_json.c_str());
   std::fflush(stdout);
   if (measured.empty()) {
     std::fprintf(stderr, "hop_benchmark ping: no round trip completed after the warm-up\n");
