@@ -12,8 +12,11 @@
 //       ddsperf's format ("... size B mean Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N"),
 //       then the exact figures of the whole run after the first W seconds (default 1), and the same
 //       as one JSON line "HOP_RESULT {...}" with keys: samples, sent, rejected, median_us, p99_us,
-//       p999_us, max_us, size_bytes, rate_hz, profile, plain, windows (list of [second, min, p50, p90,
+//       p999_us, max_us, size_bytes, rate_hz, profile, plain, listener, windows (list of [second, min, p50, p90,
 //       p99, max in us, count] per second of the run, from 1, warm-up included).
+//   --listener (either role): take each sample in a listener on Cyclone's receive thread
+//       (Reader::on_data_available) instead of a thread waking from wait_for_data(), as ddsperf's
+//       default "listener" mode does.
 //   --plain (either role): a diagnostic variant taking from the bare Reader<T> under the
 //       ImpairedReader, without the check: the difference to the default is what the service path
 //       adds on top of the DDS layer's reader.
@@ -22,7 +25,7 @@
 //       "size" must be to move as many bytes).
 //
 // Both sides use the QoS profile "control" (best effort, keep last 1, 10 ms deadline): the profile of
-// the 1 kHz state and command links. The sample is a 7-joint JointState of robot "puppet".
+// the 1 kHz state and command links (--profile NAME for another of qos_profiles.hpp). The sample is a 7-joint JointState of robot "puppet".
 // This program's code allocates nothing between the first write and the last reply (the round trips
 // go into storage reserved for the whole run); Cyclone's own C-heap use inside write and take is
 // what tests/unit/nodes/node_alloc_test.cpp measures.
@@ -39,6 +42,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "dds/env.hpp"
@@ -53,7 +57,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr const char* kProfile = "control";
 constexpr const char* kRobot = "puppet";
 constexpr int kJoints = 7;
 constexpr const char* kPingTopic = "hop/ping";
@@ -72,12 +75,17 @@ struct Options {
   /// Diagnostic variant: the bare Reader<T> under the ImpairedReader, no received-sample check (what
   /// the service path costs on top of the DDS layer's own reader).
   bool plain = false;
+  /// Handle each sample in a listener on Cyclone's receive thread (Reader::on_data_available)
+  /// instead of a thread waking from wait_for_data().
+  bool listener = false;
+  /// QoS profile of both topics (qos_profiles.hpp); "control" is the 1 kHz links' profile.
+  std::string profile = "control";
 };
 
 [[noreturn]] void usage_error(const std::string& message) {
   std::fprintf(stderr,
                "hop_benchmark: %s\nusage: hop_benchmark ping|pong|size [--seconds S] [--rate-hz R] [--warmup-s W] "
-               "[--domain D] [--partition P] [--plain]\n",
+               "[--domain D] [--partition P] [--profile NAME] [--plain] [--listener]\n",
                message.c_str());
   std::exit(2);
 }
@@ -101,8 +109,8 @@ Options parse(int argc, char** argv) {
   if (o.role != "ping" && o.role != "pong" && o.role != "size") usage_error("unknown role '" + o.role + "'");
   for (int i = 2; i < argc; i += 2) {
     const std::string flag = argv[i];
-    if (flag == "--plain") {
-      o.plain = true;
+    if (flag == "--plain" || flag == "--listener") {
+      (flag == "--plain" ? o.plain : o.listener) = true;
       --i;
       continue;
     }
@@ -116,6 +124,7 @@ Options parse(int argc, char** argv) {
       if (d != std::floor(d) || d > 232) usage_error("--domain: expected an integer 0..232, got '" + value + "'");
       o.domain = static_cast<uint32_t>(d);
     } else if (flag == "--partition") o.partition = value;
+    else if (flag == "--profile") o.profile = value;
     else usage_error("unknown option '" + flag + "'");
   }
   if (o.rate_hz <= 0) usage_error("--rate-hz must be > 0");
@@ -147,8 +156,8 @@ struct Endpoints {
       : participant(o.domain, o.partition),
         out(participant, out_topic),
         in(participant, in_topic),
-        writer(participant, out, teleop::dds::qos_profile(kProfile)),
-        reader(participant, in, teleop::dds::qos_profile(kProfile), std::nullopt) {}
+        writer(participant, out, teleop::dds::qos_profile(o.profile)),
+        reader(participant, in, teleop::dds::qos_profile(o.profile), std::nullopt) {}
   teleop::dds::Participant participant;
   teleop::dds::Topic<teleop_msg_JointState> out;
   teleop::dds::Topic<teleop_msg_JointState> in;
@@ -212,10 +221,7 @@ int run_pong(const Options& o) {
   int64_t answered = 0, rejected = 0;
   std::vector<HopSteps> steps;
   steps.reserve(static_cast<std::size_t>(o.seconds * 2000) + 16);  // up to 2 kHz for the whole run
-  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
-  while (!g_stop.load(std::memory_order_relaxed) && Clock::now() < end) {
-    if (!e.reader.wait_for_data(std::chrono::milliseconds(100))) continue;
-    auto woke = Clock::now();
+  const auto answer = [&](Clock::time_point woke) {
     auto taken = woke;
     take_samples(e, o, bounds, rejected, [&] { taken = Clock::now(); }, [&](const teleop_msg_JointState& s) {
       const auto checked = Clock::now();
@@ -226,6 +232,16 @@ int run_pong(const Options& o) {
         steps.push_back(HopSteps{(taken - woke).count(), (checked - taken).count(), (written - checked).count()});
       woke = written;  // the next sample of the batch was taken before this one's write
     });
+  };
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
+  if (o.listener) {
+    // Answered on Cyclone's receive thread; this one only waits for the end.
+    e.reader.on_data_available([&] { answer(Clock::now()); });
+    while (!g_stop.load(std::memory_order_relaxed) && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    e.reader.clear_data_available();
+  }
+  while (!o.listener && !g_stop.load(std::memory_order_relaxed) && Clock::now() < end) {
+    if (e.reader.wait_for_data(std::chrono::milliseconds(100))) answer(Clock::now());
   }
   std::vector<int64_t> take, check, write;
   for (const auto& st : steps) {
@@ -270,12 +286,19 @@ int run_ping(const Options& o) {
     if (trips.size() < trips.capacity()) trips.push_back(RoundTrip{s.source_time_ns, now - s.source_time_ns});
   };
   const auto take_replies = [&] { take_samples(e, o, bounds, rejected, [] {}, on_reply); };
+  // The replies are taken on Cyclone's receive thread (--listener) or, between the writes, by this
+  // thread waking from wait_for_data().
+  if (o.listener) e.reader.on_data_available(take_replies);
   while (next < end && !g_stop.load(std::memory_order_relaxed)) {
     sample.sequence_number = static_cast<uint64_t>(sent);
     sample.source_time_ns = (Clock::now() - start).count();  // the echo carries its own send time
     e.writer.write(sample);
     ++sent;
     next += period;
+    if (o.listener) {
+      std::this_thread::sleep_until(next);
+      continue;
+    }
     // Take replies until the next write is due (the reply to this ping is usually among them).
     for (auto left = next - Clock::now(); left.count() > 0; left = next - Clock::now()) {
       if (e.reader.wait_for_data(left)) take_replies();
@@ -283,6 +306,10 @@ int run_ping(const Options& o) {
   }
   // Replies still in flight.
   const auto drain_end = Clock::now() + std::chrono::milliseconds(50);
+  if (o.listener) {
+    std::this_thread::sleep_until(drain_end);
+    e.reader.clear_data_available();  // returns after a running call: trips is this thread's again
+  }
   while (Clock::now() < drain_end)
     if (e.reader.wait_for_data(std::chrono::milliseconds(10))) take_replies();
 
@@ -318,12 +345,12 @@ int run_ping(const Options& o) {
   std::printf("ping: sent %lld, round trips %zu after %.1f s warm-up, rejected %lld; RTT median %.1f us, p99 %.1f us, "
               "p99.9 %.1f us, max %.1f us (profile %s, %zu-byte JointState, %.0f Hz)\n",
               static_cast<long long>(sent), measured.size(), o.warmup_s, static_cast<long long>(rejected), median, p99,
-              p999, max, kProfile, size, o.rate_hz);
+              p999, max, o.profile.c_str(), size, o.rate_hz);
   std::printf("HOP_RESULT {\"samples\": %zu, \"sent\": %lld, \"rejected\": %lld, \"median_us\": %.3f, \"p99_us\": %.3f, "
               "\"p999_us\": %.3f, \"max_us\": %.3f, \"size_bytes\": %zu, \"rate_hz\": %.1f, \"profile\": \"%s\", "
-              "\"plain\": %s, \"windows\": [%s]}\n",
+              "\"plain\": %s, \"listener\": %s, \"windows\": [%s]}\n",
               measured.size(), static_cast<long long>(sent), static_cast<long long>(rejected), median, p99, p999, max,
-              size, o.rate_hz, kProfile, o.plain ? "true" : "false", windows_json.c_str());
+              size, o.rate_hz, o.profile.c_str(), o.plain ? "true" : "false", o.listener ? "true" : "false", windows_json.c_str());
   std::fflush(stdout);
   if (measured.empty()) {
     std::fprintf(stderr, "hop_benchmark ping: no round trip completed after the warm-up\n");

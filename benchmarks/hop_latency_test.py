@@ -21,21 +21,26 @@ class HopLatencyQuick(unittest.TestCase):
             run = subprocess.run([os.path.join(HERE, "hop_latency"), "--quick", "--json", out, "--bin", BIN],
                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
             self.assertEqual(run.returncode, 0, run.stdout)
-            self.assertIn("ratio hop/ddsperf", run.stdout)
+            self.assertIn("hop/ddsperf, both waitset", run.stdout)
             with open(out) as f:
                 report = json.load(f)
         self.assertEqual(list(report["paths"]), ["loopback"])
         self.assertGreater(report["payload_bytes"], 12)  # a JointState, not ddsperf's minimal sample
+        self.assertEqual(report["modes"], ["waitset", "listener"])
         path = report["paths"]["loopback"]
-        for side in ("ddsperf", "hop"):
-            for key in ("median_us", "p99_us", "p999_us", "max_us"):
-                value = path[side][key]
-                self.assertTrue(math.isfinite(value) and value > 0, "%s %s = %r" % (side, key, value))
-            self.assertGreater(path[side]["samples"], 0)
-            self.assertLessEqual(path[side]["median_us"], path[side]["p99_us"])
-        for key in ("median", "p99", "p999"):
-            self.assertTrue(math.isfinite(path["ratio"][key]) and path["ratio"][key] > 0)
-        self.assertEqual(set(path["met"]), {"median", "p99"})
+        for mode in ("waitset", "listener"):
+            for side in ("ddsperf", "hop"):
+                figures = path[mode][side]
+                for key in ("median_us", "p99_us", "p999_us", "max_us"):
+                    self.assertTrue(math.isfinite(figures[key]) and figures[key] > 0, "%s %s %s = %r" % (mode, side, key, figures[key]))
+                self.assertGreater(figures["samples"], 0)
+                self.assertLessEqual(figures["median_us"], figures["p99_us"])
+            for key in ("median", "p99", "p999"):
+                self.assertTrue(math.isfinite(path[mode]["ratio"][key]) and path[mode]["ratio"][key] > 0)
+            self.assertEqual(set(path[mode]["met"]), {"median", "p99"})
+            exact = path[mode]["hop"]["exact"]
+            self.assertTrue(all(math.isfinite(exact[k]) and exact[k] > 0 for k in ("median_us", "p99_us", "p999_us")))
+        self.assertEqual(set(path["service_vs_ddsperf_default"]["met"]), {"median", "p99"})
 
     def test_bad_argument_names_it_and_fails(self):
         run = subprocess.run([os.path.join(HERE, "hop_latency"), "--paths", "moon", "--bin", BIN],

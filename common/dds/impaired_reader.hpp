@@ -85,6 +85,14 @@ class ImpairedReader {
     return detail::take_newest(*this, out, meta);
   }
 
+  /// As Reader::on_data_available: `on_data()` runs on Cyclone's receive thread on each arrival
+  /// (typically calling take_each()), instead of a thread waiting in wait_for_data(). With an
+  /// impairment a delayed sample is released only by a later take_each, so this suits a pass-through
+  /// reader (or a loop that also takes at its own times).
+  void on_data_available(std::function<void()> on_data) { reader_.on_data_available(std::move(on_data)); }
+  /// Removes the on_data_available() callback; returns once a running call has returned.
+  void clear_data_available() { reader_.clear_data_available(); }
+
   /// Waits for data in the DDS reader cache (arrival, not release: a delayed sample may still be
   /// in flight in the delay line when this returns false).
   bool wait_for_data(std::chrono::nanoseconds timeout) { return reader_.wait_for_data(timeout); }

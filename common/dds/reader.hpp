@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <utility>
 
 #include "dds/detail/entity.hpp"
@@ -80,6 +82,22 @@ class Reader {
   /// A zero timeout polls.
   bool wait_for_data(std::chrono::nanoseconds timeout) { return core_.wait_for_data(timeout.count()); }
 
+  /// Calls `on_data()` on Cyclone's receive thread each time samples arrive (DATA_AVAILABLE
+  /// listener), instead of a thread waking from wait_for_data(): the lowest latency from arrival to
+  /// handling, one thread wake-up less per hop. `on_data` typically calls take_each(); it then owns
+  /// the reader (no other thread may take), must not block, and delays the delivery of every other
+  /// sample of the participant while it runs. Replaces a previous one. Throws DdsError on failure.
+  void on_data_available(std::function<void()> on_data) {
+    auto fn = std::make_unique<std::function<void()>>(std::move(on_data));
+    core_.set_data_listener([](void* f) { (*static_cast<std::function<void()>*>(f))(); }, fn.get());
+    on_data_ = std::move(fn);
+  }
+  /// Removes the on_data_available() callback; returns once a running call has returned.
+  void clear_data_available() {
+    core_.set_data_listener(nullptr, nullptr);
+    on_data_.reset();
+  }
+
   /// Number of currently matched writers (DDS subscription-matched status, current_count).
   [[nodiscard]] int matched_writers() const { return core_.matched_writers(); }
   /// Blocks (on a waitset, no polling) until at least `min_count` writers are matched or `timeout`
@@ -92,6 +110,7 @@ class Reader {
   [[nodiscard]] dds_entity_t handle() const noexcept { return core_.handle(); }
 
  private:
+  std::unique_ptr<std::function<void()>> on_data_;  // before core_: outlives the reader entity's listener
   detail::ReaderCore core_;
 };
 

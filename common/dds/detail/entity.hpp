@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "dds/ddsc/dds_basic_types.h"  // dds_entity_t (plain typedef; no Cyclone API)
@@ -102,9 +103,19 @@ class ReaderCore {
   bool wait_for_data(int64_t timeout_ns);
   [[nodiscard]] int matched_writers() const;
   bool wait_for_writers(int min_count, int64_t timeout_ns) const;
+  /// Function of a data listener: called with `context` on Cyclone's thread that delivered data.
+  using DataCallback = void (*)(void* context);
+  /// Installs `callback(context)` as the reader's DATA_AVAILABLE listener, or removes it when
+  /// `callback` is null; removing waits until a running call returns.
+  void set_data_listener(DataCallback callback, void* context);
 
  private:
+  struct DataListener {
+    DataCallback callback;
+    void* context;
+  };
   std::string topic_name_;
+  std::unique_ptr<DataListener> listener_;  // Cyclone's listener argument: a stable address across moves
   Handle reader_;
   Handle read_condition_;
   Handle waitset_;  // declared last: detached and deleted first

@@ -133,6 +133,33 @@ bool ReaderCore::wait_for_data(int64_t timeout_ns) {
   return rc > 0;
 }
 
+void ReaderCore::set_data_listener(DataCallback callback, void* context) {
+  if (callback == nullptr) {
+    // Returns once no listener call is in progress, so the target may be released afterwards.
+    check(dds_set_listener(reader_.get(), nullptr), "dds_set_listener(remove, reader of " + in_quotes(topic_name_) + ")");
+    check(dds_set_status_mask(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS),
+          "dds_set_status_mask(reader of " + in_quotes(topic_name_) + ")");
+    listener_.reset();
+    return;
+  }
+  auto target = std::make_unique<DataListener>(DataListener{callback, context});
+  dds_listener_t* listener = dds_create_listener(nullptr);
+  dds_lset_data_available_arg(
+      listener, [](dds_entity_t, void* arg) {
+        const auto* l = static_cast<const DataListener*>(arg);
+        l->callback(l->context);
+      },
+      target.get(), /*reset_on_invoke=*/true);
+  const dds_return_t rc = dds_set_listener(reader_.get(), listener);
+  dds_delete_listener(listener);
+  check(rc, "dds_set_listener(data available, reader of " + in_quotes(topic_name_) + ")");
+  // Cyclone calls a DATA_AVAILABLE listener only while that status is enabled; the listener resets
+  // it on each call, so the status condition of a match wait does not stay triggered by it.
+  check(dds_set_status_mask(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS | DDS_DATA_AVAILABLE_STATUS),
+        "dds_set_status_mask(reader of " + in_quotes(topic_name_) + ")");
+  listener_ = std::move(target);  // after the swap: the previous target is no longer referenced
+}
+
 int ReaderCore::matched_writers() const {
   dds_subscription_matched_status_t status{};
   const dds_return_t rc = dds_get_subscription_matched_status(reader_.get(), &status);

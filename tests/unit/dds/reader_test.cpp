@@ -1,7 +1,9 @@
 // Reader semantics (take_latest, take_each, wait_for_data) and the allocation-free hot path.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
+#include <mutex>
 #include <cstring>
 #include <string>
 #include <thread>
@@ -109,4 +111,55 @@ TEST(HotPath, WriteTakeLatestAndWaitDoNotAllocate) {
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(got.sequence_number, 100u);
   EXPECT_GT(seen, 0u);
+}
+
+// ---- listener delivery ------------------------------------------------------------------------
+
+/// Sequence numbers taken by an on_data_available callback (which runs on Cyclone's thread).
+struct TakenInCallback {
+  std::mutex mutex;
+  std::vector<uint64_t> sequence_numbers;
+  std::size_t count() {
+    std::lock_guard lock(mutex);
+    return sequence_numbers.size();
+  }
+};
+
+TEST(Reader, OnDataAvailableTakesEachSampleOnArrivalUntilCleared) {
+  td::Participant p(test_domain(), unique_partition());
+  Link<teleop_msg_JointState> link(p, "master/measured_js", "telemetry");
+  TakenInCallback taken;
+  link.reader.on_data_available([&] {
+    link.reader.take_each([&](const teleop_msg_JointState& s, const td::SampleMeta&) {
+      std::lock_guard lock(taken.mutex);
+      taken.sequence_numbers.push_back(s.sequence_number);
+    });
+  });
+  ASSERT_TRUE(link.reader.wait_for_writers(1, kDiscoveryTimeout));
+  for (uint64_t seq = 1; seq <= 5; ++seq) link.writer.write(make_joint_state(seq));
+  ASSERT_TRUE(td::wait_until([&] { return taken.count() == 5; }, 5s)) << "taken: " << taken.count();
+  EXPECT_EQ(taken.sequence_numbers, (std::vector<uint64_t>{1, 2, 3, 4, 5}));
+  EXPECT_FALSE(link.reader.wait_for_data(0ns)) << "the callback took everything";
+
+  link.reader.clear_data_available();
+  link.writer.write(make_joint_state(6));
+  ASSERT_TRUE(link.reader.wait_for_data(5s)) << "without the callback the sample stays in the cache";
+  teleop_msg_JointState got{};
+  ASSERT_TRUE(link.reader.take_latest(got));
+  EXPECT_EQ(got.sequence_number, 6u);
+  EXPECT_EQ(taken.count(), 5u);
+}
+
+TEST(Reader, OnDataAvailableSurvivesMovingTheReader) {
+  td::Participant p(test_domain(), unique_partition());
+  td::Topic<teleop_msg_JointState> t(p, "master/measured_js");
+  td::Writer<teleop_msg_JointState> w(p, t, td::qos_profile("control_reliable"));
+  std::vector<td::Reader<teleop_msg_JointState>> readers;
+  std::atomic<int> calls{0};
+  readers.emplace_back(p, t, td::qos_profile("control_reliable"));
+  readers[0].on_data_available([&] { calls.fetch_add(1); });
+  readers.emplace_back(p, t, td::qos_profile("control_reliable"));  // reallocation moves readers[0]
+  ASSERT_TRUE(w.wait_for_readers(2, kDiscoveryTimeout));
+  w.write(make_joint_state(1));
+  EXPECT_TRUE(td::wait_until([&] { return calls.load() >= 1; }, 5s));
 }
