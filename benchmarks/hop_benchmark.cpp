@@ -277,6 +277,8 @@ int run_ping(const Options& o) {
   std::vector<RoundTrip> trips;
   trips.reserve(expected);
   int64_t rejected = 0, sent = 0;
+  std::vector<int64_t> write_ns;  // how long each ping's write took (part of its round trip)
+  write_ns.reserve(expected);
 
   const auto start = Clock::now();
   const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
@@ -293,6 +295,7 @@ int run_ping(const Options& o) {
     sample.sequence_number = static_cast<uint64_t>(sent);
     sample.source_time_ns = (Clock::now() - start).count();  // the echo carries its own send time
     e.writer.write(sample);
+    if (write_ns.size() < write_ns.capacity()) write_ns.push_back((Clock::now() - start).count() - sample.source_time_ns);
     ++sent;
     next += period;
     if (o.listener) {
@@ -346,6 +349,7 @@ int run_ping(const Options& o) {
               "p99.9 %.1f us, max %.1f us (profile %s, %zu-byte JointState, %.0f Hz)\n",
               static_cast<long long>(sent), measured.size(), o.warmup_s, static_cast<long long>(rejected), median, p99,
               p999, max, o.profile.c_str(), size, o.rate_hz);
+  std::printf("ping: own write %s\n", median_p99(write_ns).c_str());
   std::printf("HOP_RESULT {\"samples\": %zu, \"sent\": %lld, \"rejected\": %lld, \"median_us\": %.3f, \"p99_us\": %.3f, "
               "\"p999_us\": %.3f, \"max_us\": %.3f, \"size_bytes\": %zu, \"rate_hz\": %.1f, \"profile\": \"%s\", "
               "\"plain\": %s, \"listener\": %s, \"windows\": [%s]}\n",
