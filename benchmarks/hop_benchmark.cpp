@@ -165,10 +165,12 @@ struct Endpoints {
   teleop::dds::ImpairedReader<teleop_msg_JointState> reader;
 };
 
-/// Where one hop's time goes inside pong, per answered sample [ns, steady clock]: from the wait's
-/// return to the sample in hand (dds_take and the copy out of the cache, ImpairedReader
+/// Where one hop's time goes inside pong, per answered sample [ns]: ping's write to the sample in
+/// hand (one way; both processes on one host share the run clock, otherwise it includes their
+/// offset), and, on the steady clock, from the wait's return to the sample in hand (dds_take and the copy out of the cache, ImpairedReader
 /// pass-through), the received-sample check, and the reply's write.
 struct HopSteps {
+  int64_t delivery_ns;  // ping's write (source time stamp) to the sample in hand here, run clock
   int64_t take_ns;
   int64_t check_ns;
   int64_t write_ns;
@@ -176,20 +178,20 @@ struct HopSteps {
 
 /// Takes the samples waiting for `e` the service way (ImpairedReader pass-through, then
 /// runtime::check_joint_state) or, with --plain, from the bare Reader<T> without the check; calls
-/// `on_taken()` as each sample is in hand and `on_sample(sample)` for each accepted one, and counts
+/// `on_taken(meta)` as each sample is in hand and `on_sample(sample)` for each accepted one, and counts
 /// the rejected ones in `rejected`.
 template <class T, class F>
 void take_samples(Endpoints& e, const Options& o, const teleop::runtime::JointBounds& bounds, int64_t& rejected,
                   T&& on_taken, F&& on_sample) {
   if (o.plain) {
-    e.reader.reader().take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta&) {
-      on_taken();
+    e.reader.reader().take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta& meta) {
+      on_taken(meta);
       on_sample(s);
     });
     return;
   }
-  e.reader.take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta&) {
-    on_taken();
+  e.reader.take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta& meta) {
+    on_taken(meta);
     if (teleop::runtime::check_joint_state(s, kRobot, kJoints, bounds) != teleop::runtime::Rejection::none) {
       ++rejected;
       return;
@@ -223,13 +225,18 @@ int run_pong(const Options& o) {
   steps.reserve(static_cast<std::size_t>(o.seconds * 2000) + 16);  // up to 2 kHz for the whole run
   const auto answer = [&](Clock::time_point woke) {
     auto taken = woke;
-    take_samples(e, o, bounds, rejected, [&] { taken = Clock::now(); }, [&](const teleop_msg_JointState& s) {
+    int64_t delivery = 0;
+    const auto on_taken = [&](const teleop::dds::SampleMeta& meta) {
+      taken = Clock::now();
+      delivery = meta.take_time_ns - meta.source_timestamp_ns;
+    };
+    take_samples(e, o, bounds, rejected, on_taken, [&](const teleop_msg_JointState& s) {
       const auto checked = Clock::now();
       e.writer.write(s);
       const auto written = Clock::now();
       ++answered;
       if (steps.size() < steps.capacity())
-        steps.push_back(HopSteps{(taken - woke).count(), (checked - taken).count(), (written - checked).count()});
+        steps.push_back(HopSteps{delivery, (taken - woke).count(), (checked - taken).count(), (written - checked).count()});
       woke = written;  // the next sample of the batch was taken before this one's write
     });
   };
@@ -243,15 +250,17 @@ int run_pong(const Options& o) {
   while (!o.listener && !g_stop.load(std::memory_order_relaxed) && Clock::now() < end) {
     if (e.reader.wait_for_data(std::chrono::milliseconds(100))) answer(Clock::now());
   }
-  std::vector<int64_t> take, check, write;
+  std::vector<int64_t> delivery, take, check, write;
   for (const auto& st : steps) {
+    delivery.push_back(st.delivery_ns);
     take.push_back(st.take_ns);
     check.push_back(st.check_ns);
     write.push_back(st.write_ns);
   }
-  std::printf("pong: answered %lld, rejected %lld; in pong per hop: wake-up to sample in hand (take, copy) %s; "
-              "check %s; reply write %s\n",
-              static_cast<long long>(answered), static_cast<long long>(rejected), median_p99(take).c_str(),
+  std::printf("pong: answered %lld, rejected %lld; ping's write to sample in hand %s; in pong per hop: wake-up to "
+              "sample in hand (take, copy) %s; check %s; reply write %s\n",
+              static_cast<long long>(answered), static_cast<long long>(rejected), median_p99(delivery).c_str(),
+              median_p99(take).c_str(),
               median_p99(check).c_str(), median_p99(write).c_str());
   return rejected == 0 ? 0 : 1;
 }
@@ -287,7 +296,7 @@ int run_ping(const Options& o) {
     const int64_t now = (Clock::now() - start).count();
     if (trips.size() < trips.capacity()) trips.push_back(RoundTrip{s.source_time_ns, now - s.source_time_ns});
   };
-  const auto take_replies = [&] { take_samples(e, o, bounds, rejected, [] {}, on_reply); };
+  const auto take_replies = [&] { take_samples(e, o, bounds, rejected, [](const teleop::dds::SampleMeta&) {}, on_reply); };
   // The replies are taken on Cyclone's receive thread (--listener) or, between the writes, by this
   // thread waking from wait_for_data().
   if (o.listener) e.reader.on_data_available(take_replies);
@@ -297,7 +306,10 @@ int run_ping(const Options& o) {
     e.writer.write(sample);
     if (write_ns.size() < write_ns.capacity()) write_ns.push_back((Clock::now() - start).count() - sample.source_time_ns);
     ++sent;
+    // As ddsperf paces its pings: a late write does not bring a burst of catch-up writes (with
+    // listener delivery a burst would queue in the receive sockets and show as latency).
     next += period;
+    if (const auto now = Clock::now(); next < now - period / 2) next = now;
     if (o.listener) {
       std::this_thread::sleep_until(next);
       continue;
