@@ -1,34 +1,38 @@
 // One DDS hop of this project's layer, round trip, as ddsperf ping/pong measures Cyclone's own
 // (benchmarks/hop_latency runs both side by side and prints the ratios).
 //
-//   hop_benchmark pong --seconds S [--domain D] [--partition P]
+//   hop_benchmark pong --seconds S [--domain D] [--partition P] [options]
 //       Serves for S seconds (or until SIGTERM/SIGINT): takes each JointState from "hop/ping" the
 //       way a service takes an input (ImpairedReader without impairment, its wait_for_data, the
-//       received-sample check runtime::check_joint_state) and writes it back on "hop/pong".
-//   hop_benchmark ping --seconds S [--rate-hz R] [--warmup-s W] [--domain D] [--partition P]
-//       Writes JointState on "hop/ping" at R Hz (default 1000) for S seconds, after the pong has
-//       matched; takes the replies the same way and records each round trip (steady clock, from
-//       just before the write to just after the reply's check). Prints per second of the run one line in
-//       ddsperf's format ("... size B mean Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N"),
-//       then the exact figures of the whole run after the first W seconds (default 1), and the same
-//       as one JSON line "HOP_RESULT {...}" with keys: samples, sent, rejected, median_us, p99_us,
-//       p999_us, max_us, size_bytes, rate_hz, profile, plain, listener, windows (list of [second, min, p50, p90,
-//       p99, max in us, count] per second of the run, from 1, warm-up included).
-//   --listener (either role): take each sample in a listener on Cyclone's receive thread
-//       (Reader::on_data_available) instead of a thread waking from wait_for_data(), as ddsperf's
-//       default "listener" mode does.
-//   --plain (either role): a diagnostic variant taking from the bare Reader<T> under the
-//       ImpairedReader, without the check: the difference to the default is what the service path
-//       adds on top of the DDS layer's reader.
+//       received-sample check runtime::check_joint_state) and writes it back on "hop/pong". Prints
+//       at exit where its time went per hop: ping's write to the sample in hand (one way, run
+//       clock), wake-up to sample in hand (take and copy), the check, the reply's write.
+//   hop_benchmark ping --seconds S [--rate-hz R] [--warmup-s W] [--domain D] [--partition P] [options]
+//       Writes JointState on "hop/ping" at R Hz (default 1000; a late write resets the schedule, as
+//       ddsperf's does) for S seconds, after the pong has matched; takes the replies the same way
+//       and records each round trip (steady clock, from just before the write to just after the
+//       reply's check). Prints per second of the run one line in ddsperf's format ("... size B mean
+//       Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N"), then the exact figures of the whole
+//       run after the first W seconds (default 1), how long its own writes took, and the figures as
+//       one JSON line "HOP_RESULT {...}" with keys: samples, sent, rejected, median_us, p99_us,
+//       p999_us, max_us, size_bytes, rate_hz, profile, plain, listener, windows (list of [second,
+//       min, p50, p90, p99, max in us, count] per second of the run, from 1, warm-up included).
 //   hop_benchmark size
 //       Prints the serialised size [bytes] of the JointState sample ping sends (what ddsperf's
 //       "size" must be to move as many bytes).
+// Options of both roles:
+//   --listener  take each sample in a listener on Cyclone's receive thread
+//               (Reader::on_data_available) instead of a thread waking from wait_for_data(), as
+//               ddsperf's default "listener" mode does.
+//   --plain     diagnosis: take from the bare Reader<T> under the ImpairedReader, without the
+//               check; the difference to the default is what the service path adds to the reader.
+//   --profile NAME  QoS profile of both topics (default "control", see below).
 //
-// Both sides use the QoS profile "control" (best effort, keep last 1, 10 ms deadline): the profile of
-// the 1 kHz state and command links (--profile NAME for another of qos_profiles.hpp). The sample is a 7-joint JointState of robot "puppet".
-// This program's code allocates nothing between the first write and the last reply (the round trips
-// go into storage reserved for the whole run); Cyclone's own C-heap use inside write and take is
-// what tests/unit/nodes/node_alloc_test.cpp measures.
+// Both sides use the QoS profile "control" (best effort, keep last 1, 10 ms deadline): the profile
+// of the 1 kHz state and command links. The sample is a 7-joint JointState of robot "puppet".
+// This program's code allocates nothing between the first write and the last reply (the round
+// trips go into storage reserved for the whole run); Cyclone's own C-heap use inside write and
+// take is what tests/unit/nodes/node_alloc_test.cpp measures.
 #include <signal.h>
 
 #include <algorithm>
