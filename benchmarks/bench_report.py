@@ -111,7 +111,32 @@ def alloc_section(output):
             "`NodeAlloc.CycloneWriteAndTakeCHeapUseIsMeasured`), reported, not asserted.")
 
 
-SECTIONS = {"tick": tick_section, "loops": loops_section, "sweep": sweep_section}
+def hop_section(j):
+    rows = []
+    for path, modes in j.get("paths", {}).items():
+        for mode in ("waitset", "listener"):
+            m = modes.get(mode)
+            if not m:
+                continue
+            d, h, r, met = m["ddsperf"], m["hop"], m["ratio"], m["met"]
+            rows.append([path, f"both {mode}", num(d["median_us"], 1), num(h["median_us"], 1), num(d["p99_us"], 0),
+                         num(h["p99_us"], 0), num(d["p999_us"], 0), num(h["p999_us"], 0), num(r["median"]),
+                         num(r["p99"]), num(r["p999"]),
+                         ("met" if met["median"] else "**not met**") + " / " + ("met" if met["p99"] else "**not met**")])
+        sv = modes.get("service_vs_ddsperf_default")
+        if sv:
+            rr, mm = sv["ratio"], sv["met"]
+            rows.append([path, "ours waitset / ddsperf listener", "", "", "", "", "", "", num(rr["median"]),
+                         num(rr["p99"]), num(rr.get("p999")),
+                         ("met" if mm["median"] else "**not met**") + " / " + ("met" if mm["p99"] else "**not met**")])
+    return (f"JointState round trip, {j.get('payload_bytes')} bytes at {j.get('rate_hz')} Hz, profile "
+            f"`{j.get('profile')}`, {j.get('rounds')} rounds of {j.get('seconds')} s per side and mode, "
+            "interleaved. Round trips [us]; ratios ours / ddsperf; targets median <= 1.10x, p99 <= 1.5x.\n\n" +
+            table(["path", "modes", "ddsperf median", "ours median", "ddsperf p99", "ours p99", "ddsperf p99.9",
+                   "ours p99.9", "median ratio", "p99 ratio", "p99.9 ratio", "targets median / p99"], rows))
+
+
+SECTIONS = {"tick": tick_section, "loops": loops_section, "sweep": sweep_section, "hop": hop_section}
 TEXT_SECTIONS = {"alloc": alloc_section}
 
 
