@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -33,12 +34,32 @@ ExitStatus exit_status_of(int status) {
   return es;
 }
 
+/// Reaps child `pid` (blocking unless WNOHANG is in `options`) with its resource usage; returns
+/// waitpid's result (pid, 0 or -1).
+pid_t reap_with_usage(pid_t pid, int options, int& status, struct rusage& usage) {
+  pid_t r;
+  do {
+    r = ::wait4(pid, &status, options, &usage);
+  } while (r < 0 && errno == EINTR);
+  return r;
+}
+
+double seconds_of(const timeval& t) { return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_usec) * 1e-6; }
+
 void close_fd(int& fd) {
   if (fd >= 0) ::close(fd);
   fd = -1;
 }
 
 }  // namespace
+
+ResourceUsage resource_usage_of(const struct rusage& usage, double wall_s) {
+  ResourceUsage u;
+  u.cpu_s = seconds_of(usage.ru_utime) + seconds_of(usage.ru_stime);
+  u.max_rss_kib = usage.ru_maxrss;  // KiB on Linux
+  u.wall_s = wall_s;
+  return u;
+}
 
 std::string ExitStatus::describe() const {
   if (!lost.empty()) return lost;
@@ -194,15 +215,20 @@ void Supervisor::drain(std::size_t i) {
   }
 }
 
+void Supervisor::record_exit(ChildInfo& c, int status, const struct rusage& usage) {
+  c.exit = exit_status_of(status);
+  c.usage = resource_usage_of(usage, std::chrono::duration<double>(std::chrono::steady_clock::now() - c.started).count());
+}
+
 void Supervisor::reap() {
   for (std::size_t i = 0; i < children_.size(); ++i) {
     ChildInfo& c = children_[i];
     if (c.exit) continue;
     int status = 0;
-    const pid_t r = ::waitpid(c.pid, &status, WNOHANG);
-    if (r != c.pid) continue;
+    struct rusage usage {};
+    if (reap_with_usage(c.pid, WNOHANG, status, usage) != c.pid) continue;
     drain(i);  // whatever it printed before exiting (e.g. DONE) is in the pipe
-    c.exit = exit_status_of(status);
+    record_exit(c, status, usage);
   }
 }
 
@@ -282,10 +308,10 @@ void Supervisor::terminate_all(std::chrono::milliseconds grace) {
     ChildInfo& c = children_[i];
     if (c.exit) continue;
     int status = 0;
-    while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
-    }
+    struct rusage usage {};
+    reap_with_usage(c.pid, 0, status, usage);
     drain(i);
-    c.exit = exit_status_of(status);
+    record_exit(c, status, usage);
   }
 }
 

@@ -6,6 +6,7 @@
 /// which forwards it deliberately, and signals reach grandchildren too) and gets
 /// PR_SET_PDEATHSIG(SIGTERM), so it is stopped even if the launcher itself is killed.
 /// No DDS in here. Used by the launcher (its host) and the host agents (theirs).
+#include <sys/resource.h>
 #include <sys/types.h>
 
 #include <chrono>
@@ -49,6 +50,18 @@ struct ExitStatus {
   [[nodiscard]] std::string describe() const;
 };
 
+/// What a child used of its host over its whole life (its own figures, from wait4 when it was reaped).
+struct ResourceUsage {
+  double cpu_s = 0.0;        ///< user + system CPU time [s] (ru_utime + ru_stime)
+  long max_rss_kib = 0;      ///< peak resident set size [KiB] (ru_maxrss)
+  double wall_s = 0.0;       ///< from its start to its exit [s]
+  /// cpu_s / wall_s: the mean number of cores it kept busy (1 = one core all the time); 0 if wall_s <= 0.
+  [[nodiscard]] double cpu_share() const { return wall_s > 0.0 ? cpu_s / wall_s : 0.0; }
+};
+
+/// The usage of a reaped child from its rusage (as wait4 fills it) and its life time [s].
+ResourceUsage resource_usage_of(const struct rusage& usage, double wall_s);
+
 /// What the supervisor knows about one child.
 struct ChildInfo {
   std::string name;
@@ -59,6 +72,9 @@ struct ChildInfo {
   std::optional<std::chrono::steady_clock::time_point> ready_at;  ///< when "READY" was read
   bool done = false;                 ///< "DONE" was read
   std::optional<ExitStatus> exit;    ///< set once reaped
+  /// Set once reaped; a remote child's comes with its agent's exit report (absent if the agent is
+  /// older than this field or its host was lost).
+  std::optional<ResourceUsage> usage;
   bool signalled_by_us = false;      ///< we sent it SIGTERM/SIGKILL
   std::vector<std::string> log_tail; ///< remote children: the last lines of its log, from its agent
   /// A later start of the same service took over (a restart): this entry is history.
@@ -127,6 +143,8 @@ class Supervisor {
   void drain(std::size_t i);
   void handle_line(std::size_t i, const std::string& line);
   void reap();
+  /// Sets a reaped child's exit and usage (`status`, `usage` as wait4 returned them).
+  static void record_exit(ChildInfo& c, int status, const struct rusage& usage);
 
   std::vector<ChildInfo> children_;
   std::vector<Io> io_;

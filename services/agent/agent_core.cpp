@@ -243,13 +243,20 @@ void AgentCore::supervise() {
     Packet e;
     e.kind = Kind::exited;
     e.service = c.name;
-    e.data = json{{"signaled", c.exit->signaled},
-                  {"code", c.exit->code},
-                  {"signal", c.exit->signal},
-                  {"by_agent", c.signalled_by_us},
-                  {"done", c.done},
-                  {"log_tail", process::tail_lines(c.log_file, 12)}}
-                 .dump();
+    json exit_report{{"signaled", c.exit->signaled},
+                     {"code", c.exit->code},
+                     {"signal", c.exit->signal},
+                     {"by_agent", c.signalled_by_us},
+                     {"done", c.done},
+                     {"log_tail", process::tail_lines(c.log_file, 12)}};
+    // What it used of this host (run.services.<s> in summary.json); the supervisor always has it
+    // for a reaped child.
+    if (c.usage) {
+      exit_report["cpu_s"] = c.usage->cpu_s;
+      exit_report["max_rss_kib"] = c.usage->max_rss_kib;
+      exit_report["wall_s"] = c.usage->wall_s;
+    }
+    e.data = exit_report.dump();
     log_ << "teleop_agent[" << opt_.host << "]: " << c.name << " ended: " << c.exit->describe() << std::endl;
     send(std::move(e));
   }

@@ -126,6 +126,10 @@ void RemoteHosts::handle(const agent::Packet& p) {
         c->signalled_by_us = j.value("by_agent", false);
         c->done = c->done || j.value("done", false);
         c->log_tail = j.value("log_tail", std::vector<std::string>{});
+        // An agent built before these figures existed sends none: then the usage stays unknown.
+        if (j.contains("cpu_s") && j.contains("max_rss_kib") && j.contains("wall_s"))
+          c->usage = process::ResourceUsage{j["cpu_s"].get<double>(), j["max_rss_kib"].get<long>(),
+                                            j["wall_s"].get<double>()};
       }
       return;
     case Kind::file:

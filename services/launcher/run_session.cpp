@@ -62,6 +62,24 @@ void print_log_tail(std::ostream& err, const ChildInfo& c, std::size_t n = 12) {
   for (const auto& l : lines) err << "    | " << l << "\n";
 }
 
+/// Per service: start to READY, CPU time and share, peak resident memory ("n/a" when unknown).
+void print_service_usage(std::ostream& out, const std::vector<ChildInfo>& children) {
+  out << "services (start to READY, CPU, peak resident memory):\n" << std::fixed;
+  for (const auto& c : children) {
+    if (c.replaced) continue;
+    out << "  " << std::left << std::setw(16) << c.name << std::right << std::setprecision(2) << " ready ";
+    if (c.ready_at)
+      out << seconds_since(c.started, *c.ready_at) << " s";
+    else
+      out << "n/a";
+    if (c.usage)
+      out << "  cpu " << c.usage->cpu_s << " s (" << std::setprecision(1) << 100.0 * c.usage->cpu_share()
+          << " % of a core)  peak RSS " << static_cast<double>(c.usage->max_rss_kib) / 1024.0 << " MiB\n";
+    else
+      out << "  cpu n/a  peak RSS n/a\n";
+  }
+}
+
 /// One line per second, or a \r-updated line on a terminal.
 class Progress {
  public:
@@ -340,7 +358,7 @@ void RunSession::announce_ready(std::vector<bool>& announced) const {
     announced[i] = true;
     std::ostringstream line;
     line << "  ready " << c.name << " after " << std::fixed << std::setprecision(2)
-         << seconds_since(t_spawn_, *c.ready_at) << " s\n";
+         << seconds_since(c.started, *c.ready_at) << " s\n";
     out_ << line.str() << std::flush;
   }
 }
@@ -510,10 +528,16 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
     if (c.replaced) continue;  // an earlier life of a restarted service: in its restarts below
     summary.run.extra["services"][c.name] = {
         {"pid", c.pid},
-        {"ready_after_s", c.ready_at ? seconds_since(t_spawn_, *c.ready_at) : -1.0},
+        {"ready_after_s", c.ready_at ? nlohmann::json(seconds_since(c.started, *c.ready_at)) : nlohmann::json()},
         {"done", c.done},
         {"exit", c.exit ? c.exit->describe() : "running"},
         {"terminated_by_launcher", c.signalled_by_us}};
+    // Null (unknown) for a service on a lost host or whose agent does not report them.
+    auto& figures = summary.run.extra["services"][c.name];
+    figures["cpu_s"] = c.usage ? nlohmann::json(c.usage->cpu_s) : nlohmann::json();
+    figures["cpu_share"] = c.usage ? nlohmann::json(c.usage->cpu_share()) : nlohmann::json();
+    figures["max_rss_kib"] = c.usage ? nlohmann::json(c.usage->max_rss_kib) : nlohmann::json();
+    figures["wall_s"] = c.usage ? nlohmann::json(c.usage->wall_s) : nlohmann::json();
     if (!c.host.empty() || !host_.empty())
       summary.run.extra["services"][c.name]["host"] = c.host.empty() ? host_ : c.host;
     const auto restarts = restarts_.find(c.name);
@@ -533,6 +557,7 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
     code = code == kExitOk ? kExitFailure : code;
   }
   out_ << "\n" << analysis::format_summary(summary);
+  print_service_usage(out_, sup_.children());
   out_ << "status: " << status << "\nrun folder: " << setup_.run_dir.string() << "\nsummary: "
        << summary_path.string() << "\n"
        << std::flush;

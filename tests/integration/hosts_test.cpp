@@ -118,6 +118,8 @@ class NamespaceHosts : public ::testing::Test {
       EXPECT_TRUE(run.summary["loops"].contains(svc)) << svc;
     }
     EXPECT_EQ(run.summary["loops"]["plant"]["host"], "h3");
+    // The remote services' figures came with their agents' exit reports.
+    EXPECT_EQ(service_usage_problems(run.summary), "");
   }
 
   fs::path dir_;

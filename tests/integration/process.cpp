@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -147,6 +148,19 @@ nlohmann::json control_figures(const nlohmann::json& summary) {
     f["loops"][name] = l;
   }
   return f;
+}
+
+std::string service_usage_problems(const nlohmann::json& summary) {
+  std::string problems;
+  const auto& services = summary["run"]["services"];
+  if (!services.is_object() || services.empty()) return "run.services is empty\n";
+  for (const auto& [name, svc] : services.items())
+    for (const char* key : {"ready_after_s", "cpu_s", "cpu_share", "max_rss_kib", "wall_s"}) {
+      const auto it = svc.find(key);
+      if (it == svc.end() || !it->is_number() || !std::isfinite(it->get<double>()) || it->get<double>() <= 0.0)
+        problems += "run.services." + name + "." + key + " = " + (it == svc.end() ? "(missing)" : it->dump()) + "\n";
+    }
+  return problems;
 }
 
 }  // namespace teleop::itest

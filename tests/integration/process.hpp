@@ -81,4 +81,8 @@ CsvFile read_csv(const std::filesystem::path& file);
 /// where it ran (host, run clock shift): equal for two lockstep runs of one scenario.
 nlohmann::json control_figures(const nlohmann::json& summary);
 
+/// "" if every service of run.services has positive, finite `ready_after_s`, `cpu_s`, `cpu_share`,
+/// `max_rss_kib` and `wall_s`; else one line per figure that is missing or not positive.
+std::string service_usage_problems(const nlohmann::json& summary);
+
 }  // namespace teleop::itest

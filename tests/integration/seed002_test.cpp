@@ -44,6 +44,8 @@ TEST(Seed002Exp2, MasterAndSlaveTrackWithinOneMillimetreAfterThreeSecondsAtOneKi
   EXPECT_EQ(s["tracking"]["slave"]["reference_source"], "controller.ref");
   expect_loops_configured_at_1khz(s, 10.0);
   EXPECT_EQ(s["loops"]["plant"]["safe_stop_entries"], 0) << "the plant fell back to its safe stop during the run";
+  // What each service used of the host and how long it took to be READY (run.services, docs/summary.md).
+  EXPECT_EQ(service_usage_problems(s), "");
   for (const auto& [name, samples] : s["samples"].items())
     for (const auto& [topic, n] : samples["rejected"].items()) EXPECT_EQ(n, 0) << name << " rejected " << topic;
 }

@@ -140,6 +140,13 @@ TEST_F(AgentProtocol, ServicesRunReportTheirEndAndTheirFilesComeBack) {
   EXPECT_TRUE(crash.ready());
   EXPECT_TRUE(crash.exit->signaled);
   EXPECT_EQ(crash.exit->signal, SIGSEGV);
+  // Their usage came with the exit reports (run.services.<s>.cpu_s etc. in summary.json).
+  for (const auto* c : {&run, &crash}) {
+    ASSERT_TRUE(c->usage) << c->name;
+    EXPECT_GT(c->usage->max_rss_kib, 0) << c->name;
+    EXPECT_GT(c->usage->wall_s, 0.0) << c->name;
+    EXPECT_GE(c->usage->cpu_s, 0.0) << c->name;
+  }
   const auto run_dir = tmp_.path() / "launcher_run";
   const auto fetched = remote.fetch(run_dir, 10s);
   ASSERT_EQ(fetched.count("hA"), 1u);

@@ -104,6 +104,51 @@ TEST(Supervisor, UnexecutableProgramThrowsAndLeavesNoChild) {
   EXPECT_TRUE(sup.children().empty());
 }
 
+TEST(Supervisor, ReportsTheCpuTimeAndPeakMemoryOfAReapedChild) {
+  TempDir dir;
+  Supervisor sup;
+  sup.spawn(child(dir, "burn", "burner", 0.3));  // 0.3 s of CPU, 64 MiB touched
+  sup.spawn(child(dir, "run", "sleeper", 0.3));
+  ASSERT_TRUE(sup.wait_all_exited(20s));
+  const auto& burner = sup.children().at(0);
+  ASSERT_TRUE(burner.exit && burner.exit->success()) << read_file(burner.log_file);
+  ASSERT_TRUE(burner.usage);
+  EXPECT_GE(burner.usage->cpu_s, 0.3);
+  EXPECT_GE(burner.usage->max_rss_kib, 64 * 1024);
+  EXPECT_GE(burner.usage->wall_s, burner.usage->cpu_s) << "one thread cannot use more CPU than time passed";
+  EXPECT_GT(burner.usage->cpu_share(), 0.0);
+  // A child that sleeps uses far less CPU than the one that spins for as long.
+  const auto& sleeper = sup.children().at(1);
+  ASSERT_TRUE(sleeper.usage);
+  EXPECT_LT(sleeper.usage->cpu_s, burner.usage->cpu_s);
+  EXPECT_GT(sleeper.usage->max_rss_kib, 0);
+}
+
+TEST(Supervisor, KilledChildrenHaveTheirUsageToo) {
+  TempDir dir;
+  Supervisor sup;
+  sup.spawn(child(dir, "stubborn", "mule"));
+  sup.poll(200ms);
+  sup.terminate_all(100ms);  // SIGTERM ignored: SIGKILL, reaped in the blocking wait
+  const auto& mule = sup.children().at(0);
+  ASSERT_TRUE(mule.usage);
+  EXPECT_GT(mule.usage->max_rss_kib, 0);
+  EXPECT_GT(mule.usage->wall_s, 0.0);
+}
+
+TEST(ResourceUsage, AddsUserAndSystemTimeAndDividesByTheLifeTime) {
+  struct rusage ru {};
+  ru.ru_utime = {1, 250000};  // 1.25 s
+  ru.ru_stime = {0, 500000};  // 0.5 s
+  ru.ru_maxrss = 20480;
+  const auto u = resource_usage_of(ru, 3.5);
+  EXPECT_DOUBLE_EQ(u.cpu_s, 1.75);
+  EXPECT_EQ(u.max_rss_kib, 20480);
+  EXPECT_DOUBLE_EQ(u.wall_s, 3.5);
+  EXPECT_DOUBLE_EQ(u.cpu_share(), 0.5);
+  EXPECT_DOUBLE_EQ(resource_usage_of(ru, 0.0).cpu_share(), 0.0) << "no life time: no share, not infinity";
+}
+
 TEST(Supervisor, TailLines) {
   TempDir dir;
   std::ofstream(dir.path() / "f.log") << "1\n2\n3\n4\n";

@@ -5,12 +5,14 @@
 // SIGTERM ends the work early (logs still written, exit 0). "long": like run with 60 s.
 // "exit3": READY, after SECONDS (0.3) exit 3. "crash": READY, after SECONDS (0.3) SIGSEGV.
 // "never": never READY, complains on stderr, sleeps 60 s. "stubborn": READY, ignores SIGTERM, 60 s.
+// "burn": READY, touches 64 MiB, spins until it has used SECONDS (0.3) of CPU time, exit 0.
 // Fake services also write <DIR>/<NAME>.pid so the tests can check the process is gone.
 #include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -18,6 +20,7 @@
 #include <iostream>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace {
 std::atomic<bool> g_term{false};
@@ -76,6 +79,16 @@ int main(int argc, char** argv) {
     ::signal(SIGSEGV, SIG_DFL);
     ::raise(SIGSEGV);
     return 99;
+  }
+  if (mode == "burn") {
+    std::vector<char> memory(64u << 20);
+    for (std::size_t i = 0; i < memory.size(); i += 4096) memory[i] = 1;  // resident, not just reserved
+    const double cpu_s = seconds >= 0 ? seconds : 0.3;
+    timespec used{};
+    do {
+      ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &used);
+    } while (static_cast<double>(used.tv_sec) + static_cast<double>(used.tv_nsec) * 1e-9 < cpu_s);
+    return memory[4096] == 1 ? 0 : 1;
   }
   if (mode == "stubborn") {
     for (int i = 0; i < 6000; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
