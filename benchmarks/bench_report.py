@@ -136,7 +136,30 @@ def hop_section(j):
                    "ours p99.9", "median ratio", "p99 ratio", "p99.9 ratio", "targets median / p99"], rows))
 
 
-SECTIONS = {"tick": tick_section, "loops": loops_section, "sweep": sweep_section, "hop": hop_section}
+def scale_section(j):
+    rows = []
+    for r in j.get("runs", []):
+        k = r.get("kinds") or {}
+        hops = r.get("hops") or {}
+        e2e = hops.get("station_plant_e2e") or {}
+
+        def kind(name, key, scale=1.0, digits=1):
+            v = (k.get(name) or {}).get(key)
+            return num(v * scale if v is not None else None, digits)
+        rows.append([r["layout"], r["pairs"], r.get("status"), num(e2e.get("p50_ms_median"), 3), num(e2e.get("p99_ms_max"), 3),
+                     num((hops.get("controller_plant") or {}).get("p99_ms_max"), 3),
+                     kind("station", "cpu_share_mean", 100), kind("controller", "cpu_share_mean", 100),
+                     kind("plant", "cpu_share_mean", 100), kind("controller", "max_rss_mib_max"),
+                     num(r.get("ready_after_s_max")), num(r.get("cpu_share_total")), r.get("skipped_deadlines_total"),
+                     {True: "yes", False: "no"}.get(r.get("too_loaded"), "-")])
+    return table(["layout", "pairs", "status", "e2e p50 [ms] (median of pairs)", "e2e p99 [ms] (max of pairs)",
+                  "command hop p99 [ms]", "station CPU [%]", "controller CPU [%]", "plant CPU [%]",
+                  "peak RSS max [MiB]", "READY max [s]", "all services [cores]", "skipped deadlines",
+                  "host too loaded"], rows)
+
+
+SECTIONS = {"tick": tick_section, "loops": loops_section, "sweep": sweep_section, "hop": hop_section,
+            "scale": scale_section}
 TEXT_SECTIONS = {"alloc": alloc_section}
 
 
