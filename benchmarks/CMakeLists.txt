@@ -1,8 +1,21 @@
 # Benchmark programs (Google Benchmark, libbenchmark-dev).
 find_package(benchmark REQUIRED)
 add_executable(predictor_benchmark predictor_benchmark.cpp)
-target_link_libraries(predictor_benchmark PRIVATE teleop_control teleop_robots benchmark::benchmark)
+target_link_libraries(predictor_benchmark PRIVATE teleop_control teleop_robots benchmark::benchmark nlohmann_json::nlohmann_json)
 add_executable(estimator_benchmark estimator_benchmark.cpp)
 target_link_libraries(estimator_benchmark PRIVATE teleop_delay_estimator_core teleop_runtime teleop_dds benchmark::benchmark)
 add_executable(device_benchmark device_benchmark.cpp)
-target_link_libraries(device_benchmark PRIVATE teleop_robots benchmark::benchmark)
+target_link_libraries(device_benchmark PRIVATE teleop_robots benchmark::benchmark nlohmann_json::nlohmann_json)
+
+# Smoke tests of the --quick --json contract (deploy/bench): the JSON has its documented keys and
+# finite positive figures; their size is never asserted.
+find_package(Python3 COMPONENTS Interpreter)
+if(TELEOP_BUILD_TESTS AND Python3_Interpreter_FOUND)
+  foreach(bench predictor device)
+    set(json "${CMAKE_CURRENT_BINARY_DIR}/${bench}_quick.json")
+    add_test(NAME Bench.${bench}_quick_json
+             COMMAND ${CMAKE_COMMAND} -E env
+                     sh -c "\"$<TARGET_FILE:${bench}_benchmark>\" --quick --json \"${json}\" > /dev/null && \"${Python3_EXECUTABLE}\" \"${CMAKE_CURRENT_SOURCE_DIR}/check_bench_json.py\" ${bench} \"${json}\"")
+    set_tests_properties(Bench.${bench}_quick_json PROPERTIES LABELS "benchmark;smoke" TIMEOUT 120)
+  endforeach()
+endif()

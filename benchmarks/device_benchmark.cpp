@@ -1,22 +1,41 @@
-// Cost of one simulated-device period and of the model calls a computed-torque controller makes
-// per tick, against the serial PHANToM Omni as the baseline, in the same invocation:
+// Cost of the simulated plant and of the model calls the control laws make, per robot:
 //
-//   device_step/phantom_omni      SimulatedRobot::step, 1 ms, 1 RK4 substep (the baseline)
-//   device_step/spm4b             Spm4bDevice::step, 1 ms (RK4 + Newton re-solve at every stage and
-//                                 the step, singularity measure by SVD): the 4B-SPM plant's period cost
-//   model_ct/phantom_omni|spm4b   mass_matrix + coriolis_matrix + gravity at a moving posture: the
-//                                 computed-torque controller's model cost per tick
+//   device_step/<robot>   SimulatedDevice::step over one 1 ms plant period exactly as the plant
+//                         service runs it: make_simulated_device with the robot's nominal friction,
+//                         1 RK4 substep (PlantSettings::substeps default), end stops on; for the
+//                         4B-SPM the closed-chain simulator (Newton at every stage, singularity
+//                         measure by SVD and det A sign at every step)
+//   plant_tick/<robot>    the same step plus the state the plant service reads back every period
+//                         (q, dq, tip position and velocity, singularity measure)
+//   model_id/<robot>      inverse_dynamics(q, dq, v): the computed-torque law's model call per tick
+//   model_fd/<robot>      forward_dynamics(q, dq, tau): one RK4 stage of a plant or predictor step
+//   model_matrices/<robot> mass_matrix + coriolis_matrix * dq + gravity (the matrices themselves)
 //
-// Both run near theta = 0 under a small oscillating torque. After Google Benchmark's table the
-// program prints the ratios spm4b / phantom_omni and the share of a 1 ms period.
-// Run: build/bin/device_benchmark [--benchmark_min_time=0.5s]
+// Each runs near the home posture under gravity hold plus a small oscillating torque. The table
+// after Google Benchmark's gives the real-time factor of each plant: simulated time per CPU time,
+// 1 ms / device_step (target: >= 1000, i.e. 1 s of plant in <= 1 ms).
+//
+//   build/bin/device_benchmark [--quick] [--json FILE] [Google Benchmark flags]
+//
+// --quick: min_time 0.02 s (smoke test; figures noisy). Google Benchmark's flags still work.
+// JSON written by --json FILE (times in ns of CPU time per call):
+//   {"plant": {"<robot>": {"step_ns": .., "tick_ns": .., "realtime_factor": ..}, ...},
+//    "model": {"<robot>": {"inverse_dynamics_ns": .., "forward_dynamics_ns": .., "matrices_ns": ..}, ...},
+//    "targets": {"realtime_factor_min": 1000, "<robot>_met": bool, ...},
+//    "quick": bool}
+// <robot> is phantom_premium, phantom_omni, spm4b. Exit status 1 if a benchmark did not run or the
+// JSON file cannot be written, 2 on a bad flag.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
+#include "robots/friction.hpp"
+#include "bench_cli.hpp"
 #include "robots/robot_model.hpp"
 #include "robots/simulated_device.hpp"
 
@@ -24,66 +43,121 @@ namespace {
 
 using teleop::JointVector;
 
-std::map<std::string, double> g_ns;  // benchmark name -> ns per iteration
+constexpr double kPlantPeriodS = 1e-3;  // the plant service at rate_hz 1000
+constexpr int kPlantSubsteps = 1;       // plant::PlantSettings::substeps default (no scenario key)
+const char* const kRobots[] = {"phantom_premium", "phantom_omni", "spm4b"};
 
-JointVector torque(int k, double amplitude) {
+std::map<std::string, double> g_ns;  // benchmark name -> CPU ns per iteration
+
+/// Oscillating torque [N m] that moves each device by about 0.1 rad around home.
+double amplitude(const std::string& robot) { return robot == "spm4b" ? 0.3 : 0.01; }
+
+JointVector torque(int k, double a, const JointVector& hold) {
   JointVector tau(3);
   const double s = std::sin(1e-3 * k);
-  tau << amplitude * s, -amplitude * s, 0.5 * amplitude * s;
-  return tau;
+  tau << a * s, -a * s, 0.5 * a * s;
+  return tau + hold;
 }
 
-void device_step(benchmark::State& state, const char* model_name, double amplitude) {
-  const auto model = teleop::robots::make_robot_model(model_name);
-  auto device = teleop::robots::make_simulated_device(*model, {});
+void device_step(benchmark::State& state, std::string robot, bool read_back) {
+  const auto model = teleop::robots::make_robot_model(robot);
+  auto device = teleop::robots::make_simulated_device(*model, teleop::robots::nominal_friction(robot));
+  const JointVector home = JointVector::Zero(3), hold = model->gravity(home);
+  const double a = amplitude(robot);
   int k = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(device->step(torque(k++, amplitude), 1e-3, 1));
-    if (k % 4000 == 0) device->set_state(JointVector::Zero(3), JointVector::Zero(3));  // stay near home
+    benchmark::DoNotOptimize(device->step(torque(k++, a, hold), kPlantPeriodS, kPlantSubsteps));
+    if (read_back) {
+      benchmark::DoNotOptimize(device->q().sum() + device->dq().sum() + device->tip_position().sum() +
+                               device->tip_velocity().sum() + device->singularity_measure());
+    }
+    if (k % 4000 == 0) device->set_state(home, home);  // stay near home
   }
 }
 
-void model_ct(benchmark::State& state, const char* model_name) {
-  const auto model = teleop::robots::make_robot_model(model_name);
-  JointVector q(3), dq(3);
+enum class ModelCall { inverse_dynamics, forward_dynamics, matrices };
+
+void model_call(benchmark::State& state, std::string robot, ModelCall call) {
+  const auto model = teleop::robots::make_robot_model(robot);
+  JointVector q(3), dq(3), v(3);
+  v << 0.5, -0.3, 0.2;
   int k = 0;
   for (auto _ : state) {
     const double s = 0.2 * std::sin(1e-3 * k++);
     q << s, -s, 0.5 * s;
     dq << 0.2, -0.2, 0.1;
-    benchmark::DoNotOptimize(model->mass_matrix(q).sum() + (model->coriolis_matrix(q, dq) * dq).sum() +
-                             model->gravity(q).sum());
+    switch (call) {
+      case ModelCall::inverse_dynamics: benchmark::DoNotOptimize(model->inverse_dynamics(q, dq, v)); break;
+      case ModelCall::forward_dynamics: benchmark::DoNotOptimize(model->forward_dynamics(q, dq, 1e-2 * v)); break;
+      case ModelCall::matrices:
+        benchmark::DoNotOptimize(model->mass_matrix(q).sum() + (model->coriolis_matrix(q, dq) * dq).sum() +
+                                 model->gravity(q).sum());
+        break;
+    }
   }
 }
 
 class Collect : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const auto& r : runs) g_ns[r.benchmark_name()] = r.GetAdjustedRealTime();
+    for (const auto& r : runs) {
+      if (r.run_type != Run::RT_Iteration) continue;
+      g_ns[r.benchmark_name()] = r.cpu_accumulated_time * 1e9 / static_cast<double>(r.iterations);
+    }
     ConsoleReporter::ReportRuns(runs);
   }
 };
 
+double ns(const std::string& name) {
+  const auto it = g_ns.find(name);
+  return it == g_ns.end() ? NAN : it->second;
+}
+
 }  // namespace
 
-// Torque amplitudes move each device by about 0.1 rad: 0.01 N m on the Omni, 0.3 N m on the 4B-SPM.
-BENCHMARK_CAPTURE(device_step, phantom_omni, "phantom_omni", 0.01);
-BENCHMARK_CAPTURE(device_step, spm4b, "spm4b", 0.3);
-BENCHMARK_CAPTURE(model_ct, phantom_omni, "phantom_omni");
-BENCHMARK_CAPTURE(model_ct, spm4b, "spm4b");
-
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
+  auto cli = teleop::bench::parse_cli(argc, argv, "device_benchmark");
+  if (!cli) return 2;
+  const bool quick = cli->quick;
+  int bench_argc = cli->argc();
+
+  for (const std::string robot : kRobots) {
+    benchmark::RegisterBenchmark(("device_step/" + robot).c_str(), device_step, robot, false);
+    benchmark::RegisterBenchmark(("plant_tick/" + robot).c_str(), device_step, robot, true);
+    benchmark::RegisterBenchmark(("model_id/" + robot).c_str(), model_call, robot, ModelCall::inverse_dynamics);
+    benchmark::RegisterBenchmark(("model_fd/" + robot).c_str(), model_call, robot, ModelCall::forward_dynamics);
+    benchmark::RegisterBenchmark(("model_matrices/" + robot).c_str(), model_call, robot, ModelCall::matrices);
+  }
+  benchmark::Initialize(&bench_argc, cli->args.data());
+  if (benchmark::ReportUnrecognizedArguments(bench_argc, cli->args.data())) return 2;
   Collect reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
-  auto ratio = [](const char* what) {
-    const std::string a = std::string(what) + "/phantom_omni", b = std::string(what) + "/spm4b";
-    if (!g_ns.count(a) || !g_ns.count(b)) return;
-    std::printf("%-12s phantom_omni %9.1f ns  spm4b %9.1f ns  ratio %6.1f  spm4b share of a 1 ms period %5.2f %%\n",
-                what, g_ns[a], g_ns[b], g_ns[b] / g_ns[a], g_ns[b] / 1e6 * 100);
-  };
-  ratio("device_step");
-  ratio("model_ct");
+
+  constexpr double kTargetFactor = 1000.0;
+  nlohmann::json j;
+  j["quick"] = quick;
+  j["targets"]["realtime_factor_min"] = kTargetFactor;
+  std::printf("\nPlant simulation per 1 ms period (CPU time; real-time factor = 1 ms / step, target >= %.0f):\n",
+              kTargetFactor);
+  std::printf("%-16s %12s %12s %10s %8s   %12s %12s %14s\n", "robot", "step [ns]", "tick [ns]", "rt factor", "target",
+              "inv dyn [ns]", "fwd dyn [ns]", "matrices [ns]");
+  for (const std::string robot : kRobots) {
+    const double step = ns("device_step/" + robot), tick = ns("plant_tick/" + robot);
+    const double factor = kPlantPeriodS * 1e9 / step;
+    const double id = ns("model_id/" + robot), fd = ns("model_fd/" + robot), mat = ns("model_matrices/" + robot);
+    std::printf("%-16s %12.1f %12.1f %10.0f %8s   %12.1f %12.1f %14.1f\n", robot.c_str(), step, tick, factor,
+                factor >= kTargetFactor ? "met" : "NOT met", id, fd, mat);
+    if (std::isfinite(step)) {
+      j["plant"][robot] = {{"step_ns", step}, {"tick_ns", tick}, {"realtime_factor", factor}};
+      j["targets"][robot + "_met"] = factor >= kTargetFactor;
+    }
+    if (std::isfinite(id)) j["model"][robot] = {{"inverse_dynamics_ns", id}, {"forward_dynamics_ns", fd}, {"matrices_ns", mat}};
+  }
+  if (!j.contains("plant")) {
+    std::fprintf(stderr, "device_benchmark: no device_step benchmark ran (filter?)\n");
+    return 1;
+  }
+  if (!teleop::bench::write_json(cli->json_path, j, "device_benchmark")) return 1;
   return 0;
 }

@@ -70,8 +70,12 @@ struct PredictorConfig {
   /// f(x, u) = [dq; H^-1 (u - tau_f(dq) - C dq - G)]. Over a long horizon unmodelled friction
   /// dominates the prediction error (docs/predictor.md).
   robots::JointFriction friction;
-  /// forward_amortized: RK4 steps of the background integration per tick, >= 2.
-  int amortized_steps_per_tick = 20;
+  /// forward_amortized: RK4 steps of the background integration per tick, >= 2. A tick costs
+  /// min(steps, n) + 1 RK4 steps; the measurement behind the prediction is up to about
+  /// 2 n / (steps - 1) ticks old. The default 5 makes a tick cost the same at any h >= 5 ms (six RK4
+  /// steps, what the exact forward integration over 5 ms costs); docs/predictor.md has the
+  /// accuracy this trades against a larger budget.
+  int amortized_steps_per_tick = 5;
 };
 
 /// Discrete Krstic predictor around a RobotModel (the controller's model of the plant).
@@ -167,7 +171,7 @@ class KrsticPredictor {
   int last_window_ = 0;
   int64_t resyncs_ = 0, rebuilds_ = 0, clamped_ = 0, held_ = 0, reanchors_ = 0;
   // forward_amortized
-  int steps_per_tick_ = 20;
+  int steps_per_tick_ = 5;
   JointState chain_;       // open-loop prediction for the next tick: RK4(rho_k, u_k)
   bool job_active_ = false;
   JointState job_state_;   // background integration from a measurement ...

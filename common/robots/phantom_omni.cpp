@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "robots/detail/christoffel.hpp"
+#include "robots/detail/phantom_dynamics.hpp"
 #include "robots/detail/planar_ik.hpp"
 
 namespace teleop::robots::phantom_omni {
@@ -80,6 +81,21 @@ double potential_energy(const Parameters& p, const JointVector& q) {
   const double d2 = q(1) - half_pi;
   return p.k8 * std::sin(q(1)) + 0.5 * p.k10 * (d2 * d2 - half_pi * half_pi) +
          p.k9 * (1.0 - std::cos(q(2)));
+}
+
+namespace {
+detail::PhantomDynamicsCoefficients dynamics_coefficients(const Parameters& p) {
+  return {.a0 = p.k1, .a2 = p.k2, .a3 = p.k3, .a4 = p.k4, .a5 = p.k5, .h22 = p.k6, .h33 = p.k7,
+          .g2 = p.k8, .k2 = p.k10, .g3 = p.k9};
+}
+}  // namespace
+
+JointVector forward_dynamics(const Parameters& p, const JointVector& q, const JointVector& dq, const JointVector& tau) {
+  return detail::phantom_forward_dynamics(dynamics_coefficients(p), q, dq, tau);
+}
+
+JointVector inverse_dynamics(const Parameters& p, const JointVector& q, const JointVector& dq, const JointVector& ddq) {
+  return detail::phantom_inverse_dynamics(dynamics_coefficients(p), q, dq, ddq);
 }
 
 JointLimits limits(const Parameters& p) {

@@ -61,6 +61,12 @@ JointMatrix coriolis_matrix(const Parameters& p, const JointVector& q, const Joi
 JointVector gravity(const Parameters& p, const JointVector& q);
 /// U(q) = k8 sin q2 + k10/2 ((q2 - pi/2)^2 - pi^2/4) + k9 (1 - cos q3) [J], zero at q = 0.
 double potential_energy(const Parameters& p, const JointVector& q);
+/// Forward dynamics ddq = H^-1 (tau - C dq - G) [rad/s^2] in closed form
+/// (robots/detail/phantom_dynamics.hpp): the same numbers as the LDLT of mass_matrix against
+/// coriolis_matrix and gravity, to rounding.
+JointVector forward_dynamics(const Parameters& p, const JointVector& q, const JointVector& dq, const JointVector& tau);
+/// Inverse dynamics tau = H ddq + C dq + G [N m] in closed form.
+JointVector inverse_dynamics(const Parameters& p, const JointVector& q, const JointVector& dq, const JointVector& ddq);
 /// Joint and torque limits from the parameters.
 JointLimits limits(const Parameters& p);
 /// Proposed joint friction for simulation (assumed values, docs/models.md).

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "robots/detail/christoffel.hpp"
+#include "robots/detail/phantom_dynamics.hpp"
 #include "robots/detail/planar_ik.hpp"
 
 namespace teleop::robots::phantom_premium {
@@ -30,6 +31,12 @@ InertiaCoefficients inertia_coefficients(const Parameters& p) {
 // U = g (b2 sin q2 + b3 (1 - cos q3)).
 double gravity_b2(const Parameters& p) { return p.L1 * (p.m_a + 0.5 * p.m_c) + p.l_be * p.m_be; }
 double gravity_b3(const Parameters& p) { return 0.5 * p.L2 * p.m_a + p.L3 * p.m_c - p.l_df * p.m_df; }
+
+detail::PhantomDynamicsCoefficients dynamics_coefficients(const Parameters& p) {
+  const auto k = inertia_coefficients(p);
+  return {.a0 = k.a0, .a2 = k.a2, .a3 = k.a3, .a4 = k.a4, .a5 = 0.0, .h22 = k.h22, .h33 = k.h33,
+          .g2 = p.g * gravity_b2(p), .k2 = 0.0, .g3 = p.g * gravity_b3(p)};
+}
 
 }  // namespace
 
@@ -103,6 +110,14 @@ JointVector gravity(const Parameters& p, const JointVector& q) {
 
 double potential_energy(const Parameters& p, const JointVector& q) {
   return p.g * (gravity_b2(p) * std::sin(q(1)) + gravity_b3(p) * (1.0 - std::cos(q(2))));
+}
+
+JointVector forward_dynamics(const Parameters& p, const JointVector& q, const JointVector& dq, const JointVector& tau) {
+  return detail::phantom_forward_dynamics(dynamics_coefficients(p), q, dq, tau);
+}
+
+JointVector inverse_dynamics(const Parameters& p, const JointVector& q, const JointVector& dq, const JointVector& ddq) {
+  return detail::phantom_inverse_dynamics(dynamics_coefficients(p), q, dq, ddq);
 }
 
 JointLimits limits(const Parameters& p) {

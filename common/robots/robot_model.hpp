@@ -56,12 +56,16 @@ class RobotModel {
   /// Joint and torque limits.
   virtual const JointLimits& limits() const = 0;
 
-  /// Forward dynamics ddq = H^-1 (tau - C dq - G) [rad/s^2], solved by LDLT (no inverse formed).
-  JointVector forward_dynamics(const JointVector& q, const JointVector& dq,
-                               const JointVector& tau) const;
-  /// Inverse dynamics tau = H ddq + C dq + G [N m].
-  JointVector inverse_dynamics(const JointVector& q, const JointVector& dq,
-                               const JointVector& ddq) const;
+  /// Forward dynamics ddq = H^-1 (tau - C dq - G) [rad/s^2]. This default forms H, C and G and
+  /// solves by LDLT (no inverse formed); a model overrides it with a cheaper evaluation of the same
+  /// equation (closed form, shared terms), held to this default by the identity tests. It is what
+  /// the plant integrators and the predictor call several times per tick.
+  virtual JointVector forward_dynamics(const JointVector& q, const JointVector& dq,
+                                       const JointVector& tau) const;
+  /// Inverse dynamics tau = H ddq + C dq + G [N m]; default from H, C, G, overridable like
+  /// forward_dynamics().
+  virtual JointVector inverse_dynamics(const JointVector& q, const JointVector& dq,
+                                       const JointVector& ddq) const;
   /// Kinetic energy T = 0.5 dq^T H(q) dq [J].
   double kinetic_energy(const JointVector& q, const JointVector& dq) const;
   /// Total mechanical energy T + U [J].

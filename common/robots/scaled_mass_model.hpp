@@ -33,6 +33,13 @@ class ScaledMassModel final : public RobotModel {
     return s_ * nominal_->coriolis_matrix(q, dq);
   }
   JointVector gravity(const JointVector& q) const override { return s_ * nominal_->gravity(q); }
+  /// (s H)^-1 (tau - s C dq - s G) = H^-1 (tau / s - C dq - G): the nominal model's own evaluation.
+  JointVector forward_dynamics(const JointVector& q, const JointVector& dq, const JointVector& tau) const override {
+    return nominal_->forward_dynamics(q, dq, tau / s_);
+  }
+  JointVector inverse_dynamics(const JointVector& q, const JointVector& dq, const JointVector& ddq) const override {
+    return s_ * nominal_->inverse_dynamics(q, dq, ddq);
+  }
   double potential_energy(const JointVector& q) const override { return s_ * nominal_->potential_energy(q); }
   const JointLimits& limits() const override { return nominal_->limits(); }
 

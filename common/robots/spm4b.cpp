@@ -11,12 +11,9 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-/// Planar point of a leg, u = (u_x along E, u_z along N), and its partial derivatives in (psi, eta).
-struct Planar {
-  double ux, uz;
-  double ux_p, ux_e, uz_p, uz_e;                 // first derivatives
-  double ux_pp, ux_pe, ux_ee, uz_pp, uz_pe, uz_ee;  // second derivatives
-};
+using detail::Legs;
+using detail::LegFrame;
+using detail::Planar;
 
 Planar planar_B(const Parameters& p, double psi) {
   const double s = std::sin(psi), c = std::cos(psi);
@@ -30,12 +27,6 @@ Planar planar_C(const Parameters& p, double psi, double eta) {
           -p.b * c + p.c * s2, p.c * s2, -p.b * s - p.c * c2, -p.c * c2,
           p.b * s + p.c * c2, p.c * c2, p.c * c2, -p.b * c + p.c * s2, p.c * s2, p.c * s2};
 }
-
-/// Leg frame in world coordinates: E = Rz(beta) e_x (motor axis), N = Rz(beta) (0, -s, c)
-/// (leg-plane normal to E), Mv = dN/dtheta = Rz(beta) (0, -c, -s).
-struct LegFrame {
-  Vec3 E, N, Mv;
-};
 
 LegFrame leg_frame(double beta, double theta) {
   const double sb = std::sin(beta), cb = std::cos(beta);
@@ -69,6 +60,77 @@ inline Vec3 C_of(const PointStack& P, int i) { return P.segment<3>(9 + 3 * i); }
 
 double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
+Legs legs_at(const Parameters& p, const Angles& q) {
+  Legs l;
+  for (int i = 0; i < 3; ++i) {
+    l.frame[i] = leg_frame(p.beta[i], q(theta_index(i)));
+    l.B[i] = planar_B(p, q(psi_index(i)));
+    l.C[i] = planar_C(p, q(psi_index(i)), q(eta_index(i)));
+  }
+  return l;
+}
+
+PointStack point_stack(const Legs& l) {
+  PointStack P;
+  for (int i = 0; i < 3; ++i) {
+    P.segment<3>(3 * i) = point(l.frame[i], l.B[i]);
+    P.segment<3>(9 + 3 * i) = point(l.frame[i], l.C[i]);
+  }
+  return P;
+}
+
+PointJacobian point_jacobian(const Legs& l) {
+  PointJacobian J = PointJacobian::Zero();
+  for (int i = 0; i < 3; ++i) {
+    point_columns(l.frame[i], l.B[i], i, 3 * i, J);
+    point_columns(l.frame[i], l.C[i], i, 9 + 3 * i, J);
+  }
+  return J;
+}
+
+PointStack point_bias(const Legs& l, const Angles& dq) {
+  PointStack b;
+  for (int i = 0; i < 3; ++i) {
+    const double dth = dq(theta_index(i)), dp = dq(psi_index(i)), de = dq(eta_index(i));
+    b.segment<3>(3 * i) = point_acc_bias(l.frame[i], l.B[i], dth, dp, de);
+    b.segment<3>(9 + 3 * i) = point_acc_bias(l.frame[i], l.C[i], dth, dp, de);
+  }
+  return b;
+}
+
+Constraints constraints(const Parameters& p, const PointStack& P) {
+  Constraints F;
+  for (int k = 0; k < 3; ++k) {
+    F(k) = (C_of(P, kPairs[k][0]) - C_of(P, kPairs[k][1])).squaredNorm() - p.h * p.h;
+    F(3 + k) = C_of(P, k).squaredNorm() - p.r * p.r;
+  }
+  return F;
+}
+
+ConstraintJacobian constraint_jacobian(const PointStack& P, const PointJacobian& J) {
+  ConstraintJacobian JF;
+  for (int k = 0; k < 3; ++k) {
+    const int i = kPairs[k][0], j = kPairs[k][1];
+    JF.row(k) = 2.0 * (C_of(P, i) - C_of(P, j)).transpose() *
+                (J.block<3, kAngles>(9 + 3 * i, 0) - J.block<3, kAngles>(9 + 3 * j, 0));
+    JF.row(3 + k) = 2.0 * C_of(P, k).transpose() * J.block<3, kAngles>(9 + 3 * k, 0);
+  }
+  return JF;
+}
+
+/// F = |d|^2 - const with d linear in the points: d2F/dt2 = 2 |dd/dt|^2 + 2 d . (J_d ddq + bias_d),
+/// from the points P, their velocities V = J_P dq and their acceleration bias W.
+Constraints constraint_bias(const PointStack& P, const PointStack& V, const PointStack& W) {
+  Constraints g;
+  for (int k = 0; k < 3; ++k) {
+    const int i = kPairs[k][0], j = kPairs[k][1];
+    const Vec3 d = C_of(P, i) - C_of(P, j), v = C_of(V, i) - C_of(V, j), w = C_of(W, i) - C_of(W, j);
+    g(k) = 2.0 * (v.squaredNorm() + d.dot(w));
+    g(3 + k) = 2.0 * (C_of(V, k).squaredNorm() + C_of(P, k).dot(C_of(W, k)));
+  }
+  return g;
+}
+
 }  // namespace
 
 Angles join(const Active& theta, const Passive& x) {
@@ -77,15 +139,7 @@ Angles join(const Active& theta, const Passive& x) {
   return q;
 }
 
-PointStack point_stack(const Parameters& p, const Angles& q) {
-  PointStack P;
-  for (int i = 0; i < 3; ++i) {
-    const LegFrame f = leg_frame(p.beta[i], q(theta_index(i)));
-    P.segment<3>(3 * i) = point(f, planar_B(p, q(psi_index(i))));
-    P.segment<3>(9 + 3 * i) = point(f, planar_C(p, q(psi_index(i)), q(eta_index(i))));
-  }
-  return P;
-}
+PointStack point_stack(const Parameters& p, const Angles& q) { return point_stack(legs_at(p, q)); }
 
 Points positions(const Parameters& p, const Angles& q) {
   const PointStack P = point_stack(p, q);
@@ -97,48 +151,17 @@ Points positions(const Parameters& p, const Angles& q) {
   return out;
 }
 
-PointJacobian point_jacobian(const Parameters& p, const Angles& q) {
-  PointJacobian J = PointJacobian::Zero();
-  for (int i = 0; i < 3; ++i) {
-    const LegFrame f = leg_frame(p.beta[i], q(theta_index(i)));
-    point_columns(f, planar_B(p, q(psi_index(i))), i, 3 * i, J);
-    point_columns(f, planar_C(p, q(psi_index(i)), q(eta_index(i))), i, 9 + 3 * i, J);
-  }
-  return J;
-}
+PointJacobian point_jacobian(const Parameters& p, const Angles& q) { return point_jacobian(legs_at(p, q)); }
 
 PointStack point_bias(const Parameters& p, const Angles& q, const Angles& dq) {
-  PointStack b;
-  for (int i = 0; i < 3; ++i) {
-    const LegFrame f = leg_frame(p.beta[i], q(theta_index(i)));
-    const double dth = dq(theta_index(i)), dp = dq(psi_index(i)), de = dq(eta_index(i));
-    b.segment<3>(3 * i) = point_acc_bias(f, planar_B(p, q(psi_index(i))), dth, dp, de);
-    b.segment<3>(9 + 3 * i) = point_acc_bias(f, planar_C(p, q(psi_index(i)), q(eta_index(i))), dth, dp, de);
-  }
-  return b;
+  return point_bias(legs_at(p, q), dq);
 }
 
-Constraints constraints(const Parameters& p, const Angles& q) {
-  const PointStack P = point_stack(p, q);
-  Constraints F;
-  for (int k = 0; k < 3; ++k) {
-    F(k) = (C_of(P, kPairs[k][0]) - C_of(P, kPairs[k][1])).squaredNorm() - p.h * p.h;
-    F(3 + k) = C_of(P, k).squaredNorm() - p.r * p.r;
-  }
-  return F;
-}
+Constraints constraints(const Parameters& p, const Angles& q) { return constraints(p, point_stack(p, q)); }
 
 ConstraintJacobian constraint_jacobian(const Parameters& p, const Angles& q) {
-  const PointStack P = point_stack(p, q);
-  const PointJacobian J = point_jacobian(p, q);
-  ConstraintJacobian JF;
-  for (int k = 0; k < 3; ++k) {
-    const int i = kPairs[k][0], j = kPairs[k][1];
-    JF.row(k) = 2.0 * (C_of(P, i) - C_of(P, j)).transpose() *
-                (J.block<3, kAngles>(9 + 3 * i, 0) - J.block<3, kAngles>(9 + 3 * j, 0));
-    JF.row(3 + k) = 2.0 * C_of(P, k).transpose() * J.block<3, kAngles>(9 + 3 * k, 0);
-  }
-  return JF;
+  const Legs l = legs_at(p, q);
+  return constraint_jacobian(point_stack(l), point_jacobian(l));
 }
 
 PassiveJacobian passive_jacobian(const Parameters& p, const Angles& q) {
@@ -150,34 +173,27 @@ ActiveJacobian active_jacobian(const Parameters& p, const Angles& q) {
 }
 
 Constraints constraint_bias(const Parameters& p, const Angles& q, const Angles& dq) {
-  // F = |d|^2 - const with d linear in the points: d2F/dt2 = 2 |dd/dt|^2 + 2 d . (J_d ddq + bias_d).
-  const PointStack P = point_stack(p, q);
-  const PointStack V = point_jacobian(p, q) * dq;
-  const PointStack W = point_bias(p, q, dq);
-  Constraints g;
-  for (int k = 0; k < 3; ++k) {
-    const int i = kPairs[k][0], j = kPairs[k][1];
-    const Vec3 d = C_of(P, i) - C_of(P, j), v = C_of(V, i) - C_of(V, j), w = C_of(W, i) - C_of(W, j);
-    g(k) = 2.0 * (v.squaredNorm() + d.dot(w));
-    g(3 + k) = 2.0 * (C_of(V, k).squaredNorm() + C_of(P, k).dot(C_of(W, k)));
-  }
-  return g;
+  const Legs l = legs_at(p, q);
+  return constraint_bias(point_stack(l), point_jacobian(l) * dq, point_bias(l, dq));
 }
 
 PassiveSolution solve_passive(const Parameters& p, const Active& theta, const Passive& guess) {
   PassiveSolution s;
   s.x = guess;
   for (;;) {
-    const Angles q = join(theta, s.x);
-    s.residual = constraints(p, q).cwiseAbs().maxCoeff();
+    // One evaluation of the legs per iteration: F for the residual and the step, A for the step.
+    const Legs l = legs_at(p, join(theta, s.x));
+    const PointStack P = point_stack(l);
+    const Constraints F = constraints(p, P);
+    s.residual = F.cwiseAbs().maxCoeff();
     if (!std::isfinite(s.residual)) return s;
     if (s.residual <= p.newton_tolerance) {
       s.converged = true;
       return s;
     }
     if (s.iterations >= p.newton_max_iterations) return s;
-    const Eigen::PartialPivLU<PassiveJacobian> lu(passive_jacobian(p, q));
-    const Passive dx = lu.solve(constraints(p, q));
+    const Eigen::PartialPivLU<PassiveJacobian> lu(constraint_jacobian(P, point_jacobian(l)).rightCols<kPassive>());
+    const Passive dx = lu.solve(F);
     // A step this large means A is (near) singular here or the guess is far: refusing it keeps
     // the solver on the branch of the guess instead of landing on another assembly mode.
     if (!dx.allFinite() || dx.cwiseAbs().maxCoeff() > p.newton_max_step) return s;
@@ -221,40 +237,33 @@ Eigen::Matrix<double, 18, 3> reduced_point_jacobian(const PointJacobian& J, cons
 }
 }  // namespace
 
-ReducedMatrix reduced_mass_matrix(const Parameters& p, const Angles& q) {
-  const Eigen::Matrix<double, 18, 3> JS = reduced_point_jacobian(point_jacobian(p, q), sensitivity(p, q));
-  return JS.transpose() * JS;
+ReducedDynamics::ReducedDynamics(const Parameters& p, const Angles& q)
+    : legs_(legs_at(p, q)), P_(point_stack(legs_)), J_(point_jacobian(legs_)) {
+  const ConstraintJacobian JF = constraint_jacobian(P_, J_);
+  lu_.compute(JF.rightCols<kPassive>());
+  G_ = -lu_.solve(JF.leftCols<kActive>());
+  JS_ = reduced_point_jacobian(J_, G_);
+  M_ = JS_.transpose() * JS_;
 }
 
-namespace {
-/// M and n together (shares the Jacobians).
-void reduced_model(const Parameters& p, const Angles& q, const Active& dtheta, ReducedMatrix& M, Active& n) {
-  const ConstraintJacobian JF = constraint_jacobian(p, q);
-  const Eigen::PartialPivLU<PassiveJacobian> lu(JF.rightCols<kPassive>());
-  const Sensitivity G = -lu.solve(JF.leftCols<kActive>());
-  const PointJacobian J = point_jacobian(p, q);
-  const Eigen::Matrix<double, 18, 3> JS = reduced_point_jacobian(J, G);
-  const Angles dq = join(dtheta, G * dtheta);
+Active ReducedDynamics::velocity_product(const Active& dtheta) const {
+  const Angles dq = join(dtheta, G_ * dtheta);
+  const PointStack W = point_bias(legs_, dq);
   // ddx = G ddtheta - A^-1 gamma: the second part is what ddtheta does not explain.
-  const Passive s = -lu.solve(constraint_bias(p, q, dq));
-  const PointStack acc_bias = J.rightCols<kPassive>() * s + point_bias(p, q, dq);
-  M = JS.transpose() * JS;
-  n = JS.transpose() * acc_bias;
+  const Passive s = -lu_.solve(constraint_bias(P_, J_ * dq, W));
+  const PointStack acc_bias = J_.rightCols<kPassive>() * s + W;
+  return JS_.transpose() * acc_bias;
 }
-}  // namespace
+
+ReducedMatrix reduced_mass_matrix(const Parameters& p, const Angles& q) { return ReducedDynamics(p, q).mass_matrix(); }
 
 Active velocity_product(const Parameters& p, const Angles& q, const Active& dtheta) {
-  ReducedMatrix M;
-  Active n;
-  reduced_model(p, q, dtheta, M, n);
-  return n;
+  return ReducedDynamics(p, q).velocity_product(dtheta);
 }
 
 Active forward_dynamics(const Parameters& p, const Angles& q, const Active& dtheta, const Active& tau) {
-  ReducedMatrix M;
-  Active n;
-  reduced_model(p, q, dtheta, M, n);
-  return Eigen::LLT<ReducedMatrix>(M).solve(tau - n);
+  const ReducedDynamics rd(p, q);
+  return Eigen::LLT<ReducedMatrix>(rd.mass_matrix()).solve(tau - rd.velocity_product(dtheta));
 }
 
 double kinetic_energy(const Parameters& p, const Angles& q, const Angles& dq) {
@@ -276,20 +285,27 @@ Spm4bSimulator::Spm4bSimulator(const Parameters& p, const Active& theta, const A
   if (!s.converged) throw std::invalid_argument("Spm4bSimulator: start posture does not assemble");
   x_ = s.x;
   residual_ = s.residual;
-  const Angles q = join(theta_, x_);
-  inv_cond_ = spm4b::inverse_condition(p_, q);
+  det_sign_ = measure_posture();
   if (inv_cond_ < p_.singularity_threshold)
     throw std::invalid_argument("Spm4bSimulator: start posture is Type-II singular");
-  det_sign_ = passive_jacobian(p_, q).determinant() > 0.0 ? 1.0 : -1.0;
+}
+
+double Spm4bSimulator::measure_posture() {
+  // One constraint Jacobian and one LU of A serve the singularity measure, the sign of det A and
+  // the sensitivity the next step starts from.
+  const ConstraintJacobian JF = constraint_jacobian(p_, join(theta_, x_));
+  const PassiveJacobian A = JF.rightCols<kPassive>();
+  const Eigen::JacobiSVD<PassiveJacobian> svd(A);
+  inv_cond_ = svd.singularValues()(kPassive - 1) / svd.singularValues()(0);
+  const Eigen::PartialPivLU<PassiveJacobian> lu(A);
+  G_ = -lu.solve(JF.leftCols<kActive>());
+  return lu.determinant() > 0.0 ? 1.0 : -1.0;
 }
 
 Spm4bSimulator::Spm4bSimulator(const Parameters& p, const Active& dtheta)
     : Spm4bSimulator(p, Active::Zero(), dtheta, reference_passive(p)) {}
 
-Angles Spm4bSimulator::dq() const {
-  const Angles q = join(theta_, x_);
-  return join(dtheta_, sensitivity(p_, q) * dtheta_);
-}
+Angles Spm4bSimulator::dq() const { return join(dtheta_, G_ * dtheta_); }
 
 double Spm4bSimulator::kinetic_energy() const { return spm4b::kinetic_energy(p_, q(), dq()); }
 
@@ -308,8 +324,7 @@ StepStatus Spm4bSimulator::step(const Active& tau, double dt) {
 
   // Stage guesses: the current x moved along dx = G dtheta (first-order predictor), so Newton
   // starts within O(dt^2) of the branch it continues.
-  const Sensitivity G = sensitivity(p_, join(theta_, x_));
-  auto guess_at = [&](const Active& th) -> Passive { return x_ + G * (th - theta_); };
+  auto guess_at = [&](const Active& th) -> Passive { return x_ + G_ * (th - theta_); };
 
   Active k1v, k2v, k3v, k4v;  // ddtheta at the stages
   const Active k1x = dtheta_;
@@ -334,9 +349,7 @@ StepStatus Spm4bSimulator::step(const Active& tau, double dt) {
   x_ = s.x;
   residual_ = s.residual;
   time_ += dt;
-  const Angles q = join(theta_, x_);
-  inv_cond_ = spm4b::inverse_condition(p_, q);
-  const double sign = passive_jacobian(p_, q).determinant() > 0.0 ? 1.0 : -1.0;
+  const double sign = measure_posture();
   // A sign change of det A means a step jumped over the singularity between two samples.
   if (inv_cond_ < p_.singularity_threshold || sign != det_sign_) status_ = StepStatus::kTypeIISingularity;
   return status_;

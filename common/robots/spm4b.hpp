@@ -18,6 +18,7 @@
 #include <numbers>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 namespace teleop::robots::spm4b {
 
@@ -57,6 +58,26 @@ struct Parameters {
   /// Type-II singularity flag when sigma_min(A) / sigma_max(A) drops below this [-].
   double singularity_threshold = 1e-3;
 };
+
+namespace detail {
+/// Planar point of a leg, u = (u_x along E, u_z along N), and its partial derivatives in (psi, eta).
+struct Planar {
+  double ux, uz;
+  double ux_p, ux_e, uz_p, uz_e;                    // first derivatives
+  double ux_pp, ux_pe, ux_ee, uz_pp, uz_pe, uz_ee;  // second derivatives
+};
+/// Leg frame in world coordinates: E = Rz(beta) e_x (motor axis), N = Rz(beta) (0, -s, c)
+/// (leg-plane normal to E), Mv = dN/dtheta = Rz(beta) (0, -c, -s).
+struct LegFrame {
+  Eigen::Vector3d E, N, Mv;
+};
+/// The trigonometry of one posture (every leg's frame and planar points with their derivatives),
+/// computed once and shared by the points, their Jacobian and their acceleration bias.
+struct Legs {
+  std::array<LegFrame, 3> frame;
+  std::array<Planar, 3> B, C;
+};
+}  // namespace detail
 
 /// Positions of the B and C joints [m].
 struct Points {
@@ -124,6 +145,30 @@ ReducedMatrix reduced_mass_matrix(const Parameters& p, const Angles& q);
 /// (the part of ddq not produced by ddtheta).
 Active velocity_product(const Parameters& p, const Angles& q, const Active& dtheta);
 
+/// The reduced model's posture terms at one assembled q, computed once (one evaluation of the
+/// legs' trigonometry, one LU of A): M(theta), G, and n(q, dtheta) for any number of velocities
+/// without further trigonometry. The same numbers as reduced_mass_matrix() and
+/// velocity_product(), which use it. Does not allocate.
+class ReducedDynamics {
+ public:
+  ReducedDynamics(const Parameters& p, const Angles& q);
+  /// M(theta) [kg m^2].
+  const ReducedMatrix& mass_matrix() const { return M_; }
+  /// G = -A^-1 Bm [rad/rad].
+  const Sensitivity& sensitivity() const { return G_; }
+  /// n(q, dtheta) [N m] (velocity_product()).
+  Active velocity_product(const Active& dtheta) const;
+
+ private:
+  detail::Legs legs_;
+  PointStack P_;
+  PointJacobian J_;
+  Eigen::PartialPivLU<PassiveJacobian> lu_;
+  Sensitivity G_;
+  Eigen::Matrix<double, 18, 3> JS_;  // J_P S
+  ReducedMatrix M_;
+};
+
 /// ddtheta = M^-1 (tau - n) [rad/s^2] at an assembled q (x must solve F = 0). Does not allocate.
 Active forward_dynamics(const Parameters& p, const Angles& q, const Active& dtheta, const Active& tau);
 
@@ -172,6 +217,8 @@ class Spm4bSimulator {
   /// Derivative of (theta, dtheta) at theta: solves x from `x_guess` (updated).
   bool derivative(const Active& theta, const Active& dtheta, const Active& tau, Passive& x_guess,
                   Active& dd) const;
+  /// At the current posture: sets inv_cond_ and G_, returns the sign of det A.
+  double measure_posture();
 
   Parameters p_;
   Active theta_ = Active::Zero();
@@ -180,6 +227,7 @@ class Spm4bSimulator {
   double residual_ = 0.0;
   double inv_cond_ = 1.0;
   double det_sign_ = 1.0;
+  Sensitivity G_ = Sensitivity::Zero();  ///< dx = G dtheta at the current posture
   double time_ = 0.0;
   StepStatus status_ = StepStatus::kOk;
 };

@@ -14,29 +14,6 @@ constexpr double kTorqueGuardNm = 10.0;
 
 Active active_of(const JointVector& q) { return Active(q(0), q(1), q(2)); }
 
-/// n(q, v) for several v at one posture, sharing the Jacobians (reduced_model in spm4b.cpp does
-/// the same for one v).
-class VelocityProduct {
- public:
-  VelocityProduct(const Parameters& p, const Angles& q)
-      : p_(p), q_(q), J_(point_jacobian(p, q)), lu_(passive_jacobian(p, q)) {
-    G_ = -lu_.solve(active_jacobian(p, q));
-    JS_ = J_.leftCols<kActive>() + J_.rightCols<kPassive>() * G_;
-  }
-  Active operator()(const Active& v) const {
-    const Angles dq = join(v, G_ * v);
-    const Passive s = -lu_.solve(constraint_bias(p_, q_, dq));
-    return JS_.transpose() * (J_.rightCols<kPassive>() * s + point_bias(p_, q_, dq));
-  }
-
- private:
-  const Parameters& p_;
-  Angles q_;
-  PointJacobian J_;
-  Eigen::PartialPivLU<PassiveJacobian> lu_;
-  Sensitivity G_;
-  Eigen::Matrix<double, 18, 3> JS_;
-};
 }  // namespace
 
 PassiveSolution continue_passive(const Parameters& p, const Active& theta_from, const Passive& x_from,
@@ -118,7 +95,8 @@ JointMatrix Model::coriolis_matrix(const JointVector& q, const JointVector& dq) 
   check_size(dq, "dq");
   const auto full = posture(q);
   if (!full) return JointMatrix::Constant(kActive, kActive, kNaN);
-  const VelocityProduct n(p_, *full);
+  const ReducedDynamics rd(p_, *full);
+  const auto n = [&rd](const Active& v) { return rd.velocity_product(v); };
   // c[j][k] = (c_ijk)_i: symbols of the first kind, symmetric in (j, k), so six evaluations.
   std::array<std::array<Active, kActive>, kActive> c;
   for (int j = 0; j < kActive; ++j) c[j][j] = n(Active::Unit(j));
@@ -129,6 +107,24 @@ JointMatrix Model::coriolis_matrix(const JointVector& q, const JointVector& dq) 
   for (int j = 0; j < kActive; ++j)
     for (int k = 0; k < kActive; ++k) C.col(j) += c[j][k] * dq(k);  // C_ij = sum_k c_ijk dq_k
   return C;
+}
+
+JointVector Model::forward_dynamics(const JointVector& q, const JointVector& dq, const JointVector& tau) const {
+  check_size(dq, "dq");
+  check_size(tau, "tau");
+  const auto full = posture(q);
+  if (!full) return JointVector::Constant(kActive, kNaN);
+  // The simulator's own evaluation: M and n from one ReducedDynamics, no Christoffel matrix.
+  return JointVector(spm4b::forward_dynamics(p_, *full, active_of(dq), active_of(tau)));
+}
+
+JointVector Model::inverse_dynamics(const JointVector& q, const JointVector& dq, const JointVector& ddq) const {
+  check_size(dq, "dq");
+  check_size(ddq, "ddq");
+  const auto full = posture(q);
+  if (!full) return JointVector::Constant(kActive, kNaN);
+  const ReducedDynamics rd(p_, *full);
+  return JointVector(rd.mass_matrix() * active_of(ddq) + rd.velocity_product(active_of(dq)));  // G = 0
 }
 
 JointVector Model::gravity(const JointVector& q) const {

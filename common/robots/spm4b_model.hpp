@@ -54,6 +54,11 @@ class Model final : public RobotModel {
   /// quadratic form in dtheta, so its symbols come exactly from six evaluations of n by
   /// polarisation (no differentiation of M): c_ijk = (n_i(e_j + e_k) - n_i(e_j) - n_i(e_k)) / 2.
   JointMatrix coriolis_matrix(const JointVector& q, const JointVector& dq) const override;
+  /// M^-1 (tau - n) from one ReducedDynamics (as the simulator evaluates it); NaN where there is
+  /// no model.
+  JointVector forward_dynamics(const JointVector& q, const JointVector& dq, const JointVector& tau) const override;
+  /// M ddq + n, no Christoffel matrix formed; NaN where there is no model.
+  JointVector inverse_dynamics(const JointVector& q, const JointVector& dq, const JointVector& ddq) const override;
   JointVector gravity(const JointVector& q) const override;
   double potential_energy(const JointVector& q) const override;
   const JointLimits& limits() const override { return limits_; }

@@ -47,6 +47,14 @@ JointMatrix coriolis_matrix_of(const P& p, const JointVector& q, const JointVect
 template <class P>
 JointVector gravity_of(const P& p, const JointVector& q) { return gravity(p, q); }
 template <class P>
+JointVector forward_dynamics_of(const P& p, const JointVector& q, const JointVector& dq, const JointVector& tau) {
+  return forward_dynamics(p, q, dq, tau);
+}
+template <class P>
+JointVector inverse_dynamics_of(const P& p, const JointVector& q, const JointVector& dq, const JointVector& ddq) {
+  return inverse_dynamics(p, q, dq, ddq);
+}
+template <class P>
 double potential_energy_of(const P& p, const JointVector& q) { return potential_energy(p, q); }
 template <class P>
 JointLimits limits_of(const P& p) { return limits(p); }
@@ -54,8 +62,9 @@ JointLimits limits_of(const P& p) { return limits(p); }
 
 /// A device as FreeFunctionModel needs it: a traits struct naming the Parameters type, the registry
 /// name kName and the joint count kDof, with free functions forward_kinematics, jacobian,
-/// inverse_kinematics, mass_matrix, coriolis_matrix, gravity, potential_energy and limits taking
-/// `const Parameters&` first, declared in the namespace of Parameters.
+/// inverse_kinematics, mass_matrix, coriolis_matrix, gravity, forward_dynamics, inverse_dynamics,
+/// potential_energy and limits taking `const Parameters&` first, declared in the namespace of
+/// Parameters.
 template <class D>
 concept FreeFunctionDevice =
     requires(const typename D::Parameters& p, const JointVector& q, const Vector3& x) {
@@ -67,6 +76,8 @@ concept FreeFunctionDevice =
       { mass_matrix(p, q) } -> std::same_as<JointMatrix>;
       { coriolis_matrix(p, q, q) } -> std::same_as<JointMatrix>;
       { gravity(p, q) } -> std::same_as<JointVector>;
+      { forward_dynamics(p, q, q, q) } -> std::same_as<JointVector>;
+      { inverse_dynamics(p, q, q, q) } -> std::same_as<JointVector>;
       { potential_energy(p, q) } -> std::same_as<double>;
       { limits(p) } -> std::same_as<JointLimits>;
     };
@@ -106,6 +117,18 @@ class FreeFunctionModel final : public RobotModel {
   JointVector gravity(const JointVector& q) const override {
     check_size(q, "q");
     return device_calls::gravity_of(p_, q);
+  }
+  JointVector forward_dynamics(const JointVector& q, const JointVector& dq, const JointVector& tau) const override {
+    check_size(q, "q");
+    check_size(dq, "dq");
+    check_size(tau, "tau");
+    return device_calls::forward_dynamics_of(p_, q, dq, tau);
+  }
+  JointVector inverse_dynamics(const JointVector& q, const JointVector& dq, const JointVector& ddq) const override {
+    check_size(q, "q");
+    check_size(dq, "dq");
+    check_size(ddq, "ddq");
+    return device_calls::inverse_dynamics_of(p_, q, dq, ddq);
   }
   double potential_energy(const JointVector& q) const override {
     check_size(q, "q");

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "robots/robot_model.hpp"
+#include "robots/scaled_mass_model.hpp"
 #include "test_util.hpp"
 
 namespace teleop::robots {
@@ -162,6 +163,27 @@ TEST_P(ModelIdentities, ForwardDynamicsInvertsInverseDynamics) {
     const JointVector ddq = test::random_vector(model->dof(), 50.0, rng);
     const JointVector tau = model->inverse_dynamics(q, dq, ddq);
     EXPECT_LT((model->forward_dynamics(q, dq, tau) - ddq).norm(), 1e-9 * ddq.norm());
+  }
+}
+
+TEST_P(ModelIdentities, ClosedFormDynamicsEqualTheLdltOfHAgainstCAndG) {
+  // The models override forward/inverse dynamics with a closed form; RobotModel's defaults build
+  // them from mass_matrix, coriolis_matrix and gravity. Both must be the same equation. The same
+  // for a mass-scaled model (the plant of a mismatch experiment), whose override divides tau by s.
+  const auto scaled = with_mass_scale(make_robot_model(GetParam()), 1.3);
+  for (const RobotModel* m : {model.get(), scaled.get()}) {
+    for (int s = 0; s < kSamples; ++s) {
+      const JointVector q = test::random_q(m->limits(), rng);
+      const JointVector dq = test::random_vector(m->dof(), 2.0, rng);
+      const JointVector tau = test::random_vector(m->dof(), 0.3, rng);
+      const JointVector ddq_ldlt = m->RobotModel::forward_dynamics(q, dq, tau);
+      EXPECT_LT((m->forward_dynamics(q, dq, tau) - ddq_ldlt).norm(), 1e-12 * ddq_ldlt.norm())
+          << "q = " << q.transpose() << ", dq = " << dq.transpose();
+      const JointVector ddq = test::random_vector(m->dof(), 50.0, rng);
+      const JointVector tau_direct = m->RobotModel::inverse_dynamics(q, dq, ddq);
+      EXPECT_LT((m->inverse_dynamics(q, dq, ddq) - tau_direct).norm(), 1e-13 * tau_direct.norm())
+          << "q = " << q.transpose() << ", dq = " << dq.transpose();
+    }
   }
 }
 

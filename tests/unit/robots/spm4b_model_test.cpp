@@ -101,6 +101,25 @@ TEST(Spm4bModel, ForwardDynamicsInvertsInverseDynamics) {
   }
 }
 
+TEST(Spm4bModel, DynamicsOverridesEqualTheDefaultsBuiltFromMAndC) {
+  // Model::forward_dynamics / inverse_dynamics use M and n of one ReducedDynamics; RobotModel's
+  // defaults go through mass_matrix and the polarised coriolis_matrix. Same equation.
+  const Model m;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const auto& q : sample_postures(50, 7)) {
+    const JointVector dq = jv(u(rng), u(rng), u(rng)), tau = jv(u(rng), u(rng), u(rng));
+    const JointVector ddq_default = m.RobotModel::forward_dynamics(q, dq, tau);
+    EXPECT_LT((m.forward_dynamics(q, dq, tau) - ddq_default).norm(), 1e-11 * ddq_default.norm()) << q.transpose();
+    const JointVector ddq = 10.0 * jv(u(rng), u(rng), u(rng));
+    const JointVector tau_default = m.RobotModel::inverse_dynamics(q, dq, ddq);
+    EXPECT_LT((m.inverse_dynamics(q, dq, ddq) - tau_default).norm(), 1e-12 * tau_default.norm()) << q.transpose();
+  }
+  // Past the Type-II singularity on the seed's step direction there is no model.
+  EXPECT_TRUE(m.forward_dynamics(jv(0.9, 0.9, -0.9), jv(0, 0, 0), jv(0, 0, 0)).array().isNaN().all());
+  EXPECT_TRUE(m.inverse_dynamics(jv(0.9, 0.9, -0.9), jv(0, 0, 0), jv(0, 0, 0)).array().isNaN().all());
+}
+
 TEST(Spm4bModel, ResultsDoNotDependOnTheCallHistory) {
   const Model fresh, travelled;
   (void)travelled.mass_matrix(jv(0.5, -0.4, 0.45));  // the cache now sits elsewhere
