@@ -10,8 +10,8 @@
 // Accuracy study (stdout table "forward_amortized accuracy"): PHANToM Omni behind an n-tick input
 // delay (h = 500 ms), PD+G tracking (Kp 2.5, Kd 0.05) on a joint sinusoid of period 6 s, driven by
 // the exact forward_integration prediction. The plant differs from the controller's model as a real
-// one would: masses 10 % heavier (robots::ScaledMassModel) and twice the nominal friction, which the
-// model has at its nominal value. Every forward_amortized variant sees the same measurements and
+// one would: masses 2 % heavier (robots::ScaledMassModel; docs/predictor.md: at +10 % the 500 ms loop
+// is no longer stable) and 1.5 times the nominal friction, which the model has at its nominal value. Every forward_amortized variant sees the same measurements and
 // inputs; per variant: max over t >= 1 s of |rho_amortized - rho_forward| (q [rad], dq [rad/s]) and
 // of the prediction error |rho(t) - x(t + h)| against the plant, and the largest age of the
 // measurement behind the prediction [ticks].
@@ -113,11 +113,11 @@ double max_abs(const JointVector& v) { return v.cwiseAbs().maxCoeff(); }
 std::vector<Accuracy> amortized_accuracy(const std::vector<int>& steps, double h, double t_end, Accuracy& reference) {
   using namespace teleop;
   const auto model = robots::make_robot_model("phantom_omni");
-  const auto plant_model = robots::with_mass_scale(robots::make_robot_model("phantom_omni"), 1.1);
+  const auto plant_model = robots::with_mass_scale(robots::make_robot_model("phantom_omni"), 1.02);
   const robots::JointFriction model_friction = robots::nominal_friction("phantom_omni");
   robots::JointFriction plant_friction = model_friction;
-  plant_friction.viscous *= 2.0;
-  plant_friction.coulomb *= 2.0;
+  plant_friction.viscous *= 1.5;
+  plant_friction.coulomb *= 1.5;
   const int n = static_cast<int>(std::lround(h / kTs));
   JointVector q0(3);
   q0 << 0.0, 0.1, 0.0;
@@ -256,7 +256,7 @@ int main(int argc, char** argv) {
   const double h = 0.5;
   Accuracy reference;
   const auto acc = amortized_accuracy(steps, h, quick ? 2.0 : 10.0, reference);
-  std::printf("\nforward_amortized accuracy at h = 500 ms (plant: masses +10 %%, friction x2; max over t >= 1 s):\n");
+  std::printf("\nforward_amortized accuracy at h = 500 ms (plant: masses +2 %%, friction x1.5; max over t >= 1 s):\n");
   std::printf("forward_integration's own prediction error vs plant: q %.3e rad, dq %.3e rad/s\n", reference.error_q,
               reference.error_dq);
   std::printf("%6s %14s %16s %14s %16s %12s\n", "steps", "vs fwd q [rad]", "vs fwd dq [rad/s]", "err q [rad]",

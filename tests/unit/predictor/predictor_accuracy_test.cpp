@@ -136,12 +136,15 @@ TEST(KrsticPredictor, AmortizedForwardModeTracksWith500msDelayAndReanchorsEveryF
   EXPECT_EQ(amortized.end_stop_hits, 0);
   EXPECT_NEAR(amortized.lag_err_max, fwd.lag_err_max, 1e-6);  // the same prediction, cheaper
 
-  // With 20 steps per tick a 500-sample window is caught up in ceil(500 / 19) = 27 ticks.
+  // With s steps per tick a 500-sample window is caught up in ceil(500 / (s - 1)) ticks (default
+  // s = 5: 125 ticks; s = 20: 27 ticks).
   const auto model = robots::make_robot_model("phantom_omni");
-  KrsticPredictor p(*model, config(PredictorMode::forward_amortized, 0.5));
+  const PredictorConfig c = config(PredictorMode::forward_amortized, 0.5);
+  const int catch_up = (500 + c.amortized_steps_per_tick - 2) / (c.amortized_steps_per_tick - 1);
+  KrsticPredictor p(*model, c);
   p.reset(model->gravity(omni_q0()));
   const JointState x{omni_q0(), JointVector::Zero(3)};
-  for (int k = 0; k < 1 + 27 * 10; ++k) {
+  for (int k = 0; k < 1 + catch_up * 10; ++k) {
     p.predict(x);
     p.commit_input(model->gravity(omni_q0()));
   }
