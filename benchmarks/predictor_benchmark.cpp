@@ -16,7 +16,8 @@
 // of the prediction error |rho(t) - x(t + h)| against the plant, and the largest age of the
 // measurement behind the prediction [ticks].
 //
-// JSON written by --json FILE (all times in ns per tick, errors in rad and rad/s):
+// JSON written by --json FILE (times: wall-clock ns per tick, Google Benchmark's "Time" column, as in
+// the table; errors in rad and rad/s):
 //   {"predictor": {"<mode>": {"h5_ns": .., "h500_ns": .., "ratio": ..}, ...},
 //    "amortized_accuracy": {"horizon_s": 0.5, "reference_error_q_rad": .., "reference_error_dq_rad_s": ..,
 //        "steps": {"<steps per tick>": {"vs_forward_q_rad": .., "vs_forward_dq_rad_s": ..,
