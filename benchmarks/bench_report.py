@@ -158,7 +158,39 @@ def scale_section(j):
                   "host too loaded"], rows)
 
 
-SECTIONS = {"tick": tick_section, "loops": loops_section, "sweep": sweep_section, "hop": hop_section,
+def predictor_section(j):
+    t = j.get("targets", {})
+    rows = [[mode, num(v["h5_ns"] / 1e3), num(v["h500_ns"] / 1e3), num(v["ratio"])]
+            for mode, v in j.get("predictor", {}).items()]
+    met = lambda ok: "met" if ok else "**not met**"  # noqa: E731
+    out = table(["mode", "h = 5 ms [us]", "h = 500 ms [us]", "ratio 500 / 5 ms"], rows)
+    out += (f"\n\nTargets for `forward_amortized`: <= {t.get('forward_amortized_h5_ns_max', 5000) / 1e3:g} us per tick "
+            f"(h = 5 ms {met(t.get('forward_amortized_h5_met'))}, h = 500 ms {met(t.get('forward_amortized_h500_met'))}), "
+            f"<= {t.get('forward_amortized_ratio_max', 1.2):g}x from 5 to 500 ms ({met(t.get('forward_amortized_ratio_met'))}).")
+    acc = j.get("amortized_accuracy")
+    if acc:
+        rows = [[steps, num(v["vs_forward_q_rad"], 4), num(v["error_q_rad"], 4), v.get("max_anchor_age_ticks")]
+                for steps, v in sorted(acc.get("steps", {}).items(), key=lambda kv: int(kv[0]))]
+        out += ("\n\nWhat the flat cost trades (h = 500 ms, plant masses +2 %, friction x1.5; forward_integration's own "
+                f"error against the plant {num(acc.get('reference_error_q_rad'), 4)} rad; docs/predictor.md):\n\n" +
+                table(["background steps per tick", "max abs(rho - rho_forward), q [rad]", "max prediction error, q [rad]",
+                       "oldest measurement behind the prediction [ticks]"], rows))
+    return out
+
+
+def device_section(j):
+    t = j.get("targets", {})
+    rows = []
+    for robot, v in j.get("plant", {}).items():
+        m = j.get("model", {}).get(robot, {})
+        rows.append([robot, num(v["step_ns"] / 1e3, 3), num(v.get("tick_ns", 0) / 1e3, 3), num(v["realtime_factor"], 0),
+                     "met" if t.get(f"{robot}_met") else "**not met**", num(m.get("forward_dynamics_ns"), 0),
+                     num(m.get("inverse_dynamics_ns"), 0)])
+    return table(["robot", "plant step [us]", "plant tick [us]", "real-time factor", f">= {t.get('realtime_factor_min', 1000)}x",
+                  "forward dynamics [ns]", "inverse dynamics [ns]"], rows)
+
+
+SECTIONS = {"predictor": predictor_section, "device": device_section, "tick": tick_section, "loops": loops_section, "sweep": sweep_section, "hop": hop_section,
             "scale": scale_section}
 TEXT_SECTIONS = {"alloc": alloc_section}
 
