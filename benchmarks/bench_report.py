@@ -93,6 +93,9 @@ def sweep_section(j):
             "(docs/sweeps.md).")
 
 
+ANSI_ESCAPE = re.compile(r"\x1b\[[0-9;]*m")  # Google Benchmark colours its console output
+
+
 ALLOC_LINE = re.compile(r"\[ alloc \] (\S+)\s+(\d+) ticks: (\d+) operator new, (\d+) malloc/calloc/realloc \(([\d.]+) per tick\)")
 
 
@@ -195,6 +198,77 @@ SECTIONS = {"predictor": predictor_section, "device": device_section, "tick": ti
 TEXT_SECTIONS = {"alloc": alloc_section}
 
 
+def median(values):
+    v = sorted(x for x in values if x is not None and math.isfinite(x))
+    return v[len(v) // 2] if v else None
+
+
+def findings(parts):
+    """One line per part: its headline figures against the targets, computed from its JSON."""
+    out = []
+
+    def js(name):
+        p = parts.get(name)
+        return p.get("json") if p else None
+    if js("predictor"):
+        a = js("predictor")["predictor"].get("forward_amortized", {})
+        t = js("predictor").get("targets", {})
+        ok = t.get("forward_amortized_h5_met") and t.get("forward_amortized_h500_met") and t.get("forward_amortized_ratio_met")
+        out.append(f"- predictor, exact `forward_amortized` mode: {num(a.get('h5_ns', 0) / 1e3)} us per tick at h = 5 ms, "
+                   f"{num(a.get('h500_ns', 0) / 1e3)} us at 500 ms, ratio {num(a.get('ratio'))} (targets <= 5 us, <= 1.2x: "
+                   f"{'met' if ok else '**not met**'})")
+    if js("device"):
+        d = js("device")
+        out.append("- plant simulation, real-time factor (target >= 1000x): " + ", ".join(
+            f"{robot} {num(v['realtime_factor'], 0)}x ({'met' if d.get('targets', {}).get(robot + '_met') else '**not met**'})"
+            for robot, v in d.get("plant", {}).items()))
+    if "alloc" in parts:
+        rows = [m for m in (ALLOC_LINE.search(line) for line in parts["alloc"]["output"].splitlines()) if m]
+        out.append(f"- allocations: {'no' if parts['alloc']['exit'] == 0 else '**some**'} operator new in {len(rows)} node "
+                   f"ticks measured (the test {'passed' if parts['alloc']['exit'] == 0 else '**failed**'}); Cyclone's own C "
+                   f"heap calls per tick: {', '.join(sorted(set(m.group(5) for m in rows)))}")
+    if js("hop"):
+        for path, modes in js("hop").get("paths", {}).items():
+            bits = []
+            for mode in ("waitset", "listener"):
+                m = modes.get(mode)
+                if m:
+                    bits.append(f"both {mode}: median {num(m['ratio']['median'])}x "
+                                f"({'met' if m['met']['median'] else '**not met**'}), p99 {num(m['ratio']['p99'])}x "
+                                f"({'met' if m['met']['p99'] else '**not met**'})")
+            out.append(f"- hop against ddsperf, {path}: " + "; ".join(bits))
+    if js("tick"):
+        plans = js("tick").get("plans", {})
+        seed = plans.get("seed", {}).get("latency", {})
+        ok = [(p["latency"]["e2e_ms"]["p50"], name) for name, p in plans.items()
+              if (p["latency"].get("e2e_ms") or {}).get("p50") is not None and p["latency"].get("over_budget_pct", 100) <= 5]
+        best = min(ok) if ok else None
+        line = (f"- tick latency, seed phases: e2e p50 {num((seed.get('e2e_ms') or {}).get('p50'), 3)} ms, p99 "
+                f"{num((seed.get('e2e_ms') or {}).get('p99'), 3)} ms against a budget of {num((seed.get('budget_ms') or {}).get('e2e'), 3)} ms")
+        if best:
+            line += (f"; the lowest p50 with at most 5 % of commands over budget: plan `{best[1]}`, {num(best[0], 3)} ms"
+                     + (" (the seed phases are the best of the plans tried)" if best[1] == "seed" else
+                        " (so the seed phases are not the best of the plans tried)"))
+        out.append(line)
+    if js("loops"):
+        cfgs = js("loops").get("configs", {})
+        rows = [(median(l["wake_latency_p99_us"] for l in c["loops"].values()),
+                 median(l["p99_ratio"] for l in c["loops"].values()), name) for name, c in cfgs.items()]
+        out.append("- loop wake-up p99 (median over the services [us], and its ratio to cyclictest with the same options): " +
+                   ", ".join(f"{name} {num(p99, 0)} us ({num(ratio)}x)" for p99, ratio, name in rows))
+    if js("scale"):
+        runs = js("scale").get("runs", [])
+        done = [f"{r['layout']} {r['pairs']}" for r in runs if r.get("status") == "completed"]
+        bad = [f"{r['layout']} {r['pairs']} ({r.get('status')})" for r in runs if r.get("status") != "completed"]
+        out.append(f"- scale: completed {', '.join(done) or 'none'}" + (f"; **did not complete**: {'; '.join(bad)}" if bad else ""))
+    if js("sweep"):
+        b = js("sweep").get("boundaries", {})
+        out.append("- sweep, largest stable delay per controller: " + ", ".join(
+            f"{c} {'none' if v.get('stable_up_to_s') is None else format(v['stable_up_to_s'] * 1e3, 'g') + ' ms'}"
+            for c, v in b.items()))
+    return out
+
+
 def render(bench, plots_dir=None, plots_link=None):
     host = bench["host"]
     lines = [
@@ -215,11 +289,22 @@ def render(bench, plots_dir=None, plots_link=None):
               [[name, "`" + " ".join(os.path.basename(c) if i == 0 else c for i, c in enumerate(p["command"][:1])) + "`",
                 p["exit"], p["seconds"]] for name, p in bench["parts"].items()]),
         "",
+        "## Findings against the targets",
+        "",
+        "Computed from the parts' JSON below (each part's section has the full table).",
+        "",
     ]
+    try:
+        lines += findings(bench["parts"]) + [""]
+    except (KeyError, TypeError) as e:
+        lines += [f"(no findings: a part's JSON lacks {e})", ""]
     for name, p in bench["parts"].items():
         lines += [f"## {TITLES.get(name, name)}", "", WHAT.get(name, ""), ""]
         if p["exit"] != 0:
-            lines += [f"**This part failed** (exit {p['exit']}); its output:", ""]
+            lines += [f"**This part failed** (exit {p['exit']})" +
+                      ("; the figures it wrote before it ended:" if "json" in p else "; its output:"), ""]
+        if p["exit"] != 0 and "json" not in p:
+            pass
         elif name in TEXT_SECTIONS:
             lines += [TEXT_SECTIONS[name](p["output"]), ""]
         elif name in SECTIONS and "json" in p:
@@ -230,5 +315,5 @@ def render(bench, plots_dir=None, plots_link=None):
         if name == "sweep" and plots_dir and os.path.isdir(plots_dir):
             for svg in sorted(f for f in os.listdir(plots_dir) if f.endswith(".svg")):
                 lines += [f"![{svg}]({(plots_link or '') + svg})", ""]
-        lines += ["```", p["output"].rstrip(), "```", ""]
+        lines += ["```", ANSI_ESCAPE.sub("", p["output"]).rstrip(), "```", ""]
     return "\n".join(lines)

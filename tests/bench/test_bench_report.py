@@ -33,10 +33,22 @@ class Render(unittest.TestCase):
 
     def test_a_failed_part_says_so_and_gives_no_table(self):
         text = bench_report.render(bench({"tick": {"command": ["tick_latency"], "exit": 3, "seconds": 1.0,
-                                                   "output": "boom", "json": TICK}}))
-        self.assertIn("**This part failed** (exit 3)", text)
+                                                   "output": "boom"}}))
+        self.assertIn("**This part failed** (exit 3); its output:", text)
         self.assertNotIn("| seed |", text)
         self.assertIn("boom", text)
+
+    def test_a_part_that_failed_after_writing_figures_shows_them_and_says_it_failed(self):
+        text = bench_report.render(bench({"tick": {"command": ["tick_latency"], "exit": 1, "seconds": 1.0,
+                                                   "output": "one run did not complete", "json": TICK}}))
+        self.assertIn("**This part failed** (exit 1); the figures it wrote before it ended:", text)
+        self.assertIn("| seed |", text)
+
+    def test_terminal_colours_are_left_out_of_the_verbatim_output(self):
+        text = bench_report.render(bench({"alloc": {"command": ["x"], "exit": 0, "seconds": 1.0,
+                                                    "output": "\x1b[0;32mcoloured\x1b[m line"}}))
+        self.assertIn("coloured line", text)
+        self.assertNotIn("\x1b", text)
 
     def test_json_without_the_expected_keys_is_named_not_a_crash(self):
         text = bench_report.render(bench({"tick": {"command": ["tick_latency"], "exit": 0, "seconds": 1.0,
