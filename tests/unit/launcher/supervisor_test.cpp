@@ -115,7 +115,10 @@ TEST(Supervisor, ReportsTheCpuTimeAndPeakMemoryOfAReapedChild) {
   ASSERT_TRUE(burner.usage);
   EXPECT_GE(burner.usage->cpu_s, 0.3);
   EXPECT_GE(burner.usage->max_rss_kib, 64 * 1024);
-  EXPECT_GE(burner.usage->wall_s, burner.usage->cpu_s) << "one thread cannot use more CPU than time passed";
+  // One thread cannot use more CPU than time passed; but the child runs from fork(), before the
+  // parent reads its clock for `started`, and the kernel accounts CPU time in ticks: 50 ms of slack
+  // (a fresh clone's run saw cpu 0.306 s over wall 0.304 s).
+  EXPECT_GE(burner.usage->wall_s + 0.05, burner.usage->cpu_s);
   EXPECT_GT(burner.usage->cpu_share(), 0.0);
   // A child that sleeps uses far less CPU than the one that spins for as long.
   const auto& sleeper = sup.children().at(1);
