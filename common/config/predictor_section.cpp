@@ -4,6 +4,7 @@
 #include "control/predictor.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace teleop::config {
 
@@ -43,6 +44,10 @@ PredictorSettings parse_predictor(Fields f) {
   require(friction == "none" || friction == "nominal", f, "model_friction", "must be none or nominal", friction);
   p.model_nominal_friction = friction == "nominal";
   p.use_state_age = f.boolean("use_state_age", p.use_state_age);
+  const double steps = f.number("amortized_steps_per_tick", p.amortized_steps_per_tick);
+  require(steps >= 2 && steps <= 100 && steps == std::floor(steps), f, "amortized_steps_per_tick",
+          "must be a whole number in [2, 100]", fmt_num(steps));
+  p.amortized_steps_per_tick = static_cast<int>(steps);
   f.finish();
   return p;
 }

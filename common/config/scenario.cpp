@@ -175,6 +175,12 @@ std::vector<const ServiceConfig*> Scenario::services_on(const std::string& name)
   return out;
 }
 
+int Scenario::highest_realtime_priority() const {
+  int highest = 0;
+  for (const auto& s : services) highest = std::max(highest, s.realtime_priority);
+  return highest;
+}
+
 const char* to_string(ServiceKind kind) { return to_name(kind).data(); }
 
 std::string read_scenario_text(const std::filesystem::path& file) {

@@ -199,6 +199,9 @@ struct PredictorSettings {
   double actuation_delay_s = 0.0;
   /// Low-pass time constant of the prediction-error correction [s]; 0 = no correction.
   double correction_time_constant_s = 0.0;
+  /// forward_amortized only: RK4 steps its background integration runs per tick, [2, 100]
+  /// (docs/predictor.md, "Choosing the budget"). The default is control::PredictorConfig's.
+  int amortized_steps_per_tick = 5;
 };
 
 constexpr auto enum_names(PredictorSettings::Statistic) {
@@ -427,6 +430,8 @@ struct Scenario {
   const HostConfig& host(const std::string& name) const;
   /// The services placed on host `name` ("" = those without a `host:`), in file order.
   std::vector<const ServiceConfig*> services_on(const std::string& name) const;
+  /// The highest realtime_priority of any service [0..99]; 0 if every service runs normally.
+  int highest_realtime_priority() const;
 };
 
 /// Largest scenario file the loader reads [bytes]; a larger one is refused before it is parsed.

@@ -276,6 +276,9 @@ Node predictor() {
                .meaning = "friction of the prediction's model (docs/models.md §3)", .names = {"none", "nominal"}},
               {.key = "use_state_age", .type = Type::boolean, .fallback = p.use_state_age,
                .meaning = "add the state sample's age (offset-corrected) to the horizon"},
+              {.key = "amortized_steps_per_tick", .type = Type::integer, .fallback = static_cast<double>(p.amortized_steps_per_tick),
+               .range = "[2, 100]",
+               .meaning = "forward_amortized: RK4 steps of its background integration per tick (docs/predictor.md)"},
           }};
 }
 

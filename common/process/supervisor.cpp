@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
@@ -135,6 +136,10 @@ const ChildInfo& Supervisor::spawn(const ProcessSpec& spec) {
     sigset_t none;
     sigemptyset(&none);
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    // Normal scheduling, whatever the supervisor runs at (realtime_priority.hpp): a service takes
+    // its own realtime_priority itself.
+    sched_param normal{};
+    ::sched_setscheduler(0, SCHED_OTHER, &normal);
     const int devnull = ::open("/dev/null", O_RDONLY);
     if (devnull >= 0) ::dup2(devnull, 0);
     ::dup2(out[1], 1);

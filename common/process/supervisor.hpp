@@ -5,6 +5,7 @@
 /// Each child runs in its own process group (so a terminal's Ctrl-C reaches only the launcher,
 /// which forwards it deliberately, and signals reach grandchildren too) and gets
 /// PR_SET_PDEATHSIG(SIGTERM), so it is stopped even if the launcher itself is killed.
+/// It starts at SCHED_OTHER even when its supervisor runs SCHED_FIFO (realtime_priority.hpp).
 /// No DDS in here. Used by the launcher (its host) and the host agents (theirs).
 #include <sys/resource.h>
 #include <sys/types.h>

@@ -10,6 +10,7 @@
 
 #include "core/run_clock.hpp"
 #include "credentials.hpp"
+#include "process/realtime_priority.hpp"
 
 namespace teleop::agent {
 namespace {
@@ -33,6 +34,8 @@ struct AgentCore::Run {
   std::vector<bool> exit_reported;
   Clock::time_point last_launcher;
   std::optional<Clock::time_point> kill_at;  ///< STOP: SIGKILL whoever is left at this time
+  /// Above the run's FIFO services while the run lasts, as the launcher asks in SPAWN (realtime_priority.hpp).
+  std::optional<process::ScopedRealtimePriority> priority;
   Run(std::string run_id, std::filesystem::path folder)
       : id(std::move(run_id)), dir(std::move(folder)), files(dir), last_launcher(Clock::now()) {}
 };
@@ -175,6 +178,14 @@ void AgentCore::on_spawn(const Packet& p) {
   if (secured != opt_.security_dir.has_value())
     throw std::runtime_error(secured ? "the run is secured but this agent runs without --security"
                                      : "this agent runs with --security but the run is not secured");
+  if (const int priority = j.value("supervisor_priority", 0); priority > 0 && !run_->priority) {
+    run_->priority.emplace(priority);
+    if (run_->priority->problem())
+      log_ << "teleop_agent[" << opt_.host << "]: warning: cannot supervise above the services' SCHED_FIFO priority: "
+           << *run_->priority->problem() << std::endl;
+    else
+      log_ << "teleop_agent[" << opt_.host << "]: supervising at SCHED_FIFO " << priority << std::endl;
+  }
   for (const auto& s : j.at("services")) {
     process::ProcessSpec spec;
     spec.name = s.at("name").get<std::string>();

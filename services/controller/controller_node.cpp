@@ -52,6 +52,7 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
     p.max_horizon_s = c.predictor->max_horizon_s + c.predictor->actuation_delay_s;
     p.mode = *from_name<control::PredictorMode>(c.predictor->mode);  // the loader checked the name
     if (c.predictor->model_nominal_friction) p.friction = robots::nominal_friction(model.name());
+    p.amortized_steps_per_tick = c.predictor->amortized_steps_per_tick;
     s.predictor = p;
     s.use_state_age = c.predictor->use_state_age;
     s.horizon_hysteresis_s = c.predictor->horizon_hysteresis_s;

@@ -255,6 +255,14 @@ std::optional<StepFailure> RunSession::prepare() {
 
 std::optional<StepFailure> RunSession::spawn() {
   t_spawn_ = Clock::now();
+  const int priority = process::supervisor_priority(scenario_.highest_realtime_priority());
+  priority_ = std::make_unique<process::ScopedRealtimePriority>(priority);
+  if (priority_->problem())
+    err_ << "teleop_launch: warning: cannot supervise above the services' SCHED_FIFO priority: " << *priority_->problem()
+         << "; on a host their loops fill, this launcher may miss its agents' heartbeats\n";
+  else if (priority > 0)
+    out_ << "  supervising at SCHED_FIFO " << priority << ", above the services' " << scenario_.highest_realtime_priority()
+         << "\n";
   for (const auto& spec : specs_) {
     try {
       const auto& c = sup_.spawn(spec);
@@ -326,7 +334,8 @@ std::optional<StepFailure> RunSession::spawn_remote() {
                                     {"time", std::string(to_name(scenario_.time.mode))},
                                     {"correction_ns", correction},
                                     {"security", options_.security_dir.has_value()},
-                                    {"scenario", bundle.front().second}};
+                                    {"scenario", bundle.front().second},
+                                    {"supervisor_priority", priority_->priority()}};
     remote_spawn_json_[r.host] = spawn_spec.dump();
     remote_->spawn(r.host, spawn_spec.dump(), r.services);
     std::ostringstream line;
@@ -437,8 +446,13 @@ std::optional<StepFailure> RunSession::supervise() {
                           "still running " + std::to_string(options_.stop_grace_s) +
                               " s after the end of the run; sending RUN_STOP");
       stop(false);
-      for (const auto& c : sup_.children())
-        if (!c.exit->success()) failure = service_failure(Step::stop, c, "did not stop in time");
+      for (const auto& c : sup_.children()) {
+        if (c.replaced) continue;
+        if (!c.exit)  // a remote one whose agent answered neither with an exit nor went silent
+          failure = fail(Step::stop, c.name, "on host '" + c.host + "' did not stop in time and its agent reported no exit");
+        else if (!c.exit->success())
+          failure = service_failure(Step::stop, c, "did not stop in time");
+      }
       return failure;
     }
     sup_.poll(milliseconds(100));
@@ -581,6 +595,7 @@ int RunSession::run() {
   const auto failure = supervise();
   // After supervise the services are done, or stop() ends them; an interrupt forwards SIGTERM at once.
   stop(failure && failure->exit_code == kExitInterrupted);
+  priority_.reset();  // fetching and analysis at normal priority
   fetch_remote();
   return summarise(failure);
 }

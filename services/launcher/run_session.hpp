@@ -33,6 +33,7 @@
 #include "core/enum_names.hpp"
 #include "launcher.hpp"
 #include "fleet.hpp"
+#include "process/realtime_priority.hpp"
 #include "remote_hosts.hpp"
 
 namespace teleop::launcher {
@@ -119,6 +120,8 @@ class RunSession {
   std::map<std::string, std::string> fetched_;
   std::map<std::string, std::string> remote_spawn_json_;  ///< per host: its SPAWN (restarts reuse it)
   std::map<std::string, std::vector<nlohmann::json>> restarts_;  ///< per service: {at_s, exit, pid}
+  /// This launcher above its FIFO services from the first start to the end of the run (realtime_priority.hpp).
+  std::unique_ptr<process::ScopedRealtimePriority> priority_;
   Fleet sup_;
   Clock::time_point t_launch_{};  ///< when prepare() began
   Clock::time_point t_spawn_{};

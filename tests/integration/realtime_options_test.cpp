@@ -31,6 +31,10 @@ TEST(RealtimeOptions, EachServiceRunsWithTheSchedulingMemoryLockAndCpusItAskedFo
     EXPECT_EQ(controller["priority"], 30) << controller.dump();
     EXPECT_EQ(plant["policy"], "fifo") << plant.dump();
     EXPECT_EQ(plant["memory_locked"], true) << plant.dump();
+    // The launcher outranks its FIFO services (process/realtime_priority.hpp), yet the station it
+    // started, which asks for no priority, runs normally (checked above).
+    EXPECT_NE(run.launcher.output.find("supervising at SCHED_FIFO 31, above the services' 30"), std::string::npos)
+        << run.launcher.output;
   }
   // The pinned writer still wrote the plant's whole log.
   EXPECT_GT(run.summary["samples"]["plant"]["csv_rows"].get<int>(), 2500) << run.summary["samples"].dump();

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "config/scenario.hpp"
+#include "control/predictor.hpp"
 #include "base_scenario.hpp"
 
 namespace teleop::config {
@@ -90,6 +91,14 @@ TEST_F(DelayConfigTest, PredictorBlockParsesAndChecksItsEstimator) {
   EXPECT_EQ(p->horizon_statistic, PredictorSettings::Statistic::p50);
   EXPECT_FALSE(p->use_state_age);
   EXPECT_DOUBLE_EQ(p->actuation_delay_s, 0.001);  // one period of the 1 kHz plant of the slave
+  // Absent: the predictor's own default, so the scenario and control::PredictorConfig agree.
+  EXPECT_EQ(p->amortized_steps_per_tick, teleop::control::PredictorConfig{}.amortized_steps_per_tick);
+  const Scenario twenty = load_scenario(write(with_predictor("      horizon_s: 0.5\n      amortized_steps_per_tick: 20\n")));
+  EXPECT_EQ(twenty.service("controller").controller().predictor->amortized_steps_per_tick, 20);
+  expect_error(with_predictor("      horizon_s: 0.5\n      amortized_steps_per_tick: 1\n"),
+               "services.controller.predictor.amortized_steps_per_tick", "a whole number in [2, 100]", "1");
+  expect_error(with_predictor("      horizon_s: 0.5\n      amortized_steps_per_tick: 2.5\n"),
+               "services.controller.predictor.amortized_steps_per_tick", "a whole number in [2, 100]", "2.5");
 
   expect_error(with_predictor("      horizon_s: 0.5\n      horizon_from: {estimator: plant, link: cmd}\n",
                               with_estimator(kCommandLink)),

@@ -1,9 +1,15 @@
 // Supervisor: protocol lines, exit reporting, and that nothing is left running.
 #include "process/supervisor.hpp"
+#include "process/realtime_priority.hpp"
 
+#include <sched.h>
 #include <signal.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <future>
+#include <thread>
 
 #include "test_util.hpp"
 
@@ -157,4 +163,54 @@ TEST(Supervisor, TailLines) {
   std::ofstream(dir.path() / "f.log") << "1\n2\n3\n4\n";
   EXPECT_EQ(tail_lines(dir.path() / "f.log", 2), (std::vector<std::string>{"3", "4"}));
   EXPECT_TRUE(tail_lines(dir.path() / "none.log", 2).empty());
+}
+
+TEST(SupervisorPriority, IsOneAboveTheServicesOrNormalWhenTheyAre) {
+  EXPECT_EQ(supervisor_priority(0), 0);
+  EXPECT_EQ(supervisor_priority(50), 51);
+  EXPECT_EQ(supervisor_priority(99), 99);  // nothing above 99: level with them
+}
+
+TEST(SupervisorPriority, RaisesEveryThreadWhileItLivesButNoChild) {
+  // A thread that exists before the raise, as the DDS layer's do.
+  std::atomic<bool> stop{false};
+  std::promise<pid_t> started;
+  std::thread earlier([&] {
+    started.set_value(::gettid());
+    while (!stop) std::this_thread::sleep_for(1ms);
+  });
+  const pid_t earlier_tid = started.get_future().get();
+  TempDir dir;
+  {
+    ScopedRealtimePriority raised(7);
+    ASSERT_FALSE(raised.problem()) << *raised.problem() << " (needs CAP_SYS_NICE: run as root, as CI does)";
+    EXPECT_EQ(raised.priority(), 7);
+    EXPECT_EQ(::sched_getscheduler(0), SCHED_FIFO);
+    EXPECT_EQ(::sched_getscheduler(earlier_tid), SCHED_FIFO);
+    sched_param p{};
+    ASSERT_EQ(::sched_getparam(earlier_tid, &p), 0);
+    EXPECT_EQ(p.sched_priority, 7);
+    int later_policy = -1;
+    std::thread([&] { later_policy = ::sched_getscheduler(0); }).join();
+    EXPECT_EQ(later_policy, SCHED_FIFO);  // inherited
+
+    Supervisor sup;
+    const auto& c = sup.spawn(child(dir, "long", "service"));
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!sup.all_ready() && std::chrono::steady_clock::now() - t0 < 10s) sup.poll(50ms);
+    ASSERT_TRUE(sup.all_ready());
+    EXPECT_EQ(::sched_getscheduler(c.pid), SCHED_OTHER) << "a service starts normal and takes its own priority";
+    sup.terminate_all(1000ms);
+  }
+  EXPECT_EQ(::sched_getscheduler(0), SCHED_OTHER);
+  EXPECT_EQ(::sched_getscheduler(earlier_tid), SCHED_OTHER);
+  stop = true;
+  earlier.join();
+}
+
+TEST(SupervisorPriority, ZeroLeavesTheSchedulingAlone) {
+  ScopedRealtimePriority none(0);
+  EXPECT_FALSE(none.problem());
+  EXPECT_EQ(none.priority(), 0);
+  EXPECT_EQ(::sched_getscheduler(0), SCHED_OTHER);
 }
