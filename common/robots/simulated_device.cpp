@@ -73,11 +73,10 @@ DeviceFault Spm4bDevice::step(const JointVector& tau, double dt_s, int substeps)
   return fault_;
 }
 
-Vector3 Spm4bDevice::tip_position() const { return platform_centre(model_.parameters(), sim_->q()); }
+// From the simulator's terms at its current posture: no trigonometry or LU per read.
+Vector3 Spm4bDevice::tip_position() const { return platform_centre(sim_->posture_terms()); }
 
-Vector3 Spm4bDevice::tip_velocity() const {
-  return platform_centre_jacobian(model_.parameters(), sim_->q()) * dq_;
-}
+Vector3 Spm4bDevice::tip_velocity() const { return platform_centre_jacobian(sim_->posture_terms()) * dq_; }
 
 const RobotModel& Spm4bDevice::model() const { return model_; }
 

@@ -11,6 +11,7 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 
+using detail::LegAzimuths;
 using detail::Legs;
 using detail::LegFrame;
 using detail::Planar;
@@ -28,8 +29,7 @@ Planar planar_C(const Parameters& p, double psi, double eta) {
           p.b * s + p.c * c2, p.c * c2, p.c * c2, -p.b * c + p.c * s2, p.c * s2, p.c * s2};
 }
 
-LegFrame leg_frame(double beta, double theta) {
-  const double sb = std::sin(beta), cb = std::cos(beta);
+LegFrame leg_frame(double sb, double cb, double theta) {
   const double st = std::sin(theta), ct = std::cos(theta);
   return {Vec3(cb, sb, 0.0), Vec3(sb * st, -cb * st, ct), Vec3(sb * ct, -cb * ct, -st)};
 }
@@ -60,13 +60,32 @@ inline Vec3 C_of(const PointStack& P, int i) { return P.segment<3>(9 + 3 * i); }
 
 double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
+/// A^-1 B column by column: Eigen's vector solve is unrolled for 6 x 6, its matrix solve is the
+/// general blocked one (several times slower at this size).
+template <int Cols>
+Eigen::Matrix<double, kPassive, Cols> solve_columns(const Eigen::PartialPivLU<PassiveJacobian>& lu,
+                                                     const Eigen::Matrix<double, kPassive, Cols>& B) {
+  Eigen::Matrix<double, kPassive, Cols> X;
+  for (int c = 0; c < Cols; ++c) X.col(c) = lu.solve(Passive(B.col(c)));
+  return X;
+}
+
+void set_frames(const LegAzimuths& az, const Active& theta, Legs& l) {
+  for (int i = 0; i < 3; ++i) l.frame[i] = leg_frame(az.sin[i], az.cos[i], theta(i));
+}
+
+/// The planar points of every leg at the passive angles x (the frames are left alone).
+void set_planar(const Parameters& p, const Passive& x, Legs& l) {
+  for (int i = 0; i < 3; ++i) {
+    l.B[i] = planar_B(p, x(2 * i));
+    l.C[i] = planar_C(p, x(2 * i), x(2 * i + 1));
+  }
+}
+
 Legs legs_at(const Parameters& p, const Angles& q) {
   Legs l;
-  for (int i = 0; i < 3; ++i) {
-    l.frame[i] = leg_frame(p.beta[i], q(theta_index(i)));
-    l.B[i] = planar_B(p, q(psi_index(i)));
-    l.C[i] = planar_C(p, q(psi_index(i)), q(eta_index(i)));
-  }
+  set_frames(detail::leg_azimuths(p), active_part(q), l);
+  set_planar(p, passive_part(q), l);
   return l;
 }
 
@@ -177,12 +196,25 @@ Constraints constraint_bias(const Parameters& p, const Angles& q, const Angles& 
   return constraint_bias(point_stack(l), point_jacobian(l) * dq, point_bias(l, dq));
 }
 
-PassiveSolution solve_passive(const Parameters& p, const Active& theta, const Passive& guess) {
+namespace detail {
+
+LegAzimuths leg_azimuths(const Parameters& p) {
+  LegAzimuths az;
+  for (int i = 0; i < 3; ++i) {
+    az.sin[i] = std::sin(p.beta[i]);
+    az.cos[i] = std::cos(p.beta[i]);
+  }
+  return az;
+}
+
+PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const Active& theta, const Passive& guess,
+                              Legs& l) {
   PassiveSolution s;
   s.x = guess;
+  set_frames(az, theta, l);  // theta is fixed: the frames' trigonometry once, not per iteration
   for (;;) {
-    // One evaluation of the legs per iteration: F for the residual and the step, A for the step.
-    const Legs l = legs_at(p, join(theta, s.x));
+    // One evaluation of the planar points per iteration: F for the residual and the step, A for the step.
+    set_planar(p, s.x, l);
     const PointStack P = point_stack(l);
     const Constraints F = constraints(p, P);
     s.residual = F.cwiseAbs().maxCoeff();
@@ -200,6 +232,13 @@ PassiveSolution solve_passive(const Parameters& p, const Active& theta, const Pa
     s.x -= dx;
     ++s.iterations;
   }
+}
+
+}  // namespace detail
+
+PassiveSolution solve_passive(const Parameters& p, const Active& theta, const Passive& guess) {
+  Legs l;
+  return detail::solve_passive(p, detail::leg_azimuths(p), theta, guess, l);
 }
 
 Passive reference_passive(const Parameters& p) {
@@ -227,23 +266,26 @@ Passive reference_passive(const Parameters& p) {
 Sensitivity sensitivity(const Parameters& p, const Angles& q) {
   const ConstraintJacobian JF = constraint_jacobian(p, q);
   const Eigen::PartialPivLU<PassiveJacobian> lu(JF.rightCols<kPassive>());
-  return -lu.solve(JF.leftCols<kActive>());
+  return -solve_columns<kActive>(lu, JF.leftCols<kActive>());
 }
 
 namespace {
-/// J_P S with S = [I; G].
+/// J_P S with S = [I; G]. (lazyProduct: at 18 x 6 x 3 Eigen would otherwise take its GEMM path.)
 Eigen::Matrix<double, 18, 3> reduced_point_jacobian(const PointJacobian& J, const Sensitivity& G) {
-  return J.leftCols<kActive>() + J.rightCols<kPassive>() * G;
+  return J.leftCols<kActive>() + J.rightCols<kPassive>().lazyProduct(G);
 }
 }  // namespace
 
-ReducedDynamics::ReducedDynamics(const Parameters& p, const Angles& q)
-    : legs_(legs_at(p, q)), P_(point_stack(legs_)), J_(point_jacobian(legs_)) {
+ReducedDynamics::ReducedDynamics(const Parameters& p, const Angles& q) : ReducedDynamics(legs_at(p, q)) {}
+
+ReducedDynamics::ReducedDynamics(const detail::Legs& legs)
+    : legs_(legs), P_(point_stack(legs_)), J_(point_jacobian(legs_)) {
   const ConstraintJacobian JF = constraint_jacobian(P_, J_);
-  lu_.compute(JF.rightCols<kPassive>());
-  G_ = -lu_.solve(JF.leftCols<kActive>());
+  A_ = JF.rightCols<kPassive>();
+  lu_.compute(A_);
+  G_ = -solve_columns<kActive>(lu_, JF.leftCols<kActive>());
   JS_ = reduced_point_jacobian(J_, G_);
-  M_ = JS_.transpose() * JS_;
+  M_ = JS_.transpose().lazyProduct(JS_);
 }
 
 Active ReducedDynamics::velocity_product(const Active& dtheta) const {
@@ -255,6 +297,14 @@ Active ReducedDynamics::velocity_product(const Active& dtheta) const {
   return JS_.transpose() * acc_bias;
 }
 
+Active ReducedDynamics::acceleration(const Active& dtheta, const Active& tau) const {
+  return Eigen::LLT<ReducedMatrix>(M_).solve(tau - velocity_product(dtheta));
+}
+
+double ReducedDynamics::inverse_condition_bound() const {
+  return 1.0 / (A_.norm() * solve_columns<kPassive>(lu_, PassiveJacobian::Identity()).norm());
+}
+
 ReducedMatrix reduced_mass_matrix(const Parameters& p, const Angles& q) { return ReducedDynamics(p, q).mass_matrix(); }
 
 Active velocity_product(const Parameters& p, const Angles& q, const Active& dtheta) {
@@ -262,59 +312,71 @@ Active velocity_product(const Parameters& p, const Angles& q, const Active& dthe
 }
 
 Active forward_dynamics(const Parameters& p, const Angles& q, const Active& dtheta, const Active& tau) {
-  const ReducedDynamics rd(p, q);
-  return Eigen::LLT<ReducedMatrix>(rd.mass_matrix()).solve(tau - rd.velocity_product(dtheta));
+  return ReducedDynamics(p, q).acceleration(dtheta, tau);
 }
 
 double kinetic_energy(const Parameters& p, const Angles& q, const Angles& dq) {
   return 0.5 * (point_jacobian(p, q) * dq).squaredNorm();
 }
 
-double inverse_condition(const Parameters& p, const Angles& q) {
-  const Eigen::JacobiSVD<PassiveJacobian> svd(passive_jacobian(p, q));
+namespace {
+double singular_value_ratio(const PassiveJacobian& A) {
+  const Eigen::JacobiSVD<PassiveJacobian> svd(A);
   const auto& sv = svd.singularValues();
   return sv(kPassive - 1) / sv(0);
 }
+}  // namespace
+
+double inverse_condition(const Parameters& p, const Angles& q) { return singular_value_ratio(passive_jacobian(p, q)); }
 
 // ---------------------------------------------------------------------------------------------
 
 Spm4bSimulator::Spm4bSimulator(const Parameters& p, const Active& theta, const Active& dtheta,
                                const Passive& guess)
-    : p_(p), theta_(theta), dtheta_(dtheta) {
-  const PassiveSolution s = solve_passive(p_, theta_, guess);
+    : p_(p), azimuths_(detail::leg_azimuths(p)), theta_(theta), dtheta_(dtheta) {
+  Legs l;
+  const PassiveSolution s = detail::solve_passive(p_, azimuths_, theta_, guess, l);
   if (!s.converged) throw std::invalid_argument("Spm4bSimulator: start posture does not assemble");
   x_ = s.x;
   residual_ = s.residual;
+  posture_.emplace(l);
   det_sign_ = measure_posture();
-  if (inv_cond_ < p_.singularity_threshold)
+  if (inverse_condition() < p_.singularity_threshold)
     throw std::invalid_argument("Spm4bSimulator: start posture is Type-II singular");
 }
 
 double Spm4bSimulator::measure_posture() {
-  // One constraint Jacobian and one LU of A serve the singularity measure, the sign of det A and
-  // the sensitivity the next step starts from.
-  const ConstraintJacobian JF = constraint_jacobian(p_, join(theta_, x_));
-  const PassiveJacobian A = JF.rightCols<kPassive>();
-  const Eigen::JacobiSVD<PassiveJacobian> svd(A);
-  inv_cond_ = svd.singularValues()(kPassive - 1) / svd.singularValues()(0);
-  const Eigen::PartialPivLU<PassiveJacobian> lu(A);
-  G_ = -lu.solve(JF.leftCols<kActive>());
-  return lu.determinant() > 0.0 ? 1.0 : -1.0;
+  inv_cond_bound_ = posture_->inverse_condition_bound();
+  inv_cond_ = kNotComputed;
+  return posture_->passive_lu().determinant() > 0.0 ? 1.0 : -1.0;
+}
+
+bool Spm4bSimulator::is_singular() const {
+  // bound <= sigma_min / sigma_max: where the bound clears the threshold (with a margin far above
+  // the round-off of either figure) the exact ratio does too, and the SVD is not needed.
+  constexpr double kRoundOffMargin = 1.001;
+  return inv_cond_bound_ < kRoundOffMargin * p_.singularity_threshold &&
+         inverse_condition() < p_.singularity_threshold;
+}
+
+double Spm4bSimulator::inverse_condition() const {
+  if (inv_cond_ == kNotComputed) inv_cond_ = singular_value_ratio(posture_->passive_jacobian());
+  return inv_cond_;
 }
 
 Spm4bSimulator::Spm4bSimulator(const Parameters& p, const Active& dtheta)
     : Spm4bSimulator(p, Active::Zero(), dtheta, reference_passive(p)) {}
 
-Angles Spm4bSimulator::dq() const { return join(dtheta_, G_ * dtheta_); }
+Angles Spm4bSimulator::dq() const { return join(dtheta_, posture_->sensitivity() * dtheta_); }
 
 double Spm4bSimulator::kinetic_energy() const { return spm4b::kinetic_energy(p_, q(), dq()); }
 
-bool Spm4bSimulator::derivative(const Active& theta, const Active& dtheta, const Active& tau,
-                                Passive& x_guess, Active& dd) const {
-  const PassiveSolution s = solve_passive(p_, theta, x_guess);
-  if (!s.converged) return false;
-  x_guess = s.x;
-  dd = forward_dynamics(p_, join(theta, s.x), dtheta, tau);
+bool Spm4bSimulator::derivative(const Active& theta, const Active& dtheta, const Active& tau, const Passive& x_guess,
+                                Active& dd) const {
+  Legs l;
+  if (!detail::solve_passive(p_, azimuths_, theta, x_guess, l).converged) return false;
+  // The legs of the converged iterate are those of the solution: not evaluated again.
+  dd = ReducedDynamics(l).acceleration(dtheta, tau);
   return dd.allFinite();
 }
 
@@ -324,24 +386,27 @@ StepStatus Spm4bSimulator::step(const Active& tau, double dt) {
 
   // Stage guesses: the current x moved along dx = G dtheta (first-order predictor), so Newton
   // starts within O(dt^2) of the branch it continues.
-  auto guess_at = [&](const Active& th) -> Passive { return x_ + G_ * (th - theta_); };
+  const Sensitivity& G = posture_->sensitivity();
+  auto guess_at = [&](const Active& th) -> Passive { return x_ + G * (th - theta_); };
 
   Active k1v, k2v, k3v, k4v;  // ddtheta at the stages
   const Active k1x = dtheta_;
-  Passive g = x_;
-  bool ok = derivative(theta_, k1x, tau, g, k1v);
+  // Stage 1 is at the current posture, whose terms the last projection left in posture_.
+  k1v = posture_->acceleration(k1x, tau);
+  bool ok = k1v.allFinite();
   const Active th2 = theta_ + 0.5 * dt * k1x, k2x = dtheta_ + 0.5 * dt * k1v;
-  if (ok) ok = derivative(th2, k2x, tau, g = guess_at(th2), k2v);
+  if (ok) ok = derivative(th2, k2x, tau, guess_at(th2), k2v);
   const Active th3 = theta_ + 0.5 * dt * k2x, k3x = dtheta_ + 0.5 * dt * k2v;
-  if (ok) ok = derivative(th3, k3x, tau, g = guess_at(th3), k3v);
+  if (ok) ok = derivative(th3, k3x, tau, guess_at(th3), k3v);
   const Active th4 = theta_ + dt * k3x, k4x = dtheta_ + dt * k3v;
-  if (ok) ok = derivative(th4, k4x, tau, g = guess_at(th4), k4v);
+  if (ok) ok = derivative(th4, k4x, tau, guess_at(th4), k4v);
   if (!ok) return status_ = StepStatus::kLossOfAssembly;
 
   const Active theta_new = theta_ + dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
   const Active dtheta_new = dtheta_ + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
   // Position-level projection: x re-solved from the previous solution at the new theta.
-  const PassiveSolution s = solve_passive(p_, theta_new, guess_at(theta_new));
+  Legs l;
+  const PassiveSolution s = detail::solve_passive(p_, azimuths_, theta_new, guess_at(theta_new), l);
   if (!s.converged) return status_ = StepStatus::kLossOfAssembly;
 
   theta_ = theta_new;
@@ -349,9 +414,10 @@ StepStatus Spm4bSimulator::step(const Active& tau, double dt) {
   x_ = s.x;
   residual_ = s.residual;
   time_ += dt;
+  posture_.emplace(l);  // G (next step's predictor), A and its LU, and the next step's stage 1
   const double sign = measure_posture();
   // A sign change of det A means a step jumped over the singularity between two samples.
-  if (inv_cond_ < p_.singularity_threshold || sign != det_sign_) status_ = StepStatus::kTypeIISingularity;
+  if (is_singular() || sign != det_sign_) status_ = StepStatus::kTypeIISingularity;
   return status_;
 }
 

@@ -16,6 +16,7 @@
 /// Dynamics: unit point masses at B1..B3, C1..C3 [kg], no gravity; see forward_dynamics().
 #include <array>
 #include <numbers>
+#include <optional>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -77,6 +78,10 @@ struct Legs {
   std::array<LegFrame, 3> frame;
   std::array<Planar, 3> B, C;
 };
+/// sin and cos of the constant leg azimuths beta_i, computed once per simulator.
+struct LegAzimuths {
+  std::array<double, 3> sin, cos;
+};
 }  // namespace detail
 
 /// Positions of the B and C joints [m].
@@ -123,6 +128,14 @@ struct PassiveSolution {
 /// solution, so the assembly branch is continued and never jumps). Does not allocate.
 PassiveSolution solve_passive(const Parameters& p, const Active& theta, const Passive& guess);
 
+namespace detail {
+LegAzimuths leg_azimuths(const Parameters& p);
+/// solve_passive() with the azimuths' trigonometry given; on return `legs` holds the legs of the
+/// last iterate (of the solution when converged), ready for ReducedDynamics(legs).
+PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& azimuths, const Active& theta,
+                              const Passive& guess, Legs& legs);
+}  // namespace detail
+
 /// The symmetric reference posture at theta = 0 (the seed's linearisation point; the seed prints
 /// no passive angles, so it is derived): every C_i at h/sqrt(3) from the z axis and at height
 /// z = +sqrt(r^2 - h^2/3) in its leg plane, the knee B_i above the line A_i C_i. With the
@@ -152,17 +165,32 @@ Active velocity_product(const Parameters& p, const Angles& q, const Active& dthe
 class ReducedDynamics {
  public:
   ReducedDynamics(const Parameters& p, const Angles& q);
+  /// From legs already evaluated at an assembled q (detail::solve_passive() leaves them).
+  explicit ReducedDynamics(const detail::Legs& legs);
   /// M(theta) [kg m^2].
   const ReducedMatrix& mass_matrix() const { return M_; }
   /// G = -A^-1 Bm [rad/rad].
   const Sensitivity& sensitivity() const { return G_; }
   /// n(q, dtheta) [N m] (velocity_product()).
   Active velocity_product(const Active& dtheta) const;
+  /// ddtheta = M^-1 (tau - n) [rad/s^2] (forward_dynamics()).
+  Active acceleration(const Active& dtheta, const Active& tau) const;
+  /// A = dF/dx [m^2/rad] and its LU.
+  const PassiveJacobian& passive_jacobian() const { return A_; }
+  const Eigen::PartialPivLU<PassiveJacobian>& passive_lu() const { return lu_; }
+  /// 1 / (|A|_F |A^-1|_F) [-]: a lower bound on sigma_min(A) / sigma_max(A), at least 1/6 of it
+  /// (|A|_F <= sqrt(6) sigma_max, |A^-1|_F <= sqrt(6) / sigma_min), from the LU: no SVD.
+  double inverse_condition_bound() const;
+  /// B1..B3, C1..C3 [m].
+  const PointStack& points() const { return P_; }
+  /// J_P S [m/rad]: point velocities per motor velocity.
+  const Eigen::Matrix<double, 18, 3>& point_velocity_jacobian() const { return JS_; }
 
  private:
   detail::Legs legs_;
   PointStack P_;
   PointJacobian J_;
+  PassiveJacobian A_;
   Eigen::PartialPivLU<PassiveJacobian> lu_;
   Sensitivity G_;
   Eigen::Matrix<double, 18, 3> JS_;  // J_P S
@@ -190,6 +218,10 @@ enum class StepStatus {
 /// passive angles are re-solved by Newton from the previous solution (position-level projection:
 /// the constraint residual stays at Newton tolerance, and dx = G dtheta is exact).
 /// Once a singularity or a loss of assembly is flagged it refuses to step.
+/// Cost: stage 1 reuses the posture terms of the last projection; each of stages 2-4 and the
+/// projection is one Newton solve whose converged legs feed ReducedDynamics directly. The Type-II
+/// check uses inverse_condition_bound() and runs the SVD only where the bound is below the
+/// threshold, so the flag is exactly "sigma_min / sigma_max < threshold or det A changed sign".
 class Spm4bSimulator {
  public:
   /// Starts at `theta` with velocity `dtheta`; the passive angles are solved from `guess`.
@@ -209,25 +241,38 @@ class Spm4bSimulator {
   Angles dq() const;
   double kinetic_energy() const;
   double residual() const { return residual_; }          ///< max |F_k| after the last solve [m^2]
-  double inverse_condition() const { return inv_cond_; }  ///< of A at the current state
+  /// sigma_min(A) / sigma_max(A) at the current state [-]: exact, by an SVD computed on the first
+  /// call after a step (so not thread-safe against a concurrent call on the same simulator).
+  double inverse_condition() const;
+  /// 1 / (|A|_F |A^-1|_F) at the current state [-]: a lower bound on inverse_condition(), at
+  /// least 1/6 of it, computed at every step without an SVD.
+  double inverse_condition_bound() const { return inv_cond_bound_; }
+  /// M, G, A, the points and J_P S at the current state.
+  const ReducedDynamics& posture_terms() const { return *posture_; }
   double time() const { return time_; }
   StepStatus status() const { return status_; }
 
  private:
-  /// Derivative of (theta, dtheta) at theta: solves x from `x_guess` (updated).
-  bool derivative(const Active& theta, const Active& dtheta, const Active& tau, Passive& x_guess,
+  /// ddtheta at (theta, dtheta), the passive angles solved from `x_guess`; false on a loss of assembly.
+  bool derivative(const Active& theta, const Active& dtheta, const Active& tau, const Passive& x_guess,
                   Active& dd) const;
-  /// At the current posture: sets inv_cond_ and G_, returns the sign of det A.
+  /// At the current posture (posture_): sets the bound, forgets the exact ratio, returns the sign of det A.
   double measure_posture();
+  /// sigma_min / sigma_max < threshold at the current posture (an SVD only if the bound is below).
+  bool is_singular() const;
+
+  static constexpr double kNotComputed = -1.0;
 
   Parameters p_;
+  detail::LegAzimuths azimuths_;
   Active theta_ = Active::Zero();
   Active dtheta_ = Active::Zero();
   Passive x_ = Passive::Zero();
   double residual_ = 0.0;
-  double inv_cond_ = 1.0;
+  mutable double inv_cond_ = kNotComputed;  ///< exact ratio, on demand
+  double inv_cond_bound_ = 0.0;
   double det_sign_ = 1.0;
-  Sensitivity G_ = Sensitivity::Zero();  ///< dx = G dtheta at the current posture
+  std::optional<ReducedDynamics> posture_;  ///< terms at the current posture (set by every constructor)
   double time_ = 0.0;
   StepStatus status_ = StepStatus::kOk;
 };

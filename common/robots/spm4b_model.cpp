@@ -61,16 +61,24 @@ std::optional<Angles> Model::posture(const JointVector& theta_in) const {
   return join(theta, s.x);
 }
 
-Vector3 platform_centre(const Parameters& p, const Angles& q) {
-  const Points pts = positions(p, q);
-  return (pts.C[0] + pts.C[1] + pts.C[2]) / 3.0;
+namespace {
+// Rows 9..17 of a point stack (or of J_P S) are C1, C2, C3.
+template <typename Rows>
+auto mean_of_C(const Rows& R) {
+  return (R.template middleRows<3>(9) + R.template middleRows<3>(12) + R.template middleRows<3>(15)) / 3.0;
 }
+}  // namespace
+
+Vector3 platform_centre(const Parameters& p, const Angles& q) { return mean_of_C(point_stack(p, q)); }
 
 TaskJacobian platform_centre_jacobian(const Parameters& p, const Angles& q) {
-  const PointJacobian J = point_jacobian(p, q);
-  const Eigen::Matrix<double, 18, 3> JS = J.leftCols<kActive>() + J.rightCols<kPassive>() * sensitivity(p, q);
-  // Rows 9..17 are C1, C2, C3.
-  return (JS.middleRows<3>(9) + JS.middleRows<3>(12) + JS.middleRows<3>(15)) / 3.0;
+  return platform_centre_jacobian(ReducedDynamics(p, q));
+}
+
+Vector3 platform_centre(const ReducedDynamics& posture) { return mean_of_C(posture.points()); }
+
+TaskJacobian platform_centre_jacobian(const ReducedDynamics& posture) {
+  return mean_of_C(posture.point_velocity_jacobian());
 }
 
 Vector3 Model::forward_kinematics(const JointVector& q) const {

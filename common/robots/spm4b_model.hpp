@@ -38,6 +38,9 @@ PassiveSolution continue_passive(const Parameters& p, const Active& theta_from, 
 Vector3 platform_centre(const Parameters& p, const Angles& q);
 /// d(platform centre)/d theta [m/rad] at an assembled posture (passive velocities dx = G dtheta).
 TaskJacobian platform_centre_jacobian(const Parameters& p, const Angles& q);
+/// The same two from posture terms already computed (no trigonometry, no LU).
+Vector3 platform_centre(const ReducedDynamics& posture);
+TaskJacobian platform_centre_jacobian(const ReducedDynamics& posture);
 
 class Model final : public RobotModel {
  public:

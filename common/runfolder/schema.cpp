@@ -54,7 +54,8 @@ constexpr ColumnSpec kPlantCommand[] = {
 };
 constexpr ColumnSpec kPlantSingularity[] = {
     {csv::singularity_measure, R::once, T::real, "1",
-     "sigma_min/sigma_max of a parallel mechanism's passive Jacobian; 1 for serial robots"},
+     "1/(|A|_F |A^-1|_F) of a parallel mechanism's passive Jacobian A: a lower bound on sigma_min/sigma_max, at least "
+     "1/6 of it (4B-SPM); 1 for serial robots"},
 };
 constexpr ColumnSpec kControllerInputs[] = {
     {csv::state_seq, R::once, T::integer, "count", "sequence number of the joint state in use"},
