@@ -3,10 +3,14 @@
 //   device_step/<robot>   SimulatedDevice::step over one 1 ms plant period exactly as the plant
 //                         service runs it: make_simulated_device with the robot's nominal friction,
 //                         1 RK4 substep (PlantSettings::substeps default), end stops on; for the
-//                         4B-SPM the closed-chain simulator (Newton at every stage, singularity
-//                         measure by SVD and det A sign at every step)
+//                         4B-SPM the closed-chain simulator: RK4 whose stage 1 reuses the last
+//                         projection's posture terms, one Newton solve (from the first-order
+//                         predictor) + reduced dynamics on its converged legs for each of stages
+//                         2-4 and the projection, det A sign and the bound 1/(|A|_F |A^-1|_F) at
+//                         every step, the SVD of A only where that bound is below the threshold
 //   plant_tick/<robot>    the same step plus the state the plant service reads back every period
-//                         (q, dq, tip position and velocity, singularity measure)
+//                         (q, dq, tip position and velocity from the step's posture terms, and
+//                         singularity_measure(): for the 4B-SPM the bound above, not an SVD)
 //   model_id/<robot>      inverse_dynamics(q, dq, v): the computed-torque law's model call per tick
 //   model_fd/<robot>      forward_dynamics(q, dq, tau): one RK4 stage of a plant or predictor step
 //   model_matrices/<robot> mass_matrix + coriolis_matrix * dq + gravity (the matrices themselves)

@@ -374,6 +374,87 @@ TEST(Spm4b, LossOfAssemblyIsReported) {
   EXPECT_FALSE(solve_passive(p, 1.2 * dir, x).converged);
 }
 
+// The simulator's step reuses the legs, LUs and posture terms between its Newton solves and RK4
+// stages; the same RK4 written on the free functions must give the same trajectory.
+TEST(Spm4b, SimulatorMatchesRk4OnTheFreeFunctions) {
+  const Parameters p;
+  Spm4bSimulator sim(p, Active(0.2, -0.1, 0.15));
+  Active theta = Active::Zero(), dtheta(0.2, -0.1, 0.15);
+  Passive x = sim.passive();
+  const double dt = 1e-3;
+  double worst = 0.0;
+  for (int k = 0; k < 3000; ++k) {  // 3 s
+    const double s = std::sin(2e-3 * k);
+    const Active tau = Active(0.3 * s, -0.2 * s, 0.1 * s) - 0.8 * theta - 0.1 * dtheta;
+    ASSERT_EQ(sim.step(tau, dt), StepStatus::kOk) << "step " << k;
+    const Sensitivity G = sensitivity(p, join(theta, x));
+    auto accel = [&](const Active& th, const Active& w, Passive& xs) {
+      const PassiveSolution sol = solve_passive(p, th, x + G * (th - theta));
+      EXPECT_TRUE(sol.converged);
+      xs = sol.x;
+      return forward_dynamics(p, join(th, xs), w, tau);
+    };
+    Passive xs = x;
+    const Active k1x = dtheta, k1v = forward_dynamics(p, join(theta, x), dtheta, tau);
+    const Active k2x = dtheta + 0.5 * dt * k1v, k2v = accel(theta + 0.5 * dt * k1x, k2x, xs);
+    const Active k3x = dtheta + 0.5 * dt * k2v, k3v = accel(theta + 0.5 * dt * k2x, k3x, xs);
+    const Active k4x = dtheta + dt * k3v, k4v = accel(theta + dt * k3x, k4x, xs);
+    const Active theta_new = theta + dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+    dtheta += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    const PassiveSolution proj = solve_passive(p, theta_new, x + G * (theta_new - theta));
+    ASSERT_TRUE(proj.converged);
+    theta = theta_new;
+    x = proj.x;
+    worst = std::max({worst, (sim.theta() - theta).cwiseAbs().maxCoeff(), (sim.passive() - x).cwiseAbs().maxCoeff(),
+                      (sim.dtheta() - dtheta).cwiseAbs().maxCoeff()});
+  }
+  std::printf("simulator vs RK4 on the free functions, 3 s at 1 ms: max |difference| %.2e (rad, rad/s)\n", worst);
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(sim.theta().cwiseAbs().maxCoeff(), 0.05);  // it moved
+}
+
+// The simulator decides Type-II from 1/(|A|_F |A^-1|_F) and runs the SVD only below the threshold.
+// Along the paths into the singularity the bound stays within its proven band, and at every step
+// of a drive into it the flag is exactly what the SVD and det A say.
+TEST(Spm4b, ConditionBoundNeverMissesWhatTheSvdFlags) {
+  const Parameters p;
+  int near = 0;  // postures where the bound is below the threshold (the SVD decides)
+  for (const Active& dir : {Active(1, 1, -1), Active(1, 1, 1), Active(-1, 0.5, 1), Active(1, -1, 0)}) {
+    Passive x = reference_passive(p);
+    for (int k = 1; k <= 20000; ++k) {
+      const Active theta = k * 1e-4 * dir;
+      const PassiveSolution sol = solve_passive(p, theta, x);
+      if (!sol.converged) break;
+      x = sol.x;
+      const Angles q = join(theta, x);
+      const double exact = inverse_condition(p, q), bound = ReducedDynamics(p, q).inverse_condition_bound();
+      ASSERT_LE(bound, exact * (1 + 1e-9)) << theta.transpose();
+      ASSERT_GE(bound, exact / 6.0 * (1 - 1e-9)) << theta.transpose();
+      if (bound < p.singularity_threshold) ++near;
+    }
+  }
+  EXPECT_GT(near, 0);
+
+  Spm4bSimulator sim(p);
+  const Active dir(1, 1, -1);
+  double det0 = passive_jacobian(p, sim.q()).determinant(), min_exact = 1.0;
+  StepStatus st = StepStatus::kOk;
+  int k = 0;
+  for (; k < 20000 && st == StepStatus::kOk; ++k) {
+    st = sim.step(0.5 * (1.0 * dir - sim.theta()) - 0.2 * sim.dtheta(), 1e-3);
+    if (st == StepStatus::kLossOfAssembly) break;
+    const double exact = inverse_condition(p, sim.q()), det = passive_jacobian(p, sim.q()).determinant();
+    const bool svd_flags = exact < p.singularity_threshold || det * det0 < 0;
+    ASSERT_EQ(st == StepStatus::kTypeIISingularity, svd_flags) << "step " << k << ", exact ratio " << exact;
+    EXPECT_LE(sim.inverse_condition_bound(), exact * (1 + 1e-9));
+    EXPECT_EQ(sim.inverse_condition(), exact);
+    min_exact = std::min(min_exact, exact);
+  }
+  std::printf("bound below the threshold at %d continuation postures; drive: status %d after %d steps, min exact "
+              "ratio %.2e\n", near, static_cast<int>(st), k, min_exact);
+  EXPECT_EQ(st, StepStatus::kTypeIISingularity);
+}
+
 TEST(Spm4b, SimulatorRejectsInvalidInputWithoutChangingState) {
   Spm4bSimulator sim;
   EXPECT_EQ(sim.step(Active(NAN, 0, 0), 1e-3), StepStatus::kInvalidInput);
