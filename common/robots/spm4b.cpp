@@ -16,14 +16,11 @@ using detail::Legs;
 using detail::LegFrame;
 using detail::Planar;
 
-Planar planar_B(const Parameters& p, double psi) {
-  const double s = std::sin(psi), c = std::cos(psi);
+Planar planar_B(const Parameters& p, double s, double c) {
   return {p.a - p.b * s, p.b * c, -p.b * c, 0.0, -p.b * s, 0.0, p.b * s, 0.0, 0.0, -p.b * c, 0.0, 0.0};
 }
 
-Planar planar_C(const Parameters& p, double psi, double eta) {
-  const double s = std::sin(psi), c = std::cos(psi);
-  const double s2 = std::sin(psi + eta), c2 = std::cos(psi + eta);
+Planar planar_C(const Parameters& p, double s, double c, double s2, double c2) {
   return {p.a - p.b * s - p.c * c2, p.b * c - p.c * s2,
           -p.b * c + p.c * s2, p.c * s2, -p.b * s - p.c * c2, -p.c * c2,
           p.b * s + p.c * c2, p.c * c2, p.c * c2, -p.b * c + p.c * s2, p.c * s2, p.c * s2};
@@ -74,13 +71,55 @@ void set_frames(const LegAzimuths& az, const Active& theta, Legs& l) {
   for (int i = 0; i < 3; ++i) l.frame[i] = leg_frame(az.sin[i], az.cos[i], theta(i));
 }
 
-/// The planar points of every leg at the passive angles x (the frames are left alone).
-void set_planar(const Parameters& p, const Passive& x, Legs& l) {
+/// sin and cos of each leg's psi and psi + eta.
+struct PlanarTrig {
+  std::array<double, 3> sp, cp, spe, cpe;
+};
+
+PlanarTrig planar_trig(const Passive& x) {
+  PlanarTrig t;
   for (int i = 0; i < 3; ++i) {
-    l.B[i] = planar_B(p, x(2 * i));
-    l.C[i] = planar_C(p, x(2 * i), x(2 * i + 1));
+    t.sp[i] = std::sin(x(2 * i));
+    t.cp[i] = std::cos(x(2 * i));
+    t.spe[i] = std::sin(x(2 * i) + x(2 * i + 1));
+    t.cpe[i] = std::cos(x(2 * i) + x(2 * i + 1));
+  }
+  return t;
+}
+
+/// (s, c) of a turned to those of a + d; |d| is a Newton step (~1e-6 rad), where the Taylor
+/// series to d^8 is exact in double precision.
+void turn(double& s, double& c, double d) {
+  double sd, cd;
+  if (std::abs(d) > 1e-2) {
+    sd = std::sin(d);
+    cd = std::cos(d);
+  } else {
+    const double d2 = d * d;
+    sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+    cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+  }
+  const double s0 = s;
+  s = s0 * cd + c * sd;
+  c = c * cd - s0 * sd;
+}
+
+void turn(PlanarTrig& t, const Passive& d) {
+  for (int i = 0; i < 3; ++i) {
+    turn(t.sp[i], t.cp[i], d(2 * i));
+    turn(t.spe[i], t.cpe[i], d(2 * i) + d(2 * i + 1));
   }
 }
+
+/// The planar points of every leg (the frames are left alone).
+void set_planar(const Parameters& p, const PlanarTrig& t, Legs& l) {
+  for (int i = 0; i < 3; ++i) {
+    l.B[i] = planar_B(p, t.sp[i], t.cp[i]);
+    l.C[i] = planar_C(p, t.sp[i], t.cp[i], t.spe[i], t.cpe[i]);
+  }
+}
+
+void set_planar(const Parameters& p, const Passive& x, Legs& l) { set_planar(p, planar_trig(x), l); }
 
 Legs legs_at(const Parameters& p, const Angles& q) {
   Legs l;
@@ -212,9 +251,10 @@ PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const 
   PassiveSolution s;
   s.x = guess;
   set_frames(az, theta, l);  // theta is fixed: the frames' trigonometry once, not per iteration
+  PlanarTrig trig = planar_trig(s.x);  // later iterates: turned by the Newton step, no sin/cos
   for (;;) {
     // One evaluation of the planar points per iteration: F for the residual and the step, A for the step.
-    set_planar(p, s.x, l);
+    set_planar(p, trig, l);
     const PointStack P = point_stack(l);
     const Constraints F = constraints(p, P);
     s.residual = F.cwiseAbs().maxCoeff();
@@ -230,6 +270,7 @@ PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const 
     // the solver on the branch of the guess instead of landing on another assembly mode.
     if (!dx.allFinite() || dx.cwiseAbs().maxCoeff() > p.newton_max_step) return s;
     s.x -= dx;
+    turn(trig, -dx);
     ++s.iterations;
   }
 }
