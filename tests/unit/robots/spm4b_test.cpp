@@ -447,7 +447,7 @@ TEST(Spm4b, ConditionBoundNeverMissesWhatTheSvdFlags) {
     const bool svd_flags = exact < p.singularity_threshold || det * det0 < 0;
     ASSERT_EQ(st == StepStatus::kTypeIISingularity, svd_flags) << "step " << k << ", exact ratio " << exact;
     EXPECT_LE(sim.inverse_condition_bound(), exact * (1 + 1e-9));
-    EXPECT_EQ(sim.inverse_condition(), exact);
+    EXPECT_NEAR(sim.inverse_condition(), exact, 1e-12);  // the step's A: its Newton turns sin/cos, round-off apart
     min_exact = std::min(min_exact, exact);
   }
   std::printf("bound below the threshold at %d continuation postures; drive: status %d after %d steps, min exact "
