@@ -27,8 +27,9 @@
 //    "model": {"<robot>": {"inverse_dynamics_ns": .., "forward_dynamics_ns": .., "matrices_ns": ..}, ...},
 //    "targets": {"realtime_factor_min": 1000, "<robot>_met": bool, ...},
 //    "quick": bool}
-// <robot> is phantom_premium, phantom_omni, spm4b. Exit status 1 if a benchmark did not run or the
-// JSON file cannot be written, 2 on a bad flag.
+// <robot> is phantom_premium, phantom_omni, spm4b. Exit status 1 if a benchmark did not run, a
+// device faulted during its benchmark (its steps would be no-ops) or the JSON file cannot be
+// written, 2 on a bad flag.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -53,8 +54,10 @@ const char* const kRobots[] = {"phantom_premium", "phantom_omni", "spm4b"};
 
 std::map<std::string, double> g_ns;  // benchmark name -> CPU ns per iteration
 
-/// Oscillating torque [N m] that moves each device by about 0.1 rad around home.
-double amplitude(const std::string& robot) { return robot == "spm4b" ? 0.3 : 0.01; }
+/// Oscillating torque [N m] that moves each device by about 0.1 rad around home. The 4B-SPM is
+/// light: 0.3 N m (the value until issue 13) drove it into its Type-II singularity after ~1 s, so
+/// most steps measured were the no-ops of a faulted device; 0.002 N m keeps |theta| < 0.1 rad.
+double amplitude(const std::string& robot) { return robot == "spm4b" ? 0.002 : 0.01; }
 
 JointVector torque(int k, double a, const JointVector& hold) {
   JointVector tau(3);
@@ -70,7 +73,14 @@ void device_step(benchmark::State& state, std::string robot, bool read_back) {
   const double a = amplitude(robot);
   int k = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(device->step(torque(k++, a, hold), kPlantPeriodS, kPlantSubsteps));
+    const auto fault = device->step(torque(k++, a, hold), kPlantPeriodS, kPlantSubsteps);
+    if (fault != teleop::robots::DeviceFault::none) {
+      // A faulted device's step is a no-op: its figure would not be the plant's cost.
+      state.SkipWithError(("device faulted (" + std::string(teleop::robots::to_string(fault)) + ") at step " +
+                           std::to_string(k) + ": the benchmark torque must keep it clear of faults")
+                              .c_str());
+      break;
+    }
     if (read_back) {
       benchmark::DoNotOptimize(device->q().sum() + device->dq().sum() + device->tip_position().sum() +
                                device->tip_velocity().sum() + device->singularity_measure());
@@ -105,11 +115,13 @@ class Collect : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const auto& r : runs) {
-      if (r.run_type != Run::RT_Iteration) continue;
+      if (r.error_occurred) failed.push_back(r.benchmark_name() + ": " + r.error_message);
+      if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
       g_ns[r.benchmark_name()] = r.cpu_accumulated_time * 1e9 / static_cast<double>(r.iterations);
     }
     ConsoleReporter::ReportRuns(runs);
   }
+  std::vector<std::string> failed;  ///< benchmarks that stopped with an error
 };
 
 double ns(const std::string& name) {
@@ -158,6 +170,8 @@ int main(int argc, char** argv) {
     }
     if (std::isfinite(id)) j["model"][robot] = {{"inverse_dynamics_ns", id}, {"forward_dynamics_ns", fd}, {"matrices_ns", mat}};
   }
+  for (const auto& f : reporter.failed) std::fprintf(stderr, "device_benchmark: %s\n", f.c_str());
+  if (!reporter.failed.empty()) return 1;
   if (!j.contains("plant")) {
     std::fprintf(stderr, "device_benchmark: no device_step benchmark ran (filter?)\n");
     return 1;
