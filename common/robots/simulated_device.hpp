@@ -46,11 +46,12 @@ class SimulatedDevice {
   virtual DeviceFault fault() const { return DeviceFault::none; }
   /// Simulated time of the fault [s], if one happened.
   virtual std::optional<double> fault_time_s() const { return std::nullopt; }
-  /// Distance to a singularity in [0, 1], cheap enough to read every period: for a parallel
-  /// mechanism 1 / (|A|_F |A^-1|_F) of its n x n passive Jacobian A, a lower bound on
-  /// sigma_min(A) / sigma_max(A) and at least 1/n of it (so at most 1/n: 1/6 for the 4B-SPM; the
-  /// exact ratio needs an SVD). 1 for a serial robot (never singular in this sense). A device
-  /// faults when the exact ratio drops below its threshold, so at a Type-II fault this is below it too.
+  /// Distance to a singularity in [0, 1], cheap enough to read every period. For a parallel
+  /// mechanism with n x n passive Jacobian A: sigma_min(A) / sigma_max(A) exactly where
+  /// 1 / (|A|_F |A^-1|_F) (a lower bound on it, at least 1/n of it: 1/6 for the 4B-SPM) is below the
+  /// Type-II threshold, that bound elsewhere, so it is below the threshold exactly when the device
+  /// faults, and needs an SVD only near the singularity. 1 for a serial robot (never singular in
+  /// this sense).
   virtual double singularity_measure() const { return 1.0; }
   /// Residual of the closure constraints [model units, m^2 for the 4B-SPM]; 0 for a serial robot.
   virtual double constraint_residual() const { return 0.0; }
@@ -81,7 +82,7 @@ class Spm4bDevice final : public SimulatedDevice {
   const RobotModel& model() const override;
   DeviceFault fault() const override { return fault_; }
   std::optional<double> fault_time_s() const override { return fault_time_s_; }
-  double singularity_measure() const override { return sim_->inverse_condition_bound(); }
+  double singularity_measure() const override { return sim_->singularity_measure(); }
   double constraint_residual() const override { return sim_->residual(); }
   /// The underlying simulator (full posture, passive angles).
   const Spm4bSimulator& simulator() const { return *sim_; }

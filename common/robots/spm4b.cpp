@@ -392,12 +392,19 @@ double Spm4bSimulator::measure_posture() {
   return posture_->passive_lu().determinant() > 0.0 ? 1.0 : -1.0;
 }
 
-bool Spm4bSimulator::is_singular() const {
+bool Spm4bSimulator::bound_near_threshold() const {
   // bound <= sigma_min / sigma_max: where the bound clears the threshold (with a margin far above
   // the round-off of either figure) the exact ratio does too, and the SVD is not needed.
   constexpr double kRoundOffMargin = 1.001;
-  return inv_cond_bound_ < kRoundOffMargin * p_.singularity_threshold &&
-         inverse_condition() < p_.singularity_threshold;
+  return inv_cond_bound_ < kRoundOffMargin * p_.singularity_threshold;
+}
+
+bool Spm4bSimulator::is_singular() const {
+  return bound_near_threshold() && inverse_condition() < p_.singularity_threshold;
+}
+
+double Spm4bSimulator::singularity_measure() const {
+  return bound_near_threshold() ? inverse_condition() : inv_cond_bound_;
 }
 
 double Spm4bSimulator::inverse_condition() const {

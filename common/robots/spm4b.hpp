@@ -247,6 +247,11 @@ class Spm4bSimulator {
   /// 1 / (|A|_F |A^-1|_F) at the current state [-]: a lower bound on inverse_condition(), at
   /// least 1/6 of it, computed at every step without an SVD.
   double inverse_condition_bound() const { return inv_cond_bound_; }
+  /// What the plant logs as the distance to a Type-II singularity [-]: inverse_condition() (exact)
+  /// where the bound is below the threshold (the step computed it then anyway), the bound above. So
+  /// it is below singularity_threshold exactly when the step flags the singularity, and costs no SVD
+  /// away from it.
+  double singularity_measure() const;
   /// M, G, A, the points and J_P S at the current state.
   const ReducedDynamics& posture_terms() const { return *posture_; }
   double time() const { return time_; }
@@ -258,6 +263,8 @@ class Spm4bSimulator {
                   Active& dd) const;
   /// At the current posture (posture_): sets the bound, forgets the exact ratio, returns the sign of det A.
   double measure_posture();
+  /// The bound is too low to rule the singularity out (then the exact ratio decides).
+  bool bound_near_threshold() const;
   /// sigma_min / sigma_max < threshold at the current posture (an SVD only if the bound is below).
   bool is_singular() const;
 

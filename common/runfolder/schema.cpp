@@ -54,8 +54,9 @@ constexpr ColumnSpec kPlantCommand[] = {
 };
 constexpr ColumnSpec kPlantSingularity[] = {
     {csv::singularity_measure, R::once, T::real, "1",
-     "1/(|A|_F |A^-1|_F) of a parallel mechanism's passive Jacobian A: a lower bound on sigma_min/sigma_max, at least "
-     "1/6 of it (4B-SPM); 1 for serial robots"},
+     "distance of a parallel mechanism to a Type-II singularity: sigma_min/sigma_max of its passive Jacobian A where "
+     "1/(|A|_F |A^-1|_F), a lower bound on it (at least 1/6 of it on the 4B-SPM), is below the fault threshold, that "
+     "bound elsewhere; below the threshold exactly at a fault; 1 for serial robots"},
 };
 constexpr ColumnSpec kControllerInputs[] = {
     {csv::state_seq, R::once, T::integer, "count", "sequence number of the joint state in use"},

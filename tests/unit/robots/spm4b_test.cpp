@@ -447,6 +447,8 @@ TEST(Spm4b, ConditionBoundNeverMissesWhatTheSvdFlags) {
     const bool svd_flags = exact < p.singularity_threshold || det * det0 < 0;
     ASSERT_EQ(st == StepStatus::kTypeIISingularity, svd_flags) << "step " << k << ", exact ratio " << exact;
     EXPECT_LE(sim.inverse_condition_bound(), exact * (1 + 1e-9));
+    // What the plant logs is below the threshold exactly when the exact ratio is.
+    ASSERT_EQ(sim.singularity_measure() < p.singularity_threshold, exact < p.singularity_threshold) << "step " << k;
     EXPECT_NEAR(sim.inverse_condition(), exact, 1e-12);  // the step's A: its Newton turns sin/cos, round-off apart
     min_exact = std::min(min_exact, exact);
   }
