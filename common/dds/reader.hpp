@@ -77,9 +77,11 @@ class Reader {
     return detail::take_newest(*this, out, meta);
   }
 
-  /// Blocks (waitset on a read condition, no polling) until a sample is in the reader cache or
-  /// `timeout` passes. Returns true immediately if samples are already waiting; false on timeout.
-  /// A zero timeout polls.
+  /// Blocks (on a waitset, no polling) until a sample is in the reader cache or `timeout` passes.
+  /// Returns true immediately if samples are already waiting; false on timeout. A zero timeout
+  /// polls. The wake-up comes from the reader's DATA_AVAILABLE listener on Cyclone's receive thread
+  /// once it has released the cache (detail::ReaderCore), so the take that follows does not wait
+  /// for that thread; not while an on_data_available() callback is installed.
   bool wait_for_data(std::chrono::nanoseconds timeout) { return core_.wait_for_data(timeout.count()); }
 
   /// Calls `on_data()` on Cyclone's receive thread each time samples arrive (DATA_AVAILABLE

@@ -90,7 +90,13 @@ class WriterCore {
   std::atomic<uint64_t>* written_ = nullptr;  // the participant's count of this topic (Participant::writes)
 };
 
-/// Untyped reader with its own waitset + read condition.
+/// Untyped reader with its own waitset for wait_for_data(). That waitset holds a guard condition
+/// that the reader's DATA_AVAILABLE listener sets on Cyclone's receive thread (when no
+/// on_data_available callback is installed), not a read condition: Cyclone signals a read
+/// condition while it still holds the reader cache's lock, so the woken thread's take blocked on
+/// that lock (one more sleep and wake-up per sample); the listener runs after the lock is released,
+/// where ddsperf's waitset on the reader's DATA_AVAILABLE status is signalled too. The read
+/// condition stays, unattached, for wait_for_data()'s lock-free check "samples in the cache?".
 class ReaderCore {
  public:
   ReaderCore(const Participant& participant, dds_entity_t topic, const std::string& topic_name,
@@ -100,22 +106,30 @@ class ReaderCore {
   /// Takes up to n <= kMaxTakeBatch samples into buffers[0..n); fills valid[i] and meta[i].
   /// Returns the number taken (0 if the cache is empty).
   std::size_t take_batch(void** buffers, bool* valid, SampleMeta* meta, std::size_t n);
+  /// Blocks until the cache holds a sample (true) or `timeout_ns` passes (false); see the class comment.
   bool wait_for_data(int64_t timeout_ns);
   [[nodiscard]] int matched_writers() const;
   bool wait_for_writers(int min_count, int64_t timeout_ns) const;
   /// Function of a data listener: called with `context` on Cyclone's thread that delivered data.
   using DataCallback = void (*)(void* context);
-  /// Installs `callback(context)` as the reader's DATA_AVAILABLE listener, or removes it when
-  /// `callback` is null; removing waits until a running call returns.
+  /// Makes `callback(context)` what the reader's DATA_AVAILABLE listener does (instead of waking
+  /// wait_for_data()), or restores the wake-up when `callback` is null; returns once a running call
+  /// of the previous one has returned.
   void set_data_listener(DataCallback callback, void* context);
 
  private:
   struct DataListener {
-    DataCallback callback;
+    DataCallback callback;  // null: wake wait_for_data() through `data_guard`
     void* context;
+    dds_entity_t data_guard;
   };
+  /// Installs `target` as the reader's DATA_AVAILABLE listener (replacing the previous one).
+  void install_listener(std::unique_ptr<DataListener> target);
+  /// Whether the reader cache holds a sample (the read condition's state; takes no cache lock).
+  [[nodiscard]] bool cache_has_data() const;
   std::string topic_name_;
   std::unique_ptr<DataListener> listener_;  // Cyclone's listener argument: a stable address across moves
+  Handle data_guard_;  // deleted after the reader: no listener call can set it afterwards
   Handle reader_;
   Handle read_condition_;
   Handle waitset_;  // declared last: detached and deleted first

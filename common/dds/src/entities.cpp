@@ -1,6 +1,8 @@
 // The Cyclone C calls behind Participant, Topic<T>, Writer<T> and Reader<T>.
 #include <dds/dds.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <type_traits>
 
@@ -94,19 +96,42 @@ ReaderCore::ReaderCore(const Participant& participant, dds_entity_t topic,
                        const std::string& topic_name, const QosProfile& profile)
     : topic_name_(topic_name) {
   const QosPtr qos = make_qos(profile);
+  data_guard_ = Handle(check(dds_create_guardcondition(participant.handle()),
+                             "dds_create_guardcondition(data of " + in_quotes(topic_name_) + ")"));
+  waitset_ = Handle(check(dds_create_waitset(participant.handle()),
+                          "dds_create_waitset(reader of " + in_quotes(topic_name_) + ")"));
+  check(dds_waitset_attach(waitset_.get(), data_guard_.get(), 0),
+        "dds_waitset_attach(data guard of " + in_quotes(topic_name_) + ")");
   reader_ = Handle(check(dds_create_reader(participant.subscriber(), topic, qos.get(), nullptr),
                          "dds_create_reader(topic " + in_quotes(topic_name_) + ", profile " +
                              in_quotes(profile.name) + ")"));
-  // Only the matched status may trigger the reader's status condition; data arrival is signalled by
-  // the read condition below (a DATA_AVAILABLE flag nobody resets would make match waits spin).
-  check(dds_set_status_mask(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS),
-        "dds_set_status_mask(reader of " + in_quotes(topic_name_) + ")");
   read_condition_ = Handle(check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE),
                                  "dds_create_readcondition(topic " + in_quotes(topic_name_) + ")"));
-  waitset_ = Handle(check(dds_create_waitset(participant.handle()),
-                          "dds_create_waitset(reader of " + in_quotes(topic_name_) + ")"));
-  check(dds_waitset_attach(waitset_.get(), read_condition_.get(), 0),
-        "dds_waitset_attach(read condition of " + in_quotes(topic_name_) + ")");
+  // Samples that arrive before the listener is in place are seen by wait_for_data()'s check of the
+  // read condition.
+  install_listener(std::make_unique<DataListener>(DataListener{nullptr, nullptr, data_guard_.get()}));
+}
+
+void ReaderCore::install_listener(std::unique_ptr<DataListener> target) {
+  dds_listener_t* listener = dds_create_listener(nullptr);
+  dds_lset_data_available_arg(
+      listener, [](dds_entity_t, void* arg) {
+        const auto* l = static_cast<const DataListener*>(arg);
+        if (l->callback != nullptr) l->callback(l->context);
+        else (void)dds_set_guardcondition(l->data_guard, true);  // fails only once the reader is being deleted
+      },
+      target.get(), /*reset_on_invoke=*/true);
+  // Returns once no call of the previous listener is in progress, so that one may be released below.
+  const dds_return_t rc = dds_set_listener(reader_.get(), listener);
+  dds_delete_listener(listener);
+  check(rc, "dds_set_listener(data available, reader of " + in_quotes(topic_name_) + ")");
+  // Cyclone calls a DATA_AVAILABLE listener only while that status is enabled. The listener resets
+  // it on each call (reset_on_invoke), so the reader's status condition, which match waits attach,
+  // is only ever triggered by the matched status: a DATA_AVAILABLE flag nobody resets would make
+  // them spin.
+  check(dds_set_status_mask(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS | DDS_DATA_AVAILABLE_STATUS),
+        "dds_set_status_mask(reader of " + in_quotes(topic_name_) + ")");
+  listener_ = std::move(target);  // after the swap: the previous target is no longer referenced
 }
 
 std::size_t ReaderCore::take_batch(void** buffers, bool* valid, SampleMeta* meta, std::size_t n) {
@@ -126,38 +151,31 @@ std::size_t ReaderCore::take_batch(void** buffers, bool* valid, SampleMeta* meta
   return static_cast<std::size_t>(rc);
 }
 
-bool ReaderCore::wait_for_data(int64_t timeout_ns) {
-  const dds_return_t rc =
-      dds_waitset_wait(waitset_.get(), nullptr, 0, timeout_ns < 0 ? 0 : timeout_ns);
-  if (rc < 0) check(rc, "dds_waitset_wait(data on " + in_quotes(topic_name_) + ")");
+bool ReaderCore::cache_has_data() const {
+  const dds_return_t rc = dds_triggered(read_condition_.get());  // its own lock, not the cache's
+  if (rc < 0) check(rc, "dds_triggered(read condition of " + in_quotes(topic_name_) + ")");
   return rc > 0;
 }
 
-void ReaderCore::set_data_listener(DataCallback callback, void* context) {
-  if (callback == nullptr) {
-    // Returns once no listener call is in progress, so the target may be released afterwards.
-    check(dds_set_listener(reader_.get(), nullptr), "dds_set_listener(remove, reader of " + in_quotes(topic_name_) + ")");
-    check(dds_set_status_mask(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS),
-          "dds_set_status_mask(reader of " + in_quotes(topic_name_) + ")");
-    listener_.reset();
-    return;
+bool ReaderCore::wait_for_data(int64_t timeout_ns) {
+  if (cache_has_data()) return true;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::nanoseconds(std::max<int64_t>(timeout_ns, 0));
+  for (;;) {
+    const int64_t left = std::max<int64_t>((deadline - std::chrono::steady_clock::now()).count(), 0);
+    const dds_return_t rc = dds_waitset_wait(waitset_.get(), nullptr, 0, left);
+    if (rc < 0) check(rc, "dds_waitset_wait(data on " + in_quotes(topic_name_) + ")");
+    // Reset before looking at the cache: a sample stored after the look sets the guard again. A
+    // sample taken before this wake-up may have set it too (hence the look, and the loop).
+    bool triggered = false;
+    if (rc > 0) check(dds_take_guardcondition(data_guard_.get(), &triggered), "dds_take_guardcondition(data of " + in_quotes(topic_name_) + ")");
+    if (cache_has_data()) return true;
+    if (rc == 0) return false;
   }
-  auto target = std::make_unique<DataListener>(DataListener{callback, context});
-  dds_listener_t* listener = dds_create_listener(nullptr);
-  dds_lset_data_available_arg(
-      listener, [](dds_entity_t, void* arg) {
-        const auto* l = static_cast<const DataListener*>(arg);
-        l->callback(l->context);
-      },
-      target.get(), /*reset_on_invoke=*/true);
-  const dds_return_t rc = dds_set_listener(reader_.get(), listener);
-  dds_delete_listener(listener);
-  check(rc, "dds_set_listener(data available, reader of " + in_quotes(topic_name_) + ")");
-  // Cyclone calls a DATA_AVAILABLE listener only while that status is enabled; the listener resets
-  // it on each call, so the status condition of a match wait does not stay triggered by it.
-  check(dds_set_status_mask(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS | DDS_DATA_AVAILABLE_STATUS),
-        "dds_set_status_mask(reader of " + in_quotes(topic_name_) + ")");
-  listener_ = std::move(target);  // after the swap: the previous target is no longer referenced
+}
+
+void ReaderCore::set_data_listener(DataCallback callback, void* context) {
+  // A null callback restores the wake-up of wait_for_data().
+  install_listener(std::make_unique<DataListener>(DataListener{callback, context, data_guard_.get()}));
 }
 
 int ReaderCore::matched_writers() const {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <mutex>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <thread>
 #include <type_traits>
@@ -80,6 +81,60 @@ TEST(Reader, WaitForDataWakesOnSampleFromAnotherThread) {
   teleop_msg_JointState got{};
   ASSERT_TRUE(link.reader.take_latest(got));
   EXPECT_EQ(got.sequence_number, 5u);
+}
+
+// wait_for_data() wakes through a guard condition that the reader's DATA_AVAILABLE listener sets
+// (reader.hpp); these pin down what a stale or reset guard must not change.
+
+/// A matched link on which sample 1 has been written (not yet known to have arrived).
+class SampleWritten : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(link.reader.wait_for_writers(1, kDiscoveryTimeout));
+    link.writer.write(make_joint_state(1));
+  }
+  td::Participant p{test_domain(), unique_partition()};
+  Link<teleop_msg_JointState> link{p, "master/measured_js"};
+};
+
+TEST_F(SampleWritten, WaitForDataReturnsAtOnceWhileSamplesStayUntaken) {
+  ASSERT_TRUE(link.reader.wait_for_data(5s));  // woke (or found the sample) and reset the guard
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_TRUE(link.reader.wait_for_data(5s)) << "the sample is still in the cache";
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 1s) << "returned only after waiting";
+  teleop_msg_JointState got{};
+  ASSERT_TRUE(link.reader.take_latest(got));
+  EXPECT_EQ(got.sequence_number, 1u);
+}
+
+TEST_F(SampleWritten, WaitForDataIgnoresTheWakeUpOfASampleAlreadyTaken) {
+  // Polling finds the sample without waiting, so its wake-up is still pending when it is taken.
+  ASSERT_TRUE(td::wait_until([&] { return link.reader.wait_for_data(0ns); }, 5s));
+  teleop_msg_JointState got{};
+  ASSERT_TRUE(link.reader.take_latest(got));
+  const auto timeout = 200ms;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(link.reader.wait_for_data(timeout)) << "nothing is in the cache";
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, timeout * 0.9);
+  link.writer.write(make_joint_state(2));
+  ASSERT_TRUE(link.reader.wait_for_data(5s));
+  ASSERT_TRUE(link.reader.take_latest(got));
+  EXPECT_EQ(got.sequence_number, 2u);
+}
+
+TEST_F(SampleWritten, DataLeftInTheCacheDoesNotWakeAMatchWait) {
+  ASSERT_TRUE(link.reader.wait_for_data(5s));  // and left untaken
+  // Waiting for a second writer that never comes: the reader's status condition must not stay
+  // triggered by the untaken data, or this wait would spin on the CPU until its timeout.
+  td::MatchWaiter waiter;
+  waiter.add(link.reader, 2);
+  timespec cpu0{}, cpu1{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu0);
+  EXPECT_FALSE(waiter.wait(300ms));
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu1);
+  const double cpu_s = static_cast<double>(cpu1.tv_sec - cpu0.tv_sec) + 1e-9 * static_cast<double>(cpu1.tv_nsec - cpu0.tv_nsec);
+  EXPECT_LT(cpu_s, 0.15) << "the match wait spun for " << cpu_s << " s of CPU";
+  EXPECT_TRUE(link.reader.wait_for_data(0ns)) << "the sample is still there";
 }
 
 // ---- no C++ heap allocation on the hot path -------------------------------------------------
