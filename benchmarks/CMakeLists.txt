@@ -8,8 +8,14 @@ add_executable(device_benchmark device_benchmark.cpp)
 target_link_libraries(device_benchmark PRIVATE teleop_robots benchmark::benchmark nlohmann_json::nlohmann_json)
 
 # One DDS hop through common/dds, round trip, beside ddsperf's (benchmarks/hop_latency drives both).
+# hop_probe_types.idl: diagnostic twins of JointState (unkeyed, integer key) for hop_benchmark --type,
+# compiled once into a C library as idl/CMakeLists.txt does with teleop.idl.
+idlc_generate(TARGET hop_probe_types_gen FILES ${CMAKE_CURRENT_SOURCE_DIR}/hop_probe_types.idl WARNINGS no-implicit-extensibility)
+add_library(hop_probe_types STATIC ${CMAKE_CURRENT_BINARY_DIR}/hop_probe_types.c)
+target_include_directories(hop_probe_types PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(hop_probe_types PUBLIC CycloneDDS::ddsc)
 add_executable(hop_benchmark hop_benchmark.cpp)
-target_link_libraries(hop_benchmark PRIVATE teleop_messages teleop_dds)
+target_link_libraries(hop_benchmark PRIVATE teleop_messages teleop_dds hop_probe_types)
 
 # Smoke tests (label `bench`) of each tool's --quick --json contract (deploy/bench): the JSON has its
 # documented keys and finite positive figures; their size is never asserted.

@@ -15,7 +15,7 @@
 //       Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N"), then the exact figures of the whole
 //       run after the first W seconds (default 1), how long its own writes took, and the figures as
 //       one JSON line "HOP_RESULT {...}" with keys: samples, sent, rejected, median_us, p99_us,
-//       p999_us, max_us, size_bytes, rate_hz, profile, plain, listener, windows (list of [second,
+//       p999_us, max_us, size_bytes, rate_hz, profile, no_deadline, type, plain, listener, windows (list of [second,
 //       min, p50, p90, p99, max in us, count] per second of the run, from 1, warm-up included).
 //   hop_benchmark size
 //       Prints the serialised size [bytes] of the JointState sample ping sends (what ddsperf's
@@ -27,6 +27,11 @@
 //   --plain     diagnosis: take from the bare Reader<T> under the ImpairedReader, without the
 //               check; the difference to the default is what the service path adds to the reader.
 //   --profile NAME  QoS profile of both topics (default "control", see below).
+//   --no-deadline   diagnosis: the profile without its deadline (then "control" has ddsperf's QoS:
+//               best effort, keep last 1, volatile, no deadline, automatic liveliness).
+//   --type NAME  diagnosis: the sample type, "JointState" (default, string key robot_id),
+//               "unkeyed" or "int_keyed" (hop_probe_types.idl: JointState's fields without a key,
+//               or with an integer key as ddsperf's KeyedSeq); pong checks a copy as a JointState.
 //
 // Both sides use the QoS profile "control" (best effort, keep last 1, 10 ms deadline): the profile
 // of the 1 kHz state and command links. The sample is a 7-joint JointState of robot "puppet".
@@ -43,10 +48,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <iterator>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "dds/env.hpp"
@@ -55,7 +63,21 @@
 #include "dds/serialized_size.hpp"
 #include "dds/wait.hpp"
 #include "dds/writer.hpp"
+#include "hop_probe_types.h"
 #include "runtime/messages.hpp"
+
+namespace teleop::dds {
+template <>
+struct TopicTraits<teleop_bench_UnkeyedJointState> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_bench_UnkeyedJointState_desc; }
+  static constexpr const char* type_name = "teleop_bench::UnkeyedJointState";
+};
+template <>
+struct TopicTraits<teleop_bench_IntKeyedJointState> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_bench_IntKeyedJointState_desc; }
+  static constexpr const char* type_name = "teleop_bench::IntKeyedJointState";
+};
+}  // namespace teleop::dds
 
 namespace {
 
@@ -84,12 +106,16 @@ struct Options {
   bool listener = false;
   /// QoS profile of both topics (qos_profiles.hpp); "control" is the 1 kHz links' profile.
   std::string profile = "control";
+  /// Diagnostic variant: the profile without its deadline.
+  bool no_deadline = false;
+  /// Sample type: "JointState", "unkeyed" or "int_keyed" (see the header).
+  std::string type = "JointState";
 };
 
 [[noreturn]] void usage_error(const std::string& message) {
   std::fprintf(stderr,
                "hop_benchmark: %s\nusage: hop_benchmark ping|pong|size [--seconds S] [--rate-hz R] [--warmup-s W] "
-               "[--domain D] [--partition P] [--profile NAME] [--plain] [--listener]\n",
+               "[--domain D] [--partition P] [--profile NAME] [--no-deadline] [--type NAME] [--plain] [--listener]\n",
                message.c_str());
   std::exit(2);
 }
@@ -113,8 +139,8 @@ Options parse(int argc, char** argv) {
   if (o.role != "ping" && o.role != "pong" && o.role != "size") usage_error("unknown role '" + o.role + "'");
   for (int i = 2; i < argc; i += 2) {
     const std::string flag = argv[i];
-    if (flag == "--plain" || flag == "--listener") {
-      (flag == "--plain" ? o.plain : o.listener) = true;
+    if (flag == "--plain" || flag == "--listener" || flag == "--no-deadline") {
+      (flag == "--plain" ? o.plain : flag == "--listener" ? o.listener : o.no_deadline) = true;
       --i;
       continue;
     }
@@ -129,14 +155,21 @@ Options parse(int argc, char** argv) {
       o.domain = static_cast<uint32_t>(d);
     } else if (flag == "--partition") o.partition = value;
     else if (flag == "--profile") o.profile = value;
-    else usage_error("unknown option '" + flag + "'");
+    else if (flag == "--type") {
+      if (value != "JointState" && value != "unkeyed" && value != "int_keyed")
+        usage_error("--type: expected JointState, unkeyed or int_keyed, got '" + value + "'");
+      o.type = value;
+    } else usage_error("unknown option '" + flag + "'");
   }
   if (o.rate_hz <= 0) usage_error("--rate-hz must be > 0");
   return o;
 }
 
-teleop_msg_JointState make_sample() {
-  teleop_msg_JointState s{};
+/// The sample ping sends, of JointState or one of its diagnostic twins (same field names).
+template <class T>
+T make_sample() {
+  T s{};
+  if constexpr (std::is_same_v<T, teleop_bench_IntKeyedJointState>) s.robot_index = 1;
   teleop::runtime::set_robot_id(s.robot_id, kRobot);
   s.joint_count = kJoints;
   for (int i = 0; i < kJoints; ++i) {
@@ -154,19 +187,43 @@ teleop::runtime::JointBounds make_bounds() {
   return b;
 }
 
+/// `s` as the JointState the received-sample check takes: itself, or for a diagnostic twin a copy
+/// in `scratch` (a field-by-field copy, ~0.1 us).
+const teleop_msg_JointState& as_joint_state(const teleop_msg_JointState& s, teleop_msg_JointState&) { return s; }
+template <class T>
+const teleop_msg_JointState& as_joint_state(const T& s, teleop_msg_JointState& scratch) {
+  std::copy(std::begin(s.robot_id), std::end(s.robot_id), std::begin(scratch.robot_id));
+  scratch.sequence_number = s.sequence_number;
+  scratch.source_time_ns = s.source_time_ns;
+  scratch.joint_count = s.joint_count;
+  std::copy(std::begin(s.position), std::end(s.position), std::begin(scratch.position));
+  std::copy(std::begin(s.velocity), std::end(s.velocity), std::begin(scratch.velocity));
+  std::copy(std::begin(s.effort), std::end(s.effort), std::begin(scratch.effort));
+  return scratch;
+}
+
+/// The QoS of both topics: the named profile, without its deadline with --no-deadline.
+teleop::dds::QosProfile topic_qos(const Options& o) {
+  if (!o.no_deadline) return teleop::dds::qos_profile(o.profile);
+  teleop::dds::QosOverrides no_deadline;
+  no_deadline.deadline_s = std::numeric_limits<double>::infinity();
+  return teleop::dds::with_overrides(teleop::dds::qos_profile(o.profile), no_deadline);
+}
+
 /// The endpoints of one side: a writer on `out_topic` and a pass-through ImpairedReader on `in_topic`.
+template <class T>
 struct Endpoints {
   Endpoints(const Options& o, const char* out_topic, const char* in_topic)
       : participant(o.domain, o.partition),
         out(participant, out_topic),
         in(participant, in_topic),
-        writer(participant, out, teleop::dds::qos_profile(o.profile)),
-        reader(participant, in, teleop::dds::qos_profile(o.profile), std::nullopt) {}
+        writer(participant, out, topic_qos(o)),
+        reader(participant, in, topic_qos(o), std::nullopt) {}
   teleop::dds::Participant participant;
-  teleop::dds::Topic<teleop_msg_JointState> out;
-  teleop::dds::Topic<teleop_msg_JointState> in;
-  teleop::dds::Writer<teleop_msg_JointState> writer;
-  teleop::dds::ImpairedReader<teleop_msg_JointState> reader;
+  teleop::dds::Topic<T> out;
+  teleop::dds::Topic<T> in;
+  teleop::dds::Writer<T> writer;
+  teleop::dds::ImpairedReader<T> reader;
 };
 
 /// Where one hop's time goes inside pong, per answered sample [ns]: ping's write to the sample in
@@ -184,19 +241,21 @@ struct HopSteps {
 /// runtime::check_joint_state) or, with --plain, from the bare Reader<T> without the check; calls
 /// `on_taken(meta)` as each sample is in hand and `on_sample(sample)` for each accepted one, and counts
 /// the rejected ones in `rejected`.
-template <class T, class F>
-void take_samples(Endpoints& e, const Options& o, const teleop::runtime::JointBounds& bounds, int64_t& rejected,
-                  T&& on_taken, F&& on_sample) {
+template <class T, class Taken, class F>
+void take_samples(Endpoints<T>& e, const Options& o, const teleop::runtime::JointBounds& bounds, int64_t& rejected,
+                  Taken&& on_taken, F&& on_sample) {
   if (o.plain) {
-    e.reader.reader().take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta& meta) {
+    e.reader.reader().take_each([&](const T& s, const teleop::dds::SampleMeta& meta) {
       on_taken(meta);
       on_sample(s);
     });
     return;
   }
-  e.reader.take_each([&](const teleop_msg_JointState& s, const teleop::dds::SampleMeta& meta) {
+  e.reader.take_each([&](const T& s, const teleop::dds::SampleMeta& meta) {
     on_taken(meta);
-    if (teleop::runtime::check_joint_state(s, kRobot, kJoints, bounds) != teleop::runtime::Rejection::none) {
+    teleop_msg_JointState scratch;
+    if (teleop::runtime::check_joint_state(as_joint_state(s, scratch), kRobot, kJoints, bounds) !=
+        teleop::runtime::Rejection::none) {
       ++rejected;
       return;
     }
@@ -221,8 +280,9 @@ std::string median_p99(std::vector<int64_t> v) {
   return buf;
 }
 
+template <class T>
 int run_pong(const Options& o) {
-  Endpoints e(o, kPongTopic, kPingTopic);
+  Endpoints<T> e(o, kPongTopic, kPingTopic);
   const auto bounds = make_bounds();
   int64_t answered = 0, rejected = 0;
   std::vector<HopSteps> steps;
@@ -234,7 +294,7 @@ int run_pong(const Options& o) {
       taken = Clock::now();
       delivery = meta.take_time_ns - meta.source_timestamp_ns;
     };
-    take_samples(e, o, bounds, rejected, on_taken, [&](const teleop_msg_JointState& s) {
+    take_samples(e, o, bounds, rejected, on_taken, [&](const T& s) {
       const auto checked = Clock::now();
       e.writer.write(s);
       const auto written = Clock::now();
@@ -274,8 +334,9 @@ struct RoundTrip {
   int64_t rtt_ns;
 };
 
+template <class T>
 int run_ping(const Options& o) {
-  Endpoints e(o, kPingTopic, kPongTopic);
+  Endpoints<T> e(o, kPingTopic, kPongTopic);
   teleop::dds::MatchWaiter waiter;
   waiter.add(e.writer).add(e.reader.reader());
   if (!waiter.wait(std::chrono::seconds(20))) {
@@ -283,7 +344,7 @@ int run_ping(const Options& o) {
     return 1;
   }
   const auto bounds = make_bounds();
-  teleop_msg_JointState sample = make_sample();
+  T sample = make_sample<T>();
   const std::size_t size = teleop::dds::serialized_size(e.participant, sample);
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.rate_hz));
   const auto expected = static_cast<std::size_t>(o.seconds * o.rate_hz) + 16;
@@ -296,7 +357,7 @@ int run_ping(const Options& o) {
   const auto start = Clock::now();
   const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
   auto next = start;
-  const auto on_reply = [&](const teleop_msg_JointState& s) {
+  const auto on_reply = [&](const T& s) {
     const int64_t now = (Clock::now() - start).count();
     if (trips.size() < trips.capacity()) trips.push_back(RoundTrip{s.source_time_ns, now - s.source_time_ns});
   };
@@ -305,15 +366,18 @@ int run_ping(const Options& o) {
   // thread waking from wait_for_data().
   if (o.listener) e.reader.on_data_available(take_replies);
   while (next < end && !g_stop.load(std::memory_order_relaxed)) {
+    // Paced as ddsperf paces its pings (ddsperf.c, maybe_send_new_ping): a write more than half a
+    // period behind its slot takes the present as its slot, and the next write is due one period
+    // after this slot, so no write follows the previous one closer than half a period. (Advancing
+    // the slot first and checking the next one let every write >= 1 period late be followed at once
+    // by another, whose round trip then queued behind the previous reply in this one thread.)
+    if (const auto now = Clock::now(); next < now - period / 2) next = now;
     sample.sequence_number = static_cast<uint64_t>(sent);
     sample.source_time_ns = (Clock::now() - start).count();  // the echo carries its own send time
     e.writer.write(sample);
     if (write_ns.size() < write_ns.capacity()) write_ns.push_back((Clock::now() - start).count() - sample.source_time_ns);
     ++sent;
-    // As ddsperf paces its pings: a late write does not bring a burst of catch-up writes (with
-    // listener delivery a burst would queue in the receive sockets and show as latency).
     next += period;
-    if (const auto now = Clock::now(); next < now - period / 2) next = now;
     if (o.listener) {
       std::this_thread::sleep_until(next);
       continue;
@@ -362,15 +426,15 @@ int run_ping(const Options& o) {
   const double median = us(percentile(measured, 0.5)), p99 = us(percentile(measured, 0.99)),
                p999 = us(percentile(measured, 0.999)), max = measured.empty() ? 0 : us(measured.back());
   std::printf("ping: sent %lld, round trips %zu after %.1f s warm-up, rejected %lld; RTT median %.1f us, p99 %.1f us, "
-              "p99.9 %.1f us, max %.1f us (profile %s, %zu-byte JointState, %.0f Hz)\n",
+              "p99.9 %.1f us, max %.1f us (profile %s%s, %zu-byte %s, %.0f Hz)\n",
               static_cast<long long>(sent), measured.size(), o.warmup_s, static_cast<long long>(rejected), median, p99,
-              p999, max, o.profile.c_str(), size, o.rate_hz);
+              p999, max, o.profile.c_str(), o.no_deadline ? " without deadline" : "", size, o.type.c_str(), o.rate_hz);
   std::printf("ping: own write %s\n", median_p99(write_ns).c_str());
   std::printf("HOP_RESULT {\"samples\": %zu, \"sent\": %lld, \"rejected\": %lld, \"median_us\": %.3f, \"p99_us\": %.3f, "
               "\"p999_us\": %.3f, \"max_us\": %.3f, \"size_bytes\": %zu, \"rate_hz\": %.1f, \"profile\": \"%s\", "
-              "\"plain\": %s, \"listener\": %s, \"windows\": [%s]}\n",
+              "\"no_deadline\": %s, \"type\": \"%s\", \"plain\": %s, \"listener\": %s, \"windows\": [%s]}\n",
               measured.size(), static_cast<long long>(sent), static_cast<long long>(rejected), median, p99, p999, max,
-              size, o.rate_hz, o.profile.c_str(), o.plain ? "true" : "false", o.listener ? "true" : "false", windows_json.c_str());
+              size, o.rate_hz, o.profile.c_str(), o.no_deadline ? "true" : "false", o.type.c_str(), o.plain ? "true" : "false", o.listener ? "true" : "false", windows_json.c_str());
   std::fflush(stdout);
   if (measured.empty()) {
     std::fprintf(stderr, "hop_benchmark ping: no round trip completed after the warm-up\n");
@@ -381,7 +445,7 @@ int run_ping(const Options& o) {
 
 int run_size(const Options& o) {
   teleop::dds::Participant participant(o.domain, o.partition);
-  std::printf("%zu\n", teleop::dds::serialized_size(participant, make_sample()));
+  std::printf("%zu\n", teleop::dds::serialized_size(participant, make_sample<teleop_msg_JointState>()));
   return 0;
 }
 
@@ -393,8 +457,14 @@ int main(int argc, char** argv) {
   signal(SIGINT, on_signal);
   try {
     teleop::dds::use_default_config_if_unset();
-    if (options.role == "pong") return run_pong(options);
-    if (options.role == "ping") return run_ping(options);
+    const bool pong = options.role == "pong";
+    if (options.role == "pong" || options.role == "ping") {
+      if (options.type == "unkeyed")
+        return pong ? run_pong<teleop_bench_UnkeyedJointState>(options) : run_ping<teleop_bench_UnkeyedJointState>(options);
+      if (options.type == "int_keyed")
+        return pong ? run_pong<teleop_bench_IntKeyedJointState>(options) : run_ping<teleop_bench_IntKeyedJointState>(options);
+      return pong ? run_pong<teleop_msg_JointState>(options) : run_ping<teleop_msg_JointState>(options);
+    }
     return run_size(options);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hop_benchmark %s: %s\n", options.role.c_str(), e.what());
