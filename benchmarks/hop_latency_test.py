@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Smoke test of benchmarks/hop_latency: `--quick` (loopback only, no root) runs both sides and writes
-JSON whose figures are finite and positive, with ratios for median, p99 and p99.9. Asserts the shape
+JSON whose figures are finite and positive, with ratios for median, p99 and p99.9; hop_benchmark's
+diagnostic variants (--type, --no-deadline) complete round trips. Asserts the shape
 of the result, never a latency: figures of a shared machine are not a test's business."""
 import json
 import math
@@ -41,6 +42,27 @@ class HopLatencyQuick(unittest.TestCase):
             exact = path[mode]["hop"]["exact"]
             self.assertTrue(all(math.isfinite(exact[k]) and exact[k] > 0 for k in ("median_us", "p99_us", "p999_us")))
         self.assertEqual(set(path["service_vs_ddsperf_default"]["met"]), {"median", "p99"})
+
+    def test_diagnostic_types_and_qos_variant_complete_round_trips(self):
+        """hop_benchmark --type unkeyed|int_keyed and --no-deadline (the diagnosis of the hop gap) run
+        a ping/pong pair over loopback and report what they ran."""
+        exe = os.path.join(BIN, "hop_benchmark")
+        env = dict(os.environ, CYCLONEDDS_URI="file://" + os.path.join(os.path.dirname(HERE), "deploy", "cyclonedds", "loopback.xml"))
+        for i, variant in enumerate((["--type", "unkeyed"], ["--type", "int_keyed", "--no-deadline"])):
+            common = ["--domain", str(190 + os.getpid() % 20), "--partition", "hop_variant_%d_%d" % (os.getpid(), i)] + variant
+            pong = subprocess.Popen([exe, "pong", "--seconds", "20"] + common, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            try:
+                run = subprocess.run([exe, "ping", "--seconds", "2", "--warmup-s", "0.5"] + common, env=env,
+                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
+            finally:
+                pong.terminate()
+                pong.wait(timeout=10)
+            self.assertEqual(run.returncode, 0, run.stdout)
+            result = json.loads(next(l for l in run.stdout.splitlines() if l.startswith("HOP_RESULT "))[len("HOP_RESULT "):])
+            self.assertEqual(result["type"], variant[1])
+            self.assertEqual(result["no_deadline"], "--no-deadline" in variant)
+            self.assertGreater(result["samples"], 0)
+            self.assertEqual(result["rejected"], 0)
 
     def test_bad_argument_names_it_and_fails(self):
         run = subprocess.run([os.path.join(HERE, "hop_latency"), "--paths", "moon", "--bin", BIN],
