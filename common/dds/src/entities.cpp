@@ -159,15 +159,22 @@ bool ReaderCore::cache_has_data() const {
 
 bool ReaderCore::wait_for_data(int64_t timeout_ns) {
   if (cache_has_data()) return true;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::nanoseconds(std::max<int64_t>(timeout_ns, 0));
+  // A timeout of about DDS_INFINITY (e.g. nanoseconds::max()) waits forever, as dds_waitset_wait does;
+  // the deadline is only computed for one that cannot overflow the clock.
+  const bool forever = timeout_ns >= DDS_INFINITY / 2;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::nanoseconds(forever ? 0 : std::max<int64_t>(timeout_ns, 0));
   for (;;) {
-    const int64_t left = std::max<int64_t>((deadline - std::chrono::steady_clock::now()).count(), 0);
+    const int64_t left =
+        forever ? DDS_INFINITY : std::max<int64_t>((deadline - std::chrono::steady_clock::now()).count(), 0);
     const dds_return_t rc = dds_waitset_wait(waitset_.get(), nullptr, 0, left);
     if (rc < 0) check(rc, "dds_waitset_wait(data on " + in_quotes(topic_name_) + ")");
     // Reset before looking at the cache: a sample stored after the look sets the guard again. A
     // sample taken before this wake-up may have set it too (hence the look, and the loop).
     bool triggered = false;
-    if (rc > 0) check(dds_take_guardcondition(data_guard_.get(), &triggered), "dds_take_guardcondition(data of " + in_quotes(topic_name_) + ")");
+    if (rc > 0) {
+      const dds_return_t reset = dds_take_guardcondition(data_guard_.get(), &triggered);
+      if (reset < 0) check(reset, "dds_take_guardcondition(data of " + in_quotes(topic_name_) + ")");  // text only on failure
+    }
     if (cache_has_data()) return true;
     if (rc == 0) return false;
   }

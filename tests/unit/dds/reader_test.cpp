@@ -122,6 +122,13 @@ TEST_F(SampleWritten, WaitForDataIgnoresTheWakeUpOfASampleAlreadyTaken) {
   EXPECT_EQ(got.sequence_number, 2u);
 }
 
+TEST_F(SampleWritten, WaitForDataWithoutTimeoutReturnsTheSample) {
+  ASSERT_TRUE(link.reader.wait_for_data(std::chrono::nanoseconds::max()));
+  teleop_msg_JointState got{};
+  ASSERT_TRUE(link.reader.take_latest(got));
+  EXPECT_EQ(got.sequence_number, 1u);
+}
+
 TEST_F(SampleWritten, DataLeftInTheCacheDoesNotWakeAMatchWait) {
   ASSERT_TRUE(link.reader.wait_for_data(5s));  // and left untaken
   // Waiting for a second writer that never comes: the reader's status condition must not stay
