@@ -22,11 +22,19 @@ WHAT = {
     "predictor": "predict + commit of the Krstic predictor per 1 ms tick at h = 5 ms and 500 ms, per mode "
                  "(`build/bin/predictor_benchmark`, Google Benchmark).",
     "device": "one 1 ms plant step of each robot's simulated device, and the real-time factor it allows "
-              "(`build/bin/device_benchmark`).",
+              "(`build/bin/device_benchmark`). The 4B-SPM step is RK4 with a Newton solve of the passive angles "
+              "per stage, its Type-II check the bound 1/(|A|_F |A^-1|_F) with an SVD only near the threshold; "
+              "its torque keeps it within 0.1 rad of home, and a fault during the benchmark is an error (before "
+              "2026-12-17 it drove the device into its singularity, so most measured steps were a faulted "
+              "device's no-ops and the figure was too low).",
     "alloc": "the real nodes over in-process Cyclone DDS tick N times after start-up; the test counts "
              "operator new calls on the ticking thread (`build/bin/teleop_node_alloc_tests`).",
     "hop": "round trip of a JointState-sized sample at 1 kHz: ddsperf ping/pong against our own ping/pong "
-           "through common/dds, interleaved in one invocation (`benchmarks/hop_latency`).",
+           "through common/dds (Writer, ImpairedReader with no impairment, the received-sample check, the "
+           "reply), interleaved in one invocation, both pings paced as ddsperf paces (no ping closer than half "
+           "a period to the previous one); ddsperf's half round trips are doubled (`benchmarks/hop_latency`). "
+           "In waitset mode `wait_for_data()` wakes from the reader's DATA_AVAILABLE listener, after Cyclone "
+           "releases the reader cache (a read condition is signalled under that lock).",
     "tick": "from the station's sample to the plant applying the command computed from it, from the "
             "plant's stamps (summary.json `latency`), in real time for several phase plans "
             "(`benchmarks/tick_latency`).",
