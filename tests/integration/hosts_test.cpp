@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -23,7 +24,12 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-constexpr const char* kPrefix = "itest";
+/// The namespace hosts' name prefix (deploy/hosts --prefix): TELEOP_TEST_NETNS_PREFIX if set, so two
+/// checkouts can run this test at the same time on one machine without removing each other's hosts.
+const std::string kPrefix = [] {
+  const char* p = std::getenv("TELEOP_TEST_NETNS_PREFIX");
+  return std::string(p != nullptr && *p != '\0' ? p : "itest");
+}();
 
 std::string hosts_script() { return source_path("deploy/hosts"); }
 
@@ -35,7 +41,7 @@ std::string in_host(const std::string& host, const std::string& command) {
 
 /// The pids of the processes in namespace host `host`.
 std::vector<int> pids_in(const std::string& host) {
-  const auto r = run_command("ip netns pids " + std::string(kPrefix) + "-" + host);
+  const auto r = run_command("ip netns pids " + kPrefix + "-" + host);
   std::vector<int> pids;
   std::istringstream in(r.output);
   for (int pid; in >> pid;) pids.push_back(pid);
@@ -229,7 +235,7 @@ TEST_F(NamespaceHosts, AKilledAgentStopsTheRunNamingItsHostAndLeavesNothingRunni
   EXPECT_NE(summary["run"]["status"].get<std::string>().find("h3"), std::string::npos) << summary["run"].dump(2);
   // Nothing is left: h3 is empty (its agent's services died with it), h2 runs only its agent, h1 nothing.
   std::this_thread::sleep_for(500ms);
-  EXPECT_TRUE(pids_in("h3").empty()) << "left running on h3: " << run_command("ip netns pids itest-h3").output;
+  EXPECT_TRUE(pids_in("h3").empty()) << "left running on h3: " << run_command("ip netns pids " + kPrefix + "-h3").output;
   EXPECT_EQ(pids_in("h2"), (std::vector<int>{agents_.front()->pid()}));
   EXPECT_TRUE(pids_in("h1").empty());
   std::cout << "launcher exit " << *code << " " << stopped_after_s << " s after the agent of h3 was killed" << std::endl;
