@@ -5,6 +5,7 @@ add_library(teleop_analysis STATIC
   run_analysis.cpp
   step_response.cpp
   tick_latency.cpp
+  non_finite.cpp
 )
 target_include_directories(teleop_analysis PUBLIC ${PROJECT_SOURCE_DIR}/common)
 # teleop_control for step_metrics (seed 000 step responses); it brings the scenario structs' library.

@@ -8,11 +8,11 @@ ControllerConfig parse_controller(Fields& f, const std::string& r, const Scenari
   ControllerConfig c;
   c.control = parse_law(f.map("control"), dof, &s.robots.at(r));
   c.state_in = parse_link(f, "state", r + "/measured_js", true);
-  c.command_topic = f.string("command_topic", r + "/servo_jf");
+  c.command_topic = f.topic("command_topic", r + "/servo_jf");
   auto ref = f.map("reference");
   using Space = ControllerConfig::ReferenceSpace;
   c.reference_space = enum_field<Space>(ref, "space", "reference space", c.reference_space);
-  c.reference_in.topic = ref.string("topic");
+  c.reference_in.topic = ref.topic("topic");
   {
     auto q = qos(ref, "qos", "control");
     c.reference_in.qos = q.name;

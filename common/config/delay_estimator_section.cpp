@@ -22,11 +22,11 @@ DelayEstimatorConfig parse_estimator(Fields links, Fields& svc) {
     require(!link.name.empty() && link.name.size() <= 63, links, link.name, "link names need 1..63 characters", link.name);
     auto l = links.entry(link.name);
     link.responder = l.string("service");
-    link.topic = l.string("topic");
+    link.topic = l.topic("topic");
     if (l.has("return")) {
       auto ret = l.map("return");
       link.return_service = ret.string("service");
-      link.return_topic = ret.string("topic");
+      link.return_topic = ret.topic("topic");
       ret.finish();
     } else {
       l.raw("return");

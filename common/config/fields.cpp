@@ -1,6 +1,7 @@
 #include "config/fields.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <limits>
 
 #include "dds/qos_profiles.hpp"
@@ -13,22 +14,78 @@ void require(bool ok, const Fields& f, const std::string& key, const std::string
   if (!ok) f.fail(f.child_path(key), problem, value);
 }
 
-std::string message_text(const std::string& text, std::size_t max_bytes) {
-  std::string out;
-  const std::size_t n = std::min(text.size(), max_bytes);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out.push_back(static_cast<char>(c));
-    } else {
-      static const char* hex = "0123456789abcdef";
-      out += "\\x";
-      out.push_back(hex[c >> 4]);
-      out.push_back(hex[c & 15]);
+std::string message_text(const std::string& text, std::size_t max_bytes) { return printable(text, max_bytes); }
+
+std::string Fields::topic(const std::string& key, std::optional<std::string> fallback) {
+  const bool given = has(key);
+  auto name = string(key, std::move(fallback));
+  const bool ok = !name.empty() && name.size() <= kMaxTopicBytes && std::isalnum(static_cast<unsigned char>(name.front())) &&
+                  std::all_of(name.begin(), name.end(),
+                              [](unsigned char c) { return std::isalnum(c) || c == '_' || c == '-' || c == '/'; });
+  if (!ok)
+    fail(child_path(key),
+         std::string(given ? "" : "(its default, from the robot's name) ") + "a topic name is 1.." +
+             std::to_string(kMaxTopicBytes) + " characters of A-Z a-z 0-9 _ - /, starting with a letter or digit",
+         name);
+  return name;
+}
+
+namespace {
+/// The node at dotted `path` below `node` (undefined if any part is missing). By value and through
+/// const lookups only: yaml-cpp inserts on a non-const lookup and writes through Node assignment.
+YAML::Node lookup(const YAML::Node& node, std::string_view path) {
+  if (!node.IsDefined() || !node.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  const auto dot = path.find('.');
+  const YAML::Node child = node[std::string(path.substr(0, dot))];
+  return dot == std::string_view::npos ? child : lookup(child, path.substr(dot + 1));
+}
+}  // namespace
+
+bool Fields::applies_here(const schema::Node& n) const {
+  for (const auto& w : n.when) {
+    // The discriminator's schema node, for its default when the file leaves it out.
+    const schema::Node* declared = nullptr;
+    Schema at = schema_;
+    for (std::string_view rest = w.key; !rest.empty();) {
+      const auto dot = rest.find('.');
+      const std::string_view part = rest.substr(0, dot);
+      rest = dot == std::string_view::npos ? std::string_view() : rest.substr(dot + 1);
+      declared = nullptr;
+      for (const auto* s : at)
+        for (const auto& c : s->children)
+          if (c.key == part && declared == nullptr) declared = &c;
+      if (declared == nullptr) return false;
+      at = {declared};
+    }
+    const YAML::Node value = lookup(node_, w.key);
+    const bool given = value.IsDefined() && !value.IsNull();
+    switch (w.test) {
+      case schema::When::Test::present: if (!given) return false; break;
+      case schema::When::Test::absent: if (given) return false; break;
+      case schema::When::Test::one_of: {
+        std::string word;
+        if (given && value.IsScalar()) word = value.Scalar();
+        else if (const auto* d = std::get_if<std::string>(&declared->fallback); !given && d != nullptr) word = *d;
+        else return false;
+        if (std::find(w.values.begin(), w.values.end(), word) == w.values.end()) return false;
+      }
     }
   }
-  if (text.size() > n) out += "... (" + std::to_string(text.size() - n) + " more bytes)";
-  return out;
+  return true;
+}
+
+void Fields::check_in_range(const std::string& key, const std::string& field, double v) const {
+  const Schema nodes = nodes_of(key);
+  for (const auto* n : nodes) {
+    if (nodes.size() > 1 && !applies_here(*n)) continue;
+    const auto interval = schema::numeric_interval(n->range);
+    if (interval && !interval->contains(v))
+      fail(field,
+           std::string(n->type == schema::Type::integer ? "must be an integer in " : "must be in ") +
+               n->range.substr(0, n->range.find_first_of(")]") + 1) + (n->unit.empty() ? "" : " " + n->unit),
+           fmt_num(v));
+    return;  // the first variant that applies decides
+  }
 }
 
 std::string location(const YAML::Node& node) {

@@ -17,6 +17,7 @@
 #include "config/scenario.hpp"
 #include "config/schema.hpp"
 #include "core/enum_names.hpp"
+#include "core/printable.hpp"
 #include "dds/qos_profiles.hpp"
 
 namespace teleop::config {
@@ -25,13 +26,15 @@ namespace teleop::config {
 /// Field paths ("services.plant.rate_hz") travel along so every error names where it happened.
 /// It knows the mapping's node of the scenario schema (config/schema.hpp): reading, or asking for,
 /// a key the schema does not declare there is a programming error (std::logic_error).
-/// `text` as it may appear in a message: control bytes, DEL and bytes >= 0x80 (so also invalid
-/// UTF-8) as \xNN, and at most `max_bytes` of it ("... (N more bytes)").
+/// `text` as it may appear in a message (core/printable.hpp: control bytes and bytes >= 0x80 as \xNN,
+/// at most `max_bytes` of it).
 std::string message_text(const std::string& text, std::size_t max_bytes = 200);
 
 /// Longest string value a scenario may hold [bytes]: names, topics and file names are short, and a
 /// description is one line.
 inline constexpr std::size_t kMaxStringBytes = 4096;
+/// Longest topic name [bytes]: the IDL's string<63> of TopicCount.topic and DelayProbe.topic.
+inline constexpr std::size_t kMaxTopicBytes = 63;
 /// Longest list of numbers [entries] (per-joint lists are further held to kMaxJoints, matrices to
 /// their shape).
 inline constexpr std::size_t kMaxListEntries = 1000;
@@ -116,6 +119,10 @@ class Fields {
     return text;
   }
 
+  /// A DDS topic name: 1..kMaxTopicBytes characters of A-Z a-z 0-9 _ - /, starting with a letter or
+  /// digit (it travels in fixed IDL strings, names CSV columns and is printed as it is).
+  std::string topic(const std::string& key, std::optional<std::string> fallback = {});
+
   /// `true` or `false` (YAML's other spellings are refused: one way to write it).
   bool boolean(const std::string& key, bool fallback) {
     if (!has(key)) {
@@ -133,7 +140,9 @@ class Fields {
       if (fallback) return *fallback;
       fail(child_path(key), "is required", "");
     }
-    return as_number(n, child_path(key));
+    const double v = as_number(n, child_path(key));
+    check_in_range(key, child_path(key), v);
+    return v;
   }
 
   std::vector<double> numbers(const std::string& key, std::optional<std::vector<double>> fallback = {}) {
@@ -147,8 +156,11 @@ class Fields {
       fail_at(n, child_path(key), "must have at most " + std::to_string(kMaxListEntries) + " entries",
               std::to_string(n.size()) + " entries");
     std::vector<double> out;
-    for (std::size_t i = 0; i < n.size(); ++i)
-      out.push_back(as_number(n[i], child_path(key) + "[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string field = child_path(key) + "[" + std::to_string(i) + "]";
+      out.push_back(as_number(n[i], field));
+      check_in_range(key, field, out.back());
+    }
     return out;
   }
 
@@ -175,8 +187,11 @@ class Fields {
       if (!n[i].IsSequence() || static_cast<int>(n[i].size()) != cols)
         fail_at(n[i], row_path, "must be a list of " + std::to_string(cols) + " numbers" + shape, describe(n[i]));
       out.emplace_back();
-      for (std::size_t j = 0; j < n[i].size(); ++j)
-        out.back().push_back(as_number(n[i][j], row_path + "[" + std::to_string(j) + "]"));
+      for (std::size_t j = 0; j < n[i].size(); ++j) {
+        const std::string field = row_path + "[" + std::to_string(j) + "]";
+        out.back().push_back(as_number(n[i][j], field));
+        check_in_range(key, field, out.back().back());
+      }
     }
     return out;
   }
@@ -298,6 +313,14 @@ class Fields {
     const std::string& at = schema_.empty() ? path_ : schema_.front()->path;
     throw std::logic_error("scenario schema does not declare " + (at.empty() ? key : at + "." + key));
   }
+
+  /// Fails naming `field` unless `v` lies in the numeric interval of `key`'s range in the schema
+  /// (schema::numeric_interval; of the variant that applies here when the key has several). A range in
+  /// words is checked by the section that reads the key.
+  void check_in_range(const std::string& key, const std::string& field, double v) const;
+  /// Whether schema node `n`'s conditions hold in this mapping (an absent discriminator counts with
+  /// its default), as the JSON Schema's if/then decides it.
+  bool applies_here(const schema::Node& n) const;
 
   double as_number(const YAML::Node& n, const std::string& field) const {
     if (!n.IsScalar()) fail_at(n, field, "must be a number, not " + kind_of(n), describe(n));

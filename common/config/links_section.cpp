@@ -101,7 +101,7 @@ LinkConfig parse_link(Fields& parent, const std::string& key, const std::string&
     return link;
   }
   auto f = parent.map(key);
-  link.topic = f.string("topic", default_topic);
+  link.topic = f.topic("topic", default_topic);
   require(!link.topic.empty(), f, "topic", "must not be empty", link.topic);
   {
     auto q = qos(f, "qos", "control");

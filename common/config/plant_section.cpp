@@ -7,8 +7,8 @@ namespace teleop::config {
 PlantConfig parse_plant(Fields& f, const std::string& r, int dof) {
   PlantConfig p;
   p.command_in = parse_link(f, "command", r + "/servo_jf", false);
-  p.measured_js_topic = f.string("measured_js_topic", r + "/measured_js");
-  p.measured_cp_topic = f.string("measured_cp_topic", r + "/measured_cp");
+  p.measured_js_topic = f.topic("measured_js_topic", r + "/measured_js");
+  p.measured_cp_topic = f.topic("measured_cp_topic", r + "/measured_cp");
   p.command_timeout_s = f.number("command_timeout_s", p.command_timeout_s);
   require(p.command_timeout_s > 0 && p.command_timeout_s <= 1, f, "command_timeout_s", "must be in (0, 1] s",
           fmt_num(p.command_timeout_s));

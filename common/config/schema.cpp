@@ -4,6 +4,10 @@
 #include "config/schema.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <cstdint>
 #include <map>
 #include <stdexcept>
@@ -34,7 +38,7 @@ When kind_is(std::initializer_list<Kind> kinds) { return is("kind", kinds); }
 /// (config::qos in fields.cpp; docs/topics.md, "Per-link overrides").
 Node qos(std::string key, std::string fallback, std::string note = {}) {
   const std::string profiles_note = "the profile's";
-  const std::string seconds_or_none = ">= 0, or none (infinite)";
+  const std::string seconds_or_none = "[0, 3600], or none (infinite)";
   return {.key = std::move(key), .type = Type::qos, .fallback = std::move(fallback), .default_note = std::move(note),
           .meaning = "QoS profile (docs/topics.md), or a mapping overriding single policies of one",
           .names = dds::qos_profile_names(),
@@ -60,7 +64,7 @@ Node qos(std::string key, std::string fallback, std::string note = {}) {
                             {.key = "lease_s", .type = Type::number, .default_note = profiles_note, .unit = "s",
                              .range = seconds_or_none, .meaning = "LIVELINESS lease duration", .words = {"none"}}}},
               {.key = "latency_budget_s", .type = Type::number, .default_note = profiles_note, .unit = "s",
-               .range = ">= 0", .meaning = "LATENCY_BUDGET duration"},
+               .range = "[0, 10]", .meaning = "LATENCY_BUDGET duration"},
           }};
 }
 
@@ -70,19 +74,19 @@ Node latency() {
   return {.key = "latency", .type = Type::mapping, .default_note = "absent: no injected latency",
           .meaning = "injected latency and loss on this reader",
           .children = {
-              {.key = "delay_s", .type = Type::number, .fallback = d.delay_s, .unit = "s", .range = ">= 0",
+              {.key = "delay_s", .type = Type::number, .fallback = d.delay_s, .unit = "s", .range = "[0, 10]",
                .meaning = "constant added delay, from the sample's source time stamp"},
               {.key = "jitter", .type = Type::mapping, .meaning = "per-sample variation of the delay",
                .children = {{.key = "type", .type = Type::enumeration, .fallback = name(d.jitter),
                              .meaning = "distribution of the variation (the total is clipped at 0)",
                              .names = names_of<dds::LinkImpairment::Jitter>()},
-                            {.key = "s", .type = Type::number, .fallback = d.jitter_s, .unit = "s", .range = ">= 0",
+                            {.key = "s", .type = Type::number, .fallback = d.jitter_s, .unit = "s", .range = "[0, 10]",
                              .meaning = "uniform: half-width; normal: standard deviation"}}},
               {.key = "steps", .type = Type::list, .default_note = "none",
                .meaning = "changes of the constant delay during the run",
                .children = {{.key = "at_s", .type = Type::number, .required = true, .unit = "s",
-                             .range = ">= 0, increasing", .meaning = "from this time after the link's first sample"},
-                            {.key = "delay_s", .type = Type::number, .required = true, .unit = "s", .range = ">= 0",
+                             .range = "[0, 86400], increasing", .meaning = "from this time after the link's first sample"},
+                            {.key = "delay_s", .type = Type::number, .required = true, .unit = "s", .range = "[0, 10]",
                              .meaning = "the constant delay from then on"}}},
               {.key = "loss_probability", .type = Type::number, .fallback = d.loss_probability, .range = "[0, 1]",
                .meaning = "probability that a sample is dropped"},
@@ -186,19 +190,19 @@ std::vector<Node> station_keys() {
           {.key = "type", .type = Type::enumeration, .required = true, .meaning = "the reference's form",
            .names = names_of<T>(), .when = {task_ref}},
           {.key = "center_m", .type = Type::numbers, .fallback = values(task.center_m), .unit = "m",
-           .meaning = "circle centre in the robot's base frame", .size = 3,
+           .range = "[-10, 10]", .meaning = "circle centre in the robot's base frame", .size = 3,
            .when = {task_ref, is("type", {T::circle})}},
-          {.key = "radius_m", .type = Type::number, .required = true, .unit = "m", .range = "> 0",
+          {.key = "radius_m", .type = Type::number, .required = true, .unit = "m", .range = "(0, 10]",
            .meaning = "circle radius", .when = {task_ref, is("type", {T::circle})}},
-          {.key = "period_s", .type = Type::number, .required = true, .unit = "s", .range = "> 0",
+          {.key = "period_s", .type = Type::number, .required = true, .unit = "s", .range = "(0, 86400]",
            .meaning = "circle period", .when = {task_ref, is("type", {T::circle})}},
           {.key = "plane", .type = Type::enumeration, .fallback = task.plane, .meaning = "the circle's (e1, e2) axes",
            .names = {"xz", "xy", "yz"}, .when = {task_ref, is("type", {T::circle})}},
           {.key = "start_m", .type = Type::numbers, .fallback = values(task.step_start_m), .unit = "m",
-           .meaning = "step: the tip position before time_s", .size = 3, .when = {task_ref, is("type", {T::step})}},
+           .range = "[-10, 10]", .meaning = "step: the tip position before time_s", .size = 3, .when = {task_ref, is("type", {T::step})}},
           {.key = "target_m", .type = Type::numbers, .fallback = values(task.step_target_m), .unit = "m",
-           .meaning = "step: the tip position from time_s on", .size = 3, .when = {task_ref, is("type", {T::step})}},
-          {.key = "time_s", .type = Type::number, .fallback = task.step_time_s, .unit = "s", .range = ">= 0",
+           .range = "[-10, 10]", .meaning = "step: the tip position from time_s on", .size = 3, .when = {task_ref, is("type", {T::step})}},
+          {.key = "time_s", .type = Type::number, .fallback = task.step_time_s, .unit = "s", .range = "[0, 86400]",
            .meaning = "step time", .when = {task_ref, is("type", {T::step})}},
           csv_file("t_s,x,y,z", task_ref, is("type", {T::csv})),
           // joint space
@@ -210,9 +214,9 @@ std::vector<Node> station_keys() {
           {.key = "target", .type = Type::per_joint, .required = true, .unit = "rad",
            .range = "inside the joint limits",
            .meaning = "step and ramp: the setpoint reached", .when = {joint_ref, is("type", {J::step, J::ramp})}},
-          {.key = "time_s", .type = Type::number, .fallback = joint.time_s, .unit = "s", .range = ">= 0",
+          {.key = "time_s", .type = Type::number, .fallback = joint.time_s, .unit = "s", .range = "[0, 86400]",
            .meaning = "the step time / the ramp's start", .when = {joint_ref, is("type", {J::step, J::ramp})}},
-          {.key = "duration_s", .type = Type::number, .required = true, .unit = "s", .range = "> 0",
+          {.key = "duration_s", .type = Type::number, .required = true, .unit = "s", .range = "(0, 86400]",
            .meaning = "the ramp's length", .when = {joint_ref, is("type", {J::ramp})}},
           csv_file("t_s,q0,...,q{n-1}", joint_ref, is("type", {J::csv})),
       }};
@@ -236,9 +240,9 @@ std::vector<Node> plant_keys() {
            .default_note = "per joint a critically damped 5 Hz hold on the joint's inertia at initial_q",
            .meaning = "the safe stop tau = G(q) - D dq + K (q_stop - q)", .when = {plant},
            .children = {{.key = "damping", .type = Type::per_joint, .required = true, .unit = "N m s/rad",
-                         .range = ">= 0", .meaning = "D"},
+                         .range = "[0, 10000]", .meaning = "D"},
                         {.key = "stiffness", .type = Type::per_joint, .required = true, .unit = "N m/rad",
-                         .range = ">= 0", .meaning = "K"}}}};
+                         .range = "[0, 100000]", .meaning = "K"}}}};
 }
 
 Node predictor() {
@@ -250,7 +254,7 @@ Node predictor() {
               {.key = "mode", .type = Type::enumeration, .fallback = p.mode,
                .meaning = "how the prediction's integral is evaluated (docs/predictor.md)",
                .names = names_of<control::PredictorMode>()},
-              {.key = "horizon_s", .type = Type::number, .required = true, .unit = "s", .range = ">= 0",
+              {.key = "horizon_s", .type = Type::number, .required = true, .unit = "s", .range = "[0, 10]",
                .meaning = "fixed horizon, and the one used until an estimate arrives"},
               {.key = "max_horizon_s", .type = Type::number, .default_note = "max(1, 2 horizon_s)", .unit = "s",
                .range = "[horizon_s, 10]", .meaning = "bound on horizon + state age (sizes the buffers)"},
@@ -264,7 +268,7 @@ Node predictor() {
                              .meaning = "which figure of the estimate is the horizon",
                              .names = names_of<PredictorSettings::Statistic>()},
                             {.key = "hysteresis_s", .type = Type::number, .fallback = p.horizon_hysteresis_s,
-                             .unit = "s", .range = ">= 0",
+                             .unit = "s", .range = "[0, 10]",
                              .meaning = "re-set the horizon only when the estimate moved more than this"}}},
               {.key = "actuation_delay_s", .type = Type::number,
                .default_note = "one period of the plant simulating the robot (0 if none)", .unit = "s",
@@ -296,10 +300,10 @@ std::vector<Node> controller_keys() {
                    qos("qos", "control"),
                    latency(),
                    max_age(),
-                   {.key = "scale", .type = Type::number, .fallback = d.reference_scale, .range = "> 0",
+                   {.key = "scale", .type = Type::number, .fallback = d.reference_scale, .range = "(0, 100]",
                     .meaning = "target = offset + scale * reference", .when = {task_ref}},
                    {.key = "offset_m", .type = Type::numbers, .fallback = values(d.reference_offset_m), .unit = "m",
-                    .meaning = "target offset; home: the robot's tip at its initial_q", .words = {"home"},
+                    .range = "[-10, 10]", .meaning = "target offset; home: the robot's tip at its initial_q", .words = {"home"},
                     .size = 3, .when = {task_ref}}}};
   return {control(false, {controller}),
           reference,
@@ -317,9 +321,9 @@ std::vector<Node> delay_estimator_keys() {
   return {{.key = "window_s", .type = Type::number, .fallback = d.window_s, .unit = "s", .range = "(0, 60]",
            .meaning = "sliding window of the statistics", .when = {estimator}},
           {.key = "clock_probe_every", .type = Type::integer, .fallback = static_cast<double>(d.clock_probe_every),
-           .unit = "ticks", .range = ">= 1", .meaning = "one clock-offset probe per link every this many ticks",
+           .unit = "ticks", .range = "[1, 1000000]", .meaning = "one clock-offset probe per link every this many ticks",
            .when = {estimator}},
-          {.key = "probe_timeout_s", .type = Type::number, .fallback = d.probe_timeout_s, .unit = "s", .range = "> 0",
+          {.key = "probe_timeout_s", .type = Type::number, .fallback = d.probe_timeout_s, .unit = "s", .range = "(0, 60]",
            .meaning = "a probe unanswered this long is lost", .when = {estimator}},
           {.key = "links", .type = Type::entries, .required = true,
            .meaning = "the probed links by name (1..63 characters; the DelayEstimate's key), at least one",
@@ -388,11 +392,11 @@ Node robot() {
               {.key = "friction", .type = Type::mapping, .default_note = "the model's documented friction",
                .meaning = "simulated joint friction (plant or station side only)",
                .children = {{.key = "viscous", .type = Type::per_joint, .required = true, .unit = "N m s/rad",
-                             .range = ">= 0", .meaning = "viscous friction"},
+                             .range = "[0, 100]", .meaning = "viscous friction"},
                             {.key = "coulomb", .type = Type::per_joint, .required = true, .unit = "N m",
-                             .range = ">= 0", .meaning = "Coulomb friction"},
+                             .range = "[0, 100]", .meaning = "Coulomb friction"},
                             {.key = "smoothing_velocity", .type = Type::number,
-                             .fallback = d.friction.smoothing_velocity_rad_s, .unit = "rad/s", .range = "> 0",
+                             .fallback = d.friction.smoothing_velocity_rad_s, .unit = "rad/s", .range = "(0, 100]",
                              .meaning = "tanh smoothing of the Coulomb term"}}},
               {.key = "mass_scale", .type = Type::number, .fallback = d.mass_scale, .range = "(0, 10]",
                .meaning = "model error of the simulated device: its masses times this (not for the spm4b)"},
@@ -476,6 +480,14 @@ json value_json(const Node& n) {
 }
 
 json numbers_json() { return {{"type", "array"}, {"items", {{"type", "number"}}}}; }
+
+/// `s`, a number's schema, bounded by the numeric interval of `n`'s range, if it has one.
+void bound(json& s, const Node& n) {
+  const auto in = numeric_interval(n.range);
+  if (!in) return;
+  s[in->lo_open ? "exclusiveMinimum" : "minimum"] = in->lo;
+  s[in->hi_open ? "exclusiveMaximum" : "maximum"] = in->hi;
+}
 
 /// {"properties": {a: {"properties": {b: inner}}}} for the dotted key "a.b.<leaf>".
 json nested(const std::vector<std::string>& outer, json inner) {
@@ -564,6 +576,14 @@ class Generator {
         s = {{"anyOf", {{{"type", "string"}, {"enum", n.names}}, mapping(n.children, base + "/anyOf/1")}}};
         break;
     }
+    switch (n.type) {
+      case Type::number:
+      case Type::integer: bound(s, n); break;
+      case Type::numbers:
+      case Type::per_joint: bound(s["items"], n); break;
+      case Type::matrix: bound(s["items"]["items"], n); break;
+      default: break;
+    }
     if (!n.words.empty()) s = {{"anyOf", {s, {{"type", "string"}, {"enum", n.words}}}}};
     std::string d = n.meaning;
     if (!n.unit.empty()) d += " [" + n.unit + "]";
@@ -624,6 +644,49 @@ class Generator {
 
 }  // namespace
 
+namespace {
+/// A plain number ("-10", "0.5", "1e6") or a power of two ("2^53") at the front of `text`, which it
+/// consumes; nothing (and `text` untouched) otherwise.
+std::optional<double> take_number(std::string_view& text) {
+  std::size_t n = 0;
+  while (n < text.size() && (std::isdigit(static_cast<unsigned char>(text[n])) || std::strchr("+-.eE", text[n]) != nullptr))
+    ++n;
+  if (n == 0) return std::nullopt;
+  double v = 0;
+  const std::string digits(text.substr(0, n));
+  char* end = nullptr;
+  v = std::strtod(digits.c_str(), &end);
+  if (end != digits.c_str() + digits.size() || !std::isfinite(v)) return std::nullopt;
+  text.remove_prefix(n);
+  if (!text.empty() && text.front() == '^') {
+    text.remove_prefix(1);
+    const auto exponent = take_number(text);
+    if (!exponent || v != 2) return std::nullopt;
+    v = std::ldexp(1.0, static_cast<int>(*exponent));
+  }
+  return v;
+}
+}  // namespace
+
+std::optional<Interval> numeric_interval(std::string_view range) {
+  if (range.size() < 5 || (range.front() != '[' && range.front() != '(')) return std::nullopt;
+  Interval in;
+  in.lo_open = range.front() == '(';
+  range.remove_prefix(1);
+  const auto lo = take_number(range);
+  if (!lo || range.substr(0, 2) != ", ") return std::nullopt;
+  range.remove_prefix(2);
+  const auto hi = take_number(range);
+  if (!hi || range.empty() || (range.front() != ']' && range.front() != ')')) return std::nullopt;
+  in.hi_open = range.front() == ')';
+  range.remove_prefix(1);
+  if (!range.empty() && range.substr(0, 2) != ", ") return std::nullopt;
+  if (*lo > *hi) return std::nullopt;
+  in.lo = *lo;
+  in.hi = *hi;
+  return in;
+}
+
 const Node& scenario() {
   static const Node root = build();
   return root;
@@ -683,7 +746,7 @@ std::vector<Node> state_feedback_design() {
       {.key = "poles", .type = Type::enumeration, .fallback = name(d.poles),
        .meaning = "the 3-pole block placed per joint (docs/state_space.md)", .names = names_of<control::PoleSetKind>(),
        .when = {no_gains, placed}},
-      {.key = "settling_time_s", .type = Type::number, .required = true, .unit = "s", .range = "> 0",
+      {.key = "settling_time_s", .type = Type::number, .required = true, .unit = "s", .range = "(0, 100]",
        .meaning = "ts of the block", .when = {no_gains, placed}},
       {.key = "overshoot", .type = Type::number, .required = true, .range = "(0, 1)", .meaning = "Mp of the block",
        .when = {no_gains, placed, is("poles", {control::PoleSetKind::underdamped, control::PoleSetKind::exact_underdamped})}},
@@ -691,11 +754,11 @@ std::vector<Node> state_feedback_design() {
        .meaning = "settling band of the exact kinds and of the prediction", .when = {no_gains, placed}},
       {.key = "lqr", .type = Type::mapping, .required = true, .meaning = "the LQR weights",
        .when = {no_gains, is("design", {control::DesignMethod::lqr})},
-       .children = {weights("q_position", "1/rad^2", ">= 0", "q - q0"),
-                    weights("q_velocity", "s^2/rad^2", ">= 0", "dq"),
-                    weights("q_integral", "1/(rad s)^2", ">= 0", "the integral"),
-                    weights("r", "1/(N m)^2", "> 0", "tau")}},
-      {.key = "gains", .type = Type::matrix, .default_note = "none: designed",
+       .children = {weights("q_position", "1/rad^2", "[0, 1e12]", "q - q0"),
+                    weights("q_velocity", "s^2/rad^2", "[0, 1e12]", "dq"),
+                    weights("q_integral", "1/(rad s)^2", "[0, 1e12]", "the integral"),
+                    weights("r", "1/(N m)^2", "[1e-12, 1e12]", "tau")}},
+      {.key = "gains", .type = Type::matrix, .default_note = "none: designed", .range = "[-1e7, 1e7]",
        .meaning = "K = [Kq Kdq Kxi] given, dof rows of 3 dof numbers; then nothing is designed"},
   };
 }

@@ -9,6 +9,7 @@
 /// `teleop_launch --schema` prints (json_schema()). The control laws' own section keys come from the
 /// law registry (control::LawEntry::schema), so a new law brings its schema with it.
 #include <initializer_list>
+#include <optional>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <string_view>
@@ -66,6 +67,23 @@ struct Node {
   std::string path = {};                ///< set by the tree: "services.<name>.rate_hz", "...steps[].at_s"
   bool operator==(const Node&) const = default;
 };
+
+/// A numeric interval, as a node's `range` writes it ("(0, 20000]").
+struct Interval {
+  double lo = 0, hi = 0;
+  bool lo_open = false, hi_open = false;
+  [[nodiscard]] bool contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+};
+
+/// The interval a `range` text states: "[a, b]", "(a, b]", "[a, b)" or "(a, b)" with a <= b plain
+/// numbers (or 2^N), optionally followed by ", <words>" ("[0, 86400], increasing"). Nothing for a
+/// range in words or one bounded by another key ("inside the joint limits", "[0, 1/rate_hz)",
+/// "[horizon_s, 10]"): the loader checks those by hand. The loader enforces every numeric interval of
+/// a number, list of numbers or matrix it reads (config::Fields), so the range a key's docs show is
+/// the one the loader applies.
+std::optional<Interval> numeric_interval(std::string_view range);
 
 /// The whole tree (its root is the file's top-level mapping, key and path ""); built once.
 const Node& scenario();

@@ -14,9 +14,9 @@ StationConfig parse_station(Fields& f, const std::string& r, const Scenario& s, 
   if (space == Space::task) {
     st.reference = parse_reference(ref, s.file.parent_path());
     st.local_control = parse_law(f.map("control"), dof);
-    st.measured_js_topic = f.string("measured_js_topic", r + "/measured_js");
-    st.measured_cp_topic = f.string("measured_cp_topic", r + "/measured_cp");
-    st.setpoint_cp_topic = f.string("setpoint_cp_topic", r + "/setpoint_cp");
+    st.measured_js_topic = f.topic("measured_js_topic", r + "/measured_js");
+    st.measured_cp_topic = f.topic("measured_cp_topic", r + "/measured_cp");
+    st.setpoint_cp_topic = f.topic("setpoint_cp_topic", r + "/setpoint_cp");
     require(!f.has("setpoint_js_topic"), f, "setpoint_js_topic",
             "only a joint-space station (reference.space: joint) writes a joint setpoint",
             f.has("setpoint_js_topic") ? Fields::describe(f.raw("setpoint_js_topic")) : "");
@@ -29,7 +29,7 @@ StationConfig parse_station(Fields& f, const std::string& r, const Scenario& s, 
     for (const char* key : {"measured_js_topic", "measured_cp_topic", "setpoint_cp_topic"})
       require(!f.has(key), f, key, why + " and writes only setpoint_js_topic; remove it",
               f.has(key) ? Fields::describe(f.raw(key)) : "");
-    st.setpoint_js_topic = f.string("setpoint_js_topic", r + "/setpoint_js");
+    st.setpoint_js_topic = f.topic("setpoint_js_topic", r + "/setpoint_js");
   }
   return st;
 }

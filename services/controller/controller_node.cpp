@@ -4,13 +4,9 @@
 
 #include <iostream>
 
-#include <nlohmann/json.hpp>
-
-#include "control/law_registry.hpp"
 #include "runfolder/schema.hpp"
 #include "runtime/lockstep_loop.hpp"
 #include "runtime/probe_responder.hpp"
-#include "runtime/robot_setup.hpp"
 
 namespace teleop::controller {
 
@@ -26,51 +22,21 @@ std::vector<runtime::CsvRecorder::Column> columns(int n, const control::ControlL
   return runtime::recorder_columns(runfolder::columns("controller", n, extra));
 }
 
-ControllerSettings settings_from(const config::Scenario& scenario, const config::ServiceConfig& cfg,
-                                 const robots::RobotModel& model, nlohmann::json& design) {
-  ControllerSettings s;
-  s.robot_id = cfg.robot;
-  const auto& c = cfg.controller();
-  const auto& law = c.control;
-  const control::LawBuildContext ctx{model, law, runtime::period_s(cfg.rate_hz),
-                                     scenario.file.string() + ": services." + cfg.name + ".control"};
-  s.law_instance = control::find_law(law.name)->build(ctx);  // the scenario loader checked the name
-  design = {{"law", law.name}};
-  s.law_instance->report(design);
-  s.state_max_age_s = c.state_in.max_age_s;
-  s.reference_max_age_s = c.reference_in.max_age_s;
-  s.resume_ramp_s = c.resume_ramp_s;
-  s.reference_scale = c.reference_scale;
-  s.reference_offset_m =
-      c.reference_offset_home
-          ? Vector3(model.forward_kinematics(runtime::to_joint_vector(scenario.robot(cfg.robot).initial_q)))
-          : c.reference_offset_m;
-  if (c.predictor) {
-    control::PredictorConfig p;
-    p.sample_time_s = runtime::period_s(cfg.rate_hz);
-    p.horizon_s = c.predictor->horizon_s + c.predictor->actuation_delay_s;
-    p.max_horizon_s = c.predictor->max_horizon_s + c.predictor->actuation_delay_s;
-    p.mode = *from_name<control::PredictorMode>(c.predictor->mode);  // the loader checked the name
-    if (c.predictor->model_nominal_friction) p.friction = robots::nominal_friction(model.name());
-    p.amortized_steps_per_tick = c.predictor->amortized_steps_per_tick;
-    s.predictor = p;
-    s.use_state_age = c.predictor->use_state_age;
-    s.horizon_hysteresis_s = c.predictor->horizon_hysteresis_s;
-    s.correction_time_constant_s = c.predictor->correction_time_constant_s;
-  }
-  return s;
-}
 }  // namespace
 
 ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
+    : ControllerNode(ctx, make_controller_setup(ctx.scenario, ctx.service)) {}
+
+ControllerNode::ControllerNode(runtime::ServiceContext& ctx, ControllerSetup setup)
     : cfg_(ctx.service),
       ctrl_(cfg_.controller()),
-      model_(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model)),
+      model_(std::move(setup.model)),
+      core_(std::move(setup.core)),
+      design_(std::move(setup.design)),
       state_topic_(ctx.participant, ctrl_.state_in.topic),
       command_topic_(ctx.participant, ctrl_.command_topic),
       state_reader_(ctx.participant, state_topic_, ctrl_.state_in.qos_profile, ctrl_.state_in.latency),
       command_writer_(ctx.participant, command_topic_, cfg_.publish_qos_profile) {
-  core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx.scenario, cfg_, *model_, design_));
   for (const auto& line : core_->law().startup_log())
     std::cerr << "teleop_controller[" << cfg_.name << "]: " << core_->law().name() << ": " << line << std::endl;
   const auto& ref = ctrl_.reference_in;

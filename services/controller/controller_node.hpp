@@ -1,12 +1,12 @@
 #pragma once
 /// DDS wiring of the controller: the robot's measured_js and a reference (TaskState, or JointState
-/// with `reference.space: joint`) in, servo_jf out, one CSV row per tick. A state feedback law is
-/// designed here at start-up (control::design_state_feedback); a design that fails is a
-/// configuration error naming the controller and the reason.
+/// with `reference.space: joint`) in, servo_jf out, one CSV row per tick. Its law is designed at
+/// start-up, before any DDS entity (controller_setup.hpp); a design that fails is a configuration
+/// error naming the controller and the reason.
 #include <memory>
 #include <optional>
 
-#include "controller/controller_core.hpp"
+#include "controller/controller_setup.hpp"
 #include "dds/impaired_reader.hpp"
 #include "dds/reader.hpp"
 #include "dds/writer.hpp"
@@ -24,6 +24,8 @@ class ControllerNode final : public runtime::ServiceNode {
   nlohmann::json finish() override;
 
  private:
+  /// The node on the DDS-free `setup`, built first (a failing design creates no DDS entity).
+  ControllerNode(runtime::ServiceContext& ctx, ControllerSetup setup);
   void take_estimates(int64_t now_ns);  // the predictor's horizon from the delay estimator
   void report_staleness(double time_s);  // a line on stderr when an input turns stale or fresh
   const config::ServiceConfig& cfg_;

@@ -1,4 +1,5 @@
 #include "delay_estimator/estimator_node.hpp"
+#include "delay_estimator/estimator_setup.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -54,9 +55,7 @@ EstimatorNode::EstimatorNode(runtime::ServiceContext& ctx)
       estimate_writer_(ctx.participant, estimate_topic_, cfg_.publish_qos_profile),
       lockstep_(ctx.scenario.time.mode == config::TimeMode::lockstep) {
   const auto& settings = cfg_.delay_estimator();
-  EstimatorSettings core_settings;
-  core_settings.window_s = settings.window_s;
-  core_settings.probe_timeout_s = settings.probe_timeout_s;
+  const EstimatorSettings core_settings = make_estimator_settings(settings);
   std::set<std::string> responders;
   links_.reserve(settings.links.size());
   for (const auto& l : settings.links) {

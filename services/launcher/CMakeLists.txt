@@ -6,10 +6,13 @@ add_library(teleop_launcher_core STATIC
   fleet.cpp
   remote_hosts.cpp
   security.cpp
+  startup_checks.cpp
 )
 target_include_directories(teleop_launcher_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# teleop_loop for the stop signals, teleop_dds_env for the Cyclone configuration default (no DDS).
-target_link_libraries(teleop_launcher_core PUBLIC teleop_process teleop_agent_protocol teleop_runfolder teleop_config teleop_analysis teleop_loop teleop_dds_env)
+# teleop_loop for the stop signals, teleop_dds_env for the Cyclone configuration default (no DDS); the
+# services' DDS-free cores for the start-up checks every run and --check make (startup_checks.hpp).
+target_link_libraries(teleop_launcher_core PUBLIC teleop_process teleop_agent_protocol teleop_runfolder teleop_config teleop_analysis teleop_loop teleop_dds_env
+  teleop_controller_core teleop_plant_core teleop_station_core teleop_delay_estimator_core)
 
 # The RunControl writer over DDS (the launcher's only DDS code).
 add_library(teleop_launcher_dds STATIC dds_run_control.cpp)

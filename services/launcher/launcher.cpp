@@ -9,7 +9,9 @@
 #include <ctime>
 #include <ostream>
 
+#include "core/printable.hpp"
 #include "run_session.hpp"
+#include "startup_checks.hpp"
 
 namespace teleop::launcher {
 namespace {
@@ -53,11 +55,17 @@ int launch(const LaunchOptions& options, const PublisherFactory& make_publisher,
     err << "teleop_launch: invalid scenario: " << e.what() << "\n";
     return kExitConfigError;
   } catch (const std::exception& e) {
-    err << "teleop_launch: invalid scenario: " << options.scenario_file.string() << ": " << e.what() << "\n";
+    err << "teleop_launch: invalid scenario: " << printable(options.scenario_file.string()) << ": " << printable(e.what(), 2000)
+        << "\n";
+    return kExitConfigError;
+  }
+  if (auto problem = check_service_startup(scenario)) {
+    err << "teleop_launch: invalid scenario: " << *problem << "\n";
     return kExitConfigError;
   }
   if (options.check_only) {
-    out << "scenario OK: " << scenario.file.string() << " (" << scenario.name << ", " << scenario.services.size()
+    out << "scenario OK: " << printable(scenario.file.string()) << " (" << printable(scenario.name) << ", "
+        << scenario.services.size()
         << " services, " << scenario.robots.size() << " robots, " << scenario.duration_s << " s)\n";
     return kExitOk;
   }

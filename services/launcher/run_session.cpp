@@ -14,9 +14,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/non_finite.hpp"
 #include "analysis/run_analysis.hpp"
 #include "config/cyclone_config.hpp"
 #include "credentials.hpp"
+#include "core/printable.hpp"
 #include "core/run_clock.hpp"
 #include "runfolder/atomic_file.hpp"
 #include "dds/env.hpp"
@@ -145,7 +147,8 @@ RunSession::~RunSession() {
 
 StepFailure RunSession::fail(Step step, const std::string& service, const std::string& what, int code) const {
   StepFailure f{step, service, what, code};
-  err_ << "teleop_launch: " << f.describe() << "\n";
+  // A failure may quote the scenario's own text (a file name, a path): never as control codes.
+  err_ << "teleop_launch: " << printable(f.describe(), 2000) << "\n";
   return f;
 }
 
@@ -563,6 +566,18 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
                                         {"clock_sync_rtt_ms", static_cast<double>(sync.rtt_ns) * 1e-6},
                                         {"clock_corrected", options_.clock_sync},
                                         {"fetched", fetched_.count(host) ? fetched_.at(host) : "not fetched"}};
+  // A figure that came out NaN or infinite (a diverged slave) is named, and the run is no success.
+  if (const auto bad = analysis::non_finite_figures(analysis::to_json(summary)); !bad.empty()) {
+    std::string names;
+    for (std::size_t i = 0; i < bad.size() && i < 3; ++i) names += (i ? ", " : "") + bad[i];
+    if (bad.size() > 3) names += " and " + std::to_string(bad.size() - 3) + " more";
+    status = (failure ? status + "; " : std::string()) + "non-finite figures: " + names;
+    summary.run.extra["status"] = status;
+    summary.run.extra["non_finite_figures"] = bad;
+    err_ << "teleop_launch: " << to_name(Step::summarise) << ": " << bad.size()
+         << " figure(s) of the run are not finite (the slave or a law diverged): " << names << "\n";
+    code = code == kExitOk ? kExitFailure : code;
+  }
   const auto summary_path = setup_.run_dir / "summary.json";
   // Written whole or not at all: never an empty or half summary.json.
   if (auto problem = runfolder::write_file_atomically(
@@ -572,7 +587,7 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
   }
   out_ << "\n" << analysis::format_summary(summary);
   print_service_usage(out_, sup_.children());
-  out_ << "status: " << status << "\nrun folder: " << setup_.run_dir.string() << "\nsummary: "
+  out_ << "status: " << printable(status, 2000) << "\nrun folder: " << setup_.run_dir.string() << "\nsummary: "
        << summary_path.string() << "\n"
        << std::flush;
   return code;

@@ -5,50 +5,22 @@
 #include <cmath>
 #include <iostream>
 
-#include "robots/scaled_mass_model.hpp"
 #include "runfolder/schema.hpp"
-#include "runtime/robot_setup.hpp"
 
 namespace teleop::plant {
 
-namespace {
+PlantNode::PlantNode(runtime::ServiceContext& ctx) : PlantNode(ctx, make_plant_setup(ctx.scenario, ctx.service)) {}
 
-/// The default safe stop holds each joint like a critically damped spring of this natural frequency
-/// on the joint's own inertia at the initial posture [Hz]: a tip moving at 40 mm/s stops within
-/// 40 mm/s / (e * 2 pi * 5 Hz) ~ 0.5 mm of where the stop began.
-constexpr double kSafeStopHoldHz = 5.0;
-
-PlantSettings settings_from(const config::ServiceConfig& cfg, const robots::RobotModel& model, const JointVector& q0) {
-  PlantSettings s;
-  s.robot_id = cfg.robot;
-  const auto& plant = cfg.plant();
-  s.command_timeout_s = plant.command_timeout_s;
-  const double w = 2 * M_PI * kSafeStopHoldHz;
-  const JointVector inertia = model.mass_matrix(q0).diagonal().cwiseMax(1e-6);
-  s.safe_stop_damping = plant.safe_stop_damping_nms_per_rad.empty()
-                            ? JointVector(2 * w * inertia)
-                            : runtime::to_joint_vector(plant.safe_stop_damping_nms_per_rad);
-  s.safe_stop_stiffness = plant.safe_stop_stiffness_nm_per_rad.empty()
-                              ? JointVector(w * w * inertia)
-                              : runtime::to_joint_vector(plant.safe_stop_stiffness_nm_per_rad);
-  return s;
-}
-
-}  // namespace
-
-PlantNode::PlantNode(runtime::ServiceContext& ctx)
+PlantNode::PlantNode(runtime::ServiceContext& ctx, PlantSetup setup)
     : cfg_(ctx.service),
       plant_(cfg_.plant()),
-      model_(robots::with_mass_scale(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model),
-                                      ctx.scenario.robot(cfg_.robot).mass_scale)),
+      model_(std::move(setup.model)),
+      core_(std::move(setup.core)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
       command_topic_(ctx.participant, plant_.command_in.topic),
       command_reader_(ctx.participant, command_topic_, plant_.command_in.qos_profile, plant_.command_in.latency),
       publisher_(ctx.participant, cfg_.robot, plant_.measured_js_topic, plant_.measured_cp_topic,
                  cfg_.publish_qos_profile) {
-  const auto& robot = ctx.scenario.robot(cfg_.robot);
-  const JointVector q0 = runtime::to_joint_vector(robot.initial_q);
-  core_ = std::make_unique<PlantCore>(*model_, runtime::simulated_friction(robot), q0, settings_from(cfg_, *model_, q0));
   log_ = ctx.open_log(runtime::recorder_columns(runfolder::columns("plant", model_->dof())));
   ctx.lockstep_inputs.add(command_reader_);
 }

@@ -3,7 +3,7 @@
 #include <array>
 #include <memory>
 
-#include "plant/plant_core.hpp"
+#include "plant/plant_setup.hpp"
 #include "runtime/csv_recorder.hpp"
 #include "runtime/link_report.hpp"
 #include "runtime/robot_state_publisher.hpp"
@@ -23,6 +23,8 @@ class PlantNode final : public runtime::ServiceNode {
   nlohmann::json finish() override;
 
  private:
+  /// The node on the DDS-free `setup`, built first.
+  PlantNode(runtime::ServiceContext& ctx, PlantSetup setup);
   /// One stderr line per mode change (the fault line names the fault, time, posture).
   void report_mode_change(Mode mode, double time_s) const;
 

@@ -8,23 +8,9 @@
 
 namespace teleop::station {
 
-namespace {
-/// The generator of the station's joint reference. A CSV's rows are checked only here (the
-/// scenario loader checks that the file exists): a bad row is a configuration error of its field.
-std::unique_ptr<control::JointReferenceGenerator> make_generator(const runtime::ServiceContext& ctx) {
-  const auto& cfg = ctx.service;
-  try {
-    return control::make_joint_reference(*cfg.station().joint_reference,
-                                         *robots::make_robot_model(ctx.scenario.robot(cfg.robot).model));
-  } catch (const std::runtime_error& e) {
-    throw config::ScenarioError(ctx.scenario.file.string() + ": services." + cfg.name + ".reference.file: " + e.what());
-  }
-}
-}  // namespace
-
 JointStationNode::JointStationNode(runtime::ServiceContext& ctx)
     : cfg_(ctx.service),
-      core_(make_generator(ctx)),
+      core_(make_joint_reference_generator(ctx.scenario, ctx.service)),
       topic_(ctx.participant, cfg_.station().setpoint_js_topic),
       writer_(ctx.participant, topic_, cfg_.publish_qos_profile),
       zero_effort_(JointVector::Zero(core_.dof())) {

@@ -9,6 +9,7 @@
 #include "runtime/csv_recorder.hpp"
 #include "runtime/service_main.hpp"
 #include "station/joint_setpoint_core.hpp"
+#include "station/station_setup.hpp"
 #include "teleop.h"
 
 namespace teleop::station {

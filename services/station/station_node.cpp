@@ -2,34 +2,21 @@
 
 #include <nlohmann/json.hpp>
 
-#include "robots/scaled_mass_model.hpp"
 #include "runfolder/schema.hpp"
-#include "runtime/robot_setup.hpp"
 
 namespace teleop::station {
 
-namespace {
-control::PdGains gains_from(const config::ControlLawConfig& law) {
-  return {runtime::to_joint_vector(law.kp_nm_per_rad), runtime::to_joint_vector(law.kd_nms_per_rad)};
-}
-}  // namespace
+StationNode::StationNode(runtime::ServiceContext& ctx) : StationNode(ctx, make_station_setup(ctx.scenario, ctx.service)) {}
 
-StationNode::StationNode(runtime::ServiceContext& ctx)
+StationNode::StationNode(runtime::ServiceContext& ctx, StationSetup setup)
     : cfg_(ctx.service),
-      model_(robots::with_mass_scale(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model),
-                                      ctx.scenario.robot(cfg_.robot).mass_scale)),
+      model_(std::move(setup.model)),
+      core_(std::move(setup.core)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
       publisher_(ctx.participant, cfg_.robot, cfg_.station().measured_js_topic, cfg_.station().measured_cp_topic,
                  cfg_.publish_qos_profile),
       setpoint_topic_(ctx.participant, cfg_.station().setpoint_cp_topic),
       setpoint_writer_(ctx.participant, setpoint_topic_, cfg_.publish_qos_profile) {
-  const auto& robot = ctx.scenario.robot(cfg_.robot);
-  const auto& law = *cfg_.station().local_control;
-  const auto form = law.form == config::ControlLawConfig::Form::literal ? control::PdForm::literal
-                                                                         : control::PdForm::tracking;
-  core_ = std::make_unique<StationCore>(*model_, runtime::simulated_friction(robot),
-                                        runtime::to_joint_vector(robot.initial_q), form, gains_from(law),
-                                        control::make_reference(*cfg_.station().reference));
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
   log_ = ctx.open_log(runtime::recorder_columns(runfolder::columns("station", model_->dof())));
 }

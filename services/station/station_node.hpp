@@ -6,7 +6,7 @@
 #include "runtime/csv_recorder.hpp"
 #include "runtime/robot_state_publisher.hpp"
 #include "runtime/service_main.hpp"
-#include "station/station_core.hpp"
+#include "station/station_setup.hpp"
 
 namespace teleop::station {
 
@@ -18,6 +18,8 @@ class StationNode final : public runtime::ServiceNode {
   nlohmann::json finish() override;
 
  private:
+  /// The node on the DDS-free `setup`, built first.
+  StationNode(runtime::ServiceContext& ctx, StationSetup setup);
   const config::ServiceConfig& cfg_;
   std::unique_ptr<robots::RobotModel> model_;
   std::unique_ptr<StationCore> core_;

@@ -52,12 +52,12 @@ std::vector<config::schema::Node> schema_computed_torque() {
   using config::schema::absent;
   using config::schema::present;
   return {{.key = "settling_time_s", .type = Type::number, .default_note = "none: kp and kd given", .unit = "s",
-           .range = "> 0", .meaning = "critically damped error dynamics entering the band exactly at ts"},
+           .range = "(0, 100]", .meaning = "critically damped error dynamics entering the band exactly at ts"},
           {.key = "band", .type = Type::number, .fallback = config::ComputedTorqueLawConfig{}.band, .range = "(0, 1)",
            .meaning = "settling band of settling_time_s", .when = {present("settling_time_s")}},
-          {.key = "kp", .type = Type::per_joint, .required = true, .unit = "1/s^2", .range = "> 0",
+          {.key = "kp", .type = Type::per_joint, .required = true, .unit = "1/s^2", .range = "(0, 1e6]",
            .meaning = "Kp per joint", .when = {absent("settling_time_s")}},
-          {.key = "kd", .type = Type::per_joint, .required = true, .unit = "1/s", .range = ">= 0",
+          {.key = "kd", .type = Type::per_joint, .required = true, .unit = "1/s", .range = "[0, 2000]",
            .meaning = "Kd per joint", .when = {absent("settling_time_s")}}};
 }
 

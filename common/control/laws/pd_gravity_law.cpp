@@ -30,9 +30,9 @@ class PdGravity final : public ControlLaw {
 /// kp and kd per joint (read by the scenario loader: config::ControlLawConfig's own keys).
 std::vector<config::schema::Node> pd_schema() {
   using config::schema::Type;
-  return {{.key = "kp", .type = Type::per_joint, .required = true, .unit = "N m/rad", .range = "> 0",
+  return {{.key = "kp", .type = Type::per_joint, .required = true, .unit = "N m/rad", .range = "(0, 10000]",
            .meaning = "proportional gain per joint"},
-          {.key = "kd", .type = Type::per_joint, .required = true, .unit = "N m s/rad", .range = ">= 0",
+          {.key = "kd", .type = Type::per_joint, .required = true, .unit = "N m s/rad", .range = "[0, 1000]",
            .meaning = "damping gain per joint"}};
 }
 

@@ -188,7 +188,7 @@ TEST_F(ControlLawConfigTest, SettlingTimeAndBand) {
   expect_error(with_control("      law: state_feedback_integral\n"), "services.controller.control.settling_time_s",
                "is required", "");
   expect_error(with_control("      law: state_feedback_integral\n      settling_time_s: 0\n"),
-               "services.controller.control.settling_time_s", "must be > 0 s", "0");
+               "services.controller.control.settling_time_s", "must be in (0, 100] s", "0");
   expect_error(
       with_control("      law: state_feedback_integral\n      poles: exact_settling\n      settling_time_s: 2\n"
                    "      band: 1\n"),
@@ -241,12 +241,12 @@ TEST_F(ControlLawConfigTest, LqrWeights) {
   };
   expect_error(lqr("        r: [1, 1]\n"), "services.controller.control.lqr.r", "must have one entry per joint (3)",
                "[1, 1]");
-  expect_error(lqr("        r: [1, 0, 1]\n"), "services.controller.control.lqr.r[1]", "must be > 0", "0");
+  expect_error(lqr("        r: [1, 0, 1]\n"), "services.controller.control.lqr.r[1]", "must be in [1e-12, 1e12]", "0");
   expect_error(lqr("        r: [1, 1, 1]\n        q_pos: [1, 1, 1]\n"), "services.controller.control.lqr.q_pos",
                "unknown key", "q_pos");
   expect_error(
       edited("        q_velocity: [0, 0, 0]\n", "        q_velocity: [0, -1, 0]\n", lqr("        r: [1, 1, 1]\n")),
-      "services.controller.control.lqr.q_velocity[1]", "must be >= 0", "-1");
+      "services.controller.control.lqr.q_velocity[1]", "must be in [0, 1e12]", "-1");
 }
 
 TEST_F(ControlLawConfigTest, OperatingPointInsideTheJointLimits) {
@@ -275,11 +275,11 @@ TEST_F(ControlLawConfigTest, ComputedTorqueGainsEitherFromTsOrGiven) {
   expect_error(with_control("      law: computed_torque\n      kp: [1, 1, 1]\n"), "services.controller.control.kd",
                "is required", "");
   expect_error(with_control("      law: computed_torque\n      kp: [1, 0, 1]\n      kd: [1, 1, 1]\n"),
-               "services.controller.control.kp[1]", "must be > 0", "0");
+               "services.controller.control.kp[1]", "must be in (0, 1e6] 1/s^2", "0");
   expect_error(with_control("      law: computed_torque\n      kp: [1, 1, 1]\n      kd: [1, 1, 1]\n      band: 0.02\n"),
                "services.controller.control.band", "applies with settling_time_s only", "0.02");
   expect_error(with_control("      law: computed_torque\n      settling_time_s: -1\n"),
-               "services.controller.control.settling_time_s", "must be > 0 s", "-1");
+               "services.controller.control.settling_time_s", "must be in (0, 100] s", "-1");
 }
 
 TEST_F(ControlLawConfigTest, JointSpaceReferenceTakesNoScaleOrOffset) {

@@ -96,7 +96,7 @@ TEST_F(DelayConfigTest, PredictorBlockParsesAndChecksItsEstimator) {
   const Scenario twenty = load_scenario(write(with_predictor("      horizon_s: 0.5\n      amortized_steps_per_tick: 20\n")));
   EXPECT_EQ(twenty.service("controller").controller().predictor->amortized_steps_per_tick, 20);
   expect_error(with_predictor("      horizon_s: 0.5\n      amortized_steps_per_tick: 1\n"),
-               "services.controller.predictor.amortized_steps_per_tick", "a whole number in [2, 100]", "1");
+               "services.controller.predictor.amortized_steps_per_tick", "an integer in [2, 100]", "1");
   expect_error(with_predictor("      horizon_s: 0.5\n      amortized_steps_per_tick: 2.5\n"),
                "services.controller.predictor.amortized_steps_per_tick", "a whole number in [2, 100]", "2.5");
 
@@ -135,7 +135,7 @@ TEST_F(DelayConfigTest, LatencyStepsClockOffsetAndMassScale) {
                "services.plant.command.latency.steps[1].at_s", "later than the previous step", "3");
   expect_error(edited("        steps: [{at_s: 4, delay_s: 0.2}, {at_s: 6, delay_s: 0.1}]\n",
                       "        steps: [{at_s: 4, delay_s: -0.2}]\n", text),
-               "services.plant.command.latency.steps[0].delay_s", "must be >= 0", "-0.2");
+               "services.plant.command.latency.steps[0].delay_s", "must be in [0, 10] s", "-0.2");
   expect_error(edited("    clock_offset_s: 0.03\n", "    clock_offset_s: 11\n", text), "services.plant.clock_offset_s",
                "must be in [-10, 10]", "11");
   expect_error(edited("    mass_scale: 1.05\n", "    mass_scale: 0\n", text), "robots.slave.mass_scale",

@@ -169,16 +169,16 @@ TEST_F(JointStationConfigTest, TargetIsRequired) {
 
 TEST_F(JointStationConfigTest, NegativeTime) {
   expect_error(joint("      time_s: 1.0\n", "      time_s: -0.5\n"), "services.joint_station.reference.time_s",
-               "must be >= 0", "-0.5");
+               "must be in [0, 86400] s", "-0.5");
 }
 
 TEST_F(JointStationConfigTest, RampDurationRequiredAndPositive) {
   expect_error(joint("      type: step\n", "      type: ramp\n"), "services.joint_station.reference.duration_s", "is required",
                "");
   expect_error(joint("      type: step\n", "      type: ramp\n      duration_s: 0\n"),
-               "services.joint_station.reference.duration_s", "must be > 0", "0");
+               "services.joint_station.reference.duration_s", "must be in (0, 86400] s", "0");
   expect_error(joint("      type: step\n", "      type: ramp\n      duration_s: -1\n"),
-               "services.joint_station.reference.duration_s", "must be > 0", "-1");
+               "services.joint_station.reference.duration_s", "must be in (0, 86400] s", "-1");
 }
 
 TEST_F(JointStationConfigTest, KeysOfAnotherTypeAreUnknown) {

@@ -83,7 +83,7 @@ TEST_F(LatencyConfigTest, UnknownKeysAreRejected) {
 
 TEST_F(LatencyConfigTest, BadValuesNameFieldAndValue) {
   expect_error(with_command_latency("        delay_s: -0.1\n"), "services.plant.command.latency.delay_s",
-               "must be >= 0", "-0.1");
+               "must be in [0, 10] s", "-0.1");
   expect_error(with_command_latency("        delay_s: soon\n"), "services.plant.command.latency.delay_s",
                "must be a number", "soon");
   expect_error(with_command_latency("        loss_probability: 1.5\n"),
@@ -93,7 +93,7 @@ TEST_F(LatencyConfigTest, BadValuesNameFieldAndValue) {
   expect_error(with_command_latency("        jitter: {type: pareto, s: 0.1}\n"),
                "services.plant.command.latency.jitter.type", "unknown jitter type", "pareto");
   expect_error(with_command_latency("        jitter: {type: uniform, s: -0.001}\n"),
-               "services.plant.command.latency.jitter.s", "must be >= 0", "-0.001");
+               "services.plant.command.latency.jitter.s", "must be in [0, 10] s", "-0.001");
   expect_error(with_command_latency("        seed: 1.5\n"), "services.plant.command.latency.seed", "integer", "1.5");
   expect_error(with_command_latency("        seed: -3\n"), "services.plant.command.latency.seed", "integer", "-3");
   expect_error(with_command_latency("        preserve_order: maybe\n"),

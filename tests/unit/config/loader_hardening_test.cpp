@@ -154,10 +154,12 @@ TEST_F(LoaderHardening, LongStringsAreRefusedAndNeverEchoed) {
   const std::string topic(kMaxStringBytes + 1, 't');
   expect_error(edited("      topic: slave/servo_jf\n", "      topic: " + topic + "\n"), "services.plant.command.topic",
                "must be at most 4096 bytes long", "4097 bytes");
-  // A value the checks across services echo is cut in the message (scenario_checks.cpp).
+  // A long value is cut in the message (message_text): a 3000-byte topic name is refused by the
+  // topic-name rule without being echoed whole.
   const std::string other(3000, 'o');
   const auto msg = refusal(edited("      topic: slave/servo_jf\n", "      topic: " + other + "\n"));
-  EXPECT_NE(msg.find("no service of the scenario writes this topic"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("a topic name is 1..63 characters"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("(2800 more bytes)"), std::string::npos) << msg;
   EXPECT_LT(msg.size(), 2100u);
 }
 

@@ -64,7 +64,7 @@ TEST_F(QosConfigTest, BadPolicyValuesNameTheirField) {
   expect_error(with_command_qos("        profile: control\n        history: {kind: keep_last, depth: 0}\n"),
                "services.plant.command.qos.history.depth", "must be an integer in [1, 10000]", "0");
   expect_error(with_command_qos("        profile: control\n        deadline_s: -1\n"),
-               "services.plant.command.qos.deadline_s", "must be >= 0 s", "-1");
+               "services.plant.command.qos.deadline_s", "must be in [0, 3600] s", "-1");
   expect_error(with_command_qos("        profile: fastest\n"), "services.plant.command.qos.profile",
                "unknown QoS profile", "fastest");
   expect_error(with_command_qos("        reliability: reliable\n"), "services.plant.command.qos.profile", "is required",

@@ -279,7 +279,7 @@ TEST_F(ScenarioTest, KpWithWrongJointCount) {
 
 TEST_F(ScenarioTest, NonPositiveKpEntryNamesIndex) {
   expect_error(edited("      kp: [1.5, 1.5, 1.5]\n", "      kp: [1.5, 0, 1.5]\n"), "services.controller.control.kp[1]",
-               "must be > 0", "0");
+               "must be in (0, 10000] N m/rad", "0");
 }
 
 TEST_F(ScenarioTest, UnknownQosProfile) {
@@ -321,7 +321,7 @@ TEST_F(ScenarioTest, CsvReferenceFileMissing) {
 
 TEST_F(ScenarioTest, NonPositiveCircleRadius) {
   expect_error(edited("      radius_m: 0.035\n", "      radius_m: -0.01\n"), "services.station.reference.radius_m",
-               "must be > 0", "-0.01");
+               "must be in (0, 10] m", "-0.01");
 }
 
 TEST_F(ScenarioTest, SettleNotBeforeEnd) {

@@ -4,6 +4,8 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -108,4 +110,49 @@ TEST(LaunchCli, CheckAcceptsTheShippedScenarios) {
     EXPECT_NE(r.output.find("scenario OK"), std::string::npos) << r.output;
   }
   EXPECT_GE(n, 5) << "expected the seed002 scenarios and the examples in " << dir;
+}
+
+namespace {
+/// deploy/scenarios/<name>.yaml with the one occurrence of `from` replaced by `to`.
+std::string shipped_with(const std::string& name, const std::string& from, const std::string& to) {
+  std::ifstream in(fs::path(TELEOP_SOURCE_DIR) / "deploy" / "scenarios" / (name + ".yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  EXPECT_EQ(s.find(from, at + 1), std::string::npos) << from << " occurs twice";
+  return at == std::string::npos ? s : s.replace(at, from.size(), to);
+}
+}  // namespace
+
+// Issue 21, finding 6: --check passed a scenario whose controller then refused its design at start,
+// after the launcher had started services. Now the design runs in --check and before any spawn.
+TEST_F(BadScenario, CheckRunsTheControllersDesign) {
+  // Poles of a 10 ms settling time are too fast for the 1 kHz loop: the design's closed loop is unstable.
+  const auto text = shipped_with("seed000_exp1", "settling_time_s: 2.5", "settling_time_s: 0.01");
+  for (const char* mode : {"--check", ""}) {
+    const auto r = expect_rejected(text, mode);
+    EXPECT_NE(r.output.find("services.controller.control"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("unstable"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("started "), std::string::npos) << "a service was started: " << r.output;
+  }
+}
+
+// Issue 21, finding 7: absurd values ran to "completed"; the loader now holds every number to its range.
+TEST_F(BadScenario, AbsurdScaleIsRefusedNamingItsRange) {
+  const auto r = expect_rejected(shipped_with("seed002_exp2", "scale: 1.0", "scale: 1e308"), "--check");
+  EXPECT_NE(r.output.find("services.controller.reference.scale: must be in (0, 100] (got '1e+308')"), std::string::npos)
+      << r.output;
+}
+
+// Issue 21, finding 8: a scenario's own name reached the terminal with its control bytes.
+TEST(LaunchCli, CheckPrintsTheScenariosNameWithoutControlBytes) {
+  TempDir tmp;
+  const fs::path file = tmp.path() / "evil.yaml";
+  std::ofstream(file) << shipped_with("seed002_exp2", "scenario: seed002_exp2\n", "scenario: \"evil\\e[31mRED\\a\"\n");
+  const auto r = run_launch(file.string() + " --check");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("(evil\\x1b[31mRED\\x07, "), std::string::npos) << r.output;
+  for (char c : r.output) EXPECT_FALSE(c != '\n' && static_cast<unsigned char>(c) < 0x20) << "a control byte was printed";
 }

@@ -1,0 +1,54 @@
+#include "controller/controller_setup.hpp"
+
+#include "control/law_registry.hpp"
+#include "runtime/robot_setup.hpp"
+
+namespace teleop::controller {
+
+namespace {
+
+ControllerSettings settings_from(const config::Scenario& scenario, const config::ServiceConfig& cfg,
+                                 const robots::RobotModel& model, nlohmann::json& design) {
+  ControllerSettings s;
+  s.robot_id = cfg.robot;
+  const auto& c = cfg.controller();
+  const auto& law = c.control;
+  const control::LawBuildContext ctx{model, law, (1.0 / cfg.rate_hz),
+                                     scenario.file.string() + ": services." + cfg.name + ".control"};
+  s.law_instance = control::find_law(law.name)->build(ctx);  // the scenario loader checked the name
+  design = {{"law", law.name}};
+  s.law_instance->report(design);
+  s.state_max_age_s = c.state_in.max_age_s;
+  s.reference_max_age_s = c.reference_in.max_age_s;
+  s.resume_ramp_s = c.resume_ramp_s;
+  s.reference_scale = c.reference_scale;
+  s.reference_offset_m =
+      c.reference_offset_home
+          ? Vector3(model.forward_kinematics(runtime::to_joint_vector(scenario.robot(cfg.robot).initial_q)))
+          : c.reference_offset_m;
+  if (c.predictor) {
+    control::PredictorConfig p;
+    p.sample_time_s = (1.0 / cfg.rate_hz);
+    p.horizon_s = c.predictor->horizon_s + c.predictor->actuation_delay_s;
+    p.max_horizon_s = c.predictor->max_horizon_s + c.predictor->actuation_delay_s;
+    p.mode = *from_name<control::PredictorMode>(c.predictor->mode);  // the loader checked the name
+    if (c.predictor->model_nominal_friction) p.friction = robots::nominal_friction(model.name());
+    p.amortized_steps_per_tick = c.predictor->amortized_steps_per_tick;
+    s.predictor = p;
+    s.use_state_age = c.predictor->use_state_age;
+    s.horizon_hysteresis_s = c.predictor->horizon_hysteresis_s;
+    s.correction_time_constant_s = c.predictor->correction_time_constant_s;
+  }
+  return s;
+}
+
+}  // namespace
+
+ControllerSetup make_controller_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg) {
+  ControllerSetup setup;
+  setup.model = robots::make_robot_model(scenario.robot(cfg.robot).model);
+  setup.core = std::make_unique<ControllerCore>(*setup.model, settings_from(scenario, cfg, *setup.model, setup.design));
+  return setup;
+}
+
+}  // namespace teleop::controller

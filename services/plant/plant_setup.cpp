@@ -1,0 +1,45 @@
+#include "plant/plant_setup.hpp"
+
+#include <cmath>
+
+#include "robots/scaled_mass_model.hpp"
+#include "runtime/robot_setup.hpp"
+
+namespace teleop::plant {
+
+namespace {
+
+/// The default safe stop holds each joint like a critically damped spring of this natural frequency
+/// on the joint's own inertia at the initial posture [Hz]: a tip moving at 40 mm/s stops within
+/// 40 mm/s / (e * 2 pi * 5 Hz) ~ 0.5 mm of where the stop began.
+constexpr double kSafeStopHoldHz = 5.0;
+
+PlantSettings settings_from(const config::ServiceConfig& cfg, const robots::RobotModel& model, const JointVector& q0) {
+  PlantSettings s;
+  s.robot_id = cfg.robot;
+  const auto& plant = cfg.plant();
+  s.command_timeout_s = plant.command_timeout_s;
+  const double w = 2 * M_PI * kSafeStopHoldHz;
+  const JointVector inertia = model.mass_matrix(q0).diagonal().cwiseMax(1e-6);
+  s.safe_stop_damping = plant.safe_stop_damping_nms_per_rad.empty()
+                            ? JointVector(2 * w * inertia)
+                            : runtime::to_joint_vector(plant.safe_stop_damping_nms_per_rad);
+  s.safe_stop_stiffness = plant.safe_stop_stiffness_nm_per_rad.empty()
+                              ? JointVector(w * w * inertia)
+                              : runtime::to_joint_vector(plant.safe_stop_stiffness_nm_per_rad);
+  return s;
+}
+
+}  // namespace
+
+PlantSetup make_plant_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg) {
+  const auto& robot = scenario.robot(cfg.robot);
+  PlantSetup setup;
+  setup.model = robots::with_mass_scale(robots::make_robot_model(robot.model), robot.mass_scale);
+  const JointVector q0 = runtime::to_joint_vector(robot.initial_q);
+  setup.core = std::make_unique<PlantCore>(*setup.model, runtime::simulated_friction(robot), q0,
+                                           settings_from(cfg, *setup.model, q0));
+  return setup;
+}
+
+}  // namespace teleop::plant

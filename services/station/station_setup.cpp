@@ -1,0 +1,36 @@
+#include "station/station_setup.hpp"
+
+#include <stdexcept>
+
+#include "robots/scaled_mass_model.hpp"
+#include "runtime/robot_setup.hpp"
+
+namespace teleop::station {
+
+StationSetup make_station_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg) {
+  const auto& robot = scenario.robot(cfg.robot);
+  const auto& law = *cfg.station().local_control;
+  const auto form = law.form == config::ControlLawConfig::Form::literal ? control::PdForm::literal
+                                                                         : control::PdForm::tracking;
+  const control::PdGains gains{runtime::to_joint_vector(law.kp_nm_per_rad), runtime::to_joint_vector(law.kd_nms_per_rad)};
+  StationSetup setup;
+  setup.model = robots::with_mass_scale(robots::make_robot_model(robot.model), robot.mass_scale);
+  setup.core = std::make_unique<StationCore>(*setup.model, runtime::simulated_friction(robot),
+                                             runtime::to_joint_vector(robot.initial_q), form, gains,
+                                             control::make_reference(*cfg.station().reference));
+  return setup;
+}
+
+std::unique_ptr<control::JointReferenceGenerator> make_joint_reference_generator(const config::Scenario& scenario,
+                                                                                 const config::ServiceConfig& cfg) {
+  // A CSV's rows are checked only here (the scenario loader checks that the file exists): a bad row
+  // is a configuration error of its field.
+  try {
+    return control::make_joint_reference(*cfg.station().joint_reference,
+                                         *robots::make_robot_model(scenario.robot(cfg.robot).model));
+  } catch (const std::runtime_error& e) {
+    throw config::ScenarioError(scenario.file.string() + ": services." + cfg.name + ".reference.file: " + e.what());
+  }
+}
+
+}  // namespace teleop::station
