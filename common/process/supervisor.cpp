@@ -5,6 +5,7 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/stat.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -106,6 +107,11 @@ const ChildInfo& Supervisor::spawn(const ProcessSpec& spec) {
       ::open(spec.log_file.c_str(), O_WRONLY | O_CREAT | (spec.append_log ? 0 : O_TRUNC) | O_APPEND | O_CLOEXEC, 0644);
   if (log_fd < 0)
     throw SupervisorError(spec.name + ": cannot create log " + spec.log_file.string() + ": " + errno_text(errno));
+  if (spec.log_reserve_bytes > 0) {
+    struct stat st {};
+    if (::fstat(log_fd, &st) == 0)
+      ::fallocate(log_fd, FALLOC_FL_KEEP_SIZE, st.st_size, static_cast<off_t>(spec.log_reserve_bytes));
+  }
   int out[2];
   int err[2];  // exec failure report: the child writes errno, a successful exec closes it (CLOEXEC)
   if (::pipe2(out, O_CLOEXEC) != 0) {

@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -37,6 +38,10 @@ struct ProcessSpec {
   std::vector<std::string> env;
   /// Keep what the log holds and append to it (a service started again during its run).
   bool append_log = false;
+  /// Disk space reserved beyond the log's end when it is opened (fallocate KEEP_SIZE) [bytes], so
+  /// that what the child says reaches the log even once its filesystem is full (a service that
+  /// cannot write its CSV says why). 0: none. Best effort: a filesystem without fallocate gets none.
+  std::uint64_t log_reserve_bytes = 0;
 };
 
 /// How a child ended.

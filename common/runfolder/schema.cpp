@@ -312,6 +312,18 @@ std::vector<Column> columns(std::string_view kind, int joints, std::span<const C
   return out;
 }
 
+std::size_t max_row_bytes(std::span<const Column> columns) {
+  std::size_t bytes = 0;
+  for (const auto& c : columns) bytes += max_cell_chars(c.type) + 1;
+  return bytes;
+}
+
+std::size_t header_bytes(std::span<const Column> columns) {
+  std::size_t bytes = 0;
+  for (const auto& c : columns) bytes += c.name.size() + 1;
+  return bytes;
+}
+
 std::string to_json_text() {
   nlohmann::json j;
   j["csv"] = nlohmann::json::object();

@@ -6,6 +6,7 @@
 /// by a unit test), and `teleop_runfolder_schema --json` gives it to the Python results page.
 ///
 /// DDS-free and dependency-free: only the standard library.
+#include <cstddef>
 #include <span>
 #include <string>
 #include <string_view>
@@ -167,6 +168,18 @@ struct Column {
   std::string name;
   ColumnType type;
 };
+
+/// How runtime::CsvRecorder writes a cell: integers with "%" PRId64, reals with this format (10
+/// significant digits); an unset cell is empty.
+inline constexpr const char* kRealFormat = "%.10g";
+/// The most characters one cell of `type` takes in that format, without its separator: an int64
+/// "-9223372036854775808" (20), a real "-1.234567891e-308" (17; "-nan", "-inf" are shorter).
+constexpr std::size_t max_cell_chars(ColumnType type) { return type == ColumnType::integer ? 20 : 17; }
+/// The most bytes one CSV row of `columns` takes: every cell at its longest, each followed by its
+/// comma or, for the last, the newline [bytes].
+std::size_t max_row_bytes(std::span<const Column> columns);
+/// Bytes of the header row of `columns`: the names, commas and the newline [bytes].
+std::size_t header_bytes(std::span<const Column> columns);
 
 /// The columns of `specs` for a robot of `joints` joints and a delay estimator's `link_names`.
 std::vector<Column> expand(std::span<const ColumnSpec> specs, int joints,

@@ -12,6 +12,6 @@ target_link_libraries(teleop_loop PUBLIC nlohmann_json::nlohmann_json PRIVATE te
 # Logging and the shared service process (this part uses the DDS layer).
 add_library(teleop_runtime csv_recorder.cpp probe_responder.cpp service_main.cpp lockstep_loop.cpp)
 target_link_libraries(teleop_runtime
-  PUBLIC teleop_loop teleop_core teleop_runfolder teleop_config teleop_robots teleop_dds teleop_messages
+  PUBLIC teleop_loop teleop_core teleop_runfolder teleop_runfolder_scenario teleop_config teleop_robots teleop_dds teleop_messages
          nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE CLI11::CLI11)

@@ -5,6 +5,7 @@
 #include <sched.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cinttypes>
 #include <cmath>
@@ -19,8 +20,9 @@ namespace teleop::runtime {
 namespace {
 /// Chunks made at construction: 1.6 s of rows at 100 ms a chunk before the loop would allocate.
 constexpr std::size_t kPreallocatedChunks = 16;
-/// Characters of one formatted cell at most ("%.10g" of a double, or an int64) plus its comma.
-constexpr std::size_t kMaxCellChars = 26;
+/// Characters of one formatted cell at most (the run folder's number format) plus its comma.
+constexpr std::size_t kMaxCellChars =
+    std::max(runfolder::max_cell_chars(runfolder::ColumnType::integer), runfolder::max_cell_chars(runfolder::ColumnType::real)) + 1;
 }  // namespace
 
 std::size_t CsvRecorder::rows_per_chunk_for_rate(double rate_hz) {
@@ -76,7 +78,7 @@ CsvRecorder::CsvRecorder(const std::filesystem::path& file, std::vector<Column> 
   write_text();
   if (write_failed_) {
     ::close(fd_);
-    throw std::runtime_error("cannot write the header of log file " + file.string());
+    throw std::runtime_error("cannot write the header of log file: " + failure_);
   }
   current_ = make_chunk();
   for (std::size_t i = 0; i < kPreallocatedChunks; ++i) free_.push_back(make_chunk());
@@ -173,7 +175,7 @@ void CsvRecorder::write_chunk(const Chunk& chunk) {
       if (!chunk.present[i]) continue;
       const int len = columns_[c].type == Type::integer
                           ? std::snprintf(buf, sizeof buf, "%" PRId64, chunk.cells[i].integer)
-                          : std::snprintf(buf, sizeof buf, "%.10g", chunk.cells[i].real);
+                          : std::snprintf(buf, sizeof buf, runfolder::kRealFormat, chunk.cells[i].real);
       text_.append(buf, static_cast<std::size_t>(len));
     }
     text_ += '\n';
@@ -192,9 +194,9 @@ void CsvRecorder::write_text() {
       const int err = w < 0 ? errno : ENOSPC;
       // Back to the last row boundary, so that the file never ends in a partial row.
       if (::ftruncate(fd_, file_size_) == 0) ::lseek(fd_, file_size_, SEEK_SET);
-      std::fprintf(stderr, "csv: cannot write %s: %s; no more rows are written to it\n", file_.c_str(),
-                   std::strerror(err));
+      failure_ = "cannot write " + file_.string() + ": " + std::strerror(err);
       write_failed_ = true;
+      failed_.store(true, std::memory_order_release);
       return;
     }
     done += static_cast<std::size_t>(w);

@@ -75,6 +75,11 @@ class CsvRecorder {
   std::size_t index(const std::string& name) const;
   /// Rows the writer has passed to the kernel so far (whole rows; they survive a kill of the process).
   std::size_t rows_written() const { return rows_written_.load(std::memory_order_acquire); }
+  /// True once a write failed (disk full, I/O error): no more rows reach the file. Cheap and
+  /// allocation-free, so a tick can ask it (service_main.hpp's status_after_logging()).
+  bool failed() const noexcept { return failed_.load(std::memory_order_acquire); }
+  /// "cannot write <file>: <errno text>" once failed(), else "".
+  std::string failure() const { return failed() ? failure_ : std::string(); }
 
  private:
   union Cell {
@@ -92,8 +97,8 @@ class CsvRecorder {
   void writer_main();
   /// Formats `chunk` into text_ (whole rows) and writes it.
   void write_chunk(const Chunk& chunk);
-  /// write(2) of all of text_; on failure cuts the file back to its last row boundary, says so on
-  /// stderr once and stops writing (the loop goes on).
+  /// write(2) of all of text_; on failure cuts the file back to its last row boundary, records the
+  /// failure (failed(), failure()) and stops writing; the loop is not blocked.
   void write_text();
 
   std::filesystem::path file_;
@@ -102,7 +107,9 @@ class CsvRecorder {
   std::vector<int> writer_cpus_;  // the writer thread's CPUs; empty: the process's
   int fd_ = -1;
   off_t file_size_ = 0;   // bytes written so far: always at a row boundary (writer thread only)
-  bool write_failed_ = false;
+  bool write_failed_ = false;   // writer thread only; failed_ publishes it with failure_
+  std::string failure_;         // written once by the writer before failed_ turns true
+  std::atomic<bool> failed_{false};
   std::string text_;      // the writer's formatting buffer, reused
   Chunk current_;
   std::size_t row_base_ = 0;

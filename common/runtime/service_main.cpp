@@ -335,9 +335,16 @@ nlohmann::json ServiceProcess::loop_report(const RunWindow& window) const {
 }
 
 int ServiceProcess::finish(const std::optional<RunWindow>& window) {
-  nlohmann::json report = lifecycle_.finish();
+  nlohmann::json report = lifecycle_.finish();  // closes the CSV log: its last rows are written now
+  // A run whose rows did not all reach the disk failed, whatever else went well; loop.json is
+  // still tried (the failure may be the CSV's alone).
+  const bool log_failed = ctx_ && ctx_->log && ctx_->log->failed();
+  if (log_failed)
+    std::cerr << tag_ << ": error: " << ctx_->log->failure() << "; " << ctx_->log->rows_written()
+              << " rows were recorded, the run stopped after " << lifecycle_.ok_ticks() + lifecycle_.error_ticks()
+              << " ticks" << std::endl;
   // Stopped before the run: the log is closed, nothing ran, so there is nothing to report.
-  if (!window) return kExitOk;
+  if (!window) return log_failed ? kExitFailure : kExitOk;
   if (responder_) {
     responder_->stop();
     report[runfolder::loop::probe_responder] = responder_->report();
@@ -354,6 +361,7 @@ int ServiceProcess::finish(const std::optional<RunWindow>& window) {
     std::cerr << tag_ << ": " << *problem << std::endl;
     return kExitFailure;
   }
+  if (log_failed) return kExitFailure;
   std::cout << "DONE " << opt_.name << std::endl;
   return kExitOk;
 }

@@ -12,7 +12,9 @@
 ///   run        activate the node, tick it until the duration ends, RUN_STOP, SIGINT/SIGTERM or a
 ///              DEACTIVATE tick, deactivate it (runtime/lifecycle.hpp). Ticks come from the host
 ///              clock (PeriodicLoop) or, in lockstep, from simulated time (LockstepLoop, docs/time.md)
-///   finish     flush the CSV log, write <name>.loop.json, print "DONE <name>", exit 0
+///   finish     flush the CSV log, write <name>.loop.json, print "DONE <name>", exit 0; exit 1 if a
+///              write to the CSV log failed (it names the file and the error; the node ended the run
+///              at its next tick, status_after_logging())
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -22,6 +24,7 @@
 #include "config/scenario.hpp"
 #include "dds/participant.hpp"
 #include "dds/wait.hpp"
+#include "runfolder/service_columns.hpp"
 #include "runtime/csv_recorder.hpp"
 #include "runtime/lifecycle.hpp"
 #include "runtime/lockstep_loop.hpp"
@@ -41,14 +44,27 @@ struct ServiceContext {
   /// Started again during a running run (--rejoin): its CSV log is appended to.
   bool rejoin = false;
 
-  /// The node's CSV log, <log_dir>/<service name>.csv (appended to when rejoining).
-  std::unique_ptr<CsvRecorder> open_log(std::vector<CsvRecorder::Column> columns) const {
-    return std::make_unique<CsvRecorder>(log_dir / (service.name + ".csv"), std::move(columns),
-                                         CsvRecorder::rows_per_chunk_for_rate(service.rate_hz),
-                                         rejoin ? CsvRecorder::Open::append : CsvRecorder::Open::truncate,
-                                         service.log_writer_cpu_affinity);
+  /// The log open_log() opened (owned by the node): the process reports its write failure.
+  const CsvRecorder* log = nullptr;
+
+  /// The node's CSV log, <log_dir>/<service name>.csv (appended to when rejoining), with the columns
+  /// the run-folder schema gives this service (runfolder/service_columns.hpp).
+  std::unique_ptr<CsvRecorder> open_log() {
+    auto recorder = std::make_unique<CsvRecorder>(
+        log_dir / (service.name + ".csv"), recorder_columns(runfolder::service_columns(scenario, service)),
+        CsvRecorder::rows_per_chunk_for_rate(service.rate_hz),
+        rejoin ? CsvRecorder::Open::append : CsvRecorder::Open::truncate, service.log_writer_cpu_affinity);
+    log = recorder.get();
+    return recorder;
   }
 };
+
+/// What a tick that has recorded its row returns: ok while `log` records, deactivate once a write
+/// to it failed (disk full, I/O error), since a run must not go on unrecorded; service_main then
+/// names the file and the error and exits 1. Allocation-free.
+inline TickStatus status_after_logging(const CsvRecorder& log) {
+  return log.failed() ? TickStatus::deactivate : TickStatus::ok;
+}
 
 using NodeFactory = std::function<std::unique_ptr<ServiceNode>(ServiceContext&)>;
 

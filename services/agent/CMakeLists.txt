@@ -11,7 +11,7 @@ add_library(teleop_agent_dds STATIC dds_agent_transport.cpp)
 target_link_libraries(teleop_agent_dds PUBLIC teleop_agent_protocol teleop_dds)
 
 add_library(teleop_agent_core STATIC agent_core.cpp)
-target_link_libraries(teleop_agent_core PUBLIC teleop_agent_protocol teleop_process nlohmann_json::nlohmann_json)
+target_link_libraries(teleop_agent_core PUBLIC teleop_agent_protocol teleop_process teleop_runfolder_scenario nlohmann_json::nlohmann_json)
 
 add_executable(teleop_agent main.cpp)
 target_link_libraries(teleop_agent PRIVATE teleop_agent_core teleop_agent_dds teleop_config teleop_loop CLI11::CLI11)

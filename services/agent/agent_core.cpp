@@ -11,6 +11,7 @@
 #include "core/run_clock.hpp"
 #include "credentials.hpp"
 #include "process/realtime_priority.hpp"
+#include "runfolder/disk_budget.hpp"
 
 namespace teleop::agent {
 namespace {
@@ -191,6 +192,7 @@ void AgentCore::on_spawn(const Packet& p) {
     spec.name = s.at("name").get<std::string>();
     spec.executable = opt_.bin_dir / ("teleop_" + s.at("kind").get<std::string>());
     spec.log_file = run_->dir / (spec.name + ".log");
+    spec.log_reserve_bytes = runfolder::kLogAllowanceBytes;  // its last words reach it on a full disk
     spec.args = {"--scenario", (run_->dir / scenario).string(), "--name", spec.name,
                  "--domain", std::to_string(j.at("domain").get<int>()), "--partition", j.at("partition").get<std::string>(),
                  "--run-id", run_->id, "--log-dir", run_->dir.string(), "--time", j.at("time").get<std::string>(),

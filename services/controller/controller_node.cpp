@@ -15,15 +15,14 @@
 namespace teleop::controller {
 
 namespace {
-/// The controller's CSV columns: the schema's, then those its law adds (declared in the schema under
-/// the law's name; a law whose own column names differ from its schema entry is a programming error).
-std::vector<runtime::CsvRecorder::Column> columns(int n, const control::ControlLaw& law) {
-  const auto extra = runfolder::law_columns(law.name());
+/// The controller's CSV has the schema's columns, then those its law adds (declared in the schema
+/// under the law's name, runfolder/service_columns.hpp): a law whose own column names differ from
+/// its schema entry is a programming error.
+void check_law_columns(int n, const control::ControlLaw& law) {
   std::vector<std::string> declared;
-  for (const auto& c : runfolder::expand(extra, n)) declared.push_back(c.name);
+  for (const auto& c : runfolder::expand(runfolder::law_columns(law.name()), n)) declared.push_back(c.name);
   if (declared != law.csv_columns())
     throw std::logic_error("control law '" + law.name() + "': its CSV columns are not the ones common/runfolder/schema.cpp declares for it");
-  return runtime::recorder_columns(runfolder::columns("controller", n, extra));
 }
 
 ControllerSettings settings_from(const config::Scenario& scenario, const config::ServiceConfig& cfg,
@@ -83,7 +82,8 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
   }
   runtime::set_robot_id(command_.robot_id, cfg_.robot);
   command_.joint_count = static_cast<uint8_t>(model_->dof());
-  log_ = ctx.open_log(columns(model_->dof(), core_->law()));
+  check_law_columns(model_->dof(), core_->law());
+  log_ = ctx.open_log();
   if (ctrl_.predictor && !ctrl_.predictor->horizon_estimator.empty()) {
     estimate_topic_.emplace(ctx.participant, runtime::kEstimateTopic);
     estimate_reader_.emplace(ctx.participant, *estimate_topic_, ctx.scenario.qos_profile("telemetry"),
@@ -155,7 +155,7 @@ runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
   log_->push(command->horizon_s * 1e3);
   log_->push_all(command->xi);  // the law's extras (csv_columns), none for most laws
   log_->commit_row();
-  return runtime::TickStatus::ok;
+  return runtime::status_after_logging(*log_);
 }
 
 void ControllerNode::report_staleness(double time_s) {

@@ -36,11 +36,6 @@ nlohmann::json stats_ms(const DelayStatistics& s, bool with_jitter) {
   return j;
 }
 
-std::vector<runtime::CsvRecorder::Column> columns(const config::DelayEstimatorConfig& e) {
-  std::vector<std::string> links;
-  for (const auto& l : e.links) links.push_back(l.name);
-  return runtime::recorder_columns(runfolder::columns("delay_estimator", 0, {}, links));
-}
 }  // namespace
 
 EstimatorNode::EstimatorNode(runtime::ServiceContext& ctx)
@@ -79,7 +74,7 @@ EstimatorNode::EstimatorNode(runtime::ServiceContext& ctx)
     links_.push_back(std::move(link));
   }
   responders_ = static_cast<int>(responders.size());
-  log_ = ctx.open_log(columns(settings));
+  log_ = ctx.open_log();
   ctx.lockstep_inputs.add(reply_reader_);
   // Real time: replies are taken on their own thread as they come. Lockstep: at each tick (take_replies).
   if (!lockstep_) receiver_ = std::thread([this] { receive(); });
@@ -214,7 +209,7 @@ runtime::TickStatus EstimatorNode::tick(const runtime::Tick& tick) {
     log_->push_int(static_cast<int64_t>(e.forward.samples));
   }
   log_->commit_row();
-  return runtime::TickStatus::ok;
+  return runtime::status_after_logging(*log_);
 }
 
 nlohmann::json EstimatorNode::finish() {

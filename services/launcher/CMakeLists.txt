@@ -9,7 +9,7 @@ add_library(teleop_launcher_core STATIC
 )
 target_include_directories(teleop_launcher_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # teleop_loop for the stop signals, teleop_dds_env for the Cyclone configuration default (no DDS).
-target_link_libraries(teleop_launcher_core PUBLIC teleop_process teleop_agent_protocol teleop_runfolder teleop_config teleop_analysis teleop_loop teleop_dds_env)
+target_link_libraries(teleop_launcher_core PUBLIC teleop_process teleop_agent_protocol teleop_runfolder teleop_runfolder_scenario teleop_config teleop_analysis teleop_loop teleop_dds_env)
 
 # The RunControl writer over DDS (the launcher's only DDS code).
 add_library(teleop_launcher_dds STATIC dds_run_control.cpp)

@@ -22,7 +22,7 @@ namespace teleop::launcher {
 enum ExitCode : int {
   kExitOk = 0,             ///< run completed, summary written
   kExitFailure = 1,        ///< runtime failure: a service crashed, failed or did not get ready; DDS error
-  kExitConfigError = 2,    ///< bad scenario or command line; nothing was started
+  kExitConfigError = 2,    ///< bad scenario or command line, or no disk space for the run; nothing was started
   kExitInterrupted = 130,  ///< SIGINT/SIGTERM to the launcher; services stopped
 };
 
@@ -50,6 +50,9 @@ struct LaunchOptions {
   double fetch_timeout_s = 60.0;                     ///< [s] to fetch the remote hosts' run-folder files
   /// DDS Security: the credentials folder (deploy/security/make-credentials); unset: no security.
   std::optional<std::filesystem::path> security_dir;
+  /// Refuse a run whose run folder's filesystem lacks the bytes it may write (runfolder/disk_budget.hpp);
+  /// false: --no-disk-check.
+  bool disk_check = true;
 };
 
 /// Where and as what one run happens (known before any process starts).

@@ -19,8 +19,11 @@ int main(int argc, char** argv) {
   LaunchOptions opt;
   CLI::App app{"Runs a teleoperation scenario: starts every service of the scenario as its own process, "
                "waits until they are ready, runs for the scenario's duration, stops them and writes "
-               "<run folder>/summary.json. Exit codes: 0 ok, 1 runtime failure, 2 invalid scenario or "
-               "options (nothing started), 130 interrupted.",
+               "<run folder>/summary.json. Before starting anything it checks that the run folder's filesystem has "
+               "the bytes the run may write (every service's CSV rows at their longest, logs, loop.json, "
+               "summary.json, a margin). A service that cannot write its CSV during the run stops and fails the "
+               "run. Exit codes: 0 ok, 1 runtime failure (also: a file of the run folder could not be written), "
+               "2 invalid scenario or options, or not enough disk space (nothing started), 130 interrupted.",
                "teleop_launch"};
   std::string scenario, runs_root = "runs", run_dir;
   int domain = -1;
@@ -59,6 +62,9 @@ int main(int argc, char** argv) {
   app.add_flag("--security-grants", grants,
                "print, per identity of the scenario's run, the topics it may publish (input of "
                "deploy/security/make-credentials) and exit");
+  app.add_flag("--no-disk-check", [&](std::int64_t) { opt.disk_check = false; },
+               "start even if the run folder's filesystem has less free space than the run may write (a "
+               "service whose CSV then cannot be written still fails the run; docs/summary.md#disk-space)");
   app.add_flag("--no-progress", [&](std::int64_t) { opt.progress = false; }, "no progress display");
   app.add_option("--ready-timeout", opt.ready_timeout_s, "seconds to wait for every service's READY")
       ->capture_default_str()

@@ -19,6 +19,7 @@
 #include "credentials.hpp"
 #include "core/run_clock.hpp"
 #include "runfolder/atomic_file.hpp"
+#include "runfolder/disk_budget.hpp"
 #include "dds/env.hpp"
 #include "runtime/signals.hpp"
 
@@ -200,12 +201,19 @@ std::optional<StepFailure> RunSession::prepare() {
       return fail(Step::prepare, svc.name,
                   "cannot execute " + p.executable.string() + ": " + std::strerror(errno) + " (is it built?)");
     p.log_file = setup_.run_dir / (svc.name + ".log");
+    p.log_reserve_bytes = runfolder::kLogAllowanceBytes;  // its last words reach it on a full disk
     p.args = {"--scenario", scenario_.file.string(), "--name", svc.name, "--domain", std::to_string(setup_.domain),
               "--partition", setup_.partition, "--run-id", setup_.run_id, "--log-dir", setup_.run_dir.string(),
               "--time", std::string(to_name(scenario_.time.mode))};
     if (!host_.empty()) p.args.insert(p.args.end(), {"--host", host_, "--clock-correction", "0"});
     specs_.push_back(std::move(p));
   }
+  // The folder receives every service's files, the other hosts' fetched at the end.
+  std::vector<const config::ServiceConfig*> all;
+  for (const auto& svc : scenario_.services) all.push_back(&svc);
+  if (options_.disk_check)
+    if (auto problem = runfolder::check_disk_space(runfolder::estimate_run_bytes(scenario_, all, true), setup_.run_dir))
+      return fail(Step::prepare, "", *problem + " (--no-disk-check starts it anyway)", kExitConfigError);
   try {
     fs::create_directories(setup_.run_dir);
     fs::copy_file(scenario_.file, setup_.run_dir / "scenario.yaml", fs::copy_options::overwrite_existing);
@@ -565,15 +573,18 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
                                         {"fetched", fetched_.count(host) ? fetched_.at(host) : "not fetched"}};
   const auto summary_path = setup_.run_dir / "summary.json";
   // Written whole or not at all: never an empty or half summary.json.
-  if (auto problem = runfolder::write_file_atomically(
-          summary_path, analysis::to_json(summary).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n")) {
-    err_ << "teleop_launch: " << to_name(Step::summarise) << ": " << *problem << "\n";
+  const auto not_written = runfolder::write_file_atomically(
+      summary_path, analysis::to_json(summary).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  if (not_written) {
+    // A run whose record is lost did not complete; an earlier failure stays the status.
+    const auto f = fail(Step::summarise, "", *not_written);
+    if (!failure) status = "failed: " + f.describe();
     code = code == kExitOk ? kExitFailure : code;
   }
   out_ << "\n" << analysis::format_summary(summary);
   print_service_usage(out_, sup_.children());
   out_ << "status: " << status << "\nrun folder: " << setup_.run_dir.string() << "\nsummary: "
-       << summary_path.string() << "\n"
+       << (not_written ? "not written" : summary_path.string()) << "\n"
        << std::flush;
   return code;
 }

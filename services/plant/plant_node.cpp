@@ -49,7 +49,7 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx)
   const auto& robot = ctx.scenario.robot(cfg_.robot);
   const JointVector q0 = runtime::to_joint_vector(robot.initial_q);
   core_ = std::make_unique<PlantCore>(*model_, runtime::simulated_friction(robot), q0, settings_from(cfg_, *model_, q0));
-  log_ = ctx.open_log(runtime::recorder_columns(runfolder::columns("plant", model_->dof())));
+  log_ = ctx.open_log();
   ctx.lockstep_inputs.add(command_reader_);
 }
 
@@ -123,7 +123,7 @@ runtime::TickStatus PlantNode::tick(const runtime::Tick& tick) {
   log_->push_all(core_->tip_velocity());
   log_->push(core_->device().singularity_measure());
   log_->commit_row();
-  return runtime::TickStatus::ok;
+  return runtime::status_after_logging(*log_);
 }
 
 nlohmann::json PlantNode::finish() {

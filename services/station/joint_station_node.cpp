@@ -29,7 +29,7 @@ JointStationNode::JointStationNode(runtime::ServiceContext& ctx)
       writer_(ctx.participant, topic_, cfg_.publish_qos_profile),
       zero_effort_(JointVector::Zero(core_.dof())) {
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
-  log_ = ctx.open_log(runtime::recorder_columns(runfolder::columns("joint_station", core_.dof())));
+  log_ = ctx.open_log();
 }
 
 runtime::TickStatus JointStationNode::tick(const runtime::Tick& tick) {
@@ -43,7 +43,7 @@ runtime::TickStatus JointStationNode::tick(const runtime::Tick& tick) {
   log_->push_all(core_.qd());
   log_->push_all(core_.dqd());
   log_->commit_row();
-  return runtime::TickStatus::ok;
+  return runtime::status_after_logging(*log_);
 }
 
 nlohmann::json JointStationNode::finish() {

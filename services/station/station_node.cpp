@@ -31,7 +31,7 @@ StationNode::StationNode(runtime::ServiceContext& ctx)
                                         runtime::to_joint_vector(robot.initial_q), form, gains_from(law),
                                         control::make_reference(*cfg_.station().reference));
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
-  log_ = ctx.open_log(runtime::recorder_columns(runfolder::columns("station", model_->dof())));
+  log_ = ctx.open_log();
 }
 
 runtime::TickStatus StationNode::tick(const runtime::Tick& tick) {
@@ -58,7 +58,7 @@ runtime::TickStatus StationNode::tick(const runtime::Tick& tick) {
   log_->push_all(core_->measured_tip_position());
   log_->push_all(core_->measured_tip_velocity());
   log_->commit_row();
-  return runtime::TickStatus::ok;
+  return runtime::status_after_logging(*log_);
 }
 
 nlohmann::json StationNode::finish() {

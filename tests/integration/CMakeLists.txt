@@ -16,6 +16,7 @@ add_executable(teleop_integration_tests
   faults_test.cpp
   security_test.cpp
   crash_log_test.cpp
+  disk_full_test.cpp
 )
 target_link_libraries(teleop_integration_tests PRIVATE teleop_dds teleop_runtime teleop_runfolder teleop_analysis
   nlohmann_json::nlohmann_json GTest::gtest_main)

@@ -6,3 +6,10 @@ add_executable(teleop_runfolder_tests schema_test.cpp atomic_file_test.cpp)
 target_link_libraries(teleop_runfolder_tests PRIVATE teleop_runfolder nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(teleop_runfolder_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_runfolder_tests TEST_PREFIX "runfolder." DISCOVERY_TIMEOUT 30)
+
+# The run's disk budget against the scenarios and the fixture run folders.
+add_executable(teleop_disk_budget_tests disk_budget_test.cpp)
+target_link_libraries(teleop_disk_budget_tests PRIVATE teleop_runfolder_scenario GTest::gtest_main)
+target_include_directories(teleop_disk_budget_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
+target_compile_definitions(teleop_disk_budget_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(teleop_disk_budget_tests TEST_PREFIX "runfolder." DISCOVERY_TIMEOUT 30)

@@ -1,14 +1,18 @@
 // CsvRecorder: header and rows exactly as recorded, across many chunks (more than are preallocated),
 // exact 64-bit integers, doubles that parse back, empty unset cells; and what a SIGKILL leaves: the
-// rows handed to the writer, whole, and nothing of the chunk the loop was filling.
+// rows handed to the writer, whole, and nothing of the chunk the loop was filling; a write that fails
+// (a full disk) is reported with the file and the error and leaves only whole rows; no row is longer
+// than the run folder's bound for its columns (runfolder::max_row_bytes, the disk budget's row size).
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <thread>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -312,6 +316,106 @@ TEST(CsvRecorder, RowsWrittenCountsWholeChunksAndClose) {
 TEST(CsvRecorder, UnwritableFileThrows) {
   TempDir dir;
   EXPECT_THROW(CsvRecorder(dir.path() / "no_such_folder" / "log.csv", four_columns()), std::runtime_error);
+}
+
+TEST(CsvRecorder, AHeaderThatCannotBeWrittenThrowsNamingTheFileAndTheError) {
+  try {
+    CsvRecorder rec("/dev/full", four_columns());  // every write: ENOSPC
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot write /dev/full: No space left on device"), std::string::npos) << e.what();
+  }
+}
+
+/// This process may write no regular file past `bytes` while it lives (writes then fail with EFBIG
+/// instead of raising SIGXFSZ): a full disk without root.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    ::getrlimit(RLIMIT_FSIZE, &old_);
+    old_handler_ = ::signal(SIGXFSZ, SIG_IGN);
+    rlimit lim = old_;
+    lim.rlim_cur = bytes;
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+  }
+  ~FileSizeLimit() {
+    ::setrlimit(RLIMIT_FSIZE, &old_);
+    ::signal(SIGXFSZ, old_handler_);
+  }
+
+ private:
+  rlimit old_{};
+  sighandler_t old_handler_ = SIG_DFL;
+};
+
+TEST(CsvRecorder, AFailedWriteIsReportedWithTheFileAndTheErrorAndLeavesOnlyWholeRows) {
+  TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  std::size_t committed = 0;
+  std::string failure;
+  {
+    const FileSizeLimit limit(1000);  // the header and some rows fit, then a write fails midway
+    CsvRecorder rec(file, four_columns(), 8);
+    EXPECT_FALSE(rec.failed());
+    EXPECT_EQ(rec.failure(), "");
+    for (int k = 0; k < 20000 && !rec.failed(); ++k) {
+      rec.begin_row();
+      rec.push_int(1797206925630482585 + k);
+      rec.push_int(k);
+      rec.push(0.125 * k);
+      rec.push(-1.0 / 3.0);
+      rec.commit_row();
+      ++committed;
+      if (committed % 8 == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    ASSERT_TRUE(rec.failed()) << "no write failed within " << committed << " rows";
+    failure = rec.failure();
+    rec.close();
+    EXPECT_LT(rec.rows_written(), committed);
+  }
+  EXPECT_EQ(failure, "cannot write " + file.string() + ": File too large");
+  // Cut back to the last whole row: every line parses, none is partial.
+  const auto lines = read_lines(file);
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_LE(std::filesystem::file_size(file), 1000u);
+  EXPECT_EQ(lines.front(), "t_ns,seq,x,y");
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto cells = split(lines[i]);
+    ASSERT_EQ(cells.size(), 4u) << lines[i];
+    EXPECT_EQ(std::stoll(cells[1]), static_cast<long long>(i - 1));
+    EXPECT_EQ(cells[3], "-0.3333333333");
+  }
+  std::ifstream in(file, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.back(), '\n');
+}
+
+TEST(CsvRecorder, NoRowIsLongerThanTheRunFoldersBoundForItsColumns) {
+  TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  const std::vector<runfolder::Column> schema = {
+      {"i", runfolder::ColumnType::integer}, {"r", runfolder::ColumnType::real}, {"s", runfolder::ColumnType::real}};
+  const auto bound = runfolder::max_row_bytes(schema);
+  const double reals[] = {-1.2345678912345e-308, -std::numeric_limits<double>::max(), -4.9e-324,
+                          -0.000123456789123, -std::numeric_limits<double>::quiet_NaN(),
+                          -std::numeric_limits<double>::infinity(), -123456789.123456789};
+  {
+    CsvRecorder rec(file, recorder_columns(schema), 4);
+    for (const double r : reals) {
+      rec.begin_row();
+      rec.push_int(std::numeric_limits<int64_t>::min());
+      rec.push(r);
+      rec.push(r);
+      rec.commit_row();
+    }
+  }
+  const auto lines = read_lines(file);
+  ASSERT_EQ(lines.size(), 1 + std::size(reals));
+  std::size_t longest = 0;
+  for (std::size_t i = 1; i < lines.size(); ++i) longest = std::max(longest, lines[i].size() + 1);  // + newline
+  EXPECT_LE(longest, bound);
+  EXPECT_EQ(longest, bound) << "the bound is the longest cell of each type: it is reached";
+  EXPECT_EQ(lines[0].size() + 1, runfolder::header_bytes(schema));
 }
 
 }  // namespace
