@@ -64,15 +64,19 @@ TEST(DiskBudget, ColumnsFollowTheServicesLayoutJointsLawAndLinks) {
     const auto cols = service_columns(s, svc);
     ASSERT_GE(cols.size(), 2u);
     EXPECT_EQ(cols[0].name, "t_ns");
-    if (svc.kind() == config::ServiceKind::delay_estimator)
+    if (svc.kind() == config::ServiceKind::delay_estimator) {
       EXPECT_EQ(cols.size(), 2 + 7 * svc.delay_estimator().links.size()) << svc.name;
-    if (svc.kind() == config::ServiceKind::plant)  // t_ns, tick, 5 command, 3 x 3 joint, 6 tip, 1 singularity
+    }
+    if (svc.kind() == config::ServiceKind::plant) {  // t_ns, tick, 5 command, 3 x 3 joint, 6 tip, 1 singularity
       EXPECT_EQ(cols.size(), 2u + 5 + 9 + 6 + 1) << svc.name;
+    }
   }
   const auto integral = config::load_scenario(kSource / "deploy/scenarios/seed000_exp1.yaml");
-  for (const auto& svc : integral.services)
-    if (svc.kind() == config::ServiceKind::controller)
+  for (const auto& svc : integral.services) {
+    if (svc.kind() == config::ServiceKind::controller) {
       EXPECT_EQ(service_columns(integral, svc).back().name, "xi2") << "the law's integrator columns come last";
+    }
+  }
 }
 
 TEST(DiskBudget, TheFixtureRunFoldersStayWithinTheirBudgetFileByFileAndRowByRow) {
@@ -85,8 +89,8 @@ TEST(DiskBudget, TheFixtureRunFoldersStayWithinTheirBudgetFileByFileAndRowByRow)
     for (const auto& f : b.files) budgeted.insert(f.file);
     for (const auto& file : fs::directory_iterator(dir.path())) {
       const std::string name = file.path().filename().string();
-      EXPECT_TRUE(budgeted.count(name)) << run << ": " << name << " has no budget entry";
-      if (budgeted.count(name)) EXPECT_LE(fs::file_size(file.path()), entry(b, name).bytes) << run << "/" << name;
+      ASSERT_TRUE(budgeted.count(name)) << run << ": " << name << " has no budget entry";
+      EXPECT_LE(fs::file_size(file.path()), entry(b, name).bytes) << run << "/" << name;
     }
     for (const auto& svc : s.services) {
       const auto cols = service_columns(s, svc);
