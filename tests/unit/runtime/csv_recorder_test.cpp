@@ -51,6 +51,16 @@ std::vector<std::string> split(const std::string& line) {
 
 std::vector<Col> four_columns() { return {{"t_ns", T::integer}, {"seq", T::integer}, {"x", T::real}, {"y", T::real}}; }
 
+/// Row `i` of four_columns(): a large time stamp, i, i / 8 and -1/3.
+void record_row(CsvRecorder& rec, int i) {
+  rec.begin_row();
+  rec.push_int(1797206925630482585 + i);
+  rec.push_int(i);
+  rec.push(0.125 * i);
+  rec.push(-1.0 / 3.0);
+  rec.commit_row();
+}
+
 TEST(CsvRecorder, HeaderOnlyWhenNoRows) {
   TempDir dir;
   const auto file = dir.path() / "log.csv";
@@ -238,14 +248,7 @@ TEST(CsvRecorder, ChunksHoldAHundredMillisecondsOfTheLoopsRows) {
 /// Any failure ends the child with a non-zero exit (never back into the test runner).
 [[noreturn]] void record_then_wait_for_kill(const std::filesystem::path& file, int handed, int pending, int ready) try {
   CsvRecorder rec(file, four_columns(), 10);
-  auto row = [&](int i) {
-    rec.begin_row();
-    rec.push_int(1797206925630482585 + i);
-    rec.push_int(i);
-    rec.push(0.125 * i);
-    rec.push(-1.0 / 3.0);
-    rec.commit_row();
-  };
+  auto row = [&](int i) { record_row(rec, i); };
   int i = 0;
   for (; i < handed; ++i) row(i);
   for (int ms = 0; rec.rows_written() < static_cast<std::size_t>(handed); ++ms) {
@@ -359,12 +362,7 @@ TEST(CsvRecorder, AFailedWriteIsReportedWithTheFileAndTheErrorAndLeavesOnlyWhole
     EXPECT_FALSE(rec.failed());
     EXPECT_EQ(rec.failure(), "");
     for (int k = 0; k < 20000 && !rec.failed(); ++k) {
-      rec.begin_row();
-      rec.push_int(1797206925630482585 + k);
-      rec.push_int(k);
-      rec.push(0.125 * k);
-      rec.push(-1.0 / 3.0);
-      rec.commit_row();
+      record_row(rec, k);
       ++committed;
       if (committed % 8 == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
