@@ -21,7 +21,7 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx, PlantSetup setup)
       command_reader_(ctx.participant, command_topic_, plant_.command_in.qos_profile, plant_.command_in.latency),
       publisher_(ctx.participant, cfg_.robot, plant_.measured_js_topic, plant_.measured_cp_topic,
                  cfg_.publish_qos_profile) {
-  log_ = ctx.open_log(runtime::recorder_columns(runfolder::columns("plant", model_->dof())));
+  log_ = ctx.open_log();
   ctx.lockstep_inputs.add(command_reader_);
 }
 
@@ -95,7 +95,7 @@ runtime::TickStatus PlantNode::tick(const runtime::Tick& tick) {
   log_->push_all(core_->tip_velocity());
   log_->push(core_->device().singularity_measure());
   log_->commit_row();
-  return runtime::TickStatus::ok;
+  return runtime::status_after_logging(*log_);
 }
 
 nlohmann::json PlantNode::finish() {

@@ -18,7 +18,7 @@ StationNode::StationNode(runtime::ServiceContext& ctx, StationSetup setup)
       setpoint_topic_(ctx.participant, cfg_.station().setpoint_cp_topic),
       setpoint_writer_(ctx.participant, setpoint_topic_, cfg_.publish_qos_profile) {
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
-  log_ = ctx.open_log(runtime::recorder_columns(runfolder::columns("station", model_->dof())));
+  log_ = ctx.open_log();
 }
 
 runtime::TickStatus StationNode::tick(const runtime::Tick& tick) {
@@ -45,7 +45,7 @@ runtime::TickStatus StationNode::tick(const runtime::Tick& tick) {
   log_->push_all(core_->measured_tip_position());
   log_->push_all(core_->measured_tip_velocity());
   log_->commit_row();
-  return runtime::TickStatus::ok;
+  return runtime::status_after_logging(*log_);
 }
 
 nlohmann::json StationNode::finish() {
