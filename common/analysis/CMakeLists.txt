@@ -3,6 +3,7 @@ add_library(teleop_analysis STATIC
   csv_table.cpp
   yaml_json.cpp
   run_analysis.cpp
+  foreign_writers.cpp
   step_response.cpp
   tick_latency.cpp
 )

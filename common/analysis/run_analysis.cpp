@@ -8,6 +8,7 @@
 #include <sstream>
 #include <unordered_set>
 
+#include "analysis/foreign_writers.hpp"
 #include "analysis/yaml_json.hpp"
 #include "runfolder/schema.hpp"
 
@@ -360,6 +361,7 @@ Summary analyse_run(const config::Scenario& scenario, const std::filesystem::pat
     s.loops[svc.name] = std::move(l);
   }
   s.host_load = host_load(s.loops);
+  s.rejected_writers = rejected_writers(s.loops);
 
   for (const auto& [robot, _] : scenario.robots) {
     TrackingResult tr;
@@ -601,6 +603,8 @@ nlohmann::json to_json(const Summary& s) {
   for (const auto& [svc, e] : s.logs) j["services"][svc]["log"] = extent_json(e);
   j["errors"] = s.errors;
   j["host_load"] = s.host_load;
+  j["foreign_writers"] = nlohmann::json::object();
+  for (const auto& [topic, t] : s.rejected_writers) j["foreign_writers"][topic] = t;
   return j;
 }
 
@@ -720,6 +724,7 @@ std::string format_summary(const Summary& s) {
     }
   }
   if (!any_rejected) o << "rejected samples: none\n";
+  o << format_rejected_writers(s.rejected_writers);
   if (s.host_load.is_object() && s.host_load.value("too_loaded", false)) {
     o << "warning: host too loaded for a real-time run: figures not representative (";
     bool first = true;

@@ -121,6 +121,8 @@ struct Summary {
   std::map<std::string, nlohmann::json> samples;    ///< by service: {received, rejected, csv_rows}
   std::map<std::string, LogExtent> logs;            ///< by service whose CSV could be read
   std::map<std::string, DelayEntry> delay;          ///< by "<service>:<topic>"
+  /// By topic: the writers its readers rejected, foreign or out of sequence (foreign_writers.hpp).
+  std::map<std::string, nlohmann::json> rejected_writers;
   /// By plant service: station sample -> command applied, with the phases' budget (tick_latency.hpp).
   std::map<std::string, TickLatency> latency;
   /// By robot: the response to a joint-space step of its station (analysis/step_response.hpp).

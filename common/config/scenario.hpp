@@ -68,6 +68,10 @@ struct LinkConfig {
   /// Injected latency/loss of this reader (optional `latency:` block; docs/topics.md, "Latency
   /// injection"). Absent: the reader is a pass-through.
   std::optional<dds::LinkImpairment> latency;
+  /// The service whose writer feeds this reader: the one service that writes `topic`, whose QoS the
+  /// reader was checked against at load (check_topology). The reader takes samples from no other
+  /// writer (dds::WriterFilter, docs/security.md).
+  std::string writer;
   /// Longest time [s] the reading service goes on without a new valid sample before it treats the
   /// input as stale (its own tick time; docs/topics.md, "Stale inputs"). `max_age_s:` in the link
   /// block, in (0, 60]; otherwise derived at load time from the writer's period, the link's jitter,

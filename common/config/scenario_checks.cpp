@@ -40,8 +40,9 @@ std::vector<std::string> published_topics(const Scenario& s, const ServiceConfig
 }
 
 /// Each robot is simulated by at most one service, and every reader has a writer of its message
-/// type in the scenario (otherwise the run would wait for discovery forever) whose QoS it matches.
-void check_topology(const Scenario& s) {
+/// type in the scenario (otherwise the run would wait for discovery forever) whose QoS it matches;
+/// that writer is the one the reader takes samples from (LinkConfig::writer).
+void check_topology(Scenario& s) {
   const std::string file = s.file.string();
   struct Writer {
     const ServiceConfig* svc;
@@ -63,7 +64,7 @@ void check_topology(const Scenario& s) {
                             it->second.svc->name + "'; two writers would fight over one robot (got '" + w.topic + "')");
     }
   }
-  auto check_reader = [&](const ServiceConfig& svc, const std::string& field, const LinkConfig& link, const char* type) {
+  auto check_reader = [&](const ServiceConfig& svc, const std::string& field, LinkConfig& link, const char* type) {
     auto w = writers.find(link.topic);
     if (w == writers.end()) {
       throw ScenarioError(file + ": services." + svc.name + "." + field +
@@ -78,11 +79,12 @@ void check_topology(const Scenario& s) {
       throw ScenarioError(file + ": services." + svc.name + "." + field + ".qos: does not match the writer's QoS (" +
                           "services." + writer.name + ".publish_qos '" + writer.publish_qos + "'): " + *why +
                           " (got '" + link.qos + "')");
+    link.writer = writer.name;
   };
-  for (const auto& svc : s.services) {
-    if (const auto* plant = std::get_if<PlantConfig>(&svc.role))
+  for (auto& svc : s.services) {
+    if (auto* plant = std::get_if<PlantConfig>(&svc.role))
       check_reader(svc, "command", plant->command_in, "JointEffortCommand");
-    if (const auto* c = std::get_if<ControllerConfig>(&svc.role)) {
+    if (auto* c = std::get_if<ControllerConfig>(&svc.role)) {
       check_reader(svc, "state", c->state_in, "JointState");
       if (c->reference_space == ControllerConfig::ReferenceSpace::joint)
         check_reader(svc, "reference", c->reference_in, "JointState");
@@ -156,13 +158,9 @@ void resolve_delay_links(Scenario& s) {
 
 void resolve_input_ages(Scenario& s) {
   const std::string file = s.file.string();
-  std::map<std::string, const ServiceConfig*> writer_of;
-  for (const auto& svc : s.services)
-    for (const auto& w : written_topics(svc)) writer_of.emplace(w.topic, &svc);
   auto resolve = [&](LinkConfig& link) {
     if (link.max_age_from_file) return;
-    const auto w = writer_of.find(link.topic);  // check_topology found a writer for every reader
-    link.max_age_s = derive_max_age_s(link, w == writer_of.end() ? 1.0 : w->second->rate_hz);
+    link.max_age_s = derive_max_age_s(link, s.service(link.writer).rate_hz);  // check_topology named the writer
   };
   for (auto& svc : s.services) {
     if (svc.restart.when != RestartPolicy::When::never && s.time.mode == TimeMode::lockstep)

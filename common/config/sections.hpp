@@ -53,7 +53,7 @@ struct WrittenTopic {
 };
 /// Every topic `svc` writes (its kind's output topics), in the order check_topology reports them.
 std::vector<WrittenTopic> written_topics(const ServiceConfig& svc);
-void check_topology(const Scenario& s);
+void check_topology(Scenario& s);
 /// Checks every estimator link and the controllers' horizon_from against the services, and copies
 /// each probed reader's latency into the link (the probes take the same injected latency).
 void resolve_delay_links(Scenario& s);

@@ -13,6 +13,7 @@ add_library(teleop_dds_policies STATIC
   src/qos_profiles.cpp
   src/qos_match.cpp
   src/link_impairment.cpp
+  src/writer_identity.cpp
 )
 target_include_directories(teleop_dds_policies PUBLIC ${PROJECT_SOURCE_DIR}/common)
 

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <iostream>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -28,6 +29,13 @@ inline int64_t realtime_now_ns() noexcept { return run_clock_now_ns(); }
 /// SampleMeta.take_time_ns of a released sample is the time it was handed out, available_time_ns
 /// its scheduled release time (source stamp + drawn delay: when the simulated network delivered it). Never allocates after
 /// construction. One thread per reader.
+///
+/// Only the expected writer counts: with an `expected_writer` (the service the scenario says writes
+/// the topic) and a participant with a writer identity, every sample first passes a WriterFilter
+/// (dds/writer_filter.hpp): samples of any other writer (no identity, another run, another service)
+/// and, for the control links' types, samples whose sequence number goes back are dropped before
+/// they reach the delay line, the lockstep arrival count (on_arrival) or the caller, counted, and
+/// each foreign writer is named once on stderr.
 template <MessageType T>
 class ImpairedReader {
  public:
@@ -35,10 +43,14 @@ class ImpairedReader {
   static constexpr std::size_t kDefaultCapacity = 4096;
 
   /// Throws DdsError (entity creation) or std::invalid_argument (bad impairment).
+  /// `expected_writer`: the service whose writer feeds this reader ("" = any service of the
+  /// participant's run; ignored when the participant has no writer identity: every writer counts).
   ImpairedReader(const Participant& participant, const Topic<T>& topic, const QosProfile& profile,
                  const std::optional<LinkImpairment>& impairment = std::nullopt,
-                 std::size_t capacity = kDefaultCapacity)
-      : reader_(participant, topic, impairment ? deep_history(profile) : profile) {
+                 const std::string& expected_writer = {}, std::size_t capacity = kDefaultCapacity)
+      : reader_(participant, topic, impairment ? deep_history(profile) : profile),
+        filter_(expected(participant, expected_writer)),
+        log_prefix_(participant.writer_identity() ? participant.writer_identity()->service + ": " : std::string()) {
     if (impairment) line_.emplace(*impairment, capacity);
   }
 
@@ -71,10 +83,14 @@ class ImpairedReader {
   std::size_t drain() {
     if (!line_) throw std::logic_error("ImpairedReader::drain: '" + topic_name() + "' has no delay line");
     const int64_t now = realtime_now_ns();
-    return reader_.take_each([&](const T& sample, const SampleMeta& meta) {
+    std::size_t admitted = 0;
+    reader_.take_each([&](const T& sample, const SampleMeta& meta) {
+      if (!admit(sample, meta)) return;
+      ++admitted;
       if (on_arrival_) on_arrival_(sample);
       line_->offer(Item{sample, meta}, meta.source_timestamp_ns, now);
     });
+    return admitted;
   }
   /// Calls `fn(const T&)` for every sample taken from DDS from now on, by drain() or take_each()
   /// (lockstep counts arrivals per writer this way). Set before the run; the call does not allocate.
@@ -114,6 +130,8 @@ class ImpairedReader {
   [[nodiscard]] const DelayMeter& measured_delay() const noexcept { return *meter_; }
   /// Samples taken from DDS and not yet released.
   [[nodiscard]] std::size_t in_flight() const noexcept { return line_ ? line_->in_flight() : 0; }
+  /// Who may feed this reader, and what it rejected: foreign writers and sequence regressions.
+  [[nodiscard]] const WriterFilter& writer_filter() const noexcept { return filter_; }
   Reader<T>& reader() noexcept { return reader_; }
   const Reader<T>& reader() const noexcept { return reader_; }
 
@@ -123,9 +141,27 @@ class ImpairedReader {
     SampleMeta meta;
   };
 
+  static ExpectedWriter expected(const Participant& participant, const std::string& service) {
+    const auto& identity = participant.writer_identity();
+    return ExpectedWriter{identity ? identity->run : std::string(), service, kIncreasingSequence<T>};
+  }
+
+  /// Whether `sample` comes from a writer that may feed this reader, in sequence.
+  bool admit(const T& sample, const SampleMeta& meta) {
+    uint64_t sequence = 0;
+    if constexpr (kIncreasingSequence<T>) sequence = sample.sequence_number;
+    const auto verdict = filter_.admit(
+        meta.writer_handle, sequence, [&](uint64_t writer) { return reader_.describe_writer(writer); },
+        [&](const ForeignWriter& w) { std::cerr << log_prefix_ << describe_foreign_writer(topic_name(), w) << std::endl; });
+    return verdict == WriterFilter::Verdict::accepted;
+  }
+
   template <class F>
   std::size_t pass_through(F& fn) {
-    const std::size_t n = reader_.take_each([&](const T& sample, const SampleMeta& meta) {
+    std::size_t n = 0;
+    reader_.take_each([&](const T& sample, const SampleMeta& meta) {
+      if (!admit(sample, meta)) return;
+      ++n;
       if (on_arrival_) on_arrival_(sample);
       meter_->record(meta.take_time_ns - meta.source_timestamp_ns);
       fn(sample, meta);
@@ -152,6 +188,8 @@ class ImpairedReader {
   }
 
   Reader<T> reader_;
+  WriterFilter filter_;
+  std::string log_prefix_;  // "<service>: " for the foreign-writer lines
   std::optional<DelayLine<Item>> line_;
   DelayLineCounters passthrough_;
   std::function<void(const T&)> on_arrival_;

@@ -8,7 +8,10 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
 #include "dds/detail/entity.hpp"
+#include "dds/writer_identity.hpp"
 
 namespace teleop::dds {
 
@@ -41,6 +44,13 @@ class Participant {
   [[nodiscard]] uint32_t domain_id() const noexcept { return domain_id_; }
   [[nodiscard]] const std::string& partition() const noexcept { return partition_; }
 
+  /// Makes `identity` the USER_DATA of every writer created from now on, and the run whose writers
+  /// this participant's readers created from now on accept (writer_filter.hpp; docs/security.md).
+  /// A service process sets it once, right after creating its participant. Without one, writers
+  /// announce nothing and readers take every writer's samples.
+  void set_writer_identity(WriterIdentity identity) { identity_ = std::move(identity); }
+  [[nodiscard]] const std::optional<WriterIdentity>& writer_identity() const noexcept { return identity_; }
+
   /// What this participant's writers of one topic wrote so far, and which writers they are.
   struct TopicWrites {
     std::atomic<uint64_t> written{0};   ///< samples written (successful writes)
@@ -56,6 +66,7 @@ class Participant {
  private:
   uint32_t domain_id_;
   std::string partition_;
+  std::optional<WriterIdentity> identity_;
   detail::Handle participant_;  // declared first: deleted last (deleting it deletes the children)
   detail::Handle publisher_;
   detail::Handle subscriber_;

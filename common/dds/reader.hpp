@@ -12,6 +12,7 @@
 #include "dds/participant.hpp"
 #include "dds/qos_profiles.hpp"
 #include "dds/topic.hpp"
+#include "dds/writer_filter.hpp"
 
 namespace teleop::dds {
 
@@ -106,6 +107,12 @@ class Reader {
   /// passes. Returns whether the count was reached.
   bool wait_for_writers(int min_count, std::chrono::nanoseconds timeout) const {
     return core_.wait_for_writers(min_count, timeout.count());
+  }
+
+  /// What the matched writer `writer_handle` (SampleMeta::writer_handle) announces of itself.
+  /// Allocates: once per writer, not per sample.
+  [[nodiscard]] WriterAnnouncement describe_writer(uint64_t writer_handle) const {
+    return core_.describe_writer(writer_handle);
   }
 
   [[nodiscard]] const std::string& topic_name() const noexcept { return core_.topic_name(); }

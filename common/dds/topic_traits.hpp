@@ -66,6 +66,18 @@ struct TopicTraits<teleop_msg_AgentMessage> {
   static constexpr const char* type_name = "teleop::msg::AgentMessage";
 };
 
+/// Whether each writer of T numbers its samples forward (sequence_number, one more per sample): the
+/// control links' types. A reader drops a sample of such a writer whose number goes back or repeats
+/// (WriterFilter). The delay probes and replies number per link, not per writer.
+template <class T>
+inline constexpr bool kIncreasingSequence = false;
+template <>
+inline constexpr bool kIncreasingSequence<teleop_msg_JointState> = true;
+template <>
+inline constexpr bool kIncreasingSequence<teleop_msg_TaskState> = true;
+template <>
+inline constexpr bool kIncreasingSequence<teleop_msg_JointEffortCommand> = true;
+
 /// Satisfied by the message types that have a TopicTraits specialisation.
 template <class T>
 concept MessageType = requires {

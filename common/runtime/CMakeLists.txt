@@ -10,7 +10,7 @@ target_include_directories(teleop_loop PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_loop PUBLIC nlohmann_json::nlohmann_json PRIVATE teleop_runfolder)
 
 # Logging and the shared service process (this part uses the DDS layer).
-add_library(teleop_runtime csv_recorder.cpp probe_responder.cpp service_main.cpp lockstep_loop.cpp)
+add_library(teleop_runtime csv_recorder.cpp probe_responder.cpp service_main.cpp lockstep_loop.cpp link_report.cpp)
 target_link_libraries(teleop_runtime
   PUBLIC teleop_loop teleop_core teleop_runfolder teleop_config teleop_robots teleop_dds teleop_messages
          nlohmann_json::nlohmann_json Threads::Threads

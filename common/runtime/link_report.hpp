@@ -6,9 +6,16 @@
 
 namespace teleop::runtime {
 
+/// Adds to a link's entry `j` what its writer filter did: "expected_writer" (the service, "" = any of
+/// the run; null when the filter is off), "foreign" (samples of other writers rejected),
+/// "sequence_regressions" (samples of the expected writer whose sequence number went back), and
+/// "foreign_writers" [{host, process, pid, service, run, user_data, reason, samples}].
+void writer_filter_json(const dds::WriterFilter& filter, nlohmann::json& j);
+
 /// {"offered", "dropped", "released", "overflow", "in_flight", "impaired", and when impaired
 /// "delay_s", "jitter", "jitter_s", "loss_probability", "seed", "preserve_order"}, and
-/// "measured_delay_ms" {samples, mean, p50, p99, max, min}: release time minus DDS source stamp.
+/// "measured_delay_ms" {samples, mean, p50, p99, max, min}: release time minus DDS source stamp;
+/// and who fed it (writer_filter_json).
 template <class T>
 nlohmann::json link_counters_json(const dds::ImpairedReader<T>& reader) {
   const auto c = reader.counters();
@@ -27,6 +34,7 @@ nlohmann::json link_counters_json(const dds::ImpairedReader<T>& reader) {
   j["measured_delay_ms"] = {{"samples", m.count()},         {"mean", m.mean_ms()},
                             {"p50", m.percentile_ms(50)},   {"p99", m.percentile_ms(99)},
                             {"max", m.max_ms()},            {"min", m.min_ms()}};
+  writer_filter_json(reader.writer_filter(), j);
   return j;
 }
 

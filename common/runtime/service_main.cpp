@@ -4,6 +4,7 @@
 
 #include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -33,6 +34,13 @@
 namespace teleop::runtime {
 
 namespace {
+
+/// The host a service's writers name in their identity: its scenario host, else the host name.
+std::string identity_host(const std::string& scenario_host) {
+  if (!scenario_host.empty()) return scenario_host;
+  char name[256] = {};
+  return ::gethostname(name, sizeof name - 1) == 0 && name[0] != 0 ? std::string(name) : std::string("unknown");
+}
 
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;
@@ -185,6 +193,9 @@ std::optional<int> ServiceProcess::configure(const NodeFactory& make_node) {
   dds::use_default_config_if_unset();
   const auto domain = static_cast<uint32_t>(opt_.domain >= 0 ? opt_.domain : scenario_->domain_id.value_or(0));
   participant_.emplace(domain, opt_.partition);
+  // Before any writer exists: every writer announces this, every reader takes only its run's writers.
+  participant_->set_writer_identity(dds::WriterIdentity{opt_.run_id, svc_->name, identity_host(opt_.host),
+                                                        static_cast<int64_t>(::getpid())});
   std::filesystem::create_directories(opt_.log_dir);
   ctx_.emplace(ServiceContext{*scenario_, *svc_, *participant_, opt_.log_dir, opt_.run_id, lockstep_inputs_, opt_.rejoin});
   try {

@@ -68,7 +68,7 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
       model_(robots::make_robot_model(ctx.scenario.robot(cfg_.robot).model)),
       state_topic_(ctx.participant, ctrl_.state_in.topic),
       command_topic_(ctx.participant, ctrl_.command_topic),
-      state_reader_(ctx.participant, state_topic_, ctrl_.state_in.qos_profile, ctrl_.state_in.latency),
+      state_reader_(ctx.participant, state_topic_, ctrl_.state_in.qos_profile, ctrl_.state_in.latency, ctrl_.state_in.writer),
       command_writer_(ctx.participant, command_topic_, cfg_.publish_qos_profile) {
   core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx.scenario, cfg_, *model_, design_));
   for (const auto& line : core_->law().startup_log())
@@ -76,10 +76,10 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
   const auto& ref = ctrl_.reference_in;
   if (ctrl_.reference_space == config::ControllerConfig::ReferenceSpace::joint) {
     joint_reference_topic_.emplace(ctx.participant, ref.topic);
-    joint_reference_reader_.emplace(ctx.participant, *joint_reference_topic_, ref.qos_profile, ref.latency);
+    joint_reference_reader_.emplace(ctx.participant, *joint_reference_topic_, ref.qos_profile, ref.latency, ref.writer);
   } else {
     task_reference_topic_.emplace(ctx.participant, ref.topic);
-    task_reference_reader_.emplace(ctx.participant, *task_reference_topic_, ref.qos_profile, ref.latency);
+    task_reference_reader_.emplace(ctx.participant, *task_reference_topic_, ref.qos_profile, ref.latency, ref.writer);
   }
   runtime::set_robot_id(command_.robot_id, cfg_.robot);
   command_.joint_count = static_cast<uint8_t>(model_->dof());
@@ -87,7 +87,7 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
   if (ctrl_.predictor && !ctrl_.predictor->horizon_estimator.empty()) {
     estimate_topic_.emplace(ctx.participant, runtime::kEstimateTopic);
     estimate_reader_.emplace(ctx.participant, *estimate_topic_, ctx.scenario.qos_profile("telemetry"),
-                             runtime::lockstep_hold(ctx.scenario));
+                             runtime::lockstep_hold(ctx.scenario), ctrl_.predictor->horizon_estimator);
   }
   ctx.lockstep_inputs.add(state_reader_);
   if (task_reference_reader_) ctx.lockstep_inputs.add(*task_reference_reader_);

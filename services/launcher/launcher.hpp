@@ -23,6 +23,10 @@ enum ExitCode : int {
   kExitOk = 0,             ///< run completed, summary written
   kExitFailure = 1,        ///< runtime failure: a service crashed, failed or did not get ready; DDS error
   kExitConfigError = 2,    ///< bad scenario or command line; nothing was started
+  /// The run completed and its summary was written, but its readers rejected samples of writers
+  /// other than the expected ones (or out of sequence) on a control link: the figures are the
+  /// expected writers', yet someone else wrote on the run's topics (docs/security.md).
+  kExitForeignWriters = 3,
   kExitInterrupted = 130,  ///< SIGINT/SIGTERM to the launcher; services stopped
 };
 

@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Runs a teleoperation scenario: starts every service of the scenario as its own process, "
                "waits until they are ready, runs for the scenario's duration, stops them and writes "
                "<run folder>/summary.json. Exit codes: 0 ok, 1 runtime failure, 2 invalid scenario or "
-               "options (nothing started), 130 interrupted.",
+               "options (nothing started), 3 completed but foreign writers rejected (docs/security.md), 130 interrupted.",
                "teleop_launch"};
   std::string scenario, runs_root = "runs", run_dir;
   int domain = -1;

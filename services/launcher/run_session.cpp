@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/foreign_writers.hpp"
 #include "analysis/run_analysis.hpp"
 #include "config/cyclone_config.hpp"
 #include "credentials.hpp"
@@ -231,6 +232,10 @@ std::optional<StepFailure> RunSession::prepare() {
     ::setenv("CYCLONEDDS_URI", agent::secured_uri(base, *options_.security_dir, agent::kLauncherIdentity).c_str(), 1);
     out_ << "  DDS Security: credentials from " << options_.security_dir->string() << "\n";
   }
+  if (!remote_placement_.empty() && !options_.security_dir)
+    out_ << "  warning: a run over several hosts without --security: any process on the network can join domain "
+         << setup_.domain << "; the services reject writers that do not announce this run, but only DDS Security "
+         << "stops one that lies (docs/security.md)\n";
   out_ << "run " << setup_.run_id << "\n  domain " << setup_.domain << ", partition " << setup_.partition
        << "\n  CYCLONEDDS_URI " << dds::config_uri() << "\n  folder " << setup_.run_dir.string() << "\n"
        << std::flush;
@@ -525,6 +530,11 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
   } catch (const std::exception& e) {
     err_ << "teleop_launch: " << to_name(Step::summarise) << ": analysis failed: " << e.what() << "\n";
     summary.errors.push_back(e.what());
+  }
+  // A completed run whose control links met other writers says so, and exits with its own code.
+  if (const auto rejected = analysis::rejected_writers_status(summary.rejected_writers); !failure && !rejected.empty()) {
+    status = "completed, " + rejected;
+    code = kExitForeignWriters;
   }
   summary.run.run_id = setup_.run_id;
   summary.run.domain = setup_.domain;

@@ -43,7 +43,8 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx)
                                       ctx.scenario.robot(cfg_.robot).mass_scale)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
       command_topic_(ctx.participant, plant_.command_in.topic),
-      command_reader_(ctx.participant, command_topic_, plant_.command_in.qos_profile, plant_.command_in.latency),
+      command_reader_(ctx.participant, command_topic_, plant_.command_in.qos_profile, plant_.command_in.latency,
+                      plant_.command_in.writer),
       publisher_(ctx.participant, cfg_.robot, plant_.measured_js_topic, plant_.measured_cp_topic,
                  cfg_.publish_qos_profile) {
   const auto& robot = ctx.scenario.robot(cfg_.robot);

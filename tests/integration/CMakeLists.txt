@@ -14,6 +14,7 @@ add_executable(teleop_integration_tests
   type_evolution_test.cpp
   realtime_options_test.cpp
   faults_test.cpp
+  foreign_writer_test.cpp
   security_test.cpp
   crash_log_test.cpp
 )

@@ -15,6 +15,7 @@ namespace teleop::dds {
 
 class Participant;
 struct QosProfile;
+struct WriterAnnouncement;
 
 /// Per-sample metadata handed to Reader::take_each() callbacks.
 struct SampleMeta {
@@ -28,6 +29,9 @@ struct SampleMeta {
   /// When the sample became available to the service [ns since the Unix epoch]: its scheduled
   /// release time behind an injected latency (ImpairedReader), otherwise the take time.
   int64_t available_time_ns = 0;
+  /// The writer's DDS instance handle (dds_sample_info_t.publication_handle): one per writer, a new
+  /// one when a service is restarted; ReaderCore::describe_writer tells who it is.
+  uint64_t writer_handle = 0;
 };
 
 namespace detail {
@@ -110,6 +114,10 @@ class ReaderCore {
   bool wait_for_data(int64_t timeout_ns);
   [[nodiscard]] int matched_writers() const;
   bool wait_for_writers(int min_count, int64_t timeout_ns) const;
+  /// What the matched writer `writer_handle` (SampleMeta::writer_handle) announces: its USER_DATA
+  /// and its participant's host, process name and pid (Cyclone's participant properties). Empty
+  /// fields if it is no longer matched. Allocates: called once per writer (WriterFilter).
+  [[nodiscard]] WriterAnnouncement describe_writer(uint64_t writer_handle) const;
   /// Function of a data listener: called with `context` on Cyclone's thread that delivered data.
   using DataCallback = void (*)(void* context);
   /// Makes `callback(context)` what the reader's DATA_AVAILABLE listener does (instead of waking
@@ -128,6 +136,8 @@ class ReaderCore {
   /// Whether the reader cache holds a sample (the read condition's state; takes no cache lock).
   [[nodiscard]] bool cache_has_data() const;
   std::string topic_name_;
+  dds_entity_t participant_;  // for the DCPSParticipant reader describe_writer makes on first use
+  mutable Handle participants_reader_;
   std::unique_ptr<DataListener> listener_;  // Cyclone's listener argument: a stable address across moves
   Handle data_guard_;  // deleted after the reader: no listener call can set it afterwards
   Handle reader_;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <type_traits>
 
 #include "core/run_clock.hpp"
@@ -11,6 +12,7 @@
 #include "dds/error.hpp"
 #include "dds/participant.hpp"
 #include "dds/qos_profiles.hpp"
+#include "dds/writer_filter.hpp"
 #include "qos_internal.hpp"
 
 namespace teleop::dds {
@@ -45,6 +47,10 @@ WriterCore::WriterCore(const Participant& participant, dds_entity_t topic,
                        const std::string& topic_name, const QosProfile& profile)
     : topic_name_(topic_name) {
   const QosPtr qos = make_qos(profile);
+  if (const auto& identity = participant.writer_identity()) {
+    const std::string user_data = identity->to_user_data();
+    dds_qset_userdata(qos.get(), user_data.data(), user_data.size());
+  }
   writer_ = Handle(check(dds_create_writer(participant.publisher(), topic, qos.get(), nullptr),
                          "dds_create_writer(topic " + in_quotes(topic_name_) + ", profile " +
                              in_quotes(profile.name) + ")"));
@@ -94,7 +100,7 @@ bool WriterCore::wait_for_acks(int64_t timeout_ns) const {
 
 ReaderCore::ReaderCore(const Participant& participant, dds_entity_t topic,
                        const std::string& topic_name, const QosProfile& profile)
-    : topic_name_(topic_name) {
+    : topic_name_(topic_name), participant_(participant.handle()) {
   const QosPtr qos = make_qos(profile);
   data_guard_ = Handle(check(dds_create_guardcondition(participant.handle()),
                              "dds_create_guardcondition(data of " + in_quotes(topic_name_) + ")"));
@@ -147,6 +153,7 @@ std::size_t ReaderCore::take_batch(void** buffers, bool* valid, SampleMeta* meta
     meta[i].source_timestamp_ns = infos[i].source_timestamp;
     meta[i].take_time_ns = now;
     meta[i].available_time_ns = now;
+    meta[i].writer_handle = infos[i].publication_handle;
   }
   return static_cast<std::size_t>(rc);
 }
@@ -183,6 +190,58 @@ bool ReaderCore::wait_for_data(int64_t timeout_ns) {
 void ReaderCore::set_data_listener(DataCallback callback, void* context) {
   // A null callback restores the wake-up of wait_for_data().
   install_listener(std::make_unique<DataListener>(DataListener{callback, context, data_guard_.get()}));
+}
+
+namespace {
+
+/// Printable bytes of `data` (USER_DATA is octets; what is announced goes into logs and JSON).
+std::string printable(const void* data, std::size_t size) {
+  std::string text(static_cast<const char*>(data), size);
+  for (auto& c : text)
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
+  return text;
+}
+
+std::string property(const dds_qos_t* qos, const char* name) {
+  char* value = nullptr;
+  if (qos == nullptr || !dds_qget_prop(qos, name, &value) || value == nullptr) return {};
+  std::string text = printable(value, std::strlen(value));
+  dds_free(value);
+  return text;
+}
+
+}  // namespace
+
+WriterAnnouncement ReaderCore::describe_writer(uint64_t writer_handle) const {
+  WriterAnnouncement a;
+  dds_builtintopic_endpoint_t* endpoint = dds_get_matched_publication_data(reader_.get(), writer_handle);
+  if (endpoint == nullptr) return a;  // no longer matched: nothing to go by, so not the expected writer
+  void* user_data = nullptr;
+  std::size_t size = 0;
+  if (endpoint->qos != nullptr && dds_qget_userdata(endpoint->qos, &user_data, &size) && size > 0) {
+    a.user_data = printable(user_data, size);
+    a.identity = parse_writer_identity(a.user_data);
+  }
+  dds_free(user_data);
+  const dds_instance_handle_t participant = endpoint->participant_instance_handle;
+  dds_builtintopic_free_endpoint(endpoint);
+  // The writer's participant announces its host, process name and pid (Cyclone's properties).
+  if (participants_reader_.get() <= 0) {
+    const dds_entity_t rd = dds_create_reader(participant_, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+    if (rd < 0) return a;
+    participants_reader_ = Handle(rd);
+  }
+  void* samples[1] = {nullptr};
+  dds_sample_info_t info[1];
+  if (dds_read_instance(participants_reader_.get(), samples, info, 1, 1, participant) > 0 && info[0].valid_data) {
+    const auto* p = static_cast<const dds_builtintopic_participant_t*>(samples[0]);
+    a.host = property(p->qos, "__Hostname");
+    a.process = property(p->qos, "__ProcessName");
+    const std::string pid = property(p->qos, "__Pid");
+    a.pid = std::strtoll(pid.c_str(), nullptr, 10);
+  }
+  if (samples[0] != nullptr) (void)dds_return_loan(participants_reader_.get(), samples, 1);
+  return a;
 }
 
 int ReaderCore::matched_writers() const {
