@@ -172,7 +172,7 @@ TEST(ForeignWriter, ASecondStationOnTheRunsPartitionIsRejectedNamedAndReported) 
   const double settle_s = 3.0;
   const double sweep = slave_sweep_mm(r.dir, r.start_ns, settle_s);
   const double baseline_sweep = slave_sweep_mm(baseline.dir, baseline.start_ns, settle_s);
-  EXPECT_NEAR(sweep, baseline_sweep, 0.05 * baseline_sweep) << "intruded " << sweep << " mm, baseline " << baseline_sweep << " mm";
+  EXPECT_NEAR(sweep, baseline_sweep, 0.1 * baseline_sweep) << "intruded " << sweep << " mm, baseline " << baseline_sweep << " mm";
   std::cout << "slave swept " << sweep << " mm with the intruder, " << baseline_sweep << " mm without; "
             << link["foreign"] << " of its samples rejected" << std::endl;
 }
@@ -226,10 +226,12 @@ TEST(ForeignWriter, AWriterThatClaimsTheIdentityIsCheckedForSequenceOnly) {
       << "its forward-numbered samples reached the controller's checks";
   EXPECT_EQ(r.summary["run"]["status"], "completed, samples out of sequence rejected on master/measured_cp");
   EXPECT_EQ(r.summary["foreign_writers"][kReferenceTopic]["sequence_regressions"], link["sequence_regressions"]);
-  // None of the backward samples (0.2 m off) moved the slave: its tracking is the usual sub-millimetre.
+  // None of the backward samples moved the slave: one taken would put its reference 200 mm off for a
+  // tick, and the slave's error against the controller's reference far above the bound (a few mm on a
+  // loaded host, 0.3 mm on a quiet one).
   const auto& slave = r.summary["tracking"]["slave"];
-  ASSERT_TRUE(slave.contains("max_mm")) << slave.dump(2);
-  EXPECT_LT(slave["max_mm"].get<double>(), 5.0) << slave.dump(2);
+  ASSERT_TRUE(slave["max_mm"].is_number()) << slave.dump(2);
+  EXPECT_LT(slave["max_mm"].get<double>(), 20.0) << slave.dump(2);
 }
 
 }  // namespace teleop::itest

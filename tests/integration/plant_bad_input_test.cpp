@@ -40,6 +40,9 @@ TEST(PlantOverDds, RejectsCorruptCommandsSaturatesAndEntersAndLeavesSafeStop) {
   ASSERT_NE(plant, nullptr);
 
   dds::Participant participant(static_cast<uint32_t>(domain), partition);
+  // The test stands in for the scenario's controller: its writer announces that service of the
+  // plant's run (by default the scenario's name), or the plant would reject its commands as foreign.
+  participant.set_writer_identity({"plant_bad_input", "controller", "itest", static_cast<int64_t>(getpid())});
   dds::Topic<teleop_msg_JointEffortCommand> topic(participant, "slave/servo_jf");
   dds::Writer<teleop_msg_JointEffortCommand> writer(participant, topic, dds::qos_profile("telemetry"));
 

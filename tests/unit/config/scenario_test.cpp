@@ -107,6 +107,11 @@ TEST(ScenarioSeed, Seed002Exp2LoadsWithExpectedValues) {
   EXPECT_EQ(s.services[0].kind(), ServiceKind::station);
   EXPECT_EQ(s.services[1].kind(), ServiceKind::controller);
   EXPECT_EQ(s.services[2].kind(), ServiceKind::plant);
+  // Each reader link names the service whose writer feeds it (the QoS check's pairing): its
+  // samples are the only ones it takes (dds::WriterFilter).
+  EXPECT_EQ(s.service("controller").controller().reference_in.writer, "station");
+  EXPECT_EQ(s.service("controller").controller().state_in.writer, "plant");
+  EXPECT_EQ(s.service("plant").plant().command_in.writer, "controller");
 
   const auto& station = s.service("station");
   EXPECT_EQ(station.robot, "master");

@@ -56,7 +56,10 @@ TEST(WriterFilterDds, OnlyTheExpectedWriterCountsAndForeignOnesAreNamed) {
   auto other_service = participant(identity("run-a", "plant2"));
   auto stray = participant(std::nullopt);                        // a tool without an identity
   td::Topic<teleop_msg_JointState> topic(own, "wf/state");
-  td::ImpairedReader<teleop_msg_JointState> reader(own, topic, td::qos_profile("control_reliable"), std::nullopt, "station");
+  // Four writers of one instance: a zero impairment gives the reader a deep history, so none
+  // overwrites another's sample in the cache.
+  td::ImpairedReader<teleop_msg_JointState> reader(own, topic, td::qos_profile("control_reliable"), td::LinkImpairment{},
+                                                   "station");
   std::vector<td::Topic<teleop_msg_JointState>> topics;
   std::vector<td::Writer<teleop_msg_JointState>> writers;
   topics.reserve(4);

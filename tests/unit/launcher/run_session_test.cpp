@@ -45,6 +45,28 @@ TEST_F(RunSessionSteps, StepsInOrderCompleteARun) {
   EXPECT_FALSE(j["run"].contains("failed_step"));
 }
 
+TEST_F(RunSessionSteps, PrepareWarnsThatARunOverSeveralHostsIsNotSecured) {
+  add("station", config::StationConfig{}, "master");
+  add("plant", config::PlantConfig{}, "slave");
+  scenario_.hosts = {{"h1", "127.0.0.1", 0.0}, {"h2", "127.0.0.2", 0.0}};
+  scenario_.services[1].host = "h2";
+  opt_.host = "h1";
+  RunSession s(scenario_, opt_, fake_publisher(), out_, err_);
+  ASSERT_FALSE(s.prepare()) << err_.str();
+  const std::string out = out_.str();
+  const auto at = out.find("warning: a run over several hosts without --security");
+  ASSERT_NE(at, std::string::npos) << out;
+  EXPECT_EQ(out.find("warning:", at + 1), std::string::npos) << "one line: " << out;
+  EXPECT_NE(out.find("only DDS Security stops one that lies (docs/security.md)"), std::string::npos) << out;
+}
+
+TEST_F(RunSessionSteps, PrepareDoesNotWarnForARunOnOneHost) {
+  add("station", config::StationConfig{}, "master");
+  RunSession s(scenario_, opt_, fake_publisher(), out_, err_);
+  ASSERT_FALSE(s.prepare()) << err_.str();
+  EXPECT_EQ(out_.str().find("without --security"), std::string::npos) << out_.str();
+}
+
 TEST_F(RunSessionSteps, PrepareNamesTheServiceWhoseExecutableIsMissing) {
   add("station", config::StationConfig{}, "master");
   add("plant", config::PlantConfig{}, "slave");
