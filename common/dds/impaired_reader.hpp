@@ -48,7 +48,7 @@ class ImpairedReader {
   ImpairedReader(const Participant& participant, const Topic<T>& topic, const QosProfile& profile,
                  const std::optional<LinkImpairment>& impairment = std::nullopt,
                  const std::string& expected_writer = {}, std::size_t capacity = kDefaultCapacity)
-      : reader_(participant, topic, impairment ? deep_history(profile) : profile),
+      : reader_(participant, topic, history_for(profile, impairment.has_value(), participant.writer_identity().has_value())),
         filter_(expected(participant, expected_writer)),
         log_prefix_(participant.writer_identity() ? participant.writer_identity()->service + ": " : std::string()) {
     if (impairment) line_.emplace(*impairment, capacity);
@@ -58,6 +58,10 @@ class ImpairedReader {
   /// delivers every sample when the reading process stalls (a depth-1 cache would keep only the
   /// newest). History is a reader-local policy: matching is unchanged.
   static constexpr int kImpairedHistoryDepth = 256;
+  /// History depth of a filtered reader's DDS cache, at least: with depth 1, a foreign writer of the
+  /// same instance (robot id) would overwrite the expected writer's newest sample in the cache
+  /// before a tick takes it; the filter drops the foreign one only after the take.
+  static constexpr int kFilteredHistoryDepth = 8;
 
   /// As Reader::take_each (fn(const T&, const SampleMeta&)), with the impairment applied at the
   /// current CLOCK_REALTIME. Returns the number of samples handed to fn.
@@ -182,8 +186,9 @@ class ImpairedReader {
     });
   }
 
-  static QosProfile deep_history(QosProfile profile) {
-    profile.history_depth = std::max(profile.history_depth, kImpairedHistoryDepth);
+  static QosProfile history_for(QosProfile profile, bool impaired, bool filtered) {
+    if (impaired) profile.history_depth = std::max(profile.history_depth, kImpairedHistoryDepth);
+    if (filtered) profile.history_depth = std::max(profile.history_depth, kFilteredHistoryDepth);
     return profile;
   }
 

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <regex>
@@ -47,7 +48,7 @@ struct RunAddress {
 };
 RunAddress address_of(const std::string& launcher_log) {
   RunAddress a;
-  a.run_id = first_group(launcher_log, "\nrun (\\S+)\n").value_or("");
+  a.run_id = first_group(launcher_log, "(?:^|\n)run (\\S+)\n").value_or("");
   a.domain = std::stoi(first_group(launcher_log, "domain (\\d+), partition").value_or("-1"));
   a.partition = first_group(launcher_log, "partition (\\S+)\n").value_or("");
   return a;
@@ -195,16 +196,16 @@ TEST(ForeignWriter, AWriterThatClaimsTheIdentityIsCheckedForSequenceOnly) {
     ASSERT_TRUE(writer.wait_for_readers(1, 10s));
     std::this_thread::sleep_for(1s);
     teleop_msg_TaskState s{};
-    // Numbered forward: taken by the filter (the identity is right). Another robot's id, so the
+    // Numbered forward: taken by the filter (the identity is right). A NaN position, so the
     // controller's own checks drop them (counted in its loop.json "rejected").
-    std::strncpy(s.robot_id, "impostor", sizeof s.robot_id - 1);
+    std::strncpy(s.robot_id, "master", sizeof s.robot_id - 1);
+    s.position[0] = std::nan("");
     for (uint64_t seq = 1'000'000; seq < 1'000'020; ++seq) {
       s.sequence_number = seq;
       writer.write(s);
       std::this_thread::sleep_for(3ms);
     }
-    // Numbered back, as the master, 0.2 m off: never taken.
-    std::strncpy(s.robot_id, "master", sizeof s.robot_id - 1);
+    // Numbered back, 0.2 m off: never taken.
     s.position[0] = 0.2;
     for (uint64_t seq = 1; seq <= 300; ++seq) {
       s.sequence_number = seq;
