@@ -22,8 +22,9 @@ int main(int argc, char** argv) {
                "<run folder>/summary.json. Before starting anything it checks that the run folder's filesystem has "
                "the bytes the run may write (every service's CSV rows at their longest, logs, loop.json, "
                "summary.json, a margin). A service that cannot write its CSV during the run stops and fails the "
-               "run. Exit codes: 0 ok, 1 runtime failure (also: a file of the run folder could not be written), "
-               "2 invalid scenario or options, or not enough disk space (nothing started), 130 interrupted.",
+               "run. Exit codes: 0 ok, 1 runtime failure (also: a file of the run folder could not be written, or "
+               "non-finite figures), 2 invalid scenario or options, or not enough disk space (nothing started), "
+               "3 completed but foreign writers rejected (docs/security.md), 130 interrupted.",
                "teleop_launch"};
   std::string scenario, runs_root = "runs", run_dir;
   int domain = -1;

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/foreign_writers.hpp"
 #include "analysis/non_finite.hpp"
 #include "analysis/run_analysis.hpp"
 #include "config/cyclone_config.hpp"
@@ -242,6 +243,10 @@ std::optional<StepFailure> RunSession::prepare() {
     ::setenv("CYCLONEDDS_URI", agent::secured_uri(base, *options_.security_dir, agent::kLauncherIdentity).c_str(), 1);
     out_ << "  DDS Security: credentials from " << options_.security_dir->string() << "\n";
   }
+  if (!remote_placement_.empty() && !options_.security_dir)
+    out_ << "  warning: a run over several hosts without --security: any process on the network can join domain "
+         << setup_.domain << "; the services reject writers that do not announce this run, but only DDS Security "
+         << "stops one that lies (docs/security.md)\n";
   out_ << "run " << setup_.run_id << "\n  domain " << setup_.domain << ", partition " << setup_.partition
        << "\n  CYCLONEDDS_URI " << dds::config_uri() << "\n  folder " << setup_.run_dir.string() << "\n"
        << std::flush;
@@ -537,6 +542,11 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
     err_ << "teleop_launch: " << to_name(Step::summarise) << ": analysis failed: " << e.what() << "\n";
     summary.errors.push_back(e.what());
   }
+  // A completed run whose control links met other writers says so, and exits with its own code.
+  if (const auto rejected = analysis::rejected_writers_status(summary.rejected_writers); !failure && !rejected.empty()) {
+    status = "completed, " + rejected;
+    code = kExitForeignWriters;
+  }
   summary.run.run_id = setup_.run_id;
   summary.run.domain = setup_.domain;
   summary.run.partition = setup_.partition;
@@ -584,7 +594,7 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
     summary.run.extra["non_finite_figures"] = bad;
     err_ << "teleop_launch: " << to_name(Step::summarise) << ": " << bad.size()
          << " figure(s) of the run are not finite (the slave or a law diverged): " << names << "\n";
-    code = code == kExitOk ? kExitFailure : code;
+    code = code == kExitOk || code == kExitForeignWriters ? kExitFailure : code;  // a failure outranks a warning
   }
   const auto summary_path = setup_.run_dir / "summary.json";
   // Written whole or not at all: never an empty or half summary.json.
@@ -594,7 +604,7 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
     // A run whose record is lost did not complete; an earlier failure stays the status.
     const auto f = fail(Step::summarise, "", *not_written);
     if (!failure) status = "failed: " + f.describe();
-    code = code == kExitOk ? kExitFailure : code;
+    code = code == kExitOk || code == kExitForeignWriters ? kExitFailure : code;  // a failure outranks a warning
   }
   out_ << "\n" << analysis::format_summary(summary);
   print_service_usage(out_, sup_.children());
