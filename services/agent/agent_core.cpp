@@ -3,6 +3,8 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <mutex>
 #include <ostream>
 
@@ -20,6 +22,21 @@ using std::chrono::milliseconds;
 
 milliseconds ms(double seconds) { return milliseconds(static_cast<long long>(seconds * 1000.0)); }
 
+/// SIGTERM to SIGKILL when the agent itself ends a run (END, a lost launcher, its own exit).
+constexpr milliseconds kEndGrace{1000};
+
+std::string seconds_text(std::chrono::steady_clock::duration d) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", std::chrono::duration<double>(d).count());
+  return buf;
+}
+
+bool launcher_has_files(const Packet& end) {
+  if (end.data.empty()) return false;  // a launcher from before the keep rule: keep
+  const auto j = json::parse(end.data);
+  return j.value(kEndFilesReceived, false);
+}
+
 bool is_protocol_line(const std::string& line) {
   return line.rfind("READY", 0) == 0 || line.rfind("DONE", 0) == 0;
 }
@@ -34,6 +51,7 @@ struct AgentCore::Run {
   std::vector<bool> exit_reported;
   Clock::time_point last_launcher;
   std::optional<Clock::time_point> kill_at;  ///< STOP: SIGKILL whoever is left at this time
+  bool fetched = false;                      ///< a FETCH of its folder completed (FETCHED sent)
   /// Above the run's FIFO services while the run lasts, as the launcher asks in SPAWN (realtime_priority.hpp).
   std::optional<process::ScopedRealtimePriority> priority;
   Run(std::string run_id, std::filesystem::path folder)
@@ -41,7 +59,9 @@ struct AgentCore::Run {
 };
 
 AgentCore::AgentCore(AgentOptions options, Transport& transport, std::ostream& log)
-    : opt_(std::move(options)), transport_(transport), log_(log) {}
+    : opt_(std::move(options)), transport_(transport), log_(log) {
+  expire_kept_runs();
+}
 
 AgentCore::~AgentCore() { shutdown(milliseconds(1000)); }
 
@@ -106,8 +126,9 @@ void AgentCore::step(int timeout_ms) {
 void AgentCore::handle(const Packet& p, int64_t received_ns) {
   if (p.kind == Kind::begin) return on_begin(p);
   if (!run_ || p.run_id != run_->id) {
-    // A command for a run this agent does not hold (an old one, or another launcher's).
-    if (p.kind != Kind::heartbeat && p.kind != Kind::end) error(p, "no run '" + p.run_id + "' on this agent");
+    // A command for a run this agent does not hold: a kept one's FETCH or END, an old one, another launcher's.
+    if (p.kind == Kind::fetch || p.kind == Kind::end) return on_kept_run(p);
+    if (p.kind != Kind::heartbeat) error(p, "no run '" + p.run_id + "' on this agent");
     return;
   }
   run_->last_launcher = Clock::now();
@@ -137,7 +158,7 @@ void AgentCore::handle(const Packet& p, int64_t received_ns) {
     case Kind::fetch:
       return on_fetch(p);
     case Kind::end:
-      return end_run("the launcher ended the run");
+      return end_run("the launcher ended the run", launcher_has_files(p));
     default:
       error(p, "not a command");
   }
@@ -167,6 +188,7 @@ void AgentCore::on_begin(const Packet& p) {
   log_ << "teleop_agent[" << opt_.host << "]: run " << p.run_id << " in " << run_->dir.string() << std::endl;
   Packet ok;
   ok.kind = Kind::begin;
+  ok.data = json{{kBeginRunFolder, std::filesystem::absolute(run_->dir).string()}}.dump();
   send(std::move(ok));
 }
 
@@ -220,13 +242,47 @@ void AgentCore::on_spawn(const Packet& p) {
 }
 
 void AgentCore::on_fetch(const Packet& p) {
+  if (const auto alive = run_->sup.alive_count(); alive > 0) {
+    // The launcher gave this host up (a cut longer than its agent timeout) and is back before this
+    // agent gave the launcher up: the run is over, so the services stop first and their files are final.
+    log_ << tag() << ": FETCH while " << alive << " service(s) still run: stopping them first" << std::endl;
+    run_->sup.terminate_all(kEndGrace);
+    supervise();  // their EXITED reports
+    if (!run_) return;
+  }
+  send_folder(p.run_id, run_->dir);
+  run_->fetched = true;
+}
+
+void AgentCore::on_kept_run(const Packet& p) {
+  const bool name_ok = is_safe_relative_name(p.run_id) && p.run_id.find('/') == std::string::npos;
+  const auto dir = opt_.work_dir / p.run_id;
+  std::error_code ec;
+  const bool kept = name_ok && std::filesystem::is_directory(dir, ec);
+  const auto fetched = std::find(kept_fetched_.begin(), kept_fetched_.end(), p.run_id);
+  if (p.kind == Kind::fetch) {
+    if (!kept) throw std::runtime_error("no run '" + p.run_id + "' on this agent and no folder of it in " + opt_.work_dir.string());
+    log_ << tag() << ": sending the kept files of run " << p.run_id << " from " << dir.string() << std::endl;
+    send_folder(p.run_id, dir);
+    if (fetched == kept_fetched_.end()) kept_fetched_.push_back(p.run_id);
+    return;
+  }
+  // END: the folder goes only after a FETCH of it completed and the launcher confirms it has the files.
+  if (fetched == kept_fetched_.end()) return;
+  kept_fetched_.erase(fetched);
+  if (!kept || opt_.keep_run_folders || !launcher_has_files(p)) return;
+  std::filesystem::remove_all(dir, ec);
+  log_ << tag() << ": deleted the kept run folder " << dir.string() << ": its launcher has its files" << std::endl;
+}
+
+void AgentCore::send_folder(const std::string& run_id, const std::filesystem::path& dir) {
   std::size_t files = 0, bytes = 0;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(run_->dir)) {
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
     if (!entry.is_regular_file()) continue;
-    const auto rel = entry.path().lexically_relative(run_->dir).generic_string();
+    const auto rel = entry.path().lexically_relative(dir).generic_string();
     if (rel.rfind("scenario/", 0) == 0) continue;  // the launcher sent those
     Packet header;
-    header.run_id = p.run_id;
+    header.run_id = run_id;
     for (auto& part : file_packets(entry.path(), rel, header)) {
       bytes += part.data.size();
       send(std::move(part));
@@ -235,6 +291,7 @@ void AgentCore::on_fetch(const Packet& p) {
   }
   Packet done;
   done.kind = Kind::fetched;
+  done.run_id = run_id;
   done.data = json{{"files", files}, {"bytes", bytes}}.dump();
   send(std::move(done));
 }
@@ -275,17 +332,57 @@ void AgentCore::supervise() {
     end_run("launcher lost: no heartbeat for " + std::to_string(opt_.launcher_timeout_s) + " s");
 }
 
-void AgentCore::end_run(const std::string& why) {
+void AgentCore::end_run(const std::string& why, bool launcher_has_files) {
   if (!run_) return;
-  log_ << "teleop_agent[" << opt_.host << "]: run " << run_->id << " ends: " << why << std::endl;
-  run_->sup.terminate_all(milliseconds(1000));
-  if (!opt_.keep_run_folders) {
+  log_ << tag() << ": run " << run_->id << " ends: " << why << std::endl;
+  if (const auto alive = run_->sup.alive_count(); alive > 0) {
+    // When and how they stopped, for the bound of docs/hosts.md#failures.
+    const auto t0 = Clock::now();
+    run_->sup.terminate_all(kEndGrace);
+    log_ << tag() << ": stopped " << alive << " service(s) in " << seconds_text(Clock::now() - t0)
+         << " s (SIGTERM, SIGKILL after " << seconds_text(kEndGrace) << " s):";
+    for (const auto& c : run_->sup.children())
+      if (c.signalled_by_us && c.exit) log_ << " " << c.name << " " << c.exit->describe() << ";";
+    log_ << std::endl;
+  }
+  const bool fetched = run_->fetched && launcher_has_files;
+  if (fetched && !opt_.keep_run_folders) {
     std::error_code ec;
     std::filesystem::remove_all(run_->dir, ec);
+  } else if (!fetched) {
+    log_ << tag() << ": keeping the run folder " << run_->dir.string() << ": "
+         << (run_->fetched ? "the launcher did not confirm it has every file" : "no launcher fetched its files")
+         << "; `teleop_launch --fetch <the launcher's run folder>` fetches them, then it is deleted (docs/hosts.md)"
+         << std::endl;
   }
   run_.reset();
   set_run_id("");
   set_run_clock_shift_ns(0);
+  if (!fetched) expire_kept_runs();
+}
+
+void AgentCore::expire_kept_runs() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::vector<std::string> kept;
+  const auto max_age = std::chrono::duration<double>(opt_.unfetched_max_age_days * 86400.0);
+  for (const auto& e : fs::directory_iterator(opt_.work_dir, ec)) {
+    std::error_code entry_ec;
+    // A run folder has the launcher's scenario/ in it; nothing else in the work folder is touched.
+    if (!fs::is_directory(e.path() / "scenario", entry_ec) || (run_ && e.path() == run_->dir)) continue;
+    const auto age = fs::file_time_type::clock::now() - e.last_write_time(entry_ec);
+    if (opt_.unfetched_max_age_days > 0 && !entry_ec && age > max_age) {
+      fs::remove_all(e.path(), entry_ec);
+      log_ << tag() << ": deleted " << e.path().string() << ": not fetched within " << opt_.unfetched_max_age_days
+           << " days (--unfetched-max-age)" << std::endl;
+      continue;
+    }
+    kept.push_back(e.path().filename().string());
+  }
+  if (kept.empty()) return;
+  log_ << tag() << ": " << kept.size() << " run folder(s) not fetched yet in " << opt_.work_dir.string() << ":";
+  for (const auto& k : kept) log_ << " " << k;
+  log_ << std::endl;
 }
 
 void AgentCore::shutdown(std::chrono::milliseconds grace) {

@@ -7,8 +7,10 @@
 /// launcher measures this host's clock offset) -> FILE parts (the scenario and its files) -> SPAWN
 /// (start the services: SPAWNED, then LINE for their READY and DONE, EXITED with a log tail) ->
 /// STOP (SIGTERM, SIGKILL after the grace) -> FETCH (every file of the run folder back as FILE
-/// parts, then FETCHED) -> END (stop what is left, delete the run folder). If the launcher falls
-/// silent for launcher_timeout_s during a run, the agent stops the run's services and forgets it.
+/// parts, then FETCHED) -> END (stop what is left; delete the run folder if a FETCH of it completed
+/// and the launcher says it has every file). If the launcher falls silent for launcher_timeout_s during
+/// a run, the agent stops the run's services and forgets the run but keeps its folder: a later FETCH
+/// and END for that run id (`teleop_launch --fetch`) send it and then delete it.
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -31,7 +33,10 @@ struct AgentOptions {
   double heartbeat_s = 0.2;          ///< [s] between HELLOs
   double launcher_timeout_s = 2.0;   ///< [s] without a launcher HEARTBEAT before a run is stopped
   std::string build;                 ///< announced in HELLO (the message types' hash)
-  bool keep_run_folders = false;     ///< END leaves the run folder (for debugging)
+  bool keep_run_folders = false;     ///< END leaves the run folder even once fetched (for debugging)
+  /// [days] a run folder no launcher fetched is deleted this long after its last change (checked at
+  /// start and after each run); 0: kept until fetched.
+  double unfetched_max_age_days = 0.0;
   /// DDS Security: credentials folder (docs/security.md); the services get base_uri + their fragment.
   std::optional<std::filesystem::path> security_dir;
   std::string base_uri;              ///< CYCLONEDDS_URI without the agent's own credentials
@@ -60,7 +65,16 @@ class AgentCore {
   void on_begin(const Packet& p);
   void on_spawn(const Packet& p);
   void on_fetch(const Packet& p);
-  void end_run(const std::string& why);
+  /// FETCH or END of a run this agent no longer holds: its folder kept after a lost launcher.
+  void on_kept_run(const Packet& p);
+  /// Sends every file of `dir` but the launcher's scenario/ as FILE parts of run `run_id`, then FETCHED.
+  void send_folder(const std::string& run_id, const std::filesystem::path& dir);
+  /// Ends the current run. `launcher_has_files`: END from a launcher that received every file of the
+  /// FETCH this agent completed; only then is the folder deleted, else it is kept and the log says where.
+  void end_run(const std::string& why, bool launcher_has_files = false);
+  /// Deletes kept run folders older than unfetched_max_age_days (if set).
+  void expire_kept_runs();
+  [[nodiscard]] std::string tag() const { return "teleop_agent[" + opt_.host + "]"; }
   void supervise();
   void send(Packet p);
   void error(const Packet& cause, const std::string& what);
@@ -70,6 +84,8 @@ class AgentCore {
   Transport& transport_;
   std::ostream& log_;
   std::unique_ptr<Run> run_;
+  /// Kept run folders (by run id) whose FETCH completed since: an END for them deletes them.
+  std::vector<std::string> kept_fetched_;
   Clock::time_point next_hello_{};
   mutable std::mutex run_id_mutex_;
   std::string run_id_;  ///< run_'s id, for run_id() from other threads

@@ -36,6 +36,12 @@ constexpr auto enum_names(Kind) {
                     EnumName{Kind::end, "end"},             EnumName{Kind::error, "error"}};
 }
 
+/// END's data key: true when the launcher received every file of the FETCH the agent answered, so that
+/// the agent may delete its run folder (absent or false: the agent keeps it).
+inline constexpr const char* kEndFilesReceived = "files_received";
+/// BEGIN's answer's data key: the agent's run folder (where the run's files wait until fetched).
+inline constexpr const char* kBeginRunFolder = "dir";
+
 /// HELLO and HEARTBEAT: liveness, sent best effort (the rest is reliable and keeps all).
 constexpr bool is_liveness(Kind k) { return k == Kind::hello || k == Kind::heartbeat; }
 

@@ -51,7 +51,12 @@ int main(int argc, char** argv) {
   app.add_option("--security", security,
                  "DDS Security: this agent's identity and its services' from this credentials folder "
                  "(deploy/security/make-credentials; docs/security.md)");
-  app.add_flag("--keep-runs", opt.keep_run_folders, "leave each run folder in place when the run ends");
+  app.add_flag("--keep-runs", opt.keep_run_folders, "leave each run folder in place when the run ends, even once fetched");
+  app.add_option("--unfetched-max-age", opt.unfetched_max_age_days,
+                 "days after which a run folder no launcher fetched is deleted (0: keep it until fetched, "
+                 "`teleop_launch --fetch`)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

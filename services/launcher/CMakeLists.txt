@@ -5,6 +5,7 @@ add_library(teleop_launcher_core STATIC
   launcher.cpp
   fleet.cpp
   remote_hosts.cpp
+  fetch_run.cpp
   security.cpp
 )
 target_include_directories(teleop_launcher_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

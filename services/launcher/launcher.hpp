@@ -48,6 +48,8 @@ struct LaunchOptions {
   int clock_sync_rounds = 16;                        ///< clock probes per remote host
   bool clock_sync = true;                            ///< false: measure the offsets, do not correct them
   double fetch_timeout_s = 60.0;                     ///< [s] to fetch the remote hosts' run-folder files
+  /// [s] the fetch step waits for a lost host to come back (its link restored) to fetch its files too.
+  double lost_host_wait_s = 5.0;
   /// DDS Security: the credentials folder (deploy/security/make-credentials); unset: no security.
   std::optional<std::filesystem::path> security_dir;
 };

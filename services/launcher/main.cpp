@@ -10,6 +10,7 @@
 #include "dds/env.hpp"
 #include "dds/error.hpp"
 #include "dds_run_control.hpp"
+#include "fetch_run.hpp"
 #include "launcher.hpp"
 #include "security.hpp"
 #include "runtime/signals.hpp"
@@ -24,7 +25,14 @@ int main(int argc, char** argv) {
                "teleop_launch"};
   std::string scenario, runs_root = "runs", run_dir;
   int domain = -1;
-  app.add_option("scenario", scenario, "scenario file (YAML), e.g. deploy/scenarios/seed002_exp2.yaml")->required();
+  auto* scenario_option =
+      app.add_option("scenario", scenario, "scenario file (YAML), e.g. deploy/scenarios/seed002_exp2.yaml");
+  std::string fetch_dir;
+  app.add_option("--fetch", fetch_dir,
+                 "fetch the files a run over several hosts left on a host it lost (summary.json lists them under "
+                 "run.hosts.<host>.missing) into this run folder, from that host's agent, and re-write its "
+                 "summary.json (docs/hosts.md); no scenario needed")
+      ->excludes(scenario_option);
   app.add_option("--runs-root", runs_root, "the run folder is <runs-root>/<run id>")->capture_default_str();
   app.add_option("--run-dir", run_dir, "use this run folder instead of <runs-root>/<run id>");
   app.add_option("--domain", domain, "DDS domain id (default: the scenario's domain_id, else 1 + pid % 200)")
@@ -69,13 +77,29 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? kExitOk : kExitConfigError;
   }
+  if (!host.empty()) opt.host = host;
+  if (!security.empty()) opt.security_dir = std::filesystem::absolute(security);
+  const AgentTransportFactory agent_transport = [](const RunSetup& s) {
+    return teleop::agent::make_dds_transport(static_cast<std::uint32_t>(s.domain), teleop::agent::Side::launcher);
+  };
+  if (!fetch_dir.empty()) {
+    teleop::runtime::install_stop_signal_handlers();
+    try {
+      return fetch_run(fetch_dir, opt, agent_transport, std::cout, std::cerr);
+    } catch (const std::exception& e) {
+      std::cerr << "teleop_launch: --fetch: " << e.what() << "\n";
+      return kExitFailure;
+    }
+  }
+  if (scenario.empty()) {
+    std::cerr << "teleop_launch: a scenario file is required (or --fetch RUN_FOLDER); see --help\n";
+    return kExitConfigError;
+  }
   opt.scenario_file = scenario;
   if (!time_mode.empty()) opt.time_mode = teleop::from_name<teleop::config::TimeMode>(time_mode);
   opt.runs_root = runs_root;
   if (!run_dir.empty()) opt.run_dir = run_dir;
   if (domain >= 0) opt.domain = domain;
-  if (!host.empty()) opt.host = host;
-  if (!security.empty()) opt.security_dir = std::filesystem::absolute(security);
   if (grants) {
     try {
       const auto s = teleop::config::load_scenario(opt.scenario_file);
@@ -105,10 +129,7 @@ int main(int argc, char** argv) {
   try {
     return launch(
         opt, [](const RunSetup& s) { return make_dds_run_control(static_cast<std::uint32_t>(s.domain), s.partition); },
-        std::cout, std::cerr,
-        [](const RunSetup& s) {
-          return teleop::agent::make_dds_transport(static_cast<std::uint32_t>(s.domain), teleop::agent::Side::launcher);
-        });
+        std::cout, std::cerr, agent_transport);
   } catch (const std::exception& e) {
     std::cerr << "teleop_launch: " << e.what() << "\n";
     return kExitFailure;

@@ -102,6 +102,7 @@ void RemoteHosts::handle(const agent::Packet& p) {
   switch (p.kind) {
     case Kind::begin:
       it->second.begun = true;
+      if (!p.data.empty()) it->second.agent_dir = json::parse(p.data).value(agent::kBeginRunFolder, "");
       return;
     case Kind::sync:
       sync_replies_.push_back(p);
@@ -132,17 +133,28 @@ void RemoteHosts::handle(const agent::Packet& p) {
                                             j["wall_s"].get<double>()};
       }
       return;
-    case Kind::file:
-      if (files_) files_->add(p);
+    case Kind::file: {
+      const auto files = files_.find(p.host);
+      if (files == files_.end()) return;
+      try {
+        if (files->second.add(p)) ++it->second.files_received;
+      } catch (const std::exception& e) {
+        // A file not written (a full disk, a bad name): the agent must keep its copy.
+        if (!it->second.file_problem) it->second.file_problem = e.what();
+        throw;
+      }
       return;
+    }
     case Kind::fetched:
       it->second.fetched = true;
       try {
         const auto j = json::parse(p.data);
+        it->second.files_announced = j.value("files", std::size_t{0});
         it->second.fetch_result = std::to_string(j.value("files", 0)) + " files, " +
                                   std::to_string(j.value("bytes", 0)) + " bytes";
       } catch (const std::exception&) {
         it->second.fetch_result = "fetched";
+        it->second.file_problem = "FETCHED without its file count";
       }
       return;
     case Kind::error: {
@@ -241,14 +253,26 @@ void RemoteHosts::poll(milliseconds timeout) {
   receive(static_cast<int>(std::min(timeout, kHeartbeat).count()));
   for (auto& [name, h] : hosts_) {
     if (h.lost || Clock::now() - h.last_seen <= after_s(agent_timeout_s_)) continue;
-    h.lost = "agent lost: no word from host '" + name + "' for " + seconds_text(agent_timeout_s_) + " s";
-    for (auto& c : children_) {
-      if (c.host != name || c.exit) continue;
-      process::ExitStatus es;
-      es.lost = "lost with its host: " + *h.lost;
-      c.exit = es;
-    }
+    mark_lost(name, h, "agent lost: no word from host '" + name + "' for " + seconds_text(agent_timeout_s_) + " s");
   }
+}
+
+void RemoteHosts::mark_lost(const std::string& name, Host& h, const std::string& why) {
+  h.lost = why;
+  h.lost_at = Clock::now();
+  for (auto& c : children_) {
+    if (c.host != name || c.exit) continue;
+    process::ExitStatus es;
+    es.lost = "lost with its host: " + why;
+    c.exit = es;
+  }
+}
+
+void RemoteHosts::adopt_kept_run(const std::string& host) { hosts_[host].begun = true; }
+
+void RemoteHosts::give_up(const std::string& host, const std::string& why) {
+  auto& h = hosts_[host];
+  if (!h.lost) mark_lost(host, h, why);
 }
 
 std::optional<std::string> RemoteHosts::lost_host() const {
@@ -274,31 +298,74 @@ void RemoteHosts::stop(milliseconds grace) {
     poll(milliseconds(50));
 }
 
-std::map<std::string, std::string> RemoteHosts::fetch(const std::filesystem::path& run_dir, milliseconds timeout) {
-  files_.emplace(run_dir);
-  for (auto& [name, h] : hosts_)
-    if (!h.lost) send(command(name, agent::Kind::fetch));
-  const auto deadline = Clock::now() + timeout;
-  auto pending = [&] {
-    return std::any_of(hosts_.begin(), hosts_.end(), [](const auto& kv) { return !kv.second.lost && !kv.second.fetched; });
+std::map<std::string, HostFiles> RemoteHosts::fetch(const std::filesystem::path& run_dir, milliseconds timeout,
+                                                    milliseconds lost_wait) {
+  const auto start = Clock::now();
+  auto ask = [&](const std::string& name, Host& h) {
+    files_.try_emplace(name, run_dir);
+    h.fetch_sent = true;
+    h.fetched = false;
+    h.files_received = 0;
+    h.file_problem.reset();
+    send(command(name, agent::Kind::fetch));
   };
-  while (pending() && Clock::now() < deadline) {
+  for (auto& [name, h] : hosts_)
+    if (!h.lost && h.begun) ask(name, h);  // a host that never began the run has no folder of it
+  auto pending = [&] {
+    return std::any_of(hosts_.begin(), hosts_.end(), [&](const auto& kv) {
+      const Host& h = kv.second;
+      return h.fetch_sent ? !h.fetched : h.lost && h.begun && Clock::now() < start + lost_wait;
+    });
+  };
+  while (pending() && Clock::now() < start + timeout) {
     poll(milliseconds(50));
+    // A lost host heard again (its link is back): its agent kept the run's files for this FETCH.
+    for (auto& [name, h] : hosts_)
+      if (h.lost && h.begun && !h.fetch_sent && h.last_seen > h.lost_at) ask(name, h);
   }
-  std::map<std::string, std::string> out;
-  for (const auto& [name, h] : hosts_) {
-    if (h.lost) out[name] = "not fetched: " + *h.lost;
-    else if (!h.fetched) out[name] = "not fetched: no answer within " + seconds_text(std::chrono::duration<double>(timeout).count()) + " s";
-    else out[name] = h.fetch_result;
+  std::map<std::string, HostFiles> out;
+  for (auto& [name, h] : hosts_) {
+    out[name] = fetch_report(name, h, timeout);
+    h.complete = out[name].complete;
   }
-  for (const auto& f : files_->incomplete()) out["(incomplete)"] += f + " ";
-  files_.reset();
+  files_.clear();
   return out;
 }
 
+HostFiles RemoteHosts::fetch_report(const std::string& name, const Host& h, milliseconds timeout) const {
+  HostFiles f;
+  f.agent_dir = h.agent_dir;
+  if (!h.begun) {
+    f.result = "nothing to fetch: the run did not begin there";
+    f.complete = true;
+    return f;
+  }
+  if (!h.fetched) {
+    f.result = "not fetched: " + (h.lost && !h.fetch_sent ? *h.lost
+                                                          : "no answer within " + seconds_text(std::chrono::duration<double>(timeout).count()) + " s");
+    return f;
+  }
+  std::string incomplete;
+  if (const auto files = files_.find(name); files != files_.end())
+    for (const auto& n : files->second.incomplete()) incomplete += " " + n;
+  f.complete = !h.file_problem && incomplete.empty() && h.files_received == h.files_announced;
+  f.result = h.fetch_result + (h.lost ? " (after its host came back)" : "");
+  if (h.file_problem) f.result = "incomplete: " + *h.file_problem + "; " + f.result;
+  else if (!incomplete.empty()) f.result = "incomplete: parts missing of" + incomplete + "; " + f.result;
+  else if (!f.complete)
+    f.result = "incomplete: " + std::to_string(h.files_received) + " of " + std::to_string(h.files_announced) +
+               " files arrived; " + f.result;
+  return f;
+}
+
 void RemoteHosts::end() {
-  for (const auto& [name, h] : hosts_)
-    if (!h.lost) send(command(name, agent::Kind::end));
+  for (const auto& [name, h] : hosts_) {
+    if (h.lost && !h.fetch_sent) continue;  // nothing reaches it
+    if (!h.begun) continue;                  // nothing to end there
+    auto p = command(name, agent::Kind::end);
+    p.data = json{{agent::kEndFilesReceived, h.complete}}.dump();
+    send(p);
+  }
 }
 
 }  // namespace teleop::launcher

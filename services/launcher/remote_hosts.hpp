@@ -31,6 +31,13 @@ struct AgentInfo {
   std::string bin_dir;
 };
 
+/// What the fetch step got of one host's run-folder files.
+struct HostFiles {
+  std::string result;      ///< "<files> files, <bytes> bytes", or what went wrong ("not fetched: ...")
+  bool complete = false;   ///< every file its agent sent arrived whole and was written
+  std::string agent_dir;   ///< the agent's run folder on that host (where missing files wait); "" if unknown
+};
+
 /// A service to start on a remote host.
 struct RemoteService {
   std::string name;
@@ -70,21 +77,38 @@ class RemoteHosts {
 
   /// STOP on every host with a living service: SIGTERM, SIGKILL after `grace`.
   void stop(std::chrono::milliseconds grace);
-  /// Fetches every host's run-folder files into `run_dir`; waits up to `timeout`. Returns per host
-  /// a line "<files> files, <bytes> bytes" or what went wrong.
-  std::map<std::string, std::string> fetch(const std::filesystem::path& run_dir, std::chrono::milliseconds timeout);
-  /// END on every host of the run.
+  /// Fetches the run-folder files of every host that began the run into `run_dir`; waits up to
+  /// `timeout`. A lost host heard
+  /// again within `lost_wait` (its link came back) is asked too. Returns what came back per host.
+  std::map<std::string, HostFiles> fetch(const std::filesystem::path& run_dir, std::chrono::milliseconds timeout,
+                                         std::chrono::milliseconds lost_wait = std::chrono::milliseconds(0));
+  /// END on every host of the run that can hear it, telling each whether its files all arrived (only
+  /// then does its agent delete its run folder).
   void end();
+  /// `host`'s agent kept this run's folder from an earlier launcher (`teleop_launch --fetch`): fetch()
+  /// asks it without a BEGIN.
+  void adopt_kept_run(const std::string& host);
+  /// Marks `host` lost (e.g. its agent never answered), so that nothing waits for it.
+  void give_up(const std::string& host, const std::string& why);
   [[nodiscard]] std::vector<std::string> hosts() const;
 
  private:
   struct Host {
     Clock::time_point last_seen;
     std::optional<std::string> lost;
+    Clock::time_point lost_at;
     bool begun = false;
-    bool fetched = false;
+    std::string agent_dir;           ///< its agent's run folder (BEGIN's answer)
+    bool fetch_sent = false;
+    bool fetched = false;            ///< FETCHED arrived
+    std::size_t files_announced = 0;  ///< files FETCHED says it sent
+    std::size_t files_received = 0;   ///< files written whole
+    std::optional<std::string> file_problem;  ///< the first file that could not be taken
     std::string fetch_result;
+    bool complete = false;           ///< every file arrived (END tells its agent)
   };
+  void mark_lost(const std::string& name, Host& h, const std::string& why);
+  HostFiles fetch_report(const std::string& name, const Host& h, std::chrono::milliseconds timeout) const;
   void handle(const agent::Packet& p);
   void send(agent::Packet p);
   /// Handles what arrives within `timeout_ms`; a malformed event is recorded in errors_.
@@ -100,7 +124,7 @@ class RemoteHosts {
   std::vector<process::ChildInfo> children_;
   std::vector<std::string> errors_;
   std::vector<agent::Packet> sync_replies_;
-  std::optional<agent::FileAssembler> files_;
+  std::map<std::string, agent::FileAssembler> files_;  ///< per host, during fetch()
   Clock::time_point next_heartbeat_{};
 };
 

@@ -20,6 +20,7 @@
 #include "core/run_clock.hpp"
 #include "runfolder/atomic_file.hpp"
 #include "dds/env.hpp"
+#include "fetch_run.hpp"
 #include "runtime/signals.hpp"
 
 namespace teleop::launcher {
@@ -352,8 +353,10 @@ std::optional<StepFailure> RunSession::spawn_remote() {
 
 void RunSession::fetch_remote() {
   if (!remote_) return;
-  fetched_ = remote_->fetch(setup_.run_dir, ms(options_.fetch_timeout_s));
-  for (const auto& [host, what] : fetched_) out_ << "  fetched from " << host << ": " << what << "\n";
+  for (const auto& [host, files] : remote_->fetch(setup_.run_dir, ms(options_.fetch_timeout_s), ms(options_.lost_host_wait_s))) {
+    set_host_files(fetched_[host], scenario_, host, files, setup_.run_dir, setup_.run_id);
+    out_ << "  fetched from " << host << ": " << files.result << "\n" << describe_missing(host, fetched_[host]);
+  }
   for (const auto& e : remote_->errors()) err_ << "teleop_launch: host " << e << "\n";
   remote_->end();
   out_ << std::flush;
@@ -558,11 +561,13 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
     summary.run.extra["services"][c.name]["restarts"] = restarts == restarts_.end() ? 0 : restarts->second.size();
     if (restarts != restarts_.end()) summary.run.extra["services"][c.name]["restart_log"] = restarts->second;
   }
-  for (const auto& [host, sync] : clock_sync_)
+  for (const auto& [host, sync] : clock_sync_) {
     summary.run.extra["hosts"][host] = {{"clock_offset_ms", static_cast<double>(sync.offset_ns) * 1e-6},
                                         {"clock_sync_rtt_ms", static_cast<double>(sync.rtt_ns) * 1e-6},
                                         {"clock_corrected", options_.clock_sync},
-                                        {"fetched", fetched_.count(host) ? fetched_.at(host) : "not fetched"}};
+                                        {"fetched", "not fetched"}};
+    if (fetched_.count(host)) summary.run.extra["hosts"][host].update(fetched_.at(host));
+  }
   const auto summary_path = setup_.run_dir / "summary.json";
   // Written whole or not at all: never an empty or half summary.json.
   if (auto problem = runfolder::write_file_atomically(
@@ -580,18 +585,16 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
 
 int RunSession::run() {
   if (auto f = prepare()) return f->exit_code;
-  if (auto f = spawn()) {
-    stop(false);
-    return f->exit_code;
-  }
-  if (auto f = await_ready()) {
-    stop(f->exit_code == kExitInterrupted);
-    return f->exit_code;
-  }
-  if (auto f = start()) {
-    stop(false);
-    return f->exit_code;
-  }
+  // A run that fails before it starts still fetches what other hosts wrote (the failed service's
+  // log), so that their agents, which keep a run's folder until it is fetched, can delete it.
+  auto abandon = [&](const StepFailure& f, bool forward) {
+    stop(forward);
+    fetch_remote();
+    return f.exit_code;
+  };
+  if (auto f = spawn()) return abandon(*f, false);
+  if (auto f = await_ready()) return abandon(*f, f->exit_code == kExitInterrupted);
+  if (auto f = start()) return abandon(*f, false);
   const auto failure = supervise();
   // After supervise the services are done, or stop() ends them; an interrupt forwards SIGTERM at once.
   stop(failure && failure->exit_code == kExitInterrupted);

@@ -117,7 +117,7 @@ class RunSession {
   std::unique_ptr<agent::Transport> transport_;
   std::unique_ptr<RemoteHosts> remote_;
   std::map<std::string, ClockSync> clock_sync_;
-  std::map<std::string, std::string> fetched_;
+  std::map<std::string, nlohmann::json> fetched_;  ///< per host: run.hosts.<h>'s fetched and missing (fetch_run.hpp)
   std::map<std::string, std::string> remote_spawn_json_;  ///< per host: its SPAWN (restarts reuse it)
   std::map<std::string, std::vector<nlohmann::json>> restarts_;  ///< per service: {at_s, exit, pid}
   /// This launcher above its FIFO services from the first start to the end of the run (realtime_priority.hpp).

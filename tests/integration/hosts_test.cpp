@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -46,6 +47,17 @@ std::vector<int> pids_in(const std::string& host) {
   std::istringstream in(r.output);
   for (int pid; in >> pid;) pids.push_back(pid);
   return pids;
+}
+
+/// Cuts namespace host `host` off the bridge (the bridge end of its link down) or, `up`, restores it.
+void set_link(const std::string& host, bool up) {
+  const auto r = run_command("ip link set " + kPrefix + "-" + host + "-br " + (up ? "up" : "down"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+}
+
+/// CLOCK_REALTIME now [ns]: a host's run clock here (its artificial error corrected).
+int64_t realtime_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 /// Seconds from launch to RUN_START, from the launcher's "RUN_START <s> s after launch" line.
@@ -239,6 +251,143 @@ TEST_F(NamespaceHosts, AKilledAgentStopsTheRunNamingItsHostAndLeavesNothingRunni
   EXPECT_EQ(pids_in("h2"), (std::vector<int>{agents_.front()->pid()}));
   EXPECT_TRUE(pids_in("h1").empty());
   std::cout << "launcher exit " << *code << " " << stopped_after_s << " s after the agent of h3 was killed" << std::endl;
+}
+
+/// A run in real time with the plant's host h3 cut off 2 s after RUN_START. Returns the launcher's exit
+/// code; `cut_ns` gets the cut's time on the run clock, `isolated_s` how long h3's services ran after it.
+struct CutRun {
+  std::optional<int> exit;
+  std::string output;
+  int64_t cut_ns = 0;
+  double isolated_s = -1;
+  nlohmann::json summary;
+};
+
+CutRun run_with_h3_cut(const fs::path& scenario, const fs::path& run_dir, const fs::path& log,
+                       std::chrono::milliseconds restore_after, int agent_pid) {
+  CutRun r;
+  Background launcher(in_host("h1", executable("teleop_launch") + " " + scenario.string() +
+                                        " --time realtime --no-progress --run-dir " + run_dir.string()),
+                      log);
+  if (!launcher.wait_for("RUN_START", 30s)) {
+    r.output = launcher.log();
+    return r;
+  }
+  std::this_thread::sleep_for(2s);
+  const auto cut = std::chrono::steady_clock::now();
+  r.cut_ns = realtime_ns();
+  set_link("h3", false);
+  // Until only its agent is left on h3 (docs/hosts.md#failures: the isolated services' bound).
+  while (std::chrono::steady_clock::now() - cut < 10s && pids_in("h3") != std::vector<int>{agent_pid})
+    std::this_thread::sleep_for(10ms);
+  r.isolated_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - cut).count();
+  if (restore_after.count() > 0) {
+    std::this_thread::sleep_until(cut + restore_after);
+    set_link("h3", true);
+  }
+  r.exit = launcher.wait_exit(60s);
+  r.output = launcher.log();
+  if (fs::exists(run_dir / "summary.json")) r.summary = read_json(run_dir / "summary.json");
+  return r;
+}
+
+/// The run failed and said that it lost h3.
+void expect_failed_naming_h3(const CutRun& r) {
+  ASSERT_TRUE(r.exit.has_value()) << "the launcher did not end\n" << r.output;
+  EXPECT_EQ(*r.exit, 1) << r.output;
+  EXPECT_NE(r.output.find("agent lost: no word from host 'h3'"), std::string::npos) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_NE(r.summary["run"]["status"].get<std::string>().find("h3"), std::string::npos) << r.summary["run"].dump(2);
+}
+
+/// The plant's CSV shows its safe stop after the cut: rows in mode 1 stamped after `cut_ns`.
+void expect_safe_stop_after(const fs::path& plant_csv, int64_t cut_ns) {
+  const auto csv = read_csv(plant_csv);
+  std::size_t after_cut = 0, safe_stop = 0;
+  for (std::size_t i = 0; i < csv.rows.size(); ++i) {
+    if (csv.number(i, "t_ns") <= static_cast<double>(cut_ns)) continue;
+    ++after_cut;
+    if (csv.number(i, "mode") == 1) ++safe_stop;
+  }
+  EXPECT_GT(after_cut, 0u) << plant_csv << ": no row after the cut";
+  EXPECT_GT(safe_stop, 0u) << plant_csv << ": no safe-stop row after the cut";
+}
+
+// A host cut off for longer than the agent timeout: the run fails naming it, its agent keeps the
+// host's files, summary.json says which are missing and where they wait, and once the link is
+// back `teleop_launch --fetch` brings them, after which summary.json lists nothing missing and the
+// agent deletes its copy.
+TEST_F(NamespaceHosts, ACutHostKeepsItsFilesUntilTeleopLaunchFetchBringsThem) {
+  const auto scenario = placed("seed002_exp2");
+  start_agents(scenario);
+  const auto run_dir = dir_ / "cut";
+  // The link stays down until the launcher is done (its wait for lost hosts included).
+  const auto r = run_with_h3_cut(scenario, run_dir, dir_ / "launcher.log", 0ms, agents_.back()->pid());
+  set_link("h3", true);
+  expect_failed_naming_h3(r);
+  const auto& h3 = r.summary["run"]["hosts"]["h3"];
+  ASSERT_TRUE(h3.contains("missing")) << h3.dump(2);
+  const auto& missing = h3["missing"];
+  EXPECT_EQ(missing["files"], nlohmann::json({"plant.csv", "plant.loop.json", "plant.log"})) << missing.dump(2);
+  EXPECT_EQ(missing["services"], nlohmann::json({"plant"}));
+  EXPECT_EQ(missing["host"], "h3");
+  const fs::path kept = missing["agent_folder"].get<std::string>();
+  EXPECT_EQ(kept, dir_ / "agent-h3" / r.summary["run"]["run_id"].get<std::string>());
+  EXPECT_EQ(missing["fetch_command"], "teleop_launch --fetch " + run_dir.string());
+  EXPECT_NE(r.output.find("not fetched from h3: plant.csv plant.loop.json plant.log; they wait on host h3 in " +
+                          kept.string()),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(r.summary["run"]["hosts"]["h2"].contains("missing")) << "h2 was not cut: its files came back";
+  // The agent kept them and said so.
+  for (const char* f : {"plant.csv", "plant.loop.json", "plant.log"}) EXPECT_TRUE(fs::exists(kept / f)) << f;
+  EXPECT_FALSE(fs::exists(run_dir / "plant.csv"));
+  const auto agent_log = agents_.back()->log();
+  EXPECT_NE(agent_log.find("keeping the run folder " + kept.string() + ": no launcher fetched its files"),
+            std::string::npos)
+      << agent_log;
+
+  const auto later = run_command(in_host("h1", executable("teleop_launch") + " --fetch " + run_dir.string()));
+  EXPECT_EQ(later.exit_code, 0) << later.output;
+  EXPECT_NE(later.output.find("fetched from h3: 3 files"), std::string::npos) << later.output;
+  const auto summary = read_json(run_dir / "summary.json");
+  EXPECT_FALSE(summary["run"]["hosts"]["h3"].contains("missing")) << summary["run"]["hosts"].dump(2);
+  EXPECT_NE(summary["run"]["hosts"]["h3"]["fetched"].get<std::string>().find("teleop_launch --fetch"), std::string::npos);
+  EXPECT_EQ(summary["run"]["status"], r.summary["run"]["status"]) << "the run's outcome is history";
+  EXPECT_TRUE(summary["loops"].contains("plant")) << "the re-written summary has not read the plant's loop.json";
+  EXPECT_GE(summary["loops"]["plant"]["safe_stop_entries"].get<int>(), 1) << summary["loops"]["plant"].dump(2);
+  expect_safe_stop_after(run_dir / "plant.csv", r.cut_ns);
+  // The agent deletes its copy once fetched.
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (fs::exists(kept) && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(50ms);
+  EXPECT_FALSE(fs::exists(kept)) << agents_.back()->log();
+  std::cout << "h3's services ran " << r.isolated_s << " s after the cut" << std::endl;
+}
+
+// The 3 s cut: the host is back while the launcher's fetch step waits for it, so its files
+// come back with the run. The agent's log says when and why it stopped the plant.
+TEST_F(NamespaceHosts, AHostCutForThreeSecondsIsFetchedWhenItComesBackDuringTheFetchStep) {
+  const auto scenario = placed("seed002_exp2");
+  start_agents(scenario);
+  const auto run_dir = dir_ / "cut3s";
+  const auto r = run_with_h3_cut(scenario, run_dir, dir_ / "launcher.log", 3000ms, agents_.back()->pid());
+  expect_failed_naming_h3(r);
+  const auto& h3 = r.summary["run"]["hosts"]["h3"];
+  EXPECT_FALSE(h3.contains("missing")) << h3.dump(2) << r.output;
+  EXPECT_NE(h3["fetched"].get<std::string>().find("after its host came back"), std::string::npos) << h3.dump(2);
+  EXPECT_TRUE(r.summary["loops"].contains("plant")) << r.output;
+  expect_safe_stop_after(run_dir / "plant.csv", r.cut_ns);
+  const auto agent_log = agents_.back()->log();
+  const auto lost = agent_log.find("ends: launcher lost: no heartbeat for");
+  const auto stopped = agent_log.find("stopped 1 service(s) in ", lost);
+  ASSERT_NE(lost, std::string::npos) << agent_log;
+  ASSERT_NE(stopped, std::string::npos) << agent_log;
+  EXPECT_NE(agent_log.find("plant ", stopped), std::string::npos) << agent_log;
+  const auto kept = dir_ / "agent-h3" / r.summary["run"]["run_id"].get<std::string>();
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (fs::exists(kept) && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(50ms);
+  EXPECT_FALSE(fs::exists(kept)) << "fetched, yet kept\n" << agent_log;
+  std::cout << "h3's services ran " << r.isolated_s << " s after the cut" << std::endl;
 }
 
 }  // namespace

@@ -89,6 +89,7 @@ class AgentProtocol : public ::testing::Test {
     });
   }
   void TearDown() override { kill_agent(); }
+  void lose_launcher(const std::string& run_id, const std::vector<launcher::RemoteService>& services);
   /// Stops the agent's loop as a SIGKILL would stop its process: no goodbye.
   void kill_agent() {
     agent_stop_ = true;
@@ -150,8 +151,9 @@ TEST_F(AgentProtocol, ServicesRunReportTheirEndAndTheirFilesComeBack) {
   const auto run_dir = tmp_.path() / "launcher_run";
   const auto fetched = remote.fetch(run_dir, 10s);
   ASSERT_EQ(fetched.count("hA"), 1u);
-  EXPECT_NE(fetched.at("hA").find(" files, "), std::string::npos) << fetched.at("hA");
-  EXPECT_EQ(fetched.count("(incomplete)"), 0u);
+  EXPECT_NE(fetched.at("hA").result.find(" files, "), std::string::npos) << fetched.at("hA").result;
+  EXPECT_TRUE(fetched.at("hA").complete) << fetched.at("hA").result;
+  EXPECT_EQ(fetched.at("hA").agent_dir, fs::absolute(tmp_.path() / "agent" / "run1").string());
   for (const char* f : {"run.csv", "run.loop.json", "run.log", "crash.log"})
     EXPECT_TRUE(fs::exists(run_dir / f)) << f;
   EXPECT_FALSE(fs::exists(run_dir / "scenario")) << "the launcher's own files are not sent back";
@@ -160,7 +162,7 @@ TEST_F(AgentProtocol, ServicesRunReportTheirEndAndTheirFilesComeBack) {
   const auto until = std::chrono::steady_clock::now() + 5s;
   while (core_->run_id() != "" && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
   EXPECT_EQ(core_->run_id(), "");
-  EXPECT_FALSE(fs::exists(tmp_.path() / "agent" / "run1")) << "END removes the agent's run folder";
+  EXPECT_FALSE(fs::exists(tmp_.path() / "agent" / "run1")) << "END after a complete FETCH removes the agent's run folder";
 }
 
 TEST_F(AgentProtocol, StopEndsLongServicesOnTheAgentsHost) {
@@ -211,7 +213,131 @@ TEST_F(AgentProtocol, AnAgentWhoseLauncherFallsSilentStopsTheRunsServices) {
   EXPECT_EQ(core_->run_id(), "");
   EXPECT_NE(::kill(pid, 0), 0) << "the service still runs";
   kill_agent();  // its log is read here, not while it writes
-  EXPECT_NE(log_.str().find("launcher lost"), std::string::npos) << log_.str();
+  // It says why and when it stopped them, and where their files wait, in that order.
+  const auto log = log_.str();
+  const auto lost = log.find("ends: launcher lost: no heartbeat for");
+  const auto stopped = log.find("stopped 1 service(s) in ");
+  const auto kept = log.find("keeping the run folder " + (tmp_.path() / "agent" / "run4").string() +
+                             ": no launcher fetched its files");
+  ASSERT_NE(lost, std::string::npos) << log;
+  ASSERT_NE(stopped, std::string::npos) << log;
+  ASSERT_NE(kept, std::string::npos) << log;
+  EXPECT_LT(lost, stopped) << log;
+  EXPECT_LT(stopped, kept) << log;
+  EXPECT_NE(log.find("long exit code 0;", stopped), std::string::npos) << log;  // it ends on SIGTERM
+  EXPECT_TRUE(fs::exists(tmp_.path() / "agent" / "run4" / "long.log")) << "a lost launcher's run lost its files";
+}
+
+/// Starts `services` as run `run_id`, lets them run a moment and loses the launcher (no more heartbeats);
+/// returns once the agent gave the run up.
+void AgentProtocol::lose_launcher(const std::string& run_id, const std::vector<launcher::RemoteService>& services) {
+  {
+    launcher::RemoteHosts remote(launcher_end_, run_id, 2.0);
+    start(remote, services);
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (!(remote.children().size() == services.size() && remote.children()[0].ready()) &&
+           std::chrono::steady_clock::now() < deadline)
+      remote.poll(50ms);
+    ASSERT_TRUE(remote.children()[0].ready());
+  }
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (core_->run_id() != "" && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
+  ASSERT_EQ(core_->run_id(), "");
+}
+
+TEST_F(AgentProtocol, AnEndWithoutACompletedFetchKeepsTheRunFolder) {
+  launcher::RemoteHosts remote(launcher_end_, "run6", 2.0);
+  start(remote, {{"run", "station"}});
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (!(remote.children().size() == 1 && remote.children()[0].exit) && std::chrono::steady_clock::now() < deadline)
+    remote.poll(50ms);
+  ASSERT_TRUE(remote.children()[0].exit.has_value());
+  remote.end();  // no FETCH: nothing says the launcher has the files
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (core_->run_id() != "" && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(core_->run_id(), "");
+  EXPECT_TRUE(fs::exists(tmp_.path() / "agent" / "run6" / "run.csv"));
+}
+
+TEST_F(AgentProtocol, AFetchWhoseFilesCouldNotBeWrittenKeepsTheRunFolder) {
+  launcher::RemoteHosts remote(launcher_end_, "run7", 2.0);
+  start(remote, {{"run", "station"}});
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (!(remote.children().size() == 1 && remote.children()[0].exit) && std::chrono::steady_clock::now() < deadline)
+    remote.poll(50ms);
+  ASSERT_TRUE(remote.children()[0].exit.has_value());
+  // The launcher's run folder cannot be made (a file is in its way), as on a full or broken disk.
+  std::ofstream(tmp_.path() / "not_a_folder") << "x";
+  const auto fetched = remote.fetch(tmp_.path() / "not_a_folder" / "run", 10s);
+  ASSERT_EQ(fetched.count("hA"), 1u);
+  EXPECT_FALSE(fetched.at("hA").complete);
+  EXPECT_NE(fetched.at("hA").result.find("incomplete"), std::string::npos) << fetched.at("hA").result;
+  remote.end();
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (core_->run_id() != "" && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(core_->run_id(), "");
+  EXPECT_TRUE(fs::exists(tmp_.path() / "agent" / "run7" / "run.csv")) << "deleted although the launcher could not write it";
+  kill_agent();
+  EXPECT_NE(log_.str().find("the launcher did not confirm it has every file"), std::string::npos) << log_.str();
+}
+
+TEST_F(AgentProtocol, ARunKeptAfterALostLauncherIsFetchedLaterAndThenDeleted) {
+  lose_launcher("run8", {{"long", "controller"}});
+  const auto kept = tmp_.path() / "agent" / "run8";
+  ASSERT_TRUE(fs::exists(kept / "long.log"));
+  // A later launcher (teleop_launch --fetch) asks for the run by its id; the agent holds no run now.
+  launcher::RemoteHosts later(launcher_end_, "run8", 2.0);
+  later.adopt_kept_run("hA");
+  ASSERT_TRUE(later.connect({"hA"}, 5s).empty());
+  const auto run_dir = tmp_.path() / "launcher_run8";
+  const auto fetched = later.fetch(run_dir, 10s);
+  ASSERT_TRUE(fetched.at("hA").complete) << fetched.at("hA").result;
+  EXPECT_TRUE(fs::exists(run_dir / "long.log"));
+  EXPECT_TRUE(fs::exists(run_dir / "long.csv"));
+  EXPECT_TRUE(fs::exists(kept)) << "deleted before the launcher confirmed it has the files";
+  later.end();
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (fs::exists(kept) && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
+  EXPECT_FALSE(fs::exists(kept)) << "a kept folder stays after its files were fetched";
+  EXPECT_TRUE(later.errors().empty()) << later.errors().front();
+}
+
+TEST_F(AgentProtocol, AFetchOfARunTheAgentNeverHadIsAnError) {
+  launcher::RemoteHosts later(launcher_end_, "never", 2.0);
+  later.adopt_kept_run("hA");
+  ASSERT_TRUE(later.connect({"hA"}, 5s).empty());
+  const auto fetched = later.fetch(tmp_.path() / "launcher_never", 1s);
+  EXPECT_FALSE(fetched.at("hA").complete);
+  ASSERT_FALSE(later.errors().empty());
+  EXPECT_NE(later.errors().front().find("no run 'never' on this agent and no folder of it"), std::string::npos)
+      << later.errors().front();
+}
+
+TEST(AgentKeptRuns, FoldersNotFetchedWithinTheAgeLimitAreDeletedAndTheOthersListed) {
+  launcher::test::TempDir tmp;
+  const auto work = tmp.path() / "agent";
+  for (const char* run : {"old-run", "new-run"}) fs::create_directories(work / run / "scenario");
+  fs::create_directories(work / "not-a-run");  // no scenario/ in it: not the agent's
+  fs::last_write_time(work / "old-run", fs::file_time_type::clock::now() - std::chrono::hours(49));
+  fs::last_write_time(work / "not-a-run", fs::file_time_type::clock::now() - std::chrono::hours(49));
+  Queue in, out;
+  End end{out, in};
+  std::ostringstream log;
+  agent::AgentOptions o;
+  o.host = "hA";
+  o.work_dir = work;
+  o.unfetched_max_age_days = 2.0;
+  { agent::AgentCore core(o, end, log); }
+  EXPECT_FALSE(fs::exists(work / "old-run")) << log.str();
+  EXPECT_TRUE(fs::exists(work / "new-run")) << log.str();
+  EXPECT_TRUE(fs::exists(work / "not-a-run")) << "the agent deleted a folder that is not a run's";
+  EXPECT_NE(log.str().find("not fetched within 2 days"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("1 run folder(s) not fetched yet in " + work.string() + ": new-run"), std::string::npos)
+      << log.str();
+  o.unfetched_max_age_days = 0.0;  // the default: kept until fetched, whatever their age
+  fs::last_write_time(work / "new-run", fs::file_time_type::clock::now() - std::chrono::hours(24 * 365));
+  { agent::AgentCore core(o, end, log); }
+  EXPECT_TRUE(fs::exists(work / "new-run"));
 }
 
 TEST(FileParts, AFileSplitIntoPartsIsReassembledAndUnsafeNamesAreRefused) {

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
 
 #include <nlohmann/json.hpp>
 
@@ -85,6 +86,28 @@ TEST(LaunchCli, HelpAndBadOptions) {
   EXPECT_NE(help.output.find("--ready-timeout"), std::string::npos) << help.output;
   EXPECT_EQ(run_launch("x.yaml --domain 999").code, 2);
   EXPECT_EQ(run_launch("").code, 2);
+}
+
+// teleop_launch --fetch RUN_FOLDER (docs/hosts.md#files-that-did-not-come-back) on folders it cannot use or
+// that miss nothing; the fetch itself is in tests/integration/hosts_test.cpp.
+TEST(LaunchCli, FetchRefusesWhatIsNoRunFolderAndFetchesNothingWhenNothingIsMissing) {
+  TempDir tmp;
+  const auto summary = tmp.path() / "summary.json";
+  auto r = run_launch("--fetch " + tmp.path().string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find(summary.string() + ": cannot read it"), std::string::npos) << r.output;
+  std::ofstream(summary) << R"({"run": {"run_id": "x", "start_time_ns": 1}})";
+  r = run_launch("--fetch " + tmp.path().string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find(summary.string() + ": run.domain is missing"), std::string::npos) << r.output;
+  std::ofstream(summary) << "[1, 2";
+  EXPECT_EQ(run_launch("--fetch " + tmp.path().string()).code, 2);
+  std::ofstream(summary) << R"({"run": {"run_id": "x", "domain": 3, "start_time_ns": 1,
+                                       "hosts": {"h2": {"fetched": "3 files, 10 bytes"}}}})";
+  r = run_launch("--fetch " + tmp.path().string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("nothing to fetch"), std::string::npos) << r.output;
+  EXPECT_EQ(run_launch("x.yaml --fetch " + tmp.path().string()).code, 2) << "a scenario and --fetch at once";
 }
 
 TEST(LaunchCli, SchemaPrintsTheScenariosJsonSchema) {
