@@ -10,7 +10,7 @@ target_compile_definitions(teleop_agent_protocol PUBLIC TELEOP_IDL_SHA256="${TEL
 add_library(teleop_agent_dds STATIC dds_agent_transport.cpp)
 target_link_libraries(teleop_agent_dds PUBLIC teleop_agent_protocol teleop_dds)
 
-add_library(teleop_agent_core STATIC agent_core.cpp)
+add_library(teleop_agent_core STATIC agent_core.cpp launcher_watchdog.cpp)
 target_link_libraries(teleop_agent_core PUBLIC teleop_agent_protocol teleop_process nlohmann_json::nlohmann_json)
 
 add_executable(teleop_agent main.cpp)

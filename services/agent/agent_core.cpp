@@ -59,7 +59,7 @@ struct AgentCore::Run {
 };
 
 AgentCore::AgentCore(AgentOptions options, Transport& transport, std::ostream& log)
-    : opt_(std::move(options)), transport_(transport), log_(log) {
+    : opt_(std::move(options)), transport_(transport), log_(log), watchdog_(ms(opt_.launcher_timeout_s), kEndGrace) {
   expire_kept_runs();
 }
 
@@ -132,6 +132,7 @@ void AgentCore::handle(const Packet& p, int64_t received_ns) {
     return;
   }
   run_->last_launcher = Clock::now();
+  watchdog_.heard();
   switch (p.kind) {
     case Kind::sync: {
       Packet r;
@@ -174,6 +175,7 @@ void AgentCore::on_begin(const Packet& p) {
   std::filesystem::create_directories(opt_.work_dir / p.run_id);
   run_ = std::make_unique<Run>(p.run_id, opt_.work_dir / p.run_id);
   set_run_id(p.run_id);
+  watchdog_.arm();
   // The host's artificial clock error (tests on namespace hosts): this agent and its services
   // keep time on CLOCK_REALTIME + it, as on a host whose clock is wrong.
   set_run_clock_shift_ns(j.value("clock_offset_ns", int64_t{0}));
@@ -229,6 +231,7 @@ void AgentCore::on_spawn(const Packet& p) {
     r.service = spec.name;
     try {
       const auto& c = run_->sup.spawn(spec);
+      watchdog_.watch(c.pid);
       run_->exit_reported.push_back(false);
       r.kind = Kind::spawned;
       r.data = json{{"pid", static_cast<int>(c.pid)}}.dump();
@@ -298,6 +301,9 @@ void AgentCore::send_folder(const std::string& run_id, const std::filesystem::pa
 
 void AgentCore::supervise() {
   if (!run_) return;
+  // First: after a lost launcher the exits are the agent's own doing, reported by end_run.
+  if (Clock::now() - run_->last_launcher > ms(opt_.launcher_timeout_s) || watchdog_.fired())
+    return end_run("launcher lost: no heartbeat for " + seconds_text(ms(opt_.launcher_timeout_s)) + " s");
   auto& sup = run_->sup;
   sup.poll(milliseconds(0));
   if (run_->kill_at && Clock::now() >= *run_->kill_at && sup.alive_count() > 0) {
@@ -328,23 +334,27 @@ void AgentCore::supervise() {
     log_ << "teleop_agent[" << opt_.host << "]: " << c.name << " ended: " << c.exit->describe() << std::endl;
     send(std::move(e));
   }
-  if (Clock::now() - run_->last_launcher > ms(opt_.launcher_timeout_s))
-    end_run("launcher lost: no heartbeat for " + std::to_string(opt_.launcher_timeout_s) + " s");
 }
 
 void AgentCore::end_run(const std::string& why, bool launcher_has_files) {
   if (!run_) return;
   log_ << tag() << ": run " << run_->id << " ends: " << why << std::endl;
-  if (const auto alive = run_->sup.alive_count(); alive > 0) {
-    // When and how they stopped, for the bound of docs/hosts.md#failures.
-    const auto t0 = Clock::now();
-    run_->sup.terminate_all(kEndGrace);
-    log_ << tag() << ": stopped " << alive << " service(s) in " << seconds_text(Clock::now() - t0)
-         << " s (SIGTERM, SIGKILL after " << seconds_text(kEndGrace) << " s):";
-    for (const auto& c : run_->sup.children())
-      if (c.signalled_by_us && c.exit) log_ << " " << c.name << " " << c.exit->describe() << ";";
-    log_ << std::endl;
+  if (const auto silence = watchdog_.disarm())
+    log_ << tag() << ": its services had SIGTERM from the launcher watchdog after " << seconds_text(*silence)
+         << " s without the launcher" << std::endl;
+  // When and how they stopped, for the bound of docs/hosts.md#failures.
+  const auto t0 = Clock::now();
+  const bool any_alive = run_->sup.alive_count() > 0;
+  run_->sup.terminate_all(kEndGrace);
+  std::string ended;
+  for (std::size_t i = 0; i < run_->sup.children().size(); ++i) {
+    const auto& c = run_->sup.children()[i];
+    if (c.exit && i < run_->exit_reported.size() && !run_->exit_reported[i]) ended += " " + c.name + " " + c.exit->describe() + ";";
   }
+  if (!ended.empty())
+    log_ << tag() << ": its services ended"
+         << (any_alive ? " within " + seconds_text(Clock::now() - t0) + " s (SIGTERM, SIGKILL after " + seconds_text(kEndGrace) + " s)" : "")
+         << ":" << ended << std::endl;
   const bool fetched = run_->fetched && launcher_has_files;
   if (fetched && !opt_.keep_run_folders) {
     std::error_code ec;

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "agent_packet.hpp"
+#include "launcher_watchdog.hpp"
 #include "process/supervisor.hpp"
 
 namespace teleop::agent {
@@ -84,6 +85,8 @@ class AgentCore {
   Transport& transport_;
   std::ostream& log_;
   std::unique_ptr<Run> run_;
+  /// Stops the run's services on time even while this agent's loop is blocked in a send.
+  LauncherWatchdog watchdog_;
   /// Kept run folders (by run id) whose FETCH completed since: an END for them deletes them.
   std::vector<std::string> kept_fetched_;
   Clock::time_point next_hello_{};

@@ -379,7 +379,7 @@ TEST_F(NamespaceHosts, AHostCutForThreeSecondsIsFetchedWhenItComesBackDuringTheF
   expect_safe_stop_after(run_dir / "plant.csv", r.cut_ns);
   const auto agent_log = agents_.back()->log();
   const auto lost = agent_log.find("ends: launcher lost: no heartbeat for");
-  const auto stopped = agent_log.find("stopped 1 service(s) in ", lost);
+  const auto stopped = agent_log.find("its services ended", lost);
   ASSERT_NE(lost, std::string::npos) << agent_log;
   ASSERT_NE(stopped, std::string::npos) << agent_log;
   EXPECT_NE(agent_log.find("plant ", stopped), std::string::npos) << agent_log;

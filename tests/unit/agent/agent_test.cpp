@@ -49,10 +49,39 @@ class Queue {
   std::deque<Packet> q_;
 };
 
+/// Holds whoever passes while closed: a send that blocks, as on a host cut off (docs/hosts.md#failures).
+class Gate {
+ public:
+  void close() {
+    std::lock_guard lock(m_);
+    closed_ = true;
+  }
+  void open() {
+    {
+      std::lock_guard lock(m_);
+      closed_ = false;
+    }
+    cv_.notify_all();
+  }
+  void pass() {
+    std::unique_lock lock(m_);
+    cv_.wait(lock, [&] { return !closed_; });
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool closed_ = false;
+};
+
 class End final : public agent::Transport {
  public:
   End(Queue& out, Queue& in) : out_(out), in_(in) {}
-  void send(Packet p) override { out_.push(std::move(p)); }
+  void send(Packet p) override {
+    sends.pass();
+    out_.push(std::move(p));
+  }
+  Gate sends;
   std::vector<Packet> receive(int timeout_ms) override { return in_.pop_all(timeout_ms); }
 
  private:
@@ -216,7 +245,7 @@ TEST_F(AgentProtocol, AnAgentWhoseLauncherFallsSilentStopsTheRunsServices) {
   // It says why and when it stopped them, and where their files wait, in that order.
   const auto log = log_.str();
   const auto lost = log.find("ends: launcher lost: no heartbeat for");
-  const auto stopped = log.find("stopped 1 service(s) in ");
+  const auto stopped = log.find("its services ended");
   const auto kept = log.find("keeping the run folder " + (tmp_.path() / "agent" / "run4").string() +
                              ": no launcher fetched its files");
   ASSERT_NE(lost, std::string::npos) << log;
@@ -224,8 +253,35 @@ TEST_F(AgentProtocol, AnAgentWhoseLauncherFallsSilentStopsTheRunsServices) {
   ASSERT_NE(kept, std::string::npos) << log;
   EXPECT_LT(lost, stopped) << log;
   EXPECT_LT(stopped, kept) << log;
-  EXPECT_NE(log.find("long exit code 0;", stopped), std::string::npos) << log;  // it ends on SIGTERM
+  EXPECT_NE(log.find(" long exit code 0;", stopped), std::string::npos) << log;  // it ends on SIGTERM
   EXPECT_TRUE(fs::exists(tmp_.path() / "agent" / "run4" / "long.log")) << "a lost launcher's run lost its files";
+}
+
+TEST_F(AgentProtocol, TheServicesStopOnTimeWhileTheAgentsLoopIsBlockedInASend) {
+  {
+    launcher::RemoteHosts remote(launcher_end_, "run9", 2.0);
+    start(remote, {{"long", "controller"}});
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (!(remote.children().size() == 1 && remote.children()[0].ready()) &&
+           std::chrono::steady_clock::now() < deadline)
+      remote.poll(50ms);
+    ASSERT_TRUE(remote.children()[0].ready());
+    agent_end_.sends.close();  // the agent's next send (its HELLO) blocks
+  }  // and the launcher is gone
+  // The fake service writes its loop.json when SIGTERM ends it; the agent's loop is still blocked then.
+  const auto ended = tmp_.path() / "agent" / "run9" / "long.loop.json";
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (!fs::exists(ended) && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
+  EXPECT_TRUE(fs::exists(ended)) << "the service was not stopped while the agent's loop was blocked";
+  EXPECT_EQ(core_->run_id(), "run9") << "the agent's loop was not blocked";
+  agent_end_.sends.open();
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (core_->run_id() != "" && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(20ms);
+  kill_agent();
+  const auto log = log_.str();
+  const auto lost = log.find("ends: launcher lost");
+  ASSERT_NE(lost, std::string::npos) << log;
+  EXPECT_NE(log.find("its services had SIGTERM from the launcher watchdog after ", lost), std::string::npos) << log;
 }
 
 /// Starts `services` as run `run_id`, lets them run a moment and loses the launcher (no more heartbeats);
