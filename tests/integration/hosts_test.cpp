@@ -49,6 +49,18 @@ std::vector<int> pids_in(const std::string& host) {
   return pids;
 }
 
+/// pids_in(`host`) without the zombies (ended, not yet reaped by their parent).
+std::vector<int> running_in(const std::string& host) {
+  std::vector<int> running;
+  for (const int pid : pids_in(host)) {
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+    const auto paren = text.rfind(')');  // "pid (name) state ..."
+    if (paren != std::string::npos && paren + 2 < text.size() && text[paren + 2] != 'Z') running.push_back(pid);
+  }
+  return running;
+}
+
 /// Cuts namespace host `host` off the bridge (the bridge end of its link down) or, `up`, restores it.
 void set_link(const std::string& host, bool up) {
   const auto r = run_command("ip link set " + kPrefix + "-" + host + "-br " + (up ? "up" : "down"));
@@ -278,7 +290,7 @@ CutRun run_with_h3_cut(const fs::path& scenario, const fs::path& run_dir, const 
   r.cut_ns = realtime_ns();
   set_link("h3", false);
   // Until only its agent is left on h3 (docs/hosts.md#failures: the isolated services' bound).
-  while (std::chrono::steady_clock::now() - cut < 10s && pids_in("h3") != std::vector<int>{agent_pid})
+  while (std::chrono::steady_clock::now() - cut < 10s && running_in("h3") != std::vector<int>{agent_pid})
     std::this_thread::sleep_for(10ms);
   r.isolated_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - cut).count();
   if (restore_after.count() > 0) {
