@@ -231,7 +231,7 @@ void AgentCore::on_spawn(const Packet& p) {
     r.service = spec.name;
     try {
       const auto& c = run_->sup.spawn(spec);
-      watchdog_.watch(c.pid);
+      watchdog_.watch(c.pid, run_->dir / (spec.name + ".loop.json"));  // service_main.cpp's finish writes it last
       run_->exit_reported.push_back(false);
       r.kind = Kind::spawned;
       r.data = json{{"pid", static_cast<int>(c.pid)}}.dump();
@@ -339,13 +339,14 @@ void AgentCore::supervise() {
 void AgentCore::end_run(const std::string& why, bool launcher_has_files) {
   if (!run_) return;
   log_ << tag() << ": run " << run_->id << " ends: " << why << std::endl;
-  if (const auto silence = watchdog_.disarm())
-    log_ << tag() << ": its services had SIGTERM from the launcher watchdog after " << seconds_text(*silence)
-         << " s without the launcher" << std::endl;
-  // When and how they stopped, for the bound of docs/hosts.md#failures.
+  // When and how they stopped, for the bound of docs/hosts.md#failures. The watchdog stays armed
+  // meanwhile: it kills a service that has written its files rather than wait for its DDS teardown.
   const auto t0 = Clock::now();
   const bool any_alive = run_->sup.alive_count() > 0;
   run_->sup.terminate_all(kEndGrace);
+  if (const auto silence = watchdog_.disarm())
+    log_ << tag() << ": its services had SIGTERM from the launcher watchdog after " << seconds_text(*silence)
+         << " s without the launcher, SIGKILL once they had written their files" << std::endl;
   std::string ended;
   for (std::size_t i = 0; i < run_->sup.children().size(); ++i) {
     const auto& c = run_->sup.children()[i];

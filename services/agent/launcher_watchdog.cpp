@@ -33,7 +33,6 @@ void LauncherWatchdog::arm() {
   armed_ = true;
   last_heard_ = Clock::now();
   fired_at_.reset();
-  killed_ = false;
 }
 
 void LauncherWatchdog::heard() {
@@ -41,18 +40,18 @@ void LauncherWatchdog::heard() {
   last_heard_ = Clock::now();
 }
 
-void LauncherWatchdog::watch(pid_t pid) {
+void LauncherWatchdog::watch(pid_t pid, std::filesystem::path last_file) {
   const int fd = pidfd_open(pid);
   if (fd < 0) return;  // already gone, or a kernel without pidfds: the agent's loop still stops it
   std::lock_guard lock(m_);
-  pidfds_.push_back(fd);
+  services_.push_back({fd, std::move(last_file), false});
 }
 
 std::optional<LauncherWatchdog::Clock::duration> LauncherWatchdog::disarm() {
   std::lock_guard lock(m_);
   armed_ = false;
-  for (const int fd : pidfds_) ::close(fd);
-  pidfds_.clear();
+  for (const auto& s : services_) ::close(s.pidfd);
+  services_.clear();
   if (!fired_at_) return std::nullopt;
   return fired_silence_;
 }
@@ -63,7 +62,23 @@ bool LauncherWatchdog::fired() {
 }
 
 void LauncherWatchdog::signal_all(int sig) {
-  for (const int fd : pidfds_) pidfd_send_signal(fd, sig);  // ESRCH for one that has ended
+  for (auto& s : services_) {
+    if (s.killed) continue;
+    pidfd_send_signal(s.pidfd, sig);  // ESRCH for one that has ended
+    s.killed = sig == SIGKILL;
+  }
+}
+
+void LauncherWatchdog::kill_finished() {
+  for (auto& s : services_) {
+    std::error_code ec;
+    const auto written = std::filesystem::last_write_time(s.last_file, ec);
+    // File times are coarse (the kernel's tick, a few ms behind): a file stamped up to a second before
+    // the SIGTERM was written for it, or at the service's own end just before, either way its last.
+    if (s.killed || ec || written < fired_file_time_ - std::chrono::seconds(1)) continue;
+    pidfd_send_signal(s.pidfd, SIGKILL);
+    s.killed = true;
+  }
 }
 
 void LauncherWatchdog::loop() {
@@ -73,12 +88,14 @@ void LauncherWatchdog::loop() {
     if (!armed_ || quit_) continue;
     const auto now = Clock::now();
     if (!fired_at_ && now - last_heard_ > timeout_) {
+      fired_file_time_ = std::filesystem::file_time_type::clock::now();
       signal_all(SIGTERM);
       fired_at_ = now;
       fired_silence_ = now - last_heard_;
-    } else if (fired_at_ && !killed_ && now - *fired_at_ > grace_) {
+    } else if (fired_at_ && now - *fired_at_ > grace_) {
       signal_all(SIGKILL);
-      killed_ = true;
+    } else if (fired_at_) {
+      kill_finished();
     }
   }
 }

@@ -5,10 +5,13 @@
 /// queued for the unreachable peers' address resolution (ARP), freed only when it fails (3 x 1 s).
 /// Measured on namespace hosts, that made the services stop 3.1-3.5 s after a cut instead of 2 s.
 /// This thread does not send, so it keeps the bound: SIGTERM to every service of the run once the
-/// launcher has been silent for `timeout`, SIGKILL `grace` later to any that is left.
+/// launcher has been silent for `timeout`; SIGKILL to a service as soon as it has written its last
+/// file (after that, on a cut-off host, its DDS teardown blocks the same way), and `grace` after the
+/// SIGTERM to any that is left.
 #include <sys/types.h>
 
 #include <chrono>
+#include <filesystem>
 #include <condition_variable>
 #include <mutex>
 #include <optional>
@@ -30,7 +33,8 @@ class LauncherWatchdog {
   /// A packet of the launcher arrived.
   void heard();
   /// A service of the run: signalled through a pidfd, so that a pid reused after its exit never is.
-  void watch(pid_t pid);
+  /// `last_file`: what it writes last when it stops (its loop.json, written just before DONE).
+  void watch(pid_t pid, std::filesystem::path last_file);
   /// Whether SIGTERM went out during this run: the run is over, whatever arrives later.
   [[nodiscard]] bool fired();
   /// The run ends: its services are forgotten. Returns the launcher's silence at which this watchdog
@@ -40,6 +44,8 @@ class LauncherWatchdog {
  private:
   void loop();
   void signal_all(int sig);
+  /// SIGKILL to the services whose last file is written since the SIGTERM.
+  void kill_finished();
 
   const Clock::duration timeout_, grace_;
   std::mutex m_;
@@ -49,8 +55,13 @@ class LauncherWatchdog {
   Clock::time_point last_heard_{};
   std::optional<Clock::time_point> fired_at_;  ///< when SIGTERM went out
   Clock::duration fired_silence_{};             ///< the launcher's silence then
-  bool killed_ = false;                         ///< SIGKILL went out too
-  std::vector<int> pidfds_;
+  struct Service {
+    int pidfd = -1;
+    std::filesystem::path last_file;
+    bool killed = false;
+  };
+  std::vector<Service> services_;
+  std::filesystem::file_time_type fired_file_time_{};  ///< fired_at_ on the file system's clock
   std::thread thread_;  // last: starts once the rest is set up
 };
 
