@@ -119,6 +119,29 @@ class AgentProtocol : public ::testing::Test {
   }
   void TearDown() override { kill_agent(); }
   void lose_launcher(const std::string& run_id, const std::vector<launcher::RemoteService>& services);
+  /// Polls `remote` until its one child has exited (up to 10 s); returns whether it has.
+  static bool await_exit(launcher::RemoteHosts& remote) {
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (!(remote.children().size() == 1 && remote.children()[0].exit) && std::chrono::steady_clock::now() < deadline)
+      remote.poll(50ms);
+    return remote.children().size() == 1 && remote.children()[0].exit;
+  }
+  /// Waits until the agent holds no run (up to 5 s); returns whether it holds none.
+  bool await_run_ended() {
+    const auto until = std::chrono::steady_clock::now() + 5s;
+    while (core_->run_id() != "" && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
+    return core_->run_id().empty();
+  }
+  /// Polls `remote` until its `services` children are all READY (up to 5 s); returns whether they are.
+  static bool await_ready(launcher::RemoteHosts& remote, std::size_t services) {
+    auto ready = [&] {
+      return remote.children().size() == services &&
+             std::all_of(remote.children().begin(), remote.children().end(), [](const auto& c) { return c.ready(); });
+    };
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (!ready() && std::chrono::steady_clock::now() < deadline) remote.poll(50ms);
+    return ready();
+  }
   /// Stops the agent's loop as a SIGKILL would stop its process: no goodbye.
   void kill_agent() {
     agent_stop_ = true;
@@ -197,10 +220,7 @@ TEST_F(AgentProtocol, ServicesRunReportTheirEndAndTheirFilesComeBack) {
 TEST_F(AgentProtocol, StopEndsLongServicesOnTheAgentsHost) {
   launcher::RemoteHosts remote(launcher_end_, "run2", 2.0);
   start(remote, {{"long", "controller"}});
-  const auto deadline = std::chrono::steady_clock::now() + 5s;
-  while (!(remote.children().size() == 1 && remote.children()[0].ready()) && std::chrono::steady_clock::now() < deadline)
-    remote.poll(50ms);
-  ASSERT_TRUE(remote.children()[0].ready());
+  ASSERT_TRUE(await_ready(remote, 1));
   const int pid = read_pid(tmp_.path() / "agent" / "run2" / "long.pid");
   ASSERT_GT(pid, 0);
   remote.stop(1000ms);
@@ -229,11 +249,7 @@ TEST_F(AgentProtocol, AnAgentWhoseLauncherFallsSilentStopsTheRunsServices) {
   {
     launcher::RemoteHosts remote(launcher_end_, "run4", 2.0);
     start(remote, {{"long", "controller"}});
-    const auto deadline = std::chrono::steady_clock::now() + 5s;
-    while (!(remote.children().size() == 1 && remote.children()[0].ready()) &&
-           std::chrono::steady_clock::now() < deadline)
-      remote.poll(50ms);
-    ASSERT_TRUE(remote.children()[0].ready());
+    ASSERT_TRUE(await_ready(remote, 1));
     pid = read_pid(tmp_.path() / "agent" / "run4" / "long.pid");
     ASSERT_GT(pid, 0);
   }  // the launcher is gone: no more heartbeats
@@ -261,11 +277,7 @@ TEST_F(AgentProtocol, TheServicesStopOnTimeWhileTheAgentsLoopIsBlockedInASend) {
   {
     launcher::RemoteHosts remote(launcher_end_, "run9", 2.0);
     start(remote, {{"long", "controller"}});
-    const auto deadline = std::chrono::steady_clock::now() + 5s;
-    while (!(remote.children().size() == 1 && remote.children()[0].ready()) &&
-           std::chrono::steady_clock::now() < deadline)
-      remote.poll(50ms);
-    ASSERT_TRUE(remote.children()[0].ready());
+    ASSERT_TRUE(await_ready(remote, 1));
     agent_end_.sends.close();  // the agent's next send (its HELLO) blocks
   }  // and the launcher is gone
   // The fake service writes its loop.json when SIGTERM ends it; the agent's loop is still blocked then.
@@ -290,11 +302,7 @@ void AgentProtocol::lose_launcher(const std::string& run_id, const std::vector<l
   {
     launcher::RemoteHosts remote(launcher_end_, run_id, 2.0);
     start(remote, services);
-    const auto deadline = std::chrono::steady_clock::now() + 5s;
-    while (!(remote.children().size() == services.size() && remote.children()[0].ready()) &&
-           std::chrono::steady_clock::now() < deadline)
-      remote.poll(50ms);
-    ASSERT_TRUE(remote.children()[0].ready());
+    ASSERT_TRUE(await_ready(remote, services.size()));
   }
   const auto deadline = std::chrono::steady_clock::now() + 5s;
   while (core_->run_id() != "" && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
@@ -304,24 +312,16 @@ void AgentProtocol::lose_launcher(const std::string& run_id, const std::vector<l
 TEST_F(AgentProtocol, AnEndWithoutACompletedFetchKeepsTheRunFolder) {
   launcher::RemoteHosts remote(launcher_end_, "run6", 2.0);
   start(remote, {{"run", "station"}});
-  const auto deadline = std::chrono::steady_clock::now() + 10s;
-  while (!(remote.children().size() == 1 && remote.children()[0].exit) && std::chrono::steady_clock::now() < deadline)
-    remote.poll(50ms);
-  ASSERT_TRUE(remote.children()[0].exit.has_value());
+  ASSERT_TRUE(await_exit(remote));
   remote.end();  // no FETCH: nothing says the launcher has the files
-  const auto until = std::chrono::steady_clock::now() + 5s;
-  while (core_->run_id() != "" && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
-  ASSERT_EQ(core_->run_id(), "");
+  ASSERT_TRUE(await_run_ended());
   EXPECT_TRUE(fs::exists(tmp_.path() / "agent" / "run6" / "run.csv"));
 }
 
 TEST_F(AgentProtocol, AFetchWhoseFilesCouldNotBeWrittenKeepsTheRunFolder) {
   launcher::RemoteHosts remote(launcher_end_, "run7", 2.0);
   start(remote, {{"run", "station"}});
-  const auto deadline = std::chrono::steady_clock::now() + 10s;
-  while (!(remote.children().size() == 1 && remote.children()[0].exit) && std::chrono::steady_clock::now() < deadline)
-    remote.poll(50ms);
-  ASSERT_TRUE(remote.children()[0].exit.has_value());
+  ASSERT_TRUE(await_exit(remote));
   // The launcher's run folder cannot be made (a file is in its way), as on a full or broken disk.
   std::ofstream(tmp_.path() / "not_a_folder") << "x";
   const auto fetched = remote.fetch(tmp_.path() / "not_a_folder" / "run", 10s);
@@ -329,9 +329,7 @@ TEST_F(AgentProtocol, AFetchWhoseFilesCouldNotBeWrittenKeepsTheRunFolder) {
   EXPECT_FALSE(fetched.at("hA").complete);
   EXPECT_NE(fetched.at("hA").result.find("incomplete"), std::string::npos) << fetched.at("hA").result;
   remote.end();
-  const auto until = std::chrono::steady_clock::now() + 5s;
-  while (core_->run_id() != "" && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
-  ASSERT_EQ(core_->run_id(), "");
+  ASSERT_TRUE(await_run_ended());
   EXPECT_TRUE(fs::exists(tmp_.path() / "agent" / "run7" / "run.csv")) << "deleted although the launcher could not write it";
   kill_agent();
   EXPECT_NE(log_.str().find("the launcher did not confirm it has every file"), std::string::npos) << log_.str();
