@@ -55,6 +55,11 @@ int main(int argc, char** argv) {
   app.add_option("--agent-timeout", opt.agent_timeout_s, "seconds of silence after which a host's agent is lost")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--lost-host-wait", opt.lost_host_wait_s,
+                 "seconds the fetch step waits for a lost host to come back, to fetch its files with the run "
+                 "(else they wait on that host for --fetch; docs/hosts.md)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--no-clock-sync", [&](std::int64_t) { opt.clock_sync = false; },
                "measure the remote hosts' clock offsets but do not correct them (to see what they do)");
   app.add_option("--cyclone-config", cyclone_for,
