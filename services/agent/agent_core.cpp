@@ -3,6 +3,8 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <mutex>
 #include <ostream>
 
@@ -21,6 +23,21 @@ using std::chrono::milliseconds;
 
 milliseconds ms(double seconds) { return milliseconds(static_cast<long long>(seconds * 1000.0)); }
 
+/// SIGTERM to SIGKILL when the agent itself ends a run (END, a lost launcher, its own exit).
+constexpr milliseconds kEndGrace{1000};
+
+std::string seconds_text(std::chrono::steady_clock::duration d) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", std::chrono::duration<double>(d).count());
+  return buf;
+}
+
+bool launcher_has_files(const Packet& end) {
+  if (end.data.empty()) return false;  // a launcher from before the keep rule: keep
+  const auto j = json::parse(end.data);
+  return j.value(kEndFilesReceived, false);
+}
+
 bool is_protocol_line(const std::string& line) {
   return line.rfind("READY", 0) == 0 || line.rfind("DONE", 0) == 0;
 }
@@ -35,6 +52,7 @@ struct AgentCore::Run {
   std::vector<bool> exit_reported;
   Clock::time_point last_launcher;
   std::optional<Clock::time_point> kill_at;  ///< STOP: SIGKILL whoever is left at this time
+  bool fetched = false;                      ///< a FETCH of its folder completed (FETCHED sent)
   /// Above the run's FIFO services while the run lasts, as the launcher asks in SPAWN (realtime_priority.hpp).
   std::optional<process::ScopedRealtimePriority> priority;
   Run(std::string run_id, std::filesystem::path folder)
@@ -42,7 +60,9 @@ struct AgentCore::Run {
 };
 
 AgentCore::AgentCore(AgentOptions options, Transport& transport, std::ostream& log)
-    : opt_(std::move(options)), transport_(transport), log_(log) {}
+    : opt_(std::move(options)), transport_(transport), log_(log), watchdog_(ms(opt_.launcher_timeout_s), kEndGrace) {
+  expire_kept_runs();
+}
 
 AgentCore::~AgentCore() { shutdown(milliseconds(1000)); }
 
@@ -107,11 +127,13 @@ void AgentCore::step(int timeout_ms) {
 void AgentCore::handle(const Packet& p, int64_t received_ns) {
   if (p.kind == Kind::begin) return on_begin(p);
   if (!run_ || p.run_id != run_->id) {
-    // A command for a run this agent does not hold (an old one, or another launcher's).
-    if (p.kind != Kind::heartbeat && p.kind != Kind::end) error(p, "no run '" + p.run_id + "' on this agent");
+    // A command for a run this agent does not hold: a kept one's FETCH or END, an old one, another launcher's.
+    if (p.kind == Kind::fetch || p.kind == Kind::end) return on_kept_run(p);
+    if (p.kind != Kind::heartbeat) error(p, "no run '" + p.run_id + "' on this agent");
     return;
   }
   run_->last_launcher = Clock::now();
+  watchdog_.heard();
   switch (p.kind) {
     case Kind::sync: {
       Packet r;
@@ -138,7 +160,7 @@ void AgentCore::handle(const Packet& p, int64_t received_ns) {
     case Kind::fetch:
       return on_fetch(p);
     case Kind::end:
-      return end_run("the launcher ended the run");
+      return end_run("the launcher ended the run", launcher_has_files(p));
     default:
       error(p, "not a command");
   }
@@ -154,6 +176,7 @@ void AgentCore::on_begin(const Packet& p) {
   std::filesystem::create_directories(opt_.work_dir / p.run_id);
   run_ = std::make_unique<Run>(p.run_id, opt_.work_dir / p.run_id);
   set_run_id(p.run_id);
+  watchdog_.arm();
   // The host's artificial clock error (tests on namespace hosts): this agent and its services
   // keep time on CLOCK_REALTIME + it, as on a host whose clock is wrong.
   set_run_clock_shift_ns(j.value("clock_offset_ns", int64_t{0}));
@@ -168,6 +191,7 @@ void AgentCore::on_begin(const Packet& p) {
   log_ << "teleop_agent[" << opt_.host << "]: run " << p.run_id << " in " << run_->dir.string() << std::endl;
   Packet ok;
   ok.kind = Kind::begin;
+  ok.data = json{{kBeginRunFolder, std::filesystem::absolute(run_->dir).string()}}.dump();
   send(std::move(ok));
 }
 
@@ -209,6 +233,7 @@ void AgentCore::on_spawn(const Packet& p) {
     r.service = spec.name;
     try {
       const auto& c = run_->sup.spawn(spec);
+      watchdog_.watch(c.pid, run_->dir / (spec.name + ".loop.json"));  // service_main.cpp's finish writes it last
       run_->exit_reported.push_back(false);
       r.kind = Kind::spawned;
       r.data = json{{"pid", static_cast<int>(c.pid)}}.dump();
@@ -222,13 +247,47 @@ void AgentCore::on_spawn(const Packet& p) {
 }
 
 void AgentCore::on_fetch(const Packet& p) {
+  if (const auto alive = run_->sup.alive_count(); alive > 0) {
+    // The launcher gave this host up (a cut longer than its agent timeout) and is back before this
+    // agent gave the launcher up: the run is over, so the services stop first and their files are final.
+    log_ << tag() << ": FETCH while " << alive << " service(s) still run: stopping them first" << std::endl;
+    run_->sup.terminate_all(kEndGrace);
+    supervise();  // their EXITED reports
+    if (!run_) return;
+  }
+  send_folder(p.run_id, run_->dir);
+  run_->fetched = true;
+}
+
+void AgentCore::on_kept_run(const Packet& p) {
+  const bool name_ok = is_safe_relative_name(p.run_id) && p.run_id.find('/') == std::string::npos;
+  const auto dir = opt_.work_dir / p.run_id;
+  std::error_code ec;
+  const bool kept = name_ok && std::filesystem::is_directory(dir, ec);
+  const auto fetched = std::find(kept_fetched_.begin(), kept_fetched_.end(), p.run_id);
+  if (p.kind == Kind::fetch) {
+    if (!kept) throw std::runtime_error("no run '" + p.run_id + "' on this agent and no folder of it in " + opt_.work_dir.string());
+    log_ << tag() << ": sending the kept files of run " << p.run_id << " from " << dir.string() << std::endl;
+    send_folder(p.run_id, dir);
+    if (fetched == kept_fetched_.end()) kept_fetched_.push_back(p.run_id);
+    return;
+  }
+  // END: the folder goes only after a FETCH of it completed and the launcher confirms it has the files.
+  if (fetched == kept_fetched_.end()) return;
+  kept_fetched_.erase(fetched);
+  if (!kept || opt_.keep_run_folders || !launcher_has_files(p)) return;
+  std::filesystem::remove_all(dir, ec);
+  log_ << tag() << ": deleted the kept run folder " << dir.string() << ": its launcher has its files" << std::endl;
+}
+
+void AgentCore::send_folder(const std::string& run_id, const std::filesystem::path& dir) {
   std::size_t files = 0, bytes = 0;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(run_->dir)) {
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
     if (!entry.is_regular_file()) continue;
-    const auto rel = entry.path().lexically_relative(run_->dir).generic_string();
+    const auto rel = entry.path().lexically_relative(dir).generic_string();
     if (rel.rfind("scenario/", 0) == 0) continue;  // the launcher sent those
     Packet header;
-    header.run_id = p.run_id;
+    header.run_id = run_id;
     for (auto& part : file_packets(entry.path(), rel, header)) {
       bytes += part.data.size();
       send(std::move(part));
@@ -237,12 +296,16 @@ void AgentCore::on_fetch(const Packet& p) {
   }
   Packet done;
   done.kind = Kind::fetched;
+  done.run_id = run_id;
   done.data = json{{"files", files}, {"bytes", bytes}}.dump();
   send(std::move(done));
 }
 
 void AgentCore::supervise() {
   if (!run_) return;
+  // First: after a lost launcher the exits are the agent's own doing, reported by end_run.
+  if (Clock::now() - run_->last_launcher > ms(opt_.launcher_timeout_s) || watchdog_.fired())
+    return end_run("launcher lost: no heartbeat for " + seconds_text(ms(opt_.launcher_timeout_s)) + " s");
   auto& sup = run_->sup;
   sup.poll(milliseconds(0));
   if (run_->kill_at && Clock::now() >= *run_->kill_at && sup.alive_count() > 0) {
@@ -273,21 +336,66 @@ void AgentCore::supervise() {
     log_ << "teleop_agent[" << opt_.host << "]: " << c.name << " ended: " << c.exit->describe() << std::endl;
     send(std::move(e));
   }
-  if (Clock::now() - run_->last_launcher > ms(opt_.launcher_timeout_s))
-    end_run("launcher lost: no heartbeat for " + std::to_string(opt_.launcher_timeout_s) + " s");
 }
 
-void AgentCore::end_run(const std::string& why) {
+void AgentCore::end_run(const std::string& why, bool launcher_has_files) {
   if (!run_) return;
-  log_ << "teleop_agent[" << opt_.host << "]: run " << run_->id << " ends: " << why << std::endl;
-  run_->sup.terminate_all(milliseconds(1000));
-  if (!opt_.keep_run_folders) {
+  log_ << tag() << ": run " << run_->id << " ends: " << why << std::endl;
+  // When and how they stopped, for the bound of docs/hosts.md#failures. The watchdog stays armed
+  // meanwhile: it kills a service that has written its files rather than wait for its DDS teardown.
+  const auto t0 = Clock::now();
+  const bool any_alive = run_->sup.alive_count() > 0;
+  run_->sup.terminate_all(kEndGrace);
+  if (const auto silence = watchdog_.disarm())
+    log_ << tag() << ": its services had SIGTERM from the launcher watchdog after " << seconds_text(*silence)
+         << " s without the launcher, SIGKILL once they had written their files" << std::endl;
+  std::string ended;
+  for (std::size_t i = 0; i < run_->sup.children().size(); ++i) {
+    const auto& c = run_->sup.children()[i];
+    if (c.exit && i < run_->exit_reported.size() && !run_->exit_reported[i]) ended += " " + c.name + " " + c.exit->describe() + ";";
+  }
+  if (!ended.empty())
+    log_ << tag() << ": its services ended"
+         << (any_alive ? " within " + seconds_text(Clock::now() - t0) + " s (SIGTERM, SIGKILL after " + seconds_text(kEndGrace) + " s)" : "")
+         << ":" << ended << std::endl;
+  const bool fetched = run_->fetched && launcher_has_files;
+  if (fetched && !opt_.keep_run_folders) {
     std::error_code ec;
     std::filesystem::remove_all(run_->dir, ec);
+  } else if (!fetched) {
+    log_ << tag() << ": keeping the run folder " << run_->dir.string() << ": "
+         << (run_->fetched ? "the launcher did not confirm it has every file" : "no launcher fetched its files")
+         << "; `teleop_launch --fetch <the launcher's run folder>` fetches them, then it is deleted (docs/hosts.md)"
+         << std::endl;
   }
   run_.reset();
   set_run_id("");
   set_run_clock_shift_ns(0);
+  if (!fetched) expire_kept_runs();
+}
+
+void AgentCore::expire_kept_runs() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::vector<std::string> kept;
+  const auto max_age = std::chrono::duration<double>(opt_.unfetched_max_age_days * 86400.0);
+  for (const auto& e : fs::directory_iterator(opt_.work_dir, ec)) {
+    std::error_code entry_ec;
+    // A run folder has the launcher's scenario/ in it; nothing else in the work folder is touched.
+    if (!fs::is_directory(e.path() / "scenario", entry_ec) || (run_ && e.path() == run_->dir)) continue;
+    const auto age = fs::file_time_type::clock::now() - e.last_write_time(entry_ec);
+    if (opt_.unfetched_max_age_days > 0 && !entry_ec && age > max_age) {
+      fs::remove_all(e.path(), entry_ec);
+      log_ << tag() << ": deleted " << e.path().string() << ": not fetched within " << opt_.unfetched_max_age_days
+           << " days (--unfetched-max-age)" << std::endl;
+      continue;
+    }
+    kept.push_back(e.path().filename().string());
+  }
+  if (kept.empty()) return;
+  log_ << tag() << ": " << kept.size() << " run folder(s) not fetched yet in " << opt_.work_dir.string() << ":";
+  for (const auto& k : kept) log_ << " " << k;
+  log_ << std::endl;
 }
 
 void AgentCore::shutdown(std::chrono::milliseconds grace) {

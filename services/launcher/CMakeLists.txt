@@ -5,6 +5,7 @@ add_library(teleop_launcher_core STATIC
   launcher.cpp
   fleet.cpp
   remote_hosts.cpp
+  fetch_run.cpp
   security.cpp
   startup_checks.cpp
 )
