@@ -141,6 +141,7 @@ class ImpairedReader {
       SampleMeta m = item.meta;
       m.take_time_ns = now_ns;
       m.available_time_ns = release_ns;
+      m.injected_delay_ns = release_ns - m.source_timestamp_ns;
       meter_->record(now_ns - m.source_timestamp_ns);
       fn(std::as_const(item.sample), std::as_const(m));
     });

@@ -152,6 +152,10 @@ constexpr FieldSpec kLoopFields[] = {
     {loop::run_clock_shift_ms, "all", "ms",
      "its run clock minus CLOCK_REALTIME: the host's artificial clock error minus its measured offset to "
      "the launcher's host (docs/hosts.md#clocks); only in a scenario with hosts"},
+    {loop::clock_uncertainty_ms, "all", "ms",
+     "how far two hosts' run clocks may disagree after the launcher's correction (--clock-uncertainty): "
+     "widens the age limits of received samples (docs/topics.md#stale-inputs); 0 in lockstep; only in a "
+     "scenario with hosts"},
     {"ticks_by_status.ok", "all", "count", "ticks whose node returned OK (common/runtime/lifecycle.hpp)"},
     {"ticks_by_status.error", "all", "count", "ticks whose node returned ERROR (counted, the run goes on)"},
     {"ticks_by_status.deactivate", "all", "count", "1 if the node ended the run with a DEACTIVATE tick, else 0"},
@@ -173,8 +177,9 @@ constexpr FieldSpec kLoopFields[] = {
     {"links.<topic>.preserve_order", "plant, controller", "bool", "impaired links: samples released in order"},
     {"links.<topic>.measured_delay_ms", "plant, controller", "ms",
      "release time minus DDS source time stamp: samples (count), mean, p50, p99, max, min"},
-    {"rejected_by_reason.<topic>", "plant", "count",
-     "rejected commands by reason: wrong_robot, joint_count, non_finite, out_of_range"},
+    {"rejected_by_reason.<topic>", "plant, controller", "count",
+     "rejected samples by reason: wrong_robot, joint_count, non_finite, out_of_range, too_old (older by "
+     "the writer's stamp than the input's limit: docs/topics.md#stale-inputs)"},
     {loop::safe_stop_entries, "plant", "count", "times the plant entered its safe stop"},
     {"replayed_periods", "plant", "count", "periods integrated after a late tick"},
     {"saturated_steps", "plant", "count", "steps whose command was saturated to the model's limits"},

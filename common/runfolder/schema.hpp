@@ -122,6 +122,7 @@ inline constexpr const char* duration_s = "duration_s";
 inline constexpr const char* clock_offset_s = "clock_offset_s";
 inline constexpr const char* host = "host";
 inline constexpr const char* run_clock_shift_ms = "run_clock_shift_ms";
+inline constexpr const char* clock_uncertainty_ms = "clock_uncertainty_ms";
 inline constexpr const char* time_mode = "time_mode";
 inline constexpr const char* paced = "paced";
 inline constexpr const char* wall_time_s = "wall_time_s";

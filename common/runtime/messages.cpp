@@ -22,6 +22,7 @@ const char* to_string(Rejection r) {
     case Rejection::joint_count: return "joint_count";
     case Rejection::non_finite: return "non_finite";
     case Rejection::out_of_range: return "out_of_range";
+    case Rejection::too_old: return "too_old";
   }
   return "?";
 }
@@ -33,6 +34,7 @@ void RejectionCounters::count(Rejection r) {
     case Rejection::joint_count: ++joint_count; break;
     case Rejection::non_finite: ++non_finite; break;
     case Rejection::out_of_range: ++out_of_range; break;
+    case Rejection::too_old: ++too_old; break;
   }
 }
 

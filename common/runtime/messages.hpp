@@ -15,8 +15,9 @@
 
 namespace teleop::runtime {
 
-/// Why a received sample was rejected.
-enum class Rejection { none, wrong_robot, joint_count, non_finite, out_of_range };
+/// Why a received sample was rejected. `too_old`: older than its input's limit by its writer's stamp
+/// (check_age).
+enum class Rejection { none, wrong_robot, joint_count, non_finite, out_of_range, too_old };
 
 const char* to_string(Rejection r);
 
@@ -27,9 +28,35 @@ struct RejectionCounters {
   int64_t joint_count = 0;
   int64_t non_finite = 0;
   int64_t out_of_range = 0;
+  int64_t too_old = 0;
   /// Counts one check result.
   void count(Rejection r);
-  int64_t rejected() const { return wrong_robot + joint_count + non_finite + out_of_range; }
+  int64_t rejected() const { return wrong_robot + joint_count + non_finite + out_of_range + too_old; }
+};
+
+/// When a received sample was sent, as its reader sees it, on the run clock (core/run_clock.hpp;
+/// in lockstep, simulated time). The default (both 0) is a sample of age 0.
+struct SampleTime {
+  int64_t now_ns = 0;   ///< the reader's tick time [ns]
+  /// The writer's source time stamp plus the delay the framework injected on the link for this
+  /// sample (dds::SampleMeta::injected_delay_ns) [ns]: when a perfect network would have delivered it.
+  int64_t sent_ns = 0;
+  /// now_ns - sent_ns [s]: the time the sample spent beyond what the scenario's `latency:` injects.
+  [[nodiscard]] double age_s() const { return static_cast<double>(now_ns - sent_ns) * 1e-9; }
+};
+
+/// The age limit of one input (docs/topics.md, "Stale inputs").
+struct AgeLimit {
+  double max_age_s = 0;            ///< the input's limit [s], > 0
+  /// How far the writer's and the reader's run clocks may disagree [s], >= 0: the limit is widened
+  /// by it (0 on one host and in lockstep).
+  double clock_uncertainty_s = 0;
+  /// max_age_s + clock_uncertainty_s in whole ns (ages are compared in ns: exact in lockstep).
+  [[nodiscard]] int64_t limit_ns() const { return std::llround((max_age_s + clock_uncertainty_s) * 1e9); }
+  /// too_old if `t` is older than max_age_s + clock_uncertainty_s, else none.
+  [[nodiscard]] Rejection check(const SampleTime& t) const {
+    return t.now_ns - t.sent_ns > limit_ns() ? Rejection::too_old : Rejection::none;
+  }
 };
 
 /// Plausibility bounds of joint samples (beyond them a sample is corrupt, not a state).

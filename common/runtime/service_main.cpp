@@ -51,6 +51,7 @@ struct Options {
   std::string time_mode;  ///< --time: overrides the scenario's time.mode
   std::string host;       ///< --host: where the launcher placed it ("" = the scenario's `host:`)
   long long clock_correction_ns = 0;  ///< --clock-correction: its host's measured offset to the launcher's
+  long long clock_uncertainty_ns = 0;  ///< --clock-uncertainty: how far two hosts' run clocks may disagree
   bool rejoin = false;  ///< --rejoin: a restart during the run (the launcher's restart: policy)
 };
 
@@ -74,6 +75,10 @@ std::optional<int> parse_options(int argc, char** argv, const std::string& descr
   app.add_option("--host", opt.host, "The scenario host this service runs on (default: its host: key)");
   app.add_option("--clock-correction", opt.clock_correction_ns,
                  "This host's clock minus the launcher host's [ns], as the launcher measured it through this host's agent (docs/hosts.md)");
+  app.add_option("--clock-uncertainty", opt.clock_uncertainty_ns,
+                 "How far the run clocks of any two hosts of the run may disagree [ns], from the launcher's clock "
+                 "measurement: widens the age limits of received samples (docs/hosts.md#clocks)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--rejoin", opt.rejoin,
                "Started again during a running run (the launcher's restart: policy): append to the CSV log");
   try {
@@ -104,6 +109,8 @@ class ServiceProcess {
  private:
   void watch_run_stop(const std::atomic<bool>& loop_done);
   bool lockstep() const { return scenario_->time.mode == config::TimeMode::lockstep; }
+  /// --clock-uncertainty [s]; 0 in lockstep, whose stamps are simulated time on every host.
+  double clock_uncertainty_s() const { return lockstep() ? 0.0 : static_cast<double>(opt_.clock_uncertainty_ns) * 1e-9; }
   nlohmann::json loop_report(const RunWindow& window) const;
 
   config::ServiceKind kind_;
@@ -186,7 +193,8 @@ std::optional<int> ServiceProcess::configure(const NodeFactory& make_node) {
   const auto domain = static_cast<uint32_t>(opt_.domain >= 0 ? opt_.domain : scenario_->domain_id.value_or(0));
   participant_.emplace(domain, opt_.partition);
   std::filesystem::create_directories(opt_.log_dir);
-  ctx_.emplace(ServiceContext{*scenario_, *svc_, *participant_, opt_.log_dir, opt_.run_id, lockstep_inputs_, opt_.rejoin});
+  ctx_.emplace(ServiceContext{*scenario_, *svc_, *participant_, opt_.log_dir, opt_.run_id, lockstep_inputs_, opt_.rejoin,
+                              clock_uncertainty_s()});
   try {
     lifecycle_.configure([&] { return make_node(*ctx_); });
   } catch (const config::ScenarioError& e) {
@@ -346,6 +354,7 @@ int ServiceProcess::finish(const std::optional<RunWindow>& window) {
   if (!opt_.host.empty()) {
     report[runfolder::loop::host] = opt_.host;
     report[runfolder::loop::run_clock_shift_ms] = static_cast<double>(run_clock_shift_ns()) * 1e-6;
+    report[runfolder::loop::clock_uncertainty_ms] = clock_uncertainty_s() * 1e3;
   }
   report.update(loop_report(*window));
   // Written whole or not at all (a reader or a crash never sees half of it).

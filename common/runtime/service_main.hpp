@@ -40,6 +40,9 @@ struct ServiceContext {
   LockstepInputs& lockstep_inputs;
   /// Started again during a running run (--rejoin): its CSV log is appended to.
   bool rejoin = false;
+  /// How far the writer's and this service's run clocks may disagree [s] (--clock-uncertainty; 0 on
+  /// one host and in lockstep): the age limits of received samples are widened by it.
+  double clock_uncertainty_s = 0;
 
   /// The node's CSV log, <log_dir>/<service name>.csv (appended to when rejoining).
   std::unique_ptr<CsvRecorder> open_log(std::vector<CsvRecorder::Column> columns) const {

@@ -194,7 +194,8 @@ void AgentCore::on_spawn(const Packet& p) {
     spec.args = {"--scenario", (run_->dir / scenario).string(), "--name", spec.name,
                  "--domain", std::to_string(j.at("domain").get<int>()), "--partition", j.at("partition").get<std::string>(),
                  "--run-id", run_->id, "--log-dir", run_->dir.string(), "--time", j.at("time").get<std::string>(),
-                 "--host", opt_.host, "--clock-correction", std::to_string(j.at("correction_ns").get<int64_t>())};
+                 "--host", opt_.host, "--clock-correction", std::to_string(j.at("correction_ns").get<int64_t>()),
+                 "--clock-uncertainty", std::to_string(j.value("clock_uncertainty_ns", int64_t{0}))};
     if (j.value("rejoin", false)) {  // a restart: keep the earlier life's log lines and CSV rows
       spec.append_log = true;
       spec.args.emplace_back("--rejoin");

@@ -15,9 +15,13 @@ ControllerCore::ControllerCore(const robots::RobotModel& model, ControllerSettin
     : model_(model),
       settings_(std::move(settings)),
       state_watch_(settings_.state_max_age_s),
-      reference_watch_(settings_.reference_max_age_s) {
+      reference_watch_(settings_.reference_max_age_s),
+      state_age_limit_{settings_.state_max_age_s, settings_.clock_uncertainty_s},
+      reference_age_limit_{settings_.reference_max_age_s, settings_.clock_uncertainty_s} {
   if (!(settings_.state_max_age_s > 0) || !(settings_.reference_max_age_s > 0))
     throw std::invalid_argument("ControllerCore: the state and reference max ages must be > 0");
+  if (!(settings_.clock_uncertainty_s >= 0))
+    throw std::invalid_argument("ControllerCore: clock_uncertainty_s must be >= 0");
   if (!(settings_.resume_ramp_s >= 0)) throw std::invalid_argument("ControllerCore: resume_ramp_s must be >= 0");
   const int n = model.dof();
   if (settings_.law_instance) {
@@ -93,8 +97,10 @@ void ControllerCore::set_delay_estimate(double horizon_s, double state_clock_off
   }
 }
 
-runtime::Rejection ControllerCore::offer_state(const teleop_msg_JointState& state, double now_s) {
-  const auto verdict = runtime::check_joint_state(state, settings_.robot_id, model_.dof(), bounds_);
+runtime::Rejection ControllerCore::offer_state(const teleop_msg_JointState& state, double now_s,
+                                               const runtime::SampleTime& sent) {
+  auto verdict = runtime::check_joint_state(state, settings_.robot_id, model_.dof(), bounds_);
+  if (verdict == runtime::Rejection::none) verdict = state_age_limit_.check(sent);
   state_counters_.count(verdict);
   if (verdict != runtime::Rejection::none) return verdict;
   q_ = runtime::to_vector(state.position, model_.dof());
@@ -106,8 +112,10 @@ runtime::Rejection ControllerCore::offer_state(const teleop_msg_JointState& stat
   return verdict;
 }
 
-runtime::Rejection ControllerCore::offer_reference(const teleop_msg_TaskState& reference, double now_s) {
-  const auto verdict = runtime::check_task_state(reference);
+runtime::Rejection ControllerCore::offer_reference(const teleop_msg_TaskState& reference, double now_s,
+                                                   const runtime::SampleTime& sent) {
+  auto verdict = runtime::check_task_state(reference);
+  if (verdict == runtime::Rejection::none) verdict = reference_age_limit_.check(sent);
   reference_counters_.count(verdict);
   if (verdict != runtime::Rejection::none) return verdict;
   reference_.position = settings_.reference_offset_m + settings_.reference_scale * Vector3(reference.position);
@@ -125,8 +133,10 @@ runtime::Rejection ControllerCore::offer_reference(const teleop_msg_TaskState& r
   return verdict;
 }
 
-runtime::Rejection ControllerCore::offer_joint_reference(const teleop_msg_JointState& reference, double now_s) {
-  const auto verdict = runtime::check_joint_state(reference, settings_.robot_id, model_.dof(), bounds_);
+runtime::Rejection ControllerCore::offer_joint_reference(const teleop_msg_JointState& reference, double now_s,
+                                                         const runtime::SampleTime& sent) {
+  auto verdict = runtime::check_joint_state(reference, settings_.robot_id, model_.dof(), bounds_);
+  if (verdict == runtime::Rejection::none) verdict = reference_age_limit_.check(sent);
   reference_counters_.count(verdict);
   if (verdict != runtime::Rejection::none) return verdict;
   control::JointTarget target{runtime::to_vector(reference.position, model_.dof()),

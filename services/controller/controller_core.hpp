@@ -49,6 +49,9 @@ struct ControllerSettings {
   double state_max_age_s = 0.05;
   /// No valid reference for longer -> safe hold: the law holds the slave where it was [s], > 0.
   double reference_max_age_s = 0.05;
+  /// How far the writers' and the controller's run clocks may disagree [s], >= 0 (0 on one host):
+  /// a state or reference older by its stamp than its max age plus this is rejected (too_old).
+  double clock_uncertainty_s = 0;
   /// After a safe hold or a stop for a stale state, the target moves from where the slave was to the
   /// live reference over this long [s] (0: at once).
   double resume_ramp_s = 0.5;
@@ -85,16 +88,21 @@ class ControllerCore {
  public:
   ControllerCore(const robots::RobotModel& model, ControllerSettings settings);
 
-  /// Offers a received joint state at controller time `now_s`; invalid ones are counted and dropped.
-  runtime::Rejection offer_state(const teleop_msg_JointState& state, double now_s);
-  /// Offers a received task-space reference at controller time `now_s` [s]; invalid ones are
+  /// Offers a received joint state at controller time `now_s`, sent at `sent` (run clock); invalid
+  /// ones, and those older by their stamp than state_max_age_s + clock_uncertainty_s (too_old), are
   /// counted and dropped.
-  runtime::Rejection offer_reference(const teleop_msg_TaskState& reference, double now_s);
+  runtime::Rejection offer_state(const teleop_msg_JointState& state, double now_s, const runtime::SampleTime& sent = {});
+  /// Offers a received task-space reference at controller time `now_s` [s], sent at `sent`; invalid
+  /// ones, and those older than reference_max_age_s + clock_uncertainty_s, are counted and dropped.
+  runtime::Rejection offer_reference(const teleop_msg_TaskState& reference, double now_s,
+                                     const runtime::SampleTime& sent = {});
   /// Offers a received joint-space reference: position and velocity are qd [rad], dqd [rad/s]. It must
-  /// name the commanded robot, have its joint count, be finite and lie in the joint box plus the
-  /// state margin (as states); otherwise it is counted and dropped. The task target of the command
-  /// is then FK(qd), J(qd) dqd (for the log and the analysis).
-  runtime::Rejection offer_joint_reference(const teleop_msg_JointState& reference, double now_s);
+  /// name the commanded robot, have its joint count, be finite, lie in the joint box plus the state
+  /// margin (as states) and be no older than a task-space reference may be; otherwise it is counted
+  /// and dropped. The task target of the command is then FK(qd), J(qd) dqd (for the log and the
+  /// analysis).
+  runtime::Rejection offer_joint_reference(const teleop_msg_JointState& reference, double now_s,
+                                           const runtime::SampleTime& sent = {});
 
   /// The command for time `now_s`, or nothing while there is no fresh state or no reference yet.
   /// While the reference is stale (its writer stalled or died) the law holds the slave at the
@@ -150,6 +158,7 @@ class ControllerCore {
   bool have_state_ = false, have_reference_ = false;
   runtime::StaleWatch state_watch_;
   runtime::StaleWatch reference_watch_;
+  runtime::AgeLimit state_age_limit_, reference_age_limit_;
   bool holding_ = false;
   JointVector hold_q_;
   int64_t hold_entries_ = 0, hold_ticks_ = 0, stale_state_ticks_ = 0;

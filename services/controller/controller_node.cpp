@@ -8,6 +8,7 @@
 
 #include "control/law_registry.hpp"
 #include "runfolder/schema.hpp"
+#include "runtime/input_report.hpp"
 #include "runtime/lockstep_loop.hpp"
 #include "runtime/probe_responder.hpp"
 #include "runtime/robot_setup.hpp"
@@ -26,8 +27,10 @@ std::vector<runtime::CsvRecorder::Column> columns(int n, const control::ControlL
   return runtime::recorder_columns(runfolder::columns("controller", n, extra));
 }
 
-ControllerSettings settings_from(const config::Scenario& scenario, const config::ServiceConfig& cfg,
-                                 const robots::RobotModel& model, nlohmann::json& design) {
+ControllerSettings settings_from(const runtime::ServiceContext& context, const robots::RobotModel& model,
+                                 nlohmann::json& design) {
+  const auto& scenario = context.scenario;
+  const auto& cfg = context.service;
   ControllerSettings s;
   s.robot_id = cfg.robot;
   const auto& c = cfg.controller();
@@ -39,6 +42,7 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
   s.law_instance->report(design);
   s.state_max_age_s = c.state_in.max_age_s;
   s.reference_max_age_s = c.reference_in.max_age_s;
+  s.clock_uncertainty_s = context.clock_uncertainty_s;
   s.resume_ramp_s = c.resume_ramp_s;
   s.reference_scale = c.reference_scale;
   s.reference_offset_m =
@@ -70,7 +74,7 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
       command_topic_(ctx.participant, ctrl_.command_topic),
       state_reader_(ctx.participant, state_topic_, ctrl_.state_in.qos_profile, ctrl_.state_in.latency),
       command_writer_(ctx.participant, command_topic_, cfg_.publish_qos_profile) {
-  core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx.scenario, cfg_, *model_, design_));
+  core_ = std::make_unique<ControllerCore>(*model_, settings_from(ctx, *model_, design_));
   for (const auto& line : core_->law().startup_log())
     std::cerr << "teleop_controller[" << cfg_.name << "]: " << core_->law().name() << ": " << line << std::endl;
   const auto& ref = ctrl_.reference_in;
@@ -118,13 +122,18 @@ void ControllerNode::take_estimates(int64_t now_ns) {
 
 runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
   const int64_t now = tick.release_time_ns();
-  state_reader_.take_each(now, [&](const teleop_msg_JointState& s, const dds::SampleMeta&) { core_->offer_state(s, tick.time_s); });
+  auto sent = [&](const dds::SampleMeta& m) { return runtime::sample_time(m, tick.wall_time_ns); };
+  state_reader_.take_each(now, [&](const teleop_msg_JointState& s, const dds::SampleMeta& m) {
+    core_->offer_state(s, tick.time_s, sent(m));
+  });
   if (task_reference_reader_)
-    task_reference_reader_->take_each(
-        now, [&](const teleop_msg_TaskState& r, const dds::SampleMeta&) { core_->offer_reference(r, tick.time_s); });
+    task_reference_reader_->take_each(now, [&](const teleop_msg_TaskState& r, const dds::SampleMeta& m) {
+      core_->offer_reference(r, tick.time_s, sent(m));
+    });
   if (joint_reference_reader_)
-    joint_reference_reader_->take_each(
-        now, [&](const teleop_msg_JointState& r, const dds::SampleMeta&) { core_->offer_joint_reference(r, tick.time_s); });
+    joint_reference_reader_->take_each(now, [&](const teleop_msg_JointState& r, const dds::SampleMeta& m) {
+      core_->offer_joint_reference(r, tick.time_s, sent(m));
+    });
   if (estimate_reader_) take_estimates(now);
   if (tick.steps > 1) core_->skipped_ticks(static_cast<int>(tick.steps - 1));
   const auto command = core_->step(tick.time_s, tick.stamp_ns);
@@ -186,6 +195,8 @@ nlohmann::json ControllerNode::finish() {
   j["received"][ctrl_.reference_in.topic] = r.accepted + r.rejected();
   j["rejected"][ctrl_.state_in.topic] = s.rejected();
   j["rejected"][ctrl_.reference_in.topic] = r.rejected();
+  j["rejected_by_reason"][ctrl_.state_in.topic] = runtime::rejected_by_reason_json(s);
+  j["rejected_by_reason"][ctrl_.reference_in.topic] = runtime::rejected_by_reason_json(r);
   j["commands_sent"] = commands_sent_;
   j["saturated_commands"] = core_->saturated_commands();
   j["undefined_model_ticks"] = core_->undefined_model_ticks();

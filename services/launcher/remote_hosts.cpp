@@ -1,6 +1,7 @@
 #include "remote_hosts.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -173,6 +174,20 @@ void RemoteHosts::begin(const std::string& host, int64_t clock_offset_ns, millis
                                (errors_.empty() ? std::string() : ": " + errors_.back()));
     receive(50);
   }
+}
+
+int64_t run_clock_uncertainty_ns(const std::map<std::string, ClockSync>& syncs, bool corrected) {
+  int64_t largest = 0, second = 0;  // the launcher's host: 0
+  for (const auto& [host, sync] : syncs) {
+    const int64_t u = std::max<int64_t>(0, (sync.rtt_ns + 1) / 2) + (corrected ? 0 : std::abs(sync.offset_ns));
+    if (u > largest) {
+      second = largest;
+      largest = u;
+    } else if (u > second) {
+      second = u;
+    }
+  }
+  return largest + second;
 }
 
 ClockSync RemoteHosts::sync(const std::string& host, int rounds, milliseconds timeout) {

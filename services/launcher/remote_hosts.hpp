@@ -24,6 +24,13 @@ struct ClockSync {
   int rounds = 0;
 };
 
+/// How far the run clocks of any two hosts of a run may disagree after the launcher's measurement
+/// [ns]: per host, its best probe's half round trip (the true offset lies within the measured one
+/// +- rtt/2, NTP's bound), plus the measured offset itself when it is not corrected (`corrected`
+/// false: --no-clock-sync); the launcher's host (not in `syncs`) has none; between two hosts, their
+/// two amounts add, so the run's is the sum of the two largest (docs/hosts.md#clocks).
+int64_t run_clock_uncertainty_ns(const std::map<std::string, ClockSync>& syncs, bool corrected);
+
 /// What a host's agent said of itself (its HELLO).
 struct AgentInfo {
   int pid = 0;

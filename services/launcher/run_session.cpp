@@ -263,7 +263,11 @@ std::optional<StepFailure> RunSession::spawn() {
   else if (priority > 0)
     out_ << "  supervising at SCHED_FIFO " << priority << ", above the services' " << scenario_.highest_realtime_priority()
          << "\n";
-  for (const auto& spec : specs_) {
+  // The remote hosts' clocks first: every service, here and there, starts knowing how far they agree.
+  if (!remote_placement_.empty())
+    if (auto failure = sync_remote()) return failure;
+  for (auto& spec : specs_) {
+    if (!host_.empty()) spec.args.insert(spec.args.end(), {"--clock-uncertainty", std::to_string(clock_uncertainty_ns_)});
     try {
       const auto& c = sup_.spawn(spec);
       out_ << "  started " << spec.name << " (pid " << c.pid << ")\n";
@@ -271,11 +275,11 @@ std::optional<StepFailure> RunSession::spawn() {
       return fail(Step::spawn, spec.name, e.what());
     }
   }
-  if (!remote_placement_.empty()) return spawn_remote();
+  if (!remote_placement_.empty()) spawn_remote();
   return std::nullopt;
 }
 
-std::optional<StepFailure> RunSession::spawn_remote() {
+std::optional<StepFailure> RunSession::sync_remote() {
   namespace fs = std::filesystem;
   if (!make_transport_) return fail(Step::spawn, "", "this launcher has no connection to host agents");
   try {
@@ -328,13 +332,31 @@ std::optional<StepFailure> RunSession::spawn_remote() {
       return fail(Step::spawn, "", "host '" + r.host + "': " + e.what());
     }
     clock_sync_[r.host] = sync;
+  }
+  clock_uncertainty_ns_ = run_clock_uncertainty_ns(clock_sync_, options_.clock_sync);
+  std::ostringstream line;
+  line << std::fixed << std::setprecision(3) << "  clocks " << (options_.clock_sync ? "corrected" : "NOT corrected (--no-clock-sync)")
+       << ": any two hosts agree within " << static_cast<double>(clock_uncertainty_ns_) * 1e-6 << " ms"
+       << (scenario_.time.mode == config::TimeMode::lockstep
+               ? " (lockstep: the samples' ages are in simulated time)"
+               : ", which widens the age limits of received samples (docs/hosts.md#clocks)");
+  out_ << line.str() << "\n";
+  remote_bundle_scenario_ = bundle.front().second;
+  return std::nullopt;
+}
+
+void RunSession::spawn_remote() {
+  for (const auto& r : remote_placement_) {
+    const auto& info = remote_->agent(r.host);
+    const auto& sync = clock_sync_.at(r.host);
     const int64_t correction = options_.clock_sync ? sync.offset_ns : 0;
     const nlohmann::json spawn_spec{{"domain", setup_.domain},
                                     {"partition", setup_.partition},
                                     {"time", std::string(to_name(scenario_.time.mode))},
                                     {"correction_ns", correction},
+                                    {"clock_uncertainty_ns", clock_uncertainty_ns_},
                                     {"security", options_.security_dir.has_value()},
-                                    {"scenario", bundle.front().second},
+                                    {"scenario", remote_bundle_scenario_},
                                     {"supervisor_priority", priority_->priority()}};
     remote_spawn_json_[r.host] = spawn_spec.dump();
     remote_->spawn(r.host, spawn_spec.dump(), r.services);
@@ -347,7 +369,6 @@ std::optional<StepFailure> RunSession::spawn_remote() {
     out_ << line.str() << "\n" << std::flush;
   }
   sup_.poll(milliseconds(0));
-  return std::nullopt;
 }
 
 void RunSession::fetch_remote() {
@@ -562,6 +583,7 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
     summary.run.extra["hosts"][host] = {{"clock_offset_ms", static_cast<double>(sync.offset_ns) * 1e-6},
                                         {"clock_sync_rtt_ms", static_cast<double>(sync.rtt_ns) * 1e-6},
                                         {"clock_corrected", options_.clock_sync},
+                                        {"clock_uncertainty_ms", static_cast<double>(clock_uncertainty_ns_) * 1e-6},
                                         {"fetched", fetched_.count(host) ? fetched_.at(host) : "not fetched"}};
   const auto summary_path = setup_.run_dir / "summary.json";
   // Written whole or not at all: never an empty or half summary.json.

@@ -91,7 +91,10 @@ class RunSession {
   StepFailure fail(Step step, const std::string& service, const std::string& what, int code = kExitFailure) const;
   StepFailure service_failure(Step step, const ChildInfo& c, const char* when) const;
   void announce_ready(std::vector<bool>& announced) const;
-  std::optional<StepFailure> spawn_remote();
+  /// Connects to the remote hosts' agents, sends them the scenario and measures their clocks.
+  std::optional<StepFailure> sync_remote();
+  /// Has each remote host's agent start its services (after sync_remote).
+  void spawn_remote();
   void fetch_remote();
   /// Starts failed service `c` again if its restart policy allows it and the run has time left
   /// (t_start..t_end: the run's window); returns whether it did.
@@ -117,6 +120,8 @@ class RunSession {
   std::unique_ptr<agent::Transport> transport_;
   std::unique_ptr<RemoteHosts> remote_;
   std::map<std::string, ClockSync> clock_sync_;
+  int64_t clock_uncertainty_ns_ = 0;    ///< run_clock_uncertainty_ns of clock_sync_ (--clock-uncertainty)
+  std::string remote_bundle_scenario_;  ///< the scenario's name in the files sent to the agents
   std::map<std::string, std::string> fetched_;
   std::map<std::string, std::string> remote_spawn_json_;  ///< per host: its SPAWN (restarts reuse it)
   std::map<std::string, std::vector<nlohmann::json>> restarts_;  ///< per service: {at_s, exit, pid}

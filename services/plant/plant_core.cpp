@@ -11,19 +11,25 @@ constexpr double kImplausibleEffortNm = 100.0;
 
 PlantCore::PlantCore(const robots::RobotModel& model, const robots::JointFriction& friction, const JointVector& q0,
                      PlantSettings settings)
-    : model_(model), device_(robots::make_simulated_device(model, friction)), settings_(std::move(settings)) {
+    : model_(model),
+      device_(robots::make_simulated_device(model, friction)),
+      settings_(std::move(settings)),
+      command_age_limit_{settings_.command_timeout_s, settings_.clock_uncertainty_s} {
   const int n = model.dof();
   if (settings_.safe_stop_damping.size() != n || settings_.safe_stop_stiffness.size() != n)
     throw std::invalid_argument("PlantCore: safe-stop damping and stiffness need one entry per joint");
   if (!(settings_.command_timeout_s > 0)) throw std::invalid_argument("PlantCore: command_timeout_s must be > 0");
+  if (!(settings_.clock_uncertainty_s >= 0)) throw std::invalid_argument("PlantCore: clock_uncertainty_s must be >= 0");
   device_->set_state(q0, JointVector::Zero(n));
   command_ = JointVector::Zero(n);
   hold_q_ = q0;
   tau_ = model_.saturate(safe_stop_torque());  // hold from the first period on
 }
 
-runtime::Rejection PlantCore::offer_command(const teleop_msg_JointEffortCommand& command, double now_s) {
-  const auto verdict = runtime::check_effort_command(command, settings_.robot_id, model_.dof(), kImplausibleEffortNm);
+runtime::Rejection PlantCore::offer_command(const teleop_msg_JointEffortCommand& command, double now_s,
+                                            const runtime::SampleTime& sent) {
+  auto verdict = runtime::check_effort_command(command, settings_.robot_id, model_.dof(), kImplausibleEffortNm);
+  if (verdict == runtime::Rejection::none) verdict = command_age_limit_.check(sent);
   counters_.count(verdict);
   if (verdict != runtime::Rejection::none) return verdict;
   if (mode_ == Mode::fault) {
@@ -36,6 +42,7 @@ runtime::Rejection PlantCore::offer_command(const teleop_msg_JointEffortCommand&
   command_time_ns_ = command.source_time_ns;
   command_reference_time_ns_ = command.reference_source_time_ns;
   last_command_time_s_ = now_s;
+  command_sent_ns_ = sent.sent_ns;
   fresh_since_stop_ = true;
   return verdict;
 }
@@ -57,7 +64,7 @@ JointVector PlantCore::safe_stop_torque() const {
          settings_.safe_stop_stiffness.cwiseProduct(hold_q_ - q);
 }
 
-void PlantCore::step(double now_s, int64_t steps, double dt_s) {
+void PlantCore::step(double now_s, int64_t steps, double dt_s, std::optional<int64_t> now_run_ns) {
   for (int64_t i = 0; i < steps && mode_ != Mode::fault; ++i) {
     if (i > 0 && mode_ == Mode::safe_stop) tau_ = model_.saturate(safe_stop_torque());
     if (device_->step(tau_, dt_s, settings_.substeps) != robots::DeviceFault::none) {
@@ -68,7 +75,11 @@ void PlantCore::step(double now_s, int64_t steps, double dt_s) {
   }
   if (mode_ == Mode::fault) return;
 
-  const bool command_fresh = last_command_time_s_ && now_s - *last_command_time_s_ <= settings_.command_timeout_s;
+  // Fresh for command_timeout_s after its arrival, and no longer than its limit after its stamp: a
+  // command that arrived just within its limit is not held past it.
+  const bool command_fresh =
+      last_command_time_s_ && now_s - *last_command_time_s_ <= settings_.command_timeout_s &&
+      (!now_run_ns || command_age_limit_.check({*now_run_ns, command_sent_ns_}) == runtime::Rejection::none);
   const Mode wanted = command_fresh && fresh_since_stop_ ? Mode::following : Mode::safe_stop;
   if (wanted != mode_) {
     mode_ = wanted;

@@ -17,6 +17,9 @@ namespace teleop::plant {
 struct PlantSettings {
   std::string robot_id;            ///< commands for any other robot are rejected
   double command_timeout_s = 0.05; ///< no valid command for longer -> safe stop [s]
+  /// How far the controller's and the plant's run clocks may disagree [s], >= 0 (0 on one host):
+  /// widens command_timeout_s as the limit of a command's age by its stamp.
+  double clock_uncertainty_s = 0;
   JointVector safe_stop_damping;   ///< D [N m s/rad] of the safe stop
   JointVector safe_stop_stiffness; ///< K [N m/rad] pulling back to where the stop began
   int substeps = 1;                ///< RK4 substeps per loop period
@@ -41,16 +44,21 @@ class PlantCore {
   PlantCore(const robots::RobotModel& model, const robots::JointFriction& friction, const JointVector& q0,
             PlantSettings settings);
 
-  /// Offers a received command at plant time `now_s` [s]. Invalid commands (other robot, wrong joint
-  /// count, NaN/Inf, absurd values) are counted and dropped; valid ones replace the held command.
-  runtime::Rejection offer_command(const teleop_msg_JointEffortCommand& command, double now_s);
+  /// Offers a received command at plant time `now_s` [s], sent at `sent` (run clock). Invalid
+  /// commands (other robot, wrong joint count, NaN/Inf, absurd values) and commands older by their
+  /// stamp than command_timeout_s + clock_uncertainty_s (too_old) are counted and dropped; valid
+  /// ones replace the held command.
+  runtime::Rejection offer_command(const teleop_msg_JointEffortCommand& command, double now_s,
+                                   const runtime::SampleTime& sent = {});
 
   /// Advances to time `now_s` [s]: integrates the `steps` periods of `dt_s` since the previous call
   /// with the torque chosen then (held, as a drive holds its last command; the safe-stop law is
   /// re-evaluated every period), then chooses the torque from `now_s` on: the newest valid command,
-  /// or the safe stop if none arrived within the timeout, saturated to the actuator limits.
+  /// or the safe stop if none arrived within the timeout or, given the run clock `now_run_ns` [ns]
+  /// (give it when offer_command is given `sent`), if the held command's stamp is older than
+  /// the limit; saturated to the actuator limits.
   /// A device fault during the periods ends the integration and enters Mode::fault.
-  void step(double now_s, int64_t steps, double dt_s);
+  void step(double now_s, int64_t steps, double dt_s, std::optional<int64_t> now_run_ns = std::nullopt);
 
   Mode mode() const { return mode_; }
   /// Set by step() when the mode changed in that step; cleared by take_mode_change().
@@ -92,6 +100,8 @@ class PlantCore {
   std::optional<Mode> mode_change_;
   JointVector command_;
   std::optional<double> last_command_time_s_;
+  runtime::AgeLimit command_age_limit_;
+  int64_t command_sent_ns_ = 0;  ///< SampleTime::sent_ns of the held command [ns, run clock]
   bool fresh_since_stop_ = false;
   uint64_t command_seq_ = 0;
   uint64_t command_state_seq_ = 0;

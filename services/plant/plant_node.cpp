@@ -7,6 +7,7 @@
 
 #include "robots/scaled_mass_model.hpp"
 #include "runfolder/schema.hpp"
+#include "runtime/input_report.hpp"
 #include "runtime/robot_setup.hpp"
 
 namespace teleop::plant {
@@ -18,11 +19,13 @@ namespace {
 /// 40 mm/s / (e * 2 pi * 5 Hz) ~ 0.5 mm of where the stop began.
 constexpr double kSafeStopHoldHz = 5.0;
 
-PlantSettings settings_from(const config::ServiceConfig& cfg, const robots::RobotModel& model, const JointVector& q0) {
+PlantSettings settings_from(const runtime::ServiceContext& ctx, const robots::RobotModel& model, const JointVector& q0) {
+  const auto& cfg = ctx.service;
   PlantSettings s;
   s.robot_id = cfg.robot;
   const auto& plant = cfg.plant();
   s.command_timeout_s = plant.command_timeout_s;
+  s.clock_uncertainty_s = ctx.clock_uncertainty_s;
   const double w = 2 * M_PI * kSafeStopHoldHz;
   const JointVector inertia = model.mass_matrix(q0).diagonal().cwiseMax(1e-6);
   s.safe_stop_damping = plant.safe_stop_damping_nms_per_rad.empty()
@@ -48,7 +51,7 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx)
                  cfg_.publish_qos_profile) {
   const auto& robot = ctx.scenario.robot(cfg_.robot);
   const JointVector q0 = runtime::to_joint_vector(robot.initial_q);
-  core_ = std::make_unique<PlantCore>(*model_, runtime::simulated_friction(robot), q0, settings_from(cfg_, *model_, q0));
+  core_ = std::make_unique<PlantCore>(*model_, runtime::simulated_friction(robot), q0, settings_from(ctx, *model_, q0));
   log_ = ctx.open_log(runtime::recorder_columns(runfolder::columns("plant", model_->dof())));
   ctx.lockstep_inputs.add(command_reader_);
 }
@@ -59,8 +62,8 @@ void PlantNode::replay_missed_periods(const runtime::Tick& tick) {
   // time behind the injected latency), as if every tick had run on time.
   pending_count_ = 0;
   command_reader_.take_each([&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta& m) {
-    if (pending_count_ < pending_.size()) pending_[pending_count_++] = {c, m.available_time_ns};
-    else core_->offer_command(c, tick.time_s);  // more than the buffer holds: take it at once
+    if (pending_count_ < pending_.size()) pending_[pending_count_++] = {c, m};
+    else core_->offer_command(c, tick.time_s, runtime::sample_time(m, tick.wall_time_ns));  // more than the buffer holds: take it at once
   });
   const auto dt_ns = static_cast<int64_t>(dt_s_ * 1e9);
   std::size_t next = 0;
@@ -68,9 +71,11 @@ void PlantNode::replay_missed_periods(const runtime::Tick& tick) {
     const int64_t behind = tick.steps - i;  // periods before this tick
     const int64_t period_wall_ns = tick.wall_time_ns - behind * dt_ns;
     const double period_time_s = tick.time_s - static_cast<double>(behind) * dt_s_;
-    while (next < pending_count_ && (behind == 0 || pending_[next].available_ns <= period_wall_ns))
-      core_->offer_command(pending_[next++].command, period_time_s);
-    core_->step(period_time_s, 1, dt_s_);
+    while (next < pending_count_ && (behind == 0 || pending_[next].meta.available_time_ns <= period_wall_ns)) {
+      const auto& p = pending_[next++];
+      core_->offer_command(p.command, period_time_s, runtime::sample_time(p.meta, period_wall_ns));
+    }
+    core_->step(period_time_s, 1, dt_s_, period_wall_ns);
   }
   replayed_periods_ += tick.steps - 1;
 }
@@ -97,11 +102,11 @@ void PlantNode::require_matches(dds::MatchWaiter& waiter) { waiter.add(command_r
 
 runtime::TickStatus PlantNode::tick(const runtime::Tick& tick) {
   if (tick.steps <= 1) {
-    command_reader_.take_each(tick.release_time_ns(), [&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta&) {
-      core_->offer_command(c, tick.time_s);
+    command_reader_.take_each(tick.release_time_ns(), [&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta& m) {
+      core_->offer_command(c, tick.time_s, runtime::sample_time(m, tick.wall_time_ns));
     });
     // Bring the simulation to this tick's time, choose the torque for the coming period, publish.
-    core_->step(tick.time_s, tick.steps, dt_s_);
+    core_->step(tick.time_s, tick.steps, dt_s_, tick.wall_time_ns);
   } else {
     replay_missed_periods(tick);
   }
@@ -132,9 +137,7 @@ nlohmann::json PlantNode::finish() {
   nlohmann::json j;
   j["received"][plant_.command_in.topic] = c.accepted + c.rejected();
   j["rejected"][plant_.command_in.topic] = c.rejected();
-  j["rejected_by_reason"][plant_.command_in.topic] = {
-      {"wrong_robot", c.wrong_robot}, {"joint_count", c.joint_count}, {"non_finite", c.non_finite},
-      {"out_of_range", c.out_of_range}};
+  j["rejected_by_reason"][plant_.command_in.topic] = runtime::rejected_by_reason_json(c);
   j["safe_stop_entries"] = core_->safe_stop_entries();
   j["replayed_periods"] = replayed_periods_;
   j["saturated_steps"] = core_->saturated_steps();

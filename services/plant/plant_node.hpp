@@ -38,7 +38,7 @@ class PlantNode final : public runtime::ServiceNode {
   /// Commands taken in a tick that follows skipped deadlines, replayed period by period.
   struct PendingCommand {
     teleop_msg_JointEffortCommand command;
-    int64_t available_ns;
+    dds::SampleMeta meta;
   };
   std::array<PendingCommand, 256> pending_{};
   std::size_t pending_count_ = 0;

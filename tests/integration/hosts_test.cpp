@@ -9,7 +9,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
@@ -211,6 +213,69 @@ TEST_F(NamespaceHosts, Seed002Exp2InRealTimeAcrossHostsWithWrongClocks) {
               << " mm; controller slave/measured_js p50 " << p50(*r, "controller", "slave/measured_js")
               << " ms, master/measured_cp p50 " << p50(*r, "controller", "master/measured_cp")
               << " ms; plant slave/servo_jf p50 " << p50(*r, "plant", "slave/servo_jf") << " ms" << std::endl;
+}
+
+// A link held back and released (deliverable 2 of issue 21): h2's outgoing traffic, the controller's
+// commands to the plant on h3, is queued for ~300 ms by a token bucket of 8 bit/s on h2's eth0 and
+// then let go at 10 Gbit/s, so the plant receives a burst of commands up to ~300 ms old at once.
+// (A cut of the link, `ip link set down`, loses the packets instead: the kernel queues nothing for a
+// veth without carrier, and best-effort DDS does not resend, so it gives no reliable backlog.) The
+// plant's command reader keeps 256 samples (a history override; a reader-local policy) so that it
+// takes every sample of the burst, not only the newest in its cache when it ticks. Asserted: the
+// old commands came (too_old > 0) and none was applied: every CSV row in mode following applies a
+// command whose stamp is within command_timeout_s + the clocks' uncertainty of the row's tick.
+TEST_F(NamespaceHosts, CommandsHeldBackOnALinkAndReleasedAreRejectedAsTooOldNeverApplied) {
+  const auto scenario = placed("seed002_exp2");
+  {
+    std::ifstream in(scenario);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string s = text.str();
+    const std::string qos = "      topic: slave/servo_jf\n      qos: control\n";
+    const auto at = s.find(qos);
+    ASSERT_NE(at, std::string::npos) << "seed002_exp2.yaml's plant command link changed";
+    s.replace(at, qos.size(),
+              "      topic: slave/servo_jf\n      qos: {profile: control, history: {kind: keep_last, depth: 256}}\n");
+    std::ofstream(scenario) << s;
+  }
+  start_agents(scenario);
+  const auto run_dir = dir_ / "held_back";
+  Background launcher(in_host("h1", executable("teleop_launch") + " " + scenario.string() +
+                                        " --time realtime --no-progress --run-dir " + run_dir.string()),
+                      dir_ / "launcher.log");
+  ASSERT_TRUE(launcher.wait_for("RUN_START", 30s)) << launcher.log();
+  std::this_thread::sleep_for(4s);  // the slave follows by then
+  const std::string tbf = " tc qdisc replace dev eth0 root tbf burst 1600 limit 10000000 rate ";
+  const auto hold = run_command(in_host("h2", tbf + "8bit"));
+  ASSERT_EQ(hold.exit_code, 0) << hold.output;
+  std::this_thread::sleep_for(300ms);
+  const auto release = run_command(in_host("h2", tbf + "10gbit"));
+  ASSERT_EQ(release.exit_code, 0) << release.output;
+  const auto code = launcher.wait_exit(60s);
+  ASSERT_TRUE(code.has_value()) << launcher.log();
+  EXPECT_EQ(*code, 0) << launcher.log();
+
+  const auto plant = read_json(run_dir / "plant.loop.json");
+  const int64_t too_old = plant["rejected_by_reason"]["slave/servo_jf"]["too_old"].get<int64_t>();
+  EXPECT_GT(too_old, 0) << "no old command reached the plant: the link was not held back\n" << plant.dump(2);
+  const double uncertainty_ms = plant["clock_uncertainty_ms"].get<double>();
+  const int64_t limit_ns = std::llround((0.03 + uncertainty_ms * 1e-3) * 1e9);  // command_timeout_s 30 ms
+  const auto csv = read_csv(run_dir / "plant.csv");
+  const std::size_t c_t = csv.col("t_ns"), c_mode = csv.col("mode"), c_cmd_t = csv.col("cmd_t_ns");
+  int64_t following = 0, too_old_applied = 0, oldest_applied_ns = 0;
+  for (const auto& r : csv.rows) {
+    if (r.size() != csv.header.size() || std::stoi(r[c_mode]) != 0) continue;  // following rows only
+    ++following;
+    const int64_t age_ns = std::stoll(r[c_t]) - std::stoll(r[c_cmd_t]);
+    oldest_applied_ns = std::max(oldest_applied_ns, age_ns);
+    if (age_ns > limit_ns) ++too_old_applied;
+  }
+  EXPECT_GT(following, 1000) << "the slave hardly followed its commands";
+  EXPECT_EQ(too_old_applied, 0) << "rows in mode following applied a command older than " << limit_ns * 1e-6
+                                << " ms; the oldest " << oldest_applied_ns * 1e-6 << " ms";
+  std::cout << "held back ~300 ms: the plant rejected " << too_old << " commands as too old; the oldest applied was "
+            << oldest_applied_ns * 1e-6 << " ms old (limit " << limit_ns * 1e-6 << " ms); safe stops "
+            << plant["safe_stop_entries"] << std::endl;
 }
 
 TEST_F(NamespaceHosts, AKilledAgentStopsTheRunNamingItsHostAndLeavesNothingRunning) {

@@ -28,6 +28,10 @@ struct SampleMeta {
   /// When the sample became available to the service [ns since the Unix epoch]: its scheduled
   /// release time behind an injected latency (ImpairedReader), otherwise the take time.
   int64_t available_time_ns = 0;
+  /// The delay the framework itself injected on this sample [ns]: its scheduled release time minus
+  /// its source time stamp behind a `latency:` block (the drawn delay, plus any wait to keep order),
+  /// otherwise 0. A sample's age by its stamp leaves this out (docs/topics.md, "Stale inputs").
+  int64_t injected_delay_ns = 0;
 };
 
 namespace detail {

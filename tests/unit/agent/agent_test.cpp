@@ -240,5 +240,19 @@ TEST(FileParts, AFileSplitIntoPartsIsReassembledAndUnsafeNamesAreRefused) {
   EXPECT_EQ(agent::file_packets(tmp.path() / "out/sub/big.bin", "x", Packet{}).size(), 3u);
 }
 
+TEST(RunClockUncertainty, TwoLargestHalfRoundTripsAddAndUncorrectedOffsetsCount) {
+  using launcher::ClockSync;
+  EXPECT_EQ(launcher::run_clock_uncertainty_ns({}, true), 0) << "one host: one clock";
+  // Against the launcher's host alone: the remote host's half round trip (rounded up).
+  EXPECT_EQ(launcher::run_clock_uncertainty_ns({{"h2", ClockSync{3'000'000, 501'000, 16}}}, true), 250'500);
+  const std::map<std::string, ClockSync> three{{"h2", {50'000'000, 400'000, 16}},
+                                               {"h3", {-50'000'000, 600'000, 16}},
+                                               {"h4", {1'000, 200'000, 16}}};
+  // h2 and h3 are the farthest apart: 0.2 ms + 0.3 ms.
+  EXPECT_EQ(launcher::run_clock_uncertainty_ns(three, true), 500'000);
+  // Not corrected (--no-clock-sync): their measured offsets are errors of the run clock too.
+  EXPECT_EQ(launcher::run_clock_uncertainty_ns(three, false), 100'500'000);
+}
+
 }  // namespace
 }  // namespace teleop

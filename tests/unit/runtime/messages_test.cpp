@@ -180,14 +180,26 @@ TEST(RejectionCounters, CountEachReason) {
   const Rejection seq[] = {Rejection::none,        Rejection::none,         Rejection::none,
                            Rejection::wrong_robot, Rejection::joint_count,  Rejection::joint_count,
                            Rejection::non_finite,  Rejection::non_finite,   Rejection::non_finite,
-                           Rejection::out_of_range};
+                           Rejection::out_of_range, Rejection::too_old,     Rejection::too_old};
   for (auto r : seq) c.count(r);
   EXPECT_EQ(c.accepted, 3);
   EXPECT_EQ(c.wrong_robot, 1);
   EXPECT_EQ(c.joint_count, 2);
   EXPECT_EQ(c.non_finite, 3);
   EXPECT_EQ(c.out_of_range, 1);
-  EXPECT_EQ(c.rejected(), 7);
+  EXPECT_EQ(c.too_old, 2);
+  EXPECT_EQ(c.rejected(), 9);
+}
+
+TEST(AgeLimit, TooOldBeyondTheLimitPlusTheClockUncertaintyInWholeNanoseconds) {
+  const int64_t now = 1'700'000'000'123'456'789LL;
+  const AgeLimit limit{0.03, 0.0005};
+  EXPECT_EQ(limit.limit_ns(), 30'500'000);
+  EXPECT_EQ(limit.check({now, now - 30'500'000}), Rejection::none);
+  EXPECT_EQ(limit.check({now, now - 30'500'001}), Rejection::too_old);
+  EXPECT_EQ(limit.check({now, now + 5'000'000}), Rejection::none) << "stamped after the tick: not old";
+  EXPECT_EQ(limit.check({}), Rejection::none) << "no SampleTime: age 0";
+  EXPECT_DOUBLE_EQ((SampleTime{now, now - 2'000'000}.age_s()), 0.002);
 }
 
 TEST(RejectionCounters, CountsWhatTheChecksReturn) {
@@ -209,6 +221,7 @@ TEST(Rejection, Names) {
   EXPECT_STREQ(to_string(Rejection::joint_count), "joint_count");
   EXPECT_STREQ(to_string(Rejection::non_finite), "non_finite");
   EXPECT_STREQ(to_string(Rejection::out_of_range), "out_of_range");
+  EXPECT_STREQ(to_string(Rejection::too_old), "too_old");
 }
 
 // ------------------------------------------------------------------------------- conversions

@@ -63,6 +63,7 @@ void expect_counts(const runtime::RejectionCounters& got, const runtime::Rejecti
   EXPECT_EQ(got.joint_count, want.joint_count);
   EXPECT_EQ(got.non_finite, want.non_finite);
   EXPECT_EQ(got.out_of_range, want.out_of_range);
+  EXPECT_EQ(got.too_old, want.too_old);
 }
 
 class ControllerCoreTest : public ::testing::Test {
@@ -208,6 +209,48 @@ TEST_F(ControllerCoreTest, StaleStateStopsCommanding) {
   const auto c = core.step(1.07);
   ASSERT_TRUE(c.has_value());
   EXPECT_EQ(c->state_sequence, 3u);
+}
+
+/// A SampleTime at controller time `now_s` of a sample sent `age_s` before it (an arbitrary epoch).
+runtime::SampleTime sent_before(double now_s, double age_s) {
+  const int64_t now_ns = 1'700'000'000'000'000'000LL + std::llround(now_s * 1e9);
+  return {now_ns, now_ns - std::llround(age_s * 1e9)};
+}
+
+TEST_F(ControllerCoreTest, StatesAndReferencesOlderByTheirStampThanTheirMaxAgeAreRejectedAndDoNotRefresh) {
+  ControllerCore core(*model_, settings(control::PdForm::tracking));  // both max ages 50 ms
+  const Vector3 p = model_->forward_kinematics(q_target_);
+  core.offer_reference(task_msg(p, Vector3::Zero(), 1), 1.0, sent_before(1.0, 0.001));
+  core.offer_state(state_msg(q_, dq_, 1), 1.0, sent_before(1.0, 0.001));
+  ASSERT_TRUE(core.step(1.0).has_value());
+  // At t = 1.06 the state is stale; a sample released now but sent 60 ms ago is no fresher.
+  EXPECT_EQ(core.offer_state(state_msg(q_, dq_, 2), 1.06, sent_before(1.06, 0.060)), runtime::Rejection::too_old);
+  EXPECT_EQ(core.offer_reference(task_msg(p, Vector3::Zero(), 2), 1.06, sent_before(1.06, 0.051)),
+            runtime::Rejection::too_old);
+  EXPECT_FALSE(core.step(1.06).has_value());
+  EXPECT_TRUE(core.reference_watch().stale());
+  // One within its max age is taken.
+  EXPECT_EQ(core.offer_state(state_msg(q_, dq_, 3), 1.07, sent_before(1.07, 0.050)), runtime::Rejection::none);
+  EXPECT_EQ(core.offer_reference(task_msg(p, Vector3::Zero(), 3), 1.07, sent_before(1.07, 0.002)), runtime::Rejection::none);
+  const auto c = core.step(1.07);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->state_sequence, 3u);
+  EXPECT_EQ(c->reference_sequence, 3u);
+  expect_counts(core.state_counters(), {2, 0, 0, 0, 0, 1});
+  expect_counts(core.reference_counters(), {2, 0, 0, 0, 0, 1});
+}
+
+TEST_F(ControllerCoreTest, ClockUncertaintyWidensTheInputsAgeLimits) {
+  ControllerSettings st = settings(control::PdForm::tracking);
+  st.clock_uncertainty_s = 0.01;
+  ControllerCore core(*model_, st);
+  EXPECT_EQ(core.offer_state(state_msg(q_, dq_, 1), 0.0, sent_before(0.0, 0.059)), runtime::Rejection::none);
+  EXPECT_EQ(core.offer_state(state_msg(q_, dq_, 2), 0.0, sent_before(0.0, 0.061)), runtime::Rejection::too_old);
+  EXPECT_EQ(core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(), 1), 0.0,
+                                 sent_before(0.0, 0.061)),
+            runtime::Rejection::too_old);
+  st.clock_uncertainty_s = -0.001;
+  EXPECT_THROW(ControllerCore(*model_, st), std::invalid_argument);
 }
 
 TEST_F(ControllerCoreTest, StaleReferenceHoldsTheSlaveWhereItWasAndRampsBackWhenItReturns) {
@@ -695,10 +738,13 @@ TEST_F(ControllerLawTest, JointReferencesAreValidatedLikeStates) {
   // Beyond the joint box plus the 0.5 rad margin of states.
   EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(0.0, 1.1, 0.0), dq_target_, 6), 0.0),
             runtime::Rejection::out_of_range);
+  // Older by its stamp than reference_max_age_s.
+  EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(q_target_, dq_target_, 8), 0.0, sent_before(0.0, 1.0)),
+            runtime::Rejection::too_old);
   EXPECT_EQ(core.offer_joint_reference(joint_ref_msg(vec3(0.0, 0.9, 0.0), dq_target_, 7), 0.0), runtime::Rejection::none);
 
-  expect_counts(core.reference_counters(), {2, 1, 1, 2, 1});
-  EXPECT_EQ(core.reference_counters().rejected(), 5);
+  expect_counts(core.reference_counters(), {2, 1, 1, 2, 1, 1});
+  EXPECT_EQ(core.reference_counters().rejected(), 6);
   const auto after = core.step(0.0);
   ASSERT_TRUE(after.has_value());
   EXPECT_EQ(after->reference_sequence, 7u);  // the rejected ones never became the target

@@ -134,6 +134,7 @@ void expect_rejected_without_effect(const robots::RobotModel& model, const Plant
                             : reason == runtime::Rejection::joint_count  ? c.joint_count
                             : reason == runtime::Rejection::wrong_robot  ? c.wrong_robot
                             : reason == runtime::Rejection::out_of_range ? c.out_of_range
+                            : reason == runtime::Rejection::too_old      ? c.too_old
                                                                          : -1;
   EXPECT_EQ(by_reason, 10);
 }
@@ -208,6 +209,71 @@ TEST_F(PlantCoreTest, TimeoutEntersSafeStopOnce) {
   EXPECT_LE(changes[1].first, 52);
   EXPECT_EQ(p->mode(), Mode::safe_stop);
   EXPECT_EQ(p->safe_stop_entries(), 1);
+}
+
+/// Run-clock time of plant tick k [ns]: an arbitrary epoch, 1 kHz.
+int64_t tick_ns(int k) { return 1'700'000'000'000'000'000LL + k * 1'000'000LL; }
+
+TEST_F(PlantCoreTest, CommandOlderByItsStampThanTheTimeoutIsRejectedAndCountedNeverApplied) {
+  auto p = make(q0_);  // command_timeout_s 50 ms
+  const JointVector tau = model_->gravity(q0_) + vec3(0.01, 0, 0);
+  // Sent 51 ms before the tick: older than the watchdog, whatever its arrival.
+  EXPECT_EQ(p->offer_command(command(tau, 1), 0.0, {tick_ns(0), tick_ns(0) - 51'000'000}), runtime::Rejection::too_old);
+  p->step(0.0, 1, kDt, tick_ns(0));
+  EXPECT_EQ(p->mode(), Mode::safe_stop);
+  EXPECT_EQ(p->command_sequence(), 0u);
+  EXPECT_EQ(p->command_counters().too_old, 1);
+  EXPECT_EQ(p->command_counters().rejected(), 1);
+  // Exactly at the limit it is accepted (ages are compared in whole ns).
+  EXPECT_EQ(p->offer_command(command(tau, 2), kDt, {tick_ns(1), tick_ns(1) - 50'000'000}), runtime::Rejection::none);
+}
+
+TEST_F(PlantCoreTest, TooOldCommandsAmongValidOnesHaveNoEffect) {
+  // The valid commands carry no SampleTime (age 0); the old one is 1 s old by its stamp.
+  auto c = command(model_->gravity(q0_) + vec3(-0.3, 0.3, -0.3), 5000);
+  PlantCore good(*model_, {}, q0_, settings()), bad(*model_, {}, q0_, settings());
+  const JointVector tau = model_->gravity(q0_) + vec3(0.01, -0.01, 0.01);
+  for (int k = 0; k < 30; ++k) {
+    const double t = k * kDt;
+    good.offer_command(command(tau, k + 1), t, {tick_ns(k), tick_ns(k)});
+    bad.offer_command(command(tau, k + 1), t, {tick_ns(k), tick_ns(k)});
+    if (k >= 10 && k < 20) {
+      EXPECT_EQ(bad.offer_command(c, t, {tick_ns(k), tick_ns(k) - 1'000'000'000}), runtime::Rejection::too_old);
+    }
+    good.step(t, 1, kDt, tick_ns(k));
+    bad.step(t, 1, kDt, tick_ns(k));
+  }
+  EXPECT_EQ(bad.q(), good.q());
+  EXPECT_EQ(bad.applied_torque(), good.applied_torque());
+  EXPECT_EQ(bad.command_counters().too_old, 10);
+  EXPECT_EQ(bad.command_counters().accepted, 30);
+}
+
+TEST_F(PlantCoreTest, AHeldCommandIsNotFollowedPastItsLimitByItsStamp) {
+  auto p = make(q0_);  // command_timeout_s 50 ms
+  // Arrives 40 ms old: accepted, but followed only until 50 ms after its stamp, not 50 ms after its arrival.
+  ASSERT_EQ(p->offer_command(command(model_->gravity(q0_), 1), 0.0, {tick_ns(0), tick_ns(0) - 40'000'000}),
+            runtime::Rejection::none);
+  int last_following = -1;
+  for (int k = 0; k < 60; ++k) {
+    p->step(k * kDt, 1, kDt, tick_ns(k));
+    if (p->mode() == Mode::following) last_following = k;
+  }
+  EXPECT_EQ(last_following, 10);  // 40 ms + 10 ms = the limit; tick 11 is 51 ms after the stamp
+  EXPECT_EQ(p->mode(), Mode::safe_stop);
+  EXPECT_EQ(p->safe_stop_entries(), 1);
+}
+
+TEST_F(PlantCoreTest, ClockUncertaintyWidensTheAgeLimit) {
+  auto s = settings();
+  s.clock_uncertainty_s = 0.002;
+  PlantCore p(*model_, {}, q0_, s);
+  EXPECT_EQ(p.offer_command(command(model_->gravity(q0_), 1), 0.0, {tick_ns(0), tick_ns(0) - 51'000'000}),
+            runtime::Rejection::none);
+  EXPECT_EQ(p.offer_command(command(model_->gravity(q0_), 2), 0.0, {tick_ns(0), tick_ns(0) - 52'000'001}),
+            runtime::Rejection::too_old);
+  s.clock_uncertainty_s = -1e-3;
+  EXPECT_THROW(PlantCore(*model_, {}, q0_, s), std::invalid_argument);
 }
 
 TEST_F(PlantCoreTest, SafeStopDampsMotionAndHoldsAgainstGravity) {
