@@ -604,6 +604,21 @@ nlohmann::json to_json(const Summary& s) {
   return j;
 }
 
+namespace {
+/// "non_finite 1, too_old 2": the non-zero counts of `topic` in a loop.json's rejected_by_reason
+/// (too_old: older by the writer's stamp than the input's limit); "" if it has none.
+std::string rejection_reasons(const nlohmann::json& loop, const std::string& topic) {
+  const auto all = loop.find("rejected_by_reason");
+  if (all == loop.end() || !all->is_object()) return "";
+  const auto of_topic = all->find(topic);
+  if (of_topic == all->end() || !of_topic->is_object()) return "";
+  std::string reasons;
+  for (const auto& [reason, count] : of_topic->items())
+    if (count.is_number() && count.get<double>() != 0) reasons += (reasons.empty() ? "" : ", ") + reason + " " + count.dump();
+  return reasons;
+}
+}  // namespace
+
 std::string format_summary(const Summary& s) {
   std::ostringstream o;
   o << std::fixed;
@@ -716,7 +731,9 @@ std::string format_summary(const Summary& s) {
       if (!n.is_number() || n.get<double>() == 0) continue;
       if (!any_rejected) o << "rejected samples:\n";
       any_rejected = true;
-      o << "  " << svc << " " << topic << ": " << n << "\n";
+      const auto loop = s.loops.find(svc);
+      const std::string reasons = loop == s.loops.end() ? "" : rejection_reasons(loop->second, topic);
+      o << "  " << svc << " " << topic << ": " << n << (reasons.empty() ? "" : " (" + reasons + ")") << "\n";
     }
   }
   if (!any_rejected) o << "rejected samples: none\n";

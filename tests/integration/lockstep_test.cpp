@@ -116,7 +116,9 @@ TEST(Lockstep, ADeadlockingScenarioIsRefusedBeforeAnythingStarts) {
 
 TEST(Realtime, Seed002Exp2RunsOnTheHostClockWhenAsked) {
   // Only what holds on a loaded host: the loops ran in real time, every tick counted, nothing
-  // rejected. Rates, jitter and tracking in real time belong to benchmarks.
+  // rejected but as too old (a stalled process holds samples back beyond their limits, and those
+  // are rejected: docs/topics.md#stale-inputs). Rates, jitter and tracking in real time belong to
+  // benchmarks.
   const auto run = launch(source_path("deploy/scenarios/seed002_exp2.yaml") + " --time realtime", "seed002_exp2_rt");
   expect_completed(run);
   const auto& loops = run.summary["loops"];
@@ -128,7 +130,10 @@ TEST(Realtime, Seed002Exp2RunsOnTheHostClockWhenAsked) {
     EXPECT_EQ(loop["ticks_by_status"]["error"], 0) << name;
   }
   for (const auto& [name, samples] : run.summary["samples"].items())
-    for (const auto& [topic, n] : samples["rejected"].items()) EXPECT_EQ(n, 0) << name << " rejected " << topic;
+    for (const auto& [topic, n] : samples["rejected"].items()) {
+      const auto& reasons = loops[name]["rejected_by_reason"][topic];
+      EXPECT_EQ(n, reasons["too_old"]) << name << " rejected " << topic << ": " << reasons.dump();
+    }
   EXPECT_TRUE(run.summary["tracking"]["slave"].contains("rms_mm")) << run.summary["tracking"].dump();
 }
 

@@ -80,7 +80,8 @@ TEST(PlantOverDds, RejectsCorruptCommandsSaturatesAndEntersAndLeavesSafeStop) {
   EXPECT_EQ(reasons["non_finite"], 80) << report.dump(2);
   EXPECT_EQ(reasons["joint_count"], 40) << report.dump(2);
   EXPECT_EQ(reasons["wrong_robot"], 40) << report.dump(2);
-  EXPECT_EQ(report["rejected"]["slave/servo_jf"], 160);
+  // A valid command the loaded host held back for longer than the watchdog is rejected as too old.
+  EXPECT_EQ(report["rejected"]["slave/servo_jf"], 160 + reasons["too_old"].get<int>());
   EXPECT_EQ(report["received"]["slave/servo_jf"], 860);
   EXPECT_GE(report["safe_stop_entries"].get<int>(), 2) << "timeout after each command burst";
 

@@ -143,7 +143,7 @@ nlohmann::json control_figures(const nlohmann::json& summary) {
   for (const auto& [name, loop] : summary["loops"].items()) {
     nlohmann::json l = loop;
     for (const char* key : {"wall_time_s", "speed", "lockstep_wait_s", "lockstep_waits", "start_time_ns", "host",
-                            "run_clock_shift_ms"})
+                            "run_clock_shift_ms", "clock_uncertainty_ms"})
       l.erase(key);
     f["loops"][name] = l;
   }

@@ -78,7 +78,7 @@ struct CsvFile {
 CsvFile read_csv(const std::filesystem::path& file);
 
 /// What a run computed, without what the host's clock measured (wall time, speed, waits, start) or
-/// where it ran (host, run clock shift): equal for two lockstep runs of one scenario.
+/// where it ran (host, run clock shift and uncertainty): equal for two lockstep runs of one scenario.
 nlohmann::json control_figures(const nlohmann::json& summary);
 
 /// "" if every service of run.services has positive, finite `ready_after_s`, `cpu_s`, `cpu_share`,

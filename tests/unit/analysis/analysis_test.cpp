@@ -315,6 +315,20 @@ TEST_F(RunFolder, RobotCommandedOnlyByAJointSpaceStationHasNoTrackingAndNoFileEr
   EXPECT_NE(format_summary(s).find("n/a"), std::string::npos);
 }
 
+TEST_F(RunFolder, RejectedSamplesArePrintedWithTheirReasons) {
+  add_service("station", config::StationConfig{}, "arm").joint_reference = config::JointReferenceConfig{};
+  write_csv("station", header({csv::t_ns, csv::tick, csv::joint(csv::qd, 0), csv::joint(csv::qd, 1), csv::joint(csv::qd, 2), csv::joint(csv::dqd, 0), csv::joint(csv::dqd, 1), csv::joint(csv::dqd, 2)}), 100, [&](int i) {
+    return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0,0,0,0";
+  });
+  write_loop("station", "station");
+  Summary s = analyse_run(scenario_, dir_, kStart);
+  // As a plant reports them (the station's loop stands in for one here).
+  s.samples["station"]["rejected"]["arm/servo_jf"] = 3;
+  s.loops["station"]["rejected_by_reason"]["arm/servo_jf"] = {{"non_finite", 1}, {"too_old", 2}, {"wrong_robot", 0}};
+  const std::string text = format_summary(s);
+  EXPECT_NE(text.find("station arm/servo_jf: 3 (non_finite 1, too_old 2)\n"), std::string::npos) << text;
+}
+
 TEST_F(RunFolder, TruncatedLastRowIsSkippedAndCounted) {
   std::ofstream(dir_ / "t.csv") << header({csv::t_ns, csv::tick, "x"}) << "\n1,0,0.5\n2,1,0.25\n3,2";
   const CsvTable t = CsvTable::read(dir_ / "t.csv");
