@@ -136,6 +136,33 @@ TEST(ImpairedReader, ZeroImpairmentAddsNothingNoticeable) {
   EXPECT_LT(zero.median_ms, 0.5);
 }
 
+// The delay the reader injected, per sample (what the cores leave out of a sample's age): the drawn
+// delay plus any wait to keep order; 0 without an impairment, whenever the sample arrives.
+TEST(ImpairedReader, EachSampleCarriesTheDelayItInjected) {
+  td::Participant p(test_domain(), unique_partition());
+  td::Topic<teleop_msg_JointState> topic(p, "lat/injected");
+  td::Writer<teleop_msg_JointState> writer(p, topic, td::qos_profile("telemetry"));
+  td::ImpairedReader<teleop_msg_JointState> impaired(p, topic, td::qos_profile("telemetry"),
+                                                     td::LinkImpairment{.delay_s = 0.2});
+  td::ImpairedReader<teleop_msg_JointState> plain(p, topic, td::qos_profile("telemetry"));
+  ASSERT_TRUE(writer.wait_for_readers(2, 10s));
+  const int64_t t0 = td::realtime_now_ns() - 5'000'000'000LL;  // written "5 s ago": arrives long after its release
+  teleop_msg_JointState s{};
+  for (int i = 0; i < 10; ++i) writer.write(s, t0 + i * 1'000'000LL);
+  ASSERT_TRUE(writer.wait_for_acks(5s));
+  std::vector<int64_t> injected, passed;
+  for (int i = 0; i < 100 && (injected.size() < 10 || passed.size() < 10); ++i) {
+    impaired.take_each(t0 + 10'000'000'000LL, [&](const teleop_msg_JointState&, const td::SampleMeta& m) {
+      injected.push_back(m.injected_delay_ns);
+      EXPECT_EQ(m.available_time_ns, m.source_timestamp_ns + m.injected_delay_ns);
+    });
+    plain.take_each([&](const teleop_msg_JointState&, const td::SampleMeta& m) { passed.push_back(m.injected_delay_ns); });
+    std::this_thread::sleep_for(2ms);
+  }
+  EXPECT_EQ(injected, std::vector<int64_t>(10, 200'000'000));
+  EXPECT_EQ(passed, std::vector<int64_t>(10, 0));
+}
+
 TEST(ImpairedReader, LossAndCountersOverDds) {
   td::Participant p(test_domain(), unique_partition());
   td::Topic<teleop_msg_JointState> topic(p, "lat/loss");
