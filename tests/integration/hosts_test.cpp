@@ -205,6 +205,12 @@ TEST_F(NamespaceHosts, Seed002Exp2InRealTimeAcrossHostsWithWrongClocks) {
   };
   const double error_ms = p50(uncorrected, "controller", "slave/measured_js") - p50(corrected, "controller", "slave/measured_js");
   EXPECT_NEAR(error_ms, 100.0, 10.0) << "the hosts' clock error did not reach the time stamps as it should";
+  // Uncorrected, the age check counts the measured offsets as clock uncertainty (docs/hosts.md#clocks):
+  // the state from h3, 100 ms "late" by h2's clock, is not rejected wholesale as too old.
+  EXPECT_NEAR(uncorrected.summary["run"]["hosts"]["h2"]["clock_uncertainty_ms"].get<double>(), 100.0, 10.0);
+  const auto& state_in = uncorrected.summary["loops"]["controller"];
+  EXPECT_LT(state_in["rejected_by_reason"]["slave/measured_js"]["too_old"].get<int64_t>(),
+            uncorrected.summary["samples"]["controller"]["received"]["slave/measured_js"].get<int64_t>() / 10);
   const double shift_ms = corrected.summary["loops"]["controller"]["run_clock_shift_ms"].get<double>();
   EXPECT_NEAR(shift_ms, 0.0, 5.0) << "h2's run clock is not the launcher's after the correction";
   for (const auto* r : {&corrected, &uncorrected})
@@ -217,7 +223,9 @@ TEST_F(NamespaceHosts, Seed002Exp2InRealTimeAcrossHostsWithWrongClocks) {
 
 // A link held back and released (deliverable 2 of issue 21): h2's outgoing traffic, the controller's
 // commands to the plant on h3, is queued for ~300 ms by a token bucket of 8 bit/s on h2's eth0 and
-// then let go at 10 Gbit/s, so the plant receives a burst of commands up to ~300 ms old at once.
+// then let go at 10 Gbit/s, so the plant receives a burst of commands up to ~300 ms old at once
+// (once h2's socket buffers are full of queued packets the controller's sends block, so its loop
+// stalls too: the held-back link pauses the writer as well).
 // (A cut of the link, `ip link set down`, loses the packets instead: the kernel queues nothing for a
 // veth without carrier, and best-effort DDS does not resend, so it gives no reliable backlog.) The
 // plant's command reader keeps 256 samples (a history override; a reader-local policy) so that it
