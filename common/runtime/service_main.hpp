@@ -43,6 +43,9 @@ struct ServiceContext {
   LockstepInputs& lockstep_inputs;
   /// Started again during a running run (--rejoin): its CSV log is appended to.
   bool rejoin = false;
+  /// How far the writer's and this service's run clocks may disagree [s] (--clock-uncertainty; 0 on
+  /// one host and in lockstep): the age limits of received samples are widened by it.
+  double clock_uncertainty_s = 0;
 
   /// The log open_log() opened (owned by the node): the process reports its write failure.
   const CsvRecorder* log = nullptr;

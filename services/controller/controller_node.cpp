@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "runfolder/schema.hpp"
+#include "runtime/input_report.hpp"
 #include "runtime/lockstep_loop.hpp"
 #include "runtime/probe_responder.hpp"
 
@@ -24,7 +25,7 @@ void check_law_columns(int n, const control::ControlLaw& law) {
 }  // namespace
 
 ControllerNode::ControllerNode(runtime::ServiceContext& ctx)
-    : ControllerNode(ctx, make_controller_setup(ctx.scenario, ctx.service)) {}
+    : ControllerNode(ctx, make_controller_setup(ctx.scenario, ctx.service, ctx.clock_uncertainty_s)) {}
 
 ControllerNode::ControllerNode(runtime::ServiceContext& ctx, ControllerSetup setup)
     : cfg_(ctx.service),
@@ -84,13 +85,18 @@ void ControllerNode::take_estimates(int64_t now_ns) {
 
 runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
   const int64_t now = tick.release_time_ns();
-  state_reader_.take_each(now, [&](const teleop_msg_JointState& s, const dds::SampleMeta&) { core_->offer_state(s, tick.time_s); });
+  auto sent = [&](const dds::SampleMeta& m) { return runtime::sample_time(m, tick.wall_time_ns); };
+  state_reader_.take_each(now, [&](const teleop_msg_JointState& s, const dds::SampleMeta& m) {
+    core_->offer_state(s, tick.time_s, sent(m));
+  });
   if (task_reference_reader_)
-    task_reference_reader_->take_each(
-        now, [&](const teleop_msg_TaskState& r, const dds::SampleMeta&) { core_->offer_reference(r, tick.time_s); });
+    task_reference_reader_->take_each(now, [&](const teleop_msg_TaskState& r, const dds::SampleMeta& m) {
+      core_->offer_reference(r, tick.time_s, sent(m));
+    });
   if (joint_reference_reader_)
-    joint_reference_reader_->take_each(
-        now, [&](const teleop_msg_JointState& r, const dds::SampleMeta&) { core_->offer_joint_reference(r, tick.time_s); });
+    joint_reference_reader_->take_each(now, [&](const teleop_msg_JointState& r, const dds::SampleMeta& m) {
+      core_->offer_joint_reference(r, tick.time_s, sent(m));
+    });
   if (estimate_reader_) take_estimates(now);
   if (tick.steps > 1) core_->skipped_ticks(static_cast<int>(tick.steps - 1));
   const auto command = core_->step(tick.time_s, tick.stamp_ns);
@@ -152,6 +158,8 @@ nlohmann::json ControllerNode::finish() {
   j["received"][ctrl_.reference_in.topic] = r.accepted + r.rejected();
   j["rejected"][ctrl_.state_in.topic] = s.rejected();
   j["rejected"][ctrl_.reference_in.topic] = r.rejected();
+  j["rejected_by_reason"][ctrl_.state_in.topic] = runtime::rejected_by_reason_json(s);
+  j["rejected_by_reason"][ctrl_.reference_in.topic] = runtime::rejected_by_reason_json(r);
   j["commands_sent"] = commands_sent_;
   j["saturated_commands"] = core_->saturated_commands();
   j["undefined_model_ticks"] = core_->undefined_model_ticks();

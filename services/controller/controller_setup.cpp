@@ -44,10 +44,13 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
 
 }  // namespace
 
-ControllerSetup make_controller_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg) {
+ControllerSetup make_controller_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg,
+                                      double clock_uncertainty_s) {
   ControllerSetup setup;
   setup.model = robots::make_robot_model(scenario.robot(cfg.robot).model);
-  setup.core = std::make_unique<ControllerCore>(*setup.model, settings_from(scenario, cfg, *setup.model, setup.design));
+  auto settings = settings_from(scenario, cfg, *setup.model, setup.design);
+  settings.clock_uncertainty_s = clock_uncertainty_s;
+  setup.core = std::make_unique<ControllerCore>(*setup.model, std::move(settings));
   return setup;
 }
 

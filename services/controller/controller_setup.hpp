@@ -19,8 +19,10 @@ struct ControllerSetup {
   nlohmann::json design;                      ///< what the law was designed as (law's report())
 };
 
-/// Builds controller `cfg` of `scenario`. Throws config::ScenarioError or std::invalid_argument
-/// naming the file and field when its configuration cannot run.
-ControllerSetup make_controller_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg);
+/// Builds controller `cfg` of `scenario`; `clock_uncertainty_s` [s] widens its inputs' age limits
+/// (--clock-uncertainty; 0 in --check, where no clock was measured). Throws config::ScenarioError
+/// or std::invalid_argument naming the file and field when its configuration cannot run.
+ControllerSetup make_controller_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg,
+                                      double clock_uncertainty_s = 0);
 
 }  // namespace teleop::controller

@@ -6,10 +6,11 @@
 #include <iostream>
 
 #include "runfolder/schema.hpp"
+#include "runtime/input_report.hpp"
 
 namespace teleop::plant {
 
-PlantNode::PlantNode(runtime::ServiceContext& ctx) : PlantNode(ctx, make_plant_setup(ctx.scenario, ctx.service)) {}
+PlantNode::PlantNode(runtime::ServiceContext& ctx) : PlantNode(ctx, make_plant_setup(ctx.scenario, ctx.service, ctx.clock_uncertainty_s)) {}
 
 PlantNode::PlantNode(runtime::ServiceContext& ctx, PlantSetup setup)
     : cfg_(ctx.service),
@@ -32,8 +33,8 @@ void PlantNode::replay_missed_periods(const runtime::Tick& tick) {
   // time behind the injected latency), as if every tick had run on time.
   pending_count_ = 0;
   command_reader_.take_each([&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta& m) {
-    if (pending_count_ < pending_.size()) pending_[pending_count_++] = {c, m.available_time_ns};
-    else core_->offer_command(c, tick.time_s);  // more than the buffer holds: take it at once
+    if (pending_count_ < pending_.size()) pending_[pending_count_++] = {c, m};
+    else core_->offer_command(c, tick.time_s, runtime::sample_time(m, tick.wall_time_ns));  // more than the buffer holds: take it at once
   });
   const auto dt_ns = static_cast<int64_t>(dt_s_ * 1e9);
   std::size_t next = 0;
@@ -41,9 +42,11 @@ void PlantNode::replay_missed_periods(const runtime::Tick& tick) {
     const int64_t behind = tick.steps - i;  // periods before this tick
     const int64_t period_wall_ns = tick.wall_time_ns - behind * dt_ns;
     const double period_time_s = tick.time_s - static_cast<double>(behind) * dt_s_;
-    while (next < pending_count_ && (behind == 0 || pending_[next].available_ns <= period_wall_ns))
-      core_->offer_command(pending_[next++].command, period_time_s);
-    core_->step(period_time_s, 1, dt_s_);
+    while (next < pending_count_ && (behind == 0 || pending_[next].meta.available_time_ns <= period_wall_ns)) {
+      const auto& p = pending_[next++];
+      core_->offer_command(p.command, period_time_s, runtime::sample_time(p.meta, period_wall_ns));
+    }
+    core_->step(period_time_s, 1, dt_s_, period_wall_ns);
   }
   replayed_periods_ += tick.steps - 1;
 }
@@ -70,11 +73,11 @@ void PlantNode::require_matches(dds::MatchWaiter& waiter) { waiter.add(command_r
 
 runtime::TickStatus PlantNode::tick(const runtime::Tick& tick) {
   if (tick.steps <= 1) {
-    command_reader_.take_each(tick.release_time_ns(), [&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta&) {
-      core_->offer_command(c, tick.time_s);
+    command_reader_.take_each(tick.release_time_ns(), [&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta& m) {
+      core_->offer_command(c, tick.time_s, runtime::sample_time(m, tick.wall_time_ns));
     });
     // Bring the simulation to this tick's time, choose the torque for the coming period, publish.
-    core_->step(tick.time_s, tick.steps, dt_s_);
+    core_->step(tick.time_s, tick.steps, dt_s_, tick.wall_time_ns);
   } else {
     replay_missed_periods(tick);
   }
@@ -105,9 +108,7 @@ nlohmann::json PlantNode::finish() {
   nlohmann::json j;
   j["received"][plant_.command_in.topic] = c.accepted + c.rejected();
   j["rejected"][plant_.command_in.topic] = c.rejected();
-  j["rejected_by_reason"][plant_.command_in.topic] = {
-      {"wrong_robot", c.wrong_robot}, {"joint_count", c.joint_count}, {"non_finite", c.non_finite},
-      {"out_of_range", c.out_of_range}};
+  j["rejected_by_reason"][plant_.command_in.topic] = runtime::rejected_by_reason_json(c);
   j["safe_stop_entries"] = core_->safe_stop_entries();
   j["replayed_periods"] = replayed_periods_;
   j["saturated_steps"] = core_->saturated_steps();

@@ -32,13 +32,14 @@ PlantSettings settings_from(const config::ServiceConfig& cfg, const robots::Robo
 
 }  // namespace
 
-PlantSetup make_plant_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg) {
+PlantSetup make_plant_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg, double clock_uncertainty_s) {
   const auto& robot = scenario.robot(cfg.robot);
   PlantSetup setup;
   setup.model = robots::with_mass_scale(robots::make_robot_model(robot.model), robot.mass_scale);
   const JointVector q0 = runtime::to_joint_vector(robot.initial_q);
-  setup.core = std::make_unique<PlantCore>(*setup.model, runtime::simulated_friction(robot), q0,
-                                           settings_from(cfg, *setup.model, q0));
+  auto settings = settings_from(cfg, *setup.model, q0);
+  settings.clock_uncertainty_s = clock_uncertainty_s;
+  setup.core = std::make_unique<PlantCore>(*setup.model, runtime::simulated_friction(robot), q0, std::move(settings));
   return setup;
 }
 

@@ -15,8 +15,10 @@ struct PlantSetup {
   std::unique_ptr<PlantCore> core;            ///< refers to *model
 };
 
-/// Builds plant `cfg` of `scenario`. Throws config::ScenarioError or std::invalid_argument when its
-/// configuration cannot run.
-PlantSetup make_plant_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg);
+/// Builds plant `cfg` of `scenario`; `clock_uncertainty_s` [s] widens its commands' age limit
+/// (--clock-uncertainty; 0 in --check, where no clock was measured). Throws config::ScenarioError
+/// or std::invalid_argument when its configuration cannot run.
+PlantSetup make_plant_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg,
+                            double clock_uncertainty_s = 0);
 
 }  // namespace teleop::plant

@@ -32,6 +32,10 @@ struct SampleMeta {
   /// The writer's DDS instance handle (dds_sample_info_t.publication_handle): one per writer, a new
   /// one when a service is restarted; ReaderCore::describe_writer tells who it is.
   uint64_t writer_handle = 0;
+  /// The delay the framework itself injected on this sample [ns]: its scheduled release time minus
+  /// its source time stamp behind a `latency:` block (the drawn delay, plus any wait to keep order),
+  /// otherwise 0. A sample's age by its stamp leaves this out (docs/topics.md, "Stale inputs").
+  int64_t injected_delay_ns = 0;
 };
 
 namespace detail {
