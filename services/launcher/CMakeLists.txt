@@ -2,6 +2,7 @@
 # The core (process supervision, run flow) has no DDS; only dds_run_control.cpp uses the DDS layer.
 add_library(teleop_launcher_core STATIC
   run_session.cpp
+  run_session_remote.cpp
   launcher.cpp
   fleet.cpp
   remote_hosts.cpp

@@ -16,9 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using std::chrono::milliseconds;
-
-milliseconds seconds_to_ms(double seconds) { return milliseconds(static_cast<long long>(seconds * 1000.0)); }
 
 /// The files a service leaves in its run folder (docs/summary.md).
 std::vector<std::string> service_files(const std::string& service) {
@@ -185,10 +182,10 @@ int fetch_run(const fs::path& run_dir_arg, const LaunchOptions& options, const A
   for (const auto& h : hosts) out << " " << h;
   out << " (domain " << setup.domain << ")\n" << std::flush;
   for (const auto& h : hosts) remote.adopt_kept_run(h);
-  for (const auto& h : remote.connect(hosts, seconds_to_ms(options.ready_timeout_s)))
+  for (const auto& h : remote.connect(hosts, ms(options.ready_timeout_s)))
     remote.give_up(h, "no agent answered on domain " + std::to_string(setup.domain) + " within " +
                           std::to_string(static_cast<int>(options.ready_timeout_s)) + " s");
-  auto fetched = remote.fetch(run_dir, seconds_to_ms(options.fetch_timeout_s));
+  auto fetched = remote.fetch(run_dir, ms(options.fetch_timeout_s));
   remote.end();
   for (const auto& e : remote.errors()) err << "teleop_launch: host " << e << "\n";
   int code = kExitOk;

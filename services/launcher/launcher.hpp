@@ -4,6 +4,7 @@
 ///
 /// DDS stays behind RunControlPublisher (made by a factory once the domain and partition are
 /// known), processes behind Supervisor, so the whole flow is testable with fake services.
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -31,6 +32,11 @@ enum ExitCode : int {
 };
 
 /// Command-line options of teleop_launch (and test knobs).
+/// `seconds` [s] as a timeout in whole milliseconds (the options' durations are in seconds).
+inline std::chrono::milliseconds ms(double seconds) {
+  return std::chrono::milliseconds(static_cast<long long>(seconds * 1000.0));
+}
+
 struct LaunchOptions {
   std::filesystem::path scenario_file;
   std::filesystem::path runs_root = "runs";          ///< run folder = runs_root / run_id ...

@@ -96,6 +96,10 @@ class RunSession {
   /// Has each remote host's agent start its services (after sync_remote).
   void spawn_remote();
   void fetch_remote();
+  /// summary.json's run.services: per service its pid, readiness, exit, usage, host and restarts.
+  [[nodiscard]] nlohmann::json services_report() const;
+  /// summary.json's run.hosts: per remote host its clock measurement and what was fetched from it.
+  [[nodiscard]] nlohmann::json hosts_report() const;
   /// Starts failed service `c` again if its restart policy allows it and the run has time left
   /// (t_start..t_end: the run's window); returns whether it did.
   bool restart(const ChildInfo& c, Clock::time_point t_start, Clock::time_point t_end);
