@@ -3,13 +3,21 @@ add_subdirectory(integration)
 add_subdirectory(deploy)
 add_subdirectory(bench)
 
-# Fuzzing (tests/fuzz, docs/testing.md): each libFuzzer harness runs for 60 s in its own clang
-# build (ASan + UBSan, build-fuzz/, built by deploy/fuzz on first use); a crash, a hang, a leak or
-# any exception but ScenarioError out of the loader fails the test. The first of them builds.
-foreach(harness loader messages)
-  add_test(NAME fuzz.${harness} COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz --seconds 60 --target ${harness})
-  set_tests_properties(fuzz.${harness} PROPERTIES LABELS fuzz RUN_SERIAL TRUE TIMEOUT 2400)
-endforeach()
+# Fuzzing (tests/fuzz, docs/testing.md): the libFuzzer harnesses built with the project's compiler as
+# plain programs that replay the committed corpus (tests/fuzz/corpus/<target>, grown by deploy/fuzz) and,
+# for the loader, every shipped scenario; a harness that finds a broken property aborts. The campaigns
+# themselves (clang, ASan + UBSan, build-fuzz/) are deploy/fuzz's, which .ci/run runs briefly.
+add_executable(scenario_loader_replay fuzz/replay_main.cpp fuzz/scenario_loader_fuzzer.cpp)
+target_link_libraries(scenario_loader_replay PRIVATE teleop_config teleop_control teleop_robots)
+target_compile_definitions(scenario_loader_replay PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(message_checks_replay fuzz/replay_main.cpp fuzz/message_checks_fuzzer.cpp)
+target_link_libraries(message_checks_replay PRIVATE teleop_messages)
+add_test(NAME fuzz.replay_loader
+         COMMAND scenario_loader_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/loader
+                 ${PROJECT_SOURCE_DIR}/deploy/scenarios ${PROJECT_SOURCE_DIR}/deploy/scenarios/examples
+                 ${CMAKE_CURRENT_SOURCE_DIR}/integration/scenarios)
+add_test(NAME fuzz.replay_messages COMMAND message_checks_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/messages)
+set_tests_properties(fuzz.replay_loader fuzz.replay_messages PROPERTIES LABELS "unit;fuzz" TIMEOUT 300)
 
 # Benchmark smoke tests (label bench): each benchmark's --quick run, checking its JSON's shape and
 # that its figures are finite and positive, never their size.
