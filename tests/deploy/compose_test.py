@@ -66,12 +66,16 @@ def compose_config(out_dir):
     return yaml.safe_load(r.stdout), None
 
 
-def setup_packages():
-    """The packages of deploy/setup, read by bash itself (not by the generator's parser)."""
-    r = run(["bash", "-c", 'eval "$(sed -n "/^packages=(/,/)/p" "$1")"; printf "%s\\n" "${packages[@]}"', "bash",
+def setup_packages(array):
+    """The packages of deploy/setup's array `array`, read by bash itself (not by the generator's parser)."""
+    r = run(["bash", "-c", f'eval "$(sed -n "/^{array}=(/,/)/p" "$1")"; printf "%s\\n" "${{{array}[@]}}"', "bash",
              os.path.join(REPO, "deploy", "setup")])
     assert r.returncode == 0, r.stderr
     return [p for p in r.stdout.split() if p]
+
+
+ADDRESSES = {"h1": "10.78.0.2", "h2": "10.78.0.3", "h3": "10.78.0.4"}  # the default --subnet 10.78.0
+BIN = "/opt/teleop/bin"
 
 
 class ThreeHosts(unittest.TestCase):
@@ -105,10 +109,14 @@ class ThreeHosts(unittest.TestCase):
             self.assertIn(os.path.join("out", f), out)
             self.assertTrue(os.path.isfile(os.path.join(self.out, f)), f)
         compose_file = os.path.realpath(os.path.join(self.out, "docker-compose.yml"))
-        commands = re.findall(r"docker-compose -f (\S+) (build|up --exit-code-from h1)$", out, re.M)
-        self.assertEqual(sorted(c[1] for c in commands), ["build", "up --exit-code-from h1"], out)
-        for path, _ in commands:  # relative to the folder it ran in, or absolute
-            self.assertEqual(os.path.realpath(os.path.join(self.cwd, path)), compose_file)
+        up = re.findall(r"docker-compose -f (\S+) up --exit-code-from h1$", out, re.M)
+        self.assertEqual(len(up), 1, out)
+        self.assertEqual(os.path.realpath(os.path.join(self.cwd, up[0])), compose_file)
+        build = re.findall(r"DOCKER_BUILDKIT=1 docker build --network host -t teleop:latest -f (\S+) (\S+)$", out, re.M)
+        self.assertEqual(len(build), 1, out)
+        self.assertEqual(os.path.realpath(os.path.join(self.cwd, build[0][0])),
+                         os.path.realpath(os.path.join(self.out, "Dockerfile")))
+        self.assertEqual(os.path.realpath(os.path.join(self.cwd, build[0][1])), os.path.realpath(REPO))
 
     def test_config_is_valid_with_one_service_per_host_and_nothing_else(self):
         services = self.cfg()["services"]
@@ -116,12 +124,13 @@ class ThreeHosts(unittest.TestCase):
         for host, svc in services.items():
             self.assertEqual(svc.get("hostname"), host)
 
-    def test_every_service_is_on_the_teleop_bridge_network(self):
+    def test_every_service_is_on_the_teleop_bridge_network_at_its_fixed_address(self):
         cfg = self.cfg()
         self.assertEqual(list(cfg["networks"]), ["teleop"])
         self.assertEqual(cfg["networks"]["teleop"].get("driver", "bridge"), "bridge")
+        self.assertEqual(cfg["networks"]["teleop"]["ipam"]["config"], [{"subnet": "10.78.0.0/24"}])
         for host, svc in cfg["services"].items():
-            self.assertEqual(list(svc["networks"]), ["teleop"], host)
+            self.assertEqual(svc["networks"], {"teleop": {"ipv4_address": ADDRESSES[host]}}, host)
 
     def test_volumes_mount_the_set_read_only_and_the_runs_read_write(self):
         for host, svc in self.cfg()["services"].items():
@@ -140,6 +149,7 @@ class ThreeHosts(unittest.TestCase):
         self.assertEqual(len(built), 1, built)
         build = services[built[0]]["build"]
         self.assertEqual(os.path.realpath(build["context"]), os.path.realpath(REPO))
+        self.assertEqual(build["network"], "host")  # the build's apt-get
         dockerfile = os.path.join(build["context"], build["dockerfile"])
         self.assertEqual(os.path.realpath(dockerfile), os.path.realpath(os.path.join(self.out, "Dockerfile")))
         self.assertEqual(len({s["image"] for s in services.values()}), 1)
@@ -156,26 +166,27 @@ class ThreeHosts(unittest.TestCase):
             peers = {p.get("address") for p in ET.parse(xml).getroot().iter("{https://cdds.io/config}Peer")}
             for other in HOSTS:
                 if other != host:
-                    self.assertIn(other, peers, f"{xml} does not name {other} as a Peer")
+                    self.assertIn(ADDRESSES[other], peers, f"{xml} does not name {other}'s address as a Peer")
             self.assertFalse(any(p.startswith("10.77.") for p in peers), peers)
 
     def test_command_lines(self):
         services = self.cfg()["services"]
         for host in ["h2", "h3"]:
             self.assertEqual(services[host]["command"],
-                             ["/build/bin/teleop_agent", "--host", host, "--scenario", "/teleop/scenario.yaml",
+                             [BIN + "/teleop_agent", "--host", host, "--scenario", "/teleop/scenario.yaml",
                               "--work-dir", f"/runs/agent-{host}"])
             self.assertEqual(str(services[host].get("restart", "no")), "no")
         launcher = services["h1"]
         cmd = launcher["command"]
-        self.assertEqual(cmd[0], "/build/bin/teleop_launch")
+        self.assertEqual(cmd[0], BIN + "/teleop_launch")
+        self.assertNotIn("--security", cmd)
         self.assertEqual(cmd[1], "/teleop/scenario.yaml")
         self.assertEqual(cmd[cmd.index("--host") + 1], "h1")
         self.assertEqual(cmd[cmd.index("--runs-root") + 1], "/runs")
         self.assertIn("--no-progress", cmd)
         self.assertEqual(sorted(launcher["depends_on"]), ["h2", "h3"])
 
-    def test_generated_scenario_loads_and_reaches_the_hosts_by_compose_name(self):
+    def test_generated_scenario_loads_and_reaches_the_hosts_at_their_container_addresses(self):
         generated = os.path.join(self.out, "scenario.yaml")
         r = run([LAUNCH, "--check", generated])
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
@@ -184,34 +195,60 @@ class ThreeHosts(unittest.TestCase):
             new = yaml.safe_load(f)
         with open(self.scenario, encoding="utf-8") as f:
             old = yaml.safe_load(f)
-        self.assertEqual({h: v["address"] for h, v in new["hosts"].items()}, {h: h for h in HOSTS})
+        self.assertEqual({h: v["address"] for h, v in new["hosts"].items()}, ADDRESSES)
         self.assertEqual(new["hosts"]["h2"]["clock_offset_s"], 0.05)
         self.assertEqual(new["hosts"]["h3"]["clock_offset_s"], -0.05)
         for h in HOSTS:
-            old["hosts"][h]["address"] = h
+            old["hosts"][h]["address"] = ADDRESSES[h]
         self.assertEqual(new, old, "the generated scenario differs from the original beyond the addresses")
 
-    def test_dockerfile_installs_every_package_of_setup_and_builds_without_tests(self):
+    def test_dockerfile_builds_in_one_stage_and_runs_in_another_with_only_the_runtime_packages(self):
         with open(os.path.join(self.out, "Dockerfile"), encoding="utf-8") as f:
             text = f.read()
         lines = text.splitlines()
-        self.assertIn("FROM debian:12", lines)
-        install = [l for l in lines if "apt-get install" in l]
-        self.assertEqual(len(install), 1, install)
-        words = install[0].replace("&&", " ").split()
-        packages = setup_packages()
-        self.assertGreater(len(packages), 10)
-        missing = [p for p in packages if p not in words]
-        self.assertEqual(missing, [], "packages of deploy/setup missing from the Dockerfile")
+        self.assertEqual([l for l in lines if l.startswith("FROM ")], ["FROM debian:12 AS build", "FROM debian:12 AS runtime"])
+        runtime_at = lines.index("FROM debian:12 AS runtime")
+        install = [(i, l.replace("&&", " ").split()) for i, l in enumerate(lines) if "apt-get install" in l]
+        self.assertEqual(len(install), 2, install)
+        (b_at, b_words), (r_at, r_words) = install
+        self.assertLess(b_at, runtime_at)
+        self.assertGreater(r_at, runtime_at)
+        build, runtime = setup_packages("build_packages"), setup_packages("runtime_packages")
+        self.assertGreater(len(build), 8)
+        self.assertEqual([p for p in build if p not in b_words], [], "build packages missing from the build stage")
+        self.assertEqual(sorted(w for w in r_words[r_words.index("--no-install-recommends") + 1:]
+                                if not w.startswith("rm") and w not in ("-rf", "/var/lib/apt/lists/*")),
+                         sorted(runtime))
+        for tool in ["g++", "cmake", "clang-14", "libgtest-dev", "python3-matplotlib"]:
+            self.assertNotIn(tool, r_words)
         self.assertIn("cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTELEOP_BUILD_TESTS=OFF",
                       text)
+        self.assertIn("--mount=type=cache,target=/ccache", text)
         for target in ["teleop_launch", "teleop_agent", "teleop_station", "teleop_plant", "teleop_controller",
                        "teleop_delay_estimator"]:
             self.assertIn("--target " + target, text)
-        copies = [l.split()[1] for l in lines if l.startswith("COPY ")]
+        self.assertIn(f"COPY --from=build /out/ {BIN}/", lines[runtime_at:])
+        copies = [l.split()[1] for l in lines[:runtime_at] if l.startswith("COPY ")]
         for needed in ["CMakeLists.txt", "cmake", "common", "idl", "services", "tools", "deploy"]:
             self.assertIn(needed, copies)
         self.assertFalse([c for c in copies if c.startswith("build") or c.startswith(".git")], copies)
+
+
+class ShippedThreeHosts(unittest.TestCase):
+    """deploy/scenarios/seed002_exp2_three_hosts.yaml is seed002_exp2.yaml placed on three hosts, nothing else."""
+
+    def test_it_is_seed002_exp2_but_for_the_placement(self):
+        def load(name):
+            with open(os.path.join(REPO, "deploy", "scenarios", name), encoding="utf-8") as f:
+                return yaml.safe_load(f)
+        three, one = load("seed002_exp2_three_hosts.yaml"), load("seed002_exp2.yaml")
+        self.assertEqual(sorted(three["hosts"]), HOSTS)
+        self.assertEqual({s: v.pop("host") for s, v in three["services"].items()},
+                         {"station": "h1", "controller": "h2", "plant": "h3"})
+        for key in ["hosts", "domain_id", "scenario"]:
+            three.pop(key)
+        one.pop("scenario")
+        self.assertEqual(three, one)
 
 
 class Options(unittest.TestCase):
@@ -240,10 +277,10 @@ class Options(unittest.TestCase):
         if cfg is None:
             self.fail(error)
         services = cfg["services"]
-        self.assertEqual(services["h2"]["command"][0], "/build/bin/teleop_launch")
+        self.assertEqual(services["h2"]["command"][0], BIN + "/teleop_launch")
         self.assertEqual(sorted(services["h2"]["depends_on"]), ["h1", "h3"])
         for h in ["h1", "h3"]:
-            self.assertEqual(services[h]["command"][:3], ["/build/bin/teleop_agent", "--host", h])
+            self.assertEqual(services[h]["command"][:3], [BIN + "/teleop_agent", "--host", h])
         self.assertEqual({s["image"] for s in services.values()}, {"teleop-test:1"})
 
         r = generate(scenario, out, "--launcher-host", "h9")
@@ -263,6 +300,65 @@ class Options(unittest.TestCase):
                                     shallow=False))
         r = run([LAUNCH, "--check", os.path.join(out, "scenario.yaml")])
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+
+    def test_from_build_copies_the_built_binaries_without_debug_sections_into_a_runtime_only_image(self):
+        scenario = placed(os.path.join(REPO, "deploy", "scenarios", "seed002_exp2.yaml"),
+                          os.path.join(self.tmp, "three.yaml"))
+        out = os.path.join(self.tmp, "out")
+        r = generate(scenario, out, "--from-build", "--subnet", "10.79.3")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        with open(os.path.join(out, "Dockerfile"), encoding="utf-8") as f:
+            lines = f.read().splitlines()
+        self.assertEqual([l for l in lines if l.startswith("FROM ")], ["FROM debian:12 AS runtime"])
+        self.assertIn(f"COPY bin/ {BIN}/", lines)
+        for t in ["teleop_launch", "teleop_agent", "teleop_station", "teleop_plant", "teleop_controller",
+                  "teleop_delay_estimator"]:
+            copied = os.path.join(out, "bin", t)
+            self.assertTrue(os.access(copied, os.X_OK), copied)
+            self.assertLess(os.path.getsize(copied), os.path.getsize(os.path.join(BUILD_DIR, "bin", t)), t)
+        cfg, error = compose_config(out)
+        if cfg is None:
+            self.fail(error)
+        build = [s["build"] for s in cfg["services"].values() if "build" in s]
+        self.assertEqual([os.path.realpath(b["context"]) for b in build], [os.path.realpath(out)])
+        self.assertEqual(cfg["services"]["h3"]["networks"], {"teleop": {"ipv4_address": "10.79.3.4"}})
+
+    def test_security_copies_the_credentials_and_runs_every_process_with_them(self):
+        scenario = placed(os.path.join(REPO, "deploy", "scenarios", "seed002_exp2.yaml"),
+                          os.path.join(self.tmp, "three.yaml"))
+        creds = os.path.join(self.tmp, "creds")
+        r = run([os.path.join(REPO, "deploy", "security", "make-credentials"), scenario, creds],
+                env=dict(os.environ, BUILD_DIR=BUILD_DIR))
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        out = os.path.join(self.tmp, "out")
+        r = generate(scenario, out, "--security", creds)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertTrue(filecmp.cmp(os.path.join(creds, "governance.p7s"), os.path.join(out, "security", "governance.p7s"),
+                                    shallow=False))
+        self.assertFalse(os.path.exists(os.path.join(out, "security", "ca", "ca.key")))
+        with open(os.path.join(out, "security", "plant.security.xml"), encoding="utf-8") as f:
+            fragment = f.read()
+        self.assertIn("file:///teleop/security/plant/key.pem", fragment)
+        self.assertNotIn(creds, fragment)
+        cfg, error = compose_config(out)
+        if cfg is None:
+            self.fail(error)
+        for host, svc in cfg["services"].items():
+            cmd = svc["command"]
+            self.assertEqual(cmd[cmd.index("--security") + 1], "/teleop/security", host)
+
+        r = generate(scenario, os.path.join(self.tmp, "out2"), "--security", self.tmp)
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("credentials", r.stderr)
+
+    def test_bad_subnet_exits_2_naming_the_option(self):
+        scenario = placed(os.path.join(REPO, "deploy", "scenarios", "seed002_exp2.yaml"),
+                          os.path.join(self.tmp, "three.yaml"))
+        for bad in ["10.78", "10.78.0.1", "10.300.0", "a.b.c"]:
+            r = generate(scenario, os.path.join(self.tmp, "out"), "--subnet", bad)
+            self.assertEqual(r.returncode, 2, bad + ": " + r.stdout + r.stderr)
+            self.assertIn("--subnet", r.stderr)
+            self.assertIn(bad, r.stderr)
 
     def test_missing_launcher_binary_says_to_run_setup(self):
         scenario = placed(os.path.join(REPO, "deploy", "scenarios", "seed002_exp2.yaml"),

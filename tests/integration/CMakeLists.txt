@@ -1,8 +1,14 @@
 # Integration tests: the real service executables, started as separate processes, talking over
 # real DDS (loopback). Each run uses its own DDS domain and partition, so they cannot disturb each
 # other, but they are timing-sensitive and share two cores: run them one at a time.
+# The helpers that start the real executables (process.hpp), shared by both test programs.
+add_library(teleop_itest_process STATIC process.cpp)
+target_link_libraries(teleop_itest_process PUBLIC teleop_analysis nlohmann_json::nlohmann_json GTest::gtest)
+target_compile_definitions(teleop_itest_process PRIVATE
+  TELEOP_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
+  TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 add_executable(teleop_integration_tests
-  process.cpp
   seed002_test.cpp
   plant_bad_input_test.cpp
   delay_test.cpp
@@ -19,11 +25,8 @@ add_executable(teleop_integration_tests
   crash_log_test.cpp
   disk_full_test.cpp
 )
-target_link_libraries(teleop_integration_tests PRIVATE teleop_dds teleop_runtime teleop_runfolder teleop_analysis
-  nlohmann_json::nlohmann_json GTest::gtest_main)
-target_compile_definitions(teleop_integration_tests PRIVATE
-  TELEOP_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
-  TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(teleop_integration_tests PRIVATE teleop_itest_process teleop_dds teleop_runtime teleop_runfolder
+  teleop_analysis nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(teleop_integration_tests
   DISCOVERY_TIMEOUT 30
   PROPERTIES RUN_SERIAL TRUE LABELS integration TIMEOUT 300)
@@ -51,3 +54,36 @@ add_executable(type_evolution_peer_v2 type_evolution/peer_v2.c)
 target_link_libraries(type_evolution_peer_v2 PRIVATE joint_state_v2_idl CycloneDDS::ddsc)
 add_dependencies(teleop_integration_tests type_evolution_peer_v2)
 target_compile_definitions(teleop_integration_tests PRIVATE TYPE_EVOLUTION_PEER="$<TARGET_FILE:type_evolution_peer_v2>")
+
+# Runs over several hosts in real containers (containers_test.cpp, docs/compose.md). Three fixtures
+# around them: the engine (deploy/engine up starts dockerd when none answers, `down` stops only that
+# one; the base image debian:12 is pulled, or made once with debootstrap and kept by the engine),
+# and the image of this build's binaries (deploy/compose --from-build --build, its size and build
+# time printed). Without an engine that can be started the tests fail saying why.
+set(teleop_container_image teleop-itest:latest)
+add_test(NAME containers.engine_up
+  COMMAND sh -c "'${PROJECT_SOURCE_DIR}/deploy/engine' up && '${PROJECT_SOURCE_DIR}/deploy/engine' base")
+add_test(NAME containers.engine_down COMMAND ${PROJECT_SOURCE_DIR}/deploy/engine down)
+add_test(NAME containers.image
+  COMMAND sh -c "'${CMAKE_COMMAND}' --build '${PROJECT_BINARY_DIR}' --target teleop_launch teleop_agent teleop_station \
+teleop_plant teleop_controller teleop_delay_estimator && '${PROJECT_SOURCE_DIR}/deploy/compose' \
+'${PROJECT_SOURCE_DIR}/deploy/scenarios/seed002_exp2_three_hosts.yaml' '${CMAKE_CURRENT_BINARY_DIR}/container_image' \
+--from-build --build --image ${teleop_container_image}")
+set_tests_properties(containers.engine_up PROPERTIES FIXTURES_SETUP docker_engine RUN_SERIAL TRUE
+  LABELS "integration;containers" TIMEOUT 300)
+set_tests_properties(containers.engine_down PROPERTIES FIXTURES_CLEANUP docker_engine RUN_SERIAL TRUE
+  LABELS "integration;containers")
+set_tests_properties(containers.image PROPERTIES FIXTURES_SETUP docker_image FIXTURES_REQUIRED docker_engine
+  ENVIRONMENT BUILD_DIR=${PROJECT_BINARY_DIR} RUN_SERIAL TRUE LABELS "integration;containers" TIMEOUT 600)
+
+add_executable(teleop_container_tests containers_test.cpp)
+target_link_libraries(teleop_container_tests PRIVATE teleop_itest_process GTest::gtest_main)
+target_compile_definitions(teleop_container_tests PRIVATE
+  TELEOP_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
+  TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TELEOP_CONTAINER_IMAGE="${teleop_container_image}")
+# Found in the source at configure time (not discovered after the build) so that the list-valued
+# properties below reach every test whole.
+gtest_add_tests(TARGET teleop_container_tests TEST_LIST teleop_container_tests_list)
+set_tests_properties(${teleop_container_tests_list} PROPERTIES RUN_SERIAL TRUE LABELS "integration;containers"
+  TIMEOUT 300 FIXTURES_REQUIRED "docker_engine;docker_image")
