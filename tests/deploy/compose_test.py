@@ -221,7 +221,7 @@ class ThreeHosts(unittest.TestCase):
                          sorted(runtime))
         for tool in ["g++", "cmake", "clang-14", "libgtest-dev", "python3-matplotlib"]:
             self.assertNotIn(tool, r_words)
-        self.assertIn("cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTELEOP_BUILD_TESTS=OFF",
+        self.assertIn("cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTELEOP_BUILD_TESTS=OFF -DTELEOP_BUILD_BENCHMARKS=OFF",
                       text)
         self.assertIn("--mount=type=cache,target=/ccache", text)
         for target in ["teleop_launch", "teleop_agent", "teleop_station", "teleop_plant", "teleop_controller",
