@@ -1,6 +1,7 @@
 # Robot models (PHANToM Premium 1.0, PHANToM Omni, 4B-SPM), joint friction, integrators, simulated plant.
 add_library(teleop_robots STATIC
   robot_model.cpp
+  model_registry.cpp
   phantom_premium.cpp
   phantom_omni.cpp
   friction.cpp

@@ -6,6 +6,7 @@
 #include "robots/detail/christoffel.hpp"
 #include "robots/detail/phantom_dynamics.hpp"
 #include "robots/detail/planar_ik.hpp"
+#include "robots/model_registry.hpp"
 
 namespace teleop::robots::phantom_omni {
 
@@ -108,6 +109,12 @@ JointFriction nominal_friction() {
   f.coulomb = JointVector::Constant(kDof, 2.5e-3);
   f.coulomb_smoothing_velocity = 0.01;
   return f;
+}
+
+RobotModelEntry model_entry() {
+  return {.name = "phantom_omni",
+          .summary = "PHANToM Omni, 3 joints (seed 002 Appendix A; docs/models.md)",
+          .make = [] { return std::unique_ptr<RobotModel>(std::make_unique<Model>()); }};
 }
 
 }  // namespace teleop::robots::phantom_omni

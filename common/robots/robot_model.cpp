@@ -3,9 +3,6 @@
 #include <Eigen/Cholesky>
 #include <stdexcept>
 
-#include "robots/phantom_omni.hpp"
-#include "robots/phantom_premium.hpp"
-#include "robots/spm4b_model.hpp"
 
 namespace teleop::robots {
 
@@ -52,16 +49,5 @@ void RobotModel::check_size(const JointVector& v, const char* what) const {
                                 std::to_string(v.size()) + ", expected " + std::to_string(dof()));
   }
 }
-
-std::unique_ptr<RobotModel> make_robot_model(std::string_view name) {
-  if (name == "phantom_premium") return std::make_unique<phantom_premium::Model>();
-  if (name == "phantom_omni") return std::make_unique<phantom_omni::Model>();
-  if (name == "spm4b") return std::make_unique<spm4b::Model>();
-  std::string known;
-  for (const auto& k : known_robot_models()) known += (known.empty() ? "" : ", ") + k;
-  throw std::invalid_argument("unknown robot model '" + std::string(name) + "' (known: " + known + ")");
-}
-
-std::vector<std::string> known_robot_models() { return {"phantom_omni", "phantom_premium", "spm4b"}; }
 
 }  // namespace teleop::robots

@@ -80,13 +80,13 @@ class RobotModel {
   void check_size(const JointVector& v, const char* what) const;
 };
 
-/// Builds a model with its nominal parameters.
-/// Known names: "phantom_premium", "phantom_omni", "spm4b" (the 4B-SPM on its motor angles,
-/// robots/spm4b_model.hpp: no IK, NaN outside its assembled set).
+/// Builds a model of robot_model_registry() (robots/model_registry.hpp) with its nominal parameters.
+/// Built-in names: "phantom_premium", "phantom_omni", "spm4b" (the 4B-SPM on its motor angles,
+/// robots/spm4b_model.hpp: no IK, NaN outside its assembled set); a plugin may add more.
 /// @throws std::invalid_argument naming the unknown model and listing the known ones.
 std::unique_ptr<RobotModel> make_robot_model(std::string_view name);
 
-/// Names accepted by make_robot_model(), sorted.
+/// Names accepted by make_robot_model() (every registered model), sorted.
 std::vector<std::string> known_robot_models();
 
 }  // namespace teleop::robots

@@ -1,5 +1,7 @@
 #include "robots/simulated_device.hpp"
 
+#include "robots/model_registry.hpp"
+
 #include <stdexcept>
 #include <string>
 
@@ -82,11 +84,30 @@ const RobotModel& Spm4bDevice::model() const { return model_; }
 
 }  // namespace spm4b
 
-std::unique_ptr<SimulatedDevice> make_simulated_device(const RobotModel& model, const JointFriction& friction) {
-  if (const auto* spm = dynamic_cast<const spm4b::Model*>(&model)) return std::make_unique<spm4b::Spm4bDevice>(*spm, friction);
-  auto robot = std::make_unique<SimulatedRobot>(model, friction);
-  robot->set_end_stops(true);
-  return robot;
+SimulatedDeviceEntry serial_rigid_body_entry() {
+  return {.name = "serial_rigid_body",
+          .summary = "a serial robot: RK4 on its rigid-body dynamics with joint friction, mechanical end stops at "
+                     "its joint limits (outside them the serial models are not valid)",
+          .make = [](const RobotModel& model, const JointFriction& friction) -> std::unique_ptr<SimulatedDevice> {
+            auto robot = std::make_unique<SimulatedRobot>(model, friction);
+            robot->set_end_stops(true);
+            return robot;
+          }};
 }
+
+namespace spm4b {
+SimulatedDeviceEntry device_entry() {
+  return {.name = "spm4b_closed_chain",
+          .summary = "the 4B-SPM's closed chains: RK4 on the motor angles, passive angles by Newton projection, "
+                     "Type-II singularity and loss of assembly latched as faults",
+          .make = [](const RobotModel& model, const JointFriction& friction) -> std::unique_ptr<SimulatedDevice> {
+            const auto* spm = dynamic_cast<const Model*>(&model);
+            if (spm == nullptr)
+              throw std::invalid_argument("simulated device spm4b_closed_chain: simulates the 4B-SPM model only (got '" +
+                                          std::string(model.name()) + "')");
+            return std::make_unique<Spm4bDevice>(*spm, friction);
+          }};
+}
+}  // namespace spm4b
 
 }  // namespace teleop::robots

@@ -3,7 +3,7 @@
 /// - serial robots (SimulatedRobot: RobotModel + friction, RK4, mechanical end stops);
 /// - the 4B-SPM (Spm4bDevice: closed-chain simulator with Newton projection, which can reach a
 ///   Type-II singularity or lose its assembly, reported as a fault).
-/// make_simulated_device() picks the kind from the model.
+/// make_simulated_device() picks the kind the model's registry entry names (robots/model_registry.hpp).
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -100,9 +100,10 @@ class Spm4bDevice final : public SimulatedDevice {
 };
 }  // namespace spm4b
 
-/// The simulated device for `model`: an Spm4bDevice for the 4B-SPM, otherwise a SimulatedRobot
-/// with its mechanical end stops on (outside the joint box the serial models are not valid).
-/// `model` must outlive the device. @throws std::invalid_argument like the constructors.
+/// The simulated device for `model`: the SimulatedDeviceEntry its RobotModelEntry names
+/// (robots/model_registry.hpp): an Spm4bDevice for the 4B-SPM, a SimulatedRobot with its mechanical
+/// end stops on for the serial models. `model` must outlive the device.
+/// @throws std::invalid_argument for a model that is not registered, or like the constructors.
 std::unique_ptr<SimulatedDevice> make_simulated_device(const RobotModel& model, const JointFriction& friction);
 
 }  // namespace teleop::robots

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include "robots/model_registry.hpp"
 
 namespace teleop::robots::spm4b {
 
@@ -143,6 +144,13 @@ JointVector Model::gravity(const JointVector& q) const {
 double Model::potential_energy(const JointVector& q) const {
   check_size(q, "q");
   return 0.0;
+}
+
+RobotModelEntry model_entry() {
+  return {.name = "spm4b",
+          .summary = "the 4B-SPM spherical parallel rehabilitation robot on its 3 motor angles (seed 000; docs/models.md)",
+          .make = [] { return std::unique_ptr<RobotModel>(std::make_unique<Model>()); },
+          .device = "spm4b_closed_chain"};
 }
 
 }  // namespace teleop::robots::spm4b

@@ -13,6 +13,12 @@ add_executable(teleop_robots_tests
 target_link_libraries(teleop_robots_tests PRIVATE teleop_robots GTest::gtest_main)
 gtest_discover_tests(teleop_robots_tests TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60)
 
+# The model and device registries, as a lab's component uses them: its own executable, since
+# registering changes the process's registries that the tests above list.
+add_executable(teleop_robots_registry_tests model_registry_test.cpp)
+target_link_libraries(teleop_robots_registry_tests PRIVATE teleop_robots GTest::gtest_main)
+gtest_discover_tests(teleop_robots_registry_tests TEST_PREFIX "robots." DISCOVERY_TIMEOUT 60)
+
 # Replaces global operator new to count allocations: kept in its own executable.
 add_executable(teleop_robots_alloc_test alloc_test.cpp)
 target_link_libraries(teleop_robots_alloc_test PRIVATE teleop_robots GTest::gtest_main)
