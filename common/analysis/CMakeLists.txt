@@ -9,5 +9,7 @@ add_library(teleop_analysis STATIC
   non_finite.cpp
 )
 target_include_directories(teleop_analysis PUBLIC ${PROJECT_SOURCE_DIR}/common)
-# teleop_control for step_metrics (seed 000 step responses); it brings the scenario structs' library.
-target_link_libraries(teleop_analysis PUBLIC teleop_core teleop_control nlohmann_json::nlohmann_json PRIVATE teleop_runfolder yaml-cpp)
+# teleop_control for step_metrics (seed 000 step responses); teleop_config for the loaded scenario
+# (its accessors: Scenario::service, ServiceConfig::controller, ...).
+target_link_libraries(teleop_analysis PUBLIC teleop_core teleop_control teleop_config nlohmann_json::nlohmann_json
+  PRIVATE teleop_runfolder yaml-cpp)

@@ -1,12 +1,13 @@
 // `kind: controller`: law, reference and state links, command topic, predictor.
 #include "config/fields.hpp"
 #include "config/sections.hpp"
+#include "control/laws/law_registry.hpp"
 
 namespace teleop::config {
 
 ControllerConfig parse_controller(Fields& f, const std::string& r, const Scenario& s, int dof) {
   ControllerConfig c;
-  c.control = parse_law(f.map("control"), dof, &s.robots.at(r));
+  c.control = parse_law(f.map("control"), s.robots.at(r), dof, false);
   c.state_in = parse_link(f, "state", r + "/measured_js", true);
   c.command_topic = f.topic("command_topic", r + "/servo_jf");
   auto ref = f.map("reference");
@@ -35,9 +36,13 @@ ControllerConfig parse_controller(Fields& f, const std::string& r, const Scenari
   }
   ref.finish();
   if (f.has("predictor")) {
-    // The Krstic predictor and its correction are built around PD+G (docs/predictor.md).
-    require(c.control.pd_gravity(), f, "predictor", "runs with the pd_gravity_* laws only, not with control.law",
-            c.control.name);
+    // The Krstic predictor and its correction are built around PD+G (docs/predictor.md): the laws
+    // whose registry entry says supports_predictor.
+    std::vector<std::string> with_predictor;
+    for (const auto* entry : control::law_registry().entries())
+      if (entry->supports_predictor) with_predictor.emplace_back(entry->name);
+    require(control::law_registry().find(c.control.name)->supports_predictor, f, "predictor",
+            "runs only with the laws built for it (" + list(with_predictor) + "), not with control.law", c.control.name);
     c.predictor = parse_predictor(f.map("predictor"));
   } else {
     f.raw("predictor");

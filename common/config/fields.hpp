@@ -3,7 +3,8 @@
 /// as unknown) and the typed readers every section uses (numbers, per-joint lists, joint positions,
 /// matrices, enums by their name table). Every error is "<file>: <field.path>: <problem> (got
 /// '<value>')". Used by the section modules of common/config and by the control laws' own sections
-/// (control/law_registry.hpp); yaml-cpp stays out of every other header.
+/// (control/laws/law_registry.hpp); yaml-cpp stays out of every other header. Part of
+/// teleop_config_base, the floor below the components.
 #include <cmath>
 #include <optional>
 #include <set>
@@ -15,7 +16,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "config/scenario.hpp"
-#include "config/schema.hpp"
+#include "config/schema_node.hpp"
 #include "core/enum_names.hpp"
 #include "core/printable.hpp"
 #include "dds/qos_profiles.hpp"
@@ -390,10 +391,5 @@ std::vector<double> joint_positions(Fields& f, const std::string& key, const std
 
 /// `key` in the open interval (0, 1).
 double in_unit_interval(Fields& f, const std::string& key, std::optional<double> fallback = {});
-
-/// The design keys of a state-feedback section (operating_point; design pole_placement | lqr with
-/// poles, settling_time_s, overshoot, band or lqr; or gains) for `robot`, shared by the laws
-/// designed on a linearisation. The caller reads its other keys and finishes `f`.
-StateFeedbackLawConfig parse_state_feedback_section(Fields& f, const RobotConfig& robot);
 
 }  // namespace teleop::config

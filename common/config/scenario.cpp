@@ -10,6 +10,7 @@
 #include <yaml-cpp/parser.h>
 
 #include "config/fields.hpp"
+#include "config/schema.hpp"
 #include "config/sections.hpp"
 
 namespace teleop::config {

@@ -19,7 +19,6 @@
 #include <vector>
 
 #include "core/enum_names.hpp"
-#include "control/design_kinds.hpp"
 #include "core/types.hpp"
 #include "dds/link_impairment.hpp"
 #include "dds/qos_profiles.hpp"
@@ -123,59 +122,19 @@ constexpr auto enum_names(JointReferenceConfig::Type) {
   return std::array{EnumName{T::step, "step"}, EnumName{T::ramp, "ramp"}, EnumName{T::csv, "csv"}};
 }
 
-/// State feedback with integral action (seed 000 chapter 3) of a controller: designed at start-up on
-/// the robot's linearisation at `operating_point` (pole placement or LQR), or given as `gains`.
-struct StateFeedbackLawConfig {
-  /// `design:` (`gains:` given: DesignMethod::given); the enums and their names are the design code's.
-  control::DesignMethod design = control::DesignMethod::pole_placement;
-  control::PoleSetKind poles = control::PoleSetKind::critically_damped;  ///< the 3-pole block placed once per joint
-  double settling_time_s = 0.0;       ///< ts of the block [s] > 0 (pole_placement)
-  double overshoot = 0.0;             ///< Mp in (0, 1) (underdamped kinds only; 0 otherwise)
-  double band = 0.05;                 ///< settling band of the exact kinds and of the prediction, (0, 1)
-  std::vector<double> operating_point;  ///< q0 [rad] of the linearisation; default the robot's initial_q
-  // lqr: diagonal weights per joint of [q - q0; dq; xi] and of tau
-  std::vector<double> lqr_q_position;  ///< [1/rad^2] >= 0
-  std::vector<double> lqr_q_velocity;  ///< [s^2/rad^2] >= 0
-  std::vector<double> lqr_q_integral;  ///< [1/(rad s)^2] >= 0
-  std::vector<double> lqr_r;           ///< [1/(N m)^2] > 0
-  /// given: K = [Kq Kdq Kxi], dof rows of 3 dof entries [N m/rad, N m s/rad, N m/(rad s)].
-  std::vector<std::vector<double>> gains;
-};
-
-/// Computed torque of a controller: e'' + Kd e' + Kp e = 0 with gains per joint, either explicit or
-/// critically damped with the exact settling time.
-struct ComputedTorqueLawConfig {
-  double settling_time_s = 0.0;       ///< > 0: Kp = w^2, Kd = 2 w for ts; 0: kp, kd given
-  double band = 0.05;                 ///< settling band of settling_time_s, (0, 1)
-  std::vector<double> kp_per_s2;      ///< per joint [1/s^2] > 0 (when settling_time_s is 0)
-  std::vector<double> kd_per_s;       ///< per joint [1/s] >= 0
-};
-
-/// Base of a registered law's own settings: what its registry entry parsed from its `control`
-/// section (control/law_registry.hpp), read back by the same law's builder.
+/// Base of a control law's own settings: what the law's registry entry parsed from its `control`
+/// section (control/laws/law_registry.hpp, LawEntry::parse), read back by the same law's builder.
+/// Each law defines its own subtype; the loader never looks inside.
 struct LawSettings {
   virtual ~LawSettings() = default;
 };
 
-/// A joint-space control law and its gains.
+/// A joint-space control law (`control:` of a controller, or of a task-space station's local loop).
 struct ControlLawConfig {
-  enum class Form {
-    literal,    ///< tau = Kp (qd - q) - Kd dq + G(q)            (the seed's printed law)
-    tracking,   ///< tau = Kp (qd - q) + Kd (dqd - dq) + G(q)    (damping on the velocity error)
-    state_feedback_integral,  ///< controllers only: `state_feedback`
-    computed_torque,          ///< controllers only: `computed_torque`
-    registered,               ///< controllers only: a law with its own section (`settings`)
-  };
-  Form form = Form::tracking;
-  /// The law's scenario name (`law:`), the key of control::law_registry(), for every form.
+  /// The law's scenario name (`law:`), the key of control::law_registry().
   std::string name = "pd_gravity_tracking";
-  /// Form::registered: the law's own section as its registry entry parsed it.
+  /// The law's own section as its registry entry parsed it (never null in a loaded scenario).
   std::shared_ptr<const LawSettings> settings;
-  std::vector<double> kp_nm_per_rad;    ///< PD+G: per joint [N m/rad], > 0
-  std::vector<double> kd_nms_per_rad;   ///< PD+G: per joint [N m s/rad], >= 0
-  std::optional<StateFeedbackLawConfig> state_feedback;  ///< with Form::state_feedback_integral
-  std::optional<ComputedTorqueLawConfig> computed_torque;  ///< with Form::computed_torque
-  bool pd_gravity() const { return form == Form::literal || form == Form::tracking; }
 };
 
 /// The Krstic predictor of a controller (seed 002 eqs. 3.1-3.17; docs/predictor.md).
@@ -475,8 +434,5 @@ dds::LinkImpairment lockstep_hold();
 std::string read_scenario_text(const std::filesystem::path& file);
 
 const char* to_string(ServiceKind kind);
-/// The law's name in scenario files ("pd_gravity_tracking", "computed_torque", ...; "registered"
-/// for the laws with their own section: their name is ControlLawConfig::name).
-const char* to_string(ControlLawConfig::Form form);
 
 }  // namespace teleop::config

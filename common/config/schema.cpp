@@ -16,7 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config/scenario.hpp"
-#include "control/law_registry.hpp"
+#include "control/laws/law_registry.hpp"
 #include "control/predictor.hpp"
 #include "dds/link_impairment.hpp"
 #include "dds/qos_profiles.hpp"
@@ -146,17 +146,18 @@ Node control(bool station, std::vector<When> when) {
   Node c{.key = "control", .type = Type::mapping, .required = true,
          .meaning = station ? "the master device's local control law" : "the control law", .when = std::move(when)};
   std::vector<std::string> laws;
-  for (const auto& entry : control::law_registry())
-    if (!station || entry.runs_in_station) laws.emplace_back(entry.name);
+  for (const auto* entry : control::law_registry().entries())
+    if (!station || entry->runs_in_station) laws.emplace_back(entry->name);
   c.children.push_back({.key = "law", .type = Type::enumeration, .required = true,
                         .meaning = station ? "the law (a station runs the PD+G laws only)" : "the law",
                         .names = laws});
-  for (const auto& entry : control::law_registry()) {
-    if (station && !entry.runs_in_station) continue;
-    if (!entry.schema)
-      throw std::logic_error("law " + std::string(entry.name) + " has no schema in its registry entry");
-    for (Node n : entry.schema()) {
-      n.when.insert(n.when.begin(), When{"law", {std::string(entry.name)}});
+  for (const auto* entry : control::law_registry().entries()) {
+    if (station && !entry->runs_in_station) continue;
+    if (!entry->schema)
+      throw std::logic_error("control law " + std::string(entry->name) + " of " +
+                             control::law_registry().origin(entry->name) + " has no schema in its registry entry");
+    for (Node n : entry->schema()) {
+      n.when.insert(n.when.begin(), When{"law", {std::string(entry->name)}});
       add_law_node(c.children, std::move(n));
     }
   }
@@ -681,43 +682,6 @@ json json_schema() {
       "teleop_launch --schema. Keys of one service kind, control law or reference space are conditioned on "
       "their discriminator (if/then); the loader checks more (ranges, joint counts, links between services).";
   return s;
-}
-
-std::vector<Node> state_feedback_design() {
-  using SF = StateFeedbackLawConfig;
-  const SF d;
-  const When no_gains = absent("gains");
-  const When placed = is("design", {control::DesignMethod::pole_placement});
-  std::vector<std::string> designs;  // `given` is no value of `design`: it is what `gains` means
-  for (auto design : {control::DesignMethod::pole_placement, control::DesignMethod::lqr}) designs.push_back(name(design));
-  auto weights = [](std::string key, std::string unit, std::string range, std::string of) {
-    return Node{.key = std::move(key), .type = Type::per_joint, .required = true, .unit = std::move(unit),
-                .range = std::move(range), .meaning = "diagonal LQR weight of " + of};
-  };
-  return {
-      {.key = "operating_point", .type = Type::per_joint, .default_note = "the robot's initial_q", .unit = "rad",
-       .range = "inside the joint limits", .meaning = "q0 of the linearisation"},
-      {.key = "design", .type = Type::enumeration, .fallback = name(d.design),
-       .meaning = "pole_placement: the block of `poles` per joint; lqr: continuous LQR", .names = designs,
-       .when = {no_gains}},
-      {.key = "poles", .type = Type::enumeration, .fallback = name(d.poles),
-       .meaning = "the 3-pole block placed per joint (docs/state_space.md)", .names = names_of<control::PoleSetKind>(),
-       .when = {no_gains, placed}},
-      {.key = "settling_time_s", .type = Type::number, .required = true, .unit = "s", .range = "(0, 100]",
-       .meaning = "ts of the block", .when = {no_gains, placed}},
-      {.key = "overshoot", .type = Type::number, .required = true, .range = "(0, 1)", .meaning = "Mp of the block",
-       .when = {no_gains, placed, is("poles", {control::PoleSetKind::underdamped, control::PoleSetKind::exact_underdamped})}},
-      {.key = "band", .type = Type::number, .fallback = d.band, .range = "(0, 1)",
-       .meaning = "settling band of the exact kinds and of the prediction", .when = {no_gains, placed}},
-      {.key = "lqr", .type = Type::mapping, .required = true, .meaning = "the LQR weights",
-       .when = {no_gains, is("design", {control::DesignMethod::lqr})},
-       .children = {weights("q_position", "1/rad^2", "[0, 1e12]", "q - q0"),
-                    weights("q_velocity", "s^2/rad^2", "[0, 1e12]", "dq"),
-                    weights("q_integral", "1/(rad s)^2", "[0, 1e12]", "the integral"),
-                    weights("r", "1/(N m)^2", "[1e-12, 1e12]", "tau")}},
-      {.key = "gains", .type = Type::matrix, .default_note = "none: designed", .range = "[-1e7, 1e7]",
-       .meaning = "K = [Kq Kdq Kxi] given, dof rows of 3 dof numbers; then nothing is designed"},
-  };
 }
 
 }  // namespace teleop::config::schema

@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-#include "config/schema.hpp"
+#include "config/schema_node.hpp"
 
 namespace teleop::config::schema {
 

@@ -25,9 +25,10 @@ LinkConfig parse_link(Fields& parent, const std::string& key, const std::string&
 void parse_max_age(Fields& f, LinkConfig& link);
 ReferenceConfig parse_reference(Fields f, const std::filesystem::path& scenario_dir);
 JointReferenceConfig parse_joint_reference(Fields f, const RobotConfig& robot, const std::filesystem::path& scenario_dir);
-/// A control law. `controlled` is the robot a controller commands (nullptr for a station's local
-/// loop, which runs the laws with runs_in_station only).
-ControlLawConfig parse_law(Fields f, int dof, const RobotConfig* controlled = nullptr);
+/// A control law running on `robot` (`dof` joints): the law by its registry name and its own section,
+/// read by its registry entry. `station`: a station's local loop, which runs the laws with
+/// runs_in_station only.
+ControlLawConfig parse_law(Fields f, const RobotConfig& robot, int dof, bool station);
 PredictorSettings parse_predictor(Fields f);
 TimeConfig parse_time(Fields f);
 /// The `hosts:` block (at least one host, names and addresses unique).

@@ -13,7 +13,7 @@ StationConfig parse_station(Fields& f, const std::string& r, const Scenario& s, 
   const auto space = enum_field<Space>(ref, "space", "reference space", Space::task);
   if (space == Space::task) {
     st.reference = parse_reference(ref, s.file.parent_path());
-    st.local_control = parse_law(f.map("control"), dof);
+    st.local_control = parse_law(f.map("control"), s.robots.at(r), dof, true);
     st.measured_js_topic = f.topic("measured_js_topic", r + "/measured_js");
     st.measured_cp_topic = f.topic("measured_cp_topic", r + "/measured_cp");
     st.setpoint_cp_topic = f.topic("setpoint_cp_topic", r + "/setpoint_cp");

@@ -1,8 +1,8 @@
 #pragma once
-/// One interface for every joint-space control law a controller runs, and the factories of the
-/// built-in laws. A law is built once at start-up (design time, may allocate) and then computes one
-/// torque per tick without allocating. The registry (control/law_registry.hpp) maps each law's
-/// scenario name to its config section and its builder.
+/// One interface for every joint-space control law a controller (or a station's local loop) runs. A
+/// law is built once at start-up (design time, may allocate) and then computes one torque per tick
+/// without allocating. The registry (control/laws/law_registry.hpp) maps each law's scenario name to
+/// its config section and its builder; the built-in laws and their factories are in control/laws/.
 #include <memory>
 #include <optional>
 #include <string>
@@ -45,13 +45,5 @@ class ControlLaw {
   /// The discrete state feedback if this law runs one (state_feedback_integral), else nullptr.
   virtual const DiscreteStateFeedback* state_feedback() const { return nullptr; }
 };
-
-/// PD+G (seed 002 eq. 2.2): pd_gravity(form, gains, ...) + G(q) of `model` (kept by reference).
-std::unique_ptr<ControlLaw> make_pd_gravity_law(const robots::RobotModel& model, PdForm form, PdGains gains);
-/// State feedback with integral action (seed 000 chapter 3), run by DiscreteStateFeedback.
-/// @throws std::invalid_argument from DiscreteStateFeedback's checks
-std::unique_ptr<ControlLaw> make_state_feedback_law(const DiscreteStateFeedbackConfig& config);
-/// Computed torque with gains `gains` on `model` (kept by reference), ddqd = 0.
-std::unique_ptr<ControlLaw> make_computed_torque_law(const robots::RobotModel& model, ComputedTorqueGains gains);
 
 }  // namespace teleop::control

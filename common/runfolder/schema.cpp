@@ -105,19 +105,6 @@ const std::vector<CsvLayout>& layouts() {
   return all;
 }
 
-constexpr ColumnSpec kStateFeedbackIntegral[] = {
-    {csv::xi, R::per_joint, T::real, "rad s", "integrator state after this tick, xi += Ts (qd - q)"},
-};
-
-constexpr ColumnSpec kLinearizedIntegral[] = {
-    {csv::sigma, R::per_joint, T::real, "rad s", "integrator state after this tick, sigma += Ts (q - qd) (seed 002 App. A)"},
-};
-
-constexpr LawColumns kLawColumns[] = {
-    {"state_feedback_integral", kStateFeedbackIntegral},
-    {"linearized_integral", kLinearizedIntegral},
-};
-
 constexpr FieldSpec kLoopFields[] = {
     {loop::service, "all", "text", "the service's name"},
     {loop::kind, "all", "text", "its kind: station, plant, controller, delay_estimator"},
@@ -293,14 +280,6 @@ const CsvLayout& csv_layout(std::string_view kind) {
   throw std::out_of_range("run-folder schema: no CSV layout for service kind '" + std::string(kind) + "'");
 }
 
-std::span<const LawColumns> law_columns() { return kLawColumns; }
-
-std::span<const ColumnSpec> law_columns(std::string_view law) {
-  for (const auto& l : kLawColumns)
-    if (l.law == law) return l.columns;
-  return {};
-}
-
 std::span<const FieldSpec> loop_fields() { return kLoopFields; }
 
 std::vector<Column> expand(std::span<const ColumnSpec> specs, int joints, std::span<const std::string> link_names) {
@@ -337,26 +316,26 @@ std::size_t header_bytes(std::span<const Column> columns) {
   return bytes;
 }
 
-std::string to_json_text() {
+std::string to_json_text(std::span<const LawColumns> laws) {
   nlohmann::json j;
   j["csv"] = nlohmann::json::object();
   for (const auto& l : layouts()) j["csv"][std::string(l.kind)] = columns_json(l.columns);
   j["laws"] = nlohmann::json::object();
-  for (const auto& l : kLawColumns) j["laws"][std::string(l.law)] = columns_json(l.columns);
+  for (const auto& l : laws) j["laws"][std::string(l.law)] = columns_json(l.columns);
   j["loop_json"] = nlohmann::json::array();
   for (const auto& f : kLoopFields)
     j["loop_json"].push_back({{"path", f.path}, {"kinds", f.kinds}, {"unit", f.unit}, {"meaning", f.meaning}});
   return j.dump(2) + "\n";
 }
 
-std::string markdown_tables() {
+std::string markdown_tables(std::span<const LawColumns> laws) {
   std::ostringstream o;
   o << kBegin << "\n";
   for (const auto& l : layouts()) {
     o << "\n**`" << l.kind << "`**: " << l.description << ".\n\n| column | unit | meaning |\n|---|---|---|\n";
     for (const auto& c : l.columns) o << "| `" << shown_name(c) << "` | " << c.unit << " | " << c.meaning << " |\n";
   }
-  for (const auto& l : kLawColumns) {
+  for (const auto& l : laws) {
     o << "\n**`controller`, law `" << l.law << "`** adds:\n\n| column | unit | meaning |\n|---|---|---|\n";
     for (const auto& c : l.columns) o << "| `" << shown_name(c) << "` | " << c.unit << " | " << c.meaning << " |\n";
   }
@@ -368,12 +347,12 @@ std::string markdown_tables() {
   return o.str();
 }
 
-std::string with_markdown_tables(const std::string& doc) {
+std::string with_markdown_tables(const std::string& doc, std::span<const LawColumns> laws) {
   const auto begin = doc.find(kBegin);
   const auto end = doc.find(kEnd);
   if (begin == std::string::npos || end == std::string::npos || end < begin)
     throw std::invalid_argument("no '" + std::string(kBegin) + "' ... '" + std::string(kEnd) + "' markers");
-  return doc.substr(0, begin) + markdown_tables() + doc.substr(end + kEnd.size());
+  return doc.substr(0, begin) + markdown_tables(laws) + doc.substr(end + kEnd.size());
 }
 
 }  // namespace teleop::runfolder

@@ -40,9 +40,11 @@ struct CsvLayout {
   std::span<const ColumnSpec> columns;
 };
 
-/// The columns a controller's law adds after the controller's own (e.g. the integrator state).
+/// The columns a controller's law adds after the controller's own (e.g. the integrator state). Each
+/// law declares its own in its registry entry (control/laws/law_registry.hpp, LawEntry::columns);
+/// control::law_columns() lists them for the functions below that print the schema.
 struct LawColumns {
-  std::string_view law;  ///< the law's name in scenario files (config::to_string(Form))
+  std::string_view law;  ///< the law's name in scenario files (`control.law`)
   std::span<const ColumnSpec> columns;
 };
 
@@ -89,8 +91,6 @@ inline constexpr const char* qd = "qd";
 inline constexpr const char* dqd = "dqd";
 inline constexpr const char* q_used = "q_used";
 inline constexpr const char* dq_used = "dq_used";
-inline constexpr const char* xi = "xi";
-inline constexpr const char* sigma = "sigma";
 
 /// The x, y, z columns of a reference position and of a tip position, in that order.
 inline constexpr const char* ref_xyz[3] = {ref_x, ref_y, ref_z};
@@ -161,10 +161,6 @@ inline constexpr const char* ended_by_node = "ended_by_node";
 std::span<const CsvLayout> csv_layouts();
 /// The layout of `kind`; throws std::out_of_range naming it if unknown.
 const CsvLayout& csv_layout(std::string_view kind);
-/// Every law that adds controller columns, with its columns.
-std::span<const LawColumns> law_columns();
-/// The columns `law` adds to the controller's CSV (empty for a law that adds none).
-std::span<const ColumnSpec> law_columns(std::string_view law);
 /// Every loop.json field.
 std::span<const FieldSpec> loop_fields();
 
@@ -194,13 +190,14 @@ std::vector<Column> columns(std::string_view kind, int joints, std::span<const C
                             std::span<const std::string> link_names = {});
 
 /// The schema as JSON text: {"csv": {kind: [{name, repeat, type, unit, meaning}]},
-/// "laws": {law: [...]}, "loop_json": [{path, kinds, unit, meaning}]}.
-std::string to_json_text();
+/// "laws": {law: [...]}, "loop_json": [{path, kinds, unit, meaning}]}; `laws` are the laws that add
+/// columns (control::law_columns()).
+std::string to_json_text(std::span<const LawColumns> laws);
 /// The markdown tables of docs/summary.md's CSV and loop.json sections (what --update-doc writes
 /// between the `<!-- runfolder-schema:begin -->` and `<!-- runfolder-schema:end -->` markers).
-std::string markdown_tables();
+std::string markdown_tables(std::span<const LawColumns> laws);
 /// `doc` with the text between the markers replaced by markdown_tables(); throws
 /// std::invalid_argument if the markers are missing.
-std::string with_markdown_tables(const std::string& doc);
+std::string with_markdown_tables(const std::string& doc, std::span<const LawColumns> laws);
 
 }  // namespace teleop::runfolder

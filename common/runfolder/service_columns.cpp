@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "control/laws/law_registry.hpp"
+
 namespace teleop::runfolder {
 
 const char* layout_kind(const config::ServiceConfig& service) {
@@ -23,7 +25,7 @@ std::vector<Column> service_columns(const config::Scenario& scenario, const conf
   // The loader sizes initial_q to the robot model's joints.
   const int joints = static_cast<int>(scenario.robot(service.robot).initial_q.size());
   if (service.kind() == config::ServiceKind::controller)
-    return columns(layout_kind(service), joints, law_columns(service.controller().control.name));
+    return columns(layout_kind(service), joints, control::law_columns(service.controller().control.name));
   return columns(layout_kind(service), joints);
 }
 

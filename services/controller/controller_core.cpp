@@ -24,30 +24,11 @@ ControllerCore::ControllerCore(const robots::RobotModel& model, ControllerSettin
     throw std::invalid_argument("ControllerCore: clock_uncertainty_s must be >= 0");
   if (!(settings_.resume_ramp_s >= 0)) throw std::invalid_argument("ControllerCore: resume_ramp_s must be >= 0");
   const int n = model.dof();
-  if (settings_.law_instance) {
-    law_ = settings_.law_instance;
-  } else {
-    switch (settings_.law) {
-      case ControlLaw::pd_gravity:
-        if (settings_.gains.kp.size() != n || settings_.gains.kd.size() != n)
-          throw std::invalid_argument("ControllerCore: gains need one entry per joint");
-        law_ = control::make_pd_gravity_law(model, settings_.form, settings_.gains);
-        break;
-      case ControlLaw::state_feedback_integral: {
-        if (!settings_.state_feedback)
-          throw std::invalid_argument("ControllerCore: state_feedback_integral needs its state_feedback configuration");
-        law_ = control::make_state_feedback_law(*settings_.state_feedback);  // checks K, Ts, q0, tau0, tau_max
-        if (law_->state_feedback()->dof() != n)
-          throw std::invalid_argument("ControllerCore: state feedback gains need dof rows");
-        break;
-      }
-      case ControlLaw::computed_torque:
-        if (settings_.computed_torque.kp.size() != n || settings_.computed_torque.kd.size() != n)
-          throw std::invalid_argument("ControllerCore: computed torque gains need one entry per joint");
-        law_ = control::make_computed_torque_law(model, settings_.computed_torque);
-        break;
-    }
-  }
+  if (!settings_.law) throw std::invalid_argument("ControllerCore: no control law");
+  law_ = settings_.law;
+  // A state feedback's gains are sized by its design, not by the model it was handed.
+  if (law_->state_feedback() != nullptr && law_->state_feedback()->dof() != n)
+    throw std::invalid_argument("ControllerCore: state feedback gains need dof rows");
   if (settings_.predictor && !law_->supports_predictor())
     throw std::invalid_argument("ControllerCore: the predictor runs with the pd_gravity law only");
   bounds_.q_min = model.limits().q_min.array() - kStateMarginRad;

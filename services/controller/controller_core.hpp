@@ -1,7 +1,7 @@
 #pragma once
-/// The controller without DDS: a joint-space law on the slave. Laws: PD+G (seed 002 eq. 2.2), the
-/// state feedback with integral action designed on the linearisation (seed 000 chapter 3), and
-/// computed torque. The reference arrives either in task space (the master's tip, or the station's
+/// The controller without DDS: a joint-space law on the slave, any control::ControlLaw (the
+/// registered laws: control/laws/law_registry.hpp; PD+G, seed 002 eq. 2.2, state feedback with
+/// integral action, seed 000 chapter 3, computed torque, ...). The reference arrives either in task space (the master's tip, or the station's
 /// setpoint), mapped into the slave's workspace (target = offset + scale * reference) and into the
 /// slave's joints by the slave's IK, or in joint space (qd, dqd as they are).
 /// With a predictor (seed 002 section 3.3, PD+G only), PD+G acts on rho, the prediction of the
@@ -12,9 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "control/computed_torque.hpp"
 #include "control/control_law.hpp"
-#include "control/pd_gravity.hpp"
 #include "control/predictor.hpp"
 #include "control/state_space.hpp"
 #include "control/task_to_joint.hpp"
@@ -23,26 +21,11 @@
 
 namespace teleop::controller {
 
-/// Which law computes the torque.
-enum class ControlLaw {
-  pd_gravity,               ///< control::pd_gravity with `form` and `gains`
-  state_feedback_integral,  ///< tau = tau0 - Kq (q - q0) - Kdq dq - Kxi xi, xi_{k+1} = xi_k + Ts (qd - q)
-                            ///< (dqd is not used: the design regulates to a constant qd)
-  computed_torque,          ///< tau = H(q) (ddqd + Kp e + Kd de) + C(q, dq) dq + G(q), e = qd - q, ddqd = 0
-                            ///< (references carry position and velocity only)
-};
-
 struct ControllerSettings {
   std::string robot_id;            ///< robot commanded; states of any other robot are rejected
-  ControlLaw law = ControlLaw::pd_gravity;
-  control::PdForm form = control::PdForm::tracking;  ///< pd_gravity
-  control::PdGains gains;                            ///< pd_gravity
-  /// state_feedback_integral: gains, Ts, operating point and torque limits (control::feedback_config).
-  std::optional<control::DiscreteStateFeedbackConfig> state_feedback;
-  control::ComputedTorqueGains computed_torque;      ///< computed_torque: Kp [1/s^2], Kd [1/s]
-  /// A law built by its registry entry (control/law_registry.hpp); when set, `law` and the fields
-  /// above are not used.
-  std::shared_ptr<control::ControlLaw> law_instance;
+  /// The law, built for the controller's model (by its registry entry, control::build_law, or a
+  /// factory of control/laws/builtin_laws.hpp); required.
+  std::shared_ptr<control::ControlLaw> law;
   double reference_scale = 1.0;    ///< [-]
   Vector3 reference_offset_m = Vector3::Zero();  ///< [m] in the slave's base frame
   /// No valid state for longer -> stop commanding (the plant's watchdog takes over) [s], > 0.

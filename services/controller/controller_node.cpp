@@ -4,6 +4,7 @@
 
 #include <iostream>
 
+#include "control/laws/law_registry.hpp"
 #include "runfolder/schema.hpp"
 #include "runtime/input_report.hpp"
 #include "runtime/lockstep_loop.hpp"
@@ -12,14 +13,14 @@
 namespace teleop::controller {
 
 namespace {
-/// The controller's CSV has the schema's columns, then those its law adds (declared in the schema
-/// under the law's name, runfolder/service_columns.hpp): a law whose own column names differ from
-/// its schema entry is a programming error.
+/// The controller's CSV has the schema's columns, then those its law adds (declared in the law's
+/// registry entry, LawEntry::columns; runfolder/service_columns.hpp): a law whose own column names
+/// differ from its entry's is a programming error.
 void check_law_columns(int n, const control::ControlLaw& law) {
   std::vector<std::string> declared;
-  for (const auto& c : runfolder::expand(runfolder::law_columns(law.name()), n)) declared.push_back(c.name);
+  for (const auto& c : runfolder::expand(control::law_columns(law.name()), n)) declared.push_back(c.name);
   if (declared != law.csv_columns())
-    throw std::logic_error("control law '" + law.name() + "': its CSV columns are not the ones common/runfolder/schema.cpp declares for it");
+    throw std::logic_error("control law '" + law.name() + "': its CSV columns are not the ones its registry entry declares");
 }
 
 }  // namespace

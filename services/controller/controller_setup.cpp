@@ -1,6 +1,6 @@
 #include "controller/controller_setup.hpp"
 
-#include "control/law_registry.hpp"
+#include "control/laws/law_registry.hpp"
 #include "runtime/robot_setup.hpp"
 
 namespace teleop::controller {
@@ -13,11 +13,10 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
   s.robot_id = cfg.robot;
   const auto& c = cfg.controller();
   const auto& law = c.control;
-  const control::LawBuildContext ctx{model, law, (1.0 / cfg.rate_hz),
-                                     scenario.file.string() + ": services." + cfg.name + ".control"};
-  s.law_instance = control::find_law(law.name)->build(ctx);  // the scenario loader checked the name
+  s.law = control::build_law(law, model, 1.0 / cfg.rate_hz,
+                              scenario.file.string() + ": services." + cfg.name + ".control");
   design = {{"law", law.name}};
-  s.law_instance->report(design);
+  s.law->report(design);
   s.state_max_age_s = c.state_in.max_age_s;
   s.reference_max_age_s = c.reference_in.max_age_s;
   s.resume_ramp_s = c.resume_ramp_s;

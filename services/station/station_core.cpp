@@ -1,11 +1,14 @@
 #include "station/station_core.hpp"
 
+#include <stdexcept>
+
 namespace teleop::station {
 
 StationCore::StationCore(const robots::RobotModel& model, const robots::JointFriction& friction, const JointVector& q0,
-                         control::PdForm form, control::PdGains gains,
+                         std::unique_ptr<control::ControlLaw> law,
                          std::unique_ptr<control::ReferenceGenerator> reference)
-    : model_(model), robot_(model, friction), form_(form), gains_(std::move(gains)), generator_(std::move(reference)) {
+    : model_(model), robot_(model, friction), law_(std::move(law)), generator_(std::move(reference)) {
+  if (!law_) throw std::invalid_argument("StationCore: no local control law");
   const int n = model.dof();
   robot_.set_state(q0, JointVector::Zero(n));
   robot_.set_end_stops(true);
@@ -26,8 +29,8 @@ void StationCore::control_at(double t_s) {
     ++unreachable_;
     target_.dq.setZero();
   }
-  tau_ = model_.saturate(control::pd_gravity(form_, gains_, measured_q_, measured_dq_, target_.q, target_.dq,
-                                             model_.gravity(measured_q_)));
+  bool clipped = false;  // the device saturates below, whatever the law reports
+  tau_ = model_.saturate(law_->compute(measured_q_, measured_dq_, target_.q, target_.dq, clipped));
 }
 
 void StationCore::step(double t_s, int64_t steps, double dt_s) {

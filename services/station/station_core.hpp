@@ -1,9 +1,10 @@
 #pragma once
 /// The operator station without DDS: a reference generator and the simulated master device with
-/// its local PD+G loop (the master follows the reference in its own joint space via its IK).
+/// its local loop (a registered law with runs_in_station, PD+G for the built-ins: the master follows
+/// the reference in its own joint space via its IK).
 #include <memory>
 
-#include "control/pd_gravity.hpp"
+#include "control/control_law.hpp"
 #include "control/reference.hpp"
 #include "control/task_to_joint.hpp"
 #include "robots/simulated_robot.hpp"
@@ -12,9 +13,10 @@ namespace teleop::station {
 
 class StationCore {
  public:
+  /// @param law        the local loop, built for `model` (control::build_law)
   /// @param reference  task-space trajectory in the master's base frame
   StationCore(const robots::RobotModel& model, const robots::JointFriction& friction, const JointVector& q0,
-              control::PdForm form, control::PdGains gains, std::unique_ptr<control::ReferenceGenerator> reference);
+              std::unique_ptr<control::ControlLaw> law, std::unique_ptr<control::ReferenceGenerator> reference);
 
   /// Advances to run time `t_s` [s]: integrates the `steps` periods of `dt_s` since the previous
   /// call, running the local law once per period (the master's servo loop is part of the simulated
@@ -37,8 +39,7 @@ class StationCore {
  private:
   const robots::RobotModel& model_;
   robots::SimulatedRobot robot_;
-  control::PdForm form_;
-  control::PdGains gains_;
+  std::unique_ptr<control::ControlLaw> law_;
   std::unique_ptr<control::ReferenceGenerator> generator_;
   control::TaskTarget reference_;
   control::JointTarget target_;

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "control/laws/law_registry.hpp"
 #include "robots/scaled_mass_model.hpp"
 #include "runtime/robot_setup.hpp"
 
@@ -9,14 +10,13 @@ namespace teleop::station {
 
 StationSetup make_station_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg) {
   const auto& robot = scenario.robot(cfg.robot);
-  const auto& law = *cfg.station().local_control;
-  const auto form = law.form == config::ControlLawConfig::Form::literal ? control::PdForm::literal
-                                                                         : control::PdForm::tracking;
-  const control::PdGains gains{runtime::to_joint_vector(law.kp_nm_per_rad), runtime::to_joint_vector(law.kd_nms_per_rad)};
   StationSetup setup;
   setup.model = robots::with_mass_scale(robots::make_robot_model(robot.model), robot.mass_scale);
+  // The local loop is a registered law (the loader let only runs_in_station laws through).
+  auto law = control::build_law(*cfg.station().local_control, *setup.model, 1.0 / cfg.rate_hz,
+                                scenario.file.string() + ": services." + cfg.name + ".control");
   setup.core = std::make_unique<StationCore>(*setup.model, runtime::simulated_friction(robot),
-                                             runtime::to_joint_vector(robot.initial_q), form, gains,
+                                             runtime::to_joint_vector(robot.initial_q), std::move(law),
                                              control::make_reference(*cfg.station().reference));
   return setup;
 }

@@ -1,2 +1,2 @@
 add_executable(teleop_runfolder_schema main.cpp)
-target_link_libraries(teleop_runfolder_schema PRIVATE teleop_runfolder CLI11::CLI11)
+target_link_libraries(teleop_runfolder_schema PRIVATE teleop_runfolder teleop_laws CLI11::CLI11)

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "control/laws/law_registry.hpp"
 #include "runfolder/schema.hpp"
 
 int main(int argc, char** argv) {
@@ -25,8 +26,9 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   namespace rf = teleop::runfolder;
+  const auto laws = teleop::control::law_columns();  // each registered law's own columns
   if (doc.empty()) {
-    std::cout << (markdown ? rf::markdown_tables() + "\n" : rf::to_json_text());
+    std::cout << (markdown ? rf::markdown_tables(laws) + "\n" : rf::to_json_text(laws));
     return 0;
   }
   std::ifstream in(doc);
@@ -37,7 +39,7 @@ int main(int argc, char** argv) {
   std::stringstream text;
   text << in.rdbuf();
   try {
-    const std::string updated = rf::with_markdown_tables(text.str());
+    const std::string updated = rf::with_markdown_tables(text.str(), laws);
     in.close();
     std::ofstream(doc) << updated;
   } catch (const std::invalid_argument& e) {

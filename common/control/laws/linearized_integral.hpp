@@ -6,9 +6,9 @@
 /// Scenario name `linearized_integral`; docs/scenario.md and docs/state_space.md.
 #include <string>
 
-#include "config/scenario.hpp"
-#include "core/enum_names.hpp"
+#include "control/laws/builtin_laws.hpp"
 #include "control/state_space.hpp"
+#include "core/enum_names.hpp"
 
 namespace teleop::control::laws {
 
@@ -27,7 +27,7 @@ constexpr auto enum_names(GravityHandling) {
 struct LinearizedIntegralSettings : config::LawSettings {
   /// Operating point and design of kappa (pole placement, LQR, or `gains` = [k1 k2], dof rows of
   /// 3 dof entries [N m/rad, N m s/rad, N m/(rad s)]), read as for state_feedback_integral.
-  config::StateFeedbackLawConfig design;
+  StateFeedbackDesignConfig design;
   GravityHandling gravity = GravityHandling::feedforward;
   int rank_a14 = 0;  ///< rank [A B; C 0] at the operating point (= n + p, checked at load)
 };

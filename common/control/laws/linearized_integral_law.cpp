@@ -20,8 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config/fields.hpp"
-#include "control/law_registry.hpp"
-#include "control/laws/builtin_laws.hpp"
+#include "control/laws/law_registry.hpp"
 
 namespace teleop::control::laws {
 
@@ -58,6 +57,12 @@ namespace {
 
 constexpr const char* kName = "linearized_integral";
 
+/// The integrator state the law adds to the controller's CSV.
+constexpr runfolder::ColumnSpec kSigmaColumns[] = {
+    {"sigma", runfolder::Repeat::per_joint, runfolder::ColumnType::real, "rad s",
+     "integrator state after this tick, sigma += Ts (q - qd) (seed 002 App. A)"},
+};
+
 class LinearizedIntegral final : public ControlLaw {
  public:
   LinearizedIntegral(const robots::RobotModel& model, const MatrixXd& k1, const MatrixXd& k2, double Ts,
@@ -91,7 +96,7 @@ class LinearizedIntegral final : public ControlLaw {
   }
   std::vector<std::string> csv_columns() const override {
     std::vector<std::string> c;
-    for (int i = 0; i < n_; ++i) c.push_back("sigma" + std::to_string(i));
+    for (const auto& column : runfolder::expand(kSigmaColumns, n_)) c.push_back(column.name);
     return c;
   }
   void csv_values(JointVector& out) const override { out = sigma_; }
@@ -121,11 +126,11 @@ nlohmann::json rows(const MatrixXd& m) {
   return j;
 }
 
-std::shared_ptr<const config::LawSettings> parse_linearized_integral(config::Fields& f, const config::RobotConfig& robot) {
+std::shared_ptr<const config::LawSettings> parse_linearized_integral(config::Fields& f, const LawSectionContext& ctx) {
   auto s = std::make_shared<LinearizedIntegralSettings>();
   s->gravity = config::enum_field<GravityHandling>(f, "gravity", "gravity handling", GravityHandling::feedforward);
-  s->design = config::parse_state_feedback_section(f, robot);
-  const auto model = robots::make_robot_model(robot.model);
+  s->design = parse_state_feedback_design(f, ctx.robot);
+  const auto model = robots::make_robot_model(ctx.robot.model);
   const JointVector q0 = joint_vector(s->design.operating_point);
   const LinearModel plant = integral_design_plant(*model, q0, s->gravity);
   const int n = static_cast<int>(plant.A.rows()), p = static_cast<int>(plant.B.cols());
@@ -141,7 +146,7 @@ std::shared_ptr<const config::LawSettings> parse_linearized_integral(config::Fie
 /// `gravity` and the state-feedback design keys, its `gains` being kappa (what parse_linearized_integral() reads).
 std::vector<config::schema::Node> schema_linearized_integral() {
   using config::schema::Type;
-  auto keys = config::schema::state_feedback_design();
+  auto keys = state_feedback_design_schema();
   for (auto& key : keys)
     if (key.key == "gains")
       key.meaning = "kappa = [k1 k2] given in the seed's convention (sigma = q - qd), dof rows of 3 dof numbers";
@@ -154,7 +159,7 @@ std::vector<config::schema::Node> schema_linearized_integral() {
 }
 
 std::unique_ptr<ControlLaw> build_linearized_integral(const LawBuildContext& ctx) {
-  const auto& s = dynamic_cast<const LinearizedIntegralSettings&>(*ctx.law.settings);
+  const auto& s = settings_of<LinearizedIntegralSettings>(ctx);
   const int n = ctx.model.dof();
   StateFeedbackDesignSpec spec = design_spec(s.design);
   // Given gains are the seed's kappa = [k1 k2] (sigma = y - r); the design's K integrates r - y.
@@ -183,6 +188,12 @@ std::unique_ptr<ControlLaw> build_linearized_integral(const LawBuildContext& ctx
 
 }  // namespace
 
-LawEntry linearized_integral_law() { return {kName, false, parse_linearized_integral, schema_linearized_integral, build_linearized_integral}; }
+void register_linearized_integral_law(core::Registry<LawEntry>& registry) {
+  registry.add({.name = kName,
+                .schema = schema_linearized_integral,
+                .parse = parse_linearized_integral,
+                .build = build_linearized_integral,
+                .columns = kSigmaColumns});
+}
 
 }  // namespace teleop::control::laws

@@ -8,6 +8,7 @@
 
 #include "base_scenario.hpp"
 #include "config/scenario.hpp"
+#include "control/laws/builtin_laws.hpp"
 
 namespace teleop::config {
 namespace {
@@ -36,7 +37,18 @@ const std::string kGains3x9 =
     "      gains: [[1, 0, 0, 0.1, 0, 0, -2, 0, 0], [0, 1, 0, 0, 0.1, 0, 0, -2, 0], [0, 0, 1, 0, 0, 0.1, 0, 0, -2]]\n";
 
 using ControlLawConfigTest = test_data::ScenarioFileTest;
-using SF = StateFeedbackLawConfig;
+using control::laws::ComputedTorqueSettings;
+using control::laws::StateFeedbackIntegralSettings;
+
+/// The law's settings as the type its registry entry parses (std::bad_cast, failing the test, if not).
+template <class S>
+const S& settings_as(const ControlLawConfig& law) {
+  return dynamic_cast<const S&>(*law.settings);
+}
+/// The design keys of a loaded `law: state_feedback_integral`.
+const control::laws::StateFeedbackDesignConfig& design_of(const Scenario& s) {
+  return settings_as<StateFeedbackIntegralSettings>(s.service("controller").controller().control).design;
+}
 
 // ------------------------------------------------------------------------------- valid files
 
@@ -45,18 +57,14 @@ TEST_F(ControlLawConfigTest, StateFeedbackPolePlacementKeys) {
       "      law: state_feedback_integral\n      design: pole_placement\n      poles: exact_underdamped\n"
       "      settling_time_s: 2.5\n      overshoot: 0.3\n      band: 0.02\n      operating_point: [0.1, 0.2, 0.3]\n")));
   const auto& law = s.service("controller").controller().control;
-  EXPECT_EQ(law.form, ControlLawConfig::Form::state_feedback_integral);
-  EXPECT_FALSE(law.pd_gravity());
-  EXPECT_STREQ(to_string(law.form), "state_feedback_integral");
-  ASSERT_TRUE(law.state_feedback.has_value());
-  const auto& sf = *law.state_feedback;
+  EXPECT_EQ(law.name, "state_feedback_integral");
+  const auto& sf = settings_as<StateFeedbackIntegralSettings>(law).design;
   EXPECT_EQ(sf.design, control::DesignMethod::pole_placement);
   EXPECT_EQ(sf.poles, control::PoleSetKind::exact_underdamped);
   EXPECT_DOUBLE_EQ(sf.settling_time_s, 2.5);
   EXPECT_DOUBLE_EQ(sf.overshoot, 0.3);
   EXPECT_DOUBLE_EQ(sf.band, 0.02);
   EXPECT_EQ(sf.operating_point, (std::vector<double>{0.1, 0.2, 0.3}));
-  EXPECT_TRUE(law.kp_nm_per_rad.empty());
 }
 
 TEST_F(ControlLawConfigTest, StateFeedbackDefaults) {
@@ -65,7 +73,7 @@ TEST_F(ControlLawConfigTest, StateFeedbackDefaults) {
   text = edited("    model: phantom_omni\n    initial_q: [0, 0, 0]",
                 "    model: phantom_omni\n    initial_q: [0.1, -0.1, 0.2]", text);
   const Scenario sf_s = load_scenario(write(text));
-  const auto& sf = *sf_s.service("controller").controller().control.state_feedback;
+  const auto& sf = design_of(sf_s);
   EXPECT_EQ(sf.design, control::DesignMethod::pole_placement);
   EXPECT_EQ(sf.poles, control::PoleSetKind::critically_damped);
   EXPECT_DOUBLE_EQ(sf.settling_time_s, 1.5);
@@ -79,7 +87,7 @@ TEST_F(ControlLawConfigTest, StateFeedbackLqrKeys) {
       load_scenario(write(with_control("      law: state_feedback_integral\n      design: lqr\n      lqr:\n"
                                        "        q_position: [100, 100, 100]\n        q_velocity: [1, 1, 1]\n"
                                        "        q_integral: [1000, 1000, 2000]\n        r: [10, 10, 20]\n")));
-  const auto& sf = *sf_s.service("controller").controller().control.state_feedback;
+  const auto& sf = design_of(sf_s);
   EXPECT_EQ(sf.design, control::DesignMethod::lqr);
   EXPECT_EQ(sf.lqr_q_position, (std::vector<double>{100, 100, 100}));
   EXPECT_EQ(sf.lqr_q_velocity, (std::vector<double>{1, 1, 1}));
@@ -90,7 +98,7 @@ TEST_F(ControlLawConfigTest, StateFeedbackLqrKeys) {
 TEST_F(ControlLawConfigTest, StateFeedbackGivenGains) {
   const Scenario sf_s = load_scenario(
       write(with_control("      law: state_feedback_integral\n" + kGains3x9 + "      operating_point: [0, 0.1, 0]\n")));
-  const auto& sf = *sf_s.service("controller").controller().control.state_feedback;
+  const auto& sf = design_of(sf_s);
   EXPECT_EQ(sf.design, control::DesignMethod::given);
   ASSERT_EQ(sf.gains.size(), 3u);
   for (const auto& row : sf.gains) EXPECT_EQ(row.size(), 9u);
@@ -103,22 +111,23 @@ TEST_F(ControlLawConfigTest, ComputedTorqueKeys) {
   const Scenario by_ts_s =
       load_scenario(write(with_control("      law: computed_torque\n      settling_time_s: 0.4\n")));
   const auto& by_ts = by_ts_s.service("controller").controller().control;
-  EXPECT_EQ(by_ts.form, ControlLawConfig::Form::computed_torque);
-  ASSERT_TRUE(by_ts.computed_torque.has_value());
-  EXPECT_DOUBLE_EQ(by_ts.computed_torque->settling_time_s, 0.4);
-  EXPECT_DOUBLE_EQ(by_ts.computed_torque->band, 0.05);
-  EXPECT_TRUE(by_ts.computed_torque->kp_per_s2.empty());
+  EXPECT_EQ(by_ts.name, "computed_torque");
+  const auto& ct = settings_as<ComputedTorqueSettings>(by_ts);
+  EXPECT_DOUBLE_EQ(ct.settling_time_s, 0.4);
+  EXPECT_DOUBLE_EQ(ct.band, 0.05);
+  EXPECT_TRUE(ct.kp_per_s2.empty());
 
   const Scenario banded_s =
       load_scenario(write(with_control("      law: computed_torque\n      settling_time_s: 0.4\n"
                                        "      band: 0.02\n")));
-  const auto& banded = *banded_s.service("controller").controller().control.computed_torque;
+  const auto& banded = settings_as<ComputedTorqueSettings>(banded_s.service("controller").controller().control);
   EXPECT_DOUBLE_EQ(banded.band, 0.02);
 
   const Scenario explicit_gains_s =
       load_scenario(write(with_control("      law: computed_torque\n      kp: [100, 200, 300]\n"
                                        "      kd: [20, 0, 30]\n")));
-  const auto& explicit_gains = *explicit_gains_s.service("controller").controller().control.computed_torque;
+  const auto& explicit_gains =
+      settings_as<ComputedTorqueSettings>(explicit_gains_s.service("controller").controller().control);
   EXPECT_DOUBLE_EQ(explicit_gains.settling_time_s, 0.0);
   EXPECT_EQ(explicit_gains.kp_per_s2, (std::vector<double>{100, 200, 300}));
   EXPECT_EQ(explicit_gains.kd_per_s, (std::vector<double>{20, 0, 30}));
@@ -307,7 +316,9 @@ TEST_F(ControlLawConfigTest, PredictorRunsWithPdGravityOnly) {
   auto text = with_control("      law: computed_torque\n      settling_time_s: 0.4\n");
   text = edited("      topic: slave/measured_js\n      qos: control\n",
                 "      topic: slave/measured_js\n      qos: control\n    predictor:\n      horizon_s: 0.5\n", text);
-  expect_error(text, "services.controller.predictor", "runs with the pd_gravity_* laws only, not with control.law",
+  // The laws it runs with are named from the registry (their entries' supports_predictor).
+  expect_error(text, "services.controller.predictor",
+               "runs only with the laws built for it (pd_gravity_literal, pd_gravity_tracking), not with control.law",
                "computed_torque");
 }
 

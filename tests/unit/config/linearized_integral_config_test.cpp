@@ -24,7 +24,6 @@ TEST_F(LinearizedIntegralConfigTest, SectionParsedByItsRegistryEntry) {
       kControllerLaw, "      law: linearized_integral\n      gravity: operating_point\n      settling_time_s: 0.5\n"
                       "      operating_point: [0.1, 0.2, 0.3]\n")));
   const auto& law = s.service("controller").controller().control;
-  EXPECT_EQ(law.form, ControlLawConfig::Form::registered);
   EXPECT_EQ(law.name, "linearized_integral");
   const auto* settings = dynamic_cast<const LinearizedIntegralSettings*>(law.settings.get());
   ASSERT_NE(settings, nullptr);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "config/scenario.hpp"
+#include "control/laws/builtin_laws.hpp"
 #include "robots/robot_model.hpp"
 #include "base_scenario.hpp"
 #include "temp_dir.hpp"  // tests/unit/common
@@ -74,11 +75,13 @@ TEST_F(ScenarioTest, BaseTextLoads) {
 
 /// One positive kp and one non-negative kd per joint of the 3-joint devices.
 void expect_gains(const ControlLawConfig& law) {
-  ASSERT_EQ(law.kp_nm_per_rad.size(), 3u);
-  ASSERT_EQ(law.kd_nms_per_rad.size(), 3u);
+  const auto* pd = dynamic_cast<const control::laws::PdGravitySettings*>(law.settings.get());
+  ASSERT_NE(pd, nullptr) << law.name;
+  ASSERT_EQ(pd->kp_nm_per_rad.size(), 3u);
+  ASSERT_EQ(pd->kd_nms_per_rad.size(), 3u);
   for (int i = 0; i < 3; ++i) {
-    EXPECT_GT(law.kp_nm_per_rad[i], 0.0);
-    EXPECT_GE(law.kd_nms_per_rad[i], 0.0);
+    EXPECT_GT(pd->kp_nm_per_rad[i], 0.0);
+    EXPECT_GE(pd->kd_nms_per_rad[i], 0.0);
   }
 }
 
@@ -127,7 +130,7 @@ TEST(ScenarioSeed, Seed002Exp2LoadsWithExpectedValues) {
   EXPECT_EQ(st.reference->plane, "xz");
   EXPECT_EQ(st.reference->center_m, Vector3::Zero());
   ASSERT_TRUE(st.local_control.has_value());
-  EXPECT_EQ(st.local_control->form, ControlLawConfig::Form::tracking);
+  EXPECT_EQ(st.local_control->name, "pd_gravity_tracking");
   // Gains are tuned in the file (docs/scenario.md); here only their shape and sign.
   expect_gains(*st.local_control);
   EXPECT_EQ(st.measured_js_topic, "master/measured_js");
@@ -137,7 +140,7 @@ TEST(ScenarioSeed, Seed002Exp2LoadsWithExpectedValues) {
   const auto& controller = s.service("controller");
   EXPECT_EQ(controller.robot, "slave");
   const auto& ctrl = controller.controller();
-  EXPECT_EQ(ctrl.control.form, ControlLawConfig::Form::tracking);
+  EXPECT_EQ(ctrl.control.name, "pd_gravity_tracking");
   expect_gains(ctrl.control);
   EXPECT_EQ(ctrl.reference_in.topic, "master/measured_cp");
   EXPECT_EQ(ctrl.reference_in.qos, "control");

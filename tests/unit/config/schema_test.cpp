@@ -13,7 +13,7 @@
 
 #include "config/fields.hpp"
 #include "config/scenario.hpp"
-#include "control/law_registry.hpp"
+#include "control/laws/law_registry.hpp"
 
 namespace teleop::config::schema {
 namespace {
@@ -65,7 +65,12 @@ TEST(ScenarioSchema, ReadingAnUndeclaredKeyIsALogicError) {
 }
 
 TEST(ScenarioSchema, EveryLawDescribesItsSection) {
-  for (const auto& entry : control::law_registry()) EXPECT_NE(entry.schema, nullptr) << entry.name;
+  ASSERT_GT(control::law_registry().size(), 0u);
+  for (const auto* entry : control::law_registry().entries()) {
+    EXPECT_NE(entry->schema, nullptr) << entry->name;
+    EXPECT_TRUE(entry->parse) << entry->name;
+    EXPECT_TRUE(entry->build) << entry->name;
+  }
 }
 
 /// The JSON Schema under test: json_schema(), which `teleop_launch --schema` prints.

@@ -3,7 +3,8 @@
 set_property(DIRECTORY PROPERTY LABELS unit runfolder)
 # The run-folder schema, docs/summary.md against it, and a committed run folder against it.
 add_executable(teleop_runfolder_tests schema_test.cpp atomic_file_test.cpp)
-target_link_libraries(teleop_runfolder_tests PRIVATE teleop_runfolder nlohmann_json::nlohmann_json GTest::gtest_main)
+# The laws' own columns come from the law registry (teleop_laws).
+target_link_libraries(teleop_runfolder_tests PRIVATE teleop_runfolder teleop_laws nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(teleop_runfolder_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_runfolder_tests TEST_PREFIX "runfolder." DISCOVERY_TIMEOUT 30)
 

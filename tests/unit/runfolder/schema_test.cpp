@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "control/laws/law_registry.hpp"
 #include "runfolder/schema.hpp"
 
 namespace teleop::runfolder {
@@ -50,10 +51,10 @@ TEST(RunfolderSchema, ExpandsPerJointPerLinkAndLawColumns) {
   const auto plant = names(columns("plant", 2));
   EXPECT_EQ(std::vector<std::string>(plant.begin() + 7, plant.begin() + 13),
             (std::vector<std::string>{"q0", "q1", "dq0", "dq1", "tau0", "tau1"}));
-  const auto sf = names(columns("controller", 3, law_columns("state_feedback_integral")));
+  const auto sf = names(columns("controller", 3, control::law_columns("state_feedback_integral")));
   EXPECT_EQ(std::vector<std::string>(sf.end() - 4, sf.end()),
             (std::vector<std::string>{csv::horizon_ms, "xi0", "xi1", "xi2"}));
-  EXPECT_TRUE(law_columns("pd_gravity_tracking").empty());
+  EXPECT_TRUE(control::law_columns("pd_gravity_tracking").empty());
   const std::vector<std::string> links = {"a", "b"};
   const auto est = names(columns("delay_estimator", 0, {}, links));
   ASSERT_EQ(est.size(), 2u + 2 * 7);
@@ -73,7 +74,7 @@ TEST(RunfolderSchema, UnknownKindIsNamed) {
 }
 
 TEST(RunfolderSchema, JsonDumpHasEveryLayoutLawAndField) {
-  const auto j = nlohmann::json::parse(to_json_text());
+  const auto j = nlohmann::json::parse(to_json_text(control::law_columns()));
   for (const auto& layout : csv_layouts()) {
     const auto& cols = j["csv"][std::string(layout.kind)];
     ASSERT_EQ(cols.size(), layout.columns.size()) << layout.kind;
@@ -89,7 +90,7 @@ TEST(RunfolderSchema, JsonDumpHasEveryLayoutLawAndField) {
 // `build/bin/teleop_runfolder_schema --update-doc docs/summary.md`), and documents no other column.
 TEST(RunfolderSchema, SummaryDocMatchesTheSchema) {
   const std::string doc = read_text(fs::path(TELEOP_SOURCE_DIR) / "docs/summary.md");
-  EXPECT_EQ(with_markdown_tables(doc), doc)
+  EXPECT_EQ(with_markdown_tables(doc, control::law_columns()), doc)
       << "docs/summary.md differs from the schema: run build/bin/teleop_runfolder_schema --update-doc docs/summary.md";
   for (const auto& layout : csv_layouts())
     for (const auto& c : layout.columns) {
@@ -100,13 +101,13 @@ TEST(RunfolderSchema, SummaryDocMatchesTheSchema) {
       EXPECT_NE(doc.find("| `" + shown + "` | " + std::string(c.unit) + " |"), std::string::npos) << shown;
     }
   for (const auto& f : loop_fields()) EXPECT_NE(doc.find("`" + std::string(f.path) + "`"), std::string::npos) << f.path;
-  EXPECT_THROW(with_markdown_tables("no markers here"), std::invalid_argument);
+  EXPECT_THROW(with_markdown_tables("no markers here", {}), std::invalid_argument);
 }
 
 // The results page reads the schema from a committed dump (no build needed to make the page).
 TEST(RunfolderSchema, ResultsPageDumpMatchesTheSchema) {
   const auto file = fs::path(TELEOP_SOURCE_DIR) / "deploy/results_page/teleop_results/runfolder_schema.json";
-  EXPECT_EQ(read_text(file), to_json_text())
+  EXPECT_EQ(read_text(file), to_json_text(control::law_columns()))
       << "run build/bin/teleop_runfolder_schema > deploy/results_page/teleop_results/runfolder_schema.json";
 }
 
@@ -150,7 +151,7 @@ TEST(RunfolderSchema, FixtureRunFoldersWriteExactlyTheDeclaredColumnsAndFields) 
     if (kind == "delay_estimator")
       for (const auto& [link, _] : svc["links"].items()) links.push_back(link);
     std::span<const ColumnSpec> law;
-    if (kind == "controller") law = law_columns(svc["control"].value("law", std::string()));
+    if (kind == "controller") law = control::law_columns(svc["control"].value("law", std::string()));
     std::string expected;
     for (const auto& c : columns(kind, kind == "delay_estimator" ? 0 : 3, law, links))
       expected += (expected.empty() ? "" : ",") + c.name;

@@ -13,6 +13,7 @@
 
 #include <Eigen/LU>
 
+#include "control/laws/builtin_laws.hpp"
 #include "control/state_feedback_design.hpp"
 #include "control/step_experiment.hpp"
 #include "controller/controller_core.hpp"
@@ -70,11 +71,13 @@ class ControllerCoreTest : public ::testing::Test {
  protected:
   ControllerCoreTest() : model_(robots::make_robot_model("phantom_omni")) {}
 
-  ControllerSettings settings(control::PdForm form) const {
+  /// seed002_exp2.yaml's controller gains.
+  static control::PdGains seed_gains() { return {vec3(1.5, 1.5, 1.5), vec3(0.04, 0.04, 0.04)}; }
+
+  ControllerSettings settings(control::PdForm form, const control::PdGains& gains = seed_gains()) const {
     ControllerSettings s;
     s.robot_id = "slave";
-    s.form = form;
-    s.gains = {vec3(1.5, 1.5, 1.5), vec3(0.04, 0.04, 0.04)};  // seed002_exp2.yaml controller gains
+    s.law = control::laws::make_pd_gravity_law(*model_, form, gains);
     s.state_max_age_s = 0.05;
     s.reference_max_age_s = 0.05;
     return s;
@@ -356,9 +359,7 @@ TEST_F(ControllerCoreTest, RejectedAndUnreachableReferences) {
 }
 
 TEST_F(ControllerCoreTest, LargeErrorIsSaturated) {
-  auto s = settings(control::PdForm::literal);
-  s.gains.kp = vec3(100.0, 100.0, 100.0);
-  ControllerCore core(*model_, s);
+  ControllerCore core(*model_, settings(control::PdForm::literal, {vec3(100.0, 100.0, 100.0), seed_gains().kd}));
   // Target far from the state on every joint, in both directions.
   const JointVector target = vec3(0.3, -0.2, 0.3);
   const JointVector q = vec3(-0.3, 0.3, -0.3);
@@ -374,9 +375,9 @@ TEST_F(ControllerCoreTest, LargeErrorIsSaturated) {
 }
 
 TEST_F(ControllerCoreTest, GainsOfWrongSizeThrow) {
-  auto s = settings(control::PdForm::tracking);
-  s.gains.kd = JointVector::Constant(2, 0.01);
-  EXPECT_THROW(ControllerCore(*model_, s), std::invalid_argument);
+  EXPECT_THROW(control::laws::make_pd_gravity_law(*model_, control::PdForm::tracking,
+                                                  {seed_gains().kp, JointVector::Constant(2, 0.01)}),
+               std::invalid_argument);
 }
 
 // ------------------------------------------------------------------------------ predictor
@@ -417,7 +418,7 @@ TEST_F(ControllerPredictorTest, PdGravityActsOnTheStatePredictedOverHorizonAndAg
   const auto rho = reference.predict({q_, dq_}, 0.010);
   EXPECT_LT((c->q_used - rho.q).norm(), 1e-12);
   EXPECT_GT((c->q_used - q_).norm(), 1e-3);  // 60 ms of motion at dq: the prediction moved
-  const JointVector tau = control::pd_gravity(control::PdForm::tracking, predictive(0.05).gains, rho.q, rho.dq,
+  const JointVector tau = control::pd_gravity(control::PdForm::tracking, seed_gains(), rho.q, rho.dq,
                                               c->qd, c->dqd, model_->gravity(rho.q));
   EXPECT_LT((c->tau - model_->saturate(tau)).norm(), 1e-12);
 }
@@ -505,16 +506,16 @@ class ControllerLawTest : public ControllerCoreTest {
     design_ = control::design_state_feedback(model, spec, kTs);
     ControllerSettings s;
     s.robot_id = "slave";
-    s.law = ControlLaw::state_feedback_integral;
-    s.state_feedback = control::feedback_config(design_, kTs, Eigen::VectorXd(model.limits().tau_max));
+    s.law = control::laws::make_state_feedback_law(
+        control::feedback_config(design_, kTs, Eigen::VectorXd(model.limits().tau_max)));
     return s;
   }
 
-  ControllerSettings computed_torque(int dof, double ts) const {
+  /// Computed torque on `model`, critically damped for ts.
+  ControllerSettings computed_torque(const robots::RobotModel& model, double ts) const {
     ControllerSettings s;
     s.robot_id = "slave";
-    s.law = ControlLaw::computed_torque;
-    s.computed_torque = control::critically_damped_gains(dof, ts);
+    s.law = control::laws::make_computed_torque_law(model, control::critically_damped_gains(model.dof(), ts));
     return s;
   }
 
@@ -614,7 +615,8 @@ TEST_F(ControllerLawTest, StateFeedbackSaturationIsCounted) {
 }
 
 TEST_F(ControllerLawTest, ComputedTorqueIsTheInverseDynamicsOfThePdAcceleration) {
-  const auto s = computed_torque(3, 0.5);
+  const auto s = computed_torque(*model_, 0.5);
+  const auto gains = control::critically_damped_gains(3, 0.5);
   for (bool joint_space : {true, false}) {
     SCOPED_TRACE(joint_space ? "joint-space reference" : "task-space reference");
     ControllerCore core(*model_, s);
@@ -630,7 +632,7 @@ TEST_F(ControllerLawTest, ComputedTorqueIsTheInverseDynamicsOfThePdAcceleration)
     const auto c = core.step(0.0);
     ASSERT_TRUE(c.has_value());
     // ddqd = 0: tau = M (Kp e + Kd de) + C dq + G, from the model's own matrices.
-    const JointVector a = s.computed_torque.kp.cwiseProduct(qd - q_) + s.computed_torque.kd.cwiseProduct(dqd - dq_);
+    const JointVector a = gains.kp.cwiseProduct(qd - q_) + gains.kd.cwiseProduct(dqd - dq_);
     const JointVector expected =
         model_->mass_matrix(q_) * a + model_->coriolis_matrix(q_, dq_) * dq_ + model_->gravity(q_);
     ASSERT_LT(expected.cwiseAbs().maxCoeff(), 0.4) << "test needs no saturation";
@@ -643,7 +645,7 @@ TEST_F(ControllerLawTest, ComputedTorqueSendsNothingWhereTheModelIsUndefined) {
   // The 4B-SPM does not assemble at (0.95, 0.95, -0.95) (inside its box plus the state margin): its
   // M and C are NaN there, so the law has no torque and no command may leave the controller.
   const auto spm = robots::make_robot_model("spm4b");
-  ControllerCore core(*spm, computed_torque(3, 1.0));
+  ControllerCore core(*spm, computed_torque(*spm, 1.0));
   core.offer_joint_reference(joint_ref_msg(vec3(0.1, 0.1, -0.1), JointVector::Zero(3), 1), 0.0);
   ASSERT_EQ(core.offer_state(state_msg(vec3(0.95, 0.95, -0.95), JointVector::Zero(3), 1), 0.0), runtime::Rejection::none);
   EXPECT_FALSE(core.step(0.0).has_value());
@@ -665,7 +667,7 @@ TEST_F(ControllerLawTest, ComputedTorqueSettlesAStepInTs) {
   for (const char* name : {"phantom_omni", "phantom_premium"}) {
     SCOPED_TRACE(name);
     const auto model = robots::make_robot_model(name);
-    ControllerCore core(*model, computed_torque(3, ts));
+    ControllerCore core(*model, computed_torque(*model, ts));
     const JointVector q_start = vec3(0.0, 0.1, 0.0), qd = vec3(0.1, 0.2, -0.1);
     std::vector<double> t;
     long allocs = 0;
@@ -718,7 +720,7 @@ TEST_F(ControllerLawTest, PdGravityLoopDoesNotAllocateEither) {
 }
 
 TEST_F(ControllerLawTest, JointReferencesAreValidatedLikeStates) {
-  ControllerCore core(*model_, computed_torque(3, 0.5));
+  ControllerCore core(*model_, computed_torque(*model_, 0.5));
   core.offer_joint_reference(joint_ref_msg(q_target_, dq_target_, 1), 0.0);
   core.offer_state(state_msg(q_, dq_, 1), 0.0);
   const auto before = core.step(0.0);
@@ -752,13 +754,12 @@ TEST_F(ControllerLawTest, JointReferencesAreValidatedLikeStates) {
 }
 
 TEST_F(ControllerLawTest, InconsistentSettingsThrow) {
-  ControllerSettings no_design;
-  no_design.robot_id = "slave";
-  no_design.law = ControlLaw::state_feedback_integral;
-  EXPECT_THROW(ControllerCore(*model_, no_design), std::invalid_argument);
-  auto short_gains = computed_torque(2, 0.5);
-  EXPECT_THROW(ControllerCore(*model_, short_gains), std::invalid_argument);
-  auto predicted = computed_torque(3, 0.5);
+  ControllerSettings no_law;
+  no_law.robot_id = "slave";
+  EXPECT_THROW(ControllerCore(*model_, no_law), std::invalid_argument);
+  EXPECT_THROW(control::laws::make_computed_torque_law(*model_, control::critically_damped_gains(2, 0.5)),
+               std::invalid_argument);
+  auto predicted = computed_torque(*model_, 0.5);
   predicted.predictor = control::PredictorConfig{};
   EXPECT_THROW(ControllerCore(*model_, predicted), std::invalid_argument);
 }

@@ -6,11 +6,14 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
 #include "config/scenario.hpp"
+#include "control/laws/builtin_laws.hpp"
+#include "control/laws/law_registry.hpp"
 #include "control/reference.hpp"
 #include "robots/robot_model.hpp"
 #include "runtime/robot_setup.hpp"
@@ -36,14 +39,15 @@ const config::Scenario& seed() {
 }
 
 /// Runs the seed's station (its robot, friction, initial posture and reference, built as the
-/// station node builds them) for duration_s at its rate with the given law and gains.
-TrackingResult run_station(control::PdForm form, const control::PdGains& gains) {
+/// station node builds them) for duration_s at its rate with the law `make_law` builds for its model.
+using LawMaker = std::function<std::unique_ptr<control::ControlLaw>(const robots::RobotModel&)>;
+TrackingResult run_station(const LawMaker& make_law) {
   const auto& scenario = seed();
   const auto& cfg = scenario.service("station");
   const auto& robot = scenario.robot(cfg.robot);
   const auto model = robots::make_robot_model(robot.model);
-  StationCore core(*model, runtime::simulated_friction(robot), runtime::to_joint_vector(robot.initial_q), form, gains,
-                   control::make_reference(*cfg.station().reference));
+  StationCore core(*model, runtime::simulated_friction(robot), runtime::to_joint_vector(robot.initial_q),
+                   make_law(*model), control::make_reference(*cfg.station().reference));
   const double dt = 1.0 / cfg.rate_hz;
   const auto ticks = static_cast<int>(std::lround(scenario.duration_s * cfg.rate_hz));
   TrackingResult r;
@@ -69,14 +73,15 @@ TrackingResult run_station(control::PdForm form, const control::PdGains& gains) 
 /// The seed file's own station law and gains.
 TrackingResult run_seed_defaults() {
   const auto& law = *seed().service("station").station().local_control;
-  const auto form = law.form == config::ControlLawConfig::Form::literal ? control::PdForm::literal
-                                                                         : control::PdForm::tracking;
-  return run_station(form, {runtime::to_joint_vector(law.kp_nm_per_rad), runtime::to_joint_vector(law.kd_nms_per_rad)});
+  return run_station([&law](const robots::RobotModel& model) { return control::build_law(law, model, kDt, "seed"); });
 }
 
 /// Seed 002's printed law and Premium gains: Kp = 0.3, Kd = 0.001 on every joint.
 TrackingResult run_seed_literal() {
-  return run_station(control::PdForm::literal, {JointVector::Constant(3, 0.3), JointVector::Constant(3, 0.001)});
+  return run_station([](const robots::RobotModel& model) {
+    return control::laws::make_pd_gravity_law(model, control::PdForm::literal,
+                                              {JointVector::Constant(3, 0.3), JointVector::Constant(3, 0.001)});
+  });
 }
 
 TEST(StationCore, SeedScenarioIsTheOneTheseTestsAssume) {
@@ -89,15 +94,16 @@ TEST(StationCore, SeedScenarioIsTheOneTheseTestsAssume) {
   EXPECT_DOUBLE_EQ(s.duration_s, 10.0);
   EXPECT_DOUBLE_EQ(s.analysis.settle_s, 3.0);
   ASSERT_TRUE(cfg.station().local_control.has_value());
-  EXPECT_EQ(cfg.station().local_control->form, config::ControlLawConfig::Form::tracking);
+  EXPECT_EQ(cfg.station().local_control->name, "pd_gravity_tracking");
 }
 
 TEST(StationCore, FirstStepReportsTheInitialState) {
   const auto model = robots::make_robot_model("phantom_premium");
   JointVector q0(3);
   q0 << 0.1, 0.05, 0.1;
-  StationCore core(*model, {}, q0, control::PdForm::tracking,
-                   control::PdGains{JointVector::Constant(3, 1.0), JointVector::Constant(3, 0.02)},
+  StationCore core(*model, {}, q0,
+                   control::laws::make_pd_gravity_law(*model, control::PdForm::tracking,
+                                                      {JointVector::Constant(3, 1.0), JointVector::Constant(3, 0.02)}),
                    std::make_unique<control::CircleReference>(Vector3::Zero(), 0.035, 6.0, "xz"));
   core.step(0.0, 0, kDt);  // the first tick: nothing has elapsed yet
   EXPECT_EQ(core.measured_q(), q0);
