@@ -63,10 +63,10 @@ struct LawEntry {
   std::vector<config::schema::Node> (*schema)() = nullptr;
   /// Reads the law's section (its `law` key already read; the caller rejects unknown keys after it).
   /// Errors name file, field and value (config::Fields::fail and the typed readers).
-  std::function<std::shared_ptr<const config::LawSettings>(config::Fields&, const LawSectionContext&)> parse;
+  std::function<std::shared_ptr<const config::LawSettings>(config::Fields&, const LawSectionContext&)> parse = {};
   /// Builds the law from its settings; throws config::ScenarioError naming ctx.where when a design
   /// fails. The built law's compute() must not allocate.
-  std::function<std::unique_ptr<ControlLaw>(const LawBuildContext&)> build;
+  std::function<std::unique_ptr<ControlLaw>(const LawBuildContext&)> build = {};
   /// The columns the law adds to the controller's CSV (its ControlLaw::csv_columns(), declared here
   /// once for the run-folder schema); empty: none.
   std::span<const runfolder::ColumnSpec> columns = {};
