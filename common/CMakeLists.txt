@@ -2,8 +2,10 @@
 #   core     fixed-capacity Eigen types
 #   robots   robot models (parameter structs + free functions), friction, integrators, simulated robot
 #   dds      the only code that touches the Cyclone DDS C API: RAII entities, QoS profiles, errors
-#   config   scenario files: parsing and validation
-#   control  control laws, reference generators, task-to-joint mapping
+#   config   scenario files: the types, field reader and schema nodes (teleop_config_base, below
+#            control), and the loader with its schema tree (teleop_config, above the laws)
+#   control  control building blocks, reference generators, task-to-joint mapping; control/laws:
+#            the law registry and the built-in laws (teleop_laws, docs/extending.md)
 #   runtime  periodic loops with timing statistics, CSV recording, the common service lifecycle
 #   runfolder the run folder's schema: CSV columns and loop.json fields with units
 #   analysis run-folder analysis: tracking errors and loop figures for summary.json
