@@ -3,6 +3,8 @@ cmake_minimum_required(VERSION 3.25)
 # `bt` name file:line, while the full variable info (-g) cost 15% of the compile time and most of
 # the link time (docs/building.md). -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g -DNDEBUG" restores it.
 set(CMAKE_USER_MAKE_RULES_OVERRIDE ${CMAKE_CURRENT_SOURCE_DIR}/cmake/default_flags.cmake)
+# The framework's version: the one place it is written (the installed package's version file,
+# docs/building.md "Installed package").
 project(teleop VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -24,13 +26,15 @@ option(TELEOP_SANITIZE "This build is instrumented with sanitizers (deploy/sanit
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 include(cmake/build_speed.cmake)
+include(cmake/package.cmake)
 
-# Every dependency comes from Debian's archive; deploy/setup installs them.
-find_package(CycloneDDS REQUIRED)          # cyclonedds-dev: C library, idlc_generate()
-find_package(Eigen3 3.4 REQUIRED NO_MODULE) # libeigen3-dev
-find_package(yaml-cpp REQUIRED)            # libyaml-cpp-dev: scenario files
-find_package(nlohmann_json 3 REQUIRED)     # nlohmann-json3-dev: summary.json, loop stats
-find_package(CLI11 REQUIRED)               # libcli11-dev: --help and option parsing of every executable
+# Every dependency comes from Debian's archive; deploy/setup installs them. teleop_find_package is
+# find_package(... REQUIRED), recorded for the installed teleopConfig.cmake (cmake/package.cmake).
+teleop_find_package(CycloneDDS)          # cyclonedds-dev: C library, idlc_generate()
+teleop_find_package(Eigen3 3.4 NO_MODULE) # libeigen3-dev
+teleop_find_package(yaml-cpp)            # libyaml-cpp-dev: scenario files
+teleop_find_package(nlohmann_json 3)     # nlohmann-json3-dev: summary.json, loop stats
+teleop_find_package(CLI11)               # libcli11-dev: --help and option parsing of every executable
 
 # All executables land in one folder so the launcher finds its services next to itself.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -56,5 +60,7 @@ if(TELEOP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 
-# Last: needs every target defined above.
+# Last: they walk every target defined above; the package first (it makes the libraries
+# position-independent, which decides their precompiled header).
+teleop_install_package()
 teleop_apply_build_speed()

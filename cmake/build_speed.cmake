@@ -1,8 +1,11 @@
-# Build-time settings: ccache when installed, one precompiled header shared by every C++ target, and
-# unity builds of the libraries and services.
+# Build-time settings: ccache when installed, the precompiled standard and Eigen headers shared by
+# every C++ target (one PCH for the libraries, one for the executables), and unity builds of the
+# libraries and services.
 #
 # Why: most translation units include Eigen/Core and the standard library, and the costliest part of
 # compiling them is parsing those headers again and again (docs/building.md has the measurements).
+include_guard(GLOBAL)
+include(${CMAKE_CURRENT_LIST_DIR}/targets.cmake)
 
 option(TELEOP_USE_CCACHE "Compile through ccache when it is installed" ON)
 option(TELEOP_USE_PCH "Precompile Eigen/Core and the standard headers once for every C++ target" ON)
@@ -25,43 +28,51 @@ if(TELEOP_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   endif()
 endif()
 
-# Called once at the end of the top-level CMakeLists.txt: gives every C++ library and executable the
-# one precompiled header of target teleop_pch (REUSE_FROM: it is compiled once, not once per target)
-# and, outside tests/, the unity build.
+# Called once at the end of the top-level CMakeLists.txt, after teleop_install_package() (which makes
+# the libraries position-independent): gives every C++ library the precompiled header of target
+# teleop_pch_pic and every executable that of teleop_pch (REUSE_FROM: each is compiled once, not once
+# per target) and, outside tests/, the unity build.
 function(teleop_apply_build_speed)
   if(NOT TELEOP_USE_PCH)
     return()
   endif()
-  add_library(teleop_pch OBJECT ${PROJECT_SOURCE_DIR}/cmake/pch.cpp)
-  target_link_libraries(teleop_pch PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
-  target_precompile_headers(teleop_pch PRIVATE
+  set(headers
     <algorithm> <array> <chrono> <cmath> <cstdint> <functional> <map> <memory> <optional>
     <sstream> <stdexcept> <string> <string_view> <vector>
     <Eigen/Core>
     <nlohmann/json_fwd.hpp>)
-  set(pending ${PROJECT_SOURCE_DIR})
-  while(pending)
-    list(POP_FRONT pending dir)
-    get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
-    list(APPEND pending ${subdirs})
-    get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
-    foreach(target IN LISTS targets)
-      get_target_property(type ${target} TYPE)
-      if(NOT type MATCHES "^(STATIC_LIBRARY|OBJECT_LIBRARY|EXECUTABLE)$" OR target STREQUAL teleop_pch)
-        continue()
-      endif()
-      # Only targets with C++ sources (teleop_idl is C).
-      get_target_property(sources ${target} SOURCES)
-      list(FILTER sources INCLUDE REGEX "\\.cpp$")
-      get_target_property(target_dir ${target} SOURCE_DIR)
-      if(sources AND TELEOP_UNITY_BUILD AND NOT target_dir MATCHES "^${PROJECT_SOURCE_DIR}/tests(/|$)")
-        set_target_properties(${target} PROPERTIES UNITY_BUILD ON)
-      endif()
-      if(sources)
+  # The PCH is valid only where -fPIC/-fPIE are those it was compiled with (g++ silently parses the
+  # headers instead): the libraries are position-independent (cmake/package.cmake), the executables
+  # keep the compiler's default, so each kind gets its own PCH of the same headers.
+  foreach(pch IN ITEMS teleop_pch teleop_pch_pic)
+    add_library(${pch} OBJECT ${PROJECT_SOURCE_DIR}/cmake/pch.cpp)
+    target_link_libraries(${pch} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+    target_precompile_headers(${pch} PRIVATE ${headers})
+  endforeach()
+  set_target_properties(teleop_pch_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  teleop_targets_under(${PROJECT_SOURCE_DIR} targets)
+  foreach(target IN LISTS targets)
+    get_target_property(type ${target} TYPE)
+    if(NOT type MATCHES "^(STATIC_LIBRARY|SHARED_LIBRARY|MODULE_LIBRARY|OBJECT_LIBRARY|EXECUTABLE)$"
+       OR target MATCHES "^teleop_pch(_pic)?$")
+      continue()
+    endif()
+    # Only targets with C++ sources (teleop_idl is C).
+    get_target_property(sources ${target} SOURCES)
+    list(FILTER sources INCLUDE REGEX "\\.cpp$")
+    get_target_property(target_dir ${target} SOURCE_DIR)
+    if(sources AND TELEOP_UNITY_BUILD AND NOT target_dir MATCHES "^${PROJECT_SOURCE_DIR}/tests(/|$)")
+      set_target_properties(${target} PROPERTIES UNITY_BUILD ON)
+    endif()
+    if(sources)
+      get_target_property(pic ${target} POSITION_INDEPENDENT_CODE)
+      if(pic)
+        target_precompile_headers(${target} REUSE_FROM teleop_pch_pic)
+      else()
         target_precompile_headers(${target} REUSE_FROM teleop_pch)
-        # The consumer needs Eigen's include path for the header text behind the PCH.
-        target_link_libraries(${target} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
       endif()
-    endforeach()
-  endwhile()
+      # The consumer needs Eigen's include path for the header text behind the PCH.
+      target_link_libraries(${target} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+    endif()
+  endforeach()
 endfunction()

@@ -5,3 +5,9 @@ idlc_generate(TARGET teleop_idl_gen FILES ${CMAKE_CURRENT_SOURCE_DIR}/teleop.idl
 add_library(teleop_idl STATIC ${CMAKE_CURRENT_BINARY_DIR}/teleop.c)
 target_include_directories(teleop_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(teleop_idl PUBLIC CycloneDDS::ddsc)
+# idlc_generate()'s own target is build-only (teleop_idl compiles its output): not exported.
+set_target_properties(teleop_idl_gen PROPERTIES TELEOP_NOT_EXPORTED TRUE)
+# Installed: the generated header beside the framework's headers (P/include/teleop/teleop.h, included
+# as "teleop.h" as in the tree) and the IDL itself, for a lab's own tools in other languages.
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/teleop.h DESTINATION ${TELEOP_INSTALL_INCLUDEDIR})
+install(FILES teleop.idl DESTINATION ${TELEOP_INSTALL_DATADIR}/idl)

@@ -2,6 +2,7 @@ add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(deploy)
 add_subdirectory(bench)
+add_subdirectory(install)
 
 # Fuzzing (tests/fuzz, docs/testing.md): the libFuzzer harnesses built with the project's compiler as
 # plain programs that replay the committed corpus (tests/fuzz/corpus/<target>, grown by deploy/fuzz) and,

@@ -2,9 +2,17 @@
 # DDS-free launcher core uses the same default as the services.
 add_library(teleop_dds_env STATIC src/env.cpp)
 target_include_directories(teleop_dds_env PUBLIC ${PROJECT_SOURCE_DIR}/common)
-# Absolute path of the loopback-only Cyclone configuration, for launchers and tests.
-target_compile_definitions(teleop_dds_env PUBLIC
-  TELEOP_DEFAULT_CYCLONEDDS_CONFIG="${PROJECT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml")
+# The loopback-only Cyclone configuration: the repository's for the build tree; installed, a copy
+# under P/share/teleop, found from the executable's folder (P/bin), so an installed tree needs no
+# source tree (dds/env.hpp).
+set(loopback_config ${PROJECT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml)
+install(FILES ${loopback_config} DESTINATION ${TELEOP_INSTALL_DATADIR}/cyclonedds)
+get_filename_component(loopback_name ${loopback_config} NAME)
+file(RELATIVE_PATH installed_loopback_config /${CMAKE_INSTALL_BINDIR} /${TELEOP_INSTALL_DATADIR}/cyclonedds/${loopback_name})
+target_compile_definitions(teleop_dds_env PRIVATE
+  TELEOP_DEFAULT_CYCLONEDDS_CONFIG="${loopback_config}"
+  TELEOP_INSTALLED_CYCLONEDDS_CONFIG="${installed_loopback_config}")
+target_link_libraries(teleop_dds_env PRIVATE teleop_process)  # process::own_bin_dir()
 
 # The plain-C++ part of the DDS layer: QoS profiles, overrides and their matching rule, link
 # impairment. Configuration, control and analysis need these types but not Cyclone, so they link

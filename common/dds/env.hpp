@@ -5,8 +5,9 @@
 
 namespace teleop::dds {
 
-/// Absolute path of the repository's loopback-only configuration (deploy/cyclonedds/loopback.xml),
-/// fixed at build time.
+/// Absolute path of the loopback-only configuration: in an installed tree the copy under
+/// P/share/teleop/cyclonedds/ (found from the executable's folder, P/bin), else the repository's
+/// deploy/cyclonedds/loopback.xml (its path fixed at build time).
 const std::string& default_config_path();
 
 /// The configuration a run uses when CYCLONEDDS_URI is unset: $TELEOP_CYCLONEDDS_CONFIG (made

@@ -14,17 +14,8 @@
 #include "dds/env.hpp"
 #include "dds/error.hpp"
 #include "dds_agent_transport.hpp"
+#include "process/own_bin_dir.hpp"
 #include "runtime/signals.hpp"
-
-namespace {
-
-std::filesystem::path own_bin_dir() {
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::filesystem::current_path() : exe.parent_path();
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace teleop;
@@ -64,7 +55,7 @@ int main(int argc, char** argv) {
   }
   const std::string tag = "teleop_agent[" + opt.host + "]";
   opt.work_dir = work_dir.empty() ? std::filesystem::path("/tmp/teleop-agent-" + opt.host) : std::filesystem::path(work_dir);
-  opt.bin_dir = bin_dir.empty() ? own_bin_dir() : std::filesystem::absolute(bin_dir);
+  opt.bin_dir = bin_dir.empty() ? process::own_bin_dir() : std::filesystem::absolute(bin_dir);
   opt.build = TELEOP_IDL_SHA256;
   try {
     if (!scenario.empty()) {

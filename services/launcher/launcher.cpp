@@ -40,12 +40,6 @@ std::string make_run_id(const std::string& scenario_name, int pid) {
 
 int default_domain(int pid) { return 1 + pid % 200; }
 
-std::filesystem::path own_bin_dir() {
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::filesystem::current_path() : exe.parent_path();
-}
-
 int launch(const LaunchOptions& options, const PublisherFactory& make_publisher, std::ostream& out,
            std::ostream& err, const AgentTransportFactory& make_transport) {
   config::Scenario scenario;

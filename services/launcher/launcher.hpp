@@ -86,9 +86,6 @@ std::string make_run_id(const std::string& scenario_name, int pid);
 /// Default domain when neither the command line nor the scenario fixes one: 1 + pid % 200.
 int default_domain(int pid);
 
-/// Folder of the running executable (/proc/self/exe).
-std::filesystem::path own_bin_dir();
-
 /// Loads and validates options.scenario_file, then run_scenario(). A ScenarioError is printed to
 /// `err` and returns kExitConfigError before anything is started.
 int launch(const LaunchOptions& options, const PublisherFactory& make_publisher, std::ostream& out,

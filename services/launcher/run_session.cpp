@@ -25,6 +25,7 @@
 #include "runfolder/disk_budget.hpp"
 #include "dds/env.hpp"
 #include "fetch_run.hpp"
+#include "process/own_bin_dir.hpp"
 #include "runtime/signals.hpp"
 
 namespace teleop::launcher {
@@ -178,7 +179,7 @@ std::optional<StepFailure> RunSession::prepare() {
   setup_.run_dir = fs::absolute(options_.run_dir ? *options_.run_dir : options_.runs_root / setup_.run_id);
 
   // Everything that can be checked is checked before the first process starts.
-  const fs::path bin = options_.bin_dir.empty() ? own_bin_dir() : options_.bin_dir;
+  const fs::path bin = options_.bin_dir.empty() ? process::own_bin_dir() : options_.bin_dir;
   if (!scenario_.hosts.empty()) {
     try {
       host_ = launcher_host(scenario_, options_.host);

@@ -2,11 +2,21 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <system_error>
+
+#include "process/own_bin_dir.hpp"
 
 namespace teleop::dds {
 
 const std::string& default_config_path() {
-  static const std::string path = TELEOP_DEFAULT_CYCLONEDDS_CONFIG;
+  // An installed executable (P/bin) finds the copy installed under P/share/teleop; in the build tree
+  // no such file lies beside build/bin, and the repository's is used.
+  static const std::string path = [] {
+    const std::filesystem::path installed = process::own_bin_dir() / TELEOP_INSTALLED_CYCLONEDDS_CONFIG;
+    std::error_code ec;
+    return std::filesystem::is_regular_file(installed, ec) ? installed.lexically_normal().string()
+                                                           : std::string(TELEOP_DEFAULT_CYCLONEDDS_CONFIG);
+  }();
   return path;
 }
 

@@ -1,0 +1,14 @@
+# The installed package (docs/building.md, "Installed package"): install_test.py installs this build
+# to a temporary prefix, builds consumer/ against it with find_package and compares its output with
+# that of the same source built here, in the tree (omni_gravity_in_tree); then runs the installed
+# launcher (--check, and a lockstep run compared with the tree's). It builds nothing of the framework:
+# `cmake --install` copies what the build made.
+add_executable(omni_gravity_in_tree consumer/omni_gravity.cpp)
+target_link_libraries(omni_gravity_in_tree PRIVATE teleop_robots teleop_control)
+
+add_test(NAME install.Package COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/install_test.py -v)
+set_tests_properties(install.Package PROPERTIES
+  ENVIRONMENT "BUILD_DIR=${PROJECT_BINARY_DIR};TELEOP_VERSION=${PROJECT_VERSION}"
+  LABELS integration
+  RUN_SERIAL TRUE
+  TIMEOUT 300)
