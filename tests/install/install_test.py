@@ -90,7 +90,7 @@ class InstalledPackage(unittest.TestCase):
     def test_layout(self):
         p = self.prefix
         for header in ["robots/robot_model.hpp", "control/control_law.hpp", "control/task_to_joint.hpp",
-                       "config/scenario.hpp", "dds/entities.hpp", "runtime/service_main.hpp", "teleop.h"]:
+                       "config/scenario.hpp", "dds/participant.hpp", "runtime/service_main.hpp", "teleop.h"]:
             self.assertTrue(os.path.isfile(os.path.join(p, "include", "teleop", header)), header)
         for program in REQUIRED_PROGRAMS:
             self.assertTrue(os.access(os.path.join(p, "bin", program), os.X_OK), program)
@@ -147,7 +147,7 @@ class InstalledPackage(unittest.TestCase):
         for wanted in ["99.0", f"{major}.{minor + 1}"]:
             refused = self.configure_consumer(wanted, "build-" + wanted)
             self.assertNotEqual(refused.returncode, 0, wanted)
-            self.assertIn(f'compatible with requested version "{wanted}"', refused.stderr)
+            self.assertIn(f'compatible with requested version "{wanted}"', " ".join(refused.stderr.split()))
 
     def test_installed_launcher_checks_a_shipped_scenario(self):
         checked = run([os.path.join(self.prefix, "bin", "teleop_launch"), "--check", SCENARIO], env=launcher_env())
