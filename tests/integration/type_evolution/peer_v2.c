@@ -53,7 +53,8 @@ int main(int argc, char** argv) {
     if (writer < 0) {
       printf("create writer: %d\n", writer);
       fflush(stdout);
-      return 3;
+      rc = 3;
+      goto done;
     }
     dds_set_status_mask(writer, DDS_PUBLICATION_MATCHED_STATUS);
     dds_publication_matched_status_t m;
@@ -85,7 +86,8 @@ int main(int argc, char** argv) {
     if (reader < 0) {
       printf("create reader: %d\n", reader);
       fflush(stdout);
-      return 3;
+      rc = 3;
+      goto done;
     }
     int got = 0;
     for (int i = 0; i < (int)(timeout_s * 100) && got < n; ++i) {
@@ -108,6 +110,9 @@ int main(int argc, char** argv) {
     fflush(stdout);
     rc = got == n ? 0 : 1;
   }
+done:
+  /* Every path deletes the participant: leaving it to exit with DDS Security's plugins still running
+     crashed the process now and then (exit 139 instead of 3 under load). */
   dds_delete_qos(pqos);
   dds_delete_qos(qos);
   dds_delete(participant);
