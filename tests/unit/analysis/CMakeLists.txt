@@ -2,6 +2,9 @@
 # given through gtest_discover_tests PROPERTIES cannot hold a list).
 set_property(DIRECTORY PROPERTY LABELS unit analysis)
 # Unit tests of the run analysis on synthetic run folders written by the tests.
-add_executable(teleop_analysis_tests analysis_test.cpp step_response_test.cpp tick_latency_test.cpp non_finite_test.cpp)
-target_link_libraries(teleop_analysis_tests PRIVATE teleop_analysis teleop_runfolder GTest::gtest_main)
+add_executable(teleop_analysis_tests analysis_test.cpp step_response_test.cpp tick_latency_test.cpp non_finite_test.cpp
+  golden_test.cpp)
+target_link_libraries(teleop_analysis_tests PRIVATE teleop_analysis teleop_runfolder teleop_config GTest::gtest_main)
+# golden_test.cpp reads the committed fixture run folders and golden files.
+target_compile_definitions(teleop_analysis_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_analysis_tests DISCOVERY_TIMEOUT 30)
