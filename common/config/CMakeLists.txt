@@ -1,4 +1,4 @@
-add_library(teleop_config scenario.cpp schema.cpp schema_interval.cpp fields.cpp scenario_checks.cpp robots_section.cpp links_section.cpp
+add_library(teleop_config scenario.cpp document_json.cpp schema.cpp schema_interval.cpp fields.cpp scenario_checks.cpp robots_section.cpp links_section.cpp
   reference_section.cpp control_law_section.cpp time_section.cpp hosts_section.cpp cyclone_config.cpp lockstep_graph.cpp predictor_section.cpp station_section.cpp plant_section.cpp
   controller_section.cpp delay_estimator_section.cpp)
 # Validation uses the one registry of models (robots) and of QoS profiles (dds/qos_profiles.hpp).

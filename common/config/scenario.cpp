@@ -9,6 +9,7 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
 
+#include "config/document_json.hpp"
 #include "config/fields.hpp"
 #include "config/sections.hpp"
 
@@ -282,7 +283,9 @@ Scenario load_scenario_text(const std::string& text, const std::filesystem::path
     throw ScenarioError(message_text(file) + ": not valid YAML: " + message_text(e.what()));
   }
   try {
-    return load_document(root, path, time_mode);
+    Scenario s = load_document(root, path, time_mode);
+    s.document = std::make_shared<const nlohmann::json>(document_json(root, message_text(file)));
+    return s;
   } catch (const ScenarioError& e) {
     // Every message printable and short, whichever check wrote it (scenario_checks.cpp echoes names).
     throw ScenarioError(message_text(e.what(), 2000));

@@ -18,6 +18,8 @@
 #include <variant>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "core/enum_names.hpp"
 #include "control/design_kinds.hpp"
 #include "core/types.hpp"
@@ -422,6 +424,11 @@ struct Scenario {
   std::vector<HostConfig> hosts;
   AnalysisConfig analysis;
   TimeConfig time;
+  /// The file's document as the loader parsed it, as JSON (document_json.hpp: maps -> objects,
+  /// plain scalars -> null/bool/number when they read as such, quoted ones -> strings): what the
+  /// file wrote, without the defaults the typed fields add; copied to summary.json's `scenario` for
+  /// the results page. Null for a scenario not loaded from a file. Shared: copies of a Scenario are cheap.
+  std::shared_ptr<const nlohmann::json> document;
 
   /// The named QoS profile (dds/qos_profiles.hpp) as this run's time mode uses it: in lockstep every
   /// endpoint is reliable and keeps all samples, so nothing a tick waits for is ever lost.

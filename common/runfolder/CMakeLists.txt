@@ -1,6 +1,6 @@
-# The run folder's schema: CSV columns per service kind and loop.json fields, with units. No DDS, no
+# The run folder's schema: CSV columns per service kind, loop.json fields and summary.json keys, with units. No DDS, no
 # Eigen: the nodes, the analysis, the tests and teleop_runfolder_schema all use it.
-add_library(teleop_runfolder STATIC schema.cpp atomic_file.cpp)
+add_library(teleop_runfolder STATIC schema.cpp summary_keys.cpp atomic_file.cpp)
 target_include_directories(teleop_runfolder PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_runfolder PRIVATE nlohmann_json::nlohmann_json)
 

@@ -1,5 +1,7 @@
 #include "runfolder/schema.hpp"
 
+#include "runfolder/summary_keys.hpp"
+
 #include <initializer_list>
 #include <sstream>
 #include <stdexcept>
@@ -346,6 +348,11 @@ std::string to_json_text() {
   j["loop_json"] = nlohmann::json::array();
   for (const auto& f : kLoopFields)
     j["loop_json"].push_back({{"path", f.path}, {"kinds", f.kinds}, {"unit", f.unit}, {"meaning", f.meaning}});
+  j["summary_json"] = nlohmann::json::object();
+  for (const auto& a : summary_keys()) {
+    auto& keys = j["summary_json"][std::string(a.analyser)] = nlohmann::json::array();
+    for (const auto& k : a.keys) keys.push_back({{"path", k.path}, {"unit", k.unit}, {"meaning", k.meaning}});
+  }
   return j.dump(2) + "\n";
 }
 
@@ -364,6 +371,11 @@ std::string markdown_tables() {
     << "| field | written by | unit | meaning |\n|---|---|---|---|\n";
   for (const auto& f : kLoopFields)
     o << "| `" << f.path << "` | " << f.kinds << " | " << f.unit << " | " << f.meaning << " |\n";
+  o << "\n**`summary.json`** keys, by the analyser that writes them (the order of the printed summary):\n\n"
+    << "| key | analyser | unit | meaning |\n|---|---|---|---|\n";
+  for (const auto& a : summary_keys())
+    for (const auto& k : a.keys)
+      o << "| `" << k.path << "` | " << a.analyser << " | " << k.unit << " | " << k.meaning << " |\n";
   o << "\n" << kEnd;
   return o.str();
 }

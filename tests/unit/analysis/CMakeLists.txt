@@ -3,7 +3,7 @@
 set_property(DIRECTORY PROPERTY LABELS unit analysis)
 # Unit tests of the run analysis on synthetic run folders written by the tests.
 add_executable(teleop_analysis_tests analysis_test.cpp step_response_test.cpp tick_latency_test.cpp non_finite_test.cpp
-  golden_test.cpp)
+  golden_test.cpp analyser_test.cpp)
 target_link_libraries(teleop_analysis_tests PRIVATE teleop_analysis teleop_runfolder teleop_config GTest::gtest_main)
 # golden_test.cpp reads the committed fixture run folders and golden files.
 target_compile_definitions(teleop_analysis_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

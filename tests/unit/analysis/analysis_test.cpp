@@ -11,7 +11,6 @@
 
 #include "analysis/csv_table.hpp"
 #include "analysis/run_analysis.hpp"
-#include "analysis/yaml_json.hpp"
 #include "runfolder/schema.hpp"
 
 namespace fs = std::filesystem;
@@ -48,7 +47,9 @@ class RunFolder : public ::testing::Test {
     fs::create_directories(dir_);
     scenario_.name = "synthetic";
     scenario_.file = dir_ / "scenario_in.yaml";
-    std::ofstream(scenario_.file) << "scenario: synthetic\nduration_s: 10\nlabel: '007'\nrates: [1000, 500.5]\n";
+    // What the loader keeps of the file (config::Scenario::document; its conversion: config tests).
+    scenario_.document = std::make_shared<const nlohmann::json>(
+        nlohmann::json{{"scenario", "synthetic"}, {"duration_s", 10}, {"label", "007"}, {"rates", {1000, 500.5}}});
     scenario_.duration_s = 10.0;
     scenario_.analysis.settle_s = 3.0;
   }
@@ -485,10 +486,7 @@ TEST_F(RunFolder, SummaryJsonHasScenarioRunAndLoops) {
   const auto j = to_json(s);
   EXPECT_EQ(j["run"]["start_time_ns"].get<std::int64_t>(), kStart);
   EXPECT_EQ(j["run"]["domain"], 7);
-  EXPECT_EQ(j["scenario"]["scenario"], "synthetic");
-  EXPECT_EQ(j["scenario"]["label"], "007");  // quoted: stays a string
-  EXPECT_EQ(j["scenario"]["rates"][0], 1000);
-  EXPECT_DOUBLE_EQ(j["scenario"]["rates"][1].get<double>(), 500.5);
+  EXPECT_EQ(j["scenario"], *scenario_.document) << "the scenario's document, as the loader kept it";
   EXPECT_EQ(j["scenario_file"], scenario_.file.string());
   EXPECT_NEAR(j["tracking"]["master"]["rms_mm"].get<double>(), 2.0, 1e-9);
   EXPECT_EQ(j["tracking"]["master"]["settle_s"], 3.0);
@@ -662,17 +660,6 @@ TEST_F(RunFolder, NoLatencyBlockGivesAnEmptyDelaySectionAndLagEqualToRaw) {
   EXPECT_GT(j["tracking"]["slave"]["rms_mm"].get<double>(), 0.1);
 }
 
-TEST(YamlToJson, ConvertsScalarsMapsAndSequences) {
-  const auto j = yaml_to_json("a: 1\nb: [true, 2.5, x, ~]\nc: {d: \"3\"}\n");
-  EXPECT_EQ(j["a"], 1);
-  EXPECT_EQ(j["b"][0], true);
-  EXPECT_EQ(j["b"][1], 2.5);
-  EXPECT_EQ(j["b"][2], "x");
-  EXPECT_TRUE(j["b"][3].is_null());
-  EXPECT_EQ(j["c"]["d"], "3");
-  EXPECT_THROW(yaml_to_json("a: [1, 2"), AnalysisError);
-}
-
 namespace teleop::analysis {
 namespace {
 
@@ -687,21 +674,27 @@ TEST(HostLoad, FlagsSkippedDeadlinesAndLateWakeUpsOfRealTimeLoops) {
   loops["controller"] = realtime_loop(9800, 200, 40);  // 2 % skipped
   loops["station"] = realtime_loop(10000, 0, 150);     // p99 150 us > 100 us
   const auto h = host_load(loops);
-  ASSERT_TRUE(h.is_object());
-  EXPECT_TRUE(h["too_loaded"].get<bool>());
-  EXPECT_FALSE(h["loops"]["plant"]["too_loaded"].get<bool>());
-  EXPECT_TRUE(h["loops"]["controller"]["too_loaded"].get<bool>());
-  EXPECT_NEAR(h["loops"]["controller"]["skipped_deadlines_pct"].get<double>(), 2.0, 1e-9);
-  EXPECT_TRUE(h["loops"]["station"]["too_loaded"].get<bool>());
+  ASSERT_TRUE(h);
+  EXPECT_TRUE(h->too_loaded);
+  EXPECT_FALSE(h->loops.at("plant").too_loaded);
+  EXPECT_TRUE(h->loops.at("controller").too_loaded);
+  EXPECT_NEAR(h->loops.at("controller").skipped_deadlines_pct, 2.0, 1e-9);
+  EXPECT_TRUE(h->loops.at("station").too_loaded);
+  const auto j = to_json(h);  // the keys the run-folder schema declares
+  EXPECT_TRUE(j["too_loaded"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["limits"]["wake_latency_p99_fraction_of_period"].get<double>(), 0.1);
+  EXPECT_DOUBLE_EQ(j["loops"]["station"]["period_us"].get<double>(), 1000.0);
   loops.erase("controller");
   loops.erase("station");
-  EXPECT_FALSE(host_load(loops)["too_loaded"].get<bool>());
+  ASSERT_TRUE(host_load(loops));
+  EXPECT_FALSE(host_load(loops)->too_loaded);
 }
 
 TEST(HostLoad, LockstepRunsAreNotJudged) {
   std::map<std::string, nlohmann::json> loops;
   loops["plant"] = {{"time_mode", "lockstep"}, {"nominal_rate_hz", 1000.0}, {"ticks", 10001}};
-  EXPECT_TRUE(host_load(loops).is_null());
+  EXPECT_FALSE(host_load(loops));
+  EXPECT_TRUE(to_json(host_load(loops)).is_null());
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <span>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "runfolder/schema.hpp"
+#include "runfolder/summary_keys.hpp"
 
 namespace teleop::runfolder {
 namespace {
@@ -166,6 +168,25 @@ TEST(RunfolderSchema, FixtureRunFoldersWriteExactlyTheDeclaredColumnsAndFields) 
   }
   }
   EXPECT_GE(checked, 6);  // services of both fixture runs
+}
+
+/// Each top-level summary.json key has one built-in analyser, and the fixture summaries write no other.
+TEST(RunfolderSchema, SummaryKeysHaveOneAnalyserEachAndCoverTheFixtureSummaries) {
+  std::map<std::string, std::string> owner;
+  for (const auto& a : summary_keys())
+    for (const auto& k : a.keys)
+      if (k.path.find('.') == std::string_view::npos)
+        EXPECT_TRUE(owner.emplace(std::string(k.path), std::string(a.analyser)).second) << k.path << " twice";
+  EXPECT_EQ(owner.at(summary::host_load), "host_load");
+  EXPECT_EQ(summary_keys("host_load").size(), 8u);
+  EXPECT_THROW(summary_keys("no_such_analyser"), std::out_of_range);
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(TELEOP_SOURCE_DIR) / "tests/fixtures/run_folders")) {
+    for (const auto& [key, _] : nlohmann::json::parse(read_text(entry.path() / "summary.json")).items())
+      EXPECT_TRUE(owner.count(key)) << entry.path().filename() << ": summary.json key " << key << " is not declared";
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2);
 }
 
 }  // namespace

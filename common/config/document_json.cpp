@@ -1,15 +1,11 @@
-#include "analysis/yaml_json.hpp"
-
-#include <nlohmann/json.hpp>
+#include "config/document_json.hpp"
 
 #include <charconv>
 #include <cmath>
 
-#include <yaml-cpp/yaml.h>
+#include "config/scenario.hpp"
 
-#include "analysis/csv_table.hpp"
-
-namespace teleop::analysis {
+namespace teleop::config {
 namespace {
 
 nlohmann::json scalar_to_json(const YAML::Node& node) {
@@ -33,16 +29,21 @@ nlohmann::json scalar_to_json(const YAML::Node& node) {
   return s;
 }
 
-nlohmann::json node_to_json(const YAML::Node& node) {
+/// `node` as JSON; `budget`: nodes left to convert (negative: too many, the result is cut short).
+nlohmann::json node_to_json(const YAML::Node& node, long& budget, int depth) {
+  if (--budget < 0 || depth > 64) {
+    budget = -1;
+    return nullptr;
+  }
   switch (node.Type()) {
     case YAML::NodeType::Map: {
       nlohmann::json j = nlohmann::json::object();
-      for (const auto& kv : node) j[kv.first.as<std::string>()] = node_to_json(kv.second);
+      for (const auto& kv : node) j[kv.first.as<std::string>()] = node_to_json(kv.second, budget, depth + 1);
       return j;
     }
     case YAML::NodeType::Sequence: {
       nlohmann::json j = nlohmann::json::array();
-      for (const auto& item : node) j.push_back(node_to_json(item));
+      for (const auto& item : node) j.push_back(node_to_json(item, budget, depth + 1));
       return j;
     }
     case YAML::NodeType::Scalar:
@@ -54,12 +55,13 @@ nlohmann::json node_to_json(const YAML::Node& node) {
 
 }  // namespace
 
-nlohmann::json yaml_to_json(const std::string& text) {
-  try {
-    return node_to_json(YAML::Load(text));
-  } catch (const YAML::Exception& e) {
-    throw AnalysisError(std::string("scenario text is not valid YAML: ") + e.what());
-  }
+nlohmann::json document_json(const YAML::Node& root, const std::string& file) {
+  long budget = kMaxDocumentNodes;
+  nlohmann::json j = node_to_json(root, budget, 0);
+  if (budget < 0)
+    throw ScenarioError(file + ": holds more than " + std::to_string(kMaxDocumentNodes) +
+                        " nodes or is nested deeper than 64 (aliases?); a scenario file holds a few hundred");
+  return j;
 }
 
-}  // namespace teleop::analysis
+}  // namespace teleop::config
