@@ -38,8 +38,9 @@ struct RunInfo {
 
 /// Everything summary.json holds: each built-in analyser's figures in its member, a lab's in `added`.
 struct Summary {
-  /// The analysers that fill, write and print it, in order (analyse_run sets them; by default every
-  /// registered one, so that a summary of a run that could not be analysed still has every key).
+  /// The analysers that fill, write and print it, in order: those of the registry analyse_run was
+  /// given, which must outlive the Summary; by default every one of analyser_registry(), so that
+  /// the summary of a run that could not be analysed still has every key.
   std::vector<const AnalyserEntry*> analysers = analyser_registry().entries();
   RunInfo run;                                      ///< analyser "run"
   std::filesystem::path scenario_file;              ///< analyser "run"

@@ -218,32 +218,31 @@ TrackingResult track_robot(const RunData& run, const std::string& robot) {
   return tr;
 }
 
+/// `stats` as `<prefix>rms_mm`, ..., `<prefix>samples` (prefix "" or "lag_").
+void put_stats(nlohmann::json& t, const std::string& prefix, const TrackingStats& stats) {
+  t[prefix + "rms_mm"] = stats.rms_mm;
+  t[prefix + "max_mm"] = stats.max_mm;
+  t[prefix + "p99_mm"] = stats.p99_mm;
+  t[prefix + "mean_mm"] = stats.mean_mm;
+  t[prefix + "samples"] = stats.samples;
+}
+
 nlohmann::json tracking_json(const TrackingResult& tr) {
   nlohmann::json t = {{"settle_s", tr.settle_s},
                       {"tip_service", tr.tip_service},
                       {"reference_service", tr.reference_service},
                       {"reference_source", tr.reference_source}};
   if (tr.stats) {
-    t["rms_mm"] = tr.stats->rms_mm;
-    t["max_mm"] = tr.stats->max_mm;
-    t["p99_mm"] = tr.stats->p99_mm;
-    t["mean_mm"] = tr.stats->mean_mm;
-    t["samples"] = tr.stats->samples;
-  } else {
-    t["rms_mm"] = nullptr;
-    t["max_mm"] = nullptr;
-    t["p99_mm"] = nullptr;
+    put_stats(t, "", *tr.stats);
+  } else {  // mean_mm absent, as summary.json has written it (tests/fixtures/analysis_golden)
+    for (const char* key : {"rms_mm", "max_mm", "p99_mm"}) t[key] = nullptr;
     t["samples"] = 0;
     t["error"] = tr.error;
   }
   if (tr.window) t["window"] = to_json(*tr.window);
   t["lag_shift_s"] = tr.lag_shift_s;
   if (tr.lag_stats) {
-    t["lag_rms_mm"] = tr.lag_stats->rms_mm;
-    t["lag_max_mm"] = tr.lag_stats->max_mm;
-    t["lag_p99_mm"] = tr.lag_stats->p99_mm;
-    t["lag_mean_mm"] = tr.lag_stats->mean_mm;
-    t["lag_samples"] = tr.lag_stats->samples;
+    put_stats(t, "lag_", *tr.lag_stats);
   } else {
     for (const char* key : {"lag_rms_mm", "lag_max_mm", "lag_p99_mm", "lag_mean_mm"}) t[key] = nullptr;
     t["lag_samples"] = 0;

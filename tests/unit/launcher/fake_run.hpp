@@ -9,6 +9,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "launcher.hpp"
 #include "runtime/signals.hpp"
@@ -53,6 +54,9 @@ class LauncherRun : public ::testing::Test {
     scenario_.name = "fake";
     scenario_.file = tmp_.path() / "fake.yaml";
     std::ofstream(scenario_.file) << "scenario: fake\nduration_s: 0.5\n";
+    // What load_scenario would keep of that file (summary.json's `scenario` is this document).
+    scenario_.document =
+        std::make_shared<const nlohmann::json>(nlohmann::json{{"scenario", "fake"}, {"duration_s", 0.5}});
     scenario_.duration_s = 0.5;
     scenario_.analysis.settle_s = 0.0;
     opt_.run_dir = tmp_.path() / "run";
