@@ -126,24 +126,23 @@ class Containers : public ::testing::Test {
     if (fs::exists(run.dir / "summary.json")) run.summary = read_json(run.dir / "summary.json");
     return run;
   }
+  /// `up --exit-code-from h1`, as a user runs it: the run the launcher's container made (its folder
+  /// from the launcher's "run folder:" line; no folder if it printed none).
+  itest::Run up_until_h1_exits() {
+    itest::Run run;
+    run.launcher = compose("up --exit-code-from h1");
+    std::smatch m;
+    if (std::regex_search(run.launcher.output, m, std::regex("run folder: /runs/(\\S+)"))) run.dir = runs() / m[1].str();
+    if (!run.dir.empty() && fs::exists(run.dir / "summary.json")) run.summary = read_json(run.dir / "summary.json");
+    return run;
+  }
+
   std::string launcher_command(const std::string& name, const std::string& options) const {
     return "run --rm h1 /opt/teleop/bin/teleop_launch /teleop/scenario.yaml --host h1 --no-progress --run-dir /runs/" +
            name + " " + options;
   }
 
-  void expect_completed_on_three_hosts(const itest::Run& run) {
-    ASSERT_EQ(run.launcher.exit_code, 0) << run.launcher.output;
-    ASSERT_EQ(run.summary["run"]["status"], "completed") << run.summary["run"].dump(2);
-    const auto& services = run.summary["run"]["services"];
-    EXPECT_EQ(services["station"]["host"], "h1");
-    EXPECT_EQ(services["controller"]["host"], "h2");
-    EXPECT_EQ(services["plant"]["host"], "h3");
-    for (const char* svc : {"controller", "plant"}) {
-      EXPECT_TRUE(fs::exists(run.dir / (std::string(svc) + ".csv"))) << svc;
-      EXPECT_TRUE(run.summary["loops"].contains(svc)) << svc;
-    }
-    EXPECT_EQ(service_usage_problems(run.summary), "");
-  }
+
 
   fs::path dir_;
   std::string project_;
@@ -157,15 +156,10 @@ TEST_F(Containers, Seed002Exp2InLockstepOnThreeContainersGivesTheOneHostFigures)
   const auto one_host = launch_seed("seed002_exp2");
   ASSERT_EQ(one_host.launcher.exit_code, 0) << one_host.launcher.output;
   generate(scenario(false));
-  const auto up = compose("up --exit-code-from h1");
-  ASSERT_EQ(up.exit_code, 0) << up.output;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(up.output, m, std::regex("run folder: /runs/(\\S+)"))) << up.output;
-  itest::Run three;
-  three.launcher = up;
-  three.dir = runs() / m[1].str();
-  three.summary = read_json(three.dir / "summary.json");
+  const auto three = up_until_h1_exits();
+  const auto& up = three.launcher;
   expect_completed_on_three_hosts(three);
+  if (HasFatalFailure()) return;
   EXPECT_EQ(control_figures(one_host.summary), control_figures(three.summary))
       << "the lockstep run over three containers differs from the one on one host";
   const double one_s = run_start_after_s(one_host.launcher.output), three_s = run_start_after_s(up.output);
@@ -180,6 +174,7 @@ TEST_F(Containers, Seed002Exp2InRealTimeAcrossContainersWithWrongClocksIsCorrect
   generate(scenario(true));
   const auto run = launch_in_h1("realtime", "--time realtime");
   expect_completed_on_three_hosts(run);
+  if (HasFatalFailure()) return;
   const auto& hosts = run.summary["run"]["hosts"];
   EXPECT_NEAR(hosts["h2"]["clock_offset_ms"].get<double>(), 50.0, 5.0) << hosts.dump(2);
   EXPECT_NEAR(hosts["h3"]["clock_offset_ms"].get<double>(), -50.0, 5.0) << hosts.dump(2);
@@ -243,16 +238,11 @@ TEST_F(Containers, ASecuredRunGivesTheFiguresOfAnUnsecuredOne) {
                                 creds.string());
   ASSERT_EQ(made.exit_code, 0) << made.output;
   generate(file, "--security " + creds.string());
-  const auto up = compose("up --exit-code-from h1");
-  ASSERT_EQ(up.exit_code, 0) << up.output;
-  EXPECT_EQ(up.output.find("without --security"), std::string::npos) << up.output;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(up.output, m, std::regex("run folder: /runs/(\\S+)"))) << up.output;
-  itest::Run secured;
-  secured.launcher = up;
-  secured.dir = runs() / m[1].str();
-  secured.summary = read_json(secured.dir / "summary.json");
+  const auto secured = up_until_h1_exits();
+  const auto& up = secured.launcher;
   expect_completed_on_three_hosts(secured);
+  if (HasFatalFailure()) return;
+  EXPECT_EQ(up.output.find("without --security"), std::string::npos) << up.output;
   // The launcher's own participant is secured, and with the governance's refusal of unauthenticated
   // participants it could not have reached an agent, nor a service its peer, that was not.
   EXPECT_NE(up.output.find("DDS Security: credentials from /teleop/security"), std::string::npos) << up.output;

@@ -136,23 +136,7 @@ class NamespaceHosts : public ::testing::Test {
     return run;
   }
 
-  void expect_completed_on_three_hosts(const itest::Run& run) {
-    ASSERT_EQ(run.launcher.exit_code, 0) << run.launcher.output;
-    ASSERT_EQ(run.summary["run"]["status"], "completed") << run.summary["run"].dump(2);
-    const auto& services = run.summary["run"]["services"];
-    EXPECT_EQ(services["station"]["host"], "h1");
-    EXPECT_EQ(services["controller"]["host"], "h2");
-    EXPECT_EQ(services["plant"]["host"], "h3");
-    // The other hosts' files came back: the analysis read them (their loops are in the summary).
-    for (const char* svc : {"controller", "plant"}) {
-      EXPECT_TRUE(fs::exists(run.dir / (std::string(svc) + ".csv"))) << svc;
-      EXPECT_TRUE(fs::exists(run.dir / (std::string(svc) + ".log"))) << svc;
-      EXPECT_TRUE(run.summary["loops"].contains(svc)) << svc;
-    }
-    EXPECT_EQ(run.summary["loops"]["plant"]["host"], "h3");
-    // The remote services' figures came with their agents' exit reports.
-    EXPECT_EQ(service_usage_problems(run.summary), "");
-  }
+
 
   fs::path dir_;
   std::vector<std::unique_ptr<Background>> agents_;

@@ -81,6 +81,11 @@ CsvFile read_csv(const std::filesystem::path& file);
 /// where it ran (host, run clock shift and uncertainty): equal for two lockstep runs of one scenario.
 nlohmann::json control_figures(const nlohmann::json& summary);
 
+/// Asserts (gtest) that `run` completed with the station on h1, the controller on h2 and the plant on
+/// h3, the remote hosts' CSV and log files fetched into its folder and their figures in the summary:
+/// a run of the three-host placement of hosts_test.cpp and containers_test.cpp.
+void expect_completed_on_three_hosts(const Run& run);
+
 /// "" if every service of run.services has positive, finite `ready_after_s`, `cpu_s`, `cpu_share`,
 /// `max_rss_kib` and `wall_s`; else one line per figure that is missing or not positive.
 std::string service_usage_problems(const nlohmann::json& summary);
