@@ -53,7 +53,10 @@ idlc_generate(TARGET joint_state_v2_idl FILES ${CMAKE_CURRENT_BINARY_DIR}/type_e
 add_executable(type_evolution_peer_v2 type_evolution/peer_v2.c)
 target_link_libraries(type_evolution_peer_v2 PRIVATE joint_state_v2_idl CycloneDDS::ddsc)
 add_dependencies(teleop_integration_tests type_evolution_peer_v2)
-target_compile_definitions(teleop_integration_tests PRIVATE TYPE_EVOLUTION_PEER="$<TARGET_FILE:type_evolution_peer_v2>")
+# Only the files that use it get the path: ccache's base_dir does not rewrite -D values, so a file
+# compiled with an absolute path in a definition misses the cache in every new clone folder.
+set_source_files_properties(type_evolution_test.cpp security_test.cpp PROPERTIES
+  COMPILE_DEFINITIONS TYPE_EVOLUTION_PEER="$<TARGET_FILE:type_evolution_peer_v2>")
 
 # Runs over several hosts in real containers (containers_test.cpp, docs/compose.md). Three fixtures
 # around them: the engine (deploy/engine up starts dockerd when none answers, `down` stops only that

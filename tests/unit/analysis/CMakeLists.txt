@@ -6,5 +6,7 @@ add_executable(teleop_analysis_tests analysis_test.cpp step_response_test.cpp ti
   golden_test.cpp analyser_test.cpp)
 target_link_libraries(teleop_analysis_tests PRIVATE teleop_analysis teleop_runfolder teleop_config GTest::gtest_main)
 # golden_test.cpp reads the committed fixture run folders and golden files.
-target_compile_definitions(teleop_analysis_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Only the files that use it get the path: ccache's base_dir does not rewrite -D values, so a file
+# compiled with an absolute path in a definition misses the cache in every new clone folder.
+set_source_files_properties(golden_test.cpp analyser_test.cpp PROPERTIES COMPILE_DEFINITIONS TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_analysis_tests DISCOVERY_TIMEOUT 30)

@@ -8,6 +8,8 @@ add_executable(teleop_control_tests control_test.cpp joint_reference_test.cpp li
 target_link_libraries(teleop_control_tests PRIVATE teleop_control GTest::gtest_main)
 target_include_directories(teleop_control_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The linearisation test also runs the teleop_linearize command once.
-target_compile_definitions(teleop_control_tests PRIVATE TELEOP_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+# Only the files that use it get the path: ccache's base_dir does not rewrite -D values, so a file
+# compiled with an absolute path in a definition misses the cache in every new clone folder.
+set_source_files_properties(model_linearization_test.cpp PROPERTIES COMPILE_DEFINITIONS TELEOP_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 add_dependencies(teleop_control_tests teleop_linearize)
 gtest_discover_tests(teleop_control_tests TEST_PREFIX "control." DISCOVERY_TIMEOUT 30)

@@ -5,7 +5,9 @@ set_property(DIRECTORY PROPERTY LABELS unit runfolder)
 add_executable(teleop_runfolder_tests schema_test.cpp atomic_file_test.cpp)
 # The laws' own columns come from the law registry (teleop_laws).
 target_link_libraries(teleop_runfolder_tests PRIVATE teleop_runfolder teleop_laws nlohmann_json::nlohmann_json GTest::gtest_main)
-target_compile_definitions(teleop_runfolder_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Only the files that use it get the path: ccache's base_dir does not rewrite -D values, so a file
+# compiled with an absolute path in a definition misses the cache in every new clone folder.
+set_source_files_properties(schema_test.cpp PROPERTIES COMPILE_DEFINITIONS TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_runfolder_tests TEST_PREFIX "runfolder." DISCOVERY_TIMEOUT 30)
 
 # The run's disk budget against the scenarios and the fixture run folders.

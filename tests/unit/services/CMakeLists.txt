@@ -9,5 +9,7 @@ target_link_libraries(teleop_services_tests PRIVATE
   GTest::gtest_main)
 target_include_directories(teleop_services_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The station test runs the shipped seed scenario, read (never written) from the source tree.
-target_compile_definitions(teleop_services_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Only the files that use it get the path: ccache's base_dir does not rewrite -D values, so a file
+# compiled with an absolute path in a definition misses the cache in every new clone folder.
+set_source_files_properties(station_core_test.cpp PROPERTIES COMPILE_DEFINITIONS TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_services_tests TEST_PREFIX "services." DISCOVERY_TIMEOUT 30)
