@@ -1,3 +1,4 @@
+add_subdirectory(support)
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(deploy)
@@ -10,7 +11,10 @@ add_subdirectory(install)
 # themselves (clang, ASan + UBSan, build-fuzz/) are deploy/fuzz's, which .ci/run runs briefly.
 add_executable(scenario_loader_replay fuzz/replay_main.cpp fuzz/scenario_loader_fuzzer.cpp)
 target_link_libraries(scenario_loader_replay PRIVATE teleop_config teleop_control teleop_robots)
-target_compile_definitions(scenario_loader_replay PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Only the harness gets the path (test_paths.hpp says why): it is compiled by deploy/fuzz's clang
+# project too, which has no teleop_test_paths.
+set_source_files_properties(fuzz/scenario_loader_fuzzer.cpp PROPERTIES
+  COMPILE_DEFINITIONS TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(message_checks_replay fuzz/replay_main.cpp fuzz/message_checks_fuzzer.cpp)
 target_link_libraries(message_checks_replay PRIVATE teleop_messages)
 add_test(NAME fuzz.replay_loader

@@ -3,10 +3,7 @@
 # other, but they are timing-sensitive and share two cores: run them one at a time.
 # The helpers that start the real executables (process.hpp), shared by both test programs.
 add_library(teleop_itest_process STATIC process.cpp)
-target_link_libraries(teleop_itest_process PUBLIC teleop_analysis nlohmann_json::nlohmann_json GTest::gtest)
-target_compile_definitions(teleop_itest_process PRIVATE
-  TELEOP_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
-  TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(teleop_itest_process PUBLIC teleop_analysis teleop_test_paths nlohmann_json::nlohmann_json GTest::gtest)
 
 add_executable(teleop_integration_tests
   seed002_test.cpp
@@ -53,10 +50,6 @@ idlc_generate(TARGET joint_state_v2_idl FILES ${CMAKE_CURRENT_BINARY_DIR}/type_e
 add_executable(type_evolution_peer_v2 type_evolution/peer_v2.c)
 target_link_libraries(type_evolution_peer_v2 PRIVATE joint_state_v2_idl CycloneDDS::ddsc)
 add_dependencies(teleop_integration_tests type_evolution_peer_v2)
-# Only the files that use it get the path: ccache's base_dir does not rewrite -D values, so a file
-# compiled with an absolute path in a definition misses the cache in every new clone folder.
-set_source_files_properties(type_evolution_test.cpp security_test.cpp PROPERTIES
-  COMPILE_DEFINITIONS TYPE_EVOLUTION_PEER="$<TARGET_FILE:type_evolution_peer_v2>")
 
 # Runs over several hosts in real containers (containers_test.cpp, docs/compose.md). Three fixtures
 # around them: the engine (deploy/engine up starts dockerd when none answers, `down` stops only that
@@ -82,8 +75,6 @@ set_tests_properties(containers.image PROPERTIES FIXTURES_SETUP docker_image FIX
 add_executable(teleop_container_tests containers_test.cpp)
 target_link_libraries(teleop_container_tests PRIVATE teleop_itest_process GTest::gtest_main)
 target_compile_definitions(teleop_container_tests PRIVATE
-  TELEOP_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
-  TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TELEOP_CONTAINER_IMAGE="${teleop_container_image}")
 # Found in the source at configure time (not discovered after the build) so that the list-valued
 # properties below reach every test whole.

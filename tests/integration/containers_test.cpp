@@ -4,6 +4,7 @@
 // started by `containers.engine_up` when none runs: tests/integration/CMakeLists.txt). The counterpart of
 // hosts_test.cpp (namespace hosts), with the engine's bridge network, name spaces and images between
 // the hosts. Each test has its own compose project and subnet and takes its containers down at the end.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -85,7 +86,7 @@ class Containers : public ::testing::Test {
   /// deploy/compose of `scenario` into dir_/set with `options`; the set's compose file is then used.
   void generate(const fs::path& scenario, const std::string& options = "") {
     const auto out = dir_ / "set";
-    const auto r = run_command("BUILD_DIR=" + shell_quote(fs::path(TELEOP_BIN_DIR).parent_path().string()) + " " +
+    const auto r = run_command("BUILD_DIR=" + shell_quote(teleop::test_paths::build_dir().string()) + " " +
                                source_path("deploy/compose") + " " + scenario.string() + " " + out.string() +
                                " --image " + kImage + " --subnet " + subnet_ + " " + options);
     ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -1,3 +1,4 @@
+#include "test_paths.hpp"
 #include "process.hpp"
 
 #include <gtest/gtest.h>
@@ -30,9 +31,9 @@ CommandResult run_command(const std::string& command) {
   return r;
 }
 
-std::string executable(const std::string& name) { return std::string(TELEOP_BIN_DIR) + "/" + name; }
+std::string executable(const std::string& name) { return (teleop::test_paths::bin_dir() / name).string(); }
 
-std::string source_path(const std::string& relative) { return std::string(TELEOP_SOURCE_DIR) + "/" + relative; }
+std::string source_path(const std::string& relative) { return (teleop::test_paths::source_dir() / relative).string(); }
 
 std::filesystem::path fresh_dir(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / ("teleop-itest-" + name + "-" + std::to_string(getpid()));

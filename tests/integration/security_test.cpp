@@ -2,6 +2,7 @@
 // the launcher and every service with its own identity. A secured run gives the unsecured figures;
 // a participant without credentials, or with an identity from another CA, gets no sample of the
 // run; a service cannot write a topic its permissions do not grant.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -60,7 +61,7 @@ class Secured : public ::testing::Test {
   /// The type-evolution peer as another participant of the run (JointState is appendable, so the
   /// peer's extended type reads the run's samples).
   std::string peer(const std::string& uri, const std::string& args) const {
-    return "CYCLONEDDS_URI='" + uri + "' " + std::string(TYPE_EVOLUTION_PEER) + " " + args;
+    return "CYCLONEDDS_URI='" + uri + "' " + (teleop::test_paths::bin_dir() / "type_evolution_peer_v2").string() + " " + args;
   }
 
   fs::path dir_, scenario_;

@@ -1,6 +1,7 @@
 // Type evolution across builds (docs/hosts.md#builds): the message types are @appendable, so a
 // host built from an older idl/teleop.idl and one built from a newer one (a member appended to
 // JointState) still exchange samples, both ways, over real DDS between two processes.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <future>
@@ -21,7 +22,7 @@ using namespace std::chrono_literals;
 constexpr int kDomain = 197;
 constexpr const char* kTopic = "evolution/joint_state";
 
-std::string peer(const std::string& args) { return std::string(TYPE_EVOLUTION_PEER) + " " + args; }
+std::string peer(const std::string& args) { return (teleop::test_paths::bin_dir() / "type_evolution_peer_v2").string() + " " + args; }
 
 TEST(TypeEvolution, ThisBuildReadsTheSamplesOfABuildWithAMemberAppended) {
   dds::use_default_config_if_unset();

@@ -1,5 +1,6 @@
 // The host agent protocol end to end without DDS (docs/hosts.md): the launcher's RemoteHosts talks
 // to an AgentCore on its own thread through an in-memory transport; the agent runs fake services.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -102,7 +103,7 @@ class AgentProtocol : public ::testing::Test {
     bin_ = tmp_.path() / "bin";
     fs::create_directories(bin_);
     for (const char* kind : {"station", "plant", "controller"})
-      fs::create_symlink(TEST_CHILD, bin_ / (std::string("teleop_") + kind));
+      fs::create_symlink(teleop::test_paths::bin_dir() / "launcher_test_child", bin_ / (std::string("teleop_") + kind));
     scenario_ = tmp_.path() / "fake.yaml";
     std::ofstream(scenario_) << "scenario: fake\n";
     agent::AgentOptions o;

@@ -4,9 +4,6 @@ set_property(DIRECTORY PROPERTY LABELS unit analysis)
 # Unit tests of the run analysis on synthetic run folders written by the tests.
 add_executable(teleop_analysis_tests analysis_test.cpp step_response_test.cpp tick_latency_test.cpp non_finite_test.cpp
   golden_test.cpp analyser_test.cpp)
-target_link_libraries(teleop_analysis_tests PRIVATE teleop_analysis teleop_runfolder teleop_config GTest::gtest_main)
+target_link_libraries(teleop_analysis_tests PRIVATE teleop_analysis teleop_runfolder teleop_config teleop_test_paths GTest::gtest_main)
 # golden_test.cpp reads the committed fixture run folders and golden files.
-# Only the files that use it get the path: ccache's base_dir does not rewrite -D values, so a file
-# compiled with an absolute path in a definition misses the cache in every new clone folder.
-set_source_files_properties(golden_test.cpp analyser_test.cpp PROPERTIES COMPILE_DEFINITIONS TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_analysis_tests DISCOVERY_TIMEOUT 30)

@@ -1,5 +1,6 @@
 // The analyser registry: a lab's analyser joins summary.json and the printout as the built-ins do;
 // taken names, taken keys and undeclared keys are refused.
+#include "test_paths.hpp"
 #include <filesystem>
 #include <fstream>
 
@@ -15,7 +16,7 @@ using namespace teleop::analysis;
 
 namespace {
 
-const fs::path kRunDir = fs::path(TELEOP_SOURCE_DIR) / "tests/fixtures/run_folders/seed002_exp4-20261217T051429-22186";
+const fs::path kRunDir = teleop::test_paths::source_dir() / "tests/fixtures/run_folders/seed002_exp4-20261217T051429-22186";
 
 /// A lab's analyser, as its plugin would declare it: the CSV rows of every service, in total.
 constexpr runfolder::SummaryKeySpec kRowKeys[] = {

@@ -1,6 +1,7 @@
 // summary.json and the printed summary of the committed fixture run folders against golden files
 // (tests/fixtures/analysis_golden/): the analysis gives the same keys, values and text as the code
 // that wrote the golden files. TELEOP_UPDATE_GOLDEN=1 rewrites them (only for a deliberate change).
+#include "test_paths.hpp"
 #include <unistd.h>
 
 #include <cstdlib>
@@ -22,8 +23,8 @@ using namespace teleop;
 
 namespace {
 
-const fs::path kFixtures = fs::path(TELEOP_SOURCE_DIR) / "tests/fixtures/run_folders";
-const fs::path kGolden = fs::path(TELEOP_SOURCE_DIR) / "tests/fixtures/analysis_golden";
+const fs::path kFixtures = teleop::test_paths::source_dir() / "tests/fixtures/run_folders";
+const fs::path kGolden = teleop::test_paths::source_dir() / "tests/fixtures/analysis_golden";
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);

@@ -9,11 +9,7 @@ add_executable(teleop_config_tests scenario_test.cpp latency_config_test.cpp del
   schema_test.cpp schema_docs_test.cpp time_config_test.cpp hosts_config_test.cpp loader_hardening_test.cpp
   fault_config_test.cpp realtime_config_test.cpp ranges_test.cpp document_test.cpp)
 target_link_libraries(teleop_config_tests PRIVATE teleop_config teleop_laws teleop_control teleop_robots yaml-cpp
-  GTest::gtest_main)
+  teleop_test_paths GTest::gtest_main)
 target_include_directories(teleop_config_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The shipped scenarios are read (never written) from the source tree.
-# Only the files that use it get the path: ccache's base_dir does not rewrite -D values, so a file
-# compiled with an absolute path in a definition misses the cache in every new clone folder.
-set_source_files_properties(scenario_test.cpp schema_test.cpp schema_docs_test.cpp PROPERTIES
-  COMPILE_DEFINITIONS TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_config_tests TEST_PREFIX "config." DISCOVERY_TIMEOUT 30)

@@ -1,5 +1,6 @@
 // load_scenario: each bad input is rejected with "<file>: <field.path>: <problem> (got '<value>')",
 // and the shipped seed002_exp2 scenario loads with the documented values and defaults.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -86,7 +87,7 @@ void expect_gains(const ControlLawConfig& law) {
 }
 
 TEST(ScenarioSeed, Seed002Exp2LoadsWithExpectedValues) {
-  const std::filesystem::path file = std::filesystem::path(TELEOP_SOURCE_DIR) / "deploy/scenarios/seed002_exp2.yaml";
+  const std::filesystem::path file = teleop::test_paths::source_dir() / "deploy/scenarios/seed002_exp2.yaml";
   const Scenario s = load_scenario(file);
 
   EXPECT_EQ(s.file, std::filesystem::absolute(file));

@@ -6,6 +6,7 @@
 // A section heading of the docs maps to schema places (kSections): a root path, and the variant
 // (service kind, law, reference space) its keys belong to. A key goes to the matching section with
 // the deepest root, so `control.law` is the controller's while `control.design` is a law's.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -304,7 +305,7 @@ std::string default_problem(const Node& n, const std::string& cell) {
 class ScenarioDocs : public ::testing::Test {
  protected:
   void SetUp() override {
-    rows_ = read_rows(std::filesystem::path(TELEOP_SOURCE_DIR) / "docs/scenario.md");
+    rows_ = read_rows(teleop::test_paths::source_dir() / "docs/scenario.md");
     collect(scenario(), {}, places_);
     assigned_ = assign(places_);
   }

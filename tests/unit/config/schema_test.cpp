@@ -1,6 +1,7 @@
 // The scenario schema (config/schema.hpp) against the reader and the JSON Schema: every shipped
 // scenario loads (so every key the reader reads in them is declared where it reads it), reading an
 // undeclared key is a std::logic_error, and the JSON Schema of `teleop_launch --schema` has every key.
+#include "test_paths.hpp"
 #include "config/schema.hpp"
 
 #include <gtest/gtest.h>
@@ -21,7 +22,7 @@ namespace {
 using nlohmann::json;
 
 TEST(ScenarioSchema, EveryShippedScenarioLoadsThroughIt) {
-  const auto dir = std::filesystem::path(TELEOP_SOURCE_DIR) / "deploy/scenarios";
+  const auto dir = teleop::test_paths::source_dir() / "deploy/scenarios";
   int loaded = 0;
   for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
     if (e.path().extension() != ".yaml") continue;

@@ -5,11 +5,8 @@ set_property(DIRECTORY PROPERTY LABELS unit control)
 add_executable(teleop_control_tests control_test.cpp joint_reference_test.cpp linearize_test.cpp pole_sets_test.cpp
   pole_placement_test.cpp discrete_state_feedback_test.cpp model_linearization_test.cpp step_experiment_test.cpp state_feedback_design_test.cpp
   ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp)
-target_link_libraries(teleop_control_tests PRIVATE teleop_control GTest::gtest_main)
+target_link_libraries(teleop_control_tests PRIVATE teleop_control teleop_test_paths GTest::gtest_main)
 target_include_directories(teleop_control_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The linearisation test also runs the teleop_linearize command once.
-# Only the files that use it get the path: ccache's base_dir does not rewrite -D values, so a file
-# compiled with an absolute path in a definition misses the cache in every new clone folder.
-set_source_files_properties(model_linearization_test.cpp PROPERTIES COMPILE_DEFINITIONS TELEOP_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 add_dependencies(teleop_control_tests teleop_linearize)
 gtest_discover_tests(teleop_control_tests TEST_PREFIX "control." DISCOVERY_TIMEOUT 30)

@@ -1,5 +1,6 @@
 // linearize_named / teleop_linearize: the 4B-SPM at theta = 0 against seed 000's printed B, the
 // serial robots against H^-1, and errors that name what is wrong. The command itself is run once.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -62,7 +63,7 @@ TEST(ModelLinearization, BadInputNamesTheProblem) {
 }
 
 TEST(ModelLinearization, CommandPrintsJson) {
-  const std::string cmd = std::string(TELEOP_BIN_DIR) + "/teleop_linearize --model spm4b --q 0,0,0 2>&1";
+  const std::string cmd = (teleop::test_paths::bin_dir() / "teleop_linearize").string() + " --model spm4b --q 0,0,0 2>&1";
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
   ASSERT_TRUE(pipe);
   std::string out;

@@ -18,10 +18,7 @@ gtest_discover_tests(test_link_impairment TEST_PREFIX "dds_core." DISCOVERY_TIME
 # rule and every applied policy checked against Cyclone in-process (qos_dds_test.cpp, own main: it
 # sets the loopback configuration).
 add_executable(test_qos qos_rule_test.cpp qos_dds_test.cpp)
-target_link_libraries(test_qos PRIVATE teleop_dds GTest::gtest)
+target_link_libraries(test_qos PRIVATE teleop_dds teleop_test_paths GTest::gtest)
 target_include_directories(test_qos PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The profiles table of docs/topics.md is checked against the registry (the docs cannot drift).
-# Only the files that use it get the path: ccache's base_dir does not rewrite -D values, so a file
-# compiled with an absolute path in a definition misses the cache in every new clone folder.
-set_source_files_properties(qos_rule_test.cpp PROPERTIES COMPILE_DEFINITIONS TELEOP_TOPICS_MD="${PROJECT_SOURCE_DIR}/docs/topics.md")
 gtest_discover_tests(test_qos TEST_PREFIX "dds_qos." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)

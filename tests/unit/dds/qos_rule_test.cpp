@@ -2,6 +2,7 @@
 // describe() and the request-vs-offered rule qos_incompatibility(), one policy at a time (both
 // directions where the rule is asymmetric, and the equal case), and the profiles table of
 // docs/topics.md against the registry. qos_dds_test.cpp checks the same rule against Cyclone itself.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -361,15 +362,15 @@ std::vector<std::string> doc_row(const std::string& text, const std::string& pro
 }  // namespace
 
 TEST(QosDocs, ProfilesTableOfTopicsMdIsTheRegistry) {
-  std::ifstream file(TELEOP_TOPICS_MD);
-  ASSERT_TRUE(file) << TELEOP_TOPICS_MD;
+  std::ifstream file((teleop::test_paths::source_dir() / "docs/topics.md"));
+  ASSERT_TRUE(file) << (teleop::test_paths::source_dir() / "docs/topics.md");
   std::stringstream buf;
   buf << file.rdbuf();
   const std::string text = buf.str();
   for (const auto& name : td::qos_profile_names()) {
     const td::QosProfile& p = td::qos_profile(name);
     const auto cells = doc_row(text, name);
-    ASSERT_GE(cells.size(), 8u) << "no row for profile '" << name << "' in " << TELEOP_TOPICS_MD;
+    ASSERT_GE(cells.size(), 8u) << "no row for profile '" << name << "' in " << (teleop::test_paths::source_dir() / "docs/topics.md");
     SCOPED_TRACE(name);
     EXPECT_EQ(cells[1], to_name(p.reliability));
     EXPECT_EQ(cells[2], doc_history(p));

@@ -7,10 +7,6 @@ add_executable(launcher_test_child test_child.cpp)
 
 add_executable(teleop_launcher_tests supervisor_test.cpp launcher_test.cpp run_session_test.cpp launch_cli_test.cpp
   dds_run_control_test.cpp)
-target_link_libraries(teleop_launcher_tests PRIVATE teleop_launcher_core teleop_launcher_dds GTest::gtest_main)
-target_compile_definitions(teleop_launcher_tests PRIVATE
-  TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  TEST_CHILD="$<TARGET_FILE:launcher_test_child>"
-  TELEOP_LAUNCH="$<TARGET_FILE:teleop_launch>")
+target_link_libraries(teleop_launcher_tests PRIVATE teleop_launcher_core teleop_launcher_dds teleop_test_paths GTest::gtest_main)
 add_dependencies(teleop_launcher_tests launcher_test_child teleop_launch)
 gtest_discover_tests(teleop_launcher_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)

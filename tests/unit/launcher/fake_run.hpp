@@ -1,6 +1,7 @@
 #pragma once
 // The launcher tests' fake run: fake services (the test child behind teleop_<kind> symlinks, its mode
 // taken from the service name) and a RunControl publisher that only counts.
+#include "test_paths.hpp"
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -50,7 +51,7 @@ class LauncherRun : public ::testing::Test {
     bin_ = tmp_.path() / "bin";
     fs::create_directories(bin_);
     for (const char* kind : {"station", "plant", "controller"})
-      fs::create_symlink(TEST_CHILD, bin_ / (std::string("teleop_") + kind));
+      fs::create_symlink(teleop::test_paths::bin_dir() / "launcher_test_child", bin_ / (std::string("teleop_") + kind));
     scenario_.name = "fake";
     scenario_.file = tmp_.path() / "fake.yaml";
     std::ofstream(scenario_.file) << "scenario: fake\nduration_s: 0.5\n";

@@ -1,5 +1,6 @@
 // The real teleop_launch on bad input: exit code 2 and a message naming file and field, before any
 // process or run folder exists.
+#include "test_paths.hpp"
 #include <sys/wait.h>
 
 #include <array>
@@ -24,7 +25,7 @@ struct Result {
 
 Result run_launch(const std::string& args) {
   Result r;
-  const std::string cmd = std::string(TELEOP_LAUNCH) + " " + args + " 2>&1";
+  const std::string cmd = (teleop::test_paths::bin_dir() / "teleop_launch").string() + " " + args + " 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
   std::array<char, 4096> buf{};
@@ -121,7 +122,7 @@ TEST(LaunchCli, SchemaPrintsTheScenariosJsonSchema) {
 }
 
 TEST(LaunchCli, CheckAcceptsTheShippedScenarios) {
-  const fs::path dir = fs::path(TELEOP_SOURCE_DIR) / "deploy" / "scenarios";
+  const fs::path dir = teleop::test_paths::source_dir() / "deploy" / "scenarios";
   ASSERT_TRUE(fs::is_directory(dir)) << dir;
   int n = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {  // examples/ too
@@ -137,7 +138,7 @@ TEST(LaunchCli, CheckAcceptsTheShippedScenarios) {
 namespace {
 /// deploy/scenarios/<name>.yaml with the one occurrence of `from` replaced by `to`.
 std::string shipped_with(const std::string& name, const std::string& from, const std::string& to) {
-  std::ifstream in(fs::path(TELEOP_SOURCE_DIR) / "deploy" / "scenarios" / (name + ".yaml"));
+  std::ifstream in(teleop::test_paths::source_dir() / "deploy" / "scenarios" / (name + ".yaml"));
   std::stringstream text;
   text << in.rdbuf();
   std::string s = text.str();

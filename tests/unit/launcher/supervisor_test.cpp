@@ -1,4 +1,5 @@
 // Supervisor: protocol lines, exit reporting, and that nothing is left running.
+#include "test_paths.hpp"
 #include "process/supervisor.hpp"
 #include "process/realtime_priority.hpp"
 
@@ -23,7 +24,7 @@ namespace {
 ProcessSpec child(const TempDir& dir, const std::string& mode, const std::string& name, double seconds = -1) {
   ProcessSpec p;
   p.name = name;
-  p.executable = TEST_CHILD;
+  p.executable = (teleop::test_paths::bin_dir() / "launcher_test_child").string();
   p.args = {mode, name};
   if (seconds >= 0) p.args.push_back(std::to_string(seconds));
   p.log_file = dir.path() / (name + ".log");

@@ -11,9 +11,8 @@ endif()
 add_executable(teleop_node_alloc_tests node_alloc_test.cpp malloc_counter.cpp
   ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp)
 target_link_libraries(teleop_node_alloc_tests PRIVATE
-  teleop_plant_node teleop_controller_node teleop_station_node teleop_delay_estimator_node GTest::gtest_main)
+  teleop_plant_node teleop_controller_node teleop_station_node teleop_delay_estimator_node teleop_test_paths GTest::gtest_main)
 target_include_directories(teleop_node_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The shipped scenarios are read (never written) from the source tree.
-target_compile_definitions(teleop_node_alloc_tests PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_node_alloc_tests TEST_PREFIX "nodes." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 120)

@@ -8,6 +8,7 @@
 // a 1 kHz node every round, the 100 Hz delay estimator every tenth. Allocations of the threads around the ticks (CSV
 // writers, the estimator's reply thread, the probe responder) are printed, not asserted: they are not
 // the tick's path.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -60,7 +61,7 @@ constexpr int64_t kMeasuredRounds = 1000;  // 1 s of 1 kHz ticks
 constexpr double kRoundRateHz = 1000.0;
 
 fs::path scenario_file(const std::string& name) {
-  return fs::path(TELEOP_SOURCE_DIR) / "deploy" / "scenarios" / (name + ".yaml");
+  return teleop::test_paths::source_dir() / "deploy" / "scenarios" / (name + ".yaml");
 }
 
 /// A folder of its own for the nodes' CSV logs, removed at the end.

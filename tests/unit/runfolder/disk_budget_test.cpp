@@ -2,6 +2,7 @@
 // (service_columns.hpp) at the recorder's longest cells, one row per tick; the committed fixture run
 // folders (real runs, rows trimmed) stay within it file by file and row by row; the space check names
 // the folder and both numbers. tests/integration/disk_full_test.cpp checks a whole real run's bytes.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,7 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSource = TELEOP_SOURCE_DIR;
+const fs::path kSource = teleop::test_paths::source_dir();
 
 std::vector<const config::ServiceConfig*> all_services(const config::Scenario& s) {
   std::vector<const config::ServiceConfig*> out;

@@ -1,5 +1,6 @@
 // The run-folder schema: its layouts are well formed, docs/summary.md carries its generated tables, and
 // the CSV headers and loop.json keys of a real (trimmed) run folder are exactly what it declares.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -91,7 +92,7 @@ TEST(RunfolderSchema, JsonDumpHasEveryLayoutLawAndField) {
 // The drift test: docs/summary.md holds exactly the generated tables (regenerate with
 // `build/bin/teleop_runfolder_schema --update-doc docs/summary.md`), and documents no other column.
 TEST(RunfolderSchema, SummaryDocMatchesTheSchema) {
-  const std::string doc = read_text(fs::path(TELEOP_SOURCE_DIR) / "docs/summary.md");
+  const std::string doc = read_text(teleop::test_paths::source_dir() / "docs/summary.md");
   EXPECT_EQ(with_markdown_tables(doc, control::law_columns()), doc)
       << "docs/summary.md differs from the schema: run build/bin/teleop_runfolder_schema --update-doc docs/summary.md";
   for (const auto& layout : csv_layouts())
@@ -108,7 +109,7 @@ TEST(RunfolderSchema, SummaryDocMatchesTheSchema) {
 
 // The results page reads the schema from a committed dump (no build needed to make the page).
 TEST(RunfolderSchema, ResultsPageDumpMatchesTheSchema) {
-  const auto file = fs::path(TELEOP_SOURCE_DIR) / "deploy/results_page/teleop_results/runfolder_schema.json";
+  const auto file = teleop::test_paths::source_dir() / "deploy/results_page/teleop_results/runfolder_schema.json";
   EXPECT_EQ(read_text(file), to_json_text(control::law_columns()))
       << "run build/bin/teleop_runfolder_schema > deploy/results_page/teleop_results/runfolder_schema.json";
 }
@@ -142,7 +143,7 @@ TEST(RunfolderSchema, FixtureRunFoldersWriteExactlyTheDeclaredColumnsAndFields) 
   std::set<std::string> declared;
   for (const auto& f : loop_fields()) declared.insert(std::string(f.path));
   int checked = 0;
-  for (const auto& entry : fs::directory_iterator(fs::path(TELEOP_SOURCE_DIR) / "tests/fixtures/run_folders")) {
+  for (const auto& entry : fs::directory_iterator(teleop::test_paths::source_dir() / "tests/fixtures/run_folders")) {
   const fs::path dir = entry.path();
   const auto summary = nlohmann::json::parse(read_text(dir / "summary.json"));
   for (const auto& [name, svc] : summary["scenario"]["services"].items()) {
@@ -182,7 +183,7 @@ TEST(RunfolderSchema, SummaryKeysHaveOneAnalyserEachAndCoverTheFixtureSummaries)
   EXPECT_EQ(summary_keys("host_load").size(), 8u);
   EXPECT_THROW(summary_keys("no_such_analyser"), std::out_of_range);
   int checked = 0;
-  for (const auto& entry : fs::directory_iterator(fs::path(TELEOP_SOURCE_DIR) / "tests/fixtures/run_folders")) {
+  for (const auto& entry : fs::directory_iterator(teleop::test_paths::source_dir() / "tests/fixtures/run_folders")) {
     for (const auto& [key, _] : nlohmann::json::parse(read_text(entry.path() / "summary.json")).items())
       EXPECT_TRUE(owner.count(key)) << entry.path().filename() << ": summary.json key " << key << " is not declared";
     ++checked;

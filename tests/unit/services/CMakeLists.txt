@@ -6,10 +6,7 @@ add_executable(teleop_services_tests plant_core_test.cpp controller_core_test.cp
   joint_setpoint_core_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp)
 target_link_libraries(teleop_services_tests PRIVATE
   teleop_plant_core teleop_controller_core teleop_station_core teleop_messages teleop_control teleop_laws teleop_config
-  GTest::gtest_main)
+  teleop_test_paths GTest::gtest_main)
 target_include_directories(teleop_services_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The station test runs the shipped seed scenario, read (never written) from the source tree.
-# Only the files that use it get the path: ccache's base_dir does not rewrite -D values, so a file
-# compiled with an absolute path in a definition misses the cache in every new clone folder.
-set_source_files_properties(station_core_test.cpp PROPERTIES COMPILE_DEFINITIONS TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(teleop_services_tests TEST_PREFIX "services." DISCOVERY_TIMEOUT 30)

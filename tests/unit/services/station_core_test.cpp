@@ -1,6 +1,7 @@
 // StationCore: the master device's local PD+G loop follows the circle of seed 002 eq. 4.1 with the
 // settings of deploy/scenarios/seed002_exp2.yaml, 10 s at 1 kHz of simulated time in-process
 // (a test of the law, not of timing).
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -34,7 +35,7 @@ struct TrackingResult {
 /// The station section of deploy/scenarios/seed002_exp2.yaml (read, never written).
 const config::Scenario& seed() {
   static const config::Scenario s =
-      config::load_scenario(std::filesystem::path(TELEOP_SOURCE_DIR) / "deploy/scenarios/seed002_exp2.yaml");
+      config::load_scenario(teleop::test_paths::source_dir() / "deploy/scenarios/seed002_exp2.yaml");
   return s;
 }
 
