@@ -76,9 +76,17 @@ TEST_F(Secured, ASecuredRunGivesTheFiguresOfAnUnsecuredOne) {
   EXPECT_NE(secured.summary["run"]["dds_security"].get<std::string>(), "");
   EXPECT_EQ(control_figures(plain.summary), control_figures(secured.summary))
       << "the secured lockstep run differs from the unsecured one";
-  // The cost of security on the links, from real-time runs of one invocation (printed, not asserted).
-  const auto plain_rt = launch_with(scenario_, "plain_rt", "--time realtime");
-  const auto secured_rt = launch_with(scenario_, "secured_rt", "--time realtime --security " + (dir_ / "ca1").string());
+  // The cost of security on the links, from real-time runs of one invocation (printed, not asserted),
+  // 4 s long (the analysis settles after 3 s): the figures need a few thousand samples, not 10 s.
+  std::ifstream in(scenario_);
+  std::stringstream text;
+  text << in.rdbuf();
+  const auto short_run = dir_ / "seed002_exp2_secured_4s.yaml";
+  std::ofstream(short_run) << std::regex_replace(text.str(), std::regex("\nduration_s: 10\n"), "\nduration_s: 4\n");
+  const auto plain_rt = launch_with(short_run, "plain_rt", "--time realtime");
+  const auto secured_rt = launch_with(short_run, "secured_rt", "--time realtime --security " + (dir_ / "ca1").string());
+  ASSERT_EQ(plain_rt.launcher.exit_code, 0) << plain_rt.launcher.output;
+  ASSERT_EQ(plain_rt.summary["run"]["duration_s"], 4.0) << plain_rt.launcher.output;
   ASSERT_EQ(secured_rt.launcher.exit_code, 0) << secured_rt.launcher.output;
   for (const auto* r : {&plain_rt, &secured_rt}) {
     const auto& d = r->summary["loops"]["plant"]["links"]["slave/servo_jf"]["measured_delay_ms"];
