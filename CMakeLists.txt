@@ -21,6 +21,10 @@ option(TELEOP_BUILD_TESTS "Build the unit and integration tests" ON)
 option(TELEOP_BUILD_BENCHMARKS "Build the benchmark programs (build/bin/*_benchmark, hop_benchmark)" ON)
 # Set by deploy/sanitize (an ASan + UBSan build): leaves out the tests that cannot run under ASan
 # (tests/unit/nodes interposes glibc's malloc, which ASan's allocator must own).
+# The framework's libraries (common/, idl/) are shared libraries: a plugin (docs/extending.md) links
+# the same libraries the services run, so its registrations reach the one registry of each kind the
+# services read. OFF (static) only where no plugin is loaded: the fuzz build (tests/fuzz).
+option(TELEOP_SHARED_LIBS "Build the framework's libraries as shared libraries (plugins need them)" ON)
 option(TELEOP_SANITIZE "This build is instrumented with sanitizers (deploy/sanitize)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -36,8 +40,16 @@ teleop_find_package(yaml-cpp)            # libyaml-cpp-dev: scenario files
 teleop_find_package(nlohmann_json 3)     # nlohmann-json3-dev: summary.json, loop stats
 teleop_find_package(CLI11)               # libcli11-dev: --help and option parsing of every executable
 
-# All executables land in one folder so the launcher finds its services next to itself.
+# All executables land in one folder so the launcher finds its services next to itself; the shared
+# libraries in lib/ beside it. Programs find them through $ORIGIN/../lib, in the build folder, the
+# installed prefix and a runtime image alike (so a copied bin/ + lib/ pair runs anywhere).
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_BUILD_RPATH_USE_ORIGIN ON)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+# Every symbol bound at start-up (BIND_NOW): no lazy PLT resolution on a loop's first tick, and a
+# missing symbol fails the start, not a run.
+add_link_options(LINKER:-z,now)
 
 add_subdirectory(idl)
 # The message types' identity, announced by the host agents (docs/hosts.md): hosts whose builds

@@ -1,5 +1,8 @@
+# Shared unless TELEOP_SHARED_LIBS is off (the top-level CMakeLists.txt says why).
+set(BUILD_SHARED_LIBS ${TELEOP_SHARED_LIBS})
 # Libraries shared by every service:
-#   core     fixed-capacity Eigen types
+#   core     fixed-capacity Eigen types, the registry of the extension mechanism, the version
+#   plugin   plugins: the entry a lab's shared library defines and its loader (docs/extending.md)
 #   robots   robot models (parameter structs + free functions), friction, integrators, simulated robot
 #   dds      the only code that touches the Cyclone DDS C API: RAII entities, QoS profiles, errors
 #   config   scenario files: the types, field reader and schema nodes (teleop_config_base, below
@@ -11,6 +14,7 @@
 #   analysis run-folder analysis: tracking errors and loop figures for summary.json
 #   process  child-process supervision (the launcher's and the host agents')
 add_subdirectory(core)
+add_subdirectory(plugin)
 add_subdirectory(robots)
 add_subdirectory(dds)
 add_subdirectory(config)

@@ -1,8 +1,10 @@
+# Shared unless TELEOP_SHARED_LIBS is off (the top-level CMakeLists.txt says why).
+set(BUILD_SHARED_LIBS ${TELEOP_SHARED_LIBS})
 # IDL types compiled by Cyclone's idlc into one static C library that services and tests link.
 # idlc_generate() only makes an INTERFACE target whose generated teleop.c would be compiled again in
 # every target that links it; wrapping the output in a static library compiles it once.
 idlc_generate(TARGET teleop_idl_gen FILES ${CMAKE_CURRENT_SOURCE_DIR}/teleop.idl WARNINGS no-implicit-extensibility)
-add_library(teleop_idl STATIC ${CMAKE_CURRENT_BINARY_DIR}/teleop.c)
+add_library(teleop_idl ${CMAKE_CURRENT_BINARY_DIR}/teleop.c)
 target_include_directories(teleop_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(teleop_idl PUBLIC CycloneDDS::ddsc)
 # idlc_generate()'s own target is build-only (teleop_idl compiles its output): not exported.

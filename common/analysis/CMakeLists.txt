@@ -1,6 +1,6 @@
 # Run analysis: reads a run folder's CSV and loop files and computes summary.json, one analyser per
 # group of figures (analyser.hpp). No DDS, no YAML (the scenario comes typed from teleop_config).
-add_library(teleop_analysis STATIC
+add_library(teleop_analysis
   csv_table.cpp
   run_analysis.cpp
   analyser.cpp

@@ -120,6 +120,26 @@ class Fields {
     return text;
   }
 
+  /// A list of strings (each as string() reads one), at most kMaxListEntries of them; absent: empty.
+  std::vector<std::string> strings(const std::string& key) {
+    auto n = raw(key);
+    if (!n) return {};
+    if (!n.IsSequence()) fail_at(n, child_path(key), "must be a list of strings, not " + kind_of(n), describe(n));
+    if (n.size() > kMaxListEntries)
+      fail_at(n, child_path(key), "must have at most " + std::to_string(kMaxListEntries) + " entries",
+              std::to_string(n.size()) + " entries");
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string field = child_path(key) + "[" + std::to_string(i) + "]";
+      if (!n[i].IsScalar()) fail_at(n[i], field, "must be a string, not " + kind_of(n[i]), describe(n[i]));
+      out.push_back(n[i].as<std::string>());
+      if (out.back().size() > kMaxStringBytes)
+        fail_at(n[i], field, "must be at most " + std::to_string(kMaxStringBytes) + " bytes long",
+                std::to_string(out.back().size()) + " bytes");
+    }
+    return out;
+  }
+
   /// A DDS topic name: 1..kMaxTopicBytes characters of A-Z a-z 0-9 _ - /, starting with a letter or
   /// digit (it travels in fixed IDL strings, names CSV columns and is printed as it is).
   std::string topic(const std::string& key, std::optional<std::string> fallback = {});

@@ -255,7 +255,7 @@ Scenario load_document(const YAML::Node& root, const std::filesystem::path& path
 }  // namespace
 
 Scenario load_scenario_text(const std::string& text, const std::filesystem::path& path,
-                            std::optional<TimeMode> time_mode) {
+                            std::optional<TimeMode> time_mode, PluginPolicy plugin_policy) {
   const std::string file = path.string();
   if (text.size() > kMaxScenarioBytes)
     throw ScenarioError(message_text(file) + ": is more than " + std::to_string(kMaxScenarioBytes) +
@@ -284,7 +284,10 @@ Scenario load_scenario_text(const std::string& text, const std::filesystem::path
     throw ScenarioError(message_text(file) + ": not valid YAML: " + message_text(e.what()));
   }
   try {
+    // The plugins first: their components' sections are part of the schema the rest is read with.
+    auto plugins = load_plugins(root, path, plugin_policy);
     Scenario s = load_document(root, path, time_mode);
+    s.plugins = std::move(plugins);
     s.document = std::make_shared<const nlohmann::json>(document_json(root, message_text(file)));
     return s;
   } catch (const ScenarioError& e) {
@@ -312,6 +315,7 @@ Scenario load_document(const YAML::Node& root, const std::filesystem::path& path
   Fields top(root, "", file, schema::scenario());
   s.name = top.string("scenario");
   s.description = top.string("description", std::string());
+  top.raw("plugins");  // loaded before this reader (load_plugins)
   s.duration_s = top.number("duration_s");  // required: Scenario::duration_s's value is no default
   require(s.duration_s > 0 && s.duration_s <= 24 * 3600, top, "duration_s", "must be in (0, 86400] s", fmt_num(s.duration_s));
   if (top.has("domain_id")) {

@@ -371,8 +371,21 @@ struct AnalysisConfig {
 };
 
 /// A validated scenario.
+/// A plugin a scenario names (`plugins:`, plugin/plugin.hpp), loaded before its sections are read.
+struct PluginRef {
+  std::string written;         ///< the entry as the file wrote it
+  std::filesystem::path file;  ///< the shared library: absolute as written, else from the scenario's folder
+  std::string name;            ///< the plugin's own name (its entry's)
+};
+
+/// Whether the loader loads the plugins a scenario names: `refuse` makes a scenario with a
+/// non-empty `plugins:` invalid (the fuzz harness: no text it makes may load a library).
+enum class PluginPolicy { load, refuse };
+
 struct Scenario {
   std::filesystem::path file;           ///< absolute path of the file it came from
+  /// The plugins it names, in file order, loaded into this process before its sections were read.
+  std::vector<PluginRef> plugins;
   std::string name;
   std::string description;
   double duration_s = 10.0;             ///< run length [s] > 0
@@ -416,9 +429,11 @@ inline constexpr std::uintmax_t kMaxReferenceCsvBytes = 64ull * 1024 * 1024;
 Scenario load_scenario(const std::filesystem::path& file, std::optional<TimeMode> time_mode = std::nullopt);
 
 /// As load_scenario, from the file's `text`; `file` names it in messages and is the folder that
-/// relative paths (reference CSV files) start from. Used by load_scenario and by the fuzzer.
+/// relative paths (reference CSV files, plugins) start from. Used by load_scenario and by the fuzzer
+/// (with PluginPolicy::refuse).
 Scenario load_scenario_text(const std::string& text, const std::filesystem::path& file,
-                            std::optional<TimeMode> time_mode = std::nullopt);
+                            std::optional<TimeMode> time_mode = std::nullopt,
+                            PluginPolicy plugins = PluginPolicy::load);
 
 /// The smallest derived max_age_s of a reader link [s].
 inline constexpr double kMinDerivedMaxAgeS = 0.02;

@@ -9,13 +9,17 @@
 #include <cstdlib>
 #include <cstring>
 #include <cstdint>
+#include <list>
 #include <map>
+#include <mutex>
 #include <stdexcept>
 #include <type_traits>
 
 #include <nlohmann/json.hpp>
 
 #include "config/scenario.hpp"
+#include "config/sections.hpp"
+#include "core/registry.hpp"
 #include "control/laws/law_registry.hpp"
 #include "control/predictor.hpp"
 #include "dds/link_impairment.hpp"
@@ -430,6 +434,7 @@ Node build() {
                 {.key = "scenario", .type = Type::string, .required = true,
                  .meaning = "name; the run id starts with it"},
                 {.key = "description", .type = Type::string, .fallback = d.description, .meaning = "free text"},
+                plugins_node(),
                 {.key = "duration_s", .type = Type::number, .required = true, .unit = "s", .range = "(0, 86400]",
                  .meaning = "run length"},
                 {.key = "domain_id", .type = Type::integer, .default_note = "the launcher picks one per run",
@@ -567,6 +572,7 @@ class Generator {
         s["minItems"] = 1;
         break;
       case Type::matrix: s = {{"type", "array"}, {"items", numbers_json()}}; break;
+      case Type::strings: s = {{"type", "array"}, {"items", {{"type", "string"}}}}; break;
       case Type::mapping: s = mapping(n.children, base); break;
       case Type::entries:
         s = {{"type", "object"}, {"minProperties", 1},
@@ -646,8 +652,17 @@ class Generator {
 }  // namespace
 
 const Node& scenario() {
-  static const Node root = build();
-  return root;
+  // Rebuilt when a registry has gained an entry since (a plugin loaded after the first use); the
+  // trees built before stay alive, so references into them stay valid.
+  static std::mutex mutex;
+  static std::list<Node> trees;
+  static std::uint64_t built_at = 0;
+  std::lock_guard lock(mutex);
+  if (trees.empty() || built_at != core::registry_additions()) {
+    trees.push_back(build());
+    built_at = core::registry_additions();
+  }
+  return trees.back();
 }
 
 const Node* child(const Node& n, std::string_view key) {

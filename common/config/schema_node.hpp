@@ -22,6 +22,7 @@ enum class Type {
   boolean,
   enumeration,  ///< one of `names`
   numbers,      ///< a list of numbers; `size` of them when size > 0 (e.g. [x, y, z])
+  strings,      ///< a list of strings (file names)
   per_joint,    ///< a list of one number per joint of the service's robot
   matrix,       ///< a list of rows, each a list of numbers
   mapping,      ///< fixed keys: `children`

@@ -8,10 +8,22 @@
 
 #include "config/lockstep_graph.hpp"  // check_lockstep
 #include "config/scenario.hpp"
+#include "config/schema_node.hpp"
+
+namespace YAML {
+class Node;
+}
 
 namespace teleop::config {
 
 class Fields;
+
+/// The `plugins:` key's schema node (declared once: the tree and the plugins reader use it).
+schema::Node plugins_node();
+/// Reads `plugins:` of the file's top level `root` and loads each (plugin/loader.hpp), before the
+/// schema tree (which holds the plugins' sections) is first built. Errors name file, field and value.
+std::vector<PluginRef> load_plugins(const YAML::Node& root, const std::filesystem::path& scenario_file,
+                                    PluginPolicy policy);
 
 // shared blocks
 RobotConfig parse_robot(Fields f, const std::string& name);

@@ -9,6 +9,7 @@
 /// the process loads its components, before the scenario is read and before any loop runs; a
 /// registry is not safe to change from several threads, and nothing changes it once a run started.
 /// Entries keep their address for the registry's life (find() results may be kept).
+#include <cstdint>
 #include <deque>
 #include <regex>
 #include <stdexcept>
@@ -24,6 +25,16 @@ class RegistryError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// How many entries every registry of the process has gained so far: what a cache built from the
+/// registries (the scenario schema tree) compares to know it is stale. One counter per process
+/// (an inline function's static: one instance across the framework's shared libraries).
+inline std::uint64_t& registry_additions_counter() {
+  static std::uint64_t additions = 0;
+  return additions;
+}
+/// The count of registry_additions_counter().
+inline std::uint64_t registry_additions() { return registry_additions_counter(); }
 
 /// What every entry's origin is called when the framework itself registers it.
 inline constexpr std::string_view kBuiltIn = "built-in";
@@ -51,6 +62,7 @@ class Registry {
       throw RegistryError(kind_ + " '" + name + "' of " + origin + ": the name is already registered by " +
                           taken->origin);
     slots_.push_back(Slot{std::move(entry), std::move(origin)});
+    ++registry_additions_counter();
     return slots_.back().entry;
   }
 

@@ -1,6 +1,6 @@
 # The Cyclone configuration default (CYCLONEDDS_URI) without the DDS library itself, so the
 # DDS-free launcher core uses the same default as the services.
-add_library(teleop_dds_env STATIC src/env.cpp)
+add_library(teleop_dds_env src/env.cpp)
 target_include_directories(teleop_dds_env PUBLIC ${PROJECT_SOURCE_DIR}/common)
 # The loopback-only Cyclone configuration: the repository's for the build tree; installed, a copy
 # under P/share/teleop, found from the executable's folder (P/bin), so an installed tree needs no
@@ -17,7 +17,7 @@ target_link_libraries(teleop_dds_env PRIVATE teleop_process)  # process::own_bin
 # The plain-C++ part of the DDS layer: QoS profiles, overrides and their matching rule, link
 # impairment. Configuration, control and analysis need these types but not Cyclone, so they link
 # this and never carry the middleware (its headers include no Cyclone header).
-add_library(teleop_dds_policies STATIC
+add_library(teleop_dds_policies
   src/qos_profiles.cpp
   src/qos_match.cpp
   src/link_impairment.cpp
@@ -28,7 +28,7 @@ target_include_directories(teleop_dds_policies PUBLIC ${PROJECT_SOURCE_DIR}/comm
 # teleop_dds: the thin RAII C++ layer over the Cyclone DDS C API. This is the only library that
 # includes <dds/dds.h>; its public headers (dds/*.hpp) expose only the generated "teleop.h" types
 # and plain C++.
-add_library(teleop_dds STATIC
+add_library(teleop_dds
   src/error.cpp
   src/qos_cyclone.cpp
   src/entities.cpp

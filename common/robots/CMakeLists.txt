@@ -1,5 +1,5 @@
 # Robot models (PHANToM Premium 1.0, PHANToM Omni, 4B-SPM), joint friction, integrators, simulated plant.
-add_library(teleop_robots STATIC
+add_library(teleop_robots
   robot_model.cpp
   model_registry.cpp
   phantom_premium.cpp

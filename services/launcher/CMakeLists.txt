@@ -22,4 +22,4 @@ target_include_directories(teleop_launcher_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(teleop_launcher_dds PUBLIC teleop_dds)
 
 add_executable(teleop_launch main.cpp)
-target_link_libraries(teleop_launch PRIVATE teleop_launcher_core teleop_launcher_dds teleop_agent_dds CLI11::CLI11)
+target_link_libraries(teleop_launch PRIVATE teleop_launcher_core teleop_launcher_dds teleop_agent_dds teleop_plugin CLI11::CLI11)

@@ -6,6 +6,7 @@
 
 #include "config/cyclone_config.hpp"
 #include "config/schema.hpp"
+#include "plugin/loader.hpp"
 #include "dds_agent_transport.hpp"
 #include "dds/env.hpp"
 #include "dds/error.hpp"
@@ -42,6 +43,21 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (default: the scenario's domain_id, else 1 + pid % 200)")
       ->check(CLI::Range(0, 232));
   app.add_flag("--check", opt.check_only, "only load and validate the scenario, print 'scenario OK'");
+  // Before --schema (CLI11 runs the callbacks in the order they are declared): the schema it prints
+  // then holds the plugins' sections.
+  app.add_option_function<std::vector<std::string>>(
+      "--plugin",
+      [](const std::vector<std::string>& files) {
+        for (const auto& file : files) {
+          try {
+            teleop::plugin::load_plugin(file);
+          } catch (const teleop::plugin::PluginError& e) {
+            throw CLI::ValidationError("--plugin", e.what());
+          }
+        }
+      },
+      "load this plugin first (repeatable), as if the scenario named it under plugins: (docs/extending.md); "
+      "with --schema, the schema then holds its components' sections");
   // Before the required scenario is checked: --schema needs none.
   app.add_flag_callback(
       "--schema",

@@ -33,8 +33,19 @@ std::optional<StepFailure> RunSession::sync_remote() {
                     " s on domain " + std::to_string(setup_.domain) + ": start `teleop_agent --host <name> --scenario " +
                     scenario_.file.filename().string() + "` there (docs/hosts.md)");
   }
-  // What a remote service needs of the scenario: the file and the files it names.
+  // What a remote service needs of the scenario: the file and the files it names (reference files
+  // and plugins, at the same paths relative to it; docs/hosts.md). A plugin named by an absolute
+  // path is not sent: every host must have it at that path (docs/extending.md).
   std::vector<std::pair<fs::path, std::string>> bundle{{scenario_.file, "scenario/" + scenario_.file.filename().string()}};
+  for (const auto& plugin : scenario_.plugins) {
+    if (fs::path(plugin.written).is_absolute()) continue;
+    const auto rel = fs::path(plugin.written).lexically_normal().generic_string();
+    if (!agent::is_safe_relative_name(rel))
+      return fail(Step::spawn, "", "plugin " + plugin.written +
+                                       " is outside the scenario's folder, so it cannot be sent to other hosts "
+                                       "(name it by an absolute path that every host has, docs/extending.md)");
+    bundle.emplace_back(plugin.file, "scenario/" + rel);
+  }
   for (const auto& svc : scenario_.services) {
     const auto* st = std::get_if<config::StationConfig>(&svc.role);
     if (st == nullptr) continue;

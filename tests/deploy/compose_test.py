@@ -76,6 +76,7 @@ def setup_packages(array):
 
 ADDRESSES = {"h1": "10.78.0.2", "h2": "10.78.0.3", "h3": "10.78.0.4"}  # the default --subnet 10.78.0
 BIN = "/opt/teleop/bin"
+LIB = "/opt/teleop/lib"  # the framework's shared libraries, found by the programs as $ORIGIN/../lib
 
 
 class ThreeHosts(unittest.TestCase):
@@ -227,7 +228,8 @@ class ThreeHosts(unittest.TestCase):
         for target in ["teleop_launch", "teleop_agent", "teleop_station", "teleop_plant", "teleop_controller",
                        "teleop_delay_estimator"]:
             self.assertIn("--target " + target, text)
-        self.assertIn(f"COPY --from=build /out/ {BIN}/", lines[runtime_at:])
+        self.assertIn(f"COPY --from=build /out/bin/ {BIN}/", lines[runtime_at:])
+        self.assertIn(f"COPY --from=build /out/lib/ {LIB}/", lines[runtime_at:])
         copies = [l.split()[1] for l in lines[:runtime_at] if l.startswith("COPY ")]
         for needed in ["CMakeLists.txt", "cmake", "common", "idl", "services", "tools", "deploy"]:
             self.assertIn(needed, copies)
@@ -311,6 +313,11 @@ class Options(unittest.TestCase):
             lines = f.read().splitlines()
         self.assertEqual([l for l in lines if l.startswith("FROM ")], ["FROM debian:12 AS runtime"])
         self.assertIn(f"COPY bin/ {BIN}/", lines)
+        self.assertIn(f"COPY lib/ {LIB}/", lines)
+        for library in ["libteleop_config.so", "libteleop_laws.so", "libteleop_dds.so", "libteleop_plugin.so"]:
+            copied = os.path.join(out, "lib", library)
+            self.assertTrue(os.path.isfile(copied), copied)
+            self.assertLess(os.path.getsize(copied), os.path.getsize(os.path.join(BUILD_DIR, "lib", library)), library)
         for t in ["teleop_launch", "teleop_agent", "teleop_station", "teleop_plant", "teleop_controller",
                   "teleop_delay_estimator"]:
             copied = os.path.join(out, "bin", t)

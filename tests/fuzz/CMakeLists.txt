@@ -12,6 +12,8 @@ endif()
 # undefined behaviour aborts: -fno-sanitize-recover); only the harnesses link libFuzzer's main.
 set(TELEOP_BUILD_TESTS OFF CACHE BOOL "the fuzz build has no unit tests" FORCE)
 set(TELEOP_USE_PCH OFF CACHE BOOL "no precompiled header in the fuzz build" FORCE)
+# Static libraries: the harnesses load no plugin (the loader harness refuses `plugins:`).
+set(TELEOP_SHARED_LIBS OFF CACHE BOOL "the fuzz build loads no plugin" FORCE)
 add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined
                     -fno-omit-frame-pointer)
 add_link_options(-fsanitize=address,undefined)

@@ -17,7 +17,7 @@ const std::string kVirtualFile = std::string(TELEOP_SOURCE_DIR) + "/deploy/scena
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    (void)teleop::config::load_scenario_text(text, kVirtualFile);
+    (void)teleop::config::load_scenario_text(text, kVirtualFile, std::nullopt, teleop::config::PluginPolicy::refuse);
   } catch (const teleop::config::ScenarioError&) {
     // A refusal is the expected outcome of almost every input.
   }
