@@ -19,7 +19,7 @@ set(TELEOP_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/teleop)
 set(TELEOP_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/teleop)
 
 # find_package(<args> REQUIRED) for a dependency of the libraries, recorded so that teleopConfig.cmake
-# finds the same package with the same arguments (find_dependency) for the consumer: the static
+# finds the same package with the same arguments (find_dependency) for the consumer: the
 # libraries' imported targets name it (a PUBLIC dependency, or a PRIVATE one as $<LINK_ONLY:...>).
 macro(teleop_find_package)
   find_package(${ARGV} REQUIRED)
@@ -57,8 +57,8 @@ function(teleop_install_headers dir)
 endfunction()
 
 # Called once at the end of the top-level CMakeLists.txt, before teleop_apply_build_speed().
-#  - every library of the project is position-independent: a plugin (a shared library loaded by the
-#    services) links the installed static libraries; the services' and tests' libraries too, so that
+#  - every library of the project is position-independent: the framework's are shared libraries
+#    (TELEOP_SHARED_LIBS) that a plugin links; the services' and tests' static libraries too, so that
 #    one precompiled header serves every library (cmake/build_speed.cmake);
 #  - the libraries of common/ and idl/ (but those marked TELEOP_NOT_EXPORTED) are installed and
 #    exported as teleop::<name without teleop_>, requiring C++20 of their consumers, with the headers

@@ -16,8 +16,8 @@ add_library(teleop_analysis
   non_finite.cpp
 )
 target_include_directories(teleop_analysis PUBLIC ${PROJECT_SOURCE_DIR}/common)
-# teleop_control for step_metrics (seed 000 step responses); teleop_config for the loaded scenario
+# teleop_control for step_metrics (seed 000 step responses); teleop_inputs for a joint step's settings; teleop_config for the loaded scenario
 # (its accessors: Scenario::service, ServiceConfig::controller, ...). teleop_runfolder is public:
 # analyser.hpp's entries declare their keys with runfolder::SummaryKeySpec.
-target_link_libraries(teleop_analysis PUBLIC teleop_core teleop_control teleop_config teleop_runfolder
+target_link_libraries(teleop_analysis PUBLIC teleop_core teleop_control teleop_inputs teleop_config teleop_runfolder
   nlohmann_json::nlohmann_json)

@@ -4,6 +4,8 @@
 
 #include "analysis/builtin_analysers.hpp"
 #include "analysis/run_analysis.hpp"
+#include "control/inputs/builtin_inputs.hpp"
+#include "control/inputs/input_registry.hpp"
 #include "runfolder/schema.hpp"
 
 namespace teleop::analysis {
@@ -43,7 +45,7 @@ StepResponse measured_response(const RunData& run, const config::ServiceConfig* 
 /// The response of the plant simulating a joint-step station's robot, with the controller's design
 /// and its linear prediction, and the plant's fault.
 StepResponse step_response_of(const RunData& run, const config::ServiceConfig& station,
-                              const config::JointReferenceConfig& ref) {
+                              const control::inputs::JointStepSettings& ref) {
   const config::ServiceConfig* plant = first_of(run.scenario, station.robot, config::ServiceKind::plant);
   const config::ServiceConfig* controller = first_of(run.scenario, station.robot, config::ServiceKind::controller);
   StepResponse r = measured_response(run, plant, JointStep{ref.time_s, ref.start_rad, ref.target_rad}, station.robot);
@@ -83,8 +85,9 @@ AnalyserEntry step_response_analyser() {
           [](const RunData& run, Summary& s) {
             for (const auto& station : run.scenario.services) {
               const auto* st = std::get_if<config::StationConfig>(&station.role);
-              if (st && st->joint_reference && st->joint_reference->type == config::JointReferenceConfig::Type::step)
-                s.step_response[station.robot] = step_response_of(run, station, *st->joint_reference);
+              if (st && st->joint_reference && st->joint_reference->type == "step")
+                s.step_response[station.robot] = step_response_of(
+                    run, station, control::settings_of<control::inputs::JointStepSettings>(*st->joint_reference));
             }
           },
           [](const Summary& s, nlohmann::json& out) {

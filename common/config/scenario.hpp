@@ -81,48 +81,20 @@ struct LinkConfig {
   bool max_age_from_file = false;  ///< true if the scenario set max_age_s
 };
 
-/// Reference generator of a station.
-struct ReferenceConfig {
-  enum class Type { circle, step, csv };
-  Type type = Type::circle;
-  // circle (seed 002 eq. 4.1): p(t) = center + radius (cos wt e1 + sin wt e2), w = 2 pi / period
-  Vector3 center_m = Vector3::Zero();   ///< [m] in the robot's base frame
-  double radius_m = 0.035;              ///< [m] > 0
-  double period_s = 6.0;                ///< [s] > 0
-  std::string plane = "xz";             ///< "xz", "xy" or "yz": (e1, e2) axes
-  // step: p(t) = start for t < time_s, target afterwards
-  Vector3 step_start_m = Vector3::Zero();
-  Vector3 step_target_m = Vector3::Zero();
-  double step_time_s = 0.0;
-  // csv: columns t_s,x,y,z (header row required); linear interpolation, held after the last row
-  std::filesystem::path csv_path;       ///< resolved relative to the scenario file's folder
+/// Base of a station input's own settings: what the input's registry entry parsed from the
+/// `reference` section (control/inputs/input_registry.hpp), read back by the same input's builder.
+struct InputSettings {
+  virtual ~InputSettings() = default;
 };
 
-constexpr auto enum_names(ReferenceConfig::Type) {
-  using T = ReferenceConfig::Type;
-  return std::array{EnumName{T::circle, "circle"}, EnumName{T::step, "step"}, EnumName{T::csv, "csv"}};
-}
-
-/// Joint-space reference of a station (`reference.space: joint`): the setpoint (qd, dqd) it
-/// publishes on setpoint_js for the joints of the robot it commands. Values are validated against
-/// the robot model's joint limits.
-struct JointReferenceConfig {
-  enum class Type { step, ramp, csv };
-  Type type = Type::step;
-  // step: qd = start for t < time_s, target afterwards (dqd = 0);
-  // ramp: linear from start to target over [time_s, time_s + duration_s), dqd = the slope
-  std::vector<double> start_rad;        ///< [rad], size = dof; default the robot's initial_q
-  std::vector<double> target_rad;       ///< [rad], size = dof
-  double time_s = 0.0;                  ///< step time / ramp start [s] >= 0
-  double duration_s = 0.0;              ///< ramp length [s] > 0
-  // csv: header row t_s,q0,...,q{n-1}; linear interpolation, dqd = the segment's slope, held at the ends
-  std::filesystem::path csv_path;       ///< resolved relative to the scenario file's folder
+/// A station's input (`services.<s>.reference`): a reference generator of the task-space or the
+/// joint-space input registry (by `reference.space`), named by `reference.type`.
+struct InputConfig {
+  std::string type;                               ///< the input's scenario name ("circle", "step", ...)
+  std::shared_ptr<const InputSettings> settings;  ///< what its entry's parse() read (never null when loaded)
+  /// Files it reads, resolved relative to the scenario's folder: sent to other hosts with the scenario.
+  std::vector<std::filesystem::path> files;
 };
-
-constexpr auto enum_names(JointReferenceConfig::Type) {
-  using T = JointReferenceConfig::Type;
-  return std::array{EnumName{T::step, "step"}, EnumName{T::ramp, "ramp"}, EnumName{T::csv, "csv"}};
-}
 
 /// Base of a control law's own settings: what the law's registry entry parsed from its `control`
 /// section (control/laws/law_registry.hpp, LawEntry::parse), read back by the same law's builder.
@@ -200,9 +172,9 @@ struct DelayEstimatorConfig {
 /// setpoint_js_topic). The fields of the other space stay empty.
 struct StationConfig {
   static constexpr ServiceKind kind = ServiceKind::station;
-  std::optional<ReferenceConfig> reference;        ///< task space: the master device's reference
+  std::optional<InputConfig> reference;            ///< task space: the master device's reference
   std::optional<ControlLawConfig> local_control;   ///< task space: the master device's local loop
-  std::optional<JointReferenceConfig> joint_reference;  ///< joint space (`reference.space: joint`)
+  std::optional<InputConfig> joint_reference;  ///< joint space (`reference.space: joint`)
   std::string measured_js_topic;        ///< task space: written (default "<robot>/measured_js")
   std::string measured_cp_topic;        ///< task space: written (default "<robot>/measured_cp")
   std::string setpoint_cp_topic;        ///< task space: written (default "<robot>/setpoint_cp")

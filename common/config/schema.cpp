@@ -20,6 +20,7 @@
 #include "config/scenario.hpp"
 #include "config/sections.hpp"
 #include "core/registry.hpp"
+#include "control/inputs/input_registry.hpp"
 #include "control/laws/law_registry.hpp"
 #include "control/predictor.hpp"
 #include "dds/link_impairment.hpp"
@@ -128,17 +129,19 @@ Node topic(std::string key, const std::string& suffix, std::vector<When> when) {
 
 // ---------------------------------------------------------------- control laws
 
-/// Adds `n` to `children`, or, if a node equal to it but for its `law` condition is there, adds
-/// the law to that node's condition (laws sharing a section's keys share their nodes).
-void add_law_node(std::vector<Node>& children, Node n) {
-  auto without_law = [](Node x) {
-    std::erase_if(x.when, [](const When& w) { return w.key == "law"; });
+/// Adds `n` to `children`, or, if a node equal to it but for its condition on `variant` (a law, an
+/// input type) is there, adds n's variant to that node's condition (variants sharing a section's
+/// keys share their nodes).
+void add_variant_node(std::vector<Node>& children, Node n, const std::string& variant) {
+  auto without_variant = [&](Node x) {
+    std::erase_if(x.when, [&](const When& w) { return w.key == variant; });
     return x;
   };
+  const auto own = std::find_if(n.when.begin(), n.when.end(), [&](const When& w) { return w.key == variant; });
   for (auto& c : children) {
-    if (c.key != n.key || without_law(c) != without_law(n)) continue;
+    if (c.key != n.key || without_variant(c) != without_variant(n)) continue;
     for (auto& w : c.when)
-      if (w.key == "law") w.values.push_back(n.when.front().values.front());
+      if (w.key == variant) w.values.push_back(own->values.front());
     return;
   }
   children.push_back(std::move(n));
@@ -162,7 +165,7 @@ Node control(bool station, std::vector<When> when) {
                              control::law_registry().origin(entry->name) + " has no schema in its registry entry");
     for (Node n : entry->schema()) {
       n.when.insert(n.when.begin(), When{"law", {std::string(entry->name)}});
-      add_law_node(c.children, std::move(n));
+      add_variant_node(c.children, std::move(n), "law");
     }
   }
   return c;
@@ -170,61 +173,32 @@ Node control(bool station, std::vector<When> when) {
 
 // ---------------------------------------------------------------- services
 
+/// The keys of the input registry `registry`'s entries under `space` (`space_is`): `type` naming
+/// them, then each entry's own keys conditioned on its name (entries sharing a key's node share it).
+template <class Entry>
+void add_inputs(std::vector<Node>& children, const core::Registry<Entry>& registry, const When& space_is,
+                const std::string& meaning) {
+  children.push_back({.key = "type", .type = Type::enumeration, .required = true, .meaning = meaning,
+                      .names = registry.names(), .when = {space_is}});
+  for (const auto* entry : registry.entries())
+    for (Node n : entry->schema()) {
+      n.when = {space_is, When{"type", {std::string(entry->name)}}};
+      add_variant_node(children, std::move(n), "type");
+    }
+}
+
 std::vector<Node> station_keys() {
-  const ReferenceConfig task;
-  const JointReferenceConfig joint;
   const When station = kind_is({Kind::station});
   const When in_task = is("reference.space", {Space::task});
   const When in_joint = is("reference.space", {Space::joint});
-  const When task_ref = is("space", {Space::task}), joint_ref = is("space", {Space::joint});
-  using T = ReferenceConfig::Type;
-  using J = JointReferenceConfig::Type;
-  auto csv_file = [](std::string columns, When space, When csv) {
-    return Node{.key = "file", .type = Type::string, .required = true,
-                .meaning = "CSV " + columns + " with a header row, relative to the scenario's folder",
-                .when = {std::move(space), std::move(csv)}};
-  };
-  Node reference{
-      .key = "reference", .type = Type::mapping, .required = true, .meaning = "the reference generator",
-      .when = {station},
-      .children = {
-          {.key = "space", .type = Type::enumeration, .fallback = name(Space::task),
-           .meaning = "task: a tip reference for the master device; joint: a joint setpoint",
-           .names = names_of<Space>()},
-          // task space
-          {.key = "type", .type = Type::enumeration, .required = true, .meaning = "the reference's form",
-           .names = names_of<T>(), .when = {task_ref}},
-          {.key = "center_m", .type = Type::numbers, .fallback = values(task.center_m), .unit = "m",
-           .range = "[-10, 10]", .meaning = "circle centre in the robot's base frame", .size = 3,
-           .when = {task_ref, is("type", {T::circle})}},
-          {.key = "radius_m", .type = Type::number, .required = true, .unit = "m", .range = "(0, 10]",
-           .meaning = "circle radius", .when = {task_ref, is("type", {T::circle})}},
-          {.key = "period_s", .type = Type::number, .required = true, .unit = "s", .range = "(0, 86400]",
-           .meaning = "circle period", .when = {task_ref, is("type", {T::circle})}},
-          {.key = "plane", .type = Type::enumeration, .fallback = task.plane, .meaning = "the circle's (e1, e2) axes",
-           .names = {"xz", "xy", "yz"}, .when = {task_ref, is("type", {T::circle})}},
-          {.key = "start_m", .type = Type::numbers, .fallback = values(task.step_start_m), .unit = "m",
-           .range = "[-10, 10]", .meaning = "step: the tip position before time_s", .size = 3, .when = {task_ref, is("type", {T::step})}},
-          {.key = "target_m", .type = Type::numbers, .fallback = values(task.step_target_m), .unit = "m",
-           .range = "[-10, 10]", .meaning = "step: the tip position from time_s on", .size = 3, .when = {task_ref, is("type", {T::step})}},
-          {.key = "time_s", .type = Type::number, .fallback = task.step_time_s, .unit = "s", .range = "[0, 86400]",
-           .meaning = "step time", .when = {task_ref, is("type", {T::step})}},
-          csv_file("t_s,x,y,z", task_ref, is("type", {T::csv})),
-          // joint space
-          {.key = "type", .type = Type::enumeration, .required = true, .meaning = "the setpoint's form",
-           .names = names_of<J>(), .when = {joint_ref}},
-          {.key = "start", .type = Type::per_joint, .default_note = "the robot's initial_q", .unit = "rad",
-           .range = "inside the joint limits", .meaning = "step and ramp: the setpoint before time_s",
-           .when = {joint_ref, is("type", {J::step, J::ramp})}},
-          {.key = "target", .type = Type::per_joint, .required = true, .unit = "rad",
-           .range = "inside the joint limits",
-           .meaning = "step and ramp: the setpoint reached", .when = {joint_ref, is("type", {J::step, J::ramp})}},
-          {.key = "time_s", .type = Type::number, .fallback = joint.time_s, .unit = "s", .range = "[0, 86400]",
-           .meaning = "the step time / the ramp's start", .when = {joint_ref, is("type", {J::step, J::ramp})}},
-          {.key = "duration_s", .type = Type::number, .required = true, .unit = "s", .range = "(0, 86400]",
-           .meaning = "the ramp's length", .when = {joint_ref, is("type", {J::ramp})}},
-          csv_file("t_s,q0,...,q{n-1}", joint_ref, is("type", {J::csv})),
-      }};
+  Node reference{.key = "reference", .type = Type::mapping, .required = true,
+                 .meaning = "the station's input: a reference generator (docs/extending.md#station-inputs)",
+                 .when = {station},
+                 .children = {{.key = "space", .type = Type::enumeration, .fallback = name(Space::task),
+                               .meaning = "task: a tip reference for the master device; joint: a joint setpoint",
+                               .names = names_of<Space>()}}};
+  add_inputs(reference.children, control::task_input_registry(), is("space", {Space::task}), "the reference's form");
+  add_inputs(reference.children, control::joint_input_registry(), is("space", {Space::joint}), "the setpoint's form");
   return {reference,
           control(true, {station, in_task}),
           topic("measured_js_topic", "measured_js", {station, in_task}),

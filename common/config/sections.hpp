@@ -35,8 +35,10 @@ std::optional<dds::LinkImpairment> parse_latency(Fields& parent, const std::stri
 LinkConfig parse_link(Fields& parent, const std::string& key, const std::string& default_topic, bool with_max_age);
 /// The optional `max_age_s` of a link block into `link`.
 void parse_max_age(Fields& f, LinkConfig& link);
-ReferenceConfig parse_reference(Fields f, const std::filesystem::path& scenario_dir);
-JointReferenceConfig parse_joint_reference(Fields f, const RobotConfig& robot, const std::filesystem::path& scenario_dir);
+/// A station's `reference` section (its `space` already read): the input of the task-space or, with
+/// `joint_space`, the joint-space input registry that `type` names, for `robot` (`dof` joints).
+InputConfig parse_reference(Fields f, bool joint_space, const RobotConfig& robot, int dof,
+                            const std::filesystem::path& scenario_dir);
 /// A control law running on `robot` (`dof` joints): the law by its registry name and its own section,
 /// read by its registry entry. `station`: a station's local loop, which runs the laws with
 /// runs_in_station only.

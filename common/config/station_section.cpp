@@ -12,7 +12,7 @@ StationConfig parse_station(Fields& f, const std::string& r, const Scenario& s, 
   using Space = ControllerConfig::ReferenceSpace;
   const auto space = enum_field<Space>(ref, "space", "reference space", Space::task);
   if (space == Space::task) {
-    st.reference = parse_reference(ref, s.file.parent_path());
+    st.reference = parse_reference(ref, false, s.robots.at(r), dof, s.file.parent_path());
     st.local_control = parse_law(f.map("control"), s.robots.at(r), dof, true);
     st.measured_js_topic = f.topic("measured_js_topic", r + "/measured_js");
     st.measured_cp_topic = f.topic("measured_cp_topic", r + "/measured_cp");
@@ -21,7 +21,7 @@ StationConfig parse_station(Fields& f, const std::string& r, const Scenario& s, 
             "only a joint-space station (reference.space: joint) writes a joint setpoint",
             f.has("setpoint_js_topic") ? Fields::describe(f.raw("setpoint_js_topic")) : "");
   } else {
-    st.joint_reference = parse_joint_reference(ref, s.robots.at(r), s.file.parent_path());
+    st.joint_reference = parse_reference(ref, true, s.robots.at(r), dof, s.file.parent_path());
     // It simulates no master device: nothing for a local law to act on, no measured state.
     const std::string why = "a joint-space station (reference.space: joint) simulates no device";
     require(!f.has("control"), f, "control", why + ", so it has no local control law; remove the block",

@@ -11,3 +11,4 @@ target_link_libraries(teleop_control PUBLIC teleop_core teleop_config_base teleo
 set_source_files_properties(state_space.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 add_subdirectory(laws)
+add_subdirectory(inputs)

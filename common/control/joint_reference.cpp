@@ -70,22 +70,4 @@ JointTarget CsvJointReference::sample(double t_s) const {
   return out;
 }
 
-std::unique_ptr<JointReferenceGenerator> make_joint_reference(const config::JointReferenceConfig& cfg,
-                                                              const robots::RobotModel& model) {
-  using Type = config::JointReferenceConfig::Type;
-  if (cfg.type != Type::csv && static_cast<int>(cfg.start_rad.size()) != model.dof())
-    throw std::invalid_argument("make_joint_reference: start has " + std::to_string(cfg.start_rad.size()) +
-                                " entries, the model " + std::to_string(model.dof()) + " joints");
-  switch (cfg.type) {
-    case Type::step:
-      return std::make_unique<StepJointReference>(to_joint_vector(cfg.start_rad), to_joint_vector(cfg.target_rad),
-                                                  cfg.time_s);
-    case Type::ramp:
-      return std::make_unique<RampJointReference>(to_joint_vector(cfg.start_rad), to_joint_vector(cfg.target_rad),
-                                                  cfg.time_s, cfg.duration_s);
-    case Type::csv: return std::make_unique<CsvJointReference>(cfg.csv_path, model.limits());
-  }
-  throw std::invalid_argument("make_joint_reference: unknown reference type");
-}
-
 }  // namespace teleop::control

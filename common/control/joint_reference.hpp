@@ -5,7 +5,6 @@
 #include <memory>
 #include <vector>
 
-#include "config/scenario.hpp"
 #include "core/types.hpp"
 #include "robots/robot_model.hpp"
 
@@ -72,10 +71,5 @@ class CsvJointReference final : public JointReferenceGenerator {
   std::vector<double> t_;
   std::vector<JointVector> q_;
 };
-
-/// The generator `cfg` describes, for the joints of `model` (its size and, for CSV rows, its
-/// limits; start and target were checked against them when the scenario was loaded).
-std::unique_ptr<JointReferenceGenerator> make_joint_reference(const config::JointReferenceConfig& cfg,
-                                                              const robots::RobotModel& model);
 
 }  // namespace teleop::control

@@ -47,14 +47,4 @@ TaskTarget CsvReference::sample(double t_s) const {
   return out;
 }
 
-std::unique_ptr<ReferenceGenerator> make_reference(const config::ReferenceConfig& cfg) {
-  using Type = config::ReferenceConfig::Type;
-  switch (cfg.type) {
-    case Type::circle: return std::make_unique<CircleReference>(cfg.center_m, cfg.radius_m, cfg.period_s, cfg.plane);
-    case Type::step: return std::make_unique<StepReference>(cfg.step_start_m, cfg.step_target_m, cfg.step_time_s);
-    case Type::csv: return std::make_unique<CsvReference>(cfg.csv_path);
-  }
-  throw std::invalid_argument("make_reference: unknown reference type");
-}
-
 }  // namespace teleop::control

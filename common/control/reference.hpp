@@ -1,10 +1,11 @@
 #pragma once
-/// Task-space reference generators for stations (circle of seed 002 eq. 4.1, step, CSV replay).
+/// Task-space reference generators for stations (circle of seed 002 eq. 4.1, step, CSV replay); the
+/// station inputs that build them from a scenario are control/inputs/ (task_inputs.cpp).
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
-#include "config/scenario.hpp"
 #include "core/types.hpp"
 
 namespace teleop::control {
@@ -57,7 +58,5 @@ class CsvReference final : public ReferenceGenerator {
   std::vector<double> t_;
   std::vector<Vector3> p_;
 };
-
-std::unique_ptr<ReferenceGenerator> make_reference(const config::ReferenceConfig& cfg);
 
 }  // namespace teleop::control

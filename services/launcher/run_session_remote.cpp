@@ -49,14 +49,13 @@ std::optional<StepFailure> RunSession::sync_remote() {
   for (const auto& svc : scenario_.services) {
     const auto* st = std::get_if<config::StationConfig>(&svc.role);
     if (st == nullptr) continue;
-    for (const fs::path* csv : {st->reference ? &st->reference->csv_path : nullptr,
-                                st->joint_reference ? &st->joint_reference->csv_path : nullptr}) {
-      if (csv == nullptr || csv->empty()) continue;
-      const auto rel = csv->lexically_relative(scenario_.file.parent_path()).generic_string();
+    const auto& input = st->reference ? *st->reference : *st->joint_reference;
+    for (const auto& file : input.files) {
+      const auto rel = file.lexically_relative(scenario_.file.parent_path()).generic_string();
       if (!agent::is_safe_relative_name(rel))
-        return fail(Step::spawn, svc.name, "its reference file " + csv->string() +
+        return fail(Step::spawn, svc.name, "its reference file " + file.string() +
                                                " is outside the scenario's folder, so it cannot be sent to other hosts");
-      bundle.emplace_back(*csv, "scenario/" + rel);
+      bundle.emplace_back(file, "scenario/" + rel);
     }
   }
   for (const auto& r : remote_placement_) {

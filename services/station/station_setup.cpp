@@ -2,11 +2,26 @@
 
 #include <stdexcept>
 
+#include "control/inputs/input_registry.hpp"
 #include "control/laws/law_registry.hpp"
 #include "robots/scaled_mass_model.hpp"
 #include "runtime/robot_setup.hpp"
 
 namespace teleop::station {
+
+namespace {
+
+/// The task-space input's generator; a file's bad row is a configuration error of its field.
+std::unique_ptr<control::ReferenceGenerator> build_task_input(const config::Scenario& scenario,
+                                                              const config::ServiceConfig& cfg) {
+  try {
+    return control::build_task_input(*cfg.station().reference);
+  } catch (const std::runtime_error& e) {
+    throw config::ScenarioError(scenario.file.string() + ": services." + cfg.name + ".reference.file: " + e.what());
+  }
+}
+
+}  // namespace
 
 StationSetup make_station_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg) {
   const auto& robot = scenario.robot(cfg.robot);
@@ -17,7 +32,7 @@ StationSetup make_station_setup(const config::Scenario& scenario, const config::
                                 scenario.file.string() + ": services." + cfg.name + ".control");
   setup.core = std::make_unique<StationCore>(*setup.model, runtime::simulated_friction(robot),
                                              runtime::to_joint_vector(robot.initial_q), std::move(law),
-                                             control::make_reference(*cfg.station().reference));
+                                             build_task_input(scenario, cfg));
   return setup;
 }
 
@@ -26,8 +41,8 @@ std::unique_ptr<control::JointReferenceGenerator> make_joint_reference_generator
   // A CSV's rows are checked only here (the scenario loader checks that the file exists): a bad row
   // is a configuration error of its field.
   try {
-    return control::make_joint_reference(*cfg.station().joint_reference,
-                                         *robots::make_robot_model(scenario.robot(cfg.robot).model));
+    return control::build_joint_input(*cfg.station().joint_reference,
+                                      *robots::make_robot_model(scenario.robot(cfg.robot).model));
   } catch (const std::runtime_error& e) {
     throw config::ScenarioError(scenario.file.string() + ": services." + cfg.name + ".reference.file: " + e.what());
   }

@@ -26,7 +26,8 @@ BUILD_DIR = os.path.abspath(os.environ.get("BUILD_DIR") or os.path.join(REPO, "b
 VERSION = os.environ.get("TELEOP_VERSION", "")
 SCENARIO = os.path.join(REPO, "deploy", "scenarios", "seed002_exp2.yaml")
 # What issue 23 asks of the package; the rest of the installed set is derived by the build.
-REQUIRED_TARGETS = ["core", "robots", "dds", "config", "control", "runtime", "runfolder", "analysis", "process", "idl"]
+REQUIRED_TARGETS = ["core", "robots", "dds", "config", "control", "laws", "inputs", "plugin", "runtime", "runfolder",
+                    "analysis", "process", "idl"]
 REQUIRED_PROGRAMS = ["teleop_launch", "teleop_agent", "teleop_station", "teleop_plant", "teleop_controller",
                      "teleop_delay_estimator", "teleop_linearize", "teleop_runfolder_schema"]
 
@@ -117,8 +118,10 @@ class InstalledPackage(unittest.TestCase):
         for f in glob.glob(os.path.join(cmake_dir, "teleopTargets-*.cmake")):
             with open(f, encoding="utf-8") as text:
                 locations += re.findall(r'IMPORTED_LOCATION_\w+ "\$\{_IMPORT_PREFIX\}/([^"]+)"', text.read())
-        static = [name for name, kind in targets if kind == "STATIC"]
-        self.assertEqual(len(locations), len(static), (locations, static))
+        built = [name for name, kind in targets if kind in ("STATIC", "SHARED")]
+        self.assertEqual(len(locations), len(built), (locations, built))
+        # Shared (TELEOP_SHARED_LIBS, the default): a plugin and the services share each registry.
+        self.assertEqual({kind for _, kind in targets if kind != "INTERFACE"}, {"SHARED"}, targets)
         for location in locations:
             self.assertTrue(os.path.isfile(os.path.join(self.prefix, location)), location)
 

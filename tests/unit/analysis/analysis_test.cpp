@@ -280,7 +280,7 @@ TEST_F(RunFolder, RobotWithoutServiceIsExplained) {
 TEST_F(RunFolder, JointSpaceStationIsNoTipServiceItsRobotIsTrackedOnThePlant) {
   // The joint station comes first in file order but only commands the slave: the plant's tip is
   // the one tracked, and the station's CSV without master columns is no error.
-  add_service("station", config::StationConfig{}, "slave").joint_reference = config::JointReferenceConfig{};
+  add_service("station", config::StationConfig{}, "slave").joint_reference = config::InputConfig{};
   add_service("ctrl", config::ControllerConfig{}, "slave");
   add_service("plant", config::PlantConfig{}, "slave");
   write_csv("station", header({csv::t_ns, csv::tick, csv::joint(csv::qd, 0), csv::joint(csv::qd, 1), csv::joint(csv::qd, 2), csv::joint(csv::dqd, 0), csv::joint(csv::dqd, 1), csv::joint(csv::dqd, 2)}), 10000, [&](int i) {
@@ -300,7 +300,7 @@ TEST_F(RunFolder, JointSpaceStationIsNoTipServiceItsRobotIsTrackedOnThePlant) {
 }
 
 TEST_F(RunFolder, RobotCommandedOnlyByAJointSpaceStationHasNoTrackingAndNoFileError) {
-  add_service("station", config::StationConfig{}, "arm").joint_reference = config::JointReferenceConfig{};
+  add_service("station", config::StationConfig{}, "arm").joint_reference = config::InputConfig{};
   write_csv("station", header({csv::t_ns, csv::tick, csv::joint(csv::qd, 0), csv::joint(csv::qd, 1), csv::joint(csv::qd, 2), csv::joint(csv::dqd, 0), csv::joint(csv::dqd, 1), csv::joint(csv::dqd, 2)}), 100, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0,0,0,0";
   });
@@ -317,7 +317,7 @@ TEST_F(RunFolder, RobotCommandedOnlyByAJointSpaceStationHasNoTrackingAndNoFileEr
 }
 
 TEST_F(RunFolder, RejectedSamplesArePrintedWithTheirReasons) {
-  add_service("station", config::StationConfig{}, "arm").joint_reference = config::JointReferenceConfig{};
+  add_service("station", config::StationConfig{}, "arm").joint_reference = config::InputConfig{};
   write_csv("station", header({csv::t_ns, csv::tick, csv::joint(csv::qd, 0), csv::joint(csv::qd, 1), csv::joint(csv::qd, 2), csv::joint(csv::dqd, 0), csv::joint(csv::dqd, 1), csv::joint(csv::dqd, 2)}), 100, [&](int i) {
     return std::to_string(kStart + i * kPeriod) + "," + std::to_string(i) + ",0,0,0,0,0,0";
   });

@@ -8,6 +8,8 @@
 
 #include "config/scenario.hpp"
 #include "base_scenario.hpp"
+#include "control/inputs/builtin_inputs.hpp"
+#include "control/inputs/input_registry.hpp"
 
 namespace teleop::config {
 namespace {
@@ -51,8 +53,8 @@ TEST_F(JointStationConfigTest, StepIsParsedAndTheStationCommandsTheRobotWithoutS
   ASSERT_TRUE(st.joint_reference.has_value());
   EXPECT_FALSE(st.reference.has_value());
   EXPECT_FALSE(st.local_control.has_value());
-  const auto& r = *st.joint_reference;
-  EXPECT_EQ(r.type, JointReferenceConfig::Type::step);
+  EXPECT_EQ(st.joint_reference->type, "step");
+  const auto& r = control::settings_of<control::inputs::JointStepSettings>(*st.joint_reference);
   EXPECT_EQ(r.start_rad, (std::vector<double>{0, 0, 0}));
   EXPECT_EQ(r.target_rad, (std::vector<double>{0.1, 0.1, -0.1}));
   EXPECT_DOUBLE_EQ(r.time_s, 1.0);
@@ -72,7 +74,8 @@ TEST_F(JointStationConfigTest, StartDefaultsToTheInitialPostureAndTimeToZero) {
   text = edited("    model: phantom_omni\n    initial_q: [0, 0, 0]", "    model: phantom_omni\n    initial_q: [0.2, 0.1, -0.1]",
                 text);
   const Scenario s = load_scenario(write(text));
-  const auto& r = *s.service("joint_station").station().joint_reference;
+  const auto& r = control::settings_of<control::inputs::JointStepSettings>(
+      *s.service("joint_station").station().joint_reference);
   EXPECT_EQ(r.start_rad, (std::vector<double>{0.2, 0.1, -0.1}));
   EXPECT_DOUBLE_EQ(r.time_s, 0.0);
 }
@@ -82,8 +85,8 @@ TEST_F(JointStationConfigTest, RampWithDurationAndAnExplicitTopic) {
   text = edited("      time_s: 1.0\n", "      time_s: 0.5\n    setpoint_js_topic: arm/qd\n", text);
   const Scenario s = load_scenario(write(text));
   const auto& st = s.service("joint_station").station();
-  const auto& r = *st.joint_reference;
-  EXPECT_EQ(r.type, JointReferenceConfig::Type::ramp);
+  EXPECT_EQ(st.joint_reference->type, "ramp");
+  const auto& r = control::settings_of<control::inputs::JointStepSettings>(*st.joint_reference);
   EXPECT_DOUBLE_EQ(r.time_s, 0.5);
   EXPECT_DOUBLE_EQ(r.duration_s, 2.5);
   EXPECT_EQ(st.setpoint_js_topic, "arm/qd");
@@ -95,8 +98,9 @@ TEST_F(JointStationConfigTest, CsvFileRelativeToTheScenario) {
                           "      type: csv\n      file: q.csv\n");
   const Scenario s = load_scenario(write(text));
   const auto& r = *s.service("joint_station").station().joint_reference;
-  EXPECT_EQ(r.type, JointReferenceConfig::Type::csv);
-  EXPECT_EQ(r.csv_path, dir_.path() / "q.csv");
+  EXPECT_EQ(r.type, "csv");
+  EXPECT_EQ(control::settings_of<control::inputs::CsvSettings>(r).file, dir_.path() / "q.csv");
+  EXPECT_EQ(r.files, (std::vector<std::filesystem::path>{dir_.path() / "q.csv"}));
 }
 
 TEST_F(JointStationConfigTest, ExplicitTaskSpaceIsTheDefault) {
@@ -105,7 +109,7 @@ TEST_F(JointStationConfigTest, ExplicitTaskSpaceIsTheDefault) {
   const auto& svc = s.service("station");
   const auto& st = svc.station();
   ASSERT_TRUE(st.reference.has_value());
-  EXPECT_EQ(st.reference->type, ReferenceConfig::Type::circle);
+  EXPECT_EQ(st.reference->type, "circle");
   EXPECT_FALSE(st.joint_reference.has_value());
   EXPECT_TRUE(svc.simulates_robot());
 }

@@ -13,6 +13,8 @@
 #include "robots/robot_model.hpp"
 #include "base_scenario.hpp"
 #include "temp_dir.hpp"  // tests/unit/common
+#include "control/inputs/builtin_inputs.hpp"
+#include "control/inputs/input_registry.hpp"
 
 namespace teleop::config {
 namespace {
@@ -125,11 +127,12 @@ TEST(ScenarioSeed, Seed002Exp2LoadsWithExpectedValues) {
   EXPECT_DOUBLE_EQ(station.phase_s, 0.0006);
   const auto& st = station.station();
   ASSERT_TRUE(st.reference.has_value());
-  EXPECT_EQ(st.reference->type, ReferenceConfig::Type::circle);
-  EXPECT_DOUBLE_EQ(st.reference->radius_m, 0.035);
-  EXPECT_DOUBLE_EQ(st.reference->period_s, 6.0);
-  EXPECT_EQ(st.reference->plane, "xz");
-  EXPECT_EQ(st.reference->center_m, Vector3::Zero());
+  EXPECT_EQ(st.reference->type, "circle");
+  const auto& circle = control::settings_of<control::inputs::CircleSettings>(*st.reference);
+  EXPECT_DOUBLE_EQ(circle.radius_m, 0.035);
+  EXPECT_DOUBLE_EQ(circle.period_s, 6.0);
+  EXPECT_EQ(circle.plane, "xz");
+  EXPECT_EQ(circle.center_m, Vector3::Zero());
   ASSERT_TRUE(st.local_control.has_value());
   EXPECT_EQ(st.local_control->name, "pd_gravity_tracking");
   // Gains are tuned in the file (docs/scenario.md); here only their shape and sign.
@@ -189,9 +192,10 @@ TEST_F(ScenarioTest, ExplicitOffsetDomainAndCsvReference) {
   EXPECT_FALSE(c.reference_offset_home);
   EXPECT_EQ(c.reference_offset_m, Vector3(0.01, -0.02, 0.03));
   const auto& ref = *s.service("station").station().reference;
-  EXPECT_EQ(ref.type, ReferenceConfig::Type::csv);
-  // Relative to the scenario file's folder.
-  EXPECT_EQ(ref.csv_path, dir_.path() / "path.csv");
+  EXPECT_EQ(ref.type, "csv");
+  // Relative to the scenario file's folder; recorded as a file the input reads (sent to other hosts).
+  EXPECT_EQ(control::settings_of<control::inputs::CsvSettings>(ref).file, dir_.path() / "path.csv");
+  EXPECT_EQ(ref.files, (std::vector<std::filesystem::path>{dir_.path() / "path.csv"}));
 }
 
 TEST_F(ScenarioTest, ServiceLookupOfUnknownNameThrows) {

@@ -164,31 +164,6 @@ TEST(CsvReference, MissingFileNamesIt) {
   }
 }
 
-TEST(MakeReference, BuildsEachType) {
-  TempDir dir;
-  config::ReferenceConfig cfg;
-  cfg.type = config::ReferenceConfig::Type::circle;
-  cfg.center_m = Vector3(0, 0.01, 0);
-  cfg.radius_m = 0.02;
-  cfg.period_s = 2.0;
-  cfg.plane = "xy";
-  auto circle = make_reference(cfg);
-  EXPECT_TRUE(circle->sample(0.5).position.isApprox(Vector3(0, 0.03, 0), 1e-12));
-
-  cfg.type = config::ReferenceConfig::Type::step;
-  cfg.step_start_m = Vector3(1, 2, 3);
-  cfg.step_target_m = Vector3(4, 5, 6);
-  cfg.step_time_s = 1.0;
-  auto step = make_reference(cfg);
-  EXPECT_EQ(step->sample(0.9).position, Vector3(1, 2, 3));
-  EXPECT_EQ(step->sample(1.1).position, Vector3(4, 5, 6));
-
-  cfg.type = config::ReferenceConfig::Type::csv;
-  cfg.csv_path = dir.write("r.csv", "t_s,x,y,z\n0,0,0,0\n2,0.02,0,0\n");
-  auto csv = make_reference(cfg);
-  EXPECT_NEAR(csv->sample(1.0).position.x(), 0.01, 1e-15);
-}
-
 // ------------------------------------------------------------------------------- PD+G
 
 TEST(PdGravity, LiteralAndTrackingForms) {

@@ -188,36 +188,5 @@ TEST(JointReferenceGenerators, SamplingDoesNotAllocate) {
   EXPECT_TRUE(std::isfinite(sum));
 }
 
-// ------------------------------------------------------------------------------- factory
-
-TEST(MakeJointReference, BuildsEachTypeForTheModel) {
-  TempDir dir;
-  const auto model = robots::make_robot_model("phantom_omni");
-  config::JointReferenceConfig cfg;
-  cfg.type = config::JointReferenceConfig::Type::step;
-  cfg.start_rad = {0, 0, 0};
-  cfg.target_rad = {0.1, 0.1, -0.1};
-  cfg.time_s = 1.0;
-  auto step = make_joint_reference(cfg, *model);
-  EXPECT_EQ(step->sample(0.9).q, joints(0, 0, 0));
-  EXPECT_EQ(step->sample(1.0).q, joints(0.1, 0.1, -0.1));
-
-  cfg.type = config::JointReferenceConfig::Type::ramp;
-  cfg.duration_s = 2.0;
-  auto ramp = make_joint_reference(cfg, *model);
-  EXPECT_TRUE(ramp->sample(2.0).q.isApprox(joints(0.05, 0.05, -0.05), 1e-14));
-  EXPECT_TRUE(ramp->sample(2.0).dq.isApprox(joints(0.05, 0.05, -0.05), 1e-14));
-
-  cfg.type = config::JointReferenceConfig::Type::csv;
-  cfg.csv_path = dir.write("q.csv", "t_s,q0,q1,q2\n0,0,0,0\n2,0.2,0,0\n");
-  auto csv = make_joint_reference(cfg, *model);
-  EXPECT_NEAR(csv->sample(1.0).q(0), 0.1, 1e-15);
-
-  // The model's joint count: a 2-joint start cannot command the 3-joint Omni.
-  cfg.type = config::JointReferenceConfig::Type::step;
-  cfg.start_rad = {0, 0};
-  EXPECT_THROW(make_joint_reference(cfg, *model), std::invalid_argument);
-}
-
 }  // namespace
 }  // namespace teleop::control

@@ -11,6 +11,7 @@
 #include "robots/robot_model.hpp"
 #include "station/joint_setpoint_core.hpp"
 #include "temp_dir.hpp"  // tests/unit/common
+#include "control/inputs/input_registry.hpp"
 
 namespace teleop::station {
 namespace {
@@ -65,7 +66,7 @@ services:
   const auto& cfg = scenario.service("station");
   ASSERT_TRUE(cfg.station().joint_reference.has_value());
   const auto model = robots::make_robot_model(scenario.robot(cfg.robot).model);
-  JointSetpointCore core(control::make_joint_reference(*cfg.station().joint_reference, *model));
+  JointSetpointCore core(control::build_joint_input(*cfg.station().joint_reference, *model));
   core.step(0.999);
   EXPECT_EQ(core.qd(), joints(0.05, 0, 0));  // start defaults to the robot's initial_q
   core.step(1.0);

@@ -19,6 +19,7 @@
 #include "robots/robot_model.hpp"
 #include "runtime/robot_setup.hpp"
 #include "station/station_core.hpp"
+#include "control/inputs/input_registry.hpp"
 
 namespace teleop::station {
 namespace {
@@ -48,7 +49,7 @@ TrackingResult run_station(const LawMaker& make_law) {
   const auto& robot = scenario.robot(cfg.robot);
   const auto model = robots::make_robot_model(robot.model);
   StationCore core(*model, runtime::simulated_friction(robot), runtime::to_joint_vector(robot.initial_q),
-                   make_law(*model), control::make_reference(*cfg.station().reference));
+                   make_law(*model), control::build_task_input(*cfg.station().reference));
   const double dt = 1.0 / cfg.rate_hz;
   const auto ticks = static_cast<int>(std::lround(scenario.duration_s * cfg.rate_hz));
   TrackingResult r;
@@ -90,7 +91,7 @@ TEST(StationCore, SeedScenarioIsTheOneTheseTestsAssume) {
   const auto& cfg = s.service("station");
   EXPECT_EQ(s.robot(cfg.robot).model, "phantom_premium");
   ASSERT_TRUE(cfg.station().reference.has_value());
-  EXPECT_EQ(cfg.station().reference->type, config::ReferenceConfig::Type::circle);
+  EXPECT_EQ(cfg.station().reference->type, "circle");
   EXPECT_DOUBLE_EQ(cfg.rate_hz, 1000.0);
   EXPECT_DOUBLE_EQ(s.duration_s, 10.0);
   EXPECT_DOUBLE_EQ(s.analysis.settle_s, 3.0);
