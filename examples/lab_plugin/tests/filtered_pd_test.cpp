@@ -151,6 +151,8 @@ TEST(FilteredPdSection, RefusalsNameFileFieldAndValue) {
   EXPECT_TRUE(contains(e, LAB_ARM_YAML)) << e;
   EXPECT_TRUE(contains(e, "services.controller.control.kp[0]")) << e;
   EXPECT_TRUE(contains(e, "'-1'")) << e;
+  e = test::load_error(test::edited(kp, "      kp: [40, 10, 10]"));
+  EXPECT_TRUE(contains(e, "services.controller.control.kp: must have one entry per joint (2) (got '[40, 10, 10]')")) << e;
   e = test::load_error(test::edited(kd, "      kd: [4.4]"));
   EXPECT_TRUE(contains(e, "services.controller.control.kd: must have one entry per joint (2)")) << e;
   EXPECT_TRUE(contains(e, "'[4.4]'")) << e;
