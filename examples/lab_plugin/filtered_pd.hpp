@@ -10,7 +10,7 @@
 ///   control:
 ///     law: filtered_pd
 ///     kp: [40, 10]               # [N m/rad] per joint, [0, 10000]
-///     kd: [4.0, 0.9]             # [N m s/rad] per joint, [0, 1000]
+///     kd: [4.4, 0.9]             # [N m s/rad] per joint, [0, 1000]
 ///     velocity_cutoff_hz: 30     # [Hz] in (0, rate_hz / 2): checked at start-up, where the rate is known
 #include <memory>
 #include <string>

@@ -38,6 +38,7 @@ PlanarArmRk4Device::PlanarArmRk4Device(const teleop::robots::RobotModel& model,
       state_{JointVector::Zero(kPlanarArmDof), JointVector::Zero(kPlanarArmDof)} {
   check_model(model_);
   check_friction(friction_);
+  state_.q = state_.q.cwiseMax(model_.limits().q_min).cwiseMin(model_.limits().q_max);
 }
 
 void PlanarArmRk4Device::set_state(const JointVector& q, const JointVector& dq) {

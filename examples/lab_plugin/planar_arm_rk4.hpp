@@ -23,7 +23,8 @@ inline constexpr std::string_view kPlanarArmRk4Name = "planar_arm_rk4";
 
 class PlanarArmRk4Device final : public teleop::robots::SimulatedDevice {
  public:
-  /// Starts at rest at q = 0. `model` must outlive the device. It is the planar arm, or the plant's
+  /// Starts at rest at the posture of the joint box nearest q = 0 (the stretched-out arm is outside
+  /// it). `model` must outlive the device. It is the planar arm, or the plant's
   /// mass-scaled wrapper of it (robots::ScaledMassModel, `mass_scale` in a scenario): the device
   /// calls it through RobotModel only.
   /// @throws std::invalid_argument unless model.name() is "planar_arm" with 2 joints, or if a friction

@@ -162,7 +162,8 @@ TEST(FilteredPdSection, RefusalsNameFileFieldAndValue) {
   EXPECT_TRUE(contains(e, "services.controller.control.velocity_cutoff_hz: must be > 0 Hz (got '0')")) << e;
   e = test::load_error(test::edited(fc, fc + "\n      settling_time_s: 0.3"));  // another law's key
   EXPECT_TRUE(contains(e, "services.controller.control.settling_time_s: unknown key")) << e;
-  e = test::load_error(test::edited("      velocity_cutoff_hz: 30 # [Hz], below the 500 Hz Nyquist frequency of the 1 kHz loop\n", ""));
+  const std::string fc_line = fc + " # [Hz], below the 500 Hz Nyquist frequency of the 1 kHz loop\n";
+  e = test::load_error(test::edited(fc_line, ""));
   EXPECT_TRUE(contains(e, "services.controller.control.velocity_cutoff_hz: is required")) << e;
 }
 

@@ -35,6 +35,13 @@ class PlanarArmRk4 : public ::testing::Test {
   JointVector zero = JointVector::Zero(2);
 };
 
+TEST_F(PlanarArmRk4, StartsAtRestInsideItsJointBox) {
+  const PlanarArmRk4Device device(model, {});
+  EXPECT_EQ(device.q(), joints(0.0, 0.15));  // q = 0 moved onto the elbow's stop
+  EXPECT_EQ(device.dq(), zero);
+  EXPECT_TRUE(model.within_limits(device.q()));
+}
+
 TEST_F(PlanarArmRk4, ConservesEnergyWithoutTorqueOrFrictionOverOneSecondAt1kHz) {
   // End stops off: an inelastic stop takes energy away by design; this is the integrator's identity.
   PlanarArmRk4Device device(model, {}, /*end_stops=*/false);
@@ -46,7 +53,7 @@ TEST_F(PlanarArmRk4, ConservesEnergyWithoutTorqueOrFrictionOverOneSecondAt1kHz) 
     max_kinetic = std::max(max_kinetic, model.kinetic_energy(device.q(), device.dq()));
     max_drift = std::max(max_drift, std::abs(device.energy() - e0));
   }
-  EXPECT_GT(max_kinetic, 1.0) << "the released arm did not swing";  // [J]: ~2.5 J fall
+  EXPECT_GT(max_kinetic, 1.0) << "the released arm did not swing";  // [J]
   EXPECT_LT(max_drift, 1e-6 * max_kinetic);
   EXPECT_NEAR(device.time_s(), 1.0, 1e-12);
   char drift[32];

@@ -73,7 +73,8 @@ TEST_F(PlanarArm, HandWorkedValues) {
 
 TEST_F(PlanarArm, TorqueLimitsAreThreeTimesTheLargestGravityTorqueOverTheBox) {
   JointVector worst = JointVector::Zero(2);
-  test::for_each_grid_point(model.limits(), 61, [&](const JointVector& q) { worst = worst.cwiseMax(model.gravity(q).cwiseAbs()); });
+  test::for_each_grid_point(model.limits(), 61,
+                            [&](const JointVector& q) { worst = worst.cwiseMax(model.gravity(q).cwiseAbs()); });
   for (int i = 0; i < 2; ++i) EXPECT_GE(model.limits().tau_max(i), 2.9 * worst(i)) << "joint " << i;
 }
 

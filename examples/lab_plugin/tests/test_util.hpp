@@ -11,7 +11,8 @@ namespace lab::test {
 /// Uniform random q in [q_min + margin, q_max - margin] (fixed seed: reproducible).
 inline teleop::JointVector random_q(const teleop::robots::JointLimits& l, std::mt19937& rng, double margin = 0.0) {
   teleop::JointVector q(l.q_min.size());
-  for (Eigen::Index i = 0; i < q.size(); ++i) q(i) = std::uniform_real_distribution<double>(l.q_min(i) + margin, l.q_max(i) - margin)(rng);
+  for (Eigen::Index i = 0; i < q.size(); ++i)
+    q(i) = std::uniform_real_distribution<double>(l.q_min(i) + margin, l.q_max(i) - margin)(rng);
   return q;
 }
 
