@@ -4,8 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "robots/phantom_omni.hpp"
-#include "robots/phantom_premium.hpp"
+#include "robots/model_registry.hpp"
 
 namespace teleop::robots {
 
@@ -29,13 +28,17 @@ JointVector JointFriction::torque(const JointVector& dq) const {
 }
 
 JointFriction nominal_friction(std::string_view robot_name) {
-  if (robot_name == "phantom_premium") return phantom_premium::nominal_friction();
-  if (robot_name == "phantom_omni") return phantom_omni::nominal_friction();
-  // Seed 000 states a frictionless mechanism (its printed A has -0.025 on the velocity diagonal,
-  // which that model does not produce: docs/models.md §6); give friction in the scenario to add it.
-  if (robot_name == "spm4b") return {};
-  throw std::invalid_argument("nominal_friction: unknown robot model '" + std::string(robot_name) +
-                              "' (known: phantom_omni, phantom_premium, spm4b)");
+  const auto* entry = robot_model_registry().find(robot_name);
+  if (entry == nullptr) {
+    std::string known;
+    for (const auto& name : robot_model_registry().names()) known += (known.empty() ? "" : ", ") + name;
+    throw std::invalid_argument("nominal_friction: unknown robot model '" + std::string(robot_name) + "' (known: " +
+                                known + ")");
+  }
+  // No entry of its own: a frictionless mechanism (seed 000's 4B-SPM, whose printed A has -0.025 on
+  // the velocity diagonal that model does not produce: docs/models.md §6; give friction in the
+  // scenario to add it).
+  return entry->nominal_friction ? entry->nominal_friction() : JointFriction{};
 }
 
 }  // namespace teleop::robots

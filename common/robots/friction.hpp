@@ -24,8 +24,9 @@ struct JointFriction {
   double dissipated_power(const JointVector& dq) const { return dq.dot(torque(dq)); }
 };
 
-/// Proposed friction of a device by registry name ("phantom_premium", "phantom_omni");
-/// values and their provenance in docs/models.md. @throws std::invalid_argument on unknown name.
+/// The nominal friction of a registered robot model (RobotModelEntry::nominal_friction, none: zero);
+/// the built-ins' values and their provenance in docs/models.md. @throws std::invalid_argument on an
+/// unregistered name.
 JointFriction nominal_friction(std::string_view robot_name);
 
 }  // namespace teleop::robots

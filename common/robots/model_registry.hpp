@@ -25,6 +25,9 @@ struct RobotModelEntry {
   std::function<std::unique_ptr<RobotModel>()> make;
   /// The SimulatedDeviceEntry a plant simulates this model with.
   std::string device = "serial_rigid_body";
+  /// The joint friction a plant simulates when the scenario gives none (robots.<r>.friction), and the
+  /// predictor's `friction: nominal`; empty: a frictionless mechanism.
+  std::function<JointFriction()> nominal_friction = {};
 };
 
 /// A kind of plant physics: how a device driven by joint torques is simulated.

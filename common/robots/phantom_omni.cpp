@@ -114,7 +114,8 @@ JointFriction nominal_friction() {
 RobotModelEntry model_entry() {
   return {.name = "phantom_omni",
           .summary = "PHANToM Omni, 3 joints (seed 002 Appendix A; docs/models.md)",
-          .make = [] { return std::unique_ptr<RobotModel>(std::make_unique<Model>()); }};
+          .make = [] { return std::unique_ptr<RobotModel>(std::make_unique<Model>()); },
+          .nominal_friction = nominal_friction};
 }
 
 }  // namespace teleop::robots::phantom_omni

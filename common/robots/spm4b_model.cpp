@@ -150,7 +150,7 @@ RobotModelEntry model_entry() {
   return {.name = "spm4b",
           .summary = "the 4B-SPM spherical parallel rehabilitation robot on its 3 motor angles (seed 000; docs/models.md)",
           .make = [] { return std::unique_ptr<RobotModel>(std::make_unique<Model>()); },
-          .device = "spm4b_closed_chain"};
+          .device = "spm4b_closed_chain"};  // no nominal_friction: seed 000 states a frictionless mechanism
 }
 
 }  // namespace teleop::robots::spm4b

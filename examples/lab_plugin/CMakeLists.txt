@@ -15,36 +15,12 @@ endif()
 find_package(teleop 0.1 REQUIRED)
 message(STATUS "teleop ${teleop_VERSION} from ${teleop_DIR}")
 
-# The plugin entry's header, plugin/plugin.hpp: with the installed headers once the framework
-# installs it. A framework that does not yet (0.1.0 installs the headers of its libraries' folders
-# only, and common/plugin/ has no library) is built against by pointing LAB_TELEOP_PLUGIN_HEADER at
-# the source tree's common/plugin/plugin.hpp: that one file is copied into the build folder, so no
-# other header of the source tree can shadow the installed ones.
-get_target_property(teleop_include_dirs teleop::core INTERFACE_INCLUDE_DIRECTORIES)
-find_file(LAB_TELEOP_PLUGIN_HEADER plugin/plugin.hpp PATHS ${teleop_include_dirs} NO_DEFAULT_PATH
-          DOC "the framework's plugin/plugin.hpp (installed with it, or a source tree's common/plugin/plugin.hpp)")
-if(NOT LAB_TELEOP_PLUGIN_HEADER)
-  message(FATAL_ERROR "plugin/plugin.hpp is not among the installed framework's headers (${teleop_include_dirs}): "
-                      "pass -DLAB_TELEOP_PLUGIN_HEADER=<teleop source>/common/plugin/plugin.hpp")
-endif()
-set(lab_plugin_api_dir "")
-cmake_path(GET LAB_TELEOP_PLUGIN_HEADER PARENT_PATH header_dir)
-cmake_path(GET header_dir PARENT_PATH header_root)
-if(NOT header_root IN_LIST teleop_include_dirs)
-  set(lab_plugin_api_dir ${CMAKE_BINARY_DIR}/teleop_plugin_api)
-  configure_file(${LAB_TELEOP_PLUGIN_HEADER} ${lab_plugin_api_dir}/plugin/plugin.hpp COPYONLY)
-  message(STATUS "plugin/plugin.hpp from ${LAB_TELEOP_PLUGIN_HEADER} (not installed with the framework)")
-endif()
-
 # The components, position-independent so that the plugin (a shared module) and the tests link the
 # same objects.
 add_library(lab_components STATIC planar_arm.cpp planar_arm_rk4.cpp filtered_pd.cpp)
 set_target_properties(lab_components PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(lab_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-if(lab_plugin_api_dir)
-  target_include_directories(lab_components PUBLIC ${lab_plugin_api_dir})
-endif()
-target_link_libraries(lab_components PUBLIC teleop::laws teleop::control teleop::robots teleop::config_base)
+target_link_libraries(lab_components PUBLIC teleop::plugin teleop::laws teleop::control teleop::robots teleop::config_base)
 target_compile_options(lab_components PUBLIC -Wall -Wextra)
 
 # The plugin: liblab_plugin.so in the build folder, beside the scenario that names it. Linked with
@@ -67,7 +43,8 @@ if(LAB_PLUGIN_BUILD_TESTS)
   # plugin.cpp once more: the tests register the components through the plugin's own entry.
   add_executable(lab_plugin_tests tests/planar_arm_test.cpp tests/planar_arm_rk4_test.cpp tests/filtered_pd_test.cpp
                  tests/plugin_test.cpp tests/alloc_counter.cpp plugin.cpp)
-  target_link_libraries(lab_plugin_tests PRIVATE lab_components teleop::config GTest::gtest_main ${CMAKE_DL_LIBS})
+  target_link_libraries(lab_plugin_tests PRIVATE lab_components teleop::config teleop::inputs GTest::gtest_main
+                        ${CMAKE_DL_LIBS})
   target_compile_definitions(lab_plugin_tests PRIVATE LAB_PLUGIN_FILE="$<TARGET_FILE:lab_plugin>"
                              LAB_ARM_YAML="${CMAKE_BINARY_DIR}/lab_arm.yaml")
   add_dependencies(lab_plugin_tests lab_plugin)

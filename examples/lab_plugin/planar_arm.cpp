@@ -185,7 +185,8 @@ teleop::robots::RobotModelEntry planar_arm_entry() {
           .summary = "a lab's 2-DOF planar arm in a vertical plane, l1 = l2 = 0.3 m (assumed, not identified: "
                      "examples/lab_plugin/planar_arm.hpp)",
           .make = [] { return std::unique_ptr<teleop::robots::RobotModel>(std::make_unique<PlanarArmModel>()); },
-          .device = std::string(kPlanarArmRk4Name)};
+          .device = std::string(kPlanarArmRk4Name),
+          .nominal_friction = nominal_friction};
 }
 
 }  // namespace lab

@@ -48,6 +48,22 @@ def launcher_env():
     return env
 
 
+def install_to_temporary_prefix(folder=None):
+    """(folder, prefix in it) with this build installed to the prefix (a copy: fast); `folder` is
+    emptied first, a new temporary folder by default."""
+    if folder is None:
+        tmp = tempfile.mkdtemp(prefix="teleop-install-")
+    else:
+        shutil.rmtree(folder, ignore_errors=True)
+        os.makedirs(folder)
+        tmp = folder
+    prefix = os.path.join(tmp, "prefix")
+    installed = run(["cmake", "--install", BUILD_DIR, "--prefix", prefix])
+    if installed.returncode != 0:
+        raise RuntimeError("cmake --install failed:\n" + installed.stdout + installed.stderr)
+    return tmp, prefix
+
+
 def major_minor(version):
     return ".".join(version.split(".")[:2])
 
@@ -62,11 +78,7 @@ class InstalledPackage(unittest.TestCase):
     def setUpClass(cls):
         if not re.fullmatch(r"\d+\.\d+\.\d+", VERSION):
             raise RuntimeError(f"TELEOP_VERSION must be the project's version X.Y.Z (got '{VERSION}')")
-        cls.tmp = tempfile.mkdtemp(prefix="teleop-install-")
-        cls.prefix = os.path.join(cls.tmp, "prefix")
-        installed = run(["cmake", "--install", BUILD_DIR, "--prefix", cls.prefix])
-        if installed.returncode != 0:
-            raise RuntimeError("cmake --install failed:\n" + installed.stdout + installed.stderr)
+        cls.tmp, cls.prefix = install_to_temporary_prefix()
         # The consumer's sources copied out of the tree: nothing in its build can name a path in it.
         cls.consumer_src = os.path.join(cls.tmp, "consumer")
         shutil.copytree(os.path.join(HERE, "consumer"), cls.consumer_src)
@@ -171,6 +183,77 @@ class InstalledPackage(unittest.TestCase):
         loopback = os.path.join(self.prefix, "share", "teleop", "cyclonedds", "loopback.xml")
         self.assertIn("CYCLONEDDS_URI file://" + loopback, launched.stdout + launched.stderr)
         self.assertEqual(computed_figures(summary), computed_figures(runs["tree"][1]))
+
+
+class LabPlugin(unittest.TestCase):
+    """examples/lab_plugin, a lab's own robot, device and control law in a plugin: copied out of the
+    tree, built against the installed prefix (find_package), its own tests run, and its scenario run by
+    the installed launcher and services, which load the plugin the scenario names."""
+
+    @classmethod
+    def setUpClass(cls):
+        # In the build folder, not /tmp: the same paths relative to it in every clone, so that ccache
+        # (base_dir) finds the example's objects compiled before (a cold build of it takes 40 s here).
+        cls.tmp, cls.prefix = install_to_temporary_prefix(os.path.join(BUILD_DIR, "tests", "install", "lab_plugin_work"))
+        cls.src = os.path.join(cls.tmp, "lab_plugin")
+        shutil.copytree(os.path.join(REPO, "examples", "lab_plugin"), cls.src)
+        cls.build = os.path.join(cls.tmp, "lab_build")
+        generator = ["-G", "Ninja"] if shutil.which("ninja") else []
+        launcher = [f"-DCMAKE_CXX_COMPILER_LAUNCHER={shutil.which('ccache')}"] if shutil.which("ccache") else []
+        configured = run(["cmake", "-S", cls.src, "-B", cls.build, *generator, *launcher,
+                          f"-DCMAKE_PREFIX_PATH={cls.prefix}", "-DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF"])
+        if configured.returncode != 0:
+            raise RuntimeError("the lab plugin's configure failed:\n" + configured.stdout + configured.stderr)
+        built = run(["cmake", "--build", cls.build])
+        if built.returncode != 0:
+            raise RuntimeError("the lab plugin's build failed:\n" + built.stdout + built.stderr)
+        cls.launch = os.path.join(cls.prefix, "bin", "teleop_launch")
+        cls.plugin = os.path.join(cls.build, "liblab_plugin.so")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def test_its_own_tests_pass(self):
+        tested = run(["ctest", "--test-dir", self.build, "--output-on-failure"])
+        self.assertEqual(tested.returncode, 0, tested.stdout + tested.stderr)
+        self.assertRegex(tested.stdout, r"100% tests passed, 0 tests failed out of [1-9]\d*")
+
+    def test_its_scenario_runs_through_the_stock_services_and_settles(self):
+        run_dir = os.path.join(self.tmp, "lab_run")
+        launched = run([self.launch, os.path.join(self.build, "lab_arm.yaml"), "--run-dir", run_dir, "--no-progress"],
+                       env=launcher_env(), cwd=self.tmp)
+        self.assertEqual(launched.returncode, 0, launched.stdout + launched.stderr)
+        print(launched.stdout, file=sys.stderr)
+        with open(os.path.join(run_dir, "summary.json"), encoding="utf-8") as f:
+            summary = json.load(f)
+        self.assertEqual(summary["run"]["status"], "completed")
+        step = summary["step_response"]["arm"]
+        self.assertEqual(step["outcome"], "settled")
+        self.assertEqual(step["design"]["law"], "filtered_pd")  # the plugin's law, reporting its design
+        for settling in step["settling_time_s"]:
+            self.assertLess(settling, 0.5)  # [s]: the example's gains aim at about 0.25 s
+        self.assertLess(summary["tracking"]["arm"]["rms_mm"], 1.0)
+        with open(os.path.join(run_dir, "controller.csv"), encoding="utf-8") as f:
+            header = f.readline().strip().split(",")
+        self.assertEqual(header[-2:], ["dq_filtered0", "dq_filtered1"])  # the law's own columns
+
+    def test_the_schema_holds_its_components_and_a_bad_plugin_is_refused(self):
+        schema = run([self.launch, "--plugin", self.plugin, "--schema"], env=launcher_env())
+        self.assertEqual(schema.returncode, 0, schema.stderr)
+        for key in ['"velocity_cutoff_hz"', '"filtered_pd"', '"planar_arm"']:
+            self.assertIn(key, schema.stdout)
+        plain = run([self.launch, "--schema"], env=launcher_env())
+        self.assertNotIn('"filtered_pd"', plain.stdout)
+        with open(os.path.join(self.build, "lab_arm.yaml"), encoding="utf-8") as f:
+            text = f.read()
+        broken = os.path.join(self.build, "lab_arm_missing_plugin.yaml")
+        with open(broken, "w", encoding="utf-8") as f:
+            f.write(text.replace("plugins: [liblab_plugin.so]", "plugins: [liblab_missing.so]"))
+        refused = run([self.launch, "--check", broken], env=launcher_env())
+        self.assertEqual(refused.returncode, 2, refused.stdout + refused.stderr)
+        self.assertIn(broken + ": plugins[0]: " + os.path.join(self.build, "liblab_missing.so") +
+                      ": plugin file does not exist", refused.stderr)
 
 
 if __name__ == "__main__":

@@ -18,6 +18,8 @@
 #include "planar_arm.hpp"
 #include "planar_arm_rk4.hpp"
 #include "runfolder/schema.hpp"
+#include "control/inputs/builtin_inputs.hpp"
+#include "control/inputs/input_registry.hpp"
 
 namespace lab {
 namespace {
@@ -189,7 +191,8 @@ TEST(FilteredPdClosedLoop, TheArmSettlesOnTheScenariosStep) {
   // The scenario's loop without DDS: the law on the device with the scenario's friction, the torque
   // saturated as the controller does and applied one period late (the plant-controller hop).
   const auto scenario = test::load(test::lab_arm_text());
-  const auto& step = *scenario.service("station").station().joint_reference;
+  const auto& step = teleop::control::settings_of<teleop::control::inputs::JointStepSettings>(
+      *scenario.service("station").station().joint_reference);
   const PlanarArmModel model;
   const auto law = control::build_law(scenario.service("controller").controller().control, model, kTs, kWhere);
   PlanarArmRk4Device arm(model, nominal_friction());

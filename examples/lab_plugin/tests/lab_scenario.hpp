@@ -1,7 +1,9 @@
 #pragma once
 // What the tests of the law and of the plugin share: the components registered once through the
-// plugin's own entry (as the framework's loader will call it), and lab_arm.yaml as the stock loader
-// reads it today, without its `plugins:` line (a key the loader does not know yet).
+// plugin's own entry (as the framework's loader calls it), and lab_arm.yaml as the stock loader
+// reads it, without its `plugins:` line: the tests link the components themselves, and loading
+// liblab_plugin.so as well would register every name a second time (refused). The run of the real
+// file through the stock services is the framework's install.Package test.
 #include <gtest/gtest.h>
 
 #include <fstream>

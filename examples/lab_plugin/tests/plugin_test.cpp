@@ -19,6 +19,8 @@
 #include "robots/model_registry.hpp"
 #include "robots/simulated_device.hpp"
 #include "teleop_version.hpp"
+#include "control/inputs/builtin_inputs.hpp"
+#include "control/inputs/input_registry.hpp"
 
 namespace lab {
 namespace {
@@ -103,8 +105,9 @@ TEST(Plugin, TheScenarioLoadsWithTheStockLoaderOnceTheComponentsAreRegistered) {
   EXPECT_LT(s.analysis.settle_s, s.duration_s);
   const auto& step = s.service("station").station().joint_reference;
   ASSERT_TRUE(step.has_value());
-  EXPECT_EQ(step->type, teleop::config::JointReferenceConfig::Type::step);
-  EXPECT_EQ(step->target_rad, (std::vector<double>{-0.55, 1.45}));
+  EXPECT_EQ(step->type, "step");
+  EXPECT_EQ(teleop::control::settings_of<teleop::control::inputs::JointStepSettings>(*step).target_rad,
+            (std::vector<double>{-0.55, 1.45}));
   EXPECT_EQ(s.service("controller").controller().control.name, "filtered_pd");
 }
 
