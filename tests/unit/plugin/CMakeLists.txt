@@ -22,8 +22,8 @@ endforeach()
 
 add_executable(teleop_plugin_tests loader_test.cpp)
 target_link_libraries(teleop_plugin_tests PRIVATE teleop_plugin teleop_config teleop_laws teleop_test_paths
-  GTest::gtest_main)
+  teleop_itest_process GTest::gtest_main)
 target_include_directories(teleop_plugin_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common
-  ${PROJECT_SOURCE_DIR}/tests/unit/config)
+  ${PROJECT_SOURCE_DIR}/tests/unit/config ${PROJECT_SOURCE_DIR}/tests/integration)
 add_dependencies(teleop_plugin_tests ${teleop_test_plugins} teleop_launch)
 gtest_discover_tests(teleop_plugin_tests TEST_PREFIX "plugin." DISCOVERY_TIMEOUT 30)

@@ -5,18 +5,17 @@
 // each starts with no plugin loaded.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
-#include <sys/wait.h>
+#include <unistd.h>
 
 #include "base_scenario.hpp"  // tests/unit/config
 #include "config/schema.hpp"
 #include "control/laws/law_registry.hpp"
 #include "plugin/loader.hpp"
+#include "process.hpp"  // tests/integration: run_command
 #include "teleop_version.hpp"
 #include "test_paths.hpp"
 
@@ -48,22 +47,8 @@ std::string scenario_with(const std::string& plugins) {
                                    "      law: plugin_spring\n      plugin_stiffness: 2.5\n");
 }
 
-struct Command {
-  int exit_code = -1;
-  std::string output;
-};
-
-Command run(const std::string& command) {
-  Command r;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
-}
+/// `command`'s exit code and output (stdout and stderr).
+itest::CommandResult run(const std::string& command) { return itest::run_command(command); }
 
 std::string launch() { return (test_paths::bin_dir() / "teleop_launch").string(); }
 
