@@ -153,6 +153,9 @@ std::optional<int> ServiceProcess::load() {
     std::cerr << tag_ << ": configuration error: " << e.what() << std::endl;
     return kExitConfigError;
   }
+  // Which library each component came from, in the service's log (on another host: its copy).
+  for (const auto& plugin : scenario_->plugins)
+    std::cerr << tag_ << ": plugin '" << plugin.name << "' loaded from " << plugin.file.string() << std::endl;
   if (opt_.run_id.empty()) opt_.run_id = scenario_->name;
   if (opt_.partition.empty()) opt_.partition = opt_.run_id;
   // The run clock (core/run_clock.hpp) before any DDS entity stamps with it.

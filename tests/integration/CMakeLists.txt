@@ -50,6 +50,8 @@ idlc_generate(TARGET joint_state_v2_idl FILES ${CMAKE_CURRENT_BINARY_DIR}/type_e
 add_executable(type_evolution_peer_v2 type_evolution/peer_v2.c)
 target_link_libraries(type_evolution_peer_v2 PRIVATE joint_state_v2_idl CycloneDDS::ddsc)
 add_dependencies(teleop_integration_tests type_evolution_peer_v2)
+# hosts_test.cpp sends the loader tests' good plugin to the namespace hosts (tests/unit/plugin).
+add_dependencies(teleop_integration_tests teleop_test_plugin_good)
 
 # Runs over several hosts in real containers (containers_test.cpp, docs/compose.md). Three fixtures
 # around them: the engine (deploy/engine up starts dockerd when none answers, `down` stops only that

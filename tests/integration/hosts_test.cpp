@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "process.hpp"
+#include "test_paths.hpp"
 
 namespace teleop::itest {
 namespace {
@@ -156,6 +157,37 @@ TEST_F(NamespaceHosts, Seed002Exp2InLockstepOnThreeHostsGivesTheOneHostFigures) 
   EXPECT_NEAR(three_hosts.summary["run"]["hosts"]["h3"]["clock_offset_ms"].get<double>(), -50.0, 5.0);
   std::cout << "launch to RUN_START: one host " << run_start_after_s(one_host.launcher.output) << " s, three hosts "
             << run_start_after_s(three_hosts.launcher.output) << " s" << std::endl;
+}
+
+TEST_F(NamespaceHosts, APluginIsSentWithTheScenarioAndLoadedByTheServicesOfEveryHost) {
+  // The controller on h2 runs the test plugin's law (tests/unit/plugin), named relative to the scenario.
+  fs::create_directories(dir_ / "plugins");
+  fs::copy_file(teleop::test_paths::build_dir() / "lib" / "test_plugins" / "good.so", dir_ / "plugins" / "good.so");
+  const auto scenario = placed("seed002_exp2");
+  std::ifstream in(scenario);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = "plugins: [plugins/good.so]\n" + text.str();
+  const std::string law = "      law: pd_gravity_tracking\n      kp: [2.5, 2.5, 2.5]\n      kd: [0.05, 0.05, 0.05]\n";
+  const auto at = s.find("  controller:");
+  ASSERT_NE(s.find(law, at), std::string::npos) << "the seed's controller section changed";
+  s.replace(s.find(law, at), law.size(), "      law: plugin_spring\n      plugin_stiffness: 2.5\n");
+  std::ofstream(scenario) << s;
+  start_agents(scenario, "--keep-runs");  // the run folders stay, with the copy each host loaded
+  const auto run = launch_on_h1(scenario, "plugin");
+  expect_completed_on_three_hosts(run);
+  // h2's controller loaded the copy the launcher sent to its agent, not the launcher's file.
+  std::ifstream log(run.dir / "controller.log");
+  const std::string controller_log((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(controller_log, m, std::regex("plugin 'test_plugin' loaded from (\\S+)")))
+      << controller_log;
+  const fs::path loaded = m[1].str();
+  EXPECT_EQ(loaded.filename(), "good.so");
+  EXPECT_TRUE(loaded.string().rfind((dir_ / "agent-h2").string(), 0) == 0) << loaded;
+  EXPECT_TRUE(loaded.parent_path().filename() == "plugins" && loaded.parent_path().parent_path().filename() == "scenario")
+      << loaded;
+  EXPECT_EQ(fs::file_size(loaded), fs::file_size(dir_ / "plugins" / "good.so"));
 }
 
 TEST_F(NamespaceHosts, Seed002Exp4InLockstepOnThreeHostsGivesTheOneHostFigures) {
