@@ -12,5 +12,6 @@ add_test(NAME install.Package COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/instal
 set_tests_properties(install.Package PROPERTIES
   ENVIRONMENT "BUILD_DIR=${PROJECT_BINARY_DIR};TELEOP_VERSION=${PROJECT_VERSION}"
   LABELS integration
-  RUN_SERIAL TRUE
   TIMEOUT 300)
+# Not RUN_SERIAL: it builds and runs lockstep scenarios only, whose figures the host's load cannot
+# change, so it runs beside the unit tests.
