@@ -1,6 +1,6 @@
 # Integration tests: the real service executables, started as separate processes, talking over
 # real DDS (loopback). Each run uses its own DDS domain and partition, so they cannot disturb each
-# other, but they are timing-sensitive and share two cores: run them one at a time.
+# other; those on the host clock are timing-sensitive and share two cores, so they run one at a time.
 # The helpers that start the real executables (process.hpp), shared by both test programs.
 add_library(teleop_itest_process STATIC process.cpp)
 target_link_libraries(teleop_itest_process PUBLIC teleop_analysis teleop_test_paths nlohmann_json::nlohmann_json GTest::gtest)
