@@ -5,9 +5,9 @@
 
 namespace teleop::config {
 
-ControllerConfig parse_controller(Fields& f, const std::string& r, const Scenario& s, int dof) {
+ControllerConfig parse_controller(Fields& f, const std::string& r, const Scenario& s, int dof, double sample_time_s) {
   ControllerConfig c;
-  c.control = parse_law(f.map("control"), s.robots.at(r), dof, false);
+  c.control = parse_law(f.map("control"), s.robots.at(r), dof, sample_time_s, false);
   c.state_in = parse_link(f, "state", r + "/measured_js", true);
   c.command_topic = f.topic("command_topic", r + "/servo_jf");
   auto ref = f.map("reference");

@@ -108,13 +108,13 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
 
   switch (kind) {
     case ServiceKind::station:
-      svc.role.emplace<StationConfig>(parse_station(f, svc.robot, s, dof));
+      svc.role.emplace<StationConfig>(parse_station(f, svc.robot, s, dof, 1.0 / svc.rate_hz));
       break;
     case ServiceKind::plant:
       svc.role.emplace<PlantConfig>(parse_plant(f, svc.robot, dof));
       break;
     case ServiceKind::controller:
-      svc.role.emplace<ControllerConfig>(parse_controller(f, svc.robot, s, dof));
+      svc.role.emplace<ControllerConfig>(parse_controller(f, svc.robot, s, dof, 1.0 / svc.rate_hz));
       break;
     case ServiceKind::delay_estimator:
       svc.role.emplace<DelayEstimatorConfig>(parse_estimator(f.map("links"), f));

@@ -42,7 +42,7 @@ InputConfig parse_reference(Fields f, bool joint_space, const RobotConfig& robot
 /// A control law running on `robot` (`dof` joints): the law by its registry name and its own section,
 /// read by its registry entry. `station`: a station's local loop, which runs the laws with
 /// runs_in_station only.
-ControlLawConfig parse_law(Fields f, const RobotConfig& robot, int dof, bool station);
+ControlLawConfig parse_law(Fields f, const RobotConfig& robot, int dof, double sample_time_s, bool station);
 PredictorSettings parse_predictor(Fields f);
 TimeConfig parse_time(Fields f);
 /// The `hosts:` block (at least one host, names and addresses unique).
@@ -53,9 +53,10 @@ void apply_time_mode(Scenario& s);
 
 // service kinds: the keys of the kind's own struct (the common keys are read by parse_service in
 // scenario.cpp, which emplaces the result into ServiceConfig::role); `robot` is the service's robot.
-StationConfig parse_station(Fields& f, const std::string& robot, const Scenario& s, int dof);
+StationConfig parse_station(Fields& f, const std::string& robot, const Scenario& s, int dof, double sample_time_s);
 PlantConfig parse_plant(Fields& f, const std::string& robot, int dof);
-ControllerConfig parse_controller(Fields& f, const std::string& robot, const Scenario& s, int dof);
+ControllerConfig parse_controller(Fields& f, const std::string& robot, const Scenario& s, int dof,
+                                  double sample_time_s);
 /// The `links:` map of a delay_estimator; the rest of its keys come from `svc`.
 DelayEstimatorConfig parse_estimator(Fields links, Fields& svc);
 

@@ -6,14 +6,14 @@ namespace teleop::config {
 
 /// A station: task space (a reference for the simulated master device and its local law) or joint
 /// space (a setpoint for the joints of the robot it commands, no device).
-StationConfig parse_station(Fields& f, const std::string& r, const Scenario& s, int dof) {
+StationConfig parse_station(Fields& f, const std::string& r, const Scenario& s, int dof, double sample_time_s) {
   StationConfig st;
   auto ref = f.map("reference");
   using Space = ControllerConfig::ReferenceSpace;
   const auto space = enum_field<Space>(ref, "space", "reference space", Space::task);
   if (space == Space::task) {
     st.reference = parse_reference(ref, false, s.robots.at(r), dof, s.file.parent_path());
-    st.local_control = parse_law(f.map("control"), s.robots.at(r), dof, true);
+    st.local_control = parse_law(f.map("control"), s.robots.at(r), dof, sample_time_s, true);
     st.measured_js_topic = f.topic("measured_js_topic", r + "/measured_js");
     st.measured_cp_topic = f.topic("measured_cp_topic", r + "/measured_cp");
     st.setpoint_cp_topic = f.topic("setpoint_cp_topic", r + "/setpoint_cp");

@@ -56,11 +56,17 @@ std::shared_ptr<const config::LawSettings> parse(config::Fields& f, const contro
   s->velocity_cutoff_hz = f.number("velocity_cutoff_hz");
   config::require(s->velocity_cutoff_hz > 0.0, f, "velocity_cutoff_hz", "must be > 0 Hz",
                   config::fmt_num(s->velocity_cutoff_hz));
+  // The service's period is known at load: `teleop_launch --check` reports a cut-off the filter cannot have.
+  config::require(s->velocity_cutoff_hz < nyquist_hz(ctx.sample_time_s), f, "velocity_cutoff_hz",
+                  "must be below the Nyquist frequency 0.5 / Ts = " + config::fmt_num(nyquist_hz(ctx.sample_time_s)) +
+                      " Hz of the service's period Ts = " + config::fmt_num(ctx.sample_time_s) + " s",
+                  config::fmt_num(s->velocity_cutoff_hz));
   return s;
 }
 
 std::unique_ptr<control::ControlLaw> build(const control::LawBuildContext& ctx) {
   const auto& s = control::settings_of<FilteredPdSettings>(ctx);
+  // Checked at load too (parse); here against the period the law is built for.
   const double nyquist = nyquist_hz(ctx.sample_time_s);
   if (!(s.velocity_cutoff_hz < nyquist))
     throw config::ScenarioError(ctx.where + ".velocity_cutoff_hz: must be below the Nyquist frequency 0.5 / Ts = " +

@@ -43,6 +43,9 @@ namespace teleop::control {
 struct LawSectionContext {
   const config::RobotConfig& robot;  ///< the robot the law runs on (a controller's, or a station's master)
   int dof;                           ///< its joint count
+  /// The period of the service that runs it [s] (1 / rate_hz): bounds that depend on it (a filter's
+  /// cut-off below the Nyquist frequency) are checked at load, so `--check` reports them.
+  double sample_time_s;
 };
 
 /// What a law is built from at a service's start-up.

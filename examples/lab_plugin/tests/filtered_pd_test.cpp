@@ -1,5 +1,5 @@
 // The lab's law: its velocity filter's pole and gain, the torque it computes, its section read by the
-// stock loader with its refusals (each naming file, field and value), the Nyquist bound at build, a
+// stock loader with its refusals (each naming file, field and value), the Nyquist bound at load and build, a
 // compute() that does not allocate, and the arm settling under it in closed loop.
 #include "filtered_pd.hpp"
 
@@ -169,21 +169,26 @@ TEST(FilteredPdSection, RefusalsNameFileFieldAndValue) {
   EXPECT_TRUE(contains(e, "services.controller.control.velocity_cutoff_hz: is required")) << e;
 }
 
-TEST(FilteredPdSection, ACutOffAboveNyquistIsRefusedWhenTheLawIsBuilt) {
-  // The loader does not know the service's period when it reads the section: 600 Hz loads, and the
-  // controller's start-up refuses it, naming where.
-  const auto scenario = test::load(test::edited("      velocity_cutoff_hz: 30", "      velocity_cutoff_hz: 600"));
+TEST(FilteredPdSection, ACutOffAboveNyquistIsRefusedAtLoadAndWhenTheLawIsBuilt) {
+  // At load, against the controller's rate (1 kHz): what `teleop_launch --check` reports.
+  const std::string e = test::load_error(test::edited("      velocity_cutoff_hz: 30", "      velocity_cutoff_hz: 600"));
+  EXPECT_TRUE(contains(e, "services.controller.control.velocity_cutoff_hz: must be below the Nyquist frequency 0.5 / "
+                          "Ts = 500 Hz")) << e;
+  EXPECT_TRUE(contains(e, "(got '600')")) << e;
+  // At 2 kHz the same cut-off loads; building it for a 1 kHz period is refused, naming where.
+  auto text = test::edited("      velocity_cutoff_hz: 30", "      velocity_cutoff_hz: 600");
+  text = test::edited("  controller:\n    kind: controller\n    robot: arm\n    rate_hz: 1000",
+                      "  controller:\n    kind: controller\n    robot: arm\n    rate_hz: 2000", text);
+  const auto scenario = test::load(text);
   const PlanarArmModel model;
   try {
     (void)control::build_law(scenario.service("controller").controller().control, model, kTs, kWhere);
     ADD_FAILURE() << "a 600 Hz cut-off was accepted at 1 kHz";
   } catch (const teleop::config::ScenarioError& error) {
-    const std::string e = error.what();
-    EXPECT_TRUE(contains(e, std::string(kWhere) + ".velocity_cutoff_hz: must be below the Nyquist frequency")) << e;
-    EXPECT_TRUE(contains(e, "500 Hz")) << e;
-    EXPECT_TRUE(contains(e, "(got '600')")) << e;
+    const std::string built = error.what();
+    EXPECT_TRUE(contains(built, std::string(kWhere) + ".velocity_cutoff_hz: must be below the Nyquist frequency")) << built;
+    EXPECT_TRUE(contains(built, "(got '600')")) << built;
   }
-  // At 2 kHz the same section builds.
   EXPECT_NO_THROW((void)control::build_law(scenario.service("controller").controller().control, model, 0.5e-3, kWhere));
 }
 
