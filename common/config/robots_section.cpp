@@ -2,6 +2,7 @@
 #include "config/fields.hpp"
 #include "config/sections.hpp"
 
+#include "robots/model_registry.hpp"
 #include "robots/robot_model.hpp"
 
 namespace teleop::config {
@@ -27,8 +28,14 @@ RobotConfig parse_robot(Fields f, const std::string& name) {
   }
   r.mass_scale = f.number("mass_scale", r.mass_scale);
   require(r.mass_scale > 0 && r.mass_scale <= 10, f, "mass_scale", "must be in (0, 10]", fmt_num(r.mass_scale));
-  require(r.mass_scale == 1.0 || r.model != "spm4b", f, "mass_scale",
-          "is not supported for the spm4b (its simulator has the seed's unit point masses)", fmt_num(r.mass_scale));
+  if (r.mass_scale != 1.0) {
+    // The device that simulates the model says whether it can run a mass-scaled model.
+    const auto* model = robots::robot_model_registry().find(r.model);
+    const auto* device = model != nullptr ? robots::simulated_device_registry().find(model->device) : nullptr;
+    require(device == nullptr || device->refuses_mass_scale.empty(), f, "mass_scale",
+            "is not supported for the " + r.model + " (" + (device ? device->refuses_mass_scale : "") + ")",
+            fmt_num(r.mass_scale));
+  }
   f.finish();
   return r;
 }

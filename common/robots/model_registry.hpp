@@ -37,6 +37,10 @@ struct SimulatedDeviceEntry {
   /// The device for `model` (which outlives it) with `friction`. Throws std::invalid_argument when it
   /// cannot simulate `model` or the friction's sizes are wrong. Its step() must not allocate.
   std::function<std::unique_ptr<SimulatedDevice>(const RobotModel& model, const JointFriction& friction)> make;
+  /// Why the device cannot simulate a model whose masses are scaled (robots.<r>.mass_scale, a
+  /// robots::ScaledMassModel around the model), or empty when it can: the loader refuses mass_scale
+  /// != 1 for a robot simulated by it, giving this reason.
+  std::string refuses_mass_scale = {};
 };
 
 /// Every robot model, the built-ins first (registered on first use).

@@ -106,7 +106,8 @@ SimulatedDeviceEntry device_entry() {
               throw std::invalid_argument("simulated device spm4b_closed_chain: simulates the 4B-SPM model only (got '" +
                                           std::string(model.name()) + "')");
             return std::make_unique<Spm4bDevice>(*spm, friction);
-          }};
+          },
+          .refuses_mass_scale = "its simulator has the seed's unit point masses"};
 }
 }  // namespace spm4b
 

@@ -2,12 +2,17 @@
 // the controller's predictor block, latency steps, clock offsets and the simulated mass error.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
+#include <fstream>
+
 #include <filesystem>
 #include <string>
 
 #include "config/scenario.hpp"
 #include "control/predictor.hpp"
 #include "base_scenario.hpp"
+#include "test_paths.hpp"
 
 namespace teleop::config {
 namespace {
@@ -140,6 +145,16 @@ TEST_F(DelayConfigTest, LatencyStepsClockOffsetAndMassScale) {
                "must be in [-10, 10]", "11");
   expect_error(edited("    mass_scale: 1.05\n", "    mass_scale: 0\n", text), "robots.slave.mass_scale",
                "must be in (0, 10]", "0");
+}
+
+TEST_F(DelayConfigTest, MassScaleIsRefusedForARobotWhoseDeviceCannotScaleItsMasses) {
+  // The spm4b's device (spm4b_closed_chain) says why it refuses; the loader gives its reason.
+  std::ifstream in(teleop::test_paths::source_dir() / "deploy/scenarios/seed000_exp1.yaml");
+  std::stringstream seed;
+  seed << in.rdbuf();
+  const auto text = edited("    model: spm4b\n", "    model: spm4b\n    mass_scale: 1.2\n", seed.str());
+  expect_error(text, "robots.spm.mass_scale",
+               "is not supported for the spm4b (its simulator has the seed's unit point masses)", "1.2");
 }
 
 }  // namespace
