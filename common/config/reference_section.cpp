@@ -28,12 +28,12 @@ InputConfig parse_input(Fields& f, const core::Registry<Entry>& registry, const 
 
 InputConfig parse_reference(Fields f, bool joint_space, const RobotConfig& robot, int dof,
                             const std::filesystem::path& scenario_dir) {
-  InputConfig input;
-  control::InputSectionContext ctx{robot, dof, scenario_dir, input.files};
-  auto parsed = joint_space ? parse_input(f, control::joint_input_registry(), "joint reference type", ctx)
-                            : parse_input(f, control::task_input_registry(), "reference type", ctx);
-  parsed.files = std::move(input.files);
-  return parsed;
+  std::vector<std::filesystem::path> files;  // what the entry's parse() reads, through input_file()
+  control::InputSectionContext ctx{robot, dof, scenario_dir, files};
+  auto input = joint_space ? parse_input(f, control::joint_input_registry(), "joint reference type", ctx)
+                           : parse_input(f, control::task_input_registry(), "reference type", ctx);
+  input.files = std::move(files);
+  return input;
 }
 
 }  // namespace teleop::config

@@ -11,11 +11,12 @@ namespace teleop::station {
 
 namespace {
 
-/// The task-space input's generator; a file's bad row is a configuration error of its field.
-std::unique_ptr<control::ReferenceGenerator> build_task_input(const config::Scenario& scenario,
-                                                              const config::ServiceConfig& cfg) {
+/// What `build` makes of the station's input. A CSV's rows are checked only here (the loader checks
+/// that the file exists), so what a builder throws is a configuration error of the reference file.
+template <class Build>
+auto build_input(const config::Scenario& scenario, const config::ServiceConfig& cfg, Build build) -> decltype(build()) {
   try {
-    return control::build_task_input(*cfg.station().reference);
+    return build();
   } catch (const std::runtime_error& e) {
     throw config::ScenarioError(scenario.file.string() + ": services." + cfg.name + ".reference.file: " + e.what());
   }
@@ -32,20 +33,16 @@ StationSetup make_station_setup(const config::Scenario& scenario, const config::
                                 scenario.file.string() + ": services." + cfg.name + ".control");
   setup.core = std::make_unique<StationCore>(*setup.model, runtime::simulated_friction(robot),
                                              runtime::to_joint_vector(robot.initial_q), std::move(law),
-                                             build_task_input(scenario, cfg));
+                                             build_input(scenario, cfg, [&] {
+                                               return control::build_task_input(*cfg.station().reference);
+                                             }));
   return setup;
 }
 
 std::unique_ptr<control::JointReferenceGenerator> make_joint_reference_generator(const config::Scenario& scenario,
                                                                                  const config::ServiceConfig& cfg) {
-  // A CSV's rows are checked only here (the scenario loader checks that the file exists): a bad row
-  // is a configuration error of its field.
-  try {
-    return control::build_joint_input(*cfg.station().joint_reference,
-                                      *robots::make_robot_model(scenario.robot(cfg.robot).model));
-  } catch (const std::runtime_error& e) {
-    throw config::ScenarioError(scenario.file.string() + ": services." + cfg.name + ".reference.file: " + e.what());
-  }
+  const auto model = robots::make_robot_model(scenario.robot(cfg.robot).model);
+  return build_input(scenario, cfg, [&] { return control::build_joint_input(*cfg.station().joint_reference, *model); });
 }
 
 }  // namespace teleop::station
