@@ -21,10 +21,16 @@ if(TELEOP_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   if(TELEOP_CCACHE_PROGRAM)
     # The precompiled header is compiled with other -D flags than some consumers and carries time
     # macros; ccache must be told that both are harmless (its manual, "Precompiled headers").
+    # CCACHE_BASEDIR: paths inside the source tree (build/ included) are hashed relative to the
+    # compile's folder, and CCACHE_NOHASHDIR: that folder itself is not hashed, so a clone at any
+    # path reuses what another clone compiled (docs/testing.md, "What makes a clone's build miss
+    # ccache"); without them every new clone folder misses every object. The price: the debug
+    # information of a reused object names the folder of the clone that compiled it.
+    set(teleop_ccache_env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1)
     set(CMAKE_CXX_COMPILER_LAUNCHER
         ${CMAKE_COMMAND} -E env CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
-        ${TELEOP_CCACHE_PROGRAM})
-    set(CMAKE_C_COMPILER_LAUNCHER ${TELEOP_CCACHE_PROGRAM})
+        ${teleop_ccache_env} ${TELEOP_CCACHE_PROGRAM})
+    set(CMAKE_C_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env ${teleop_ccache_env} ${TELEOP_CCACHE_PROGRAM})
   endif()
 endif()
 
