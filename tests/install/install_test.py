@@ -192,14 +192,17 @@ class LabPlugin(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        # In the build folder, not /tmp: the same paths relative to it in every clone, so that ccache
-        # (base_dir) finds the example's objects compiled before (a cold build of it takes 40 s here).
+        # A fixed folder of the build: the same paths relative to it in every clone, so that ccache
+        # (its base dir, below) finds the example's objects compiled before (a cold build takes 40 s here).
         cls.tmp, cls.prefix = install_to_temporary_prefix(os.path.join(BUILD_DIR, "tests", "install", "lab_plugin_work"))
         cls.src = os.path.join(cls.tmp, "lab_plugin")
         shutil.copytree(os.path.join(REPO, "examples", "lab_plugin"), cls.src)
         cls.build = os.path.join(cls.tmp, "lab_build")
         generator = ["-G", "Ninja"] if shutil.which("ninja") else []
-        launcher = [f"-DCMAKE_CXX_COMPILER_LAUNCHER={shutil.which('ccache')}"] if shutil.which("ccache") else []
+        # ccache with the work folder as its base dir and no hash of the compile's folder, as the
+        # framework's own build does (cmake/build_speed.cmake): a clone at another path hits too.
+        launcher = ([f"-DCMAKE_CXX_COMPILER_LAUNCHER=cmake;-E;env;CCACHE_BASEDIR={cls.tmp};CCACHE_NOHASHDIR=1;"
+                     f"{shutil.which('ccache')}"] if shutil.which("ccache") else [])
         configured = run(["cmake", "-S", cls.src, "-B", cls.build, *generator, *launcher,
                           f"-DCMAKE_PREFIX_PATH={cls.prefix}", "-DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF"])
         if configured.returncode != 0:
