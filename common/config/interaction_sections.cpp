@@ -169,6 +169,8 @@ FeedbackConfig parse_feedback(Fields f, const RobotConfig& robot, int dof, doubl
   fb.law.settings = entry.parse(f, {robot, dof, sample_time_s});
   fb.reads_state = entry.needs_slave_state;
   fb.reads_force = entry.needs_slave_force;
+  if (const auto* common = dynamic_cast<const interaction::BilateralSettings*>(fb.law.settings.get()))
+    fb.passivity = common->passivity;
   fb.slave = f.string("slave", "");
   // The topics' defaults name the slave, known once every service is read (resolve_feedback).
   fb.state_in = parse_link(f, "state", "", true);

@@ -153,12 +153,14 @@ std::vector<ReaderLinkOf<Link>> links_of(Svc& svc) {
     const bool joint = c->reference_space == ControllerConfig::ReferenceSpace::joint;
     out.push_back({"reference", &c->reference_in, joint ? "JointState" : "TaskState"});
     if (c->console_in) out.push_back({"console", &*c->console_in, "OperatorConsole"});
+    if (c->channel) out.push_back({"channel", &c->channel->in, "ChannelPort"});
   }
   if (auto* st = std::get_if<StationConfig>(&svc.role); st && st->coupling_in)
     out.push_back({"coupling", &*st->coupling_in, "JointState"});
   if (auto* st = std::get_if<StationConfig>(&svc.role); st && st->feedback) {
     if (st->feedback->reads_state) out.push_back({"feedback.state", &st->feedback->state_in, "TaskState"});
     if (st->feedback->reads_force) out.push_back({"feedback.force", &st->feedback->force_in, "Wrench"});
+    if (st->feedback->channel) out.push_back({"feedback.channel", &st->feedback->channel->in, "ChannelPort"});
   }
   return out;
 }

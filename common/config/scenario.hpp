@@ -180,6 +180,29 @@ struct ComponentConfig {
   std::shared_ptr<const ComponentSettings> settings;  ///< never null when loaded
 };
 
+/// How a bilateral channel is kept passive (`feedback.passivity`, a key of every architecture's
+/// section: interaction::bilateral_registry() adds it; docs/bilateral.md, "Passivity").
+enum class PassivityMethod {
+  none,           ///< the law's force as it is
+  tdpa,           ///< a passivity observer and controller on the master port alone (interaction::TdpaPort)
+  two_port_tdpa,  ///< one at each port, each limited to the energy the other port took in (two_port_tdpa.hpp)
+};
+constexpr auto enum_names(PassivityMethod) {
+  return std::array{EnumName{PassivityMethod::none, "none"}, EnumName{PassivityMethod::tdpa, "tdpa"},
+                    EnumName{PassivityMethod::two_port_tdpa, "two_port_tdpa"}};
+}
+/// Whether both ends of the channel exchange ChannelPort samples under `m` (the slave's controller
+/// then runs the slave port's half).
+constexpr bool exchanges_channel_port(PassivityMethod m) { return m == PassivityMethod::two_port_tdpa; }
+
+/// The ChannelPort link of one end of a bilateral channel (docs/bilateral.md, "Passivity"): what it
+/// reads from the other end and the topic it writes. Derived by the loader, no keys of its own: the
+/// link is the one of the same direction (its QoS, latency, max age) with the other end's topic.
+struct ChannelLinks {
+  LinkConfig in;      ///< the other end's ChannelPort ("<robot of the other end>/channel")
+  std::string topic;  ///< written ("<own robot>/channel")
+};
+
 /// The master's half of a bilateral architecture (`services.<station>.feedback`, docs/bilateral.md):
 /// the law that turns what the slave side sent into the force the master renders, and the links
 /// that bring it. The mapping between the two workspaces is the controller's (reference scale and
@@ -193,6 +216,10 @@ struct FeedbackConfig {
   std::string slave;          ///< the robot of the slave side (`slave:`, default: the controller's robot)
   double scale = 1.0;         ///< slave target = offset + scale * master tip (the controller's) [-]
   Vector3 offset_m = Vector3::Zero();  ///< that offset [m], "home" resolved
+  PassivityMethod passivity = PassivityMethod::none;  ///< `passivity` (the registry's key)
+  /// With a method that exchanges ChannelPort samples: the slave's ("<slave>/channel", the link of
+  /// the feedback it reads) and the master's own ("<robot>/channel").
+  std::optional<ChannelLinks> channel;
 };
 
 /// One change of the operator console at a time of the run (`console.events[]`): what the
@@ -288,6 +315,11 @@ struct ControllerConfig {
   /// operator is not present, the clutch is pressed or the console is stale, the slave is held; a
   /// clutch release re-indexes the master-slave offset (docs/bilateral.md, "Console").
   std::optional<LinkConfig> console_in;
+  /// The slave port's half of a two-port passivity method of the station it follows (resolved from
+  /// that station's feedback.passivity): the master's ChannelPort (the reference link's QoS, latency
+  /// and max age on "<master>/channel") and its own ("<robot>/channel").
+  std::optional<ChannelLinks> channel;
+  PassivityMethod passivity = PassivityMethod::none;  ///< that method (none without a channel)
   /// After a stale reference (safe hold) the target moves from the hold position to the live
   /// reference over this long [s], >= 0 (0: at once), so the slave does not jump to where the
   /// master went meanwhile.

@@ -28,10 +28,14 @@ std::vector<WrittenTopic> written_topics(const ServiceConfig& svc) {
       out.push_back({"console.topic", st->console.topic, "OperatorConsole"});
     }
     if (st->feedback) out.push_back({"servo_cf_topic", st->servo_cf_topic, "Wrench"});
+    if (st->feedback && st->feedback->channel) out.push_back({"feedback.channel", st->feedback->channel->topic, "ChannelPort"});
     return out;
   }
-  if (const auto* c = std::get_if<ControllerConfig>(&svc.role))
-    return {{"command_topic", c->command_topic, "JointEffortCommand"}};
+  if (const auto* c = std::get_if<ControllerConfig>(&svc.role)) {
+    std::vector<WrittenTopic> out{{"command_topic", c->command_topic, "JointEffortCommand"}};
+    if (c->channel) out.push_back({"channel", c->channel->topic, "ChannelPort"});
+    return out;
+  }
   return {};
 }
 
@@ -118,8 +122,8 @@ void resolve_feedback(Scenario& s) {
     FeedbackConfig& fb = *st->feedback;
     const std::string field = file + ": services." + svc.name + ".feedback";
     // The controller that follows this station's master is the slave side: its mapping is the one.
-    const ServiceConfig* follower = nullptr;
-    for (const auto& c : s.services)
+    ServiceConfig* follower = nullptr;
+    for (auto& c : s.services)
       if (c.kind() == ServiceKind::controller && c.controller().reference_space == ControllerConfig::ReferenceSpace::task &&
           c.controller().reference_in.topic == st->measured_cp_topic)
         follower = &c;
@@ -131,11 +135,26 @@ void resolve_feedback(Scenario& s) {
     if (fb.slave != follower->robot)
       throw ScenarioError(field + ".slave: the controller following this station (service '" + follower->name +
                           "') commands robot '" + follower->robot + "' (got '" + fb.slave + "')");
-    const ControllerConfig& c = follower->controller();
+    ControllerConfig& c = follower->controller();
     fb.scale = c.reference_scale;
     fb.offset_m = c.reference_offset_m;  // "home" already resolved by the controller's section
     if (fb.state_in.topic.empty()) fb.state_in.topic = fb.slave + "/measured_cp";
     if (fb.force_in.topic.empty()) fb.force_in.topic = fb.slave + "/measured_cf";
+    if (!exchanges_channel_port(fb.passivity)) continue;
+    if (c.predictor)
+      throw ScenarioError(field + ".passivity: the slave's controller (service '" + follower->name +
+                          "') has a predictor, and the slave port of a two-port method runs without one (got '" +
+                          std::string(to_name(fb.passivity)) + "')");
+    // Both ends exchange ChannelPort samples, each on the link of its own direction of the channel:
+    // master -> slave as the controller's reference, slave -> master as the feedback the law reads.
+    auto channel_link = [](LinkConfig link, const std::string& writer_robot) {
+      link.topic = writer_robot + "/channel";
+      link.writer.clear();
+      return link;
+    };
+    fb.channel = ChannelLinks{channel_link(fb.reads_force ? fb.force_in : fb.state_in, fb.slave), svc.robot + "/channel"};
+    c.channel = ChannelLinks{channel_link(c.reference_in, svc.robot), follower->robot + "/channel"};
+    c.passivity = fb.passivity;
   }
 }
 

@@ -49,6 +49,12 @@ struct TopicTraits<teleop_msg_OperatorConsole> {
 };
 
 template <>
+struct TopicTraits<teleop_msg_ChannelPort> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_msg_ChannelPort_desc; }
+  static constexpr const char* type_name = "teleop::msg::ChannelPort";
+};
+
+template <>
 struct TopicTraits<teleop_msg_RunControl> {
   static const dds_topic_descriptor_t* descriptor() noexcept { return &teleop_msg_RunControl_desc; }
   static constexpr const char* type_name = "teleop::msg::RunControl";
@@ -101,6 +107,8 @@ template <>
 inline constexpr bool kIncreasingSequence<teleop_msg_JointEffort> = true;
 template <>
 inline constexpr bool kIncreasingSequence<teleop_msg_OperatorConsole> = true;
+template <>
+inline constexpr bool kIncreasingSequence<teleop_msg_ChannelPort> = true;
 
 /// Satisfied by the message types that have a TopicTraits specialisation.
 template <class T>

@@ -16,6 +16,7 @@
 
 #include "config/fields.hpp"
 #include "interaction/tdpa.hpp"
+#include "interaction/two_port_tdpa.hpp"
 
 namespace teleop::interaction {
 
@@ -72,8 +73,10 @@ std::vector<config::schema::Node> bilateral_common_schema() {
   using config::schema::Node;
   using config::schema::Type;
   return {{.key = "passivity", .type = Type::enumeration, .fallback = config::schema::name(PassivityMethod::none),
-           .meaning = "how the master port is kept passive: none, or tdpa (a passivity observer and a variable "
-                      "damper on the master's velocity, Hannaford & Ryu 2002; docs/bilateral.md, \"Passivity\")",
+           .meaning = "how the channel is kept passive: none; tdpa, a passivity observer and a variable damper on "
+                      "the master's velocity (Hannaford & Ryu 2002); two_port_tdpa, one at each port, each giving out "
+                      "no more than the other took in (Ryu, Artigas & Preusche 2010; the slave's controller runs its "
+                      "half); docs/bilateral.md, \"Passivity\"",
            .names = config::schema::names_of<PassivityMethod>()}};
 }
 
@@ -109,8 +112,13 @@ const BilateralEntry& BilateralRegistry::add(BilateralEntry entry, std::string o
 std::unique_ptr<MasterPort> build_master_port(const config::ComponentConfig& feedback, const BuildContext& ctx) {
   auto port = loaded_entry(bilateral_registry(), feedback).build(*feedback.settings, ctx);
   const auto* common = dynamic_cast<const BilateralSettings*>(feedback.settings.get());
-  if (common != nullptr && common->passivity == PassivityMethod::tdpa)
-    return std::make_unique<TdpaPort>(std::move(port), tdpa_alpha_limit(ctx));
+  if (common == nullptr) return port;
+  switch (common->passivity) {
+    case PassivityMethod::tdpa: return std::make_unique<TdpaPort>(std::move(port), tdpa_alpha_limit(ctx));
+    case PassivityMethod::two_port_tdpa:
+      return std::make_unique<TwoPortTdpaMaster>(std::move(port), tdpa_alpha_limit(ctx));
+    case PassivityMethod::none: break;
+  }
   return port;
 }
 

@@ -11,8 +11,8 @@
 /// builder; the built-ins (wall.cpp: wall; hand.cpp: hand; bilateral_ports.cpp: position_position,
 /// position_force; their settings in builtin_interaction.hpp) register exactly as a lab's plugin does.
 /// The bilateral registry adds the keys every architecture has (`passivity`) to each entry it is
-/// given, and build_master_port() decorates the entry's port with them (tdpa.hpp); the wave
-/// transforms (wave_variables.hpp) are free functions, not wired to a channel yet.
+/// given, and build_master_port() decorates the entry's port with them (tdpa.hpp, two_port_tdpa.hpp);
+/// the wave transforms (wave_variables.hpp) are free functions, not wired to a channel yet.
 ///
 /// Floor: beside the laws and the station inputs (teleop_interaction above teleop_robots and
 /// teleop_config_base, below the loader teleop_config, which reads those sections through these
@@ -57,15 +57,8 @@ struct BuildContext {
   std::string where;                ///< "<file>: services.<name>.<section>" for errors raised while building
 };
 
-/// How the master port of a bilateral architecture is kept passive (`feedback.passivity`, a key of
-/// every architecture's section: bilateral_registry() adds it; docs/bilateral.md, "Passivity").
-enum class PassivityMethod {
-  none,  ///< the law's force as it is
-  tdpa,  ///< a passivity observer and controller on the master port (TdpaPort, tdpa.hpp)
-};
-constexpr auto enum_names(PassivityMethod) {
-  return std::array{EnumName{PassivityMethod::none, "none"}, EnumName{PassivityMethod::tdpa, "tdpa"}};
-}
+/// How the channel is kept passive (config::PassivityMethod, declared with the scenario's types).
+using config::PassivityMethod;
 
 /// What a bilateral architecture's section reads to, through bilateral_registry(): the keys every
 /// architecture has (the registry's) around the settings the entry's own parse() made (`law`).
@@ -167,7 +160,12 @@ struct RemoteSlave {
   Vector3 velocity = Vector3::Zero();  ///< [m/s]
   bool have_force = false;           ///< a fresh slave contact force is held
   Vector3 force = Vector3::Zero();   ///< the environment's force on the slave's tip [N]
+  /// With a two-port passivity method: the energy that entered the channel at the slave's port, as
+  /// its last ChannelPort reported it (0 before the first; never decreasing) [J].
+  double channel_in_j = 0.0;
 };
+
+struct PortEnergyFlow;
 
 /// The master's half of a bilateral architecture: the force the master renders to the operator.
 class MasterPort {
@@ -185,6 +183,13 @@ class MasterPort {
   virtual double observed_energy_j() const { return 0.0; }
   /// The energy its passivity controller has dissipated so far [J]; 0 for a port without one.
   virtual double dissipated_energy_j() const { return 0.0; }
+  /// Books the power the rendered force gave the master's handle, `out_w` [W] (> 0: out of the
+  /// channel), over `h_s` [s]; the station calls it for every device substep. A port whose observer
+  /// needs what was rendered (TwoPortTdpaMaster) overrides it.
+  virtual void observe(double /*out_w*/, double /*h_s*/) {}
+  /// The energy that entered and left the channel at this port, for a port that keeps it apart for
+  /// the other port (a two-port passivity method); nullptr otherwise.
+  virtual const PortEnergyFlow* flow() const { return nullptr; }
 };
 
 struct BilateralEntry {
@@ -217,7 +222,7 @@ BilateralRegistry& bilateral_registry();
 /// The schema nodes of the keys bilateral_registry() gives every architecture (`passivity`).
 std::vector<config::schema::Node> bilateral_common_schema();
 /// The master port a loaded `feedback` section names: the entry's port, inside a TdpaPort with
-/// `passivity: tdpa`. Settings not made by the registry's parse (no BilateralSettings) mean none.
+/// `passivity: tdpa`, inside a TwoPortTdpaMaster with `two_port_tdpa`. Settings not made by the registry's parse (no BilateralSettings) mean none.
 std::unique_ptr<MasterPort> build_master_port(const config::ComponentConfig& feedback, const BuildContext& ctx);
 
 }  // namespace teleop::interaction

@@ -86,6 +86,20 @@ constexpr ColumnSpec kOperator[] = {
     {csv::po_energy_j, R::once, T::real, "J",
      "with passivity: tdpa, the passivity observer's energy at the master port (>= 0: passive); 0 otherwise"},
     {csv::pc_dissipated_j, R::once, T::real, "J", "with passivity: tdpa, the energy its controller dissipated so far"},
+    {csv::port_in_j, R::once, T::real, "J",
+     "energy that entered the channel at the master port since the start (F_fb . v < 0), over the substeps"},
+    {csv::port_out_j, R::once, T::real, "J", "energy that left the channel at the master port (F_fb . v > 0); fb_energy_j = out - in"},
+    {csv::remote_in_j, R::once, T::real, "J",
+     "with passivity: two_port_tdpa, the slave port's inflow as its last ChannelPort reported it (the master's budget); 0 otherwise"},
+};
+/// The slave port of a two-port passivity method, after the controller's columns (before its law's).
+constexpr ColumnSpec kSlavePort[] = {
+    {csv::port_in_j, R::once, T::real, "J",
+     "energy that entered the channel at the slave port since the start: (tau - G(q)) . dq < 0, per plant period"},
+    {csv::port_out_j, R::once, T::real, "J", "energy that left the channel at the slave port ((tau - G(q)) . dq > 0)"},
+    {csv::remote_in_j, R::once, T::real, "J", "the master port's inflow as its last ChannelPort reported it (the slave's budget)"},
+    {csv::pc_dissipated_j, R::once, T::real, "J", "energy the slave port's passivity controller dissipated so far (as predicted)"},
+    {csv::pc_alpha, R::once, T::real, "N m s/rad", "the damper the controller added to this tick's torque (0: none)"},
 };
 constexpr ColumnSpec kControllerInputs[] = {
     {csv::state_seq, R::once, T::integer, "count", "sequence number of the joint state in use"},
@@ -126,6 +140,8 @@ const std::vector<CsvLayout>& layouts() {
       concat({kTick, kPlantCommand, kJointState, kTip, kPlantSingularity, kContact});
   static const std::vector<ColumnSpec> controller =
       concat({kTick, kControllerInputs, kTaskReference, kControllerOutputs});
+  static const std::vector<ColumnSpec> bilateral_controller =
+      concat({kTick, kControllerInputs, kTaskReference, kControllerOutputs, kSlavePort});
   static const std::vector<ColumnSpec> estimator = concat({kTick, kEstimatorLink});
   static const std::vector<CsvLayout> all = {
       {"station", "a station with a task-space reference (master device and its reference)", station},
@@ -135,6 +151,9 @@ const std::vector<CsvLayout>& layouts() {
       {"plant", "a plant (the simulated robot)", plant},
       {"contact_plant", "a plant with an `environment` (docs/bilateral.md)", contact_plant},
       {"controller", "a controller; its law may add columns after these (below)", controller},
+      {"bilateral_controller",
+       "a controller that runs the slave port of a two-port passivity method (docs/bilateral.md); its law's columns follow",
+       bilateral_controller},
       {"delay_estimator", "a delay estimator: the link columns repeat for each `<link>` of its `links`", estimator},
   };
   return all;
@@ -274,6 +293,9 @@ constexpr FieldSpec kLoopFields[] = {
     {"hand_energy_j", "station", "J", "with an operator: energy the hand put into the master over the run"},
     {"feedback_energy_j", "station", "J", "with an operator: energy the rendered force put into the master over the run"},
     {"saturated_periods", "station", "count", "with an operator: periods whose rendered force hit the master's torque limits"},
+    {"passivity", "controller", "object",
+     "with a two-port passivity method: the slave port's method, energy_in_j, energy_out_j, budget_j, dissipated_energy_j [J], "
+     "acting_periods, cut_periods (the whole outflow removed), max_alpha_n_m_s_per_rad, velocity_threshold_rad_s"},
     {"console.hold_entries", "controller", "count", "with a console: times it held the slave (operator away, clutch, stale)"},
     {"console.clutch_reindexes", "controller", "count", "with a console: clutch releases that re-indexed the offset"},
     {"console.clutch_offset_m", "controller", "m", "with a console: the offset the re-indexings added [x, y, z]"},

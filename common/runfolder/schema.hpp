@@ -35,7 +35,8 @@ struct ColumnSpec {
 
 /// The CSV columns of one kind of service, in the order the node writes them.
 struct CsvLayout {
-  /// "station", "operator_station", "joint_station", "plant", "contact_plant", "controller", "delay_estimator"
+  /// "station", "operator_station", "joint_station", "plant", "contact_plant", "controller",
+  /// "bilateral_controller", "delay_estimator"
   std::string_view kind;
   std::string_view description;         ///< which service writes this layout
   std::span<const ColumnSpec> columns;
@@ -105,6 +106,11 @@ inline constexpr const char* clutch = "clutch";
 inline constexpr const char* fb_gain = "fb_gain";
 inline constexpr const char* po_energy_j = "po_energy_j";
 inline constexpr const char* pc_dissipated_j = "pc_dissipated_j";
+// a port of the bilateral channel, its energy kept apart (docs/bilateral.md, "Passivity")
+inline constexpr const char* port_in_j = "port_in_j";
+inline constexpr const char* port_out_j = "port_out_j";
+inline constexpr const char* remote_in_j = "remote_in_j";
+inline constexpr const char* pc_alpha = "pc_alpha";
 /// The x, y, z columns of the environment's force, the hand's force and the rendered force.
 inline constexpr const char* env_fxyz[3] = {env_fx, env_fy, env_fz};
 inline constexpr const char* hand_fxyz[3] = {hand_fx, hand_fy, hand_fz};

@@ -13,7 +13,7 @@ const char* layout_kind(const config::ServiceConfig& service) {
       return st.joint_reference ? "joint_station" : st.operator_model ? "operator_station" : "station";
     }
     case config::ServiceKind::plant: return service.plant().environment ? "contact_plant" : "plant";
-    case config::ServiceKind::controller: return "controller";
+    case config::ServiceKind::controller: return service.controller().channel ? "bilateral_controller" : "controller";
     case config::ServiceKind::delay_estimator: return "delay_estimator";
   }
   return "station";

@@ -11,7 +11,8 @@
 namespace teleop::runfolder {
 
 /// The schema's layout name of `service`: "station", "joint_station" (reference.space: joint),
-/// "plant", "controller" or "delay_estimator".
+/// "operator_station", "plant", "contact_plant", "controller", "bilateral_controller" (with a
+/// channel) or "delay_estimator".
 const char* layout_kind(const config::ServiceConfig& service);
 
 /// The columns of `service`'s `<name>.csv`, in the order its node writes them: its layout for its

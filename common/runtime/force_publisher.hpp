@@ -1,6 +1,7 @@
 #pragma once
 /// Publishes the force topics of a bilateral run (docs/bilateral.md): a tip Wrench (measured_cf,
-/// servo_cf) and a JointEffort (measured_jf), numbered like the state they go with.
+/// servo_cf) and a JointEffort (measured_jf), numbered like the state they go with, and the
+/// ChannelPort one end of a two-port passivity method sends the other.
 #include <string>
 
 #include "core/types.hpp"
@@ -52,6 +53,31 @@ class JointEffortPublisher {
   dds::Topic<teleop_msg_JointEffort> topic_;
   dds::Writer<teleop_msg_JointEffort> writer_;
   teleop_msg_JointEffort sample_{};
+};
+
+class ChannelPortPublisher {
+ public:
+  ChannelPortPublisher(dds::Participant& participant, const std::string& robot_id, const std::string& topic,
+                       const dds::QosProfile& qos)
+      : topic_(participant, topic), writer_(participant, topic_, qos) {
+    set_robot_id(sample_.robot_id, robot_id);
+  }
+  /// Publishes the port's energy into and out of the channel so far [J] and its wave [sqrt(W)] as
+  /// sample `sequence` (as WrenchPublisher::publish).
+  void publish(uint64_t sequence, int64_t source_time_ns, int64_t dds_time_ns, double energy_in_j, double energy_out_j,
+               const Vector3& wave = Vector3::Zero()) {
+    sample_.sequence_number = sequence;
+    sample_.source_time_ns = source_time_ns;
+    sample_.energy_in_j = energy_in_j;
+    sample_.energy_out_j = energy_out_j;
+    for (int i = 0; i < 3; ++i) sample_.wave[i] = wave(i);
+    writer_.write(sample_, dds_time_ns);
+  }
+
+ private:
+  dds::Topic<teleop_msg_ChannelPort> topic_;
+  dds::Writer<teleop_msg_ChannelPort> writer_;
+  teleop_msg_ChannelPort sample_{};
 };
 
 }  // namespace teleop::runtime

@@ -93,4 +93,13 @@ Rejection check_console(const teleop_msg_OperatorConsole& m, std::string_view ro
   return Rejection::none;
 }
 
+Rejection check_channel_port(const teleop_msg_ChannelPort& m, std::string_view robot_id) {
+  if (!same_robot(m.robot_id, robot_id)) return Rejection::wrong_robot;
+  if (!std::isfinite(m.energy_in_j) || !std::isfinite(m.energy_out_j) || !all_finite(m.wave, 3)) return Rejection::non_finite;
+  const auto energy_ok = [](double e) { return e >= 0.0 && e <= kImplausibleEnergyJ; };
+  if (!energy_ok(m.energy_in_j) || !energy_ok(m.energy_out_j) || !within(m.wave, 3, kImplausibleWave))
+    return Rejection::out_of_range;
+  return Rejection::none;
+}
+
 }  // namespace teleop::runtime

@@ -103,6 +103,15 @@ Rejection check_joint_effort(const teleop_msg_JointEffort& m, std::string_view r
 /// An OperatorConsole of the station's master `robot_id`: force_feedback_scale finite and in [0, 1].
 Rejection check_console(const teleop_msg_OperatorConsole& m, std::string_view robot_id);
 
+/// Beyond this a port's energy is corrupt [J]: a 3 W haptic device would need 4 days to exchange it.
+inline constexpr double kImplausibleEnergyJ = 1e6;
+/// Beyond this a wave component is corrupt [sqrt(W)]: |u|^2 / 2 is a power of 5e7 W.
+inline constexpr double kImplausibleWave = 1e4;
+/// A ChannelPort of robot `robot_id`: finite, both energies in [0, kImplausibleEnergyJ], each wave
+/// component within kImplausibleWave. (That an energy never decreases is the reader's check: it needs
+/// the previous sample.)
+Rejection check_channel_port(const teleop_msg_ChannelPort& m, std::string_view robot_id);
+
 /// The force of a Wrench [N].
 inline Vector3 force_of(const teleop_msg_Wrench& m) { return {m.force[0], m.force[1], m.force[2]}; }
 /// Fills the data of a Wrench sample (robot_id is left as it is); torque 0 (a point contact).

@@ -19,7 +19,16 @@ ControllerCore::ControllerCore(const robots::RobotModel& model, ControllerSettin
       state_age_limit_{settings_.state_max_age_s, settings_.clock_uncertainty_s},
       reference_age_limit_{settings_.reference_max_age_s, settings_.clock_uncertainty_s},
       console_watch_(settings_.console_max_age_s),
-      console_age_limit_{settings_.console_max_age_s, settings_.clock_uncertainty_s} {
+      console_age_limit_{settings_.console_max_age_s, settings_.clock_uncertainty_s},
+      channel_watch_(settings_.slave_port ? settings_.slave_port->max_age_s : 1.0),
+      channel_age_limit_{settings_.slave_port ? settings_.slave_port->max_age_s : 1.0, settings_.clock_uncertainty_s} {
+  if (const auto& p = settings_.slave_port) {
+    if (!(p->max_age_s > 0) || !(p->period_s > 0))
+      throw std::invalid_argument("ControllerCore: the slave port's max age and period must be > 0");
+    if (settings_.predictor)
+      throw std::invalid_argument("ControllerCore: a slave port of a two-port passivity method runs without a predictor");
+    slave_port_.emplace();
+  }
   if (!settings_.console_robot_id.empty() && !(settings_.console_max_age_s > 0))
     throw std::invalid_argument("ControllerCore: the console's max age must be > 0");
   if (!(settings_.state_max_age_s > 0) || !(settings_.reference_max_age_s > 0))
@@ -171,6 +180,28 @@ runtime::Rejection ControllerCore::offer_joint_reference(const teleop_msg_JointS
   return verdict;
 }
 
+runtime::Rejection ControllerCore::offer_channel(const teleop_msg_ChannelPort& channel, double now_s,
+                                                 const runtime::SampleTime& sent) {
+  if (!settings_.slave_port) return runtime::Rejection::none;
+  auto verdict = runtime::check_channel_port(channel, settings_.slave_port->master_id);
+  if (verdict == runtime::Rejection::none && channel.energy_in_j < master_in_j_) verdict = runtime::Rejection::out_of_range;
+  if (verdict == runtime::Rejection::none) verdict = channel_age_limit_.check(sent);
+  channel_counters_.count(verdict);
+  if (verdict != runtime::Rejection::none) return verdict;
+  master_in_j_ = channel.energy_in_j;
+  channel_watch_.accepted(now_s);
+  return verdict;
+}
+
+JointVector ControllerCore::passive_command(const JointVector& tau) {
+  const double dt = settings_.slave_port->period_s;
+  const JointVector gravity = model_.gravity(q_);
+  // The plant ran last tick's command over the period that ends at this state: book it, once per state.
+  if (last_command_ && state_seq_ != observed_state_seq_) slave_port_->observe(*last_command_ - gravity, dq_, dt);
+  observed_state_seq_ = state_seq_;
+  return model_.saturate(slave_port_->limit(tau, gravity, dq_, master_in_j_, dt));
+}
+
 void ControllerCore::start_ramp(double now_s) {
   if (settings_.resume_ramp_s <= 0) return;
   ramp_start_s_ = now_s;
@@ -193,8 +224,18 @@ control::JointTarget ControllerCore::ramped(const control::JointTarget& live, do
 }
 
 std::optional<Command> ControllerCore::step(double now_s, int64_t now_stamp_ns) {
+  auto c = command_at(now_s, now_stamp_ns);
+  if (slave_port_) {
+    if (c) c->tau = passive_command(c->tau);
+    last_command_ = c ? std::optional<JointVector>(c->tau) : std::nullopt;
+  }
+  return c;
+}
+
+std::optional<Command> ControllerCore::command_at(double now_s, int64_t now_stamp_ns) {
   const bool state_fresh = state_watch_.update(now_s);
   reference_watch_.update(now_s);
+  if (slave_port_) channel_watch_.update(now_s);
   if (!have_state_ || !have_reference_ || !joint_target_) return std::nullopt;
   if (!state_fresh) {
     // The slave cannot be controlled without its state: send nothing, so the plant's watchdog brings

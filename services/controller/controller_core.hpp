@@ -16,10 +16,19 @@
 #include "control/predictor.hpp"
 #include "control/state_space.hpp"
 #include "control/task_to_joint.hpp"
+#include "interaction/two_port_tdpa.hpp"
 #include "runtime/messages.hpp"
 #include "runtime/stale_watch.hpp"
 
 namespace teleop::controller {
+
+/// The slave port of a two-port passivity method (docs/bilateral.md, "Passivity"), run by the
+/// controller that follows a station with `feedback.passivity: two_port_tdpa`.
+struct SlavePortSettings {
+  std::string master_id;             ///< the robot id the master's ChannelPort must carry
+  double max_age_s = 0.05;           ///< the ChannelPort link's max age [s] (stale: only reported)
+  double period_s;                   ///< the plant's period, over which each command is applied [s], > 0
+};
 
 struct ControllerSettings {
   std::string robot_id;            ///< robot commanded; states of any other robot are rejected
@@ -57,6 +66,7 @@ struct ControllerSettings {
   /// offset so that the slave's target continues from where it was held.
   std::string console_robot_id;
   double console_max_age_s = 0.05;  ///< [s], > 0 when a console is read
+  std::optional<SlavePortSettings> slave_port;  ///< with a two-port passivity method
 };
 
 /// One computed command and what it was computed from.
@@ -101,6 +111,12 @@ class ControllerCore {
   /// release (pressed, then not) re-indexes the reference offset by scale * (the master's tip at the
   /// press - its tip now), so the slave does not move when the clutch is let go.
   runtime::Rejection offer_console(const teleop_msg_OperatorConsole& console, double now_s,
+                                   const runtime::SampleTime& sent = {});
+
+  /// Offers the master port's ChannelPort (two-port passivity): its reported inflow becomes the
+  /// slave port's budget. One of another robot, invalid, too old or reporting less energy than an
+  /// earlier one (an inflow never decreases: out_of_range) is counted and dropped.
+  runtime::Rejection offer_channel(const teleop_msg_ChannelPort& channel, double now_s,
                                    const runtime::SampleTime& sent = {});
 
   /// The command for time `now_s`, or nothing while there is no fresh state or no reference yet.
@@ -155,6 +171,11 @@ class ControllerCore {
   int64_t undefined_model_ticks() const { return undefined_model_; }
   /// The state feedback with integral action, if that is the law.
   const control::DiscreteStateFeedback* state_feedback() const { return law_->state_feedback(); }
+  /// With a two-port passivity method: the slave port's observer and controller (its flow, budget,
+  /// damper), the ChannelPort link's counters and freshness; nullptr / empty otherwise.
+  const interaction::TwoPortTdpaSlave* slave_port() const { return slave_port_ ? &*slave_port_ : nullptr; }
+  const runtime::RejectionCounters& channel_counters() const { return channel_counters_; }
+  const runtime::StaleWatch& channel_watch() const { return channel_watch_; }
   /// The law this controller runs.
   const control::ControlLaw& law() const { return *law_; }
 
@@ -194,6 +215,16 @@ class ControllerCore {
   Vector3 clutch_from_ = Vector3::Zero();      ///< raw_reference_ when the clutch was pressed [m]
   Vector3 clutch_offset_ = Vector3::Zero();    ///< the re-indexings so far [m]
   bool console_wants_hold(double now_s);
+  // the slave port of a two-port passivity method
+  std::optional<interaction::TwoPortTdpaSlave> slave_port_;
+  runtime::StaleWatch channel_watch_;
+  runtime::AgeLimit channel_age_limit_;
+  runtime::RejectionCounters channel_counters_;
+  double master_in_j_ = 0;                   ///< the master port's last reported inflow [J]
+  std::optional<JointVector> last_command_;  ///< sent last tick: what the plant runs over this period
+  uint64_t observed_state_seq_ = 0;          ///< the state whose period was booked last
+  JointVector passive_command(const JointVector& tau);
+  std::optional<Command> command_at(double now_s, int64_t now_stamp_ns);
   void map_reference();
   int64_t unreachable_ = 0;
   int64_t saturated_ = 0;

@@ -66,6 +66,12 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx, ControllerSetup set
     console_reader_.emplace(ctx.participant, *console_topic_, l->qos_profile, l->latency, l->writer);
     ctx.lockstep_inputs.add(*console_reader_);
   }
+  if (const auto& ch = ctrl_.channel) {
+    channel_topic_.emplace(ctx.participant, ch->in.topic);
+    channel_reader_.emplace(ctx.participant, *channel_topic_, ch->in.qos_profile, ch->in.latency, ch->in.writer);
+    ctx.lockstep_inputs.add(*channel_reader_);
+    channel_.emplace(ctx.participant, cfg_.robot, ch->topic, cfg_.publish_qos_profile);
+  }
 }
 
 void ControllerNode::require_matches(dds::MatchWaiter& waiter) {
@@ -74,6 +80,7 @@ void ControllerNode::require_matches(dds::MatchWaiter& waiter) {
   if (joint_reference_reader_) waiter.add(joint_reference_reader_->reader());
   if (estimate_reader_) waiter.add(estimate_reader_->reader());
   if (console_reader_) waiter.add(console_reader_->reader());
+  if (channel_reader_) waiter.add(channel_reader_->reader());
 }
 
 void ControllerNode::take_estimates(int64_t now_ns) {
@@ -108,10 +115,17 @@ runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
     console_reader_->take_each(now, [&](const teleop_msg_OperatorConsole& c, const dds::SampleMeta& m) {
       core_->offer_console(c, tick.time_s, sent(m));
     });
+  if (channel_reader_)
+    channel_reader_->take_each(now, [&](const teleop_msg_ChannelPort& c, const dds::SampleMeta& m) {
+      core_->offer_channel(c, tick.time_s, sent(m));
+    });
   if (estimate_reader_) take_estimates(now);
   if (tick.steps > 1) core_->skipped_ticks(static_cast<int>(tick.steps - 1));
   const auto command = core_->step(tick.time_s, tick.stamp_ns);
   report_staleness(tick.time_s);
+  const auto* port = core_->slave_port();
+  // Every tick, a command or not: the master's budget must not wait for the slave to move.
+  if (channel_) channel_->publish(++channel_sent_, tick.stamp_ns, tick.wall_time_ns, port->flow().in_j, port->flow().out_j);
   if (!command) return runtime::TickStatus::ok;  // nothing to act on yet: the plant holds its safe stop
   command_.sequence_number = static_cast<uint64_t>(++commands_sent_);
   command_.source_time_ns = tick.stamp_ns;
@@ -136,6 +150,13 @@ runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
   log_->push_all(command->q_used);
   log_->push_all(command->dq_used);
   log_->push(command->horizon_s * 1e3);
+  if (port) {
+    log_->push(port->flow().in_j);
+    log_->push(port->flow().out_j);
+    log_->push(port->budget_j());
+    log_->push(port->dissipated_energy_j());
+    log_->push(port->alpha());
+  }
   log_->push_all(command->xi);  // the law's extras (csv_columns), none for most laws
   log_->commit_row();
   return runtime::status_after_logging(*log_);
@@ -187,6 +208,10 @@ nlohmann::json ControllerNode::finish() {
     j["console"] = {{"hold_entries", core_->console_hold_entries()},
                     {"clutch_reindexes", core_->clutch_reindexes()},
                     {"clutch_offset_m", {o.x(), o.y(), o.z()}}};
+  }
+  if (const auto& ch = ctrl_.channel) {
+    runtime::add_input_report(j, ch->in.topic, core_->channel_counters(), core_->channel_watch(), *channel_reader_);
+    core_->slave_port()->report(j["passivity"]);
   }
   j["stale_state_ticks"] = core_->stale_state_ticks();
   j["design"] = design_;

@@ -10,6 +10,7 @@
 #include "dds/impaired_reader.hpp"
 #include "dds/reader.hpp"
 #include "dds/writer.hpp"
+#include "runtime/force_publisher.hpp"
 #include "runtime/csv_recorder.hpp"
 #include "runtime/link_report.hpp"
 #include "runtime/service_main.hpp"
@@ -50,6 +51,10 @@ class ControllerNode final : public runtime::ServiceNode {
   int64_t estimates_used_ = 0;
   std::optional<dds::Topic<teleop_msg_OperatorConsole>> console_topic_;  ///< with a console link
   std::optional<dds::ImpairedReader<teleop_msg_OperatorConsole>> console_reader_;
+  std::optional<dds::Topic<teleop_msg_ChannelPort>> channel_topic_;  ///< with a two-port passivity method
+  std::optional<dds::ImpairedReader<teleop_msg_ChannelPort>> channel_reader_;
+  std::optional<runtime::ChannelPortPublisher> channel_;
+  uint64_t channel_sent_ = 0;
 };
 
 }  // namespace teleop::controller

@@ -28,6 +28,16 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
     s.console_robot_id = scenario.service(c.console_in->writer).robot;
     s.console_max_age_s = c.console_in->max_age_s;
   }
+  if (c.channel) {
+    // The plant of the slave applies each command over its period: the slave port's observer books that.
+    double period_s = 1.0 / cfg.rate_hz;
+    for (const auto& other : scenario.services)
+      if (other.kind() == config::ServiceKind::plant && other.robot == cfg.robot) period_s = 1.0 / other.rate_hz;
+    s.slave_port = SlavePortSettings{
+        .master_id = scenario.service(c.channel->in.writer).robot,
+        .max_age_s = c.channel->in.max_age_s,
+        .period_s = period_s};
+  }
   if (c.predictor) {
     control::PredictorConfig p;
     p.sample_time_s = (1.0 / cfg.rate_hz);

@@ -31,8 +31,10 @@ OperatorStationCore::OperatorStationCore(const robots::RobotModel& model, const 
       substeps_(substeps),
       state_age_{settings_.state_max_age_s, settings_.clock_uncertainty_s},
       force_age_{settings_.force_max_age_s, settings_.clock_uncertainty_s},
+      channel_age_{settings_.channel_max_age_s, settings_.clock_uncertainty_s},
       state_watch_(settings_.state_max_age_s),
       force_watch_(settings_.force_max_age_s),
+      channel_watch_(settings_.channel_max_age_s),
       console_(std::move(console)) {
   if (!hand_ || !intent_) throw std::invalid_argument("OperatorStationCore: needs an operator model and an intended path");
   if (substeps_ < 1) throw std::invalid_argument("OperatorStationCore: substeps must be >= 1");
@@ -74,17 +76,36 @@ runtime::Rejection OperatorStationCore::offer_slave_force(const teleop_msg_Wrenc
   return verdict;
 }
 
+runtime::Rejection OperatorStationCore::offer_slave_channel(const teleop_msg_ChannelPort& channel, double now_s,
+                                                            const runtime::SampleTime& sent) {
+  auto verdict = runtime::check_channel_port(channel, settings_.slave_id);
+  if (verdict == runtime::Rejection::none && channel.energy_in_j < remote_.channel_in_j)
+    verdict = runtime::Rejection::out_of_range;
+  if (verdict == runtime::Rejection::none) verdict = channel_age_.check(sent);
+  channel_counters_.count(verdict);
+  if (verdict != runtime::Rejection::none) return verdict;
+  remote_.channel_in_j = channel.energy_in_j;
+  channel_watch_.accepted(now_s);
+  return verdict;
+}
+
 void OperatorStationCore::integrate_period(double t0_s, double dt_s) {
   const double h = dt_s / substeps_;
+  double rendered_j = 0;  // over the period
   for (int i = 0; i < substeps_; ++i) {
     robot_.step(tau_, h, 1);
     const Vector3 v = robot_.tip_velocity();
     // Power into the master over the substep, at its end (the rectangle rule of the energies).
     hand_energy_j_ += robot_.tip_load_force().dot(v) * h;
-    feedback_energy_j_ += feedback_.dot(v) * h;
+    rendered_j += feedback_.dot(v) * h;
     const auto intent = intent_->sample(t0_s + (i + 1) * h);
     hand_->advance(h, intent.position, intent.velocity, robot_.tip_position(), v);
   }
+  // The port's flows are booked per period, the sampling period of its observer: an exchange inside
+  // one period that nets out is not an outflow.
+  feedback_energy_j_ += rendered_j;
+  port_flow_.add(rendered_j / dt_s, dt_s);
+  if (port_) port_->observe(rendered_j / dt_s, dt_s);
 }
 
 bool OperatorStationCore::operator_present() const { return present_ && !state_watch_.stale() && !force_watch_.stale(); }
@@ -119,6 +140,7 @@ void OperatorStationCore::control_at(double t_s, double dt_s) {
   intent_now_ = intent_->sample(t_s);
   remote_.have_state = state_watch_.update(t_s);
   remote_.have_force = force_watch_.update(t_s);
+  channel_watch_.update(t_s);  // a stale budget stays valid (an old inflow is a smaller one): only reported
   const Vector3 x = robot_.tip_position(), v = robot_.tip_velocity();
   feedback_ = port_ ? Vector3(gain_ * port_->force(x, v, remote_, dt_s)) : Vector3::Zero();
   const auto& q = robot_.q();

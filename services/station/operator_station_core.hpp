@@ -13,6 +13,7 @@
 
 #include "control/reference.hpp"
 #include "interaction/interaction_registry.hpp"
+#include "interaction/two_port_tdpa.hpp"
 #include "robots/simulated_robot.hpp"
 #include "runtime/messages.hpp"
 #include "runtime/stale_watch.hpp"
@@ -26,6 +27,7 @@ struct RemoteSettings {
   Vector3 offset_m = Vector3::Zero(); ///< [m], slave frame
   double state_max_age_s = 0.05;      ///< the state link's max age [s]
   double force_max_age_s = 0.05;      ///< the force link's max age [s]
+  double channel_max_age_s = 0.05;    ///< the ChannelPort link's max age [s] (two-port passivity)
   double clock_uncertainty_s = 0;     ///< widens both age limits [s]
 };
 
@@ -47,6 +49,12 @@ class OperatorStationCore {
   /// Offers the slave's contact force (Wrench of remote.slave_id); as offer_slave_state.
   runtime::Rejection offer_slave_force(const teleop_msg_Wrench& wrench, double now_s, const runtime::SampleTime& sent = {});
 
+  /// Offers the slave port's ChannelPort (two-port passivity): its reported inflow becomes the master
+  /// port's budget. Invalid, too old, or reporting less energy than an earlier sample (an inflow never
+  /// decreases: out_of_range) is counted and dropped.
+  runtime::Rejection offer_slave_channel(const teleop_msg_ChannelPort& channel, double now_s,
+                                         const runtime::SampleTime& sent = {});
+
   /// Advances to run time `t_s` [s]: integrates the `steps` periods of `dt_s` since the previous call
   /// (the device with the torque chosen at the start of each period, the hand in between its
   /// substeps), then samples the intent, asks the port for the force of the coming period and
@@ -64,6 +72,13 @@ class OperatorStationCore {
   const Vector3& feedback_force() const { return feedback_; }            ///< rendered from t_s on [N]
   double hand_energy_j() const { return hand_energy_j_; }                ///< integral of F_hand . v [J]
   double feedback_energy_j() const { return feedback_energy_j_; }        ///< integral of F_fb . v [J]
+  /// The master port's energy kept apart: into the channel (F_fb . v < 0) and out of it [J], over
+  /// the substeps as feedback_energy_j (= out - in).
+  const interaction::PortEnergyFlow& port_flow() const { return port_flow_; }
+  /// The slave port's inflow as its last ChannelPort reported it [J] (0 without one).
+  double slave_channel_in_j() const { return remote_.channel_in_j; }
+  const runtime::RejectionCounters& channel_counters() const { return channel_counters_; }
+  const runtime::StaleWatch& channel_watch() const { return channel_watch_; }
   /// The console at t_s: the dead-man as the operator holds it, the clutch, the force-feedback scale.
   bool operator_holds() const { return present_; }
   bool clutched() const { return clutch_; }
@@ -96,9 +111,10 @@ class OperatorStationCore {
   std::unique_ptr<interaction::MasterPort> port_;
   RemoteSettings settings_;
   int substeps_;
-  runtime::AgeLimit state_age_, force_age_;
-  runtime::StaleWatch state_watch_, force_watch_;
-  runtime::RejectionCounters state_counters_, force_counters_;
+  runtime::AgeLimit state_age_, force_age_, channel_age_;
+  runtime::StaleWatch state_watch_, force_watch_, channel_watch_;
+  runtime::RejectionCounters state_counters_, force_counters_, channel_counters_;
+  interaction::PortEnergyFlow port_flow_;
   interaction::RemoteSlave remote_;
   control::TaskTarget intent_now_;
   Vector3 feedback_ = Vector3::Zero();

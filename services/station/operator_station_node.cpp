@@ -41,6 +41,13 @@ OperatorStationNode::OperatorStationNode(runtime::ServiceContext& ctx, OperatorS
       slave_force_reader_.emplace(ctx.participant, *slave_force_topic_, l.qos_profile, l.latency, l.writer);
       ctx.lockstep_inputs.add(*slave_force_reader_);
     }
+    if (const auto& ch = fb->channel) {
+      slave_channel_topic_.emplace(ctx.participant, ch->in.topic);
+      slave_channel_reader_.emplace(ctx.participant, *slave_channel_topic_, ch->in.qos_profile, ch->in.latency,
+                                    ch->in.writer);
+      ctx.lockstep_inputs.add(*slave_channel_reader_);
+      channel_.emplace(ctx.participant, cfg_.robot, ch->topic, cfg_.publish_qos_profile);
+    }
   }
   log_ = ctx.open_log();
 }
@@ -48,6 +55,7 @@ OperatorStationNode::OperatorStationNode(runtime::ServiceContext& ctx, OperatorS
 void OperatorStationNode::require_matches(dds::MatchWaiter& waiter) {
   if (slave_state_reader_) waiter.add(slave_state_reader_->reader());
   if (slave_force_reader_) waiter.add(slave_force_reader_->reader());
+  if (slave_channel_reader_) waiter.add(slave_channel_reader_->reader());
 }
 
 runtime::TickStatus OperatorStationNode::tick(const runtime::Tick& tick) {
@@ -59,6 +67,10 @@ runtime::TickStatus OperatorStationNode::tick(const runtime::Tick& tick) {
   if (slave_force_reader_)
     slave_force_reader_->take_each(now, [&](const teleop_msg_Wrench& w, const dds::SampleMeta& m) {
       core_->offer_slave_force(w, tick.time_s, runtime::sample_time(m, tick.wall_time_ns));
+    });
+  if (slave_channel_reader_)
+    slave_channel_reader_->take_each(now, [&](const teleop_msg_ChannelPort& c, const dds::SampleMeta& m) {
+      core_->offer_slave_channel(c, tick.time_s, runtime::sample_time(m, tick.wall_time_ns));
     });
   core_->step(tick.time_s, tick.steps, dt_s_);
   report_staleness(tick.time_s);
@@ -81,6 +93,8 @@ runtime::TickStatus OperatorStationNode::tick(const runtime::Tick& tick) {
   console_.clutch = core_->clutched();
   console_.force_feedback_scale = core_->force_feedback_scale();
   console_writer_.write(console_, tick.wall_time_ns);
+  const auto& flow = core_->port_flow();
+  if (channel_) channel_->publish(seq, tick.stamp_ns, tick.wall_time_ns, flow.in_j, flow.out_j);
 
   log_->begin_row();
   log_->push_int(tick.wall_time_ns);
@@ -103,6 +117,9 @@ runtime::TickStatus OperatorStationNode::tick(const runtime::Tick& tick) {
   const auto* port = core_->port();
   log_->push(port ? port->observed_energy_j() : 0.0);
   log_->push(port ? port->dissipated_energy_j() : 0.0);
+  log_->push(flow.in_j);
+  log_->push(flow.out_j);
+  log_->push(core_->slave_channel_in_j());
   log_->commit_row();
   return runtime::status_after_logging(*log_);
 }
@@ -132,6 +149,9 @@ nlohmann::json OperatorStationNode::finish() {
   if (slave_force_reader_)
     runtime::add_input_report(j, station_.feedback->force_in.topic, core_->force_counters(), core_->force_watch(),
                               *slave_force_reader_);
+  if (slave_channel_reader_)
+    runtime::add_input_report(j, station_.feedback->channel->in.topic, core_->channel_counters(), core_->channel_watch(),
+                              *slave_channel_reader_);
   core_->hand().report(j["operator"]);
   if (const auto* port = core_->port()) port->report(j["feedback"]);
   j["hand_energy_j"] = core_->hand_energy_j();

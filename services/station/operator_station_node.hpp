@@ -43,6 +43,9 @@ class OperatorStationNode final : public runtime::ServiceNode {
   std::optional<dds::ImpairedReader<teleop_msg_TaskState>> slave_state_reader_;
   std::optional<dds::Topic<teleop_msg_Wrench>> slave_force_topic_;
   std::optional<dds::ImpairedReader<teleop_msg_Wrench>> slave_force_reader_;
+  std::optional<dds::Topic<teleop_msg_ChannelPort>> slave_channel_topic_;  ///< with a two-port method
+  std::optional<dds::ImpairedReader<teleop_msg_ChannelPort>> slave_channel_reader_;
+  std::optional<runtime::ChannelPortPublisher> channel_;
   std::unique_ptr<runtime::CsvRecorder> log_;
 };
 

@@ -66,6 +66,7 @@ OperatorStationSetup make_operator_station_setup(const config::Scenario& scenari
     remote.offset_m = fb->offset_m;
     remote.state_max_age_s = fb->state_in.max_age_s > 0 ? fb->state_in.max_age_s : remote.state_max_age_s;
     remote.force_max_age_s = fb->force_in.max_age_s > 0 ? fb->force_in.max_age_s : remote.force_max_age_s;
+    if (fb->channel && fb->channel->in.max_age_s > 0) remote.channel_max_age_s = fb->channel->in.max_age_s;
   }
   auto intent = build_input(scenario, cfg, [&] { return control::build_task_input(*st.reference); });
   setup.core = std::make_unique<OperatorStationCore>(*setup.model, runtime::simulated_friction(robot), q0, std::move(hand),

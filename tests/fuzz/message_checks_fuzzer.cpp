@@ -1,6 +1,6 @@
 // libFuzzer harness of the checks every received DDS sample passes (issue 12, item 6):
 // runtime::check_joint_state, check_effort_command, check_task_state and the force types' checks
-// (check_wrench, check_joint_effort, check_console; issue 24) on arbitrary bytes laid
+// (check_wrench, check_joint_effort, check_console, check_channel_port; issue 24) on arbitrary bytes laid
 // into the IDL C structs (as a corrupt or hostile peer could send them). The checks must never
 // crash, and a sample they accept must hold only finite values within the bounds they were given,
 // for the robot they were given: otherwise the harness aborts, which libFuzzer reports as a crash.
@@ -45,8 +45,8 @@ constexpr std::string_view kRobot = "slave";
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
   // First byte: which message, and the receiver's joint count (1..kMaxJoints).
-  const int which = data[0] % 6;
-  const int dof = 1 + (data[0] / 6) % teleop::kMaxJoints;
+  const int which = data[0] % 7;
+  const int dof = 1 + (data[0] / 7) % teleop::kMaxJoints;
   ++data;
   --size;
   teleop::runtime::JointBounds bounds;
@@ -95,6 +95,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
       if (teleop::runtime::check_console(m, kRobot) == Rejection::none &&
           (!teleop::runtime::same_robot(m.robot_id, kRobot) || !(m.force_feedback_scale >= 0.0 && m.force_feedback_scale <= 1.0)))
         broken("OperatorConsole of another robot or with a scale outside [0, 1] accepted");
+      break;
+    }
+    case 6: {
+      auto m = from_bytes<teleop_msg_ChannelPort>(data, size);
+      const auto energy_ok = [](double e) { return e >= 0.0 && e <= teleop::runtime::kImplausibleEnergyJ; };
+      if (teleop::runtime::check_channel_port(m, kRobot) == Rejection::none &&
+          (!teleop::runtime::same_robot(m.robot_id, kRobot) || !energy_ok(m.energy_in_j) || !energy_ok(m.energy_out_j) ||
+           !finite_within(m.wave, 3, teleop::runtime::kImplausibleWave)))
+        broken("ChannelPort of another robot, with a negative, non-finite or implausible energy or wave accepted");
       break;
     }
     default: {

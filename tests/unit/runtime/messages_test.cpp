@@ -326,5 +326,33 @@ TEST(CheckConsole, TheScaleMustBeAFiniteFactorInZeroOne) {
   }
 }
 
+TEST(CheckChannelPort, EnergiesAreFiniteNonNegativeAndPlausibleAndSoAreTheWaves) {
+  teleop_msg_ChannelPort m{};
+  set_robot_id(m.robot_id, "slave");
+  m.energy_in_j = 0.5;
+  m.energy_out_j = 0.25;
+  EXPECT_EQ(check_channel_port(m, "slave"), Rejection::none);
+  EXPECT_EQ(check_channel_port(m, "master"), Rejection::wrong_robot);
+  for (double bad : {kNaN, kInf}) {
+    auto in = m, out = m, wave = m;
+    in.energy_in_j = bad;
+    out.energy_out_j = bad;
+    wave.wave[1] = bad;
+    EXPECT_EQ(check_channel_port(in, "slave"), Rejection::non_finite) << bad;
+    EXPECT_EQ(check_channel_port(out, "slave"), Rejection::non_finite) << bad;
+    EXPECT_EQ(check_channel_port(wave, "slave"), Rejection::non_finite) << bad;
+  }
+  for (double bad : {-1e-9, kImplausibleEnergyJ * 1.01}) {
+    auto in = m, out = m;
+    in.energy_in_j = bad;
+    out.energy_out_j = bad;
+    EXPECT_EQ(check_channel_port(in, "slave"), Rejection::out_of_range) << bad;
+    EXPECT_EQ(check_channel_port(out, "slave"), Rejection::out_of_range) << bad;
+  }
+  auto wave = m;
+  wave.wave[2] = -kImplausibleWave * 1.01;
+  EXPECT_EQ(check_channel_port(wave, "slave"), Rejection::out_of_range);
+}
+
 }  // namespace
 }  // namespace teleop::runtime
