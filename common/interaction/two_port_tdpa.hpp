@@ -9,16 +9,19 @@
 ///     E_out_master(n) <= E_in_slave(n - D),    E_out_slave(n) <= E_in_master(n - D),
 /// so that, the reported values being older and the inflows never decreasing, the channel's net
 /// output E_out_m + E_out_s - E_in_m - E_in_s stays <= 0 under any delay, jitter or loss of the
-/// ChannelPort samples. The damper goes on the port's velocity (both ports take a velocity and give a
-/// force or a torque). It is limited to the law's own component along the velocity (alpha <= p / |v|^2):
-/// at most it removes what the law would give out along the motion, so the PC's force is never larger
-/// than the law's. (TdpaPort's deadbeat limit m / dt, which keeps its unlimited damper from reversing a
-/// light handle, held the outflow to about a tenth of what it had to hold here: measured, docs/bilateral.md.)
-/// What a period's prediction missed is booked and paid back by the following periods.
+/// ChannelPort samples. Both ports take a velocity and give a force or a torque, so each controller
+/// is a damper on its port's velocity, extrapolated from the last two samples to the period the
+/// command will act over:
+///   - the master's is limited to TdpaPort's deadbeat damper m / dt; what it cannot hold back, a gain
+///     on the law's force fades out over 20 ms, and back in only while budget is left. (Removing
+///     the law's force along the velocity within one period kicks the Premium's light handle, held by
+///     the hand, into a period-2 chatter: measured, docs/bilateral.md.)
+///   - the slave's removes at most the effort's own component along the motion (alpha <= p / |v|^2);
+///     the slave's inertia is 20 to 100 times the master's lightest tip.
+/// What a prediction missed is booked and paid back by the following periods.
 ///
-/// The powers are observed as the run's CSVs integrate them (the station's substeps; the plant's rows
-/// at the slave), and the controllers act on a prediction (this period's velocity held): a port
-/// outflows beyond its budget only by what the prediction missed in one period.
+/// The powers are observed as the run's CSVs integrate them: the station's substeps summed per
+/// period; at the slave, last tick's command against the state it led to (the plant's rows).
 #include <cstdint>
 #include <memory>
 
@@ -42,15 +45,14 @@ struct PortEnergyFlow {
 };
 
 /// The passivity controller's damper for one period [unit of force per unit of velocity]: the
-/// smallest alpha >= 0 with out_j + (p_w - alpha v2) dt <= budget_j, limited to p_w / v2 (it never
-/// makes the port take in more than the law would have given out). 0 when the prediction stays
-/// within the budget, when p_w <= 0 or when v2 <= v2_threshold.
+/// smallest alpha >= 0 with out_j + (p_w - alpha v2) dt <= budget_j (the caller limits it). 0 when
+/// the prediction stays within the budget, when p_w <= 0 or when v2 <= v2_threshold.
 double budget_damper(double out_j, double p_w, double v2, double budget_j, double dt_s, double v2_threshold);
 
 /// The master port's half: a MasterPort around an architecture's own port. Its controller keeps the
 /// rendered outflow within the slave port's reported inflow (RemoteSlave::channel_in_j, 0 before the
 /// first ChannelPort arrives); its observer books the rendered power as the station integrates it
-/// (observe()).
+/// (observe(), once per period).
 class TwoPortTdpaMaster final : public MasterPort {
  public:
   /// @param law                    the architecture's own port (not null)
@@ -61,8 +63,9 @@ class TwoPortTdpaMaster final : public MasterPort {
   void observe(double out_w, double h_s) override { flow_.add(out_w, h_s); }
   const PortEnergyFlow* flow() const override { return &flow_; }
   /// The law's report, and `passivity`: method, energy_in_j, energy_out_j, budget_j (the slave's
-  /// last reported inflow), dissipated_energy_j, acting_periods, cut_periods (the law's outflow
-  /// removed whole), max_alpha_n_s_per_m, velocity_threshold_m_s.
+  /// last reported inflow), dissipated_energy_j, acting_periods, short_periods (the damper could not
+  /// hold the outflow: the gain faded), max_alpha_n_s_per_m, alpha_limit_n_s_per_m, gain,
+  /// velocity_threshold_m_s.
   void report(nlohmann::json& out) const override;
   double observed_energy_j() const override { return -flow_.net_out_j(); }  ///< E_in - E_out [J]
   double dissipated_energy_j() const override { return dissipated_j_; }    ///< sum alpha |v|^2 dt [J]
@@ -100,8 +103,8 @@ class TwoPortTdpaSlave {
   double budget_j() const { return budget_j_; }
   double alpha() const { return alpha_; }  ///< the last period's damper [N m s/rad]
   double dissipated_energy_j() const { return dissipated_j_; }
-  /// method, energy_in_j, energy_out_j, budget_j, dissipated_energy_j, acting_periods, cut_periods,
-  /// max_alpha_n_m_s_per_rad, velocity_threshold_rad_s.
+  /// method, energy_in_j, energy_out_j, budget_j, dissipated_energy_j, acting_periods, short_periods
+  /// (the damper could not hold the outflow), max_alpha_n_m_s_per_rad, velocity_threshold_rad_s.
   void report(nlohmann::json& out) const;
 
  private:

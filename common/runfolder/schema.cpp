@@ -295,7 +295,7 @@ constexpr FieldSpec kLoopFields[] = {
     {"saturated_periods", "station", "count", "with an operator: periods whose rendered force hit the master's torque limits"},
     {"passivity", "controller", "object",
      "with a two-port passivity method: the slave port's method, energy_in_j, energy_out_j, budget_j, dissipated_energy_j [J], "
-     "acting_periods, cut_periods (the whole outflow removed), max_alpha_n_m_s_per_rad, velocity_threshold_rad_s"},
+     "acting_periods, short_periods (the damper could not hold the outflow), max_alpha_n_m_s_per_rad, velocity_threshold_rad_s"},
     {"console.hold_entries", "controller", "count", "with a console: times it held the slave (operator away, clutch, stale)"},
     {"console.clutch_reindexes", "controller", "count", "with a console: clutch releases that re-indexed the offset"},
     {"console.clutch_offset_m", "controller", "m", "with a console: the offset the re-indexings added [x, y, z]"},

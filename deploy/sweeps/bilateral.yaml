@@ -4,10 +4,8 @@
 # station), for position-force and position-position, in free space, along a circle through a wall
 # and pressing into the wall and holding.
 #
-# Cost: 25 points of 12 s in lockstep, about a minute with --jobs 2 on the idle 2-core machine
-# (measured 2026-12-24: 66 s with --jobs 2 with another session's runs on the machine a third of the
-# time, 126 s with --jobs 1 under load average 5; the services take 92-105 s of CPU in all). --quick:
-# 15 points of 3 s, 29 s with --jobs 1. Results: docs/sweeps.md, "The bilateral sweep".
+# Cost: 75 points of 12 s in lockstep, 160 s with --jobs 2 on the 2-core machine (measured
+# 2026-12-24; the points' own wall time adds up to 316 s). Results: docs/sweeps.md, "The bilateral sweep".
 sweep: bilateral
 description: bilateral channel delay 0-0.5 s, jitter and loss; position-force and position-position; free, wall, press
 delay_on: channel       # the point's latency on the reference link and on the station's feedback link
@@ -27,6 +25,8 @@ feedbacks:
   pf: {law: position_force, force_scale: 1}                                    # force reflection
   pp: {law: position_position, stiffness_n_per_m: 150, damping_n_s_per_m: 1}   # spring-damper coupling
   pf_tdpa: {law: position_force, force_scale: 1, passivity: tdpa}              # force reflection, TDPA at the master port
+  pf_2p: {law: position_force, force_scale: 1, passivity: two_port_tdpa}       # force reflection, TDPA at both ports
+  pp_2p: {law: position_position, stiffness_n_per_m: 150, damping_n_s_per_m: 1, passivity: two_port_tdpa}
 
 # Free space is the environment `free_space` (zero force, still published on measured_cf), so that
 # position-force has a force link to read in free motion too.
@@ -34,20 +34,20 @@ blocks:
   - name: free
     axes:
       task: free
-      feedback: [pf, pp, pf_tdpa]
+      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p]
       delay_s: [0, 0.05, 0.2, 0.5]
   - name: delay
     time: lockstep
     axes:
       task: [wall, press]
-      feedback: [pf, pp, pf_tdpa]
+      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p]
       delay_s: [0, 0.05, 0.2, 0.5]
   # 0.5 s with normal jitter (5 ms standard deviation, preserve_order) and 1 % loss on both directions.
   - name: jitter_loss
     jitter_type: normal
     axes:
       task: [wall, press]
-      feedback: [pf, pp, pf_tdpa]
+      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p]
       delay_s: 0.5
       jitter_s: 0.005
       loss: 0.01
@@ -55,7 +55,7 @@ blocks:
     jitter_type: normal
     axes:
       task: free
-      feedback: [pf, pp, pf_tdpa]
+      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p]
       delay_s: 0.5
       jitter_s: 0.005
       loss: 0.01

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <stdexcept>
 #include <string>
 
@@ -161,6 +162,68 @@ TEST(Bilateral, TheConsolesDeadManClutchScaleAndAStaleForceLinkActOverDds) {
   EXPECT_TRUE(target_held(controller, 9060, 9990));
   EXPECT_EQ(console["hold_entries"], 3) << "let go, clutch, stale force link";
   EXPECT_EQ(run.summary["samples"]["controller"]["rejected"]["master/console"], 0);
+}
+
+// deploy/scenarios/bilateral/pf_press_2p.yaml: position-force with the two-port TDPA, 200 ms each way.
+TEST(Bilateral, TwoPortTdpaKeepsEachPortWithinWhatTheOtherReportedAndTheChannelPassive) {
+  const auto run = launch(source_path("deploy/scenarios/bilateral/pf_press_2p.yaml"), "bilateral_pf_press_2p");
+  ASSERT_EQ(run.launcher.exit_code, 0) << run.launcher.output;
+  ASSERT_EQ(run.summary["run"]["status"], "completed") << run.summary["run"].dump(2);
+  const auto station = read_csv(run.dir / "station.csv");
+  const auto controller = read_csv(run.dir / "controller.csv");
+  const auto& b = run.summary["bilateral"]["station"];
+
+  // The channel generated no energy, and the press held: no bounce off the wall.
+  EXPECT_LE(b["channel_energy_j"].get<double>(), 0.0) << b.dump(2);
+  EXPECT_EQ(b["contact_losses"], 0) << b.dump(2);
+  EXPECT_GT(b["contact_s"].get<double>(), 5.0) << b.dump(2);
+
+  // Each end's budget is the other's inflow as it was 200 ms earlier: the station's tick k + 200
+  // (k ms + 0.6 ms) holds what the controller wrote at its tick k (k ms + 0.3 ms); the controller's
+  // tick k + 201 what the station wrote at tick k. Exact in lockstep.
+  std::size_t compared = 0;
+  for (std::size_t i = 0; i < controller.rows.size(); ++i) {
+    const auto k = static_cast<int64_t>(controller.number(i, "tick"));
+    if (k + 201 >= static_cast<int64_t>(station.rows.size())) break;
+    EXPECT_EQ(station.number(static_cast<std::size_t>(k + 200), "remote_in_j"), controller.number(i, "port_in_j")) << k;
+    EXPECT_EQ(controller.number(row_of_tick(controller, k + 201), "remote_in_j"),
+              station.number(static_cast<std::size_t>(k), "port_in_j")) << k;
+    ++compared;
+  }
+  EXPECT_GT(compared, 7000u);
+
+  // Each port's outflow stays within its budget, to what the predictions miss: the master's within
+  // a tenth of a millijoule (its outflow reaches 10 mJ); the slave's, whose damper takes out only the
+  // torque along the motion, exceeds it by at most 0.54 mJ in a transient (measured) and ends within it.
+  double worst_master = -1, worst_slave = -1;
+  for (std::size_t k = 0; k < station.rows.size(); ++k)
+    worst_master = std::max(worst_master, station.number(k, "port_out_j") - station.number(k, "remote_in_j"));
+  for (std::size_t i = 0; i < controller.rows.size(); ++i)
+    worst_slave = std::max(worst_slave, controller.number(i, "port_out_j") - controller.number(i, "remote_in_j"));
+  std::cout << "TWO_PORT: worst_master_excess_j=" << worst_master << " worst_slave_excess_j=" << worst_slave
+            << " channel_energy_j=" << b["channel_energy_j"] << std::endl;
+  EXPECT_LE(worst_master, 1e-4);
+  EXPECT_LE(worst_slave, 1e-3);
+  const std::size_t last = station.rows.size() - 1;
+  const std::size_t last_c = controller.rows.size() - 1;
+  EXPECT_LE(controller.number(last_c, "port_out_j"), controller.number(last_c, "remote_in_j"));
+  EXPECT_GT(station.number(last, "port_out_j"), 1e-3) << "the master rendered the wall: it gave energy out";
+  // The station's port flows add up to the master port's energy the analysis reports.
+  EXPECT_NEAR(station.number(last, "port_out_j") - station.number(last, "port_in_j"),
+              b["energy_master_port_j"].get<double>(), 1e-9);
+
+  // Both controllers of the ports acted and said so; both links were read and checked.
+  const auto& sp = run.summary["loops"]["station"]["feedback"]["passivity"];
+  const auto& cp = run.summary["loops"]["controller"]["passivity"];
+  EXPECT_EQ(sp["method"], "two_port_tdpa");
+  EXPECT_EQ(cp["method"], "two_port_tdpa");
+  EXPECT_GT(sp["acting_periods"].get<int64_t>(), 0) << sp.dump(2);
+  EXPECT_GT(cp["acting_periods"].get<int64_t>(), 0) << cp.dump(2);
+  const auto& samples = run.summary["samples"];
+  EXPECT_GE(samples["station"]["received"]["slave/channel"].get<int64_t>(), 7700) << samples.dump(2);
+  EXPECT_EQ(samples["station"]["rejected"]["slave/channel"], 0);
+  EXPECT_GE(samples["controller"]["received"]["master/channel"].get<int64_t>(), 7700) << samples.dump(2);
+  EXPECT_EQ(samples["controller"]["rejected"]["master/channel"], 0);
 }
 
 }  // namespace

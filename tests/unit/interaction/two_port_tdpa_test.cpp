@@ -1,7 +1,7 @@
 // The two-port TDPA (interaction/two_port_tdpa.hpp): each port's flows kept apart, the master's
 // outflow held within the slave's reported inflow by a limited damper and a fading gain, the slave's
-// by a damper that removes at most the effort's own component along the motion, the budget that
-// never goes back, and build_master_port choosing it.
+// by a damper that removes at most the effort's own component along the motion, and the budget that
+// never goes back.
 #include <gtest/gtest.h>
 
 #include <cmath>
