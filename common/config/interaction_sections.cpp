@@ -78,6 +78,9 @@ Node feedback_node(std::vector<When> with_operator) {
                         .meaning = "the robot at the other end"});
   n.children.push_back(remote_link("state", "<slave>/measured_cp", "the slave's tip state (laws that read it)"));
   n.children.push_back(remote_link("force", "<slave>/measured_cf", "the slave's contact force (laws that read it)"));
+  n.children.push_back(remote_link("channel", "<slave>/channel",
+                                   "the slave's ChannelPort (two_port_tdpa, wave_variables); absent: the feedback "
+                                   "link the law reads, on <slave>/channel (docs/bilateral.md)"));
   return n;
 }
 
@@ -175,6 +178,9 @@ FeedbackConfig parse_feedback(Fields f, const RobotConfig& robot, int dof, doubl
   // The topics' defaults name the slave, known once every service is read (resolve_feedback).
   fb.state_in = parse_link(f, "state", "", true);
   fb.force_in = parse_link(f, "force", "", true);
+  fb.slave_half = static_cast<bool>(entry.build_slave);
+  if (f.has("channel")) fb.channel_from_file = parse_link(f, "channel", "", true);
+  else f.raw("channel");
   const auto unused = [&](const char* key, bool read) {
     require(read || !f.has(key), f, key, "law '" + fb.law.type + "' does not read it; remove the block", "");
   };

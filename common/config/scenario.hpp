@@ -217,8 +217,14 @@ struct FeedbackConfig {
   double scale = 1.0;         ///< slave target = offset + scale * master tip (the controller's) [-]
   Vector3 offset_m = Vector3::Zero();  ///< that offset [m], "home" resolved
   PassivityMethod passivity = PassivityMethod::none;  ///< `passivity` (the registry's key)
-  /// With a method that exchanges ChannelPort samples: the slave's ("<slave>/channel", the link of
-  /// the feedback it reads) and the master's own ("<robot>/channel").
+  /// The law has a slave half of its own (wave variables: BilateralEntry::build_slave), which the
+  /// controller that follows this station runs; both ends then exchange ChannelPort samples.
+  bool slave_half = false;
+  /// The `channel:` block, if given: the slave -> master ChannelPort link (topic default
+  /// "<slave>/channel"; its QoS, latency, max age). Absent: the link of the feedback the law reads.
+  std::optional<LinkConfig> channel_from_file;
+  /// With a two-port method or a slave half: the slave's ChannelPort link ("<slave>/channel") and
+  /// the master's own topic ("<robot>/channel").
   std::optional<ChannelLinks> channel;
 };
 
@@ -320,6 +326,9 @@ struct ControllerConfig {
   /// and max age on "<master>/channel") and its own ("<robot>/channel").
   std::optional<ChannelLinks> channel;
   PassivityMethod passivity = PassivityMethod::none;  ///< that method (none without a channel)
+  /// The station's feedback law when it has a slave half (wave variables): the controller builds
+  /// and runs it (interaction::build_slave_half) and follows its target instead of the master's tip.
+  std::optional<ComponentConfig> slave_half;
   /// After a stale reference (safe hold) the target moves from the hold position to the live
   /// reference over this long [s], >= 0 (0: at once), so the slave does not jump to where the
   /// master went meanwhile.

@@ -140,7 +140,18 @@ void resolve_feedback(Scenario& s) {
     fb.offset_m = c.reference_offset_m;  // "home" already resolved by the controller's section
     if (fb.state_in.topic.empty()) fb.state_in.topic = fb.slave + "/measured_cp";
     if (fb.force_in.topic.empty()) fb.force_in.topic = fb.slave + "/measured_cf";
-    if (!exchanges_channel_port(fb.passivity)) continue;
+    const bool exchanges = exchanges_channel_port(fb.passivity) || fb.slave_half;
+    if (fb.channel_from_file && !exchanges)
+      throw ScenarioError(field + ".channel: law '" + fb.law.type + "' with passivity '" +
+                          std::string(to_name(fb.passivity)) + "' exchanges no ChannelPort; remove the block");
+    if (!exchanges) continue;
+    if (fb.slave_half && fb.passivity != PassivityMethod::none)
+      throw ScenarioError(field + ".passivity: law '" + fb.law.type + "' keeps its channel passive by itself; "
+                          "give none (got '" + std::string(to_name(fb.passivity)) + "')");
+    if (fb.slave_half && c.reference_scale != 1.0)
+      throw ScenarioError(file + ": services." + follower->name + ".reference.scale: law '" + fb.law.type +
+                          "' of services." + svc.name + ".feedback carries the master's power to the slave unscaled: "
+                          "the scale must be 1 (got '" + fmt_num(c.reference_scale) + "')");
     if (c.predictor)
       throw ScenarioError(field + ".passivity: the slave's controller (service '" + follower->name +
                           "') has a predictor, and the slave port of a two-port method runs without one (got '" +
@@ -152,9 +163,12 @@ void resolve_feedback(Scenario& s) {
       link.writer.clear();
       return link;
     };
-    fb.channel = ChannelLinks{channel_link(fb.reads_force ? fb.force_in : fb.state_in, fb.slave), svc.robot + "/channel"};
+    LinkConfig back = fb.channel_from_file ? *fb.channel_from_file : channel_link(fb.reads_force ? fb.force_in : fb.state_in, fb.slave);
+    if (back.topic.empty()) back.topic = fb.slave + "/channel";
+    fb.channel = ChannelLinks{back, svc.robot + "/channel"};
     c.channel = ChannelLinks{channel_link(c.reference_in, svc.robot), follower->robot + "/channel"};
     c.passivity = fb.passivity;
+    if (fb.slave_half) c.slave_half = fb.law;
   }
 }
 

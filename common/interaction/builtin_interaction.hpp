@@ -57,4 +57,11 @@ struct PositionForceSettings : config::ComponentSettings {
   double force_scale = 1.0;  ///< scale [-], (0, 100]
 };
 
+/// `feedback: {law: wave_variables}`: Niemeyer & Slotine's wave transforms at both ends
+/// (wave_variables.hpp): the master renders -F_m = sqrt(2b) v_m - b xdot_m and sends u_m; the slave's
+/// controller commands xdot_sd = (sqrt(2b) u_s - F_s) / b, integrated into its target, and sends v_s.
+struct WaveVariablesSettings : config::ComponentSettings {
+  double impedance_n_s_per_m = 1.0;  ///< b [N s/m], (0, 100]
+};
+
 }  // namespace teleop::interaction

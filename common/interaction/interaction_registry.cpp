@@ -26,6 +26,7 @@ void register_wall(core::Registry<EnvironmentEntry>& registry);
 void register_free_space(core::Registry<EnvironmentEntry>& registry);
 void register_hand(core::Registry<OperatorEntry>& registry);
 void register_bilateral_ports(BilateralRegistry& registry);
+void register_wave_variables(BilateralRegistry& registry);
 }  // namespace builtin
 
 core::Registry<EnvironmentEntry>& environment_registry() {
@@ -44,7 +45,8 @@ core::Registry<OperatorEntry>& operator_registry() {
 
 BilateralRegistry& bilateral_registry() {
   static BilateralRegistry registry("bilateral architecture");
-  static const bool built_in = (builtin::register_bilateral_ports(registry), true);
+  static const bool built_in =
+      (builtin::register_bilateral_ports(registry), builtin::register_wave_variables(registry), true);
   (void)built_in;
   return registry;
 }
@@ -120,6 +122,15 @@ std::unique_ptr<MasterPort> build_master_port(const config::ComponentConfig& fee
     case PassivityMethod::none: break;
   }
   return port;
+}
+
+}  // namespace teleop::interaction
+
+namespace teleop::interaction {
+
+std::unique_ptr<SlaveHalf> build_slave_half(const config::ComponentConfig& feedback, const BuildContext& ctx) {
+  const auto& entry = loaded_entry(bilateral_registry(), feedback);
+  return entry.build_slave ? entry.build_slave(*feedback.settings, ctx) : nullptr;
 }
 
 }  // namespace teleop::interaction

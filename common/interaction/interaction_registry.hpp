@@ -12,7 +12,7 @@
 /// position_force; their settings in builtin_interaction.hpp) register exactly as a lab's plugin does.
 /// The bilateral registry adds the keys every architecture has (`passivity`) to each entry it is
 /// given, and build_master_port() decorates the entry's port with them (tdpa.hpp, two_port_tdpa.hpp);
-/// the wave transforms (wave_variables.hpp) are free functions, not wired to a channel yet.
+/// wave_ports.cpp is an architecture with a slave half of its own (wave variables).
 ///
 /// Floor: beside the laws and the station inputs (teleop_interaction above teleop_robots and
 /// teleop_config_base, below the loader teleop_config, which reads those sections through these
@@ -163,6 +163,10 @@ struct RemoteSlave {
   /// With a two-port passivity method: the energy that entered the channel at the slave's port, as
   /// its last ChannelPort reported it (0 before the first; never decreasing) [J].
   double channel_in_j = 0.0;
+  /// With wave variables: the slave's returning wave v_s [sqrt(W)] from its last fresh ChannelPort
+  /// (have_wave false while the link is stale or before the first: a lost wave is a zero wave).
+  bool have_wave = false;
+  Vector3 wave = Vector3::Zero();
 };
 
 struct PortEnergyFlow;
@@ -190,6 +194,33 @@ class MasterPort {
   /// The energy that entered and left the channel at this port, for a port that keeps it apart for
   /// the other port (a two-port passivity method); nullptr otherwise.
   virtual const PortEnergyFlow* flow() const { return nullptr; }
+  /// The wave this port sends the slave's end after its last force() [sqrt(W)] (wave variables; 0
+  /// for the others).
+  virtual Vector3 outgoing_wave() const { return Vector3::Zero(); }
+};
+
+/// The slave's half of an architecture whose slave side is not the stock controller following the
+/// master's tip (wave variables): run by the slave's controller, it turns what the master's end
+/// sent (ChannelPort.wave) and the force the controller applies at the slave's tip into the slave's
+/// task-space target, and gives what to send back.
+class SlaveHalf {
+ public:
+  virtual ~SlaveHalf() = default;
+  /// Puts the target at `x_m` [m] (the slave's base frame) at rest: the controller calls it once,
+  /// with the first mapped reference.
+  virtual void start(const Vector3& x_m) = 0;
+  virtual bool started() const = 0;
+  /// Advances the target by `dt_s` [s] from the master's wave `wave` [sqrt(W)] (zero when none is
+  /// fresh) and the force the slave's controller will apply at the tip beyond gravity for a
+  /// commanded velocity xdot: force_n + force_per_velocity xdot [N] (affine: the controller's law
+  /// evaluated around the current target). Must not allocate.
+  virtual void step(const Vector3& wave, const Vector3& force_n, const Eigen::Matrix3d& force_per_velocity,
+                    double dt_s) = 0;
+  virtual Vector3 target_position() const = 0;  ///< [m]
+  virtual Vector3 target_velocity() const = 0;  ///< [m/s]
+  virtual Vector3 outgoing_wave() const = 0;    ///< what to send the master's end [sqrt(W)]
+  /// Adds its design and figures to `out` (the controller's loop.json "slave_half").
+  virtual void report(nlohmann::json& out) const = 0;
 };
 
 struct BilateralEntry {
@@ -203,6 +234,9 @@ struct BilateralEntry {
   std::function<std::unique_ptr<MasterPort>(const config::ComponentSettings&, const BuildContext&)> build = {};
   bool needs_slave_state = false;  ///< reads the slave's tip state (feedback.state link)
   bool needs_slave_force = false;  ///< reads the slave's contact force (feedback.force link)
+  /// The architecture's own slave half, run by the controller that follows the station (both ends
+  /// then exchange ChannelPort samples); empty: the stock controller follows the master's tip.
+  std::function<std::unique_ptr<SlaveHalf>(const config::ComponentSettings&, const BuildContext&)> build_slave = {};
   /// Set by BilateralRegistry::add(): schema and parse hold the registry's keys. An entry copied
   /// from the registry keeps it, so adding the copy does not add them twice.
   bool common_keys_added = false;
@@ -224,5 +258,8 @@ std::vector<config::schema::Node> bilateral_common_schema();
 /// The master port a loaded `feedback` section names: the entry's port, inside a TdpaPort with
 /// `passivity: tdpa`, inside a TwoPortTdpaMaster with `two_port_tdpa`. Settings not made by the registry's parse (no BilateralSettings) mean none.
 std::unique_ptr<MasterPort> build_master_port(const config::ComponentConfig& feedback, const BuildContext& ctx);
+/// The slave half a loaded `feedback` section's architecture has (BilateralEntry::build_slave), for
+/// ctx's robot (the slave); nullptr when it has none.
+std::unique_ptr<SlaveHalf> build_slave_half(const config::ComponentConfig& feedback, const BuildContext& ctx);
 
 }  // namespace teleop::interaction

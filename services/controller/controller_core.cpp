@@ -1,5 +1,6 @@
 #include "controller/controller_core.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -29,6 +30,10 @@ ControllerCore::ControllerCore(const robots::RobotModel& model, ControllerSettin
       throw std::invalid_argument("ControllerCore: a slave port of a two-port passivity method runs without a predictor");
     slave_port_.emplace();
   }
+  if (settings_.slave_half && (!settings_.slave_port || model.dof() != 3 || !settings_.law ||
+                                  !settings_.law->supports_predictor()))
+    throw std::invalid_argument("ControllerCore: a slave half needs a channel, a 3-joint robot and the PD+G law "
+                                "(pd_gravity_tracking: stateless and affine in the target)");
   if (!settings_.console_robot_id.empty() && !(settings_.console_max_age_s > 0))
     throw std::invalid_argument("ControllerCore: the console's max age must be > 0");
   if (!(settings_.state_max_age_s > 0) || !(settings_.reference_max_age_s > 0))
@@ -189,6 +194,7 @@ runtime::Rejection ControllerCore::offer_channel(const teleop_msg_ChannelPort& c
   channel_counters_.count(verdict);
   if (verdict != runtime::Rejection::none) return verdict;
   master_in_j_ = channel.energy_in_j;
+  wave_in_ = Vector3(channel.wave[0], channel.wave[1], channel.wave[2]);
   channel_watch_.accepted(now_s);
   return verdict;
 }
@@ -199,7 +205,46 @@ JointVector ControllerCore::passive_command(const JointVector& tau) {
   // The plant ran last tick's command over the period that ends at this state: book it, once per state.
   if (last_command_ && state_seq_ != observed_state_seq_) slave_port_->observe(*last_command_ - gravity, dq_, dt);
   observed_state_seq_ = state_seq_;
+  if (!settings_.slave_port->limit) return tau;
   return model_.saturate(slave_port_->limit(tau, gravity, dq_, master_in_j_, dt));
+}
+
+void ControllerCore::follow_slave_half() {
+  auto& half = *settings_.slave_half;
+  if (!half.started()) half.start(reference_.position);  // where the mapped master's tip puts the slave
+  const double dt = settings_.slave_port->period_s;
+  // The law's tip force is affine in the commanded velocity xdot (PD+G, stateless): with the target
+  // moved to x + xdot dt, F(xdot) = J(q)^-T (tau - G(q)) = f0 + D xdot. Its four evaluations give f0
+  // and D's columns, and the slave half solves its algebraic loop with them.
+  const auto at_rest = control::task_to_joint(model_, {half.target_position(), Vector3::Zero()});
+  if (!at_rest) {
+    ++unreachable_;
+    return;
+  }
+  const auto jt = Eigen::Matrix3d(model_.jacobian(q_).transpose()).partialPivLu();
+  const auto jd = Eigen::Matrix3d(model_.jacobian(at_rest->q)).partialPivLu();
+  const JointVector gravity = model_.gravity(q_);
+  bool clipped = false;
+  auto tip_force = [&](const JointVector& qd, const JointVector& dqd) {
+    const JointVector e = law_->compute(q_, dq_, qd, dqd, clipped) - gravity;
+    return Vector3(jt.solve(Eigen::Vector3d(e(0), e(1), e(2))));
+  };
+  const Vector3 f0 = tip_force(at_rest->q, JointVector::Zero(3));
+  Eigen::Matrix3d d;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d u = jd.solve(Eigen::Vector3d::Unit(i));
+    const JointVector dqd = (JointVector(3) << u(0), u(1), u(2)).finished();
+    d.col(i) = tip_force(at_rest->q + dqd * dt, dqd) - f0;
+  }
+  if (!f0.allFinite() || !d.allFinite()) {
+    ++undefined_model_;  // at a singularity: the target stays where it is
+    return;
+  }
+  half.step(channel_fresh_ ? wave_in_ : Vector3::Zero(), f0, d, dt);
+  const control::TaskTarget target{half.target_position(), half.target_velocity()};
+  reference_ = target;
+  if (auto joint = control::task_to_joint(model_, target)) joint_target_ = *joint;
+  else ++unreachable_;
 }
 
 void ControllerCore::start_ramp(double now_s) {
@@ -235,8 +280,9 @@ std::optional<Command> ControllerCore::step(double now_s, int64_t now_stamp_ns) 
 std::optional<Command> ControllerCore::command_at(double now_s, int64_t now_stamp_ns) {
   const bool state_fresh = state_watch_.update(now_s);
   reference_watch_.update(now_s);
-  if (slave_port_) channel_watch_.update(now_s);
+  if (slave_port_) channel_fresh_ = channel_watch_.update(now_s);  // a stale wave is a zero wave
   if (!have_state_ || !have_reference_ || !joint_target_) return std::nullopt;
+  if (settings_.slave_half && state_fresh) follow_slave_half();
   if (!state_fresh) {
     // The slave cannot be controlled without its state: send nothing, so the plant's watchdog brings
     // it to its safe stop; afterwards ramp from where the slave is found.

@@ -28,6 +28,9 @@ struct SlavePortSettings {
   std::string master_id;             ///< the robot id the master's ChannelPort must carry
   double max_age_s = 0.05;           ///< the ChannelPort link's max age [s] (stale: only reported)
   double period_s;                   ///< the plant's period, over which each command is applied [s], > 0
+  /// True: the two-port TDPA's controller limits the torque; false: the port is only observed (its
+  /// flows logged), as with wave variables.
+  bool limit = true;
 };
 
 struct ControllerSettings {
@@ -66,7 +69,10 @@ struct ControllerSettings {
   /// offset so that the slave's target continues from where it was held.
   std::string console_robot_id;
   double console_max_age_s = 0.05;  ///< [s], > 0 when a console is read
-  std::optional<SlavePortSettings> slave_port;  ///< with a two-port passivity method
+  std::optional<SlavePortSettings> slave_port;  ///< with a two-port passivity method or a slave half
+  /// The bilateral architecture's own slave half (wave variables; needs slave_port, a 3-joint robot):
+  /// the controller follows its target instead of the mapped reference, which only places its start.
+  std::shared_ptr<interaction::SlaveHalf> slave_half;
 };
 
 /// One computed command and what it was computed from.
@@ -176,6 +182,9 @@ class ControllerCore {
   const interaction::TwoPortTdpaSlave* slave_port() const { return slave_port_ ? &*slave_port_ : nullptr; }
   const runtime::RejectionCounters& channel_counters() const { return channel_counters_; }
   const runtime::StaleWatch& channel_watch() const { return channel_watch_; }
+  /// The wave to send the master's end (a slave half's; 0 without one) [sqrt(W)].
+  Vector3 outgoing_wave() const { return settings_.slave_half ? settings_.slave_half->outgoing_wave() : Vector3::Zero(); }
+  const interaction::SlaveHalf* slave_half() const { return settings_.slave_half.get(); }
   /// The law this controller runs.
   const control::ControlLaw& law() const { return *law_; }
 
@@ -224,6 +233,9 @@ class ControllerCore {
   std::optional<JointVector> last_command_;  ///< sent last tick: what the plant runs over this period
   uint64_t observed_state_seq_ = 0;          ///< the state whose period was booked last
   JointVector passive_command(const JointVector& tau);
+  bool channel_fresh_ = false;
+  Vector3 wave_in_ = Vector3::Zero();        ///< the master's last wave [sqrt(W)]
+  void follow_slave_half();
   std::optional<Command> command_at(double now_s, int64_t now_stamp_ns);
   void map_reference();
   int64_t unreachable_ = 0;

@@ -125,7 +125,9 @@ runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
   report_staleness(tick.time_s);
   const auto* port = core_->slave_port();
   // Every tick, a command or not: the master's budget must not wait for the slave to move.
-  if (channel_) channel_->publish(++channel_sent_, tick.stamp_ns, tick.wall_time_ns, port->flow().in_j, port->flow().out_j);
+  if (channel_)
+    channel_->publish(++channel_sent_, tick.stamp_ns, tick.wall_time_ns, port->flow().in_j, port->flow().out_j,
+                      core_->outgoing_wave());
   if (!command) return runtime::TickStatus::ok;  // nothing to act on yet: the plant holds its safe stop
   command_.sequence_number = static_cast<uint64_t>(++commands_sent_);
   command_.source_time_ns = tick.stamp_ns;
@@ -212,6 +214,7 @@ nlohmann::json ControllerNode::finish() {
   if (const auto& ch = ctrl_.channel) {
     runtime::add_input_report(j, ch->in.topic, core_->channel_counters(), core_->channel_watch(), *channel_reader_);
     core_->slave_port()->report(j["passivity"]);
+    if (const auto* half = core_->slave_half()) half->report(j["slave_half"]);
   }
   j["stale_state_ticks"] = core_->stale_state_ticks();
   j["design"] = design_;

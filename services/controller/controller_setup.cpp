@@ -1,6 +1,8 @@
 #include "controller/controller_setup.hpp"
 
 #include "control/laws/law_registry.hpp"
+#include "interaction/interaction_registry.hpp"
+#include "runtime/robot_setup.hpp"
 
 namespace teleop::controller {
 
@@ -36,7 +38,14 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
     s.slave_port = SlavePortSettings{
         .master_id = scenario.service(c.channel->in.writer).robot,
         .max_age_s = c.channel->in.max_age_s,
-        .period_s = period_s};
+        .period_s = period_s,
+        .limit = config::exchanges_channel_port(c.passivity)};
+    if (c.slave_half) {
+      const auto& robot = scenario.robot(cfg.robot);
+      const JointVector q0 = runtime::to_joint_vector(robot.initial_q);
+      s.slave_half = interaction::build_slave_half(
+          *c.slave_half, {model, q0, period_s, scenario.file.string() + ": services." + cfg.name});
+    }
   }
   if (c.predictor) {
     control::PredictorConfig p;

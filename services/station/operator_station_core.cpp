@@ -85,6 +85,7 @@ runtime::Rejection OperatorStationCore::offer_slave_channel(const teleop_msg_Cha
   channel_counters_.count(verdict);
   if (verdict != runtime::Rejection::none) return verdict;
   remote_.channel_in_j = channel.energy_in_j;
+  remote_.wave = Vector3(channel.wave[0], channel.wave[1], channel.wave[2]);
   channel_watch_.accepted(now_s);
   return verdict;
 }
@@ -140,7 +141,8 @@ void OperatorStationCore::control_at(double t_s, double dt_s) {
   intent_now_ = intent_->sample(t_s);
   remote_.have_state = state_watch_.update(t_s);
   remote_.have_force = force_watch_.update(t_s);
-  channel_watch_.update(t_s);  // a stale budget stays valid (an old inflow is a smaller one): only reported
+  // A stale budget stays valid (an old inflow is a smaller one); a stale wave is a zero wave.
+  remote_.have_wave = channel_watch_.update(t_s);
   const Vector3 x = robot_.tip_position(), v = robot_.tip_velocity();
   feedback_ = port_ ? Vector3(gain_ * port_->force(x, v, remote_, dt_s)) : Vector3::Zero();
   const auto& q = robot_.q();

@@ -49,8 +49,8 @@ class OperatorStationCore {
   /// Offers the slave's contact force (Wrench of remote.slave_id); as offer_slave_state.
   runtime::Rejection offer_slave_force(const teleop_msg_Wrench& wrench, double now_s, const runtime::SampleTime& sent = {});
 
-  /// Offers the slave port's ChannelPort (two-port passivity): its reported inflow becomes the master
-  /// port's budget. Invalid, too old, or reporting less energy than an earlier sample (an inflow never
+  /// Offers the slave port's ChannelPort (two-port passivity, wave variables): its reported inflow
+  /// becomes the master port's budget, its wave the one the master's transform reads. Invalid, too old, or reporting less energy than an earlier sample (an inflow never
   /// decreases: out_of_range) is counted and dropped.
   runtime::Rejection offer_slave_channel(const teleop_msg_ChannelPort& channel, double now_s,
                                          const runtime::SampleTime& sent = {});

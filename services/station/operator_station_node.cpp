@@ -94,7 +94,7 @@ runtime::TickStatus OperatorStationNode::tick(const runtime::Tick& tick) {
   console_.force_feedback_scale = core_->force_feedback_scale();
   console_writer_.write(console_, tick.wall_time_ns);
   const auto& flow = core_->port_flow();
-  if (channel_) channel_->publish(seq, tick.stamp_ns, tick.wall_time_ns, flow.in_j, flow.out_j);
+  if (channel_) channel_->publish(seq, tick.stamp_ns, tick.wall_time_ns, flow.in_j, flow.out_j, core_->port()->outgoing_wave());
 
   log_->begin_row();
   log_->push_int(tick.wall_time_ns);
