@@ -3,7 +3,7 @@
 /// Eng. 16(1); 2004, "Telemanipulation with time delays", IJRR 23(9)), with a characteristic
 /// impedance b [N s/m]: the channel carries waves instead of velocities and forces, and a constant
 /// delay T on both waves leaves it passive, whatever T (docs/bilateral.md, "Passivity"). DDS-free;
-/// not wired to a channel message yet.
+/// the architecture wave_variables (wave_ports.cpp) runs them over DDS.
 ///
 /// Variables and signs (the papers' convention, on each axis):
 ///   - xdot_m, F_m at the master's end: F_m is the force the master applies to the channel, so the

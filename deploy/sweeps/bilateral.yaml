@@ -4,8 +4,8 @@
 # station), for position-force and position-position, in free space, along a circle through a wall
 # and pressing into the wall and holding.
 #
-# Cost: 75 points of 12 s in lockstep, 160 s with --jobs 2 on the 2-core machine (measured
-# 2026-12-24; the points' own wall time adds up to 316 s). Results: docs/sweeps.md, "The bilateral sweep".
+# Cost: 90 points of 12 s in lockstep, about 3 minutes with --jobs 2 on the 2-core machine (measured
+# 2026-12-24: 75 of them in 160 s idle, all 90 in 253 s beside a build). Results: docs/sweeps.md, "The bilateral sweep".
 sweep: bilateral
 description: bilateral channel delay 0-0.5 s, jitter and loss; position-force and position-position; free, wall, press
 delay_on: channel       # the point's latency on the reference link and on the station's feedback link
@@ -27,6 +27,7 @@ feedbacks:
   pf_tdpa: {law: position_force, force_scale: 1, passivity: tdpa}              # force reflection, TDPA at the master port
   pf_2p: {law: position_force, force_scale: 1, passivity: two_port_tdpa}       # force reflection, TDPA at both ports
   pp_2p: {law: position_position, stiffness_n_per_m: 150, damping_n_s_per_m: 1, passivity: two_port_tdpa}
+  wave: {law: wave_variables, impedance_n_s_per_m: 1}                           # wave variables, b = 1 N s/m
 
 # Free space is the environment `free_space` (zero force, still published on measured_cf), so that
 # position-force has a force link to read in free motion too.
@@ -34,20 +35,20 @@ blocks:
   - name: free
     axes:
       task: free
-      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p]
+      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p, wave]
       delay_s: [0, 0.05, 0.2, 0.5]
   - name: delay
     time: lockstep
     axes:
       task: [wall, press]
-      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p]
+      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p, wave]
       delay_s: [0, 0.05, 0.2, 0.5]
   # 0.5 s with normal jitter (5 ms standard deviation, preserve_order) and 1 % loss on both directions.
   - name: jitter_loss
     jitter_type: normal
     axes:
       task: [wall, press]
-      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p]
+      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p, wave]
       delay_s: 0.5
       jitter_s: 0.005
       loss: 0.01
@@ -55,7 +56,7 @@ blocks:
     jitter_type: normal
     axes:
       task: free
-      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p]
+      feedback: [pf, pp, pf_tdpa, pf_2p, pp_2p, wave]
       delay_s: 0.5
       jitter_s: 0.005
       loss: 0.01

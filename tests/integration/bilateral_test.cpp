@@ -226,5 +226,38 @@ TEST(Bilateral, TwoPortTdpaKeepsEachPortWithinWhatTheOtherReportedAndTheChannelP
   EXPECT_EQ(samples["controller"]["rejected"]["master/channel"], 0);
 }
 
+// deploy/scenarios/bilateral/wave_press.yaml: wave variables, 200 ms each way.
+TEST(Bilateral, WaveVariablesCarryThePressThroughTheDelayWithoutGeneratingEnergy) {
+  const auto run = launch(source_path("deploy/scenarios/bilateral/wave_press.yaml"), "bilateral_wave_press");
+  ASSERT_EQ(run.launcher.exit_code, 0) << run.launcher.output;
+  ASSERT_EQ(run.summary["run"]["status"], "completed") << run.summary["run"].dump(2);
+  const auto& b = run.summary["bilateral"]["station"];
+  std::cout << "WAVE: " << b.dump() << std::endl;
+  EXPECT_EQ(b["law"], "wave_variables");
+  EXPECT_LE(b["channel_energy_j"].get<double>(), 0.0) << b.dump(2);
+  EXPECT_LE(b["contact_losses"].get<int>(), 10) << b.dump(2);
+  EXPECT_GT(b["contact_s"].get<double>(), 5.0) << b.dump(2);
+  // In contact, the hand's force balances the environment's within 0.2 N rms (measured 0.12 N;
+  // position-force through the same delay: 0.97 N, and it bounces).
+  EXPECT_LT(b["force_error_rms_n"].get<double>(), 0.2) << b.dump(2);
+  // The slave's end of the waves gave the slave out no more than the master's end took in (the
+  // waves store the rest in flight): the slave half's own account, next to the channel's.
+  const auto& half = run.summary["loops"]["controller"]["slave_half"];
+  EXPECT_EQ(half["law"], "wave_variables") << half.dump(2);
+  EXPECT_EQ(half["impedance_n_s_per_m"], 1.0);
+  const auto& samples = run.summary["samples"];
+  EXPECT_GE(samples["station"]["received"]["slave/channel"].get<int64_t>(), 7700) << samples.dump(2);
+  EXPECT_EQ(samples["station"]["rejected"]["slave/channel"], 0);
+  EXPECT_GE(samples["controller"]["received"]["master/channel"].get<int64_t>(), 7700) << samples.dump(2);
+  EXPECT_EQ(samples["controller"]["rejected"]["master/channel"], 0);
+  // The slave reached the wall and stays on it; what the operator pushes with is what the wall
+  // pushes back with. Wave variables carry velocity and force, not position: the master went on
+  // 10 mm into the wall while the slave met it (the waves' position drift, docs/bilateral.md), and
+  // the press holds with about 0.05 N on both sides, where the positions alone would ask for 1 N.
+  EXPECT_NEAR(b["environment_force_mean_n"].get<double>(), b["hand_force_mean_n"].get<double>(), 0.02) << b.dump(2);
+  const auto plant = read_csv(run.dir / "plant.csv");
+  EXPECT_GT(plant.number(plant.rows.size() - 1, "env_penetration_m"), 0.0);
+}
+
 }  // namespace
 }  // namespace teleop::itest

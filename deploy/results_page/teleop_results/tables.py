@@ -259,8 +259,8 @@ def seed000_row(scenario, run_dir, summary, sr, plot):
 # ----------------------------------------------------------------------------- bilateral rows
 
 #: The bilateral scenarios (deploy/scenarios/bilateral/*.yaml, by their `scenario:` names), in the page's order.
-BILATERAL_EXPERIMENTS = ["bilateral_pf_wall", "bilateral_pf_press", "bilateral_pf_press_2p", "bilateral_pp_wall",
-                         "bilateral_pp_press", "bilateral_console"]
+BILATERAL_EXPERIMENTS = ["bilateral_pf_wall", "bilateral_pf_press", "bilateral_pf_press_2p", "bilateral_wave_press",
+                         "bilateral_pp_wall", "bilateral_pp_press", "bilateral_console"]
 
 BILATERAL_HEADER = [
     "| experiment | architecture | task | run | position rms [mm] | contact [s] "

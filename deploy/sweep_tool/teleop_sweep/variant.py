@@ -9,10 +9,11 @@ import yaml
 RELIABLE = {"profile": "control", "reliability": "reliable"}  # the control profile, only reliability differs
 SPOT_DOMAIN_ID = 183  # agents of the namespace hosts wait on a domain known in advance (docs/hosts.md)
 CHANNEL_MAX_AGE_S = 0.1  # a channel link's max_age_s under jitter or loss, unless the base sets one
-FEEDBACK_LINKS = ("state", "force")
-LAW_READS = {"position_force": ("force", "measured_cf"), "position_position": ("state", "measured_cp")}
+FEEDBACK_LINKS = ("state", "force", "channel")
+LAW_READS = {"position_force": ("force", "measured_cf"), "position_position": ("state", "measured_cp"),
+             "wave_variables": ("channel", "channel")}
 """The feedback link each built-in law reads (docs/scenario.md, "Bilateral feedback") and its default
-topic's suffix: `<slave>/<suffix>`."""
+topic's suffix: `<slave>/<suffix>` (wave_variables: the slave's ChannelPort, which carries its waves)."""
 
 
 class VariantError(ValueError):

@@ -239,7 +239,7 @@ class BilateralSweepFileTest(SweepFileTest):
         self.assertEqual((sweep.name, sweep.delay_on, sweep.duration_s, sweep.settle_s),
                          ("bilateral", "channel", 12, 3))
         self.assertEqual(set(sweep.tasks), {"free", "wall", "press"})
-        self.assertEqual(set(sweep.feedbacks), {"pf", "pp", "pf_tdpa", "pf_2p", "pp_2p"})
+        self.assertEqual(set(sweep.feedbacks), {"pf", "pp", "pf_tdpa", "pf_2p", "pp_2p", "wave"})
         points = [p for p, _ in sweep.points]
         self.assertEqual({p.delay_s for p in points}, {0.0, 0.05, 0.2, 0.5})
         # free space is the environment free_space (a zero force is published): every feedback runs there
@@ -247,8 +247,8 @@ class BilateralSweepFileTest(SweepFileTest):
         jittered = [p for p in points if p.jitter_s > 0]
         self.assertTrue(jittered and all((p.delay_s, p.jitter_s, p.jitter_type, p.loss) == (0.5, 0.005, "normal", 0.01)
                                          for p in jittered))
-        self.assertEqual(len(jittered), 15)  # 3 tasks x 5 feedbacks
-        self.assertEqual(len(points), 75)
+        self.assertEqual(len(jittered), 18)  # 3 tasks x 6 feedbacks
+        self.assertEqual(len(points), 90)
         self.assertTrue(all(p.time == "lockstep" for p in points))
 
     def test_bilateral_errors_name_their_line_and_field(self):

@@ -78,5 +78,53 @@ TEST(ChannelLinks, TheSlavePortRefusesAPredictor) {
   }
 }
 
+/// pf_press with its feedback law replaced by `law_block` (the lines under `feedback:`).
+std::string with_feedback(const std::string& law_block) {
+  std::string s = press_text("");
+  const auto from = s.find("      law: position_force\n");
+  const auto to = s.find("        qos: control\n", from) + std::string("        qos: control\n").size();
+  return s.replace(from, to - from, law_block);
+}
+
+TEST(ChannelLinks, WaveVariablesGiveTheControllerTheSlaveHalfAndTheChannelBlockItsLink) {
+  const auto s = load(with_feedback("      law: wave_variables\n      impedance_n_s_per_m: 2\n"
+                                    "      channel:\n        latency: {delay_s: 0.1}\n"));
+  const auto& fb = *s.service("station").station().feedback;
+  EXPECT_TRUE(fb.slave_half);
+  ASSERT_TRUE(fb.channel);
+  EXPECT_EQ(fb.channel->in.topic, "slave/channel");
+  ASSERT_TRUE(fb.channel->in.latency);
+  EXPECT_EQ(fb.channel->in.latency->delay_s, 0.1);
+  const auto& c = s.service("controller").controller();
+  ASSERT_TRUE(c.slave_half);
+  EXPECT_EQ(c.slave_half->type, "wave_variables");
+  ASSERT_TRUE(c.channel);
+  EXPECT_EQ(c.passivity, PassivityMethod::none);
+}
+
+TEST(ChannelLinks, WaveVariablesRefuseAPassivityMethodAScaleAndAChannelBlockIsRefusedWithoutAChannel) {
+  const auto error_of = [](const std::string& text) -> std::string {
+    try {
+      load(text);
+    } catch (const ScenarioError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  auto e = error_of(with_feedback("      law: wave_variables\n      passivity: tdpa\n"));
+  EXPECT_NE(e.find("services.station.feedback.passivity"), std::string::npos) << e;
+  EXPECT_NE(e.find("got 'tdpa'"), std::string::npos) << e;
+  std::string scaled = with_feedback("      law: wave_variables\n");
+  scaled.replace(scaled.find("      scale: 1.0\n"), std::string("      scale: 1.0\n").size(), "      scale: 0.5\n");
+  e = error_of(scaled);
+  EXPECT_NE(e.find("services.controller.reference.scale"), std::string::npos) << e;
+  EXPECT_NE(e.find("got '0.5'"), std::string::npos) << e;
+  e = error_of(press_text("      channel:\n        qos: control\n"));
+  EXPECT_NE(e.find("services.station.feedback.channel"), std::string::npos) << e;
+  EXPECT_NE(e.find("exchanges no ChannelPort"), std::string::npos) << e;
+  e = error_of(with_feedback("      law: wave_variables\n      impedance_n_s_per_m: 0\n"));
+  EXPECT_NE(e.find("impedance_n_s_per_m"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace teleop::config

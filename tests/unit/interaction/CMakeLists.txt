@@ -7,7 +7,7 @@ set_property(DIRECTORY PROPERTY LABELS unit interaction)
 # passivity methods (TDPA, the wave transforms) on a 1-dof bench against the position-force baseline.
 add_executable(teleop_interaction_tests interaction_registry_test.cpp wall_test.cpp hand_test.cpp
   bilateral_ports_test.cpp alloc_test.cpp tdpa_test.cpp passivity_test.cpp wave_variables_test.cpp
-  two_port_tdpa_test.cpp
+  two_port_tdpa_test.cpp wave_ports_test.cpp
   ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp)
 target_link_libraries(teleop_interaction_tests PRIVATE teleop_interaction teleop_config_base teleop_robots
   GTest::gtest_main)
