@@ -31,7 +31,8 @@ TEST(InteractionRegistries, ListTheBuiltIns) {
   EXPECT_EQ(bilateral_registry().kind(), "bilateral architecture");
   EXPECT_EQ(environment_registry().names(), (std::vector<std::string>{"wall", "free_space"}));
   EXPECT_EQ(operator_registry().names(), std::vector<std::string>{"hand"});
-  EXPECT_EQ(bilateral_registry().names(), (std::vector<std::string>{"position_position", "position_force"}));
+  EXPECT_EQ(bilateral_registry().names(),
+            (std::vector<std::string>{"position_position", "position_force", "wave_variables"}));
   EXPECT_EQ(environment_registry().origin("wall"), core::kBuiltIn);
   EXPECT_EQ(operator_registry().origin("hand"), core::kBuiltIn);
   EXPECT_EQ(bilateral_registry().origin("position_force"), core::kBuiltIn);
