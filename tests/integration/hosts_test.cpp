@@ -111,7 +111,9 @@ class NamespaceHosts : public ::testing::Test {
     }
     s += "\ndomain_id: 177\nhosts:\n  h1: {address: 10.77.0.1}\n  h2: {address: 10.77.0.2, clock_offset_s: 0.05}\n"
          "  h3: {address: 10.77.0.3, clock_offset_s: -0.05}\n";
-    const auto file = dir_ / (seed + "_on_three_hosts.yaml");
+    std::string stem = seed;
+    std::replace(stem.begin(), stem.end(), '/', '_');
+    const auto file = dir_ / (stem + "_on_three_hosts.yaml");
     std::ofstream(file) << s;
     return file;
   }
@@ -157,6 +159,23 @@ TEST_F(NamespaceHosts, Seed002Exp2InLockstepOnThreeHostsGivesTheOneHostFigures) 
   EXPECT_NEAR(three_hosts.summary["run"]["hosts"]["h3"]["clock_offset_ms"].get<double>(), -50.0, 5.0);
   std::cout << "launch to RUN_START: one host " << run_start_after_s(one_host.launcher.output) << " s, three hosts "
             << run_start_after_s(three_hosts.launcher.output) << " s" << std::endl;
+}
+
+// Wave variables through 200 ms, the master's station on h1, the slave's controller on h2, its plant
+// on h3: the waves cross the hosts on master/channel and slave/channel, and the figures are the
+// one-host run's, the bilateral ones (energies per port, force and position tracking) included.
+TEST_F(NamespaceHosts, WaveVariablesInLockstepOnThreeHostsGiveTheOneHostFigures) {
+  const auto one_host = launch(source_path("deploy/scenarios/bilateral/wave_press.yaml"), "wave_press_one_host");
+  ASSERT_EQ(one_host.launcher.exit_code, 0) << one_host.launcher.output;
+  const auto scenario = placed("bilateral/wave_press");
+  start_agents(scenario);
+  const auto three_hosts = launch_on_h1(scenario, "three_hosts");
+  expect_completed_on_three_hosts(three_hosts);
+  EXPECT_EQ(control_figures(one_host.summary), control_figures(three_hosts.summary))
+      << "the lockstep run over three hosts differs from the one on one host";
+  EXPECT_EQ(one_host.summary["bilateral"], three_hosts.summary["bilateral"]);
+  EXPECT_LE(three_hosts.summary["bilateral"]["station"]["channel_energy_j"].get<double>(), 0.0);
+  EXPECT_GE(three_hosts.summary["samples"]["station"]["received"]["slave/channel"].get<int64_t>(), 7700);
 }
 
 TEST_F(NamespaceHosts, APluginIsSentWithTheScenarioAndLoadedByTheServicesOfEveryHost) {
