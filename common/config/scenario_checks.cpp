@@ -4,6 +4,7 @@
 #include <map>
 
 #include "config/fields.hpp"
+#include "control/laws/law_registry.hpp"
 #include "config/sections.hpp"
 
 namespace teleop::config {
@@ -152,6 +153,10 @@ void resolve_feedback(Scenario& s) {
       throw ScenarioError(file + ": services." + follower->name + ".reference.scale: law '" + fb.law.type +
                           "' of services." + svc.name + ".feedback carries the master's power to the slave unscaled: "
                           "the scale must be 1 (got '" + fmt_num(c.reference_scale) + "')");
+    if (fb.slave_half && !control::law_registry().find(c.control.name)->supports_predictor)
+      throw ScenarioError(file + ": services." + follower->name + ".control.law: law '" + fb.law.type + "' of services." +
+                          svc.name + ".feedback runs its slave half with a PD+G law (stateless and affine in the "
+                          "target: pd_gravity_tracking) (got '" + c.control.name + "')");
     if (c.predictor)
       throw ScenarioError(field + ".passivity: the slave's controller (service '" + follower->name +
                           "') has a predictor, and the slave port of a two-port method runs without one (got '" +

@@ -102,7 +102,7 @@ TEST(ChannelLinks, WaveVariablesGiveTheControllerTheSlaveHalfAndTheChannelBlockI
   EXPECT_EQ(c.passivity, PassivityMethod::none);
 }
 
-TEST(ChannelLinks, WaveVariablesRefuseAPassivityMethodAScaleAndAChannelBlockIsRefusedWithoutAChannel) {
+TEST(ChannelLinks, WaveVariablesRefuseAPassivityMethodAScaleAndAnotherLawAndAChannelBlockIsRefusedWithoutAChannel) {
   const auto error_of = [](const std::string& text) -> std::string {
     try {
       load(text);
@@ -122,6 +122,12 @@ TEST(ChannelLinks, WaveVariablesRefuseAPassivityMethodAScaleAndAChannelBlockIsRe
   e = error_of(press_text("      channel:\n        qos: control\n"));
   EXPECT_NE(e.find("services.station.feedback.channel"), std::string::npos) << e;
   EXPECT_NE(e.find("exchanges no ChannelPort"), std::string::npos) << e;
+  std::string other_law = with_feedback("      law: wave_variables\n");
+  other_law.replace(other_law.find("      law: pd_gravity_tracking\n"), std::string("      law: pd_gravity_tracking\n").size(),
+                    "      law: computed_torque\n");
+  e = error_of(other_law);
+  EXPECT_NE(e.find("services.controller.control.law"), std::string::npos) << e;
+  EXPECT_NE(e.find("got 'computed_torque'"), std::string::npos) << e;
   e = error_of(with_feedback("      law: wave_variables\n      impedance_n_s_per_m: 0\n"));
   EXPECT_NE(e.find("impedance_n_s_per_m"), std::string::npos) << e;
 }
