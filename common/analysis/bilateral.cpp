@@ -37,9 +37,12 @@ Vector3 row3(const CsvTable& t, const char* const (&names)[3], std::size_t i) {
 }
 Vector3 vec3(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
 
-/// Energy the slave's controller put into the slave beyond the gravity compensation of its model:
-/// the sum of (tau - G(q)) . dq dt over the plant's rows [J] (its port of the channel).
+/// Energy the slave's controller put into the slave beyond the gravity compensation of its model
+/// (its port of the channel) [J]: a plant with an environment books it per period (its CSV's
+/// port_out_j - port_in_j, the last row); for another, the sum of (tau - G(q)) . dq dt over its rows.
 double slave_port_energy(const CsvTable& plant, const robots::RobotModel& model, double dt_s) {
+  if (plant.has(csv::port_out_j) && plant.has(csv::port_in_j))
+    return plant.rows() ? plant.col(csv::port_out_j)[plant.rows() - 1] - plant.col(csv::port_in_j)[plant.rows() - 1] : 0.0;
   const int n = model.dof();
   double e = 0;
   JointVector q(n), dq(n), tau(n);

@@ -65,6 +65,10 @@ constexpr ColumnSpec kContact[] = {
     {csv::env_fy, R::once, T::real, "N", "environment force y"},
     {csv::env_fz, R::once, T::real, "N", "environment force z"},
     {csv::env_penetration_m, R::once, T::real, "m", "depth of the tip in the environment (0: no contact)"},
+    {csv::port_in_j, R::once, T::real, "J",
+     "the bilateral channel's slave port: energy into the channel since the start, (tau - G(q)) . dq < 0 per period"},
+    {csv::port_out_j, R::once, T::real, "J",
+     "energy out of the channel at the slave port ((tau - G(q)) . dq > 0): what the slave's controller gave beyond gravity"},
 };
 constexpr ColumnSpec kOperator[] = {
     {csv::hand_x, R::once, T::real, "m", "the operator's hand x (the operator model's own body)"},

@@ -105,6 +105,7 @@ void PlantCore::step(double now_s, int64_t steps, double dt_s, std::optional<int
   const JointVector tau = mode_ == Mode::following ? command_ : safe_stop_torque();
   tau_ = model_.saturate(tau);
   if (tau_ != tau) ++saturated_steps_;
+  if (environment_) slave_port_flow_.add((tau_ - model_.gravity(device_->q())).dot(device_->dq()), dt_s);
 }
 
 const char* to_string(Mode mode) {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "interaction/interaction_registry.hpp"
+#include "interaction/two_port_tdpa.hpp"
 #include "robots/simulated_device.hpp"
 #include "runtime/messages.hpp"
 
@@ -96,6 +97,9 @@ class PlantCore {
   JointVector environment_joint_torque() const;
   /// Depth of the tip in the environment [m] (0 without contact or environment).
   double environment_penetration_m() const;
+  /// With an environment: the slave port of the bilateral channel, (tau - G(q)) . dq booked once per
+  /// step() at the state it ends in with the torque chosen for the coming period [J], kept apart.
+  const interaction::PortEnergyFlow& slave_port_flow() const { return slave_port_flow_; }
   /// The simulated device (fault, fault time, singularity measure, constraint residual).
   const robots::SimulatedDevice& device() const { return *device_; }
   /// Valid commands that arrived after a fault (never applied).
@@ -108,6 +112,7 @@ class PlantCore {
   const robots::RobotModel& model_;
   std::unique_ptr<robots::SimulatedDevice> device_;
   std::unique_ptr<interaction::Environment> environment_;
+  interaction::PortEnergyFlow slave_port_flow_;
   PlantSettings settings_;
   Mode mode_ = Mode::safe_stop;
   std::optional<Mode> mode_change_;

@@ -109,6 +109,8 @@ runtime::TickStatus PlantNode::tick(const runtime::Tick& tick) {
   if (contact_force_) {
     log_->push_all(core_->environment_force());
     log_->push(core_->environment_penetration_m());
+    log_->push(core_->slave_port_flow().in_j);
+    log_->push(core_->slave_port_flow().out_j);
   }
   log_->commit_row();
   return runtime::status_after_logging(*log_);
