@@ -43,6 +43,7 @@
 #include "runtime/periodic_loop.hpp"
 #include "runtime/probe_responder.hpp"
 #include "station/joint_station_node.hpp"
+#include "station/operator_station_node.hpp"
 #include "station/station_node.hpp"
 
 long operator_new_calls();
@@ -235,6 +236,31 @@ TEST_F(NodeAlloc, JointSpaceStationStateFeedbackControllerAndPlantTicksDoNotAllo
   const auto report = rig.finish();
   EXPECT_GT(report["controller"]["commands_sent"].get<int64_t>(), kWarmupRounds) << report["controller"].dump();
   EXPECT_GT(report["station"]["setpoints_published"].get<int64_t>(), 0) << report["station"].dump();
+}
+
+// The bilateral channel's passivity paths: an operator station whose master exchanges ChannelPort
+// samples with the slave's controller (the two-port TDPA, wave variables through 200 ms), the
+// controller's slave port (its damper; the wave's slave half with its four law evaluations) and the
+// plant with a wall.
+void expect_bilateral_ticks_do_not_allocate(const std::string& name, const LogDir& logs) {
+  const auto scenario = config::load_scenario(scenario_file(name), config::TimeMode::realtime);
+  dds::Participant participant(teleop::test::test_domain(), teleop::test::unique_partition());
+  NodeRig rig(scenario, participant, logs.path());
+  rig.add<plant::PlantNode>("plant");
+  rig.add<controller::ControllerNode>("controller");
+  rig.add<station::OperatorStationNode>("station");
+  expect_ticks_do_not_allocate(rig);
+  const auto report = rig.finish();
+  EXPECT_GT(report["controller"]["received"]["master/channel"].get<int64_t>(), kWarmupRounds) << report["controller"].dump();
+  EXPECT_GT(report["station"]["received"]["slave/channel"].get<int64_t>(), kWarmupRounds) << report["station"].dump();
+}
+
+TEST_F(NodeAlloc, TwoPortTdpaStationControllerAndContactPlantTicksDoNotAllocate) {
+  expect_bilateral_ticks_do_not_allocate("bilateral/pf_press_2p", logs_);
+}
+
+TEST_F(NodeAlloc, WaveVariablesStationControllerAndContactPlantTicksDoNotAllocate) {
+  expect_bilateral_ticks_do_not_allocate("bilateral/wave_press", logs_);
 }
 
 // The probe responder's thread (take, delay line, reply) over a probed topic whose name is longer
