@@ -102,6 +102,48 @@ void check_topology(Scenario& s) {
     for (auto& r : reader_links(svc)) check_reader(svc, r.field, *r.link, r.type);
 }
 
+namespace {
+/// The ChannelPort links of a bilateral pair whose law or passivity method exchanges them
+/// (docs/bilateral.md, "Passivity"), and the loader's checks of what such a pair needs.
+void resolve_channel(const std::string& file, const ServiceConfig& svc, FeedbackConfig& fb, ServiceConfig& follower) {
+  const std::string field = file + ": services." + svc.name + ".feedback";
+  ControllerConfig& c = follower.controller();
+  const bool exchanges = exchanges_channel_port(fb.passivity) || fb.slave_half;
+  if (fb.channel_from_file && !exchanges)
+    throw ScenarioError(field + ".channel: law '" + fb.law.type + "' with passivity '" +
+                        std::string(to_name(fb.passivity)) + "' exchanges no ChannelPort; remove the block");
+  if (!exchanges) return;
+  if (fb.slave_half && fb.passivity != PassivityMethod::none)
+    throw ScenarioError(field + ".passivity: law '" + fb.law.type + "' keeps its channel passive by itself; "
+                        "give none (got '" + std::string(to_name(fb.passivity)) + "')");
+  if (fb.slave_half && c.reference_scale != 1.0)
+    throw ScenarioError(file + ": services." + follower.name + ".reference.scale: law '" + fb.law.type +
+                        "' of services." + svc.name + ".feedback carries the master's power to the slave unscaled: "
+                        "the scale must be 1 (got '" + fmt_num(c.reference_scale) + "')");
+  if (fb.slave_half && !control::law_registry().find(c.control.name)->supports_predictor)
+    throw ScenarioError(file + ": services." + follower.name + ".control.law: law '" + fb.law.type + "' of services." +
+                        svc.name + ".feedback runs its slave half with a PD+G law (stateless and affine in the "
+                        "target: pd_gravity_tracking) (got '" + c.control.name + "')");
+  if (c.predictor)
+    throw ScenarioError(field + (fb.slave_half ? ".law" : ".passivity") + ": the slave's controller (service '" +
+                        follower.name + "') has a predictor, and the slave's half of the channel runs without one (got '" +
+                        (fb.slave_half ? fb.law.type : std::string(to_name(fb.passivity))) + "')");
+  // Both ends exchange ChannelPort samples, each on the link of its own direction of the channel:
+  // master -> slave as the controller's reference, slave -> master as the feedback the law reads.
+  auto channel_link = [](LinkConfig link, const std::string& writer_robot) {
+    link.topic = writer_robot + "/channel";
+    link.writer.clear();
+    return link;
+  };
+  LinkConfig back = fb.channel_from_file ? *fb.channel_from_file : channel_link(fb.reads_force ? fb.force_in : fb.state_in, fb.slave);
+  if (back.topic.empty()) back.topic = fb.slave + "/channel";
+  fb.channel = ChannelLinks{back, svc.robot + "/channel"};
+  c.channel = ChannelLinks{channel_link(c.reference_in, svc.robot), follower.robot + "/channel"};
+  c.passivity = fb.passivity;
+  if (fb.slave_half) c.slave_half = fb.law;
+}
+}  // namespace
+
 void resolve_feedback(Scenario& s) {
   const std::string file = s.file.string();
   // A controller's console link defaults to the console of the station whose tip it follows.
@@ -141,39 +183,7 @@ void resolve_feedback(Scenario& s) {
     fb.offset_m = c.reference_offset_m;  // "home" already resolved by the controller's section
     if (fb.state_in.topic.empty()) fb.state_in.topic = fb.slave + "/measured_cp";
     if (fb.force_in.topic.empty()) fb.force_in.topic = fb.slave + "/measured_cf";
-    const bool exchanges = exchanges_channel_port(fb.passivity) || fb.slave_half;
-    if (fb.channel_from_file && !exchanges)
-      throw ScenarioError(field + ".channel: law '" + fb.law.type + "' with passivity '" +
-                          std::string(to_name(fb.passivity)) + "' exchanges no ChannelPort; remove the block");
-    if (!exchanges) continue;
-    if (fb.slave_half && fb.passivity != PassivityMethod::none)
-      throw ScenarioError(field + ".passivity: law '" + fb.law.type + "' keeps its channel passive by itself; "
-                          "give none (got '" + std::string(to_name(fb.passivity)) + "')");
-    if (fb.slave_half && c.reference_scale != 1.0)
-      throw ScenarioError(file + ": services." + follower->name + ".reference.scale: law '" + fb.law.type +
-                          "' of services." + svc.name + ".feedback carries the master's power to the slave unscaled: "
-                          "the scale must be 1 (got '" + fmt_num(c.reference_scale) + "')");
-    if (fb.slave_half && !control::law_registry().find(c.control.name)->supports_predictor)
-      throw ScenarioError(file + ": services." + follower->name + ".control.law: law '" + fb.law.type + "' of services." +
-                          svc.name + ".feedback runs its slave half with a PD+G law (stateless and affine in the "
-                          "target: pd_gravity_tracking) (got '" + c.control.name + "')");
-    if (c.predictor)
-      throw ScenarioError(field + ".passivity: the slave's controller (service '" + follower->name +
-                          "') has a predictor, and the slave port of a two-port method runs without one (got '" +
-                          std::string(to_name(fb.passivity)) + "')");
-    // Both ends exchange ChannelPort samples, each on the link of its own direction of the channel:
-    // master -> slave as the controller's reference, slave -> master as the feedback the law reads.
-    auto channel_link = [](LinkConfig link, const std::string& writer_robot) {
-      link.topic = writer_robot + "/channel";
-      link.writer.clear();
-      return link;
-    };
-    LinkConfig back = fb.channel_from_file ? *fb.channel_from_file : channel_link(fb.reads_force ? fb.force_in : fb.state_in, fb.slave);
-    if (back.topic.empty()) back.topic = fb.slave + "/channel";
-    fb.channel = ChannelLinks{back, svc.robot + "/channel"};
-    c.channel = ChannelLinks{channel_link(c.reference_in, svc.robot), follower->robot + "/channel"};
-    c.passivity = fb.passivity;
-    if (fb.slave_half) c.slave_half = fb.law;
+    resolve_channel(file, svc, fb, *follower);
   }
 }
 
