@@ -5,7 +5,7 @@
 # and pressing into the wall and holding.
 #
 # Cost: 90 points of 12 s in lockstep, about 3 minutes with --jobs 2 on the 2-core machine (measured
-# 2026-12-24: 75 of them in 160 s idle, all 90 in 253 s beside a build). Results: docs/sweeps.md, "The bilateral sweep".
+# 2026-12-24: 174.5 s from a fresh clone, 253 s beside a build). Results: docs/sweeps.md, "The bilateral sweep".
 sweep: bilateral
 description: bilateral channel delay 0-0.5 s, jitter and loss; position-force and position-position; free, wall, press
 delay_on: channel       # the point's latency on the reference link and on the station's feedback link
