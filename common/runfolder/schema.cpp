@@ -91,7 +91,7 @@ constexpr ColumnSpec kOperator[] = {
      "with passivity: tdpa, the passivity observer's energy at the master port (>= 0: passive); 0 otherwise"},
     {csv::pc_dissipated_j, R::once, T::real, "J", "with passivity: tdpa, the energy its controller dissipated so far"},
     {csv::port_in_j, R::once, T::real, "J",
-     "energy that entered the channel at the master port since the start (F_fb . v < 0), over the substeps"},
+     "energy that entered the channel at the master port since the start: F_fb . v over each period (its substeps summed) < 0"},
     {csv::port_out_j, R::once, T::real, "J", "energy that left the channel at the master port (F_fb . v > 0); fb_energy_j = out - in"},
     {csv::remote_in_j, R::once, T::real, "J",
      "with passivity: two_port_tdpa, the slave port's inflow as its last ChannelPort reported it (the master's budget); 0 otherwise"},

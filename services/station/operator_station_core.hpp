@@ -72,8 +72,8 @@ class OperatorStationCore {
   const Vector3& feedback_force() const { return feedback_; }            ///< rendered from t_s on [N]
   double hand_energy_j() const { return hand_energy_j_; }                ///< integral of F_hand . v [J]
   double feedback_energy_j() const { return feedback_energy_j_; }        ///< integral of F_fb . v [J]
-  /// The master port's energy kept apart: into the channel (F_fb . v < 0) and out of it [J], over
-  /// the substeps as feedback_energy_j (= out - in).
+  /// The master port's energy kept apart: into the channel (F_fb . v < 0) and out of it [J], booked
+  /// per period (the period's substeps summed, as feedback_energy_j = out - in).
   const interaction::PortEnergyFlow& port_flow() const { return port_flow_; }
   /// The slave port's inflow as its last ChannelPort reported it [J] (0 without one).
   double slave_channel_in_j() const { return remote_.channel_in_j; }
