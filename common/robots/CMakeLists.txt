@@ -12,3 +12,4 @@ add_library(teleop_robots
 )
 target_include_directories(teleop_robots PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_robots PUBLIC teleop_core)
+add_subdirectory(parallel)
