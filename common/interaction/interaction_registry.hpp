@@ -169,7 +169,6 @@ struct RemoteSlave {
   Vector3 wave = Vector3::Zero();
 };
 
-struct PortEnergyFlow;
 
 /// The master's half of a bilateral architecture: the force the master renders to the operator.
 class MasterPort {
@@ -191,9 +190,6 @@ class MasterPort {
   /// channel), over `h_s` [s]; the station calls it for every device substep. A port whose observer
   /// needs what was rendered (TwoPortTdpaMaster) overrides it.
   virtual void observe(double /*out_w*/, double /*h_s*/) {}
-  /// The energy that entered and left the channel at this port, for a port that keeps it apart for
-  /// the other port (a two-port passivity method); nullptr otherwise.
-  virtual const PortEnergyFlow* flow() const { return nullptr; }
   /// The wave this port sends the slave's end after its last force() [sqrt(W)] (wave variables; 0
   /// for the others).
   virtual Vector3 outgoing_wave() const { return Vector3::Zero(); }

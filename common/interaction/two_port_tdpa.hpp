@@ -61,7 +61,8 @@ class TwoPortTdpaMaster final : public MasterPort {
                     double velocity_threshold_m_s = kTdpaVelocityThresholdMS);
   Vector3 force(const Vector3& x_m, const Vector3& v_m, const RemoteSlave& remote, double dt_s) override;
   void observe(double out_w, double h_s) override { flow_.add(out_w, h_s); }
-  const PortEnergyFlow* flow() const override { return &flow_; }
+  /// Its own account of the master port's flows (the station keeps the same sums for its CSV).
+  const PortEnergyFlow& flow() const { return flow_; }
   /// The law's report, and `passivity`: method, energy_in_j, energy_out_j, budget_j (the slave's
   /// last reported inflow), dissipated_energy_j, acting_periods, short_periods (the damper could not
   /// hold the outflow: the gain faded), max_alpha_n_s_per_m, alpha_limit_n_s_per_m, gain,

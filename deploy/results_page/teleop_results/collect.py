@@ -19,17 +19,19 @@ CONTROLLER = schema.Layout("controller")
 
 # ----------------------------------------------------------------------------- finding runs
 
+def _run_scenarios(runs_root, prefix):
+    """The scenario names of the run folders in `runs_root` that start with `prefix`."""
+    if not runs_root.is_dir():
+        return set()
+    return {m["scenario"] for m in (RUN_ID.match(d.name) for d in runs_root.iterdir())
+            if m and m["scenario"].startswith(prefix)}
+
+
 def scenario_names(runs_root, scenarios_dir, bases, prefix):
     """`bases` (always), then every other `prefix`* scenario file in `scenarios_dir` or run folder, sorted."""
-    names = set(bases)
+    names = set(bases) | _run_scenarios(runs_root, prefix)
     if scenarios_dir is not None and scenarios_dir.is_dir():
-        for f in scenarios_dir.glob(prefix + "*.yaml"):
-            names.add(f.stem)
-    if runs_root.is_dir():
-        for d in runs_root.iterdir():
-            m = RUN_ID.match(d.name)
-            if m and m["scenario"].startswith(prefix):
-                names.add(m["scenario"])
+        names |= {f.stem for f in scenarios_dir.glob(prefix + "*.yaml")}
     return list(bases) + sorted(names - set(bases))
 
 def newest_completed_run(runs_root, scenario):
@@ -309,12 +311,7 @@ def scenario_file_names(scenarios_dir):
 def bilateral_scenario_names(runs_root, scenarios_dir, bases, prefix="bilateral_"):
     """`bases` (always), then every other scenario of the files in `scenarios_dir` (deploy/scenarios/bilateral)
     and every `prefix`* run folder, sorted."""
-    names = set(bases) | set(scenario_file_names(scenarios_dir))
-    if runs_root.is_dir():
-        for d in runs_root.iterdir():
-            m = RUN_ID.match(d.name)
-            if m and m["scenario"].startswith(prefix):
-                names.add(m["scenario"])
+    names = set(bases) | set(scenario_file_names(scenarios_dir)) | _run_scenarios(runs_root, prefix)
     return list(bases) + sorted(names - set(bases))
 
 

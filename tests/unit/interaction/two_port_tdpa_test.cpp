@@ -56,8 +56,8 @@ TEST(TwoPortTdpaMaster, PassesTheLawWhileTheSlaveReportsEnoughInflow) {
     EXPECT_EQ(f, 2.0 * v);
     port.observe(f.dot(v), kDt);
   }
-  EXPECT_NEAR(port.flow()->out_j, 100 * 2.0 * v.squaredNorm() * kDt, 1e-15);
-  EXPECT_EQ(port.flow()->in_j, 0.0);
+  EXPECT_NEAR(port.flow().out_j, 100 * 2.0 * v.squaredNorm() * kDt, 1e-15);
+  EXPECT_EQ(port.flow().in_j, 0.0);
 }
 
 TEST(TwoPortTdpaMaster, HoldsTheOutflowWithinTheBudgetAndFadesWhatTheDamperCannotHold) {
@@ -77,8 +77,8 @@ TEST(TwoPortTdpaMaster, HoldsTheOutflowWithinTheBudgetAndFadesWhatTheDamperCanno
   nlohmann::json j;
   port.report(j);
   // Beyond the budget by at most what the fade let through: the law's 0.2 W fading over 20 ms.
-  EXPECT_LE(port.flow()->out_j, 1e-3 + 0.5 * 0.2 * 0.02);
-  EXPECT_GT(port.flow()->out_j, 0.9e-3);
+  EXPECT_LE(port.flow().out_j, 1e-3 + 0.5 * 0.2 * 0.02);
+  EXPECT_GT(port.flow().out_j, 0.9e-3);
   EXPECT_EQ(j["passivity"]["gain"], 0.0);
   EXPECT_GT(j["passivity"]["short_periods"].get<int>(), 0);
   EXPECT_EQ(j["passivity"]["method"], "two_port_tdpa");
