@@ -15,6 +15,7 @@ add_library(teleop_analysis
   tick_latency.cpp
   non_finite.cpp
   bilateral.cpp
+  mechanism.cpp
 )
 target_include_directories(teleop_analysis PUBLIC ${PROJECT_SOURCE_DIR}/common)
 # teleop_control for step_metrics (seed 000 step responses); teleop_inputs for a joint step's settings; teleop_config for the loaded scenario

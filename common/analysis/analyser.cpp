@@ -37,7 +37,7 @@ std::vector<runfolder::SummaryKeySpec> builtin_keys(std::string_view name) {
 void add_builtin_analysers(core::Registry<AnalyserEntry>& registry) {
   for (auto make : {run_analyser, tracking_analyser, delay_analyser, tick_latency_analyser, log_extents_analyser,
                     step_response_analyser, loops_analyser, samples_analyser, foreign_writers_analyser,
-                    host_load_analyser, bilateral_analyser, errors_analyser})
+                    host_load_analyser, bilateral_analyser, mechanism_analyser, errors_analyser})
     add_analyser(registry, make());
 }
 

@@ -72,7 +72,7 @@ const AnalyserEntry& add_analyser(core::Registry<AnalyserEntry>& registry, Analy
 
 /// Registers the built-in analysers in `registry`, in the order of the printed summary: run,
 /// tracking, delay, tick_latency, log_extents, step_response, loops, samples, foreign_writers,
-/// host_load, bilateral, errors. analyser_registry() starts with them; a test builds a registry of its own.
+/// host_load, bilateral, mechanism, errors. analyser_registry() starts with them; a test builds a registry of its own.
 void add_builtin_analysers(core::Registry<AnalyserEntry>& registry);
 
 /// True if `entry` declares the top-level key `key`.

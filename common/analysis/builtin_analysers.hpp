@@ -30,6 +30,7 @@ AnalyserEntry samples_analyser();          ///< samples (loop_analysers.cpp)
 AnalyserEntry foreign_writers_analyser();  ///< foreign_writers (loop_analysers.cpp)
 AnalyserEntry host_load_analyser();        ///< host_load (host_load.cpp)
 AnalyserEntry bilateral_analyser();        ///< bilateral (bilateral.cpp)
+AnalyserEntry mechanism_analyser();        ///< mechanism (mechanism.cpp)
 AnalyserEntry errors_analyser();           ///< errors (loop_analysers.cpp)
 
 }  // namespace teleop::analysis

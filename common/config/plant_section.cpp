@@ -1,6 +1,7 @@
 // `kind: plant`: its command link, published topics, command timeout and safe stop.
 #include "config/fields.hpp"
 #include "config/sections.hpp"
+#include "robots/model_registry.hpp"
 
 namespace teleop::config {
 
@@ -22,6 +23,18 @@ PlantConfig parse_plant(Fields& f, const RobotConfig& robot, int dof, double sam
     auto ss = f.map("safe_stop");
     p.safe_stop_damping_nms_per_rad = per_joint(ss, "damping", dof, 0.0, false);
     p.safe_stop_stiffness_nm_per_rad = per_joint(ss, "stiffness", dof, 0.0, false);
+    const auto* device = robots::device_entry_of(robot.model);
+    if (device != nullptr && device->commanded_by_joint_rates) {
+      // The safe stop of a device driven by joint rates is u = K (q_stop - q) [rad/s]: no damping
+      // term (the rates are the input, not a state), and K Ts <= 0.5 for a decay without ringing.
+      for (double d : p.safe_stop_damping_nms_per_rad)
+        require(d == 0, ss, "damping", "must be 0 for the " + robot.model + ", driven by joint rates", fmt_num(d));
+      for (double k : p.safe_stop_stiffness_nm_per_rad)
+        require(k <= 0.5 / sample_time_s, ss, "stiffness",
+                "is a gain [1/s] for the " + robot.model + " (driven by joint rates): at most 0.5 rate_hz = " +
+                    fmt_num(0.5 / sample_time_s),
+                fmt_num(k));
+    }
     ss.finish();
   } else {
     f.raw("safe_stop");

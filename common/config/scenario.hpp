@@ -58,6 +58,9 @@ struct RobotConfig {
   /// Model error of the simulated device [-], > 0: its masses, hence H, C and G, are this factor
   /// times the nominal model's, while controllers keep the nominal model (1 = no error).
   double mass_scale = 1.0;
+  /// A device integrated on joint rates with loop-closure equations (the seed 003 mechanisms):
+  /// projects its state back onto them after every step (robots::SimulatedDeviceOptions).
+  bool constraint_projection = false;
 };
 
 /// The reader side of a link: which topic, with which QoS profile (names from dds::qos_profile).

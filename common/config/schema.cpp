@@ -402,6 +402,13 @@ Node robot() {
                .names = robots::known_robot_models()},
               {.key = "initial_q", .type = Type::per_joint, .default_note = "zeros", .unit = "rad",
                .range = "inside the joint limits", .meaning = "initial joint position"},
+              {.key = "initial_tip_m", .type = Type::numbers, .default_note = "none: initial_q", .unit = "m",
+               .range = "[-10, 10]",
+               .meaning = "instead of initial_q: the initial posture whose tip is here (the model's inverse kinematics)",
+               .size = 3},
+              {.key = "constraint_projection", .type = Type::boolean, .fallback = d.constraint_projection,
+               .meaning = "a closed-chain device integrated on joint rates: project onto its loop-closure "
+                          "equations after every step (false: integrate, measure the drift)"},
               {.key = "friction", .type = Type::mapping, .default_note = "the model's documented friction",
                .meaning = "simulated joint friction (plant or station side only)",
                .children = {{.key = "viscous", .type = Type::per_joint, .required = true, .unit = "N m s/rad",

@@ -13,6 +13,8 @@ core::Registry<RobotModelEntry>& robot_model_registry() {
     registry.add(phantom_premium::model_entry());
     registry.add(phantom_omni::model_entry());
     registry.add(spm4b::model_entry());
+    registry.add(virtual_chain::three_rrr_model_entry());
+    registry.add(virtual_chain::delta4_model_entry());
     return true;
   }();
   (void)built_ins;
@@ -24,10 +26,17 @@ core::Registry<SimulatedDeviceEntry>& simulated_device_registry() {
   static const bool built_ins = [] {
     registry.add(serial_rigid_body_entry());
     registry.add(spm4b::device_entry());
+    registry.add(virtual_chain::three_rrr_device_entry());
+    registry.add(virtual_chain::delta4_device_entry());
     return true;
   }();
   (void)built_ins;
   return registry;
+}
+
+const SimulatedDeviceEntry* device_entry_of(std::string_view model_name) {
+  const auto* model = robot_model_registry().find(model_name);
+  return model != nullptr ? simulated_device_registry().find(model->device) : nullptr;
 }
 
 std::vector<std::string> known_robot_models() {
@@ -50,7 +59,8 @@ std::unique_ptr<RobotModel> make_robot_model(std::string_view name) {
   return model;
 }
 
-std::unique_ptr<SimulatedDevice> make_simulated_device(const RobotModel& model, const JointFriction& friction) {
+std::unique_ptr<SimulatedDevice> make_simulated_device(const RobotModel& model, const JointFriction& friction,
+                                                       const SimulatedDeviceOptions& options) {
   const auto* entry = robot_model_registry().find(model.name());
   if (entry == nullptr)
     throw std::invalid_argument("make_simulated_device: robot model '" + std::string(model.name()) +
@@ -59,7 +69,10 @@ std::unique_ptr<SimulatedDevice> make_simulated_device(const RobotModel& model, 
   if (device == nullptr)
     throw std::invalid_argument("robot model '" + entry->name + "' (" + robot_model_registry().origin(entry->name) +
                                 ") names simulated device '" + entry->device + "', which is not registered");
-  return device->make(model, friction);
+  if (options.constraint_projection && !device->offers_constraint_projection)
+    throw std::invalid_argument("simulated device '" + device->name + "' (of robot model '" + entry->name +
+                                "') offers no constraint projection option");
+  return device->make(model, friction, options);
 }
 
 }  // namespace teleop::robots

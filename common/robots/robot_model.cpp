@@ -1,6 +1,8 @@
 #include "robots/robot_model.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <cmath>
 #include <stdexcept>
 
 
@@ -20,6 +22,15 @@ JointVector RobotModel::inverse_dynamics(const JointVector& q, const JointVector
                                          const JointVector& ddq) const {
   check_size(ddq, "ddq");
   return mass_matrix(q) * ddq + coriolis_matrix(q, dq) * dq + gravity(q);
+}
+
+std::optional<JointVector> RobotModel::joint_rates(const JointVector& q, const Vector3& v) const {
+  check_size(q, "q");
+  if (dof() != 3) return std::nullopt;
+  const Eigen::Matrix3d J = jacobian(q);
+  const Eigen::PartialPivLU<Eigen::Matrix3d> lu(J);
+  if (!(std::abs(lu.determinant()) >= kJointRatesDetTolerance)) return std::nullopt;  // also NaN
+  return JointVector(lu.solve(v));
 }
 
 double RobotModel::kinetic_energy(const JointVector& q, const JointVector& dq) const {

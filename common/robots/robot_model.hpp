@@ -15,6 +15,10 @@
 
 namespace teleop::robots {
 
+/// |det J(q)| [m^3/rad^3] below which RobotModel::joint_rates() declares J singular: 1e-12, about
+/// 1e-9 of the PHANToMs' |det J| ~ 1e-3 m^3 away from their singularities (arms of ~0.13-0.2 m).
+inline constexpr double kJointRatesDetTolerance = 1e-12;
+
 /// Box joint limits and actuator torque limits of one device (all vectors of size dof).
 struct JointLimits {
   JointVector q_min;    ///< lower joint bound [rad]
@@ -55,6 +59,12 @@ class RobotModel {
   virtual double potential_energy(const JointVector& q) const = 0;
   /// Joint and torque limits.
   virtual const JointLimits& limits() const = 0;
+
+  /// Joint rates dq [rad/s] that move the tip at v [m/s] at q: J(q) dq = v. This default solves the
+  /// 3 x 3 system by partial-pivot LU and returns nullopt where dof() != 3 or |det J(q)| is below
+  /// kJointRatesDetTolerance (a singular posture: no finite rates, or v outside J's range). A model
+  /// whose J has a zero row (a planar mechanism) overrides it. Does not allocate.
+  virtual std::optional<JointVector> joint_rates(const JointVector& q, const Vector3& v) const;
 
   /// Forward dynamics ddq = H^-1 (tau - C dq - G) [rad/s^2]. This default forms H, C and G and
   /// solves by LDLT (no inverse formed); a model overrides it with a cheaper evaluation of the same

@@ -20,6 +20,7 @@ const char* to_string(DeviceFault fault) {
     case DeviceFault::none: return "none";
     case DeviceFault::type_ii_singularity: return "type_ii_singularity";
     case DeviceFault::loss_of_assembly: return "loss_of_assembly";
+    case DeviceFault::workspace_boundary: return "workspace_boundary";
   }
   return "unknown";
 }
@@ -93,7 +94,8 @@ SimulatedDeviceEntry serial_rigid_body_entry() {
   return {.name = "serial_rigid_body",
           .summary = "a serial robot: RK4 on its rigid-body dynamics with joint friction, mechanical end stops at "
                      "its joint limits (outside them the serial models are not valid)",
-          .make = [](const RobotModel& model, const JointFriction& friction) -> std::unique_ptr<SimulatedDevice> {
+          .make = [](const RobotModel& model, const JointFriction& friction,
+                     const SimulatedDeviceOptions&) -> std::unique_ptr<SimulatedDevice> {
             auto robot = std::make_unique<SimulatedRobot>(model, friction);
             robot->set_end_stops(true);
             return robot;
@@ -105,13 +107,16 @@ SimulatedDeviceEntry device_entry() {
   return {.name = "spm4b_closed_chain",
           .summary = "the 4B-SPM's closed chains: RK4 on the motor angles, passive angles by Newton projection, "
                      "Type-II singularity and loss of assembly latched as faults",
-          .make = [](const RobotModel& model, const JointFriction& friction) -> std::unique_ptr<SimulatedDevice> {
+          .make = [](const RobotModel& model, const JointFriction& friction,
+                     const SimulatedDeviceOptions&) -> std::unique_ptr<SimulatedDevice> {
             const auto* spm = dynamic_cast<const Model*>(&model);
             if (spm == nullptr)
               throw std::invalid_argument("simulated device spm4b_closed_chain: simulates the 4B-SPM model only (got '" +
                                           std::string(model.name()) + "')");
             return std::make_unique<Spm4bDevice>(*spm, friction);
           },
+          // offers_constraint_projection stays false: this device always projects (Newton on the
+          // passive angles at every stage and step), so there is no option to turn on.
           .refuses_mass_scale = "its simulator has the seed's unit point masses",
           .refuses_tip_load = "its closed-chain simulator takes motor torques only and exposes no Jacobian of the "
                               "platform's centre inside its RK4 stages (passive angles re-solved by Newton at each "

@@ -1,8 +1,11 @@
 #pragma once
-/// What a plant simulates: a device driven by joint torques. Two kinds exist:
+/// What a plant simulates: a device driven by joint torques, or by joint rates for a kinematic
+/// device. The kinds built in:
 /// - serial robots (SimulatedRobot: RobotModel + friction, RK4, mechanical end stops);
 /// - the 4B-SPM (Spm4bDevice: closed-chain simulator with Newton projection, which can reach a
-///   Type-II singularity or lose its assembly, reported as a fault).
+///   Type-II singularity or lose its assembly, reported as a fault);
+/// - seed 003's parallel mechanisms driven through their massless virtual chain
+///   (robots/virtual_chain_devices.hpp: velocity-driven, step() takes the chain's joint rates).
 /// make_simulated_device() picks the kind the model's registry entry names (robots/model_registry.hpp).
 #include <cstdint>
 #include <memory>
@@ -20,8 +23,11 @@ enum class DeviceFault {
   none = 0,
   type_ii_singularity = 1,  ///< a parallel mechanism's passive Jacobian lost rank (det A -> 0)
   loss_of_assembly = 2,     ///< the closed chains cannot close near the previous posture
+  /// A leg of a parallel mechanism stretched or folded, or the virtual chain singular: the
+  /// platform's pose leaves what the legs can reach.
+  workspace_boundary = 3,
 };
-/// "none", "type_ii_singularity", "loss_of_assembly".
+/// "none", "type_ii_singularity", "loss_of_assembly", "workspace_boundary".
 const char* to_string(DeviceFault fault);
 
 /// A force at the tool tip that depends on the tip's motion (a contact, the operator's grip): a
@@ -33,6 +39,15 @@ class TipLoad {
   /// The force on the tip [N], in the robot's base frame, at tip position `x_m` [m] and velocity
   /// `v_m_s` [m/s]. Must not allocate.
   virtual Vector3 force(const Vector3& x_m, const Vector3& v_m_s) const = 0;
+};
+
+/// Options of a simulated device that its registry entry may offer (SimulatedDeviceEntry).
+struct SimulatedDeviceOptions {
+  /// After every integration substep, put the mechanism back on its constraint manifold (the
+  /// platform on the driving chain's pose, the legs re-solved on their current branch), so the
+  /// loop-closure residual stays at rounding. Only for a device whose entry has
+  /// offers_constraint_projection; without it the drift of the integration is left and measured.
+  bool constraint_projection = false;
 };
 
 class SimulatedDevice {
@@ -75,6 +90,10 @@ class SimulatedDevice {
   virtual double constraint_residual() const { return 0.0; }
   /// Joint-substep events at mechanical end stops (serial robots).
   virtual int64_t end_stop_hits() const { return 0; }
+  /// A device driven through a virtual chain (SimulatedDeviceEntry::commanded_by_joint_rates): where
+  /// the chain puts the tip [m], while tip_position() is where the mechanism's own integrated
+  /// coordinates put it (their distance is the integration's drift); nullopt for other devices.
+  virtual std::optional<Vector3> chain_tip_position() const { return std::nullopt; }
 };
 
 namespace spm4b {
@@ -120,8 +139,11 @@ class Spm4bDevice final : public SimulatedDevice {
 
 /// The simulated device for `model`: the SimulatedDeviceEntry its RobotModelEntry names
 /// (robots/model_registry.hpp): an Spm4bDevice for the 4B-SPM, a SimulatedRobot with its mechanical
-/// end stops on for the serial models. `model` must outlive the device.
-/// @throws std::invalid_argument for a model that is not registered, or like the constructors.
-std::unique_ptr<SimulatedDevice> make_simulated_device(const RobotModel& model, const JointFriction& friction);
+/// end stops on for the serial models, a virtual-chain device for three_rrr and delta4. `model`
+/// must outlive the device.
+/// @throws std::invalid_argument for a model that is not registered, for options.constraint_projection
+///         with a device whose entry does not offer it, or like the constructors.
+std::unique_ptr<SimulatedDevice> make_simulated_device(const RobotModel& model, const JointFriction& friction,
+                                                       const SimulatedDeviceOptions& options = {});
 
 }  // namespace teleop::robots

@@ -58,7 +58,17 @@ constexpr ColumnSpec kPlantSingularity[] = {
     {csv::singularity_measure, R::once, T::real, "1",
      "distance of a parallel mechanism to a Type-II singularity: sigma_min/sigma_max of its passive Jacobian A where "
      "1/(|A|_F |A^-1|_F), a lower bound on it (at least 1/6 of it on the 4B-SPM), is below the fault threshold, that "
-     "bound elsewhere; below the threshold exactly at a fault; 1 for serial robots"},
+     "bound elsewhere; below the threshold exactly at a fault; 1 for serial robots; for a mechanism driven through a "
+     "virtual chain, its legs' and chain's distance to a stretched or folded posture (docs/models.md sections 7-8)"},
+};
+constexpr ColumnSpec kChain[] = {
+    {csv::chain_x, R::once, T::real, "m",
+     "where the virtual chain puts the platform, x (its forward kinematics; tip_x is the mechanism's own platform)"},
+    {csv::chain_y, R::once, T::real, "m", "where the chain puts the platform, y"},
+    {csv::chain_z, R::once, T::real, "m", "where the chain puts the platform, z"},
+    {csv::platform_error_m, R::once, T::real, "m",
+     "|platform - chain|: the integration's drift between the mechanism and the chain that drives it (0 with projection)"},
+    {csv::loop_residual_m, R::once, T::real, "m", "|Phi(q)| of the mechanism's loop-closure equations (position rows)"},
 };
 constexpr ColumnSpec kContact[] = {
     {csv::env_fx, R::once, T::real, "N", "force of the environment on the tip x (published on measured_cf)"},
@@ -140,6 +150,8 @@ const std::vector<CsvLayout>& layouts() {
   static const std::vector<ColumnSpec> joint_station = concat({kTick, kJointSetpoint});
   static const std::vector<ColumnSpec> operator_station = concat({kTick, kTaskReference, kJointState, kTip, kOperator});
   static const std::vector<ColumnSpec> plant = concat({kTick, kPlantCommand, kJointState, kTip, kPlantSingularity});
+  static const std::vector<ColumnSpec> chain_plant =
+      concat({kTick, kPlantCommand, kJointState, kTip, kPlantSingularity, kChain});
   static const std::vector<ColumnSpec> contact_plant =
       concat({kTick, kPlantCommand, kJointState, kTip, kPlantSingularity, kContact});
   static const std::vector<ColumnSpec> controller =
@@ -154,6 +166,10 @@ const std::vector<CsvLayout>& layouts() {
       {"joint_station", "a station with `reference.space: joint` (publishes the joint setpoint only)", joint_station},
       {"plant", "a plant (the simulated robot)", plant},
       {"contact_plant", "a plant with an `environment` (docs/bilateral.md)", contact_plant},
+      {"chain_plant",
+       "a plant whose device is driven by joint rates through a virtual chain (seed 003, docs/models.md sections 7-8); its "
+       "joints are the chain's, its tip the mechanism's platform",
+       chain_plant},
       {"controller", "a controller; its law may add columns after these (below)", controller},
       {"bilateral_controller",
        "a controller that runs the slave port of a two-port passivity method (docs/bilateral.md); its law's columns follow",
@@ -238,7 +254,7 @@ constexpr FieldSpec kLoopFields[] = {
     {"saturated_steps", "plant", "count", "steps whose command was saturated to the model's limits"},
     {"end_stop_hits", "plant", "count", "steps that hit a joint end stop"},
     {loop::final_mode, "plant", "enum", "mode at the end: following, safe_stop, fault"},
-    {"fault.kind", "plant", "enum", "after a device fault: type_ii_singularity, loss_of_assembly"},
+    {"fault.kind", "plant", "enum", "after a device fault: type_ii_singularity, loss_of_assembly, workspace_boundary"},
     {"fault.time_s", "plant", "s", "time of the fault since the run start"},
     {"fault.q_rad", "plant", "rad", "joint positions held from the fault on"},
     {"fault.singularity_measure", "plant", "1", "singularity measure at the fault"},

@@ -35,7 +35,7 @@ struct ColumnSpec {
 
 /// The CSV columns of one kind of service, in the order the node writes them.
 struct CsvLayout {
-  /// "station", "operator_station", "joint_station", "plant", "contact_plant", "controller",
+  /// "station", "operator_station", "joint_station", "plant", "contact_plant", "chain_plant", "controller",
   /// "bilateral_controller", "delay_estimator"
   std::string_view kind;
   std::string_view description;         ///< which service writes this layout
@@ -84,6 +84,14 @@ inline constexpr const char* tip_vx = "tip_vx";
 inline constexpr const char* tip_vy = "tip_vy";
 inline constexpr const char* tip_vz = "tip_vz";
 inline constexpr const char* singularity_measure = "singularity_measure";
+// a plant driven through a virtual chain (seed 003, robots/virtual_chain_devices.hpp)
+inline constexpr const char* chain_x = "chain_x";
+inline constexpr const char* chain_y = "chain_y";
+inline constexpr const char* chain_z = "chain_z";
+inline constexpr const char* platform_error_m = "platform_error_m";
+inline constexpr const char* loop_residual_m = "loop_residual_m";
+/// The x, y, z columns of where the virtual chain puts the platform.
+inline constexpr const char* chain_xyz[3] = {chain_x, chain_y, chain_z};
 inline constexpr const char* horizon_ms = "horizon_ms";
 // a plant with an environment, a station with an operator (docs/bilateral.md)
 inline constexpr const char* env_fx = "env_fx";

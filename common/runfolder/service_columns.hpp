@@ -11,9 +11,10 @@
 namespace teleop::runfolder {
 
 /// The schema's layout name of `service`: "station", "joint_station" (reference.space: joint),
-/// "operator_station", "plant", "contact_plant", "controller", "bilateral_controller" (with a
-/// channel) or "delay_estimator".
-const char* layout_kind(const config::ServiceConfig& service);
+/// "operator_station", "plant", "contact_plant", "chain_plant" (a plant whose device is driven by
+/// joint rates through a virtual chain), "controller", "bilateral_controller" (with a channel) or
+/// "delay_estimator".
+const char* layout_kind(const config::Scenario& scenario, const config::ServiceConfig& service);
 
 /// The columns of `service`'s `<name>.csv`, in the order its node writes them: its layout for its
 /// robot's joints (the size of the robot's initial_q), then its law's columns (a controller) or one

@@ -50,6 +50,19 @@ constexpr SummaryKeySpec kBilateral[] = {
     {k::bilateral, "object", "per station with an operator and a feedback law: position and force tracking, contact, "
                              "felt stiffness and the energy the bilateral channel generated (docs/bilateral.md#metrics)"},
 };
+constexpr SummaryKeySpec kMechanism[] = {
+    {k::mechanism, "object",
+     "only with a plant driven through a virtual chain (seed 003): per plant, up to its fault, the platform's drift from "
+     "the chain, the chain's distance from the station's path, the loop residual, the singularity measure's minimum, "
+     "the fault"},
+    {"mechanism.<plant>.platform_error_mm", "mm", "rms and max of |platform - chain| (the integration's drift)"},
+    {"mechanism.<plant>.chain_path_error_mm", "mm", "rms and max of |chain tip - FK(station's setpoint)|"},
+    {"mechanism.<plant>.loop_residual_max_m", "m", "max |Phi(q)| of the loop-closure equations"},
+    {"mechanism.<plant>.singularity_measure_min", "1", "its minimum, and singularity_measure_min_at_s when [s]"},
+    {"mechanism.<plant>.last_assembled_s", "s", "time of the last row before the fault (the end of the run without one)"},
+    {"mechanism.<plant>.platform_at_end_m", "m", "the platform's position at that row"},
+    {"mechanism.<plant>.fault", "object", "the plant's loop.json fault (kind, time_s, ...), null without one"},
+};
 constexpr SummaryKeySpec kErrors[] = {
     {k::errors, "list", "every file that was missing or unusable, with its path"},
 };
@@ -60,7 +73,7 @@ constexpr AnalyserKeys kAnalysers[] = {
     {"log_extents", kLogExtents}, {"step_response", kStepResponse},
     {"loops", kLoops},       {"samples", kSamples},
     {"foreign_writers", kForeignWriters}, {"host_load", kHostLoad},
-    {"bilateral", kBilateral},
+    {"bilateral", kBilateral}, {"mechanism", kMechanism},
     {"errors", kErrors},
 };
 }  // namespace

@@ -40,6 +40,7 @@ inline constexpr const char* samples = "samples";
 inline constexpr const char* foreign_writers = "foreign_writers";
 inline constexpr const char* host_load = "host_load";
 inline constexpr const char* bilateral = "bilateral";
+inline constexpr const char* mechanism = "mechanism";
 inline constexpr const char* errors = "errors";
 
 /// Fields of `host_load` (and of each of its `loops.<service>`).

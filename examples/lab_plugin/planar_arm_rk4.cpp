@@ -86,8 +86,8 @@ teleop::robots::SimulatedDeviceEntry planar_arm_rk4_entry() {
   return {.name = std::string(kPlanarArmRk4Name),
           .summary = "the planar arm: RK4 on its rigid-body dynamics with joint friction, inelastic end stops at its "
                      "joint box (examples/lab_plugin)",
-          .make = [](const teleop::robots::RobotModel& model, const teleop::robots::JointFriction& friction)
-              -> std::unique_ptr<teleop::robots::SimulatedDevice> {
+          .make = [](const teleop::robots::RobotModel& model, const teleop::robots::JointFriction& friction,
+                     const teleop::robots::SimulatedDeviceOptions&) -> std::unique_ptr<teleop::robots::SimulatedDevice> {
             return std::make_unique<PlanarArmRk4Device>(model, friction);
           }};
 }

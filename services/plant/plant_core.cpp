@@ -12,7 +12,7 @@ constexpr double kImplausibleEffortNm = 100.0;
 PlantCore::PlantCore(const robots::RobotModel& model, const robots::JointFriction& friction, const JointVector& q0,
                      PlantSettings settings)
     : model_(model),
-      device_(robots::make_simulated_device(model, friction)),
+      device_(robots::make_simulated_device(model, friction, settings.device_options)),
       settings_(std::move(settings)),
       command_age_limit_{settings_.command_timeout_s, settings_.clock_uncertainty_s} {
   const int n = model.dof();

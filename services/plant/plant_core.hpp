@@ -25,12 +25,15 @@ struct PlantSettings {
   JointVector safe_stop_damping;   ///< D [N m s/rad] of the safe stop
   JointVector safe_stop_stiffness; ///< K [N m/rad] pulling back to where the stop began
   int substeps = 1;                ///< RK4 substeps per loop period
+  robots::SimulatedDeviceOptions device_options;  ///< how the device integrates (robots.<r>.constraint_projection)
 };
 
 /// Operating mode of the plant.
 enum class Mode {
   following = 0,  ///< applying the newest valid command
-  safe_stop = 1,  ///< tau = G(q) - D dq + K (q_stop - q): gravity-compensated damped hold
+  /// tau = G(q) - D dq + K (q_stop - q): gravity-compensated damped hold; for a device driven by
+  /// joint rates (SimulatedDeviceEntry::commanded_by_joint_rates) D = 0 and G = 0: u = K (q_stop - q).
+  safe_stop = 1,
   /// The device faulted (fault()): the simulation stops there, motors off (tau = 0), the device is
   /// held where it was with zero velocity, and commands are counted but never applied again. Latched
   /// for the rest of the run: the simulated mechanism has no valid state to resume from.

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "runfolder/schema.hpp"
+#include "runfolder/service_columns.hpp"
 #include "runtime/input_report.hpp"
 
 namespace teleop::plant {
@@ -28,6 +29,7 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx, PlantSetup setup)
     contact_effort_.emplace(ctx.participant, cfg_.robot, plant_.measured_jf_topic, cfg_.publish_qos_profile);
   }
   log_ = ctx.open_log();
+  chain_columns_ = std::string_view(runfolder::layout_kind(ctx.scenario, cfg_)) == "chain_plant";
   ctx.lockstep_inputs.add(command_reader_);
 }
 
@@ -106,6 +108,12 @@ runtime::TickStatus PlantNode::tick(const runtime::Tick& tick) {
   log_->push_all(core_->tip_position());
   log_->push_all(core_->tip_velocity());
   log_->push(core_->device().singularity_measure());
+  if (chain_columns_) {
+    const Vector3 chain = core_->device().chain_tip_position().value_or(Vector3::Constant(NAN));
+    log_->push_all(chain);
+    log_->push((core_->tip_position() - chain).norm());
+    log_->push(core_->device().constraint_residual());
+  }
   if (contact_force_) {
     log_->push_all(core_->environment_force());
     log_->push(core_->environment_penetration_m());

@@ -43,6 +43,8 @@ class PlantNode final : public runtime::ServiceNode {
   std::optional<runtime::WrenchPublisher> contact_force_;
   std::optional<runtime::JointEffortPublisher> contact_effort_;
   std::unique_ptr<runtime::CsvRecorder> log_;
+  /// The device is driven through a virtual chain: its CSV has the chain_plant columns.
+  bool chain_columns_ = false;
   /// Commands taken in a tick that follows skipped deadlines, replayed period by period.
   struct PendingCommand {
     teleop_msg_JointEffortCommand command;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "robots/model_registry.hpp"
 #include "robots/scaled_mass_model.hpp"
 #include "runtime/robot_setup.hpp"
 
@@ -20,6 +21,16 @@ PlantSettings settings_from(const config::ServiceConfig& cfg, const robots::Robo
   const auto& plant = cfg.plant();
   s.command_timeout_s = plant.command_timeout_s;
   const double w = 2 * M_PI * kSafeStopHoldHz;
+  const int n = model.dof();
+  const auto* device = robots::device_entry_of(model.name());
+  if (device != nullptr && device->commanded_by_joint_rates) {
+    // Driven by joint rates: the safe stop is u = K (q_stop - q), a first-order hold at kSafeStopHoldHz.
+    s.safe_stop_damping = JointVector::Zero(n);
+    s.safe_stop_stiffness = plant.safe_stop_stiffness_nm_per_rad.empty()
+                                ? JointVector(JointVector::Constant(n, w))
+                                : runtime::to_joint_vector(plant.safe_stop_stiffness_nm_per_rad);
+    return s;
+  }
   const JointVector inertia = model.mass_matrix(q0).diagonal().cwiseMax(1e-6);
   s.safe_stop_damping = plant.safe_stop_damping_nms_per_rad.empty()
                             ? JointVector(2 * w * inertia)
@@ -39,6 +50,7 @@ PlantSetup make_plant_setup(const config::Scenario& scenario, const config::Serv
   const JointVector q0 = runtime::to_joint_vector(robot.initial_q);
   auto settings = settings_from(cfg, *setup.model, q0);
   settings.clock_uncertainty_s = clock_uncertainty_s;
+  settings.device_options.constraint_projection = robot.constraint_projection;
   setup.core = std::make_unique<PlantCore>(*setup.model, runtime::simulated_friction(robot), q0, std::move(settings));
   if (const auto& env = cfg.plant().environment)
     setup.core->set_environment(interaction::build_environment(

@@ -23,14 +23,15 @@ add_executable(teleop_integration_tests
   disk_full_test.cpp
   bilateral_test.cpp
   seed002_appB_test.cpp
+  seed003_test.cpp
 )
 target_link_libraries(teleop_integration_tests PRIVATE teleop_itest_process teleop_dds teleop_runtime teleop_runfolder
-  teleop_analysis nlohmann_json::nlohmann_json GTest::gtest_main)
+  teleop_analysis teleop_parallel nlohmann_json::nlohmann_json GTest::gtest_main)
 # The seed experiments run in lockstep: their figures do not depend on the host's load (docs/time.md;
 # Lockstep.* checks it with every core busy), so they run beside the unit tests and each other. The
 # rest (real time, namespace hosts, faults timed on the host clock, fixed domains) run one at a time.
 set(teleop_lockstep_suites
-  "Seed002Exp1.*:Seed002Exp2.*:Seed002Exp2Literal.*:Seed002Exp3.*:Seed002Exp4.*:Seed000.*:Seed002AppendixA.*:DiskBudgetOfARealRun.*:Bilateral.*:Seed002AppendixB.*")
+  "Seed002Exp1.*:Seed002Exp2.*:Seed002Exp2Literal.*:Seed002Exp3.*:Seed002Exp4.*:Seed000.*:Seed002AppendixA.*:DiskBudgetOfARealRun.*:Bilateral.*:Seed002AppendixB.*:Seed003.*")
 gtest_discover_tests(teleop_integration_tests
   DISCOVERY_TIMEOUT 30 TEST_FILTER "${teleop_lockstep_suites}"
   PROPERTIES LABELS integration TIMEOUT 300)

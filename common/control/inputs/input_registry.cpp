@@ -10,6 +10,7 @@ namespace inputs {
 // One registration function per input file, in documentation order.
 void register_task_inputs(core::Registry<TaskInputEntry>& registry);
 void register_joint_inputs(core::Registry<JointInputEntry>& registry);
+void register_tip_path_inputs(core::Registry<JointInputEntry>& registry);
 }  // namespace inputs
 
 core::Registry<TaskInputEntry>& task_input_registry() {
@@ -21,7 +22,7 @@ core::Registry<TaskInputEntry>& task_input_registry() {
 
 core::Registry<JointInputEntry>& joint_input_registry() {
   static core::Registry<JointInputEntry> registry("joint-space station input");
-  static const bool built_in = (inputs::register_joint_inputs(registry), true);
+  static const bool built_in = (inputs::register_joint_inputs(registry), inputs::register_tip_path_inputs(registry), true);
   (void)built_in;
   return registry;
 }

@@ -9,6 +9,7 @@ void register_state_feedback_integral_law(core::Registry<LawEntry>& registry);
 void register_computed_torque_law(core::Registry<LawEntry>& registry);
 void register_linearized_integral_law(core::Registry<LawEntry>& registry);
 void register_sliding_mode_law(core::Registry<LawEntry>& registry);
+void register_kinematic_coupling_law(core::Registry<LawEntry>& registry);
 }  // namespace laws
 
 core::Registry<LawEntry>& law_registry() {
@@ -20,6 +21,7 @@ core::Registry<LawEntry>& law_registry() {
     laws::register_computed_torque_law(registry);
     laws::register_linearized_integral_law(registry);
     laws::register_sliding_mode_law(registry);
+    laws::register_kinematic_coupling_law(registry);
     return true;
   }();
   (void)built_in;

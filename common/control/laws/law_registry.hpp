@@ -61,6 +61,10 @@ struct LawEntry {
   std::string_view name;            ///< scenario name (static storage: a literal)
   bool runs_in_station = false;     ///< a task-space station's local loop may run it
   bool supports_predictor = false;  ///< the controller's Krstic predictor may run with it (built around PD+G)
+  /// Its output is commanded joint rates [rad/s], not torques [N m]: it runs only on a robot whose
+  /// simulated device is velocity-driven (robots::SimulatedDeviceEntry::commanded_by_joint_rates), and
+  /// every other law only on a torque-driven one; the loader refuses a mismatch.
+  bool commands_joint_rates = false;
   /// The keys of the law's section besides `law` (the scenario schema adds the condition
   /// `law: <name>` to each); parse() may read no other key of it.
   std::vector<config::schema::Node> (*schema)() = nullptr;

@@ -99,7 +99,10 @@ struct ChainParameters {
   double e1_m = 0.096;  ///< first link
   double e2_m = 0.115;  ///< second link
   double e3_m = 0.125;  ///< third link (to the tip, which the Delta's platform centre follows)
-  Eigen::Vector3d base_m{0.0, 0.0, 0.0};  ///< chain base in {O} [m]
+  /// Chain base in {O} [m]: (0, 0, -0.25), level with the middle of the Delta's assembled Z range
+  /// (-0.3448..-0.1375 m on the Z axis), so that the chain, its last link held at a fixed
+  /// theta_p = 0 (robots/virtual_chain_models.hpp), reaches the whole range with |sin t2| > 0.95.
+  Eigen::Vector3d base_m{0.0, 0.0, -0.25};
 };
 using ChainAngles = Eigen::Vector3d;    ///< [t1, t2, t3] [rad]
 using ChainPose = Eigen::Vector3d;      ///< [X, Z, theta_p] relative to the chain base [m, m, rad]

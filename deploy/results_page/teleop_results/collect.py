@@ -458,3 +458,68 @@ def bilateral_plot_data(run_dir, summary, station, controller, plant):
         "scale": scale, "offset": offset, "notes": notes, "bilateral": b,
         "settle_s": (summary.get("scenario") or {}).get("analysis", {}).get("settle_s", 3.0),
         "law": b.get("law") or (fb_cfg.get("law")), "passivity": passivity}
+
+
+# ----------------------------------------------------------------------------- seed 003 runs (parallel mechanisms)
+
+CHAIN_PLANT = schema.Layout("chain_plant")
+FAULT_MODE = 2  # the plant's `mode` column: 2 = fault (the plant holds its state from then on)
+
+
+def mechanism_setup(run_dir, summary):
+    """What a seed 003 run's row and figure need: {"plant", "robot", "model", "projection" (True, False or
+    None), "reference" (the reference of the station of that robot, {} without one), "mechanism" (summary.json
+    `mechanism.<plant>`, None without one)}. The plant is the first one with a `mechanism` entry, else the first
+    plant of a robot with a `model`, else the first plant."""
+    scenario = summary.get("scenario") or {}
+    services = scenario.get("services") or {}
+    robots = scenario.get("robots") or {}
+    roles = service_roles(run_dir, summary)
+    mechanisms = summary.get("mechanism") if isinstance(summary.get("mechanism"), dict) else {}
+    plants = [n for n, (kind, _) in roles.items() if kind == "plant"]
+    plant = next((n for n in mechanisms if isinstance(mechanisms[n], dict)), None) or \
+        next((n for n in plants if ((robots.get(roles[n][1]) or {}).get("model"))), None) or \
+        (plants[0] if plants else None)
+    if not plant:
+        raise ValueError("no plant service")
+    robot = roles.get(plant, (None, None))[1]
+    robot_cfg = robots.get(robot) if isinstance(robots.get(robot), dict) else {}
+    station = next((n for n, c in services.items() if isinstance(c, dict) and c.get("kind") == "station"
+                    and c.get("robot") == robot), None) or first_of(roles, "station")[0]
+    ref = (services.get(station) or {}).get("reference") if station else None
+    projection = robot_cfg.get("constraint_projection")
+    return {"plant": plant, "robot": robot, "model": robot_cfg.get("model"),
+            "projection": projection if isinstance(projection, bool) else None,
+            "reference": ref if isinstance(ref, dict) else {},
+            "mechanism": mechanisms.get(plant) if isinstance(mechanisms.get(plant), dict) else None}
+
+
+def mechanism_plot_data(run_dir, summary, setup):
+    """The series of a seed 003 figure from the plant's CSV (layout chain_plant), against the time since the run
+    start [s], the rows after the fault dropped (from the first `mode` = fault row on, and after the summary's
+    fault time): {"t", "tip" [(x, y, z)], "chain" [(x, y, z)], "singularity", "platform_error", "loop_residual"
+    (lists, m and 1), "fault" (summary.json's, or None), "model", "plant", "dropped" (rows left out)}."""
+    p = CHAIN_PLANT
+    plant = setup["plant"]
+    cols = read_columns(run_dir / f"{plant}.csv",
+                        [p.t_ns, p.mode, *p.tip_xyz, *p.chain_xyz, p.singularity_measure, p.platform_error_m,
+                         p.loop_residual_m], p)
+    start_ns = summary["run"]["start_time_ns"]
+    fault = (setup.get("mechanism") or {}).get("fault")
+    fault = fault if isinstance(fault, dict) else None
+    fault_t = fault.get("time_s") if fault else None
+    fault_t = float(fault_t) if isinstance(fault_t, (int, float)) else None
+    t = [(v - start_ns) * 1e-9 for v in cols[p.t_ns]]
+    keep = 0
+    for keep, (ti, mode) in enumerate(zip(t, cols[p.mode])):
+        if mode == FAULT_MODE or (fault_t is not None and ti > fault_t + 1e-9):
+            break
+    else:
+        keep = len(t)
+    if not keep:
+        raise ValueError(f"{plant}.csv: no row before the fault")
+    rows = lambda names: list(zip(*(cols[n][:keep] for n in names)))
+    return {"t": t[:keep], "tip": rows(p.tip_xyz), "chain": rows(p.chain_xyz),
+            "singularity": cols[p.singularity_measure][:keep], "platform_error": cols[p.platform_error_m][:keep],
+            "loop_residual": cols[p.loop_residual_m][:keep], "fault": fault, "model": setup.get("model"),
+            "plant": plant, "dropped": len(t) - keep}

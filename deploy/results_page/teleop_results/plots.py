@@ -4,7 +4,9 @@ seed 002: (a) tip trajectories in the circle's plane, (b) tracking error over ti
 seed 000: q_i(t) - start_i after the step, with the targets, the settling band, the measured and the
 predicted settling times and the plant's fault;
 bilateral: (a) master (mapped) and slave tip z with the wall's surface, (b) the hand's and the environment's
-force along the wall's normal, (c) the ports' energy, (d) the console's traces (with a console).
+force along the wall's normal, (c) the ports' energy, (d) the console's traces (with a console);
+seed 003: the 3RRR's (a) platform and chain in the plane, (b) drift off the chain and loop residual; the
+Delta-4's (a) platform and chain z with the full stretch z*, (b) singularity measure, (c) loop residual.
 """
 import math
 import textwrap
@@ -13,6 +15,8 @@ import matplotlib
 
 matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt  # noqa: E402
+
+from .tables import Z_FULL_STRETCH_M  # noqa: E402
 
 MAX_POINTS = 2000          # per plotted series, so an SVG stays small
 ERROR_FLOOR_MM = 1e-3      # log axis floor: smaller errors (and exact zeros) are drawn on it
@@ -375,4 +379,134 @@ def write_bilateral(path, scenario, data):
         d.set_xlabel("time since run start [s]")
         d.set_ylabel("console")
         _title_and_legend(d, "(d) console", 3)
+    _save(fig, path, caption)
+
+
+# ----------------------------------------------------------------------------- seed 003 (parallel mechanisms)
+
+RESIDUAL_FLOOR_M = 1e-12   # log axes of the seed 003 figures: smaller values (and exact zeros) are drawn on it
+CHAIN_COLOR = "#999999"
+
+
+def _floored(points, floor=RESIDUAL_FLOOR_M):
+    return [(t, max(v, floor)) for t, v in points if math.isfinite(v)]
+
+
+def _mark_fault(ax, fault, label=True):
+    """A vertical line at the fault's time (time since the run start), annotated in the panel that has `label`."""
+    if not fault or not isinstance(fault.get("time_s"), (int, float)):
+        return
+    ax.axvline(fault["time_s"], color=FAULT_COLOR, linewidth=1.5)
+    if label:
+        ax.annotate(f"fault {fault.get('kind', '?')} at {fault['time_s']:.3f} s", (fault["time_s"], 0.96),
+                    xycoords=("data", "axes fraction"), xytext=(-3, 0), textcoords="offset points", ha="right",
+                    va="top", color=FAULT_COLOR,
+                    bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
+
+
+def mechanism_caption(data):
+    lines = []
+    if data["model"] == "three_rrr":
+        lines += ["(a) the mechanism's platform (tip_x, tip_y) and where the virtual chain puts it (chain_x, chain_y) "
+                  "in the base frame [mm], equal aspect; they coincide unless the integration drifts off the chain.",
+                  f"(b) |platform - chain| (platform_error_m) and the loop-closure residual |Phi(q)| (loop_residual_m) "
+                  f"[m] on a log axis, values below {RESIDUAL_FLOOR_M:g} m drawn at {RESIDUAL_FLOOR_M:g} m; min/max per "
+                  "bucket."]
+    else:
+        lines += [f"(a) z of the platform (tip_z) and of where the virtual chain puts it (chain_z) [m]; dashed: "
+                  f"z* = {Z_FULL_STRETCH_M:g} m, the model's full stretch of the legs (default dimensions).",
+                  "(b) the plant's singularity measure (0: a leg stretched or folded, the legs can no longer follow).",
+                  f"(c) the loop-closure residual |Phi(q)| (loop_residual_m) [m] on a log axis, floor "
+                  f"{RESIDUAL_FLOOR_M:g} m; min/max per bucket."]
+    if data["fault"]:
+        lines.append(f"Red: the plant's fault ({data['fault'].get('kind', '?')}); the {data['dropped']} rows after it "
+                     "(the plant holds its state) are left out.")
+    return lines
+
+
+def write_mechanism(path, scenario, data):
+    """A seed 003 figure: the 3RRR's (a) platform and chain paths in the plane, (b) drift and loop residual; the
+    Delta's (a) platform and chain z with z*, (b) singularity measure, (c) loop residual; the fault marked."""
+    if data["model"] not in ("three_rrr", "delta4"):
+        raise ValueError(f"no figure for the model {data['model']!r}")
+    caption = mechanism_caption(data)
+    n_lines = sum(len(textwrap.wrap(line, CAPTION_WIDTH)) for line in caption)
+    t = data["t"]
+    t_end = t[-1] if t and t[-1] > 0 else 1.0
+    fault = data["fault"]
+    if fault and isinstance(fault.get("time_s"), (int, float)):  # the fault's line inside the axes
+        t_end = 1.03 * max(t_end, fault["time_s"])
+    if data["model"] == "three_rrr":
+        height = 5.4 + 0.16 * n_lines
+        fig = plt.figure(figsize=(10, height))
+        gs = fig.add_gridspec(1, 2, width_ratios=[1, 1.45], left=0.08, right=0.98, top=1 - 0.95 / height,
+                              bottom=(0.75 + 0.16 * n_lines) / height, wspace=0.25)
+        fig.suptitle(scenario, x=0.01, ha="left", fontweight="bold")
+        a = fig.add_subplot(gs[0])
+        mm = lambda pts: [(1e3 * x, 1e3 * y) for x, y, _ in pts]
+        a.plot(*_xy(decimate(mm(data["chain"]))), color=CHAIN_COLOR, linestyle=(0, (4, 3)), linewidth=1.8,
+               label="virtual chain (chain_x, chain_y)")
+        a.plot(*_xy(decimate(mm(data["tip"]))), color=COLORS["slave"], linewidth=1.0,
+               label=f"platform (tip_x, tip_y): {data['plant']}")
+        a.set_aspect("equal", adjustable="datalim")
+        a.grid(True, color="#eee")
+        a.set_xlabel("x [mm]")
+        a.set_ylabel("y [mm]")
+        _title_and_legend(a, "(a) platform and chain in the plane", 1)
+
+        b = fig.add_subplot(gs[1])
+        b.plot(*_xy(decimate_min_max(_floored(zip(t, data["platform_error"])))), color=COLORS["slave"],
+               linewidth=1.0, label="|platform - chain|, platform_error_m")
+        b.plot(*_xy(decimate_min_max(_floored(zip(t, data["loop_residual"])))), color=COLORS["master"],
+               linewidth=1.0, label="loop residual |Phi(q)|, loop_residual_m")
+        b.set_yscale("log")
+        b.set_ylim(bottom=RESIDUAL_FLOOR_M / 2)
+        b.set_xlim(0.0, t_end)
+        _mark_fault(b, fault)
+        b.grid(True, which="major", color="#eee")
+        b.set_xlabel("time since run start [s]")
+        b.set_ylabel("[m] (log scale)")
+        _title_and_legend(b, "(b) drift off the chain and loop residual", 1)
+        _save(fig, path, caption)
+        return
+
+    height = 2.6 * 3 + 1.3 + 0.16 * n_lines
+    fig = plt.figure(figsize=(10, height))
+    gs = fig.add_gridspec(3, 1, left=0.09, right=0.98, top=1 - 0.95 / height,
+                          bottom=(0.8 + 0.16 * n_lines) / height, hspace=0.62)
+    fig.suptitle(scenario, x=0.01, ha="left", fontweight="bold")
+    a = fig.add_subplot(gs[0])
+    a.plot(*_xy(decimate_min_max(list(zip(t, (p[2] for p in data["chain"]))))), color=CHAIN_COLOR,
+           linestyle=(0, (4, 3)), linewidth=1.8, label="virtual chain, chain_z")
+    a.plot(*_xy(decimate_min_max(list(zip(t, (p[2] for p in data["tip"]))))), color=COLORS["slave"], linewidth=1.0,
+           label=f"platform, tip_z: {data['plant']}")
+    a.axhline(Z_FULL_STRETCH_M, color="#333", linestyle=(0, (2, 2)), linewidth=1.0,
+              label=f"z* = {Z_FULL_STRETCH_M:g} m (full stretch)")
+    a.set_xlim(0.0, t_end)
+    _mark_fault(a, fault)
+    a.grid(True, color="#eee")
+    a.set_xlabel("time since run start [s]")
+    a.set_ylabel("z [m]")
+    _title_and_legend(a, "(a) platform and chain z", 3)
+
+    b = fig.add_subplot(gs[1], sharex=a)
+    b.plot(*_xy(decimate_min_max(list(zip(t, data["singularity"])))), color=COLORS["master"], linewidth=1.2,
+           label="singularity_measure")
+    b.set_ylim(bottom=0.0)
+    _mark_fault(b, fault, label=False)
+    b.grid(True, color="#eee")
+    b.set_xlabel("time since run start [s]")
+    b.set_ylabel("singularity measure")
+    _title_and_legend(b, "(b) singularity measure", 1)
+
+    c = fig.add_subplot(gs[2], sharex=a)
+    c.plot(*_xy(decimate_min_max(_floored(zip(t, data["loop_residual"])))), color=COLORS["master"], linewidth=1.0,
+           label="loop residual |Phi(q)|, loop_residual_m")
+    c.set_yscale("log")
+    c.set_ylim(bottom=RESIDUAL_FLOOR_M / 2)
+    _mark_fault(c, fault, label=False)
+    c.grid(True, which="major", color="#eee")
+    c.set_xlabel("time since run start [s]")
+    c.set_ylabel("[m] (log scale)")
+    _title_and_legend(c, "(c) loop residual", 1)
     _save(fig, path, caption)

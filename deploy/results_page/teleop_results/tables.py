@@ -1,5 +1,6 @@
-"""The tables of the results page: what each seed reports beside our figures from summary.json, and the
-bilateral runs' figures (summary.json `bilateral.<station>`)."""
+"""The tables of the results page: what each seed reports beside our figures from summary.json (seed 003: its
+`mechanism.<plant>`, and the paragraph on the two Delta runs' faults), and the bilateral runs' figures
+(summary.json `bilateral.<station>`)."""
 import datetime
 import math
 from xml.sax.saxutils import escape
@@ -363,3 +364,186 @@ def bilateral_row(scenario, run_dir, summary, station, b, plot, loops=None):
 def bilateral_no_figures_row(scenario, run_dir, summary, why):
     rid = summary["run"].get("run_id", run_dir.name)
     return f"| {scenario} | | | `{rid}`<br>{run_date(summary)} | | | | | | n/a: {cell(why)} | |"
+
+
+# ----------------------------------------------------------------------------- seed 003 rows
+
+#: What seed 003 reports per experiment (its text, not ours).
+SEED003 = {
+    "seed003_3rrr_lemniscate": "the mechanism follows the virtual chain's lemniscate (Illustrations 4-9, 4-10; "
+                               "no figures)",
+    "seed003_delta4_zline": "assembled for 28 s, then the legs decouple from the platform (the theta_n3 cannot "
+                            "follow)",
+    "seed003_delta4_zline_drift": "(not in the seed: the same line without drift correction)",
+}
+SEED003_EXPERIMENTS = list(SEED003)
+#: The two Delta runs the paragraph under the seed 003 table compares: (with projection, without).
+SEED003_DELTA_PAIR = ("seed003_delta4_zline", "seed003_delta4_zline_drift")
+
+#: z* [m]: the model's full stretch of the Delta-4's legs for the default dimensions (docs/models.md section 8,
+#: common/robots/parallel/delta4.hpp): on the Z axis no assembly exists below it.
+Z_FULL_STRETCH_M = -0.344819
+#: Fault times closer than this [s] are the same boundary: the workspace's, not the drift's.
+SAME_BOUNDARY_S = 0.002
+
+MODEL_NAMES = {"three_rrr": "3RRR-(RRR)v", "delta4": "Delta-4 (4-RUSR)"}
+
+SEED003_HEADER = [
+    "| experiment | mechanism | projection | seed 003 reports | run | platform vs chain rms / max [mm] "
+    "| chain vs path max [mm] | loop residual max [m] | singularity measure min (at t s) | outcome | plot |",
+    "|---|---|---|---|---|---|---|---|---|---|---|"]
+
+
+def seed003_reports(scenario):
+    """What seed 003 reports for `scenario` (or for the experiment it is a variant of)."""
+    base = base_experiment(scenario, SEED003_EXPERIMENTS)
+    if scenario in SEED003:
+        return SEED003[scenario]
+    return f"(variant of {base[len('seed003_'):]}) {SEED003[base]}" if base else ""
+
+
+def gsig(v, digits=2):
+    """A small figure with `digits` significant digits (1.2e-07), 'n/a' for null."""
+    return f"{v:.{digits}g}" if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) else "n/a"
+
+
+def cm(v):
+    return gnum(round(100 * float(v), 4))
+
+
+def describe_path(ref):
+    """The station's reference: 'lemniscate 6 x 3 cm, 10 s (xy)', 'line from z=-0.30 m at 2 mm/s for 30 s'."""
+    kind = ref.get("type")
+    try:
+        if kind == "lemniscate":
+            text = (f"lemniscate {cm(2 * ref['half_width_m'])} x {cm(2 * ref['half_height_m'])} cm, "
+                    f"{gnum(ref['period_s'])} s")
+            if ref.get("plane"):
+                text += f" ({ref['plane']})"
+            centre = ref.get("center_m")
+            if isinstance(centre, list) and any(centre):
+                text += f" around {vector(centre)} m"
+            return text
+        if kind == "line":
+            start, v = ref["start_m"], ref["velocity_m_s"]
+            v = v if isinstance(v, list) else [0.0, 0.0, float(v)]
+            speed = math.sqrt(sum(float(c) ** 2 for c in v))
+            if not any(start[:2]) and not any(v[:2]):
+                text = f"line from z={float(start[2]):.2f} m"
+            else:
+                text = f"line from {vector(start)} m"
+            text += f" at {gnum(round(1e3 * speed, 6))} mm/s"
+            if ref.get("duration_s") is not None:
+                text += f" for {gnum(ref['duration_s'])} s"
+            return text
+    except (KeyError, TypeError, ValueError, IndexError):
+        return f"{kind} (incomplete reference)"
+    return str(kind or "no reference")
+
+
+def describe_mechanism(setup):
+    model = setup.get("model")
+    name = MODEL_NAMES.get(model, model or "?")
+    return f"{name}, {describe_path(setup.get('reference') or {})}"
+
+
+def projection_cell(setup):
+    return {True: "on", False: "off"}.get(setup.get("projection"), "n/a")
+
+
+def mechanism_outcome(m):
+    """'assembled to the end' or 'fault <kind> at <t> s, platform z = <z> m (...)' of summary.json `mechanism.<plant>`."""
+    fault = m.get("fault")
+    end = m.get("platform_at_end_m")
+    if isinstance(fault, dict):
+        text = f"fault {fault.get('kind', '?')}"
+        if isinstance(fault.get("time_s"), (int, float)):
+            text += f" at {fault['time_s']:.3f} s"
+        if isinstance(end, list) and len(end) == 3 and isinstance(end[2], (int, float)):
+            text += f", platform z = {end[2]:.6f} m"
+        extra = []
+        if isinstance(fault.get("singularity_measure"), (int, float)):
+            extra.append(f"singularity measure {fault['singularity_measure']:.2g}")
+        if isinstance(fault.get("commands_ignored"), (int, float)):
+            extra.append(f"{fault['commands_ignored']:g} commands ignored")
+        return text + (f" ({', '.join(extra)})" if extra else "")
+    rows, assembled = m.get("rows"), m.get("assembled_rows")
+    if isinstance(rows, int) and isinstance(assembled, int) and assembled < rows:
+        last = m.get("last_assembled_s")
+        return f"assembled for {assembled} of {rows} rows" + \
+            (f", last at {last:.3f} s" if isinstance(last, (int, float)) else "")
+    return "assembled to the end"
+
+
+def seed003_not_run_row(scenario):
+    return f"| {scenario} | | | {seed003_reports(scenario)} | not run yet | | | | | | |"
+
+
+def seed003_row(scenario, run_dir, summary, setup, plot):
+    """The seed 003 table row of a run (`setup` from collect.mechanism_setup); `plot` is the plot cell."""
+    rid = summary["run"].get("run_id", run_dir.name)
+    head = (f"| {scenario} | {cell(describe_mechanism(setup))} | {projection_cell(setup)} | "
+            f"{seed003_reports(scenario)} | `{rid}`<br>{run_date(summary)} | ")
+    m = setup.get("mechanism")
+    if not m:
+        return head + f"| | | | n/a: no mechanism.{setup.get('plant')} in summary.json | {plot} |"
+    pe = m.get("platform_error_mm") if isinstance(m.get("platform_error_mm"), dict) else {}
+    ce = m.get("chain_path_error_mm") if isinstance(m.get("chain_path_error_mm"), dict) else {}
+    sing = gsig(m.get("singularity_measure_min"), 3)
+    if isinstance(m.get("singularity_measure_min_at_s"), (int, float)):
+        sing += f" (at {m['singularity_measure_min_at_s']:.3f} s)"
+    return head + (f"{gsig(pe.get('rms'))} / {gsig(pe.get('max'))} | {gsig(ce.get('max'), 3)} | "
+                   f"{gsig(m.get('loop_residual_max_m'))} | {sing} | {cell(mechanism_outcome(m))} | {plot} |")
+
+
+def seed003_error_row(scenario, run_dir, summary, error):
+    rid = summary["run"].get("run_id", run_dir.name)
+    return (f"| {scenario} | n/a | n/a | {seed003_reports(scenario)} | `{rid}`<br>{run_date(summary)} | | | | | "
+            f"n/a: {cell(error)} | |")
+
+
+def delta_paragraph(runs):
+    """The paragraph under the seed 003 table from the two Delta runs {scenario: collect.mechanism_setup(...)}
+    (SEED003_DELTA_PAIR; '' unless both have one): the fault times with and without projection, their
+    difference (< SAME_BOUNDARY_S: the boundary is the workspace's, not the drift's), and the platform's z at
+    the fault against the full stretch z*."""
+    if not all(isinstance(runs.get(s), dict) for s in SEED003_DELTA_PAIR):
+        return ""
+    # With projection first: by the scenarios' constraint_projection, else by name (zline on, _drift off).
+    pair = list(SEED003_DELTA_PAIR)
+    if runs[pair[0]].get("projection") is False and runs[pair[1]].get("projection") is True:
+        pair.reverse()
+    label = lambda s: {True: "with projection", False: "without projection"}.get(
+        runs[s].get("projection"), "with projection" if s == SEED003_DELTA_PAIR[0] else "without projection")
+    faults, parts = {}, []
+    for s in pair:
+        m = runs[s].get("mechanism") or {}
+        f = m.get("fault") if isinstance(m.get("fault"), dict) else None
+        if f and isinstance(f.get("time_s"), (int, float)):
+            faults[s] = f
+            parts.append(f"{label(s)} (`{s}`) the plant faults ({f.get('kind', '?')}) at {f['time_s']:.3f} s")
+        elif not m:
+            parts.append(f"{label(s)} (`{s}`) summary.json has no mechanism figures")
+        else:
+            parts.append(f"{label(s)} (`{s}`) it {mechanism_outcome(m)}")
+    text = "Delta-4 on the Z line: " + "; ".join(parts) + "."
+    if len(faults) == 2:
+        t0, t1 = (faults[s]["time_s"] for s in pair)
+        diff = t1 - t0
+        if abs(diff) < SAME_BOUNDARY_S:
+            text += (f" The fault times differ by {1e3 * abs(diff):.1f} ms (< {1e3 * SAME_BOUNDARY_S:g} ms): "
+                     "the boundary is the workspace's, not the drift's.")
+        else:
+            text += (f" The fault times differ by {abs(diff):.3f} s: the drift moves it by {diff:+.3f} s "
+                     f"({'later' if diff > 0 else 'earlier'} without projection).")
+    zs = []
+    for s in pair:
+        end = (runs[s].get("mechanism") or {}).get("platform_at_end_m")
+        if s in faults and isinstance(end, list) and len(end) == 3 and isinstance(end[2], (int, float)):
+            dz = 1e6 * (end[2] - Z_FULL_STRETCH_M)
+            zs.append(f"z = {end[2]:.6f} m {label(s)} ({abs(dz):.1f} um {'above' if dz >= 0 else 'below'} z*)")
+    if zs:
+        text += (f" At the fault the platform is at {' and '.join(zs)}; z* = {Z_FULL_STRETCH_M:g} m is the "
+                 "model's full stretch of the legs for the default dimensions (docs/models.md section 8: no assembly "
+                 "below it on the Z axis).")
+    return text

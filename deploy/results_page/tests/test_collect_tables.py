@@ -12,6 +12,8 @@ sys.path.insert(0, str(REPO / "deploy" / "results_page"))
 
 from teleop_results import collect, schema, tables  # noqa: E402
 
+import seed003_fixture  # noqa: E402
+
 FIXTURES = REPO / "tests" / "fixtures" / "run_folders"
 #: The bilateral fixture (a thinned bilateral_pf_wall run, fixtures/README.md says why it is here).
 BILATERAL_FIXTURES = Path(__file__).resolve().parent / "fixtures" / "run_folders"
@@ -261,6 +263,186 @@ class BilateralTablesTest(unittest.TestCase):
                                                              "target_m": [0, 0, 0.03], "time_s": 0.5}},
                                               {"type": "free_space"}),
                          "press: a step of 30 mm at 0.5 s, held; free_space")
+
+
+class Seed003CollectTest(unittest.TestCase):
+    """The seed 003 section's run data, from the synthetic runs of seed003_fixture (the chain_plant layout)."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.root = Path(cls.tmp.name)
+        cls.runs = seed003_fixture.build_runs(cls.root)
+        cls.summaries = {s: json.loads((d / "summary.json").read_text()) for s, d in cls.runs.items()}
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_chain_plant_layout_is_the_plants_then_five_more(self):
+        names = lambda kind: [c["name"] for c in schema.SCHEMA["csv"][kind]]
+        self.assertEqual(names("chain_plant"), names("plant") + ["chain_x", "chain_y", "chain_z", "platform_error_m",
+                                                                 "loop_residual_m"])
+        layout = schema.Layout("chain_plant")
+        self.assertEqual(layout.chain_xyz, ("chain_x", "chain_y", "chain_z"))
+        self.assertEqual(layout.unit("loop_residual_m"), "m")
+        self.assertEqual(layout.joint(layout.q, 2), "q2")
+        for d in self.runs.values():
+            header = (d / "plant.csv").read_text().split("\n", 1)[0].split(",")
+            self.assertTrue(all(layout.spec(c) for c in header), header)
+            header = (d / "station.csv").read_text().split("\n", 1)[0].split(",")
+            self.assertTrue(all(schema.Layout("joint_station").spec(c) for c in header), header)
+        self.assertEqual(collect.scenario_names(self.root, None, tables.SEED003_EXPERIMENTS, "seed003_"),
+                         tables.SEED003_EXPERIMENTS)
+
+    def test_setup_finds_the_plant_model_projection_and_reference(self):
+        setup = collect.mechanism_setup(self.runs["seed003_3rrr_lemniscate"], self.summaries["seed003_3rrr_lemniscate"])
+        self.assertEqual((setup["plant"], setup["robot"], setup["model"], setup["projection"]),
+                         ("plant", "planar", "three_rrr", True))
+        self.assertEqual(setup["reference"]["type"], "lemniscate")
+        self.assertEqual(setup["mechanism"], self.summaries["seed003_3rrr_lemniscate"]["mechanism"]["plant"])
+        setup = collect.mechanism_setup(self.runs["seed003_delta4_zline_drift"],
+                                        self.summaries["seed003_delta4_zline_drift"])
+        self.assertEqual((setup["model"], setup["projection"], setup["reference"]["type"]), ("delta4", False, "line"))
+        summary = dict(self.summaries["seed003_delta4_zline"])
+        del summary["mechanism"]
+        setup = collect.mechanism_setup(self.runs["seed003_delta4_zline"], summary)
+        self.assertEqual((setup["plant"], setup["model"], setup["mechanism"]), ("plant", "delta4", None))
+
+    def test_plot_data_drops_the_rows_after_the_fault(self):
+        d, summary = self.runs["seed003_delta4_zline"], self.summaries["seed003_delta4_zline"]
+        data = collect.mechanism_plot_data(d, summary, collect.mechanism_setup(d, summary))
+        fault_s = summary["mechanism"]["plant"]["fault"]["time_s"]
+        self.assertEqual(data["fault"]["kind"], "workspace_boundary")
+        self.assertTrue(data["t"] and data["t"][-1] <= fault_s)
+        self.assertEqual(len(data["t"]) + data["dropped"], summary["mechanism"]["plant"]["rows"])
+        self.assertEqual(len(data["t"]), summary["mechanism"]["plant"]["assembled_rows"])
+        for key in ("tip", "chain", "singularity", "platform_error", "loop_residual"):
+            self.assertEqual(len(data[key]), len(data["t"]), key)
+        self.assertAlmostEqual(data["t"][0], 0.0)
+        self.assertAlmostEqual(data["chain"][0][2], seed003_fixture.Z_START_M)
+        d, summary = self.runs["seed003_3rrr_lemniscate"], self.summaries["seed003_3rrr_lemniscate"]
+        data = collect.mechanism_plot_data(d, summary, collect.mechanism_setup(d, summary))
+        self.assertEqual((data["dropped"], data["fault"], data["model"]), (0, None, "three_rrr"))
+        self.assertEqual(len(data["t"]), summary["mechanism"]["plant"]["rows"])
+
+    def test_plot_data_stops_at_a_fault_mode_row_without_a_summary_fault(self):
+        d, summary = self.runs["seed003_delta4_zline"], self.summaries["seed003_delta4_zline"]
+        setup = collect.mechanism_setup(d, summary)
+        setup["mechanism"] = dict(setup["mechanism"], fault=None)
+        data = collect.mechanism_plot_data(d, summary, setup)
+        self.assertEqual(len(data["t"]), summary["mechanism"]["plant"]["assembled_rows"])
+        self.assertIsNone(data["fault"])
+
+
+class Seed003TablesTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.root = Path(cls.tmp.name)
+        cls.runs = seed003_fixture.build_runs(cls.root)
+        cls.summaries = {s: json.loads((d / "summary.json").read_text()) for s, d in cls.runs.items()}
+        cls.setups = {s: collect.mechanism_setup(d, cls.summaries[s]) for s, d in cls.runs.items()}
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def cells(self, scenario, plot="[svg](results/x.svg)"):
+        row = tables.seed003_row(scenario, self.runs[scenario], self.summaries[scenario], self.setups[scenario], plot)
+        cells = [c.strip() for c in row.strip().strip("|").split(" | ")]
+        self.assertEqual(len(cells), len(tables.SEED003_HEADER[0].strip("|").split(" | ")), row)
+        return cells
+
+    def test_lemniscate_row(self):
+        m = self.summaries["seed003_3rrr_lemniscate"]["mechanism"]["plant"]
+        cells = self.cells("seed003_3rrr_lemniscate", "[svg](results/seed003_3rrr_lemniscate.svg)")
+        self.assertEqual(cells[:4], ["seed003_3rrr_lemniscate", "3RRR-(RRR)v, lemniscate 6 x 3 cm, 10 s (xy)", "on",
+                                     tables.SEED003["seed003_3rrr_lemniscate"]])
+        self.assertIn(self.summaries["seed003_3rrr_lemniscate"]["run"]["run_id"], cells[4])
+        self.assertIn("2026-12-28 00:00 UTC", cells[4])
+        self.assertEqual(cells[5], f"{m['platform_error_mm']['rms']:.2g} / {m['platform_error_mm']['max']:.2g}")
+        self.assertEqual(cells[6], "0.05")
+        self.assertEqual(cells[7], f"{m['loop_residual_max_m']:.2g}")
+        self.assertEqual(cells[8], f"{m['singularity_measure_min']:.3g} (at {m['singularity_measure_min_at_s']:.3f} s)")
+        self.assertEqual(cells[9], "assembled to the end")
+        self.assertEqual(cells[10], "[svg](results/seed003_3rrr_lemniscate.svg)")
+
+    def test_delta_rows_name_the_fault_and_the_platforms_z(self):
+        for scenario, projection in (("seed003_delta4_zline", "on"), ("seed003_delta4_zline_drift", "off")):
+            m = self.summaries[scenario]["mechanism"]["plant"]
+            cells = self.cells(scenario)
+            self.assertEqual(cells[1], "Delta-4 (4-RUSR), line from z=-0.30 m at 2 mm/s for 30 s")
+            self.assertEqual(cells[2], projection)
+            self.assertEqual(cells[3], tables.SEED003[scenario])
+            self.assertEqual(cells[6], "n/a")  # chain_path_error_mm null
+            self.assertTrue(cells[9].startswith(f"fault workspace_boundary at {m['fault']['time_s']:.3f} s, "
+                                                f"platform z = {m['platform_at_end_m'][2]:.6f} m"), cells[9])
+            self.assertIn("7600 commands ignored", cells[9])
+
+    def test_row_without_mechanism_figures_and_rows_without_a_run(self):
+        setup = dict(self.setups["seed003_delta4_zline"], mechanism=None)
+        row = tables.seed003_row("seed003_delta4_zline", self.runs["seed003_delta4_zline"],
+                                 self.summaries["seed003_delta4_zline"], setup, "p")
+        self.assertIn("n/a: no mechanism.plant in summary.json", row)
+        self.assertEqual(row.count("|"), tables.SEED003_HEADER[1].count("|"))
+        for scenario in tables.SEED003_EXPERIMENTS + ["seed003_delta4_zline_fast"]:
+            row = tables.seed003_not_run_row(scenario)
+            self.assertIn("not run yet", row)
+            self.assertEqual(row.count("|"), tables.SEED003_HEADER[1].count("|"))
+        self.assertIn("(variant of delta4_zline) assembled for 28 s", tables.seed003_not_run_row("seed003_delta4_zline_fast"))
+        self.assertEqual(tables.seed003_reports("seed003_delta4_zline_drift"), tables.SEED003["seed003_delta4_zline_drift"])
+
+    def test_paths_and_outcomes(self):
+        self.assertEqual(tables.describe_path({"type": "line", "start_m": [0, 0, -0.3], "velocity_m_s": -0.002}),
+                         "line from z=-0.30 m at 2 mm/s")
+        self.assertEqual(tables.describe_path({"type": "line", "start_m": [0.01, 0, -0.3], "velocity_m_s": [0, 0, -0.002],
+                                               "duration_s": 20}), "line from (0.01, 0, -0.3) m at 2 mm/s for 20 s")
+        self.assertEqual(tables.describe_path({"type": "lemniscate", "center_m": [0.01, 0, 0], "half_width_m": 0.03,
+                                               "half_height_m": 0.015, "period_s": 10}),
+                         "lemniscate 6 x 3 cm, 10 s around (0.01, 0, 0) m")
+        self.assertEqual(tables.describe_path({"type": "line"}), "line (incomplete reference)")
+        self.assertEqual(tables.mechanism_outcome({"rows": 100, "assembled_rows": 80, "last_assembled_s": 7.9,
+                                                   "fault": None}), "assembled for 80 of 100 rows, last at 7.900 s")
+        self.assertEqual(tables.projection_cell({"projection": None}), "n/a")
+
+    def test_paragraph_same_boundary(self):
+        text = tables.delta_paragraph(self.setups)
+        self.assertIn("with projection (`seed003_delta4_zline`) the plant faults (workspace_boundary) at 22.380 s", text)
+        self.assertIn("without projection (`seed003_delta4_zline_drift`) the plant faults (workspace_boundary) at "
+                      "22.381 s", text)
+        self.assertIn("differ by 1.0 ms", text)
+        self.assertIn("the boundary is the workspace's, not the drift's", text)
+        self.assertNotIn("the drift moves it", text)
+        z = self.summaries["seed003_delta4_zline"]["mechanism"]["plant"]["platform_at_end_m"][2]
+        self.assertIn(f"z = {z:.6f} m with projection ({1e6 * (z - tables.Z_FULL_STRETCH_M):.1f} um above z*)", text)
+        self.assertIn("z* = -0.344819 m is the model's full stretch of the legs for the default dimensions", text)
+
+    def test_paragraph_drift_moves_the_boundary(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            runs = seed003_fixture.build_runs(Path(tmp), drift_fault_s=22.6)
+            setups = {s: collect.mechanism_setup(d, json.loads((d / "summary.json").read_text()))
+                      for s, d in runs.items()}
+        text = tables.delta_paragraph(setups)
+        self.assertIn("the drift moves it by +0.220 s (later without projection)", text)
+        self.assertNotIn("the boundary is the workspace's", text)
+        self.assertIn("below z*", text)  # the drifting platform held past the full stretch
+        # Just under 2 ms is still the same boundary; the order of the flags, not the names, says which is which.
+        setups["seed003_delta4_zline_drift"]["mechanism"]["fault"]["time_s"] = 22.38 + 0.0019
+        self.assertIn("the boundary is the workspace's, not the drift's", tables.delta_paragraph(setups))
+        swapped = {"seed003_delta4_zline": dict(setups["seed003_delta4_zline"], projection=False),
+                   "seed003_delta4_zline_drift": dict(setups["seed003_delta4_zline_drift"], projection=True)}
+        self.assertIn("with projection (`seed003_delta4_zline_drift`)", tables.delta_paragraph(swapped))
+
+    def test_paragraph_needs_both_runs_and_says_when_one_did_not_fault(self):
+        self.assertEqual(tables.delta_paragraph({"seed003_delta4_zline": self.setups["seed003_delta4_zline"]}), "")
+        setups = dict(self.setups)
+        setups["seed003_delta4_zline"] = dict(setups["seed003_delta4_zline"],
+                                              mechanism=dict(setups["seed003_delta4_zline"]["mechanism"], fault=None,
+                                                             assembled_rows=300))
+        text = tables.delta_paragraph(setups)
+        self.assertIn("with projection (`seed003_delta4_zline`) it assembled to the end", text)
+        self.assertNotIn("differ by", text)
 
 
 if __name__ == "__main__":

@@ -15,6 +15,8 @@ sys.path.insert(0, str(REPO / "deploy" / "results_page"))
 
 from teleop_results import tables  # noqa: E402
 
+import seed003_fixture  # noqa: E402
+
 FIXTURES = REPO / "tests" / "fixtures" / "run_folders"
 #: The bilateral fixture (a thinned bilateral_pf_wall run; fixtures/README.md says why it is here).
 BILATERAL_FIXTURES = Path(__file__).resolve().parent / "fixtures" / "run_folders"
@@ -95,6 +97,8 @@ class PageTest(unittest.TestCase):
     def test_scenarios_without_a_run_say_so(self):
         self.assertIn("not run yet", self.row("seed002_exp1"))
         self.assertIn("not run yet", self.row("seed000_exp4"))
+        for scenario in tables.SEED003_EXPERIMENTS:
+            self.assertIn("not run yet", self.row(scenario))
 
     def test_every_plot_is_a_valid_svg_and_linked(self):
         for scenario in self.runs:
@@ -250,6 +254,117 @@ class BilateralPageTest(unittest.TestCase):
             render(Path(other), BILATERAL_FIXTURES)
             name = "results/bilateral_pf_wall.svg"
             self.assertEqual((Path(other) / name).read_bytes(), (self.docs / name).read_bytes())
+
+
+class Seed003PageTest(unittest.TestCase):
+    """The seed 003 section rendered by deploy/results from the synthetic runs of seed003_fixture, a variant
+    (seed003_delta4_zline_fast) and a run whose plant CSV is broken: rows, the Delta paragraph and the figures."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.runs_root = Path(cls.tmp.name) / "runs"
+        cls.runs = seed003_fixture.build_runs(cls.runs_root)
+        cls.runs["seed003_delta4_zline_fast"] = seed003_fixture.build_run(cls.runs_root, "seed003_delta4_zline_fast",
+                                                                          fault_s=11.0)
+        broken = seed003_fixture.build_run(cls.runs_root, "seed003_3rrr_broken")
+        (broken / "plant.csv").write_text("t_ns,tick\n1,0\n")
+        cls.docs = Path(cls.tmp.name) / "docs"
+        cls.output = render(cls.docs, cls.runs_root)
+        cls.page = (cls.docs / "results.md").read_text()
+        cls.summaries = {s: json.loads((d / "summary.json").read_text()) for s, d in cls.runs.items()}
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def row(self, scenario):
+        rows = [line for line in self.page.splitlines() if line.startswith(f"| {scenario} |")]
+        self.assertEqual(len(rows), 1, f"table rows of {scenario}")
+        return rows[0]
+
+    def test_title_and_the_section_between_seed_000_and_bilateral(self):
+        self.assertTrue(self.page.startswith("# Results: seed 002, seed 000 and seed 003 experiments, bilateral "
+                                             "teleoperation\n"))
+        seed000 = self.page.index("## Seed 000: 4B-SPM step responses")
+        section = self.page.index("## Seed 003: parallel mechanisms driven through a virtual chain (issue 25)")
+        bilateral = self.page.index("## Bilateral teleoperation (issue 24)")
+        self.assertLess(seed000, section)
+        self.assertLess(section, bilateral)
+        self.assertIn(tables.SEED003_HEADER[0], self.page[section:bilateral])
+        order = [self.page.index(f"| {s} |") for s in tables.SEED003_EXPERIMENTS +
+                 ["seed003_3rrr_broken", "seed003_delta4_zline_fast"]]
+        self.assertEqual(order, sorted(order))
+        self.assertTrue(all(section < i < bilateral for i in order))
+        self.assertIn("wrote", self.output.stdout)
+
+    def test_rows_carry_the_figures_and_the_summarys_figures(self):
+        for scenario in self.runs:
+            row = self.row(scenario)
+            self.assertIn(self.summaries[scenario]["run"]["run_id"], row)
+            self.assertTrue(row.endswith(f"| [svg](results/{scenario}.svg) |"), row)
+            self.assertIn(f"](results/{scenario}.svg)", self.page.split(f"## {scenario}\n", 1)[1])
+        self.assertIn("| 3RRR-(RRR)v, lemniscate 6 x 3 cm, 10 s (xy) | on |", self.row("seed003_3rrr_lemniscate"))
+        self.assertIn("| assembled to the end |", self.row("seed003_3rrr_lemniscate"))
+        self.assertIn("| off | (not in the seed: the same line without drift correction) |",
+                      self.row("seed003_delta4_zline_drift"))
+        self.assertIn("fault workspace_boundary at 22.380 s, platform z = ", self.row("seed003_delta4_zline"))
+        self.assertIn("(variant of delta4_zline)", self.row("seed003_delta4_zline_fast"))
+        self.assertIn("fault workspace_boundary at 11.000 s", self.row("seed003_delta4_zline_fast"))
+
+    def test_a_broken_run_folder_does_not_stop_the_page(self):
+        row = self.row("seed003_3rrr_broken")
+        self.assertIn("no plot: ", row)
+        self.assertIn("no column", row)
+        self.assertFalse((self.docs / "results" / "seed003_3rrr_broken.svg").exists())
+        self.assertNotIn("## seed003_3rrr_broken", self.page)
+
+    def test_the_paragraph_under_the_table(self):
+        section = self.page.split("## Seed 003", 1)[1].split("## Bilateral", 1)[0]
+        paragraph = next(line for line in section.splitlines() if line.startswith("Delta-4 on the Z line: "))
+        self.assertGreater(section.index(paragraph), section.index(tables.SEED003_HEADER[0]))
+        self.assertIn("22.380 s", paragraph)
+        self.assertIn("22.381 s", paragraph)
+        self.assertIn("the boundary is the workspace's, not the drift's", paragraph)
+        self.assertIn("z* = -0.344819 m is the model's full stretch of the legs for the default dimensions", paragraph)
+
+    def test_figures_are_written_with_their_panels(self):
+        for scenario in self.runs:
+            root, text = svg_text(self.docs / "results" / f"{scenario}.svg")
+            self.assertGreater(len(list(root.iter(f"{SVG}path"))), 10, f"{scenario}: no drawn data")
+            self.assertIn(scenario, text)
+        _, text = svg_text(self.docs / "results" / "seed003_3rrr_lemniscate.svg")
+        for label in ("(a) platform and chain in the plane", "(b) drift off the chain and loop residual",
+                      "virtual chain (chain_x, chain_y)", "platform (tip_x, tip_y): plant", "x [mm]", "y [mm]",
+                      "|platform - chain|, platform_error_m", "loop residual |Phi(q)|, loop_residual_m"):
+            self.assertIn(label, text)
+        self.assertNotIn("fault", text)
+        _, text = svg_text(self.docs / "results" / "seed003_delta4_zline_drift.svg")
+        for label in ("(a) platform and chain z", "(b) singularity measure", "(c) loop residual",
+                      "virtual chain, chain_z", "platform, tip_z: plant", "z* = -0.344819 m (full stretch)",
+                      "fault workspace_boundary at 22.381 s", "singularity_measure", "z [m]",
+                      "the 76 rows after it"):
+            self.assertIn(label, text)
+        self.assertEqual(sorted(p.stem for p in (self.docs / "results").iterdir()), sorted(self.runs))
+
+    def test_same_runs_give_the_same_figures(self):
+        with tempfile.TemporaryDirectory() as other:
+            render(Path(other), self.runs_root)
+            for scenario in self.runs:
+                name = f"results/{scenario}.svg"
+                self.assertEqual((Path(other) / name).read_bytes(), (self.docs / name).read_bytes(), name)
+
+    def test_scenarios_without_a_run_say_so_and_no_paragraph(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            runs = Path(tmp) / "runs"
+            seed003_fixture.build_run(runs, "seed003_delta4_zline")
+            render(Path(tmp) / "docs", runs)
+            page = (Path(tmp) / "docs" / "results.md").read_text()
+        rows = {s: next(l for l in page.splitlines() if l.startswith(f"| {s} |")) for s in tables.SEED003_EXPERIMENTS}
+        self.assertIn("not run yet", rows["seed003_3rrr_lemniscate"])
+        self.assertIn("not run yet", rows["seed003_delta4_zline_drift"])
+        self.assertIn("[svg](results/seed003_delta4_zline.svg)", rows["seed003_delta4_zline"])
+        self.assertNotIn("Delta-4 on the Z line: ", page)
 
 
 if __name__ == "__main__":

@@ -137,10 +137,10 @@ TEST_F(PlanarArmRk4, SimulatesTheMassScaledArmAPlantMayHandIt) {
 TEST_F(PlanarArmRk4, RefusesOtherModelsBadFrictionAndBadSteps) {
   const auto entry = planar_arm_rk4_entry();
   EXPECT_EQ(entry.name, "planar_arm_rk4");
-  EXPECT_NE(dynamic_cast<PlanarArmRk4Device*>(entry.make(model, {}).get()), nullptr);
+  EXPECT_NE(dynamic_cast<PlanarArmRk4Device*>(entry.make(model, {}, {}).get()), nullptr);
   const auto omni = teleop::robots::make_robot_model("phantom_omni");
   try {
-    (void)entry.make(*omni, {});
+    (void)entry.make(*omni, {}, {});
     ADD_FAILURE() << "the planar arm's device accepted the PHANToM Omni";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("planar_arm_rk4: simulates the planar_arm model only (got 'phantom_omni'"),

@@ -43,7 +43,7 @@ std::int64_t start_ns() {
 TEST(AnalyserRegistry, BuiltInsAreRegisteredInTheOrderOfThePrintout) {
   std::vector<std::string> declared;  // the run-folder schema's analysers, in its order
   for (const auto& a : runfolder::summary_keys()) declared.emplace_back(a.analyser);
-  ASSERT_EQ(declared.size(), 12u);
+  ASSERT_EQ(declared.size(), 13u);
   EXPECT_EQ(analyser_registry().names(), declared);
   EXPECT_EQ(declared.front(), "run");
   EXPECT_EQ(declared.back(), "errors") << "the warnings come last";
@@ -86,7 +86,7 @@ TEST(AnalyserRegistry, ATakenNameIsRefusedNamingBothOrigins) {
   }
   add_analyser(registry, rows_analyser(), kOrigin);
   EXPECT_THROW(add_analyser(registry, rows_analyser(), "/elsewhere/libother.so"), core::RegistryError);
-  EXPECT_EQ(registry.size(), 13u);
+  EXPECT_EQ(registry.size(), 14u);
 }
 
 TEST(AnalyserRegistry, AKeyAnotherAnalyserWritesIsRefused) {

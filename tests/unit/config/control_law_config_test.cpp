@@ -159,7 +159,8 @@ TEST_F(ControlLawConfigTest, UnknownLawListsTheModelBasedLaws) {
   const auto text = with_control("      law: lqg\n      kp: [1.5, 1.5, 1.5]\n      kd: [0.04, 0.04, 0.04]\n");
   expect_error(text, "services.controller.control.law",
                "unknown control law (known: pd_gravity_literal, "
-               "pd_gravity_tracking, state_feedback_integral, computed_torque, linearized_integral, sliding_mode)",
+               "pd_gravity_tracking, state_feedback_integral, computed_torque, linearized_integral, sliding_mode, "
+               "kinematic_coupling)",
                "lqg");
 }
 

@@ -139,7 +139,7 @@ TEST_F(JointStationConfigTest, UnknownSpace) {
 
 TEST_F(JointStationConfigTest, UnknownJointReferenceType) {
   expect_error(joint("      type: step\n", "      type: sine\n"), "services.joint_station.reference.type",
-               "unknown joint reference type (known: step, ramp, csv)", "sine");
+               "unknown joint reference type (known: step, ramp, csv, lemniscate, line)", "sine");
   // The task-space types are no joint-space types.
   expect_error(joint("      type: step\n", "      type: circle\n"), "services.joint_station.reference.type",
                "unknown joint reference type", "circle");

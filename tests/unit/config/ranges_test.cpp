@@ -76,6 +76,7 @@ const std::set<std::string> kRangesInWords = {
     "[0, 1/rate_hz)",           // scenario.cpp parse_service: phase_s (realtime_config_test)
     "[horizon_s, 10]",          // predictor_section.cpp: max_horizon_s (delay_config_test)
     "[0, duration_s)",          // scenario.cpp: analysis.settle_s (scenario_test)
+    "[0, 0.5 rate_hz]",         // kinematic_coupling_law.cpp: gain_per_s (seed003_config_test)
 };
 
 TEST(ScenarioRanges, EveryNumericKeyHasABoundedRange) {

@@ -204,6 +204,7 @@ const std::vector<Section> kSections = {
     {"`law: computed_torque`", {"services.<name>.control"}, {{"law", "computed_torque", Match::among}}},
     {"`law: linearized_integral`", {"services.<name>.control"}, {{"law", "linearized_integral", Match::among}}},
     {"`law: sliding_mode`", {"services.<name>.control"}, {{"law", "sliding_mode", Match::among}}},
+    {"`law: kinematic_coupling`", {"services.<name>.control"}, {{"law", "kinematic_coupling", Match::among}}},
     {"`predictor` (optional): delay compensation", {"services.<name>.predictor"}, {}},
     {"`kind: delay_estimator`", {"services.<name>"}, {{"kind", "delay_estimator", Match::alone}}},
     {"Latency injection on a link", {"services.<name>.*.latency", "services.<name>.feedback.*.latency"}, {}},

@@ -76,7 +76,7 @@ TEST(JointInputs, EachBuiltInBuildsItsGeneratorForTheModel) {
   // The model's joint count: a 2-joint start cannot command the 3-joint Omni.
   step.start_rad = {0, 0};
   EXPECT_THROW(control::build_joint_input(input("step", step), *model), std::invalid_argument);
-  EXPECT_EQ(control::joint_input_registry().names(), (std::vector<std::string>{"step", "ramp", "csv"}));
+  EXPECT_EQ(control::joint_input_registry().names(), (std::vector<std::string>{"step", "ramp", "csv", "lemniscate", "line"}));
 }
 
 // ------------------------------------------------------------ a lab's own input

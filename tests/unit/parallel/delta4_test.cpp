@@ -14,7 +14,10 @@ namespace teleop::robots::parallel::delta4 {
 namespace {
 
 const Parameters kP{};
-const ChainParameters kC{};
+// The chain's base at O, where these identities were sampled: none depends on the base (the
+// default moved to (0, 0, -0.25) m for the kinematic device, robots/virtual_chain_models.hpp), but
+// the seeded chain postures, and so the Euler step's O(dt^2) bound below, do.
+const ChainParameters kC{.base_m = Eigen::Vector3d::Zero()};
 
 /// Seeded random assembled postures inside the workspace, away from singularity.
 std::vector<Coordinates> random_postures(int count, const Branch& branch, unsigned seed) {

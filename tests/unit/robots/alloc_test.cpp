@@ -11,6 +11,7 @@
 #include "robots/spm4b.hpp"
 #include "robots/simulated_device.hpp"
 #include "robots/spm4b_model.hpp"
+#include "robots/virtual_chain_devices.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -121,6 +122,36 @@ TEST(HotPath, Spm4bDeviceStepAndModelAdapterDoNotAllocate) {
     sink += model.mass_matrix(dev.q()).sum() + model.coriolis_matrix(dev.q(), dev.dq()).sum();
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+/// Steps a virtual-chain device 200 times along v through the model's joint_rates, reading every
+/// measure; returns the heap allocations counted.
+template <class Device>
+long virtual_chain_allocations(const RobotModel& model, Device& dev, const Vector3& v, double& sink) {
+  const long before = g_allocations.load();
+  for (int k = 0; k < 200; ++k) {
+    const auto u = model.joint_rates(dev.q(), v);
+    sink += dev.step(u ? *u : JointVector(JointVector::Zero(3)), 1e-3, 2) == DeviceFault::none ? 1.0 : 0.0;
+    sink += dev.tip_position().sum() + dev.tip_velocity().sum() + dev.chain_tip_position()->sum();
+    sink += dev.singularity_measure() + dev.constraint_residual() + dev.platform_error_m() + dev.mechanism_q().sum();
+    sink += model.forward_kinematics(dev.q()).sum() + model.jacobian(dev.q()).sum();
+  }
+  return g_allocations.load() - before;
+}
+
+TEST(HotPath, VirtualChainDeviceStepsDoNotAllocateWithOrWithoutProjection) {
+  const virtual_chain::ThreeRrrModel rrr;
+  const virtual_chain::Delta4Model delta;
+  double sink = 0.0;
+  for (const bool projection : {false, true}) {
+    virtual_chain::ThreeRrrDevice d3(rrr, {.constraint_projection = projection});
+    virtual_chain::Delta4Device d4(delta, {.constraint_projection = projection});
+    EXPECT_EQ(virtual_chain_allocations(rrr, d3, Vector3(0.01, -0.02, 0.0), sink), 0) << "three_rrr " << projection;
+    EXPECT_EQ(virtual_chain_allocations(delta, d4, Vector3(0.01, 0.0, -0.02), sink), 0) << "delta4 " << projection;
+    EXPECT_EQ(d3.fault(), DeviceFault::none);
+    EXPECT_EQ(d4.fault(), DeviceFault::none);
+  }
   EXPECT_TRUE(std::isfinite(sink));
 }
 

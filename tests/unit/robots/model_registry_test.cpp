@@ -91,7 +91,8 @@ TEST(ModelRegistry, ALabsDeviceSimulatesTheModelThatNamesIt) {
   simulated_device_registry().add(
       {.name = "toy_free_device",
        .summary = "a serial robot without end stops (a test's own device)",
-       .make = [](const RobotModel& model, const JointFriction& friction) -> std::unique_ptr<SimulatedDevice> {
+       .make = [](const RobotModel& model, const JointFriction& friction,
+                  const SimulatedDeviceOptions&) -> std::unique_ptr<SimulatedDevice> {
          ++made;
          return std::make_unique<SimulatedRobot>(model, friction);
        }},
@@ -131,7 +132,7 @@ TEST(ModelRegistry, AModelNamingAnUnknownDeviceOrBuildingAnotherNameIsRefusedNam
 
 TEST(ModelRegistry, TheSpm4bDeviceRefusesAnotherModel) {
   const auto omni = make_robot_model("phantom_omni");
-  EXPECT_THROW((void)simulated_device_registry().find("spm4b_closed_chain")->make(*omni, {}), std::invalid_argument);
+  EXPECT_THROW((void)simulated_device_registry().find("spm4b_closed_chain")->make(*omni, {}, {}), std::invalid_argument);
 }
 
 }  // namespace

@@ -12,7 +12,7 @@ namespace {
 
 TEST(RobotModelFactory, BuildsEveryKnownModelUnderItsName) {
   const auto names = known_robot_models();
-  ASSERT_EQ(names, (std::vector<std::string>{"phantom_omni", "phantom_premium", "spm4b"}));
+  ASSERT_EQ(names, (std::vector<std::string>{"delta4", "phantom_omni", "phantom_premium", "spm4b", "three_rrr"}));
   for (const auto& n : names) {
     const auto m = make_robot_model(n);
     ASSERT_NE(m, nullptr);
