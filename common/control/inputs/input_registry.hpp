@@ -5,8 +5,8 @@
 /// joint-space station (`space: joint`) a JointInputEntry, whose generator gives the joint setpoint it
 /// publishes. Each entry brings its keys of the `reference` section (the scenario schema: --schema,
 /// --check and the docs drift test see them), their parser and the generator's builder. The
-/// built-ins (task: circle, step, csv; joint: step, ramp, csv) register exactly as a lab's input does,
-/// from their files (task_inputs.cpp, joint_inputs.cpp); a plugin adds its own.
+/// built-ins (task: circle, step, csv; joint: step, ramp, csv, lemniscate, line) register exactly as a lab's input does,
+/// from their files (task_inputs.cpp, joint_inputs.cpp, tip_path_inputs.cpp); a plugin adds its own.
 ///
 /// Floor: beside the laws (teleop_inputs above teleop_control and teleop_config_base, below the
 /// loader, teleop_config, which reads every `reference` section through these registries).
