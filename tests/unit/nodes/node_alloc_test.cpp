@@ -238,6 +238,22 @@ TEST_F(NodeAlloc, JointSpaceStationStateFeedbackControllerAndPlantTicksDoNotAllo
   EXPECT_GT(report["station"]["setpoints_published"].get<int64_t>(), 0) << report["station"].dump();
 }
 
+// Seed 003: a joint-space station on a tip path (the chain's inverse position and inverted velocity
+// propagation per tick), the kinematic coupling, and the plant integrating the Delta-4 through S(q)
+// with the projection on, logging the chain_plant columns.
+TEST_F(NodeAlloc, TipPathStationKinematicCouplingAndChainPlantTicksDoNotAllocate) {
+  const auto scenario = config::load_scenario(scenario_file("seed003_delta4_zline"), config::TimeMode::realtime);
+  dds::Participant participant(teleop::test::test_domain(), teleop::test::unique_partition());
+  NodeRig rig(scenario, participant, logs_.path());
+  rig.add<plant::PlantNode>("plant");
+  rig.add<controller::ControllerNode>("controller");
+  rig.add<station::JointStationNode>("station");
+  expect_ticks_do_not_allocate(rig);
+  const auto report = rig.finish();
+  EXPECT_GT(report["controller"]["commands_sent"].get<int64_t>(), kWarmupRounds) << report["controller"].dump();
+  EXPECT_GT(report["plant"]["received"]["delta/servo_jf"].get<int64_t>(), kWarmupRounds) << report["plant"].dump();
+}
+
 // The bilateral channel's passivity paths: an operator station whose master exchanges ChannelPort
 // samples with the slave's controller (the two-port TDPA, wave variables through 200 ms), the
 // controller's slave port (its damper; the wave's slave half with its four law evaluations) and the
