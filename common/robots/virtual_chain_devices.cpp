@@ -273,42 +273,40 @@ constexpr const char* kRefusesTipLoad =
     "a kinematic device: commanded by joint rates, it has no force path from the tip to its joints";
 }  // namespace
 
-SimulatedDeviceEntry three_rrr_device_entry() {
-  return {.name = "three_rrr_kinematic",
-          .summary = "seed 003's 3RRR driven by its virtual chain's joint rates: RK4 on dq/dt = S(q) eta, optional "
-                     "projection onto the loop closure, workspace boundary and loss of assembly latched as faults",
-          .make = [](const RobotModel& model, const JointFriction& friction,
-                     const SimulatedDeviceOptions& options) -> std::unique_ptr<SimulatedDevice> {
-            const auto* m = dynamic_cast<const ThreeRrrModel*>(&model);
+namespace {
+/// The entry of a device class `Device` that simulates the model class `Model` only.
+template <class Model, class Device>
+SimulatedDeviceEntry kinematic_device_entry(const std::string& name, const std::string& model_name, std::string summary) {
+  return {.name = name,
+          .summary = std::move(summary),
+          .make = [name, model_name](const RobotModel& model, const JointFriction& friction,
+                                     const SimulatedDeviceOptions& options) -> std::unique_ptr<SimulatedDevice> {
+            const auto* m = dynamic_cast<const Model*>(&model);
             if (m == nullptr)
-              throw std::invalid_argument("simulated device three_rrr_kinematic: simulates the three_rrr model only (got '" +
-                                          std::string(model.name()) + "')");
-            refuse_friction("three_rrr_kinematic", friction);
-            return std::make_unique<ThreeRrrDevice>(*m, options);
+              throw std::invalid_argument("simulated device " + name + ": simulates the " + model_name +
+                                          " model only (got '" + std::string(model.name()) + "')");
+            refuse_friction(name.c_str(), friction);
+            return std::make_unique<Device>(*m, options);
           },
           .offers_constraint_projection = true,
           .commanded_by_joint_rates = true,
           .refuses_mass_scale = kRefusesMassScale,
           .refuses_tip_load = kRefusesTipLoad};
 }
+}  // namespace
+
+SimulatedDeviceEntry three_rrr_device_entry() {
+  return kinematic_device_entry<ThreeRrrModel, ThreeRrrDevice>(
+      "three_rrr_kinematic", "three_rrr",
+      "seed 003's 3RRR driven by its virtual chain's joint rates: RK4 on dq/dt = S(q) eta, optional projection onto "
+      "the loop closure, workspace boundary and loss of assembly latched as faults");
+}
 
 SimulatedDeviceEntry delta4_device_entry() {
-  return {.name = "delta4_kinematic",
-          .summary = "seed 003's Delta-4 driven by its (RRR)v chain's joint rates: RK4 on dq/dt = S(q) eta, optional "
-                     "projection onto the loop closure, workspace boundary and loss of assembly latched as faults",
-          .make = [](const RobotModel& model, const JointFriction& friction,
-                     const SimulatedDeviceOptions& options) -> std::unique_ptr<SimulatedDevice> {
-            const auto* m = dynamic_cast<const Delta4Model*>(&model);
-            if (m == nullptr)
-              throw std::invalid_argument("simulated device delta4_kinematic: simulates the delta4 model only (got '" +
-                                          std::string(model.name()) + "')");
-            refuse_friction("delta4_kinematic", friction);
-            return std::make_unique<Delta4Device>(*m, options);
-          },
-          .offers_constraint_projection = true,
-          .commanded_by_joint_rates = true,
-          .refuses_mass_scale = kRefusesMassScale,
-          .refuses_tip_load = kRefusesTipLoad};
+  return kinematic_device_entry<Delta4Model, Delta4Device>(
+      "delta4_kinematic", "delta4",
+      "seed 003's Delta-4 driven by its (RRR)v chain's joint rates: RK4 on dq/dt = S(q) eta, optional projection "
+      "onto the loop closure, workspace boundary and loss of assembly latched as faults");
 }
 
 }  // namespace teleop::robots::virtual_chain

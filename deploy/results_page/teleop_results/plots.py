@@ -384,7 +384,7 @@ def write_bilateral(path, scenario, data):
 
 # ----------------------------------------------------------------------------- seed 003 (parallel mechanisms)
 
-RESIDUAL_FLOOR_M = 1e-12   # log axes of the seed 003 figures: smaller values (and exact zeros) are drawn on it
+RESIDUAL_FLOOR_M = 1e-18   # log axes of the seed 003 figures (below rounding, ~1e-16 m): exact zeros are drawn on it
 CHAIN_COLOR = "#999999"
 
 
