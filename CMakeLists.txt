@@ -5,7 +5,7 @@ cmake_minimum_required(VERSION 3.25)
 set(CMAKE_USER_MAKE_RULES_OVERRIDE ${CMAKE_CURRENT_SOURCE_DIR}/cmake/default_flags.cmake)
 # The framework's version: the one place it is written (the installed package's version file,
 # docs/building.md "Installed package").
-project(teleop VERSION 0.1.0 LANGUAGES C CXX)
+project(teleop VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -12,7 +12,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 # The version this project is written for: 0.1.x, not 0.2 (before 1.0 a minor version may change the API).
-find_package(teleop 0.1 REQUIRED)
+find_package(teleop 0.2 REQUIRED)
 message(STATUS "teleop ${teleop_VERSION} from ${teleop_DIR}")
 
 # The components, position-independent so that the plugin (a shared module) and the tests link the

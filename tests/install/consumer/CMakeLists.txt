@@ -3,7 +3,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(teleop_install_consumer LANGUAGES CXX)
 
-# The version this project is written for: a lab writes it here (find_package(teleop 0.1 REQUIRED));
+# The version this project is written for: a lab writes it here (find_package(teleop 0.2 REQUIRED));
 # the test passes the framework's own and, to see a refusal, 99.0.
 set(TELEOP_VERSION_WANTED "" CACHE STRING "The teleop version asked of find_package")
 find_package(teleop ${TELEOP_VERSION_WANTED} REQUIRED)
