@@ -37,3 +37,16 @@ add_library(teleop_dds
 )
 target_include_directories(teleop_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_dds PUBLIC teleop_dds_policies teleop_dds_env teleop_idl CycloneDDS::ddsc)
+
+# Every topic type of the IDL as data (dds/topic_types.hpp), generated from idl/teleop.idl at build
+# time: the tools that handle any topic (teleop topic echo, the recorder) and nothing on a 1 kHz path.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(topic_types_generated ${CMAKE_CURRENT_BINARY_DIR}/topic_types_generated.cpp)
+add_custom_command(OUTPUT ${topic_types_generated}
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/idl_codegen/idl_types.py
+          ${PROJECT_SOURCE_DIR}/idl/teleop.idl ${topic_types_generated}
+  DEPENDS ${PROJECT_SOURCE_DIR}/idl/teleop.idl ${PROJECT_SOURCE_DIR}/tools/idl_codegen/idl_types.py
+  COMMENT "Generating the topic-type table from idl/teleop.idl")
+add_library(teleop_dds_types src/topic_types.cpp ${topic_types_generated})
+target_include_directories(teleop_dds_types PUBLIC ${PROJECT_SOURCE_DIR}/common)
+target_link_libraries(teleop_dds_types PUBLIC nlohmann_json::nlohmann_json PRIVATE teleop_idl CycloneDDS::ddsc)

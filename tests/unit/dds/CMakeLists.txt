@@ -22,3 +22,8 @@ target_link_libraries(test_qos PRIVATE teleop_dds teleop_test_paths GTest::gtest
 target_include_directories(test_qos PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The profiles table of docs/topics.md is checked against the registry (the docs cannot drift).
 gtest_discover_tests(test_qos TEST_PREFIX "dds_qos." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+
+# The topic-type table generated from the IDL (no DDS traffic).
+add_executable(test_topic_types topic_types_test.cpp)
+target_link_libraries(test_topic_types PRIVATE teleop_dds_types teleop_dds teleop_test_paths GTest::gtest_main)
+gtest_discover_tests(test_topic_types TEST_PREFIX "dds_types." DISCOVERY_TIMEOUT 30)
