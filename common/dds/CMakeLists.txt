@@ -34,9 +34,10 @@ add_library(teleop_dds
   src/entities.cpp
   src/wait.cpp
   src/serialized_size.cpp
+  src/observer.cpp
 )
 target_include_directories(teleop_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
-target_link_libraries(teleop_dds PUBLIC teleop_dds_policies teleop_dds_env teleop_idl CycloneDDS::ddsc)
+target_link_libraries(teleop_dds PUBLIC teleop_dds_policies teleop_dds_env teleop_dds_types teleop_idl CycloneDDS::ddsc)
 
 # Every topic type of the IDL as data (dds/topic_types.hpp), generated from idl/teleop.idl at build
 # time: the tools that handle any topic (teleop topic echo, the recorder) and nothing on a 1 kHz path.

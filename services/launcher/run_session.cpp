@@ -84,18 +84,33 @@ void print_service_usage(std::ostream& out, const std::vector<ChildInfo>& childr
   }
 }
 
-/// One line per second, or a \r-updated line on a terminal.
+/// One line per second, or a \r-updated line on a terminal. In lockstep it shows simulated time,
+/// its speed against real time, and which service the others wait on (the one whose last tick is the
+/// oldest, by the LockstepClock samples); in real time the wall clock against the duration.
 class Progress {
  public:
   Progress(std::ostream& out, bool enabled, bool tty) : out_(out), enabled_(enabled), tty_(tty) {}
-  void update(double elapsed_s, double duration_s, std::size_t alive, std::size_t total) {
+  /// `ticks`: lockstep only, each service's last tick; `start_ns`: the run clock's start [ns].
+  void update(double elapsed_s, double duration_s, std::size_t alive, std::size_t total,
+              const std::vector<RunControlPublisher::ServiceTick>& ticks = {}, std::int64_t start_ns = 0) {
     if (!enabled_) return;
     const auto now = Clock::now();
     if (tty_ ? now - last_ < milliseconds(200) : now - last_ < milliseconds(1000)) return;
     last_ = now;
     std::ostringstream line;
-    line << std::fixed << std::setprecision(1) << "  [" << std::setw(6) << std::max(0.0, elapsed_s) << " / "
-         << duration_s << " s]  services alive " << alive << "/" << total;
+    line << std::fixed << std::setprecision(1);
+    if (ticks.empty()) {
+      line << "  [" << std::setw(6) << std::max(0.0, elapsed_s) << " / " << duration_s << " s]";
+    } else {
+      const auto slowest = std::min_element(ticks.begin(), ticks.end(), [](const auto& a, const auto& b) {
+        return a.tick_time_ns < b.tick_time_ns;
+      });
+      const double sim_s = std::max(0.0, static_cast<double>(slowest->tick_time_ns - start_ns) * 1e-9);
+      line << "  [simulated " << std::setw(6) << sim_s << " / " << duration_s << " s, "
+           << std::setprecision(2) << (elapsed_s > 0 ? sim_s / elapsed_s : 0.0) << "x real time, waiting on "
+           << slowest->service << "]" << std::setprecision(1);
+    }
+    line << "  services alive " << alive << "/" << total;
     if (tty_) {
       out_ << "\r" << line.str() << "   " << std::flush;
       open_ = true;
@@ -221,6 +236,14 @@ std::optional<StepFailure> RunSession::prepare() {
   try {
     fs::create_directories(setup_.run_dir);
     fs::copy_file(scenario_.file, setup_.run_dir / "scenario.yaml", fs::copy_options::overwrite_existing);
+    // Where a tool beside the live run finds it (`teleop topic ... --run <id>`): its domain and partition.
+    nlohmann::json where = {{"run_id", setup_.run_id},
+                            {"domain", setup_.domain},
+                            {"partition", setup_.partition},
+                            {"launcher_pid", static_cast<int64_t>(::getpid())},
+                            {"scenario", scenario_.name},
+                            {"time_mode", scenario_.time.mode == config::TimeMode::lockstep ? "lockstep" : "realtime"}};
+    std::ofstream(setup_.run_dir / "run.json") << where.dump(2) << "\n";
   } catch (const fs::filesystem_error& e) {
     return fail(Step::prepare, "", std::string("cannot prepare run folder: ") + e.what());
   }
@@ -393,7 +416,8 @@ std::optional<StepFailure> RunSession::supervise() {
     }
     sup_.poll(milliseconds(100));
     progress.update(seconds_since(t_start, Clock::now()), scenario_.duration_s, sup_.alive_count(),
-                    sup_.children().size());
+                    sup_.children().size(), lockstep && publisher_ ? publisher_->lockstep_ticks() : decltype(publisher_->lockstep_ticks()){},
+                    start_ns_);
   }
   // The last services may have failed in the poll that saw them exit (a crash of the only one).
   if (auto failure = service_failed()) return failure;

@@ -24,6 +24,7 @@ add_executable(teleop_integration_tests
   bilateral_test.cpp
   seed002_appB_test.cpp
   seed003_test.cpp
+  cli_test.cpp
 )
 target_link_libraries(teleop_integration_tests PRIVATE teleop_itest_process teleop_dds teleop_runtime teleop_runfolder
   teleop_analysis teleop_parallel nlohmann_json::nlohmann_json GTest::gtest_main)

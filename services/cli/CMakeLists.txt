@@ -1,0 +1,9 @@
+# teleop: the users' one command (docs/cli.md): git-style subcommands over teleop_launch and
+# teleop_agent, and the topic tools of a live run. The DDS-free parts (run lookup, the hz/delay
+# windows) are a library the unit tests link.
+add_library(teleop_cli_core STATIC run_lookup.cpp topic_stats.cpp)
+target_include_directories(teleop_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(teleop_cli_core PUBLIC nlohmann_json::nlohmann_json)
+
+add_executable(teleop main.cpp topic_commands.cpp)
+target_link_libraries(teleop PRIVATE teleop_cli_core teleop_dds teleop_dds_types teleop_loop teleop_process CLI11::CLI11)

@@ -1,0 +1,127 @@
+/// teleop: one command for users, git-style, over the framework's executables (docs/cli.md).
+///   teleop run SCENARIO [options]   = teleop_launch SCENARIO [options]
+///   teleop check SCENARIO           = teleop_launch SCENARIO --check
+///   teleop schema                   = teleop_launch --schema
+///   teleop agent [options]          = teleop_agent [options]
+///   teleop runs [--domain D]        the runs under runs/ (or those live on domain D)
+///   teleop topic list|echo|hz|delay a live run's topics, by --run ID or --domain and --partition
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "process/own_bin_dir.hpp"
+#include "run_lookup.hpp"
+#include "topic_commands.hpp"
+
+namespace {
+
+using namespace teleop::cli;
+
+/// Replaces this process with `tool` (beside this executable) and `args`; returns only on failure.
+int exec_tool(const std::string& tool, const std::vector<std::string>& args) {
+  const std::string path = (teleop::process::own_bin_dir() / tool).string();
+  std::vector<char*> argv{const_cast<char*>(path.c_str())};
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  ::execv(path.c_str(), argv.data());
+  std::cerr << "teleop: cannot run " << path << ": " << std::strerror(errno) << "\n";
+  return 127;
+}
+
+/// The run a topic command looks at: --run ID (its run.json), or --domain and --partition.
+struct TargetOptions {
+  std::string run_id, partition, runs_root = "runs";
+  int domain = -1;
+  void add(CLI::App* cmd) {
+    cmd->add_option("--run", run_id, "the run's id (its folder under --runs-root has the run.json the launcher writes)");
+    cmd->add_option("--partition", partition, "the run's DDS partition (its run id), with --domain");
+    cmd->add_option("--domain", domain, "the run's DDS domain id")->check(CLI::Range(0, 232));
+    cmd->add_option("--runs-root", runs_root, "where the run folders are")->capture_default_str();
+  }
+  RunTarget resolve() const {
+    if (!run_id.empty()) {
+      const auto r = read_run(runs_root, run_id);
+      return {domain >= 0 ? domain : r.domain, r.partition};
+    }
+    if (partition.empty() || domain < 0)
+      throw CLI::ValidationError("--run", "give --run ID, or --domain and --partition");
+    return {domain, partition};
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"teleop: runs teleoperation scenarios and looks at live runs (docs/cli.md)", "teleop"};
+  app.require_subcommand(1);
+  std::vector<std::string> rest;
+  const auto pass_through = [&](const char* name, const char* what) {
+    auto* c = app.add_subcommand(name, what);
+    c->prefix_command();
+    c->allow_extras();
+    return c;
+  };
+  auto* run = pass_through("run", "run a scenario: teleop_launch SCENARIO [options] (teleop run --help lists them)");
+  auto* check = app.add_subcommand("check", "load and validate a scenario: teleop_launch SCENARIO --check");
+  std::string check_file;
+  check->add_option("scenario", check_file, "scenario file")->required();
+  auto* schema = app.add_subcommand("schema", "print the JSON Schema of scenario files: teleop_launch --schema");
+  auto* agent = pass_through("agent", "run the host agent of runs over several hosts: teleop_agent [options]");
+
+  TopicOptions opt;
+  std::optional<int> runs_domain;
+  std::string runs_root = "runs";
+  auto* runs = app.add_subcommand("runs", "the run folders with their run.json, or the runs live on a domain");
+  runs->add_option("--domain", runs_domain, "list the runs (partitions) with writers on this DDS domain");
+  runs->add_option("--runs-root", runs_root, "where the run folders are")->capture_default_str();
+  runs->add_option("--discovery", opt.discovery_s, "seconds of discovery")->capture_default_str();
+
+  auto* topic = app.add_subcommand("topic", "a live run's topics");
+  topic->require_subcommand(1);
+  TargetOptions target;
+  std::string name;
+  auto* list = topic->add_subcommand("list", "every topic of the run: name, type, writers");
+  auto* echo = topic->add_subcommand("echo", "each sample of TOPIC as a JSON line");
+  auto* hz = topic->add_subcommand("hz", "rate, period spread and gaps of TOPIC (like ros2 topic hz)");
+  auto* delay = topic->add_subcommand("delay", "arrival minus source stamp of TOPIC (like ros2 topic delay)");
+  for (auto* c : {list, echo, hz, delay}) {
+    target.add(c);
+    c->add_option("--discovery", opt.discovery_s, "seconds to wait for the run's writers")->capture_default_str();
+  }
+  for (auto* c : {echo, hz, delay}) {
+    c->add_option("topic", name, "the DDS topic, e.g. slave/measured_js")->required();
+    c->add_option("--duration", opt.duration_s, "stop after this many seconds (0: at Ctrl-C)")->capture_default_str();
+  }
+  echo->add_option("--count", opt.count, "stop after this many samples (0: no limit)")->capture_default_str();
+  for (auto* c : {hz, delay}) {
+    c->add_option("--window", opt.window, "samples in the sliding window")->capture_default_str();
+    c->add_option("--report", opt.report_s, "seconds between reports")->capture_default_str();
+  }
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) return exec_tool("teleop_launch", run->remaining());
+    if (*check) return exec_tool("teleop_launch", {check_file, "--check"});
+    if (*schema) return exec_tool("teleop_launch", {"--schema"});
+    if (*agent) return exec_tool("teleop_agent", agent->remaining());
+    if (*runs) return list_runs(runs_domain, runs_root, opt, std::cout);
+    const RunTarget where = target.resolve();
+    if (*list) return topic_list(where, opt, std::cout);
+    if (*echo) return topic_echo(where, name, opt, std::cout);
+    if (*hz) return topic_hz(where, name, opt, std::cout);
+    if (*delay) return topic_delay(where, name, opt, std::cout);
+  } catch (const CLI::Error& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "teleop: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
