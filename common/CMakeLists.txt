@@ -15,6 +15,7 @@ set(BUILD_SHARED_LIBS ${TELEOP_SHARED_LIBS})
 #   runfolder the run folder's schema: CSV columns and loop.json fields with units
 #   analysis run-folder analysis: tracking errors and loop figures for summary.json
 #   process  child-process supervision (the launcher's and the host agents')
+#   recording the MCAP writer of recorded DDS traffic (no DDS; zstd)
 add_subdirectory(core)
 add_subdirectory(plugin)
 add_subdirectory(robots)
@@ -26,3 +27,4 @@ add_subdirectory(runfolder)
 add_subdirectory(runtime)
 add_subdirectory(analysis)
 add_subdirectory(process)
+add_subdirectory(recording)

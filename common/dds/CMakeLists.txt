@@ -50,3 +50,8 @@ add_custom_command(OUTPUT ${topic_types_generated}
 add_library(teleop_dds_types src/topic_types.cpp ${topic_types_generated})
 target_include_directories(teleop_dds_types PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_dds_types PUBLIC nlohmann_json::nlohmann_json PRIVATE teleop_idl CycloneDDS::ddsc)
+
+# Serialized samples of any topic type and the discovery of a domain's writers (dds/raw_reader.hpp):
+# the traffic recorder's side of the DDS layer; no service's 1 kHz path links it.
+add_library(teleop_dds_raw src/raw_reader.cpp)
+target_link_libraries(teleop_dds_raw PUBLIC teleop_dds teleop_dds_types PRIVATE CycloneDDS::ddsc)
