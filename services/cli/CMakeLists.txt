@@ -6,4 +6,4 @@ target_include_directories(teleop_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(teleop_cli_core PUBLIC nlohmann_json::nlohmann_json)
 
 add_executable(teleop main.cpp topic_commands.cpp)
-target_link_libraries(teleop PRIVATE teleop_cli_core teleop_dds teleop_dds_types teleop_loop teleop_process CLI11::CLI11)
+target_link_libraries(teleop PRIVATE teleop_cli_core teleop_dds teleop_dds_raw teleop_dds_types teleop_loop teleop_process CLI11::CLI11)

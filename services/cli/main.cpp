@@ -3,6 +3,7 @@
 ///   teleop check SCENARIO           = teleop_launch SCENARIO --check
 ///   teleop schema                   = teleop_launch --schema
 ///   teleop agent [options]          = teleop_agent [options]
+///   teleop record [options]         = teleop_record [options]
 ///   teleop runs [--domain D]        the runs under runs/ (or those live on domain D)
 ///   teleop topic list|echo|hz|delay a live run's topics, by --run ID or --domain and --partition
 #include <unistd.h>
@@ -74,6 +75,7 @@ int main(int argc, char** argv) {
   check->add_option("scenario", check_file, "scenario file")->required();
   auto* schema = app.add_subcommand("schema", "print the JSON Schema of scenario files: teleop_launch --schema");
   auto* agent = pass_through("agent", "run the host agent of runs over several hosts: teleop_agent [options]");
+  auto* record = pass_through("record", "record a run's DDS traffic into MCAP: teleop_record [options] (docs/recording.md)");
 
   TopicOptions opt;
   std::optional<int> runs_domain;
@@ -111,6 +113,7 @@ int main(int argc, char** argv) {
     if (*check) return exec_tool("teleop_launch", {check_file, "--check"});
     if (*schema) return exec_tool("teleop_launch", {"--schema"});
     if (*agent) return exec_tool("teleop_agent", agent->remaining());
+    if (*record) return exec_tool("teleop_record", record->remaining());
     if (*runs) return list_runs(runs_domain, runs_root, opt, std::cout);
     const RunTarget where = target.resolve();
     if (*list) return topic_list(where, opt, std::cout);

@@ -10,7 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "dds/env.hpp"
-#include "dds/observer.hpp"
+#include "dds/dynamic_reader.hpp"
+#include "dds/raw_reader.hpp"
 #include "dds/topic_types.hpp"
 #include "run_lookup.hpp"
 #include "runtime/signals.hpp"
@@ -34,10 +35,11 @@ dds::QosProfile tool_reader_profile() {
   return p;
 }
 
-/// The publications the domain has after `wait_s` of discovery, of partition `partition` (any if empty).
+/// The writers the domain announced within `wait_s` of discovery, of partition `partition` (any if empty).
 std::vector<dds::PublicationInfo> discover(const dds::Participant& p, const std::string& partition, double wait_s) {
+  dds::PublicationDiscovery discovery(p);
   std::this_thread::sleep_for(std::chrono::duration<double>(wait_s));
-  auto all = dds::publications(p);
+  auto all = discovery.take_new();
   if (partition.empty()) return all;
   std::vector<dds::PublicationInfo> out;
   for (auto& pub : all)
@@ -50,9 +52,9 @@ std::vector<dds::PublicationInfo> discover(const dds::Participant& p, const std:
 const dds::TopicType* type_of(const dds::Participant& p, const RunTarget& run, const std::string& topic,
                               const TopicOptions& opt, std::ostream& err) {
   for (const auto& pub : discover(p, run.partition, opt.discovery_s))
-    if (pub.topic == topic) {
-      if (const auto* t = dds::find_topic_type(pub.type)) return t;
-      err << "teleop topic: " << topic << " has type " << pub.type << ", which is not in idl/teleop.idl\n";
+    if (pub.topic_name == topic) {
+      if (const auto* t = dds::find_topic_type(pub.type_name)) return t;
+      err << "teleop topic: " << topic << " has type " << pub.type_name << ", which is not in idl/teleop.idl\n";
       return nullptr;
     }
   err << "teleop topic: no writer of '" << topic << "' in run " << run.partition << " on domain " << run.domain
@@ -106,8 +108,8 @@ int list_runs(std::optional<int> domain, const std::filesystem::path& runs_root,
   dds::Participant participant(static_cast<uint32_t>(*domain));
   std::map<std::string, std::set<std::string>> topics_by_run;
   for (const auto& pub : discover(participant, "", opt.discovery_s)) {
-    if (dds::find_topic_type(pub.type) == nullptr) continue;  // not one of ours (or a built-in)
-    for (const auto& part : pub.partitions) topics_by_run[part].insert(pub.topic);
+    if (dds::find_topic_type(pub.type_name) == nullptr) continue;  // not one of ours (or a built-in)
+    for (const auto& part : pub.partitions) topics_by_run[part].insert(pub.topic_name);
   }
   if (topics_by_run.empty()) out << "no run on domain " << *domain << "\n";
   for (const auto& [run, topics] : topics_by_run) out << run << "  " << topics.size() << " topics\n";
@@ -119,8 +121,8 @@ int topic_list(const RunTarget& run, const TopicOptions& opt, std::ostream& out)
   dds::Participant participant(static_cast<uint32_t>(run.domain), run.partition);
   std::map<std::string, std::pair<std::string, int>> topics;  // name -> (type, writers)
   for (const auto& pub : discover(participant, run.partition, opt.discovery_s)) {
-    auto& t = topics[pub.topic];
-    t.first = pub.type;
+    auto& t = topics[pub.topic_name];
+    t.first = pub.type_name;
     ++t.second;
   }
   if (topics.empty()) {

@@ -1,7 +1,7 @@
 #pragma once
-/// Tools that look at a run from outside (`teleop runs`, `teleop topic ...`, the recorder): what
-/// writers a domain has, by topic, type and partition (Cyclone's built-in DCPSPublication topic),
-/// and a reader of a topic whose type is known only at run time (dds/topic_types.hpp).
+/// A reader of a topic whose type is known only at run time (dds/topic_types.hpp), decoded into the
+/// generated C struct: what `teleop topic echo/hz/delay` read a live run with. The domain's writers
+/// come from dds::PublicationDiscovery (dds/raw_reader.hpp), serialized samples from dds::RawReader.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -13,18 +13,6 @@
 #include "dds/topic_types.hpp"
 
 namespace teleop::dds {
-
-/// One writer another participant of the domain announces.
-struct PublicationInfo {
-  std::string topic;                    ///< the DDS topic name, "slave/measured_js"
-  std::string type;                     ///< its type's name as announced, "teleop::msg::JointState"
-  std::vector<std::string> partitions;  ///< its publisher's partitions (a run's: its run id)
-  std::string writer_guid;              ///< "0x..." of its key, unique per writer
-};
-
-/// The writers the domain of `participant` has announced so far (discovery is asynchronous: give
-/// it some hundred milliseconds after the participant was made). Any partition.
-std::vector<PublicationInfo> publications(const Participant& participant);
 
 /// A reader of topic `topic` whose type is `type`, in the participant's partition, with
 /// `profile`'s policies. Samples come as the generated C struct of the type (`type.to_json` reads
