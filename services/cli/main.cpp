@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
     auto* c = app.add_subcommand(name, what);
     c->prefix_command();
     c->allow_extras();
+    c->set_help_flag();  // --help goes to the tool itself
     return c;
   };
   auto* run = pass_through("run", "run a scenario: teleop_launch SCENARIO [options] (teleop run --help lists them)");
