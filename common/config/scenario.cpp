@@ -348,6 +348,7 @@ Scenario load_document(const YAML::Node& root, const std::filesystem::path& path
   } else {
     top.raw("domain_id");
   }
+  s.record = top.boolean("record", s.record);
 
   if (top.has("hosts")) s.hosts = parse_hosts(top.map("hosts"));
   else top.raw("hosts");

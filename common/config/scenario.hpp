@@ -494,6 +494,8 @@ struct Scenario {
   std::string description;
   double duration_s = 10.0;             ///< run length [s] > 0
   std::optional<int> domain_id;         ///< fixed DDS domain; default: the launcher picks one per run
+  /// The launcher records the run's DDS traffic into <run folder>/traffic.mcap (docs/recording.md).
+  bool record = false;
   std::map<std::string, RobotConfig> robots;
   std::vector<ServiceConfig> services;  ///< in file order (the launcher starts them in this order)
   /// The machines of a run over several hosts, in file order; empty: every service is local.

@@ -454,6 +454,8 @@ Node build() {
                  .meaning = "run length"},
                 {.key = "domain_id", .type = Type::integer, .default_note = "the launcher picks one per run",
                  .range = "[0, 232]", .meaning = "fixed DDS domain"},
+                {.key = "record", .type = Type::boolean, .fallback = d.record,
+                 .meaning = "record the run's DDS traffic into <run folder>/traffic.mcap (teleop_record, docs/recording.md)"},
                 {.key = "hosts", .type = Type::entries, .default_note = "absent: every service on the launcher's host",
                  .meaning = "the machines of a run over several hosts, by name (docs/hosts.md)",
                  .children = {host()}},

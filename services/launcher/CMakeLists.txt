@@ -9,6 +9,7 @@ add_library(teleop_launcher_core STATIC
   fetch_run.cpp
   security.cpp
   startup_checks.cpp
+  traffic_recording.cpp
 )
 target_include_directories(teleop_launcher_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # teleop_loop for the stop signals, teleop_dds_env for the Cyclone configuration default (no DDS); the

@@ -302,6 +302,16 @@ std::optional<StepFailure> RunSession::spawn() {
   else if (priority > 0)
     out_ << "  supervising at SCHED_FIFO " << priority << ", above the services' " << scenario_.highest_realtime_priority()
          << "\n";
+  if (scenario_.record) {
+    // Before the services: the recorder's readers match their writers before RUN_START.
+    try {
+      recording_ = std::make_unique<TrafficRecording>(options_.bin_dir.empty() ? process::own_bin_dir() : options_.bin_dir,
+                                                      setup_.run_dir, setup_.domain, setup_.partition);
+      out_ << "  recording the run's traffic into " << (setup_.run_dir / "traffic.mcap").string() << "\n";
+    } catch (const std::exception& e) {
+      return fail(Step::spawn, "recorder", e.what());
+    }
+  }
   // The remote hosts' clocks first: every service, here and there, starts knowing how far they agree.
   if (!remote_placement_.empty())
     if (auto failure = sync_remote()) return failure;
@@ -528,6 +538,18 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
   summary.run.extra["run_dir"] = setup_.run_dir.string();
   summary.run.extra["dds_security"] = options_.security_dir ? options_.security_dir->string() : std::string();
   summary.run.extra["services"] = services_report();
+  if (recording_) {
+    summary.run.extra["recording"] = recording_report_;
+    if (!recording_report_.value("closed", false)) {
+      // A recording asked for and lost: the run did not do what it was asked.
+      err_ << "teleop_launch: " << to_name(Step::summarise) << ": the recorder did not close "
+           << recording_report_.value("file", std::string()) << " (" << recording_report_.value("exit", std::string())
+           << "; its log: recorder.log)\n";
+      if (!failure) status = "failed: the traffic recording was not closed";
+      summary.run.extra["status"] = status;
+      code = code == kExitOk || code == kExitForeignWriters ? kExitFailure : code;
+    }
+  }
   if (!clock_sync_.empty()) summary.run.extra["hosts"] = hosts_report();
   // A figure that came out NaN or infinite (a diverged slave) is named, and the run is no success.
   if (const auto bad = analysis::non_finite_figures(analysis::to_json(summary)); !bad.empty()) {
@@ -553,6 +575,9 @@ int RunSession::summarise(const std::optional<StepFailure>& failure) {
   }
   out_ << "\n" << analysis::format_summary(summary);
   print_service_usage(out_, sup_.children());
+  if (recording_ && recording_report_.contains("summary"))
+    out_ << "recording: " << recording_report_["summary"].value("messages", 0) << " messages in "
+         << recording_report_.value("file", std::string()) << "\n";
   out_ << "status: " << printable(status, 2000) << "\nrun folder: " << setup_.run_dir.string() << "\nsummary: "
        << (not_written ? "not written" : summary_path.string()) << "\n"
        << std::flush;
@@ -574,6 +599,7 @@ int RunSession::run() {
   const auto failure = supervise();
   // After supervise the services are done, or stop() ends them; an interrupt forwards SIGTERM at once.
   stop(failure && failure->exit_code == kExitInterrupted);
+  if (recording_) recording_report_ = recording_->finish(ms(10.0));
   priority_.reset();  // fetching and analysis at normal priority
   fetch_remote();
   return summarise(failure);

@@ -35,6 +35,7 @@
 #include "fleet.hpp"
 #include "process/realtime_priority.hpp"
 #include "remote_hosts.hpp"
+#include "traffic_recording.hpp"
 
 namespace teleop::launcher {
 
@@ -132,6 +133,9 @@ class RunSession {
   /// This launcher above its FIFO services from the first start to the end of the run (realtime_priority.hpp).
   std::unique_ptr<process::ScopedRealtimePriority> priority_;
   Fleet sup_;
+  /// With `record: true`: teleop_record beside the services, and what it reported when stopped.
+  std::unique_ptr<TrafficRecording> recording_;
+  nlohmann::json recording_report_;
   Clock::time_point t_launch_{};  ///< when prepare() began
   Clock::time_point t_spawn_{};
   bool started_ = false;

@@ -9,6 +9,9 @@
 #include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <iostream>
 #include <string>
 
@@ -108,6 +111,50 @@ TEST(Recording, Seed002Exp2RecordedToMcapReadsBackWithTheNpmReaderSampleForSampl
               << t["bytes_per_s"] << " B/s" << std::endl;
   std::cout << "tracking with recorder: " << summary["tracking"].dump() << "\ntracking without: "
             << bare.summary["tracking"].dump() << std::endl;
+}
+
+}  // namespace
+}  // namespace teleop::itest
+
+namespace teleop::itest {
+namespace {
+
+// `record: true`: the launcher starts teleop_record before the services and stops it after them;
+// traffic.mcap is in the run folder, the npm reader reads it whole, and each topic has the samples
+// its writer's CSV logged.
+TEST(Recording, RecordTrueInTheScenarioPutsTrafficMcapInTheRunFolder) {
+  namespace fs = std::filesystem;
+  const fs::path reader_dir = source_path("tests/integration/mcap_reader");
+  ASSERT_TRUE(fs::exists(reader_dir / "node_modules" / "@mcap" / "core"))
+      << "the npm reader is not installed: run deploy/setup (npm ci in " << reader_dir << ")";
+  const fs::path dir = fresh_dir("record_true");
+  std::ifstream in(source_path("deploy/scenarios/seed002_exp2.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const auto at = yaml.find("duration_s: 10\n");
+  ASSERT_NE(at, std::string::npos);
+  yaml.insert(at, "record: true\n");
+  std::ofstream(dir / "exp2_recorded.yaml") << yaml;
+  const itest::Run run = launch((dir / "exp2_recorded.yaml").string(), "record_true_run");
+  ASSERT_EQ(run.launcher.exit_code, 0) << run.launcher.output;
+  const auto& recording = run.summary["run"]["recording"];
+  ASSERT_TRUE(recording.is_object()) << run.summary["run"].dump(2);
+  EXPECT_TRUE(recording["closed"].get<bool>()) << recording.dump();
+  EXPECT_EQ(recording["file"], (run.dir / "traffic.mcap").string());
+  const auto read = run_command("node " + (reader_dir / "read_mcap.mjs").string() + " " + (run.dir / "traffic.mcap").string() +
+                                " --first 0 2>" + (dir / "reader.err").string());
+  ASSERT_EQ(read.exit_code, 0) << read.output;
+  const auto mcap = nlohmann::json::parse(read.output);
+  EXPECT_TRUE(mcap["complete"].get<bool>());
+  EXPECT_EQ(mcap["statistics"]["message_count"], recording["summary"]["messages"]);
+  std::map<std::string, uint64_t> per_topic;
+  for (const auto& c : mcap["channels"]) per_topic[c["topic"].get<std::string>()] += c["count"].get<uint64_t>();
+  const auto rows = [&](const char* service) { return read_csv(run.dir / (std::string(service) + ".csv")).rows.size(); };
+  EXPECT_EQ(per_topic["master/measured_cp"], rows("station"));
+  EXPECT_EQ(per_topic["slave/measured_js"], rows("plant"));
+  EXPECT_EQ(per_topic["slave/servo_jf"], rows("controller"));
+  EXPECT_EQ(per_topic["run_control"], 1u);
 }
 
 }  // namespace
