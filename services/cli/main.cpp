@@ -6,10 +6,14 @@
 ///   teleop record [options]         = teleop_record [options]
 ///   teleop runs [--domain D]        the runs under runs/ (or those live on domain D)
 ///   teleop topic list|echo|hz|delay a live run's topics, by --run ID or --domain and --partition
+///   teleop view [--port P]          a live page of the run (node tools/live_view/server.mjs)
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
+
+#include <filesystem>
 
 #include <iostream>
 #include <string>
@@ -33,6 +37,28 @@ int exec_tool(const std::string& tool, const std::vector<std::string>& args) {
   argv.push_back(nullptr);
   ::execv(path.c_str(), argv.data());
   std::cerr << "teleop: cannot run " << path << ": " << std::strerror(errno) << "\n";
+  return 127;
+}
+
+/// tools/live_view: P/share/teleop/live_view when installed (beside P/bin), else the source tree's.
+std::filesystem::path live_view_dir() {
+  const auto installed = teleop::process::own_bin_dir() / TELEOP_INSTALLED_LIVE_VIEW_DIR;
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(installed / "server.mjs", ec)) return installed.lexically_normal();
+  return TELEOP_SOURCE_LIVE_VIEW_DIR;
+}
+
+/// Replaces this process with Node.js (`node` on the PATH, or $TELEOP_NODE) on the live page's server.
+int exec_live_view(const std::vector<std::string>& args) {
+  const char* env = std::getenv("TELEOP_NODE");
+  const std::string node = env != nullptr && *env != '\0' ? env : "node";
+  const std::string server = (live_view_dir() / "server.mjs").string();
+  std::vector<char*> argv{const_cast<char*>(node.c_str()), const_cast<char*>(server.c_str())};
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  ::execvp(node.c_str(), argv.data());
+  std::cerr << "teleop view: cannot run " << node << " (Node.js; deploy/setup installs it): " << std::strerror(errno)
+            << "\n";
   return 127;
 }
 
@@ -91,15 +117,20 @@ int main(int argc, char** argv) {
   TargetOptions target;
   std::string name;
   auto* list = topic->add_subcommand("list", "every topic of the run: name, type, writers");
-  auto* echo = topic->add_subcommand("echo", "each sample of TOPIC as a JSON line");
+  auto* echo = topic->add_subcommand("echo", "each sample of TOPIC (or of several topics) as a JSON line");
   auto* hz = topic->add_subcommand("hz", "rate, period spread and gaps of TOPIC (like ros2 topic hz)");
   auto* delay = topic->add_subcommand("delay", "arrival minus source stamp of TOPIC (like ros2 topic delay)");
   for (auto* c : {list, echo, hz, delay}) {
     target.add(c);
     c->add_option("--discovery", opt.discovery_s, "seconds to wait for the run's writers")->capture_default_str();
   }
+  std::vector<std::string> echo_topics;
+  echo->add_option("topic", echo_topics, "the DDS topics, e.g. slave/measured_js master/measured_cp")->required();
+  echo->add_option("--every", opt.every, "print one sample in N per topic (the first one included)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  for (auto* c : {hz, delay}) c->add_option("topic", name, "the DDS topic, e.g. slave/measured_js")->required();
   for (auto* c : {echo, hz, delay}) {
-    c->add_option("topic", name, "the DDS topic, e.g. slave/measured_js")->required();
     c->add_option("--duration", opt.duration_s, "stop after this many seconds (0: at Ctrl-C)")->capture_default_str();
   }
   echo->add_option("--count", opt.count, "stop after this many samples (0: no limit)")->capture_default_str();
@@ -107,6 +138,20 @@ int main(int argc, char** argv) {
     c->add_option("--window", opt.window, "samples in the sliding window")->capture_default_str();
     c->add_option("--report", opt.report_s, "seconds between reports")->capture_default_str();
   }
+
+  TargetOptions view_target;
+  int view_port = 8765;
+  long view_every = 10;
+  double view_linger_s = 2;
+  auto* view = app.add_subcommand("view", "serve a live page of the run on 127.0.0.1 while it lasts (docs/live_view.md)");
+  view_target.add(view);
+  view->add_option("--port", view_port, "the page's TCP port on 127.0.0.1")->capture_default_str()->check(CLI::Range(1, 65535));
+  view->add_option("--every", view_every, "take one sample in N of each topic (teleop topic echo --every)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  view->add_option("--linger", view_linger_s, "seconds the page stays served after the run ended (--run only)")
+      ->capture_default_str();
+  view->add_option("--discovery", opt.discovery_s, "seconds to wait for the run's writers")->capture_default_str();
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -116,9 +161,19 @@ int main(int argc, char** argv) {
     if (*agent) return exec_tool("teleop_agent", agent->remaining());
     if (*record) return exec_tool("teleop_record", record->remaining());
     if (*runs) return list_runs(runs_domain, runs_root, opt, std::cout);
+    if (*view) {
+      const RunTarget w = view_target.resolve();
+      std::vector<std::string> args{"--teleop", (teleop::process::own_bin_dir() / "teleop").string(),
+                                    "--domain", std::to_string(w.domain), "--partition", w.partition,
+                                    "--port", std::to_string(view_port), "--every", std::to_string(view_every),
+                                    "--discovery", std::to_string(opt.discovery_s), "--linger", std::to_string(view_linger_s)};
+      if (!view_target.run_id.empty())
+        args.insert(args.end(), {"--run-dir", std::filesystem::absolute(std::filesystem::path(view_target.runs_root) / view_target.run_id).string()});
+      return exec_live_view(args);
+    }
     const RunTarget where = target.resolve();
     if (*list) return topic_list(where, opt, std::cout);
-    if (*echo) return topic_echo(where, name, opt, std::cout);
+    if (*echo) return topic_echo(where, echo_topics, opt, std::cout);
     if (*hz) return topic_hz(where, name, opt, std::cout);
     if (*delay) return topic_delay(where, name, opt, std::cout);
   } catch (const CLI::Error& e) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <iomanip>
 #include <map>
+#include <memory>
 #include <set>
 #include <thread>
 
@@ -86,6 +87,28 @@ int each_sample(const RunTarget& run, const std::string& topic, const TopicOptio
   return kExitOk;
 }
 
+/// An echo reader of a topic written by `w`: the tool's profile with the writer's reliability and
+/// durability, so that a transient-local writer's latest sample (run_control's start, each service's
+/// lockstep/clock) reaches a tool that joins after it was written.
+dds::QosProfile echo_reader_profile(const dds::PublicationInfo& w) {
+  dds::QosProfile p = tool_reader_profile();
+  p.reliability = w.reliability;
+  p.durability = w.durability;
+  return p;
+}
+
+/// One JSON line; `taken`: how many samples of the topic the tool took so far, this one included.
+void print_sample(const std::string& topic, const dds::TopicType& type, const void* sample, const dds::SampleMeta& m,
+                  uint64_t taken, std::ostream& out) {
+  const nlohmann::json line = {{"topic", topic},
+                               {"taken", taken},
+                               {"source_time_ns", m.source_timestamp_ns},
+                               {"arrival_ns", m.take_time_ns},
+                               {"writer", m.writer_handle},
+                               {"sample", type.to_json(sample)}};
+  out << line.dump() << "\n" << std::flush;
+}
+
 std::optional<uint64_t> sequence_of(const nlohmann::json& j) {
   for (const char* key : {"sequence_number", "seq"})
     if (j.contains(key) && j[key].is_number_integer()) return j[key].get<uint64_t>();
@@ -134,15 +157,76 @@ int topic_list(const RunTarget& run, const TopicOptions& opt, std::ostream& out)
   return kExitOk;
 }
 
-int topic_echo(const RunTarget& run, const std::string& topic, const TopicOptions& opt, std::ostream& out) {
-  return each_sample(run, topic, opt, [&](const dds::TopicType& type, const void* sample, const dds::SampleMeta& m) {
-    const nlohmann::json line = {{"topic", topic},
-                                 {"source_time_ns", m.source_timestamp_ns},
-                                 {"arrival_ns", m.take_time_ns},
-                                 {"writer", m.writer_handle},
-                                 {"sample", type.to_json(sample)}};
-    out << line.dump() << "\n" << std::flush;
-  });
+int topic_echo(const RunTarget& run, const std::vector<std::string>& topics, const TopicOptions& opt,
+               std::ostream& out) {
+  // One reader per topic, created when its first writer is seen; with several topics, one without
+  // a writer yet is waited for while the others are echoed.
+  dds::use_default_config_if_unset();
+  dds::Participant participant(static_cast<uint32_t>(run.domain), run.partition);
+  dds::PublicationDiscovery discovery(participant);
+  struct Echoed {
+    std::string name;
+    std::unique_ptr<dds::DynamicReader> reader;
+    uint64_t taken = 0;
+  };
+  std::vector<Echoed> echoed;
+  for (const auto& t : topics)
+    if (std::none_of(echoed.begin(), echoed.end(), [&](const Echoed& e) { return e.name == t; })) echoed.push_back({t, nullptr, 0});
+  const auto add_writers = [&] {
+    for (const auto& pub : discovery.take_new()) {
+      if (std::find(pub.partitions.begin(), pub.partitions.end(), run.partition) == pub.partitions.end()) continue;
+      for (auto& e : echoed) {
+        if (e.reader || e.name != pub.topic_name) continue;
+        const auto* type = dds::find_topic_type(pub.type_name);
+        if (type == nullptr) {
+          std::cerr << "teleop topic echo: " << e.name << " has type " << pub.type_name << ", which is not in idl/teleop.idl\n";
+          continue;
+        }
+        e.reader = std::make_unique<dds::DynamicReader>(participant, *type, e.name, echo_reader_profile(pub));
+      }
+    }
+  };
+  std::this_thread::sleep_for(std::chrono::duration<double>(opt.discovery_s));
+  add_writers();
+  if (echoed.size() == 1 && !echoed.front().reader) {
+    std::cerr << "teleop topic: no writer of '" << echoed.front().name << "' in run " << run.partition << " on domain "
+              << run.domain << " (within " << opt.discovery_s << " s; `teleop topic list` shows the run's topics)\n";
+    return kExitNotFound;
+  }
+  for (const auto& e : echoed)
+    if (!e.reader)
+      std::cerr << "teleop topic echo: no writer of '" << e.name << "' in run " << run.partition << " on domain "
+                << run.domain << " yet; waiting for one\n";
+  runtime::install_stop_signal_handlers();
+  const auto end = opt.duration_s > 0 ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                           std::chrono::duration<double>(opt.duration_s))
+                                      : Clock::time_point::max();
+  const uint64_t every = opt.every < 1 ? 1 : static_cast<uint64_t>(opt.every);
+  long printed = 0;
+  auto next_discovery = Clock::now();
+  while (!runtime::stop_requested() && Clock::now() < end && (opt.count == 0 || printed < opt.count)) {
+    if (Clock::now() >= next_discovery) {
+      add_writers();
+      next_discovery = Clock::now() + std::chrono::milliseconds(200);
+    }
+    std::size_t taken = 0;
+    for (auto& e : echoed) {
+      if (!e.reader) continue;
+      taken += e.reader->take_each([&](const void* sample, const dds::SampleMeta& m) {
+        if (opt.count != 0 && printed >= opt.count) return;
+        if (e.taken++ % every != 0) return;  // one in `every`, the first one included
+        ++printed;
+        print_sample(e.name, e.reader->type(), sample, m, e.taken, out);
+      });
+    }
+    if (taken == 0) {
+      if (echoed.size() == 1 && echoed.front().reader)
+        echoed.front().reader->wait_for_data(100'000'000);
+      else
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  return kExitOk;
 }
 
 namespace {

@@ -7,6 +7,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace teleop::cli {
 
@@ -20,7 +21,8 @@ struct RunTarget {
 struct TopicOptions {
   double discovery_s = 1.0;  ///< how long to wait for the run's writers to be discovered [s]
   double duration_s = 0;     ///< hz, delay, echo: stop after this long [s]; 0: until SIGINT (echo: or count)
-  long count = 0;            ///< echo: stop after this many samples; 0: no limit
+  long count = 0;            ///< echo: stop after this many samples (printed, all topics); 0: no limit
+  long every = 1;            ///< echo: print one sample in this many, per topic (the first one included)
   std::size_t window = 1000; ///< hz, delay: samples in the sliding window
   double report_s = 1.0;     ///< hz, delay: a line every this long [s]
 };
@@ -31,9 +33,13 @@ int list_runs(std::optional<int> domain, const std::filesystem::path& runs_root,
               std::ostream& out);
 /// Every topic of the run: name, type, writers.
 int topic_list(const RunTarget& run, const TopicOptions& opt, std::ostream& out);
-/// Each sample of `topic` as one JSON line: {"topic", "source_time_ns", "arrival_ns", "writer",
-/// "sample": {the IDL type's members}}.
-int topic_echo(const RunTarget& run, const std::string& topic, const TopicOptions& opt, std::ostream& out);
+/// Each sample of `topics` as one JSON line: {"topic", "source_time_ns", "arrival_ns", "writer",
+/// "sample": {the IDL type's members}}. One topic: it must have a writer within opt.discovery_s.
+/// Several (or opt.every > 1): a topic without a writer yet is waited for while the others are
+/// echoed, each read with its writer's reliability and durability (a transient-local writer's
+/// latest sample reaches a late tool); one sample in opt.every per topic is printed.
+int topic_echo(const RunTarget& run, const std::vector<std::string>& topics, const TopicOptions& opt,
+               std::ostream& out);
 /// Rate, period spread and sequence gaps of `topic`, by source stamp and by arrival.
 int topic_hz(const RunTarget& run, const std::string& topic, const TopicOptions& opt, std::ostream& out);
 /// Arrival minus source stamp of `topic`'s samples.

@@ -26,6 +26,7 @@ add_executable(teleop_integration_tests
   seed003_test.cpp
   cli_test.cpp
   recording_test.cpp
+  live_view_test.cpp
 )
 target_link_libraries(teleop_integration_tests PRIVATE teleop_itest_process teleop_dds teleop_runtime teleop_runfolder
   teleop_analysis teleop_parallel nlohmann_json::nlohmann_json GTest::gtest_main)
