@@ -12,6 +12,7 @@ target_link_libraries(teleop PRIVATE teleop_cli_core teleop_dds teleop_dds_raw t
 file(RELATIVE_PATH installed_live_view_dir /${CMAKE_INSTALL_BINDIR} /${TELEOP_INSTALL_DATADIR}/live_view)
 target_compile_definitions(teleop PRIVATE
   TELEOP_SOURCE_LIVE_VIEW_DIR="${PROJECT_SOURCE_DIR}/tools/live_view"
-  TELEOP_INSTALLED_LIVE_VIEW_DIR="${installed_live_view_dir}")
+  TELEOP_INSTALLED_LIVE_VIEW_DIR="${installed_live_view_dir}"
+  TELEOP_SOURCE_HOSTS_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/hosts")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/tools/live_view/ DESTINATION ${TELEOP_INSTALL_DATADIR}/live_view
   PATTERN ".gitignore" EXCLUDE)

@@ -4,6 +4,7 @@
 ///   teleop schema                   = teleop_launch --schema
 ///   teleop agent [options]          = teleop_agent [options]
 ///   teleop record [options]         = teleop_record [options]
+///   teleop hosts up N | down | ...  = deploy/hosts (the source tree's)
 ///   teleop runs [--domain D]        the runs under runs/ (or those live on domain D)
 ///   teleop topic list|echo|hz|delay a live run's topics, by --run ID or --domain and --partition
 ///   teleop view [--port P]          a live page of the run (node tools/live_view/server.mjs)
@@ -62,6 +63,19 @@ int exec_live_view(const std::vector<std::string>& args) {
   return 127;
 }
 
+/// `teleop hosts ...`: the source tree's deploy/hosts (namespace hosts on one machine, docs/hosts.md);
+/// an installed tree has no such script, and says so.
+int exec_hosts(const std::vector<std::string>& args) {
+  const std::string script = TELEOP_SOURCE_HOSTS_SCRIPT;
+  std::vector<char*> argv{const_cast<char*>(script.c_str())};
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  ::execv(script.c_str(), argv.data());
+  std::cerr << "teleop hosts: cannot run " << script << " (namespace hosts need the source tree's deploy/hosts): "
+            << std::strerror(errno) << "\n";
+  return 127;
+}
+
 /// The run a topic command looks at: --run ID (its run.json), or --domain and --partition.
 struct TargetOptions {
   std::string run_id, partition, runs_root = "runs";
@@ -102,6 +116,7 @@ int main(int argc, char** argv) {
   check->add_option("scenario", check_file, "scenario file")->required();
   auto* schema = app.add_subcommand("schema", "print the JSON Schema of scenario files: teleop_launch --schema");
   auto* agent = pass_through("agent", "run the host agent of runs over several hosts: teleop_agent [options]");
+  auto* hosts = pass_through("hosts", "namespace hosts on one machine: deploy/hosts up N | down | exec HOST CMD | list (docs/hosts.md)");
   auto* record = pass_through("record", "record a run's DDS traffic into MCAP: teleop_record [options] (docs/recording.md)");
 
   TopicOptions opt;
@@ -160,6 +175,7 @@ int main(int argc, char** argv) {
     if (*schema) return exec_tool("teleop_launch", {"--schema"});
     if (*agent) return exec_tool("teleop_agent", agent->remaining());
     if (*record) return exec_tool("teleop_record", record->remaining());
+    if (*hosts) return exec_hosts(hosts->remaining());
     if (*runs) return list_runs(runs_domain, runs_root, opt, std::cout);
     if (*view) {
       const RunTarget w = view_target.resolve();

@@ -108,6 +108,24 @@ TEST(TeleopCli, TopicToolsSeeALiveRunAndEchoWhatThePlantLogged) {
   std::cout << "teleop topic hz:\n" << h << "teleop topic delay:\n" << d << "teleop topic list:\n" << list.log();
 }
 
+TEST(TeleopCli, SubcommandsRunTheToolsTheyName) {
+  const std::string teleop = executable("teleop");
+  const auto check = run_command(teleop + " check " + source_path("deploy/scenarios/seed002_exp2.yaml"));
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  EXPECT_NE(check.output.find("scenario OK"), std::string::npos) << check.output;
+  const auto bad = run_command(teleop + " check /no/such/scenario.yaml");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;  // teleop_launch's code for an invalid scenario
+  const auto schema = run_command(teleop + " schema");
+  ASSERT_EQ(schema.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(schema.output)["$schema"], "https://json-schema.org/draft/2020-12/schema");
+  const auto help = run_command(teleop + " run --help");
+  EXPECT_NE(help.output.find("Usage: teleop_launch"), std::string::npos) << help.output;  // the tool's own help
+  const auto record = run_command(teleop + " record --help");
+  EXPECT_NE(record.output.find("Usage: teleop_record"), std::string::npos) << record.output;
+  const auto hosts = run_command(teleop + " hosts list --prefix tcli");  // no such hosts: an empty list
+  EXPECT_EQ(hosts.exit_code, 0) << hosts.output;
+}
+
 TEST(TeleopCli, ATopicNobodyWritesAndAnUnknownRunAreNamedAndFail) {
   const auto root = fresh_dir("teleop_cli_errors");
   const auto none = run_command(executable("teleop") + " topic echo nobody/writes --domain 231 --partition no_such_run --discovery 0.3");
