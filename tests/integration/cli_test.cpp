@@ -41,12 +41,7 @@ TEST(TeleopCli, TopicToolsSeeALiveRunAndEchoWhatThePlantLogged) {
                      root.string(),
                  root / "launcher.out");
   // The run folder and its run.json appear before any service starts.
-  std::string run_id;
-  for (int i = 0; i < 100 && run_id.empty(); ++i) {
-    std::this_thread::sleep_for(50ms);
-    for (const auto& e : std::filesystem::directory_iterator(root))
-      if (std::filesystem::exists(e.path() / "run.json")) run_id = e.path().filename();
-  }
+  const std::string run_id = wait_for_run_json(root, 5s);
   ASSERT_FALSE(run_id.empty()) << run.log();
   ASSERT_TRUE(run.wait_for("started plant", 10s)) << run.log();
   const std::string where = " --run " + run_id + " --runs-root " + root.string();

@@ -45,12 +45,7 @@ TEST(LiveView, ChromiumShowsTheMastersTipAsTheStationLoggedIt) {
   Background run(teleop + " run " + source_path("deploy/scenarios/seed002_exp2.yaml") +
                      " --time realtime --no-progress --runs-root " + root.string(),
                  root / "launcher.out");
-  std::string run_id;
-  for (int i = 0; i < 100 && run_id.empty(); ++i) {
-    std::this_thread::sleep_for(50ms);
-    for (const auto& e : std::filesystem::directory_iterator(root))
-      if (std::filesystem::exists(e.path() / "run.json")) run_id = e.path().filename();
-  }
+  const std::string run_id = wait_for_run_json(root, 5s);
   ASSERT_FALSE(run_id.empty()) << run.log();
   ASSERT_TRUE(run.wait_for("started plant", 10s)) << run.log();
   const int port = 18000 + static_cast<int>(::getpid() % 2000);

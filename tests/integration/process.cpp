@@ -184,4 +184,15 @@ std::string service_usage_problems(const nlohmann::json& summary) {
   return problems;
 }
 
+std::string wait_for_run_json(const std::filesystem::path& runs_root, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(runs_root, ec))
+      if (std::filesystem::exists(e.path() / "run.json")) return e.path().filename();
+    if (std::chrono::steady_clock::now() >= end) return "";
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
 }  // namespace teleop::itest

@@ -41,6 +41,10 @@ Run launch(const std::string& scenario_file, const std::string& name);
 /// launch() of deploy/scenarios/<scenario>.yaml.
 Run launch_seed(const std::string& scenario);
 
+/// The id of the first run folder under `runs_root` to have its run.json (the launcher writes it
+/// before any service starts), waiting up to `timeout`; empty if none appeared.
+std::string wait_for_run_json(const std::filesystem::path& runs_root, std::chrono::milliseconds timeout);
+
 /// A process started in the background through /bin/sh (stdout and stderr to `log`); stopped
 /// (SIGTERM, then SIGKILL) when this goes.
 class Background {
