@@ -24,6 +24,7 @@
 
 #include "process/own_bin_dir.hpp"
 #include "run_lookup.hpp"
+#include "source_paths.hpp"
 #include "topic_commands.hpp"
 
 namespace {
@@ -39,14 +40,6 @@ int exec_tool(const std::string& tool, const std::vector<std::string>& args) {
   ::execv(path.c_str(), argv.data());
   std::cerr << "teleop: cannot run " << path << ": " << std::strerror(errno) << "\n";
   return 127;
-}
-
-/// tools/live_view: P/share/teleop/live_view when installed (beside P/bin), else the source tree's.
-std::filesystem::path live_view_dir() {
-  const auto installed = teleop::process::own_bin_dir() / TELEOP_INSTALLED_LIVE_VIEW_DIR;
-  std::error_code ec;
-  if (std::filesystem::is_regular_file(installed / "server.mjs", ec)) return installed.lexically_normal();
-  return TELEOP_SOURCE_LIVE_VIEW_DIR;
 }
 
 /// Replaces this process with Node.js (`node` on the PATH, or $TELEOP_NODE) on the live page's server.
@@ -66,7 +59,7 @@ int exec_live_view(const std::vector<std::string>& args) {
 /// `teleop hosts ...`: the source tree's deploy/hosts (namespace hosts on one machine, docs/hosts.md);
 /// an installed tree has no such script, and says so.
 int exec_hosts(const std::vector<std::string>& args) {
-  const std::string script = TELEOP_SOURCE_HOSTS_SCRIPT;
+  const std::string script = hosts_script().string();
   std::vector<char*> argv{const_cast<char*>(script.c_str())};
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
