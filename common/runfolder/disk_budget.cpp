@@ -51,6 +51,15 @@ DiskBudget estimate_run_bytes(const config::Scenario& scenario, const std::vecto
     b.files.push_back({"scenario.yaml", ec ? config::kMaxScenarioBytes : scenario_bytes, "copy of the scenario"});
     b.files.push_back({"summary.json", kSummaryBaseBytes + kSummaryPerServiceBytes * scenario.services.size(), "allowance"});
     if (!scenario.hosts.empty()) b.files.push_back({"cyclonedds.<host>.xml", kHostConfigAllowanceBytes, "allowance"});
+    b.files.push_back({"run.json", kRunJsonAllowanceBytes, "allowance"});
+    if (scenario.record) {
+      std::uint64_t messages = 0;
+      for (const auto& svc : scenario.services) messages += max_rows(svc.rate_hz, scenario.duration_s) * kRecordedMessagesPerTick;
+      b.files.push_back({"traffic.mcap", messages * kRecordedBytesPerMessage + kRecordingAllowanceBytes,
+                         std::to_string(messages) + " messages x " + std::to_string(kRecordedBytesPerMessage) +
+                             " B, uncompressed, + summary"});
+      b.files.push_back({"recorder.log", kLogAllowanceBytes, "allowance"});
+    }
   }
   b.margin_bytes = kMarginBytes + static_cast<std::uint64_t>(kMarginShare * static_cast<double>(b.files_bytes()));
   return b;

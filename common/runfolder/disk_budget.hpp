@@ -28,6 +28,16 @@ inline constexpr std::uint64_t kSummaryBaseBytes = 64 * 1024;
 inline constexpr std::uint64_t kSummaryPerServiceBytes = 16 * 1024;
 /// A Cyclone DDS configuration the launcher writes into the folder of a run over hosts [bytes].
 inline constexpr std::uint64_t kHostConfigAllowanceBytes = 16 * 1024;
+/// run.json (run id, domain, partition: how `teleop` finds a live run) [bytes].
+inline constexpr std::uint64_t kRunJsonAllowanceBytes = 4 * 1024;
+/// With `record: true`: traffic.mcap at most this per message, uncompressed (the largest sample a
+/// service writes every tick, JointState's 220 B, plus the Message record and its index entry), and
+/// at most this many messages per service tick (the LockstepClock's 8 topics a service counts, and its
+/// clock sample) [bytes, count]. A bound, loose by the zstd compression (seed002_exp2: 5.3 MB on disk).
+inline constexpr std::uint64_t kRecordedBytesPerMessage = 300;
+inline constexpr std::uint64_t kRecordedMessagesPerTick = 9;
+/// recorder.log and the MCAP summary section of a recording [bytes].
+inline constexpr std::uint64_t kRecordingAllowanceBytes = 1024 * 1024;
 /// The margin: this much plus kMarginShare of the files' bytes.
 inline constexpr std::uint64_t kMarginBytes = 1024 * 1024;
 inline constexpr double kMarginShare = 0.05;

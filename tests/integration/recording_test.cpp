@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -15,7 +16,9 @@
 #include <iostream>
 #include <string>
 
+#include "config/scenario.hpp"
 #include "process.hpp"
+#include "runfolder/disk_budget.hpp"
 
 namespace teleop::itest {
 namespace {
@@ -155,6 +158,16 @@ TEST(Recording, RecordTrueInTheScenarioPutsTrafficMcapInTheRunFolder) {
   EXPECT_EQ(per_topic["slave/measured_js"], rows("plant"));
   EXPECT_EQ(per_topic["slave/servo_jf"], rows("controller"));
   EXPECT_EQ(per_topic["run_control"], 1u);
+  // The launcher's disk budget bounds the recording's files (runfolder/disk_budget.hpp).
+  const auto scenario = config::load_scenario(dir / "exp2_recorded.yaml");
+  std::vector<const config::ServiceConfig*> services;
+  for (const auto& svc : scenario.services) services.push_back(&svc);
+  const auto budget = runfolder::estimate_run_bytes(scenario, services, true);
+  for (const char* name : {"traffic.mcap", "recorder.log", "run.json"}) {
+    const auto it = std::find_if(budget.files.begin(), budget.files.end(), [&](const auto& f) { return f.file == name; });
+    ASSERT_NE(it, budget.files.end()) << name;
+    EXPECT_LE(fs::file_size(run.dir / name), it->bytes) << name << " (" << it->how << ")";
+  }
 }
 
 }  // namespace
