@@ -90,12 +90,13 @@ struct TargetOptions {
   }
 };
 
-}  // namespace
+/// The subcommands that hand over to another tool.
+struct ToolCommands {
+  CLI::App *run = nullptr, *check = nullptr, *schema = nullptr, *agent = nullptr, *hosts = nullptr, *record = nullptr;
+  std::string check_file;
+};
 
-int main(int argc, char** argv) {
-  CLI::App app{"teleop: runs teleoperation scenarios and looks at live runs (docs/cli.md)", "teleop"};
-  app.require_subcommand(1);
-  std::vector<std::string> rest;
+void add_tool_commands(CLI::App& app, ToolCommands& t) {
   const auto pass_through = [&](const char* name, const char* what) {
     auto* c = app.add_subcommand(name, what);
     c->prefix_command();
@@ -103,88 +104,124 @@ int main(int argc, char** argv) {
     c->set_help_flag();  // --help goes to the tool itself
     return c;
   };
-  auto* run = pass_through("run", "run a scenario: teleop_launch SCENARIO [options] (teleop run --help lists them)");
-  auto* check = app.add_subcommand("check", "load and validate a scenario: teleop_launch SCENARIO --check");
-  std::string check_file;
-  check->add_option("scenario", check_file, "scenario file")->required();
-  auto* schema = app.add_subcommand("schema", "print the JSON Schema of scenario files: teleop_launch --schema");
-  auto* agent = pass_through("agent", "run the host agent of runs over several hosts: teleop_agent [options]");
-  auto* hosts = pass_through("hosts", "namespace hosts on one machine: deploy/hosts up N | down | exec HOST CMD | list (docs/hosts.md)");
-  auto* record = pass_through("record", "record a run's DDS traffic into MCAP: teleop_record [options] (docs/recording.md)");
+  t.run = pass_through("run", "run a scenario: teleop_launch SCENARIO [options] (teleop run --help lists them)");
+  t.check = app.add_subcommand("check", "load and validate a scenario: teleop_launch SCENARIO --check");
+  t.check->add_option("scenario", t.check_file, "scenario file")->required();
+  t.schema = app.add_subcommand("schema", "print the JSON Schema of scenario files: teleop_launch --schema");
+  t.agent = pass_through("agent", "run the host agent of runs over several hosts: teleop_agent [options]");
+  t.hosts = pass_through("hosts", "namespace hosts on one machine: deploy/hosts up N | down | exec HOST CMD | list (docs/hosts.md)");
+  t.record = pass_through("record", "record a run's DDS traffic into MCAP: teleop_record [options] (docs/recording.md)");
+}
 
+/// The chosen tool's exit code (it replaced this process unless it could not start), or nothing.
+std::optional<int> dispatch_tools(const ToolCommands& t) {
+  if (*t.run) return exec_tool("teleop_launch", t.run->remaining());
+  if (*t.check) return exec_tool("teleop_launch", {t.check_file, "--check"});
+  if (*t.schema) return exec_tool("teleop_launch", {"--schema"});
+  if (*t.agent) return exec_tool("teleop_agent", t.agent->remaining());
+  if (*t.record) return exec_tool("teleop_record", t.record->remaining());
+  if (*t.hosts) return exec_hosts(t.hosts->remaining());
+  return std::nullopt;
+}
+
+/// `teleop runs` and `teleop topic list | echo | hz | delay`.
+struct TopicCommands {
+  CLI::App *runs = nullptr, *list = nullptr, *echo = nullptr, *hz = nullptr, *delay = nullptr;
   TopicOptions opt;
   std::optional<int> runs_domain;
-  std::string runs_root = "runs";
-  auto* runs = app.add_subcommand("runs", "the run folders with their run.json, or the runs live on a domain");
-  runs->add_option("--domain", runs_domain, "list the runs (partitions) with writers on this DDS domain");
-  runs->add_option("--runs-root", runs_root, "where the run folders are")->capture_default_str();
-  runs->add_option("--discovery", opt.discovery_s, "seconds of discovery")->capture_default_str();
+  std::string runs_root = "runs", name;
+  std::vector<std::string> echo_topics;
+  TargetOptions target;
+};
 
+void add_topic_commands(CLI::App& app, TopicCommands& t) {
+  t.runs = app.add_subcommand("runs", "the run folders with their run.json, or the runs live on a domain");
+  t.runs->add_option("--domain", t.runs_domain, "list the runs (partitions) with writers on this DDS domain");
+  t.runs->add_option("--runs-root", t.runs_root, "where the run folders are")->capture_default_str();
+  t.runs->add_option("--discovery", t.opt.discovery_s, "seconds of discovery")->capture_default_str();
   auto* topic = app.add_subcommand("topic", "a live run's topics");
   topic->require_subcommand(1);
+  t.list = topic->add_subcommand("list", "every topic of the run: name, type, writers");
+  t.echo = topic->add_subcommand("echo", "each sample of TOPIC (or of several topics) as a JSON line");
+  t.hz = topic->add_subcommand("hz", "rate, period spread and gaps of TOPIC (like ros2 topic hz)");
+  t.delay = topic->add_subcommand("delay", "arrival minus source stamp of TOPIC (like ros2 topic delay)");
+  for (auto* c : {t.list, t.echo, t.hz, t.delay}) {
+    t.target.add(c);
+    c->add_option("--discovery", t.opt.discovery_s, "seconds to wait for the run's writers")->capture_default_str();
+  }
+  t.echo->add_option("topic", t.echo_topics, "the DDS topics, e.g. slave/measured_js master/measured_cp")->required();
+  t.echo->add_option("--every", t.opt.every, "print one sample in N per topic (the first one included)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  t.echo->add_option("--count", t.opt.count, "stop after this many samples (0: no limit)")->capture_default_str();
+  for (auto* c : {t.hz, t.delay}) {
+    c->add_option("topic", t.name, "the DDS topic, e.g. slave/measured_js")->required();
+    c->add_option("--window", t.opt.window, "samples in the sliding window")->capture_default_str();
+    c->add_option("--report", t.opt.report_s, "seconds between reports")->capture_default_str();
+  }
+  for (auto* c : {t.echo, t.hz, t.delay})
+    c->add_option("--duration", t.opt.duration_s, "stop after this many seconds (0: at Ctrl-C)")->capture_default_str();
+}
+
+std::optional<int> dispatch_topics(const TopicCommands& t) {
+  if (*t.runs) return list_runs(t.runs_domain, t.runs_root, t.opt, std::cout);
+  if (!*t.list && !*t.echo && !*t.hz && !*t.delay) return std::nullopt;
+  const RunTarget where = t.target.resolve();
+  if (*t.list) return topic_list(where, t.opt, std::cout);
+  if (*t.echo) return topic_echo(where, t.echo_topics, t.opt, std::cout);
+  if (*t.hz) return topic_hz(where, t.name, t.opt, std::cout);
+  return topic_delay(where, t.name, t.opt, std::cout);
+}
+
+/// `teleop view`.
+struct ViewCommand {
+  CLI::App* cmd = nullptr;
   TargetOptions target;
-  std::string name;
-  auto* list = topic->add_subcommand("list", "every topic of the run: name, type, writers");
-  auto* echo = topic->add_subcommand("echo", "each sample of TOPIC (or of several topics) as a JSON line");
-  auto* hz = topic->add_subcommand("hz", "rate, period spread and gaps of TOPIC (like ros2 topic hz)");
-  auto* delay = topic->add_subcommand("delay", "arrival minus source stamp of TOPIC (like ros2 topic delay)");
-  for (auto* c : {list, echo, hz, delay}) {
-    target.add(c);
-    c->add_option("--discovery", opt.discovery_s, "seconds to wait for the run's writers")->capture_default_str();
-  }
-  std::vector<std::string> echo_topics;
-  echo->add_option("topic", echo_topics, "the DDS topics, e.g. slave/measured_js master/measured_cp")->required();
-  echo->add_option("--every", opt.every, "print one sample in N per topic (the first one included)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  for (auto* c : {hz, delay}) c->add_option("topic", name, "the DDS topic, e.g. slave/measured_js")->required();
-  for (auto* c : {echo, hz, delay}) {
-    c->add_option("--duration", opt.duration_s, "stop after this many seconds (0: at Ctrl-C)")->capture_default_str();
-  }
-  echo->add_option("--count", opt.count, "stop after this many samples (0: no limit)")->capture_default_str();
-  for (auto* c : {hz, delay}) {
-    c->add_option("--window", opt.window, "samples in the sliding window")->capture_default_str();
-    c->add_option("--report", opt.report_s, "seconds between reports")->capture_default_str();
-  }
+  int port = 8765;
+  long every = 10;
+  double linger_s = 2, discovery_s = 1;
+};
 
-  TargetOptions view_target;
-  int view_port = 8765;
-  long view_every = 10;
-  double view_linger_s = 2;
-  auto* view = app.add_subcommand("view", "serve a live page of the run on 127.0.0.1 while it lasts (docs/live_view.md)");
-  view_target.add(view);
-  view->add_option("--port", view_port, "the page's TCP port on 127.0.0.1")->capture_default_str()->check(CLI::Range(1, 65535));
-  view->add_option("--every", view_every, "take one sample in N of each topic (teleop topic echo --every)")
+void add_view_command(CLI::App& app, ViewCommand& v) {
+  v.cmd = app.add_subcommand("view", "serve a live page of the run on 127.0.0.1 while it lasts (docs/live_view.md)");
+  v.target.add(v.cmd);
+  v.cmd->add_option("--port", v.port, "the page's TCP port on 127.0.0.1")->capture_default_str()->check(CLI::Range(1, 65535));
+  v.cmd->add_option("--every", v.every, "take one sample in N of each topic (teleop topic echo --every)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  view->add_option("--linger", view_linger_s, "seconds the page stays served after the run ended (--run only)")
+  v.cmd->add_option("--linger", v.linger_s, "seconds the page stays served after the run ended (--run only)")
       ->capture_default_str();
-  view->add_option("--discovery", opt.discovery_s, "seconds to wait for the run's writers")->capture_default_str();
+  v.cmd->add_option("--discovery", v.discovery_s, "seconds to wait for the run's writers")->capture_default_str();
+}
 
+std::optional<int> dispatch_view(const ViewCommand& v) {
+  if (!*v.cmd) return std::nullopt;
+  const RunTarget w = v.target.resolve();
+  std::vector<std::string> args{"--teleop", (teleop::process::own_bin_dir() / "teleop").string(),
+                                "--domain", std::to_string(w.domain), "--partition", w.partition,
+                                "--port", std::to_string(v.port), "--every", std::to_string(v.every),
+                                "--discovery", std::to_string(v.discovery_s), "--linger", std::to_string(v.linger_s)};
+  if (!v.target.run_id.empty())
+    args.insert(args.end(), {"--run-dir", std::filesystem::absolute(std::filesystem::path(v.target.runs_root) / v.target.run_id).string()});
+  return exec_live_view(args);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"teleop: runs teleoperation scenarios and looks at live runs (docs/cli.md)", "teleop"};
+  app.require_subcommand(1);
+  ToolCommands tools;
+  TopicCommands topics;
+  ViewCommand view;
+  add_tool_commands(app, tools);
+  add_topic_commands(app, topics);
+  add_view_command(app, view);
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) return exec_tool("teleop_launch", run->remaining());
-    if (*check) return exec_tool("teleop_launch", {check_file, "--check"});
-    if (*schema) return exec_tool("teleop_launch", {"--schema"});
-    if (*agent) return exec_tool("teleop_agent", agent->remaining());
-    if (*record) return exec_tool("teleop_record", record->remaining());
-    if (*hosts) return exec_hosts(hosts->remaining());
-    if (*runs) return list_runs(runs_domain, runs_root, opt, std::cout);
-    if (*view) {
-      const RunTarget w = view_target.resolve();
-      std::vector<std::string> args{"--teleop", (teleop::process::own_bin_dir() / "teleop").string(),
-                                    "--domain", std::to_string(w.domain), "--partition", w.partition,
-                                    "--port", std::to_string(view_port), "--every", std::to_string(view_every),
-                                    "--discovery", std::to_string(opt.discovery_s), "--linger", std::to_string(view_linger_s)};
-      if (!view_target.run_id.empty())
-        args.insert(args.end(), {"--run-dir", std::filesystem::absolute(std::filesystem::path(view_target.runs_root) / view_target.run_id).string()});
-      return exec_live_view(args);
-    }
-    const RunTarget where = target.resolve();
-    if (*list) return topic_list(where, opt, std::cout);
-    if (*echo) return topic_echo(where, echo_topics, opt, std::cout);
-    if (*hz) return topic_hz(where, name, opt, std::cout);
-    if (*delay) return topic_delay(where, name, opt, std::cout);
+    if (auto code = dispatch_tools(tools)) return *code;
+    if (auto code = dispatch_topics(topics)) return *code;
+    if (auto code = dispatch_view(view)) return *code;
   } catch (const CLI::Error& e) {
     return app.exit(e);
   } catch (const std::exception& e) {
