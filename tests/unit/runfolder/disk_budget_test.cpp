@@ -48,9 +48,12 @@ TEST(DiskBudget, EachCsvIsItsHeaderPlusOneRowPerTickAtTheLongestCells) {
   }
   EXPECT_EQ(entry(b, "scenario.yaml").bytes, fs::file_size(s.file));
   EXPECT_EQ(entry(b, "summary.json").bytes, kSummaryBaseBytes + kSummaryPerServiceBytes * s.services.size());
+  EXPECT_EQ(entry(b, "run.json").bytes, kRunJsonAllowanceBytes);
   EXPECT_EQ(b.bytes_of(".csv") + 3 * (kLogAllowanceBytes + kLoopJsonAllowanceBytes) + fs::file_size(s.file) +
-                entry(b, "summary.json").bytes,
+                entry(b, "summary.json").bytes + kRunJsonAllowanceBytes,
             b.files_bytes());
+  EXPECT_EQ(std::count_if(b.files.begin(), b.files.end(), [](const auto& f) { return f.file == "traffic.mcap"; }), 0)
+      << "no recording without record: true";
   EXPECT_GE(b.margin_bytes, kMarginBytes);
   EXPECT_EQ(b.needed_bytes(), b.files_bytes() + b.margin_bytes);
   // A host agent's folder: only its services' files.
