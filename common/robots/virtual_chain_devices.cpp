@@ -47,6 +47,15 @@ State rk4(const State& x, double h, F&& f) {
   return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
+/// The fault a committed substep ends in: its singularity measure below the device's threshold
+/// (workspace_boundary), or, without the projection, its loop residual above the tolerance
+/// (loss_of_assembly); NaN measures count as faults.
+DeviceFault measured_fault(double measure, double threshold, bool projection, double residual_m) {
+  if (!(measure >= threshold)) return DeviceFault::workspace_boundary;
+  if (!projection && !(residual_m <= kResidualTolerance_m)) return DeviceFault::loss_of_assembly;
+  return DeviceFault::none;
+}
+
 void refuse_friction(const char* who, const JointFriction& friction) {
   const auto any = [](const JointVector& v) { return v.size() != 0 && !v.isZero(0.0); };
   if (any(friction.viscous) || any(friction.coulomb))
@@ -134,10 +143,7 @@ DeviceFault ThreeRrrDevice::step(const JointVector& u_in, double dt_s, int subst
     } else {
       qm_ = next;
       measure();
-      if (!(measure_ >= kSingularityThreshold))
-        found = DeviceFault::workspace_boundary;
-      else if (!options_.constraint_projection && !(residual_ <= kResidualTolerance_m))
-        found = DeviceFault::loss_of_assembly;
+      found = measured_fault(measure_, kSingularityThreshold, options_.constraint_projection, residual_);
     }
     if (found != DeviceFault::none) {
       fault_ = found;
@@ -236,10 +242,7 @@ DeviceFault Delta4Device::step(const JointVector& u_in, double dt_s, int substep
       qm_ = next;
       t_ = t_next;
       measure();
-      if (!(measure_ >= kSingularityThreshold))
-        found = DeviceFault::workspace_boundary;
-      else if (!options_.constraint_projection && !(residual_ <= kResidualTolerance_m))
-        found = DeviceFault::loss_of_assembly;
+      found = measured_fault(measure_, kSingularityThreshold, options_.constraint_projection, residual_);
     }
     if (found != DeviceFault::none) {
       fault_ = found;

@@ -380,6 +380,11 @@ std::optional<StepFailure> RunSession::start() {
   return std::nullopt;
 }
 
+std::vector<RunControlPublisher::ServiceTick> RunSession::lockstep_ticks(bool lockstep) const {
+  if (!lockstep || !options_.progress || !publisher_) return {};  // only the progress line reads them
+  return publisher_->lockstep_ticks();
+}
+
 std::optional<StepFailure> RunSession::supervise() {
   const auto t_start = steady_at(start_ns_);
   const auto t_end = t_start + ms(scenario_.duration_s);
@@ -426,8 +431,7 @@ std::optional<StepFailure> RunSession::supervise() {
     }
     sup_.poll(milliseconds(100));
     progress.update(seconds_since(t_start, Clock::now()), scenario_.duration_s, sup_.alive_count(),
-                    sup_.children().size(), lockstep && publisher_ ? publisher_->lockstep_ticks() : decltype(publisher_->lockstep_ticks()){},
-                    start_ns_);
+                    sup_.children().size(), lockstep_ticks(lockstep), start_ns_);
   }
   // The last services may have failed in the poll that saw them exit (a crash of the only one).
   if (auto failure = service_failed()) return failure;

@@ -97,6 +97,8 @@ class RunSession {
   /// Has each remote host's agent start its services (after sync_remote).
   void spawn_remote();
   void fetch_remote();
+  /// In lockstep with a progress line: each service's last tick (RunControlPublisher::lockstep_ticks).
+  [[nodiscard]] std::vector<RunControlPublisher::ServiceTick> lockstep_ticks(bool lockstep) const;
   /// summary.json's run.services: per service its pid, readiness, exit, usage, host and restarts.
   [[nodiscard]] nlohmann::json services_report() const;
   /// summary.json's run.hosts: per remote host its clock measurement and what was fetched from it.
