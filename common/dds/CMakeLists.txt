@@ -48,7 +48,7 @@ add_custom_command(OUTPUT ${topic_types_generated}
           ${PROJECT_SOURCE_DIR}/idl/teleop.idl ${topic_types_generated}
   DEPENDS ${PROJECT_SOURCE_DIR}/idl/teleop.idl ${PROJECT_SOURCE_DIR}/tools/idl_codegen/idl_types.py
   COMMENT "Generating the topic-type table from idl/teleop.idl")
-add_library(teleop_dds_types src/topic_types.cpp ${topic_types_generated})
+add_library(teleop_dds_types src/topic_types.cpp src/decode_serialized.cpp ${topic_types_generated})
 target_include_directories(teleop_dds_types PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_dds_types PUBLIC nlohmann_json::nlohmann_json PRIVATE teleop_idl CycloneDDS::ddsc)
 

@@ -1,6 +1,7 @@
 #pragma once
-/// A reader of a topic whose type is known only at run time (dds/topic_types.hpp), decoded into the
-/// generated C struct: what `teleop topic echo/hz/delay` read a live run with. The domain's writers
+/// A reader and a writer of a topic whose type is known only at run time (dds/topic_types.hpp), in
+/// the generated C struct: what `teleop topic echo/hz/delay` read a live run with and `teleop replay`
+/// publishes a recording with. The domain's writers
 /// come from dds::PublicationDiscovery (dds/raw_reader.hpp), serialized samples from dds::RawReader.
 #include <cstdint>
 #include <functional>
@@ -32,6 +33,28 @@ class DynamicReader {
   detail::Handle topic_;
   detail::ReaderCore core_;
   std::vector<std::max_align_t> storage_;  ///< kMaxTakeBatch samples of type_.sample_size
+};
+
+/// A writer (RAII, move-only) of topic `topic` whose type is `type`, in the participant's publisher
+/// (so its partition), with `profile`'s policies. Writes are counted by the participant like a typed
+/// Writer's (lockstep's per-topic counts).
+class DynamicWriter {
+ public:
+  DynamicWriter(const Participant& participant, const TopicType& type, const std::string& topic,
+                const QosProfile& profile);
+  /// Publishes `sample` (a teleop_msg_X of the writer's type) with DDS source timestamp
+  /// `source_timestamp_ns` [ns since the Unix epoch]. Throws DdsError on failure.
+  void write(const void* sample, int64_t source_timestamp_ns) { core_.write(sample, source_timestamp_ns); }
+  [[nodiscard]] int matched_readers() const { return core_.matched_readers(); }
+  bool wait_for_readers(int min_count, int64_t timeout_ns) const { return core_.wait_for_readers(min_count, timeout_ns); }
+  bool wait_for_acks(int64_t timeout_ns) const { return core_.wait_for_acks(timeout_ns); }
+  [[nodiscard]] const TopicType& type() const noexcept { return *type_; }
+  [[nodiscard]] const std::string& topic_name() const noexcept { return core_.topic_name(); }
+
+ private:
+  const TopicType* type_;
+  detail::Handle topic_;
+  detail::WriterCore core_;
 };
 
 }  // namespace teleop::dds

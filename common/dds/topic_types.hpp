@@ -1,11 +1,13 @@
 #pragma once
 /// Every topic type of idl/teleop.idl as data, for the tools that handle any of our topics without
-/// knowing it at compile time (`teleop topic echo`, the traffic recorder): its IDL name, its idlc
-/// descriptor, its sample size and a JSON writer. Generated at build time from the IDL by
+/// knowing it at compile time (`teleop topic echo`, the traffic recorder, replay): its IDL name, its
+/// idlc descriptor, its sample size, a JSON writer, and the decoder of its serialized samples. Generated at build time from the IDL by
 /// tools/idl_codegen/idl_types.py (library teleop_dds_types), so a type added to the IDL is here
 /// without another line of code.
 #include <cstddef>
+#include <optional>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include <nlohmann/json_fwd.hpp>
@@ -31,5 +33,14 @@ std::span<const TopicType> topic_types();
 const TopicType* find_topic_type(std::string_view name);
 /// idl/teleop.idl as built in: the `omgidl` schema of a recorded topic.
 std::string_view idl_text();
+
+/// Decodes `serialized` (the 4-byte encapsulation header, then the CDR body: XCDR1 or XCDR2, either
+/// byte order; a sample as on the wire or in a recording) into `sample`, a zeroed
+/// `type.sample_size`-byte teleop_msg_X. The body is validated against the type first (Cyclone's
+/// normaliser: lengths, bounds, enum values, string terminators), so a corrupt sample never reaches
+/// `sample`. Returns std::nullopt on success, otherwise what is wrong. An @appendable sample with
+/// fewer members than the type decodes, the missing ones 0 (the IDL's evolution rule).
+std::optional<std::string> decode_serialized(const TopicType& type, std::span<const std::byte> serialized,
+                                             void* sample);
 
 }  // namespace teleop::dds

@@ -32,4 +32,9 @@ std::size_t DynamicReader::take_each(const std::function<void(const void*, const
   }
 }
 
+DynamicWriter::DynamicWriter(const Participant& participant, const TopicType& type, const std::string& topic,
+                             const QosProfile& profile)
+    : type_(&type), topic_(detail::create_topic(participant, type.descriptor, topic)),
+      core_(participant, topic_.get(), topic, profile) {}
+
 }  // namespace teleop::dds

@@ -27,3 +27,9 @@ gtest_discover_tests(test_qos TEST_PREFIX "dds_qos." DISCOVERY_TIMEOUT 30 PROPER
 add_executable(test_topic_types topic_types_test.cpp)
 target_link_libraries(test_topic_types PRIVATE teleop_dds_types teleop_dds teleop_test_paths GTest::gtest_main)
 gtest_discover_tests(test_topic_types TEST_PREFIX "dds_types." DISCOVERY_TIMEOUT 30)
+
+# Serialized samples decoded and republished (dds/serialized_sample.hpp): real Cyclone in-process.
+add_executable(test_dds_raw serialized_sample_test.cpp)
+target_link_libraries(test_dds_raw PRIVATE teleop_dds_raw GTest::gtest)
+target_include_directories(test_dds_raw PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
+gtest_discover_tests(test_dds_raw TEST_PREFIX "dds_raw." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
