@@ -3,12 +3,29 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <vector>
 
-#include "mcap_test_reader.hpp"
+#include "recording/mcap_reader.hpp"
 
 namespace teleop::recording {
 namespace {
+
+/// What the reader gives back of `file`: its counts, and each channel's sequences and the payloads.
+struct ReadBack {
+  McapReadResult result;
+  std::map<uint16_t, std::vector<uint32_t>> sequences;
+  std::vector<std::vector<std::byte>> payloads;
+};
+
+ReadBack read_back(const std::filesystem::path& file) {
+  ReadBack r;
+  r.result = read_mcap(file, {}, [&](const McapChannelInfo&, const McapMessageView& m) {
+    r.sequences[m.channel_id].push_back(m.sequence);
+    r.payloads.emplace_back(m.data.begin(), m.data.end());
+  });
+  return r;
+}
 
 std::filesystem::path temp_file(const std::string& name) {
   return std::filesystem::temp_directory_path() / ("teleop_mcap_" + name + "_" + std::to_string(::getpid()) + ".mcap");
@@ -45,19 +62,19 @@ TEST(McapWriter, WritesEveryRecordOfTheLayoutAndEveryMessageReadsBack) {
     EXPECT_EQ(w.statistics().message_count, 1000U);
     EXPECT_GT(w.statistics().chunk_count, 5U);  // ~122 bytes a message, 10 kB chunks
   }
-  const auto r = test::read_back(file);
-  EXPECT_TRUE(r.magic_at_end);
-  EXPECT_FALSE(r.truncated);
-  EXPECT_EQ(r.records.at(0x01), 1);                // header
-  EXPECT_EQ(r.records.at(0x03), 2);                // schema: data section and summary
-  EXPECT_EQ(r.records.at(0x04), 4);                // 2 channels, twice
-  EXPECT_EQ(r.records.at(0x0F), 1);                // data end
-  EXPECT_EQ(r.records.at(0x0B), 1);                // statistics
-  EXPECT_EQ(r.records.at(0x08), r.records.at(0x06));  // a chunk index per chunk
-  EXPECT_EQ(r.records.at(0x07), 2 * r.records.at(0x06));  // a message index per channel and chunk
-  EXPECT_EQ(r.records.at(0x0E), 4);                // summary offsets: schema, channel, statistics, chunk index groups
-  EXPECT_EQ(r.messages.at(0) + r.messages.at(1), 1000);
-  EXPECT_EQ(r.messages.at(1), 334);
+  const auto r = read_back(file);
+  const auto& records = r.result.records;
+  EXPECT_TRUE(r.result.complete);  // the Footer and the closing magic
+  EXPECT_EQ(records.at(Opcode::header), 1U);
+  EXPECT_EQ(records.at(Opcode::schema), 2U);   // data section and summary
+  EXPECT_EQ(records.at(Opcode::channel), 4U);  // 2 channels, twice
+  EXPECT_EQ(records.at(Opcode::data_end), 1U);
+  EXPECT_EQ(records.at(Opcode::statistics), 1U);
+  EXPECT_EQ(records.at(Opcode::chunk_index), records.at(Opcode::chunk));  // a chunk index per chunk
+  EXPECT_EQ(records.at(Opcode::message_index), 2 * records.at(Opcode::chunk));  // per channel and chunk
+  EXPECT_EQ(records.at(Opcode::summary_offset), 4U);  // the schema, channel, statistics, chunk index groups
+  EXPECT_EQ(r.sequences.at(0).size() + r.sequences.at(1).size(), 1000U);
+  EXPECT_EQ(r.sequences.at(1).size(), 334U);
   ASSERT_EQ(r.payloads.size(), 1000U);
   EXPECT_EQ(r.payloads[7], payload(7));
   std::filesystem::remove(file);
@@ -85,20 +102,21 @@ TEST(McapWriter, AFileCutMidChunkKeepsEveryMessageOfItsWholeChunks) {
     after_chunks = w.bytes_written();
     w.close();
   }
-  const auto whole = test::read_back(file);
-  ASSERT_EQ(whole.messages.at(0), 400);
+  const auto whole = read_back(file);
+  ASSERT_EQ(whole.sequences.at(0).size(), 400U);
   // Cut in the middle of the last chunk's record.
-  const auto chunks = whole.records.at(0x06);
+  const auto chunks = whole.result.chunks;
   std::filesystem::resize_file(file, after_chunks - 2000);
-  const auto cut = test::read_back(file);
-  EXPECT_TRUE(cut.truncated);
-  EXPECT_EQ(cut.records.count(0x02), 0U);  // no footer
-  EXPECT_EQ(cut.records.at(0x06), chunks - 1);
-  const int kept = cut.messages.at(0);
-  EXPECT_GT(kept, 300);
-  EXPECT_LT(kept, 400);
+  const auto cut = read_back(file);
+  EXPECT_FALSE(cut.result.complete);
+  EXPECT_EQ(cut.result.stopped.rfind("truncated record at byte ", 0), 0U) << cut.result.stopped;
+  EXPECT_EQ(cut.result.records.count(Opcode::footer), 0U);
+  EXPECT_EQ(cut.result.chunks, chunks - 1);
+  const std::size_t kept = cut.sequences.at(0).size();
+  EXPECT_GT(kept, 300U);
+  EXPECT_LT(kept, 400U);
   // ... and they are the first `kept` messages, in order.
-  for (int i = 0; i < kept; ++i) EXPECT_EQ(cut.sequences.at(0)[static_cast<std::size_t>(i)], static_cast<uint32_t>(i));
+  for (std::size_t i = 0; i < kept; ++i) EXPECT_EQ(cut.sequences.at(0)[i], static_cast<uint32_t>(i));
   std::filesystem::remove(file);
 }
 

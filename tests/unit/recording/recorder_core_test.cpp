@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "mcap_test_reader.hpp"
+#include "recording/mcap_reader.hpp"
 
 namespace teleop::recorder {
 namespace {
@@ -34,11 +34,14 @@ TEST(RecorderCore, OneSchemaPerTypeOneChannelPerTopicAndWriterSequencesPerChanne
     EXPECT_NEAR(s["topics"]["master/measured_cp"]["bytes_per_s"].get<double>(), 400 / 0.009, 1e-6);
     w.close();
   }
-  const auto r = recording::test::read_back(file);
-  EXPECT_EQ(r.records.at(0x03), 2 * 2);  // two types, data section and summary
-  EXPECT_EQ(r.records.at(0x04), 4 * 2);  // four (topic, writer) channels
-  ASSERT_EQ(r.sequences.at(0).size(), 10U);
-  for (uint32_t i = 0; i < 10; ++i) EXPECT_EQ(r.sequences.at(0)[i], i);
+  std::vector<uint32_t> sequences;  // of channel 0
+  const auto r = recording::read_mcap(file, {}, [&](const auto&, const recording::McapMessageView& m) {
+    if (m.channel_id == 0) sequences.push_back(m.sequence);
+  });
+  EXPECT_EQ(r.records.at(recording::Opcode::schema), 2U * 2);   // two types, data section and summary
+  EXPECT_EQ(r.records.at(recording::Opcode::channel), 4U * 2);  // four (topic, writer) channels
+  ASSERT_EQ(sequences.size(), 10U);
+  for (uint32_t i = 0; i < 10; ++i) EXPECT_EQ(sequences[i], i);
   std::filesystem::remove(file);
 }
 
