@@ -253,8 +253,19 @@ struct ConsoleConfig {
 /// A station: either task space (`reference` and `local_control`: a simulated master device) or
 /// joint space (`joint_reference` only: no device, the setpoint of its robot's joints on
 /// setpoint_js_topic). The fields of the other space stay empty.
+/// A station's `replay:` section: the master of a recorded run instead of a simulated one
+/// (docs/recording.md#replay).
+struct ReplayConfig {
+  /// The recording (an MCAP file written by teleop_record), resolved relative to the scenario's folder.
+  std::filesystem::path file;
+};
+
 struct StationConfig {
   static constexpr ServiceKind kind = ServiceKind::station;
+  /// Replay (`replay:`): the station publishes the recorded samples of its topics (measured_js,
+  /// measured_cp, setpoint_cp) at their recorded times, restamped to its ticks; no reference, no
+  /// device, no local law. Absent: it simulates its master.
+  std::optional<ReplayConfig> replay;
   std::optional<InputConfig> reference;            ///< task space: the master device's reference
   std::optional<ControlLawConfig> local_control;   ///< task space: the master device's local loop
   /// Task space with a local law: the slave's joint state (`coupling:`, a JointState reader), which
@@ -278,6 +289,11 @@ struct StationConfig {
   ConsoleConfig console;
   std::string measured_cf_topic;        ///< with an operator: the hand's force on the handle (default "<robot>/measured_cf")
   std::string servo_cf_topic;           ///< with feedback: the force rendered (default "<robot>/servo_cf")
+  /// The files it reads besides the scenario (its reference's, its recording): sent to other hosts.
+  [[nodiscard]] std::vector<std::filesystem::path> files() const {
+    if (replay) return {replay->file};
+    return reference ? reference->files : joint_reference ? joint_reference->files : std::vector<std::filesystem::path>{};
+  }
 };
 
 /// A plant: the simulated device of its robot, driven by the commands it reads.

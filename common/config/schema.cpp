@@ -199,22 +199,31 @@ std::vector<Node> station_keys() {
   const When station = kind_is({Kind::station});
   const When in_task = is("reference.space", {Space::task});
   const When in_joint = is("reference.space", {Space::joint});
+  const When simulated = absent("replay");
   Node reference{.key = "reference", .type = Type::mapping, .required = true,
                  .meaning = "the station's input: a reference generator (docs/extending.md#station-inputs)",
-                 .when = {station},
+                 .when = {station, simulated},
                  .children = {{.key = "space", .type = Type::enumeration, .fallback = name(Space::task),
                                .meaning = "task: a tip reference for the master device; joint: a joint setpoint",
                                .names = names_of<Space>()}}};
   add_inputs(reference.children, control::task_input_registry(), is("space", {Space::task}), "the reference's form");
   add_inputs(reference.children, control::joint_input_registry(), is("space", {Space::joint}), "the setpoint's form");
   const When with_operator = present("operator");
+  Node replay{.key = "replay", .type = Type::mapping, .default_note = "absent: the station simulates its master",
+              .meaning = "the master of a recorded run: its recorded measured_js, measured_cp and setpoint_cp "
+                         "published again at their times (docs/recording.md#replay)",
+              .when = {station},
+              .children = {{.key = "file", .type = Type::string, .required = true,
+                            .meaning = "the recording (traffic.mcap of a run with record: true, or of teleop record), "
+                                       "relative to the scenario's folder"}}};
   return {reference,
-          control(true, {station, in_task, absent("operator")}),
-          operator_node({station, in_task}),
+          replay,
+          control(true, {station, in_task, absent("operator"), simulated}),
+          operator_node({station, in_task, simulated}),
           [&] {
             Node c = link("coupling", "", "seed 002 App. B: the slave's joint state; the local law's target becomes "
                           "(q_d + q_s)/2 (docs/bilateral.md#seed-002-appendix-b)", station, true);
-            c.when = {station, in_task, absent("operator")};
+            c.when = {station, in_task, absent("operator"), simulated};
             c.default_note = "absent: no coupling";
             c.children.front().required = true;  // no default: the slave's measured_js
             c.children.front().default_note.clear();

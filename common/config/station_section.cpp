@@ -1,4 +1,5 @@
-// `kind: station`: task space (a simulated master device with its local law) or joint space.
+// `kind: station`: task space (a simulated master device with its local law), joint space, or the
+// replay of a recorded master.
 #include "config/fields.hpp"
 #include "config/sections.hpp"
 
@@ -6,7 +7,32 @@ namespace teleop::config {
 
 /// A station: task space (a reference for the simulated master device and its local law) or joint
 /// space (a setpoint for the joints of the robot it commands, no device).
+namespace {
+
+/// `replay:`: the recording must be a file; what it holds is checked when the station loads it.
+StationConfig parse_replaying_station(Fields& f, const std::string& r, const Scenario& s) {
+  StationConfig st;
+  auto replay = f.map("replay");
+  std::filesystem::path file = replay.string("file");
+  if (file.is_relative()) file = s.file.parent_path() / file;
+  std::error_code ec;
+  require(std::filesystem::is_regular_file(file, ec), replay, "file", "file does not exist (or is no regular file)",
+          file.string());
+  st.replay = ReplayConfig{file};
+  for (const char* key : {"reference", "control", "operator", "coupling", "feedback", "console", "measured_cf_topic",
+                          "servo_cf_topic", "setpoint_js_topic"})
+    require(!f.has(key), f, key, "a replaying station's master is the recording (replay.file): remove it",
+            f.has(key) ? Fields::describe(f.raw(key)) : "");
+  st.measured_js_topic = f.topic("measured_js_topic", r + "/measured_js");
+  st.measured_cp_topic = f.topic("measured_cp_topic", r + "/measured_cp");
+  st.setpoint_cp_topic = f.topic("setpoint_cp_topic", r + "/setpoint_cp");
+  return st;
+}
+
+}  // namespace
+
 StationConfig parse_station(Fields& f, const std::string& r, const Scenario& s, int dof, double sample_time_s) {
+  if (f.has("replay")) return parse_replaying_station(f, r, s);
   StationConfig st;
   auto ref = f.map("reference");
   using Space = ControllerConfig::ReferenceSpace;

@@ -9,6 +9,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -25,6 +26,9 @@ struct TopicType {
   /// strings as strings, enums by their enumerator names, arrays whole (an octet payload of more
   /// than 64 bytes as "<N bytes>").
   nlohmann::json (*to_json)(const void* sample);
+  /// Byte offset of its `long long source_time_ns` member (the sample's own stamp), or -1 if it has
+  /// none: what a replay moves to the time it publishes the sample at.
+  std::ptrdiff_t source_time_offset = -1;
 };
 
 /// Every topic type, in the IDL's order.
@@ -42,5 +46,8 @@ std::string_view idl_text();
 /// fewer members than the type decodes, the missing ones 0 (the IDL's evolution rule).
 std::optional<std::string> decode_serialized(const TopicType& type, std::span<const std::byte> serialized,
                                              void* sample);
+/// `sample` (a teleop_msg_X of `type`) serialized as Cyclone puts it on the wire: the encapsulation
+/// header (XCDR2 little-endian; D_CDR2 for an @appendable struct) and the CDR body padded to 4 bytes.
+std::vector<std::byte> encode_serialized(const TopicType& type, const void* sample);
 
 }  // namespace teleop::dds

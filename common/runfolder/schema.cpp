@@ -272,6 +272,12 @@ constexpr FieldSpec kLoopFields[] = {
     {"saturated_commands", "controller", "count", "commands saturated to the model's limits"},
     {"undefined_model_ticks", "controller", "count", "ticks where the model was undefined (no command)"},
     {"unreachable_references", "station, controller", "count", "targets outside the robot's workspace"},
+    {"replay.file", "station", "text", "with replay: the recording its master came from (docs/recording.md#replay)"},
+    {"replay.recorded_s", "station", "s", "with replay: the span of the recorded samples"},
+    {"replay.offset_s", "station", "s", "with replay: run time minus recorded time (the first sample plays at the first tick)"},
+    {"replay.topics.<topic>.played", "station", "count", "with replay: samples of the topic played"},
+    {"replay.topics.<topic>.recorded", "station", "count", "with replay: samples of the topic in the recording"},
+    {"replay.ended_at_ns", "station", "ns", "with replay: the run clock at the tick that played the last sample (null: samples remain)"},
     {loop::design, "controller", "object",
      "the law's start-up design (docs/state_space.md): poles, gains, predicted_settling_time_s [s], "
      "predicted_overshoot [1]; null if the law has none"},

@@ -5,8 +5,8 @@ add_library(teleop_cli_core STATIC run_lookup.cpp topic_stats.cpp)
 target_include_directories(teleop_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(teleop_cli_core PUBLIC nlohmann_json::nlohmann_json)
 
-add_executable(teleop main.cpp topic_commands.cpp source_paths.cpp)
-target_link_libraries(teleop PRIVATE teleop_cli_core teleop_dds teleop_dds_raw teleop_dds_types teleop_loop teleop_process CLI11::CLI11)
+add_executable(teleop main.cpp topic_commands.cpp replay_command.cpp source_paths.cpp)
+target_link_libraries(teleop PRIVATE teleop_cli_core teleop_dds teleop_dds_raw teleop_dds_types teleop_recording teleop_loop teleop_process CLI11::CLI11)
 # teleop view execs Node.js on tools/live_view/server.mjs: installed under P/share/teleop/live_view
 # (found from P/bin), else the source tree's (its node_modules from `npm ci`, deploy/setup).
 file(RELATIVE_PATH installed_live_view_dir /${CMAKE_INSTALL_BINDIR} /${TELEOP_INSTALL_DATADIR}/live_view)

@@ -8,6 +8,7 @@
 ///   teleop runs [--domain D]        the runs under runs/ (or those live on domain D)
 ///   teleop topic list|echo|hz|delay a live run's topics, by --run ID or --domain and --partition
 ///   teleop view [--port P]          a live page of the run (node tools/live_view/server.mjs)
+///   teleop replay FILE [options]    a recording's samples published again, by --run ID or --domain and --partition
 #include <unistd.h>
 
 #include <cerrno>
@@ -22,9 +23,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include "dds/qos_profiles.hpp"
 #include "process/own_bin_dir.hpp"
 #include "run_lookup.hpp"
 #include "source_paths.hpp"
+#include "replay_command.hpp"
 #include "topic_commands.hpp"
 
 namespace {
@@ -206,6 +209,32 @@ std::optional<int> dispatch_view(const ViewCommand& v) {
   return exec_live_view(args);
 }
 
+/// `teleop replay`.
+struct ReplayCommand {
+  CLI::App* cmd = nullptr;
+  TargetOptions target;
+  std::string file;
+  ReplayOptions opt;
+};
+
+void add_replay_command(CLI::App& app, ReplayCommand& r) {
+  r.cmd = app.add_subcommand("replay", "publish a recording's samples again at their recorded pace (docs/recording.md#replay)");
+  r.cmd->add_option("file", r.file, "the recording: traffic.mcap of a run, or of teleop record")->required()->check(CLI::ExistingFile);
+  r.target.add(r.cmd);
+  r.cmd->add_option("--topics", r.opt.topics, "the topics to replay (default: every recorded topic but the run's machinery)");
+  r.cmd->add_option("--speed", r.opt.speed, "pace against the recording's")->capture_default_str()->check(CLI::PositiveNumber);
+  r.cmd->add_option("--wait-readers", r.opt.wait_readers_s, "seconds to wait for a reader on every topic before the first sample")
+      ->capture_default_str();
+  r.cmd->add_option("--qos", r.opt.qos, "the writers' QoS profile (docs/topics.md)")
+      ->capture_default_str()
+      ->check(CLI::IsMember(teleop::dds::qos_profile_names()));
+}
+
+std::optional<int> dispatch_replay(const ReplayCommand& r) {
+  if (!*r.cmd) return std::nullopt;
+  return replay_recording(r.file, r.target.resolve(), r.opt, std::cout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -214,14 +243,17 @@ int main(int argc, char** argv) {
   ToolCommands tools;
   TopicCommands topics;
   ViewCommand view;
+  ReplayCommand replay;
   add_tool_commands(app, tools);
   add_topic_commands(app, topics);
   add_view_command(app, view);
+  add_replay_command(app, replay);
   CLI11_PARSE(app, argc, argv);
   try {
     if (auto code = dispatch_tools(tools)) return *code;
     if (auto code = dispatch_topics(topics)) return *code;
     if (auto code = dispatch_view(view)) return *code;
+    if (auto code = dispatch_replay(replay)) return *code;
   } catch (const CLI::Error& e) {
     return app.exit(e);
   } catch (const std::exception& e) {

@@ -49,11 +49,10 @@ std::optional<StepFailure> RunSession::sync_remote() {
   for (const auto& svc : scenario_.services) {
     const auto* st = std::get_if<config::StationConfig>(&svc.role);
     if (st == nullptr) continue;
-    const auto& input = st->reference ? *st->reference : *st->joint_reference;
-    for (const auto& file : input.files) {
+    for (const auto& file : st->files()) {
       const auto rel = file.lexically_relative(scenario_.file.parent_path()).generic_string();
       if (!agent::is_safe_relative_name(rel))
-        return fail(Step::spawn, svc.name, "its reference file " + file.string() +
+        return fail(Step::spawn, svc.name, "its input file " + file.string() +
                                                " is outside the scenario's folder, so it cannot be sent to other hosts");
       bundle.emplace_back(file, "scenario/" + rel);
     }

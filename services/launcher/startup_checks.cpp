@@ -18,7 +18,9 @@ void build_startup_parts(const config::Scenario& scenario, const config::Service
     case config::ServiceKind::controller: controller::make_controller_setup(scenario, svc); return;
     case config::ServiceKind::plant: plant::make_plant_setup(scenario, svc); return;
     case config::ServiceKind::station:
-      if (svc.station().joint_reference)
+      if (svc.station().replay)
+        station::make_replay_setup(scenario, svc);
+      else if (svc.station().joint_reference)
         station::make_joint_reference_generator(scenario, svc);
       else if (svc.station().operator_model)
         station::make_operator_station_setup(scenario, svc);

@@ -101,7 +101,9 @@ nlohmann::json record_run(const RecorderOptions& options) {
   auto last_flush = Clock::now();
   while (!runtime::stop_requested() && Clock::now() < deadline) {
     for (const auto& w : discovery.take_new()) follow(w);
-    waiter->wait(std::chrono::milliseconds(20));
+    // Before the first topic the waiter has nothing to wait on (it returns at once): wait for a writer.
+    if (readers.empty()) discovery.wait(std::chrono::milliseconds(20));
+    else waiter->wait(std::chrono::milliseconds(20));
     drain();
     // An idle recorder still writes what it holds once a second (a crash loses at most that).
     if (Clock::now() - last_flush > std::chrono::seconds(1)) {

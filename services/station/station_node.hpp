@@ -1,6 +1,7 @@
 #pragma once
 /// DDS wiring of the station: publishes the master's measured_js / measured_cp and the reference
-/// (setpoint_cp), one CSV row per tick; with `coupling`, reads the slave's joint state.
+/// (setpoint_cp), one CSV row per tick; with `coupling`, reads the slave's joint state. With
+/// `replay`, the master and its reference are a recording's (RecordedMaster) instead of the core's.
 #include <memory>
 #include <optional>
 
@@ -8,6 +9,7 @@
 #include "runtime/csv_recorder.hpp"
 #include "runtime/robot_state_publisher.hpp"
 #include "runtime/service_main.hpp"
+#include "station/recorded_master.hpp"
 #include "station/station_setup.hpp"
 
 namespace teleop::station {
@@ -20,11 +22,15 @@ class StationNode final : public runtime::ServiceNode {
   nlohmann::json finish() override;
 
  private:
+  /// Publishes and logs `master`'s state and reference (a StationCore or a RecordedMaster).
+  template <class Master>
+  runtime::TickStatus publish_and_log(const Master& master, const runtime::Tick& tick);
   /// The node on the DDS-free `setup`, built first.
   StationNode(runtime::ServiceContext& ctx, StationSetup setup);
   const config::ServiceConfig& cfg_;
   std::unique_ptr<robots::RobotModel> model_;
-  std::unique_ptr<StationCore> core_;
+  std::unique_ptr<StationCore> core_;       ///< null when replaying
+  std::unique_ptr<RecordedMaster> replay_;  ///< with `replay`
   double dt_s_;
   runtime::RobotStatePublisher publisher_;
   dds::Topic<teleop_msg_TaskState> setpoint_topic_;

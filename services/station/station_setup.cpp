@@ -46,6 +46,19 @@ StationSetup make_station_setup(const config::Scenario& scenario, const config::
   return setup;
 }
 
+StationSetup make_replay_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg) {
+  const auto& robot = scenario.robot(cfg.robot);
+  StationSetup setup;
+  setup.model = robots::make_robot_model(robot.model);
+  const int dof = setup.model->dof();
+  try {
+    setup.replay = std::make_unique<RecordedMaster>(load_recorded_master(cfg.station().replay->file, cfg.station(), dof), dof);
+  } catch (const std::runtime_error& e) {
+    throw config::ScenarioError(scenario.file.string() + ": services." + cfg.name + ".replay.file: " + e.what());
+  }
+  return setup;
+}
+
 OperatorStationSetup make_operator_station_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg,
                                                  double clock_uncertainty_s) {
   const auto& st = cfg.station();

@@ -9,18 +9,24 @@
 #include "control/joint_reference.hpp"
 #include "robots/robot_model.hpp"
 #include "station/operator_station_core.hpp"
+#include "station/recorded_master.hpp"
 #include "station/station_core.hpp"
 
 namespace teleop::station {
 
 struct StationSetup {
   std::unique_ptr<robots::RobotModel> model;  ///< the master device's model (with its mass scale)
-  std::unique_ptr<StationCore> core;          ///< refers to *model
+  std::unique_ptr<StationCore> core;          ///< refers to *model; null when replaying
+  std::unique_ptr<RecordedMaster> replay;     ///< a replaying station's recorded master (`replay:`)
 };
 
 /// Builds task-space station `cfg` of `scenario`. Throws config::ScenarioError or
 /// std::invalid_argument when its configuration cannot run.
 StationSetup make_station_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg);
+
+/// Builds replaying station `cfg` (it has `replay`): loads and checks its recording. Throws
+/// config::ScenarioError naming the scenario, the key and what is wrong with the file.
+StationSetup make_replay_setup(const config::Scenario& scenario, const config::ServiceConfig& cfg);
 
 /// The DDS-free part of a station with an `operator` (docs/bilateral.md).
 struct OperatorStationSetup {

@@ -26,6 +26,7 @@ add_executable(teleop_integration_tests
   seed003_test.cpp
   cli_test.cpp
   recording_test.cpp
+  replay_test.cpp
   live_view_test.cpp
 )
 target_link_libraries(teleop_integration_tests PRIVATE teleop_itest_process teleop_dds teleop_runtime teleop_runfolder
@@ -34,7 +35,7 @@ target_link_libraries(teleop_integration_tests PRIVATE teleop_itest_process tele
 # Lockstep.* checks it with every core busy), so they run beside the unit tests and each other. The
 # rest (real time, namespace hosts, faults timed on the host clock, fixed domains) run one at a time.
 set(teleop_lockstep_suites
-  "Seed002Exp1.*:Seed002Exp2.*:Seed002Exp2Literal.*:Seed002Exp3.*:Seed002Exp4.*:Seed000.*:Seed002AppendixA.*:DiskBudgetOfARealRun.*:Bilateral.*:Seed002AppendixB.*:Seed003.*:Recording.*")
+  "Seed002Exp1.*:Seed002Exp2.*:Seed002Exp2Literal.*:Seed002Exp3.*:Seed002Exp4.*:Seed000.*:Seed002AppendixA.*:DiskBudgetOfARealRun.*:Bilateral.*:Seed002AppendixB.*:Seed003.*:Recording.*:Replay.*")
 gtest_discover_tests(teleop_integration_tests
   DISCOVERY_TIMEOUT 30 TEST_FILTER "${teleop_lockstep_suites}"
   PROPERTIES LABELS integration TIMEOUT 300)
@@ -67,7 +68,7 @@ add_dependencies(teleop_integration_tests type_evolution_peer_v2)
 # hosts_test.cpp sends the loader tests' good plugin to the namespace hosts (tests/unit/plugin).
 add_dependencies(teleop_integration_tests teleop_test_plugin_good)
 # recording_test.cpp runs the recorder beside a run.
-add_dependencies(teleop_integration_tests teleop_record)
+add_dependencies(teleop_integration_tests teleop_record teleop)
 
 # Runs over several hosts in real containers (containers_test.cpp, docs/compose.md). Three fixtures
 # around them: the engine (deploy/engine up starts dockerd when none answers, `down` stops only that

@@ -1,13 +1,16 @@
-// `teleop view` in a real browser: seed002_exp2 in real time (10 s), the live page served beside it,
-// and Debian's headless Chromium (`chromium --headless --dump-dom`) opening it while the run lasts.
+// `teleop view` in a real browser: seed002_exp2 for 5 s, in real time and in paced lockstep (time.paced:
+// simulated time kept at the wall clock's pace, so a person can watch it), the live page served beside
+// it, and Debian's headless Chromium (`chromium --headless --dump-dom`) opening it while the run lasts.
 // The master's tip the page shows, with its sequence number, is checked against station.csv after
-// the run; a second Chromium takes a screenshot of the page. Real time: in the serial suite.
+// the run, and the page's clock is the run's (wall time, or simulated time in lockstep); a second
+// Chromium takes a screenshot of the page. Timed on the host clock: in the serial suite.
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 #include <unistd.h>
@@ -35,15 +38,29 @@ std::string text_of(const std::string& dom, const std::string& id) {
   return std::regex_search(dom, m, std::regex("id=\"" + id + "\"[^>]*>([^<]*)<")) ? m[1].str() : "";
 }
 
-TEST(LiveView, ChromiumShowsTheMastersTipAsTheStationLoggedIt) {
+/// seed002_exp2 for 5 s, in `mode` ("realtime" or "lockstep", paced), as a scenario file in `dir`.
+std::filesystem::path exp2_for_viewing(const std::filesystem::path& dir, const std::string& mode) {
+  std::ifstream in(source_path("deploy/scenarios/seed002_exp2.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  yaml.replace(yaml.find("duration_s: 10\n"), 15, "duration_s: 5\n");
+  const auto time = yaml.find("\ntime:\n");
+  yaml.erase(time + 1);
+  yaml += mode == "lockstep" ? "time:\n  mode: lockstep\n  paced: true\n" : "time:\n  mode: realtime\n";
+  const auto file = dir / ("exp2_" + mode + ".yaml");
+  std::ofstream(file) << yaml;
+  return file;
+}
+
+void check_live_page(const std::string& mode) {
   ASSERT_EQ(run_command("command -v chromium").exit_code, 0)
       << "no chromium on the PATH: deploy/setup installs Debian's chromium (test_packages)";
   ASSERT_TRUE(std::filesystem::exists(source_path("tools/live_view/node_modules/ws")))
       << "tools/live_view/node_modules is missing: deploy/setup runs npm ci there";
-  const auto root = fresh_dir("teleop_live_view");
+  const auto root = fresh_dir("teleop_live_view_" + mode);
   const std::string teleop = executable("teleop");
-  Background run(teleop + " run " + source_path("deploy/scenarios/seed002_exp2.yaml") +
-                     " --time realtime --no-progress --runs-root " + root.string(),
+  Background run(teleop + " run " + exp2_for_viewing(root, mode).string() + " --no-progress --runs-root " + root.string(),
                  root / "launcher.out");
   const std::string run_id = wait_for_run_json(root, 5s);
   ASSERT_FALSE(run_id.empty()) << run.log();
@@ -75,10 +92,10 @@ TEST(LiveView, ChromiumShowsTheMastersTipAsTheStationLoggedIt) {
                         << dom.substr(0, 3000) << "\nview:\n" << view.log();
   // Seen during the run: live, before its end, with fresh inputs.
   EXPECT_EQ(text_of(dom, "status"), "live") << dom;
-  EXPECT_EQ(attribute(dom, "span id=\"time-kind\"", "data-kind").value_or(""), "wall");
+  EXPECT_EQ(attribute(dom, "span id=\"time-kind\"", "data-kind").value_or(""), mode == "lockstep" ? "simulated" : "wall");
   const double time_s = std::stod(attribute(dom, "span id=\"time-s\"", "data-value").value_or("nan"));
   EXPECT_GT(time_s, 0.5);
-  EXPECT_LT(time_s, 10.5);
+  EXPECT_LT(time_s, 5.5);
   EXPECT_TRUE(attribute(dom, "tr data-topic=\"master/measured_cp\"", "data-stale")) << dom;
   EXPECT_GT(std::stol(attribute(dom, "tr data-topic=\"master/measured_cp\"", "data-taken").value_or("0")), 0);
   EXPECT_NE(dom.find("data-topic=\"slave/servo_jf\""), std::string::npos) << "every topic of the run is listed";
@@ -111,11 +128,16 @@ TEST(LiveView, ChromiumShowsTheMastersTipAsTheStationLoggedIt) {
                        << shown[1] << " " << shown[2];
   EXPECT_EQ(shot.exit_code, 0) << shot.output;
   EXPECT_TRUE(std::filesystem::exists(screenshot)) << shot.output;
-  std::cout << "the page at " << time_s << " s (wall time): master tip " << shown[0] << " " << shown[1] << " "
+  std::cout << mode << ": the page at " << time_s << " s (" << (mode == "lockstep" ? "simulated" : "wall")
+            << " time): master tip " << shown[0] << " " << shown[1] << " "
             << shown[2] << " of sequence number " << seq << " = station.csv tick " << matched.value_or(-1)
             << " (skipped deadlines " << skipped << "); raw |slave - master| " << error_mm << " mm; screenshot "
             << screenshot.string() << "\n";
 }
+
+TEST(LiveView, ChromiumShowsTheMastersTipAsTheStationLoggedItInRealTime) { check_live_page("realtime"); }
+
+TEST(LiveView, ChromiumShowsTheMastersTipAsTheStationLoggedItInSimulatedTimeInLockstep) { check_live_page("lockstep"); }
 
 }  // namespace
 }  // namespace teleop::itest

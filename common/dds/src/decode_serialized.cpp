@@ -1,10 +1,13 @@
-// decode_serialized (dds/topic_types.hpp) on Cyclone's CDR stream functions (ddsi_cdrstream.h): the
-// normaliser checks and byte-swaps a serialized sample against the type's ops, the stream reader
-// fills the C struct. No DDS entity is involved.
+// decode_serialized and encode_serialized (dds/topic_types.hpp) on Cyclone's CDR stream functions
+// (ddsi_cdrstream.h): the normaliser checks and byte-swaps a serialized sample against the type's
+// ops, the stream reader fills the C struct, the stream writer serializes one. No DDS entity is
+// involved.
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_cdrstream.h>
+#include <dds/ddsi/ddsi_sertype.h>
 
 #include <cstring>
+#include <stdexcept>
 #include <vector>
 
 #include "dds/topic_types.hpp"
@@ -37,6 +40,24 @@ std::optional<std::string> decode_serialized(const TopicType& type, std::span<co
   dds_istream_t in{reinterpret_cast<const unsigned char*>(body), static_cast<uint32_t>(body_size), 0, xcdr_version};
   dds_stream_read(&in, static_cast<char*>(sample), type.descriptor->m_ops);
   return std::nullopt;
+}
+
+std::vector<std::byte> encode_serialized(const TopicType& type, const void* sample) {
+  const uint32_t* ops = type.descriptor->m_ops;
+  enum ddsi_sertype_extensibility ext = DDSI_SERTYPE_EXT_FINAL;
+  if (!dds_stream_extensibility(ops, &ext)) throw std::logic_error(std::string(type.name) + ": no extensibility in its ops");
+  // XCDR2 little-endian, as Cyclone writes it: CDR2 (final), D_CDR2 (appendable), PL_CDR2 (mutable).
+  const unsigned id = (ext == DDSI_SERTYPE_EXT_FINAL ? 6U : ext == DDSI_SERTYPE_EXT_APPENDABLE ? 8U : 10U) + 1U;
+  dds_ostream_t os;
+  dds_ostream_init(&os, static_cast<uint32_t>(type.sample_size), 2);
+  dds_stream_write(&os, static_cast<const char*>(sample), ops);
+  const uint32_t padding = (4 - os.m_index % 4) % 4;  // the body is padded to 4 bytes; options say by how much
+  std::vector<std::byte> out(4 + os.m_index + padding, std::byte{0});
+  out[1] = static_cast<std::byte>(id);
+  out[3] = static_cast<std::byte>(padding);
+  std::memcpy(out.data() + 4, os.m_buffer, os.m_index);
+  dds_ostream_fini(&os);
+  return out;
 }
 
 }  // namespace teleop::dds

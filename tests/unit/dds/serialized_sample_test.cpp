@@ -42,6 +42,11 @@ TEST(SerializedSample, DecodesWhatCycloneSerializedBitForBit) {
   teleop_msg_JointState decoded{};
   ASSERT_EQ(td::decode_serialized(type, bytes, &decoded), std::nullopt);
   EXPECT_EQ(std::memcmp(&decoded, &written, sizeof decoded), 0);
+  EXPECT_EQ(td::encode_serialized(type, &written), bytes) << "encoding differs from Cyclone's own";
+  teleop_msg_TaskState task{};
+  std::strncpy(task.robot_id, "a-longer-robot-name", sizeof task.robot_id - 1);
+  task.position[1] = 0.25;
+  EXPECT_EQ(td::encode_serialized(*td::find_topic_type("teleop::msg::TaskState"), &task), serialize_over_dds(task));
 }
 
 TEST(SerializedSample, RefusesTruncatedCorruptAndForeignBytesWithAReason) {

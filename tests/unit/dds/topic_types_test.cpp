@@ -3,6 +3,7 @@
 // name with its value.
 #include <gtest/gtest.h>
 
+#include <cstddef>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -23,6 +24,10 @@ void expect_listed() {
   EXPECT_EQ(t->descriptor, TopicTraits<T>::descriptor());
   EXPECT_EQ(t->sample_size, sizeof(T));
   EXPECT_STREQ(t->descriptor->m_typename, TopicTraits<T>::type_name);
+  if constexpr (requires(T s) { s.source_time_ns; })
+    EXPECT_EQ(t->source_time_offset, static_cast<std::ptrdiff_t>(offsetof(T, source_time_ns)));
+  else
+    EXPECT_EQ(t->source_time_offset, -1) << TopicTraits<T>::type_name << " has no source_time_ns";
 }
 
 TEST(TopicTypes, EveryTypeWithTraitsIsListedWithItsDescriptor) {
