@@ -68,7 +68,7 @@ void check_live_page(const std::string& mode) {
   const int port = 18000 + static_cast<int>(::getpid() % 2000);
   const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/";
   Background view(teleop + " view --run " + run_id + " --runs-root " + root.string() + " --port " +
-                      std::to_string(port) + " --discovery 0.5 --linger 1",
+                      std::to_string(port) + " --discovery 0.5 --linger 4",
                   root / "view.out");
   ASSERT_TRUE(view.wait_for("teleop view: " + url, 10s)) << view.log();
 
