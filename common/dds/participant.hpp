@@ -29,11 +29,11 @@ class Participant {
   /// the same partition match. No wildcards ('*', '?'): they would match other runs' partitions.
   Participant(uint32_t domain_id, std::string partition);
 
-  Participant(Participant&&) noexcept = default;
-  Participant& operator=(Participant&&) noexcept = default;
+  Participant(Participant&&) noexcept;
+  Participant& operator=(Participant&&) noexcept;
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
-  ~Participant() = default;
+  ~Participant();
 
   /// Cyclone participant handle (for diagnostics; services never call dds_* themselves).
   [[nodiscard]] dds_entity_t handle() const noexcept { return participant_.get(); }
@@ -63,10 +63,22 @@ class Participant {
   /// The entry of `topic`, made on first use; every Writer registers itself here at creation.
   TopicWrites& topic_writes(const std::string& topic) const;
 
+  /// Every match with a peer endpoint that DDS refused for one of this participant's writers or
+  /// readers, at any time of its life (a foreign vendor's reader, another build's writer, a tool
+  /// with other QoS), one line each: "writer 'slave/measured_js' refused a reader: incompatible
+  /// data representation (...)". Each is also written to stderr (the service's log) as it happens;
+  /// the first kMaxRefusalsKept are kept here. DDS names the policy, not the peer.
+  [[nodiscard]] std::vector<std::string> refused_matches() const;
+  static constexpr std::size_t kMaxRefusalsKept = 32;
+  /// How many refusals there were (also those no longer kept).
+  [[nodiscard]] uint64_t refused_match_count() const;
+
  private:
+  struct Refusals;
   uint32_t domain_id_;
   std::string partition_;
   std::optional<WriterIdentity> identity_;
+  std::unique_ptr<Refusals> refusals_;  // the listener's argument: declared before the participant, deleted after it
   detail::Handle participant_;  // declared first: deleted last (deleting it deletes the children)
   detail::Handle publisher_;
   detail::Handle subscriber_;

@@ -209,6 +209,10 @@ constexpr FieldSpec kLoopFields[] = {
     {loop::start_time_ns, "all", "ns", "the run's common start time (RunControl)"},
     {loop::duration_s, "all", "s", "the run's duration"},
     {loop::clock_offset_s, "all", "s", "the service's simulated clock offset; only when not 0"},
+    {loop::refused_matches, "all", "list",
+     "only when DDS refused a match with one of its endpoints (a foreign vendor's, another build's or another QoS's): "
+     "the first 32, each naming the topic and the policy (also logged as it happened)"},
+    {loop::refused_match_count, "all", "count", "with refused_matches: how many refusals there were"},
     {loop::host, "all", "-", "the host it ran on (docs/hosts.md); only in a scenario with hosts"},
     {loop::run_clock_shift_ms, "all", "ms",
      "its run clock minus CLOCK_REALTIME: the host's artificial clock error minus its measured offset to "

@@ -372,6 +372,10 @@ int ServiceProcess::finish(const std::optional<RunWindow>& window) {
     report[runfolder::loop::probe_responder] = responder_->report();
   }
   if (svc_->clock_offset_s != 0) report[runfolder::loop::clock_offset_s] = svc_->clock_offset_s;
+  if (participant_->refused_match_count() > 0) {
+    report[runfolder::loop::refused_matches] = participant_->refused_matches();
+    report[runfolder::loop::refused_match_count] = participant_->refused_match_count();
+  }
   if (!opt_.host.empty()) {
     report[runfolder::loop::host] = opt_.host;
     report[runfolder::loop::run_clock_shift_ms] = static_cast<double>(run_clock_shift_ns()) * 1e-6;

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
+#include <mutex>
 #include <type_traits>
 
 #include "core/run_clock.hpp"
@@ -261,14 +263,63 @@ Participant::TopicWrites& Participant::topic_writes(const std::string& topic) co
   return (*writes_)[topic];
 }
 
+// ---- Participant --------------------------------------------------------------------------------
+
+/// The refused matches of a participant's endpoints, written by Cyclone's listener threads.
+struct Participant::Refusals {
+  mutable std::mutex mutex;
+  std::vector<std::string> kept;
+  uint64_t count = 0;
+
+  void add(dds_entity_t endpoint, bool is_writer, uint32_t change, dds_qos_policy_id_t policy) {
+    char topic[256] = "?";
+    (void)dds_get_name(dds_get_topic(endpoint), topic, sizeof topic);
+    const std::string line = std::string(is_writer ? "writer '" : "reader '") + topic + "' refused " +
+                             (change == 1 ? std::string(is_writer ? "a reader" : "a writer")
+                                          : std::to_string(change) + (is_writer ? " readers" : " writers")) +
+                             ": incompatible " + detail::incompatible_policy(policy) + " (policy " +
+                             std::to_string(static_cast<int>(policy)) + ")";
+    std::fprintf(stderr, "dds: %s\n", line.c_str());  // one call: whole lines even beside other threads
+    const std::lock_guard lock(mutex);
+    count += change;
+    if (kept.size() < kMaxRefusalsKept) kept.push_back(line);
+  }
+};
+
+Participant::~Participant() = default;
+Participant::Participant(Participant&&) noexcept = default;
+Participant& Participant::operator=(Participant&&) noexcept = default;
+
+std::vector<std::string> Participant::refused_matches() const {
+  const std::lock_guard lock(refusals_->mutex);
+  return refusals_->kept;
+}
+
+uint64_t Participant::refused_match_count() const {
+  const std::lock_guard lock(refusals_->mutex);
+  return refusals_->count;
+}
+
 Participant::Participant(uint32_t domain_id, std::string partition)
-    : domain_id_(domain_id), partition_(std::move(partition)) {
+    : domain_id_(domain_id), partition_(std::move(partition)), refusals_(std::make_unique<Refusals>()) {
   const std::string where = "domain " + std::to_string(domain_id_) +
                             (partition_.empty() ? "" : ", partition '" + partition_ + "'");
   const char* uri = std::getenv("CYCLONEDDS_URI");
+  // On the participant: its writers and readers inherit these callbacks (their own listeners leave
+  // them unset), so a match refused at any time of the run is reported, not only those waited for.
+  dds_listener_t* listener = dds_create_listener(refusals_.get());
+  dds_lset_offered_incompatible_qos(listener, [](dds_entity_t writer, const dds_offered_incompatible_qos_status_t s,
+                                                 void* arg) {
+    static_cast<Refusals*>(arg)->add(writer, true, s.total_count_change, static_cast<dds_qos_policy_id_t>(s.last_policy_id));
+  });
+  dds_lset_requested_incompatible_qos(listener, [](dds_entity_t reader, const dds_requested_incompatible_qos_status_t s,
+                                                   void* arg) {
+    static_cast<Refusals*>(arg)->add(reader, false, s.total_count_change, static_cast<dds_qos_policy_id_t>(s.last_policy_id));
+  });
+  const dds_entity_t handle = dds_create_participant(domain_id_, nullptr, listener);
+  dds_delete_listener(listener);
   participant_ = detail::Handle(
-      check(dds_create_participant(domain_id_, nullptr, nullptr),
-            "dds_create_participant(" + where + ", CYCLONEDDS_URI=" + (uri ? uri : "<unset>") + ")"));
+      check(handle, "dds_create_participant(" + where + ", CYCLONEDDS_URI=" + (uri ? uri : "<unset>") + ")"));
   detail::QosPtr qos = detail::make_empty_qos();
   if (!partition_.empty()) dds_qset_partition1(qos.get(), partition_.c_str());
   publisher_ = detail::Handle(check(dds_create_publisher(participant_.get(), qos.get(), nullptr),

@@ -74,6 +74,25 @@ QosPtr make_qos(const QosProfile& profile) {
   return qos;
 }
 
+std::string incompatible_policy(dds_qos_policy_id_t policy) {
+  switch (policy) {
+    case DDS_RELIABILITY_QOS_POLICY_ID: return "reliability";
+    case DDS_DURABILITY_QOS_POLICY_ID: return "durability";
+    case DDS_DEADLINE_QOS_POLICY_ID: return "deadline";
+    case DDS_LIVELINESS_QOS_POLICY_ID: return "liveliness";
+    case DDS_LATENCYBUDGET_QOS_POLICY_ID: return "latency budget";
+    case DDS_PARTITION_QOS_POLICY_ID: return "partition";
+    case DDS_OWNERSHIP_QOS_POLICY_ID: return "ownership";
+    case DDS_DESTINATIONORDER_QOS_POLICY_ID: return "destination order";
+    case DDS_PRESENTATION_QOS_POLICY_ID: return "presentation";
+    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID: return "message type (a build with another idl/teleop.idl?)";
+    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID:
+      return "data representation (our @appendable types travel as XCDR2 only; a peer that reads or writes only "
+             "XCDR1, as Fast DDS 2.x and ROS 2 do, cannot match: docs/topics.md#interop)";
+    default: return "QoS";
+  }
+}
+
 }  // namespace detail
 
 }  // namespace teleop::dds

@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "dds/qos_profiles.hpp"
 
@@ -23,6 +24,11 @@ QosPtr make_empty_qos();
 /// std::invalid_argument naming the profile, the field and the value for a depth < 1 (keep_last)
 /// or a negative or NaN duration.
 QosPtr make_qos(const QosProfile& profile);
+
+/// What an incompatible-QoS status's last_policy_id refused, in words: "reliability", ..., "message
+/// type (a build with another idl/teleop.idl?)", "data representation (...)". Used where our own
+/// endpoints wait for their matches (MatchWaiter) and where any refused match is logged (Participant).
+std::string incompatible_policy(dds_qos_policy_id_t policy);
 
 /// Seconds to dds_duration_t nanoseconds, rounded to the nearest; +infinity (or beyond the
 /// dds_duration_t range) is DDS_INFINITY.

@@ -7,6 +7,7 @@
 
 #include "dds/error.hpp"
 #include "dds/wait.hpp"
+#include "qos_internal.hpp"
 
 namespace teleop::dds {
 namespace {
@@ -130,21 +131,7 @@ std::string refused_peers(dds_entity_t entity, bool is_reader) {
     policy = static_cast<dds_qos_policy_id_t>(s.last_policy_id);
   }
   if (total == 0) return "";
-  const char* what = "QoS";
-  switch (policy) {
-    case DDS_RELIABILITY_QOS_POLICY_ID: what = "reliability"; break;
-    case DDS_DURABILITY_QOS_POLICY_ID: what = "durability"; break;
-    case DDS_DEADLINE_QOS_POLICY_ID: what = "deadline"; break;
-    case DDS_LIVELINESS_QOS_POLICY_ID: what = "liveliness"; break;
-    case DDS_LATENCYBUDGET_QOS_POLICY_ID: what = "latency budget"; break;
-    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID:
-      what = "message type (a build with another idl/teleop.idl?)";
-      break;
-    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID:
-      what = "data representation (a build with @final types?)";
-      break;
-    default: break;
-  }
+  const std::string what = detail::incompatible_policy(policy);
   return "; refused " + std::to_string(total) + (total == 1 ? " peer" : " peers") + ": incompatible " + what +
          " (policy " + std::to_string(static_cast<int>(policy)) + ")";
 }

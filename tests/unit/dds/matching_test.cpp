@@ -1,6 +1,7 @@
 // Partitions isolate runs; discovery matching and the MatchWaiter.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <string>
@@ -85,4 +86,25 @@ TEST(Matching, TheUnmatchedDescriptionSaysWhichPolicyRefusedAPeer) {
   EXPECT_FALSE(waiter.wait(300ms));
   EXPECT_EQ(waiter.describe_unmatched(),
             "reader 'master/measured_js' (0/1 writers; refused 1 peer: incompatible deadline (policy 4))");
+}
+
+// A match DDS refuses at any time, not only one a service waits for, is reported by the participant
+// of each side, naming the endpoint's topic and the policy: here a reliable reader of a best-effort
+// writer (reliability), as a tool with other QoS than the run's would be refused.
+TEST(RefusedMatches, AreReportedByTheParticipantNamingTopicAndPolicy) {
+  td::Participant p(test_domain(), unique_partition());
+  td::Topic<teleop_msg_JointState> topic(p, "refused/topic");
+  td::Writer<teleop_msg_JointState> writer(p, topic, td::qos_profile("control"));  // best effort
+  ASSERT_EQ(p.refused_match_count(), 0U);
+  td::Reader<teleop_msg_JointState> reader(p, topic, td::qos_profile("control_reliable"));
+  for (int i = 0; i < 200 && p.refused_match_count() < 2; ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(p.refused_match_count(), 2U) << "one refusal on each side";
+  const auto lines = p.refused_matches();
+  ASSERT_EQ(lines.size(), 2U);
+  const auto has = [&](const std::string& text) {
+    return std::any_of(lines.begin(), lines.end(), [&](const std::string& l) { return l.find(text) != std::string::npos; });
+  };
+  EXPECT_TRUE(has("writer 'refused/topic' refused a reader: incompatible reliability")) << lines[0] << "\n" << lines[1];
+  EXPECT_TRUE(has("reader 'refused/topic' refused a writer: incompatible reliability")) << lines[0] << "\n" << lines[1];
+  EXPECT_EQ(writer.matched_readers(), 0);
 }

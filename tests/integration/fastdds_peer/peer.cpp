@@ -1,0 +1,160 @@
+// A participant of another DDS vendor, eProsima Fast DDS 2.9 (Debian's libfastrtps), with the types
+// fastddsgen generated from idl/teleop.idl at build time: what the interop tests
+// (tests/integration/interop_test.cpp) put beside a run.
+//
+//   fastdds_peer --domain D --partition P --read TOPIC --type JointState|TaskState [--seconds S]
+//
+// Reads TOPIC (best effort, as our `control` writers offer) in partition P (a '*' wildcard matches a
+// run id) for S seconds, or until SIGINT/SIGTERM, over UDP on 127.0.0.1, finding Cyclone's participants through the
+// unicast ports of participant indices 0..30 (deploy/cyclonedds/loopback.xml), and prints one JSON
+// line: {"topic", "type", "matched" (writers matched at most), "samples", "first": {...}|null,
+// "incompatible": [policy ids]}.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "teleopPubSubTypes.h"
+
+namespace {
+
+using namespace eprosima::fastdds::dds;
+
+std::atomic<bool> stop_requested{false};
+
+std::string json_array(const double* v, int n) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "[";
+  for (int i = 0; i < n; ++i) s << (i ? "," : "") << v[i];
+  return s.str() + "]";
+}
+
+std::string to_json(const teleop::msg::JointState& m) {
+  std::ostringstream s;
+  s << "{\"robot_id\":\"" << m.robot_id() << "\",\"sequence_number\":" << m.sequence_number()
+    << ",\"source_time_ns\":" << m.source_time_ns() << ",\"joint_count\":" << int(m.joint_count())
+    << ",\"position\":" << json_array(m.position().data(), 7) << "}";
+  return s.str();
+}
+
+std::string to_json(const teleop::msg::TaskState& m) {
+  std::ostringstream s;
+  s << "{\"robot_id\":\"" << m.robot_id() << "\",\"sequence_number\":" << m.sequence_number()
+    << ",\"source_time_ns\":" << m.source_time_ns() << ",\"position\":" << json_array(m.position().data(), 3) << "}";
+  return s.str();
+}
+
+/// What the reader saw, from Fast DDS's listener thread.
+template <class T>
+struct Seen : DataReaderListener {
+  std::mutex mutex;
+  int samples = 0, matched = 0;
+  std::string first = "null";
+  std::vector<int> incompatible;
+  void on_data_available(DataReader* reader) override {
+    T sample;
+    SampleInfo info;
+    while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::lock_guard lock(mutex);
+      if (samples++ == 0) first = to_json(sample);
+    }
+  }
+  void on_subscription_matched(DataReader*, const SubscriptionMatchedStatus& s) override {
+    std::lock_guard lock(mutex);
+    matched = std::max(matched, s.current_count);
+  }
+  void on_requested_incompatible_qos(DataReader*, const RequestedIncompatibleQosStatus& s) override {
+    std::lock_guard lock(mutex);
+    incompatible.push_back(static_cast<int>(s.last_policy_id));
+  }
+};
+
+DomainParticipantQos loopback_qos(int domain) {
+  DomainParticipantQos q;
+  q.transport().use_builtin_transports = false;  // no shared memory: Cyclone speaks UDP
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.push_back("127.0.0.1");
+  q.transport().user_transports.push_back(udp);
+  for (int index = 0; index <= 30; ++index) {  // RTPS 9.6.1.1: PB + DG * domain + d1 + PG * index
+    eprosima::fastrtps::rtps::Locator_t peer;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
+    peer.port = static_cast<uint32_t>(7400 + 250 * domain + 10 + 2 * index);
+    q.wire_protocol().builtin.initialPeersList.push_back(peer);
+  }
+  return q;
+}
+
+template <class PubSubType>
+int read_topic(int domain, const std::string& partition, const std::string& topic_name, double seconds) {
+  using T = typename PubSubType::type;
+  auto* factory = DomainParticipantFactory::get_instance();
+  DomainParticipant* participant = factory->create_participant(domain, loopback_qos(domain));
+  if (participant == nullptr) return std::fprintf(stderr, "fastdds_peer: no participant\n"), 1;
+  TypeSupport type(new PubSubType());
+  type.register_type(participant);
+  SubscriberQos sub_qos;
+  sub_qos.partition().push_back(partition.c_str());
+  Subscriber* subscriber = participant->create_subscriber(sub_qos);
+  Topic* topic = participant->create_topic(topic_name, type.get_type_name(), TOPIC_QOS_DEFAULT);
+  DataReaderQos reader_qos;
+  reader_qos.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+  Seen<T> seen;
+  DataReader* reader = subscriber->create_datareader(topic, reader_qos, &seen);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!stop_requested && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  subscriber->delete_datareader(reader);
+  {
+    std::lock_guard lock(seen.mutex);
+    std::string incompatible;
+    for (int p : seen.incompatible) incompatible += (incompatible.empty() ? "" : ",") + std::to_string(p);
+    std::printf("{\"topic\":\"%s\",\"type\":\"%s\",\"matched\":%d,\"samples\":%d,\"first\":%s,\"incompatible\":[%s]}\n",
+                topic_name.c_str(), type.get_type_name().c_str(), seen.matched, seen.samples, seen.first.c_str(),
+                incompatible.c_str());
+  }
+  participant->delete_subscriber(subscriber);
+  participant->delete_topic(topic);
+  factory->delete_participant(participant);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int domain = -1;
+  double seconds = 5;
+  std::string partition, topic, type;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string key = argv[i], value = argv[i + 1];
+    if (key == "--domain") domain = std::stoi(value);
+    else if (key == "--partition") partition = value;
+    else if (key == "--read") topic = value;
+    else if (key == "--type") type = value;
+    else if (key == "--seconds") seconds = std::stod(value);
+    else return std::fprintf(stderr, "fastdds_peer: unknown option %s\n", key.c_str()), 2;
+  }
+  if (domain < 0 || topic.empty() || type.empty())
+    return std::fprintf(stderr, "usage: fastdds_peer --domain D --partition P --read TOPIC --type JointState|TaskState [--seconds S]\n"), 2;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  for (int sig : {SIGINT, SIGTERM}) std::signal(sig, [](int) { stop_requested = true; });
+  if (type == "JointState") return read_topic<teleop::msg::JointStatePubSubType>(domain, partition, topic, seconds);
+  if (type == "TaskState") return read_topic<teleop::msg::TaskStatePubSubType>(domain, partition, topic, seconds);
+  return std::fprintf(stderr, "fastdds_peer: unknown --type %s\n", type.c_str()), 2;
+}
