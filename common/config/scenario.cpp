@@ -349,6 +349,7 @@ Scenario load_document(const YAML::Node& root, const std::filesystem::path& path
     top.raw("domain_id");
   }
   s.record = top.boolean("record", s.record);
+  s.ros2 = top.boolean("ros2", s.ros2);
 
   if (top.has("hosts")) s.hosts = parse_hosts(top.map("hosts"));
   else top.raw("hosts");

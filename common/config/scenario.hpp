@@ -512,6 +512,10 @@ struct Scenario {
   std::optional<int> domain_id;         ///< fixed DDS domain; default: the launcher picks one per run
   /// The launcher records the run's DDS traffic into <run folder>/traffic.mcap (docs/recording.md).
   bool record = false;
+  /// ROS 2 mode (docs/topics.md#ros-2-mode): the stations and plants also publish their measured and
+  /// setpoint state in ROS 2's names and standard messages (rt/<topic>, sensor_msgs/JointState,
+  /// geometry_msgs/PoseStamped and TwistStamped), for ROS 2 tools and other DDS vendors.
+  bool ros2 = false;
   std::map<std::string, RobotConfig> robots;
   std::vector<ServiceConfig> services;  ///< in file order (the launcher starts them in this order)
   /// The machines of a run over several hosts, in file order; empty: every service is local.

@@ -18,6 +18,11 @@ class Writer {
   /// Creates a writer on `topic` with every policy of `profile`. Throws DdsError on failure.
   Writer(const Participant& participant, const Topic<T>& topic, const QosProfile& profile)
       : core_(participant, topic.handle(), topic.name(), profile) {}
+  /// A writer whose samples no service of the run reads (a ROS 2 mirror): not in the participant's
+  /// per-topic tally, so lockstep neither reports nor waits for them.
+  struct Uncounted {};
+  Writer(const Participant& participant, const Topic<T>& topic, const QosProfile& profile, Uncounted)
+      : core_(participant, topic.handle(), topic.name(), profile, false) {}
 
   /// Publishes one sample; the DDS source timestamp is the run clock now (core/run_clock.hpp: CLOCK_REALTIME on one host).
   /// Throws DdsError on failure (including a reliable write blocked longer than max_blocking_time).

@@ -23,7 +23,7 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx, PlantSetup setup)
       command_reader_(ctx.participant, command_topic_, plant_.command_in.qos_profile, plant_.command_in.latency,
                       plant_.command_in.writer),
       publisher_(ctx.participant, cfg_.robot, plant_.measured_js_topic, plant_.measured_cp_topic,
-                 cfg_.publish_qos_profile) {
+                 cfg_.publish_qos_profile, ctx.scenario.ros2) {
   if (plant_.environment) {
     contact_force_.emplace(ctx.participant, cfg_.robot, plant_.measured_cf_topic, cfg_.publish_qos_profile);
     contact_effort_.emplace(ctx.participant, cfg_.robot, plant_.measured_jf_topic, cfg_.publish_qos_profile);

@@ -19,7 +19,7 @@ OperatorStationNode::OperatorStationNode(runtime::ServiceContext& ctx, OperatorS
       core_(std::move(setup.core)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
       publisher_(ctx.participant, cfg_.robot, station_.measured_js_topic, station_.measured_cp_topic,
-                 cfg_.publish_qos_profile),
+                 cfg_.publish_qos_profile, ctx.scenario.ros2),
       setpoint_topic_(ctx.participant, station_.setpoint_cp_topic),
       setpoint_writer_(ctx.participant, setpoint_topic_, cfg_.publish_qos_profile),
       hand_force_(ctx.participant, cfg_.robot, station_.measured_cf_topic, cfg_.publish_qos_profile),

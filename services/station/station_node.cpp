@@ -19,7 +19,7 @@ StationNode::StationNode(runtime::ServiceContext& ctx, StationSetup setup)
       replay_(std::move(setup.replay)),
       dt_s_(runtime::period_s(cfg_.rate_hz)),
       publisher_(ctx.participant, cfg_.robot, cfg_.station().measured_js_topic, cfg_.station().measured_cp_topic,
-                 cfg_.publish_qos_profile),
+                 cfg_.publish_qos_profile, ctx.scenario.ros2),
       setpoint_topic_(ctx.participant, cfg_.station().setpoint_cp_topic),
       setpoint_writer_(ctx.participant, setpoint_topic_, cfg_.publish_qos_profile) {
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);

@@ -114,6 +114,22 @@ add_custom_command(OUTPUT ${fastdds_gen}
   COMMAND ${FASTDDSGEN} -replace -d ${fastdds_gen_dir} ${PROJECT_SOURCE_DIR}/idl/teleop.idl
   DEPENDS ${PROJECT_SOURCE_DIR}/idl/teleop.idl
   COMMENT "fastddsgen: the Fast DDS peer's types from idl/teleop.idl")
+# And ROS 2's messages of the ROS 2 mode (idl/ros2.idl). fastddsgen 2.3 compares identifiers without
+# case across a module, so a member `pose_` of type `Pose_` is refused: its copy names those three
+# members otherwise, which plain CDR (XCDR1, names not on the wire) does not see.
+file(READ ${PROJECT_SOURCE_DIR}/idl/ros2.idl ros2_idl_text)
+string(REPLACE "Pose_ pose_;" "Pose_ pose_field_;" ros2_idl_text "${ros2_idl_text}")
+string(REPLACE "Twist_ twist_;" "Twist_ twist_field_;" ros2_idl_text "${ros2_idl_text}")
+string(REPLACE "Wrench_ wrench_;" "Wrench_ wrench_field_;" ros2_idl_text "${ros2_idl_text}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/ros2_fastdds.idl.new "${ros2_idl_text}")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/ros2_fastdds.idl.new ${CMAKE_CURRENT_BINARY_DIR}/ros2_fastdds.idl COPYONLY)
+set(fastdds_ros2_gen ${fastdds_gen_dir}/ros2_fastdds.cxx ${fastdds_gen_dir}/ros2_fastddsPubSubTypes.cxx)
+add_custom_command(OUTPUT ${fastdds_ros2_gen}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${fastdds_gen_dir}
+  COMMAND ${FASTDDSGEN} -replace -d ${fastdds_gen_dir} ${CMAKE_CURRENT_BINARY_DIR}/ros2_fastdds.idl
+  DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/ros2_fastdds.idl
+  COMMENT "fastddsgen: the Fast DDS peer's ROS 2 types from idl/ros2.idl")
+list(APPEND fastdds_gen ${fastdds_ros2_gen})
 add_executable(fastdds_peer fastdds_peer/peer.cpp ${fastdds_gen})
 target_include_directories(fastdds_peer PRIVATE ${fastdds_gen_dir})
 target_link_libraries(fastdds_peer PRIVATE fastrtps)

@@ -80,8 +80,10 @@ inline constexpr std::size_t kMaxTakeBatch = 16;
 /// Untyped writer: everything but the sample type.
 class WriterCore {
  public:
+  /// `counted`: its writes count in the participant's tally of the topic (lockstep's counts); a
+  /// writer that no service of the run reads (a ROS 2 mirror) is not.
   WriterCore(const Participant& participant, dds_entity_t topic, const std::string& topic_name,
-             const QosProfile& profile);
+             const QosProfile& profile, bool counted = true);
   [[nodiscard]] dds_entity_t handle() const noexcept { return writer_.get(); }
   [[nodiscard]] const std::string& topic_name() const noexcept { return topic_name_; }
   void write(const void* sample);
@@ -96,6 +98,7 @@ class WriterCore {
   std::string topic_name_;
   Handle writer_;
   std::atomic<uint64_t>* written_ = nullptr;  // the participant's count of this topic (Participant::writes)
+  std::unique_ptr<std::atomic<uint64_t>> uncounted_;  // where written_ points for an uncounted writer
 };
 
 /// Untyped reader with its own waitset for wait_for_data(). That waitset holds a guard condition

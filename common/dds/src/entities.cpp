@@ -46,7 +46,7 @@ dds_entity_t create_topic(const Participant& participant, const dds_topic_descri
 // ---- WriterCore ---------------------------------------------------------------------------------
 
 WriterCore::WriterCore(const Participant& participant, dds_entity_t topic,
-                       const std::string& topic_name, const QosProfile& profile)
+                       const std::string& topic_name, const QosProfile& profile, bool counted)
     : topic_name_(topic_name) {
   const QosPtr qos = make_qos(profile);
   if (const auto& identity = participant.writer_identity()) {
@@ -58,6 +58,11 @@ WriterCore::WriterCore(const Participant& participant, dds_entity_t topic,
                              in_quotes(profile.name) + ")"));
   check(dds_set_status_mask(writer_.get(), DDS_PUBLICATION_MATCHED_STATUS),
         "dds_set_status_mask(writer of " + in_quotes(topic_name_) + ")");
+  if (!counted) {
+    uncounted_ = std::make_unique<std::atomic<uint64_t>>(0);
+    written_ = uncounted_.get();
+    return;
+  }
   auto& tally = participant.topic_writes(topic_name_);
   tally.writers.push_back(writer_.get());
   written_ = &tally.written;

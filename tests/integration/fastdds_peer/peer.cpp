@@ -2,7 +2,13 @@
 // fastddsgen generated from idl/teleop.idl at build time: what the interop tests
 // (tests/integration/interop_test.cpp) put beside a run.
 //
-//   fastdds_peer --domain D --partition P --read TOPIC --type JointState|TaskState [--seconds S]
+//   fastdds_peer --domain D --partition P --read TOPIC --type TYPE [--seconds S] [--all]
+//
+// TYPE: JointState or TaskState (ours, teleop::msg), or ros2_JointState or ros2_PoseStamped (ROS 2's
+// sensor_msgs/JointState and geometry_msgs/PoseStamped, from idl/ros2.idl: the ROS 2 mode's topics).
+// With --all, every sample is printed as a JSON line {"sample": {...}} before the summary. With
+// --reliable the reader is reliable and keeps all (for the ROS 2 mode's reliable writers): then no
+// sample is lost.
 //
 // Reads TOPIC (best effort, as our `control` writers offer) in partition P (a '*' wildcard matches a
 // run id) for S seconds, or until SIGINT/SIGTERM, over UDP on 127.0.0.1, finding Cyclone's participants through the
@@ -30,6 +36,7 @@
 #include <thread>
 #include <vector>
 
+#include "ros2_fastddsPubSubTypes.h"
 #include "teleopPubSubTypes.h"
 
 namespace {
@@ -61,6 +68,34 @@ std::string to_json(const teleop::msg::TaskState& m) {
   return s.str();
 }
 
+std::string json_vector(const std::vector<double>& v) { return json_array(v.data(), static_cast<int>(v.size())); }
+
+int64_t stamp_ns(const std_msgs::msg::dds_::Header_& h) {
+  return static_cast<int64_t>(h.stamp_().sec_()) * 1'000'000'000 + h.stamp_().nanosec_();
+}
+
+std::string to_json(const sensor_msgs::msg::dds_::JointState_& m) {
+  std::ostringstream s;
+  s << "{\"stamp_ns\":" << stamp_ns(m.header_()) << ",\"frame_id\":\"" << m.header_().frame_id_() << "\",\"name\":[";
+  for (std::size_t i = 0; i < m.name_().size(); ++i) s << (i ? "," : "") << "\"" << m.name_()[i] << "\"";
+  s << "],\"position\":" << json_vector(m.position_()) << ",\"velocity\":" << json_vector(m.velocity_())
+    << ",\"effort\":" << json_vector(m.effort_()) << "}";
+  return s.str();
+}
+
+std::string to_json(const geometry_msgs::msg::dds_::PoseStamped_& m) {
+  const auto& p = m.pose_field_().position_();
+  const auto& q = m.pose_field_().orientation_();
+  const double position[3] = {p.x_(), p.y_(), p.z_()}, orientation[4] = {q.x_(), q.y_(), q.z_(), q.w_()};
+  std::ostringstream s;
+  s << "{\"stamp_ns\":" << stamp_ns(m.header_()) << ",\"frame_id\":\"" << m.header_().frame_id_()
+    << "\",\"position\":" << json_array(position, 3) << ",\"orientation\":" << json_array(orientation, 4) << "}";
+  return s.str();
+}
+
+bool print_all = false;
+bool reliable = false;
+
 /// What the reader saw, from Fast DDS's listener thread.
 template <class T>
 struct Seen : DataReaderListener {
@@ -75,6 +110,7 @@ struct Seen : DataReaderListener {
       if (!info.valid_data) continue;
       std::lock_guard lock(mutex);
       if (samples++ == 0) first = to_json(sample);
+      if (print_all) std::printf("{\"sample\":%s}\n", to_json(sample).c_str());
     }
   }
   void on_subscription_matched(DataReader*, const SubscriptionMatchedStatus& s) override {
@@ -115,7 +151,8 @@ int read_topic(int domain, const std::string& partition, const std::string& topi
   Subscriber* subscriber = participant->create_subscriber(sub_qos);
   Topic* topic = participant->create_topic(topic_name, type.get_type_name(), TOPIC_QOS_DEFAULT);
   DataReaderQos reader_qos;
-  reader_qos.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+  reader_qos.reliability().kind = reliable ? RELIABLE_RELIABILITY_QOS : BEST_EFFORT_RELIABILITY_QOS;
+  if (reliable) reader_qos.history().kind = KEEP_ALL_HISTORY_QOS;
   Seen<T> seen;
   DataReader* reader = subscriber->create_datareader(topic, reader_qos, &seen);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
@@ -141,8 +178,15 @@ int main(int argc, char** argv) {
   int domain = -1;
   double seconds = 5;
   std::string partition, topic, type;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string key = argv[i], value = argv[i + 1];
+  for (int i = 1; i < argc; i += 2) {
+    const std::string key = argv[i];
+    if (key == "--all" || key == "--reliable") {
+      (key == "--all" ? print_all : reliable) = true;
+      --i;
+      continue;
+    }
+    if (i + 1 >= argc) return std::fprintf(stderr, "fastdds_peer: %s needs a value\n", key.c_str()), 2;
+    const std::string value = argv[i + 1];
     if (key == "--domain") domain = std::stoi(value);
     else if (key == "--partition") partition = value;
     else if (key == "--read") topic = value;
@@ -151,10 +195,14 @@ int main(int argc, char** argv) {
     else return std::fprintf(stderr, "fastdds_peer: unknown option %s\n", key.c_str()), 2;
   }
   if (domain < 0 || topic.empty() || type.empty())
-    return std::fprintf(stderr, "usage: fastdds_peer --domain D --partition P --read TOPIC --type JointState|TaskState [--seconds S]\n"), 2;
+    return std::fprintf(stderr, "usage: fastdds_peer --domain D --partition P --read TOPIC --type TYPE [--seconds S] [--all] [--reliable]\n"), 2;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   for (int sig : {SIGINT, SIGTERM}) std::signal(sig, [](int) { stop_requested = true; });
   if (type == "JointState") return read_topic<teleop::msg::JointStatePubSubType>(domain, partition, topic, seconds);
   if (type == "TaskState") return read_topic<teleop::msg::TaskStatePubSubType>(domain, partition, topic, seconds);
+  if (type == "ros2_JointState")
+    return read_topic<sensor_msgs::msg::dds_::JointState_PubSubType>(domain, partition, topic, seconds);
+  if (type == "ros2_PoseStamped")
+    return read_topic<geometry_msgs::msg::dds_::PoseStamped_PubSubType>(domain, partition, topic, seconds);
   return std::fprintf(stderr, "fastdds_peer: unknown --type %s\n", type.c_str()), 2;
 }

@@ -1,0 +1,79 @@
+#include "runtime/ros2_mirror.hpp"
+
+#include "dds/qos_profiles.hpp"
+
+namespace teleop::runtime {
+
+namespace {
+
+constexpr int64_t kNsPerS = 1'000'000'000;
+
+void set_stamp(std_msgs_msg_dds__Header_& h, int64_t ns) {
+  int64_t sec = ns / kNsPerS, nsec = ns % kNsPerS;
+  if (nsec < 0) {  // builtin_interfaces/Time: nanosec in [0, 1e9)
+    nsec += kNsPerS;
+    --sec;
+  }
+  h.stamp_.sec_ = static_cast<int32_t>(sec);
+  h.stamp_.nanosec_ = static_cast<uint32_t>(nsec);
+}
+
+/// A sequence over `storage` that Cyclone only reads (never frees: _release false).
+template <class Seq, class T>
+void borrow(Seq& seq, T* storage, uint32_t length) {
+  seq._buffer = storage;
+  seq._length = length;
+  seq._maximum = length;
+  seq._release = false;
+}
+
+}  // namespace
+
+std::string ros2_topic_name(const std::string& topic) { return "rt/" + topic; }
+
+std::string twist_topic_of(const std::string& cp_topic) {
+  if (cp_topic.size() > 3 && cp_topic.compare(cp_topic.size() - 3, 3, "_cp") == 0)
+    return cp_topic.substr(0, cp_topic.size() - 3) + "_cv";
+  return cp_topic + "_cv";
+}
+
+Ros2StateMirror::Ros2StateMirror(dds::Participant& participant, const std::string& robot_id, const std::string& js_topic,
+                                 const std::string& cp_topic)
+    : frame_id_(robot_id + "_base"),
+      js_topic_(participant, ros2_topic_name(js_topic)),
+      pose_topic_(participant, ros2_topic_name(cp_topic)),
+      twist_topic_(participant, ros2_topic_name(twist_topic_of(cp_topic))),
+      js_writer_(participant, js_topic_, dds::qos_profile("telemetry"), {}),
+      pose_writer_(participant, pose_topic_, dds::qos_profile("telemetry"), {}),
+      twist_writer_(participant, twist_topic_, dds::qos_profile("telemetry"), {}) {
+  for (int i = 0; i < kMaxJoints; ++i) {
+    names_[static_cast<std::size_t>(i)] = robot_id + "_joint" + std::to_string(i);
+    name_ptrs_[static_cast<std::size_t>(i)] = names_[static_cast<std::size_t>(i)].data();
+  }
+  for (auto* h : {&js_.header_, &pose_.header_, &twist_.header_}) h->frame_id_ = frame_id_.data();
+  pose_.pose_.orientation_.w_ = 1.0;  // identity: a 3-dof tip has a position only
+}
+
+void Ros2StateMirror::publish(int64_t stamp_ns, int64_t dds_time_ns, const JointVector& q, const JointVector& dq,
+                              const JointVector& tau, const Vector3& tip, const Vector3& tip_velocity) {
+  const auto n = static_cast<uint32_t>(q.size());
+  for (uint32_t i = 0; i < n; ++i) {
+    position_[i] = q(i);
+    velocity_[i] = dq(i);
+    effort_[i] = tau(i);
+  }
+  borrow(js_.name_, name_ptrs_.data(), n);
+  borrow(js_.position_, position_.data(), n);
+  borrow(js_.velocity_, velocity_.data(), n);
+  borrow(js_.effort_, effort_.data(), n);
+  set_stamp(js_.header_, stamp_ns);
+  set_stamp(pose_.header_, stamp_ns);
+  set_stamp(twist_.header_, stamp_ns);
+  pose_.pose_.position_ = {tip(0), tip(1), tip(2)};
+  twist_.twist_.linear_ = {tip_velocity(0), tip_velocity(1), tip_velocity(2)};
+  js_writer_.write(js_, dds_time_ns);
+  pose_writer_.write(pose_, dds_time_ns);
+  twist_writer_.write(twist_, dds_time_ns);
+}
+
+}  // namespace teleop::runtime
