@@ -512,8 +512,8 @@ struct Scenario {
   std::optional<int> domain_id;         ///< fixed DDS domain; default: the launcher picks one per run
   /// The launcher records the run's DDS traffic into <run folder>/traffic.mcap (docs/recording.md).
   bool record = false;
-  /// ROS 2 mode (docs/topics.md#ros-2-mode): the stations and plants also publish their measured and
-  /// setpoint state in ROS 2's names and standard messages (rt/<topic>, sensor_msgs/JointState,
+  /// ROS 2 mode (docs/topics.md#ros-2-mode): the stations and plants also publish their measured
+  /// state in ROS 2's names and standard messages (rt/<topic>, sensor_msgs/JointState,
   /// geometry_msgs/PoseStamped and TwistStamped), for ROS 2 tools and other DDS vendors.
   bool ros2 = false;
   std::map<std::string, RobotConfig> robots;

@@ -27,6 +27,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config/scenario.hpp"
+#include "dds/ros2_topic_traits.hpp"
 #include "controller/controller_node.hpp"
 #include "dds/env.hpp"
 #include "dds/participant.hpp"
@@ -221,6 +222,29 @@ TEST_F(NodeAlloc, TaskSpaceStationControllerWithPredictorPlantAndDelayEstimatorT
   EXPECT_GT(report["plant"]["received"]["slave/servo_jf"].get<int64_t>(), 0) << report["plant"].dump();
   EXPECT_GT(report["delay_estimator"]["estimates"]["slave_command"]["received"].get<int64_t>(), 0)
       << report["delay_estimator"].dump();
+}
+
+// The ROS 2 mode: the station and the plant also publish their state as ROS 2 messages (with
+// sequences of joint names and values over preallocated storage, runtime/ros2_mirror.hpp).
+TEST_F(NodeAlloc, Ros2ModeMirrorsOfStationAndPlantDoNotAllocate) {
+  std::stringstream text;
+  text << std::ifstream(scenario_file("seed002_exp2")).rdbuf();
+  std::string yaml = text.str();
+  yaml.replace(yaml.find("duration_s: 10\n"), 15, "ros2: true\nduration_s: 10\n");
+  const auto file = logs_.path() / "ros2.yaml";
+  std::ofstream(file) << yaml;
+  const auto scenario = config::load_scenario(file, config::TimeMode::realtime);
+  ASSERT_TRUE(scenario.ros2);
+  dds::Participant participant(teleop::test::test_domain(), teleop::test::unique_partition());
+  // A reader of each mirror, so that the writers really serialize and send.
+  dds::Topic<sensor_msgs_msg_dds__JointState_> js_topic(participant, "rt/slave/measured_js");
+  dds::Reader<sensor_msgs_msg_dds__JointState_> js_reader(participant, js_topic, dds::qos_profile("telemetry"));
+  NodeRig rig(scenario, participant, logs_.path());
+  rig.add<plant::PlantNode>("plant");
+  rig.add<controller::ControllerNode>("controller");
+  rig.add<station::StationNode>("station");
+  expect_ticks_do_not_allocate(rig);
+  EXPECT_GT(rig.finish()["controller"]["commands_sent"].get<int64_t>(), kWarmupRounds);
 }
 
 // seed000_exp1: joint-space station (a setpoint, no device), state feedback with integral action on
