@@ -513,7 +513,7 @@ struct Scenario {
   /// The launcher records the run's DDS traffic into <run folder>/traffic.mcap (docs/recording.md).
   bool record = false;
   /// ROS 2 mode (docs/topics.md#ros-2-mode): the stations and plants also publish their measured
-  /// state in ROS 2's names and standard messages (rt/<topic>, sensor_msgs/JointState,
+  /// state, the controllers their commands, in ROS 2's names and standard messages (rt/<topic>, sensor_msgs/JointState,
   /// geometry_msgs/PoseStamped and TwistStamped), for ROS 2 tools and other DDS vendors.
   bool ros2 = false;
   std::map<std::string, RobotConfig> robots;

@@ -466,8 +466,8 @@ Node build() {
                 {.key = "record", .type = Type::boolean, .fallback = d.record,
                  .meaning = "record the run's DDS traffic into <run folder>/traffic.mcap (teleop_record, docs/recording.md)"},
                 {.key = "ros2", .type = Type::boolean, .fallback = d.ros2,
-                 .meaning = "ROS 2 mode: stations and plants also publish their state as rt/<topic> in ROS 2's standard "
-                            "messages (docs/topics.md#ros-2-mode)"},
+                 .meaning = "ROS 2 mode: stations and plants also publish their state, controllers their commands, as "
+                            "rt/<topic> in ROS 2's standard messages (docs/topics.md#ros-2-mode)"},
                 {.key = "hosts", .type = Type::entries, .default_note = "absent: every service on the launcher's host",
                  .meaning = "the machines of a run over several hosts, by name (docs/hosts.md)",
                  .children = {host()}},

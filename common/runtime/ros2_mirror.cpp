@@ -1,5 +1,7 @@
 #include "runtime/ros2_mirror.hpp"
 
+#include <algorithm>
+
 #include "dds/qos_profiles.hpp"
 
 namespace teleop::runtime {
@@ -37,41 +39,52 @@ std::string twist_topic_of(const std::string& cp_topic) {
   return cp_topic + "_cv";
 }
 
+Ros2JointStateWriter::Ros2JointStateWriter(dds::Participant& participant, const std::string& robot_id,
+                                           const std::string& topic)
+    : frame_id_(robot_id + "_base"),
+      topic_(participant, ros2_topic_name(topic)),
+      writer_(participant, topic_, dds::qos_profile("telemetry"), {}) {
+  for (std::size_t i = 0; i < names_.size(); ++i) {
+    names_[i] = robot_id + "_joint" + std::to_string(i);
+    name_ptrs_[i] = names_[i].data();
+  }
+  sample_.header_.frame_id_ = frame_id_.data();
+}
+
+void Ros2JointStateWriter::publish(int64_t stamp_ns, int64_t dds_time_ns, int n, const double* position,
+                                   const double* velocity, const double* effort) {
+  const auto count = static_cast<uint32_t>(n);
+  const auto fill = [&](dds_sequence_double& seq, std::array<double, kMaxJoints>& storage, const double* values) {
+    if (values != nullptr) std::copy(values, values + n, storage.begin());
+    borrow(seq, storage.data(), values != nullptr ? count : 0);
+  };
+  borrow(sample_.name_, name_ptrs_.data(), count);
+  fill(sample_.position_, position_, position);
+  fill(sample_.velocity_, velocity_, velocity);
+  fill(sample_.effort_, effort_, effort);
+  set_stamp(sample_.header_, stamp_ns);
+  writer_.write(sample_, dds_time_ns);
+}
+
 Ros2StateMirror::Ros2StateMirror(dds::Participant& participant, const std::string& robot_id, const std::string& js_topic,
                                  const std::string& cp_topic)
     : frame_id_(robot_id + "_base"),
-      js_topic_(participant, ros2_topic_name(js_topic)),
+      js_(participant, robot_id, js_topic),
       pose_topic_(participant, ros2_topic_name(cp_topic)),
       twist_topic_(participant, ros2_topic_name(twist_topic_of(cp_topic))),
-      js_writer_(participant, js_topic_, dds::qos_profile("telemetry"), {}),
       pose_writer_(participant, pose_topic_, dds::qos_profile("telemetry"), {}),
       twist_writer_(participant, twist_topic_, dds::qos_profile("telemetry"), {}) {
-  for (int i = 0; i < kMaxJoints; ++i) {
-    names_[static_cast<std::size_t>(i)] = robot_id + "_joint" + std::to_string(i);
-    name_ptrs_[static_cast<std::size_t>(i)] = names_[static_cast<std::size_t>(i)].data();
-  }
-  for (auto* h : {&js_.header_, &pose_.header_, &twist_.header_}) h->frame_id_ = frame_id_.data();
+  for (auto* h : {&pose_.header_, &twist_.header_}) h->frame_id_ = frame_id_.data();
   pose_.pose_.orientation_.w_ = 1.0;  // identity: a 3-dof tip has a position only
 }
 
 void Ros2StateMirror::publish(int64_t stamp_ns, int64_t dds_time_ns, const JointVector& q, const JointVector& dq,
                               const JointVector& tau, const Vector3& tip, const Vector3& tip_velocity) {
-  const auto n = static_cast<uint32_t>(q.size());
-  for (uint32_t i = 0; i < n; ++i) {
-    position_[i] = q(i);
-    velocity_[i] = dq(i);
-    effort_[i] = tau(i);
-  }
-  borrow(js_.name_, name_ptrs_.data(), n);
-  borrow(js_.position_, position_.data(), n);
-  borrow(js_.velocity_, velocity_.data(), n);
-  borrow(js_.effort_, effort_.data(), n);
-  set_stamp(js_.header_, stamp_ns);
+  js_.publish(stamp_ns, dds_time_ns, static_cast<int>(q.size()), q.data(), dq.data(), tau.data());
   set_stamp(pose_.header_, stamp_ns);
   set_stamp(twist_.header_, stamp_ns);
   pose_.pose_.position_ = {tip(0), tip(1), tip(2)};
   twist_.twist_.linear_ = {tip_velocity(0), tip_velocity(1), tip_velocity(2)};
-  js_writer_.write(js_, dds_time_ns);
   pose_writer_.write(pose_, dds_time_ns);
   twist_writer_.write(twist_, dds_time_ns);
 }

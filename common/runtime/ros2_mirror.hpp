@@ -9,6 +9,9 @@
 ///   rt/<cv_topic>   geometry_msgs/TwistStamped the tip velocity (linear; angular 0); <cv_topic> is
 ///                   <cp_topic> with its "_cp" suffix made "_cv" (CRTK's measured_cv), else + "_cv"
 ///
+/// and a controller its commands (servo_jf) as rt/<command topic>, sensor_msgs/JointState with
+/// efforts only (CRTK's servo_jf), through Ros2JointStateWriter.
+///
 /// Every header has the sample's source time stamp and frame_id "<robot>_base". The types are @final
 /// (XCDR1, plain CDR, as ROS 2 and Fast DDS read it); our own topics keep their @appendable types.
 /// The writers are reliable, keep-last 100 ("telemetry"), and uncounted: no service of the run reads
@@ -30,6 +33,28 @@ std::string ros2_topic_name(const std::string& topic);
 /// The twist topic beside the pose topic `cp_topic`: ".../measured_cp" -> ".../measured_cv".
 std::string twist_topic_of(const std::string& cp_topic);
 
+/// A writer of sensor_msgs/JointState on `topic` for robot `robot_id` (names `<robot>_joint<i>`,
+/// frame_id `<robot>_base`) over preallocated storage: publish() does not allocate.
+class Ros2JointStateWriter {
+ public:
+  Ros2JointStateWriter(dds::Participant& participant, const std::string& robot_id, const std::string& topic);
+  Ros2JointStateWriter(const Ros2JointStateWriter&) = delete;
+  Ros2JointStateWriter& operator=(const Ros2JointStateWriter&) = delete;
+  /// Publishes `n` joints (<= kMaxJoints) stamped `stamp_ns`; a null array is an empty sequence (as
+  /// ROS 2 sends a command with efforts only).
+  void publish(int64_t stamp_ns, int64_t dds_time_ns, int n, const double* position, const double* velocity,
+               const double* effort);
+
+ private:
+  std::string frame_id_;
+  std::array<std::string, kMaxJoints> names_;
+  std::array<char*, kMaxJoints> name_ptrs_{};
+  std::array<double, kMaxJoints> position_{}, velocity_{}, effort_{};
+  sensor_msgs_msg_dds__JointState_ sample_{};
+  dds::Topic<sensor_msgs_msg_dds__JointState_> topic_;
+  dds::Writer<sensor_msgs_msg_dds__JointState_> writer_;
+};
+
 class Ros2StateMirror {
  public:
   Ros2StateMirror(dds::Participant& participant, const std::string& robot_id, const std::string& js_topic,
@@ -44,16 +69,11 @@ class Ros2StateMirror {
 
  private:
   std::string frame_id_;
-  std::array<std::string, kMaxJoints> names_;
-  std::array<char*, kMaxJoints> name_ptrs_{};
-  std::array<double, kMaxJoints> position_{}, velocity_{}, effort_{};
-  sensor_msgs_msg_dds__JointState_ js_{};
+  Ros2JointStateWriter js_;
   geometry_msgs_msg_dds__PoseStamped_ pose_{};
   geometry_msgs_msg_dds__TwistStamped_ twist_{};
-  dds::Topic<sensor_msgs_msg_dds__JointState_> js_topic_;
   dds::Topic<geometry_msgs_msg_dds__PoseStamped_> pose_topic_;
   dds::Topic<geometry_msgs_msg_dds__TwistStamped_> twist_topic_;
-  dds::Writer<sensor_msgs_msg_dds__JointState_> js_writer_;
   dds::Writer<geometry_msgs_msg_dds__PoseStamped_> pose_writer_;
   dds::Writer<geometry_msgs_msg_dds__TwistStamped_> twist_writer_;
 };

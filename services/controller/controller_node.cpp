@@ -38,6 +38,7 @@ ControllerNode::ControllerNode(runtime::ServiceContext& ctx, ControllerSetup set
       command_topic_(ctx.participant, ctrl_.command_topic),
       state_reader_(ctx.participant, state_topic_, ctrl_.state_in.qos_profile, ctrl_.state_in.latency, ctrl_.state_in.writer),
       command_writer_(ctx.participant, command_topic_, cfg_.publish_qos_profile) {
+  if (ctx.scenario.ros2) ros2_command_.emplace(ctx.participant, cfg_.robot, ctrl_.command_topic);
   for (const auto& line : core_->law().startup_log())
     std::cerr << "teleop_controller[" << cfg_.name << "]: " << core_->law().name() << ": " << line << std::endl;
   const auto& ref = ctrl_.reference_in;
@@ -136,6 +137,8 @@ runtime::TickStatus ControllerNode::tick(const runtime::Tick& tick) {
   command_.reference_source_time_ns = command->reference_source_time_ns;
   runtime::to_array(command->tau, command_.effort);
   command_writer_.write(command_, tick.wall_time_ns);
+  if (ros2_command_)
+    ros2_command_->publish(tick.stamp_ns, tick.wall_time_ns, command_.joint_count, nullptr, nullptr, command_.effort);
 
   log_->begin_row();
   log_->push_int(tick.wall_time_ns);

@@ -10,6 +10,7 @@
 #include "dds/impaired_reader.hpp"
 #include "dds/reader.hpp"
 #include "dds/writer.hpp"
+#include "runtime/ros2_mirror.hpp"
 #include "runtime/force_publisher.hpp"
 #include "runtime/csv_recorder.hpp"
 #include "runtime/link_report.hpp"
@@ -44,6 +45,8 @@ class ControllerNode final : public runtime::ServiceNode {
   std::optional<dds::ImpairedReader<teleop_msg_JointState>> joint_reference_reader_;
   dds::Writer<teleop_msg_JointEffortCommand> command_writer_;
   teleop_msg_JointEffortCommand command_{};
+  /// The ROS 2 mode's mirror of the commands (rt/<command topic>, efforts only).
+  std::optional<runtime::Ros2JointStateWriter> ros2_command_;
   int64_t commands_sent_ = 0;
   std::unique_ptr<runtime::CsvRecorder> log_;
   std::optional<dds::Topic<teleop_msg_DelayEstimate>> estimate_topic_;  ///< with predictor.horizon_from

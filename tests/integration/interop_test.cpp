@@ -5,9 +5,9 @@
 //    writer, but Cyclone's writer refuses the reader: our @appendable types travel as XCDR2 only,
 //    and Fast DDS 2.x reads XCDR1. The plant names the refused match and its policy, in its log as
 //    it happens and in its loop.json, instead of a silent zero.
-//  * In the ROS 2 mode (`ros2: true`), Fast DDS reads rt/slave/measured_js as sensor_msgs/JointState
-//    and rt/master/measured_cp as geometry_msgs/PoseStamped: every sample it took has the plant's
-//    and the station's logged values at its stamp.
+//  * In the ROS 2 mode (`ros2: true`), Fast DDS reads rt/slave/measured_js and rt/slave/servo_jf as
+//    sensor_msgs/JointState and rt/master/measured_cp as geometry_msgs/PoseStamped: every sample it
+//    took has the plant's, the controller's and the station's logged values at its stamp.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -74,7 +74,7 @@ std::map<int64_t, std::size_t> rows_by_stamp(const CsvFile& csv) {
 
 bool same(double peer, double csv) { return std::abs(peer - csv) <= 1e-9 * std::abs(csv) + 1e-15; }
 
-TEST(Interop, FastDdsReadsTheRos2ModesTopicsAsRos2MessagesEveryFieldAsTheServicesLogged) {
+TEST(Interop, FastDdsReadsTheRos2ModesStateAndCommandsAsRos2MessagesEveryFieldAsTheServicesLogged) {
   const auto dir = fresh_dir("interop_ros2");
   std::ifstream in(source_path("deploy/scenarios/seed002_exp2.yaml"));
   std::stringstream text;
@@ -92,12 +92,14 @@ TEST(Interop, FastDdsReadsTheRos2ModesTopicsAsRos2MessagesEveryFieldAsTheService
   };
   Background js_peer(peer("rt/slave/measured_js", "ros2_JointState", "js"), dir / "js_peer.log");
   Background cp_peer(peer("rt/master/measured_cp", "ros2_PoseStamped", "cp"), dir / "cp_peer.log");
+  Background jf_peer(peer("rt/slave/servo_jf", "ros2_JointState", "jf"), dir / "jf_peer.log");
   const auto launcher = run_command(executable("teleop_launch") + " " + (dir / "exp2_ros2.yaml").string() +
                                     " --no-progress --domain " + std::to_string(domain) + " --run-dir " +
                                     (dir / "run").string());
   ASSERT_EQ(launcher.exit_code, 0) << launcher.output;
   ASSERT_EQ(js_peer.stop(SIGINT), 0) << js_peer.log();
   ASSERT_EQ(cp_peer.stop(SIGINT), 0) << cp_peer.log();
+  ASSERT_EQ(jf_peer.stop(SIGINT), 0) << jf_peer.log();
 
   // sensor_msgs/JointState on rt/slave/measured_js against plant.csv, by stamp.
   const auto plant = read_csv(dir / "run" / "plant.csv");
@@ -131,13 +133,28 @@ TEST(Interop, FastDdsReadsTheRos2ModesTopicsAsRos2MessagesEveryFieldAsTheService
       if (!same(s["position"][i], station.number(it->second, std::string("tip_") + "xyz"[i]))) ++cp_mismatched;
   }
   EXPECT_EQ(cp_mismatched, 0U);
+  // The commands, sensor_msgs/JointState with efforts only (CRTK's servo_jf), against controller.csv.
+  const auto controller = read_csv(dir / "run" / "controller.csv");
+  const auto controller_rows = rows_by_stamp(controller);
+  const auto jf = samples_in(jf_peer.log());
+  std::size_t jf_mismatched = 0;
+  for (const auto& s : jf) {
+    const auto it = controller_rows.find(s["stamp_ns"].get<int64_t>());
+    ASSERT_NE(it, controller_rows.end()) << "no controller.csv row at the stamp of " << s.dump();
+    ASSERT_TRUE(s["position"].empty() && s["velocity"].empty()) << s.dump();
+    for (int i = 0; i < 3; ++i)
+      if (!same(s["effort"][i], controller.number(it->second, "tau" + std::to_string(i)))) ++jf_mismatched;
+  }
+  EXPECT_EQ(jf_mismatched, 0U);
+  EXPECT_GE(jf.size(), controller.rows.size() * 9 / 10);
   // Reliable readers of a run at the wall clock's pace: nothing is lost on loopback but under a load
   // that starves the peer (the mirrors keep the last 100 samples and never block the 1 kHz loops).
   EXPECT_GE(js.size(), plant.rows.size() * 9 / 10) << js_peer.log().substr(js_peer.log().rfind('{'));
   EXPECT_GE(cp.size(), station.rows.size() * 9 / 10);
   std::cout << "fastdds_peer read rt/slave/measured_js: " << js.size() << " sensor_msgs/JointState of plant.csv's "
             << plant.rows.size() << " rows; rt/master/measured_cp: " << cp.size() << " geometry_msgs/PoseStamped of station.csv's "
-            << station.rows.size() << "; every field equal" << std::endl;
+            << station.rows.size() << "; rt/slave/servo_jf: " << jf.size() << " sensor_msgs/JointState of controller.csv's "
+            << controller.rows.size() << "; every field equal" << std::endl;
 }
 
 }  // namespace

@@ -224,9 +224,9 @@ TEST_F(NodeAlloc, TaskSpaceStationControllerWithPredictorPlantAndDelayEstimatorT
       << report["delay_estimator"].dump();
 }
 
-// The ROS 2 mode: the station and the plant also publish their state as ROS 2 messages (with
+// The ROS 2 mode: the station and the plant also publish their state, the controller its commands, as ROS 2 messages (with
 // sequences of joint names and values over preallocated storage, runtime/ros2_mirror.hpp).
-TEST_F(NodeAlloc, Ros2ModeMirrorsOfStationAndPlantDoNotAllocate) {
+TEST_F(NodeAlloc, Ros2ModeMirrorsOfStationPlantAndControllerDoNotAllocate) {
   std::stringstream text;
   text << std::ifstream(scenario_file("seed002_exp2")).rdbuf();
   std::string yaml = text.str();
