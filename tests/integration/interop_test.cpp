@@ -101,60 +101,50 @@ TEST(Interop, FastDdsReadsTheRos2ModesStateAndCommandsAsRos2MessagesEveryFieldAs
   ASSERT_EQ(cp_peer.stop(SIGINT), 0) << cp_peer.log();
   ASSERT_EQ(jf_peer.stop(SIGINT), 0) << jf_peer.log();
 
-  // sensor_msgs/JointState on rt/slave/measured_js against plant.csv, by stamp.
-  const auto plant = read_csv(dir / "run" / "plant.csv");
-  const auto plant_rows = rows_by_stamp(plant);
-  const auto js = samples_in(js_peer.log());
-  std::size_t js_mismatched = 0;
-  for (const auto& s : js) {
-    const auto it = plant_rows.find(s["stamp_ns"].get<int64_t>());
-    ASSERT_NE(it, plant_rows.end()) << "no plant.csv row at the stamp of " << s.dump();
-    ASSERT_EQ(s["name"], nlohmann::json({"slave_joint0", "slave_joint1", "slave_joint2"}));
-    EXPECT_EQ(s["frame_id"], "slave_base");
-    for (int i = 0; i < 3; ++i) {
-      const std::string j = std::to_string(i);
-      if (!same(s["position"][i], plant.number(it->second, "q" + j)) ||
-          !same(s["velocity"][i], plant.number(it->second, "dq" + j)) ||
-          !same(s["effort"][i], plant.number(it->second, "tau" + j)))
-        ++js_mismatched;
+  // Each sample against the CSV row of its stamp: (peer field, index) -> CSV column.
+  struct Check {
+    const char* service;
+    const Background* peer;
+    std::vector<std::pair<std::string, std::string>> fields;  // e.g. {"position", "q"}: position[i] == q<i>
+    std::size_t samples = 0, rows = 0, mismatched = 0;
+  };
+  std::vector<Check> checks = {
+      {"plant", &js_peer, {{"position", "q"}, {"velocity", "dq"}, {"effort", "tau"}}},
+      {"station", &cp_peer, {{"position", "tip_"}}},
+      {"controller", &jf_peer, {{"effort", "tau"}}},
+  };
+  for (auto& c : checks) {
+    const auto csv = read_csv(dir / "run" / (std::string(c.service) + ".csv"));
+    const auto rows = rows_by_stamp(csv);
+    const auto samples = samples_in(c.peer->log());
+    for (const auto& s : samples) {
+      const auto it = rows.find(s["stamp_ns"].get<int64_t>());
+      ASSERT_NE(it, rows.end()) << "no " << c.service << ".csv row at the stamp of " << s.dump();
+      for (const auto& [field, column] : c.fields)
+        for (int i = 0; i < 3; ++i) {
+          const std::string col = column == "tip_" ? column + "xyz"[i] : column + std::to_string(i);
+          if (!same(s[field][i], csv.number(it->second, col))) ++c.mismatched;
+        }
     }
+    c.samples = samples.size();
+    c.rows = csv.rows.size();
+    EXPECT_EQ(c.mismatched, 0U) << c.service;
+    // Reliable readers of a run at the wall clock's pace: nothing is lost on loopback but under a
+    // load that starves the peer (the mirrors keep the last 100 samples, never blocking a 1 kHz loop).
+    EXPECT_GE(c.samples, c.rows * 9 / 10) << c.service;
   }
-  EXPECT_EQ(js_mismatched, 0U);
-  // geometry_msgs/PoseStamped on rt/master/measured_cp against station.csv's tip.
-  const auto station = read_csv(dir / "run" / "station.csv");
-  const auto station_rows = rows_by_stamp(station);
-  const auto cp = samples_in(cp_peer.log());
-  std::size_t cp_mismatched = 0;
-  for (const auto& s : cp) {
-    const auto it = station_rows.find(s["stamp_ns"].get<int64_t>());
-    ASSERT_NE(it, station_rows.end()) << "no station.csv row at the stamp of " << s.dump();
-    EXPECT_EQ(s["orientation"], nlohmann::json({0.0, 0.0, 0.0, 1.0}));
-    for (int i = 0; i < 3; ++i)
-      if (!same(s["position"][i], station.number(it->second, std::string("tip_") + "xyz"[i]))) ++cp_mismatched;
-  }
-  EXPECT_EQ(cp_mismatched, 0U);
-  // The commands, sensor_msgs/JointState with efforts only (CRTK's servo_jf), against controller.csv.
-  const auto controller = read_csv(dir / "run" / "controller.csv");
-  const auto controller_rows = rows_by_stamp(controller);
-  const auto jf = samples_in(jf_peer.log());
-  std::size_t jf_mismatched = 0;
-  for (const auto& s : jf) {
-    const auto it = controller_rows.find(s["stamp_ns"].get<int64_t>());
-    ASSERT_NE(it, controller_rows.end()) << "no controller.csv row at the stamp of " << s.dump();
-    ASSERT_TRUE(s["position"].empty() && s["velocity"].empty()) << s.dump();
-    for (int i = 0; i < 3; ++i)
-      if (!same(s["effort"][i], controller.number(it->second, "tau" + std::to_string(i)))) ++jf_mismatched;
-  }
-  EXPECT_EQ(jf_mismatched, 0U);
-  EXPECT_GE(jf.size(), controller.rows.size() * 9 / 10);
-  // Reliable readers of a run at the wall clock's pace: nothing is lost on loopback but under a load
-  // that starves the peer (the mirrors keep the last 100 samples and never block the 1 kHz loops).
-  EXPECT_GE(js.size(), plant.rows.size() * 9 / 10) << js_peer.log().substr(js_peer.log().rfind('{'));
-  EXPECT_GE(cp.size(), station.rows.size() * 9 / 10);
-  std::cout << "fastdds_peer read rt/slave/measured_js: " << js.size() << " sensor_msgs/JointState of plant.csv's "
-            << plant.rows.size() << " rows; rt/master/measured_cp: " << cp.size() << " geometry_msgs/PoseStamped of station.csv's "
-            << station.rows.size() << "; rt/slave/servo_jf: " << jf.size() << " sensor_msgs/JointState of controller.csv's "
-            << controller.rows.size() << "; every field equal" << std::endl;
+  // What is not a logged value: names, frames, orientation, a command's empty position and velocity.
+  const auto js = samples_in(js_peer.log()).front(), cp = samples_in(cp_peer.log()).front(),
+             jf = samples_in(jf_peer.log()).front();
+  EXPECT_EQ(js["name"], nlohmann::json({"slave_joint0", "slave_joint1", "slave_joint2"}));
+  EXPECT_EQ(js["frame_id"], "slave_base");
+  EXPECT_EQ(cp["frame_id"], "master_base");
+  EXPECT_EQ(cp["orientation"], nlohmann::json({0.0, 0.0, 0.0, 1.0}));
+  EXPECT_TRUE(jf["position"].empty() && jf["velocity"].empty()) << jf.dump();
+  std::cout << "fastdds_peer read rt/slave/measured_js: " << checks[0].samples << " sensor_msgs/JointState of plant.csv's "
+            << checks[0].rows << " rows; rt/master/measured_cp: " << checks[1].samples
+            << " geometry_msgs/PoseStamped of station.csv's " << checks[1].rows << "; rt/slave/servo_jf: " << checks[2].samples
+            << " sensor_msgs/JointState of controller.csv's " << checks[2].rows << "; every field equal" << std::endl;
 }
 
 }  // namespace
