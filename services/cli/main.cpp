@@ -85,7 +85,7 @@ struct TargetOptions {
   RunTarget resolve() const {
     if (!run_id.empty()) {
       const auto r = read_run(runs_root, run_id);
-      return {domain >= 0 ? domain : r.domain, r.partition};
+      return {domain >= 0 ? domain : r.domain, r.partition, r.time_mode};
     }
     if (partition.empty() || domain < 0)
       throw CLI::ValidationError("--run", "give --run ID, or --domain and --partition");
@@ -173,6 +173,13 @@ std::optional<int> dispatch_topics(const TopicCommands& t) {
   if (*t.list) return topic_list(where, t.opt, std::cout);
   if (*t.echo) return topic_echo(where, t.echo_topics, t.opt, std::cout);
   if (*t.hz) return topic_hz(where, t.name, t.opt, std::cout);
+  if (where.time_mode == "lockstep") {
+    // Its source stamps are simulated times: arrival minus stamp would be a wall-clock artefact.
+    std::cerr << "teleop topic delay: run " << where.partition
+              << " is in lockstep: its stamps are simulated time, so arrival minus stamp is no delay "
+                 "(docs/time.md); summary.json's `delay` has the run's injected, measured and estimated delays\n";
+    return 2;
+  }
   return topic_delay(where, t.name, t.opt, std::cout);
 }
 

@@ -15,6 +15,7 @@ namespace teleop::cli {
 struct RunTarget {
   int domain = 0;
   std::string partition;  ///< the run id
+  std::string time_mode;  ///< "lockstep" or "realtime" when found by --run (its run.json), else ""
 };
 
 /// Options every topic command shares.

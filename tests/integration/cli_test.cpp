@@ -131,6 +131,15 @@ TEST(TeleopCli, ATopicNobodyWritesAndAnUnknownRunAreNamedAndFail) {
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.output.find((root / "missing" / "run.json").string() + ": cannot open"), std::string::npos)
       << unknown.output;
+  // `delay` of a lockstep run (found by its run.json) is refused: its stamps are simulated time.
+  std::filesystem::create_directories(root / "lockstep_run");
+  std::ofstream(root / "lockstep_run" / "run.json")
+      << R"({"run_id": "lockstep_run", "domain": 231, "partition": "lockstep_run", "time_mode": "lockstep"})";
+  const auto lockstep = run_command(executable("teleop") + " topic delay slave/measured_js --run lockstep_run --runs-root " +
+                                    root.string());
+  EXPECT_EQ(lockstep.exit_code, 2);
+  EXPECT_NE(lockstep.output.find("run lockstep_run is in lockstep: its stamps are simulated time"), std::string::npos)
+      << lockstep.output;
   const auto neither = run_command(executable("teleop") + " topic list");
   EXPECT_NE(neither.exit_code, 0);
   EXPECT_NE(neither.output.find("give --run ID, or --domain and --partition"), std::string::npos) << neither.output;
