@@ -18,10 +18,11 @@ class Writer {
   /// Creates a writer on `topic` with every policy of `profile`. Throws DdsError on failure.
   Writer(const Participant& participant, const Topic<T>& topic, const QosProfile& profile)
       : core_(participant, topic.handle(), topic.name(), profile) {}
-  /// A writer whose samples no service of the run reads (a ROS 2 mirror): not in the participant's
-  /// per-topic tally, so lockstep neither reports nor waits for them.
-  struct Uncounted {};
-  Writer(const Participant& participant, const Topic<T>& topic, const QosProfile& profile, Uncounted)
+  /// A writer for tools outside the run (the ROS 2 mode's mirrors): in the default partition "", where
+  /// ROS 2 nodes are (they use no partitions), and not in the participant's per-topic tally, so
+  /// lockstep neither reports nor waits for its samples.
+  struct OutsideTheRun {};
+  Writer(const Participant& participant, const Topic<T>& topic, const QosProfile& profile, OutsideTheRun)
       : core_(participant, topic.handle(), topic.name(), profile, false) {}
 
   /// Publishes one sample; the DDS source timestamp is the run clock now (core/run_clock.hpp: CLOCK_REALTIME on one host).

@@ -43,7 +43,7 @@ Ros2JointStateWriter::Ros2JointStateWriter(dds::Participant& participant, const 
                                            const std::string& topic)
     : frame_id_(robot_id + "_base"),
       topic_(participant, ros2_topic_name(topic)),
-      writer_(participant, topic_, dds::qos_profile("telemetry"), {}) {
+      writer_(participant, topic_, dds::qos_profile("telemetry"), dds::Writer<sensor_msgs_msg_dds__JointState_>::OutsideTheRun{}) {
   for (std::size_t i = 0; i < names_.size(); ++i) {
     names_[i] = robot_id + "_joint" + std::to_string(i);
     name_ptrs_[i] = names_[i].data();
@@ -72,8 +72,8 @@ Ros2StateMirror::Ros2StateMirror(dds::Participant& participant, const std::strin
       js_(participant, robot_id, js_topic),
       pose_topic_(participant, ros2_topic_name(cp_topic)),
       twist_topic_(participant, ros2_topic_name(twist_topic_of(cp_topic))),
-      pose_writer_(participant, pose_topic_, dds::qos_profile("telemetry"), {}),
-      twist_writer_(participant, twist_topic_, dds::qos_profile("telemetry"), {}) {
+      pose_writer_(participant, pose_topic_, dds::qos_profile("telemetry"), dds::Writer<geometry_msgs_msg_dds__PoseStamped_>::OutsideTheRun{}),
+      twist_writer_(participant, twist_topic_, dds::qos_profile("telemetry"), dds::Writer<geometry_msgs_msg_dds__TwistStamped_>::OutsideTheRun{}) {
   for (auto* h : {&pose_.header_, &twist_.header_}) h->frame_id_ = frame_id_.data();
   pose_.pose_.orientation_.w_ = 1.0;  // identity: a 3-dof tip has a position only
 }

@@ -87,8 +87,9 @@ TEST(Interop, FastDdsReadsTheRos2ModesStateAndCommandsAsRos2MessagesEveryFieldAs
   std::ofstream(dir / "exp2_ros2.yaml") << yaml;
   const int domain = 120 + static_cast<int>(::getpid() % 40);
   const auto peer = [&](const std::string& topic, const std::string& type, const std::string& log) {
-    return executable("fastdds_peer") + " --domain " + std::to_string(domain) + " --partition 'seed002_exp2-*' --read " +
-           topic + " --type " + type + " --seconds 60 --all --reliable";
+    // No partition: the default one, where ROS 2 nodes are (the mirrors are there, not in the run's).
+    return executable("fastdds_peer") + " --domain " + std::to_string(domain) + " --read " + topic + " --type " + type +
+           " --seconds 60 --all --reliable";
   };
   Background js_peer(peer("rt/slave/measured_js", "ros2_JointState", "js"), dir / "js_peer.log");
   Background cp_peer(peer("rt/master/measured_cp", "ros2_PoseStamped", "cp"), dir / "cp_peer.log");

@@ -80,10 +80,11 @@ inline constexpr std::size_t kMaxTakeBatch = 16;
 /// Untyped writer: everything but the sample type.
 class WriterCore {
  public:
-  /// `counted`: its writes count in the participant's tally of the topic (lockstep's counts); a
-  /// writer that no service of the run reads (a ROS 2 mirror) is not.
+  /// `in_run`: in the participant's publisher (the run's partition), its writes counted in the
+  /// participant's tally of the topic (lockstep's counts). Otherwise a writer for tools outside the
+  /// run (a ROS 2 mirror): in the default partition, uncounted.
   WriterCore(const Participant& participant, dds_entity_t topic, const std::string& topic_name,
-             const QosProfile& profile, bool counted = true);
+             const QosProfile& profile, bool in_run = true);
   [[nodiscard]] dds_entity_t handle() const noexcept { return writer_.get(); }
   [[nodiscard]] const std::string& topic_name() const noexcept { return topic_name_; }
   void write(const void* sample);

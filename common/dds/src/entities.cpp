@@ -46,19 +46,19 @@ dds_entity_t create_topic(const Participant& participant, const dds_topic_descri
 // ---- WriterCore ---------------------------------------------------------------------------------
 
 WriterCore::WriterCore(const Participant& participant, dds_entity_t topic,
-                       const std::string& topic_name, const QosProfile& profile, bool counted)
+                       const std::string& topic_name, const QosProfile& profile, bool in_run)
     : topic_name_(topic_name) {
   const QosPtr qos = make_qos(profile);
   if (const auto& identity = participant.writer_identity()) {
     const std::string user_data = identity->to_user_data();
     dds_qset_userdata(qos.get(), user_data.data(), user_data.size());
   }
-  writer_ = Handle(check(dds_create_writer(participant.publisher(), topic, qos.get(), nullptr),
+  writer_ = Handle(check(dds_create_writer(in_run ? participant.publisher() : participant.handle(), topic, qos.get(), nullptr),
                          "dds_create_writer(topic " + in_quotes(topic_name_) + ", profile " +
                              in_quotes(profile.name) + ")"));
   check(dds_set_status_mask(writer_.get(), DDS_PUBLICATION_MATCHED_STATUS),
         "dds_set_status_mask(writer of " + in_quotes(topic_name_) + ")");
-  if (!counted) {
+  if (!in_run) {
     uncounted_ = std::make_unique<std::atomic<uint64_t>>(0);
     written_ = uncounted_.get();
     return;

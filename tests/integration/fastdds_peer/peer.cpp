@@ -2,7 +2,7 @@
 // fastddsgen generated from idl/teleop.idl at build time: what the interop tests
 // (tests/integration/interop_test.cpp) put beside a run.
 //
-//   fastdds_peer --domain D --partition P --read TOPIC --type TYPE [--seconds S] [--all]
+//   fastdds_peer --domain D [--partition P] --read TOPIC --type TYPE [--seconds S] [--all] [--reliable]
 //
 // TYPE: JointState or TaskState (ours, teleop::msg), or ros2_JointState or ros2_PoseStamped (ROS 2's
 // sensor_msgs/JointState and geometry_msgs/PoseStamped, from idl/ros2.idl: the ROS 2 mode's topics).
@@ -147,7 +147,7 @@ int read_topic(int domain, const std::string& partition, const std::string& topi
   TypeSupport type(new PubSubType());
   type.register_type(participant);
   SubscriberQos sub_qos;
-  sub_qos.partition().push_back(partition.c_str());
+  if (!partition.empty()) sub_qos.partition().push_back(partition.c_str());  // none: the default partition, as ROS 2
   Subscriber* subscriber = participant->create_subscriber(sub_qos);
   Topic* topic = participant->create_topic(topic_name, type.get_type_name(), TOPIC_QOS_DEFAULT);
   DataReaderQos reader_qos;
@@ -195,7 +195,7 @@ int main(int argc, char** argv) {
     else return std::fprintf(stderr, "fastdds_peer: unknown option %s\n", key.c_str()), 2;
   }
   if (domain < 0 || topic.empty() || type.empty())
-    return std::fprintf(stderr, "usage: fastdds_peer --domain D --partition P --read TOPIC --type TYPE [--seconds S] [--all] [--reliable]\n"), 2;
+    return std::fprintf(stderr, "usage: fastdds_peer --domain D [--partition P] --read TOPIC --type TYPE [--seconds S] [--all] [--reliable]\n"), 2;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   for (int sig : {SIGINT, SIGTERM}) std::signal(sig, [](int) { stop_requested = true; });
   if (type == "JointState") return read_topic<teleop::msg::JointStatePubSubType>(domain, partition, topic, seconds);

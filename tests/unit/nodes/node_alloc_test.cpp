@@ -27,7 +27,6 @@
 #include <nlohmann/json.hpp>
 
 #include "config/scenario.hpp"
-#include "dds/ros2_topic_traits.hpp"
 #include "controller/controller_node.hpp"
 #include "dds/env.hpp"
 #include "dds/participant.hpp"
@@ -236,9 +235,8 @@ TEST_F(NodeAlloc, Ros2ModeMirrorsOfStationPlantAndControllerDoNotAllocate) {
   const auto scenario = config::load_scenario(file, config::TimeMode::realtime);
   ASSERT_TRUE(scenario.ros2);
   dds::Participant participant(teleop::test::test_domain(), teleop::test::unique_partition());
-  // A reader of each mirror, so that the writers really serialize and send.
-  dds::Topic<sensor_msgs_msg_dds__JointState_> js_topic(participant, "rt/slave/measured_js");
-  dds::Reader<sensor_msgs_msg_dds__JointState_> js_reader(participant, js_topic, dds::qos_profile("telemetry"));
+  // The mirrors are in the default partition, with no reader here: Cyclone serializes each sample
+  // into the writer's history at write time all the same.
   NodeRig rig(scenario, participant, logs_.path());
   rig.add<plant::PlantNode>("plant");
   rig.add<controller::ControllerNode>("controller");
