@@ -9,6 +9,11 @@ PlantConfig parse_plant(Fields& f, const RobotConfig& robot, int dof, double sam
   PlantConfig p;
   const std::string& r = robot.name;
   p.command_in = parse_link(f, "command", r + "/servo_jf", false);
+  const std::string format = f.string("command_format", "teleop");
+  require(format == "teleop" || format == "ros2", f, "command_format", "must be teleop or ros2", format);
+  p.commands_from_ros2 = format == "ros2";
+  require(!p.commands_from_ros2 || !p.command_in.latency, f, "command", 
+          "with command_format: ros2 the commands come from outside the run: no latency can be injected on them", "");
   p.measured_js_topic = f.topic("measured_js_topic", r + "/measured_js");
   p.measured_cp_topic = f.topic("measured_cp_topic", r + "/measured_cp");
   p.environment = parse_environment(f, robot, dof, sample_time_s);

@@ -147,7 +147,9 @@ namespace {
 template <class Link, class Svc>
 std::vector<ReaderLinkOf<Link>> links_of(Svc& svc) {
   std::vector<ReaderLinkOf<Link>> out;
-  if (auto* p = std::get_if<PlantConfig>(&svc.role)) out.push_back({"command", &p->command_in, "JointEffortCommand"});
+  // (A plant's ROS 2 command source is outside the run: not a link of it.)
+  if (auto* p = std::get_if<PlantConfig>(&svc.role); p && !p->commands_from_ros2)
+    out.push_back({"command", &p->command_in, "JointEffortCommand"});
   if (auto* c = std::get_if<ControllerConfig>(&svc.role)) {
     out.push_back({"state", &c->state_in, "JointState"});
     const bool joint = c->reference_space == ControllerConfig::ReferenceSpace::joint;

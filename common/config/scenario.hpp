@@ -300,6 +300,11 @@ struct StationConfig {
 struct PlantConfig {
   static constexpr ServiceKind kind = ServiceKind::plant;
   LinkConfig command_in;                ///< servo_jf reader (default "<robot>/servo_jf")
+  /// `command_format: ros2`: the commands come from outside the run, a ROS 2 controller's
+  /// sensor_msgs/JointState efforts on rt/<command.topic> in the default partition
+  /// (docs/topics.md#ros-2-mode); real time only, no latency on the link. false: our
+  /// JointEffortCommand from a controller of the scenario.
+  bool commands_from_ros2 = false;
   /// The watchdog: no valid command for this long -> safe stop [s], in (0, 1]; checked every tick,
   /// so the stop begins within command_timeout_s + one period of the last valid command. 30 ms by
   /// default (dVRK's figure); links with jitter or loss may need more (docs/scenario.md).

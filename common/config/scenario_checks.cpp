@@ -98,8 +98,13 @@ void check_topology(Scenario& s) {
                           " (got '" + link.qos + "')");
     link.writer = writer.name;
   };
-  for (auto& svc : s.services)
+  for (auto& svc : s.services) {
     for (auto& r : reader_links(svc)) check_reader(svc, r.field, *r.link, r.type);
+    // Lockstep waits on the writers of the run; a ROS 2 controller is none of them.
+    if (const auto* p = std::get_if<PlantConfig>(&svc.role); p && p->commands_from_ros2 && s.time.mode == TimeMode::lockstep)
+      throw ScenarioError(file + ": services." + svc.name + ".command_format: ros2 commands come from outside the run, "
+                          "which lockstep cannot wait for: run it with time.mode: realtime (got 'ros2')");
+  }
 }
 
 namespace {

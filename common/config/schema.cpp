@@ -242,6 +242,10 @@ std::vector<Node> station_keys() {
 std::vector<Node> plant_keys() {
   const When plant = kind_is({Kind::plant});
   return {link("command", "<robot>/servo_jf", "the effort command reader", plant, false),
+          {.key = "command_format", .type = Type::enumeration, .fallback = std::string("teleop"),
+           .meaning = "teleop: a JointEffortCommand from a controller of the run; ros2: sensor_msgs/JointState efforts "
+                      "of a ROS 2 controller on rt/<command.topic>, real time only (docs/topics.md#ros-2-mode)",
+           .names = {"teleop", "ros2"}, .when = {plant}},
           topic("measured_js_topic", "measured_js", {plant}),
           topic("measured_cp_topic", "measured_cp", {plant}),
           environment_node(plant),

@@ -35,6 +35,7 @@ add_library(teleop_dds
   src/wait.cpp
   src/serialized_size.cpp
   src/dynamic_reader.cpp
+  src/foreign_reader.cpp
 )
 target_include_directories(teleop_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_dds PUBLIC teleop_dds_policies teleop_dds_env teleop_dds_types teleop_idl CycloneDDS::ddsc)

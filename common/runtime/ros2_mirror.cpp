@@ -33,6 +33,19 @@ void borrow(Seq& seq, T* storage, uint32_t length) {
 
 std::string ros2_topic_name(const std::string& topic) { return "rt/" + topic; }
 
+teleop_msg_JointEffortCommand command_from_ros2(const sensor_msgs_msg_dds__JointState_& joint_state,
+                                                const std::string& robot_id, uint64_t sequence) {
+  teleop_msg_JointEffortCommand c{};
+  set_robot_id(c.robot_id, robot_id);
+  c.sequence_number = sequence;
+  const auto& stamp = joint_state.header_.stamp_;
+  c.source_time_ns = static_cast<int64_t>(stamp.sec_) * kNsPerS + stamp.nanosec_;
+  const uint32_t n = joint_state.effort_._length;
+  c.joint_count = static_cast<uint8_t>(std::min<uint32_t>(n, 255));  // > kMaxJoints: refused by the check
+  for (uint32_t i = 0; i < std::min<uint32_t>(n, kMaxJoints); ++i) c.effort[i] = joint_state.effort_._buffer[i];
+  return c;
+}
+
 std::string twist_topic_of(const std::string& cp_topic) {
   if (cp_topic.size() > 3 && cp_topic.compare(cp_topic.size() - 3, 3, "_cp") == 0)
     return cp_topic.substr(0, cp_topic.size() - 3) + "_cv";

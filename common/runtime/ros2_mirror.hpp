@@ -27,8 +27,16 @@
 #include "dds/ros2_topic_traits.hpp"
 #include "dds/topic.hpp"
 #include "dds/writer.hpp"
+#include "runtime/messages.hpp"
 
 namespace teleop::runtime {
+
+/// A ROS 2 controller's command (sensor_msgs/JointState, its efforts: CRTK's servo_jf) as our
+/// JointEffortCommand for `robot_id`, numbered `sequence`, stamped with its header's time, so the
+/// plant checks it like any command: another joint count than the robot's (more efforts than
+/// kMaxJoints give a count the check refuses), a non-finite or out-of-range effort is rejected.
+teleop_msg_JointEffortCommand command_from_ros2(const sensor_msgs_msg_dds__JointState_& joint_state,
+                                                const std::string& robot_id, uint64_t sequence);
 
 /// "rt/" + `topic`: ROS 2's DDS name of the ROS topic "/<topic>".
 std::string ros2_topic_name(const std::string& topic);

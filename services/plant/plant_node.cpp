@@ -8,6 +8,7 @@
 #include "runfolder/schema.hpp"
 #include "runfolder/service_columns.hpp"
 #include "runtime/input_report.hpp"
+#include "runtime/ros2_mirror.hpp"
 
 namespace teleop::plant {
 
@@ -27,6 +28,14 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx, PlantSetup setup)
   if (plant_.environment) {
     contact_force_.emplace(ctx.participant, cfg_.robot, plant_.measured_cf_topic, cfg_.publish_qos_profile);
     contact_effort_.emplace(ctx.participant, cfg_.robot, plant_.measured_jf_topic, cfg_.publish_qos_profile);
+  }
+  if (plant_.commands_from_ros2) {
+    // ROS 2 writers offer no deadline, which a reader requesting one (the `control` profile's 10 ms)
+    // refuses; the watchdog (command_timeout_s) catches a silent controller anyway.
+    dds::QosProfile qos = plant_.command_in.qos_profile;
+    qos.deadline_s = std::nullopt;
+    ros2_commands_.emplace(ctx.participant, runtime::ros2_topic_name(plant_.command_in.topic), qos);
+    command_source_ = ros2_commands_->topic_name();
   }
   log_ = ctx.open_log();
   chain_columns_ = std::string_view(runfolder::layout_kind(ctx.scenario, cfg_)) == "chain_plant";
@@ -75,9 +84,17 @@ void PlantNode::report_mode_change(Mode mode, double time_s) const {
   std::cerr << std::endl;
 }
 
-void PlantNode::require_matches(dds::MatchWaiter& waiter) { waiter.add(command_reader_.reader()); }
+// A ROS 2 controller is outside the run: the plant does not wait for it (it holds its safe stop).
+void PlantNode::require_matches(dds::MatchWaiter& waiter) {
+  if (!ros2_commands_) waiter.add(command_reader_.reader());
+}
 
 runtime::TickStatus PlantNode::tick(const runtime::Tick& tick) {
+  if (ros2_commands_)
+    ros2_commands_->take_each([&](const sensor_msgs_msg_dds__JointState_& js, const dds::SampleMeta& m) {
+      core_->offer_command(runtime::command_from_ros2(js, cfg_.robot, ++ros2_commands_taken_), tick.time_s,
+                           runtime::sample_time(m, tick.wall_time_ns));
+    });
   if (tick.steps <= 1) {
     command_reader_.take_each(tick.release_time_ns(), [&](const teleop_msg_JointEffortCommand& c, const dds::SampleMeta& m) {
       core_->offer_command(c, tick.time_s, runtime::sample_time(m, tick.wall_time_ns));
@@ -128,9 +145,9 @@ nlohmann::json PlantNode::finish() {
   log_->close();
   const auto& c = core_->command_counters();
   nlohmann::json j;
-  j["received"][plant_.command_in.topic] = c.accepted + c.rejected();
-  j["rejected"][plant_.command_in.topic] = c.rejected();
-  j["rejected_by_reason"][plant_.command_in.topic] = runtime::rejected_by_reason_json(c);
+  j["received"][command_source_] = c.accepted + c.rejected();
+  j["rejected"][command_source_] = c.rejected();
+  j["rejected_by_reason"][command_source_] = runtime::rejected_by_reason_json(c);
   j["safe_stop_entries"] = core_->safe_stop_entries();
   j["replayed_periods"] = replayed_periods_;
   j["saturated_steps"] = core_->saturated_steps();

@@ -11,6 +11,8 @@
 #include "runtime/link_report.hpp"
 #include "runtime/robot_state_publisher.hpp"
 #include "runtime/service_main.hpp"
+#include "dds/foreign_reader.hpp"
+#include "dds/ros2_topic_traits.hpp"
 #include "dds/impaired_reader.hpp"
 #include "dds/reader.hpp"
 
@@ -38,6 +40,10 @@ class PlantNode final : public runtime::ServiceNode {
   double dt_s_;
   dds::Topic<teleop_msg_JointEffortCommand> command_topic_;
   dds::ImpairedReader<teleop_msg_JointEffortCommand> command_reader_;  ///< latency: plant_.command_in.latency
+  /// `command_format: ros2`: a ROS 2 controller's sensor_msgs/JointState efforts, from outside the run.
+  std::optional<dds::ForeignReader<sensor_msgs_msg_dds__JointState_>> ros2_commands_;
+  uint64_t ros2_commands_taken_ = 0;
+  std::string command_source_ = plant_.command_in.topic;  ///< the topic the commands come from
   runtime::RobotStatePublisher publisher_;
   /// With an environment: its force on the tip (measured_cf) and on the joints (measured_jf).
   std::optional<runtime::WrenchPublisher> contact_force_;

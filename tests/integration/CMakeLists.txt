@@ -36,7 +36,7 @@ target_link_libraries(teleop_integration_tests PRIVATE teleop_itest_process tele
 # Lockstep.* checks it with every core busy), so they run beside the unit tests and each other. The
 # rest (real time, namespace hosts, faults timed on the host clock, fixed domains) run one at a time.
 set(teleop_lockstep_suites
-  "Seed002Exp1.*:Seed002Exp2.*:Seed002Exp2Literal.*:Seed002Exp3.*:Seed002Exp4.*:Seed000.*:Seed002AppendixA.*:DiskBudgetOfARealRun.*:Bilateral.*:Seed002AppendixB.*:Seed003.*:Recording.*:Replay.*:Interop.*")
+  "Seed002Exp1.*:Seed002Exp2.*:Seed002Exp2Literal.*:Seed002Exp3.*:Seed002Exp4.*:Seed000.*:Seed002AppendixA.*:DiskBudgetOfARealRun.*:Bilateral.*:Seed002AppendixB.*:Seed003.*:Recording.*:Replay.*:Interop.Fast*:Interop.AFastDdsReader*")
 gtest_discover_tests(teleop_integration_tests
   DISCOVERY_TIMEOUT 30 TEST_FILTER "${teleop_lockstep_suites}"
   PROPERTIES LABELS integration TIMEOUT 300)

@@ -150,3 +150,61 @@ TEST(Interop, FastDdsReadsTheRos2ModesStateAndCommandsAsRos2MessagesEveryFieldAs
 
 }  // namespace
 }  // namespace teleop::itest
+
+namespace teleop::itest {
+namespace {
+
+// A ROS 2 controller outside the run drives the slave (`command_format: ros2`): the Fast DDS peer
+// writes sensor_msgs/JointState efforts on rt/slave/servo_jf in the default partition, as a ROS 2
+// node would, one in 500 with a NaN. The plant follows the valid ones (its applied torque is the
+// commanded effort) and rejects and counts the NaN ones, which never reach the device.
+TEST(Interop, AFastDdsControllerWritingRos2CommandsDrivesThePlantAndItsNanSamplesAreRejected) {
+  const auto dir = fresh_dir("interop_ros2_commands");
+  std::ofstream(dir / "ros2_commands.yaml")
+      << "scenario: ros2_commands\nduration_s: 3\nrobots:\n  slave:\n    model: phantom_omni\n    initial_q: [0, 0, 0]\n"
+         "services:\n  plant:\n    kind: plant\n    robot: slave\n    rate_hz: 1000\n    command_format: ros2\n"
+         "time:\n  mode: realtime\n";
+  const int domain = 80 + static_cast<int>(::getpid() % 40);
+  const double effort[3] = {0.001, -0.0200869, 0.002};  // about the Omni's gravity at q = 0, and a little more
+  Background controller(executable("fastdds_peer") + " --domain " + std::to_string(domain) +
+                            " --write rt/slave/servo_jf --type ros2_JointState --effort 0.001,-0.0200869,0.002"
+                            " --seconds 60 --nan-every 500",
+                        dir / "controller.log");
+  const auto launcher = run_command(executable("teleop_launch") + " " + (dir / "ros2_commands.yaml").string() +
+                                    " --no-progress --domain " + std::to_string(domain) + " --run-dir " +
+                                    (dir / "run").string());
+  ASSERT_EQ(launcher.exit_code, 0) << launcher.output;
+  ASSERT_EQ(controller.stop(SIGINT), 0) << controller.log();
+  const auto at = controller.log().find("{\"topic\"");
+  ASSERT_NE(at, std::string::npos) << controller.log();
+  const auto wrote = nlohmann::json::parse(controller.log().substr(at, controller.log().find('\n', at) - at));
+  EXPECT_EQ(wrote["matched"].get<int>(), 1) << wrote.dump();
+
+  const auto loop = read_json(dir / "run" / "plant.loop.json");
+  const std::string topic = "rt/slave/servo_jf";
+  const auto received = loop["received"][topic].get<int64_t>(), rejected = loop["rejected"][topic].get<int64_t>();
+  EXPECT_GT(received, 1000) << loop.dump(2).substr(0, 1500);
+  EXPECT_GE(rejected, 1) << "the NaN commands were not rejected";
+  EXPECT_EQ(loop["rejected_by_reason"][topic]["non_finite"].get<int64_t>(), rejected) << loop["rejected_by_reason"].dump();
+  EXPECT_LE(rejected, received / 400 + 1);
+  // Following: the applied torque is the ROS 2 controller's effort; never a NaN.
+  const auto plant = read_csv(dir / "run" / "plant.csv");
+  std::size_t following = 0, other_torque = 0, non_finite = 0;
+  for (std::size_t r = 0; r < plant.rows.size(); ++r) {
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(plant.number(r, "tau" + std::to_string(i)))) ++non_finite;
+    if (plant.number(r, "mode") != 0) continue;
+    ++following;
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(plant.number(r, "tau" + std::to_string(i)) - effort[i]) > 1e-12) ++other_torque;
+  }
+  EXPECT_GT(following, 1000U);
+  EXPECT_EQ(other_torque, 0U);
+  EXPECT_EQ(non_finite, 0U);
+  std::cout << "fastdds_peer wrote " << wrote["written"] << " sensor_msgs/JointState on " << topic << "; the plant received "
+            << received << ", rejected " << rejected << " (non-finite), followed them for " << following << " of "
+            << plant.rows.size() << " ticks" << std::endl;
+}
+
+}  // namespace
+}  // namespace teleop::itest

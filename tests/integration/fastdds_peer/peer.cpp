@@ -6,6 +6,13 @@
 //
 // TYPE: JointState or TaskState (ours, teleop::msg), or ros2_JointState or ros2_PoseStamped (ROS 2's
 // sensor_msgs/JointState and geometry_msgs/PoseStamped, from idl/ros2.idl: the ROS 2 mode's topics).
+//   fastdds_peer --domain D [--partition P] --write TOPIC --type ros2_JointState --effort E0,E1,...
+//                [--rate HZ] [--seconds S] [--nan-every K]
+//
+// writes sensor_msgs/JointState with those efforts (position and velocity empty: a ROS 2 controller's
+// servo_jf) at HZ (default 1000), stamped with CLOCK_REALTIME; every K-th sample carries a NaN
+// effort. Prints {"topic", "written", "matched"} at the end.
+//
 // With --all, every sample is printed as a JSON line {"sample": {...}} before the summary. With
 // --reliable the reader is reliable and keeps all (for the ROS 2 mode's reliable writers): then no
 // sample is lost.
@@ -17,6 +24,8 @@
 // "incompatible": [policy ids]}.
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -29,6 +38,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -172,12 +182,59 @@ int read_topic(int domain, const std::string& partition, const std::string& topi
   return 0;
 }
 
+/// Writes `seconds` of sensor_msgs/JointState commands with `effort` on `topic` at `rate_hz`.
+int write_commands(int domain, const std::string& partition, const std::string& topic_name, const std::vector<double>& effort,
+                   double rate_hz, double seconds, long nan_every) {
+  auto* factory = DomainParticipantFactory::get_instance();
+  DomainParticipant* participant = factory->create_participant(domain, loopback_qos(domain));
+  if (participant == nullptr) return std::fprintf(stderr, "fastdds_peer: no participant\n"), 1;
+  TypeSupport type(new sensor_msgs::msg::dds_::JointState_PubSubType());
+  type.register_type(participant);
+  PublisherQos pub_qos;
+  if (!partition.empty()) pub_qos.partition().push_back(partition.c_str());
+  Publisher* publisher = participant->create_publisher(pub_qos);
+  Topic* topic = participant->create_topic(topic_name, type.get_type_name(), TOPIC_QOS_DEFAULT);
+  DataWriterQos writer_qos;  // ROS 2's default: reliable, keep last
+  writer_qos.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  DataWriter* writer = publisher->create_datawriter(topic, writer_qos);
+  sensor_msgs::msg::dds_::JointState_ sample;
+  for (std::size_t i = 0; i < effort.size(); ++i) sample.name_().push_back("joint" + std::to_string(i));
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  auto next = std::chrono::steady_clock::now();
+  long written = 0;
+  int matched = 0;
+  while (!stop_requested && std::chrono::steady_clock::now() < end) {
+    const auto now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+    sample.header_().stamp_().sec_(static_cast<int32_t>(now_ns / 1'000'000'000));
+    sample.header_().stamp_().nanosec_(static_cast<uint32_t>(now_ns % 1'000'000'000));
+    sample.effort_() = effort;
+    if (nan_every > 0 && written % nan_every == nan_every - 1) sample.effort_()[effort.size() > 1 ? 1 : 0] = std::numeric_limits<double>::quiet_NaN();
+    writer->write(&sample);
+    ++written;
+    PublicationMatchedStatus status;
+    writer->get_publication_matched_status(status);
+    matched = std::max(matched, status.current_count);
+    next += period;
+    std::this_thread::sleep_until(next);
+  }
+  std::printf("{\"topic\":\"%s\",\"written\":%ld,\"matched\":%d}\n", topic_name.c_str(), written, matched);
+  publisher->delete_datawriter(writer);
+  participant->delete_publisher(publisher);
+  participant->delete_topic(topic);
+  factory->delete_participant(participant);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int domain = -1;
   double seconds = 5;
-  std::string partition, topic, type;
+  std::string partition, topic, type, write_topic;
+  std::vector<double> effort;
+  double rate_hz = 1000;
+  long nan_every = 0;
   for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--all" || key == "--reliable") {
@@ -190,9 +247,21 @@ int main(int argc, char** argv) {
     if (key == "--domain") domain = std::stoi(value);
     else if (key == "--partition") partition = value;
     else if (key == "--read") topic = value;
+    else if (key == "--write") write_topic = value;
+    else if (key == "--rate") rate_hz = std::stod(value);
+    else if (key == "--nan-every") nan_every = std::stol(value);
+    else if (key == "--effort") {
+      std::stringstream list(value);
+      for (std::string item; std::getline(list, item, ',');) effort.push_back(std::stod(item));
+    }
     else if (key == "--type") type = value;
     else if (key == "--seconds") seconds = std::stod(value);
     else return std::fprintf(stderr, "fastdds_peer: unknown option %s\n", key.c_str()), 2;
+  }
+  if (domain >= 0 && !write_topic.empty() && type == "ros2_JointState" && !effort.empty()) {
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);
+    for (int sig : {SIGINT, SIGTERM}) std::signal(sig, [](int) { stop_requested = true; });
+    return write_commands(domain, partition, write_topic, effort, rate_hz, seconds, nan_every);
   }
   if (domain < 0 || topic.empty() || type.empty())
     return std::fprintf(stderr, "usage: fastdds_peer --domain D [--partition P] --read TOPIC --type TYPE [--seconds S] [--all] [--reliable]\n"), 2;
