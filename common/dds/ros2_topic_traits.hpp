@@ -24,4 +24,10 @@ struct TopicTraits<geometry_msgs_msg_dds__TwistStamped_> {
   static constexpr const char* type_name = "geometry_msgs::msg::dds_::TwistStamped_";
 };
 
+template <>
+struct TopicTraits<geometry_msgs_msg_dds__WrenchStamped_> {
+  static const dds_topic_descriptor_t* descriptor() noexcept { return &geometry_msgs_msg_dds__WrenchStamped__desc; }
+  static constexpr const char* type_name = "geometry_msgs::msg::dds_::WrenchStamped_";
+};
+
 }  // namespace teleop::dds

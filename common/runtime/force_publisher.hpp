@@ -2,6 +2,7 @@
 /// Publishes the force topics of a bilateral run (docs/bilateral.md): a tip Wrench (measured_cf,
 /// servo_cf) and a JointEffort (measured_jf), numbered like the state they go with, and the
 /// ChannelPort one end of a two-port passivity method sends the other.
+#include <memory>
 #include <string>
 
 #include "core/types.hpp"
@@ -9,28 +10,33 @@
 #include "dds/qos_profiles.hpp"
 #include "dds/topic.hpp"
 #include "dds/writer.hpp"
+#include "runtime/ros2_mirror.hpp"
 #include "runtime/messages.hpp"
 
 namespace teleop::runtime {
 
 class WrenchPublisher {
  public:
+  /// `ros2`: the ROS 2 mode's mirror too, geometry_msgs/WrenchStamped on rt/<topic>.
   WrenchPublisher(dds::Participant& participant, const std::string& robot_id, const std::string& topic,
-                  const dds::QosProfile& qos)
+                  const dds::QosProfile& qos, bool ros2 = false)
       : topic_(participant, topic), writer_(participant, topic_, qos) {
     set_robot_id(sample_.robot_id, robot_id);
+    if (ros2) ros2_ = std::make_unique<Ros2WrenchWriter>(participant, robot_id, topic);
   }
   /// Publishes `force_n` [N] sampled at `source_time_ns` (application clock) as sample `sequence`;
   /// `dds_time_ns` is the DDS source time stamp.
   void publish(uint64_t sequence, int64_t source_time_ns, int64_t dds_time_ns, const Vector3& force_n) {
     fill_wrench(sample_, sequence, source_time_ns, force_n);
     writer_.write(sample_, dds_time_ns);
+    if (ros2_) ros2_->publish(source_time_ns, dds_time_ns, force_n);
   }
 
  private:
   dds::Topic<teleop_msg_Wrench> topic_;
   dds::Writer<teleop_msg_Wrench> writer_;
   teleop_msg_Wrench sample_{};
+  std::unique_ptr<Ros2WrenchWriter> ros2_;  ///< the ROS 2 mode's mirror, or null
 };
 
 class JointEffortPublisher {

@@ -79,6 +79,19 @@ void Ros2JointStateWriter::publish(int64_t stamp_ns, int64_t dds_time_ns, int n,
   writer_.write(sample_, dds_time_ns);
 }
 
+Ros2WrenchWriter::Ros2WrenchWriter(dds::Participant& participant, const std::string& robot_id, const std::string& topic)
+    : frame_id_(robot_id + "_base"),
+      topic_(participant, ros2_topic_name(topic)),
+      writer_(participant, topic_, dds::qos_profile("telemetry"), dds::Writer<geometry_msgs_msg_dds__WrenchStamped_>::OutsideTheRun{}) {
+  sample_.header_.frame_id_ = frame_id_.data();
+}
+
+void Ros2WrenchWriter::publish(int64_t stamp_ns, int64_t dds_time_ns, const Vector3& force_n) {
+  set_stamp(sample_.header_, stamp_ns);
+  sample_.wrench_.force_ = {force_n(0), force_n(1), force_n(2)};
+  writer_.write(sample_, dds_time_ns);
+}
+
 Ros2StateMirror::Ros2StateMirror(dds::Participant& participant, const std::string& robot_id, const std::string& js_topic,
                                  const std::string& cp_topic)
     : frame_id_(robot_id + "_base"),

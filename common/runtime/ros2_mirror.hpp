@@ -10,7 +10,8 @@
 ///                   <cp_topic> with its "_cp" suffix made "_cv" (CRTK's measured_cv), else + "_cv"
 ///
 /// and a controller its commands (servo_jf) as rt/<command topic>, sensor_msgs/JointState with
-/// efforts only (CRTK's servo_jf), through Ros2JointStateWriter.
+/// efforts only (CRTK's servo_jf), through Ros2JointStateWriter; a force (measured_cf, servo_cf) as
+/// rt/<topic>, geometry_msgs/WrenchStamped, through Ros2WrenchWriter.
 ///
 /// Every header has the sample's source time stamp and frame_id "<robot>_base". The types are @final
 /// (XCDR1, plain CDR, as ROS 2 and Fast DDS read it); our own topics keep their @appendable types.
@@ -63,6 +64,23 @@ class Ros2JointStateWriter {
   sensor_msgs_msg_dds__JointState_ sample_{};
   dds::Topic<sensor_msgs_msg_dds__JointState_> topic_;
   dds::Writer<sensor_msgs_msg_dds__JointState_> writer_;
+};
+
+/// A writer of geometry_msgs/WrenchStamped on rt/<topic> (a force: measured_cf, servo_cf; torque 0 for
+/// the 3-dof devices' point contacts), frame_id `<robot>_base`. publish() does not allocate.
+class Ros2WrenchWriter {
+ public:
+  Ros2WrenchWriter(dds::Participant& participant, const std::string& robot_id, const std::string& topic);
+  Ros2WrenchWriter(const Ros2WrenchWriter&) = delete;
+  Ros2WrenchWriter& operator=(const Ros2WrenchWriter&) = delete;
+  /// Publishes `force_n` [N] stamped `stamp_ns`.
+  void publish(int64_t stamp_ns, int64_t dds_time_ns, const Vector3& force_n);
+
+ private:
+  std::string frame_id_;
+  geometry_msgs_msg_dds__WrenchStamped_ sample_{};
+  dds::Topic<geometry_msgs_msg_dds__WrenchStamped_> topic_;
+  dds::Writer<geometry_msgs_msg_dds__WrenchStamped_> writer_;
 };
 
 class Ros2StateMirror {

@@ -26,7 +26,7 @@ PlantNode::PlantNode(runtime::ServiceContext& ctx, PlantSetup setup)
       publisher_(ctx.participant, cfg_.robot, plant_.measured_js_topic, plant_.measured_cp_topic,
                  cfg_.publish_qos_profile, ctx.scenario.ros2) {
   if (plant_.environment) {
-    contact_force_.emplace(ctx.participant, cfg_.robot, plant_.measured_cf_topic, cfg_.publish_qos_profile);
+    contact_force_.emplace(ctx.participant, cfg_.robot, plant_.measured_cf_topic, cfg_.publish_qos_profile, ctx.scenario.ros2);
     contact_effort_.emplace(ctx.participant, cfg_.robot, plant_.measured_jf_topic, cfg_.publish_qos_profile);
   }
   if (plant_.commands_from_ros2) {

@@ -22,13 +22,13 @@ OperatorStationNode::OperatorStationNode(runtime::ServiceContext& ctx, OperatorS
                  cfg_.publish_qos_profile, ctx.scenario.ros2),
       setpoint_topic_(ctx.participant, station_.setpoint_cp_topic),
       setpoint_writer_(ctx.participant, setpoint_topic_, cfg_.publish_qos_profile),
-      hand_force_(ctx.participant, cfg_.robot, station_.measured_cf_topic, cfg_.publish_qos_profile),
+      hand_force_(ctx.participant, cfg_.robot, station_.measured_cf_topic, cfg_.publish_qos_profile, ctx.scenario.ros2),
       console_topic_(ctx.participant, station_.console.topic),
       console_writer_(ctx.participant, console_topic_, cfg_.publish_qos_profile) {
   runtime::set_robot_id(setpoint_.robot_id, cfg_.robot);
   runtime::set_robot_id(console_.robot_id, cfg_.robot);
   if (const auto& fb = station_.feedback) {
-    rendered_force_.emplace(ctx.participant, cfg_.robot, station_.servo_cf_topic, cfg_.publish_qos_profile);
+    rendered_force_.emplace(ctx.participant, cfg_.robot, station_.servo_cf_topic, cfg_.publish_qos_profile, ctx.scenario.ros2);
     if (fb->reads_state) {
       const auto& l = fb->state_in;
       slave_state_topic_.emplace(ctx.participant, l.topic);

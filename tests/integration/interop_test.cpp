@@ -65,6 +65,13 @@ std::vector<nlohmann::json> samples_in(const std::string& log) {
   return out;
 }
 
+/// The rows of `csv` stamped at or after `from_ns`: what a reliable reader matched by then must get.
+std::size_t rows_from(const CsvFile& csv, int64_t from_ns) {
+  std::size_t n = 0;
+  for (const auto& r : csv.rows) n += std::stoll(r[csv.col("t_ns")]) >= from_ns ? 1 : 0;
+  return n;
+}
+
 /// Row index of `csv` by its t_ns column.
 std::map<int64_t, std::size_t> rows_by_stamp(const CsvFile& csv) {
   std::map<int64_t, std::size_t> rows;
@@ -130,9 +137,11 @@ TEST(Interop, FastDdsReadsTheRos2ModesStateAndCommandsAsRos2MessagesEveryFieldAs
     c.samples = samples.size();
     c.rows = csv.rows.size();
     EXPECT_EQ(c.mismatched, 0U) << c.service;
-    // Reliable readers of a run at the wall clock's pace: nothing is lost on loopback but under a
-    // load that starves the peer (the mirrors keep the last 100 samples, never blocking a 1 kHz loop).
-    EXPECT_GE(c.samples, c.rows * 9 / 10) << c.service;
+    // A reliable reader of a run at the wall clock's pace loses nothing once it is matched (the
+    // mirrors keep the last 100 samples and never block a 1 kHz loop; discovery takes a moment).
+    ASSERT_FALSE(samples.empty()) << c.service;
+    EXPECT_EQ(c.samples, rows_from(csv, samples.front()["stamp_ns"].get<int64_t>())) << c.service;
+    EXPECT_GE(c.samples, c.rows / 2) << c.service;
   }
   // What is not a logged value: names, frames, orientation, a command's empty position and velocity.
   const auto js = samples_in(js_peer.log()).front(), cp = samples_in(cp_peer.log()).front(),
@@ -204,6 +213,62 @@ TEST(Interop, AFastDdsControllerWritingRos2CommandsDrivesThePlantAndItsNanSample
   std::cout << "fastdds_peer wrote " << wrote["written"] << " sensor_msgs/JointState on " << topic << "; the plant received "
             << received << ", rejected " << rejected << " (non-finite), followed them for " << following << " of "
             << plant.rows.size() << " ticks" << std::endl;
+}
+
+}  // namespace
+}  // namespace teleop::itest
+
+namespace teleop::itest {
+namespace {
+
+// The ROS 2 mode's forces: bilateral/pf_press (the slave presses on a wall) for 4 s with `ros2: true`,
+// paced lockstep; the Fast DDS peer reads rt/slave/measured_cf as geometry_msgs/WrenchStamped, each force
+// equal to plant.csv's at its stamp, the wall's force among them.
+TEST(Interop, FastDdsReadsTheRos2ModesContactForceAsWrenchStampedAsThePlantLogged) {
+  const auto dir = fresh_dir("interop_ros2_wrench");
+  std::ifstream in(source_path("deploy/scenarios/bilateral/pf_press.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const auto d = yaml.find("duration_s: 8\n");
+  ASSERT_NE(d, std::string::npos);
+  yaml.replace(d, 14, "ros2: true\nduration_s: 4\n");  // the slave is on the wall from about 0.6 s
+  yaml.erase(yaml.find("\ntime:\n") + 1);
+  yaml += "time:\n  mode: lockstep\n  paced: true\n";
+  std::ofstream(dir / "pf_press_ros2.yaml") << yaml;
+  const int domain = 40 + static_cast<int>(::getpid() % 40);
+  Background peer(executable("fastdds_peer") + " --domain " + std::to_string(domain) +
+                      " --read rt/slave/measured_cf --type ros2_WrenchStamped --seconds 60 --all --reliable",
+                  dir / "peer.log");
+  const auto launcher = run_command(executable("teleop_launch") + " " + (dir / "pf_press_ros2.yaml").string() +
+                                    " --no-progress --domain " + std::to_string(domain) + " --run-dir " +
+                                    (dir / "run").string());
+  ASSERT_EQ(launcher.exit_code, 0) << launcher.output;
+  ASSERT_EQ(peer.stop(SIGINT), 0) << peer.log();
+  const auto plant = read_csv(dir / "run" / "plant.csv");
+  const auto rows = rows_by_stamp(plant);
+  const auto samples = samples_in(peer.log());
+  std::size_t mismatched = 0, pressing = 0;
+  for (const auto& s : samples) {
+    const auto it = rows.find(s["stamp_ns"].get<int64_t>());
+    ASSERT_NE(it, rows.end()) << "no plant.csv row at the stamp of " << s.dump();
+    const char* cols[] = {"env_fx", "env_fy", "env_fz"};
+    double norm = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double f = plant.number(it->second, cols[i]);
+      norm += f * f;
+      if (!same(s["force"][i], f)) ++mismatched;
+    }
+    if (norm > 1e-6) ++pressing;
+    EXPECT_EQ(s["torque"], nlohmann::json({0.0, 0.0, 0.0}));
+  }
+  EXPECT_EQ(samples.front()["frame_id"], "slave_base");
+  EXPECT_EQ(mismatched, 0U);
+  EXPECT_GT(pressing, 100U) << "the slave never pressed on the wall: the test compares zeros";
+  EXPECT_EQ(samples.size(), rows_from(plant, samples.front()["stamp_ns"].get<int64_t>())) << "lost after the match";
+  EXPECT_GE(samples.size(), plant.rows.size() / 2);
+  std::cout << "fastdds_peer read rt/slave/measured_cf: " << samples.size() << " geometry_msgs/WrenchStamped of plant.csv's "
+            << plant.rows.size() << " rows (" << pressing << " pressing on the wall); every force equal" << std::endl;
 }
 
 }  // namespace

@@ -4,8 +4,9 @@
 //
 //   fastdds_peer --domain D [--partition P] --read TOPIC --type TYPE [--seconds S] [--all] [--reliable]
 //
-// TYPE: JointState or TaskState (ours, teleop::msg), or ros2_JointState or ros2_PoseStamped (ROS 2's
-// sensor_msgs/JointState and geometry_msgs/PoseStamped, from idl/ros2.idl: the ROS 2 mode's topics).
+// TYPE: JointState or TaskState (ours, teleop::msg), or ros2_JointState, ros2_PoseStamped or
+// ros2_WrenchStamped (ROS 2's sensor_msgs/JointState, geometry_msgs/PoseStamped and WrenchStamped,
+// from idl/ros2.idl: the ROS 2 mode's topics).
 //   fastdds_peer --domain D [--partition P] --write TOPIC --type ros2_JointState --effort E0,E1,...
 //                [--rate HZ] [--seconds S] [--nan-every K]
 //
@@ -100,6 +101,16 @@ std::string to_json(const geometry_msgs::msg::dds_::PoseStamped_& m) {
   std::ostringstream s;
   s << "{\"stamp_ns\":" << stamp_ns(m.header_()) << ",\"frame_id\":\"" << m.header_().frame_id_()
     << "\",\"position\":" << json_array(position, 3) << ",\"orientation\":" << json_array(orientation, 4) << "}";
+  return s.str();
+}
+
+std::string to_json(const geometry_msgs::msg::dds_::WrenchStamped_& m) {
+  const auto& f = m.wrench_field_().force_();
+  const auto& t = m.wrench_field_().torque_();
+  const double force[3] = {f.x_(), f.y_(), f.z_()}, torque[3] = {t.x_(), t.y_(), t.z_()};
+  std::ostringstream s;
+  s << "{\"stamp_ns\":" << stamp_ns(m.header_()) << ",\"frame_id\":\"" << m.header_().frame_id_()
+    << "\",\"force\":" << json_array(force, 3) << ",\"torque\":" << json_array(torque, 3) << "}";
   return s.str();
 }
 
@@ -273,5 +284,7 @@ int main(int argc, char** argv) {
     return read_topic<sensor_msgs::msg::dds_::JointState_PubSubType>(domain, partition, topic, seconds);
   if (type == "ros2_PoseStamped")
     return read_topic<geometry_msgs::msg::dds_::PoseStamped_PubSubType>(domain, partition, topic, seconds);
+  if (type == "ros2_WrenchStamped")
+    return read_topic<geometry_msgs::msg::dds_::WrenchStamped_PubSubType>(domain, partition, topic, seconds);
   return std::fprintf(stderr, "fastdds_peer: unknown --type %s\n", type.c_str()), 2;
 }
