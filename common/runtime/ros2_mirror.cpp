@@ -10,6 +10,14 @@ namespace {
 
 constexpr int64_t kNsPerS = 1'000'000'000;
 
+/// The mirrors' QoS: "telemetry" (reliable) keeping the last second at 1 kHz, so a tool starved for
+/// a moment catches up instead of losing samples; a keep-last writer never blocks the loop.
+dds::QosProfile mirror_qos() {
+  dds::QosOverrides o;
+  o.history_depth = 1000;
+  return dds::with_overrides(dds::qos_profile("telemetry"), o);
+}
+
 void set_stamp(std_msgs_msg_dds__Header_& h, int64_t ns) {
   int64_t sec = ns / kNsPerS, nsec = ns % kNsPerS;
   if (nsec < 0) {  // builtin_interfaces/Time: nanosec in [0, 1e9)
@@ -56,7 +64,7 @@ Ros2JointStateWriter::Ros2JointStateWriter(dds::Participant& participant, const 
                                            const std::string& topic)
     : frame_id_(robot_id + "_base"),
       topic_(participant, ros2_topic_name(topic)),
-      writer_(participant, topic_, dds::qos_profile("telemetry"), dds::Writer<sensor_msgs_msg_dds__JointState_>::OutsideTheRun{}) {
+      writer_(participant, topic_, mirror_qos(), dds::Writer<sensor_msgs_msg_dds__JointState_>::OutsideTheRun{}) {
   for (std::size_t i = 0; i < names_.size(); ++i) {
     names_[i] = robot_id + "_joint" + std::to_string(i);
     name_ptrs_[i] = names_[i].data();
@@ -82,7 +90,7 @@ void Ros2JointStateWriter::publish(int64_t stamp_ns, int64_t dds_time_ns, int n,
 Ros2WrenchWriter::Ros2WrenchWriter(dds::Participant& participant, const std::string& robot_id, const std::string& topic)
     : frame_id_(robot_id + "_base"),
       topic_(participant, ros2_topic_name(topic)),
-      writer_(participant, topic_, dds::qos_profile("telemetry"), dds::Writer<geometry_msgs_msg_dds__WrenchStamped_>::OutsideTheRun{}) {
+      writer_(participant, topic_, mirror_qos(), dds::Writer<geometry_msgs_msg_dds__WrenchStamped_>::OutsideTheRun{}) {
   sample_.header_.frame_id_ = frame_id_.data();
 }
 
@@ -98,8 +106,8 @@ Ros2StateMirror::Ros2StateMirror(dds::Participant& participant, const std::strin
       js_(participant, robot_id, js_topic),
       pose_topic_(participant, ros2_topic_name(cp_topic)),
       twist_topic_(participant, ros2_topic_name(twist_topic_of(cp_topic))),
-      pose_writer_(participant, pose_topic_, dds::qos_profile("telemetry"), dds::Writer<geometry_msgs_msg_dds__PoseStamped_>::OutsideTheRun{}),
-      twist_writer_(participant, twist_topic_, dds::qos_profile("telemetry"), dds::Writer<geometry_msgs_msg_dds__TwistStamped_>::OutsideTheRun{}) {
+      pose_writer_(participant, pose_topic_, mirror_qos(), dds::Writer<geometry_msgs_msg_dds__PoseStamped_>::OutsideTheRun{}),
+      twist_writer_(participant, twist_topic_, mirror_qos(), dds::Writer<geometry_msgs_msg_dds__TwistStamped_>::OutsideTheRun{}) {
   for (auto* h : {&pose_.header_, &twist_.header_}) h->frame_id_ = frame_id_.data();
   pose_.pose_.orientation_.w_ = 1.0;  // identity: a 3-dof tip has a position only
 }

@@ -15,7 +15,7 @@
 ///
 /// Every header has the sample's source time stamp and frame_id "<robot>_base". The types are @final
 /// (XCDR1, plain CDR, as ROS 2 and Fast DDS read it); our own topics keep their @appendable types.
-/// The writers are reliable, keep-last 100 ("telemetry"), in the default partition (ROS 2 nodes use
+/// The writers are reliable, keep-last 1000 ("telemetry", one second at 1 kHz), in the default partition (ROS 2 nodes use
 /// no partitions: runs that share a domain share these topics, so give each its own domain_id, as
 /// ROS_DOMAIN_ID separates ROS 2 systems), and uncounted: no service of the run reads them, so
 /// lockstep waits for nothing of theirs. publish() does not allocate.
