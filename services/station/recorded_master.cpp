@@ -16,19 +16,24 @@ namespace teleop::station {
 
 namespace {
 
-bool all_finite(const double* v, int n) {
-  return std::all_of(v, v + n, [](double x) { return std::isfinite(x); });
+/// What the checks every received sample passes (runtime/messages.hpp) say of a recorded one, in words.
+std::string problem_of(runtime::Rejection r, int joint_count, int dof) {
+  switch (r) {
+    case runtime::Rejection::none: return "";
+    case runtime::Rejection::joint_count:
+      return "has " + std::to_string(joint_count) + " joints, the master " + std::to_string(dof);
+    case runtime::Rejection::non_finite: return "holds a non-finite value";
+    case runtime::Rejection::out_of_range: return "holds a value outside the master's joint box or plausible range";
+    case runtime::Rejection::wrong_robot: return "is of another robot than the station's";
+    default: return std::string("is refused: ") + runtime::to_string(r);
+  }
 }
-
-/// A sample's values a station would publish, checked: finite and, for a joint state, `dof` joints.
-std::string problem_of(const teleop_msg_JointState& s, int dof) {
-  if (s.joint_count != dof) return "has " + std::to_string(s.joint_count) + " joints, the master " + std::to_string(dof);
-  if (!all_finite(s.position, dof) || !all_finite(s.velocity, dof) || !all_finite(s.effort, dof))
-    return "holds a non-finite value";
-  return "";
+std::string problem_of(const teleop_msg_JointState& s, const MasterChecks& c) {
+  return problem_of(runtime::check_joint_state(s, c.robot_id, c.dof, c.bounds), s.joint_count, c.dof);
 }
-std::string problem_of(const teleop_msg_TaskState& s, int /*dof*/) {
-  return all_finite(s.position, 3) && all_finite(s.velocity, 3) ? "" : "holds a non-finite value";
+std::string problem_of(const teleop_msg_TaskState& s, const MasterChecks& c) {
+  if (!runtime::same_robot(s.robot_id, c.robot_id)) return problem_of(runtime::Rejection::wrong_robot, 0, c.dof);
+  return problem_of(runtime::check_task_state(s), 0, c.dof);
 }
 
 /// One of the station's topics, as it is read from the file.
@@ -41,17 +46,18 @@ struct Track {
 };
 
 template <class T>
-Track track(const std::string& topic, std::vector<Recorded<T>>& out, const std::filesystem::path& file, int dof) {
+Track track(const std::string& topic, std::vector<Recorded<T>>& out, const std::filesystem::path& file,
+            const MasterChecks& checks) {
   const auto* type = dds::find_topic_type(dds::TopicTraits<T>::type_name);
   Track t{topic, type, -1, {}, {}};
-  t.take = [&out, type, topic, file, dof](const recording::McapMessageView& m) {
+  t.take = [&out, type, topic, file, &checks](const recording::McapMessageView& m) {
     Recorded<T> r;
     r.published_ns = static_cast<int64_t>(m.publish_time);
     const auto where = [&] {
       return file.string() + ": topic " + topic + ", recorded sample " + std::to_string(m.sequence) + " ";
     };
     if (auto why = dds::decode_serialized(*type, m.data, &r.sample)) throw std::runtime_error(where() + "does not decode: " + *why);
-    if (const auto why = problem_of(r.sample, dof); !why.empty()) throw std::runtime_error(where() + why);
+    if (const auto why = problem_of(r.sample, checks); !why.empty()) throw std::runtime_error(where() + why);
     out.push_back(r);
   };
   return t;
@@ -64,13 +70,14 @@ void sort_by_publication(std::vector<Recorded<T>>& v) {
 
 }  // namespace
 
-RecordedMasterTracks load_recorded_master(const std::filesystem::path& file, const config::StationConfig& st, int dof) {
+RecordedMasterTracks load_recorded_master(const std::filesystem::path& file, const config::StationConfig& st,
+                                          const MasterChecks& checks) {
   RecordedMasterTracks tracks;
   tracks.file = file;
   std::vector<Track> wanted;
-  wanted.push_back(track(st.measured_js_topic, tracks.measured_js, file, dof));
-  wanted.push_back(track(st.measured_cp_topic, tracks.measured_cp, file, dof));
-  wanted.push_back(track(st.setpoint_cp_topic, tracks.setpoint_cp, file, dof));
+  wanted.push_back(track(st.measured_js_topic, tracks.measured_js, file, checks));
+  wanted.push_back(track(st.measured_cp_topic, tracks.measured_cp, file, checks));
+  wanted.push_back(track(st.setpoint_cp_topic, tracks.setpoint_cp, file, checks));
   std::map<int, Track*> by_channel;
   std::vector<std::string> topics_held;
   const auto on_channel = [&](const recording::McapChannelInfo& c) {

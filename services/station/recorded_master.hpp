@@ -35,13 +35,21 @@ struct RecordedMasterTracks {
   std::vector<Recorded<teleop_msg_TaskState>> setpoint_cp;
 };
 
+/// What every recorded sample must be, checked as a received one is (runtime::check_joint_state,
+/// check_task_state): of the station's robot, with its joint count, finite, inside `bounds`.
+struct MasterChecks {
+  std::string robot_id;
+  int dof = 0;
+  runtime::JointBounds bounds;
+};
+
 /// Reads station `st`'s topics (its measured_js_topic, measured_cp_topic, setpoint_cp_topic) from the
-/// MCAP file `file`, for a master of `dof` joints. Throws std::runtime_error naming the file and what
-/// is wrong: not an MCAP file; a topic it does not hold (the topics it holds are listed), of another
-/// type, or written by more than one writer; a sample that does not decode, has another joint count,
-/// or a non-finite value (its topic and sequence). A file cut by a crash is read up to its last whole
-/// chunk.
-RecordedMasterTracks load_recorded_master(const std::filesystem::path& file, const config::StationConfig& st, int dof);
+/// MCAP file `file`. Throws std::runtime_error naming the file and what is wrong: not an MCAP file; a
+/// topic it does not hold (the topics it holds are listed), of another type, or written by more than
+/// one writer; a sample that does not decode or fails `checks` (its topic and sequence). A file cut by
+/// a crash is read up to its last whole chunk.
+RecordedMasterTracks load_recorded_master(const std::filesystem::path& file, const config::StationConfig& st,
+                                          const MasterChecks& checks);
 
 class RecordedMaster {
  public:

@@ -52,7 +52,10 @@ StationSetup make_replay_setup(const config::Scenario& scenario, const config::S
   setup.model = robots::make_robot_model(robot.model);
   const int dof = setup.model->dof();
   try {
-    setup.replay = std::make_unique<RecordedMaster>(load_recorded_master(cfg.station().replay->file, cfg.station(), dof), dof);
+    MasterChecks checks{cfg.robot, dof, {}};
+    checks.bounds.q_min = setup.model->limits().q_min;
+    checks.bounds.q_max = setup.model->limits().q_max;
+    setup.replay = std::make_unique<RecordedMaster>(load_recorded_master(cfg.station().replay->file, cfg.station(), checks), dof);
   } catch (const std::runtime_error& e) {
     throw config::ScenarioError(scenario.file.string() + ": services." + cfg.name + ".replay.file: " + e.what());
   }

@@ -40,7 +40,7 @@ teleop_msg_JointState joint_state(int k, int joints = 3) {
   s.sequence_number = static_cast<uint64_t>(k + 1);
   s.joint_count = static_cast<uint8_t>(joints);
   for (int i = 0; i < joints; ++i) {
-    s.position[i] = 0.1 * k + i;
+    s.position[i] = 0.01 * k + 0.1 * i;  // inside every master's joint box
     s.velocity[i] = -0.01 * k;
     s.effort[i] = 0.5 + i;
   }
@@ -92,9 +92,17 @@ void write_station_recording(const std::filesystem::path& file, int ticks) {
   f.writer.close();
 }
 
-std::string load_error(const std::filesystem::path& file, int dof = 3) {
+/// The checks of a 3-joint master "master" with a joint box of +-10 rad.
+MasterChecks master_checks() {
+  MasterChecks c{"master", 3, {}};
+  c.bounds.q_min = JointVector::Constant(3, -10.0);
+  c.bounds.q_max = JointVector::Constant(3, 10.0);
+  return c;
+}
+
+std::string load_error(const std::filesystem::path& file) {
   try {
-    load_recorded_master(file, station_topics(), dof);
+    load_recorded_master(file, station_topics(), master_checks());
   } catch (const std::runtime_error& e) {
     return e.what();
   }
@@ -104,7 +112,7 @@ std::string load_error(const std::filesystem::path& file, int dof = 3) {
 TEST(RecordedMaster, PlaysEachSampleAtTheFirstTickAtOrAfterItsRecordedTimeThenHoldsTheLast) {
   test::TempDir dir;
   write_station_recording(dir.path() / "r.mcap", 10);
-  RecordedMaster m(load_recorded_master(dir.path() / "r.mcap", station_topics(), 3), 3);
+  RecordedMaster m(load_recorded_master(dir.path() / "r.mcap", station_topics(), master_checks()), 3);
   const int64_t start = 42 * kMs;  // the replaying run's first tick: the recording's first sample plays here
   m.advance(start);
   EXPECT_EQ(m.measured_q()(1), joint_state(0).position[1]);
@@ -178,6 +186,18 @@ TEST(RecordedMaster, RefusesARecordingItCannotReplayNamingFileTopicAndSample) {
     f.write(js, 2, kT0, s);
   });
   EXPECT_NE(nan.find("recorded sample 2 holds a non-finite value"), std::string::npos) << nan;
+  const auto range = bad_sample("range.mcap", [](RecordingFile& f, uint16_t js) {
+    auto s = joint_state(0);
+    s.position[0] = 100.0;  // outside the +-10 rad box
+    f.write(js, 3, kT0, s);
+  });
+  EXPECT_NE(range.find("recorded sample 3 holds a value outside the master's joint box"), std::string::npos) << range;
+  const auto robot = bad_sample("robot.mcap", [](RecordingFile& f, uint16_t js) {
+    auto s = joint_state(0);
+    std::strncpy(s.robot_id, "other", sizeof s.robot_id - 1);
+    f.write(js, 5, kT0, s);
+  });
+  EXPECT_NE(robot.find("recorded sample 5 is of another robot than the station's"), std::string::npos) << robot;
   const auto garbage = bad_sample("garbage.mcap", [](RecordingFile& f, uint16_t js) {
     const std::byte junk[] = {std::byte{0}, std::byte{9}, std::byte{0}, std::byte{0}, std::byte{0xff}};
     f.writer.write_message(js, 4, kT0, kT0, junk);
