@@ -40,7 +40,8 @@ WHAT = {
             "(`benchmarks/tick_latency`).",
     "loops": "the services' wake-up latency (wake - deadline, loop.json) against cyclictest with the same "
              "threads, period, priority and options, per real-time configuration (`benchmarks/loop_latency`).",
-    "scale": "N station/controller/plant pairs in one domain, on one host and across namespace hosts "
+    "scale": "N station/controller/plant pairs in one domain, on one host and across namespace hosts, with each "
+             "service's peak resident and locked memory against ddsperf's in the same invocation "
              "(`benchmarks/scale`).",
     "sweep": "the seed 002 set-up over delay, jitter, loss, QoS and controller, in lockstep, with real-time "
              "spot checks (`deploy/sweep deploy/sweeps/delay.yaml`).",
@@ -153,6 +154,7 @@ def scale_section(j):
         k = r.get("kinds") or {}
         hops = r.get("hops") or {}
         e2e = hops.get("station_plant_e2e") or {}
+        m = r.get("memory") or {}
 
         def kind(name, key, scale=1.0, digits=1):
             v = (k.get(name) or {}).get(key)
@@ -160,13 +162,18 @@ def scale_section(j):
         rows.append([r["layout"], r["pairs"], r.get("status"), num(e2e.get("p50_ms_median"), 3), num(e2e.get("p99_ms_max"), 3),
                      num((hops.get("controller_plant") or {}).get("p99_ms_max"), 3),
                      kind("station", "cpu_share_mean", 100), kind("controller", "cpu_share_mean", 100),
-                     kind("plant", "cpu_share_mean", 100), kind("controller", "max_rss_mib_max"),
+                     kind("plant", "cpu_share_mean", 100), num(m.get("rss_mib_max"), 1), num(m.get("rss_ratio_to_ddsperf")),
+                     num(m.get("locked_mib_max"), 1), m.get("loop_page_faults_minor_max"),
                      num(r.get("ready_after_s_max")), num(r.get("cpu_share_total")), r.get("skipped_deadlines_total"),
                      {True: "yes", False: "no"}.get(r.get("too_loaded"), "-")])
-    return table(["layout", "pairs", "status", "e2e p50 [ms] (median of pairs)", "e2e p99 [ms] (max of pairs)",
-                  "command hop p99 [ms]", "station CPU [%]", "controller CPU [%]", "plant CPU [%]",
-                  "peak RSS max [MiB]", "READY max [s]", "all services [cores]", "skipped deadlines",
-                  "host too loaded"], rows)
+    base = j.get("ddsperf_memory") or {}
+    return ((f"Memory baseline in the same invocation: `ddsperf pub` {num(base.get('pub_rss_mib'), 1)} MiB, `ddsperf sub` "
+             f"{num(base.get('sub_rss_mib'), 1)} MiB peak RSS (204 bytes at 1 kHz). Targets: a service's peak RSS <= 2x "
+             "ddsperf's, locked <= 32 MiB (docs/time.md#memory).\n\n") +
+            table(["layout", "pairs", "status", "e2e p50 [ms] (median of pairs)", "e2e p99 [ms] (max of pairs)",
+                   "command hop p99 [ms]", "station CPU [%]", "controller CPU [%]", "plant CPU [%]",
+                   "peak RSS max [MiB]", "RSS / ddsperf", "locked max [MiB]", "loop page faults max",
+                   "READY max [s]", "all services [cores]", "skipped deadlines", "host too loaded"], rows))
 
 
 def predictor_section(j):
@@ -269,12 +276,31 @@ def findings(parts):
         done = [f"{r['layout']} {r['pairs']}" for r in runs if r.get("status") == "completed"]
         bad = [f"{r['layout']} {r['pairs']} ({r.get('status')})" for r in runs if r.get("status") != "completed"]
         out.append(f"- scale: completed {', '.join(done) or 'none'}" + (f"; **did not complete**: {'; '.join(bad)}" if bad else ""))
+        out.append(memory_finding(js("scale")))
     if js("sweep"):
         b = js("sweep").get("boundaries", {})
         out.append("- sweep, largest stable delay per controller: " + ", ".join(
             f"{c} {'none' if v.get('stable_up_to_s') is None else format(v['stable_up_to_s'] * 1e3, 'g') + ' ms'}"
             for c, v in b.items()))
     return out
+
+
+def memory_finding(scale):
+    """Peak RSS and locked memory per service against ddsperf, for one pair and for the most pairs."""
+    base = scale.get("ddsperf_memory") or {}
+    runs = scale.get("runs", [])
+    picked = [r for r in runs if r.get("pairs") == 1][:1] + sorted(
+        (r for r in runs if r.get("layout") == "three_hosts"), key=lambda r: r.get("pairs", 0))[-1:]
+    bits = []
+    for r in picked:
+        m = r.get("memory") or {}
+        ratio, locked = m.get("rss_ratio_to_ddsperf"), m.get("locked_mib_max")
+        met = lambda ok: "met" if ok else "**not met**"  # noqa: E731
+        bits.append(f"{r['layout']} {r['pairs']} pair(s): peak RSS max {num(m.get('rss_mib_max'), 1)} MiB = "
+                    f"{num(ratio)}x ({met(ratio is not None and ratio <= 2)}), locked max {num(locked, 1)} MiB "
+                    f"({met(locked is not None and locked <= 32)})")
+    return (f"- memory per service against ddsperf ({num(max(base.get('pub_rss_mib') or 0, base.get('sub_rss_mib') or 0), 1)} "
+            "MiB; targets <= 2x, locked <= 32 MiB): " + "; ".join(bits))
 
 
 def render(bench, plots_dir=None, plots_link=None):

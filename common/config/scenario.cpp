@@ -76,6 +76,10 @@ ServiceConfig parse_service(Fields f, const std::string& name, const Scenario& s
           fmt_num(prio));
   svc.realtime_priority = static_cast<int>(prio);
   svc.lock_memory = f.boolean("lock_memory", svc.realtime_priority > 0);
+  const double stack_kib = f.number("thread_stack_kib", svc.thread_stack_kib);
+  require(stack_kib >= 64 && stack_kib <= 65536 && stack_kib == std::floor(stack_kib), f, "thread_stack_kib",
+          "must be an integer in [64, 65536] KiB", fmt_num(stack_kib));
+  svc.thread_stack_kib = static_cast<int>(stack_kib);
   svc.cpu_affinity = cpu_list(f, "cpu_affinity");
   svc.log_writer_cpu_affinity = cpu_list(f, "log_writer_cpu_affinity");
   svc.phase_s = f.number("phase_s", svc.phase_s);

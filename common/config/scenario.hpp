@@ -393,6 +393,9 @@ struct ServiceConfig {
   /// Lock the process's memory (mlockall) before the loop starts, so the loop path takes no page
   /// faults. Default: on when realtime_priority > 0, off otherwise (`lock_memory:` sets it).
   bool lock_memory = false;
+  /// Stack of each of the process's threads, its own and Cyclone's [KiB], [64, 65536]
+  /// (runtime/process_memory.hpp): what lock_memory keeps locked per thread.
+  int thread_stack_kib = 256;
   /// CPUs (indices, as in /proc/cpuinfo) the whole service process may run on, set before any thread
   /// starts so the DDS threads and the CSV writer share it; empty = any CPU (the default).
   std::vector<int> cpu_affinity;

@@ -1,6 +1,7 @@
 #pragma once
 /// Process environment for Cyclone DDS: which configuration file the domain is created from. The one
 /// place of that default for the services, the launcher and the tests.
+#include <cstddef>
 #include <string>
 
 namespace teleop::dds {
@@ -18,6 +19,16 @@ std::string config_path();
 /// Must be called before the first Participant of the process is created: Cyclone reads the
 /// variable once per domain; child processes inherit it. Returns true if it set the variable.
 bool use_default_config_if_unset(const std::string& path = config_path());
+
+/// Cyclone's own threads that its configuration names (gc, recv, tev, dq.builtins, dq.user, lease) get
+/// `stack_bytes` of stack: a `<Threads>` fragment of its configuration put before CYCLONEDDS_URI's
+/// sources, so that a user's configuration that sizes them itself still wins (Cyclone merges the
+/// sources in order). Call after use_default_config_if_unset() and before the first Participant.
+/// Returns true if it set the variable.
+bool use_thread_stack_size(std::size_t stack_bytes);
+
+/// The `<Threads>` fragment of use_thread_stack_size().
+std::string thread_stack_config(std::size_t stack_bytes);
 
 /// The value of CYCLONEDDS_URI now ("" if unset), for run logs.
 std::string config_uri();

@@ -213,6 +213,12 @@ constexpr FieldSpec kLoopFields[] = {
      "only when DDS refused a match with one of its endpoints (a foreign vendor's, another build's or another QoS's): "
      "the first 32, each naming the topic and the policy (also logged as it happened)"},
     {loop::refused_match_count, "all", "count", "with refused_matches: how many refusals there were"},
+    {loop::memory, "all", "object",
+     "the process's memory (docs/time.md#memory): locked (mlockall succeeded), thread_stack_kib, at the end "
+     "resident_kib, peak_resident_kib, locked_kib (VmRSS, VmHWM, VmLck), malloc's heap_kib_at_loop_start and "
+     "heap_kib_at_end, the loop thread's page faults from its first tick to its last, "
+     "loop_page_faults_minor and loop_page_faults_major, and the CSV log's chunks allocated during the run "
+     "(csv_chunks_grown, real time) or waits for its writer (csv_waits_for_writer, lockstep)"},
     {loop::host, "all", "-", "the host it ran on (docs/hosts.md); only in a scenario with hosts"},
     {loop::run_clock_shift_ms, "all", "ms",
      "its run clock minus CLOCK_REALTIME: the host's artificial clock error minus its measured offset to "

@@ -173,6 +173,7 @@ inline constexpr const char* lockstep_waits = "lockstep_waits";
 inline constexpr const char* probe_responder = "probe_responder";
 inline constexpr const char* refused_matches = "refused_matches";
 inline constexpr const char* refused_match_count = "refused_match_count";
+inline constexpr const char* memory = "memory";
 inline constexpr const char* received = "received";
 inline constexpr const char* rejected = "rejected";
 inline constexpr const char* links = "links";

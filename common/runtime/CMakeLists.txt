@@ -5,7 +5,7 @@ target_link_libraries(teleop_messages PUBLIC teleop_core teleop_idl)
 # The periodic loop, the service lifecycle state machine and the stop signals: no DDS, so the
 # launcher and the lifecycle's unit test link them without Cyclone.
 teleop_find_package(Threads)
-add_library(teleop_loop loop_stats.cpp periodic_loop.cpp signals.cpp lifecycle.cpp lockstep_schedule.cpp)
+add_library(teleop_loop loop_stats.cpp periodic_loop.cpp signals.cpp lifecycle.cpp lockstep_schedule.cpp process_memory.cpp)
 target_include_directories(teleop_loop PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(teleop_loop PUBLIC nlohmann_json::nlohmann_json PRIVATE teleop_runfolder)
 

@@ -53,11 +53,12 @@ std::optional<off_t> whole_rows_end(const std::filesystem::path& file, const std
 }  // namespace
 
 CsvRecorder::CsvRecorder(const std::filesystem::path& file, std::vector<Column> columns, std::size_t rows_per_chunk,
-                         Open open, std::vector<int> writer_cpus)
+                         Open open, std::vector<int> writer_cpus, WhenBehind when_behind)
     : file_(file),
       columns_(std::move(columns)),
       rows_per_chunk_(rows_per_chunk > 0 ? rows_per_chunk : 1),
-      writer_cpus_(std::move(writer_cpus)) {
+      writer_cpus_(std::move(writer_cpus)),
+      when_behind_(when_behind) {
   std::string header;
   for (std::size_t i = 0; i < columns_.size(); ++i) (header += (i ? "," : "")) += columns_[i].name;
   const auto keep = open == Open::append ? whole_rows_end(file, header) : std::nullopt;
@@ -126,10 +127,16 @@ void CsvRecorder::commit_row() {
 void CsvRecorder::hand_over_current() {
   std::unique_lock lock(mutex_);
   full_.push_back(std::move(current_));
+  if (free_.empty() && when_behind_ == WhenBehind::wait) {
+    waits_for_writer_.fetch_add(1, std::memory_order_relaxed);
+    cv_.notify_one();
+    chunk_freed_.wait(lock, [this] { return !free_.empty(); });
+  }
   if (!free_.empty()) {
     current_ = std::move(free_.back());
     free_.pop_back();
   } else {  // the writer fell behind: grow rather than drop rows
+    chunks_grown_.fetch_add(1, std::memory_order_relaxed);
     current_ = make_chunk();
   }
   current_.rows = 0;
@@ -159,6 +166,7 @@ void CsvRecorder::writer_main() {
       chunk.rows = 0;
       lock.lock();
       free_.push_back(std::move(chunk));
+      chunk_freed_.notify_one();
     }
     if (closing_) return;
   }

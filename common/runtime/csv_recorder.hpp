@@ -43,11 +43,18 @@ class CsvRecorder {
     append,    ///< keep its whole rows and add to them (a restarted service; a row cut by the kill of
                ///< the previous life is dropped); a missing file, or one with another header, starts anew
   };
+  /// What the loop does when every preallocated chunk is in flight (the writer fell behind).
+  enum class WhenBehind {
+    grow,  ///< allocate another chunk: never blocks the loop (real time: a row is never dropped, and a
+           ///< tick is never late for the disk; chunks_grown() counts it)
+    wait,  ///< wait for the writer to free a chunk: the memory stays as preallocated (lockstep, where
+           ///< the loop outruns the writer and waiting costs wall time only; waits_for_writer() counts it)
+  };
   /// Creates `file` (truncated, or appended to with Open::append) and writes the header row. Throws
   /// std::runtime_error if it cannot. `rows_per_chunk`: rows handed to the writer at once
   /// (rows_per_chunk_for_rate() of the loop).
   CsvRecorder(const std::filesystem::path& file, std::vector<Column> columns, std::size_t rows_per_chunk = 100,
-              Open open = Open::truncate, std::vector<int> writer_cpus = {});
+              Open open = Open::truncate, std::vector<int> writer_cpus = {}, WhenBehind when_behind = WhenBehind::grow);
   ~CsvRecorder();
   CsvRecorder(const CsvRecorder&) = delete;
   CsvRecorder& operator=(const CsvRecorder&) = delete;
@@ -80,6 +87,10 @@ class CsvRecorder {
   bool failed() const noexcept { return failed_.load(std::memory_order_acquire); }
   /// "cannot write <file>: <errno text>" once failed(), else "".
   std::string failure() const { return failed() ? failure_ : std::string(); }
+  /// Chunks allocated after construction because the writer fell behind (WhenBehind::grow).
+  std::size_t chunks_grown() const { return chunks_grown_.load(std::memory_order_relaxed); }
+  /// Hand-overs that waited for the writer to free a chunk (WhenBehind::wait).
+  std::size_t waits_for_writer() const { return waits_for_writer_.load(std::memory_order_relaxed); }
 
  private:
   union Cell {
@@ -105,6 +116,9 @@ class CsvRecorder {
   std::vector<Column> columns_;
   std::size_t rows_per_chunk_;
   std::vector<int> writer_cpus_;  // the writer thread's CPUs; empty: the process's
+  WhenBehind when_behind_;
+  std::atomic<std::size_t> chunks_grown_{0};
+  std::atomic<std::size_t> waits_for_writer_{0};
   int fd_ = -1;
   off_t file_size_ = 0;   // bytes written so far: always at a row boundary (writer thread only)
   bool write_failed_ = false;   // writer thread only; failed_ publishes it with failure_
@@ -118,6 +132,7 @@ class CsvRecorder {
 
   std::mutex mutex_;
   std::condition_variable cv_;
+  std::condition_variable chunk_freed_;  // WhenBehind::wait: the loop waits on it for a free chunk
   std::vector<Chunk> full_;
   std::vector<Chunk> free_;
   bool closing_ = false;

@@ -3,7 +3,6 @@
 #include <CLI/CLI.hpp>
 
 #include <sched.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -28,6 +27,7 @@
 #include "runfolder/schema.hpp"
 #include "runtime/clock.hpp"
 #include "runtime/probe_responder.hpp"
+#include "runtime/process_memory.hpp"
 #include "runtime/signals.hpp"
 #include "teleop.h"
 
@@ -117,6 +117,10 @@ class ServiceProcess {
  private:
   void watch_run_stop(const std::atomic<bool>& loop_done);
   bool lockstep() const { return scenario_->time.mode == config::TimeMode::lockstep; }
+  MemoryPlan memory_plan() const {
+    return {.thread_stack_bytes = static_cast<std::size_t>(svc_->thread_stack_kib) * 1024, .lock = svc_->lock_memory};
+  }
+  nlohmann::json memory_report() const;
   /// --clock-uncertainty [s]; 0 in lockstep, whose stamps are simulated time on every host.
   double clock_uncertainty_s() const { return lockstep() ? 0.0 : static_cast<double>(opt_.clock_uncertainty_ns) * 1e-9; }
   nlohmann::json loop_report(const RunWindow& window) const;
@@ -138,6 +142,8 @@ class ServiceProcess {
   LockstepInputs lockstep_inputs_;
   std::optional<LockstepLoop> lockstep_;
   std::optional<PeriodicLoop> loop_;
+  MemoryFigures memory_at_loop_start_;
+  PageFaults loop_faults_;  // of the loop thread from the first tick to the last
 };
 
 std::optional<int> ServiceProcess::load() {
@@ -195,12 +201,15 @@ std::optional<int> ServiceProcess::configure(const NodeFactory& make_node) {
     else
       realtime_scheduling_ = true;
   }
-  // Page faults on the loop path would cost more than any scheduling gain.
-  if (svc_->lock_memory) {
-    memory_locked_ = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-    if (!memory_locked_) std::cerr << tag_ << ": running without locked memory: mlockall: " << std::strerror(errno) << std::endl;
-  }
+  // Before any thread exists: every thread's stack sized, one malloc arena, and with lock_memory the
+  // pages the process touches locked, since a page fault on the loop path would cost more than any
+  // scheduling gain (process_memory.hpp).
+  const MemorySetup memory = prepare_process_memory(memory_plan());
+  memory_locked_ = memory.locked;
+  if (!memory.lock_problem.empty()) std::cerr << tag_ << ": running without locked memory: " << memory.lock_problem << std::endl;
+  if (!memory.stack_problem.empty()) std::cerr << tag_ << ": default thread stacks: " << memory.stack_problem << std::endl;
   dds::use_default_config_if_unset();
+  dds::use_thread_stack_size(memory_plan().thread_stack_bytes);
   const auto domain = static_cast<uint32_t>(opt_.domain >= 0 ? opt_.domain : scenario_->domain_id.value_or(0));
   participant_.emplace(domain, opt_.partition);
   // Before any writer exists: every writer announces this, every reader takes only its run's writers.
@@ -291,6 +300,11 @@ void ServiceProcess::run(const RunWindow& window) {
   if (run_reader_) stop_watcher = std::thread([&] { watch_run_stop(loop_done); });
   std::cerr << tag_ << ": running " << window.duration_s << " s at " << svc_->rate_hz << " Hz"
             << (lockstep() ? " in lockstep" : "") << std::endl;
+  // What the loop's first ticks will use is resident (and locked) before they run, after start-up
+  // took what it needed from the heap.
+  prefault_for_loop(memory_plan());
+  memory_at_loop_start_ = read_memory_figures();
+  const PageFaults faults_before = thread_page_faults();
   try {
     if (lockstep()) {
       lifecycle_.run(*lockstep_, window, stop_flag());
@@ -304,6 +318,8 @@ void ServiceProcess::run(const RunWindow& window) {
     if (stop_watcher.joinable()) stop_watcher.join();
     throw;
   }
+  const PageFaults faults_after = thread_page_faults();
+  loop_faults_ = {faults_after.minor - faults_before.minor, faults_after.major - faults_before.major};
   loop_done.store(true);
   if (stop_watcher.joinable()) stop_watcher.join();
   if (lifecycle_.error_ticks() > 0)
@@ -353,7 +369,23 @@ nlohmann::json ServiceProcess::loop_report(const RunWindow& window) const {
   }
   r[runfolder::loop::start_time_ns] = window.start_time_ns;
   r[runfolder::loop::duration_s] = window.duration_s;
+  r[runfolder::loop::memory] = memory_report();
   return r;
+}
+
+nlohmann::json ServiceProcess::memory_report() const {
+  const MemoryFigures now = read_memory_figures();
+  return {{"locked", memory_locked_},
+          {"thread_stack_kib", svc_->thread_stack_kib},
+          {"resident_kib", now.resident_kib},
+          {"peak_resident_kib", now.peak_resident_kib},
+          {"locked_kib", now.locked_kib},
+          {"heap_kib_at_loop_start", memory_at_loop_start_.heap_kib},
+          {"heap_kib_at_end", now.heap_kib},
+          {"loop_page_faults_minor", loop_faults_.minor},
+          {"loop_page_faults_major", loop_faults_.major},
+          {"csv_chunks_grown", ctx_ && ctx_->log ? ctx_->log->chunks_grown() : 0},
+          {"csv_waits_for_writer", ctx_ && ctx_->log ? ctx_->log->waits_for_writer() : 0}};
 }
 
 int ServiceProcess::finish(const std::optional<RunWindow>& window) {

@@ -56,7 +56,9 @@ struct ServiceContext {
     auto recorder = std::make_unique<CsvRecorder>(
         log_dir / (service.name + ".csv"), recorder_columns(runfolder::service_columns(scenario, service)),
         CsvRecorder::rows_per_chunk_for_rate(service.rate_hz),
-        rejoin ? CsvRecorder::Open::append : CsvRecorder::Open::truncate, service.log_writer_cpu_affinity);
+        rejoin ? CsvRecorder::Open::append : CsvRecorder::Open::truncate, service.log_writer_cpu_affinity,
+        // Lockstep outruns the writer; waiting for it costs wall time, never simulated time.
+        scenario.time.mode == config::TimeMode::lockstep ? CsvRecorder::WhenBehind::wait : CsvRecorder::WhenBehind::grow);
     log = recorder.get();
     return recorder;
   }

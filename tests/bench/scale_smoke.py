@@ -42,6 +42,8 @@ def main():
             result = json.load(f)
     if result.get("tool") != "scale":
         problems.append(f"tool = {result.get('tool')!r}, expected 'scale'")
+    for key in ("pub_rss_mib", "sub_rss_mib"):
+        expect_positive(f"ddsperf_memory.{key}", result.get("ddsperf_memory", {}).get(key))
     runs = result.get("runs", [])
     if [(run.get("layout"), run.get("pairs")) for run in runs] != [("one_host", 1), ("one_host", 2)]:
         problems.append(f"runs: expected one_host with 1 and 2 pairs, got {[(r.get('layout'), r.get('pairs')) for r in runs]}")
@@ -65,8 +67,14 @@ def main():
             if k.get("count") != run.get("pairs"):
                 problems.append(f"{tag}.kinds.{kind}.count = {k.get('count')!r}, expected {run.get('pairs')}")
             for key in ("cpu_share_mean", "cpu_share_max", "cpu_s_mean", "max_rss_mib_mean", "max_rss_mib_max",
-                        "ready_after_s_max"):
+                        "locked_mib_max", "ready_after_s_max"):
                 expect_positive(f"{tag}.kinds.{kind}.{key}", k.get(key))
+        memory = run.get("memory", {})
+        for key in ("rss_mib_max", "locked_mib_max", "rss_ratio_to_ddsperf"):
+            expect_positive(f"{tag}.memory.{key}", memory.get(key))
+        for key in ("loop_page_faults_minor_max", "loop_page_faults_major_max"):
+            if not (isinstance(memory.get(key), int) and memory.get(key) >= 0):
+                problems.append(f"{tag}.memory.{key} = {memory.get(key)!r}, expected a count")
         skipped = run.get("skipped_deadlines_total")
         if not (isinstance(skipped, (int, float)) and math.isfinite(skipped) and skipped >= 0):
             problems.append(f"{tag}.skipped_deadlines_total = {skipped!r}, expected a count")

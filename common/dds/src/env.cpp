@@ -33,6 +33,24 @@ bool use_default_config_if_unset(const std::string& path) {
   return ::setenv("CYCLONEDDS_URI", uri.c_str(), 1) == 0;
 }
 
+std::string thread_stack_config(std::size_t stack_bytes) {
+  // The thread names Cyclone 0.10's configuration accepts (any other name is an error that fails
+  // the participant). Its other threads (recvUC, recvMC: the extra receive threads) get the
+  // process's default stack, which runtime::prepare_process_memory() sets to the same size.
+  static constexpr const char* kThreads[] = {"gc", "recv", "tev", "dq.builtins", "dq.user", "lease"};
+  std::string xml = "<Threads>";
+  for (const char* name : kThreads)
+    xml += std::string("<Thread name=\"") + name + "\"><StackSize>" + std::to_string(stack_bytes) + "B</StackSize></Thread>";
+  return xml + "</Threads>";
+}
+
+bool use_thread_stack_size(std::size_t stack_bytes) {
+  const char* current = std::getenv("CYCLONEDDS_URI");
+  std::string uri = thread_stack_config(stack_bytes);
+  if (current != nullptr && *current != '\0') uri += std::string(",") + current;
+  return ::setenv("CYCLONEDDS_URI", uri.c_str(), 1) == 0;
+}
+
 std::string config_uri() {
   const char* current = std::getenv("CYCLONEDDS_URI");
   return current != nullptr ? current : "";

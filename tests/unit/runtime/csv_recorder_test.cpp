@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <limits>
 #include <stdexcept>
@@ -166,6 +167,27 @@ TEST(CsvRecorder, ManyRowsAcrossManyChunksInOrder) {
     EXPECT_EQ(cells[1], std::to_string(i));
     EXPECT_DOUBLE_EQ(std::stod(cells[2]), 0.5 * i);
     EXPECT_NEAR(std::stod(cells[3]), std::sin(0.01 * i), 1e-9);
+  }
+}
+
+TEST(CsvRecorder, ALoopThatOutrunsTheWriterWaitsForItsChunksInsteadOfGrowingWhenAskedTo) {
+  // One row per chunk and 5000 rows as fast as the loop can: the writer (a write(2) per row) falls
+  // behind the 16 preallocated chunks. WhenBehind::wait (lockstep) keeps the memory as made and
+  // every row in order; WhenBehind::grow never waits.
+  TempDir dir;
+  constexpr int kRows = 5000;
+  for (auto mode : {CsvRecorder::WhenBehind::wait, CsvRecorder::WhenBehind::grow}) {
+    const auto file = dir.path() / (mode == CsvRecorder::WhenBehind::wait ? "wait.csv" : "grow.csv");
+    CsvRecorder rec(file, four_columns(), 1, CsvRecorder::Open::truncate, {}, mode);
+    for (int i = 0; i < kRows; ++i) record_row(rec, i);
+    rec.close();
+    if (mode == CsvRecorder::WhenBehind::wait) EXPECT_EQ(rec.chunks_grown(), 0u);
+    else EXPECT_EQ(rec.waits_for_writer(), 0u);
+    const auto lines = read_lines(file);
+    ASSERT_EQ(lines.size(), static_cast<std::size_t>(kRows) + 1) << file;
+    for (int i = 0; i < kRows; ++i) ASSERT_EQ(split(lines[i + 1])[1], std::to_string(i)) << file << " row " << i;
+    std::cout << "[ csv ] " << file.filename().string() << ": " << rec.chunks_grown() << " chunks grown, "
+              << rec.waits_for_writer() << " waits for the writer\n";
   }
 }
 
