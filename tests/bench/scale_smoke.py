@@ -73,7 +73,7 @@ def main():
         for key in ("rss_mib_max", "locked_mib_max", "rss_ratio_to_ddsperf"):
             expect_positive(f"{tag}.memory.{key}", memory.get(key))
         for key in ("loop_page_faults_minor_max", "loop_page_faults_major_max"):
-            if not (isinstance(memory.get(key), int) and memory.get(key) >= 0):
+            if not (isinstance(memory.get(key), (int, float)) and math.isfinite(memory.get(key)) and memory.get(key) >= 0):
                 problems.append(f"{tag}.memory.{key} = {memory.get(key)!r}, expected a count")
         skipped = run.get("skipped_deadlines_total")
         if not (isinstance(skipped, (int, float)) and math.isfinite(skipped) and skipped >= 0):
