@@ -20,15 +20,20 @@ std::string config_path();
 /// variable once per domain; child processes inherit it. Returns true if it set the variable.
 bool use_default_config_if_unset(const std::string& path = config_path());
 
-/// Cyclone's own threads that its configuration names (gc, recv, tev, dq.builtins, dq.user, lease) get
-/// `stack_bytes` of stack: a `<Threads>` fragment of its configuration put before CYCLONEDDS_URI's
-/// sources, so that a user's configuration that sizes them itself still wins (Cyclone merges the
-/// sources in order). Call after use_default_config_if_unset() and before the first Participant.
-/// Returns true if it set the variable.
-bool use_thread_stack_size(std::size_t stack_bytes);
+/// Receive buffer of each of Cyclone's receive threads [bytes] (its default: 1 MiB). Received messages
+/// wait in it until delivered; ours are a few hundred bytes, and Cyclone adds a buffer when one is
+/// full. A ring the receive thread walks through, so in time all of it is resident.
+inline constexpr std::size_t kReceiveBufferBytes = 256 * 1024;
 
-/// The `<Threads>` fragment of use_thread_stack_size().
-std::string thread_stack_config(std::size_t stack_bytes);
+/// Sizes Cyclone for a service (docs/time.md, "Memory"): its threads that its configuration names
+/// (gc, recv, tev, dq.builtins, dq.user, lease) get `stack_bytes` of stack, its receive buffers
+/// kReceiveBufferBytes. A fragment of its configuration put before CYCLONEDDS_URI's sources, so
+/// that a user's own file can still set them. Call after use_default_config_if_unset() and before
+/// the first Participant. Returns true if it set the variable.
+bool use_service_sizing(std::size_t stack_bytes);
+
+/// The configuration fragment of use_service_sizing().
+std::string service_sizing_config(std::size_t stack_bytes);
 
 /// The value of CYCLONEDDS_URI now ("" if unset), for run logs.
 std::string config_uri();

@@ -1,6 +1,6 @@
 #pragma once
 /// How a service process holds its memory (docs/time.md, "Memory"). No DDS here: the Cyclone side
-/// (its threads' stack size in its configuration) is dds::use_thread_stack_size().
+/// (its threads' stacks and receive buffers, in its configuration) is dds::use_service_sizing().
 ///
 /// By default glibc gives every thread an 8 MiB stack and every thread that allocates its own
 /// 64 MiB malloc arena, and mlockall(MCL_CURRENT | MCL_FUTURE) makes all of it resident: a service of
@@ -28,8 +28,8 @@ struct MemoryPlan {
   std::size_t loop_stack_bytes = 128 * 1024;
   /// Heap touched and handed back to malloc before the loop, so that allocations during the run
   /// (Cyclone's, per write and per received message, on its threads too: one arena) find resident
-  /// memory [bytes]. A real-time seed002 service's heap grows by ~650 KiB during a run with less
-  /// (loop.json memory.heap_kib_*), not at all with this.
+  /// memory [bytes]. With 256 KiB a real-time seed002 service's heap grew by 520-650 KiB in its
+  /// first ticks and its loop thread took ~140 page faults (loop.json memory); with this, none.
   std::size_t heap_reserve_bytes = 1024 * 1024;
   /// Lock memory (mlockall with MCL_ONFAULT).
   bool lock = false;
@@ -60,7 +60,8 @@ void prefault_heap(std::size_t bytes);
 
 /// Makes the code the loop runs and the data it reads resident (MADV_POPULATE_READ/WRITE of the
 /// mappings of every file for which runs_on_the_loop_path() holds), so that their first use in a
-/// tick is not a page fault.
+/// tick is not a page fault. (Not the whole heap: freed and never reused blocks in it made a
+/// seed002 service 1-3 MiB larger.)
 void prefault_loop_code();
 
 /// Whether the loaded file `file` (an absolute path) holds code a service's loop runs: anything outside

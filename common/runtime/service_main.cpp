@@ -209,7 +209,7 @@ std::optional<int> ServiceProcess::configure(const NodeFactory& make_node) {
   if (!memory.lock_problem.empty()) std::cerr << tag_ << ": running without locked memory: " << memory.lock_problem << std::endl;
   if (!memory.stack_problem.empty()) std::cerr << tag_ << ": default thread stacks: " << memory.stack_problem << std::endl;
   dds::use_default_config_if_unset();
-  dds::use_thread_stack_size(memory_plan().thread_stack_bytes);
+  dds::use_service_sizing(memory_plan().thread_stack_bytes);
   const auto domain = static_cast<uint32_t>(opt_.domain >= 0 ? opt_.domain : scenario_->domain_id.value_or(0));
   participant_.emplace(domain, opt_.partition);
   // Before any writer exists: every writer announces this, every reader takes only its run's writers.

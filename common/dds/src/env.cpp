@@ -33,7 +33,7 @@ bool use_default_config_if_unset(const std::string& path) {
   return ::setenv("CYCLONEDDS_URI", uri.c_str(), 1) == 0;
 }
 
-std::string thread_stack_config(std::size_t stack_bytes) {
+std::string service_sizing_config(std::size_t stack_bytes) {
   // The thread names Cyclone 0.10's configuration accepts (any other name is an error that fails
   // the participant). Its other threads (recvUC, recvMC: the extra receive threads) get the
   // process's default stack, which runtime::prepare_process_memory() sets to the same size.
@@ -41,12 +41,13 @@ std::string thread_stack_config(std::size_t stack_bytes) {
   std::string xml = "<Threads>";
   for (const char* name : kThreads)
     xml += std::string("<Thread name=\"") + name + "\"><StackSize>" + std::to_string(stack_bytes) + "B</StackSize></Thread>";
-  return xml + "</Threads>";
+  return xml + "</Threads><Sizing><ReceiveBufferSize>" + std::to_string(kReceiveBufferBytes) +
+         "B</ReceiveBufferSize></Sizing>";
 }
 
-bool use_thread_stack_size(std::size_t stack_bytes) {
+bool use_service_sizing(std::size_t stack_bytes) {
   const char* current = std::getenv("CYCLONEDDS_URI");
-  std::string uri = thread_stack_config(stack_bytes);
+  std::string uri = service_sizing_config(stack_bytes);
   if (current != nullptr && *current != '\0') uri += std::string(",") + current;
   return ::setenv("CYCLONEDDS_URI", uri.c_str(), 1) == 0;
 }
