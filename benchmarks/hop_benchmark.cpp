@@ -5,18 +5,29 @@
 //       Serves for S seconds (or until SIGTERM/SIGINT): takes each JointState from "hop/ping" the
 //       way a service takes an input (ImpairedReader without impairment, its wait_for_data, the
 //       received-sample check runtime::check_joint_state) and writes it back on "hop/pong". Prints
-//       at exit where its time went per hop: ping's write to the sample in hand (one way, run
-//       clock), wake-up to sample in hand (take and copy), the check, the reply's write.
+//       at exit where its time went per hop (median, p99), as text and as one JSON line
+//       "HOP_PONG {"answered", "rejected", "stages": {NAME: {"median_us", "p99_us"}}}", stages:
+//         arrival      ping's write (its source time stamp) to the pong reader's DATA_AVAILABLE
+//                      listener (Reader::last_arrival_ns; run clock: one host, or its offset)
+//         wake         that listener to the waiting thread running (wait_for_data's return; with
+//                      --listener to the callback's start)
+//         take         to the sample in hand (dds_take, the copy, the ImpairedReader pass-through)
+//         check        the received-sample check
+//         reply_write  the reply's write
 //   hop_benchmark ping --seconds S [--rate-hz R] [--warmup-s W] [--domain D] [--partition P] [options]
 //       Writes JointState on "hop/ping" at R Hz (default 1000; a late write resets the schedule, as
 //       ddsperf's does) for S seconds, after the pong has matched; takes the replies the same way
 //       and records each round trip (steady clock, from just before the write to just after the
 //       reply's check). Prints per second of the run one line in ddsperf's format ("... size B mean
 //       Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N"), then the exact figures of the whole
-//       run after the first W seconds (default 1), how long its own writes took, and the figures as
-//       one JSON line "HOP_RESULT {...}" with keys: samples, sent, rejected, median_us, p99_us,
-//       p999_us, max_us, size_bytes, rate_hz, profile, no_deadline, type, plain, listener, windows (list of [second,
-//       min, p50, p90, p99, max in us, count] per second of the run, from 1, warm-up included).
+//       run after the first W seconds (default 1), its own stages, and the figures as one JSON line
+//       "HOP_RESULT {...}" with keys: samples, sent, rejected, median_us, p99_us, p999_us, max_us,
+//       size_bytes, rate_hz, profile, no_deadline, type, plain, listener, windows (list of [second,
+//       min, p50, p90, p99, max in us, count] per second of the run, from 1, warm-up included),
+//       stages (as HOP_PONG's, after the warm-up): write (its own write of a ping), reply_arrival
+//       (pong's reply write to ping's listener), wake (as pong's), take_check (to the reply in hand
+//       and checked). arrival + wake + take + check (pong) + reply_arrival + wake + take_check
+//       (ping) is the round trip, stage by stage; their medians add up to about its median.
 //   hop_benchmark size
 //       Prints the serialised size [bytes] of the JointState sample ping sends (what ddsperf's
 //       "size" must be to move as many bytes).
@@ -57,6 +68,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/run_clock.hpp"
 #include "dds/env.hpp"
 #include "dds/impaired_reader.hpp"
 #include "dds/qos_profiles.hpp"
@@ -64,6 +76,7 @@
 #include "dds/wait.hpp"
 #include "dds/writer.hpp"
 #include "hop_probe_types.h"
+#include "hop_stages.hpp"
 #include "runtime/messages.hpp"
 
 namespace teleop::dds {
@@ -226,17 +239,6 @@ struct Endpoints {
   teleop::dds::ImpairedReader<T> reader;
 };
 
-/// Where one hop's time goes inside pong, per answered sample [ns]: ping's write to the sample in
-/// hand (one way; both processes on one host share the run clock, otherwise it includes their
-/// offset), and, on the steady clock, from the wait's return to the sample in hand (dds_take and the copy out of the cache, ImpairedReader
-/// pass-through), the received-sample check, and the reply's write.
-struct HopSteps {
-  int64_t delivery_ns;  // ping's write (source time stamp) to the sample in hand here, run clock
-  int64_t take_ns;
-  int64_t check_ns;
-  int64_t write_ns;
-};
-
 /// Takes the samples waiting for `e` the service way (ImpairedReader pass-through, then
 /// runtime::check_joint_state) or, with --plain, from the bare Reader<T> without the check; calls
 /// `on_taken(meta)` as each sample is in hand and `on_sample(sample)` for each accepted one, and counts
@@ -263,69 +265,49 @@ void take_samples(Endpoints<T>& e, const Options& o, const teleop::runtime::Join
   });
 }
 
-/// Nearest-rank percentile of sorted `v` (q in [0, 1]).
-int64_t percentile(const std::vector<int64_t>& sorted, double q) {
-  if (sorted.empty()) return 0;
-  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
-  return sorted[std::min(sorted.size() - 1, rank == 0 ? 0 : rank - 1)];
-}
+using teleop::bench::percentile;
+using teleop::bench::StageLog;
 
 double us(int64_t ns) { return static_cast<double>(ns) / 1000.0; }
-
-/// "median M us, p99 P us" of `v` (sorted here).
-std::string median_p99(std::vector<int64_t> v) {
-  std::sort(v.begin(), v.end());
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "median %.2f us, p99 %.2f us", us(percentile(v, 0.5)), us(percentile(v, 0.99)));
-  return buf;
-}
 
 template <class T>
 int run_pong(const Options& o) {
   Endpoints<T> e(o, kPongTopic, kPingTopic);
   const auto bounds = make_bounds();
   int64_t answered = 0, rejected = 0;
-  std::vector<HopSteps> steps;
-  steps.reserve(static_cast<std::size_t>(o.seconds * 2000) + 16);  // up to 2 kHz for the whole run
-  const auto answer = [&](Clock::time_point woke) {
+  StageLog stages({"arrival", "wake", "take", "check", "reply_write"}, static_cast<std::size_t>(o.seconds * 2000) + 16);
+  // `woke`: the wait's return (or the callback's start), steady clock and run clock.
+  const auto answer = [&](Clock::time_point woke, int64_t woke_run_ns) {
+    const int64_t arrived = e.reader.reader().last_arrival_ns();
     auto taken = woke;
-    int64_t delivery = 0;
+    int64_t arrival = 0;
     const auto on_taken = [&](const teleop::dds::SampleMeta& meta) {
       taken = Clock::now();
-      delivery = meta.take_time_ns - meta.source_timestamp_ns;
+      arrival = arrived - meta.source_timestamp_ns;
     };
     take_samples(e, o, bounds, rejected, on_taken, [&](const T& s) {
       const auto checked = Clock::now();
       e.writer.write(s);
       const auto written = Clock::now();
       ++answered;
-      if (steps.size() < steps.capacity())
-        steps.push_back(HopSteps{delivery, (taken - woke).count(), (checked - taken).count(), (written - checked).count()});
+      stages.add({arrival, woke_run_ns - arrived, (taken - woke).count(), (checked - taken).count(), (written - checked).count()});
       woke = written;  // the next sample of the batch was taken before this one's write
     });
   };
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
   if (o.listener) {
     // Answered on Cyclone's receive thread; this one only waits for the end.
-    e.reader.on_data_available([&] { answer(Clock::now()); });
+    e.reader.on_data_available([&] { answer(Clock::now(), teleop::run_clock_now_ns()); });
     while (!g_stop.load(std::memory_order_relaxed) && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     e.reader.clear_data_available();
   }
   while (!o.listener && !g_stop.load(std::memory_order_relaxed) && Clock::now() < end) {
-    if (e.reader.wait_for_data(std::chrono::milliseconds(100))) answer(Clock::now());
+    if (e.reader.wait_for_data(std::chrono::milliseconds(100))) answer(Clock::now(), teleop::run_clock_now_ns());
   }
-  std::vector<int64_t> delivery, take, check, write;
-  for (const auto& st : steps) {
-    delivery.push_back(st.delivery_ns);
-    take.push_back(st.take_ns);
-    check.push_back(st.check_ns);
-    write.push_back(st.write_ns);
-  }
-  std::printf("pong: answered %lld, rejected %lld; ping's write to sample in hand %s; in pong per hop: wake-up to "
-              "sample in hand (take, copy) %s; check %s; reply write %s\n",
-              static_cast<long long>(answered), static_cast<long long>(rejected), median_p99(delivery).c_str(),
-              median_p99(take).c_str(),
-              median_p99(check).c_str(), median_p99(write).c_str());
+  std::printf("pong: answered %lld, rejected %lld; per hop: %s\n", static_cast<long long>(answered),
+              static_cast<long long>(rejected), stages.text().c_str());
+  std::printf("HOP_PONG {\"answered\": %lld, \"rejected\": %lld, \"stages\": %s}\n", static_cast<long long>(answered),
+              static_cast<long long>(rejected), stages.json().c_str());
   return rejected == 0 ? 0 : 1;
 }
 
@@ -351,20 +333,29 @@ int run_ping(const Options& o) {
   std::vector<RoundTrip> trips;
   trips.reserve(expected);
   int64_t rejected = 0, sent = 0;
-  std::vector<int64_t> write_ns;  // how long each ping's write took (part of its round trip)
-  write_ns.reserve(expected);
+  const auto warmup_ns = static_cast<int64_t>(o.warmup_s * 1e9);
+  StageLog writes({"write"}, expected);  // how long each ping's write took (part of its round trip)
+  StageLog stages({"reply_arrival", "wake", "take_check"}, expected);
 
   const auto start = Clock::now();
   const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
   auto next = start;
-  const auto on_reply = [&](const T& s) {
-    const int64_t now = (Clock::now() - start).count();
-    if (trips.size() < trips.capacity()) trips.push_back(RoundTrip{s.source_time_ns, now - s.source_time_ns});
+  // `woke`: the wait's return (or the callback's start), steady clock and run clock.
+  const auto take_replies = [&](Clock::time_point woke, int64_t woke_run_ns) {
+    const int64_t arrived = e.reader.reader().last_arrival_ns();
+    int64_t reply_written = 0;  // the reply's source time stamp: pong's write, run clock
+    const auto on_taken = [&](const teleop::dds::SampleMeta& meta) { reply_written = meta.source_timestamp_ns; };
+    take_samples(e, o, bounds, rejected, on_taken, [&](const T& s) {
+      const auto now = Clock::now();
+      const int64_t since_start = (now - start).count();
+      if (trips.size() < trips.capacity()) trips.push_back(RoundTrip{s.source_time_ns, since_start - s.source_time_ns});
+      if (s.source_time_ns >= warmup_ns) stages.add({arrived - reply_written, woke_run_ns - arrived, (now - woke).count()});
+    });
   };
-  const auto take_replies = [&] { take_samples(e, o, bounds, rejected, [](const teleop::dds::SampleMeta&) {}, on_reply); };
+  const auto take_now = [&] { take_replies(Clock::now(), teleop::run_clock_now_ns()); };
   // The replies are taken on Cyclone's receive thread (--listener) or, between the writes, by this
   // thread waking from wait_for_data().
-  if (o.listener) e.reader.on_data_available(take_replies);
+  if (o.listener) e.reader.on_data_available(take_now);
   while (next < end && !g_stop.load(std::memory_order_relaxed)) {
     // Paced as ddsperf paces its pings (ddsperf.c, maybe_send_new_ping): a write more than half a
     // period behind its slot takes the present as its slot, and the next write is due one period
@@ -375,7 +366,7 @@ int run_ping(const Options& o) {
     sample.sequence_number = static_cast<uint64_t>(sent);
     sample.source_time_ns = (Clock::now() - start).count();  // the echo carries its own send time
     e.writer.write(sample);
-    if (write_ns.size() < write_ns.capacity()) write_ns.push_back((Clock::now() - start).count() - sample.source_time_ns);
+    if (sample.source_time_ns >= warmup_ns) writes.add({(Clock::now() - start).count() - sample.source_time_ns});
     ++sent;
     next += period;
     if (o.listener) {
@@ -384,7 +375,7 @@ int run_ping(const Options& o) {
     }
     // Take replies until the next write is due (the reply to this ping is usually among them).
     for (auto left = next - Clock::now(); left.count() > 0; left = next - Clock::now()) {
-      if (e.reader.wait_for_data(left)) take_replies();
+      if (e.reader.wait_for_data(left)) take_now();
     }
   }
   // Replies still in flight.
@@ -394,14 +385,13 @@ int run_ping(const Options& o) {
     e.reader.clear_data_available();  // returns after a running call: trips is this thread's again
   }
   while (Clock::now() < drain_end)
-    if (e.reader.wait_for_data(std::chrono::milliseconds(10))) take_replies();
+    if (e.reader.wait_for_data(std::chrono::milliseconds(10))) take_now();
 
   // Per second of the run (by send time), in ddsperf's line format.
   const int64_t second = 1'000'000'000;
   const auto seconds = static_cast<std::size_t>(std::ceil(o.seconds));
   std::vector<std::vector<int64_t>> windows(seconds + 1);
   std::vector<int64_t> measured;
-  const auto warmup_ns = static_cast<int64_t>(o.warmup_s * 1e9);
   for (const auto& t : trips) {
     windows[std::min<std::size_t>(seconds, static_cast<std::size_t>(t.sent_ns / second))].push_back(t.rtt_ns);
     if (t.sent_ns >= warmup_ns) measured.push_back(t.rtt_ns);
@@ -429,12 +419,13 @@ int run_ping(const Options& o) {
               "p99.9 %.1f us, max %.1f us (profile %s%s, %zu-byte %s, %.0f Hz)\n",
               static_cast<long long>(sent), measured.size(), o.warmup_s, static_cast<long long>(rejected), median, p99,
               p999, max, o.profile.c_str(), o.no_deadline ? " without deadline" : "", size, o.type.c_str(), o.rate_hz);
-  std::printf("ping: own write %s\n", median_p99(write_ns).c_str());
+  std::printf("ping: per round trip: own %s; %s\n", writes.text().c_str(), stages.text().c_str());
+  const std::string stages_json = writes.json().substr(0, writes.json().size() - 1) + ", " + stages.json().substr(1);
   std::printf("HOP_RESULT {\"samples\": %zu, \"sent\": %lld, \"rejected\": %lld, \"median_us\": %.3f, \"p99_us\": %.3f, "
               "\"p999_us\": %.3f, \"max_us\": %.3f, \"size_bytes\": %zu, \"rate_hz\": %.1f, \"profile\": \"%s\", "
-              "\"no_deadline\": %s, \"type\": \"%s\", \"plain\": %s, \"listener\": %s, \"windows\": [%s]}\n",
+              "\"no_deadline\": %s, \"type\": \"%s\", \"plain\": %s, \"listener\": %s, \"windows\": [%s], \"stages\": %s}\n",
               measured.size(), static_cast<long long>(sent), static_cast<long long>(rejected), median, p99, p999, max,
-              size, o.rate_hz, o.profile.c_str(), o.no_deadline ? "true" : "false", o.type.c_str(), o.plain ? "true" : "false", o.listener ? "true" : "false", windows_json.c_str());
+              size, o.rate_hz, o.profile.c_str(), o.no_deadline ? "true" : "false", o.type.c_str(), o.plain ? "true" : "false", o.listener ? "true" : "false", windows_json.c_str(), stages_json.c_str());
   std::fflush(stdout);
   if (measured.empty()) {
     std::fprintf(stderr, "hop_benchmark ping: no round trip completed after the warm-up\n");

@@ -33,6 +33,7 @@ add_library(teleop_dds
   src/qos_cyclone.cpp
   src/entities.cpp
   src/wait.cpp
+  src/data_signal.cpp
   src/serialized_size.cpp
   src/dynamic_reader.cpp
   src/foreign_reader.cpp

@@ -36,7 +36,7 @@ bool take_newest(R& reader, T& out, SampleMeta* meta) {
 }  // namespace detail
 
 /// Typed data reader (RAII, move-only) in the participant's subscriber (and so its partition), with
-/// its own waitset for wait_for_data(). Samples are fixed-size PODs taken into stack storage in
+/// its own wake-up signal for wait_for_data(). Samples are fixed-size PODs taken into stack storage in
 /// batches of detail::kMaxTakeBatch: take_latest() and take_each() never allocate.
 /// One thread per Reader (the waitset is not shared).
 template <MessageType T>
@@ -78,12 +78,16 @@ class Reader {
     return detail::take_newest(*this, out, meta);
   }
 
-  /// Blocks (on a waitset, no polling) until a sample is in the reader cache or `timeout` passes.
-  /// Returns true immediately if samples are already waiting; false on timeout. A zero timeout
-  /// polls. The wake-up comes from the reader's DATA_AVAILABLE listener on Cyclone's receive thread
-  /// once it has released the cache (detail::ReaderCore), so the take that follows does not wait
-  /// for that thread; not while an on_data_available() callback is installed.
+  /// Blocks (no polling) until a sample is in the reader cache or `timeout` passes. Returns true
+  /// immediately if samples are already waiting; false on timeout. A zero timeout polls; about
+  /// nanoseconds::max() waits forever. The wake-up comes from the reader's DATA_AVAILABLE listener on
+  /// Cyclone's receive thread once it has released the cache, through a signal it raises without
+  /// holding a lock the woken thread needs (detail::DataSignal); not while an on_data_available()
+  /// callback is installed. Does not allocate.
   bool wait_for_data(std::chrono::nanoseconds timeout) { return core_.wait_for_data(timeout.count()); }
+  /// When the reader's DATA_AVAILABLE listener last ran [ns since the Unix epoch, run clock]: the
+  /// latest arrival's time (Cyclone 0.10 has no reception time stamp); 0 before the first.
+  [[nodiscard]] int64_t last_arrival_ns() const noexcept { return core_.last_arrival_ns(); }
 
   /// Calls `on_data()` on Cyclone's receive thread each time samples arrive (DATA_AVAILABLE
   /// listener), instead of a thread waking from wait_for_data(): the lowest latency from arrival to

@@ -2,6 +2,7 @@
 /// Waiting for discovery: "every reader has a writer, every writer has a reader" with a timeout.
 #include <chrono>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -71,22 +72,29 @@ class MatchWaiter {
   std::vector<Target> targets_;
 };
 
-/// Waits on ONE waitset until any of several readers has a sample in its cache (a read condition
-/// per reader), so a loop that needs input from many readers sleeps until one of them has data.
+/// Waits until any of several readers has a sample in its cache, so a loop that needs input from
+/// many readers sleeps until one of them has data. It wakes the way Reader::wait_for_data() does:
+/// from each reader's DATA_AVAILABLE listener raising one signal (detail::DataNotifier).
 class DataWaiter {
  public:
   DataWaiter();
   ~DataWaiter();
   DataWaiter(const DataWaiter&) = delete;
   DataWaiter& operator=(const DataWaiter&) = delete;
-  /// Wakes wait() while `reader` (a Reader's handle()) holds samples. The reader must outlive the waiter.
+  /// Wakes wait() while `reader` (a Reader's or RawReader's handle()) holds samples. The reader must
+  /// outlive the waiter. A reader that is not a Reader's (RawReader) gets its DATA_AVAILABLE listener
+  /// from this waiter, so it may be in one DataWaiter at a time (std::logic_error otherwise).
+  /// Throws DdsError on failure.
   void add(dds_entity_t reader, const std::string& topic_name);
-  /// Blocks until some added reader holds a sample (true) or `timeout` passes (false).
+  /// Blocks until some added reader holds a sample (true) or `timeout` passes (false); false at
+  /// once if no reader was added. Does not allocate.
   bool wait(std::chrono::nanoseconds timeout);
 
  private:
-  detail::Handle waitset_;
-  std::vector<detail::Handle> conditions_;  // declared after the waitset: deleted (detached) first
+  [[nodiscard]] bool any_data() const;
+  detail::DataSignal signal_;  // not movable: the notifiers hold its address
+  std::vector<detail::DataNotifier*> notifiers_;               // of the added readers
+  std::vector<std::unique_ptr<detail::DataNotifier>> owned_;  // installed by add(): removed before signal_ goes
 };
 
 /// Calls `predicate` every `poll_period` until it returns true (then returns true) or `timeout`

@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "dds/detail/data_signal.hpp"
 #include "dds/ddsc/dds_basic_types.h"  // dds_entity_t (plain typedef; no Cyclone API)
 #include "dds/ddsc/dds_public_impl.h"  // dds_topic_descriptor_t (also included by generated "teleop.h")
 #include "dds/ddsrt/retcode.h"         // dds_return_t
@@ -102,13 +103,9 @@ class WriterCore {
   std::unique_ptr<std::atomic<uint64_t>> uncounted_;  // where written_ points for an uncounted writer
 };
 
-/// Untyped reader with its own waitset for wait_for_data(). That waitset holds a guard condition
-/// that the reader's DATA_AVAILABLE listener sets on Cyclone's receive thread (when no
-/// on_data_available callback is installed), not a read condition: Cyclone signals a read
-/// condition while it still holds the reader cache's lock, so the woken thread's take blocked on
-/// that lock (one more sleep and wake-up per sample); the listener runs after the lock is released,
-/// where ddsperf's waitset on the reader's DATA_AVAILABLE status is signalled too. The read
-/// condition stays, unattached, for wait_for_data()'s lock-free check "samples in the cache?".
+/// Untyped reader. Its DataNotifier (the reader's DATA_AVAILABLE listener, run on Cyclone's receive
+/// thread after the reader cache is released) raises the reader's own DataSignal, which
+/// wait_for_data() waits for; a DataWaiter subscribes to the same notifier (data_signal.hpp).
 class ReaderCore {
  public:
   ReaderCore(const Participant& participant, dds_entity_t topic, const std::string& topic_name,
@@ -120,6 +117,8 @@ class ReaderCore {
   std::size_t take_batch(void** buffers, bool* valid, SampleMeta* meta, std::size_t n);
   /// Blocks until the cache holds a sample (true) or `timeout_ns` passes (false); see the class comment.
   bool wait_for_data(int64_t timeout_ns);
+  /// When the reader's DATA_AVAILABLE listener last ran [ns since the Unix epoch, run clock]; 0 before.
+  [[nodiscard]] int64_t last_arrival_ns() const noexcept { return notifier_->last_arrival_ns(); }
   [[nodiscard]] int matched_writers() const;
   bool wait_for_writers(int min_count, int64_t timeout_ns) const;
   /// What the matched writer `writer_handle` (SampleMeta::writer_handle) announces: its USER_DATA
@@ -127,30 +126,19 @@ class ReaderCore {
   /// fields if it is no longer matched. Allocates: called once per writer (WriterFilter).
   [[nodiscard]] WriterAnnouncement describe_writer(uint64_t writer_handle) const;
   /// Function of a data listener: called with `context` on Cyclone's thread that delivered data.
-  using DataCallback = void (*)(void* context);
-  /// Makes `callback(context)` what the reader's DATA_AVAILABLE listener does (instead of waking
-  /// wait_for_data()), or restores the wake-up when `callback` is null; returns once a running call
-  /// of the previous one has returned.
-  void set_data_listener(DataCallback callback, void* context);
+  using DataCallback = DataNotifier::Callback;
+  /// Makes `callback(context)` what an arrival does (instead of waking wait_for_data()), or
+  /// restores the wake-up when `callback` is null; returns once a running call of the previous one
+  /// has returned. Not from within the callback.
+  void set_data_listener(DataCallback callback, void* context) { notifier_->set_callback(callback, context); }
 
  private:
-  struct DataListener {
-    DataCallback callback;  // null: wake wait_for_data() through `data_guard`
-    void* context;
-    dds_entity_t data_guard;
-  };
-  /// Installs `target` as the reader's DATA_AVAILABLE listener (replacing the previous one).
-  void install_listener(std::unique_ptr<DataListener> target);
-  /// Whether the reader cache holds a sample (the read condition's state; takes no cache lock).
-  [[nodiscard]] bool cache_has_data() const;
   std::string topic_name_;
   dds_entity_t participant_;  // for the DCPSParticipant reader describe_writer makes on first use
   mutable Handle participants_reader_;
-  std::unique_ptr<DataListener> listener_;  // Cyclone's listener argument: a stable address across moves
-  Handle data_guard_;  // deleted after the reader: no listener call can set it afterwards
+  std::unique_ptr<DataSignal> signal_;  // heap: a stable address across moves; outlives notifier_
   Handle reader_;
-  Handle read_condition_;
-  Handle waitset_;  // declared last: detached and deleted first
+  std::unique_ptr<DataNotifier> notifier_;  // declared last: removes its listener before the reader goes
 };
 
 }  // namespace detail

@@ -107,44 +107,18 @@ bool WriterCore::wait_for_acks(int64_t timeout_ns) const {
 
 ReaderCore::ReaderCore(const Participant& participant, dds_entity_t topic,
                        const std::string& topic_name, const QosProfile& profile)
-    : topic_name_(topic_name), participant_(participant.handle()) {
+    : topic_name_(topic_name), participant_(participant.handle()), signal_(std::make_unique<DataSignal>()) {
   const QosPtr qos = make_qos(profile);
-  data_guard_ = Handle(check(dds_create_guardcondition(participant.handle()),
-                             "dds_create_guardcondition(data of " + in_quotes(topic_name_) + ")"));
-  waitset_ = Handle(check(dds_create_waitset(participant.handle()),
-                          "dds_create_waitset(reader of " + in_quotes(topic_name_) + ")"));
-  check(dds_waitset_attach(waitset_.get(), data_guard_.get(), 0),
-        "dds_waitset_attach(data guard of " + in_quotes(topic_name_) + ")");
   reader_ = Handle(check(dds_create_reader(participant.subscriber(), topic, qos.get(), nullptr),
                          "dds_create_reader(topic " + in_quotes(topic_name_) + ", profile " +
                              in_quotes(profile.name) + ")"));
-  read_condition_ = Handle(check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE),
-                                 "dds_create_readcondition(topic " + in_quotes(topic_name_) + ")"));
-  // Samples that arrive before the listener is in place are seen by wait_for_data()'s check of the
-  // read condition.
-  install_listener(std::make_unique<DataListener>(DataListener{nullptr, nullptr, data_guard_.get()}));
-}
-
-void ReaderCore::install_listener(std::unique_ptr<DataListener> target) {
-  dds_listener_t* listener = dds_create_listener(nullptr);
-  dds_lset_data_available_arg(
-      listener, [](dds_entity_t, void* arg) {
-        const auto* l = static_cast<const DataListener*>(arg);
-        if (l->callback != nullptr) l->callback(l->context);
-        else (void)dds_set_guardcondition(l->data_guard, true);  // fails only once the reader is being deleted
-      },
-      target.get(), /*reset_on_invoke=*/true);
-  // Returns once no call of the previous listener is in progress, so that one may be released below.
-  const dds_return_t rc = dds_set_listener(reader_.get(), listener);
-  dds_delete_listener(listener);
-  check(rc, "dds_set_listener(data available, reader of " + in_quotes(topic_name_) + ")");
-  // Cyclone calls a DATA_AVAILABLE listener only while that status is enabled. The listener resets
-  // it on each call (reset_on_invoke), so the reader's status condition, which match waits attach,
-  // is only ever triggered by the matched status: a DATA_AVAILABLE flag nobody resets would make
-  // them spin.
-  check(dds_set_status_mask(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS | DDS_DATA_AVAILABLE_STATUS),
+  // Only the matched status may trigger the reader's status condition, which match waits attach
+  // (a deadline-missed status nobody reads would make them spin); the notifier adds DATA_AVAILABLE,
+  // which its listener resets on each call.
+  check(dds_set_status_mask(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS),
         "dds_set_status_mask(reader of " + in_quotes(topic_name_) + ")");
-  listener_ = std::move(target);  // after the swap: the previous target is no longer referenced
+  // Samples that arrive before the listener is in place are seen by wait_for_data()'s has_data().
+  notifier_ = std::make_unique<DataNotifier>(reader_.get(), topic_name_, signal_.get());
 }
 
 std::size_t ReaderCore::take_batch(void** buffers, bool* valid, SampleMeta* meta, std::size_t n) {
@@ -165,38 +139,15 @@ std::size_t ReaderCore::take_batch(void** buffers, bool* valid, SampleMeta* meta
   return static_cast<std::size_t>(rc);
 }
 
-bool ReaderCore::cache_has_data() const {
-  const dds_return_t rc = dds_triggered(read_condition_.get());  // its own lock, not the cache's
-  if (rc < 0) check(rc, "dds_triggered(read condition of " + in_quotes(topic_name_) + ")");
-  return rc > 0;
-}
-
 bool ReaderCore::wait_for_data(int64_t timeout_ns) {
-  if (cache_has_data()) return true;
-  // A timeout of about DDS_INFINITY (e.g. nanoseconds::max()) waits forever, as dds_waitset_wait does;
-  // the deadline is only computed for one that cannot overflow the clock.
-  const bool forever = timeout_ns >= DDS_INFINITY / 2;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::nanoseconds(forever ? 0 : std::max<int64_t>(timeout_ns, 0));
+  if (notifier_->has_data()) return true;
+  const auto deadline = deadline_after(timeout_ns);
   for (;;) {
-    const int64_t left =
-        forever ? DDS_INFINITY : std::max<int64_t>((deadline - std::chrono::steady_clock::now()).count(), 0);
-    const dds_return_t rc = dds_waitset_wait(waitset_.get(), nullptr, 0, left);
-    if (rc < 0) check(rc, "dds_waitset_wait(data on " + in_quotes(topic_name_) + ")");
-    // Reset before looking at the cache: a sample stored after the look sets the guard again. A
-    // sample taken before this wake-up may have set it too (hence the look, and the loop).
-    bool triggered = false;
-    if (rc > 0) {
-      const dds_return_t reset = dds_take_guardcondition(data_guard_.get(), &triggered);
-      if (reset < 0) check(reset, "dds_take_guardcondition(data of " + in_quotes(topic_name_) + ")");  // text only on failure
-    }
-    if (cache_has_data()) return true;
-    if (rc == 0) return false;
+    // A raise may be stale (its sample was taken before this wait): hence the look, and the loop.
+    const bool raised = signal_->wait_until(deadline);
+    if (notifier_->has_data()) return true;
+    if (!raised) return false;
   }
-}
-
-void ReaderCore::set_data_listener(DataCallback callback, void* context) {
-  // A null callback restores the wake-up of wait_for_data().
-  install_listener(std::make_unique<DataListener>(DataListener{callback, context, data_guard_.get()}));
 }
 
 namespace {

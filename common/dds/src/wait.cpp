@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 #include <thread>
 
 #include "dds/error.hpp"
@@ -33,11 +34,7 @@ int64_t remaining_ns(Clock::time_point deadline) {
   return left.count() > 0 ? left.count() : 0;
 }
 
-Clock::time_point deadline_after(int64_t timeout_ns) {
-  // Clamp so "very long" timeouts do not overflow the clock.
-  constexpr int64_t kMax = int64_t{365} * 24 * 3600 * 1'000'000'000;
-  return Clock::now() + std::chrono::nanoseconds(timeout_ns < 0 ? 0 : (timeout_ns > kMax ? kMax : timeout_ns));
-}
+using detail::deadline_after;
 
 /// Single-entity wait with a temporary waitset.
 bool wait_matched(dds_entity_t entity, bool is_reader, int min_count, int64_t timeout_ns,
@@ -157,23 +154,41 @@ std::string MatchWaiter::describe_unmatched() const {
   return s;
 }
 
-DataWaiter::DataWaiter()
-    : waitset_(check(dds_create_waitset(DDS_CYCLONEDDS_HANDLE), "dds_create_waitset(data waiter)")) {}
+DataWaiter::DataWaiter() = default;
 
-DataWaiter::~DataWaiter() = default;
+DataWaiter::~DataWaiter() {
+  // A raise in progress returns before unsubscribe() does; owned_ then removes its listeners.
+  for (detail::DataNotifier* n : notifiers_) n->unsubscribe(&signal_);
+}
 
 void DataWaiter::add(dds_entity_t reader, const std::string& topic_name) {
-  detail::Handle condition(check(dds_create_readcondition(reader, DDS_ANY_STATE),
-                                 "dds_create_readcondition(data waiter, topic '" + topic_name + "')"));
-  check(dds_waitset_attach(waitset_.get(), condition.get(), static_cast<dds_attach_t>(conditions_.size())),
-        "dds_waitset_attach(data waiter, topic '" + topic_name + "')");
-  conditions_.push_back(std::move(condition));
+  detail::DataNotifier* notifier = detail::DataNotifier::of(reader);
+  if (notifier != nullptr && !notifier->has_own_signal()) {
+    // Installed by a DataWaiter: this one (added again: nothing to do) or another, whose end would remove it.
+    for (const auto& o : owned_)
+      if (o.get() == notifier) return;
+    throw std::logic_error("DataWaiter::add: the reader of '" + topic_name + "' is in another DataWaiter already");
+  }
+  if (notifier == nullptr) {
+    // A reader without a Reader's notifier (a RawReader): this waiter installs one on it.
+    owned_.push_back(std::make_unique<detail::DataNotifier>(reader, topic_name, nullptr));
+    notifier = owned_.back().get();
+  }
+  notifier->subscribe(&signal_);
+  notifiers_.push_back(notifier);
+}
+
+bool DataWaiter::any_data() const {
+  return std::any_of(notifiers_.begin(), notifiers_.end(), [](const detail::DataNotifier* n) { return n->has_data(); });
 }
 
 bool DataWaiter::wait(std::chrono::nanoseconds timeout) {
-  const dds_return_t n = dds_waitset_wait(waitset_.get(), nullptr, 0, timeout.count() < 0 ? 0 : timeout.count());
-  check(n, "dds_waitset_wait(data waiter)");
-  return n > 0;
+  if (notifiers_.empty()) return false;  // nothing to wait on: at once, as a waitset with no attachment
+  const auto deadline = deadline_after(timeout.count());
+  for (;;) {
+    if (any_data()) return true;
+    if (!signal_.wait_until(deadline)) return any_data();  // a stale raise only loops
+  }
 }
 
 bool wait_until(const std::function<bool()>& predicate, std::chrono::nanoseconds timeout,
