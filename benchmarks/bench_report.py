@@ -33,8 +33,12 @@ WHAT = {
            "through common/dds (Writer, ImpairedReader with no impairment, the received-sample check, the "
            "reply), interleaved in one invocation, both pings paced as ddsperf paces (no ping closer than half "
            "a period to the previous one); ddsperf's half round trips are doubled (`benchmarks/hop_latency`). "
-           "In waitset mode `wait_for_data()` wakes from the reader's DATA_AVAILABLE listener, after Cyclone "
-           "releases the reader cache (a read condition is signalled under that lock).",
+           "In waitset mode `wait_for_data()` (and `DataWaiter`) wakes from the reader's DATA_AVAILABLE listener, "
+           "after Cyclone releases the reader cache, through a signal notified outside its lock (a read condition "
+           "is signalled under the cache's lock, a guard condition under its waitset's: the woken thread then "
+           "waits for the receive thread once more). The account splits one round trip of ours into its stages "
+           "(medians, so their sum is near but not the median round trip); ddsperf prints no stages, only the "
+           "cost of its wake-ups can be estimated (waitset minus listener median, for both sides alike).",
     "tick": "from the station's sample to the plant applying the command computed from it, from the "
             "plant's stamps (summary.json `latency`), in real time for several phase plans "
             "(`benchmarks/tick_latency`).",
@@ -144,7 +148,29 @@ def hop_section(j):
             f"`{j.get('profile')}`, {j.get('rounds')} rounds of {j.get('seconds')} s per side and mode, "
             "interleaved. Round trips [us]; ratios ours / ddsperf; targets median <= 1.10x, p99 <= 1.5x.\n\n" +
             table(["path", "modes", "ddsperf median", "ours median", "ddsperf p99", "ours p99", "ddsperf p99.9",
-                   "ours p99.9", "median ratio", "p99 ratio", "p99.9 ratio", "targets median / p99"], rows))
+                   "ours p99.9", "median ratio", "p99 ratio", "p99.9 ratio", "targets median / p99"], rows) +
+            hop_account(j))
+
+
+def hop_account(j):
+    """The per-stage account of a round trip (hop_latency's "account"), if the JSON has one."""
+    rows, labels = [], None
+    for path, modes in j.get("paths", {}).items():
+        for mode in ("waitset", "listener"):
+            a = (modes.get(mode) or {}).get("account")
+            if not a:
+                continue
+            labels = labels or [label for label, _ in a["stages_us"]]
+            est = a.get("wake_estimate_us") or {}
+            rows.append([path, f"both {mode}"] + [num(v, 1) for _, v in a["stages_us"]] +
+                        [num(a["sum_us"], 1), num(a["hop_exact_median_us"], 1), num(a["ddsperf_median_us"], 1),
+                         num(a["gap_us"], 1), num(est.get("hop"), 1), num(est.get("ddsperf"), 1)])
+    if not rows:
+        return ""
+    return ("\n\nWhere a round trip of ours goes [us, medians over the rounds], against ddsperf's round trip; "
+            "wake-up cost estimated as waitset minus listener median round trip, ours and ddsperf's.\n\n" +
+            table(["path", "modes"] + labels + ["sum", "ours median (exact)", "ddsperf median", "gap",
+                                                "ours wake-ups (estimate)", "ddsperf wake-ups (estimate)"], rows))
 
 
 def scale_section(j):

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace teleop::bench {
@@ -32,36 +33,25 @@ class StageLog {
     for (const int64_t v : ns) rows_[i++].push_back(v);
   }
   /// "name median M us, p99 P us; ..." over every row.
-  [[nodiscard]] std::string text() const {
-    std::string out;
-    for (std::size_t i = 0; i < names_.size(); ++i) {
-      const auto v = sorted(i);
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "%s%s median %.2f us, p99 %.2f us", i ? "; " : "", names_[i].c_str(),
-                    us(percentile(v, 0.5)), us(percentile(v, 0.99)));
-      out += buf;
-    }
-    return out;
-  }
+  [[nodiscard]] std::string text() const { return each("%s median %.2f us, p99 %.2f us", "; "); }
   /// {"name": {"median_us": M, "p99_us": P}, ...} (names as JSON keys: plain words).
   [[nodiscard]] std::string json() const {
-    std::string out = "{";
-    for (std::size_t i = 0; i < names_.size(); ++i) {
-      const auto v = sorted(i);
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "%s\"%s\": {\"median_us\": %.3f, \"p99_us\": %.3f}", i ? ", " : "", names_[i].c_str(),
-                    us(percentile(v, 0.5)), us(percentile(v, 0.99)));
-      out += buf;
-    }
-    return out + "}";
+    return "{" + each("\"%s\": {\"median_us\": %.3f, \"p99_us\": %.3f}", ", ") + "}";
   }
 
  private:
   static double us(int64_t ns) { return static_cast<double>(ns) / 1000.0; }
-  [[nodiscard]] std::vector<int64_t> sorted(std::size_t i) const {
-    auto v = rows_[i];
-    std::sort(v.begin(), v.end());
-    return v;
+  /// Each stage as `format` (its name, median and p99 [us]) makes it, joined by `separator`.
+  [[nodiscard]] std::string each(const char* format, const char* separator) const {
+    std::string out;
+    for (std::size_t i = 0; i < names_.size(); ++i) {
+      auto v = rows_[i];
+      std::sort(v.begin(), v.end());
+      char buf[200];
+      std::snprintf(buf, sizeof buf, format, names_[i].c_str(), us(percentile(v, 0.5)), us(percentile(v, 0.99)));
+      out += (i ? separator : "") + std::string(buf);
+    }
+    return out;
   }
   std::vector<std::string> names_;
   std::vector<std::vector<int64_t>> rows_;

@@ -55,7 +55,7 @@ class LockstepInputs {
  public:
   struct Entry {
     std::string topic;
-    dds_entity_t reader;          ///< for the loop's waitset
+    dds_entity_t reader;          ///< for the loop's DataWaiter
     std::function<void()> drain;  ///< ImpairedReader::drain
     std::function<void(LockstepSchedule&)> count_into;  ///< installs the arrival counter
   };

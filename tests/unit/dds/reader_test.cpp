@@ -1,4 +1,4 @@
-// Reader semantics (take_latest, take_each, wait_for_data) and the allocation-free hot path.
+// Reader semantics (take_latest, take_each, wait_for_data, DataWaiter) and the allocation-free hot path.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -83,8 +83,8 @@ TEST(Reader, WaitForDataWakesOnSampleFromAnotherThread) {
   EXPECT_EQ(got.sequence_number, 5u);
 }
 
-// wait_for_data() wakes through a guard condition that the reader's DATA_AVAILABLE listener sets
-// (reader.hpp); these pin down what a stale or reset guard must not change.
+// wait_for_data() wakes through a signal that the reader's DATA_AVAILABLE listener raises
+// (detail::DataSignal); these pin down what a stale or consumed raise must not change.
 
 /// A matched link on which sample 1 has been written (not yet known to have arrived).
 class SampleWritten : public ::testing::Test {
@@ -98,7 +98,7 @@ class SampleWritten : public ::testing::Test {
 };
 
 TEST_F(SampleWritten, WaitForDataReturnsAtOnceWhileSamplesStayUntaken) {
-  ASSERT_TRUE(link.reader.wait_for_data(5s));  // woke (or found the sample) and reset the guard
+  ASSERT_TRUE(link.reader.wait_for_data(5s));  // woke (or found the sample) and consumed the raise
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_TRUE(link.reader.wait_for_data(5s)) << "the sample is still in the cache";
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 1s) << "returned only after waiting";
@@ -142,6 +142,48 @@ TEST_F(SampleWritten, DataLeftInTheCacheDoesNotWakeAMatchWait) {
   const double cpu_s = static_cast<double>(cpu1.tv_sec - cpu0.tv_sec) + 1e-9 * static_cast<double>(cpu1.tv_nsec - cpu0.tv_nsec);
   EXPECT_LT(cpu_s, 0.15) << "the match wait spun for " << cpu_s << " s of CPU";
   EXPECT_TRUE(link.reader.wait_for_data(0ns)) << "the sample is still there";
+}
+
+// ---- DataWaiter: several readers, the same wake-up as wait_for_data() ------------------------
+
+TEST(DataWaiter, WakesForASampleOfAnyAddedReaderAndNotForOneAlreadyTaken) {
+  td::Participant p(test_domain(), unique_partition());
+  Link<teleop_msg_JointState> a(p, "master/measured_js"), b(p, "puppet/measured_js");
+  td::DataWaiter waiter;
+  EXPECT_FALSE(waiter.wait(5s)) << "no reader added: returns at once, false";
+  waiter.add(a.reader.handle(), a.reader.topic_name());
+  waiter.add(b.reader.handle(), b.reader.topic_name());
+  waiter.add(b.reader.handle(), b.reader.topic_name());  // twice: still one reader to wait on
+  ASSERT_TRUE(a.reader.wait_for_writers(1, kDiscoveryTimeout));
+  ASSERT_TRUE(b.reader.wait_for_writers(1, kDiscoveryTimeout));
+  EXPECT_FALSE(waiter.wait(0ns)) << "nothing written yet";
+  b.writer.write(make_joint_state(3));
+  ASSERT_TRUE(waiter.wait(5s));
+  EXPECT_TRUE(waiter.wait(0ns)) << "the sample is still in b's cache";
+  teleop_msg_JointState got{};
+  EXPECT_FALSE(a.reader.take_latest(got));
+  ASSERT_TRUE(b.reader.take_latest(got));
+  EXPECT_EQ(got.sequence_number, 3u);
+  // The raise of that sample may still be pending: it must not make the wait report data.
+  EXPECT_FALSE(waiter.wait(200ms)) << "every cache is empty";
+  a.writer.write(make_joint_state(4));
+  ASSERT_TRUE(waiter.wait(5s));
+  ASSERT_TRUE(a.reader.take_latest(got));
+  EXPECT_EQ(got.sequence_number, 4u);
+}
+
+TEST(DataWaiter, AndTheReadersOwnWaitBothWake) {
+  td::Participant p(test_domain(), unique_partition());
+  Link<teleop_msg_JointState> link(p, "master/measured_js");
+  td::DataWaiter waiter;
+  waiter.add(link.reader.handle(), link.reader.topic_name());
+  ASSERT_TRUE(link.reader.wait_for_writers(1, kDiscoveryTimeout));
+  std::atomic<bool> reader_woke{false};
+  std::thread other([&] { reader_woke = link.reader.wait_for_data(5s); });
+  link.writer.write(make_joint_state(1));
+  EXPECT_TRUE(waiter.wait(5s));
+  other.join();
+  EXPECT_TRUE(reader_woke.load()) << "the reader's own wait woke as well";
 }
 
 // ---- no C++ heap allocation on the hot path -------------------------------------------------

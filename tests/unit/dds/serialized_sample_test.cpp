@@ -1,15 +1,17 @@
 // decode_serialized (dds/topic_types.hpp) and DynamicWriter (dds/dynamic_reader.hpp) against real Cyclone DDS: a sample
 // taken serialized by a RawReader decodes to the sample written, bit for bit; a DynamicWriter
 // republishes a decoded sample that a typed reader takes unchanged; truncated, corrupt and foreign
-// bytes are refused with a reason and leave the output sample as it was.
+// bytes are refused with a reason and leave the output sample as it was; a RawReader wakes a DataWaiter.
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
 #include "dds/raw_reader.hpp"
 #include "dds/dynamic_reader.hpp"
+#include "dds/wait.hpp"
 #include "dds_fixtures.hpp"
 
 namespace teleop::dds::test {
@@ -47,6 +49,33 @@ TEST(SerializedSample, DecodesWhatCycloneSerializedBitForBit) {
   std::strncpy(task.robot_id, "a-longer-robot-name", sizeof task.robot_id - 1);
   task.position[1] = 0.25;
   EXPECT_EQ(td::encode_serialized(*td::find_topic_type("teleop::msg::TaskState"), &task), serialize_over_dds(task));
+}
+
+// A RawReader has no Reader's listener: the DataWaiter installs its own, and only one may.
+TEST(SerializedSample, ARawReaderWakesADataWaiter) {
+  td::Participant p(test_domain(), unique_partition());
+  const auto& type = *td::find_topic_type("teleop::msg::JointState");
+  td::Topic<teleop_msg_JointState> topic(p, "serialized/topic");
+  td::Writer<teleop_msg_JointState> writer(p, topic, td::qos_profile("control_reliable"));
+  td::RawReader raw(p, type, "serialized/topic", td::qos_profile("control_reliable"));
+  {
+    td::DataWaiter waiter;
+    waiter.add(raw.handle(), "serialized/topic");
+    td::DataWaiter second;
+    EXPECT_THROW(second.add(raw.handle(), "serialized/topic"), std::logic_error);
+    ASSERT_TRUE(writer.wait_for_readers(1, kDiscoveryTimeout));
+    EXPECT_FALSE(waiter.wait(0ns));
+    writer.write(make_joint_state(5), 123);
+    ASSERT_TRUE(waiter.wait(5s));
+    std::size_t taken = 0;
+    raw.take_each([&](const td::RawSampleView&) { ++taken; });
+    EXPECT_EQ(taken, 1u);
+    EXPECT_FALSE(waiter.wait(100ms));
+  }
+  td::DataWaiter next;  // the first one's listener is gone with it
+  next.add(raw.handle(), "serialized/topic");
+  writer.write(make_joint_state(6), 124);
+  EXPECT_TRUE(next.wait(5s));
 }
 
 TEST(SerializedSample, RefusesTruncatedCorruptAndForeignBytesWithAReason) {
