@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Smoke test of benchmarks/hop_latency: `--quick` (loopback only, no root) runs both sides and writes
-JSON whose figures are finite and positive, with ratios for median, p99 and p99.9; hop_benchmark's
+JSON whose figures are finite and positive, with ratios for median, p99 and p99.9 and the account of a
+round trip stage by stage; hop_benchmark's
 diagnostic variants (--type, --no-deadline) complete round trips. Asserts the shape
 of the result, never a latency: figures of a shared machine are not a test's business."""
 import json
@@ -41,6 +42,14 @@ class HopLatencyQuick(unittest.TestCase):
             self.assertEqual(set(path[mode]["met"]), {"median", "p99"})
             exact = path[mode]["hop"]["exact"]
             self.assertTrue(all(math.isfinite(exact[k]) and exact[k] > 0 for k in ("median_us", "p99_us", "p999_us")))
+            # The account of a round trip: ours stage by stage (ping and pong), against ddsperf's.
+            account = path[mode]["account"]
+            self.assertEqual([label for label, _ in account["stages_us"]][:2], ["ping write -> pong listener", "pong wake-up"])
+            self.assertEqual(len(account["stages_us"]), 7)
+            self.assertTrue(all(math.isfinite(v) for _, v in account["stages_us"]), account)
+            self.assertTrue(math.isfinite(account["sum_us"]) and account["sum_us"] > 0, account)
+            self.assertEqual(set(path[mode]["hop"]["stages"]), {"ping", "pong"})
+        self.assertEqual(set(path["waitset"]["account"]["wake_estimate_us"]), {"hop", "ddsperf"})
         self.assertEqual(set(path["service_vs_ddsperf_default"]["met"]), {"median", "p99"})
 
     def test_diagnostic_types_and_qos_variant_complete_round_trips(self):
