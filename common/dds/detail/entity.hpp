@@ -7,10 +7,10 @@
 #include <memory>
 #include <string>
 
-#include "dds/detail/data_signal.hpp"
 #include "dds/ddsc/dds_basic_types.h"  // dds_entity_t (plain typedef; no Cyclone API)
 #include "dds/ddsc/dds_public_impl.h"  // dds_topic_descriptor_t (also included by generated "teleop.h")
 #include "dds/ddsrt/retcode.h"         // dds_return_t
+#include "dds/detail/data_signal.hpp"
 
 namespace teleop::dds {
 
@@ -115,7 +115,7 @@ class ReaderCore {
   /// Takes up to n <= kMaxTakeBatch samples into buffers[0..n); fills valid[i] and meta[i].
   /// Returns the number taken (0 if the cache is empty).
   std::size_t take_batch(void** buffers, bool* valid, SampleMeta* meta, std::size_t n);
-  /// Blocks until the cache holds a sample (true) or `timeout_ns` passes (false); see the class comment.
+  /// Blocks until the cache holds a sample (true) or `timeout_ns` passes (false): Reader::wait_for_data.
   bool wait_for_data(int64_t timeout_ns);
   /// When the reader's DATA_AVAILABLE listener last ran [ns since the Unix epoch, run clock]; 0 before.
   [[nodiscard]] int64_t last_arrival_ns() const noexcept { return notifier_->last_arrival_ns(); }
