@@ -15,6 +15,7 @@ using detail::LegAzimuths;
 using detail::Legs;
 using detail::LegFrame;
 using detail::Planar;
+using detail::Trig;
 
 Planar planar_B(const Parameters& p, double s, double c) {
   return {p.a - p.b * s, p.b * c, -p.b * c, 0.0, -p.b * s, 0.0, p.b * s, 0.0, 0.0, -p.b * c, 0.0, 0.0};
@@ -26,8 +27,7 @@ Planar planar_C(const Parameters& p, double s, double c, double s2, double c2) {
           p.b * s + p.c * c2, p.c * c2, p.c * c2, -p.b * c + p.c * s2, p.c * s2, p.c * s2};
 }
 
-LegFrame leg_frame(double sb, double cb, double theta) {
-  const double st = std::sin(theta), ct = std::cos(theta);
+LegFrame leg_frame(double sb, double cb, double st, double ct) {
   return {Vec3(cb, sb, 0.0), Vec3(sb * st, -cb * st, ct), Vec3(sb * ct, -cb * ct, -st)};
 }
 
@@ -41,6 +41,13 @@ void point_columns(const LegFrame& f, const Planar& u, int leg, int row, PointJa
   J.block<3, 1>(row, theta_index(leg)) = u.uz * f.Mv;
   J.block<3, 1>(row, psi_index(leg)) = u.ux_p * f.E + u.uz_p * f.N;
   J.block<3, 1>(row, eta_index(leg)) = u.ux_e * f.E + u.uz_e * f.N;
+}
+
+/// d(point)/d(theta_i, psi_i, eta_i) of a point of leg i: the 3 nonzero columns of its J_P rows.
+Eigen::Matrix3d point_block(const LegFrame& f, const Planar& u) {
+  Eigen::Matrix3d J;
+  J << u.uz * f.Mv, u.ux_p * f.E + u.uz_p * f.N, u.ux_e * f.E + u.uz_e * f.N;
+  return J;
 }
 
 Vec3 point_acc_bias(const LegFrame& f, const Planar& u, double dth, double dp, double de) {
@@ -67,18 +74,16 @@ Eigen::Matrix<double, kPassive, Cols> solve_columns(const Eigen::PartialPivLU<Pa
   return X;
 }
 
-void set_frames(const LegAzimuths& az, const Active& theta, Legs& l) {
-  for (int i = 0; i < 3; ++i) l.frame[i] = leg_frame(az.sin[i], az.cos[i], theta(i));
+/// The frames from l.trig's theta part.
+void set_frames(const LegAzimuths& az, Legs& l) {
+  for (int i = 0; i < 3; ++i) l.frame[i] = leg_frame(az.sin[i], az.cos[i], l.trig.st[i], l.trig.ct[i]);
 }
 
-/// sin and cos of each leg's psi and psi + eta.
-struct PlanarTrig {
-  std::array<double, 3> sp, cp, spe, cpe;
-};
-
-PlanarTrig planar_trig(const Passive& x) {
-  PlanarTrig t;
+Trig trig_at(const Active& theta, const Passive& x) {
+  Trig t;
   for (int i = 0; i < 3; ++i) {
+    t.st[i] = std::sin(theta(i));
+    t.ct[i] = std::cos(theta(i));
     t.sp[i] = std::sin(x(2 * i));
     t.cp[i] = std::cos(x(2 * i));
     t.spe[i] = std::sin(x(2 * i) + x(2 * i + 1));
@@ -87,44 +92,45 @@ PlanarTrig planar_trig(const Passive& x) {
   return t;
 }
 
-/// (s, c) of a turned to those of a + d; |d| is a Newton step (~1e-6 rad), where the Taylor
-/// series to d^8 is exact in double precision.
-void turn(double& s, double& c, double d) {
+/// (s, c) of a turned to those of a + d; |d| is a Newton step or a stage's move (<~1e-3 rad),
+/// where the Taylor series to d^8 is exact in double precision (next terms < 1e-22 |d|).
+inline void turn(double& s, double& c, double d) {
   double sd, cd;
   if (std::abs(d) > 1e-2) {
     sd = std::sin(d);
     cd = std::cos(d);
   } else {
+    // Reciprocals, not divisions: the series' coefficients 1/(k (k+1)).
     const double d2 = d * d;
-    sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-    cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+    sd = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
+    cd = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
   }
   const double s0 = s;
   s = s0 * cd + c * sd;
   c = c * cd - s0 * sd;
 }
 
-void turn(PlanarTrig& t, const Passive& d) {
+void turn(Trig& t, const Passive& d) {
   for (int i = 0; i < 3; ++i) {
     turn(t.sp[i], t.cp[i], d(2 * i));
     turn(t.spe[i], t.cpe[i], d(2 * i) + d(2 * i + 1));
   }
 }
 
-/// The planar points of every leg (the frames are left alone).
-void set_planar(const Parameters& p, const PlanarTrig& t, Legs& l) {
+/// The planar points of every leg from l.trig (the frames are left alone).
+void set_planar(const Parameters& p, Legs& l) {
+  const Trig& t = l.trig;
   for (int i = 0; i < 3; ++i) {
     l.B[i] = planar_B(p, t.sp[i], t.cp[i]);
     l.C[i] = planar_C(p, t.sp[i], t.cp[i], t.spe[i], t.cpe[i]);
   }
 }
 
-void set_planar(const Parameters& p, const Passive& x, Legs& l) { set_planar(p, planar_trig(x), l); }
-
 Legs legs_at(const Parameters& p, const Angles& q) {
   Legs l;
-  set_frames(detail::leg_azimuths(p), active_part(q), l);
-  set_planar(p, passive_part(q), l);
+  l.trig = trig_at(active_part(q), passive_part(q));
+  set_frames(detail::leg_azimuths(p), l);
+  set_planar(p, l);
   return l;
 }
 
@@ -189,6 +195,35 @@ Constraints constraint_bias(const PointStack& P, const PointStack& V, const Poin
   return g;
 }
 
+/// d(point k)/d(its leg's theta, psi, eta) for the six points (B1..B3, C1..C3).
+using PointBlocks = std::array<Eigen::Matrix3d, kPoints>;
+
+/// [Bm | A] from the C points' blocks (constraint_jacobian() without its zero columns): a C_i
+/// moves with its own leg's angles only, so each row has at most six nonzeros.
+void constraint_blocks(const PointStack& P, const PointBlocks& Jk, PassiveJacobian& A, ActiveJacobian& Bm) {
+  A.setZero();
+  Bm.setZero();
+  auto add = [&](int row, int leg, const Eigen::RowVector3d& g) {
+    Bm(row, leg) += g(0);
+    A(row, 2 * leg) += g(1);
+    A(row, 2 * leg + 1) += g(2);
+  };
+  for (int k = 0; k < 3; ++k) {
+    const int i = kPairs[k][0], j = kPairs[k][1];
+    const Vec3 d = 2.0 * (C_of(P, i) - C_of(P, j));
+    add(k, i, d.transpose() * Jk[3 + i]);
+    add(k, j, -d.transpose() * Jk[3 + j]);
+    add(3 + k, k, 2.0 * C_of(P, k).transpose() * Jk[3 + k]);
+  }
+}
+
+void set_point_blocks(const Legs& l, PointBlocks& Jk) {
+  for (int i = 0; i < 3; ++i) {
+    Jk[i] = point_block(l.frame[i], l.B[i]);
+    Jk[3 + i] = point_block(l.frame[i], l.C[i]);
+  }
+}
+
 }  // namespace
 
 Angles join(const Active& theta, const Passive& x) {
@@ -248,13 +283,21 @@ LegAzimuths leg_azimuths(const Parameters& p) {
 
 PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const Active& theta, const Passive& guess,
                               Legs& l) {
+  return solve_passive(p, az, guess, trig_at(theta, guess), l);
+}
+
+PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const Passive& guess, const Trig& guess_trig,
+                              Legs& l) {
   PassiveSolution s;
   s.x = guess;
-  set_frames(az, theta, l);  // theta is fixed: the frames' trigonometry once, not per iteration
-  PlanarTrig trig = planar_trig(s.x);  // later iterates: turned by the Newton step, no sin/cos
+  l.trig = guess_trig;  // later iterates: turned by the Newton step, no sin/cos
+  set_frames(az, l);    // theta is fixed: the frames once, not per iteration
+  PointBlocks Jk;
+  PassiveJacobian A;
+  ActiveJacobian Bm;
   for (;;) {
     // One evaluation of the planar points per iteration: F for the residual and the step, A for the step.
-    set_planar(p, trig, l);
+    set_planar(p, l);
     const PointStack P = point_stack(l);
     const Constraints F = constraints(p, P);
     s.residual = F.cwiseAbs().maxCoeff();
@@ -264,15 +307,65 @@ PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const 
       return s;
     }
     if (s.iterations >= p.newton_max_iterations) return s;
-    const Eigen::PartialPivLU<PassiveJacobian> lu(constraint_jacobian(P, point_jacobian(l)).rightCols<kPassive>());
-    const Passive dx = lu.solve(F);
+    set_point_blocks(l, Jk);
+    constraint_blocks(P, Jk, A, Bm);
+    const Passive dx = LegElimination(A).solve(F);
     // A step this large means A is (near) singular here or the guess is far: refusing it keeps
     // the solver on the branch of the guess instead of landing on another assembly mode.
     if (!dx.allFinite() || dx.cwiseAbs().maxCoeff() > p.newton_max_step) return s;
     s.x -= dx;
-    turn(trig, -dx);
+    turn(l.trig, -dx);
     ++s.iterations;
   }
+}
+
+Trig turned(const Trig& t, const Active& dtheta, const Passive& dx) {
+  Trig out = t;
+  for (int i = 0; i < 3; ++i) turn(out.st[i], out.ct[i], dtheta(i));
+  turn(out, dx);
+  return out;
+}
+
+LegElimination::LegElimination(const PassiveJacobian& A) {
+  double sign = 1.0, pivots = 1.0;
+  Eigen::Matrix3d S;
+  for (int k = 0; k < 3; ++k) {
+    const bool eta = std::abs(A(3 + k, 2 * k + 1)) > std::abs(A(3 + k, 2 * k));
+    pivot_[k] = 2 * k + (eta ? 1 : 0);
+    free_[k] = 2 * k + (eta ? 0 : 1);
+    if (eta) sign = -sign;  // the leg's two columns swapped
+    const double cp = A(3 + k, pivot_[k]);
+    pivots *= cp;
+    inv_pivot_(k) = 1.0 / cp;
+    ratio_(k) = A(3 + k, free_[k]) * inv_pivot_(k);
+    for (int j = 0; j < 3; ++j) {
+      Xp_(j, k) = A(j, pivot_[k]);
+      S(j, k) = A(j, free_[k]) - Xp_(j, k) * ratio_(k);
+    }
+  }
+  // Columns ordered (pivots, free) and rows (distance, sphere): A' = [Xp Xf; Dp Df], det A' =
+  // -det(Dp) det(S); that column order is an odd permutation of A's (psi, eta per leg) one.
+  const double det_S = S.determinant();
+  det_ = sign * pivots * det_S;
+  Sinv_ = S.inverse();
+}
+
+Passive LegElimination::solve(const Passive& r) const {
+  const Eigen::Vector3d u = r.tail<3>().cwiseProduct(inv_pivot_);
+  const Eigen::Vector3d y_free = Sinv_ * (r.head<3>() - Xp_ * u);
+  const Eigen::Vector3d y_pivot = u - ratio_.cwiseProduct(y_free);
+  Passive y;
+  for (int k = 0; k < 3; ++k) {
+    y(pivot_[k]) = y_pivot(k);
+    y(free_[k]) = y_free(k);
+  }
+  return y;
+}
+
+double LegElimination::inverse_norm() const {
+  double sum = 0.0;
+  for (int c = 0; c < kPassive; ++c) sum += solve(Passive::Unit(c)).squaredNorm();
+  return std::sqrt(sum);
 }
 
 }  // namespace detail
@@ -310,31 +403,35 @@ Sensitivity sensitivity(const Parameters& p, const Angles& q) {
   return -solve_columns<kActive>(lu, JF.leftCols<kActive>());
 }
 
-namespace {
-/// J_P S with S = [I; G]. (lazyProduct: at 18 x 6 x 3 Eigen would otherwise take its GEMM path.)
-Eigen::Matrix<double, 18, 3> reduced_point_jacobian(const PointJacobian& J, const Sensitivity& G) {
-  return J.leftCols<kActive>() + J.rightCols<kPassive>().lazyProduct(G);
-}
-}  // namespace
 
 ReducedDynamics::ReducedDynamics(const Parameters& p, const Angles& q) : ReducedDynamics(legs_at(p, q)) {}
 
 ReducedDynamics::ReducedDynamics(const detail::Legs& legs)
-    : legs_(legs), P_(point_stack(legs_)), J_(point_jacobian(legs_)) {
-  const ConstraintJacobian JF = constraint_jacobian(P_, J_);
-  A_ = JF.rightCols<kPassive>();
-  lu_.compute(A_);
-  G_ = -solve_columns<kActive>(lu_, JF.leftCols<kActive>());
-  JS_ = reduced_point_jacobian(J_, G_);
+    : legs_(legs), P_(point_stack(legs_)) {
+  // J_P's rows of point k have nonzeros only in its leg's three columns: the blocks Jk_.
+  set_point_blocks(legs_, Jk_);
+  ActiveJacobian Bm;
+  constraint_blocks(P_, Jk_, A_, Bm);
+  factor_ = detail::LegElimination(A_);
+  for (int c = 0; c < kActive; ++c) G_.col(c) = -factor_.solve(Bm.col(c));
+  // J_P S, S = [I; G]: point k's rows are d(point)/dtheta_i e_i^T + its passive columns times G's leg rows.
+  for (int k = 0; k < kPoints; ++k) {
+    const int i = k % 3;
+    JS_.middleRows<3>(3 * k) = Jk_[k].col(1) * G_.row(2 * i) + Jk_[k].col(2) * G_.row(2 * i + 1);
+    JS_.block<3, 1>(3 * k, i) += Jk_[k].col(0);
+  }
   M_ = JS_.transpose().lazyProduct(JS_);
 }
 
 Active ReducedDynamics::velocity_product(const Active& dtheta) const {
   const Angles dq = join(dtheta, G_ * dtheta);
-  const PointStack W = point_bias(legs_, dq);
+  PointStack acc_bias = point_bias(legs_, dq);  // W = (dJ_P/dt) dq
   // ddx = G ddtheta - A^-1 gamma: the second part is what ddtheta does not explain.
-  const Passive s = -lu_.solve(constraint_bias(P_, J_ * dq, W));
-  const PointStack acc_bias = J_.rightCols<kPassive>() * s + W;
+  const Passive s = -factor_.solve(constraint_bias(P_, JS_ * dtheta, acc_bias));
+  for (int k = 0; k < kPoints; ++k) {
+    const int i = k % 3;
+    acc_bias.segment<3>(3 * k) += Jk_[k].col(1) * s(2 * i) + Jk_[k].col(2) * s(2 * i + 1);
+  }
   return JS_.transpose() * acc_bias;
 }
 
@@ -343,7 +440,7 @@ Active ReducedDynamics::acceleration(const Active& dtheta, const Active& tau) co
 }
 
 double ReducedDynamics::inverse_condition_bound() const {
-  return 1.0 / (A_.norm() * solve_columns<kPassive>(lu_, PassiveJacobian::Identity()).norm());
+  return 1.0 / (A_.norm() * factor_.inverse_norm());
 }
 
 ReducedMatrix reduced_mass_matrix(const Parameters& p, const Angles& q) { return ReducedDynamics(p, q).mass_matrix(); }
@@ -389,7 +486,7 @@ Spm4bSimulator::Spm4bSimulator(const Parameters& p, const Active& theta, const A
 double Spm4bSimulator::measure_posture() {
   inv_cond_bound_ = posture_->inverse_condition_bound();
   inv_cond_ = kNotComputed;
-  return posture_->passive_lu().determinant() > 0.0 ? 1.0 : -1.0;
+  return posture_->passive_factor().determinant() > 0.0 ? 1.0 : -1.0;
 }
 
 bool Spm4bSimulator::bound_near_threshold() const {
@@ -419,10 +516,17 @@ Angles Spm4bSimulator::dq() const { return join(dtheta_, posture_->sensitivity()
 
 double Spm4bSimulator::kinetic_energy() const { return spm4b::kinetic_energy(p_, q(), dq()); }
 
-bool Spm4bSimulator::derivative(const Active& theta, const Active& dtheta, const Active& tau, const Passive& x_guess,
-                                Active& dd) const {
+PassiveSolution Spm4bSimulator::solve_near(const Active& theta, Legs& l) const {
+  // Guess: the current x moved along dx = G dtheta (first-order predictor), so Newton starts
+  // within O(dt^2) of the branch it continues; its sin/cos turned from the current posture's.
+  const Active dtheta = theta - theta_;
+  const Passive dx = posture_->sensitivity() * dtheta;
+  return detail::solve_passive(p_, azimuths_, x_ + dx, detail::turned(posture_->legs().trig, dtheta, dx), l);
+}
+
+bool Spm4bSimulator::derivative(const Active& theta, const Active& dtheta, const Active& tau, Active& dd) const {
   Legs l;
-  if (!detail::solve_passive(p_, azimuths_, theta, x_guess, l).converged) return false;
+  if (!solve_near(theta, l).converged) return false;
   // The legs of the converged iterate are those of the solution: not evaluated again.
   dd = ReducedDynamics(l).acceleration(dtheta, tau);
   return dd.allFinite();
@@ -432,29 +536,24 @@ StepStatus Spm4bSimulator::step(const Active& tau, double dt) {
   if (status_ != StepStatus::kOk) return status_;
   if (!(dt > 0.0) || !tau.allFinite()) return StepStatus::kInvalidInput;
 
-  // Stage guesses: the current x moved along dx = G dtheta (first-order predictor), so Newton
-  // starts within O(dt^2) of the branch it continues.
-  const Sensitivity& G = posture_->sensitivity();
-  auto guess_at = [&](const Active& th) -> Passive { return x_ + G * (th - theta_); };
-
   Active k1v, k2v, k3v, k4v;  // ddtheta at the stages
   const Active k1x = dtheta_;
   // Stage 1 is at the current posture, whose terms the last projection left in posture_.
   k1v = posture_->acceleration(k1x, tau);
   bool ok = k1v.allFinite();
   const Active th2 = theta_ + 0.5 * dt * k1x, k2x = dtheta_ + 0.5 * dt * k1v;
-  if (ok) ok = derivative(th2, k2x, tau, guess_at(th2), k2v);
+  if (ok) ok = derivative(th2, k2x, tau, k2v);
   const Active th3 = theta_ + 0.5 * dt * k2x, k3x = dtheta_ + 0.5 * dt * k2v;
-  if (ok) ok = derivative(th3, k3x, tau, guess_at(th3), k3v);
+  if (ok) ok = derivative(th3, k3x, tau, k3v);
   const Active th4 = theta_ + dt * k3x, k4x = dtheta_ + dt * k3v;
-  if (ok) ok = derivative(th4, k4x, tau, guess_at(th4), k4v);
+  if (ok) ok = derivative(th4, k4x, tau, k4v);
   if (!ok) return status_ = StepStatus::kLossOfAssembly;
 
   const Active theta_new = theta_ + dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
   const Active dtheta_new = dtheta_ + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
   // Position-level projection: x re-solved from the previous solution at the new theta.
   Legs l;
-  const PassiveSolution s = detail::solve_passive(p_, azimuths_, theta_new, guess_at(theta_new), l);
+  const PassiveSolution s = solve_near(theta_new, l);
   if (!s.converged) return status_ = StepStatus::kLossOfAssembly;
 
   theta_ = theta_new;

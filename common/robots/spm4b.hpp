@@ -72,11 +72,44 @@ struct Planar {
 struct LegFrame {
   Eigen::Vector3d E, N, Mv;
 };
+/// sin and cos of one posture's angles: theta_i, psi_i and psi_i + eta_i of every leg.
+struct Trig {
+  std::array<double, 3> st, ct;     // theta_i
+  std::array<double, 3> sp, cp;     // psi_i
+  std::array<double, 3> spe, cpe;   // psi_i + eta_i
+};
 /// The trigonometry of one posture (every leg's frame and planar points with their derivatives),
 /// computed once and shared by the points, their Jacobian and their acceleration bias.
 struct Legs {
+  Trig trig;
   std::array<LegFrame, 3> frame;
   std::array<Planar, 3> B, C;
+};
+/// trig of (theta, x) + (dtheta, dx), turned by the angle sum formulas: exact (Taylor series to
+/// d^8, no sin/cos) for |d| <= 1e-2 rad, the step of a stage or a Newton iterate.
+Trig turned(const Trig& t, const Active& dtheta, const Passive& dx);
+/// A = dF/dx factored by eliminating, per leg, one passive angle with that leg's sphere row
+/// (rows 3..5 of A touch only their own leg's psi and eta): what is left is a 3 x 3 system on the
+/// other three angles. The pivot is the larger of the row's two entries, so multipliers are <= 1
+/// (the growth of partial pivoting); a vanishing sphere row is a vanishing singular value of A.
+/// Fixed size, no allocation: a few tens of flops where a 6 x 6 LU takes ~100.
+class LegElimination {
+ public:
+  LegElimination() = default;
+  explicit LegElimination(const Eigen::Matrix<double, 6, 6>& A);
+  /// y with A y = r.
+  Eigen::Matrix<double, 6, 1> solve(const Eigen::Matrix<double, 6, 1>& r) const;
+  /// det A (+-1 from the column order, times the pivots, times det of the 3 x 3 Schur complement).
+  double determinant() const { return det_; }
+  /// |A^-1|_F from six solves [rad/m^2].
+  double inverse_norm() const;
+
+ private:
+  std::array<int, 3> pivot_{};         // leg k's pivot column in A: 2k (psi) or 2k + 1 (eta)
+  std::array<int, 3> free_{};          // the other one
+  Eigen::Vector3d inv_pivot_, ratio_;  // 1 / A(3+k, pivot), A(3+k, free) / A(3+k, pivot)
+  Eigen::Matrix3d Xp_, Sinv_;          // distance rows at the pivot columns; Schur complement^-1
+  double det_ = 0.0;
 };
 /// sin and cos of the constant leg azimuths beta_i, computed once per simulator.
 struct LegAzimuths {
@@ -134,6 +167,9 @@ LegAzimuths leg_azimuths(const Parameters& p);
 /// last iterate (of the solution when converged), ready for ReducedDynamics(legs).
 PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& azimuths, const Active& theta,
                               const Passive& guess, Legs& legs);
+/// The same from the trigonometry of (theta, guess) already known (turned() from a nearby posture).
+PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& azimuths, const Passive& guess,
+                              const Trig& guess_trig, Legs& legs);
 }  // namespace detail
 
 /// The symmetric reference posture at theta = 0 (the seed's linearisation point; the seed prints
@@ -175,23 +211,26 @@ class ReducedDynamics {
   Active velocity_product(const Active& dtheta) const;
   /// ddtheta = M^-1 (tau - n) [rad/s^2] (forward_dynamics()).
   Active acceleration(const Active& dtheta, const Active& tau) const;
-  /// A = dF/dx [m^2/rad] and its LU.
+  /// A = dF/dx [m^2/rad] and its factorisation.
   const PassiveJacobian& passive_jacobian() const { return A_; }
-  const Eigen::PartialPivLU<PassiveJacobian>& passive_lu() const { return lu_; }
+  const detail::LegElimination& passive_factor() const { return factor_; }
   /// 1 / (|A|_F |A^-1|_F) [-]: a lower bound on sigma_min(A) / sigma_max(A), at least 1/6 of it
-  /// (|A|_F <= sqrt(6) sigma_max, |A^-1|_F <= sqrt(6) / sigma_min), from the LU: no SVD.
+  /// (|A|_F <= sqrt(6) sigma_max, |A^-1|_F <= sqrt(6) / sigma_min), from the factor: no SVD.
   double inverse_condition_bound() const;
   /// B1..B3, C1..C3 [m].
   const PointStack& points() const { return P_; }
+  /// The legs' trigonometry at this posture (a nearby posture's Newton guess turns it).
+  const detail::Legs& legs() const { return legs_; }
   /// J_P S [m/rad]: point velocities per motor velocity.
   const Eigen::Matrix<double, 18, 3>& point_velocity_jacobian() const { return JS_; }
 
  private:
   detail::Legs legs_;
   PointStack P_;
-  PointJacobian J_;
+  /// d(point k)/d(theta_i, psi_i, eta_i) of its leg i = k % 3 (the 3 nonzero columns of J_P's rows).
+  std::array<Eigen::Matrix3d, kPoints> Jk_;
   PassiveJacobian A_;
-  Eigen::PartialPivLU<PassiveJacobian> lu_;
+  detail::LegElimination factor_;
   Sensitivity G_;
   Eigen::Matrix<double, 18, 3> JS_;  // J_P S
   ReducedMatrix M_;
@@ -258,9 +297,10 @@ class Spm4bSimulator {
   StepStatus status() const { return status_; }
 
  private:
-  /// ddtheta at (theta, dtheta), the passive angles solved from `x_guess`; false on a loss of assembly.
-  bool derivative(const Active& theta, const Active& dtheta, const Active& tau, const Passive& x_guess,
-                  Active& dd) const;
+  /// Passive angles at theta by Newton from the current posture's first-order predictor.
+  PassiveSolution solve_near(const Active& theta, detail::Legs& legs) const;
+  /// ddtheta at (theta, dtheta), the passive angles from solve_near(); false on a loss of assembly.
+  bool derivative(const Active& theta, const Active& dtheta, const Active& tau, Active& dd) const;
   /// At the current posture (posture_): sets the bound, forgets the exact ratio, returns the sign of det A.
   double measure_posture();
   /// The bound is too low to rule the singularity out (then the exact ratio decides).
