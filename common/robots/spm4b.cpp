@@ -516,11 +516,12 @@ Angles Spm4bSimulator::dq() const { return join(dtheta_, posture_->sensitivity()
 
 double Spm4bSimulator::kinetic_energy() const { return spm4b::kinetic_energy(p_, q(), dq()); }
 
-PassiveSolution Spm4bSimulator::solve_near(const Active& theta, Legs& l) const {
+PassiveSolution Spm4bSimulator::solve_near(const Active& theta, Legs& l, bool exact_trig) const {
   // Guess: the current x moved along dx = G dtheta (first-order predictor), so Newton starts
   // within O(dt^2) of the branch it continues; its sin/cos turned from the current posture's.
   const Active dtheta = theta - theta_;
   const Passive dx = posture_->sensitivity() * dtheta;
+  if (exact_trig) return detail::solve_passive(p_, azimuths_, theta, x_ + dx, l);
   return detail::solve_passive(p_, azimuths_, x_ + dx, detail::turned(posture_->legs().trig, dtheta, dx), l);
 }
 
@@ -553,7 +554,9 @@ StepStatus Spm4bSimulator::step(const Active& tau, double dt) {
   const Active dtheta_new = dtheta_ + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
   // Position-level projection: x re-solved from the previous solution at the new theta.
   Legs l;
-  const PassiveSolution s = solve_near(theta_new, l);
+  // Its guess's sin/cos are computed, not turned: turning from posture to posture would let their
+  // round-off drift over a run; the stages turn from this one and start afresh every step.
+  const PassiveSolution s = solve_near(theta_new, l, /*exact_trig=*/true);
   if (!s.converged) return status_ = StepStatus::kLossOfAssembly;
 
   theta_ = theta_new;

@@ -297,8 +297,9 @@ class Spm4bSimulator {
   StepStatus status() const { return status_; }
 
  private:
-  /// Passive angles at theta by Newton from the current posture's first-order predictor.
-  PassiveSolution solve_near(const Active& theta, detail::Legs& legs) const;
+  /// Passive angles at theta by Newton from the current posture's first-order predictor; the
+  /// guess's sin/cos turned from the current posture's, or computed if `exact_trig`.
+  PassiveSolution solve_near(const Active& theta, detail::Legs& legs, bool exact_trig = false) const;
   /// ddtheta at (theta, dtheta), the passive angles from solve_near(); false on a loss of assembly.
   bool derivative(const Active& theta, const Active& dtheta, const Active& tau, Active& dd) const;
   /// At the current posture (posture_): sets the bound, forgets the exact ratio, returns the sign of det A.

@@ -10,6 +10,7 @@ add_executable(teleop_robots_tests
   tip_load_test.cpp
   spm4b_test.cpp
   spm4b_model_test.cpp
+  spm4b_step_test.cpp
   virtual_chain_test.cpp
 )
 target_link_libraries(teleop_robots_tests PRIVATE teleop_robots GTest::gtest_main)
