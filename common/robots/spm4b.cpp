@@ -307,7 +307,7 @@ PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const 
       return s;
     }
     if (s.iterations >= p.newton_max_iterations) return s;
-    set_point_blocks(l, Jk);
+    for (int i = 0; i < 3; ++i) Jk[3 + i] = point_block(l.frame[i], l.C[i]);  // A needs the C points only
     constraint_blocks(P, Jk, A, Bm);
     const Passive dx = LegElimination(A).solve(F);
     // A step this large means A is (near) singular here or the guess is far: refusing it keeps

@@ -92,7 +92,8 @@ Trig turned(const Trig& t, const Active& dtheta, const Passive& dx);
 /// (rows 3..5 of A touch only their own leg's psi and eta): what is left is a 3 x 3 system on the
 /// other three angles. The pivot is the larger of the row's two entries, so multipliers are <= 1
 /// (the growth of partial pivoting); a vanishing sphere row is a vanishing singular value of A.
-/// Fixed size, no allocation: a few tens of flops where a 6 x 6 LU takes ~100.
+/// Fixed size, no allocation: ~60 flops to factor and ~30 per solve, against Eigen's 6 x 6 LU,
+/// whose fixed-size path still runs its general loops.
 class LegElimination {
  public:
   LegElimination() = default;
@@ -195,7 +196,7 @@ ReducedMatrix reduced_mass_matrix(const Parameters& p, const Angles& q);
 Active velocity_product(const Parameters& p, const Angles& q, const Active& dtheta);
 
 /// The reduced model's posture terms at one assembled q, computed once (one evaluation of the
-/// legs' trigonometry, one LU of A): M(theta), G, and n(q, dtheta) for any number of velocities
+/// legs' trigonometry, one leg elimination of A): M(theta), G, and n(q, dtheta) for any number of velocities
 /// without further trigonometry. The same numbers as reduced_mass_matrix() and
 /// velocity_product(), which use it. Does not allocate.
 class ReducedDynamics {
@@ -258,8 +259,10 @@ enum class StepStatus {
 /// the constraint residual stays at Newton tolerance, and dx = G dtheta is exact).
 /// Once a singularity or a loss of assembly is flagged it refuses to step.
 /// Cost: stage 1 reuses the posture terms of the last projection; each of stages 2-4 and the
-/// projection is one Newton solve whose converged legs feed ReducedDynamics directly. The Type-II
-/// check uses inverse_condition_bound() and runs the SVD only where the bound is below the
+/// projection is one Newton solve (guess: the first-order predictor, its sin/cos turned from the
+/// current posture's for the stages, computed for the projection) whose converged legs feed
+/// ReducedDynamics directly; J_P is used by legs (3 x 3 blocks), A by its leg elimination. The
+/// Type-II check uses inverse_condition_bound() and runs the SVD only where the bound is below the
 /// threshold, so the flag is exactly "sigma_min / sigma_max < threshold or det A changed sign".
 class Spm4bSimulator {
  public:
