@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace teleop::robots::spm4b {
@@ -79,18 +80,6 @@ void set_frames(const LegAzimuths& az, Legs& l) {
   for (int i = 0; i < 3; ++i) l.frame[i] = leg_frame(az.sin[i], az.cos[i], l.trig.st[i], l.trig.ct[i]);
 }
 
-Trig trig_at(const Active& theta, const Passive& x) {
-  Trig t;
-  for (int i = 0; i < 3; ++i) {
-    t.st[i] = std::sin(theta(i));
-    t.ct[i] = std::cos(theta(i));
-    t.sp[i] = std::sin(x(2 * i));
-    t.cp[i] = std::cos(x(2 * i));
-    t.spe[i] = std::sin(x(2 * i) + x(2 * i + 1));
-    t.cpe[i] = std::cos(x(2 * i) + x(2 * i + 1));
-  }
-  return t;
-}
 
 /// (s, c) of a turned to those of a + d; |d| is a Newton step or a stage's move (<~1e-3 rad),
 /// where the Taylor series to d^8 is exact in double precision (next terms < 1e-22 |d|).
@@ -128,7 +117,7 @@ void set_planar(const Parameters& p, Legs& l) {
 
 Legs legs_at(const Parameters& p, const Angles& q) {
   Legs l;
-  l.trig = trig_at(active_part(q), passive_part(q));
+  l.trig = detail::trig_at(active_part(q), passive_part(q));
   set_frames(detail::leg_azimuths(p), l);
   set_planar(p, l);
   return l;
@@ -287,8 +276,12 @@ PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const 
 }
 
 PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const Passive& guess, const Trig& guess_trig,
-                              Legs& l) {
+                              Legs& l, const LegElimination* chord) {
   PassiveSolution s;
+  // Chord steps (A factored at a nearby posture) while each divides the residual by >= 4.
+  constexpr int kChordIterations = 3;
+  constexpr double kChordContraction = 0.25;
+  double last_residual = std::numeric_limits<double>::infinity();
   s.x = guess;
   l.trig = guess_trig;  // later iterates: turned by the Newton step, no sin/cos
   set_frames(az, l);    // theta is fixed: the frames once, not per iteration
@@ -307,9 +300,17 @@ PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const 
       return s;
     }
     if (s.iterations >= p.newton_max_iterations) return s;
-    for (int i = 0; i < 3; ++i) Jk[3 + i] = point_block(l.frame[i], l.C[i]);  // A needs the C points only
-    constraint_blocks(P, Jk, A, Bm);
-    const Passive dx = LegElimination(A).solve(F);
+    if (chord != nullptr && (s.iterations >= kChordIterations || s.residual > kChordContraction * last_residual))
+      chord = nullptr;  // not contracting fast enough: Newton from here
+    last_residual = s.residual;
+    Passive dx;
+    if (chord != nullptr) {
+      dx = chord->solve(F);
+    } else {
+      for (int i = 0; i < 3; ++i) Jk[3 + i] = point_block(l.frame[i], l.C[i]);  // A needs the C points only
+      constraint_blocks(P, Jk, A, Bm);
+      dx = LegElimination(A).solve(F);
+    }
     // A step this large means A is (near) singular here or the guess is far: refusing it keeps
     // the solver on the branch of the guess instead of landing on another assembly mode.
     if (!dx.allFinite() || dx.cwiseAbs().maxCoeff() > p.newton_max_step) return s;
@@ -317,6 +318,19 @@ PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const 
     turn(l.trig, -dx);
     ++s.iterations;
   }
+}
+
+Trig trig_at(const Active& theta, const Passive& x) {
+  Trig t;
+  for (int i = 0; i < 3; ++i) {
+    t.st[i] = std::sin(theta(i));
+    t.ct[i] = std::cos(theta(i));
+    t.sp[i] = std::sin(x(2 * i));
+    t.cp[i] = std::cos(x(2 * i));
+    t.spe[i] = std::sin(x(2 * i) + x(2 * i + 1));
+    t.cpe[i] = std::cos(x(2 * i) + x(2 * i + 1));
+  }
+  return t;
 }
 
 Trig turned(const Trig& t, const Active& dtheta, const Passive& dx) {
@@ -350,23 +364,24 @@ LegElimination::LegElimination(const PassiveJacobian& A) {
   Sinv_ = S.inverse();
 }
 
-Passive LegElimination::solve(const Passive& r) const {
-  const Eigen::Vector3d u = r.tail<3>().cwiseProduct(inv_pivot_);
-  const Eigen::Vector3d y_free = Sinv_ * (r.head<3>() - Xp_ * u);
-  const Eigen::Vector3d y_pivot = u - ratio_.cwiseProduct(y_free);
-  Passive y;
+template <int Cols>
+Eigen::Matrix<double, kPassive, Cols> LegElimination::solve(const Eigen::Matrix<double, kPassive, Cols>& R) const {
+  using Block3 = Eigen::Matrix<double, 3, Cols>;
+  const Block3 U = inv_pivot_.asDiagonal() * R.template bottomRows<3>();
+  const Block3 Y_free = Sinv_ * (R.template topRows<3>() - Xp_ * U);
+  const Block3 Y_pivot = U - ratio_.asDiagonal() * Y_free;
+  Eigen::Matrix<double, kPassive, Cols> Y;
   for (int k = 0; k < 3; ++k) {
-    y(pivot_[k]) = y_pivot(k);
-    y(free_[k]) = y_free(k);
+    Y.row(pivot_[k]) = Y_pivot.row(k);
+    Y.row(free_[k]) = Y_free.row(k);
   }
-  return y;
+  return Y;
 }
 
-double LegElimination::inverse_norm() const {
-  double sum = 0.0;
-  for (int c = 0; c < kPassive; ++c) sum += solve(Passive::Unit(c)).squaredNorm();
-  return std::sqrt(sum);
-}
+template Passive LegElimination::solve<1>(const Passive&) const;
+template Sensitivity LegElimination::solve<kActive>(const Sensitivity&) const;
+
+double LegElimination::inverse_norm() const { return solve<kPassive>(PassiveJacobian::Identity()).norm(); }
 
 }  // namespace detail
 
@@ -413,7 +428,7 @@ ReducedDynamics::ReducedDynamics(const detail::Legs& legs)
   ActiveJacobian Bm;
   constraint_blocks(P_, Jk_, A_, Bm);
   factor_ = detail::LegElimination(A_);
-  for (int c = 0; c < kActive; ++c) G_.col(c) = -factor_.solve(Bm.col(c));
+  G_ = -factor_.solve<kActive>(Bm);
   // J_P S, S = [I; G]: point k's rows are d(point)/dtheta_i e_i^T + its passive columns times G's leg rows.
   for (int k = 0; k < kPoints; ++k) {
     const int i = k % 3;
@@ -421,6 +436,7 @@ ReducedDynamics::ReducedDynamics(const detail::Legs& legs)
     JS_.block<3, 1>(3 * k, i) += Jk_[k].col(0);
   }
   M_ = JS_.transpose().lazyProduct(JS_);
+  M_inv_ = M_.inverse();
 }
 
 Active ReducedDynamics::velocity_product(const Active& dtheta) const {
@@ -436,7 +452,7 @@ Active ReducedDynamics::velocity_product(const Active& dtheta) const {
 }
 
 Active ReducedDynamics::acceleration(const Active& dtheta, const Active& tau) const {
-  return Eigen::LLT<ReducedMatrix>(M_).solve(tau - velocity_product(dtheta));
+  return M_inv_ * (tau - velocity_product(dtheta));
 }
 
 double ReducedDynamics::inverse_condition_bound() const {
@@ -521,8 +537,12 @@ PassiveSolution Spm4bSimulator::solve_near(const Active& theta, Legs& l, bool ex
   // within O(dt^2) of the branch it continues; its sin/cos turned from the current posture's.
   const Active dtheta = theta - theta_;
   const Passive dx = posture_->sensitivity() * dtheta;
-  if (exact_trig) return detail::solve_passive(p_, azimuths_, theta, x_ + dx, l);
-  return detail::solve_passive(p_, azimuths_, x_ + dx, detail::turned(posture_->legs().trig, dtheta, dx), l);
+  if (exact_trig) {
+    const detail::Trig trig = detail::trig_at(theta, x_ + dx);
+    return detail::solve_passive(p_, azimuths_, x_ + dx, trig, l, &posture_->passive_factor());
+  }
+  return detail::solve_passive(p_, azimuths_, x_ + dx, detail::turned(posture_->legs().trig, dtheta, dx), l,
+                               &posture_->passive_factor());
 }
 
 bool Spm4bSimulator::derivative(const Active& theta, const Active& dtheta, const Active& tau, Active& dd) const {

@@ -98,11 +98,12 @@ class LegElimination {
  public:
   LegElimination() = default;
   explicit LegElimination(const Eigen::Matrix<double, 6, 6>& A);
-  /// y with A y = r.
-  Eigen::Matrix<double, 6, 1> solve(const Eigen::Matrix<double, 6, 1>& r) const;
+  /// Y with A Y = R, for Cols right-hand sides at once (1: a vector, 3: G, 6: A^-1).
+  template <int Cols>
+  Eigen::Matrix<double, 6, Cols> solve(const Eigen::Matrix<double, 6, Cols>& R) const;
   /// det A (+-1 from the column order, times the pivots, times det of the 3 x 3 Schur complement).
   double determinant() const { return det_; }
-  /// |A^-1|_F from six solves [rad/m^2].
+  /// |A^-1|_F [rad/m^2].
   double inverse_norm() const;
 
  private:
@@ -169,8 +170,12 @@ LegAzimuths leg_azimuths(const Parameters& p);
 PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& azimuths, const Active& theta,
                               const Passive& guess, Legs& legs);
 /// The same from the trigonometry of (theta, guess) already known (turned() from a nearby posture).
+/// With `chord` (A factored at a nearby posture), up to 3 chord steps with it while each divides
+/// the residual by 4 or more, then Newton: the same tolerance, without building A per iterate.
 PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& azimuths, const Passive& guess,
-                              const Trig& guess_trig, Legs& legs);
+                              const Trig& guess_trig, Legs& legs, const LegElimination* chord = nullptr);
+/// sin and cos of (theta, x).
+Trig trig_at(const Active& theta, const Passive& x);
 }  // namespace detail
 
 /// The symmetric reference posture at theta = 0 (the seed's linearisation point; the seed prints
@@ -235,6 +240,7 @@ class ReducedDynamics {
   Sensitivity G_;
   Eigen::Matrix<double, 18, 3> JS_;  // J_P S
   ReducedMatrix M_;
+  ReducedMatrix M_inv_;  // by cofactors: M is SPD and well conditioned on the non-singular set
 };
 
 /// ddtheta = M^-1 (tau - n) [rad/s^2] at an assembled q (x must solve F = 0). Does not allocate.

@@ -103,7 +103,8 @@ TEST(Spm4bStep, LegEliminationMatchesTheDenseLu) {
 // A representative torque profile (oscillating motor torques around a PD hold, up to 0.3 N m)
 // for 3 s: the fast step stays on the reference trajectory within 1e-12 rad, rad/s. Both solve
 // the same equations by the same RK4 and each Newton solve stops at |F| <= 1e-14 m^2 (~1e-13 rad
-// of passive angle), so they differ by round-off (~1e-15 here); 1e-12 leaves room for other
+// of passive angle), so they differ by that tolerance (~2e-13 here: the chord and the dense Newton stop
+// at different iterates within it); 1e-12 leaves room for other
 // compilers' rounding and is of the order of RK4's own error at 1 ms on this run (the reference at
 // 1 ms against itself at 0.5 ms, printed: ~3e-13), i.e. within the integration tolerance.
 TEST(Spm4bStep, TrajectoryMatchesTheDenseReference) {
