@@ -435,7 +435,9 @@ ReducedDynamics::ReducedDynamics(const detail::Legs& legs)
     JS_.middleRows<3>(3 * k) = Jk_[k].col(1) * G_.row(2 * i) + Jk_[k].col(2) * G_.row(2 * i + 1);
     JS_.block<3, 1>(3 * k, i) += Jk_[k].col(0);
   }
-  M_ = JS_.transpose().lazyProduct(JS_);
+  // M = (J_P S)^T (J_P S): six column dot products (contiguous, symmetric), not the 3 x 18 x 3 product.
+  for (int a = 0; a < kActive; ++a)
+    for (int b = a; b < kActive; ++b) M_(a, b) = M_(b, a) = JS_.col(a).dot(JS_.col(b));
   M_inv_ = M_.inverse();
 }
 
