@@ -8,6 +8,7 @@ add_library(teleop_robots
   friction.cpp
   simulated_robot.cpp
   spm4b.cpp
+  spm4b_simulator.cpp
   spm4b_model.cpp
   simulated_device.cpp
   virtual_chain_models.cpp

@@ -176,6 +176,8 @@ PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& azimuths, 
                               const Trig& guess_trig, Legs& legs, const LegElimination* chord = nullptr);
 /// sin and cos of (theta, x).
 Trig trig_at(const Active& theta, const Passive& x);
+/// sigma_min(A) / sigma_max(A) by the JacobiSVD of A [-].
+double singular_value_ratio(const PassiveJacobian& A);
 }  // namespace detail
 
 /// The symmetric reference posture at theta = 0 (the seed's linearisation point; the seed prints
