@@ -72,11 +72,46 @@ struct Planar {
 struct LegFrame {
   Eigen::Vector3d E, N, Mv;
 };
+/// sin and cos of one posture's angles: theta_i, psi_i and psi_i + eta_i of every leg.
+struct Trig {
+  std::array<double, 3> st, ct;     // theta_i
+  std::array<double, 3> sp, cp;     // psi_i
+  std::array<double, 3> spe, cpe;   // psi_i + eta_i
+};
 /// The trigonometry of one posture (every leg's frame and planar points with their derivatives),
 /// computed once and shared by the points, their Jacobian and their acceleration bias.
 struct Legs {
+  Trig trig;
   std::array<LegFrame, 3> frame;
   std::array<Planar, 3> B, C;
+};
+/// trig of (theta, x) + (dtheta, dx), turned by the angle sum formulas: exact (Taylor series to
+/// d^8, no sin/cos) for |d| <= 1e-2 rad, the step of a stage or a Newton iterate.
+Trig turned(const Trig& t, const Active& dtheta, const Passive& dx);
+/// A = dF/dx factored by eliminating, per leg, one passive angle with that leg's sphere row
+/// (rows 3..5 of A touch only their own leg's psi and eta): what is left is a 3 x 3 system on the
+/// other three angles. The pivot is the larger of the row's two entries, so multipliers are <= 1
+/// (the growth of partial pivoting); a vanishing sphere row is a vanishing singular value of A.
+/// Fixed size, no allocation: ~60 flops to factor and ~30 per solve, against Eigen's 6 x 6 LU,
+/// whose fixed-size path still runs its general loops.
+class LegElimination {
+ public:
+  LegElimination() = default;
+  explicit LegElimination(const Eigen::Matrix<double, 6, 6>& A);
+  /// Y with A Y = R, for Cols right-hand sides at once (1: a vector, 3: G, 6: A^-1).
+  template <int Cols>
+  Eigen::Matrix<double, 6, Cols> solve(const Eigen::Matrix<double, 6, Cols>& R) const;
+  /// det A (+-1 from the column order, times the pivots, times det of the 3 x 3 Schur complement).
+  double determinant() const { return det_; }
+  /// |A^-1|_F [rad/m^2].
+  double inverse_norm() const;
+
+ private:
+  std::array<int, 3> pivot_{};         // leg k's pivot column in A: 2k (psi) or 2k + 1 (eta)
+  std::array<int, 3> free_{};          // the other one
+  Eigen::Vector3d inv_pivot_, ratio_;  // 1 / A(3+k, pivot), A(3+k, free) / A(3+k, pivot)
+  Eigen::Matrix3d Xp_, Sinv_;          // distance rows at the pivot columns; Schur complement^-1
+  double det_ = 0.0;
 };
 /// sin and cos of the constant leg azimuths beta_i, computed once per simulator.
 struct LegAzimuths {
@@ -134,6 +169,15 @@ LegAzimuths leg_azimuths(const Parameters& p);
 /// last iterate (of the solution when converged), ready for ReducedDynamics(legs).
 PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& azimuths, const Active& theta,
                               const Passive& guess, Legs& legs);
+/// The same from the trigonometry of (theta, guess) already known (turned() from a nearby posture).
+/// With `chord` (A factored at a nearby posture), up to 3 chord steps with it while each divides
+/// the residual by 4 or more, then Newton: the same tolerance, without building A per iterate.
+PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& azimuths, const Passive& guess,
+                              const Trig& guess_trig, Legs& legs, const LegElimination* chord = nullptr);
+/// sin and cos of (theta, x).
+Trig trig_at(const Active& theta, const Passive& x);
+/// sigma_min(A) / sigma_max(A) by the JacobiSVD of A [-].
+double singular_value_ratio(const PassiveJacobian& A);
 }  // namespace detail
 
 /// The symmetric reference posture at theta = 0 (the seed's linearisation point; the seed prints
@@ -159,7 +203,7 @@ ReducedMatrix reduced_mass_matrix(const Parameters& p, const Angles& q);
 Active velocity_product(const Parameters& p, const Angles& q, const Active& dtheta);
 
 /// The reduced model's posture terms at one assembled q, computed once (one evaluation of the
-/// legs' trigonometry, one LU of A): M(theta), G, and n(q, dtheta) for any number of velocities
+/// legs' trigonometry, one leg elimination of A): M(theta), G, and n(q, dtheta) for any number of velocities
 /// without further trigonometry. The same numbers as reduced_mass_matrix() and
 /// velocity_product(), which use it. Does not allocate.
 class ReducedDynamics {
@@ -175,26 +219,30 @@ class ReducedDynamics {
   Active velocity_product(const Active& dtheta) const;
   /// ddtheta = M^-1 (tau - n) [rad/s^2] (forward_dynamics()).
   Active acceleration(const Active& dtheta, const Active& tau) const;
-  /// A = dF/dx [m^2/rad] and its LU.
+  /// A = dF/dx [m^2/rad] and its factorisation.
   const PassiveJacobian& passive_jacobian() const { return A_; }
-  const Eigen::PartialPivLU<PassiveJacobian>& passive_lu() const { return lu_; }
+  const detail::LegElimination& passive_factor() const { return factor_; }
   /// 1 / (|A|_F |A^-1|_F) [-]: a lower bound on sigma_min(A) / sigma_max(A), at least 1/6 of it
-  /// (|A|_F <= sqrt(6) sigma_max, |A^-1|_F <= sqrt(6) / sigma_min), from the LU: no SVD.
+  /// (|A|_F <= sqrt(6) sigma_max, |A^-1|_F <= sqrt(6) / sigma_min), from the factor: no SVD.
   double inverse_condition_bound() const;
   /// B1..B3, C1..C3 [m].
   const PointStack& points() const { return P_; }
+  /// The legs' trigonometry at this posture (a nearby posture's Newton guess turns it).
+  const detail::Legs& legs() const { return legs_; }
   /// J_P S [m/rad]: point velocities per motor velocity.
   const Eigen::Matrix<double, 18, 3>& point_velocity_jacobian() const { return JS_; }
 
  private:
   detail::Legs legs_;
   PointStack P_;
-  PointJacobian J_;
+  /// d(point k)/d(theta_i, psi_i, eta_i) of its leg i = k % 3 (the 3 nonzero columns of J_P's rows).
+  std::array<Eigen::Matrix3d, kPoints> Jk_;
   PassiveJacobian A_;
-  Eigen::PartialPivLU<PassiveJacobian> lu_;
+  detail::LegElimination factor_;
   Sensitivity G_;
   Eigen::Matrix<double, 18, 3> JS_;  // J_P S
   ReducedMatrix M_;
+  ReducedMatrix M_inv_;  // by cofactors: M is SPD and well conditioned on the non-singular set
 };
 
 /// ddtheta = M^-1 (tau - n) [rad/s^2] at an assembled q (x must solve F = 0). Does not allocate.
@@ -219,8 +267,10 @@ enum class StepStatus {
 /// the constraint residual stays at Newton tolerance, and dx = G dtheta is exact).
 /// Once a singularity or a loss of assembly is flagged it refuses to step.
 /// Cost: stage 1 reuses the posture terms of the last projection; each of stages 2-4 and the
-/// projection is one Newton solve whose converged legs feed ReducedDynamics directly. The Type-II
-/// check uses inverse_condition_bound() and runs the SVD only where the bound is below the
+/// projection is one Newton solve (guess: the first-order predictor, its sin/cos turned from the
+/// current posture's for the stages, computed for the projection) whose converged legs feed
+/// ReducedDynamics directly; J_P is used by legs (3 x 3 blocks), A by its leg elimination. The
+/// Type-II check uses inverse_condition_bound() and runs the SVD only where the bound is below the
 /// threshold, so the flag is exactly "sigma_min / sigma_max < threshold or det A changed sign".
 class Spm4bSimulator {
  public:
@@ -258,9 +308,11 @@ class Spm4bSimulator {
   StepStatus status() const { return status_; }
 
  private:
-  /// ddtheta at (theta, dtheta), the passive angles solved from `x_guess`; false on a loss of assembly.
-  bool derivative(const Active& theta, const Active& dtheta, const Active& tau, const Passive& x_guess,
-                  Active& dd) const;
+  /// Passive angles at theta by Newton from the current posture's first-order predictor; the
+  /// guess's sin/cos turned from the current posture's, or computed if `exact_trig`.
+  PassiveSolution solve_near(const Active& theta, detail::Legs& legs, bool exact_trig = false) const;
+  /// ddtheta at (theta, dtheta), the passive angles from solve_near(); false on a loss of assembly.
+  bool derivative(const Active& theta, const Active& dtheta, const Active& tau, Active& dd) const;
   /// At the current posture (posture_): sets the bound, forgets the exact ratio, returns the sign of det A.
   double measure_posture();
   /// The bound is too low to rule the singularity out (then the exact ratio decides).
