@@ -48,6 +48,15 @@ PredictorSettings parse_predictor(Fields f) {
   require(steps >= 2 && steps <= 100 && steps == std::floor(steps), f, "amortized_steps_per_tick",
           "must be a whole number in [2, 100]", fmt_num(steps));
   p.amortized_steps_per_tick = static_cast<int>(steps);
+  p.rebuild_on_horizon_change = f.boolean("rebuild_on_horizon_change", p.rebuild_on_horizon_change);
+  p.adaptation = std::string(to_name(enum_field<control::PredictorAdaptation>(
+      f, "adaptation", "predictor adaptation", from_name<control::PredictorAdaptation>(p.adaptation))));
+  p.observer_time_constant_s = f.number("observer_time_constant_s", p.observer_time_constant_s);
+  require(p.observer_time_constant_s >= 0.002 && p.observer_time_constant_s <= 100, f, "observer_time_constant_s",
+          "must be in [0.002, 100] s", fmt_num(p.observer_time_constant_s));
+  p.identification_forgetting_time_s = f.number("identification_forgetting_time_s", p.identification_forgetting_time_s);
+  require(p.identification_forgetting_time_s >= 0.1 && p.identification_forgetting_time_s <= 1000, f,
+          "identification_forgetting_time_s", "must be in [0.1, 1000] s", fmt_num(p.identification_forgetting_time_s));
   f.finish();
   return p;
 }

@@ -142,6 +142,14 @@ struct PredictorSettings {
   /// forward_amortized only: RK4 steps its background integration runs per tick, [2, 100]
   /// (docs/predictor.md, "Choosing the budget"). The default is control::PredictorConfig's.
   int amortized_steps_per_tick = 5;
+  /// What the predictor learns about the plant: "none", "disturbance_observer" or "identification"
+  /// (control::PredictorAdaptation; docs/predictor.md, "Robustness to model error").
+  std::string adaptation = "none";
+  /// forward_amortized: a horizon change rebuilds the prediction at once (true) or leaves the new
+  /// window to the next background integration (false).
+  bool rebuild_on_horizon_change = false;
+  double observer_time_constant_s = 0.05;          ///< disturbance_observer: time constant [s]
+  double identification_forgetting_time_s = 5.0;   ///< identification: RLS memory [s]
 };
 
 constexpr auto enum_names(PredictorSettings::Statistic) {

@@ -301,6 +301,18 @@ Node predictor() {
               {.key = "amortized_steps_per_tick", .type = Type::integer, .fallback = static_cast<double>(p.amortized_steps_per_tick),
                .range = "[2, 100]",
                .meaning = "forward_amortized: RK4 steps of its background integration per tick (docs/predictor.md)"},
+              {.key = "rebuild_on_horizon_change", .type = Type::boolean, .fallback = p.rebuild_on_horizon_change,
+               .meaning = "forward_amortized: rebuild at once when the horizon changes (false: the next background "
+                          "integration takes the new window)"},
+              {.key = "adaptation", .type = Type::enumeration, .fallback = p.adaptation,
+               .meaning = "what the prediction's model learns from the plant's state and applied torque "
+                          "(docs/predictor.md, \"Robustness to model error\")",
+               .names = names_of<control::PredictorAdaptation>()},
+              {.key = "observer_time_constant_s", .type = Type::number, .fallback = p.observer_time_constant_s,
+               .unit = "s", .range = "[0.002, 100]", .meaning = "adaptation disturbance_observer: its time constant"},
+              {.key = "identification_forgetting_time_s", .type = Type::number,
+               .fallback = p.identification_forgetting_time_s, .unit = "s", .range = "[0.1, 1000]",
+               .meaning = "adaptation identification: the least squares' memory"},
           }};
 }
 

@@ -38,6 +38,8 @@ KrsticPredictor::KrsticPredictor(const robots::RobotModel& model, const Predicto
       drift_guard_(c.drift_guard),
       friction_(c.friction),
       steps_per_tick_(c.amortized_steps_per_tick) {
+  adaptation_ = c.adaptation;
+  rebuild_on_horizon_change_ = c.rebuild_on_horizon_change;
   if (c.amortized_steps_per_tick < 2) {
     throw std::invalid_argument("KrsticPredictor: amortized_steps_per_tick must be >= 2, got " +
                                 std::to_string(c.amortized_steps_per_tick));
@@ -51,6 +53,20 @@ KrsticPredictor::KrsticPredictor(const robots::RobotModel& model, const Predicto
   if (!(c.horizon_s >= 0.0) || c.horizon_s > c.max_horizon_s) {
     throw std::invalid_argument("KrsticPredictor: horizon_s must be in [0, max_horizon_s = " +
                                 std::to_string(c.max_horizon_s) + "] s");
+  }
+  corr_.friction = c.friction;
+  if (adaptation_ == PredictorAdaptation::disturbance_observer) {
+    if (!(c.observer_time_constant_s > 0))
+      throw std::invalid_argument("KrsticPredictor: observer_time_constant_s must be > 0 s");
+    observer_.emplace(model_.dof(), ts_, c.observer_time_constant_s, model_.limits().tau_max);
+  } else if (adaptation_ == PredictorAdaptation::identification) {
+    if (!(c.identification_forgetting_time_s > 0))
+      throw std::invalid_argument("KrsticPredictor: identification_forgetting_time_s must be > 0 s");
+    ParameterIdentifier::Settings s;
+    s.sample_time_s = ts_;
+    s.forgetting_time_s = c.identification_forgetting_time_s;
+    if (c.friction.coulomb_smoothing_velocity > 0) s.coulomb_smoothing_velocity = c.friction.coulomb_smoothing_velocity;
+    identifier_.emplace(model_.dof(), s, c.friction);
   }
   max_samples_ = samples(c.max_horizon_s, ts_);
   n_ = samples(c.horizon_s, ts_);
@@ -81,9 +97,68 @@ void KrsticPredictor::reset(const JointVector& u_hold) {
   need_rebuild_ = true;
   awaiting_commit_ = false;
   last_window_ = 0;
-  resyncs_ = rebuilds_ = clamped_ = held_ = reanchors_ = 0;
+  resyncs_ = rebuilds_ = clamped_ = held_ = reanchors_ = recoveries_ = 0;
   chain_ = zero_state(dof);
   job_active_ = false;
+  last_recovery_rebuild_ = INT64_MIN / 2;
+  in_recovery_ = false;
+  reset_adaptation();
+}
+
+void KrsticPredictor::reset_adaptation() {
+  corr_.mass_scale = 1.0;
+  corr_.disturbance = JointVector::Zero(model_.dof());
+  corr_.friction = friction_;
+  if (observer_) observer_->reset();
+  if (identifier_) identifier_->reset();
+  has_prev_ = false;
+}
+
+void KrsticPredictor::observe(const JointState& x_now, int64_t first) {
+  // x_now ended the plant interval of input first - 1; with the previous state one interval before,
+  // that input and the two states are one observation of the plant.
+  const bool one_interval = has_prev_ && first == prev_first_ + 1 && prev_first_ >= 0;
+  if (one_interval) {
+    const JointVector& u = input(prev_first_);
+    if (observer_) observer_->update(model_, corr_, prev_x_, x_now, u);
+    if (identifier_) identifier_->update(model_, corr_, prev_x_, x_now, u);
+  }
+  if (!has_prev_ || first != prev_first_) {  // a repeated (stale) state is no new observation
+    prev_x_ = x_now;
+    prev_first_ = first;
+    has_prev_ = true;
+  }
+}
+
+bool KrsticPredictor::plausible(const JointState& rho) const {
+  // Far outside the joint box or faster than any joint moves: the model has blown up.
+  constexpr double kMarginRad = 3.14159, kMaxSpeedRadS = 100;
+  const auto& lim = model_.limits();
+  return rho.q.allFinite() && rho.dq.allFinite() && (rho.q.array() > lim.q_min.array() - kMarginRad).all() &&
+         (rho.q.array() < lim.q_max.array() + kMarginRad).all() && rho.dq.cwiseAbs().maxCoeff() < kMaxSpeedRadS;
+}
+
+void KrsticPredictor::recover(const JointState& x_now, int window) {
+  // Rebuild from the newest measurement with the nominal model (the adaptation may be what failed),
+  // at most once per window (O(window) each): in between the measured state stands in.
+  if (!in_recovery_) ++recoveries_;  // one event per episode of failed predictions
+  in_recovery_ = true;
+  reset_adaptation();
+  job_active_ = false;
+  JointState rho = x_now;
+  if (k_ - last_recovery_rebuild_ < std::max(window, 1)) {
+    // rebuilt less than a window ago: the measurement this tick
+  } else if (mode_ == PredictorMode::incremental_rectangle || mode_ == PredictorMode::incremental_trapezoid) {
+    last_recovery_rebuild_ = k_;
+    rho = rebuild(x_now, window);
+    has_pending_ = false;
+  } else {
+    last_recovery_rebuild_ = k_;
+    for (int64_t i = k_ - window; i < k_; ++i) rho = rk4(rho, input(i));
+  }
+  if (!plausible(rho)) rho = x_now;  // still not: act on the measurement
+  rho_ = rho;
+  chain_ = rho;
 }
 
 void KrsticPredictor::hold_input(int ticks) {
@@ -110,15 +185,19 @@ void KrsticPredictor::set_horizon(double horizon_s) {
   horizon_s_ = horizon_s;
   if (n != n_) {
     n_ = n;
-    need_rebuild_ = true;  // the stored rho_i predicted x(t_i + h_old): rebuild for the new h
+    // The stored rho_i predicted x(t_i + h_old): rebuild for the new h (forward_amortized may
+    // instead let its next background integration take the new window).
+    if (mode_ != PredictorMode::forward_amortized || rebuild_on_horizon_change_) need_rebuild_ = true;
   }
 }
 
 JointState KrsticPredictor::flow(const JointState& x, const JointVector& u) const {
+  if (adaptation_ != PredictorAdaptation::none) return {x.dq, corrected_dynamics(model_, corr_, x.q, x.dq, u)};
   return {x.dq, model_.forward_dynamics(x.q, x.dq, u - friction_.torque(x.dq))};
 }
 
 JointState KrsticPredictor::rk4(const JointState& x, const JointVector& u) const {
+  if (adaptation_ != PredictorAdaptation::none) return corrected_rk4(model_, corr_, x, u, ts_);
   return robots::rk4_step(x, ts_, [this, &u](const JointVector& q, const JointVector& dq) {
     return model_.forward_dynamics(q, dq, u - friction_.torque(dq));
   });
@@ -210,6 +289,7 @@ JointState KrsticPredictor::predict(const JointState& x_now, double age_s) {
   }
   last_window_ = window;
   const int64_t first = k_ - window;  // u_first .. u_{k-1} act on the plant over the horizon
+  if (adaptation_ != PredictorAdaptation::none) observe(x_now, first);
 
   if (mode_ == PredictorMode::forward_integration) {
     JointState rho = x_now;
@@ -263,6 +343,11 @@ JointState KrsticPredictor::predict(const JointState& x_now, double age_s) {
     }
     if (has_pending_) push_term(k_ - 1, scaled_sum(0.5 * ts_, pending_f_, flow(rho_, input(k_ - 1))));
     if (window == 0) move_window_start(k_);  // nothing of the past is in a zero horizon
+  }
+  if (!plausible(rho_)) {
+    recover(x_now, window);
+  } else {
+    in_recovery_ = false;
   }
   awaiting_commit_ = true;
   return rho_;

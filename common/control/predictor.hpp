@@ -17,11 +17,13 @@
 /// See docs/predictor.md.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string_view>
 #include <utility>
 #include <vector>
 
 #include "control/pd_gravity.hpp"
+#include "control/plant_adaptation.hpp"
 #include "core/enum_names.hpp"
 #include "core/types.hpp"
 #include "robots/friction.hpp"
@@ -56,6 +58,20 @@ constexpr auto enum_names(PredictorMode) {
 /// to_name(mode): "incremental_rectangle", "incremental_trapezoid", ...
 inline std::string_view to_string(PredictorMode mode) { return to_name(mode); }
 
+/// What the predictor learns about the plant from its measured state and the inputs that reached it
+/// (control/plant_adaptation.hpp; docs/predictor.md, "Robustness to model error").
+enum class PredictorAdaptation {
+  none,                  ///< the model as given (open loop over the horizon)
+  disturbance_observer,  ///< a lumped torque mismatch d^, held constant over the horizon
+  identification,        ///< mass scale and per-joint viscous / Coulomb friction by RLS
+};
+
+constexpr auto enum_names(PredictorAdaptation) {
+  using A = PredictorAdaptation;
+  return std::array{EnumName{A::none, "none"}, EnumName{A::disturbance_observer, "disturbance_observer"},
+                    EnumName{A::identification, "identification"}};
+}
+
 /// Predictor parameters (validated by the KrsticPredictor constructor).
 struct PredictorConfig {
   double sample_time_s = 1e-3;  ///< Ts: one control tick [s], > 0
@@ -76,6 +92,15 @@ struct PredictorConfig {
   /// steps, what the exact forward integration over 5 ms costs); docs/predictor.md has the
   /// accuracy this trades against a larger budget.
   int amortized_steps_per_tick = 5;
+  /// forward_amortized: false = a horizon change does not rebuild the prediction at once; the
+  /// next background integration anchors with the new window (no re-anchoring at every change of
+  /// a jittery estimate). The other modes always rebuild.
+  bool rebuild_on_horizon_change = false;
+  PredictorAdaptation adaptation = PredictorAdaptation::none;
+  /// disturbance_observer: its convergence time constant [s], > 0.
+  double observer_time_constant_s = 0.05;
+  /// identification: the least squares' memory (forgetting time) [s], > 0.
+  double identification_forgetting_time_s = 5.0;
 };
 
 /// Discrete Krstic predictor around a RobotModel (the controller's model of the plant).
@@ -136,6 +161,13 @@ class KrsticPredictor {
   int64_t clamped_ticks() const { return clamped_; }      ///< ticks whose h + age exceeded the max
   int64_t held_ticks() const { return held_; }            ///< ticks recorded by hold_input()
   int64_t reanchors() const { return reanchors_; }        ///< forward_amortized: predictions re-anchored
+  /// Episodes of non-finite or exploding predictions: each prediction of one is replaced by a rebuild
+  /// from the newest measured state (at most one per window; otherwise, or if that fails too, by the
+  /// measured state itself), and the adaptation restarts from its prior.
+  int64_t recoveries() const { return recoveries_; }
+  PredictorAdaptation adaptation() const { return adaptation_; }
+  /// The model the prediction integrates (the adaptation's estimate; nominal without one).
+  const ModelCorrection& correction() const { return corr_; }
 
   /// f(x, u) = f0(x) + f1(x) u = [dq; H^-1 (u - tau_f(dq) - C dq - G)] of the model.
   JointState flow(const JointState& x, const JointVector& u) const;
@@ -169,9 +201,24 @@ class KrsticPredictor {
   bool need_rebuild_ = true;
   bool awaiting_commit_ = false;
   int last_window_ = 0;
-  int64_t resyncs_ = 0, rebuilds_ = 0, clamped_ = 0, held_ = 0, reanchors_ = 0;
+  int64_t resyncs_ = 0, rebuilds_ = 0, clamped_ = 0, held_ = 0, reanchors_ = 0, recoveries_ = 0;
+  // adaptation: the model correction and the last observed plant state (x, its first input index)
+  PredictorAdaptation adaptation_;
+  ModelCorrection corr_;
+  std::optional<DisturbanceObserver> observer_;
+  std::optional<ParameterIdentifier> identifier_;
+  JointState prev_x_;
+  int64_t prev_first_ = 0;
+  int64_t last_recovery_rebuild_ = INT64_MIN / 2;
+  bool has_prev_ = false;
+  bool in_recovery_ = false;
+  void observe(const JointState& x_now, int64_t first);
+  bool plausible(const JointState& rho) const;
+  void recover(const JointState& x_now, int window);
+  void reset_adaptation();
   // forward_amortized
   int steps_per_tick_ = 5;
+  bool rebuild_on_horizon_change_ = false;
   JointState chain_;       // open-loop prediction for the next tick: RK4(rho_k, u_k)
   bool job_active_ = false;
   JointState job_state_;   // background integration from a measurement ...

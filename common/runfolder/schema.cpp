@@ -295,6 +295,11 @@ constexpr FieldSpec kLoopFields[] = {
     {"predictor.resyncs", "controller", "count", "with a predictor: resynchronisations"},
     {"predictor.held_ticks", "controller", "count", "with a predictor: ticks with a held prediction"},
     {"predictor.reanchors", "controller", "count", "with a predictor: re-anchorings"},
+    {"predictor.recoveries", "controller", "count",
+     "with a predictor: non-finite or exploding predictions rebuilt from the newest state"},
+    {"predictor.adaptation", "controller", "enum", "with a predictor: what its model learns (docs/predictor.md)"},
+    {"predictor.model_estimate", "controller", "object",
+     "with an adaptation: mass_scale [1], disturbance_n_m, viscous_n_m_s_rad, coulomb_n_m (per joint) at the end"},
     {"setpoints_published", "joint_station", "count", "joint setpoints published"},
     {"probe_responder", "plant, controller", "count",
      "when the service answers delay probes: answered, answered_clock, ignored, unknown_topic, dropped, "

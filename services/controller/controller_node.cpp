@@ -226,7 +226,16 @@ nlohmann::json ControllerNode::finish() {
                       {"window_samples", p->window_samples()}, {"horizon_changes", core_->horizon_changes()},
                       {"estimates_used", estimates_used_},   {"clamped_ticks", p->clamped_ticks()},
                       {"rebuilds", p->rebuilds()},           {"resyncs", p->resyncs()},
-                      {"held_ticks", p->held_ticks()},       {"reanchors", p->reanchors()}};
+                      {"held_ticks", p->held_ticks()},       {"reanchors", p->reanchors()},
+                      {"recoveries", p->recoveries()},       {"adaptation", to_name(p->adaptation())}};
+    if (p->adaptation() != control::PredictorAdaptation::none) {
+      const auto& c = p->correction();
+      auto list = [](const JointVector& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
+      j["predictor"]["model_estimate"] = {{"mass_scale", c.mass_scale},
+                                          {"disturbance_n_m", list(c.disturbance)},
+                                          {"viscous_n_m_s_rad", list(c.friction.viscous)},
+                                          {"coulomb_n_m", list(c.friction.coulomb)}};
+    }
   }
   return j;
 }

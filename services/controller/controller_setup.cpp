@@ -55,6 +55,10 @@ ControllerSettings settings_from(const config::Scenario& scenario, const config:
     p.mode = *from_name<control::PredictorMode>(c.predictor->mode);  // the loader checked the name
     if (c.predictor->model_nominal_friction) p.friction = robots::nominal_friction(model.name());
     p.amortized_steps_per_tick = c.predictor->amortized_steps_per_tick;
+    p.rebuild_on_horizon_change = c.predictor->rebuild_on_horizon_change;
+    p.adaptation = *from_name<control::PredictorAdaptation>(c.predictor->adaptation);  // checked by the loader
+    p.observer_time_constant_s = c.predictor->observer_time_constant_s;
+    p.identification_forgetting_time_s = c.predictor->identification_forgetting_time_s;
     s.predictor = p;
     s.use_state_age = c.predictor->use_state_age;
     s.horizon_hysteresis_s = c.predictor->horizon_hysteresis_s;

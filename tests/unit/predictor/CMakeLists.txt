@@ -2,6 +2,7 @@
 # given through gtest_discover_tests PROPERTIES cannot hold a list).
 set_property(DIRECTORY PROPERTY LABELS unit predictor)
 # Krstic input-delay predictor: accuracy against a delayed simulated plant, closed loop, drift guard.
-add_executable(teleop_predictor_tests predictor_accuracy_test.cpp predictor_closed_loop_test.cpp)
+add_executable(teleop_predictor_tests predictor_accuracy_test.cpp predictor_closed_loop_test.cpp
+                                      predictor_adaptation_test.cpp)
 target_link_libraries(teleop_predictor_tests PRIVATE teleop_control teleop_robots GTest::gtest_main)
 gtest_discover_tests(teleop_predictor_tests TEST_PREFIX "predictor." DISCOVERY_TIMEOUT 30)

@@ -26,8 +26,9 @@ inline constexpr double kPi = 3.14159265358979323846;
 /// A plant whose input reaches it n ticks late: u_k acts over [t_{k+n}, t_{k+n+1}).
 class DelayedPlant {
  public:
-  DelayedPlant(const robots::RobotModel& model, int n, const JointVector& u_hold, const JointVector& q0)
-      : robot_(model), fifo_(static_cast<size_t>(n), u_hold) {
+  DelayedPlant(const robots::RobotModel& model, int n, const JointVector& u_hold, const JointVector& q0,
+               const robots::JointFriction& friction = {})
+      : robot_(model, friction), fifo_(static_cast<size_t>(n), u_hold) {
     robot_.set_state(q0, JointVector::Zero(model.dof()));
     robot_.set_end_stops(true);
   }
