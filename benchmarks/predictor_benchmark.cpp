@@ -57,17 +57,19 @@ using teleop::control::JointState;
 using teleop::control::KrsticPredictor;
 using teleop::control::PredictorConfig;
 using teleop::control::PredictorMode;
+using teleop::control::PredictorAdaptation;
 
 constexpr double kTs = 1e-3;
 constexpr double kPi = 3.14159265358979323846;
 
-void BM_PredictorTick(benchmark::State& st, PredictorMode mode, double h) {
+void BM_PredictorTick(benchmark::State& st, PredictorMode mode, double h, PredictorAdaptation adaptation) {
   const auto model = teleop::robots::make_robot_model("phantom_omni");
   PredictorConfig c;
   c.sample_time_s = kTs;
   c.horizon_s = h;
   c.max_horizon_s = 1.0;
   c.mode = mode;
+  c.adaptation = adaptation;
   KrsticPredictor p(*model, c);
   JointVector q0(3);
   q0 << 0.0, 0.1, 0.0;
@@ -203,11 +205,20 @@ std::vector<Accuracy> amortized_accuracy(const std::vector<int>& steps, double h
   return out;
 }
 
-const std::pair<const char*, PredictorMode> kModes[] = {
+struct Variant {
+  const char* name;
+  PredictorMode mode;
+  PredictorAdaptation adaptation = PredictorAdaptation::none;
+};
+// The modes, then forward_amortized with each adaptation (docs/predictor.md, "Robustness to model error").
+const Variant kModes[] = {
     {"incremental_rectangle", PredictorMode::incremental_rectangle},
     {"incremental_trapezoid", PredictorMode::incremental_trapezoid},
     {"forward_integration", PredictorMode::forward_integration},
-    {"forward_amortized", PredictorMode::forward_amortized}};
+    {"forward_amortized", PredictorMode::forward_amortized},
+    {"forward_amortized+identification", PredictorMode::forward_amortized, PredictorAdaptation::identification},
+    {"forward_amortized+disturbance_observer", PredictorMode::forward_amortized,
+     PredictorAdaptation::disturbance_observer}};
 
 }  // namespace
 
@@ -218,10 +229,10 @@ int main(int argc, char** argv) {
   const bool quick = cli->quick;
   int bench_argc = cli->argc();
 
-  for (const auto& [name, mode] : kModes) {
+  for (const auto& [name, mode, adaptation] : kModes) {
     for (const double h : {0.005, 0.5}) {
       const std::string bm = std::string("predictor_tick/") + name + "/h_ms:" + std::to_string(int(h * 1e3));
-      benchmark::RegisterBenchmark(bm.c_str(), BM_PredictorTick, mode, h)->Unit(benchmark::kNanosecond);
+      benchmark::RegisterBenchmark(bm.c_str(), BM_PredictorTick, mode, h, adaptation)->Unit(benchmark::kNanosecond);
     }
   }
   benchmark::Initialize(&bench_argc, cli->args.data());
@@ -232,12 +243,12 @@ int main(int argc, char** argv) {
   nlohmann::json j;
   j["quick"] = quick;
   std::printf("\nPredictor cost per tick (predict + commit, PHANToM Omni model, Ts = 1 ms):\n");
-  std::printf("%-24s %14s %14s %10s\n", "mode", "h = 5 ms [ns]", "h = 500 ms [ns]", "ratio");
-  for (const auto& [name, mode] : kModes) {
+  std::printf("%-40s %14s %14s %10s\n", "mode", "h = 5 ms [ns]", "h = 500 ms [ns]", "ratio");
+  for (const auto& [name, mode, adaptation] : kModes) {
     const std::string base = std::string("predictor_tick/") + name + "/h_ms:";
     const auto a = reporter.ns_per_tick.find(base + "5"), b = reporter.ns_per_tick.find(base + "500");
     if (a == reporter.ns_per_tick.end() || b == reporter.ns_per_tick.end()) continue;
-    std::printf("%-24s %14.1f %14.1f %10.2f\n", name, a->second, b->second, b->second / a->second);
+    std::printf("%-40s %14.1f %14.1f %10.2f\n", name, a->second, b->second, b->second / a->second);
     j["predictor"][name] = {{"h5_ns", a->second}, {"h500_ns", b->second}, {"ratio", b->second / a->second}};
   }
 

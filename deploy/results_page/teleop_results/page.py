@@ -145,6 +145,12 @@ def render(runs_root, docs, scenarios_dir, shown_root, now=None):
         md += ["Delay per impaired link [ms]: injected (scenario), measured (release time - source stamp, in "
                "the reading service), estimated one-way (delay estimator's forward p50 and its bound).", ""] + \
             tables.DELAY_HEADER + delay_rows + [""]
+    robustness = docs / "results" / "robustness.md"
+    if robustness.exists():  # deploy/robustness --doc: the predictor methods against model errors
+        md += ["## Seed 002, experiment 4: robustness of the predictor to model errors", "",
+               "The methods of docs/predictor.md (\"Robustness to model error\") over the same model errors of "
+               "the simulated slave; the table is `deploy/robustness --doc docs/results/robustness.md`'s, "
+               "included as written.", "", robustness.read_text().strip(), ""]
     md += ["## Seed 000: 4B-SPM step responses", "",
            "The 4B-SPM (robot `spm`, 3 motor angles) steps from theta = 0 at `step_time_s` after the run start; the "
            "seed's chapter 4 designs for ts = 2.5 s and judges by the +/-5 % settling band. Figures from "

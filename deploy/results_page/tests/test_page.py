@@ -367,5 +367,20 @@ class Seed003PageTest(unittest.TestCase):
         self.assertNotIn("Delta-4 on the Z line: ", page)
 
 
+class RobustnessSectionTest(unittest.TestCase):
+    """deploy/robustness --doc writes docs/results/robustness.md; the page includes it as written."""
+
+    def test_the_robustness_table_is_included_when_present(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            docs = Path(tmp) / "docs"
+            (docs / "results").mkdir(parents=True)
+            (docs / "results" / "robustness.md").write_text("| model error | today |\n|---|---|\n| exact model | 0.26 |\n")
+            render(docs)
+            page = (docs / "results.md").read_text()
+            self.assertIn("robustness of the predictor to model errors", page)
+            self.assertIn("| exact model | 0.26 |", page)
+
+
 if __name__ == "__main__":
     unittest.main()
+
