@@ -9,6 +9,7 @@
 
 #include "control/plant_adaptation.hpp"
 #include "control/predictor.hpp"
+#include "poisonable_model.hpp"
 #include "predictor_test_util.hpp"
 #include "robots/robot_model.hpp"
 #include "robots/scaled_mass_model.hpp"
@@ -90,30 +91,7 @@ TEST(DisturbanceObserver, ConvergesToAConstantDisturbance) {
   EXPECT_EQ(c.disturbance, obs.estimate());
 }
 
-/// The Omni whose forward dynamics returns NaN while `poisoned` (a model that blew up).
-class PoisonableOmni : public robots::RobotModel {
- public:
-  std::string_view name() const override { return m_->name(); }
-  int dof() const override { return m_->dof(); }
-  Vector3 forward_kinematics(const JointVector& q) const override { return m_->forward_kinematics(q); }
-  TaskJacobian jacobian(const JointVector& q) const override { return m_->jacobian(q); }
-  std::optional<JointVector> inverse_kinematics(const Vector3& x) const override { return m_->inverse_kinematics(x); }
-  JointMatrix mass_matrix(const JointVector& q) const override { return m_->mass_matrix(q); }
-  JointMatrix coriolis_matrix(const JointVector& q, const JointVector& dq) const override {
-    return m_->coriolis_matrix(q, dq);
-  }
-  JointVector gravity(const JointVector& q) const override { return m_->gravity(q); }
-  double potential_energy(const JointVector& q) const override { return m_->potential_energy(q); }
-  const robots::JointLimits& limits() const override { return m_->limits(); }
-  JointVector forward_dynamics(const JointVector& q, const JointVector& dq, const JointVector& tau) const override {
-    if (poisoned) return JointVector::Constant(dof(), std::numeric_limits<double>::quiet_NaN());
-    return m_->forward_dynamics(q, dq, tau);
-  }
-  bool poisoned = false;
-
- private:
-  std::unique_ptr<robots::RobotModel> m_ = robots::make_robot_model("phantom_omni");
-};
+using test::PoisonableOmni;
 
 TEST(KrsticPredictor, RecoversFromANonFinitePredictionWithinOneHorizon) {
   for (const auto mode : {PredictorMode::forward_amortized, PredictorMode::incremental_trapezoid,

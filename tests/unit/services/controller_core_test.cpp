@@ -17,6 +17,7 @@
 #include "control/state_feedback_design.hpp"
 #include "control/step_experiment.hpp"
 #include "controller/controller_core.hpp"
+#include "poisonable_model.hpp"
 #include "robots/robot_model.hpp"
 #include "robots/simulated_robot.hpp"
 
@@ -421,6 +422,33 @@ TEST_F(ControllerPredictorTest, PdGravityActsOnTheStatePredictedOverHorizonAndAg
   const JointVector tau = control::pd_gravity(control::PdForm::tracking, seed_gains(), rho.q, rho.dq,
                                               c->qd, c->dqd, model_->gravity(rho.q));
   EXPECT_LT((c->tau - model_->saturate(tau)).norm(), 1e-12);
+}
+
+TEST_F(ControllerPredictorTest, ANonFinitePredictionIsRecoveredAndCommandsContinue) {
+  // The predictor's model blows up (NaN dynamics) for three ticks; the law's model does not.
+  test::PoisonableOmni poisonable;
+  ControllerSettings s = predictive(0.05);
+  s.predictor->mode = control::PredictorMode::forward_amortized;
+  ControllerCore core(poisonable, s);
+  const int n = 50;
+  int commands = 0;
+  for (int k = 0; k < 4 * n; ++k) {
+    const double now = k * 1e-3;
+    ASSERT_EQ(core.offer_state(state_msg(q_, dq_, static_cast<uint64_t>(k + 1)), now), runtime::Rejection::none);
+    ASSERT_EQ(core.offer_reference(task_msg(model_->forward_kinematics(q_target_), Vector3::Zero(),
+                                            static_cast<uint64_t>(k + 1)), now),
+              runtime::Rejection::none);
+    poisonable.poisoned = k >= 60 && k < 63;
+    const auto c = core.step(now);
+    poisonable.poisoned = false;
+    if (c) {
+      ++commands;
+      EXPECT_TRUE(c->tau.allFinite() && c->q_used.allFinite()) << k;
+    }
+  }
+  EXPECT_EQ(commands, 4 * n);  // a command every tick: none was lost to the blown-up model
+  EXPECT_EQ(core.predictor()->recoveries(), 1);
+  EXPECT_EQ(core.undefined_model_ticks(), 0);
 }
 
 TEST_F(ControllerPredictorTest, EstimatesMoveTheHorizonBeyondTheHysteresisAndCorrectTheClockOffset) {
