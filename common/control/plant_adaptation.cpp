@@ -140,7 +140,9 @@ void ParameterIdentifier::update(const robots::RobotModel& model, ModelCorrectio
   // Forget only while the covariance is below its prior (no wind-up in a poorly excited stretch).
   if (p_.trace() < trace0_) p_ /= mu_;
   theta_(0) = std::clamp(theta_(0), s_.mass_scale_min, s_.mass_scale_max);
-  theta_.tail(2 * dof_) = theta_.tail(2 * dof_).cwiseMax(0.0);
+  // Friction within [0, prior + 5 prior standard deviations]: far beyond any real joint's.
+  theta_.tail(2 * dof_) =
+      theta_.tail(2 * dof_).cwiseMax(0.0).cwiseMin(theta0_.tail(2 * dof_) + 5 * sigma0_.tail(2 * dof_));
   if (!theta_.allFinite() || !p_.allFinite()) {
     theta_ = theta_before;
     p_ = p_before;

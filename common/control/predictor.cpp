@@ -105,10 +105,28 @@ void KrsticPredictor::reset(const JointVector& u_hold) {
   reset_adaptation();
 }
 
+void KrsticPredictor::validate_and_identify(const JointState& x_now, const JointVector& u) {
+  // Model validation: the identified model is used only while its one-tick velocity prediction of
+  // the plant is better on average (over ~1 s) than the nominal model's; an input that was not the
+  // one assumed (a jittery link) or poor excitation can bias the estimate.
+  const ModelCorrection nominal{1.0, JointVector::Zero(model_.dof()), friction_};
+  const double e_id = (corrected_rk4(model_, identified_, prev_x_, u, ts_).dq - x_now.dq).squaredNorm();
+  const double e_nom = (corrected_rk4(model_, nominal, prev_x_, u, ts_).dq - x_now.dq).squaredNorm();
+  if (std::isfinite(e_id) && std::isfinite(e_nom)) {
+    const double a = std::min(1.0, ts_ / kValidationTimeS);
+    error_identified_ += a * (e_id - error_identified_);
+    error_nominal_ += a * (e_nom - error_nominal_);
+  }
+  identifier_->update(model_, identified_, prev_x_, x_now, u);
+  corr_ = error_identified_ < error_nominal_ ? identified_ : nominal;
+}
+
 void KrsticPredictor::reset_adaptation() {
   corr_.mass_scale = 1.0;
   corr_.disturbance = JointVector::Zero(model_.dof());
   corr_.friction = friction_;
+  identified_ = corr_;
+  error_identified_ = error_nominal_ = 0;
   if (observer_) observer_->reset();
   if (identifier_) identifier_->reset();
   has_prev_ = false;
@@ -121,7 +139,7 @@ void KrsticPredictor::observe(const JointState& x_now, int64_t first) {
   if (one_interval) {
     const JointVector& u = input(prev_first_);
     if (observer_) observer_->update(model_, corr_, prev_x_, x_now, u);
-    if (identifier_) identifier_->update(model_, corr_, prev_x_, x_now, u);
+    if (identifier_) validate_and_identify(x_now, u);
   }
   if (!has_prev_ || first != prev_first_) {  // a repeated (stale) state is no new observation
     prev_x_ = x_now;

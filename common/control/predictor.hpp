@@ -166,7 +166,8 @@ class KrsticPredictor {
   /// measured state itself), and the adaptation restarts from its prior.
   int64_t recoveries() const { return recoveries_; }
   PredictorAdaptation adaptation() const { return adaptation_; }
-  /// The model the prediction integrates (the adaptation's estimate; nominal without one).
+  /// The model the prediction integrates (the adaptation's estimate; nominal without one, and for
+  /// identification while the estimate predicts the plant worse than the nominal model).
   const ModelCorrection& correction() const { return corr_; }
 
   /// f(x, u) = f0(x) + f1(x) u = [dq; H^-1 (u - tau_f(dq) - C dq - G)] of the model.
@@ -216,6 +217,11 @@ class KrsticPredictor {
   bool plausible(const JointState& rho) const;
   void recover(const JointState& x_now, int window);
   void reset_adaptation();
+  // identification: its estimate, and the one-tick prediction errors of it and of the nominal model
+  static constexpr double kValidationTimeS = 1.0;
+  ModelCorrection identified_;
+  double error_identified_ = 0, error_nominal_ = 0;
+  void validate_and_identify(const JointState& x_now, const JointVector& u);
   // forward_amortized
   int steps_per_tick_ = 5;
   bool rebuild_on_horizon_change_ = false;
