@@ -145,8 +145,9 @@ nlohmann::json control_figures(const nlohmann::json& summary) {
   nlohmann::json f = {{"tracking", summary["tracking"]}, {"delay", summary["delay"]}, {"samples", summary["samples"]}};
   for (const auto& [name, loop] : summary["loops"].items()) {
     nlohmann::json l = loop;
+    // Wall-clock figures, and the process's memory (loop.json memory: pages, waits for the CSV writer).
     for (const char* key : {"wall_time_s", "speed", "lockstep_wait_s", "lockstep_waits", "start_time_ns", "host",
-                            "run_clock_shift_ms", "clock_uncertainty_ms"})
+                            "run_clock_shift_ms", "clock_uncertainty_ms", "memory"})
       l.erase(key);
     f["loops"][name] = l;
   }
