@@ -18,3 +18,9 @@ target_include_directories(teleop_robots PUBLIC ${PROJECT_SOURCE_DIR}/common)
 # teleop_parallel (kinematics only) depends on teleop_core alone: no cycle.
 target_link_libraries(teleop_robots PUBLIC teleop_core teleop_parallel)
 add_subdirectory(parallel)
+# The 4B-SPM step (docs/models.md, "Cost"): -O3 for the unrolling and vectorisation of its 3 x 3
+# blocks, and no semantic interposition so the library's own exported helpers inline into the step
+# (-fPIC alone makes every call to an exported function a PLT call that cannot be inlined).
+# Source properties take these files out of the unity batch (CMake's UNITY_BUILD).
+set_source_files_properties(spm4b.cpp spm4b_simulator.cpp PROPERTIES
+  COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O3;-fno-semantic-interposition>")

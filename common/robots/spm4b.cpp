@@ -45,8 +45,11 @@ void point_columns(const LegFrame& f, const Planar& u, int leg, int row, PointJa
 
 /// d(point)/d(theta_i, psi_i, eta_i) of a point of leg i: the 3 nonzero columns of its J_P rows.
 Eigen::Matrix3d point_block(const LegFrame& f, const Planar& u) {
+  // Column by column: the comma initialiser assigns through dynamic-size blocks (a general loop).
   Eigen::Matrix3d J;
-  J << u.uz * f.Mv, u.ux_p * f.E + u.uz_p * f.N, u.ux_e * f.E + u.uz_e * f.N;
+  J.col(0).noalias() = u.uz * f.Mv;
+  J.col(1).noalias() = u.ux_p * f.E + u.uz_p * f.N;
+  J.col(2).noalias() = u.ux_e * f.E + u.uz_e * f.N;
   return J;
 }
 
