@@ -423,8 +423,10 @@ Sensitivity sensitivity(const Parameters& p, const Angles& q) {
 
 ReducedDynamics::ReducedDynamics(const Parameters& p, const Angles& q) : ReducedDynamics(legs_at(p, q)) {}
 
-ReducedDynamics::ReducedDynamics(const detail::Legs& legs)
-    : legs_(legs), P_(point_stack(legs_)) {
+ReducedDynamics::ReducedDynamics(const detail::Legs& legs) : legs_(legs) { evaluate(); }
+
+void ReducedDynamics::evaluate() {
+  P_ = point_stack(legs_);
   // J_P's rows of point k have nonzeros only in its leg's three columns: the blocks Jk_.
   set_point_blocks(legs_, Jk_);
   ActiveJacobian Bm;

@@ -16,7 +16,6 @@
 /// Dynamics: unit point masses at B1..B3, C1..C3 [kg], no gravity; see forward_dynamics().
 #include <array>
 #include <numbers>
-#include <optional>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -233,6 +232,13 @@ class ReducedDynamics {
   const Eigen::Matrix<double, 18, 3>& point_velocity_jacobian() const { return JS_; }
 
  private:
+  // The simulator's Newton solves write the legs of its buffers in place (a Legs is ~1 kB: its
+  // copies into each posture's terms were ~5 % of a step), then evaluate() fills the terms.
+  friend class Spm4bSimulator;
+  ReducedDynamics() = default;
+  /// The terms from legs_ (an assembled posture).
+  void evaluate();
+
   detail::Legs legs_;
   PointStack P_;
   /// d(point k)/d(theta_i, psi_i, eta_i) of its leg i = k % 3 (the 3 nonzero columns of J_P's rows).
@@ -303,7 +309,7 @@ class Spm4bSimulator {
   /// away from it.
   double singularity_measure() const;
   /// M, G, A, the points and J_P S at the current state.
-  const ReducedDynamics& posture_terms() const { return *posture_; }
+  const ReducedDynamics& posture_terms() const { return posture(); }
   double time() const { return time_; }
   StepStatus status() const { return status_; }
 
@@ -313,7 +319,8 @@ class Spm4bSimulator {
   PassiveSolution solve_near(const Active& theta, detail::Legs& legs, bool exact_trig = false) const;
   /// ddtheta at (theta, dtheta), the passive angles from solve_near(); false on a loss of assembly.
   bool derivative(const Active& theta, const Active& dtheta, const Active& tau, Active& dd) const;
-  /// At the current posture (posture_): sets the bound, forgets the exact ratio, returns the sign of det A.
+  const ReducedDynamics& posture() const { return posture_[current_]; }
+  /// At the current posture (posture()): sets the bound, forgets the exact ratio, returns the sign of det A.
   double measure_posture();
   /// The bound is too low to rule the singularity out (then the exact ratio decides).
   bool bound_near_threshold() const;
@@ -331,7 +338,11 @@ class Spm4bSimulator {
   mutable double inv_cond_ = kNotComputed;  ///< exact ratio, on demand
   double inv_cond_bound_ = 0.0;
   double det_sign_ = 1.0;
-  std::optional<ReducedDynamics> posture_;  ///< terms at the current posture (set by every constructor)
+  /// Terms at the current posture (posture_[current_], set by every constructor) and the buffer the
+  /// next projection solves into; stage_: those of the RK4 stage being evaluated.
+  ReducedDynamics posture_[2];
+  int current_ = 0;
+  mutable ReducedDynamics stage_;
   double time_ = 0.0;
   StepStatus status_ = StepStatus::kOk;
 };
