@@ -24,6 +24,12 @@
 namespace teleop::itest {
 namespace {
 
+/// The peer's summary line ({"topic", ..., "lost_after_first", ...}) in `log`.
+nlohmann::json summary_in(const std::string& log) {
+  const auto at = log.find("{\"topic\"");
+  return at == std::string::npos ? nlohmann::json() : nlohmann::json::parse(log.substr(at, log.find('\n', at) - at));
+}
+
 TEST(Interop, AFastDdsReaderRefusedForItsDataRepresentationIsNamedByThePlant) {
   const auto dir = fresh_dir("interop_fastdds");
   const int domain = 160 + static_cast<int>(::getpid() % 40);
@@ -35,9 +41,8 @@ TEST(Interop, AFastDdsReaderRefusedForItsDataRepresentationIsNamedByThePlant) {
                                     (dir / "run").string());
   ASSERT_EQ(launcher.exit_code, 0) << launcher.output;
   ASSERT_EQ(peer.stop(SIGINT), 0) << peer.log();
-  const auto at = peer.log().find("{\"topic\"");
-  ASSERT_NE(at, std::string::npos) << peer.log();
-  const auto seen = nlohmann::json::parse(peer.log().substr(at, peer.log().find('\n', at) - at));
+  const auto seen = summary_in(peer.log());
+  ASSERT_FALSE(seen.is_null()) << peer.log();
   EXPECT_GE(seen["matched"].get<int>(), 1) << "Fast DDS did not even discover the plant's writer: " << seen.dump();
   EXPECT_EQ(seen["samples"].get<int>(), 0) << "Fast DDS now reads our XCDR2 samples: update docs/topics.md#interop";
 
@@ -65,18 +70,33 @@ std::vector<nlohmann::json> samples_in(const std::string& log) {
   return out;
 }
 
-/// The rows of `csv` stamped at or after `from_ns`: what a reliable reader matched by then must get.
-std::size_t rows_from(const CsvFile& csv, int64_t from_ns) {
-  std::size_t n = 0;
-  for (const auto& r : csv.rows) n += std::stoll(r[csv.col("t_ns")]) >= from_ns ? 1 : 0;
-  return n;
-}
-
 /// Row index of `csv` by its t_ns column.
 std::map<int64_t, std::size_t> rows_by_stamp(const CsvFile& csv) {
   std::map<int64_t, std::size_t> rows;
   for (std::size_t r = 0; r < csv.rows.size(); ++r) rows[std::stoll(csv.rows[r][csv.col("t_ns")])] = r;
   return rows;
+}
+
+/// What a reliable reader of a mirror must show, whatever the host's load: its samples in the writer's
+/// order, and every row it missed between its first and its last sample reported lost by DDS
+/// (SAMPLE_LOST: the mirror keeps one second and never blocks the loop, so a peer starved longer than
+/// that loses the oldest, and is told). Rows before the first (discovery) and after the last (the
+/// writer left, after lingering, before a starved peer caught up) are printed, not asserted.
+void expect_every_miss_reported(const std::vector<nlohmann::json>& samples, const std::map<int64_t, std::size_t>& rows,
+                                const nlohmann::json& summary, const std::string& what) {
+  ASSERT_GE(samples.size(), 100U) << what << ": " << summary.dump();
+  std::size_t missed = 0, previous = rows.at(samples.front()["stamp_ns"].get<int64_t>());
+  for (std::size_t k = 1; k < samples.size(); ++k) {
+    const std::size_t row = rows.at(samples[k]["stamp_ns"].get<int64_t>());
+    ASSERT_GT(row, previous) << what << ": sample " << k << " out of the writer's order";
+    missed += row - previous - 1;
+    previous = row;
+  }
+  EXPECT_LE(static_cast<int64_t>(missed), summary["lost_after_first"].get<int64_t>())
+      << what << ": rows missed between the first and the last sample that DDS never reported lost; " << summary.dump();
+  std::cout << what << ": " << samples.size() << " samples from row " << rows.at(samples.front()["stamp_ns"].get<int64_t>())
+            << " to row " << previous << " of " << rows.size() << ", " << missed << " missed between them, "
+            << summary["lost_after_first"] << " reported lost after the first" << std::endl;
 }
 
 bool same(double peer, double csv) { return std::abs(peer - csv) <= 1e-9 * std::abs(csv) + 1e-15; }
@@ -137,11 +157,7 @@ TEST(Interop, FastDdsReadsTheRos2ModesStateAndCommandsAsRos2MessagesEveryFieldAs
     c.samples = samples.size();
     c.rows = csv.rows.size();
     EXPECT_EQ(c.mismatched, 0U) << c.service;
-    // A reliable reader of a run at the wall clock's pace gets nearly all once matched: the mirrors
-    // keep the last second and never block a 1 kHz loop, so a peer starved longer than that by a
-    // loaded host loses the oldest (discovery also takes a moment).
-    ASSERT_FALSE(samples.empty()) << c.service;
-    EXPECT_GE(c.samples, rows_from(csv, samples.front()["stamp_ns"].get<int64_t>()) * 9 / 10) << c.service;
+    expect_every_miss_reported(samples, rows, summary_in(c.peer->log()), c.service);
   }
   // What is not a logged value: names, frames, orientation, a command's empty position and velocity.
   const auto js = samples_in(js_peer.log()).front(), cp = samples_in(cp_peer.log()).front(),
@@ -184,9 +200,8 @@ TEST(Interop, AFastDdsControllerWritingRos2CommandsDrivesThePlantAndItsNanSample
                                     (dir / "run").string());
   ASSERT_EQ(launcher.exit_code, 0) << launcher.output;
   ASSERT_EQ(controller.stop(SIGINT), 0) << controller.log();
-  const auto at = controller.log().find("{\"topic\"");
-  ASSERT_NE(at, std::string::npos) << controller.log();
-  const auto wrote = nlohmann::json::parse(controller.log().substr(at, controller.log().find('\n', at) - at));
+  const auto wrote = summary_in(controller.log());
+  ASSERT_FALSE(wrote.is_null()) << controller.log();
   EXPECT_EQ(wrote["matched"].get<int>(), 1) << wrote.dump();
 
   const auto loop = read_json(dir / "run" / "plant.loop.json");
@@ -266,7 +281,7 @@ TEST(Interop, FastDdsReadsTheRos2ModesContactForceAsWrenchStampedAsThePlantLogge
   EXPECT_EQ(samples.front()["frame_id"], "slave_base");
   EXPECT_EQ(mismatched, 0U);
   EXPECT_GT(pressing, 100U) << "the slave never pressed on the wall: the test compares zeros";
-  EXPECT_GE(samples.size(), rows_from(plant, samples.front()["stamp_ns"].get<int64_t>()) * 9 / 10) << "lost after the match";
+  expect_every_miss_reported(samples, rows, summary_in(peer.log()), "plant");
   std::cout << "fastdds_peer read rt/slave/measured_cf: " << samples.size() << " geometry_msgs/WrenchStamped of plant.csv's "
             << plant.rows.size() << " rows (" << pressing << " pressing on the wall); every force equal" << std::endl;
 }

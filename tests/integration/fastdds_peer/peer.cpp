@@ -15,14 +15,15 @@
 // effort. Prints {"topic", "written", "matched"} at the end.
 //
 // With --all, every sample is printed as a JSON line {"sample": {...}} before the summary. With
-// --reliable the reader is reliable and keeps all (for the ROS 2 mode's reliable writers): then no
-// sample is lost.
+// --reliable the reader is reliable and keeps all (for the ROS 2 mode's reliable writers): then a
+// sample is lost only when the writer no longer had it to resend, and DDS reports it (SAMPLE_LOST).
 //
 // Reads TOPIC (best effort, as our `control` writers offer) in partition P (a '*' wildcard matches a
 // run id) for S seconds, or until SIGINT/SIGTERM, over UDP on 127.0.0.1, finding Cyclone's participants through the
 // unicast ports of participant indices 0..30 (deploy/cyclonedds/loopback.xml), and prints one JSON
-// line: {"topic", "type", "matched" (writers matched at most), "samples", "first": {...}|null,
-// "incompatible": [policy ids]}.
+// line: {"topic", "type", "matched" (writers matched at most), "samples", "lost" and "lost_after_first"
+// (SAMPLE_LOST: samples the writer reported gone before this reader got them, in all and after the first
+// sample taken), "first": {...}|null, "incompatible": [policy ids]}.
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -122,6 +123,7 @@ template <class T>
 struct Seen : DataReaderListener {
   std::mutex mutex;
   int samples = 0, matched = 0;
+  int lost = 0, lost_after_first = 0;  // DDS's SAMPLE_LOST: reported gone by the writer, never received
   std::string first = "null";
   std::vector<int> incompatible;
   void on_data_available(DataReader* reader) override {
@@ -133,6 +135,11 @@ struct Seen : DataReaderListener {
       if (samples++ == 0) first = to_json(sample);
       if (print_all) std::printf("{\"sample\":%s}\n", to_json(sample).c_str());
     }
+  }
+  void on_sample_lost(DataReader*, const SampleLostStatus& s) override {
+    std::lock_guard lock(mutex);
+    lost += s.total_count_change;
+    if (samples > 0) lost_after_first += s.total_count_change;  // before it: what the match came too late for
   }
   void on_subscription_matched(DataReader*, const SubscriptionMatchedStatus& s) override {
     std::lock_guard lock(mutex);
@@ -183,9 +190,11 @@ int read_topic(int domain, const std::string& partition, const std::string& topi
     std::lock_guard lock(seen.mutex);
     std::string incompatible;
     for (int p : seen.incompatible) incompatible += (incompatible.empty() ? "" : ",") + std::to_string(p);
-    std::printf("{\"topic\":\"%s\",\"type\":\"%s\",\"matched\":%d,\"samples\":%d,\"first\":%s,\"incompatible\":[%s]}\n",
-                topic_name.c_str(), type.get_type_name().c_str(), seen.matched, seen.samples, seen.first.c_str(),
-                incompatible.c_str());
+    std::printf(
+        "{\"topic\":\"%s\",\"type\":\"%s\",\"matched\":%d,\"samples\":%d,\"lost\":%d,\"lost_after_first\":%d,"
+        "\"first\":%s,\"incompatible\":[%s]}\n",
+        topic_name.c_str(), type.get_type_name().c_str(), seen.matched, seen.samples, seen.lost, seen.lost_after_first,
+        seen.first.c_str(), incompatible.c_str());
   }
   participant->delete_subscriber(subscriber);
   participant->delete_topic(topic);
