@@ -66,10 +66,12 @@ class Containers : public ::testing::Test {
     if (!compose_file_.empty()) compose("down -t 1 --remove-orphans");
   }
 
-  /// The shipped three-host scenario, with `clock offsets` (h2 +50 ms, h3 -50 ms) if asked.
+  /// The shipped three-host scenario, with `clock offsets` (h2 +50 ms, h3 -50 ms) if asked; then 5 s
+  /// long, as the real-time checks need (the analysis settles after 3 s).
   fs::path scenario(bool wrong_clocks) {
     std::string s = read_text(source_path("deploy/scenarios/seed002_exp2_three_hosts.yaml"));
     if (wrong_clocks) {
+      s = with_duration(s, 5);
       for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
                {"{address: 10.77.0.2}", "{address: 10.77.0.2, clock_offset_s: 0.05}"},
                {"{address: 10.77.0.3}", "{address: 10.77.0.3, clock_offset_s: -0.05}"}}) {

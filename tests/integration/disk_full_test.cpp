@@ -36,18 +36,6 @@ std::vector<const config::ServiceConfig*> all_services(const config::Scenario& s
   return out;
 }
 
-/// seed002_exp2 with another duration, written into `dir` (its reference is a circle: no files).
-fs::path scenario_with_duration(const fs::path& dir, double duration_s) {
-  std::ifstream in(source_path("deploy/scenarios/seed002_exp2.yaml"));
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string yaml = std::regex_replace(text.str(), std::regex("\nduration_s: [0-9.]+"),
-                                              "\nduration_s: " + std::to_string(duration_s));
-  EXPECT_NE(yaml, text.str()) << "seed002_exp2.yaml has no top-level duration_s";
-  const auto file = dir / "seed002_exp2_short.yaml";
-  std::ofstream(file) << yaml;
-  return file;
-}
 
 /// The value of the launcher's "summary: ..." line, or "" if it printed none.
 std::string summary_line(const std::string& output) {
@@ -110,7 +98,7 @@ TEST_F(DiskFull, ARunFolderTooSmallForTheRunIsRefusedBeforeAnythingStarts) {
 }
 
 TEST_F(DiskFull, AFilledDiskStopsTheFirstServiceThatCannotWriteAndFailsTheRun) {
-  const auto scenario_file = scenario_with_duration(dir_, 6.0);
+  const auto scenario_file = seed_with_duration("seed002_exp2", dir_, 6.0);
   const auto s = config::load_scenario(scenario_file);
   const auto budget = runfolder::estimate_run_bytes(s, all_services(s), true);
   mount_tmpfs(budget.needed_bytes() + 1'000'000);  // the check passes

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <regex>
 #include <thread>
 
@@ -191,11 +192,19 @@ class FaultRun : public ::testing::Test {
     int64_t start_ns = 0;
   };
 
-  Result run(const std::string& name, const std::function<void(Background&, int64_t start_ns)>& inject) {
+  /// `duration_s` > 0 [s] replaces faults.yaml's 8 s (with_duration).
+  Result run(const std::string& name, const std::function<void(Background&, int64_t start_ns)>& inject,
+             double duration_s = 0) {
     Result r;
     r.dir = fresh_dir("faults-" + name) / "run";
-    Background launcher(executable("teleop_launch") + " " + source_path("tests/integration/scenarios/faults.yaml") +
-                            " --no-progress --run-dir " + r.dir.string(),
+    std::string scenario = source_path("tests/integration/scenarios/faults.yaml");
+    if (duration_s > 0) {
+      std::ifstream in(scenario);
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      scenario = (r.dir.parent_path() / "faults.yaml").string();
+      std::ofstream(scenario) << with_duration(text, duration_s);
+    }
+    Background launcher(executable("teleop_launch") + " " + scenario + " --no-progress --run-dir " + r.dir.string(),
                         r.dir.parent_path() / "launcher.out");
     EXPECT_TRUE(launcher.wait_for("RUN_START", 30s)) << launcher.log();
     r.start_ns = std::stoll(first_group(launcher.log(), "start_time_ns (\\d+)").value_or("0"));
@@ -218,7 +227,8 @@ class FaultRun : public ::testing::Test {
     return static_cast<pid_t>(std::stoi(first_group(launcher.log(), "started " + service + " \\(pid (\\d+)\\)").value_or("-1")));
   }
 
-  /// run() with `service` stopped (SIGSTOP) 3.5 s into the run for `how_long`, then continued.
+  /// run() with `service` stopped (SIGSTOP) 3.5 s into the run for `how_long` (at most 1 s), then
+  /// continued; the run lasts 6 s, time enough after the longest stop to see the loop recover.
   Result run_with_stopped(const std::string& name, const std::string& service, std::chrono::milliseconds how_long) {
     return run(name, [&](Background& launcher, int64_t start_ns) {
       sleep_until_run_time(start_ns, 3.5);
@@ -227,7 +237,7 @@ class FaultRun : public ::testing::Test {
       ASSERT_EQ(kill(pid, SIGSTOP), 0);
       std::this_thread::sleep_for(how_long);
       ASSERT_EQ(kill(pid, SIGCONT), 0);
-    });
+    }, 6.0);
   }
 
   /// Sleeps until `t_s` seconds after the run's start.

@@ -88,22 +88,12 @@ struct RealtimeRun {
   int64_t start_ns = 0;
 };
 
-/// seed002_exp2, 6 s instead of 10 (3 s after the settling time: half the circle, its whole
-/// diameter swept), for the run the foreign writers intrude on.
-std::filesystem::path short_exp2_scenario(const std::filesystem::path& dir) {
-  std::ifstream in(source_path("deploy/scenarios/seed002_exp2.yaml"));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  text = std::regex_replace(text, std::regex("duration_s: 10"), "duration_s: 6");
-  const auto file = dir / "seed002_exp2_6s.yaml";
-  std::ofstream(file) << text;
-  return file;
-}
 
 /// seed002_exp2 (6 s) in real time; `during(launcher)` runs once the launcher printed the run's address.
 RealtimeRun run_exp2(const std::string& name, const std::function<void(Background&)>& during) {
   RealtimeRun r;
   r.dir = fresh_dir("foreign-" + name) / "run";
-  Background launcher(executable("teleop_launch") + " " + short_exp2_scenario(r.dir.parent_path()).string() +
+  Background launcher(executable("teleop_launch") + " " + seed_with_duration("seed002_exp2", r.dir.parent_path(), 6).string() +
                           " --time realtime --no-progress --run-dir " + r.dir.string(),
                       r.dir.parent_path() / "launcher.out");
   EXPECT_TRUE(launcher.wait_for("partition", 30s)) << launcher.log();

@@ -98,11 +98,12 @@ class NamespaceHosts : public ::testing::Test {
 
   /// deploy/scenarios/<seed>.yaml placed on the namespace hosts: station on h1 (the launcher's),
   /// controller and delay estimator on h2, plant on h3; h2's clock +50 ms, h3's -50 ms.
-  fs::path placed(const std::string& seed) {
+  /// `duration_s` > 0 [s] replaces the seed's duration (with_duration).
+  fs::path placed(const std::string& seed, double duration_s = 0) {
     std::ifstream in(source_path("deploy/scenarios/" + seed + ".yaml"));
     std::stringstream text;
     text << in.rdbuf();
-    std::string s = text.str();
+    std::string s = duration_s > 0 ? with_duration(text.str(), duration_s) : text.str();
     for (const auto& [svc, host] : std::vector<std::pair<std::string, std::string>>{
              {"station", "h1"}, {"controller", "h2"}, {"plant", "h3"}, {"delay_estimator", "h2"}}) {
       const std::string key = "\n  " + svc + ":\n";
@@ -251,7 +252,7 @@ TEST_F(NamespaceHosts, ASecuredRunOnThreeHostsGivesTheOneHostFigures) {
 // the network's; uncorrected (--no-clock-sync), they carry the clocks' error, which shows the
 // offsets really reach the time stamps. Real-time figures are printed, not asserted.
 TEST_F(NamespaceHosts, Seed002Exp2InRealTimeAcrossHostsWithWrongClocks) {
-  const auto scenario = placed("seed002_exp2");
+  const auto scenario = placed("seed002_exp2", 4);  // thousands of samples per link: enough for a p50
   start_agents(scenario);
   const auto corrected = launch_on_h1(scenario, "corrected", "--time realtime");
   expect_completed_on_three_hosts(corrected);

@@ -113,14 +113,14 @@ TEST(Interop, FastDdsReadsTheRos2ModesStateAndCommandsAsRos2MessagesEveryFieldAs
   yaml += "time:\n  mode: lockstep\n  paced: true   # at the wall clock's pace, as a person would watch it\n";
   std::ofstream(dir / "exp2_ros2.yaml") << yaml;
   const int domain = 120 + static_cast<int>(::getpid() % 40);
-  const auto peer = [&](const std::string& topic, const std::string& type, const std::string& log) {
+  const auto peer = [&](const std::string& topic, const std::string& type) {
     // No partition: the default one, where ROS 2 nodes are (the mirrors are there, not in the run's).
     return executable("fastdds_peer") + " --domain " + std::to_string(domain) + " --read " + topic + " --type " + type +
            " --seconds 60 --all --reliable";
   };
-  Background js_peer(peer("rt/slave/measured_js", "ros2_JointState", "js"), dir / "js_peer.log");
-  Background cp_peer(peer("rt/master/measured_cp", "ros2_PoseStamped", "cp"), dir / "cp_peer.log");
-  Background jf_peer(peer("rt/slave/servo_jf", "ros2_JointState", "jf"), dir / "jf_peer.log");
+  Background js_peer(peer("rt/slave/measured_js", "ros2_JointState"), dir / "js_peer.log");
+  Background cp_peer(peer("rt/master/measured_cp", "ros2_PoseStamped"), dir / "cp_peer.log");
+  Background jf_peer(peer("rt/slave/servo_jf", "ros2_JointState"), dir / "jf_peer.log");
   const auto launcher = run_command(executable("teleop_launch") + " " + (dir / "exp2_ros2.yaml").string() +
                                     " --no-progress --domain " + std::to_string(domain) + " --run-dir " +
                                     (dir / "run").string());

@@ -119,7 +119,10 @@ TEST(Realtime, Seed002Exp2RunsOnTheHostClockWhenAsked) {
   // rejected but as too old (a stalled process holds samples back beyond their limits, and those
   // are rejected: docs/topics.md#stale-inputs). Rates, jitter and tracking in real time belong to
   // benchmarks.
-  const auto run = launch(source_path("deploy/scenarios/seed002_exp2.yaml") + " --time realtime", "seed002_exp2_rt");
+  // 4 s: the analysis settles after 3 s, and nothing here needs more of the host's clock.
+  const auto run = launch(seed_with_duration("seed002_exp2", fresh_dir("seed002_exp2_rt_scenario"), 4).string() +
+                              " --time realtime",
+                          "seed002_exp2_rt");
   expect_completed(run);
   const auto& loops = run.summary["loops"];
   ASSERT_EQ(loops.size(), 3u);

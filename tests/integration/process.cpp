@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -78,6 +79,26 @@ Run launch(const std::string& scenario_file, const std::string& name) {
                              run.dir.string());
   if (std::filesystem::exists(run.dir / "summary.json")) run.summary = read_json(run.dir / "summary.json");
   return run;
+}
+
+std::string with_duration(const std::string& yaml, double duration_s) {
+  static const std::regex top_level("(^|\n)duration_s: *[0-9.]+");
+  if (!std::regex_search(yaml, top_level)) throw std::invalid_argument("scenario text has no top-level duration_s");
+  std::ostringstream value;
+  value << duration_s;
+  return std::regex_replace(yaml, top_level, "$1duration_s: " + value.str(), std::regex_constants::format_first_only);
+}
+
+std::filesystem::path seed_with_duration(const std::string& seed, const std::filesystem::path& dir, double duration_s) {
+  std::ifstream in(source_path("deploy/scenarios/" + seed + ".yaml"));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ostringstream name;
+  std::string stem = seed;
+  std::replace(stem.begin(), stem.end(), '/', '_');
+  name << stem << "_" << duration_s << "s.yaml";
+  const auto file = dir / name.str();
+  std::ofstream(file) << with_duration(text, duration_s);
+  return file;
 }
 
 Run launch_seed(const std::string& scenario) {

@@ -29,6 +29,13 @@ std::string source_path(const std::string& relative);
 std::filesystem::path fresh_dir(const std::string& name);
 nlohmann::json read_json(const std::filesystem::path& file);
 
+/// Scenario text `yaml` with its top-level `duration_s` made `duration_s` [s]; throws
+/// std::invalid_argument if it has none (a test must not run the old duration unknowingly).
+std::string with_duration(const std::string& yaml, double duration_s);
+/// deploy/scenarios/<seed>.yaml with its duration made `duration_s` [s] (with_duration), written into
+/// `dir` as <seed>_<duration>s.yaml: a real-time test runs only as long as its checks need.
+std::filesystem::path seed_with_duration(const std::string& seed, const std::filesystem::path& dir, double duration_s);
+
 /// A finished launcher run.
 struct Run {
   CommandResult launcher;

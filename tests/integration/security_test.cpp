@@ -82,7 +82,7 @@ TEST_F(Secured, ASecuredRunGivesTheFiguresOfAnUnsecuredOne) {
   std::stringstream text;
   text << in.rdbuf();
   const auto short_run = dir_ / "seed002_exp2_secured_4s.yaml";
-  std::ofstream(short_run) << std::regex_replace(text.str(), std::regex("\nduration_s: 10\n"), "\nduration_s: 4\n");
+  std::ofstream(short_run) << with_duration(text.str(), 4);
   const auto plain_rt = launch_with(short_run, "plain_rt", "--time realtime");
   const auto secured_rt = launch_with(short_run, "secured_rt", "--time realtime --security " + (dir_ / "ca1").string());
   ASSERT_EQ(plain_rt.launcher.exit_code, 0) << plain_rt.launcher.output;
