@@ -1,6 +1,7 @@
 #include "config/scenario.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <fstream>
 #include <sstream>
@@ -217,14 +218,17 @@ const char* to_string(ServiceKind kind) { return to_name(kind).data(); }
 std::string read_scenario_text(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ScenarioError(message_text(file.string()) + ": cannot be read");
-  // At most one byte more than the limit: a huge file (or /dev/zero) is refused, not read whole.
-  std::string text(kMaxScenarioBytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(in.gcount()));
+  // Block by block, at most one block past the limit: a huge file (or /dev/zero) is refused, not
+  // read whole, and a few-kB file does not cost a buffer of the limit's size in every service.
+  std::string text;
+  std::array<char, 16 * 1024> block;
+  while (in.read(block.data(), static_cast<std::streamsize>(block.size())) || in.gcount() > 0) {
+    text.append(block.data(), static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxScenarioBytes)
+      throw ScenarioError(message_text(file.string()) + ": is more than " + std::to_string(kMaxScenarioBytes) +
+                          " bytes; a scenario file holds at most that (the shipped ones hold a few kB)");
+  }
   if (in.bad()) throw ScenarioError(message_text(file.string()) + ": cannot be read");
-  if (text.size() > kMaxScenarioBytes)
-    throw ScenarioError(message_text(file.string()) + ": is more than " + std::to_string(kMaxScenarioBytes) +
-                        " bytes; a scenario file holds at most that (the shipped ones hold a few kB)");
   return text;
 }
 

@@ -190,7 +190,9 @@ constexpr FieldSpec kLoopFields[] = {
      "affinity), log_writer_cpus (empty: the process's)"},
     {loop::rate_hz, "all", "Hz", "mean tick rate between the first and the last tick (lockstep: the nominal rate)"},
     {loop::ticks, "all", "count", "ticks run"},
-    {loop::jitter_p50_us, "all", "us", "median of \\|actual period - nominal period\\| (realtime only)"},
+    {loop::jitter_p50_us, "all", "us",
+     "median of \\|actual period - nominal period\\| (realtime only; this and the wake-up percentiles are exact to "
+     "1 us below 1.024 ms, at most 1.6 % low above)"},
     {loop::jitter_p99_us, "all", "us", "99th percentile of the same (realtime only)"},
     {loop::jitter_max_us, "all", "us", "maximum of the same (realtime only)"},
     {loop::wake_latency_p50_us, "all", "us", "median of wake-up time - deadline, as cyclictest measures it (realtime only)"},

@@ -18,8 +18,11 @@
 namespace teleop::runtime {
 
 namespace {
-/// Chunks made at construction: 1.6 s of rows at 100 ms a chunk before the loop would allocate.
-constexpr std::size_t kPreallocatedChunks = 16;
+/// Chunks made at construction: 0.4 s of rows at 100 ms a chunk before the loop would allocate (the
+/// writer hands a chunk back within milliseconds; a disk that stalls longer makes a real-time loop
+/// grow one, counted in loop.json csv_chunks_grown, and a lockstep one wait). A seed002 service's
+/// 16 chunks of 1.6 s were 330-400 KiB of its ~15 MiB resident.
+constexpr std::size_t kPreallocatedChunks = 4;
 /// Characters of one formatted cell at most (the run folder's number format) plus its comma.
 constexpr std::size_t kMaxCellChars =
     std::max(runfolder::max_cell_chars(runfolder::ColumnType::integer), runfolder::max_cell_chars(runfolder::ColumnType::real)) + 1;

@@ -6,14 +6,36 @@
 namespace teleop::runtime {
 
 namespace {
-constexpr std::size_t kHistogramBins = 100'000;  // 1 us bins up to 100 ms
+// Bins of the wake-up histograms, by value v [us] (HdrHistogram's layout with 64 sub-bins): exact
+// 1 us bins below 1024 us, then 64 bins per octave (1.6 % wide) up to 100 ms, where larger values
+// land. 1442 bins (5.8 KiB) instead of 100 000 1 us bins (400 KiB, all of it written at the loop's
+// start).
+constexpr int64_t kExactBelowUs = 1024;  // 2^10
+constexpr int kSubBinBits = 6;           // 64 bins per octave
+constexpr int64_t kCapUs = 100'000;      // 100 ms
 
-void add(std::vector<uint32_t>& histogram, int64_t value_ns) {
-  const auto bin = std::min<std::size_t>(static_cast<std::size_t>(std::max<int64_t>(value_ns, 0) / 1000), kHistogramBins - 1);
-  ++histogram[bin];
+std::size_t bin_of(int64_t us) {
+  if (us < kExactBelowUs) return static_cast<std::size_t>(us);
+  const int octave = 63 - __builtin_clzll(static_cast<unsigned long long>(us));  // >= 10
+  const int64_t sub = (us >> (octave - kSubBinBits)) - (int64_t{1} << kSubBinBits);
+  return static_cast<std::size_t>(kExactBelowUs + (octave - 10) * (int64_t{1} << kSubBinBits) + sub);
 }
 
-/// Percentile `p` of a 1 us histogram: the lower edge of the bin holding that rank [us].
+/// The smallest value [us] of `bin`.
+int64_t lower_edge_us(std::size_t bin) {
+  if (bin < static_cast<std::size_t>(kExactBelowUs)) return static_cast<int64_t>(bin);
+  const auto k = static_cast<int64_t>(bin) - kExactBelowUs;
+  const int octave = 10 + static_cast<int>(k >> kSubBinBits);
+  return ((int64_t{1} << kSubBinBits) + (k & ((int64_t{1} << kSubBinBits) - 1))) << (octave - kSubBinBits);
+}
+
+const std::size_t kHistogramBins = bin_of(kCapUs) + 1;
+
+void add(std::vector<uint32_t>& histogram, int64_t value_ns) {
+  ++histogram[bin_of(std::min<int64_t>(std::max<int64_t>(value_ns, 0) / 1000, kCapUs))];
+}
+
+/// Percentile `p` of a histogram: the lower edge of the bin holding that rank [us].
 double percentile_us(const std::vector<uint32_t>& histogram, double p) {
   uint64_t total = 0;
   for (auto c : histogram) total += c;
@@ -22,9 +44,9 @@ double percentile_us(const std::vector<uint32_t>& histogram, double p) {
   uint64_t seen = 0;
   for (std::size_t bin = 0; bin < histogram.size(); ++bin) {
     seen += histogram[bin];
-    if (seen > rank) return static_cast<double>(bin);
+    if (seen > rank) return static_cast<double>(lower_edge_us(bin));
   }
-  return static_cast<double>(histogram.size() - 1);
+  return static_cast<double>(lower_edge_us(histogram.size() - 1));
 }
 }  // namespace
 

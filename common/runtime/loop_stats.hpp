@@ -7,8 +7,10 @@ namespace teleop::runtime {
 /// Timing statistics of a periodic loop, allocation-free while recording.
 ///
 /// Jitter is |measured period - nominal period|; wake-up latency is how late a tick woke after its
-/// deadline (what cyclictest measures). Both are kept in histograms of 1 us bins (up to 100 ms,
-/// larger values land in the last bin), so percentiles are exact to 1 us at any run length.
+/// deadline (what cyclictest measures). Both are kept in histograms, the same at any run length:
+/// exact 1 us bins below 1024 us, then 64 bins per octave (each 1/64 of its octave's start wide)
+/// up to 100 ms, where larger values land. A percentile is the lower edge of its bin: exact to
+/// 1 us below 1.024 ms, at most 1.6 % low above.
 class LoopStats {
  public:
   /// @param nominal_period_ns  the loop's nominal period [ns], > 0

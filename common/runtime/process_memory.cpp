@@ -65,16 +65,13 @@ bool is_system_library(const std::string& file) {
 
 bool runs_on_the_loop_path(const std::string& file) {
   // The framework's and a lab's own code (the services, their libraries, plugins) lies outside the
-  // system's library folders; of the system's, the C/C++ runtime and Cyclone's core run per tick.
-  // Not listed, so never populated: what runs only at start-up or never here (libcrypto and libssl
-  // for DDS security handshakes, iceoryx for shared memory, yaml-cpp for the scenario).
-  static constexpr const char* kLoopLibraries[] = {"libc.so", "libm.so", "libstdc++.so", "libgcc_s.so", "ld-linux",
-                                                   "libddsc.so"};
+  // system's library folders. Of the system's, only libm: its code and tables (sin, cos, exp) are
+  // hardly touched before the first tick. The pages of libc, libstdc++ and Cyclone that the loop
+  // runs are mapped by start-up already (the kernel maps 64 KiB around each fault): populating them
+  // whole made a service ~230 KiB larger and left its loop's page faults as they were (0-2 in 10 s).
   if (!is_system_library(file)) return true;
   const std::string name = file.substr(file.rfind('/') + 1);
-  for (const char* lib : kLoopLibraries)
-    if (name.rfind(lib, 0) == 0) return true;
-  return false;
+  return name.rfind("libm.so", 0) == 0;
 }
 
 void prefault_loop_code() {

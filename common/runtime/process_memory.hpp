@@ -28,9 +28,10 @@ struct MemoryPlan {
   std::size_t loop_stack_bytes = 128 * 1024;
   /// Heap touched and handed back to malloc before the loop, so that allocations during the run
   /// (Cyclone's, per write and per received message, on its threads too: one arena) find resident
-  /// memory [bytes]. With 256 KiB a real-time seed002 service's heap grew by 520-650 KiB in its
-  /// first ticks and its loop thread took ~140 page faults (loop.json memory); with this, none.
-  std::size_t heap_reserve_bytes = 1024 * 1024;
+  /// memory [bytes]. A real-time seed002 service's loop thread then takes 0-3 page faults in 10 s
+  /// (loop.json memory); with 128 KiB up to 6, with none up to 32. (It was 1 MiB while the loop's
+  /// timing statistics wrote 800 KiB of histograms at its start: runtime/loop_stats.hpp.)
+  std::size_t heap_reserve_bytes = 256 * 1024;
   /// Lock memory (mlockall with MCL_ONFAULT).
   bool lock = false;
 };
@@ -65,8 +66,8 @@ void prefault_heap(std::size_t bytes);
 void prefault_loop_code();
 
 /// Whether the loaded file `file` (an absolute path) holds code a service's loop runs: anything outside
-/// the system's library folders (the framework, plugins), and of the system's the C and C++ runtime,
-/// libm and Cyclone's libddsc.
+/// the system's library folders (the framework, plugins), and of the system's libm (start-up has
+/// already mapped what the loop runs of libc, libstdc++ and Cyclone).
 bool runs_on_the_loop_path(const std::string& file);
 
 /// The process's memory now, from /proc/self/status [KiB]; -1 where the kernel does not say.

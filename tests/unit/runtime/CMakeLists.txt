@@ -8,7 +8,7 @@ target_include_directories(teleop_runtime_tests PRIVATE ${PROJECT_SOURCE_DIR}/te
 gtest_discover_tests(teleop_runtime_tests TEST_PREFIX "runtime." DISCOVERY_TIMEOUT 30)
 
 # The service lifecycle state machine, the stop signals with a fake node, the lockstep schedule and the
-# inputs' stale watch: no DDS linked.
-add_executable(teleop_lifecycle_tests lifecycle_test.cpp lockstep_schedule_test.cpp stale_watch_test.cpp)
+# inputs' stale watch, the process memory helpers: no DDS linked.
+add_executable(teleop_lifecycle_tests lifecycle_test.cpp lockstep_schedule_test.cpp stale_watch_test.cpp process_memory_test.cpp)
 target_link_libraries(teleop_lifecycle_tests PRIVATE teleop_loop GTest::gtest_main)
 gtest_discover_tests(teleop_lifecycle_tests TEST_PREFIX "runtime." DISCOVERY_TIMEOUT 30)

@@ -172,7 +172,7 @@ TEST(CsvRecorder, ManyRowsAcrossManyChunksInOrder) {
 
 TEST(CsvRecorder, ALoopThatOutrunsTheWriterWaitsForItsChunksInsteadOfGrowingWhenAskedTo) {
   // One row per chunk and 5000 rows as fast as the loop can: the writer (a write(2) per row) falls
-  // behind the 16 preallocated chunks. WhenBehind::wait (lockstep) keeps the memory as made and
+  // behind the 4 preallocated chunks. WhenBehind::wait (lockstep) keeps the memory as made and
   // every row in order; WhenBehind::grow never waits.
   TempDir dir;
   constexpr int kRows = 5000;

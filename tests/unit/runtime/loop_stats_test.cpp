@@ -90,7 +90,7 @@ TEST(LoopStats, EarlyWakesCountAsJitterToo) {
   EXPECT_EQ(s.jitter_percentile_us(67), 300.0);
 }
 
-TEST(LoopStats, MaxIsExactWhilePercentilesUse1usBins) {
+TEST(LoopStats, MaxIsExactWhilePercentilesUse1usBinsBelowAMillisecond) {
   LoopStats s(kMs);
   feed(s, {1000 * kUs + 1500, 1000 * kUs + 999});  // 1.5 us and 0.999 us of jitter
   EXPECT_DOUBLE_EQ(s.jitter_max_us(), 1.5);
@@ -102,7 +102,42 @@ TEST(LoopStats, HugeJitterLandsInLastBin) {
   LoopStats s(kMs);
   feed(s, {250 * kMs});
   EXPECT_DOUBLE_EQ(s.jitter_max_us(), 249'000.0);
-  EXPECT_EQ(s.jitter_percentile_us(100), 99'999.0);
+  EXPECT_EQ(s.jitter_percentile_us(100), 99'328.0);  // the bin of 100 ms: [97 * 1024, 98 * 1024) us
+}
+
+TEST(LoopStats, AboveOneMillisecondPercentilesAreTheirBinsLowerEdgeAtMostOnePointSixPercentLow) {
+  // Below 1024 us every microsecond has its bin; above, 64 bins per octave.
+  for (const int64_t us : {1023L, 1024L, 1025L, 1040L, 2000L, 2047L, 2048L, 2600L, 9999L, 65'535L, 65'536L, 99'999L}) {
+    LoopStats s(kMs);
+    s.record_wake(0, 0);
+    s.record_wake(kMs + us * kUs, kMs);  // wake-up latency `us`, jitter `us`
+    const double reported = s.wake_latency_percentile_us(100);
+    EXPECT_LE(reported, static_cast<double>(us)) << us;
+    EXPECT_GE(reported, static_cast<double>(us) * (1.0 - 1.0 / 64.0)) << us;
+    if (us < 1024) {
+      EXPECT_EQ(reported, static_cast<double>(us));
+    }
+    EXPECT_EQ(s.jitter_percentile_us(100), reported) << us;
+    EXPECT_DOUBLE_EQ(s.wake_latency_max_us(), static_cast<double>(us));  // the max stays exact
+  }
+  // Bins do not overlap: the reported edge never decreases as the value grows, and two values an
+  // octave's sixty-fourth apart fall in different bins.
+  double previous = -1;
+  for (int64_t us = 0; us <= 100'000; us += 7) {
+    LoopStats s(kMs);
+    s.record_wake(0, 0);
+    s.record_wake(kMs + us * kUs, kMs);
+    const double reported = s.wake_latency_percentile_us(100);
+    ASSERT_GE(reported, previous) << us;
+    previous = reported;
+  }
+  LoopStats a(kMs), b(kMs);
+  a.record_wake(0, 0);
+  a.record_wake(kMs + 4096 * kUs, kMs);
+  b.record_wake(0, 0);
+  b.record_wake(kMs + 4160 * kUs, kMs);  // 4096 + 4096 / 64
+  EXPECT_EQ(a.wake_latency_percentile_us(100), 4096.0);
+  EXPECT_EQ(b.wake_latency_percentile_us(100), 4160.0);
 }
 
 TEST(LoopStats, PercentileArgumentIsClamped) {
