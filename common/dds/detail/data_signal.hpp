@@ -3,7 +3,6 @@
 // Not for direct use by services.
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -18,12 +17,13 @@ namespace teleop::dds::detail {
 /// about DDS_INFINITY (e.g. nanoseconds::max()): so long a wait waits forever, as dds_waitset_wait does.
 std::chrono::steady_clock::time_point deadline_after(int64_t timeout_ns);
 
-/// A wake-up flag that DataNotifier raises on Cyclone's receive thread and one thread waits for.
-/// The waiter is notified after the flag's lock is released, so it wakes to no lock held by the
-/// receive thread: a Cyclone guard condition or waitset is signalled under its locks, and the woken
-/// thread's first calls (the waitset's own lock, resetting the guard) wait for that thread once more
-/// (median wake 19-21 us against 8-12 us here, benchmarks/hop_latency's pong "wake-up" stage).
-/// The flag stays raised until a wait consumes it, so a raise before the wait is not lost.
+/// A wake-up flag that DataNotifier raises on Cyclone's receive thread and one thread waits for:
+/// a futex word, so a raise is one atomic exchange (a system call only when the waiter sleeps) and
+/// the woken thread returns without taking a lock. It wakes to no lock held by the receive thread:
+/// a Cyclone guard condition or waitset is signalled under its locks, and the woken thread's first
+/// calls (the waitset's own lock, resetting the guard) wait for that thread once more (median wake
+/// 19-21 us against 8-12 us here, benchmarks/hop_latency's pong "wake-up" stage). The flag stays
+/// raised until a wait consumes it, so a raise before the wait is not lost. One waiter at a time.
 class DataSignal {
  public:
   /// Raises the flag and wakes the waiter. Does not allocate.
@@ -33,9 +33,8 @@ class DataSignal {
   bool wait_until(std::chrono::steady_clock::time_point deadline);
 
  private:
-  std::mutex mutex_;
-  std::condition_variable raised_cv_;
-  bool raised_ = false;
+  static constexpr uint32_t kLowered = 0, kRaised = 1, kSleeping = 2;  // kSleeping: lowered, waiter in futex
+  std::atomic<uint32_t> state_{kLowered};
 };
 
 /// The DATA_AVAILABLE listener of one reader (Cyclone calls it on the thread that delivered the

@@ -4,7 +4,13 @@
 
 #include <dds/dds.h>
 
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <ctime>
 #include <utility>
 
 #include "core/run_clock.hpp"
@@ -17,23 +23,48 @@ std::chrono::steady_clock::time_point deadline_after(int64_t timeout_ns) {
   return std::chrono::steady_clock::now() + std::chrono::nanoseconds(std::max<int64_t>(timeout_ns, 0));
 }
 
+namespace {
+
+/// futex(2) on `word`, FUTEX_WAIT_BITSET with an absolute CLOCK_MONOTONIC deadline (steady_clock's
+/// clock; null: none) or FUTEX_WAKE; private to this process.
+long futex_wait(std::atomic<uint32_t>& word, uint32_t expected, const timespec* deadline) {
+  return ::syscall(SYS_futex, reinterpret_cast<uint32_t*>(&word), FUTEX_WAIT_BITSET_PRIVATE, expected, deadline,
+                   nullptr, FUTEX_BITSET_MATCH_ANY);
+}
+void futex_wake_one(std::atomic<uint32_t>& word) {
+  ::syscall(SYS_futex, reinterpret_cast<uint32_t*>(&word), FUTEX_WAKE_PRIVATE, 1, nullptr, nullptr, 0);
+}
+
+timespec to_timespec(std::chrono::steady_clock::time_point t) {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  return timespec{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+}
+
+}  // namespace
+
 void DataSignal::raise() noexcept {
-  {
-    const std::lock_guard lock(mutex_);
-    raised_ = true;
-  }
-  raised_cv_.notify_one();  // after the unlock: the woken thread does not wait for this one's lock
+  // One atomic exchange; a system call only when the waiter sleeps.
+  if (state_.exchange(kRaised, std::memory_order_release) == kSleeping) futex_wake_one(state_);
 }
 
 bool DataSignal::wait_until(std::chrono::steady_clock::time_point deadline) {
-  std::unique_lock lock(mutex_);
-  if (deadline == std::chrono::steady_clock::time_point::max()) {
-    raised_cv_.wait(lock, [this] { return raised_; });
-  } else if (!raised_cv_.wait_until(lock, deadline, [this] { return raised_; })) {
-    return false;
+  const bool forever = deadline == std::chrono::steady_clock::time_point::max();
+  const timespec at = forever ? timespec{} : to_timespec(deadline);
+  for (;;) {
+    uint32_t seen = state_.load(std::memory_order_acquire);
+    if (seen == kRaised) {
+      if (state_.compare_exchange_weak(seen, kLowered, std::memory_order_acquire)) return true;
+      continue;
+    }
+    // Announce the sleep (kLowered -> kSleeping); a raise in between makes the exchange fail.
+    if (seen == kLowered && !state_.compare_exchange_weak(seen, kSleeping, std::memory_order_acquire)) continue;
+    // Sleeps only while the word still says kSleeping: a raise before the call returns at once.
+    if (futex_wait(state_, kSleeping, forever ? nullptr : &at) == -1 && errno == ETIMEDOUT) {
+      uint32_t sleeping = kSleeping;
+      if (state_.compare_exchange_strong(sleeping, kLowered, std::memory_order_acquire)) return false;
+      // Raised just as the deadline passed: taken below.
+    }
   }
-  raised_ = false;
-  return true;
 }
 
 namespace {
