@@ -10,22 +10,23 @@ namespace {
 // 1 us bins below 1024 us, then 64 bins per octave (1.6 % wide) up to 100 ms, where larger values
 // land. 1442 bins (5.8 KiB) instead of 100 000 1 us bins (400 KiB, all of it written at the loop's
 // start).
-constexpr int64_t kExactBelowUs = 1024;  // 2^10
-constexpr int kSubBinBits = 6;           // 64 bins per octave
+constexpr int kExactOctave = 10;                           // exact below 2^10 us
+constexpr int64_t kExactBelowUs = int64_t{1} << kExactOctave;  // 1024 us
+constexpr int kSubBinBits = 6;                             // 64 bins per octave
 constexpr int64_t kCapUs = 100'000;      // 100 ms
 
 std::size_t bin_of(int64_t us) {
   if (us < kExactBelowUs) return static_cast<std::size_t>(us);
-  const int octave = 63 - __builtin_clzll(static_cast<unsigned long long>(us));  // >= 10
+  const int octave = 63 - __builtin_clzll(static_cast<unsigned long long>(us));  // >= kExactOctave
   const int64_t sub = (us >> (octave - kSubBinBits)) - (int64_t{1} << kSubBinBits);
-  return static_cast<std::size_t>(kExactBelowUs + (octave - 10) * (int64_t{1} << kSubBinBits) + sub);
+  return static_cast<std::size_t>(kExactBelowUs + (octave - kExactOctave) * (int64_t{1} << kSubBinBits) + sub);
 }
 
 /// The smallest value [us] of `bin`.
 int64_t lower_edge_us(std::size_t bin) {
   if (bin < static_cast<std::size_t>(kExactBelowUs)) return static_cast<int64_t>(bin);
   const auto k = static_cast<int64_t>(bin) - kExactBelowUs;
-  const int octave = 10 + static_cast<int>(k >> kSubBinBits);
+  const int octave = kExactOctave + static_cast<int>(k >> kSubBinBits);
   return ((int64_t{1} << kSubBinBits) + (k & ((int64_t{1} << kSubBinBits) - 1))) << (octave - kSubBinBits);
 }
 

@@ -62,7 +62,7 @@ bool DataSignal::wait_until(std::chrono::steady_clock::time_point deadline) {
     if (futex_wait(state_, kSleeping, forever ? nullptr : &at) == -1 && errno == ETIMEDOUT) {
       uint32_t sleeping = kSleeping;
       if (state_.compare_exchange_strong(sleeping, kLowered, std::memory_order_acquire)) return false;
-      // Raised just as the deadline passed: taken below.
+      // Raised just as the deadline passed: the next pass takes it.
     }
   }
 }

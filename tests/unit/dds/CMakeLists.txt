@@ -3,7 +3,7 @@
 set_property(DIRECTORY PROPERTY LABELS unit dds)
 # Unit tests of the DDS layer: real Cyclone DDS, in-process and one child process, loopback only.
 add_executable(test_dds test_dds.cpp qos_profiles_test.cpp round_trip_test.cpp reader_test.cpp matching_test.cpp
-  entities_test.cpp link_impairment_dds_test.cpp writer_filter_dds_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp)
+  entities_test.cpp link_impairment_dds_test.cpp writer_filter_dds_test.cpp data_signal_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/common/alloc_counter.cpp)
 target_link_libraries(test_dds PRIVATE teleop_dds GTest::gtest)
 target_include_directories(test_dds PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/common)
 # The tests set CYCLONEDDS_URI themselves (to deploy/cyclonedds/loopback.xml) unless it is set.
