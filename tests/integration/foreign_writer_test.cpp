@@ -74,7 +74,7 @@ std::filesystem::path intruder_scenario(const std::filesystem::path& dir) {
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   text = std::regex_replace(text, std::regex("radius_m: 0.035"), "radius_m: 0.07");
   text = std::regex_replace(text, std::regex("period_s: 6"), "period_s: 3");
-  text = std::regex_replace(text, std::regex("duration_s: 10"), "duration_s: 14");
+  text = with_duration(text, 14);
   const auto file = dir / "intruder.yaml";
   std::ofstream(file) << text;
   return file;

@@ -107,7 +107,7 @@ TEST(Interop, FastDdsReadsTheRos2ModesStateAndCommandsAsRos2MessagesEveryFieldAs
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  yaml.replace(yaml.find("duration_s: 10\n"), 15, "ros2: true\nduration_s: 3\n");
+  yaml = "ros2: true\n" + with_duration(yaml, 3);
   yaml.replace(yaml.find("settle_s: 3"), 11, "settle_s: 1");
   yaml.erase(yaml.find("\ntime:\n") + 1);
   yaml += "time:\n  mode: lockstep\n  paced: true   # at the wall clock's pace, as a person would watch it\n";
@@ -246,9 +246,7 @@ TEST(Interop, FastDdsReadsTheRos2ModesContactForceAsWrenchStampedAsThePlantLogge
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  const auto d = yaml.find("duration_s: 8\n");
-  ASSERT_NE(d, std::string::npos);
-  yaml.replace(d, 14, "ros2: true\nduration_s: 4\n");  // the slave is on the wall from about 0.6 s
+  yaml = "ros2: true\n" + with_duration(yaml, 4);  // the slave is on the wall from about 0.6 s
   yaml.erase(yaml.find("\ntime:\n") + 1);
   yaml += "time:\n  mode: lockstep\n  paced: true\n";
   std::ofstream(dir / "pf_press_ros2.yaml") << yaml;

@@ -44,7 +44,7 @@ std::filesystem::path exp2_for_viewing(const std::filesystem::path& dir, const s
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  yaml.replace(yaml.find("duration_s: 10\n"), 15, "duration_s: 5\n");
+  yaml = with_duration(yaml, 5);
   const auto time = yaml.find("\ntime:\n");
   yaml.erase(time + 1);
   yaml += mode == "lockstep" ? "time:\n  mode: lockstep\n  paced: true\n" : "time:\n  mode: realtime\n";

@@ -28,12 +28,10 @@ std::string read_text(const fs::path& file) {
   return s.str();
 }
 
-/// seed002_exp2 for `duration` seconds, with `station` as its station section (or the original's).
-std::string exp2_yaml(const std::string& duration, const std::string& extra_top, const std::string& station = "") {
+/// seed002_exp2 for `duration_s` seconds, with `station` as its station section (or the original's).
+std::string exp2_yaml(double duration_s, const std::string& extra_top, const std::string& station = "") {
   std::string yaml = read_text(source_path("deploy/scenarios/seed002_exp2.yaml"));
-  const auto d = yaml.find("duration_s: 10\n");
-  EXPECT_NE(d, std::string::npos);
-  yaml.replace(d, 15, extra_top + "duration_s: " + duration + "\n");
+  yaml = extra_top + with_duration(yaml, duration_s);
   if (!station.empty()) {
     const auto from = yaml.find("  station:\n");
     const auto to = yaml.find("  controller:\n");
@@ -60,7 +58,7 @@ std::vector<std::vector<std::string>> rows_from_start(const itest::Run& run, con
 
 TEST(Replay, AStationReplayingARecordedMasterGivesTheOriginalSlaveFiguresInLockstep) {
   const fs::path dir = fresh_dir("replay_station");
-  std::ofstream(dir / "original.yaml") << exp2_yaml("5", "record: true\n");
+  std::ofstream(dir / "original.yaml") << exp2_yaml(5, "record: true\n");
   const itest::Run original = launch((dir / "original.yaml").string(), "replay_original");
   ASSERT_EQ(original.launcher.exit_code, 0) << original.launcher.output;
   const fs::path recording = original.dir / "traffic.mcap";
@@ -68,7 +66,7 @@ TEST(Replay, AStationReplayingARecordedMasterGivesTheOriginalSlaveFiguresInLocks
 
   const std::string station = "  station:\n    kind: station\n    robot: master\n    rate_hz: 1000\n    phase_s: 0.0006\n"
                               "    replay:\n      file: " + recording.string() + "\n\n";
-  std::ofstream(dir / "replayed.yaml") << exp2_yaml("5", "", station);
+  std::ofstream(dir / "replayed.yaml") << exp2_yaml(5, "", station);
   const itest::Run replayed = launch((dir / "replayed.yaml").string(), "replay_replayed");
   ASSERT_EQ(replayed.launcher.exit_code, 0) << replayed.launcher.output;
   ASSERT_EQ(replayed.summary["run"]["status"], "completed") << replayed.summary["run"].dump(2);
@@ -97,7 +95,7 @@ TEST(Replay, TeleopReplayPublishesARecordingAgainRestampedAtItsPace) {
   const fs::path reader_dir = source_path("tests/integration/mcap_reader");
   ASSERT_TRUE(fs::exists(reader_dir / "node_modules" / "@mcap" / "core")) << "run deploy/setup (npm ci in " << reader_dir << ")";
   const fs::path dir = fresh_dir("teleop_replay");
-  std::ofstream(dir / "original.yaml") << exp2_yaml("4", "record: true\n");
+  std::ofstream(dir / "original.yaml") << exp2_yaml(4, "record: true\n");
   const itest::Run original = launch((dir / "original.yaml").string(), "teleop_replay_original");
   ASSERT_EQ(original.launcher.exit_code, 0) << original.launcher.output;
 

@@ -102,7 +102,7 @@ TEST_F(Secured, OnlyTheRunsCredentialsGetSamplesAndNoServiceWritesAnotherService
   std::ifstream in(scenario_);
   std::stringstream text;
   text << in.rdbuf();
-  std::string s = std::regex_replace(text.str(), std::regex("\nduration_s: 10\n"), "\nduration_s: 30\n");
+  std::string s = with_duration(text.str(), 30);
   s = std::regex_replace(s, std::regex("\ntime:\n  mode: lockstep"), "\ntime:\n  paced: true\n  mode: lockstep");
   const auto long_run = dir_ / "seed002_exp2_secured_30s.yaml";
   std::ofstream(long_run) << s;
