@@ -37,15 +37,16 @@ double number_after(const std::string& text, const std::string& what) {
 TEST(TeleopCli, TopicToolsSeeALiveRunAndEchoWhatThePlantLogged) {
   const auto root = fresh_dir("teleop_cli");
   const std::string teleop = executable("teleop");
-  Background run(teleop + " run " + source_path("deploy/scenarios/seed002_exp2.yaml") + " --time realtime --no-progress --runs-root " +
-                     root.string(),
+  // 6 s: the tools' 2 s windows and discovery fit, with room on a loaded host.
+  Background run(teleop + " run " + seed_with_duration("seed002_exp2", root, 6).string() +
+                     " --time realtime --no-progress --runs-root " + root.string(),
                  root / "launcher.out");
   // The run folder and its run.json appear before any service starts.
   const std::string run_id = wait_for_run_json(root, 5s);
   ASSERT_FALSE(run_id.empty()) << run.log();
   ASSERT_TRUE(run.wait_for("started plant", 10s)) << run.log();
   const std::string where = " --run " + run_id + " --runs-root " + root.string();
-  // Side by side, while the run lasts (10 s).
+  // Side by side, while the run lasts (6 s).
   Background list(teleop + " topic list" + where, root / "list.out");
   Background echo(teleop + " topic echo slave/measured_js --count 5" + where, root / "echo.out");
   Background hz(teleop + " topic hz master/measured_cp --duration 2 --report 10" + where, root / "hz.out");

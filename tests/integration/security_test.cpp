@@ -68,21 +68,22 @@ class Secured : public ::testing::Test {
 };
 
 TEST_F(Secured, ASecuredRunGivesTheFiguresOfAnUnsecuredOne) {
-  const auto plain = launch_with(scenario_, "plain", "");
-  ASSERT_EQ(plain.launcher.exit_code, 0) << plain.launcher.output;
-  const auto secured = launch_with(scenario_, "secured", "--security " + (dir_ / "ca1").string());
-  ASSERT_EQ(secured.launcher.exit_code, 0) << secured.launcher.output;
-  EXPECT_NE(secured.launcher.output.find("DDS Security: credentials from"), std::string::npos);
-  EXPECT_NE(secured.summary["run"]["dds_security"].get<std::string>(), "");
-  EXPECT_EQ(control_figures(plain.summary), control_figures(secured.summary))
-      << "the secured lockstep run differs from the unsecured one";
-  // The cost of security on the links, from real-time runs of one invocation (printed, not asserted),
-  // 4 s long (the analysis settles after 3 s): the figures need a few thousand samples, not 10 s.
+  // 4 s runs (the analysis settles after 3 s): the lockstep figures compare as well as over 10 s, and
+  // the real-time ones below need a few thousand samples.
   std::ifstream in(scenario_);
   std::stringstream text;
   text << in.rdbuf();
   const auto short_run = dir_ / "seed002_exp2_secured_4s.yaml";
   std::ofstream(short_run) << with_duration(text.str(), 4);
+  const auto plain = launch_with(short_run, "plain", "");
+  ASSERT_EQ(plain.launcher.exit_code, 0) << plain.launcher.output;
+  const auto secured = launch_with(short_run, "secured", "--security " + (dir_ / "ca1").string());
+  ASSERT_EQ(secured.launcher.exit_code, 0) << secured.launcher.output;
+  EXPECT_NE(secured.launcher.output.find("DDS Security: credentials from"), std::string::npos);
+  EXPECT_NE(secured.summary["run"]["dds_security"].get<std::string>(), "");
+  EXPECT_EQ(control_figures(plain.summary), control_figures(secured.summary))
+      << "the secured lockstep run differs from the unsecured one";
+  // The cost of security on the links, from real-time runs of one invocation (printed, not asserted).
   const auto plain_rt = launch_with(short_run, "plain_rt", "--time realtime");
   const auto secured_rt = launch_with(short_run, "secured_rt", "--time realtime --security " + (dir_ / "ca1").string());
   ASSERT_EQ(plain_rt.launcher.exit_code, 0) << plain_rt.launcher.output;
