@@ -8,6 +8,7 @@ add_library(teleop_robots
   friction.cpp
   simulated_robot.cpp
   spm4b.cpp
+  spm4b_dynamics.cpp
   spm4b_simulator.cpp
   spm4b_model.cpp
   simulated_device.cpp
@@ -22,5 +23,5 @@ add_subdirectory(parallel)
 # blocks, and no semantic interposition so the library's own exported helpers inline into the step
 # (-fPIC alone makes every call to an exported function a PLT call that cannot be inlined).
 # Source properties take these files out of the unity batch (CMake's UNITY_BUILD).
-set_source_files_properties(spm4b.cpp spm4b_simulator.cpp PROPERTIES
+set_source_files_properties(spm4b.cpp spm4b_dynamics.cpp spm4b_simulator.cpp PROPERTIES
   COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O3;-fno-semantic-interposition>")

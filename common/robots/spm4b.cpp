@@ -1,5 +1,7 @@
 #include "robots/spm4b.hpp"
 
+#include "robots/spm4b_legs.hpp"
+
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <cmath>
@@ -16,6 +18,10 @@ using detail::Legs;
 using detail::LegFrame;
 using detail::Planar;
 using detail::Trig;
+using detail::bias_in_frame;
+using detail::in_world;
+using detail::kDistancePairs;
+using detail::point_in_world;
 
 Planar planar_B(const Parameters& p, double s, double c) {
   return {p.a - p.b * s, p.b * c, -p.b * c, 0.0, -p.b * s, 0.0, p.b * s, 0.0, 0.0, -p.b * c, 0.0, 0.0};
@@ -35,33 +41,16 @@ inline int theta_index(int leg) { return leg; }
 inline int psi_index(int leg) { return kActive + 2 * leg; }
 inline int eta_index(int leg) { return kActive + 2 * leg + 1; }
 
-Vec3 point(const LegFrame& f, const Planar& u) { return u.ux * f.E + u.uz * f.N; }
-
 void point_columns(const LegFrame& f, const Planar& u, int leg, int row, PointJacobian& J) {
   J.block<3, 1>(row, theta_index(leg)) = u.uz * f.Mv;
   J.block<3, 1>(row, psi_index(leg)) = u.ux_p * f.E + u.uz_p * f.N;
   J.block<3, 1>(row, eta_index(leg)) = u.ux_e * f.E + u.uz_e * f.N;
 }
 
-/// d(point)/d(theta_i, psi_i, eta_i) of a point of leg i: the 3 nonzero columns of its J_P rows.
-Eigen::Matrix3d point_block(const LegFrame& f, const Planar& u) {
-  // Column by column: the comma initialiser assigns through dynamic-size blocks (a general loop).
-  Eigen::Matrix3d J;
-  J.col(0).noalias() = u.uz * f.Mv;
-  J.col(1).noalias() = u.ux_p * f.E + u.uz_p * f.N;
-  J.col(2).noalias() = u.ux_e * f.E + u.uz_e * f.N;
-  return J;
-}
-
 Vec3 point_acc_bias(const LegFrame& f, const Planar& u, double dth, double dp, double de) {
-  const double ax = u.ux_pp * dp * dp + 2.0 * u.ux_pe * dp * de + u.ux_ee * de * de;
-  const double az = u.uz_pp * dp * dp + 2.0 * u.uz_pe * dp * de + u.uz_ee * de * de;
-  // dN/dtheta = Mv, dMv/dtheta = -N.
-  return ax * f.E + (az - u.uz * dth * dth) * f.N + 2.0 * dth * (u.uz_p * dp + u.uz_e * de) * f.Mv;
+  return in_world(f, bias_in_frame(u, dth, dp, de));
 }
 
-/// (i, j) pairs of the three distance constraints, seed order.
-constexpr std::array<std::array<int, 2>, 3> kPairs{{{0, 1}, {2, 1}, {2, 0}}};
 
 inline Vec3 C_of(const PointStack& P, int i) { return P.segment<3>(9 + 3 * i); }
 
@@ -108,28 +97,25 @@ void turn(Trig& t, const Passive& d) {
   }
 }
 
-/// The planar points of every leg from l.trig (the frames are left alone).
-void set_planar(const Parameters& p, Legs& l) {
+/// Every leg's planar C point and C_world from l.trig and the frames: what the constraints need.
+void set_planar_C(const Parameters& p, Legs& l) {
   const Trig& t = l.trig;
   for (int i = 0; i < 3; ++i) {
-    l.B[i] = planar_B(p, t.sp[i], t.cp[i]);
     l.C[i] = planar_C(p, t.sp[i], t.cp[i], t.spe[i], t.cpe[i]);
+    l.C_world[i] = point_in_world(l.frame[i], l.C[i]);
   }
 }
 
-Legs legs_at(const Parameters& p, const Angles& q) {
-  Legs l;
-  l.trig = detail::trig_at(active_part(q), passive_part(q));
-  set_frames(detail::leg_azimuths(p), l);
-  set_planar(p, l);
-  return l;
+/// Every leg's planar B point (the dynamics' other masses; the constraints do not involve B).
+void set_planar_B(const Parameters& p, Legs& l) {
+  for (int i = 0; i < 3; ++i) l.B[i] = planar_B(p, l.trig.sp[i], l.trig.cp[i]);
 }
 
 PointStack point_stack(const Legs& l) {
   PointStack P;
   for (int i = 0; i < 3; ++i) {
-    P.segment<3>(3 * i) = point(l.frame[i], l.B[i]);
-    P.segment<3>(9 + 3 * i) = point(l.frame[i], l.C[i]);
+    P.segment<3>(3 * i) = point_in_world(l.frame[i], l.B[i]);
+    P.segment<3>(9 + 3 * i) = l.C_world[i];
   }
   return P;
 }
@@ -156,8 +142,18 @@ PointStack point_bias(const Legs& l, const Angles& dq) {
 Constraints constraints(const Parameters& p, const PointStack& P) {
   Constraints F;
   for (int k = 0; k < 3; ++k) {
-    F(k) = (C_of(P, kPairs[k][0]) - C_of(P, kPairs[k][1])).squaredNorm() - p.h * p.h;
+    F(k) = (C_of(P, kDistancePairs[k][0]) - C_of(P, kDistancePairs[k][1])).squaredNorm() - p.h * p.h;
     F(3 + k) = C_of(P, k).squaredNorm() - p.r * p.r;
+  }
+  return F;
+}
+
+/// F from the legs' C_world (the sphere rows from the planar C: |C|^2 = ux^2 + uz^2 in an orthonormal frame).
+Constraints constraints(const Parameters& p, const Legs& l) {
+  Constraints F;
+  for (int k = 0; k < 3; ++k) {
+    F(k) = (l.C_world[kDistancePairs[k][0]] - l.C_world[kDistancePairs[k][1]]).squaredNorm() - p.h * p.h;
+    F(3 + k) = l.C[k].ux * l.C[k].ux + l.C[k].uz * l.C[k].uz - p.r * p.r;
   }
   return F;
 }
@@ -165,7 +161,7 @@ Constraints constraints(const Parameters& p, const PointStack& P) {
 ConstraintJacobian constraint_jacobian(const PointStack& P, const PointJacobian& J) {
   ConstraintJacobian JF;
   for (int k = 0; k < 3; ++k) {
-    const int i = kPairs[k][0], j = kPairs[k][1];
+    const int i = kDistancePairs[k][0], j = kDistancePairs[k][1];
     JF.row(k) = 2.0 * (C_of(P, i) - C_of(P, j)).transpose() *
                 (J.block<3, kAngles>(9 + 3 * i, 0) - J.block<3, kAngles>(9 + 3 * j, 0));
     JF.row(3 + k) = 2.0 * C_of(P, k).transpose() * J.block<3, kAngles>(9 + 3 * k, 0);
@@ -178,41 +174,12 @@ ConstraintJacobian constraint_jacobian(const PointStack& P, const PointJacobian&
 Constraints constraint_bias(const PointStack& P, const PointStack& V, const PointStack& W) {
   Constraints g;
   for (int k = 0; k < 3; ++k) {
-    const int i = kPairs[k][0], j = kPairs[k][1];
+    const int i = kDistancePairs[k][0], j = kDistancePairs[k][1];
     const Vec3 d = C_of(P, i) - C_of(P, j), v = C_of(V, i) - C_of(V, j), w = C_of(W, i) - C_of(W, j);
     g(k) = 2.0 * (v.squaredNorm() + d.dot(w));
     g(3 + k) = 2.0 * (C_of(V, k).squaredNorm() + C_of(P, k).dot(C_of(W, k)));
   }
   return g;
-}
-
-/// d(point k)/d(its leg's theta, psi, eta) for the six points (B1..B3, C1..C3).
-using PointBlocks = std::array<Eigen::Matrix3d, kPoints>;
-
-/// [Bm | A] from the C points' blocks (constraint_jacobian() without its zero columns): a C_i
-/// moves with its own leg's angles only, so each row has at most six nonzeros.
-void constraint_blocks(const PointStack& P, const PointBlocks& Jk, PassiveJacobian& A, ActiveJacobian& Bm) {
-  A.setZero();
-  Bm.setZero();
-  auto add = [&](int row, int leg, const Eigen::RowVector3d& g) {
-    Bm(row, leg) += g(0);
-    A(row, 2 * leg) += g(1);
-    A(row, 2 * leg + 1) += g(2);
-  };
-  for (int k = 0; k < 3; ++k) {
-    const int i = kPairs[k][0], j = kPairs[k][1];
-    const Vec3 d = 2.0 * (C_of(P, i) - C_of(P, j));
-    add(k, i, d.transpose() * Jk[3 + i]);
-    add(k, j, -d.transpose() * Jk[3 + j]);
-    add(3 + k, k, 2.0 * C_of(P, k).transpose() * Jk[3 + k]);
-  }
-}
-
-void set_point_blocks(const Legs& l, PointBlocks& Jk) {
-  for (int i = 0; i < 3; ++i) {
-    Jk[i] = point_block(l.frame[i], l.B[i]);
-    Jk[3 + i] = point_block(l.frame[i], l.C[i]);
-  }
 }
 
 }  // namespace
@@ -223,7 +190,7 @@ Angles join(const Active& theta, const Passive& x) {
   return q;
 }
 
-PointStack point_stack(const Parameters& p, const Angles& q) { return point_stack(legs_at(p, q)); }
+PointStack point_stack(const Parameters& p, const Angles& q) { return point_stack(detail::legs_at(p, q)); }
 
 Points positions(const Parameters& p, const Angles& q) {
   const PointStack P = point_stack(p, q);
@@ -235,16 +202,16 @@ Points positions(const Parameters& p, const Angles& q) {
   return out;
 }
 
-PointJacobian point_jacobian(const Parameters& p, const Angles& q) { return point_jacobian(legs_at(p, q)); }
+PointJacobian point_jacobian(const Parameters& p, const Angles& q) { return point_jacobian(detail::legs_at(p, q)); }
 
 PointStack point_bias(const Parameters& p, const Angles& q, const Angles& dq) {
-  return point_bias(legs_at(p, q), dq);
+  return point_bias(detail::legs_at(p, q), dq);
 }
 
 Constraints constraints(const Parameters& p, const Angles& q) { return constraints(p, point_stack(p, q)); }
 
 ConstraintJacobian constraint_jacobian(const Parameters& p, const Angles& q) {
-  const Legs l = legs_at(p, q);
+  const Legs l = detail::legs_at(p, q);
   return constraint_jacobian(point_stack(l), point_jacobian(l));
 }
 
@@ -257,7 +224,7 @@ ActiveJacobian active_jacobian(const Parameters& p, const Angles& q) {
 }
 
 Constraints constraint_bias(const Parameters& p, const Angles& q, const Angles& dq) {
-  const Legs l = legs_at(p, q);
+  const Legs l = detail::legs_at(p, q);
   return constraint_bias(point_stack(l), point_jacobian(l) * dq, point_bias(l, dq));
 }
 
@@ -287,21 +254,19 @@ PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const 
   s.x = guess;
   l.trig = guess_trig;  // later iterates: turned by the Newton step, no sin/cos
   set_frames(az, l);    // theta is fixed: the frames once, not per iteration
-  PointBlocks Jk;
   PassiveJacobian A;
-  ActiveJacobian Bm;
+  Eigen::Matrix3d Bm;
   for (;;) {
-    // One evaluation of the planar points per iteration: F for the residual and the step, A for the step.
-    set_planar(p, l);
-    const PointStack P = point_stack(l);
-    const Constraints F = constraints(p, P);
+    // One evaluation of the C points per iteration: F for the residual and the step, A for the step.
+    set_planar_C(p, l);
+    const Constraints F = constraints(p, l);
     s.residual = F.cwiseAbs().maxCoeff();
-    if (!std::isfinite(s.residual)) return s;
+    if (!std::isfinite(s.residual)) break;
     if (s.residual <= p.newton_tolerance) {
       s.converged = true;
-      return s;
+      break;
     }
-    if (s.iterations >= p.newton_max_iterations) return s;
+    if (s.iterations >= p.newton_max_iterations) break;
     if (chord != nullptr && (s.iterations >= kChordIterations || s.residual > kChordContraction * last_residual))
       chord = nullptr;  // not contracting fast enough: Newton from here
     last_residual = s.residual;
@@ -309,16 +274,49 @@ PassiveSolution solve_passive(const Parameters& p, const LegAzimuths& az, const 
     if (chord != nullptr) {
       dx = chord->solve(F);
     } else {
-      for (int i = 0; i < 3; ++i) Jk[3 + i] = point_block(l.frame[i], l.C[i]);  // A needs the C points only
-      constraint_blocks(P, Jk, A, Bm);
+      constraint_blocks(l, A, Bm);
       dx = LegElimination(A).solve(F);
     }
     // A step this large means A is (near) singular here or the guess is far: refusing it keeps
     // the solver on the branch of the guess instead of landing on another assembly mode.
-    if (!dx.allFinite() || dx.cwiseAbs().maxCoeff() > p.newton_max_step) return s;
+    if (!dx.allFinite() || dx.cwiseAbs().maxCoeff() > p.newton_max_step) break;
     s.x -= dx;
     turn(l.trig, -dx);
     ++s.iterations;
+  }
+  set_planar_B(p, l);  // the legs of the last iterate complete
+  return s;
+}
+
+Legs legs_at(const Parameters& p, const Angles& q) {
+  Legs l;
+  l.trig = trig_at(active_part(q), passive_part(q));
+  set_frames(leg_azimuths(p), l);
+  set_planar_C(p, l);
+  set_planar_B(p, l);
+  return l;
+}
+
+void constraint_blocks(const Legs& l, PassiveJacobian& A, Eigen::Matrix3d& Bm) {
+  A.setZero();
+  Bm.setZero();
+  // 2 d . (dC_i/d(theta_i, psi_i, eta_i)) for a world vector d: its frame coordinates, then J^T.
+  auto add_distance_row = [&](int row, int leg, const Vec3& d) {
+    const LegFrame& f = l.frame[leg];
+    const Vec3 g = detail::transpose_times(l.C[leg], Vec3(d.dot(f.E), d.dot(f.N), d.dot(f.Mv)));
+    Bm(row, leg) += g(0);
+    A(row, 2 * leg) += g(1);
+    A(row, 2 * leg + 1) += g(2);
+  };
+  for (int k = 0; k < 3; ++k) {
+    const int i = kDistancePairs[k][0], j = kDistancePairs[k][1];
+    const Vec3 d = 2.0 * (l.C_world[i] - l.C_world[j]);
+    add_distance_row(k, i, d);
+    add_distance_row(k, j, -d);
+    // Sphere row: 2 C . dC/d(psi, eta) with C = (ux, uz, 0) in its frame; dC/dtheta is along Mv.
+    const Planar& u = l.C[k];
+    A(3 + k, 2 * k) = 2.0 * (u.ux * u.ux_p + u.uz * u.uz_p);
+    A(3 + k, 2 * k + 1) = 2.0 * (u.ux * u.ux_e + u.uz * u.uz_e);
   }
 }
 
@@ -380,8 +378,20 @@ Eigen::Matrix<double, kPassive, Cols> LegElimination::solve(const Eigen::Matrix<
   return Y;
 }
 
+template <int Cols>
+Eigen::Matrix<double, kPassive, Cols> LegElimination::solve_distance_rows(const Eigen::Matrix<double, 3, Cols>& R) const {
+  // solve() with the sphere rows' right-hand side zero: U = 0.
+  const Eigen::Matrix<double, 3, Cols> Y_free = Sinv_ * R;
+  Eigen::Matrix<double, kPassive, Cols> Y;
+  for (int k = 0; k < 3; ++k) {
+    Y.row(pivot_[k]) = -ratio_(k) * Y_free.row(k);
+    Y.row(free_[k]) = Y_free.row(k);
+  }
+  return Y;
+}
+
 template Passive LegElimination::solve<1>(const Passive&) const;
-template Sensitivity LegElimination::solve<kActive>(const Sensitivity&) const;
+template Sensitivity LegElimination::solve_distance_rows<kActive>(const Eigen::Matrix<double, 3, kActive>&) const;
 
 double LegElimination::inverse_norm() const { return solve<kPassive>(PassiveJacobian::Identity()).norm(); }
 
@@ -420,60 +430,6 @@ Sensitivity sensitivity(const Parameters& p, const Angles& q) {
   return -solve_columns<kActive>(lu, JF.leftCols<kActive>());
 }
 
-
-ReducedDynamics::ReducedDynamics(const Parameters& p, const Angles& q) : ReducedDynamics(legs_at(p, q)) {}
-
-ReducedDynamics::ReducedDynamics(const detail::Legs& legs) : legs_(legs) { evaluate(); }
-
-void ReducedDynamics::evaluate() {
-  P_ = point_stack(legs_);
-  // J_P's rows of point k have nonzeros only in its leg's three columns: the blocks Jk_.
-  set_point_blocks(legs_, Jk_);
-  ActiveJacobian Bm;
-  constraint_blocks(P_, Jk_, A_, Bm);
-  factor_ = detail::LegElimination(A_);
-  G_ = -factor_.solve<kActive>(Bm);
-  // J_P S, S = [I; G]: point k's rows are d(point)/dtheta_i e_i^T + its passive columns times G's leg rows.
-  for (int k = 0; k < kPoints; ++k) {
-    const int i = k % 3;
-    JS_.middleRows<3>(3 * k) = Jk_[k].col(1) * G_.row(2 * i) + Jk_[k].col(2) * G_.row(2 * i + 1);
-    JS_.block<3, 1>(3 * k, i) += Jk_[k].col(0);
-  }
-  // M = (J_P S)^T (J_P S): six column dot products (contiguous, symmetric), not the 3 x 18 x 3 product.
-  for (int a = 0; a < kActive; ++a)
-    for (int b = a; b < kActive; ++b) M_(a, b) = M_(b, a) = JS_.col(a).dot(JS_.col(b));
-  M_inv_ = M_.inverse();
-}
-
-Active ReducedDynamics::velocity_product(const Active& dtheta) const {
-  const Angles dq = join(dtheta, G_ * dtheta);
-  PointStack acc_bias = point_bias(legs_, dq);  // W = (dJ_P/dt) dq
-  // ddx = G ddtheta - A^-1 gamma: the second part is what ddtheta does not explain.
-  const Passive s = -factor_.solve(constraint_bias(P_, JS_ * dtheta, acc_bias));
-  for (int k = 0; k < kPoints; ++k) {
-    const int i = k % 3;
-    acc_bias.segment<3>(3 * k) += Jk_[k].col(1) * s(2 * i) + Jk_[k].col(2) * s(2 * i + 1);
-  }
-  return JS_.transpose() * acc_bias;
-}
-
-Active ReducedDynamics::acceleration(const Active& dtheta, const Active& tau) const {
-  return M_inv_ * (tau - velocity_product(dtheta));
-}
-
-double ReducedDynamics::inverse_condition_bound() const {
-  return 1.0 / (A_.norm() * factor_.inverse_norm());
-}
-
-ReducedMatrix reduced_mass_matrix(const Parameters& p, const Angles& q) { return ReducedDynamics(p, q).mass_matrix(); }
-
-Active velocity_product(const Parameters& p, const Angles& q, const Active& dtheta) {
-  return ReducedDynamics(p, q).velocity_product(dtheta);
-}
-
-Active forward_dynamics(const Parameters& p, const Angles& q, const Active& dtheta, const Active& tau) {
-  return ReducedDynamics(p, q).acceleration(dtheta, tau);
-}
 
 double kinetic_energy(const Parameters& p, const Angles& q, const Angles& dq) {
   return 0.5 * (point_jacobian(p, q) * dq).squaredNorm();

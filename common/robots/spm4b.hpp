@@ -83,7 +83,13 @@ struct Legs {
   Trig trig;
   std::array<LegFrame, 3> frame;
   std::array<Planar, 3> B, C;
+  std::array<Eigen::Vector3d, 3> C_world;  ///< C_i = ux E + uz N [m]: the constraints' points
 };
+/// The legs at q (trigonometry, frames, planar points, C_world).
+Legs legs_at(const Parameters& p, const Angles& q);
+/// A = dF/dx and the distance rows of Bm = dF/dtheta at the legs' posture. Bm's sphere rows are
+/// zero: a leg turns about its motor axis E, which passes through O, so theta_i keeps |C_i|.
+void constraint_blocks(const Legs& l, Eigen::Matrix<double, 6, 6>& A, Eigen::Matrix3d& Bm_distance);
 /// trig of (theta, x) + (dtheta, dx), turned by the angle sum formulas: exact (Taylor series to
 /// d^8, no sin/cos) for |d| <= 1e-2 rad, the step of a stage or a Newton iterate.
 Trig turned(const Trig& t, const Active& dtheta, const Passive& dx);
@@ -97,9 +103,12 @@ class LegElimination {
  public:
   LegElimination() = default;
   explicit LegElimination(const Eigen::Matrix<double, 6, 6>& A);
-  /// Y with A Y = R, for Cols right-hand sides at once (1: a vector, 3: G, 6: A^-1).
+  /// Y with A Y = R, for Cols right-hand sides at once (1: a vector, 6: A^-1).
   template <int Cols>
   Eigen::Matrix<double, 6, Cols> solve(const Eigen::Matrix<double, 6, Cols>& R) const;
+  /// Y with A Y = [R; 0]: right-hand sides in the three distance rows only (Bm, for G).
+  template <int Cols>
+  Eigen::Matrix<double, 6, Cols> solve_distance_rows(const Eigen::Matrix<double, 3, Cols>& R) const;
   /// det A (+-1 from the column order, times the pivots, times det of the 3 x 3 Schur complement).
   double determinant() const { return det_; }
   /// |A^-1|_F [rad/m^2].
@@ -205,6 +214,12 @@ Active velocity_product(const Parameters& p, const Angles& q, const Active& dthe
 /// legs' trigonometry, one leg elimination of A): M(theta), G, and n(q, dtheta) for any number of velocities
 /// without further trigonometry. The same numbers as reduced_mass_matrix() and
 /// velocity_product(), which use it. Does not allocate.
+///
+/// Written in each leg's own frame (E, N, Mv), which is orthonormal: a point of leg i moves with
+/// (theta_i, psi_i, eta_i) only, and its 3 x 3 Jacobian block there is [0 ux_p ux_e; 0 uz_p uz_e; uz 0 0]
+/// (Planar's partials). So M = sum_i L_i^T W_i L_i with W_i the leg's planar Gram matrix and L_i the
+/// rows [e_i^T; G_psi_i; G_eta_i] of S = [I; G], and n likewise, with no 18 x 3 J_P S formed; only the
+/// constraints (distances between legs' C points) need world coordinates.
 class ReducedDynamics {
  public:
   ReducedDynamics(const Parameters& p, const Angles& q);
@@ -224,12 +239,12 @@ class ReducedDynamics {
   /// 1 / (|A|_F |A^-1|_F) [-]: a lower bound on sigma_min(A) / sigma_max(A), at least 1/6 of it
   /// (|A|_F <= sqrt(6) sigma_max, |A^-1|_F <= sqrt(6) / sigma_min), from the factor: no SVD.
   double inverse_condition_bound() const;
-  /// B1..B3, C1..C3 [m].
-  const PointStack& points() const { return P_; }
+  /// B1..B3, C1..C3 [m] (formed on call).
+  PointStack points() const;
   /// The legs' trigonometry at this posture (a nearby posture's Newton guess turns it).
   const detail::Legs& legs() const { return legs_; }
-  /// J_P S [m/rad]: point velocities per motor velocity.
-  const Eigen::Matrix<double, 18, 3>& point_velocity_jacobian() const { return JS_; }
+  /// J_P S [m/rad]: point velocities per motor velocity (formed on call; the step does not need it).
+  Eigen::Matrix<double, 18, 3> point_velocity_jacobian() const;
 
  private:
   // The simulator's Newton solves write the legs of its buffers in place (a Legs is ~1 kB: its
@@ -240,13 +255,9 @@ class ReducedDynamics {
   void evaluate();
 
   detail::Legs legs_;
-  PointStack P_;
-  /// d(point k)/d(theta_i, psi_i, eta_i) of its leg i = k % 3 (the 3 nonzero columns of J_P's rows).
-  std::array<Eigen::Matrix3d, kPoints> Jk_;
   PassiveJacobian A_;
   detail::LegElimination factor_;
   Sensitivity G_;
-  Eigen::Matrix<double, 18, 3> JS_;  // J_P S
   ReducedMatrix M_;
   ReducedMatrix M_inv_;  // by cofactors: M is SPD and well conditioned on the non-singular set
 };
@@ -268,16 +279,25 @@ enum class StepStatus {
   kInvalidInput,       ///< non-finite torque or dt <= 0; the state is unchanged
 };
 
-/// Full-state simulator: RK4 on (theta, dtheta); after each step (and at each RK4 stage) the
-/// passive angles are re-solved by Newton from the previous solution (position-level projection:
-/// the constraint residual stays at Newton tolerance, and dx = G dtheta is exact).
+/// Full-state simulator: the 4th-order Runge-Kutta-Nystrom method on theta'' = f(theta, theta')
+/// (Nystrom 1925; Hairer, Norsett & Wanner, Solving ODEs I, sec. II.14; Kreyszig, Advanced
+/// Engineering Mathematics, "Runge-Kutta-Nystrom methods"); at each stage and after each step the
+/// passive angles are re-solved by Newton from a nearby solution (position-level projection: the
+/// constraint residual stays at Newton tolerance, and dx = G dtheta is exact).
 /// Once a singularity or a loss of assembly is flagged it refuses to step.
-/// Cost: stage 1 reuses the posture terms of the last projection; each of stages 2-4 and the
-/// projection is one Newton solve (guess: the first-order predictor, its sin/cos turned from the
-/// current posture's for the stages, computed for the projection) whose converged legs feed
-/// ReducedDynamics directly; J_P is used by legs (3 x 3 blocks), A by its leg elimination. The
-/// Type-II check uses inverse_condition_bound() and runs the SVD only where the bound is below the
-/// threshold, so the flag is exactly "sigma_min / sigma_max < threshold or det A changed sign".
+///
+/// Why Nystrom, not RK4 on (theta, dtheta): its stages 2 and 3 share one posture
+/// theta + h/2 dtheta + h^2/8 k1 (RK4's two half-step postures differ), and a posture (its Newton
+/// solve and its terms) is what a stage costs; another velocity at a known posture is only n(q, dtheta).
+/// Three postures per step instead of four, with the same order; on seed 000's mechanism its error at
+/// 1 ms is below RK4's (spm4b_step_test prints both against a fine reference).
+/// Cost: stage 1 reuses the posture terms of the last projection; the shared stage 2-3 posture, the
+/// stage 4 posture and the projection are one Newton solve each (guess: the first-order predictor
+/// from the current posture for the stages, from stage 4's for the projection, which is O(dt^3)
+/// away; sin/cos turned for the stages, computed for the projection) whose converged legs feed
+/// ReducedDynamics directly. The Type-II check uses inverse_condition_bound() and runs the SVD only
+/// where the bound is below the threshold, so the flag is exactly "sigma_min / sigma_max < threshold
+/// or det A changed sign".
 class Spm4bSimulator {
  public:
   /// Starts at `theta` with velocity `dtheta`; the passive angles are solved from `guess`.
@@ -314,11 +334,18 @@ class Spm4bSimulator {
   StepStatus status() const { return status_; }
 
  private:
-  /// Passive angles at theta by Newton from the current posture's first-order predictor; the
-  /// guess's sin/cos turned from the current posture's, or computed if `exact_trig`.
-  PassiveSolution solve_near(const Active& theta, detail::Legs& legs, bool exact_trig = false) const;
-  /// ddtheta at (theta, dtheta), the passive angles from solve_near(); false on a loss of assembly.
-  bool derivative(const Active& theta, const Active& dtheta, const Active& tau, Active& dd) const;
+  /// A solved posture a Newton solve starts from: its angles and its terms.
+  struct Posture {
+    const Active& theta;
+    const Passive& x;
+    const ReducedDynamics& terms;
+  };
+  /// Passive angles at theta by Newton from `from`'s first-order predictor, chord steps on its
+  /// factor; the guess's sin/cos turned from `from`'s, or computed if `exact_trig`.
+  PassiveSolution solve_near(const Posture& from, const Active& theta, detail::Legs& legs,
+                             bool exact_trig = false) const;
+  /// stage_ at theta (its passive angles into stage_x); false on a loss of assembly.
+  bool solve_stage(const Posture& from, const Active& theta, Passive& stage_x) const;
   const ReducedDynamics& posture() const { return posture_[current_]; }
   /// At the current posture (posture()): sets the bound, forgets the exact ratio, returns the sign of det A.
   double measure_posture();
@@ -339,7 +366,7 @@ class Spm4bSimulator {
   double inv_cond_bound_ = 0.0;
   double det_sign_ = 1.0;
   /// Terms at the current posture (posture_[current_], set by every constructor) and the buffer the
-  /// next projection solves into; stage_: those of the RK4 stage being evaluated.
+  /// next projection solves into; stage_: those of the stage being evaluated.
   ReducedDynamics posture_[2];
   int current_ = 0;
   mutable ReducedDynamics stage_;

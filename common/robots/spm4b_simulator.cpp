@@ -1,5 +1,5 @@
-// Spm4bSimulator: RK4 on the motor angles with the passive angles projected by Newton at every
-// stage (robots/spm4b.hpp); the kinematics, the leg elimination and ReducedDynamics are in spm4b.cpp.
+// Spm4bSimulator: Runge-Kutta-Nystrom on the motor angles with the passive angles projected by
+// Newton at every stage (robots/spm4b.hpp); the kinematics, the leg elimination and ReducedDynamics are in spm4b.cpp.
 #include <stdexcept>
 
 #include "robots/spm4b.hpp"
@@ -54,51 +54,57 @@ Angles Spm4bSimulator::dq() const { return join(dtheta_, posture().sensitivity()
 
 double Spm4bSimulator::kinetic_energy() const { return spm4b::kinetic_energy(p_, q(), dq()); }
 
-PassiveSolution Spm4bSimulator::solve_near(const Active& theta, Legs& l, bool exact_trig) const {
-  // Guess: the current x moved along dx = G dtheta (first-order predictor), so Newton starts
-  // within O(dt^2) of the branch it continues; its sin/cos turned from the current posture's.
-  const Active dtheta = theta - theta_;
-  const Passive dx = posture().sensitivity() * dtheta;
-  if (exact_trig) {
-    const detail::Trig trig = detail::trig_at(theta, x_ + dx);
-    return detail::solve_passive(p_, azimuths_, x_ + dx, trig, l, &posture().passive_factor());
-  }
-  return detail::solve_passive(p_, azimuths_, x_ + dx, detail::turned(posture().legs().trig, dtheta, dx), l,
-                               &posture().passive_factor());
+PassiveSolution Spm4bSimulator::solve_near(const Posture& from, const Active& theta, Legs& l, bool exact_trig) const {
+  // Guess: the nearby posture's x moved along dx = G dtheta (first-order predictor), so Newton starts
+  // within O(dtheta^2) of the branch it continues; its sin/cos turned from that posture's.
+  const Active dtheta = theta - from.theta;
+  const Passive dx = from.terms.sensitivity() * dtheta;
+  const detail::LegElimination* chord = &from.terms.passive_factor();
+  if (exact_trig) return detail::solve_passive(p_, azimuths_, from.x + dx, detail::trig_at(theta, from.x + dx), l, chord);
+  return detail::solve_passive(p_, azimuths_, from.x + dx, detail::turned(from.terms.legs().trig, dtheta, dx), l, chord);
 }
 
-bool Spm4bSimulator::derivative(const Active& theta, const Active& dtheta, const Active& tau, Active& dd) const {
-  if (!solve_near(theta, stage_.legs_).converged) return false;
-  // The legs of the converged iterate are those of the solution: not evaluated again.
-  stage_.evaluate();
-  dd = stage_.acceleration(dtheta, tau);
-  return dd.allFinite();
+bool Spm4bSimulator::solve_stage(const Posture& from, const Active& theta, Passive& stage_x) const {
+  const PassiveSolution s = solve_near(from, theta, stage_.legs_);
+  if (!s.converged) return false;
+  stage_x = s.x;
+  stage_.evaluate();  // the legs of the converged iterate are those of the solution: not evaluated again
+  return true;
 }
 
 StepStatus Spm4bSimulator::step(const Active& tau, double dt) {
   if (status_ != StepStatus::kOk) return status_;
   if (!(dt > 0.0) || !tau.allFinite()) return StepStatus::kInvalidInput;
+  const double h = dt, h2 = dt * dt;
+  const Posture current{theta_, x_, posture()};
 
-  Active k1v, k2v, k3v, k4v;  // ddtheta at the stages
-  const Active k1x = dtheta_;
-  // Stage 1 is at the current posture, whose terms the last projection left in posture_.
-  k1v = posture().acceleration(k1x, tau);
-  bool ok = k1v.allFinite();
-  const Active th2 = theta_ + 0.5 * dt * k1x, k2x = dtheta_ + 0.5 * dt * k1v;
-  if (ok) ok = derivative(th2, k2x, tau, k2v);
-  const Active th3 = theta_ + 0.5 * dt * k2x, k3x = dtheta_ + 0.5 * dt * k2v;
-  if (ok) ok = derivative(th3, k3x, tau, k3v);
-  const Active th4 = theta_ + dt * k3x, k4x = dtheta_ + dt * k3v;
-  if (ok) ok = derivative(th4, k4x, tau, k4v);
+  // Runge-Kutta-Nystrom (the class comment): ddtheta at the stages.
+  const Active k1 = posture().acceleration(dtheta_, tau);  // stage 1: the last projection's terms
+  const Active theta_mid = theta_ + 0.5 * h * dtheta_ + (h2 / 8.0) * k1;
+  Passive x_stage;
+  bool ok = k1.allFinite() && solve_stage(current, theta_mid, x_stage);
+  Active k2, k3, k4;
+  if (ok) {
+    k2 = stage_.acceleration(dtheta_ + 0.5 * h * k1, tau);  // stages 2 and 3: one posture
+    k3 = stage_.acceleration(dtheta_ + 0.5 * h * k2, tau);
+    ok = k2.allFinite() && k3.allFinite();
+  }
+  const Active theta_4 = theta_ + h * dtheta_ + 0.5 * h2 * k3;
+  if (ok) ok = solve_stage(current, theta_4, x_stage);
+  if (ok) {
+    k4 = stage_.acceleration(dtheta_ + h * k3, tau);
+    ok = k4.allFinite();
+  }
   if (!ok) return status_ = StepStatus::kLossOfAssembly;
 
-  const Active theta_new = theta_ + dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
-  const Active dtheta_new = dtheta_ + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-  // Position-level projection: x re-solved from the previous solution at the new theta.
+  const Active theta_new = theta_ + h * dtheta_ + (h2 / 6.0) * (k1 + k2 + k3);
+  const Active dtheta_new = dtheta_ + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  // Position-level projection: x re-solved at the new theta from stage 4's posture, O(dt^3) away,
+  // so its first-order guess is within Newton's tolerance and one residual confirms it. Its sin/cos
+  // are computed, not turned: turning from posture to posture would let their round-off drift over
+  // a run; the stages turn from the current posture and start afresh every step.
   ReducedDynamics& next = posture_[1 - current_];
-  // Its guess's sin/cos are computed, not turned: turning from posture to posture would let their
-  // round-off drift over a run; the stages turn from this one and start afresh every step.
-  const PassiveSolution s = solve_near(theta_new, next.legs_, /*exact_trig=*/true);
+  const PassiveSolution s = solve_near({theta_4, x_stage, stage_}, theta_new, next.legs_, /*exact_trig=*/true);
   if (!s.converged) return status_ = StepStatus::kLossOfAssembly;
 
   theta_ = theta_new;
@@ -106,7 +112,7 @@ StepStatus Spm4bSimulator::step(const Active& tau, double dt) {
   x_ = s.x;
   residual_ = s.residual;
   time_ += dt;
-  next.evaluate();  // G (next step's predictor), A and its LU, and the next step's stage 1
+  next.evaluate();  // G (next step's predictor), A and its factor, and the next step's stage 1
   current_ = 1 - current_;
   const double sign = measure_posture();
   // A sign change of det A means a step jumped over the singularity between two samples.
