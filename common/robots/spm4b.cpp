@@ -297,13 +297,15 @@ Legs legs_at(const Parameters& p, const Angles& q) {
   return l;
 }
 
-void constraint_blocks(const Legs& l, PassiveJacobian& A, Eigen::Matrix3d& Bm) {
+void constraint_blocks(const Legs& l, PassiveJacobian& A, Eigen::Matrix3d& Bm, DistanceInFrames* distances) {
   A.setZero();
   Bm.setZero();
   // 2 d . (dC_i/d(theta_i, psi_i, eta_i)) for a world vector d: its frame coordinates, then J^T.
-  auto add_distance_row = [&](int row, int leg, const Vec3& d) {
+  auto add_distance_row = [&](int row, int leg, const Vec3& d, int side) {
     const LegFrame& f = l.frame[leg];
-    const Vec3 g = detail::transpose_times(l.C[leg], Vec3(d.dot(f.E), d.dot(f.N), d.dot(f.Mv)));
+    const Vec3 d_frame(d.dot(f.E), d.dot(f.N), d.dot(f.Mv));
+    if (distances != nullptr) (*distances)[row][side] = d_frame;
+    const Vec3 g = detail::transpose_times(l.C[leg], d_frame);
     Bm(row, leg) += g(0);
     A(row, 2 * leg) += g(1);
     A(row, 2 * leg + 1) += g(2);
@@ -311,8 +313,8 @@ void constraint_blocks(const Legs& l, PassiveJacobian& A, Eigen::Matrix3d& Bm) {
   for (int k = 0; k < 3; ++k) {
     const int i = kDistancePairs[k][0], j = kDistancePairs[k][1];
     const Vec3 d = 2.0 * (l.C_world[i] - l.C_world[j]);
-    add_distance_row(k, i, d);
-    add_distance_row(k, j, -d);
+    add_distance_row(k, i, d, 0);
+    add_distance_row(k, j, -d, 1);
     // Sphere row: 2 C . dC/d(psi, eta) with C = (ux, uz, 0) in its frame; dC/dtheta is along Mv.
     const Planar& u = l.C[k];
     A(3 + k, 2 * k) = 2.0 * (u.ux * u.ux_p + u.uz * u.uz_p);

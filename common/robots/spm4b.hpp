@@ -87,9 +87,14 @@ struct Legs {
 };
 /// The legs at q (trigonometry, frames, planar points, C_world).
 Legs legs_at(const Parameters& p, const Angles& q);
-/// A = dF/dx and the distance rows of Bm = dF/dtheta at the legs' posture. Bm's sphere rows are
-/// zero: a leg turns about its motor axis E, which passes through O, so theta_i keeps |C_i|.
-void constraint_blocks(const Legs& l, Eigen::Matrix<double, 6, 6>& A, Eigen::Matrix3d& Bm_distance);
+/// Per distance row k = (i, j): 2 (C_i - C_j) in leg i's frame, and 2 (C_j - C_i) in leg j's [m]:
+/// the row's gradient through each leg's point, and its acceleration terms, in frame coordinates.
+using DistanceInFrames = std::array<std::array<Eigen::Vector3d, 2>, 3>;
+/// A = dF/dx and the distance rows of Bm = dF/dtheta at the legs' posture (and, if given, the
+/// distance vectors in the legs' frames). Bm's sphere rows are zero: a leg turns about its motor
+/// axis E, which passes through O, so theta_i keeps |C_i|.
+void constraint_blocks(const Legs& l, Eigen::Matrix<double, 6, 6>& A, Eigen::Matrix3d& Bm_distance,
+                       DistanceInFrames* distances = nullptr);
 /// trig of (theta, x) + (dtheta, dx), turned by the angle sum formulas: exact (Taylor series to
 /// d^8, no sin/cos) for |d| <= 1e-2 rad, the step of a stage or a Newton iterate.
 Trig turned(const Trig& t, const Active& dtheta, const Passive& dx);
@@ -255,6 +260,7 @@ class ReducedDynamics {
   void evaluate();
 
   detail::Legs legs_;
+  detail::DistanceInFrames distances_;
   PassiveJacobian A_;
   detail::LegElimination factor_;
   Sensitivity G_;

@@ -13,12 +13,10 @@ using detail::Planar;
 using detail::kDistancePairs;
 
 
-/// The (psi_i, eta_i) rows of G: leg i's passive velocities per motor velocity.
-Eigen::Matrix<double, 2, kActive> leg_rows(const Sensitivity& G, int leg) { return G.middleRows<2>(2 * leg); }
-
 /// Leg i's share of L_i^T r for r on (theta_i, psi_i, eta_i), L_i = [e_i^T; G_psi_i; G_eta_i].
-void add_leg_force(const Sensitivity& G, int leg, const Vec3& r, Active& out) {
-  out.noalias() += leg_rows(G, leg).transpose() * r.tail<2>();
+/// Written out: a 2 x 3 block of G copied out per call stalled the loads that followed.
+inline void add_leg_force(const Sensitivity& G, int leg, const Vec3& r, Active& out) {
+  for (int a = 0; a < kActive; ++a) out(a) += G(2 * leg, a) * r(1) + G(2 * leg + 1, a) * r(2);
   out(leg) += r(0);
 }
 
@@ -30,22 +28,23 @@ ReducedDynamics::ReducedDynamics(const detail::Legs& legs) : legs_(legs) { evalu
 
 void ReducedDynamics::evaluate() {
   Eigen::Matrix3d Bm;  // the distance rows of dF/dtheta (the sphere rows are zero)
-  detail::constraint_blocks(legs_, A_, Bm);
+  detail::constraint_blocks(legs_, A_, Bm, &distances_);
   factor_ = detail::LegElimination(A_);
   G_ = -factor_.solve_distance_rows<kActive>(Bm);
   // M = sum over points of (J_k L_i)^T (J_k L_i) = sum_i L_i^T (J_B^T J_B + J_C^T J_C) L_i.
   M_.setZero();
   for (int i = 0; i < 3; ++i) {
-    const detail::Gram b = detail::gram(legs_.B[i]), c = detail::gram(legs_.C[i]);
-    Eigen::Matrix2d W;
-    W << b.pp + c.pp, b.pe + c.pe, b.pe + c.pe, b.ee + c.ee;
-    const Eigen::Matrix<double, 2, kActive> g = leg_rows(G_, i);
-    const Eigen::Matrix<double, 2, kActive> Wg = W * g;
-    for (int a = 0; a < kActive; ++a)
-      for (int c2 = a; c2 < kActive; ++c2) M_(a, c2) += g.col(a).dot(Wg.col(c2));  // upper triangle
-    M_(i, i) += b.tt + c.tt;
+    const detail::Gram gb = detail::gram(legs_.B[i]), gc = detail::gram(legs_.C[i]);
+    const double pp = gb.pp + gc.pp, pe = gb.pe + gc.pe, ee = gb.ee + gc.ee;
+    const int psi = 2 * i, eta = 2 * i + 1;
+    for (int a = 0; a < kActive; ++a) {
+      // Column a of W g, W the leg's (psi, eta) Gram block; then its dot with g's columns b >= a.
+      const double wp = pp * G_(psi, a) + pe * G_(eta, a), we = pe * G_(psi, a) + ee * G_(eta, a);
+      for (int b = a; b < kActive; ++b) M_(b, a) += G_(psi, b) * wp + G_(eta, b) * we;  // lower triangle
+    }
+    M_(i, i) += gb.tt + gc.tt;
   }
-  M_.triangularView<Eigen::StrictlyLower>() = M_.transpose();  // exactly symmetric
+  M_.triangularView<Eigen::StrictlyUpper>() = M_.transpose();  // exactly symmetric
   M_inv_ = M_.inverse();
 }
 
@@ -53,28 +52,31 @@ Active ReducedDynamics::velocity_product(const Active& dtheta) const {
   // n = sum over points of (J_k L_i)^T (J_k s_i + w_k): w_k = (dJ_k/dt) dq_i, s = [0; -A^-1 gamma] the
   // part of ddq that ddtheta does not explain, gamma from the C points' velocities and biases.
   const Passive dx = G_ * dtheta;
-  std::array<Vec3, 3> w_B, w_C, v_C_world, w_C_world;
+  std::array<Vec3, 3> w_B, w_C, v_C_world;  // the biases in frame coordinates
+  Constraints gamma;
   for (int i = 0; i < 3; ++i) {
     const double dth = dtheta(i), dp = dx(2 * i), de = dx(2 * i + 1);
-    w_B[i] = detail::bias_in_frame(legs_.B[i], dth, dp, de);
-    w_C[i] = detail::bias_in_frame(legs_.C[i], dth, dp, de);
-    v_C_world[i] = detail::in_world(legs_.frame[i], detail::velocity_in_frame(legs_.C[i], dth, dp, de));
-    w_C_world[i] = detail::in_world(legs_.frame[i], w_C[i]);
+    const Planar& C = legs_.C[i];
+    w_B[i] = detail::knee_bias_in_frame(legs_.B[i], dth, dp);
+    w_C[i] = detail::bias_in_frame(C, dth, dp, de);
+    const Vec3 v_C = detail::velocity_in_frame(C, dth, dp, de);
+    v_C_world[i] = detail::in_world(legs_.frame[i], v_C);
+    // F = |d|^2 - const with d linear in the points: d2F/dt2 = 2 |dd/dt|^2 + 2 d . (J_d ddq + bias_d);
+    // for the sphere rows d = C_i = (ux, uz, 0) in its frame.
+    gamma(3 + i) = 2.0 * (v_C.squaredNorm() + C.ux * w_C[i](0) + C.uz * w_C[i](1));
   }
-  // F = |d|^2 - const with d linear in the points: d2F/dt2 = 2 |dd/dt|^2 + 2 d . (J_d ddq + bias_d).
-  Constraints gamma;
   for (int k = 0; k < 3; ++k) {
     const int i = kDistancePairs[k][0], j = kDistancePairs[k][1];
-    gamma(k) = 2.0 * ((v_C_world[i] - v_C_world[j]).squaredNorm() +
-                      (legs_.C_world[i] - legs_.C_world[j]).dot(w_C_world[i] - w_C_world[j]));
-    gamma(3 + k) = 2.0 * (v_C_world[k].squaredNorm() + legs_.C_world[k].dot(w_C_world[k]));
+    gamma(k) = 2.0 * (v_C_world[i] - v_C_world[j]).squaredNorm() + distances_[k][0].dot(w_C[i]) +
+               distances_[k][1].dot(w_C[j]);
   }
   const Passive s = -factor_.solve(gamma);
   Active n = Active::Zero();
   for (int i = 0; i < 3; ++i) {
     const double sp = s(2 * i), se = s(2 * i + 1);
-    const Vec3 r = detail::transpose_times(legs_.B[i], detail::velocity_in_frame(legs_.B[i], 0.0, sp, se) + w_B[i]) +
-                   detail::transpose_times(legs_.C[i], detail::velocity_in_frame(legs_.C[i], 0.0, sp, se) + w_C[i]);
+    const Planar &B = legs_.B[i], &C = legs_.C[i];
+    const Vec3 r = detail::knee_transpose_times(B, detail::knee_velocity_in_frame(B, 0.0, sp) + w_B[i]) +
+                   detail::transpose_times(C, detail::velocity_in_frame(C, 0.0, sp, se) + w_C[i]);
     add_leg_force(G_, i, r, n);
   }
   return n;

@@ -44,6 +44,18 @@ inline Eigen::Vector3d transpose_times(const Planar& u, const Eigen::Vector3d& a
   return {u.uz * a(2), u.ux_p * a(0) + u.uz_p * a(1), u.ux_e * a(0) + u.uz_e * a(1)};
 }
 
+/// The knee B_i moves with (theta_i, psi_i) only (planar_B's eta partials are zero): the same three
+/// functions without the terms that vanish, as the dynamics evaluates them at every stage.
+inline Eigen::Vector3d knee_velocity_in_frame(const Planar& u, double dth, double dp) {
+  return {u.ux_p * dp, u.uz_p * dp, u.uz * dth};
+}
+inline Eigen::Vector3d knee_bias_in_frame(const Planar& u, double dth, double dp) {
+  return {u.ux_pp * dp * dp, u.uz_pp * dp * dp - u.uz * dth * dth, 2.0 * dth * u.uz_p * dp};
+}
+inline Eigen::Vector3d knee_transpose_times(const Planar& u, const Eigen::Vector3d& a) {
+  return {u.uz * a(2), u.ux_p * a(0) + u.uz_p * a(1), 0.0};
+}
+
 /// J^T J of a point: (theta, theta) = uz^2, and the (psi, eta) block; theta and the passive angles
 /// are orthogonal (Mv is normal to the leg plane).
 struct Gram {
