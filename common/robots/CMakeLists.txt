@@ -24,4 +24,4 @@ add_subdirectory(parallel)
 # (-fPIC alone makes every call to an exported function a PLT call that cannot be inlined).
 # Source properties take these files out of the unity batch (CMake's UNITY_BUILD).
 set_source_files_properties(spm4b.cpp spm4b_dynamics.cpp spm4b_simulator.cpp PROPERTIES
-  COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O3;-fno-semantic-interposition>")
+  COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O3;-fno-semantic-interposition;-DEIGEN_UNALIGNED_VECTORIZE=0>")
