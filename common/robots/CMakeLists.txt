@@ -22,6 +22,9 @@ add_subdirectory(parallel)
 # The 4B-SPM step (docs/models.md, "Cost"): -O3 for the unrolling and vectorisation of its 3 x 3
 # blocks, and no semantic interposition so the library's own exported helpers inline into the step
 # (-fPIC alone makes every call to an exported function a PLT call that cannot be inlined).
+# EIGEN_UNALIGNED_VECTORIZE=0: Eigen otherwise loads two doubles of a Vector3d at once right after
+# they were stored one by one, and that load waits for store forwarding (perf: ~1/4 of the step);
+# it changes only the code of unaligned fixed-size objects, not any type's size or alignment.
 # Source properties take these files out of the unity batch (CMake's UNITY_BUILD).
 set_source_files_properties(spm4b.cpp spm4b_dynamics.cpp spm4b_simulator.cpp PROPERTIES
   COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O3;-fno-semantic-interposition;-DEIGEN_UNALIGNED_VECTORIZE=0>")
