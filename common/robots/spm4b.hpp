@@ -238,6 +238,8 @@ class ReducedDynamics {
   Active velocity_product(const Active& dtheta) const;
   /// ddtheta = M^-1 (tau - n) [rad/s^2] (forward_dynamics()).
   Active acceleration(const Active& dtheta, const Active& tau) const;
+  /// M(theta)^-1 [1/(kg m^2)].
+  const ReducedMatrix& mass_matrix_inverse() const { return M_inv_; }
   /// A = dF/dx [m^2/rad] and its factorisation.
   const PassiveJacobian& passive_jacobian() const { return A_; }
   const detail::LegElimination& passive_factor() const { return factor_; }
@@ -376,6 +378,14 @@ class Spm4bSimulator {
   ReducedDynamics posture_[2];
   int current_ = 0;
   mutable ReducedDynamics stage_;
+  /// The last step's stage 3 (at its shared posture): M^-1 and n there, and its lead on that step's
+  /// end [s]; not valid before the first step, whose stage 4 has a posture of its own.
+  struct LastMidStage {
+    ReducedMatrix M_inv = ReducedMatrix::Zero();
+    Active n = Active::Zero();
+    double lead = 0.0;
+    bool valid = false;
+  } last_mid_;
   double time_ = 0.0;
   StepStatus status_ = StepStatus::kOk;
 };

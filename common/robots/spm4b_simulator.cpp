@@ -80,39 +80,51 @@ StepStatus Spm4bSimulator::step(const Active& tau, double dt) {
 
   // Runge-Kutta-Nystrom (the class comment): ddtheta at the stages.
   const Active k1 = posture().acceleration(dtheta_, tau);  // stage 1: the last projection's terms
-  const Active theta_mid = theta_ + 0.5 * h * dtheta_ + (h2 / 8.0) * k1;
-  Passive x_stage;
-  bool ok = k1.allFinite() && solve_stage(current, theta_mid, x_stage);
-  Active k2, k3, k4;
-  if (ok) {
-    k2 = stage_.acceleration(dtheta_ + 0.5 * h * k1, tau);  // stages 2 and 3: one posture
-    k3 = stage_.acceleration(dtheta_ + 0.5 * h * k2, tau);
-    ok = k2.allFinite() && k3.allFinite();
-  }
-  const Active theta_4 = theta_ + h * dtheta_ + 0.5 * h2 * k3;
-  if (ok) ok = solve_stage(current, theta_4, x_stage);
-  if (ok) {
-    k4 = stage_.acceleration(dtheta_ + h * k3, tau);
-    ok = k4.allFinite();
-  }
-  if (!ok) return status_ = StepStatus::kLossOfAssembly;
-
+  if (!k1.allFinite()) return status_ = StepStatus::kLossOfAssembly;
+  Active theta_mid = theta_ + 0.5 * h * dtheta_ + (h2 / 8.0) * k1;
+  const bool two_step = last_mid_.valid;
+  // The shared posture's h^3 term, theta''' h^3 / 48, from the last step's stage 3 under this step's
+  // torque (M^-1 and n there are kept; f is affine in tau): with it the new posture can be stage 4.
+  if (two_step) theta_mid += (h2 * h / 48.0) * ((k1 - last_mid_.M_inv * (tau - last_mid_.n)) / last_mid_.lead);
+  Passive x_mid;
+  if (!solve_stage(current, theta_mid, x_mid)) return status_ = StepStatus::kLossOfAssembly;
+  const Active k2 = stage_.acceleration(dtheta_ + 0.5 * h * k1, tau);  // stages 2 and 3: one posture
+  const Active n3 = stage_.velocity_product(dtheta_ + 0.5 * h * k2);
+  const Active k3 = stage_.mass_matrix_inverse() * (tau - n3);
+  if (!k2.allFinite() || !k3.allFinite()) return status_ = StepStatus::kLossOfAssembly;
+  const LastMidStage mid{stage_.mass_matrix_inverse(), n3, 0.5 * h, true};
   const Active theta_new = theta_ + h * dtheta_ + (h2 / 6.0) * (k1 + k2 + k3);
-  const Active dtheta_new = dtheta_ + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-  // Position-level projection: x re-solved at the new theta from stage 4's posture, O(dt^3) away,
-  // so its first-order guess is within Newton's tolerance and one residual confirms it. Its sin/cos
-  // are computed, not turned: turning from posture to posture would let their round-off drift over
-  // a run; the stages turn from the current posture and start afresh every step.
-  ReducedDynamics& next = posture_[1 - current_];
-  const PassiveSolution s = solve_near({theta_4, x_stage, stage_}, theta_new, next.legs_, /*exact_trig=*/true);
-  if (!s.converged) return status_ = StepStatus::kLossOfAssembly;
 
+  // The new posture (the position-level projection: x re-solved at the new theta). Its sin/cos are
+  // computed, not turned: turning from posture to posture would let their round-off drift over a
+  // run; the stages turn from the current posture and start afresh every step.
+  ReducedDynamics& next = posture_[1 - current_];
+  Active k4;
+  PassiveSolution s;
+  if (two_step) {
+    // Stage 4 at the new posture, guessed from the shared one (h/2 away).
+    s = solve_near({theta_mid, x_mid, stage_}, theta_new, next.legs_, /*exact_trig=*/true);
+    if (!s.converged) return status_ = StepStatus::kLossOfAssembly;
+    next.evaluate();
+    k4 = next.acceleration(dtheta_ + h * k3, tau);
+  } else {
+    // The first step, with no last stage 3: Nystrom's own stage 4 posture, and the new one from it.
+    const Active theta_4 = theta_ + h * dtheta_ + 0.5 * h2 * k3;
+    Passive x_4;
+    if (!solve_stage(current, theta_4, x_4)) return status_ = StepStatus::kLossOfAssembly;
+    k4 = stage_.acceleration(dtheta_ + h * k3, tau);
+    s = solve_near({theta_4, x_4, stage_}, theta_new, next.legs_, /*exact_trig=*/true);
+    if (!s.converged) return status_ = StepStatus::kLossOfAssembly;
+    next.evaluate();
+  }
+  if (!k4.allFinite()) return status_ = StepStatus::kLossOfAssembly;
+
+  last_mid_ = mid;
   theta_ = theta_new;
-  dtheta_ = dtheta_new;
+  dtheta_ += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   x_ = s.x;
   residual_ = s.residual;
   time_ += dt;
-  next.evaluate();  // G (next step's predictor), A and its factor, and the next step's stage 1
   current_ = 1 - current_;
   const double sign = measure_posture();
   // A sign change of det A means a step jumped over the singularity between two samples.
