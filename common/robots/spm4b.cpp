@@ -395,7 +395,21 @@ Eigen::Matrix<double, kPassive, Cols> LegElimination::solve_distance_rows(const 
 template Passive LegElimination::solve<1>(const Passive&) const;
 template Sensitivity LegElimination::solve_distance_rows<kActive>(const Eigen::Matrix<double, 3, kActive>&) const;
 
-double LegElimination::inverse_norm() const { return solve<kPassive>(PassiveJacobian::Identity()).norm(); }
+double LegElimination::inverse_norm() const {
+  // solve(I) by blocks: the distance rows' unit vectors give Y_free = Sinv, Y_pivot = -ratio Sinv; the
+  // sphere rows' give U = D = diag(inv_pivot), Y_free = -Sinv Xp D, Y_pivot = D - ratio Y_free. The
+  // rows' order does not change the norm. ~100 flops, against ~300 and a scatter for solve<6>(I).
+  const Eigen::Matrix3d T = Sinv_ * Xp_ * inv_pivot_.asDiagonal();  // -Y_free of the sphere columns
+  double sum = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double r2 = ratio_(k) * ratio_(k);
+    for (int c = 0; c < 3; ++c) {
+      const double y_pivot = (c == k ? inv_pivot_(k) : 0.0) + ratio_(k) * T(k, c);
+      sum += (1.0 + r2) * Sinv_(k, c) * Sinv_(k, c) + T(k, c) * T(k, c) + y_pivot * y_pivot;
+    }
+  }
+  return std::sqrt(sum);
+}
 
 }  // namespace detail
 

@@ -363,6 +363,10 @@ class Spm4bSimulator {
   bool is_singular() const;
 
   static constexpr double kNotComputed = -1.0;
+  /// The new posture's sin/cos are computed (not turned) once in this many steps. A turn adds about
+  /// one rounding (~1e-16) to them, ~4 per step: ~1e-14 at most between two fresh ones, far inside
+  /// Newton's tolerance; the 9 sincos per step were ~8 % of it.
+  static constexpr int kExactTrigPeriod = 32;
 
   Parameters p_;
   detail::LegAzimuths azimuths_;
@@ -386,6 +390,7 @@ class Spm4bSimulator {
     double lead = 0.0;
     bool valid = false;
   } last_mid_;
+  int steps_since_exact_trig_ = kExactTrigPeriod;  // the first step computes them
   double time_ = 0.0;
   StepStatus status_ = StepStatus::kOk;
 };

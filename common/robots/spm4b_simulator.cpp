@@ -96,14 +96,16 @@ StepStatus Spm4bSimulator::step(const Active& tau, double dt) {
   const Active theta_new = theta_ + h * dtheta_ + (h2 / 6.0) * (k1 + k2 + k3);
 
   // The new posture (the position-level projection: x re-solved at the new theta). Its sin/cos are
-  // computed, not turned: turning from posture to posture would let their round-off drift over a
-  // run; the stages turn from the current posture and start afresh every step.
+  // turned from the stage it starts from, and computed afresh every kExactTrigPeriod steps: turning
+  // from posture to posture alone would let their round-off drift over a run.
   ReducedDynamics& next = posture_[1 - current_];
+  const bool exact_trig = ++steps_since_exact_trig_ >= kExactTrigPeriod;
+  if (exact_trig) steps_since_exact_trig_ = 0;
   Active k4;
   PassiveSolution s;
   if (two_step) {
     // Stage 4 at the new posture, guessed from the shared one (h/2 away).
-    s = solve_near({theta_mid, x_mid, stage_}, theta_new, next.legs_, /*exact_trig=*/true);
+    s = solve_near({theta_mid, x_mid, stage_}, theta_new, next.legs_, exact_trig);
     if (!s.converged) return status_ = StepStatus::kLossOfAssembly;
     next.evaluate();
     k4 = next.acceleration(dtheta_ + h * k3, tau);
@@ -113,7 +115,7 @@ StepStatus Spm4bSimulator::step(const Active& tau, double dt) {
     Passive x_4;
     if (!solve_stage(current, theta_4, x_4)) return status_ = StepStatus::kLossOfAssembly;
     k4 = stage_.acceleration(dtheta_ + h * k3, tau);
-    s = solve_near({theta_4, x_4, stage_}, theta_new, next.legs_, /*exact_trig=*/true);
+    s = solve_near({theta_4, x_4, stage_}, theta_new, next.legs_, exact_trig);
     if (!s.converged) return status_ = StepStatus::kLossOfAssembly;
     next.evaluate();
   }
