@@ -22,8 +22,8 @@ WHAT = {
     "predictor": "predict + commit of the Krstic predictor per 1 ms tick at h = 5 ms and 500 ms, per mode "
                  "(`build/bin/predictor_benchmark`, Google Benchmark).",
     "device": "one 1 ms plant step of each robot's simulated device, and the real-time factor it allows "
-              "(`build/bin/device_benchmark`). The 4B-SPM step is RK4 with a Newton solve of the passive angles "
-              "per stage, its Type-II check the bound 1/(|A|_F |A^-1|_F) with an SVD only near the threshold; "
+              "(`build/bin/device_benchmark`). The 4B-SPM step is a Runge-Kutta-Nystrom step with a Newton "
+              "solve of the passive angles per stage posture (two per step, docs/models.md), its Type-II check the bound 1/(|A|_F |A^-1|_F) with an SVD only near the threshold; "
               "its torque keeps it within 0.1 rad of home, and a fault during the benchmark is an error (before "
               "2026-12-17 it drove the device into its singularity, so most measured steps were a faulted "
               "device's no-ops and the figure was too low).",

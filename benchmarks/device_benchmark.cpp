@@ -3,10 +3,10 @@
 //   device_step/<robot>   SimulatedDevice::step over one 1 ms plant period exactly as the plant
 //                         service runs it: make_simulated_device with the robot's nominal friction,
 //                         1 RK4 substep (PlantSettings::substeps default), end stops on; for the
-//                         4B-SPM the closed-chain simulator: RK4 whose stage 1 reuses the last
-//                         projection's posture terms, one Newton solve (from the first-order
-//                         predictor) + reduced dynamics on its converged legs for each of stages
-//                         2-4 and the projection, det A sign and the bound 1/(|A|_F |A^-1|_F) at
+//                         4B-SPM the closed-chain simulator: Runge-Kutta-Nystrom whose stage 1
+//                         reuses the last step's new posture, one Newton solve (from the first-order
+//                         predictor) + reduced dynamics on its converged legs for the shared stage
+//                         2-3 posture and the new one (stage 4), det A sign and the bound 1/(|A|_F |A^-1|_F) at
 //                         every step, the SVD of A only where that bound is below the threshold
 //   plant_tick/<robot>    the same step plus the state the plant service reads back every period
 //                         (q, dq, tip position and velocity from the step's posture terms, and

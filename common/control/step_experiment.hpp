@@ -74,7 +74,7 @@ struct Spm4bStepResult {
 
 /// Seed 000 chapter 4 experiment: linearise the 4B-SPM at theta = 0 (linearize_named("spm4b")), place the 9
 /// poles (block_poles three times) with integral action (design_state_feedback), run DiscreteStateFeedback at
-/// Ts in the loop of Spm4bSimulator (RK4 at Ts, torques held over each step) from rest at theta = 0 towards
+/// Ts in the loop of Spm4bSimulator (its 4th-order step at Ts, torques held over each step) from rest at theta = 0 towards
 /// `step` for duration_s, and measure the response. The run stops at the first singularity / loss of assembly.
 /// @throws std::invalid_argument on duration_s <= 0, Ts <= 0 or an invalid design
 Spm4bStepResult run_spm4b_step(const Spm4bDesign& design, const Eigen::Vector3d& step, double duration_s = 10.0,

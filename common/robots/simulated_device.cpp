@@ -105,7 +105,7 @@ SimulatedDeviceEntry serial_rigid_body_entry() {
 namespace spm4b {
 SimulatedDeviceEntry device_entry() {
   return {.name = "spm4b_closed_chain",
-          .summary = "the 4B-SPM's closed chains: RK4 on the motor angles, passive angles by Newton projection, "
+          .summary = "the 4B-SPM's closed chains: Runge-Kutta-Nystrom on the motor angles, passive angles by Newton projection, "
                      "Type-II singularity and loss of assembly latched as faults",
           .make = [](const RobotModel& model, const JointFriction& friction,
                      const SimulatedDeviceOptions&) -> std::unique_ptr<SimulatedDevice> {
@@ -119,7 +119,7 @@ SimulatedDeviceEntry device_entry() {
           // passive angles at every stage and step), so there is no option to turn on.
           .refuses_mass_scale = "its simulator has the seed's unit point masses",
           .refuses_tip_load = "its closed-chain simulator takes motor torques only and exposes no Jacobian of the "
-                              "platform's centre inside its RK4 stages (passive angles re-solved by Newton at each "
+                              "platform's centre inside its integrator's stages (passive angles re-solved by Newton at each "
                               "stage), so a tip force J^T F cannot enter them"};
 }
 }  // namespace spm4b

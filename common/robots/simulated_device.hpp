@@ -99,7 +99,7 @@ class SimulatedDevice {
 namespace spm4b {
 class Model;
 
-/// The 4B-SPM as a simulated device (Spm4bSimulator: RK4 on the motor angles, passive angles
+/// The 4B-SPM as a simulated device (Spm4bSimulator: Runge-Kutta-Nystrom on the motor angles, passive angles
 /// re-solved by Newton at every stage and step). Joint friction, if given, is evaluated at the
 /// start of each substep and held over it. No end stops: the model's box is not mechanical.
 class Spm4bDevice final : public SimulatedDevice {

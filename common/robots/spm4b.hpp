@@ -287,25 +287,33 @@ enum class StepStatus {
   kInvalidInput,       ///< non-finite torque or dt <= 0; the state is unchanged
 };
 
-/// Full-state simulator: the 4th-order Runge-Kutta-Nystrom method on theta'' = f(theta, theta')
-/// (Nystrom 1925; Hairer, Norsett & Wanner, Solving ODEs I, sec. II.14; Kreyszig, Advanced
-/// Engineering Mathematics, "Runge-Kutta-Nystrom methods"); at each stage and after each step the
-/// passive angles are re-solved by Newton from a nearby solution (position-level projection: the
-/// constraint residual stays at Newton tolerance, and dx = G dtheta is exact).
-/// Once a singularity or a loss of assembly is flagged it refuses to step.
-///
-/// Why Nystrom, not RK4 on (theta, dtheta): its stages 2 and 3 share one posture
-/// theta + h/2 dtheta + h^2/8 k1 (RK4's two half-step postures differ), and a posture (its Newton
-/// solve and its terms) is what a stage costs; another velocity at a known posture is only n(q, dtheta).
-/// Three postures per step instead of four, with the same order; on seed 000's mechanism its error at
-/// 1 ms is below RK4's (spm4b_step_test prints both against a fine reference).
-/// Cost: stage 1 reuses the posture terms of the last projection; the shared stage 2-3 posture, the
-/// stage 4 posture and the projection are one Newton solve each (guess: the first-order predictor
-/// from the current posture for the stages, from stage 4's for the projection, which is O(dt^3)
-/// away; sin/cos turned for the stages, computed for the projection) whose converged legs feed
-/// ReducedDynamics directly. The Type-II check uses inverse_condition_bound() and runs the SVD only
-/// where the bound is below the threshold, so the flag is exactly "sigma_min / sigma_max < threshold
-/// or det A changed sign".
+/// Full-state simulator: a 4th-order Runge-Kutta-Nystrom method on theta'' = f(theta, theta', tau)
+/// (Nystrom's, for the general equation: Hairer, Norsett & Wanner, Solving ODEs I, sec. II.14;
+/// Kreyszig, Advanced Engineering Mathematics, "Runge-Kutta-Nystrom methods"), with its stage 4
+/// moved to the new posture; at each stage and after each step the passive angles are re-solved by
+/// Newton from a nearby solution (position-level projection: the constraint residual stays at Newton
+/// tolerance, and dx = G dtheta is exact). Once a singularity or a loss of assembly is flagged it
+/// refuses to step. A step of h from (theta, w), tau held:
+///   k1 = f(theta, w)
+///   P  = theta + h/2 w + h^2/8 k1 + h^3/48 j       (j: theta''' estimated, below)
+///   k2 = f(P, w + h/2 k1),  k3 = f(P, w + h/2 k2)  (one posture, two velocities)
+///   theta+ = theta + h w + h^2/6 (k1 + k2 + k3)
+///   k4 = f(theta+, w + h k3)                       (Nystrom: at theta + h w + h^2/2 k3)
+///   w+ = w + h/6 (k1 + 2 k2 + 2 k3 + k4)
+/// A posture (its Newton solve and its terms) is what a stage costs; another velocity at a known
+/// posture is only n(q, dtheta). RK4 on (theta, w) needs three postures per step besides the new one,
+/// Nystrom two (its stages 2 and 3 share P), and this variant one: Nystrom's stage 4 posture is what
+/// makes up for P's missing h^3 term (the order conditions' f_theta theta''' term), so with that term
+/// in P stage 4 can sit at theta+, which the next step needs anyway. j = (k1 - f(P-, w3-)) / (h-/2),
+/// from the last step's stage 3 (M^-1 and n kept) under this step's torque (f is affine in tau); the
+/// first step, without one, is Nystrom's. spm4b_step_test measures order 4 and an error at 4 ms 2-3
+/// times below RK4's, and holds the 1 ms trajectory to the dense RK4 reference within 1e-12.
+/// Cost: stage 1 reuses the new posture's terms of the last step; P and the new posture are one
+/// Newton solve each (guess: the first-order predictor from the current posture for P, from P for the
+/// new one; sin/cos turned from there, and computed afresh every kExactTrigPeriod steps) whose
+/// converged legs feed ReducedDynamics directly. The Type-II check uses inverse_condition_bound() and
+/// runs the SVD only where the bound is below the threshold, so the flag is exactly
+/// "sigma_min / sigma_max < threshold or det A changed sign".
 class Spm4bSimulator {
  public:
   /// Starts at `theta` with velocity `dtheta`; the passive angles are solved from `guess`.

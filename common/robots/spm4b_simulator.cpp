@@ -1,4 +1,4 @@
-// Spm4bSimulator: Runge-Kutta-Nystrom on the motor angles with the passive angles projected by
+// Spm4bSimulator: Runge-Kutta-Nystrom (robots/spm4b.hpp) on the motor angles with the passive angles projected by
 // Newton at every stage (robots/spm4b.hpp); the kinematics, the leg elimination and ReducedDynamics are in spm4b.cpp.
 #include <stdexcept>
 

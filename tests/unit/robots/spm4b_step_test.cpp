@@ -1,8 +1,10 @@
 // The 4B-SPM simulator's fast step (leg-blocked Jacobians, A factored by leg elimination, stage
 // guesses' sin/cos turned) against a slow reference built only from the dense free functions
 // (constraint_jacobian, point_jacobian, point_bias, constraint_bias: 6 x 9 and 18 x 9 matrices,
-// full-pivoting LU, the SVD of A at every step): the same RK4 on the same equations, so the two
-// trajectories differ by round-off only, and the Type-II decision is the SVD's at every step.
+// full-pivoting LU, the SVD of A at every step) and RK4: the same equations, integrated by RK4 there
+// and by the step's 4th-order Runge-Kutta-Nystrom variant here (robots/spm4b.hpp), so the two
+// trajectories differ by the methods' errors (~1e-13 at 1 ms) and Newton's tolerance, and the Type-II
+// decision is the SVD's at every step.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -10,6 +12,8 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 #include "robots/spm4b.hpp"
 
@@ -101,12 +105,12 @@ TEST(Spm4bStep, LegEliminationMatchesTheDenseLu) {
 }
 
 // A representative torque profile (oscillating motor torques around a PD hold, up to 0.3 N m)
-// for 3 s: the fast step stays on the reference trajectory within 1e-12 rad, rad/s. Both solve
-// the same equations by the same RK4 and each Newton solve stops at |F| <= 1e-14 m^2 (~1e-13 rad
-// of passive angle), so they differ by that tolerance (~2e-13 here: the chord and the dense Newton stop
-// at different iterates within it); 1e-12 leaves room for other
-// compilers' rounding and is of the order of RK4's own error at 1 ms on this run (the reference at
-// 1 ms against itself at 0.5 ms, printed: ~3e-13), i.e. within the integration tolerance.
+// for 3 s: the fast step stays on the RK4 reference trajectory within 1e-12 rad, rad/s. Both solve
+// the same equations by 4th-order methods and each Newton solve stops at |F| <= 1e-14 m^2 (~1e-13 rad
+// of passive angle), so they differ by those methods' errors and that tolerance (~2e-13 here);
+// 1e-12 leaves room for other compilers' rounding and is of the order of RK4's own error at 1 ms on
+// this run (the reference at 1 ms against itself at 0.5 ms, printed: ~3e-13), i.e. within the
+// integration tolerance.
 TEST(Spm4bStep, TrajectoryMatchesTheDenseReference) {
   const Parameters p;
   const Active dtheta0(0.2, -0.1, 0.15);
@@ -153,6 +157,68 @@ TEST(Spm4bStep, TypeIIFaultAtTheSameStepAsTheSvd) {
   std::printf("Type-II fault: fast step at step %d, dense SVD reference at step %d\n", fast_step, ref_step);
   EXPECT_GT(ref_step, 0);
   EXPECT_EQ(fast_step, ref_step);
+}
+
+/// Max |theta - theta_ref|, |dtheta - dtheta_ref| over 1 s [rad, rad/s] of the simulator driven by a
+/// torque held over 16 ms blocks (a PD hold around an oscillating target, from the run's own state
+/// at each block's start) with the block's steps `split` [s], against `reference` split the same way.
+template <typename Step>
+double block_run_error(const Parameters& p, const std::vector<double>& split, Step&& reference) {
+  Spm4bSimulator sim(p, Active(0.2, -0.1, 0.15));
+  double worst = 0.0;
+  for (int b = 0; b < 62; ++b) {  // 62 blocks of 16 ms
+    const double s = std::sin(0.1 * b);
+    const Active tau = 0.5 * (Active(0.2 * s, -0.15 * s, 0.1 * s) - sim.theta()) - 0.1 * sim.dtheta();
+    for (const double dt : split) EXPECT_EQ(sim.step(tau, dt), StepStatus::kOk) << "block " << b;
+    const std::pair<Active, Active> ref = reference(tau);
+    worst = std::max({worst, (sim.theta() - ref.first).cwiseAbs().maxCoeff(),
+                      (sim.dtheta() - ref.second).cwiseAbs().maxCoeff()});
+  }
+  return worst;
+}
+
+// The step's integrator (Nystrom with the shared posture's h^3 term from the last step, so two
+// postures per step) is of order 4: against a fine run (1/32 of a block per step), halving the step
+// divides the error by ~16 (a third-order method: 8), also when the step changes within a block; and
+// at 4 ms it is no less accurate than RK4 (the dense reference) at 4 ms.
+TEST(Spm4bStep, IntegratorIsFourthOrderAndAsAccurateAsRk4) {
+  const Parameters p;
+  const double block = 16e-3;
+  std::vector<std::pair<Active, Active>> fine_states;
+  {
+    Spm4bSimulator fine(p, Active(0.2, -0.1, 0.15));
+    const std::vector<double> split(32, block / 32);
+    block_run_error(p, split, [&](const Active& tau) {
+      for (const double dt : split) fine.step(tau, dt);
+      fine_states.emplace_back(fine.theta(), fine.dtheta());
+      return fine_states.back();
+    });
+  }
+  auto against_fine = [&](const std::vector<double>& split) {
+    std::size_t b = 0;
+    return block_run_error(p, split, [&](const Active&) { return fine_states.at(b++); });
+  };
+  const double e16 = against_fine({block}), e8 = against_fine({block / 2, block / 2}),
+               e4 = against_fine(std::vector<double>(4, block / 4));
+  const double mixed = against_fine({block / 2, block / 4, block / 4});
+  DenseReference rk4(p);
+  rk4.dtheta = Active(0.2, -0.1, 0.15);
+  std::size_t b = 0;
+  double rk4_e4 = 0.0;
+  for (; b < fine_states.size(); ++b) {
+    const double s = std::sin(0.1 * static_cast<double>(b));
+    const Active tau = 0.5 * (Active(0.2 * s, -0.15 * s, 0.1 * s) - rk4.theta) - 0.1 * rk4.dtheta;
+    for (int k = 0; k < 4; ++k) ASSERT_FALSE(rk4.step(tau, block / 4));
+    rk4_e4 = std::max({rk4_e4, (rk4.theta - fine_states[b].first).cwiseAbs().maxCoeff(),
+                       (rk4.dtheta - fine_states[b].second).cwiseAbs().maxCoeff()});
+  }
+  std::printf("against 0.5 ms steps over 1 s: 16 ms %.2e, 8 ms %.2e, 4 ms %.2e (ratios %.1f, %.1f); 8+4+4 ms "
+              "%.2e; RK4 at 4 ms %.2e (rad, rad/s)\n", e16, e8, e4, e16 / e8, e8 / e4, mixed, rk4_e4);
+  EXPECT_GT(e16 / e8, 10.0);
+  EXPECT_GT(e8 / e4, 10.0);
+  EXPECT_LT(mixed, e8);  // a shorter step after a longer one: between the 8 ms and 4 ms runs
+  EXPECT_GT(mixed, e4);
+  EXPECT_LT(e4, rk4_e4);
 }
 
 }  // namespace

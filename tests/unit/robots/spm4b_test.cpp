@@ -374,8 +374,9 @@ TEST(Spm4b, LossOfAssemblyIsReported) {
   EXPECT_FALSE(solve_passive(p, 1.2 * dir, x).converged);
 }
 
-// The simulator's step reuses the legs, LUs and posture terms between its Newton solves and RK4
-// stages; the same RK4 written on the free functions must give the same trajectory.
+// The simulator's step reuses the legs, factors and posture terms between its Newton solves and
+// stages, and integrates by its own 4th-order method (robots/spm4b.hpp); RK4 written on the free
+// functions must give the same trajectory within the two methods' error at 1 ms (~3e-13 here).
 TEST(Spm4b, SimulatorMatchesRk4OnTheFreeFunctions) {
   const Parameters p;
   Spm4bSimulator sim(p, Active(0.2, -0.1, 0.15));
