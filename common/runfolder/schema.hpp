@@ -213,9 +213,9 @@ struct Column {
   ColumnType type;
 };
 
-/// How runtime::CsvRecorder writes a cell: integers with "%" PRId64, reals with this format (10
-/// significant digits); an unset cell is empty.
-inline constexpr const char* kRealFormat = "%.10g";
+/// How runtime::CsvRecorder writes a cell: integers in decimal, reals with this many significant
+/// digits in printf's "%.10g" form (std::to_chars, general format); an unset cell is empty.
+inline constexpr int kRealDigits = 10;
 /// The most characters one cell of `type` takes in that format, without its separator: an int64
 /// "-9223372036854775808" (20), a real "-1.234567891e-308" (17; "-nan", "-inf" are shorter).
 constexpr std::size_t max_cell_chars(ColumnType type) { return type == ColumnType::integer ? 20 : 17; }

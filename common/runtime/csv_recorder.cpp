@@ -7,9 +7,8 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cinttypes>
+#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <optional>
@@ -176,7 +175,9 @@ void CsvRecorder::writer_main() {
 }
 
 void CsvRecorder::write_chunk(const Chunk& chunk) {
-  char buf[40];
+  // std::to_chars writes what snprintf's "%" PRId64 and "%.10g" write, about three times faster: a
+  // writer that falls behind under load makes the loop grow chunks (resident memory, page faults).
+  char buf[kMaxCellChars];
   const std::size_t n = columns_.size();
   text_.clear();
   for (std::size_t r = 0; r < chunk.rows; ++r) {
@@ -184,10 +185,11 @@ void CsvRecorder::write_chunk(const Chunk& chunk) {
       if (c) text_ += ',';
       const std::size_t i = r * n + c;
       if (!chunk.present[i]) continue;
-      const int len = columns_[c].type == Type::integer
-                          ? std::snprintf(buf, sizeof buf, "%" PRId64, chunk.cells[i].integer)
-                          : std::snprintf(buf, sizeof buf, runfolder::kRealFormat, chunk.cells[i].real);
-      text_.append(buf, static_cast<std::size_t>(len));
+      const std::to_chars_result out =
+          columns_[c].type == Type::integer
+              ? std::to_chars(buf, buf + sizeof buf, chunk.cells[i].integer)
+              : std::to_chars(buf, buf + sizeof buf, chunk.cells[i].real, std::chars_format::general, runfolder::kRealDigits);
+      text_.append(buf, out.ptr);
     }
     text_ += '\n';
   }
