@@ -1,6 +1,7 @@
 #include "runtime/process_memory.hpp"
 
 #include <alloca.h>
+#include <link.h>
 #include <malloc.h>
 #include <pthread.h>
 #include <sys/mman.h>
@@ -74,6 +75,32 @@ bool runs_on_the_loop_path(const std::string& file) {
   return name.rfind("libm.so", 0) == 0;
 }
 
+std::size_t touch_imports_into(uintptr_t start, uintptr_t end) {
+  struct Search {
+    uintptr_t start, end;
+    std::size_t touched = 0;
+  } search{start, end};
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, std::size_t, void* data) -> int {
+        auto& s = *static_cast<Search*>(data);
+        // The main program has an empty name; the system's libraries are not ours.
+        if (info->dlpi_name != nullptr && info->dlpi_name[0] != 0 && is_system_library(info->dlpi_name)) return 0;
+        for (int i = 0; i < info->dlpi_phnum; ++i) {
+          const ElfW(Phdr)& ph = info->dlpi_phdr[i];
+          if (ph.p_type != PT_GNU_RELRO) continue;
+          const auto* word = reinterpret_cast<const uintptr_t*>(info->dlpi_addr + ph.p_vaddr);
+          for (std::size_t k = 0; k < ph.p_memsz / sizeof(uintptr_t); ++k) {
+            if (word[k] < s.start || word[k] >= s.end) continue;
+            (void)*reinterpret_cast<const volatile char*>(word[k]);
+            ++s.touched;
+          }
+        }
+        return 0;
+      },
+      &search);
+  return search.touched;
+}
+
 void prefault_loop_code() {
 #ifndef MADV_POPULATE_READ
   constexpr int MADV_POPULATE_READ = 22;  // Linux 5.14
@@ -96,7 +123,14 @@ void prefault_loop_code() {
     // fault (copy on write).
     const bool code = perms[2] == 'x';
     const std::string name = file.substr(file.rfind('/') + 1);
-    if (!code && perms[1] != 'w' && name.rfind("libm.so", 0) != 0) continue;
+    const bool libm = name.rfind("libm.so", 0) == 0;
+    if (!code && perms[1] != 'w' && !libm) continue;
+    if (code && libm) {
+      // Of libm's code (~460 KiB, every variant of every function) only what our code calls: the
+      // same loop faults as populating it whole (2-3 in a seed002 run), ~100-180 KiB less resident.
+      touch_imports_into(start, end);
+      continue;
+    }
     const int advice = perms[1] == 'w' ? MADV_POPULATE_WRITE : MADV_POPULATE_READ;
     ::madvise(reinterpret_cast<void*>(start), end - start, advice);  // best effort: older kernels refuse
   }

@@ -60,10 +60,18 @@ void prefault_stack(std::size_t bytes);
 void prefault_heap(std::size_t bytes);
 
 /// Makes the code the loop runs and the data it reads resident (MADV_POPULATE_READ/WRITE of the
-/// mappings of every file for which runs_on_the_loop_path() holds), so that their first use in a
-/// tick is not a page fault. (Not the whole heap: freed and never reused blocks in it made a
-/// seed002 service 1-3 MiB larger.)
+/// mappings of every file for which runs_on_the_loop_path() holds; of libm's code only what
+/// touch_imports_into() reaches), so that their first use in a tick is not a page fault. (Not the
+/// whole heap: freed and never reused blocks in it made a seed002 service 1-3 MiB larger.)
 void prefault_loop_code();
+
+/// Reads one byte at every address in [start, end) that a resolved pointer of our own code holds:
+/// the GOT entries (in the RELRO segment, bound at start-up: BIND_NOW) of the program and of every
+/// loaded object outside the system's library folders. Each read maps the 64 KiB around it (the
+/// kernel's fault-around), so the functions our code imports from a library whose range this is
+/// are resident without the rest of it. [start, end) must be readable (a mapping of /proc/self/maps).
+/// Returns the number of addresses read.
+std::size_t touch_imports_into(uintptr_t start, uintptr_t end);
 
 /// Whether the loaded file `file` (an absolute path) holds code a service's loop runs: anything outside
 /// the system's library folders (the framework, plugins), and of the system's libm (start-up has

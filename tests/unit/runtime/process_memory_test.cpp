@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace teleop::runtime {
@@ -22,6 +24,20 @@ TEST(ProcessMemory, TheLoopPathIsOwnCodeAndLibmNotTheRestOfTheSystem) {
                            "/lib/x86_64-linux-gnu/libddsc.so.0debian", "/usr/lib/x86_64-linux-gnu/libcrypto.so.3",
                            "/usr/lib64/ld-linux-x86-64.so.2", "/usr/lib/x86_64-linux-gnu/libmpfr.so.6"})
     EXPECT_FALSE(runs_on_the_loop_path(file)) << file;
+}
+
+TEST(ProcessMemory, TheFunctionsOurCodeImportsAreFoundInTheirLibrary) {
+  // This test program is our code (outside the system's folders) and calls libm's exp through its
+  // GOT: the address exp resolved to lies in libm, and touching the imports into a range around it
+  // finds at least that one. A range no pointer reaches finds none.
+  volatile double x = 0.5;
+  EXPECT_GT(std::exp(x), 1.0);
+  double (*const exp_fn)(double) = &::exp;
+  const auto at = reinterpret_cast<uintptr_t>(exp_fn);
+  EXPECT_GE(touch_imports_into(at, at + 1), 1u);
+  const std::vector<char> fresh(4096);  // readable, and no pointer of a GOT leads into the heap
+  const auto heap = reinterpret_cast<uintptr_t>(fresh.data());
+  EXPECT_EQ(touch_imports_into(heap, heap + fresh.size()), 0u);
 }
 
 TEST(ProcessMemory, FiguresAreThisProcesssAndAReserveIsResident) {
