@@ -13,7 +13,9 @@
 #include <thread>
 
 #include <algorithm>
+#include <cinttypes>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <fstream>
 #include <iostream>
@@ -136,6 +138,33 @@ TEST(CsvRecorder, DoublesParseBack) {
   for (std::size_t i = 0; i < values.size(); ++i) {
     const double back = std::stod(lines[i + 1]);
     EXPECT_NEAR(back, values[i], 1e-9 * std::abs(values[i])) << lines[i + 1];
+  }
+}
+
+// The run folder's number format (runfolder::kRealDigits) is printf's "%.10g", and integers are
+// "%" PRId64: the recorder's cells are exactly what snprintf writes, also at the extremes.
+TEST(CsvRecorder, CellsAreTheTextPrintfWrites) {
+  TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  const std::vector<double> reals = {0.1, -1.234567891e-308, 5e-324, 1e21, 123456789012.0, 1e-5, -0.0, 0.0001,
+                                     std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::max(),
+                                     std::numeric_limits<double>::quiet_NaN()};
+  const std::vector<int64_t> ints = {0, -1, std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::max()};
+  {
+    CsvRecorder rec(file, {{"v", T::real}, {"n", T::integer}});
+    for (std::size_t i = 0; i < reals.size(); ++i) {
+      rec.begin_row();
+      rec.push(reals[i]);
+      rec.push_int(ints[i % ints.size()]);
+      rec.commit_row();
+    }
+  }
+  const auto lines = read_lines(file);
+  ASSERT_EQ(lines.size(), reals.size() + 1);
+  for (std::size_t i = 0; i < reals.size(); ++i) {
+    char expected[64];
+    std::snprintf(expected, sizeof expected, "%.10g,%" PRId64, reals[i], ints[i % ints.size()]);
+    EXPECT_EQ(lines[i + 1], expected);
   }
 }
 
