@@ -51,7 +51,6 @@ Vec3 point_acc_bias(const LegFrame& f, const Planar& u, double dth, double dp, d
   return in_world(f, bias_in_frame(u, dth, dp, de));
 }
 
-
 inline Vec3 C_of(const PointStack& P, int i) { return P.segment<3>(9 + 3 * i); }
 
 double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
@@ -139,15 +138,6 @@ PointStack point_bias(const Legs& l, const Angles& dq) {
   return b;
 }
 
-Constraints constraints(const Parameters& p, const PointStack& P) {
-  Constraints F;
-  for (int k = 0; k < 3; ++k) {
-    F(k) = (C_of(P, kDistancePairs[k][0]) - C_of(P, kDistancePairs[k][1])).squaredNorm() - p.h * p.h;
-    F(3 + k) = C_of(P, k).squaredNorm() - p.r * p.r;
-  }
-  return F;
-}
-
 /// F from the legs' C_world (the sphere rows from the planar C: |C|^2 = ux^2 + uz^2 in an orthonormal frame).
 Constraints constraints(const Parameters& p, const Legs& l) {
   Constraints F;
@@ -208,7 +198,7 @@ PointStack point_bias(const Parameters& p, const Angles& q, const Angles& dq) {
   return point_bias(detail::legs_at(p, q), dq);
 }
 
-Constraints constraints(const Parameters& p, const Angles& q) { return constraints(p, point_stack(p, q)); }
+Constraints constraints(const Parameters& p, const Angles& q) { return constraints(p, detail::legs_at(p, q)); }
 
 ConstraintJacobian constraint_jacobian(const Parameters& p, const Angles& q) {
   const Legs l = detail::legs_at(p, q);
@@ -371,22 +361,22 @@ Eigen::Matrix<double, kPassive, Cols> LegElimination::solve(const Eigen::Matrix<
   using Block3 = Eigen::Matrix<double, 3, Cols>;
   const Block3 U = inv_pivot_.asDiagonal() * R.template bottomRows<3>();
   const Block3 Y_free = Sinv_ * (R.template topRows<3>() - Xp_ * U);
-  const Block3 Y_pivot = U - ratio_.asDiagonal() * Y_free;
-  Eigen::Matrix<double, kPassive, Cols> Y;
-  for (int k = 0; k < 3; ++k) {
-    Y.row(pivot_[k]) = Y_pivot.row(k);
-    Y.row(free_[k]) = Y_free.row(k);
-  }
-  return Y;
+  return interleave<Cols>(U - ratio_.asDiagonal() * Y_free, Y_free);
 }
 
 template <int Cols>
 Eigen::Matrix<double, kPassive, Cols> LegElimination::solve_distance_rows(const Eigen::Matrix<double, 3, Cols>& R) const {
   // solve() with the sphere rows' right-hand side zero: U = 0.
   const Eigen::Matrix<double, 3, Cols> Y_free = Sinv_ * R;
+  return interleave<Cols>(-(ratio_.asDiagonal() * Y_free), Y_free);
+}
+
+template <int Cols>
+Eigen::Matrix<double, kPassive, Cols> LegElimination::interleave(const Eigen::Matrix<double, 3, Cols>& Y_pivot,
+                                                                 const Eigen::Matrix<double, 3, Cols>& Y_free) const {
   Eigen::Matrix<double, kPassive, Cols> Y;
   for (int k = 0; k < 3; ++k) {
-    Y.row(pivot_[k]) = -ratio_(k) * Y_free.row(k);
+    Y.row(pivot_[k]) = Y_pivot.row(k);
     Y.row(free_[k]) = Y_free.row(k);
   }
   return Y;

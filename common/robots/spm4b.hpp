@@ -120,6 +120,11 @@ class LegElimination {
   double inverse_norm() const;
 
  private:
+  /// Y with Y's pivot rows (the leg's psi or eta) from Y_pivot and its free rows from Y_free.
+  template <int Cols>
+  Eigen::Matrix<double, 6, Cols> interleave(const Eigen::Matrix<double, 3, Cols>& Y_pivot,
+                                            const Eigen::Matrix<double, 3, Cols>& Y_free) const;
+
   std::array<int, 3> pivot_{};         // leg k's pivot column in A: 2k (psi) or 2k + 1 (eta)
   std::array<int, 3> free_{};          // the other one
   Eigen::Vector3d inv_pivot_, ratio_;  // 1 / A(3+k, pivot), A(3+k, free) / A(3+k, pivot)
